@@ -1,0 +1,32 @@
+//! Engine benchmarks: one 2-s run, the GUI's re-simulation of four strategies, the paper's
+//! comparison (16 runs), and the raw control-plus-plant step.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use pfc_workbench::engine::compare::Comparison;
+use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::presets;
+use pfc_workbench::engine::sim::{simulate, simulate_all};
+
+fn engine(c: &mut Criterion) {
+    let scenario = presets::default_scenario().check().expect("default checks");
+    c.bench_function("simulate__default_scenario", |b| {
+        b.iter(|| simulate(black_box(&scenario)))
+    });
+    for strategy in Strategy::ALL {
+        let s = scenario.with_strategy(strategy);
+        c.bench_function(&format!("simulate__{}_jerk", strategy.key()), |b| {
+            b.iter(|| simulate(black_box(&s)))
+        });
+    }
+    c.bench_function("gui_resimulate__four_strategies", |b| {
+        b.iter(|| simulate_all(black_box(&scenario), &Strategy::ALL))
+    });
+    c.bench_function("compare__paper_16_runs", |b| {
+        b.iter(|| Comparison::run(black_box(&scenario)))
+    });
+}
+
+criterion_group!(benches, engine);
+criterion_main!(benches);

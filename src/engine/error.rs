@@ -1,0 +1,126 @@
+//! The engine's error type: every way a scenario can be refused, with the field that is wrong.
+//!
+//! Errors carry structured fields so that the GUI can show them next to the offending control and
+//! the command line can print them on one line. They are produced once, where the problem is
+//! detected, and handled once by whoever asked.
+
+use thiserror::Error;
+
+/// Why a scenario was refused.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum ScenarioError {
+    /// A value lies outside the range the engine accepts.
+    #[error("{field} = {value} is out of range (allowed: {allowed})")]
+    OutOfRange {
+        /// Path of the field, e.g. `plant.m1_kg`.
+        field: String,
+        /// The value that was given, as text.
+        value: String,
+        /// What is allowed, with unit.
+        allowed: String,
+    },
+    /// Two or more values are each fine but do not fit together.
+    #[error("{field}: {message}")]
+    Inconsistent {
+        /// Path of the field that has to change.
+        field: String,
+        /// What does not fit and what would.
+        message: String,
+    },
+    /// The text is not a valid scenario (syntax, unknown field, wrong type).
+    #[error("cannot read scenario: {message}")]
+    Parse {
+        /// The parser's message, with line and column where it has them.
+        message: String,
+    },
+    /// The file was written for another format version.
+    #[error("version = {found} is not supported (this build reads version {supported})")]
+    Version {
+        /// The version in the file.
+        found: u32,
+        /// The version this build reads and writes.
+        supported: u32,
+    },
+    /// A `path=value` override does not name a field or does not fit it.
+    #[error("--set {path}: {message}")]
+    Override {
+        /// The path as given.
+        path: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+}
+
+/// Checks that `value` is finite and lies in `[min, max]`; `unit` and the bounds go into the message.
+///
+/// # Errors
+/// [`ScenarioError::OutOfRange`] naming `field` when it does not.
+pub fn check_range(
+    field: &str,
+    value: f64,
+    min: f64,
+    max: f64,
+    unit: &str,
+) -> Result<f64, ScenarioError> {
+    if value.is_finite() && (min..=max).contains(&value) {
+        Ok(value)
+    } else {
+        Err(ScenarioError::OutOfRange {
+            field: field.to_owned(),
+            value: format!("{value}"),
+            allowed: format!("{min} to {max} {unit}").trim_end().to_owned(),
+        })
+    }
+}
+
+/// Like [`check_range`] for whole numbers.
+///
+/// # Errors
+/// [`ScenarioError::OutOfRange`] naming `field` when `value` is outside `[min, max]`.
+pub fn check_count(
+    field: &str,
+    value: usize,
+    min: usize,
+    max: usize,
+) -> Result<usize, ScenarioError> {
+    if (min..=max).contains(&value) {
+        Ok(value)
+    } else {
+        Err(ScenarioError::OutOfRange {
+            field: field.to_owned(),
+            value: value.to_string(),
+            allowed: format!("{min} to {max}"),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn out_of_range_message_names_field_value_and_range() {
+        let err = check_range("plant.m1_kg", -3.0, 0.1, 1000.0, "kg").unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "plant.m1_kg = -3 is out of range (allowed: 0.1 to 1000 kg)",
+            "message must name field, value and range"
+        );
+    }
+
+    #[test]
+    fn nan_is_out_of_range() {
+        assert!(
+            check_range("x", f64::NAN, 0.0, 1.0, "").is_err(),
+            "NaN must be refused"
+        );
+    }
+}

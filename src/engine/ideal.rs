@@ -1,0 +1,165 @@
+//! The load's response when the motor follows the profile exactly (the premise of eq. 3).
+//!
+//! With `x1` imposed, the load error `e = x2 − x1` obeys `ë + (c/m2)·ė + (k/m2)·e = −ẍ1`. Over each
+//! piece of constant jerk the state `[e, ė, ẍ1]` is propagated exactly (matrix exponential), so
+//! the residual vibration of a profile is a closed-form property of the profile and the load
+//! mode, free of any controller. This is the reference against which the jerk time is chosen.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::discrete::zero_order_hold;
+use super::plant::PlantConfig;
+use super::trajectory::Trajectory;
+
+/// Largest |x2 − x1| after the move ends, with the motor following `trajectory` exactly, over
+/// `window_s` after the end sampled every `step_s` [m].
+#[must_use]
+pub fn residual_vibration_m(
+    plant: &PlantConfig,
+    trajectory: &Trajectory,
+    window_s: f64,
+    step_s: f64,
+) -> f64 {
+    let m2 = plant.load_mass_kg();
+    let a = DMatrix::from_row_slice(
+        3,
+        3,
+        &[
+            0.0,
+            1.0,
+            0.0,
+            -plant.stiffness_n_per_m / m2,
+            -plant.damping_n_s_per_m() / m2,
+            -1.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+    );
+    let b = DMatrix::from_column_slice(3, 1, &[0.0, 0.0, 1.0]);
+    let mut z = DVector::<f64>::zeros(3);
+    for (_, duration, a0, jerk) in trajectory.pieces() {
+        z[2] = a0;
+        let zoh = zero_order_hold(&a, &b, duration);
+        z = &zoh.f * &z + zoh.g.column(0) * jerk;
+    }
+    z[2] = 0.0;
+    let zoh = zero_order_hold(&a, &b, step_s);
+    let mut largest = z[0].abs();
+    let steps = (window_s / step_s).ceil() as usize;
+    for _ in 0..steps {
+        z = &zoh.f * &z;
+        largest = largest.max(z[0].abs());
+    }
+    largest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::trajectory::{Profile, TrajectoryConfig};
+
+    fn residual_with(plant: &PlantConfig, cfg: &TrajectoryConfig) -> f64 {
+        residual_vibration_m(plant, &Trajectory::new(cfg), 1.0, 1e-5)
+    }
+
+    #[test]
+    fn jerk_time_at_load_period_cancels_residual_vibration() {
+        // Eq. 3 is a property of the undamped mode; every stroke, with or without a cruise phase.
+        let plant = PlantConfig {
+            damping_ratio: 0.0,
+            ..PlantConfig::default()
+        };
+        let tj = plant.figures().cancelling_jerk_time_s;
+        for stroke_m in [0.3, 0.5, 0.7, 0.9, 1.2, 2.0] {
+            let accel = residual_with(
+                &plant,
+                &TrajectoryConfig {
+                    profile: Profile::BangBangAcceleration,
+                    stroke_m,
+                    ..TrajectoryConfig::default()
+                },
+            );
+            let jerk = residual_with(
+                &plant,
+                &TrajectoryConfig {
+                    profile: Profile::BangBangJerk,
+                    jerk_time_s: tj,
+                    stroke_m,
+                    ..TrajectoryConfig::default()
+                },
+            );
+            assert!(
+                jerk < 0.02 * accel,
+                "stroke {stroke_m}: jerk {jerk} m is not < 2 % of {accel} m"
+            );
+        }
+    }
+
+    #[test]
+    fn light_damping_keeps_cancellation_under_two_percent() {
+        // With damping the oscillation decays during a jerk pulse and the cancellation is only
+        // approximate (about (1 − e^(−2πζ))/2π of a step per pulse); at ζ = 0.01 it stays < 2 %
+        // for moves whose acceleration steps do not happen to cancel each other.
+        let plant = PlantConfig {
+            damping_ratio: 0.01,
+            ..PlantConfig::default()
+        };
+        let tj = plant.figures().cancelling_jerk_time_s;
+        for stroke_m in [0.3, 1.2, 2.0] {
+            let accel = residual_with(
+                &plant,
+                &TrajectoryConfig {
+                    profile: Profile::BangBangAcceleration,
+                    stroke_m,
+                    ..TrajectoryConfig::default()
+                },
+            );
+            let jerk = residual_with(
+                &plant,
+                &TrajectoryConfig {
+                    profile: Profile::BangBangJerk,
+                    jerk_time_s: tj,
+                    stroke_m,
+                    ..TrajectoryConfig::default()
+                },
+            );
+            assert!(
+                jerk < 0.02 * accel,
+                "stroke {stroke_m}: jerk {jerk} m is not < 2 % of {accel} m"
+            );
+        }
+    }
+
+    #[test]
+    fn acceleration_steps_residual_matches_closed_form() {
+        // Undamped, four acceleration steps ±A at t_k: amplitude A/ω²·|Σ s_k e^{iωt_k}|.
+        let plant = PlantConfig {
+            damping_ratio: 0.0,
+            ..PlantConfig::default()
+        };
+        let w = plant.figures().load_mode_rad_per_s;
+        let cfg = TrajectoryConfig {
+            profile: Profile::BangBangAcceleration,
+            stroke_m: 2.0,
+            ..TrajectoryConfig::default()
+        };
+        let t = Trajectory::new(&cfg);
+        let timing = t.timing().expect("a move has a timing");
+        let (ta, tv) = (timing.acceleration_s, timing.velocity_s);
+        let steps = [
+            (1.0, 0.0),
+            (-1.0, ta),
+            (-1.0, ta + tv),
+            (1.0, 2.0 * ta + tv),
+        ];
+        let re: f64 = steps.iter().map(|(s, tk)| s * (w * tk).cos()).sum();
+        let im: f64 = steps.iter().map(|(s, tk)| s * (w * tk).sin()).sum();
+        let expected = timing.peak_acceleration_m_per_s2 / (w * w) * re.hypot(im);
+        let r = residual_vibration_m(&plant, &t, 1.0, 1e-5);
+        assert!(
+            (r - expected).abs() < 1e-3 * expected,
+            "residual {r} m, closed form {expected} m"
+        );
+    }
+}

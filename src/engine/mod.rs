@@ -1,0 +1,13 @@
+//! The simulation engine: no GUI dependency, driven alike by the GUI, the command line and the tests.
+
+pub mod compare;
+pub mod control;
+pub mod discrete;
+pub mod error;
+pub mod ideal;
+pub mod metrics;
+pub mod plant;
+pub mod presets;
+pub mod scenario;
+pub mod sim;
+pub mod trajectory;

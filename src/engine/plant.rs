@@ -1,0 +1,398 @@
+//! The flexible axis of the paper's section 2: a two-mass-spring-damper driven by a motor force.
+//!
+//! The motor-side mass `m1` carries the force `kf·i`, viscous friction `fv·v1` and Coulomb friction
+//! `fc`; the load `m2` hangs on a spring `k` with damper `c`. The linear part is integrated exactly
+//! between samples (zero-order hold of the current, see [`crate::engine::discrete`]); Coulomb
+//! friction is handled as a hybrid system, slipping or stuck, with the instants where the motor
+//! stops or breaks away located by bisection of the exact solution, so that a stopped axis really
+//! sticks. This module knows nothing of controllers: it is driven by an applied current.
+
+use std::f64::consts::TAU;
+
+use nalgebra::{DMatrix, SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+use super::discrete::zero_order_hold;
+use super::error::{ScenarioError, check_range};
+
+/// Physical parameters of the axis, as stored in a scenario (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantConfig {
+    /// Motor-side mass `m1`: carriage plus reflected rotor inertia [kg]. Default 30, range 0.1 to 10 000.
+    pub m1_kg: f64,
+    /// Load mass `m2` [kg]. Default 20, range 0.1 to 10 000.
+    pub m2_kg: f64,
+    /// Whether the extra load is carried (added to `m2` in the plant only). Default `false`.
+    pub extra_load_on: bool,
+    /// The extra load's mass [kg], the paper's robustness test. Default 12, range 0 to 10 000.
+    pub extra_load_kg: f64,
+    /// Spring stiffness `k` between motor and load [N/m]. Default 1.27e5 (the paper's), range 1 to 1e9.
+    pub stiffness_n_per_m: f64,
+    /// Damping ratio `ζ` of the load mode; the damper is `c = 2ζ·√(k·m2)` with the unloaded `m2`
+    /// (a property of the structure, unchanged by the extra load) [-]. Default 0.03, range 0 to 2.
+    pub damping_ratio: f64,
+    /// Viscous friction `fv` on the motor side [N·s/m]. Default 50, range 0 to 1e5.
+    pub viscous_friction_n_s_per_m: f64,
+    /// Coulomb (dry) friction `fc` on the motor side [N]. Default 1 (the paper's "light dry
+    /// friction"), range 0 to 1e5.
+    pub dry_friction_n: f64,
+    /// Motor force constant `kf` [N/A]: force = kf·current. Default 20, range 0.01 to 1e4.
+    pub force_constant_n_per_a: f64,
+    /// Largest current the drive delivers [A]; commands beyond it are clipped. Default 30, range 0.01 to 1e5.
+    pub current_limit_a: f64,
+    /// Bandwidth of the current loop as a first-order lag [Hz]; `None` is an ideal current loop,
+    /// as in the paper. Default `None`, range 1 to 1e6.
+    pub current_loop_bandwidth_hz: Option<f64>,
+    /// Motor encoder resolution [m]; the measured position is rounded to it. `None` is an exact
+    /// measurement. Default `None`, range 1e-10 to 1e-2.
+    pub encoder_resolution_m: Option<f64>,
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        Self {
+            m1_kg: 30.0,
+            m2_kg: 20.0,
+            extra_load_on: false,
+            extra_load_kg: 12.0,
+            stiffness_n_per_m: 1.27e5,
+            damping_ratio: 0.03,
+            viscous_friction_n_s_per_m: 50.0,
+            dry_friction_n: 1.0,
+            force_constant_n_per_a: 20.0,
+            current_limit_a: 30.0,
+            current_loop_bandwidth_hz: None,
+            encoder_resolution_m: None,
+        }
+    }
+}
+
+/// Figures derived from a [`PlantConfig`] that an engineer tunes against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantFigures {
+    /// Load mass in the plant, with the extra load when it is on [kg].
+    pub load_mass_kg: f64,
+    /// `m1 + m2` with the extra load when it is on [kg].
+    pub total_mass_kg: f64,
+    /// Damper coefficient `c` [N·s/m].
+    pub damping_n_s_per_m: f64,
+    /// Free resonance of the two masses, `√(k(1/m1 + 1/m2))` [rad/s] (`ωn` of eq. 1's denominator
+    /// of `H1`, the anti-resonance of the motor-held load is below).
+    pub resonance_rad_per_s: f64,
+    /// The load mode with the motor held, `√(k/m2)` [rad/s]: the mode that rings when the motor
+    /// tracks well (`x2/x1` of eq. 1), and the one the jerk time cancels.
+    pub load_mode_rad_per_s: f64,
+    /// The jerk time that cancels the load mode, `2π/√(k/m2)` [s] (eq. 3).
+    pub cancelling_jerk_time_s: f64,
+}
+
+impl PlantConfig {
+    /// Load mass in the plant [kg]: `m2` plus the extra load when it is on.
+    #[must_use]
+    pub fn load_mass_kg(&self) -> f64 {
+        if self.extra_load_on {
+            self.m2_kg + self.extra_load_kg
+        } else {
+            self.m2_kg
+        }
+    }
+
+    /// The derived figures of this axis.
+    #[must_use]
+    pub fn figures(&self) -> PlantFigures {
+        let m2 = self.load_mass_kg();
+        let k = self.stiffness_n_per_m;
+        let load_mode = (k / m2).sqrt();
+        PlantFigures {
+            load_mass_kg: m2,
+            total_mass_kg: self.m1_kg + m2,
+            damping_n_s_per_m: self.damping_n_s_per_m(),
+            resonance_rad_per_s: (k * (1.0 / self.m1_kg + 1.0 / m2)).sqrt(),
+            load_mode_rad_per_s: load_mode,
+            cancelling_jerk_time_s: TAU / load_mode,
+        }
+    }
+
+    /// The damper `c = 2ζ·√(k·m2)` with the unloaded `m2` [N·s/m].
+    #[must_use]
+    pub fn damping_n_s_per_m(&self) -> f64 {
+        2.0 * self.damping_ratio * (self.stiffness_n_per_m * self.m2_kg).sqrt()
+    }
+
+    /// Checks every field against its allowed range.
+    ///
+    /// # Errors
+    /// The first field that is out of range, with its path under `prefix` (e.g. `plant`).
+    pub fn validate(&self, prefix: &str) -> Result<(), ScenarioError> {
+        let f = |name: &str| format!("{prefix}.{name}");
+        check_range(&f("m1_kg"), self.m1_kg, 0.1, 1e4, "kg")?;
+        check_range(&f("m2_kg"), self.m2_kg, 0.1, 1e4, "kg")?;
+        check_range(&f("extra_load_kg"), self.extra_load_kg, 0.0, 1e4, "kg")?;
+        check_range(
+            &f("stiffness_n_per_m"),
+            self.stiffness_n_per_m,
+            1.0,
+            1e9,
+            "N/m",
+        )?;
+        check_range(&f("damping_ratio"), self.damping_ratio, 0.0, 2.0, "")?;
+        check_range(
+            &f("viscous_friction_n_s_per_m"),
+            self.viscous_friction_n_s_per_m,
+            0.0,
+            1e5,
+            "N·s/m",
+        )?;
+        check_range(&f("dry_friction_n"), self.dry_friction_n, 0.0, 1e5, "N")?;
+        check_range(
+            &f("force_constant_n_per_a"),
+            self.force_constant_n_per_a,
+            0.01,
+            1e4,
+            "N/A",
+        )?;
+        check_range(&f("current_limit_a"), self.current_limit_a, 0.01, 1e5, "A")?;
+        if let Some(bw) = self.current_loop_bandwidth_hz {
+            check_range(&f("current_loop_bandwidth_hz"), bw, 1.0, 1e6, "Hz")?;
+        }
+        if let Some(res) = self.encoder_resolution_m {
+            check_range(&f("encoder_resolution_m"), res, 1e-10, 1e-2, "m")?;
+        }
+        Ok(())
+    }
+}
+
+/// Number of state variables: motor position and speed, load position and speed, actual current.
+pub const STATES: usize = 5;
+/// Index of the motor position `x1` [m] in [`PlantState::x`].
+pub const X1: usize = 0;
+/// Index of the motor speed `v1` [m/s].
+pub const V1: usize = 1;
+/// Index of the load position `x2` [m].
+pub const X2: usize = 2;
+/// Index of the load speed `v2` [m/s].
+pub const V2: usize = 3;
+/// Index of the actual current `i` [A] (equal to the command with an ideal current loop).
+pub const CURRENT: usize = 4;
+
+/// Finest bisection level: events are located within `Te / 2^MAX_LEVEL`.
+const MAX_LEVEL: usize = 16;
+
+type Mat = SMatrix<f64, STATES, STATES>;
+type InMat = SMatrix<f64, STATES, 2>;
+
+/// Exact one-interval propagators for one mode (slipping or stuck) at every bisection level.
+#[derive(Clone, Debug)]
+struct Propagators {
+    /// `f[l]`, `g[l]` propagate over `Te / 2^l`; `g` columns: commanded current, constant motor force.
+    f: Vec<Mat>,
+    g: Vec<InMat>,
+}
+
+impl Propagators {
+    fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, period_s: f64) -> Self {
+        // One exponential at the finest level, then squaring: F(2h) = F(h)², G(2h) = F(h)G(h) + G(h).
+        let finest = zero_order_hold(a, b, period_s / f64::from(1_u32 << MAX_LEVEL));
+        let mut f = vec![Mat::from_fn(|r, c| finest.f[(r, c)])];
+        let mut g = vec![InMat::from_fn(|r, c| finest.g[(r, c)])];
+        for _ in 0..MAX_LEVEL {
+            let (fl, gl) = (f[f.len() - 1], g[g.len() - 1]);
+            f.push(fl * fl);
+            g.push(fl * gl + gl);
+        }
+        f.reverse();
+        g.reverse();
+        Self { f, g }
+    }
+}
+
+/// The state of the axis during a simulation. Never stored in a scenario; reset by rebuilding it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlantState {
+    /// `[x1, v1, x2, v2, i]`, see [`X1`] and the other indices.
+    pub x: SVector<f64, STATES>,
+    /// The motor is held by dry friction.
+    pub stuck: bool,
+    /// Direction of motion while slipping (+1 or -1); the dry friction opposes it.
+    direction: f64,
+}
+
+/// A checked, discretised axis, ready to be stepped at its sample time.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    slip: Propagators,
+    stick: Propagators,
+    k: f64,
+    c: f64,
+    fv: f64,
+    fc: f64,
+    kf: f64,
+    ideal_current: bool,
+    encoder_resolution_m: Option<f64>,
+}
+
+impl Plant {
+    /// Discretises the axis at `sample_time_s`. The configuration must have been validated.
+    #[must_use]
+    pub fn new(config: &PlantConfig, sample_time_s: f64) -> Self {
+        let m1 = config.m1_kg;
+        let m2 = config.load_mass_kg();
+        let k = config.stiffness_n_per_m;
+        let c = config.damping_n_s_per_m();
+        let fv = config.viscous_friction_n_s_per_m;
+        let kf = config.force_constant_n_per_a;
+        let mut a = DMatrix::<f64>::zeros(STATES, STATES);
+        let mut b = DMatrix::<f64>::zeros(STATES, 2);
+        a[(X1, V1)] = 1.0;
+        a[(V1, X1)] = -k / m1;
+        a[(V1, V1)] = -(c + fv) / m1;
+        a[(V1, X2)] = k / m1;
+        a[(V1, V2)] = c / m1;
+        a[(X2, V2)] = 1.0;
+        a[(V2, X1)] = k / m2;
+        a[(V2, V1)] = c / m2;
+        a[(V2, X2)] = -k / m2;
+        a[(V2, V2)] = -c / m2;
+        b[(V1, 1)] = 1.0 / m1;
+        match config.current_loop_bandwidth_hz {
+            None => b[(V1, 0)] = kf / m1,
+            Some(bw) => {
+                let wc = TAU * bw;
+                a[(V1, CURRENT)] = kf / m1;
+                a[(CURRENT, CURRENT)] = -wc;
+                b[(CURRENT, 0)] = wc;
+            }
+        }
+        let slip = Propagators::new(&a, &b, sample_time_s);
+        // Stuck: the motor neither moves nor accelerates; the load and the current loop go on.
+        let mut a_stuck = a.clone();
+        let mut b_stuck = b.clone();
+        for row in [X1, V1] {
+            a_stuck.row_mut(row).fill(0.0);
+            b_stuck.row_mut(row).fill(0.0);
+        }
+        let stick = Propagators::new(&a_stuck, &b_stuck, sample_time_s);
+        Self {
+            slip,
+            stick,
+            k,
+            c,
+            fv,
+            fc: config.dry_friction_n,
+            kf,
+            ideal_current: config.current_loop_bandwidth_hz.is_none(),
+            encoder_resolution_m: config.encoder_resolution_m,
+        }
+    }
+
+    /// An axis at rest with motor and load at `position_m`, held by dry friction if there is any.
+    #[must_use]
+    pub fn rest_state(&self, position_m: f64) -> PlantState {
+        let mut x = SVector::<f64, STATES>::zeros();
+        x[X1] = position_m;
+        x[X2] = position_m;
+        PlantState {
+            x,
+            stuck: self.fc > 0.0,
+            direction: 1.0,
+        }
+    }
+
+    /// A state with the given `[x1, v1, x2, v2, i]`; the motor counts as stuck when it stands still
+    /// and the forces on it do not overcome the dry friction.
+    #[must_use]
+    pub fn state_from(&self, x: SVector<f64, STATES>, current_a: f64) -> PlantState {
+        let moving = x[V1] != 0.0;
+        let force = self.motor_force(&x, current_a);
+        let direction = if moving {
+            x[V1].signum()
+        } else {
+            force.signum()
+        };
+        PlantState {
+            x,
+            stuck: self.fc > 0.0 && !moving && force.abs() <= self.fc,
+            direction,
+        }
+    }
+
+    /// The motor position as the encoder reports it [m].
+    #[must_use]
+    pub fn measure(&self, state: &PlantState) -> f64 {
+        let x1 = state.x[X1];
+        match self.encoder_resolution_m {
+            Some(res) => (x1 / res).round() * res,
+            None => x1,
+        }
+    }
+
+    /// The force on the motor mass from everything but dry friction [N].
+    fn motor_force(&self, x: &SVector<f64, STATES>, current_a: f64) -> f64 {
+        let i = if self.ideal_current {
+            current_a
+        } else {
+            x[CURRENT]
+        };
+        self.kf * i - self.k * (x[X1] - x[X2]) - self.c * (x[V1] - x[V2]) - self.fv * x[V1]
+    }
+
+    /// Advances the axis by one sample with the applied current `current_a` held constant.
+    pub fn step(&self, state: &mut PlantState, current_a: f64) {
+        if self.fc == 0.0 {
+            state.stuck = false;
+            state.x =
+                self.slip.f[0] * state.x + self.slip.g[0] * SVector::<f64, 2>::new(current_a, 0.0);
+        } else {
+            self.advance(state, current_a, 0);
+        }
+        if self.ideal_current {
+            state.x[CURRENT] = current_a;
+        }
+    }
+
+    fn propagate(&self, state: &PlantState, current_a: f64, level: usize) -> SVector<f64, STATES> {
+        if state.stuck {
+            self.stick.f[level] * state.x
+                + self.stick.g[level] * SVector::<f64, 2>::new(current_a, 0.0)
+        } else {
+            let friction = -self.fc * state.direction;
+            self.slip.f[level] * state.x
+                + self.slip.g[level] * SVector::<f64, 2>::new(current_a, friction)
+        }
+    }
+
+    /// Whether a mode change happens within the interval that ends in `next`.
+    fn event(&self, state: &PlantState, next: &SVector<f64, STATES>, current_a: f64) -> bool {
+        if state.stuck {
+            self.motor_force(next, current_a).abs() > self.fc
+        } else {
+            next[V1] * state.direction <= 0.0
+        }
+    }
+
+    fn advance(&self, state: &mut PlantState, current_a: f64, level: usize) {
+        let next = self.propagate(state, current_a, level);
+        if !self.event(state, &next, current_a) {
+            state.x = next;
+        } else if level == MAX_LEVEL {
+            state.x = next;
+            self.resolve(state, current_a);
+        } else {
+            self.advance(state, current_a, level + 1);
+            self.advance(state, current_a, level + 1);
+        }
+    }
+
+    /// Decides the mode at an event: the motor stops and sticks, reverses, or breaks away.
+    fn resolve(&self, state: &mut PlantState, current_a: f64) {
+        state.x[V1] = 0.0;
+        let force = self.motor_force(&state.x, current_a);
+        if force.abs() <= self.fc {
+            state.stuck = true;
+        } else {
+            state.stuck = false;
+            state.direction = force.signum();
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! The built-in presets: the files of `presets/`, compiled into the binary so that the program
+//! needs no file to start.
+
+use super::control::strategy::Strategy;
+use super::error::ScenarioError;
+use super::scenario::{CheckedScenario, Scenario};
+
+/// Built-in presets as (key, RON text), one per strategy, with the paper's tuning.
+pub const BUILTIN: [(&str, &str); 4] = [
+    ("industrial", include_str!("../../presets/industrial.ron")),
+    ("pfc", include_str!("../../presets/pfc.ron")),
+    (
+        "cascaded_pfc",
+        include_str!("../../presets/cascaded_pfc.ron"),
+    ),
+    (
+        "composite_pfc",
+        include_str!("../../presets/composite_pfc.ron"),
+    ),
+];
+
+/// The built-in preset named `key` (e.g. `cascaded_pfc`).
+///
+/// # Errors
+/// [`ScenarioError::Parse`] for an unknown key (listing the known ones), or the preset's own
+/// error if it does not check (a build defect the tests catch).
+pub fn builtin(key: &str) -> Result<CheckedScenario, ScenarioError> {
+    let (_, text) =
+        BUILTIN
+            .iter()
+            .find(|(k, _)| *k == key)
+            .ok_or_else(|| ScenarioError::Parse {
+                message: format!(
+                    "no built-in preset `{key}` (known: {})",
+                    BUILTIN
+                        .iter()
+                        .map(|(k, _)| *k)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            })?;
+    Scenario::from_ron(text)
+}
+
+/// The preset of a strategy.
+///
+/// # Errors
+/// As [`builtin`].
+pub fn for_strategy(strategy: Strategy) -> Result<CheckedScenario, ScenarioError> {
+    builtin(strategy.key())
+}
+
+/// The scenario the workbench opens on: the cascaded-PFC preset.
+#[must_use]
+pub fn default_scenario() -> Scenario {
+    for_strategy(Strategy::CascadedPfc).map_or_else(|_| Scenario::default(), |s| s.get().clone())
+}
+
+/// A built-in preset's key, or a path to a scenario file.
+///
+/// # Errors
+/// As [`builtin`] or [`Scenario::load`].
+pub fn resolve(name_or_path: &str) -> Result<CheckedScenario, ScenarioError> {
+    let path = std::path::Path::new(name_or_path);
+    if path.exists() {
+        Scenario::load(path)
+    } else if BUILTIN.iter().any(|(k, _)| *k == name_or_path) {
+        builtin(name_or_path)
+    } else {
+        Err(ScenarioError::Io {
+            path: name_or_path.to_owned(),
+            message: "no such file or built-in preset".to_owned(),
+        })
+    }
+}

@@ -1,0 +1,550 @@
+//! Motion profiles of the paper's section 3, as exact piecewise polynomials.
+//!
+//! A profile is a list of segments of constant jerk; position, speed and acceleration are exact
+//! at any time, so controllers can read future set-points (the planner knows the whole move). The
+//! bang-bang-acceleration profile is the time-optimal move under speed and acceleration limits;
+//! the bang-bang-jerk profile replaces every acceleration step by a jerk pulse of duration `Tj`
+//! (Fig. 3), which cancels a vibration mode of period `Tj` (eq. 3). This module plans; it does not
+//! control.
+
+use serde::{Deserialize, Serialize};
+
+use super::error::{ScenarioError, check_range};
+
+/// The shape of the motion.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Profile {
+    /// Time-optimal under `vmax` and `amax`: square acceleration pulses.
+    BangBangAcceleration,
+    /// Trapezoidal acceleration with jerk pulses of duration `jerk_time_s`: the fastest such
+    /// move under `vmax` and `amax`.
+    #[default]
+    BangBangJerk,
+    /// A position step at `t = 0`, for checking a loop's rise time.
+    Step,
+}
+
+impl Profile {
+    /// All profiles, in menu order.
+    pub const ALL: [Self; 3] = [Self::BangBangAcceleration, Self::BangBangJerk, Self::Step];
+
+    /// A short human name.
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::BangBangAcceleration => "bang-bang acceleration",
+            Self::BangBangJerk => "bang-bang jerk",
+            Self::Step => "position step",
+        }
+    }
+}
+
+/// A move as stored in a scenario (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrajectoryConfig {
+    /// Profile shape. Default bang-bang jerk.
+    pub profile: Profile,
+    /// Start position [m]. Default 0, range -100 to 100.
+    pub start_m: f64,
+    /// Signed length of the move [m]. Default 0.9 (the paper's), range -100 to 100, not 0.
+    pub stroke_m: f64,
+    /// Speed limit `vmax` [m/s]. Default 2 (the paper's 120 m/min), range 1e-3 to 100.
+    pub max_velocity_m_per_s: f64,
+    /// Acceleration limit `amax` [m/s²]. Default 4 (the paper's), range 1e-3 to 1000.
+    pub max_acceleration_m_per_s2: f64,
+    /// Duration `Tj` of each jerk pulse [s], used by the bang-bang-jerk profile. Default 0.07884,
+    /// the period of the default load mode `2π/√(k/m2)`; range 0 to 10.
+    pub jerk_time_s: f64,
+}
+
+impl Default for TrajectoryConfig {
+    fn default() -> Self {
+        Self {
+            profile: Profile::BangBangJerk,
+            start_m: 0.0,
+            stroke_m: 0.9,
+            max_velocity_m_per_s: 2.0,
+            max_acceleration_m_per_s2: 4.0,
+            jerk_time_s: 0.078_84,
+        }
+    }
+}
+
+impl TrajectoryConfig {
+    /// Checks every field against its allowed range.
+    ///
+    /// # Errors
+    /// The first field that is out of range, with its path under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<(), ScenarioError> {
+        let f = |name: &str| format!("{prefix}.{name}");
+        check_range(&f("start_m"), self.start_m, -100.0, 100.0, "m")?;
+        check_range(&f("stroke_m"), self.stroke_m, -100.0, 100.0, "m")?;
+        if self.stroke_m.abs() < 1e-6 {
+            return Err(ScenarioError::OutOfRange {
+                field: f("stroke_m"),
+                value: format!("{}", self.stroke_m),
+                allowed: "-100 to 100 m, at least 1e-6 m away from 0".to_owned(),
+            });
+        }
+        check_range(
+            &f("max_velocity_m_per_s"),
+            self.max_velocity_m_per_s,
+            1e-3,
+            100.0,
+            "m/s",
+        )?;
+        check_range(
+            &f("max_acceleration_m_per_s2"),
+            self.max_acceleration_m_per_s2,
+            1e-3,
+            1000.0,
+            "m/s²",
+        )?;
+        check_range(&f("jerk_time_s"), self.jerk_time_s, 0.0, 10.0, "s")?;
+        Ok(())
+    }
+}
+
+/// One piece of constant jerk.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Segment {
+    t0: f64,
+    p0: f64,
+    v0: f64,
+    a0: f64,
+    jerk: f64,
+}
+
+impl Segment {
+    fn sample(&self, t: f64) -> Setpoint {
+        let tau = t - self.t0;
+        Setpoint {
+            position_m: self.p0 + tau * (self.v0 + tau * (self.a0 / 2.0 + tau * self.jerk / 6.0)),
+            velocity_m_per_s: self.v0 + tau * (self.a0 + tau * self.jerk / 2.0),
+            acceleration_m_per_s2: self.a0 + tau * self.jerk,
+            jerk_m_per_s3: self.jerk,
+        }
+    }
+}
+
+/// Position and its derivatives at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Setpoint {
+    /// Position [m].
+    pub position_m: f64,
+    /// Speed [m/s].
+    pub velocity_m_per_s: f64,
+    /// Acceleration [m/s²].
+    pub acceleration_m_per_s2: f64,
+    /// Jerk [m/s³].
+    pub jerk_m_per_s3: f64,
+}
+
+/// The durations that define a jerk-limited move (Fig. 3), all in seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// Each jerk pulse `Tj` [s].
+    pub jerk_s: f64,
+    /// Each constant-acceleration plateau `Ta` [s].
+    pub acceleration_s: f64,
+    /// The constant-speed plateau `Tv` [s].
+    pub velocity_s: f64,
+    /// Acceleration reached [m/s²] (≤ amax).
+    pub peak_acceleration_m_per_s2: f64,
+    /// Speed reached [m/s] (≤ vmax).
+    pub peak_velocity_m_per_s: f64,
+}
+
+impl Timing {
+    /// Total duration of the move `4Tj + 2Ta + Tv` [s].
+    #[must_use]
+    pub fn duration_s(&self) -> f64 {
+        4.0 * self.jerk_s + 2.0 * self.acceleration_s + self.velocity_s
+    }
+
+    /// The fastest move of `distance_m` (> 0) with jerk pulses of `jerk_s` under the limits.
+    ///
+    /// With `Tj` fixed, the move is faster the higher its acceleration and speed plateaus, so
+    /// each limit is reached when the distance allows it: the four cases are `amax` and `vmax`
+    /// both reached, only `vmax` (the pulses are too long to reach `amax`), only `amax`, neither.
+    #[must_use]
+    pub fn fastest(distance_m: f64, vmax: f64, amax: f64, jerk_s: f64) -> Self {
+        let d = distance_m;
+        // Acceleration phase to vmax: A·(Tj + Ta) = vmax with A = amax, or Ta = 0 and A = vmax/Tj.
+        let (a_v, ta_v) = if vmax / amax >= jerk_s {
+            (amax, vmax / amax - jerk_s)
+        } else {
+            (vmax / jerk_s, 0.0)
+        };
+        let accel_time = 2.0 * jerk_s + ta_v;
+        // Distance of both acceleration phases when vmax is reached: vmax·(2Tj + Ta).
+        if vmax * accel_time <= d {
+            return Self {
+                jerk_s,
+                acceleration_s: ta_v,
+                velocity_s: d / vmax - accel_time,
+                peak_acceleration_m_per_s2: a_v,
+                peak_velocity_m_per_s: vmax,
+            };
+        }
+        // vmax not reached, Tv = 0: d = A(Tj + Ta)(2Tj + Ta).
+        let ta = (-3.0 * jerk_s + (jerk_s * jerk_s + 4.0 * d / amax).sqrt()) / 2.0;
+        if ta >= 0.0 && a_v >= amax {
+            Self {
+                jerk_s,
+                acceleration_s: ta,
+                velocity_s: 0.0,
+                peak_acceleration_m_per_s2: amax,
+                peak_velocity_m_per_s: amax * (jerk_s + ta),
+            }
+        } else {
+            // Neither limit: Ta = 0, d = 2A·Tj².
+            let a = d / (2.0 * jerk_s * jerk_s);
+            Self {
+                jerk_s,
+                acceleration_s: 0.0,
+                velocity_s: 0.0,
+                peak_acceleration_m_per_s2: a,
+                peak_velocity_m_per_s: a * jerk_s,
+            }
+        }
+    }
+}
+
+/// A planned move, exact at any time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    segments: Vec<Segment>,
+    start_m: f64,
+    target_m: f64,
+    duration_s: f64,
+    timing: Option<Timing>,
+}
+
+impl Trajectory {
+    /// Plans the move of a validated configuration.
+    #[must_use]
+    pub fn new(config: &TrajectoryConfig) -> Self {
+        let start = config.start_m;
+        let target = config.start_m + config.stroke_m;
+        let jerk_s = match config.profile {
+            Profile::BangBangAcceleration => 0.0,
+            Profile::BangBangJerk => config.jerk_time_s,
+            Profile::Step => {
+                return Self {
+                    segments: Vec::new(),
+                    start_m: start,
+                    target_m: target,
+                    duration_s: 0.0,
+                    timing: None,
+                };
+            }
+        };
+        let timing = Timing::fastest(
+            config.stroke_m.abs(),
+            config.max_velocity_m_per_s,
+            config.max_acceleration_m_per_s2,
+            jerk_s,
+        );
+        let sign = config.stroke_m.signum();
+        let (tj, ta, tv) = (timing.jerk_s, timing.acceleration_s, timing.velocity_s);
+        let a = sign * timing.peak_acceleration_m_per_s2;
+        // Jerk during each of the seven phases (a pulse of Tj = 0 is an acceleration step).
+        let phases: [(f64, f64, f64); 7] = if tj > 0.0 {
+            let j = a / tj;
+            [
+                (tj, 0.0, j),
+                (ta, a, 0.0),
+                (tj, a, -j),
+                (tv, 0.0, 0.0),
+                (tj, 0.0, -j),
+                (ta, -a, 0.0),
+                (tj, -a, j),
+            ]
+        } else {
+            [
+                (0.0, 0.0, 0.0),
+                (ta, a, 0.0),
+                (0.0, 0.0, 0.0),
+                (tv, 0.0, 0.0),
+                (0.0, 0.0, 0.0),
+                (ta, -a, 0.0),
+                (0.0, 0.0, 0.0),
+            ]
+        };
+        let mut segments = Vec::with_capacity(7);
+        let mut cursor = Segment {
+            t0: 0.0,
+            p0: start,
+            v0: 0.0,
+            a0: 0.0,
+            jerk: 0.0,
+        };
+        for (duration, a0, jerk) in phases {
+            if duration <= 0.0 {
+                continue;
+            }
+            let seg = Segment { a0, jerk, ..cursor };
+            let end = seg.sample(seg.t0 + duration);
+            segments.push(seg);
+            cursor = Segment {
+                t0: seg.t0 + duration,
+                p0: end.position_m,
+                v0: end.velocity_m_per_s,
+                a0: 0.0,
+                jerk: 0.0,
+            };
+        }
+        Self {
+            segments,
+            start_m: start,
+            target_m: target,
+            duration_s: timing.duration_s(),
+            timing: Some(timing),
+        }
+    }
+
+    /// The set-point at time `t_s` (before the start: at rest at the start; after the end: at rest
+    /// on the target).
+    #[must_use]
+    pub fn sample(&self, t_s: f64) -> Setpoint {
+        if t_s >= self.duration_s {
+            return Setpoint {
+                position_m: self.target_m,
+                ..Setpoint::default()
+            };
+        }
+        if t_s < 0.0 {
+            return Setpoint {
+                position_m: self.start_m,
+                ..Setpoint::default()
+            };
+        }
+        let index = self
+            .segments
+            .partition_point(|s| s.t0 <= t_s)
+            .saturating_sub(1);
+        self.segments.get(index).map_or(
+            Setpoint {
+                position_m: self.target_m,
+                ..Setpoint::default()
+            },
+            |s| s.sample(t_s),
+        )
+    }
+
+    /// Duration of the move [s] (0 for a step).
+    #[must_use]
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// Start position [m].
+    #[must_use]
+    pub fn start_m(&self) -> f64 {
+        self.start_m
+    }
+
+    /// Target position [m].
+    #[must_use]
+    pub fn target_m(&self) -> f64 {
+        self.target_m
+    }
+
+    /// The pieces of constant jerk as `(start [s], duration [s], acceleration at start [m/s²],
+    /// jerk [m/s³])`, in time order.
+    pub fn pieces(&self) -> impl Iterator<Item = (f64, f64, f64, f64)> + '_ {
+        let ends = self
+            .segments
+            .iter()
+            .skip(1)
+            .map(|s| s.t0)
+            .chain(std::iter::once(self.duration_s));
+        self.segments
+            .iter()
+            .zip(ends)
+            .map(|(s, end)| (s.t0, end - s.t0, s.a0, s.jerk))
+    }
+
+    /// The phase durations, `None` for a step.
+    #[must_use]
+    pub fn timing(&self) -> Option<Timing> {
+        self.timing
+    }
+}
+
+/// A trajectory sampled every `Te`: index `n` is time `n·Te`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SampledReference {
+    /// Position [m].
+    pub position_m: Vec<f64>,
+    /// Speed [m/s].
+    pub velocity_m_per_s: Vec<f64>,
+    /// Acceleration [m/s²].
+    pub acceleration_m_per_s2: Vec<f64>,
+    /// Jerk [m/s³].
+    pub jerk_m_per_s3: Vec<f64>,
+}
+
+impl Trajectory {
+    /// Samples the move at `n·te_s` for `n` in `0..samples`.
+    #[must_use]
+    pub fn sampled(&self, te_s: f64, samples: usize) -> SampledReference {
+        let mut r = SampledReference {
+            position_m: Vec::with_capacity(samples),
+            velocity_m_per_s: Vec::with_capacity(samples),
+            acceleration_m_per_s2: Vec::with_capacity(samples),
+            jerk_m_per_s3: Vec::with_capacity(samples),
+        };
+        for n in 0..samples {
+            let s = self.sample(n as f64 * te_s);
+            r.position_m.push(s.position_m);
+            r.velocity_m_per_s.push(s.velocity_m_per_s);
+            r.acceleration_m_per_s2.push(s.acceleration_m_per_s2);
+            r.jerk_m_per_s3.push(s.jerk_m_per_s3);
+        }
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn config(profile: Profile, stroke: f64, vmax: f64, amax: f64, tj: f64) -> TrajectoryConfig {
+        TrajectoryConfig {
+            profile,
+            start_m: 0.0,
+            stroke_m: stroke,
+            max_velocity_m_per_s: vmax,
+            max_acceleration_m_per_s2: amax,
+            jerk_time_s: tj,
+        }
+    }
+
+    /// Checks the profile numerically: ends on target at rest, continuity, limits held.
+    fn assert_consistent(t: &Trajectory, cfg: &TrajectoryConfig) {
+        let n = 20_000;
+        let dt = t.duration_s() / f64::from(n);
+        let timing = t.timing().expect("a move has a timing");
+        let jmax = if timing.jerk_s > 0.0 {
+            timing.peak_acceleration_m_per_s2 / timing.jerk_s
+        } else {
+            0.0
+        };
+        // The trapezoidal rule is exact to dt³·j/12, and to dt²·a across an acceleration step.
+        let tolerance = cfg.max_acceleration_m_per_s2 * dt * dt + jmax * dt.powi(3) + 1e-12;
+        let mut prev = t.sample(0.0);
+        for i in 1..=n {
+            let s = t.sample(dt * f64::from(i));
+            assert!(
+                s.velocity_m_per_s.abs() <= cfg.max_velocity_m_per_s * (1.0 + 1e-9),
+                "vmax exceeded"
+            );
+            assert!(
+                s.acceleration_m_per_s2.abs() <= cfg.max_acceleration_m_per_s2 * (1.0 + 1e-9),
+                "amax exceeded"
+            );
+            assert!(
+                (s.position_m - prev.position_m).abs() < 100.0 * dt,
+                "position jumps"
+            );
+            // Speed integrates to position within the trapezoidal rule's error.
+            let dp = (s.velocity_m_per_s + prev.velocity_m_per_s) / 2.0 * dt;
+            assert!(
+                (s.position_m - prev.position_m - dp).abs() < tolerance,
+                "speed is not d/dt position"
+            );
+            prev = s;
+        }
+        let end = t.sample(t.duration_s() - 1e-12);
+        assert_relative_eq!(end.position_m, cfg.stroke_m, epsilon = 1e-9);
+        assert!(end.velocity_m_per_s.abs() < 1e-6, "must end at rest");
+    }
+
+    #[test]
+    fn bang_bang_acceleration_triangular_matches_closed_form() {
+        // 0.9 m at 4 m/s² without reaching 2 m/s: T = 2√(d/a).
+        let cfg = config(Profile::BangBangAcceleration, 0.9, 2.0, 4.0, 0.0);
+        let t = Trajectory::new(&cfg);
+        assert_relative_eq!(
+            t.duration_s(),
+            2.0 * (0.9_f64 / 4.0).sqrt(),
+            max_relative = 1e-12
+        );
+        assert_consistent(&t, &cfg);
+    }
+
+    #[test]
+    fn bang_bang_acceleration_trapezoidal_matches_closed_form() {
+        // T = d/v + v/a when vmax is reached.
+        let cfg = config(Profile::BangBangAcceleration, 3.0, 2.0, 4.0, 0.0);
+        let t = Trajectory::new(&cfg);
+        assert_relative_eq!(t.duration_s(), 3.0 / 2.0 + 2.0 / 4.0, max_relative = 1e-12);
+        assert_consistent(&t, &cfg);
+    }
+
+    #[test]
+    fn bang_bang_jerk_covers_every_case() {
+        let cases = [
+            // (stroke, vmax, amax, Tj, expected duration)
+            (3.0, 2.0, 4.0, 0.08, 3.0 / 2.0 + 2.0 / 4.0 + 0.08), // both limits: T = d/v + v/a + Tj
+            (3.0, 0.2, 4.0, 0.08, 3.0 / 0.2 + 2.0 * 0.08), // vmax only: A = v/Tj, T = d/v + 2Tj
+            (0.9, 2.0, 4.0, 0.08, f64::NAN),               // amax only
+            (0.01, 2.0, 4.0, 0.08, 4.0 * 0.08),            // neither: T = 4Tj
+        ];
+        for (stroke, vmax, amax, tj, expected) in cases {
+            let cfg = config(Profile::BangBangJerk, stroke, vmax, amax, tj);
+            let t = Trajectory::new(&cfg);
+            if expected.is_finite() {
+                assert_relative_eq!(t.duration_s(), expected, max_relative = 1e-12);
+            }
+            assert_consistent(&t, &cfg);
+        }
+    }
+
+    #[test]
+    fn jerk_profile_amax_only_closed_form() {
+        // d = a(Tj + Ta)(2Tj + Ta), T = 4Tj + 2Ta.
+        let (d, a, tj) = (0.9_f64, 4.0_f64, 0.08_f64);
+        let t = Trajectory::new(&config(Profile::BangBangJerk, d, 2.0, a, tj));
+        let timing = t.timing().expect("a move has a timing");
+        let ta = timing.acceleration_s;
+        assert_relative_eq!(a * (tj + ta) * (2.0 * tj + ta), d, max_relative = 1e-12);
+        assert_relative_eq!(timing.peak_acceleration_m_per_s2, a, max_relative = 1e-12);
+        assert!(
+            timing.peak_velocity_m_per_s < 2.0,
+            "vmax must not be reached"
+        );
+    }
+
+    #[test]
+    fn negative_stroke_mirrors_positive() {
+        let pos = Trajectory::new(&config(Profile::BangBangJerk, 0.9, 2.0, 4.0, 0.08));
+        let neg = Trajectory::new(&config(Profile::BangBangJerk, -0.9, 2.0, 4.0, 0.08));
+        for i in 0..100 {
+            let ti = f64::from(i) * 0.012;
+            assert_relative_eq!(
+                pos.sample(ti).position_m,
+                -neg.sample(ti).position_m,
+                epsilon = 1e-12
+            );
+        }
+    }
+
+    #[test]
+    fn zero_jerk_time_is_bang_bang_acceleration() {
+        let a = Trajectory::new(&config(Profile::BangBangAcceleration, 0.9, 2.0, 4.0, 0.0));
+        let j = Trajectory::new(&config(Profile::BangBangJerk, 0.9, 2.0, 4.0, 0.0));
+        assert_relative_eq!(a.duration_s(), j.duration_s(), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn step_is_on_target_at_once() {
+        let t = Trajectory::new(&config(Profile::Step, 0.01, 2.0, 4.0, 0.0));
+        assert_relative_eq!(t.sample(0.0).position_m, 0.01);
+        assert_relative_eq!(t.sample(-1e-3).position_m, 0.0);
+    }
+}

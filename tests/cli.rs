@@ -1,0 +1,96 @@
+//! The command line, run as a user would: exit codes, JSON keys, CSV header, one-line errors.
+
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pfc-workbench"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn simulate_json_has_metrics_named_with_units() {
+    let o = run(&["simulate", "cascaded_pfc", "--json", "--repeat", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    for key in [
+        "cycle_time_s",
+        "motor_overshoot_m",
+        "load_residual_vibration_m",
+        "peak_current_a",
+        "wall_time_per_run_s",
+    ] {
+        assert!(v.get(key).is_some(), "key {key} in {v}");
+    }
+    assert_eq!(v["strategy"], "cascaded_pfc", "names the strategy");
+}
+
+#[test]
+fn simulate_writes_csv_with_header() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("t.csv");
+    let o = run(&[
+        "simulate",
+        "presets/pfc.ron",
+        "--set",
+        "plant.m2_kg=32",
+        "--csv",
+        csv.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    let header = text.lines().next().expect("header");
+    for column in [
+        "t_s",
+        "ref_pos_m",
+        "motor_pos_m",
+        "load_pos_m",
+        "motor_vel_m_s",
+        "load_vel_m_s",
+        "current_a",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == column),
+            "column {column} in {header}"
+        );
+    }
+    assert!(text.lines().count() > 1000, "one row per sample");
+}
+
+#[test]
+fn bad_override_exits_2_with_one_line() {
+    let o = run(&["simulate", "pfc", "--set", "plant.m1_kg=-1"]);
+    assert_eq!(o.status.code(), Some(2), "bad input is exit code 2");
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(err.contains("plant.m1_kg = -1 is out of range"), "{err}");
+}
+
+#[test]
+fn missing_file_exits_2() {
+    let o = run(&["simulate", "no/such/file.ron"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no/such/file.ron"), "names the file");
+}
+
+#[test]
+fn compare_prints_the_papers_tables() {
+    let o = run(&["compare", "--markdown"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("Table 1") && text.contains("Cycle time (%)"),
+        "{text}"
+    );
+    let csv = stdout(&run(&["compare", "pfc", "--csv"]));
+    assert_eq!(csv.lines().count(), 17, "header and 16 runs");
+}

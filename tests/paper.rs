@@ -1,0 +1,237 @@
+//! The paper's qualitative results (section 5, Tables 1 and 2) on the default scenario, and the
+//! behaviour of the strategies under saturation, friction and load.
+
+use pfc_workbench::engine::compare::Comparison;
+use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::presets;
+use pfc_workbench::engine::scenario::{CheckedScenario, Scenario};
+use pfc_workbench::engine::sim::simulate_strategy;
+use pfc_workbench::engine::trajectory::Profile;
+
+fn comparison() -> Comparison {
+    Comparison::run(&presets::default_scenario().check().expect("default checks"))
+        .expect("comparison runs")
+}
+
+fn scenario(edit: impl FnOnce(&mut Scenario)) -> CheckedScenario {
+    let mut s = presets::default_scenario();
+    edit(&mut s);
+    s.check().expect("edited scenario checks")
+}
+
+#[test]
+fn pfc_and_cascaded_pfc_cut_cycle_time_by_at_least_15_pct() {
+    let c = comparison();
+    for strategy in [Strategy::Pfc, Strategy::CascadedPfc] {
+        let pct = c
+            .case(strategy, Profile::BangBangAcceleration, false)
+            .and_then(|case| case.cycle_time_pct)
+            .expect("settles");
+        assert!(
+            pct <= -15.0,
+            "{strategy:?}: cycle time {pct:+.1} % against the industrial baseline"
+        );
+    }
+}
+
+#[test]
+fn jerk_profile_cuts_cascaded_pfc_load_vibration_by_at_least_70_pct() {
+    let c = comparison();
+    for loaded in [false, true] {
+        let accel = c
+            .case(Strategy::CascadedPfc, Profile::BangBangAcceleration, loaded)
+            .expect("case");
+        let jerk = c
+            .case(Strategy::CascadedPfc, Profile::BangBangJerk, loaded)
+            .expect("case");
+        let cut =
+            1.0 - jerk.metrics.load_residual_vibration_m / accel.metrics.load_residual_vibration_m;
+        assert!(
+            cut >= 0.7,
+            "loaded {loaded}: the jerk profile cuts only {:.0} %",
+            100.0 * cut
+        );
+        let against_baseline = jerk.load_vibration_pct.expect("relative figure");
+        assert!(
+            against_baseline <= -70.0,
+            "loaded {loaded}: {against_baseline:+.0} % against the baseline"
+        );
+    }
+}
+
+#[test]
+fn global_pfc_stops_short_under_dry_friction_and_more_so_with_more_friction() {
+    let c = comparison();
+    for profile in [Profile::BangBangAcceleration, Profile::BangBangJerk] {
+        let pfc = c
+            .case(Strategy::Pfc, profile, false)
+            .expect("case")
+            .metrics
+            .static_error_m;
+        let cascaded = c
+            .case(Strategy::CascadedPfc, profile, false)
+            .expect("case")
+            .metrics
+            .static_error_m;
+        assert!(
+            pfc > 0.0,
+            "{profile:?}: PFC must stop short of the target, static error {pfc}"
+        );
+        assert!(
+            pfc.abs() >= 10.0 * cascaded.abs(),
+            "{profile:?}: PFC {pfc} m vs cascaded {cascaded} m"
+        );
+    }
+    let static_error = |fc: f64| {
+        let s = scenario(|s| s.plant.dry_friction_n = fc);
+        simulate_strategy(&s, Strategy::Pfc)
+            .expect("runs")
+            .metrics
+            .static_error_m
+    };
+    let errors: Vec<f64> = [0.0, 1.0, 2.0, 4.0]
+        .iter()
+        .map(|&fc| static_error(fc))
+        .collect();
+    assert!(
+        errors[0].abs() < 1e-5,
+        "no friction, no static error: {}",
+        errors[0]
+    );
+    assert!(
+        errors.windows(2).all(|w| w[1] > w[0]),
+        "static error grows with friction: {errors:?}"
+    );
+}
+
+#[test]
+fn composite_pfc_is_not_faster_than_pfc() {
+    let c = comparison();
+    for profile in [Profile::BangBangAcceleration, Profile::BangBangJerk] {
+        let pfc = c
+            .case(Strategy::Pfc, profile, false)
+            .and_then(|c| c.metrics.cycle_time_s)
+            .expect("settles");
+        let composite = c
+            .case(Strategy::CompositePfc, profile, false)
+            .and_then(|c| c.metrics.cycle_time_s)
+            .expect("settles");
+        assert!(
+            composite >= pfc,
+            "{profile:?}: composite {composite} s vs PFC {pfc} s"
+        );
+    }
+}
+
+#[test]
+fn perfect_motor_tracking_without_jerk_leaves_the_load_ringing() {
+    // Fig. 10: cascaded PFC tracks the motor well, yet with bang-bang acceleration the load rings
+    // about as much as under industrial control; the jerk profile removes it.
+    let c = comparison();
+    let casc = c
+        .case(Strategy::CascadedPfc, Profile::BangBangAcceleration, false)
+        .expect("case");
+    let ind = c
+        .case(Strategy::Industrial, Profile::BangBangAcceleration, false)
+        .expect("case");
+    assert!(
+        casc.metrics.max_tracking_error_m < 0.1 * ind.metrics.max_tracking_error_m,
+        "cascaded PFC tracks far better"
+    );
+    assert!(
+        casc.metrics.load_residual_vibration_m > 0.2 * ind.metrics.load_residual_vibration_m,
+        "but the load still rings: {} vs {}",
+        casc.metrics.load_residual_vibration_m,
+        ind.metrics.load_residual_vibration_m
+    );
+}
+
+#[test]
+fn comparison_has_sixteen_runs_and_a_zero_baseline() {
+    let c = comparison();
+    assert_eq!(c.cases.len(), 16, "4 strategies × 2 profiles × 2 loads");
+    for loaded in [false, true] {
+        let base = c
+            .case(Strategy::Industrial, Profile::BangBangAcceleration, loaded)
+            .expect("baseline");
+        assert_eq!(
+            base.cycle_time_pct,
+            Some(0.0),
+            "the baseline is 0 % against itself"
+        );
+    }
+    let markdown = c.to_markdown();
+    assert!(
+        markdown.contains("Table 1") && markdown.contains("Table 2"),
+        "both tables are printed"
+    );
+}
+
+#[test]
+fn saturated_inner_loop_does_not_wind_up_the_cascade() {
+    // A 0.1 m step with the current limited to a third of what it asks: long saturation.
+    for strategy in [Strategy::CascadedPfc, Strategy::Industrial] {
+        let s = scenario(|s| {
+            s.trajectory.profile = Profile::Step;
+            s.trajectory.stroke_m = 0.1;
+            s.plant.current_limit_a = 10.0;
+        });
+        let m = simulate_strategy(&s, strategy).expect("runs").metrics;
+        assert!(
+            m.time_at_current_limit_s > 0.1,
+            "{strategy:?} saturates: {} s",
+            m.time_at_current_limit_s
+        );
+        assert!(
+            m.motor_overshoot_m < 0.01,
+            "{strategy:?}: overshoot {} m after saturation",
+            m.motor_overshoot_m
+        );
+        assert!(
+            m.cycle_time_s.is_some_and(|t| t < 1.0),
+            "{strategy:?} settles within 1 s: {:?}",
+            m.cycle_time_s
+        );
+    }
+}
+
+#[test]
+fn pfc_integral_action_reduces_the_dry_friction_static_error() {
+    let without = simulate_strategy(&scenario(|_| {}), Strategy::Pfc)
+        .expect("runs")
+        .metrics
+        .static_error_m;
+    let with = simulate_strategy(
+        &scenario(|s| s.tuning.pfc.integral_gain = 100.0),
+        Strategy::Pfc,
+    )
+    .expect("runs")
+    .metrics
+    .static_error_m;
+    assert!(
+        with.abs() < 0.5 * without.abs(),
+        "integral {with} m vs none {without} m"
+    );
+}
+
+#[test]
+fn unstable_tuning_is_reported_as_diverged_not_nan() {
+    let s = scenario(|s| {
+        s.strategy = Strategy::Industrial;
+        s.tuning.industrial.kv_a_per_m_per_s = 1e5;
+        s.plant.current_limit_a = 1e5;
+    });
+    let r = simulate_strategy(&s, Strategy::Industrial).expect("runs");
+    assert!(
+        r.metrics.diverged_at_s.is_some(),
+        "a speed gain of 1e5 A/(m/s) must diverge"
+    );
+    assert!(
+        r.metrics.cycle_time_s.is_none(),
+        "a diverged run has no cycle time"
+    );
+    assert!(
+        r.traces.motor_pos_m.iter().all(|x| x.is_finite()),
+        "no NaN in the traces"
+    );
+}

@@ -1,0 +1,180 @@
+//! Scenario files: presets round-trip, bad files are refused with the field, saves are atomic.
+
+use std::path::Path;
+
+use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::error::ScenarioError;
+use pfc_workbench::engine::presets;
+use pfc_workbench::engine::scenario::Scenario;
+
+#[test]
+fn every_preset_file_parses_checks_and_saves_back_identically() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("presets");
+    let mut count = 0;
+    for entry in std::fs::read_dir(dir).expect("presets/ exists") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "ron") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("readable");
+        let scenario =
+            Scenario::from_ron(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(
+            scenario.get().to_ron(),
+            text,
+            "{} must save back identically",
+            path.display()
+        );
+        count += 1;
+    }
+    assert!(count >= 4, "one preset per strategy");
+}
+
+#[test]
+fn builtin_presets_match_the_files_and_their_strategy() {
+    for strategy in Strategy::ALL {
+        let preset = presets::for_strategy(strategy).expect("built in");
+        assert_eq!(
+            preset.get().strategy,
+            strategy,
+            "{} preset runs its strategy",
+            strategy.key()
+        );
+    }
+}
+
+#[test]
+fn save_then_load_gives_the_same_scenario() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("s.ron");
+    let mut s = presets::default_scenario();
+    s.plant.m2_kg = 23.5;
+    s.plant.encoder_resolution_m = Some(1e-6);
+    s.tuning.pfc.coincidence =
+        pfc_workbench::engine::control::pfc::Coincidence::Samples(vec![10, 30, 90]);
+    s.save(&path).expect("saves");
+    assert_eq!(
+        Scenario::load(&path).expect("loads").get(),
+        &s,
+        "round trip"
+    );
+}
+
+fn error_of(text: &str) -> String {
+    Scenario::from_ron(text)
+        .expect_err("must be refused")
+        .to_string()
+}
+
+#[test]
+fn out_of_range_value_names_field_value_and_range() {
+    let text = presets::default_scenario()
+        .to_ron()
+        .replace("m1_kg: 30.0", "m1_kg: -2.0");
+    assert_eq!(
+        error_of(&text),
+        "plant.m1_kg = -2 is out of range (allowed: 0.1 to 10000 kg)",
+        "full message"
+    );
+}
+
+#[test]
+fn unknown_field_is_refused_with_its_name_and_position() {
+    let text = presets::default_scenario()
+        .to_ron()
+        .replace("m1_kg: 30.0", "m1_kg: 30.0,\n        mass_3_kg: 1.0");
+    let msg = error_of(&text);
+    assert!(
+        msg.contains("mass_3_kg") && msg.contains(':'),
+        "names the field and where: {msg}"
+    );
+}
+
+#[test]
+fn malformed_syntax_gives_line_and_column() {
+    let msg = error_of("(version: 1, plant: (m1_kg: ))");
+    assert!(
+        msg.starts_with("cannot read scenario: 1:"),
+        "line:column first: {msg}"
+    );
+}
+
+#[test]
+fn other_format_version_is_refused() {
+    assert!(
+        matches!(
+            Scenario::from_ron("(version: 7)"),
+            Err(ScenarioError::Version {
+                found: 7,
+                supported: 1
+            })
+        ),
+        "version 7 is not this build's"
+    );
+}
+
+#[test]
+fn inconsistent_pfc_tuning_is_refused_with_the_field() {
+    let mut s = presets::default_scenario();
+    s.tuning.cascaded.speed.base_functions = 3;
+    s.tuning.cascaded.speed.coincidence =
+        pfc_workbench::engine::control::pfc::Coincidence::Samples(vec![5, 10]);
+    let msg = s
+        .check()
+        .expect_err("3 base functions on 2 points")
+        .to_string();
+    assert!(
+        msg.starts_with("tuning.cascaded.speed.base_functions = 3"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn failed_save_leaves_the_old_file_intact() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("keep.ron");
+    std::fs::write(&path, "old contents").expect("write");
+    // Block the temporary file's name with a directory so that the write fails.
+    std::fs::create_dir(
+        dir.path()
+            .join(format!(".keep.ron.tmp-{}", std::process::id())),
+    )
+    .expect("mkdir");
+    let err = presets::default_scenario()
+        .save(&path)
+        .expect_err("cannot write the temporary file");
+    assert!(
+        matches!(err, ScenarioError::Io { .. }),
+        "an I/O error: {err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&path).expect("read"),
+        "old contents",
+        "old file untouched"
+    );
+}
+
+#[test]
+fn set_overrides_fields_by_path() {
+    let mut s = presets::default_scenario();
+    s.set("plant.m2_kg=32").expect("number");
+    s.set("strategy=Industrial").expect("enum");
+    s.set("plant.encoder_resolution_m=1e-6").expect("option");
+    s.set("trajectory.profile=BangBangAcceleration")
+        .expect("enum");
+    assert_eq!(
+        (s.plant.m2_kg, s.strategy),
+        (32.0, Strategy::Industrial),
+        "applied"
+    );
+    assert_eq!(s.plant.encoder_resolution_m, Some(1e-6), "option set");
+    let err = s
+        .set("plant.mass=3")
+        .expect_err("no such field")
+        .to_string();
+    assert!(
+        err.contains("plant.mass") && err.contains("mass"),
+        "names the path: {err}"
+    );
+    assert!(s.set("plant.m2_kg=heavy").is_err(), "a string is no mass");
+}
