@@ -4,7 +4,7 @@
 //! overrides, calls the engine and prints. Bad input ends with exit code 2 and one line naming
 //! what is wrong.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
@@ -12,6 +12,10 @@ use clap::{Args, Parser, Subcommand};
 use crate::engine::compare::Comparison;
 use crate::engine::control::strategy::Designs;
 use crate::engine::error::ScenarioError;
+use crate::engine::expect;
+use crate::engine::export::DriveTable;
+use crate::engine::identify::fit_rigid_model;
+use crate::engine::measured::{self, Column, ColumnMapping, Unit};
 use crate::engine::metrics::Metrics;
 use crate::engine::presets;
 use crate::engine::scenario::{CheckedScenario, Scenario, write_atomically};
@@ -72,11 +76,228 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Re-simulate scenario files that carry expected metrics; exit code 1 when one moved.
+    Check {
+        /// A scenario file, or a folder whose `.ron` files are all checked.
+        path: PathBuf,
+        /// Rewrite each file's expected values from this run (tolerances kept).
+        #[arg(long)]
+        bless: bool,
+    },
+    /// Print every strategy's tuning in drive terms (gains per sample, model matrices).
+    Export {
+        #[command(flatten)]
+        /// Scenario and overrides.
+        scenario: ScenarioArgs,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = ExportFormat::Markdown)]
+        format: ExportFormat,
+    },
+    /// Fit the rigid model (mass, viscous and dry friction) to a recorded move that starts at rest.
+    Identify {
+        /// A CSV file with a header: time, motor position and current (a scope export, or
+        /// `simulate --csv`).
+        trace: PathBuf,
+        /// The motor's force constant [N/A].
+        #[arg(long, default_value_t = 20.0)]
+        force_constant_n_per_a: f64,
+        /// The encoder count [m] (0 for exact positions), for the direction's dead band.
+        #[arg(long, default_value_t = 0.0)]
+        count_m: f64,
+        /// Do not fit dry friction.
+        #[arg(long)]
+        no_dry_friction: bool,
+        /// Time column as NAME[:UNIT] (UNIT: s, ms, us); guessed from the header by default.
+        #[arg(long)]
+        time: Option<String>,
+        /// Motor position column as NAME[:UNIT] (m, mm, um).
+        #[arg(long)]
+        position: Option<String>,
+        /// Current column as NAME[:UNIT] (A, mA).
+        #[arg(long)]
+        current: Option<String>,
+        /// Write the fitted mass and viscous friction into this scenario file's controller model.
+        #[arg(long)]
+        apply: Option<PathBuf>,
+    },
     /// Print a built-in preset as RON, to start a scenario file from.
     Preset {
         /// industrial, pfc, cascaded_pfc or composite_pfc.
         name: String,
     },
+}
+
+/// Formats of `export`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportFormat {
+    /// A Markdown table.
+    Markdown,
+    /// CSV with a header.
+    Csv,
+    /// A C header of `static const double` constants.
+    C,
+}
+
+/// What a command printed and how the process should exit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Outcome {
+    /// Standard output.
+    pub text: String,
+    /// 0 for success, 1 for a failed check.
+    pub exit_code: u8,
+}
+
+impl From<String> for Outcome {
+    fn from(text: String) -> Self {
+        Self { text, exit_code: 0 }
+    }
+}
+
+/// The `.ron` files a `check` path names, sorted.
+fn scenario_files(path: &Path) -> Result<Vec<PathBuf>, ScenarioError> {
+    if !path.is_dir() {
+        return Ok(vec![path.to_path_buf()]);
+    }
+    let io = |e: std::io::Error| ScenarioError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(path)
+        .map_err(io)?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+fn check(path: &Path, bless: bool) -> Result<Outcome, ScenarioError> {
+    let mut lines = Vec::new();
+    let mut failed = false;
+    for file in scenario_files(path)? {
+        let scenario = Scenario::load(&file)?;
+        if bless {
+            let mut blessed = scenario.get().clone();
+            blessed.expected = expect::bless(&scenario)?;
+            blessed.save(&file)?;
+            lines.push(format!(
+                "{}: blessed {} metrics",
+                file.display(),
+                blessed.expected.len()
+            ));
+            continue;
+        }
+        let deviations = expect::verify(&scenario)?;
+        let count = scenario.get().expected.len();
+        if count == 0 {
+            lines.push(format!("{}: no expected metrics", file.display()));
+        } else if deviations.is_empty() {
+            lines.push(format!("{}: ok ({count} metrics)", file.display()));
+        } else {
+            failed = true;
+            lines.push(format!(
+                "{}: FAILED ({} of {count} metrics moved)",
+                file.display(),
+                deviations.len()
+            ));
+            lines.extend(deviations.iter().map(|d| format!("  {d}")));
+        }
+    }
+    Ok(Outcome {
+        text: lines.join("\n"),
+        exit_code: u8::from(failed),
+    })
+}
+
+/// Reads `NAME[:UNIT]`.
+fn column(spec: &str) -> Result<Column, ScenarioError> {
+    let (name, unit) = spec.split_once(':').unwrap_or((spec, "si"));
+    let unit = match unit {
+        "si" | "s" | "m" | "A" | "m/s2" => Unit::Si,
+        "ms" | "mm" | "mA" | "mm/s2" => Unit::Milli,
+        "us" | "um" | "uA" | "µs" | "µm" | "µA" => Unit::Micro,
+        "g" => Unit::Gravity,
+        other => {
+            return Err(ScenarioError::Parse {
+                message: format!(
+                    "unit `{other}` of column `{name}`: use s, ms, us, m, mm, um, A, mA or g"
+                ),
+            });
+        }
+    };
+    Ok(Column {
+        name: name.to_owned(),
+        unit,
+    })
+}
+
+/// Fits the rigid model to a CSV trace and optionally writes it into a scenario.
+fn identify(
+    trace: &Path,
+    options: (f64, f64, bool),
+    columns: [&Option<String>; 3],
+    apply: Option<&Path>,
+) -> Result<Outcome, ScenarioError> {
+    let (kf, count, dry) = options;
+    let io = |e: std::io::Error| ScenarioError::Io {
+        path: trace.display().to_string(),
+        message: e.to_string(),
+    };
+    let text = std::fs::read_to_string(trace).map_err(io)?;
+    let parse_err = |message: String| ScenarioError::Parse {
+        message: format!("{}: {message}", trace.display()),
+    };
+    let (names, _) = measured::header(&text).map_err(|e| parse_err(e.to_string()))?;
+    let mut mapping = ColumnMapping::guess(&names).unwrap_or(ColumnMapping {
+        time: Column::si("t_s"),
+        motor_position: Column::si("motor_pos_m"),
+        current: Some(Column::si("current_a")),
+        load_position: None,
+        load_acceleration: None,
+    });
+    if let Some(spec) = columns[0] {
+        mapping.time = column(spec)?;
+    }
+    if let Some(spec) = columns[1] {
+        mapping.motor_position = column(spec)?;
+    }
+    if let Some(spec) = columns[2] {
+        mapping.current = Some(column(spec)?);
+    }
+    let record = measured::parse(&text, &mapping).map_err(|e| parse_err(e.to_string()))?;
+    let current = record
+        .current_a
+        .as_ref()
+        .ok_or_else(|| parse_err("no current column: name it with --current".to_owned()))?;
+    let fit = fit_rigid_model(&record.t_s, &record.motor_pos_m, current, kf, count, dry)
+        .map_err(|e| parse_err(e.to_string()))?;
+    let mut lines = vec![
+        format!("mass                {:.4} kg", fit.mass_kg),
+        format!(
+            "viscous friction    {:.4} N·s/m",
+            fit.viscous_friction_n_s_per_m
+        ),
+    ];
+    if let Some(fc) = fit.dry_friction_n {
+        lines.push(format!("dry friction        {fc:.4} N"));
+    }
+    lines.push(format!(
+        "relative residual   {:.3e} (of kf·∬i over {} samples)",
+        fit.relative_residual, fit.samples_used
+    ));
+    if let Some(path) = apply {
+        let mut scenario = Scenario::load(path)?.get().clone();
+        scenario.model.mass_kg = fit.mass_kg;
+        scenario.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.max(0.0);
+        scenario.check()?;
+        scenario.save(path)?;
+        lines.push(format!(
+            "applied to the controller model of {}",
+            path.display()
+        ));
+    }
+    Ok(lines.join("\n").into())
 }
 
 /// Loads `name_or_path` and applies the overrides in order.
@@ -176,8 +397,8 @@ pub fn metrics_text(m: &Metrics) -> String {
 ///
 /// # Errors
 /// Bad input (file, override, value, tuning), as one message.
-pub fn run(command: &Command) -> Result<String, ScenarioError> {
-    match command {
+pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
+    Ok(match command {
         Command::Simulate {
             scenario,
             csv,
@@ -204,7 +425,9 @@ pub fn run(command: &Command) -> Result<String, ScenarioError> {
                         map.insert("runs".to_owned(), (*repeat).into());
                     }
                 }
-                Ok(serde_json::to_string_pretty(&value).unwrap_or_default())
+                serde_json::to_string_pretty(&value)
+                    .unwrap_or_default()
+                    .into()
             } else {
                 let mut text = format!(
                     "{} ({})\n{}\n{}",
@@ -219,7 +442,7 @@ pub fn run(command: &Command) -> Result<String, ScenarioError> {
                         t * 1e6
                     ));
                 }
-                Ok(text)
+                text.into()
             }
         }
         Command::Compare {
@@ -231,14 +454,43 @@ pub fn run(command: &Command) -> Result<String, ScenarioError> {
         } => {
             let checked = load_with_overrides(scenario, overrides)?;
             let comparison = Comparison::run(&checked)?;
-            Ok(if *json {
+            if *json {
                 serde_json::to_string_pretty(&comparison).unwrap_or_default()
             } else if *csv {
                 comparison.to_csv()
             } else {
                 comparison.to_markdown()
-            })
+            }
+            .into()
         }
-        Command::Preset { name } => Ok(presets::builtin(name)?.get().to_ron()),
-    }
+        Command::Check { path, bless } => check(path, *bless)?,
+        Command::Export { scenario, format } => {
+            let table = DriveTable::new(&load_with_overrides(
+                &scenario.scenario,
+                &scenario.overrides,
+            )?)?;
+            match format {
+                ExportFormat::Markdown => table.to_markdown(),
+                ExportFormat::Csv => table.to_csv(),
+                ExportFormat::C => table.to_c_header(),
+            }
+            .into()
+        }
+        Command::Identify {
+            trace,
+            force_constant_n_per_a,
+            count_m,
+            no_dry_friction,
+            time,
+            position,
+            current,
+            apply,
+        } => identify(
+            trace,
+            (*force_constant_n_per_a, *count_m, !*no_dry_friction),
+            [time, position, current],
+            apply.as_deref(),
+        )?,
+        Command::Preset { name } => presets::builtin(name)?.get().to_ron().into(),
+    })
 }

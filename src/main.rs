@@ -11,9 +11,9 @@ fn main() -> ExitCode {
         return open_window();
     };
     match run(&command) {
-        Ok(text) => {
-            println!("{}", text.trim_end());
-            ExitCode::SUCCESS
+        Ok(outcome) => {
+            println!("{}", outcome.text.trim_end());
+            ExitCode::from(outcome.exit_code)
         }
         Err(e) => {
             eprintln!("error: {e}");

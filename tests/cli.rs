@@ -94,3 +94,117 @@ fn compare_prints_the_papers_tables() {
     let csv = stdout(&run(&["compare", "pfc", "--csv"]));
     assert_eq!(csv.lines().count(), 17, "header and 16 runs");
 }
+
+#[test]
+fn check_passes_on_the_presets_and_fails_when_a_metric_moves() {
+    let o = run(&["check", "presets"]);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(
+        stdout(&o).matches(": ok (").count(),
+        4,
+        "every preset carries expectations: {}",
+        stdout(&o)
+    );
+
+    let dir = tempfile::tempdir().expect("tempdir");
+    let moved = dir.path().join("moved.ron");
+    let text = std::fs::read_to_string("presets/cascaded_pfc.ron").expect("preset");
+    std::fs::write(&moved, text.replace("m2_kg: 20.0", "m2_kg: 26.0")).expect("write");
+    let o = run(&["check", moved.to_str().expect("utf-8")]);
+    assert_eq!(o.status.code(), Some(1), "a moved metric fails the check");
+    assert!(
+        stdout(&o).contains("FAILED") && stdout(&o).contains("expected"),
+        "{}",
+        stdout(&o)
+    );
+
+    let o = run(&["check", "--bless", moved.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        run(&["check", moved.to_str().expect("utf-8")])
+            .status
+            .success(),
+        "blessed values pass"
+    );
+}
+
+#[test]
+fn export_c_header_compiles_and_names_the_pfc_gains() {
+    let o = run(&["export", "cascaded_pfc", "--format", "c"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let header = stdout(&o);
+    for name in [
+        "PFCWB_CASCADED_PFC_POSITION_K0",
+        "PFCWB_CASCADED_PFC_SPEED_ALPHA",
+        "PFCWB_INDUSTRIAL_SPEED_KV",
+        "PFCWB_PFC_GLOBAL_VX_1",
+    ] {
+        assert!(header.contains(name), "{name} exported");
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("p.h");
+    std::fs::write(&path, &header).expect("write");
+    if let Ok(cc) = Command::new("cc")
+        .args([
+            "-fsyntax-only",
+            "-Wall",
+            "-Werror",
+            "-Wno-unused-const-variable",
+            "-x",
+            "c",
+        ])
+        .arg(&path)
+        .output()
+    {
+        assert!(
+            cc.status.success(),
+            "the header must compile: {}",
+            String::from_utf8_lossy(&cc.stderr)
+        );
+    }
+    let csv = stdout(&run(&["export", "pfc", "--format", "csv"]));
+    assert!(
+        csv.starts_with("strategy,loop,parameter,value,unit,meaning"),
+        "CSV header"
+    );
+}
+
+#[test]
+fn identify_fits_a_simulated_trace_and_applies_it_to_a_scenario() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("move.csv");
+    let scenario = dir.path().join("s.ron");
+    std::fs::copy("presets/pfc.ron", &scenario).expect("copy");
+    let o = run(&[
+        "simulate",
+        "cascaded_pfc",
+        "--csv",
+        csv.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&[
+        "identify",
+        csv.to_str().expect("utf-8"),
+        "--apply",
+        scenario.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("mass                50.1"),
+        "{}",
+        stdout(&o)
+    );
+    let applied = std::fs::read_to_string(&scenario).expect("read");
+    assert!(
+        applied.contains("mass_kg: 50.1"),
+        "the model mass was written"
+    );
+    let o = run(&[
+        "identify",
+        csv.to_str().expect("utf-8"),
+        "--current",
+        "nope",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "a missing column is bad input");
+    assert!(stderr(&o).contains("`nope`"), "{}", stderr(&o));
+}

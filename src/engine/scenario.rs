@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::control::strategy::{ModelConfig, Strategy, TuningConfig};
 use super::error::{ScenarioError, check_range};
+use super::expect::{self, Expectations};
 use super::plant::PlantConfig;
 use super::trajectory::TrajectoryConfig;
 
@@ -99,6 +100,9 @@ pub struct Scenario {
     /// Sampling and scoring.
     #[serde(default)]
     pub simulation: SimulationConfig,
+    /// Expected metrics with tolerances, for `pfc-workbench check` (none by default).
+    #[serde(default, skip_serializing_if = "Expectations::is_empty")]
+    pub expected: Expectations,
 }
 
 impl Default for Scenario {
@@ -112,6 +116,7 @@ impl Default for Scenario {
             strategy: Strategy::default(),
             tuning: TuningConfig::default(),
             simulation: SimulationConfig::default(),
+            expected: Expectations::new(),
         }
     }
 }
@@ -154,6 +159,7 @@ impl Scenario {
         self.trajectory.validate("trajectory")?;
         self.tuning
             .validate("tuning", self.simulation.sample_time_s)?;
+        expect::validate(&self.expected)?;
         Ok(CheckedScenario(self.clone()))
     }
 

@@ -226,6 +226,8 @@ pub struct PfcDesign {
     pub g: SVector<f64, MAX_ORDER>,
     /// The output row `C`, padded.
     pub c: SVector<f64, MAX_ORDER>,
+    /// Number of model states (the rest of `f`, `g`, `c`, `vx` is padding).
+    pub order: usize,
     /// Sample time [s].
     pub te_s: f64,
     /// Set-point handling.
@@ -318,6 +320,7 @@ impl PfcDesign {
             f: SMatrix::zeros(),
             g: SVector::zeros(),
             c: SVector::zeros(),
+            order: n,
             te_s,
             setpoint: tuning.setpoint,
             integral_gain: tuning.integral_gain,

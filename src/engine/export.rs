@@ -1,0 +1,296 @@
+//! A tuned set in drive terms: the numbers an engineer types into a drive or pastes into a
+//! controller, per strategy, as a table (Markdown, CSV) and as C constants.
+//!
+//! Industrial cascade: `kp` [1/s], `kv` [A/(m/s)], `τv` [s], feed-forward switches. PFC loops:
+//! the per-sample law `u(n) = k0·(c(n) − yP(n)) + Σ v_j·(c(n+h_j) − c(n)) − vxᵀ·xM(n)` (or with
+//! `Σ km·c_m` for polynomial set-points), `α`, the coincidence points and the discrete model
+//! `xM(n+1) = F·xM(n) + G·u(n)`, `yM = C·xM`.
+
+use std::fmt::Write as _;
+
+use super::control::pfc::PfcDesign;
+use super::control::strategy::{Controller, Strategy};
+use super::error::ScenarioError;
+use super::scenario::CheckedScenario;
+
+/// One exported number.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriveParameter {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The loop within it (`position`, `speed`, `global`).
+    pub loop_name: &'static str,
+    /// A C identifier-friendly name, e.g. `k0`, `vx_1`, `F_0_1`.
+    pub name: String,
+    /// The value, SI.
+    pub value: f64,
+    /// Its unit.
+    pub unit: String,
+    /// What it is.
+    pub meaning: String,
+}
+
+/// The drive parameters of every strategy of a scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriveTable {
+    /// Sample time the gains are for [s].
+    pub sample_time_s: f64,
+    /// Every parameter, strategy by strategy.
+    pub parameters: Vec<DriveParameter>,
+}
+
+fn push_pfc(
+    out: &mut Vec<DriveParameter>,
+    strategy: Strategy,
+    loop_name: &'static str,
+    d: &PfcDesign,
+    units: (&str, &str),
+) {
+    let (u, y) = units;
+    let mut p = |name: String, value: f64, unit: String, meaning: &str| {
+        out.push(DriveParameter {
+            strategy,
+            loop_name,
+            name,
+            value,
+            unit,
+            meaning: meaning.to_owned(),
+        });
+    };
+    p(
+        "alpha".into(),
+        d.alpha,
+        "-".into(),
+        "reference trajectory decay per sample, exp(-3 Te/CLRT)",
+    );
+    p(
+        "k0".into(),
+        d.k0,
+        format!("{u}/{y}"),
+        "gain on the error c(n) - yP(n)",
+    );
+    for (j, (&h, v)) in d.points.iter().zip(&d.v).enumerate() {
+        p(
+            format!("h_{j}"),
+            f64::from(h),
+            "samples".into(),
+            "coincidence point",
+        );
+        p(
+            format!("v_{j}"),
+            *v,
+            format!("{u}/{y}"),
+            "gain on the set-point increment c(n+h_j) - c(n)",
+        );
+    }
+    for (m, km) in d.km.iter().enumerate() {
+        p(
+            format!("km_{}", m + 1),
+            *km,
+            format!("{u}/{y}"),
+            "gain on the set-point polynomial coefficient c_m",
+        );
+    }
+    let order = d.order;
+    for r in 0..order {
+        p(
+            format!("vx_{r}"),
+            d.vx[r],
+            format!("{u}/state"),
+            "state gain, subtracted: - vx . xM(n)",
+        );
+        p(
+            format!("G_{r}"),
+            d.g[r],
+            format!("state/{u}"),
+            "model input matrix",
+        );
+        p(
+            format!("C_{r}"),
+            d.c[r],
+            format!("{y}/state"),
+            "model output row",
+        );
+        for c in 0..order {
+            p(
+                format!("F_{r}_{c}"),
+                d.f[(r, c)],
+                "-".into(),
+                "model state transition matrix",
+            );
+        }
+    }
+}
+
+impl DriveTable {
+    /// The drive parameters of every strategy of `scenario`.
+    ///
+    /// # Errors
+    /// A PFC tuning that cannot be designed.
+    pub fn new(scenario: &CheckedScenario) -> Result<Self, ScenarioError> {
+        let s = scenario.get();
+        let te = s.simulation.sample_time_s;
+        let mut parameters = Vec::new();
+        for strategy in Strategy::ALL {
+            let controller = Controller::new(
+                strategy,
+                &s.tuning,
+                &s.model,
+                &s.plant,
+                te,
+                s.trajectory.start_m,
+            )?;
+            let designs = controller.designs();
+            let mut p =
+                |loop_name: &'static str, name: &str, value: f64, unit: &str, meaning: &str| {
+                    parameters.push(DriveParameter {
+                        strategy,
+                        loop_name,
+                        name: name.to_owned(),
+                        value,
+                        unit: unit.to_owned(),
+                        meaning: meaning.to_owned(),
+                    });
+                };
+            let flag = |b: bool| if b { 1.0 } else { 0.0 };
+            match strategy {
+                Strategy::Industrial => {
+                    let t = &s.tuning.industrial;
+                    p(
+                        "position",
+                        "kp",
+                        t.kp_per_s,
+                        "1/s",
+                        "position gain: v_ref = kp (x_ref - x)",
+                    );
+                    p(
+                        "position",
+                        "velocity_feedforward",
+                        flag(t.velocity_feedforward),
+                        "0/1",
+                        "adds the planner's speed",
+                    );
+                    p("speed", "kv", t.kv_a_per_m_per_s, "A/(m/s)", "speed gain");
+                    p(
+                        "speed",
+                        "integral_time",
+                        t.integral_time_s,
+                        "s",
+                        "speed-loop integral time",
+                    );
+                    p(
+                        "speed",
+                        "acceleration_feedforward",
+                        flag(t.acceleration_feedforward),
+                        "0/1",
+                        "adds (m a + fv v)/kf",
+                    );
+                }
+                Strategy::Pfc => {
+                    if let Some(d) = &designs.inner {
+                        push_pfc(&mut parameters, strategy, "global", d, ("A", "m"));
+                    }
+                }
+                Strategy::CompositePfc => {
+                    let t = &s.tuning.composite;
+                    p(
+                        "position",
+                        "kp",
+                        t.kp_per_s,
+                        "1/s",
+                        "position gain: v_ref = kp (x_ref - x)",
+                    );
+                    p(
+                        "position",
+                        "velocity_feedforward",
+                        flag(t.velocity_feedforward),
+                        "0/1",
+                        "adds the planner's speed",
+                    );
+                    if let Some(d) = &designs.inner {
+                        push_pfc(&mut parameters, strategy, "speed", d, ("A", "m/s"));
+                    }
+                }
+                Strategy::CascadedPfc => {
+                    if let Some(d) = &designs.outer {
+                        push_pfc(&mut parameters, strategy, "position", d, ("m/s", "m"));
+                    }
+                    if let Some(d) = &designs.inner {
+                        push_pfc(&mut parameters, strategy, "speed", d, ("A", "m/s"));
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            sample_time_s: te,
+            parameters,
+        })
+    }
+
+    /// The table as Markdown.
+    #[must_use]
+    pub fn to_markdown(&self) -> String {
+        let mut out = format!(
+            "Drive parameters at Te = {} s. PFC law per sample: u(n) = k0 (c(n) - yP(n)) + sum_j v_j (c(n+h_j) - c(n)) - vx . xM(n); model xM(n+1) = F xM(n) + G u(n).\n\n",
+            self.sample_time_s
+        );
+        out.push_str("| strategy | loop | parameter | value | unit | meaning |\n|---|---|---|---:|---|---|\n");
+        for p in &self.parameters {
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {:.9e} | {} | {} |",
+                p.strategy.key(),
+                p.loop_name,
+                p.name,
+                p.value,
+                p.unit,
+                p.meaning
+            );
+        }
+        out
+    }
+
+    /// The table as CSV with a header.
+    #[must_use]
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from("strategy,loop,parameter,value,unit,meaning\n");
+        for p in &self.parameters {
+            let _ = writeln!(
+                out,
+                "{},{},{},{:e},{},\"{}\"",
+                p.strategy.key(),
+                p.loop_name,
+                p.name,
+                p.value,
+                p.unit,
+                p.meaning
+            );
+        }
+        out
+    }
+
+    /// The parameters as C constants (`static const double PFCWB_<STRATEGY>_<LOOP>_<NAME>`),
+    /// a header that compiles as C99 and C++.
+    #[must_use]
+    pub fn to_c_header(&self) -> String {
+        let mut out = String::from(
+            "/* Drive parameters exported by pfc-workbench. SI units; see each comment. */\n#ifndef PFCWB_PARAMETERS_H\n#define PFCWB_PARAMETERS_H\n\n",
+        );
+        let _ = writeln!(
+            out,
+            "static const double PFCWB_SAMPLE_TIME_S = {:e};\n",
+            self.sample_time_s
+        );
+        for p in &self.parameters {
+            let name =
+                format!("PFCWB_{}_{}_{}", p.strategy.key(), p.loop_name, p.name).to_uppercase();
+            let _ = writeln!(
+                out,
+                "static const double {name} = {:.17e}; /* [{}] {} */",
+                p.value, p.unit, p.meaning
+            );
+        }
+        out.push_str("\n#endif /* PFCWB_PARAMETERS_H */\n");
+        out
+    }
+}
