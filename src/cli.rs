@@ -10,7 +10,7 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand};
 
 use crate::engine::compare::Comparison;
-use crate::engine::control::strategy::Designs;
+use crate::engine::control::strategy::{Designs, Strategy};
 use crate::engine::error::ScenarioError;
 use crate::engine::expect;
 use crate::engine::export::DriveTable;
@@ -20,6 +20,7 @@ use crate::engine::metrics::Metrics;
 use crate::engine::presets;
 use crate::engine::scenario::{CheckedScenario, Scenario, write_atomically};
 use crate::engine::sim::simulate;
+use crate::report;
 
 /// PFC Workbench: tune and compare PFC strategies on a flexible axis.
 #[derive(Debug, Parser)]
@@ -76,6 +77,19 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Write a report without a window: figures (SVG, PNG), scorecard and tables (Markdown,
+    /// CSV) and the scenario used.
+    Report {
+        #[command(flatten)]
+        /// Scenario and overrides.
+        scenario: ScenarioArgs,
+        /// The folder to write into (created if needed).
+        #[arg(long)]
+        out: PathBuf,
+        /// Strategies to show, comma separated (default: all four).
+        #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
+        strategies: Vec<Strategy>,
+    },
     /// Re-simulate scenario files that carry expected metrics; exit code 1 when one moved.
     Check {
         /// A scenario file, or a folder whose `.ron` files are all checked.
@@ -125,6 +139,19 @@ pub enum Command {
         /// industrial, pfc, cascaded_pfc or composite_pfc.
         name: String,
     },
+}
+
+/// A strategy by its key (`industrial`, `pfc`, `cascaded_pfc`, `composite_pfc`).
+fn parse_strategy(key: &str) -> Result<Strategy, String> {
+    Strategy::ALL
+        .into_iter()
+        .find(|s| s.key() == key)
+        .ok_or_else(|| {
+            format!(
+                "unknown strategy `{key}` (known: {})",
+                Strategy::ALL.map(Strategy::key).join(", ")
+            )
+        })
 }
 
 /// Formats of `export`.
@@ -462,6 +489,21 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
                 comparison.to_markdown()
             }
             .into()
+        }
+        Command::Report {
+            scenario,
+            out,
+            strategies,
+        } => {
+            let checked = load_with_overrides(&scenario.scenario, &scenario.overrides)?;
+            let strategies = if strategies.is_empty() {
+                Strategy::ALL.to_vec()
+            } else {
+                strategies.clone()
+            };
+            let files = report::write(&checked, &strategies, out)?;
+            let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+            format!("wrote {}", names.join(", ")).into()
         }
         Command::Check { path, bless } => check(path, *bless)?,
         Command::Export { scenario, format } => {

@@ -208,3 +208,66 @@ fn identify_fits_a_simulated_trace_and_applies_it_to_a_scenario() {
     assert_eq!(o.status.code(), Some(2), "a missing column is bad input");
     assert!(stderr(&o).contains("`nope`"), "{}", stderr(&o));
 }
+
+#[test]
+fn report_writes_figures_tables_and_the_scenario() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("report");
+    let o = run(&[
+        "report",
+        "cascaded_pfc",
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--strategies",
+        "industrial,cascaded_pfc",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in [
+        "figures.svg",
+        "figures.png",
+        "scorecard.md",
+        "scorecard.csv",
+        "tables.md",
+        "tables.csv",
+        "scenario.ron",
+    ] {
+        assert!(out.join(name).is_file(), "{name} written");
+    }
+    let svg = std::fs::read_to_string(out.join("figures.svg")).expect("svg");
+    for text in [
+        "time [s]",
+        "reference − x1 [mm]",
+        "x2 − x1 [mm]",
+        "current [A]",
+        "Industrial P/PI",
+        "Cascaded PFC",
+        "Tj 78.8 ms",
+    ] {
+        assert!(svg.contains(text), "the figure shows `{text}`");
+    }
+    let png = image::open(out.join("figures.png")).expect("a PNG");
+    assert_eq!(
+        (png.width(), png.height()),
+        pfc_workbench::report::FIGURE_SIZE,
+        "page-wide figure"
+    );
+    let rerun = run(&[
+        "simulate",
+        out.join("scenario.ron").to_str().expect("utf-8"),
+        "--json",
+    ]);
+    assert!(
+        rerun.status.success(),
+        "the report's scenario re-runs: {}",
+        stderr(&rerun)
+    );
+    let bad = run(&[
+        "report",
+        "pfc",
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--strategies",
+        "fuzzy",
+    ]);
+    assert_eq!(bad.status.code(), Some(2), "unknown strategy is bad input");
+}

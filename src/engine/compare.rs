@@ -10,7 +10,7 @@ use super::control::strategy::Strategy;
 use super::error::ScenarioError;
 use super::metrics::Metrics;
 use super::scenario::CheckedScenario;
-use super::sim::simulate_strategy;
+use super::sim::{SimResult, simulate_strategy};
 use super::trajectory::Profile;
 
 /// One run of the experiment.
@@ -38,7 +38,8 @@ pub struct Comparison {
 }
 
 /// `100·(value − reference)/reference`, `None` when either is missing or the reference is 0.
-fn relative_pct(value: Option<f64>, reference: Option<f64>) -> Option<f64> {
+#[must_use]
+pub fn relative_pct(value: Option<f64>, reference: Option<f64>) -> Option<f64> {
     match (value, reference) {
         (Some(v), Some(r)) if r.abs() > 0.0 => Some(100.0 * (v - r) / r),
         _ => None,
@@ -192,4 +193,101 @@ impl Comparison {
         }
         out
     }
+}
+
+/// One row of a scorecard: a run's metrics, relative to the industrial run of the same scenario.
+#[derive(Clone, Debug, Serialize)]
+pub struct ScoreRow {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Its metrics.
+    pub metrics: Metrics,
+    /// Cycle time against the industrial run among the same results [%].
+    pub cycle_time_pct: Option<f64>,
+    /// Load residual vibration against the same [%].
+    pub load_vibration_pct: Option<f64>,
+}
+
+/// The scorecard of runs of one scenario; the baseline is the industrial run among them, if any.
+#[must_use]
+pub fn scorecard(results: &[SimResult]) -> Vec<ScoreRow> {
+    let baseline = results
+        .iter()
+        .find(|r| r.strategy == Strategy::Industrial)
+        .map(|r| &r.metrics);
+    results
+        .iter()
+        .map(|r| ScoreRow {
+            strategy: r.strategy,
+            metrics: r.metrics.clone(),
+            cycle_time_pct: baseline
+                .and_then(|b| relative_pct(r.metrics.cycle_time_s, b.cycle_time_s)),
+            load_vibration_pct: baseline.and_then(|b| {
+                relative_pct(
+                    Some(r.metrics.load_residual_vibration_m),
+                    Some(b.load_residual_vibration_m),
+                )
+            }),
+        })
+        .collect()
+}
+
+/// A scorecard as Markdown, with the overshoot specification [m] for pass/fail.
+#[must_use]
+pub fn scorecard_markdown(rows: &[ScoreRow], overshoot_spec_m: f64) -> String {
+    let pct = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:+.0} %"));
+    let mut out = format!(
+        "| Strategy | Cycle time (s) | vs industrial | Motor overshoot (mm), spec {:.2} | Static error (mm) | Load residual vibration (mm) | vs industrial | Peak current (A) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        overshoot_spec_m * 1e3
+    );
+    for r in rows {
+        let m = &r.metrics;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {:.3} ({}) | {:.4} | {:.3} | {} | {:.1} |",
+            r.strategy.label(),
+            m.cycle_time_s
+                .map_or_else(|| "not settled".to_owned(), |t| format!("{t:.4}")),
+            pct(r.cycle_time_pct),
+            m.motor_overshoot_m * 1e3,
+            if m.overshoot_within_spec {
+                "pass"
+            } else {
+                "FAIL"
+            },
+            m.static_error_m * 1e3,
+            m.load_residual_vibration_m * 1e3,
+            pct(r.load_vibration_pct),
+            m.peak_current_a,
+        );
+    }
+    out
+}
+
+/// A scorecard as CSV with a header (SI units).
+#[must_use]
+pub fn scorecard_csv(rows: &[ScoreRow]) -> String {
+    let opt = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
+    let mut out = String::from(
+        "strategy,cycle_time_s,cycle_time_pct,motor_overshoot_m,overshoot_within_spec,static_error_m,max_tracking_error_m,load_residual_vibration_m,load_vibration_pct,peak_current_a,rms_current_a\n",
+    );
+    for r in rows {
+        let m = &r.metrics;
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            r.strategy.key(),
+            opt(m.cycle_time_s),
+            opt(r.cycle_time_pct),
+            m.motor_overshoot_m,
+            m.overshoot_within_spec,
+            m.static_error_m,
+            m.max_tracking_error_m,
+            m.load_residual_vibration_m,
+            opt(r.load_vibration_pct),
+            m.peak_current_a,
+            m.rms_current_a,
+        );
+    }
+    out
 }

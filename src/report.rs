@@ -1,0 +1,288 @@
+//! The headless report: figures (SVG and PNG), scorecard, the paper's tables and the scenario,
+//! written to a folder without a window. The command line and the GUI's export call [`write`].
+//!
+//! The figures put the motor, the load and the current side by side for the chosen strategies,
+//! each axis with its unit, a legend, and a caption naming the scenario, sized to stay legible at
+//! the width of a printed page. Text is rendered with the DejaVu Sans font shipped in `assets/`.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::engine::compare::{Comparison, scorecard, scorecard_csv, scorecard_markdown};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+use crate::engine::scenario::{CheckedScenario, write_atomically};
+use crate::engine::sim::{SimResult, simulate_all};
+
+/// The font every figure uses (DejaVu Sans, free licence, see `assets/fonts/LICENSE`).
+const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+/// The family name the figures ask plotters for.
+const FAMILY: &str = "sans-serif";
+
+/// Figure size in pixels: three panels side by side, for a page-wide figure.
+pub const FIGURE_SIZE: (u32, u32) = (1800, 620);
+
+/// The colour of each strategy, the same in the GUI and the report.
+#[must_use]
+pub fn strategy_rgb(strategy: Strategy) -> (u8, u8, u8) {
+    match strategy {
+        Strategy::Industrial => (110, 110, 110),
+        Strategy::Pfc => (31, 119, 180),
+        Strategy::CascadedPfc => (214, 39, 40),
+        Strategy::CompositePfc => (44, 160, 44),
+    }
+}
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The font is compiled in; a failure here would be a build defect the tests catch.
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+/// A two-line caption naming the scenario: name and strategies; move, masses, CLRTs, jerk time.
+#[must_use]
+pub fn caption(scenario: &CheckedScenario, strategies: &[Strategy]) -> String {
+    let s = scenario.get();
+    let t = &s.tuning;
+    let names: Vec<&str> = strategies.iter().map(|s| s.label()).collect();
+    let load = if s.plant.extra_load_on {
+        format!(" + {:.0} kg extra load", s.plant.extra_load_kg)
+    } else {
+        String::new()
+    };
+    format!(
+        "{}: {}\n{}, stroke {:.3} m, Tj {:.1} ms | m1 {:.0} kg, m2 {:.0} kg{load}, k {:.3e} N/m | CLRT PFC {:.0} ms, cascaded {:.0}/{:.0} ms, composite {:.0} ms | Te {:.2} ms",
+        s.name,
+        names.join(", "),
+        s.trajectory.profile.label(),
+        s.trajectory.stroke_m,
+        s.trajectory.jerk_time_s * 1e3,
+        s.plant.m1_kg,
+        s.plant.m2_kg,
+        s.plant.stiffness_n_per_m,
+        t.pfc.clrt_s * 1e3,
+        t.cascaded.position.clrt_s * 1e3,
+        t.cascaded.speed.clrt_s * 1e3,
+        t.composite.speed.clrt_s * 1e3,
+        s.simulation.sample_time_s * 1e3,
+    )
+}
+
+/// One panel: a title, a y label with unit, and a signal per run.
+struct Panel {
+    title: &'static str,
+    y_label: &'static str,
+    signal: fn(&SimResult, usize) -> f64,
+    band: Option<f64>,
+}
+
+fn panels(tolerance_mm: f64) -> [Panel; 3] {
+    [
+        Panel {
+            title: "Motor: tracking error",
+            y_label: "reference − x1 [mm]",
+            signal: |r, n| (r.traces.ref_pos_m[n] - r.traces.motor_pos_m[n]) * 1e3,
+            band: Some(tolerance_mm),
+        },
+        Panel {
+            title: "Load: deflection",
+            y_label: "x2 − x1 [mm]",
+            signal: |r, n| (r.traces.load_pos_m[n] - r.traces.motor_pos_m[n]) * 1e3,
+            band: None,
+        },
+        Panel {
+            title: "Current",
+            y_label: "current [A]",
+            signal: |r, n| r.traces.current_a[n],
+            band: None,
+        },
+    ]
+}
+
+type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    caption: &str,
+    results: &[SimResult],
+    tolerance_m: f64,
+) -> DrawResult<DB> {
+    root.fill(&WHITE)?;
+    let (top, body) = root.split_vertically(70);
+    for (row, line) in caption.lines().enumerate() {
+        let y = 10 + 28 * i32::try_from(row).unwrap_or(0);
+        top.draw(&Text::new(
+            line.to_owned(),
+            (20, y),
+            (FAMILY, 21).into_font().color(&BLACK),
+        ))?;
+    }
+    let t_end = results
+        .iter()
+        .filter_map(|r| r.traces.t_s.last().copied())
+        .fold(0.0_f64, f64::max)
+        .max(1e-3);
+    for (area, panel) in body
+        .split_evenly((1, 3))
+        .iter()
+        .zip(panels(tolerance_m * 1e3))
+    {
+        let values = results
+            .iter()
+            .flat_map(|r| (0..r.traces.len()).map(move |n| (panel.signal)(r, n)));
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        let (lo, hi) = if lo.is_finite() {
+            (lo, hi)
+        } else {
+            (-1.0, 1.0)
+        };
+        let pad = ((hi - lo) * 0.08).max(1e-6);
+        let mut chart = ChartBuilder::on(area)
+            .margin(14)
+            .caption(panel.title, (FAMILY, 26))
+            .x_label_area_size(56)
+            .y_label_area_size(86)
+            .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .x_desc("time [s]")
+            .y_desc(panel.y_label)
+            .label_style((FAMILY, 19))
+            .axis_desc_style((FAMILY, 21))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        if let Some(band) = panel.band {
+            for level in [band, -band] {
+                chart.draw_series(DashedLineSeries::new(
+                    [(0.0, level), (t_end, level)],
+                    8,
+                    6,
+                    RGBColor(120, 120, 120).stroke_width(1),
+                ))?;
+            }
+        }
+        for r in results {
+            let (red, green, blue) = strategy_rgb(r.strategy);
+            let color = RGBColor(red, green, blue);
+            chart
+                .draw_series(LineSeries::new(
+                    (0..r.traces.len()).map(|n| (r.traces.t_s[n], (panel.signal)(r, n))),
+                    color.stroke_width(2),
+                ))?
+                .label(r.strategy.label())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FAMILY, 19))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .draw()?;
+    }
+    root.present()
+}
+
+/// Draws the figure of `results` to an SVG and a PNG file (`stem.svg`, `stem.png`).
+///
+/// # Errors
+/// [`ScenarioError::Io`] when a file cannot be drawn or written.
+pub fn write_figures(
+    stem: &Path,
+    caption: &str,
+    results: &[SimResult],
+    tolerance_m: f64,
+) -> Result<Vec<PathBuf>, ScenarioError> {
+    register_font();
+    let svg_path = stem.with_extension("svg");
+    let png_path = stem.with_extension("png");
+    let err = |path: &Path, e: String| ScenarioError::Io {
+        path: path.display().to_string(),
+        message: e,
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, FIGURE_SIZE).into_drawing_area();
+        draw(&root, caption, results, tolerance_m).map_err(|e| err(&svg_path, e.to_string()))?;
+    }
+    write_atomically(&svg_path, svg.as_bytes())?;
+    let mut pixels = vec![0_u8; (FIGURE_SIZE.0 * FIGURE_SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, FIGURE_SIZE).into_drawing_area();
+        draw(&root, caption, results, tolerance_m).map_err(|e| err(&png_path, e.to_string()))?;
+    }
+    let image = image::RgbImage::from_raw(FIGURE_SIZE.0, FIGURE_SIZE.1, pixels)
+        .ok_or_else(|| err(&png_path, "the bitmap has the wrong size".to_owned()))?;
+    let mut png = std::io::Cursor::new(Vec::new());
+    image
+        .write_to(&mut png, image::ImageFormat::Png)
+        .map_err(|e| err(&png_path, e.to_string()))?;
+    let png = png.into_inner();
+    write_atomically(&png_path, &png)?;
+    Ok(vec![svg_path, png_path])
+}
+
+/// Writes the whole report of `scenario` for `strategies` into `dir` (created if needed):
+/// `figures.svg`, `figures.png`, `scorecard.md`, `scorecard.csv`, `tables.md`, `tables.csv` and
+/// `scenario.ron`. Returns the files written.
+///
+/// # Errors
+/// A tuning that cannot be designed, or a file that cannot be written.
+pub fn write(
+    scenario: &CheckedScenario,
+    strategies: &[Strategy],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ScenarioError> {
+    std::fs::create_dir_all(dir).map_err(|e| ScenarioError::Io {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let results: Vec<SimResult> = simulate_all(scenario, strategies)
+        .into_iter()
+        .collect::<Result<_, _>>()?;
+    let s = scenario.get();
+    let mut files = write_figures(
+        &dir.join("figures"),
+        &caption(scenario, strategies),
+        &results,
+        s.simulation.position_tolerance_m,
+    )?;
+    let rows = scorecard(&results);
+    let comparison = Comparison::run(scenario)?;
+    let outputs = [
+        (
+            "scorecard.md",
+            format!(
+                "# Scorecard\n\n{}\n\n{}",
+                caption(scenario, strategies),
+                scorecard_markdown(&rows, s.simulation.overshoot_spec_m)
+            ),
+        ),
+        ("scorecard.csv", scorecard_csv(&rows)),
+        (
+            "tables.md",
+            format!(
+                "# The paper's Tables 1 and 2 for this scenario\n\n{}",
+                comparison.to_markdown()
+            ),
+        ),
+        ("tables.csv", comparison.to_csv()),
+        ("scenario.ron", s.to_ron()),
+    ];
+    for (name, text) in outputs {
+        let path = dir.join(name);
+        write_atomically(&path, text.as_bytes())?;
+        files.push(path);
+    }
+    Ok(files)
+}
