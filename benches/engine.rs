@@ -6,6 +6,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use pfc_workbench::engine::compare::Comparison;
 use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::envelope::{self, MismatchRanges, Sampling};
 use pfc_workbench::engine::presets;
 use pfc_workbench::engine::sim::{simulate, simulate_all};
 
@@ -25,6 +26,21 @@ fn engine(c: &mut Criterion) {
     });
     c.bench_function("compare__paper_16_runs", |b| {
         b.iter(|| Comparison::run(black_box(&scenario)))
+    });
+    let ranges = MismatchRanges::default();
+    let sampling = Sampling::Random {
+        cases: 200,
+        seed: 1,
+    };
+    c.bench_function("envelope__cascaded_pfc_200_cases", |b| {
+        b.iter(|| {
+            envelope::run(
+                black_box(&scenario),
+                Strategy::CascadedPfc,
+                &ranges,
+                sampling,
+            )
+        })
     });
 }
 

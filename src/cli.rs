@@ -11,16 +11,20 @@ use clap::{Args, Parser, Subcommand};
 
 use crate::engine::compare::Comparison;
 use crate::engine::control::strategy::{Designs, Strategy};
+use crate::engine::envelope::{self, MismatchRanges, Sampling};
 use crate::engine::error::ScenarioError;
 use crate::engine::expect;
 use crate::engine::export::DriveTable;
 use crate::engine::identify::fit_rigid_model;
+use crate::engine::jerk;
 use crate::engine::measured::{self, Column, ColumnMapping, Unit};
 use crate::engine::metrics::Metrics;
 use crate::engine::presets;
 use crate::engine::scenario::{CheckedScenario, Scenario, write_atomically};
 use crate::engine::sim::simulate;
+use crate::engine::sweep::{self, Axis, Shard};
 use crate::report;
+use indicatif::{ProgressBar, ProgressStyle};
 
 /// PFC Workbench: tune and compare PFC strategies on a flexible axis.
 #[derive(Debug, Parser)]
@@ -89,6 +93,51 @@ pub enum Command {
         /// Strategies to show, comma separated (default: all four).
         #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
         strategies: Vec<Strategy>,
+    },
+    /// Run a grid of scenarios in parallel and write one CSV row of metrics per grid point.
+    Sweep {
+        #[command(flatten)]
+        /// Scenario and overrides.
+        scenario: ScenarioArgs,
+        /// A swept field as PATH=START..END:STEPS (repeatable; the grid is their product).
+        #[arg(long = "vary", value_name = "PATH=START..END:STEPS", required = true)]
+        vary: Vec<String>,
+        /// Write the CSV to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only shard I of N (0-based), e.g. 2/8, for a batch scheduler.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+    },
+    /// The jerk-time designer: vibration and cycle time against Tj, and robustness to the mode frequency.
+    Jerk {
+        #[command(flatten)]
+        /// Scenario and overrides.
+        scenario: ScenarioArgs,
+        /// Sweep Tj up to this many load-mode periods.
+        #[arg(long, default_value_t = 3.0)]
+        periods: f64,
+        /// Points of the Tj sweep.
+        #[arg(long, default_value_t = 31)]
+        steps: usize,
+        /// Print JSON instead of tables.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Robustness envelope: the scenario's strategy on plant mismatches around the nominal plant.
+    Envelope {
+        #[command(flatten)]
+        /// Scenario and overrides.
+        scenario: ScenarioArgs,
+        /// Number of random cases (seeded).
+        #[arg(long, default_value_t = 200)]
+        cases: usize,
+        /// Seed of the random sampling.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Use a grid of this many values per mismatch instead (N⁵ cases).
+        #[arg(long)]
+        grid: Option<usize>,
     },
     /// Re-simulate scenario files that carry expected metrics; exit code 1 when one moved.
     Check {
@@ -376,6 +425,92 @@ pub fn figures_text(scenario: &Scenario, designs: &Designs) -> String {
     lines.join("\n")
 }
 
+/// The jerk designer's tables.
+fn jerk_text(sweep: &jerk::JerkSweep, robustness: &[jerk::FrequencyPoint]) -> String {
+    let mut lines = vec![
+        format!(
+            "{}: load-mode period {:.2} ms (cancelling Tj and its multiples marked *)",
+            sweep.strategy.label(),
+            sweep.period_s * 1e3
+        ),
+        "Tj [ms]  Tj/period  move [s]  cycle [s]    load vib. [mm]  ideal tracking [mm]".to_owned(),
+    ];
+    for p in &sweep.points {
+        let mark = if (p.period_ratio - p.period_ratio.round()).abs() < 0.02 && p.period_ratio > 0.5
+        {
+            "*"
+        } else {
+            " "
+        };
+        lines.push(format!(
+            "{:7.2}{mark} {:9.3}  {:8.4}  {:>9}  {:14.4}  {:19.5}",
+            p.jerk_time_s * 1e3,
+            p.period_ratio,
+            p.trajectory_duration_s,
+            p.cycle_time_s
+                .map_or_else(|| "-".to_owned(), |t| format!("{t:.4}")),
+            p.load_residual_vibration_m * 1e3,
+            p.ideal_residual_m * 1e3
+        ));
+    }
+    lines.push(String::new());
+    lines.push(
+        "mode frequency error [%]  jerk residual [mm]  bang-bang accel. residual [mm]  ratio [%]"
+            .to_owned(),
+    );
+    for p in robustness {
+        lines.push(format!(
+            "{:+24.1}  {:18.5}  {:30.5}  {:9.1}",
+            p.frequency_error_pct,
+            p.jerk_residual_m * 1e3,
+            p.acceleration_residual_m * 1e3,
+            100.0 * p.jerk_residual_m / p.acceleration_residual_m.max(f64::MIN_POSITIVE)
+        ));
+    }
+    lines.join("\n")
+}
+
+/// The envelope's worst case against the nominal run.
+fn envelope_text(e: &envelope::Envelope, wall_s: f64) -> String {
+    let n = &e.nominal.metrics;
+    let w = &e.worst;
+    let opt = |v: Option<f64>| v.map_or_else(|| "not settled".to_owned(), |v| format!("{v:.4} s"));
+    [
+        format!(
+            "{} cases around the nominal plant, {:.1} ms",
+            e.cases,
+            wall_s * 1e3
+        ),
+        "metric                    nominal        worst".to_owned(),
+        format!(
+            "cycle time                {:<14} {}",
+            opt(n.cycle_time_s),
+            opt(w.cycle_time_s)
+        ),
+        format!(
+            "motor overshoot [mm]      {:<14.4} {:.4}",
+            n.motor_overshoot_m * 1e3,
+            w.motor_overshoot_m * 1e3
+        ),
+        format!(
+            "|static error| [mm]       {:<14.4} {:.4}",
+            n.static_error_m.abs() * 1e3,
+            w.static_error_m * 1e3
+        ),
+        format!(
+            "load vibration [mm]       {:<14.4} {:.4}",
+            n.load_residual_vibration_m * 1e3,
+            w.load_residual_vibration_m * 1e3
+        ),
+        format!(
+            "peak current [A]          {:<14.2} {:.2}",
+            n.peak_current_a, w.peak_current_a
+        ),
+        format!("cases not settled         {}", w.unsettled_cases),
+    ]
+    .join("\n")
+}
+
 /// Metrics as text, one per line with units.
 #[must_use]
 pub fn metrics_text(m: &Metrics) -> String {
@@ -504,6 +639,86 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
             let files = report::write(&checked, &strategies, out)?;
             let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
             format!("wrote {}", names.join(", ")).into()
+        }
+        Command::Sweep {
+            scenario,
+            vary,
+            out,
+            shard,
+        } => {
+            let base = load_with_overrides(&scenario.scenario, &scenario.overrides)?
+                .get()
+                .clone();
+            let axes: Vec<Axis> = vary.iter().map(|v| v.parse()).collect::<Result<_, _>>()?;
+            sweep::validate_axes(&base, &axes)?;
+            let shard: Shard = shard
+                .as_deref()
+                .map(str::parse)
+                .transpose()?
+                .unwrap_or_default();
+            let total = sweep::shard_range(sweep::grid_len(&axes), shard).len();
+            let bar = ProgressBar::new(total as u64).with_style(
+                ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} points, {elapsed} elapsed, eta {eta}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            let rows = sweep::run(&base, &axes, shard, &|done| bar.set_position(done as u64));
+            bar.finish_and_clear();
+            let csv = sweep::to_csv(&axes, &rows);
+            let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
+            match out {
+                Some(path) => {
+                    write_atomically(path, csv.as_bytes())?;
+                    format!(
+                        "wrote {} rows to {} ({failed} points refused)",
+                        rows.len(),
+                        path.display()
+                    )
+                    .into()
+                }
+                None => csv.into(),
+            }
+        }
+        Command::Jerk {
+            scenario,
+            periods,
+            steps,
+            json,
+        } => {
+            let checked = load_with_overrides(&scenario.scenario, &scenario.overrides)?;
+            let sweep = jerk::sweep(&checked, checked.get().strategy, *periods, *steps)?;
+            let robustness = jerk::frequency_robustness(&checked, 30.0, 13);
+            if *json {
+                serde_json::json!({ "tj_sweep": sweep, "frequency_robustness": robustness })
+                    .to_string()
+                    .into()
+            } else {
+                jerk_text(&sweep, &robustness).into()
+            }
+        }
+        Command::Envelope {
+            scenario,
+            cases,
+            seed,
+            grid,
+        } => {
+            let checked = load_with_overrides(&scenario.scenario, &scenario.overrides)?;
+            let sampling = grid.map_or(
+                Sampling::Random {
+                    cases: *cases,
+                    seed: *seed,
+                },
+                |n| Sampling::Grid { per_axis: n },
+            );
+            let started = Instant::now();
+            let e = envelope::run(
+                &checked,
+                checked.get().strategy,
+                &MismatchRanges::default(),
+                sampling,
+            )?;
+            envelope_text(&e, started.elapsed().as_secs_f64()).into()
         }
         Command::Check { path, bless } => check(path, *bless)?,
         Command::Export { scenario, format } => {

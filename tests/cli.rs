@@ -271,3 +271,69 @@ fn report_writes_figures_tables_and_the_scenario() {
     ]);
     assert_eq!(bad.status.code(), Some(2), "unknown strategy is bad input");
 }
+
+#[test]
+fn sweep_writes_one_row_per_grid_point_and_shards_split_the_grid() {
+    let full = run(&[
+        "sweep",
+        "cascaded_pfc",
+        "--vary",
+        "plant.m2_kg=15..35:3",
+        "--vary",
+        "tuning.cascaded.speed.clrt_s=0.04..0.08:2",
+    ]);
+    assert!(full.status.success(), "{}", stderr(&full));
+    let text = stdout(&full);
+    let header = text.lines().next().expect("header");
+    assert!(
+        header.starts_with("index,plant.m2_kg,tuning.cascaded.speed.clrt_s,")
+            && header.contains("cycle_time_s"),
+        "{header}"
+    );
+    assert_eq!(text.lines().count(), 1 + 6, "3 × 2 points");
+    let mut from_shards: Vec<String> = Vec::new();
+    for shard in ["0/2", "1/2"] {
+        let o = run(&[
+            "sweep",
+            "cascaded_pfc",
+            "--vary",
+            "plant.m2_kg=15..35:3",
+            "--vary",
+            "tuning.cascaded.speed.clrt_s=0.04..0.08:2",
+            "--shard",
+            shard,
+        ]);
+        from_shards.extend(stdout(&o).lines().skip(1).map(String::from));
+    }
+    assert_eq!(
+        from_shards,
+        text.lines().skip(1).map(String::from).collect::<Vec<_>>(),
+        "shards add up to the grid"
+    );
+    let bad = run(&["sweep", "pfc", "--vary", "plant.nothing=1..2:2"]);
+    assert_eq!(
+        bad.status.code(),
+        Some(2),
+        "an unknown path is bad input: {}",
+        stderr(&bad)
+    );
+}
+
+#[test]
+fn jerk_designer_and_envelope_print_their_tables() {
+    let o = run(&["jerk", "cascaded_pfc", "--steps", "5", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    assert_eq!(
+        v["tj_sweep"]["points"].as_array().map(Vec::len),
+        Some(5),
+        "five Tj"
+    );
+    let o = run(&["envelope", "cascaded_pfc", "--cases", "8"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("8 cases") && stdout(&o).contains("worst"),
+        "{}",
+        stdout(&o)
+    );
+}

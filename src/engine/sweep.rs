@@ -1,0 +1,271 @@
+//! Parameter sweeps: a grid over scenario fields (by their `--set` paths), run in parallel, one
+//! row of metrics per grid point. A grid can be split into shards (`i/n`) so that a batch
+//! scheduler runs it across jobs; shard `i` takes the contiguous block `[i·N/n, (i+1)·N/n)`.
+
+use std::str::FromStr;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use super::error::ScenarioError;
+use super::metrics::Metrics;
+use super::scenario::Scenario;
+use super::sim::simulate;
+
+/// One swept field: `path=start..end:steps`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// The field's path, as for `--set`.
+    pub path: String,
+    /// First value.
+    pub start: f64,
+    /// Last value.
+    pub end: f64,
+    /// Number of values (≥ 1; 1 takes `start`).
+    pub steps: usize,
+}
+
+impl Axis {
+    /// The `k`-th value of the axis.
+    #[must_use]
+    pub fn value(&self, k: usize) -> f64 {
+        if self.steps <= 1 {
+            self.start
+        } else {
+            self.start + (self.end - self.start) * k as f64 / (self.steps - 1) as f64
+        }
+    }
+}
+
+impl FromStr for Axis {
+    type Err = ScenarioError;
+
+    fn from_str(spec: &str) -> Result<Self, Self::Err> {
+        let bad = |message: &str| ScenarioError::Override {
+            path: spec.to_owned(),
+            message: message.to_owned(),
+        };
+        let (path, range) = spec
+            .split_once('=')
+            .ok_or_else(|| bad("expected path=start..end:steps"))?;
+        let (range, steps) = range
+            .split_once(':')
+            .ok_or_else(|| bad("expected :steps after the range"))?;
+        let (start, end) = range
+            .split_once("..")
+            .ok_or_else(|| bad("expected start..end"))?;
+        let number = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+        Ok(Self {
+            path: path.to_owned(),
+            start: number(start).ok_or_else(|| bad("start is not a number"))?,
+            end: number(end).ok_or_else(|| bad("end is not a number"))?,
+            steps: steps
+                .trim()
+                .parse()
+                .ok()
+                .filter(|n| (1..=100_000).contains(n))
+                .ok_or_else(|| bad("steps must be 1 to 100000"))?,
+        })
+    }
+}
+
+/// Which part of a grid this job runs: shard `index` of `count`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// 0-based index, below `count`.
+    pub index: usize,
+    /// Number of shards (≥ 1).
+    pub count: usize,
+}
+
+impl Default for Shard {
+    fn default() -> Self {
+        Self { index: 0, count: 1 }
+    }
+}
+
+impl FromStr for Shard {
+    type Err = ScenarioError;
+
+    fn from_str(spec: &str) -> Result<Self, Self::Err> {
+        let bad = || ScenarioError::Override {
+            path: format!("--shard {spec}"),
+            message: "expected i/n with 0 ≤ i < n".to_owned(),
+        };
+        let (i, n) = spec.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+/// One grid point's outcome.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// Index in the whole grid (row-major, last axis fastest).
+    pub index: usize,
+    /// The axes' values at this point.
+    pub values: Vec<f64>,
+    /// The metrics, or why this point could not run (a value out of range, a bad tuning).
+    pub outcome: Result<Metrics, ScenarioError>,
+}
+
+/// Number of points of the grid.
+#[must_use]
+pub fn grid_len(axes: &[Axis]) -> usize {
+    axes.iter().map(|a| a.steps).product()
+}
+
+/// The grid indices of `shard`.
+#[must_use]
+pub fn shard_range(total: usize, shard: Shard) -> std::ops::Range<usize> {
+    (shard.index * total / shard.count)..((shard.index + 1) * total / shard.count)
+}
+
+fn values_at(axes: &[Axis], mut index: usize) -> Vec<f64> {
+    let mut values = vec![0.0; axes.len()];
+    for (slot, axis) in values.iter_mut().zip(axes).rev() {
+        *slot = axis.value(index % axis.steps);
+        index /= axis.steps;
+    }
+    values
+}
+
+/// Checks that every axis names a numeric field of `base`.
+///
+/// # Errors
+/// The first path that is not a field.
+pub fn validate_axes(base: &Scenario, axes: &[Axis]) -> Result<(), ScenarioError> {
+    for axis in axes {
+        let mut s = base.clone();
+        s.set(&format!("{}={}", axis.path, axis.start))?;
+    }
+    Ok(())
+}
+
+/// Runs `shard` of the grid over `base` in parallel; `progress` is called with the number of
+/// points done so far (from any thread).
+#[must_use]
+pub fn run(
+    base: &Scenario,
+    axes: &[Axis],
+    shard: Shard,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Vec<Row> {
+    let done = AtomicUsize::new(0);
+    shard_range(grid_len(axes), shard)
+        .into_par_iter()
+        .map(|index| {
+            let values = values_at(axes, index);
+            let mut s = base.clone();
+            let outcome = axes
+                .iter()
+                .zip(&values)
+                .try_for_each(|(axis, v)| s.set(&format!("{}={v}", axis.path)))
+                .and_then(|()| s.check())
+                .and_then(|checked| simulate(&checked))
+                .map(|r| r.metrics);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+            Row {
+                index,
+                values,
+                outcome,
+            }
+        })
+        .collect()
+}
+
+/// The rows as CSV: the axes' paths, then the metrics (empty where a point failed, with the
+/// reason in `error`).
+#[must_use]
+pub fn to_csv(axes: &[Axis], rows: &[Row]) -> String {
+    use std::fmt::Write as _;
+    let keys = super::expect::METRIC_KEYS;
+    let mut out = String::from("index,");
+    for a in axes {
+        out.push_str(&a.path);
+        out.push(',');
+    }
+    out.push_str(&keys.join(","));
+    out.push_str(",diverged_at_s,error\n");
+    for row in rows {
+        let _ = write!(out, "{},", row.index);
+        for v in &row.values {
+            let _ = write!(out, "{v},");
+        }
+        match &row.outcome {
+            Ok(m) => {
+                let cells: Vec<String> = keys
+                    .iter()
+                    .map(|k| {
+                        super::expect::metric(m, k).map_or_else(String::new, |v| format!("{v}"))
+                    })
+                    .collect();
+                let _ = writeln!(
+                    out,
+                    "{},{},",
+                    cells.join(","),
+                    m.diverged_at_s.map_or_else(String::new, |t| format!("{t}"))
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    out,
+                    "{}\"{}\"",
+                    ",".repeat(keys.len() + 1),
+                    e.to_string().replace('"', "'")
+                );
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_and_shard_parse() {
+        let a: Axis = "plant.m2_kg=20..40:5".parse().expect("axis");
+        assert_eq!(
+            (a.start, a.end, a.steps, a.value(4)),
+            (20.0, 40.0, 5, 40.0),
+            "parsed"
+        );
+        assert!("plant.m2_kg=20..x:5".parse::<Axis>().is_err(), "bad end");
+        assert_eq!(
+            "2/3".parse::<Shard>().expect("shard"),
+            Shard { index: 2, count: 3 },
+            "parsed"
+        );
+        assert!("3/3".parse::<Shard>().is_err(), "index below count");
+    }
+
+    #[test]
+    fn shards_cover_the_grid_exactly_once() {
+        for total in [0, 1, 7, 100] {
+            let mut covered: Vec<usize> = (0..3)
+                .flat_map(|i| shard_range(total, Shard { index: i, count: 3 }))
+                .collect();
+            covered.sort_unstable();
+            assert_eq!(covered, (0..total).collect::<Vec<_>>(), "total {total}");
+        }
+    }
+
+    #[test]
+    fn grid_is_row_major() {
+        let axes = [
+            "a=0..1:2".parse().expect("a"),
+            "b=10..30:3".parse().expect("b"),
+        ];
+        assert_eq!(values_at(&axes, 0), vec![0.0, 10.0], "first");
+        assert_eq!(values_at(&axes, 1), vec![0.0, 20.0], "last axis fastest");
+        assert_eq!(values_at(&axes, 5), vec![1.0, 30.0], "last");
+    }
+}
