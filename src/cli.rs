@@ -5,10 +5,12 @@
 //! what is wrong.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 
+use crate::engine::autotune::{AutoTuneConfig, AutoTuneResult, autotune};
 use crate::engine::compare::Comparison;
 use crate::engine::control::strategy::{Designs, Strategy};
 use crate::engine::envelope::{self, MismatchRanges, Sampling};
@@ -138,6 +140,27 @@ pub enum Command {
         /// Use a grid of this many values per mismatch instead (N⁵ cases).
         #[arg(long)]
         grid: Option<usize>,
+    },
+    /// Auto-tune a strategy for the shortest cycle within the overshoot spec and a vibration bound.
+    Autotune {
+        #[command(flatten)]
+        /// Scenario and overrides.
+        scenario: ScenarioArgs,
+        /// The strategy to tune (default: the scenario's).
+        #[arg(long, value_parser = parse_strategy)]
+        strategy: Option<Strategy>,
+        /// Also tune the jerk time.
+        #[arg(long)]
+        jerk: bool,
+        /// Largest load residual vibration allowed [m].
+        #[arg(long, default_value_t = 1e-4)]
+        vibration_bound_m: f64,
+        /// Tune for the worst case over this many seeded random plant mismatches (0: nominal only).
+        #[arg(long, default_value_t = 0)]
+        robust_cases: usize,
+        /// Write the tuned scenario to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Re-simulate scenario files that carry expected metrics; exit code 1 when one moved.
     Check {
@@ -470,6 +493,34 @@ fn jerk_text(sweep: &jerk::JerkSweep, robustness: &[jerk::FrequencyPoint]) -> St
     lines.join("\n")
 }
 
+/// Before and after of an auto-tune.
+fn autotune_text(r: &AutoTuneResult, wall_s: f64) -> String {
+    let opt = |v: Option<f64>| v.map_or_else(|| "not settled".to_owned(), |v| format!("{v:.4} s"));
+    let mut lines = vec![format!(
+        "{}: {} simulations in {:.2} s (Nelder-Mead on log-parameters)",
+        r.strategy.label(),
+        r.evaluations,
+        wall_s
+    )];
+    for (path, before, after) in &r.changes {
+        lines.push(format!("  {path:<36} {before:>12.6} -> {after:.6}"));
+    }
+    for (name, s) in [("before", &r.before), ("after ", &r.after)] {
+        lines.push(format!(
+            "{name}: cycle {}, overshoot {:.4} mm, load vibration {:.4} mm, {}",
+            opt(s.cycle_time_s),
+            s.motor_overshoot_m * 1e3,
+            s.load_residual_vibration_m * 1e3,
+            if s.feasible {
+                "meets the constraints"
+            } else {
+                "violates a constraint"
+            }
+        ));
+    }
+    lines.join("\n")
+}
+
 /// The envelope's worst case against the nominal run.
 fn envelope_text(e: &envelope::Envelope, wall_s: f64) -> String {
     let n = &e.nominal.metrics;
@@ -719,6 +770,46 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
                 sampling,
             )?;
             envelope_text(&e, started.elapsed().as_secs_f64()).into()
+        }
+        Command::Autotune {
+            scenario,
+            strategy,
+            jerk,
+            vibration_bound_m,
+            robust_cases,
+            out,
+        } => {
+            let checked = load_with_overrides(&scenario.scenario, &scenario.overrides)?;
+            let strategy = strategy.unwrap_or(checked.get().strategy);
+            let config = AutoTuneConfig {
+                tune_jerk_time: *jerk,
+                vibration_bound_m: *vibration_bound_m,
+                robust: (*robust_cases > 0).then(|| {
+                    (
+                        MismatchRanges::default(),
+                        Sampling::Random {
+                            cases: *robust_cases,
+                            seed: 1,
+                        },
+                    )
+                }),
+                ..AutoTuneConfig::default()
+            };
+            let spinner = ProgressBar::new_spinner();
+            let started = Instant::now();
+            let r = autotune(
+                &checked,
+                strategy,
+                &config,
+                &|n| spinner.set_message(format!("{n} simulations")),
+                &AtomicBool::new(false),
+            )?;
+            spinner.finish_and_clear();
+            if let Some(path) = out {
+                r.tuned.check()?;
+                r.tuned.save(path)?;
+            }
+            autotune_text(&r, started.elapsed().as_secs_f64()).into()
         }
         Command::Check { path, bless } => check(path, *bless)?,
         Command::Export { scenario, format } => {

@@ -337,3 +337,29 @@ fn jerk_designer_and_envelope_print_their_tables() {
         stdout(&o)
     );
 }
+
+#[test]
+fn autotune_writes_a_tuned_scenario_that_meets_the_spec() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("tuned.ron");
+    let o = run(&[
+        "autotune",
+        "cascaded_pfc",
+        "--vibration-bound-m",
+        "1.5e-4",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("after : cycle") && stdout(&o).contains("meets the constraints"),
+        "{}",
+        stdout(&o)
+    );
+    let tuned = run(&["simulate", out.to_str().expect("utf-8"), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&tuned)).expect("JSON");
+    assert_eq!(
+        v["overshoot_within_spec"], true,
+        "the tuned set meets the 0.2 mm spec"
+    );
+}

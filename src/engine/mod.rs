@@ -1,5 +1,6 @@
 //! The simulation engine: no GUI dependency, driven alike by the GUI, the command line and the tests.
 
+pub mod autotune;
 pub mod compare;
 pub mod control;
 pub mod discrete;
