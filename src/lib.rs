@@ -19,6 +19,6 @@
 
 pub mod cli;
 pub mod engine;
-pub mod report;
 #[cfg(feature = "gui")]
 pub mod gui;
+pub mod report;

@@ -30,10 +30,10 @@ pub const FIGURE_SIZE: (u32, u32) = (1800, 620);
 #[must_use]
 pub fn strategy_rgb(strategy: Strategy) -> (u8, u8, u8) {
     match strategy {
-        Strategy::Industrial => (110, 110, 110),
-        Strategy::Pfc => (31, 119, 180),
-        Strategy::CascadedPfc => (214, 39, 40),
-        Strategy::CompositePfc => (44, 160, 44),
+        Strategy::Industrial => (214, 120, 30),
+        Strategy::Pfc => (40, 110, 210),
+        Strategy::CascadedPfc => (30, 150, 70),
+        Strategy::CompositePfc => (170, 60, 190),
     }
 }
 

@@ -1,23 +1,57 @@
 //! The desktop workbench (eframe/egui): edits a scenario, calls the engine, shows its result.
 //!
-//! A first window only; the workbench itself is issue 3.
+//! It computes no physics. The parameters panel edits a copy of the engine's
+//! [`Scenario`](crate::engine::scenario::Scenario) and returns a [`Command`]; the app runs the
+//! commands at the end of the frame, asks the engine to `check` an edit (a refused value keeps the
+//! old scenario and shows the engine's reason), and sends a changed scenario to a background
+//! worker that calls `simulate_all` on the four strategies (and the paper's comparison when its
+//! tab is open). The plots and the scorecard borrow the last result.
+//!
+//! | module | what it is |
+//! |---|---|
+//! | [`app`] | [`WorkbenchApp`], the `eframe::App`: layout, commands, undo, messages |
+//! | [`command`] | [`Command`], what panels ask for, run in one place |
+//! | [`persisted`] | [`PersistedState`], what survives a restart |
+//! | [`parameters`] | the left panel of grouped sliders with units |
+//! | [`plots`] | motor, load and current plots with a shared time axis |
+//! | [`scorecard`] | the engine's metrics and the paper's tables |
+//! | [`simulator`] | the background worker around the engine |
+//! | [`files`] | dialogs, typed paths, presets folder, CSV and PNG |
+//! | [`widgets`] | quantity sliders, colours, refusals |
 
-/// Opens the workbench window.
+pub mod app;
+pub mod command;
+pub mod files;
+pub mod parameters;
+pub mod persisted;
+pub mod plots;
+pub mod scorecard;
+pub mod simulator;
+pub mod widgets;
+
+pub use app::WorkbenchApp;
+pub use command::{Command, FileAction};
+pub use persisted::PersistedState;
+
+/// The window's title.
+pub const TITLE: &str = "PFC Workbench";
+
+/// Opens the workbench window on the embedded default scenario (or the last session's).
 ///
 /// # Errors
 /// When no window can be created.
 pub fn run() -> eframe::Result {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title(TITLE)
+            .with_app_id("pfc-workbench")
+            .with_inner_size([1600.0, 1000.0])
+            .with_min_inner_size([960.0, 640.0]),
+        ..eframe::NativeOptions::default()
+    };
     eframe::run_native(
-        "PFC Workbench",
-        eframe::NativeOptions::default(),
-        Box::new(|_cc| Ok(Box::new(Placeholder))),
+        TITLE,
+        options,
+        Box::new(|cc| Ok(Box::new(WorkbenchApp::from_creation_context(cc)))),
     )
-}
-
-struct Placeholder;
-
-impl eframe::App for Placeholder {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        ui.label("PFC Workbench: the workbench window is in progress; see `pfc-workbench --help`.");
-    }
 }

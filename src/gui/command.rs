@@ -1,0 +1,93 @@
+//! What the panels ask the workbench to do, run in one place at the end of the frame.
+//!
+//! Panels never act in the middle of layout: they return a [`Command`], and
+//! `WorkbenchApp::execute` runs it after every panel has been drawn. File dialogs are opened there
+//! only, so tests can send the path-carrying commands with temporary files instead.
+
+use std::path::PathBuf;
+
+use crate::engine::scenario::Scenario;
+
+/// Something that needs a file name, asked for by a dialog or a typed path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileAction {
+    /// Open a scenario (RON).
+    Open,
+    /// Save the scenario under a new name (RON).
+    SaveAs,
+    /// Write the visible strategies' traces as CSV.
+    ExportCsv,
+    /// Save a PNG screenshot of the window.
+    Screenshot,
+}
+
+impl FileAction {
+    /// A verb for titles and buttons.
+    #[must_use]
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::Open => "Open scenario",
+            Self::SaveAs => "Save scenario as",
+            Self::ExportCsv => "Export traces as CSV",
+            Self::Screenshot => "Save screenshot as PNG",
+        }
+    }
+
+    /// The file extension it reads or writes.
+    #[must_use]
+    pub fn extension(self) -> &'static str {
+        match self {
+            Self::Open | Self::SaveAs => "ron",
+            Self::ExportCsv => "csv",
+            Self::Screenshot => "png",
+        }
+    }
+
+    /// The command that performs the action on `path`.
+    pub fn with_path(self, path: PathBuf) -> Command {
+        match self {
+            Self::Open => Command::Open(path),
+            Self::SaveAs => Command::SaveAs(path),
+            Self::ExportCsv => Command::ExportCsv(path),
+            Self::Screenshot => Command::Screenshot(path),
+        }
+    }
+}
+
+/// One thing to do, produced by a panel, a shortcut or a test.
+#[derive(Clone, Debug, PartialEq)]
+#[must_use = "a command does nothing until the workbench executes it"]
+pub enum Command {
+    /// Replace the scenario by an edited copy, if the engine accepts it. Edits with the same
+    /// `group` in a row (one slider drag) make one undo step.
+    Edit {
+        /// The edited scenario.
+        scenario: Box<Scenario>,
+        /// The gesture the edit belongs to (the widget being dragged), if any.
+        group: Option<egui::Id>,
+    },
+    /// Load a built-in preset by key (e.g. `pfc`).
+    LoadBuiltin(String),
+    /// Load a scenario file (a preset of `presets/` or any RON file).
+    Open(PathBuf),
+    /// Save to the current file, or ask for one if there is none.
+    Save,
+    /// Save to this file.
+    SaveAs(PathBuf),
+    /// Write the visible traces as CSV to this file.
+    ExportCsv(PathBuf),
+    /// Take a screenshot of the window and save it as PNG to this file.
+    Screenshot(PathBuf),
+    /// Ask for a file name (dialog, or a typed path where no dialog can open), then act.
+    Ask(FileAction),
+    /// Undo the last edit.
+    Undo,
+    /// Redo the last undone edit.
+    Redo,
+    /// Keep the current runs as a faint reference.
+    Pin,
+    /// Drop the pinned runs.
+    Unpin,
+    /// Dismiss the message shown in the window.
+    DismissMessage,
+}

@@ -1,0 +1,157 @@
+//! What survives a restart: the last scenario, its file, and how the window showed it.
+//!
+//! A small `#[serde(default)]` struct stored by eframe's persistence under one key. Results,
+//! traces, undo history and pinned runs are never stored; they are recomputed or dropped. A
+//! stored state that cannot be read, or whose scenario no longer passes the engine's checks,
+//! falls back to the default with a message saying why.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::control::strategy::Strategy;
+use crate::engine::presets;
+use crate::engine::scenario::Scenario;
+
+/// The key under which the state is stored.
+pub const STORAGE_KEY: &str = "pfc-workbench-state";
+
+/// What the motor plot shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum MotorView {
+    /// Motor position `x1` with the reference.
+    #[default]
+    Position,
+    /// Tracking error `ref − x1` with the tolerance band.
+    Error,
+}
+
+/// What the load plot shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum LoadView {
+    /// Load position `x2` with the reference.
+    Position,
+    /// `x2 − target`, with the tolerance band.
+    ToTarget,
+    /// Spring deflection `x2 − x1`: the vibration.
+    #[default]
+    Deflection,
+}
+
+/// Which tab the scorecard shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ScoreTab {
+    /// One row per visible strategy.
+    #[default]
+    Metrics,
+    /// The paper's Tables 1 and 2 for the current plant.
+    PaperTables,
+}
+
+/// How the window shows the scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ViewState {
+    /// The strategies drawn, in [`Strategy::ALL`] order.
+    pub visible: Vec<Strategy>,
+    /// Motor plot content.
+    pub motor: MotorView,
+    /// Load plot content.
+    pub load: LoadView,
+    /// Scorecard tab.
+    pub score_tab: ScoreTab,
+    /// Frame-time overlay.
+    pub debug_overlay: bool,
+}
+
+impl Default for ViewState {
+    fn default() -> Self {
+        Self {
+            visible: Strategy::ALL.to_vec(),
+            motor: MotorView::default(),
+            load: LoadView::default(),
+            score_tab: ScoreTab::default(),
+            debug_overlay: false,
+        }
+    }
+}
+
+impl ViewState {
+    /// Whether `strategy` is drawn.
+    #[must_use]
+    pub fn is_visible(&self, strategy: Strategy) -> bool {
+        self.visible.contains(&strategy)
+    }
+
+    /// Shows or hides `strategy`, keeping the paper's order.
+    pub fn set_visible(&mut self, strategy: Strategy, visible: bool) {
+        self.visible.retain(|&s| s != strategy);
+        if visible {
+            self.visible.push(strategy);
+        }
+        self.visible.sort();
+        self.visible.dedup();
+    }
+}
+
+/// The persisted part of the workbench.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PersistedState {
+    /// The scenario being edited.
+    pub scenario: Scenario,
+    /// The file it was last opened from or saved to.
+    pub path: Option<PathBuf>,
+    /// Whether it differed from that file (or from the preset it came from).
+    pub unsaved: bool,
+    /// How it is shown.
+    pub view: ViewState,
+}
+
+impl Default for PersistedState {
+    fn default() -> Self {
+        Self {
+            scenario: presets::default_scenario(),
+            path: None,
+            unsaved: false,
+            view: ViewState::default(),
+        }
+    }
+}
+
+impl PersistedState {
+    /// Reads the stored text; `None` when nothing was stored. A state that cannot be read or
+    /// whose scenario the engine refuses gives the default and a message.
+    #[must_use]
+    pub fn from_stored(text: Option<&str>) -> (Self, Option<String>) {
+        let Some(text) = text else {
+            return (Self::default(), None);
+        };
+        match ron::from_str::<Self>(text) {
+            Ok(state) => match state.scenario.check() {
+                Ok(_) => (state, None),
+                Err(e) => (
+                    Self {
+                        scenario: presets::default_scenario(),
+                        ..state
+                    },
+                    Some(format!(
+                        "The last session's scenario was refused ({e}); opened the default scenario."
+                    )),
+                ),
+            },
+            Err(e) => (
+                Self::default(),
+                Some(format!(
+                    "The last session could not be restored ({e}); opened the default scenario."
+                )),
+            ),
+        }
+    }
+
+    /// The state as stored text.
+    #[must_use]
+    pub fn to_stored(&self) -> String {
+        ron::to_string(self).unwrap_or_default()
+    }
+}

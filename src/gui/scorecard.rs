@@ -1,0 +1,228 @@
+//! The scorecard under the plots: the engine's metrics, one row per visible strategy, and a tab
+//! with the paper's Tables 1 and 2 as the engine's comparison computes them for this plant.
+//!
+//! Every figure is the engine's: [`Metrics`], the percentages of its scorecard
+//! ([`ScoreRow`](crate::engine::compare::ScoreRow)) and its [`Comparison`]; this module only formats them.
+
+use egui::{Grid, RichText, ScrollArea, Ui};
+
+use super::persisted::{ScoreTab, ViewState};
+use super::simulator::{ComparisonSet, RunSet};
+use super::widgets::{BAD, GOOD, fmt_si, strategy_color};
+use crate::engine::compare::Comparison;
+use crate::engine::control::strategy::Strategy;
+use crate::engine::metrics::Metrics;
+use crate::engine::trajectory::Profile;
+
+fn pct_text(p: Option<f64>) -> String {
+    p.map_or_else(|| "—".to_owned(), |p| format!("{p:+.0} %"))
+}
+
+fn cycle_text(m: &Metrics) -> String {
+    m.cycle_time_s
+        .map_or_else(|| "not settled".to_owned(), |t| format!("{t:.4} s"))
+}
+
+/// The one-line summary of the tuned strategy, as shown above the table.
+#[must_use]
+pub fn headline(runs: &RunSet) -> String {
+    let strategy = runs.scenario.get().strategy;
+    match runs.outcome(strategy) {
+        Some(Ok(r)) => {
+            let pct = runs.score(strategy).and_then(|row| row.cycle_time_pct);
+            format!(
+                "{} cycle time: {} ({} vs industrial) · overshoot {:.3} mm · load vibration {:.3} mm",
+                strategy.label(),
+                cycle_text(&r.metrics),
+                pct_text(pct),
+                r.metrics.motor_overshoot_m * 1e3,
+                r.metrics.load_residual_vibration_m * 1e3,
+            )
+        }
+        Some(Err(e)) => format!("{} cannot run: {e}", strategy.label()),
+        None => String::new(),
+    }
+}
+
+/// The scorecard with its two tabs.
+pub fn scorecard_ui(
+    ui: &mut Ui,
+    runs: Option<&RunSet>,
+    comparison: Option<&ComparisonSet>,
+    comparison_pending: bool,
+    view: &mut ViewState,
+) {
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut view.score_tab, ScoreTab::Metrics, "Scorecard");
+        ui.selectable_value(
+            &mut view.score_tab,
+            ScoreTab::PaperTables,
+            "Paper tables 1-2",
+        );
+        ui.separator();
+        if let Some(runs) = runs {
+            ui.label(RichText::new(headline(runs)).strong());
+        }
+    });
+    ui.separator();
+    ScrollArea::both()
+        .auto_shrink([false, false])
+        .show(ui, |ui| match view.score_tab {
+            ScoreTab::Metrics => {
+                if let Some(runs) = runs {
+                    metrics_ui(ui, runs, view);
+                }
+            }
+            ScoreTab::PaperTables => match comparison {
+                Some(c) => tables_ui(ui, c, comparison_pending),
+                None => {
+                    ui.label("Running the paper's 16 cases (4 strategies × 2 profiles × 2 loads)…");
+                }
+            },
+        });
+}
+
+fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
+    let sim = &runs.scenario.get().simulation;
+    Grid::new("metrics")
+        .striped(true)
+        .spacing([18.0, 4.0])
+        .show(ui, |ui| {
+            for h in [
+                "strategy",
+                "cycle time",
+                "vs industrial",
+                "motor overshoot",
+                "static error",
+                "load residual vibration",
+                "vs industrial",
+                "peak current",
+                "RMS current",
+                "at current limit",
+            ] {
+                ui.label(RichText::new(h).strong());
+            }
+            ui.end_row();
+            for &s in &view.visible {
+                ui.label(RichText::new(s.label()).color(strategy_color(s)).strong());
+                match runs.outcome(s) {
+                    Some(Ok(r)) => {
+                        let m = &r.metrics;
+                        ui.label(cycle_text(m));
+                        let row = runs.score(s);
+                        ui.label(pct_text(row.and_then(|row| row.cycle_time_pct)));
+                        let spec = format!(
+                            "{:.3} mm {} {:.2} mm",
+                            m.motor_overshoot_m * 1e3,
+                            if m.overshoot_within_spec { "≤" } else { ">" },
+                            sim.overshoot_spec_m * 1e3
+                        );
+                        ui.label(RichText::new(spec).color(if m.overshoot_within_spec {
+                            GOOD
+                        } else {
+                            BAD
+                        }));
+                        ui.label(format!("{:.4} mm", m.static_error_m * 1e3));
+                        ui.label(format!("{:.3} mm", m.load_residual_vibration_m * 1e3));
+                        ui.label(pct_text(row.and_then(|row| row.load_vibration_pct)));
+                        ui.label(format!("{:.1} A", m.peak_current_a));
+                        ui.label(format!("{:.2} A", m.rms_current_a));
+                        let mut at_limit = format!("{:.1} ms", m.time_at_current_limit_s * 1e3);
+                        if let Some(t) = m.diverged_at_s {
+                            at_limit.push_str(&format!(" · diverged at {t:.3} s"));
+                        }
+                        ui.label(at_limit);
+                    }
+                    Some(Err(e)) => {
+                        ui.label(RichText::new(format!("cannot run: {e}")).color(BAD));
+                    }
+                    None => {
+                        ui.weak("—");
+                    }
+                }
+                ui.end_row();
+            }
+        });
+    ui.weak(format!(
+        "Cycle time: until the motor stays within ±{} of the target. Residual vibration: largest |x2 − x1| after the move. Percentages against Industrial P/PI on the same move. Engine time for the 4 runs: {:.1} ms.",
+        fmt_si(sim.position_tolerance_m * 1e3, 2, "mm"),
+        runs.elapsed.as_secs_f64() * 1e3
+    ));
+}
+
+fn tables_ui(ui: &mut Ui, set: &ComparisonSet, pending: bool) {
+    if pending {
+        ui.weak("Updating for the current scenario…");
+    }
+    let comparison = match &set.comparison {
+        Ok(c) => c,
+        Err(e) => {
+            ui.label(RichText::new(format!("The comparison cannot run: {e}")).color(BAD));
+            return;
+        }
+    };
+    paper_tables_ui(ui, comparison);
+    ui.weak(format!(
+        "Relative to industrial control with bang-bang acceleration under the same load (Unl. = unloaded, Ld = extra load on); the jerk time is the scenario's. {} runs in {:.0} ms.",
+        comparison.cases.len(),
+        set.elapsed.as_secs_f64() * 1e3
+    ));
+}
+
+/// Tables 1 and 2 in one grid: a block of rows per profile, a column per strategy and load.
+fn paper_tables_ui(ui: &mut Ui, comparison: &Comparison) {
+    Grid::new("paper-tables")
+        .striped(true)
+        .spacing([14.0, 3.0])
+        .show(ui, |ui| {
+            ui.label(RichText::new("profile").strong());
+            ui.label("");
+            for s in Strategy::ALL {
+                for loaded in [false, true] {
+                    let text = format!("{} {}", s.label(), if loaded { "Ld" } else { "Unl." });
+                    ui.label(RichText::new(text).color(strategy_color(s)).strong());
+                }
+            }
+            ui.end_row();
+            for (title, profile) in [
+                (
+                    "Table 1: bang-bang acceleration",
+                    Profile::BangBangAcceleration,
+                ),
+                ("Table 2: bang-bang jerk", Profile::BangBangJerk),
+            ] {
+                for (i, (row, pick)) in [
+                    ("cycle time (%)", 0_u8),
+                    ("load peak oscill. (%)", 1),
+                    ("cycle time", 2),
+                    ("load vibration", 3),
+                ]
+                .into_iter()
+                .enumerate()
+                {
+                    if i == 0 {
+                        ui.label(RichText::new(title).strong());
+                    } else {
+                        ui.label("");
+                    }
+                    ui.label(row);
+                    for s in Strategy::ALL {
+                        for loaded in [false, true] {
+                            let case = comparison.case(s, profile, loaded);
+                            let text = match (pick, case) {
+                                (_, None) => "—".to_owned(),
+                                (0, Some(c)) => pct_text(c.cycle_time_pct),
+                                (1, Some(c)) => pct_text(c.load_vibration_pct),
+                                (2, Some(c)) => cycle_text(&c.metrics),
+                                (_, Some(c)) => {
+                                    format!("{:.3} mm", c.metrics.load_residual_vibration_m * 1e3)
+                                }
+                            };
+                            ui.label(text);
+                        }
+                    }
+                    ui.end_row();
+                }
+            }
+        });
+}

@@ -1,0 +1,341 @@
+//! The background simulation worker: checked scenarios in, engine results out, off the UI thread.
+//!
+//! The window sends the scenario whenever it changes; the worker always runs the newest request
+//! (older ones still queued are dropped), calls [`simulate_all`] on the four strategies and the
+//! engine's [`scorecard`] of them and, when asked, the paper's [`Comparison`], then wakes the UI. Until a result arrives the window keeps
+//! showing the previous one. This module calls the engine; it computes nothing itself.
+
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex, PoisonError};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crate::engine::compare::{Comparison, ScoreRow, scorecard};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+use crate::engine::scenario::CheckedScenario;
+use crate::engine::sim::{SimResult, simulate_all};
+
+/// The runs of the four strategies on one scenario, and the engine's scorecard of them.
+#[derive(Debug)]
+pub struct RunSet {
+    /// The request this answers (increasing).
+    pub id: u64,
+    /// The scenario that was simulated.
+    pub scenario: CheckedScenario,
+    /// The runs that could be designed, in [`Strategy::ALL`] order.
+    pub results: Vec<SimResult>,
+    /// The strategies that could not run, and why.
+    pub errors: Vec<(Strategy, ScenarioError)>,
+    /// The engine's scorecard of `results` (percentages against the industrial run).
+    pub scores: Vec<ScoreRow>,
+    /// Wall time the engine took for all four runs.
+    pub elapsed: Duration,
+}
+
+impl RunSet {
+    /// The result of `strategy`, if it ran without error.
+    #[must_use]
+    pub fn result(&self, strategy: Strategy) -> Option<&SimResult> {
+        self.results.iter().find(|r| r.strategy == strategy)
+    }
+
+    /// The outcome of `strategy`, error included.
+    #[must_use]
+    pub fn outcome(&self, strategy: Strategy) -> Option<Result<&SimResult, &ScenarioError>> {
+        self.result(strategy).map(Ok).or_else(|| {
+            self.errors
+                .iter()
+                .find(|(s, _)| *s == strategy)
+                .map(|(_, e)| Err(e))
+        })
+    }
+
+    /// The scorecard row of `strategy`, if it ran.
+    #[must_use]
+    pub fn score(&self, strategy: Strategy) -> Option<&ScoreRow> {
+        self.scores.iter().find(|r| r.strategy == strategy)
+    }
+}
+
+/// The paper's tables for one scenario.
+#[derive(Debug)]
+pub struct ComparisonSet {
+    /// The request this answers.
+    pub id: u64,
+    /// The tables, or why they could not be computed.
+    pub comparison: Result<Comparison, ScenarioError>,
+    /// Wall time of the 16 runs.
+    pub elapsed: Duration,
+}
+
+struct Request {
+    id: u64,
+    scenario: CheckedScenario,
+    compare: bool,
+}
+
+enum Outcome {
+    Runs(Box<RunSet>),
+    Comparison(ComparisonSet),
+}
+
+type SharedContext = Arc<Mutex<Option<egui::Context>>>;
+
+/// Handle on the worker thread. Dropping it stops the worker.
+pub struct Simulator {
+    requests: Option<Sender<Request>>,
+    outcomes: Receiver<Outcome>,
+    ctx: SharedContext,
+    worker: Option<JoinHandle<()>>,
+    /// Outcomes computed on this thread when the worker is gone.
+    inline: Vec<Outcome>,
+    next_id: u64,
+    runs_sent: u64,
+    comparison_sent: u64,
+    runs_received: u64,
+    comparison_received: u64,
+}
+
+impl std::fmt::Debug for Simulator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulator")
+            .field("runs_sent", &self.runs_sent)
+            .field("runs_received", &self.runs_received)
+            .finish()
+    }
+}
+
+/// What arrived since the last poll.
+#[derive(Debug, Default)]
+pub struct Arrivals {
+    /// The newest runs, if any arrived.
+    pub runs: Option<RunSet>,
+    /// The newest tables, if any arrived.
+    pub comparison: Option<ComparisonSet>,
+}
+
+impl Simulator {
+    /// Starts the worker thread.
+    #[must_use]
+    pub fn start() -> Self {
+        let (request_tx, request_rx) = mpsc::channel::<Request>();
+        let (outcome_tx, outcome_rx) = mpsc::channel::<Outcome>();
+        let ctx: SharedContext = Arc::new(Mutex::new(None));
+        let worker_ctx = Arc::clone(&ctx);
+        let worker = std::thread::Builder::new()
+            .name("pfc-simulation".to_owned())
+            .spawn(move || worker_loop(&request_rx, &outcome_tx, &worker_ctx))
+            .ok();
+        Self {
+            requests: Some(request_tx),
+            outcomes: outcome_rx,
+            ctx,
+            worker,
+            inline: Vec::new(),
+            next_id: 0,
+            runs_sent: 0,
+            comparison_sent: 0,
+            runs_received: 0,
+            comparison_received: 0,
+        }
+    }
+
+    /// Tells the worker which context to wake when a result is ready.
+    pub fn set_context(&self, ctx: &egui::Context) {
+        let mut slot = self.ctx.lock().unwrap_or_else(PoisonError::into_inner);
+        if slot.is_none() {
+            *slot = Some(ctx.clone());
+        }
+    }
+
+    /// Asks for the four runs of `scenario`, and the paper's tables too if `compare`.
+    pub fn request(&mut self, scenario: CheckedScenario, compare: bool) {
+        self.next_id += 1;
+        let id = self.next_id;
+        self.runs_sent = id;
+        if compare {
+            self.comparison_sent = id;
+        }
+        let sent = self.requests.as_ref().is_some_and(|tx| {
+            tx.send(Request {
+                id,
+                scenario: scenario.clone(),
+                compare,
+            })
+            .is_ok()
+        });
+        if !sent {
+            // No worker (it could not start or has died): run here so the window still works.
+            let request = Request {
+                id,
+                scenario,
+                compare,
+            };
+            self.inline
+                .push(Outcome::Runs(Box::new(run_strategies(&request))));
+            if compare {
+                self.inline
+                    .push(Outcome::Comparison(run_comparison(&request)));
+            }
+        }
+    }
+
+    fn accept(&mut self, outcome: &Outcome) {
+        match outcome {
+            Outcome::Runs(r) => self.runs_received = self.runs_received.max(r.id),
+            Outcome::Comparison(c) => self.comparison_received = self.comparison_received.max(c.id),
+        }
+    }
+
+    /// Whether a requested run has not arrived yet.
+    #[must_use]
+    pub fn runs_pending(&self) -> bool {
+        self.runs_received < self.runs_sent
+    }
+
+    /// Whether requested tables have not arrived yet.
+    #[must_use]
+    pub fn comparison_pending(&self) -> bool {
+        self.comparison_received < self.comparison_sent
+    }
+
+    /// Takes what has arrived, without waiting; only the newest of each kind is kept.
+    pub fn poll(&mut self) -> Arrivals {
+        let mut arrivals = Arrivals::default();
+        let inline = std::mem::take(&mut self.inline);
+        let received: Vec<Outcome> = inline.into_iter().chain(self.outcomes.try_iter()).collect();
+        for outcome in received {
+            self.accept(&outcome);
+            keep_newest(&mut arrivals, outcome);
+        }
+        arrivals
+    }
+
+    /// Waits up to `timeout` until every request sent so far has been answered, and returns what
+    /// arrived (for tests and headless use; the window itself never waits).
+    pub fn wait(&mut self, timeout: Duration) -> Arrivals {
+        let deadline = Instant::now() + timeout;
+        let mut arrivals = self.poll();
+        while self.runs_pending() || self.comparison_pending() {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.outcomes.recv_timeout(left) {
+                Ok(outcome) => {
+                    self.accept(&outcome);
+                    keep_newest(&mut arrivals, outcome);
+                }
+                Err(RecvTimeoutError::Timeout | RecvTimeoutError::Disconnected) => break,
+            }
+        }
+        arrivals
+    }
+}
+
+impl Drop for Simulator {
+    fn drop(&mut self) {
+        // Closing the channel ends the worker's loop once its current run is done.
+        self.requests = None;
+        if let Some(worker) = self.worker.take() {
+            let _ = worker.join();
+        }
+    }
+}
+
+fn keep_newest(arrivals: &mut Arrivals, outcome: Outcome) {
+    match outcome {
+        Outcome::Runs(r) => {
+            if arrivals.runs.as_ref().is_none_or(|old| old.id < r.id) {
+                arrivals.runs = Some(*r);
+            }
+        }
+        Outcome::Comparison(c) => {
+            if arrivals.comparison.as_ref().is_none_or(|old| old.id < c.id) {
+                arrivals.comparison = Some(c);
+            }
+        }
+    }
+}
+
+fn worker_loop(requests: &Receiver<Request>, outcomes: &Sender<Outcome>, ctx: &SharedContext) {
+    let wake = || {
+        if let Some(c) = ctx.lock().unwrap_or_else(PoisonError::into_inner).as_ref() {
+            c.request_repaint();
+        }
+    };
+    let mut queued: Option<Request> = None;
+    loop {
+        let Some(mut request) = queued.take().or_else(|| requests.recv().ok()) else {
+            return;
+        };
+        request = newest(request, requests);
+        if outcomes
+            .send(Outcome::Runs(Box::new(run_strategies(&request))))
+            .is_err()
+        {
+            return;
+        }
+        wake();
+        if !request.compare {
+            continue;
+        }
+        // A newer scenario supersedes these tables; its request inherits the wish for tables,
+        // so they are not lost while the engineer drags a slider.
+        if let Ok(newer) = requests.try_recv() {
+            queued = Some(Request {
+                compare: true,
+                ..newer
+            });
+            continue;
+        }
+        if outcomes
+            .send(Outcome::Comparison(run_comparison(&request)))
+            .is_err()
+        {
+            return;
+        }
+        wake();
+    }
+}
+
+/// The newest of `request` and every request queued behind it.
+fn newest(mut request: Request, requests: &Receiver<Request>) -> Request {
+    for newer in requests.try_iter() {
+        let compare = newer.compare || request.compare;
+        request = Request { compare, ..newer };
+    }
+    request
+}
+
+fn run_strategies(request: &Request) -> RunSet {
+    let start = Instant::now();
+    let mut results = Vec::with_capacity(Strategy::ALL.len());
+    let mut errors = Vec::new();
+    for (strategy, outcome) in Strategy::ALL
+        .into_iter()
+        .zip(simulate_all(&request.scenario, &Strategy::ALL))
+    {
+        match outcome {
+            Ok(r) => results.push(r),
+            Err(e) => errors.push((strategy, e)),
+        }
+    }
+    let scores = scorecard(&results);
+    RunSet {
+        id: request.id,
+        scenario: request.scenario.clone(),
+        results,
+        errors,
+        scores,
+        elapsed: start.elapsed(),
+    }
+}
+
+fn run_comparison(request: &Request) -> ComparisonSet {
+    let start = Instant::now();
+    let comparison = Comparison::run(&request.scenario);
+    ComparisonSet {
+        id: request.id,
+        comparison,
+        elapsed: start.elapsed(),
+    }
+}

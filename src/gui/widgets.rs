@@ -1,0 +1,217 @@
+//! Small widgets shared by the panels: a slider for a physical quantity with its unit, the
+//! strategies' colours, and the display of a refused value.
+//!
+//! Values are SI inside; a [`Quantity`] converts to the unit shown (mm, ms, kN/m…) at the edge of
+//! the UI only. Slider ranges here are UI ranges, narrower than what the engine accepts; a typed
+//! value may go beyond them and is then judged by the engine's own check.
+
+use std::ops::RangeInclusive;
+
+use egui::{Color32, Response, RichText, Slider, SliderClamping, Ui};
+
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+
+/// The fixed colour of a strategy in plots, legends and the scorecard.
+#[must_use]
+pub fn strategy_color(strategy: Strategy) -> Color32 {
+    let (r, g, b) = crate::report::strategy_rgb(strategy);
+    Color32::from_rgb(r, g, b)
+}
+
+/// Red for values that fail a specification.
+pub const BAD: Color32 = Color32::from_rgb(200, 40, 40);
+/// Green for values that meet it.
+pub const GOOD: Color32 = Color32::from_rgb(20, 140, 60);
+
+/// A value the engine refused: which field, and its message.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rejection {
+    /// Field path as the engine names it, e.g. `plant.m1_kg`.
+    pub field: String,
+    /// The engine's message (field, value and allowed range).
+    pub message: String,
+}
+
+impl Rejection {
+    /// From an engine error.
+    #[must_use]
+    pub fn from_error(error: &ScenarioError) -> Self {
+        let field = match error {
+            ScenarioError::OutOfRange { field, .. } | ScenarioError::Inconsistent { field, .. } => {
+                field.clone()
+            }
+            ScenarioError::Override { path, .. } => path.clone(),
+            ScenarioError::Parse { .. }
+            | ScenarioError::Version { .. }
+            | ScenarioError::Io { .. } => String::new(),
+        };
+        Self {
+            field,
+            message: error.to_string(),
+        }
+    }
+
+    /// Whether it concerns `field` or a field under it.
+    #[must_use]
+    pub fn concerns(&self, field: &str) -> bool {
+        !field.is_empty() && (self.field == field || self.field.starts_with(&format!("{field}.")))
+    }
+}
+
+/// How one physical quantity is shown and edited.
+#[derive(Clone, Debug)]
+pub struct Quantity {
+    /// Label, unique in the window (tests and screen readers find the slider by it).
+    pub label: &'static str,
+    /// Unit shown, e.g. `mm`.
+    pub unit: &'static str,
+    /// Shown value per SI value, e.g. 1000 for mm.
+    pub scale: f64,
+    /// Slider range in the shown unit (typed values may leave it).
+    pub range: RangeInclusive<f64>,
+    /// Logarithmic slider (the range spans decades).
+    pub log: bool,
+    /// Most decimals shown.
+    pub decimals: usize,
+    /// The engine's field path, to show its refusal beside the slider.
+    pub field: &'static str,
+    /// What the value is, for the tooltip.
+    pub hint: &'static str,
+}
+
+impl Quantity {
+    /// A linear quantity.
+    #[must_use]
+    pub const fn new(
+        label: &'static str,
+        unit: &'static str,
+        scale: f64,
+        range: RangeInclusive<f64>,
+        field: &'static str,
+    ) -> Self {
+        Self {
+            label,
+            unit,
+            scale,
+            range,
+            log: false,
+            decimals: 3,
+            field,
+            hint: "",
+        }
+    }
+
+    /// Logarithmic.
+    #[must_use]
+    pub const fn log(mut self) -> Self {
+        self.log = true;
+        self
+    }
+
+    /// At most this many decimals.
+    #[must_use]
+    pub const fn decimals(mut self, decimals: usize) -> Self {
+        self.decimals = decimals;
+        self
+    }
+
+    /// Tooltip text.
+    #[must_use]
+    pub const fn hint(mut self, hint: &'static str) -> Self {
+        self.hint = hint;
+        self
+    }
+
+    /// A slider with a typed value for `value_si`; changes it only when the user does.
+    pub fn ui(&self, ui: &mut Ui, value_si: &mut f64, rejection: Option<&Rejection>) -> Response {
+        let mut shown = *value_si * self.scale;
+        let before = shown;
+        let suffix = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        let response = ui
+            .add(
+                Slider::new(&mut shown, self.range.clone())
+                    .text(self.label)
+                    .suffix(suffix)
+                    .logarithmic(self.log)
+                    .clamping(SliderClamping::Never)
+                    .max_decimals(self.decimals)
+                    .smallest_positive(1e-6),
+            )
+            .on_hover_text(self.tooltip());
+        if shown != before {
+            *value_si = shown / self.scale;
+        }
+        rejection_ui(ui, rejection, self.field);
+        response
+    }
+
+    fn tooltip(&self) -> String {
+        let unit = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", self.unit)
+        };
+        if self.hint.is_empty() {
+            format!("{}{unit} — scenario field {}", self.label, self.field)
+        } else {
+            format!(
+                "{}{unit}: {} — scenario field {}",
+                self.label, self.hint, self.field
+            )
+        }
+    }
+}
+
+/// The engine's refusal, in red, if it concerns `field`.
+pub fn rejection_ui(ui: &mut Ui, rejection: Option<&Rejection>, field: &str) {
+    if let Some(r) = rejection.filter(|r| r.concerns(field)) {
+        ui.label(
+            RichText::new(format!("refused: {}", r.message))
+                .color(BAD)
+                .small(),
+        );
+    }
+}
+
+/// A read-only derived figure in a weak colour, e.g. `load mode 12.7 Hz`.
+pub fn figure_ui(ui: &mut Ui, text: impl Into<String>) {
+    ui.label(RichText::new(text.into()).weak());
+}
+
+/// Formats a value with a fixed number of significant digits and a unit.
+#[must_use]
+pub fn fmt_si(value: f64, digits: usize, unit: &str) -> String {
+    if !value.is_finite() {
+        return format!("— {unit}");
+    }
+    let magnitude = if value == 0.0 {
+        0
+    } else {
+        value.abs().log10().floor() as i64
+    };
+    let decimals = (digits as i64 - 1 - magnitude).clamp(0, 9) as usize;
+    if unit.is_empty() {
+        format!("{value:.decimals$}")
+    } else {
+        format!("{value:.decimals$} {unit}")
+    }
+}
+
+/// Formats a gain compactly: four significant digits, scientific notation for very large or
+/// very small values.
+#[must_use]
+pub fn fmt_gain(value: f64) -> String {
+    let a = value.abs();
+    if value == 0.0 {
+        "0".to_owned()
+    } else if !(1e-3..1e4).contains(&a) {
+        format!("{value:.3e}")
+    } else {
+        fmt_si(value, 4, "")
+    }
+}

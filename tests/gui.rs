@@ -1,0 +1,365 @@
+//! Behaviour tests of the workbench window, headless and without GPU (egui_kittest): controls
+//! are found by role and label as a screen reader would, and file commands are sent with
+//! temporary paths instead of dialogs.
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
+use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::presets;
+use pfc_workbench::engine::scenario::Scenario;
+use pfc_workbench::gui::persisted::ViewState;
+use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
+
+fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
+    let app = WorkbenchApp::new(state, None);
+    let mut harness = Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .with_max_steps(12)
+        .build_ui_state(|ui, app: &mut WorkbenchApp| app.ui(ui), app);
+    settle(&mut harness);
+    harness
+}
+
+fn harness() -> Harness<'static, WorkbenchApp> {
+    harness_with(PersistedState::default())
+}
+
+/// Runs frames, waits for the background simulation, and runs again to show its result.
+fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
+    harness.run_ok();
+    harness.state_mut().wait_for_simulation();
+    harness.run();
+}
+
+/// The text of the scorecard's headline for the tuned strategy.
+fn shown_cycle_time(harness: &Harness<'static, WorkbenchApp>) -> String {
+    let node = harness.get_by_label_contains("cycle time:");
+    node.accesskit_node().value().unwrap_or_default()
+}
+
+fn legend_rows(harness: &Harness<'static, WorkbenchApp>, label: &str) -> usize {
+    harness
+        .query_all_by_role_and_label(Role::CheckBox, label)
+        .count()
+}
+
+#[test]
+fn every_parameter_slider_is_found_by_its_label() {
+    let mut harness = harness();
+    // Two groups start collapsed.
+    harness.get_by_label("Controller model").click_accesskit();
+    harness.get_by_label("Simulation").click_accesskit();
+    harness.run();
+    for label in [
+        "m1",
+        "m2",
+        "extra load",
+        "stiffness k",
+        "damping ratio ζ",
+        "viscous friction",
+        "dry friction",
+        "force constant kf",
+        "current limit",
+        "model mass",
+        "model viscous friction",
+        "stroke",
+        "vmax",
+        "amax",
+        "jerk time Tj",
+        "CLRT",
+        "position-loop CLRT",
+        "base functions",
+        "Te",
+        "settling window",
+        "position tolerance",
+        "overshoot spec",
+    ] {
+        let slider = harness.get_by_role_and_label(Role::Slider, label);
+        assert!(
+            slider.value().is_some() || slider.accesskit_node().numeric_value().is_some(),
+            "slider {label} has a value"
+        );
+    }
+}
+
+#[test]
+fn moving_clrt_changes_the_shown_cycle_time() {
+    let mut harness = harness();
+    assert_eq!(
+        harness.state().scenario().strategy,
+        Strategy::CascadedPfc,
+        "opens on the cascaded preset"
+    );
+    let before = shown_cycle_time(&harness);
+    harness
+        .get_by_role_and_label(Role::Slider, "CLRT")
+        .set_value_accesskit(150.0);
+    settle(&mut harness);
+    let clrt = harness.state().scenario().tuning.cascaded.speed.clrt_s;
+    assert!(
+        (clrt - 0.150).abs() < 1e-9,
+        "the speed-loop CLRT is now 150 ms, got {clrt}"
+    );
+    let after = shown_cycle_time(&harness);
+    assert_ne!(before, after, "the shown cycle time must follow the CLRT");
+    assert!(
+        harness.state().is_unsaved(),
+        "an edit marks the scenario unsaved"
+    );
+    harness.get_by_label("• unsaved changes");
+}
+
+#[test]
+fn toggling_a_strategy_adds_its_legend_row() {
+    let view = ViewState {
+        visible: vec![Strategy::CascadedPfc],
+        ..ViewState::default()
+    };
+    let mut harness = harness_with(PersistedState {
+        view,
+        ..PersistedState::default()
+    });
+    assert_eq!(legend_rows(&harness, "PFC"), 0, "PFC is hidden at first");
+    assert_eq!(
+        legend_rows(&harness, "Cascaded PFC"),
+        3,
+        "one legend row per plot"
+    );
+    harness.get_by_role_and_label(Role::Button, "PFC").click();
+    harness.run();
+    assert_eq!(
+        legend_rows(&harness, "PFC"),
+        3,
+        "PFC now has a legend row in each plot"
+    );
+    harness.get_by_role_and_label(Role::Button, "PFC").click();
+    harness.run();
+    assert_eq!(
+        legend_rows(&harness, "PFC"),
+        0,
+        "and hiding it removes them"
+    );
+}
+
+#[test]
+fn loading_a_preset_switches_the_strategy() {
+    let mut harness = harness();
+    harness.get_by_label("Presets").click();
+    harness.run();
+    let name = presets::builtin("pfc")
+        .expect("the pfc preset checks")
+        .get()
+        .name
+        .clone();
+    harness.get_by_label(&format!("pfc — {name}")).click();
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario().strategy,
+        Strategy::Pfc,
+        "the preset's strategy is selected"
+    );
+    let combo = harness.get_by_role_and_label(Role::ComboBox, "tuned strategy");
+    assert_eq!(
+        combo.value().as_deref(),
+        Some("PFC"),
+        "the tuning panel shows the PFC"
+    );
+    assert!(
+        !harness.state().is_unsaved(),
+        "a freshly loaded preset has no unsaved changes"
+    );
+    assert!(
+        shown_cycle_time(&harness).starts_with("PFC cycle time:"),
+        "the headline follows the strategy"
+    );
+}
+
+#[test]
+fn a_malformed_preset_shows_its_error_and_keeps_the_scenario() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let path = dir.path().join("broken.ron");
+    std::fs::write(&path, "(version: 1, plant: (m1_kg: \"heavy\"))")
+        .expect("write the broken preset");
+    harness.state_mut().queue(Command::Open(path));
+    settle(&mut harness);
+    harness.get_by_label_contains("cannot read scenario");
+    harness.get_by_label_contains("broken.ron");
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "the scenario is untouched"
+    );
+    assert!(
+        !harness.state().is_unsaved(),
+        "and still has no unsaved changes"
+    );
+}
+
+#[test]
+fn a_typed_value_out_of_range_is_refused_with_the_engines_reason() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    harness
+        .get_by_role_and_label(Role::Slider, "m1")
+        .set_value_accesskit(-3.0);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "the refused value is not applied"
+    );
+    let nodes = harness
+        .query_all_by_label_contains("plant.m1_kg = -3 is out of range (allowed: 0.1 to 10000 kg)")
+        .count();
+    assert!(nodes >= 1, "the engine's message is shown");
+}
+
+#[test]
+fn undo_restores_an_edit_and_redo_reapplies_it() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    harness
+        .get_by_role_and_label(Role::Slider, "m2")
+        .set_value_accesskit(40.0);
+    settle(&mut harness);
+    let edited = harness.state().scenario().clone();
+    assert!((edited.plant.m2_kg - 40.0).abs() < 1e-9, "m2 edited");
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "Ctrl+Z restores the previous scenario"
+    );
+    harness.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &edited,
+        "Ctrl+Shift+Z redoes it"
+    );
+}
+
+#[test]
+fn save_as_writes_a_file_that_reopens_identically() {
+    let mut harness = harness();
+    harness
+        .get_by_role_and_label(Role::Slider, "stroke")
+        .set_value_accesskit(500.0);
+    settle(&mut harness);
+    assert!(harness.state().is_unsaved(), "edited");
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let path = dir.path().join("tuned.ron");
+    harness.state_mut().queue(Command::SaveAs(path.clone()));
+    settle(&mut harness);
+    assert!(
+        !harness.state().is_unsaved(),
+        "saving clears the unsaved marker"
+    );
+    let reread = Scenario::load(&path).expect("the saved file loads");
+    assert_eq!(
+        reread.get(),
+        harness.state().scenario(),
+        "and holds the scenario"
+    );
+
+    // A save into a missing directory fails and says so.
+    harness
+        .state_mut()
+        .queue(Command::SaveAs(dir.path().join("missing").join("x.ron")));
+    harness.run();
+    harness.get_by_label_contains("Could not save");
+}
+
+#[test]
+fn csv_export_holds_the_visible_strategies() {
+    let view = ViewState {
+        visible: vec![Strategy::Industrial, Strategy::CascadedPfc],
+        ..ViewState::default()
+    };
+    let mut harness = harness_with(PersistedState {
+        view,
+        ..PersistedState::default()
+    });
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let path = dir.path().join("traces.csv");
+    harness.state_mut().queue(Command::ExportCsv(path.clone()));
+    harness.run();
+    let csv = std::fs::read_to_string(&path).expect("the CSV was written");
+    let mut lines = csv.lines();
+    assert!(
+        lines
+            .next()
+            .is_some_and(|h| h.starts_with("strategy,t_s,ref_pos_m")),
+        "header names the columns"
+    );
+    let keys: std::collections::BTreeSet<&str> =
+        lines.filter_map(|l| l.split(',').next()).collect();
+    assert_eq!(
+        keys.into_iter().collect::<Vec<_>>(),
+        ["cascaded_pfc", "industrial"],
+        "only the visible strategies"
+    );
+}
+
+#[test]
+fn an_unreadable_stored_state_falls_back_to_the_default_with_a_message() {
+    let (state, message) = PersistedState::from_stored(Some("(scenario: 42"));
+    assert_eq!(
+        state,
+        PersistedState::default(),
+        "falls back to the default"
+    );
+    assert!(
+        message.is_some_and(|m| m.contains("could not be restored")),
+        "and says why"
+    );
+    let stored = PersistedState::default().to_stored();
+    let (restored, message) = PersistedState::from_stored(Some(&stored));
+    assert_eq!(
+        restored,
+        PersistedState::default(),
+        "a stored state round-trips"
+    );
+    assert!(message.is_none(), "without a message");
+}
+
+#[test]
+fn each_strategy_shows_its_own_tuning_controls() {
+    let mut harness = harness();
+    for (key, sliders) in [
+        ("industrial", &["kp", "kv", "integral time"][..]),
+        ("pfc", &["CLRT", "base functions", "integral gain"][..]),
+        (
+            "cascaded_pfc",
+            &["CLRT", "position-loop CLRT", "position-loop base functions"][..],
+        ),
+        ("composite_pfc", &["kp", "CLRT", "base functions"][..]),
+    ] {
+        harness
+            .state_mut()
+            .queue(Command::LoadBuiltin(key.to_owned()));
+        settle(&mut harness);
+        for label in sliders {
+            harness.get_by_role_and_label(Role::Slider, label);
+        }
+        let gains = harness
+            .query_all_by_label_contains("gains (eq. 12)")
+            .count();
+        let expected = match key {
+            "industrial" => 0,
+            "cascaded_pfc" => 2,
+            _ => 1,
+        };
+        assert_eq!(
+            gains, expected,
+            "{key} shows the engine's gains of each of its PFC loops"
+        );
+    }
+}
