@@ -1,12 +1,16 @@
 //! Engine benchmarks: one 2-s run, the GUI's re-simulation of four strategies, the paper's
-//! comparison (16 runs), and the raw control-plus-plant step.
+//! comparison (16 runs), a 200-case robustness envelope, the loop analysis of the stability view,
+//! and one auto-tune.
 
 use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use pfc_workbench::engine::autotune::{AutoTuneConfig, autotune};
 use pfc_workbench::engine::compare::Comparison;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::envelope::{self, MismatchRanges, Sampling};
+use pfc_workbench::engine::linear;
 use pfc_workbench::engine::presets;
 use pfc_workbench::engine::sim::{simulate, simulate_all};
 
@@ -42,7 +46,32 @@ fn engine(c: &mut Criterion) {
             )
         })
     });
+    c.bench_function("stability__four_strategies", |b| {
+        b.iter(|| {
+            Strategy::ALL.map(|strategy| linear::analyse(black_box(&scenario), strategy).is_ok())
+        })
+    });
 }
 
-criterion_group!(benches, engine);
+fn tuning(c: &mut Criterion) {
+    let scenario = presets::default_scenario().check().expect("default checks");
+    let mut group = c.benchmark_group("autotune");
+    group.sample_size(10);
+    let config = AutoTuneConfig::default();
+    let cancel = AtomicBool::new(false);
+    group.bench_function("cascaded_pfc_nominal", |b| {
+        b.iter(|| {
+            autotune(
+                black_box(&scenario),
+                Strategy::CascadedPfc,
+                &config,
+                &|_| {},
+                &cancel,
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, engine, tuning);
 criterion_main!(benches);

@@ -19,6 +19,7 @@ use crate::engine::expect;
 use crate::engine::export::DriveTable;
 use crate::engine::identify::fit_rigid_model;
 use crate::engine::jerk;
+use crate::engine::linear;
 use crate::engine::measured::{self, Column, ColumnMapping, Unit};
 use crate::engine::metrics::Metrics;
 use crate::engine::presets;
@@ -161,6 +162,22 @@ pub enum Command {
         /// Write the tuned scenario to this file.
         #[arg(long)]
         out: Option<PathBuf>,
+    },
+    /// Stability and frequency view: each strategy as a linear loop against the flexible plant
+    /// (gain and phase margins, sensitivity peak, closed-loop poles).
+    Stability {
+        #[command(flatten)]
+        /// Scenario and overrides.
+        scenario: ScenarioArgs,
+        /// Strategies to analyse, comma separated (default: all four).
+        #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
+        strategies: Vec<Strategy>,
+        /// Write the open-loop and sensitivity Bode data as CSV to this file.
+        #[arg(long)]
+        bode: Option<PathBuf>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
     },
     /// Re-simulate scenario files that carry expected metrics; exit code 1 when one moved.
     Check {
@@ -606,6 +623,63 @@ pub fn metrics_text(m: &Metrics) -> String {
     lines.join("\n")
 }
 
+/// The margins table of `stability`: one row per strategy.
+fn stability_text(analyses: &[linear::LoopAnalysis]) -> String {
+    let mut lines = vec![
+        "strategy              stable  radius    gain margin            phase margin          Ms"
+            .to_owned(),
+    ];
+    for a in analyses {
+        let gm = a.margins.gain_margin.map_or_else(
+            || "none".to_owned(),
+            |g| format!("{:+.1} dB @ {:.1} Hz", g.margin_db, g.frequency_hz),
+        );
+        let pm = a.margins.phase_margin.map_or_else(
+            || "none".to_owned(),
+            |p| format!("{:.1} deg @ {:.1} Hz", p.margin_deg, p.frequency_hz),
+        );
+        lines.push(format!(
+            "{:<21} {:<7} {:<9.6} {gm:<22} {pm:<21} {:.2} @ {:.1} Hz",
+            a.strategy.label(),
+            if a.stable { "yes" } else { "NO" },
+            a.spectral_radius,
+            a.margins.sensitivity_peak,
+            a.margins.sensitivity_peak_hz
+        ));
+    }
+    lines.join("\n")
+}
+
+/// The Bode data of `stability --bode`: one row per frequency, open loop and sensitivity of each
+/// strategy (all analyses share the scenario's frequency grid).
+fn bode_csv(analyses: &[linear::LoopAnalysis]) -> String {
+    let mut header = vec!["frequency_hz".to_owned()];
+    for a in analyses {
+        let key = a.strategy.key();
+        header.extend([
+            format!("{key}_open_loop_db"),
+            format!("{key}_open_loop_deg"),
+            format!("{key}_sensitivity_db"),
+        ]);
+    }
+    let mut lines = vec![header.join(",")];
+    let rows = analyses.first().map_or(0, |a| a.open_loop.len());
+    for i in 0..rows {
+        let mut row = vec![format!("{}", analyses[0].open_loop[i].frequency_hz)];
+        for a in analyses {
+            let (l, s) = (a.open_loop[i], a.sensitivity[i]);
+            row.extend([
+                format!("{}", l.magnitude_db),
+                format!("{}", l.phase_deg),
+                format!("{}", s.magnitude_db),
+            ]);
+        }
+        lines.push(row.join(","));
+    }
+    lines.push(String::new());
+    lines.join("\n")
+}
+
 /// Runs a command and returns what to print on standard output.
 ///
 /// # Errors
@@ -729,6 +803,44 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
                     .into()
                 }
                 None => csv.into(),
+            }
+        }
+        Command::Stability {
+            scenario,
+            strategies,
+            bode,
+            json,
+        } => {
+            let checked = load_with_overrides(&scenario.scenario, &scenario.overrides)?;
+            let strategies = if strategies.is_empty() {
+                Strategy::ALL.to_vec()
+            } else {
+                strategies.clone()
+            };
+            let analyses = strategies
+                .iter()
+                .map(|&s| linear::analyse(&checked, s))
+                .collect::<Result<Vec<_>, _>>()?;
+            if let Some(path) = bode {
+                write_atomically(path, bode_csv(&analyses).as_bytes())?;
+            }
+            if *json {
+                let rows: Vec<serde_json::Value> = analyses
+                    .iter()
+                    .map(|a| {
+                        serde_json::json!({
+                            "strategy": a.strategy.key(),
+                            "stable": a.stable,
+                            "spectral_radius": a.spectral_radius,
+                            "margins": a.margins,
+                        })
+                    })
+                    .collect();
+                serde_json::to_string_pretty(&rows)
+                    .unwrap_or_default()
+                    .into()
+            } else {
+                stability_text(&analyses).into()
             }
         }
         Command::Jerk {

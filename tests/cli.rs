@@ -363,3 +363,42 @@ fn autotune_writes_a_tuned_scenario_that_meets_the_spec() {
         "the tuned set meets the 0.2 mm spec"
     );
 }
+
+#[test]
+fn stability_reports_margins_and_writes_bode_data() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let bode = dir.path().join("bode.csv");
+    let bode_arg = bode.to_string_lossy().into_owned();
+    let o = run(&["stability", "cascaded_pfc", "--json", "--bode", &bode_arg]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    let rows = v.as_array().expect("one row per strategy");
+    assert_eq!(rows.len(), 4, "all four strategies by default");
+    for row in rows {
+        assert_eq!(row["stable"], true, "default tunings are stable: {row}");
+        assert!(
+            row["margins"]["phase_margin"]["margin_deg"].as_f64().is_some(),
+            "phase margin in {row}"
+        );
+    }
+    let csv = std::fs::read_to_string(&bode).expect("bode written");
+    let header = csv.lines().next().expect("header");
+    assert!(
+        header.starts_with("frequency_hz,industrial_open_loop_db,industrial_open_loop_deg"),
+        "{header}"
+    );
+    assert!(csv.lines().count() > 500, "a dense frequency grid");
+
+    // The speed loop's gain margin at the default kv = 100 is 35.5 dB (60 times): 80 times kv is
+    // unstable.
+    let o = run(&[
+        "stability",
+        "industrial",
+        "--strategies",
+        "industrial",
+        "--set",
+        "tuning.industrial.kv_a_per_m_per_s=8000",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("NO"), "marked unstable: {}", stdout(&o));
+}

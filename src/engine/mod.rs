@@ -11,6 +11,7 @@ pub mod export;
 pub mod ideal;
 pub mod identify;
 pub mod jerk;
+pub mod linear;
 pub mod measured;
 pub mod metrics;
 pub mod plant;

@@ -286,6 +286,18 @@ impl Plant {
         }
     }
 
+    /// The one-sample zero-order-hold propagator of the slipping axis, `x(n+1) = F x(n) + G i(n)`
+    /// over `[x1, v1, x2, v2, i]`: the very matrices [`Self::step`] applies when there is no dry
+    /// friction, for the linear analysis to reproduce the simulation to rounding.
+    #[must_use]
+    pub fn slip_propagator(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (f, g) = (&self.slip.f[0], &self.slip.g[0]);
+        (
+            DMatrix::from_fn(STATES, STATES, |r, c| f[(r, c)]),
+            DMatrix::from_fn(STATES, 1, |r, _| g[(r, 0)]),
+        )
+    }
+
     /// An axis at rest with motor and load at `position_m`, held by dry friction if there is any.
     #[must_use]
     pub fn rest_state(&self, position_m: f64) -> PlantState {
