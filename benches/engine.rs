@@ -70,6 +70,25 @@ fn tuning(c: &mut Criterion) {
             )
         })
     });
+    let robust = AutoTuneConfig {
+        tune_jerk_time: true,
+        robust: Some((
+            MismatchRanges::default(),
+            Sampling::Random { cases: 16, seed: 1 },
+        )),
+        ..AutoTuneConfig::default()
+    };
+    group.bench_function("cascaded_pfc_jerk_robust_16_cases", |b| {
+        b.iter(|| {
+            autotune(
+                black_box(&scenario),
+                Strategy::CascadedPfc,
+                &robust,
+                &|_| {},
+                &cancel,
+            )
+        })
+    });
     group.finish();
 }
 
