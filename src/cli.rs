@@ -447,7 +447,7 @@ pub fn figures_text(scenario: &Scenario, designs: &Designs) -> String {
             "jerk time {:.2} ms; the load mode's period (cancelling Tj) is {:.2} ms, ratio {:.3}",
             scenario.trajectory.jerk_time_s * 1e3,
             f.cancelling_jerk_time_s * 1e3,
-            scenario.trajectory.jerk_time_s / f.cancelling_jerk_time_s
+            scenario.jerk_time_ratio()
         ),
     ];
     for (name, design) in [

@@ -178,3 +178,17 @@ fn set_overrides_fields_by_path() {
     );
     assert!(s.set("plant.m2_kg=heavy").is_err(), "a string is no mass");
 }
+
+#[test]
+fn jerk_time_ratio_is_one_at_the_load_mode_period_and_follows_the_load_mass() {
+    let mut s = presets::default_scenario();
+    s.trajectory.jerk_time_s = s.plant.figures().cancelling_jerk_time_s;
+    assert!((s.jerk_time_ratio() - 1.0).abs() < 1e-15, "cancelling Tj");
+    // The period 2π·√(m2/k) doubles when the load mass is four times larger.
+    s.plant.m2_kg *= 4.0;
+    assert!(
+        (s.jerk_time_ratio() - 0.5).abs() < 1e-12,
+        "{}",
+        s.jerk_time_ratio()
+    );
+}

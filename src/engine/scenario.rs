@@ -142,6 +142,13 @@ impl CheckedScenario {
 }
 
 impl Scenario {
+    /// The jerk time over the load mode's period, `Tj / (2π/√(k/m2))` [-]: 1 (or a whole number)
+    /// cancels the mode (eq. 3). Shown beside the jerk-time slider and by `simulate`.
+    #[must_use]
+    pub fn jerk_time_ratio(&self) -> f64 {
+        self.trajectory.jerk_time_s / self.plant.figures().cancelling_jerk_time_s
+    }
+
     /// Checks every value against its allowed range.
     ///
     /// # Errors
