@@ -377,7 +377,9 @@ fn stability_reports_margins_and_writes_bode_data() {
     for row in rows {
         assert_eq!(row["stable"], true, "default tunings are stable: {row}");
         assert!(
-            row["margins"]["phase_margin"]["margin_deg"].as_f64().is_some(),
+            row["margins"]["phase_margin"]["margin_deg"]
+                .as_f64()
+                .is_some(),
             "phase margin in {row}"
         );
     }

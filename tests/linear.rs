@@ -39,7 +39,11 @@ fn discrepancy(scenario: &CheckedScenario, strategy: Strategy) -> (f64, f64, usi
         "{strategy:?} must not diverge for this comparison"
     );
     let lin = simulate_linear(scenario, strategy).expect("linear run");
-    assert_eq!(sim.traces.t_s.len(), lin.t_s.len(), "{strategy:?}: same samples");
+    assert_eq!(
+        sim.traces.t_s.len(),
+        lin.t_s.len(),
+        "{strategy:?}: same samples"
+    );
     let max_diff = |a: &[f64], b: &[f64]| {
         a.iter()
             .zip(b)
@@ -98,7 +102,10 @@ fn linear_closed_loop_reproduces_the_simulation_with_every_option_on() {
     s.tuning.cascaded.position.clrt_s = 0.06;
     s.tuning.cascaded.position.setpoint = SetpointHandling::Polynomial(1);
     s.tuning.composite.speed.clrt_s = 0.06;
-    assert_reproduces(&s, "loaded, current loop, feed-forward, integral, polynomial");
+    assert_reproduces(
+        &s,
+        "loaded, current loop, feed-forward, integral, polynomial",
+    );
 }
 
 #[test]
@@ -106,7 +113,11 @@ fn default_tunings_are_stable_on_the_flexible_plant_with_margins() {
     let s = check(&linear_scenario());
     for strategy in Strategy::ALL {
         let a = analyse(&s, strategy).expect("analysis");
-        assert!(a.stable, "{strategy:?} is stable (radius {})", a.spectral_radius);
+        assert!(
+            a.stable,
+            "{strategy:?} is stable (radius {})",
+            a.spectral_radius
+        );
         let pm = a.margins.phase_margin.expect("a gain crossover");
         assert!(
             pm.margin_deg > 20.0 && pm.margin_deg < 90.0,
@@ -146,8 +157,16 @@ fn the_gain_margin_is_where_the_closed_loop_loses_stability() {
     let above = with_gain(factor * 1.02);
     let verdict = |s: &CheckedScenario| analyse(s, Strategy::Industrial).expect("analysis");
     let (b, u) = (verdict(&below), verdict(&above));
-    assert!(b.stable, "2 % below the margin is stable ({})", b.spectral_radius);
-    assert!(!u.stable, "2 % above the margin is unstable ({})", u.spectral_radius);
+    assert!(
+        b.stable,
+        "2 % below the margin is stable ({})",
+        b.spectral_radius
+    );
+    assert!(
+        !u.stable,
+        "2 % above the margin is unstable ({})",
+        u.spectral_radius
+    );
     assert!((b.spectral_radius - 1.0).abs() < 0.01, "near the boundary");
     let mut long = above.get().clone();
     long.simulation.settling_window_s = 5.0;
