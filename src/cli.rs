@@ -623,6 +623,14 @@ pub fn metrics_text(m: &Metrics) -> String {
     lines.join("\n")
 }
 
+/// A progress bar on standard error with `template` (hidden when standard error is not a
+/// terminal, as indicatif does).
+fn progress_bar(template: &str) -> ProgressBar {
+    ProgressBar::new(0).with_style(
+        ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()),
+    )
+}
+
 /// The margins table of `stability`: one row per strategy.
 fn stability_text(analyses: &[linear::LoopAnalysis]) -> String {
     let mut lines = vec![
@@ -782,12 +790,8 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
                 .transpose()?
                 .unwrap_or_default();
             let total = sweep::shard_range(sweep::grid_len(&axes), shard).len();
-            let bar = ProgressBar::new(total as u64).with_style(
-                ProgressStyle::with_template(
-                    "{bar:40} {pos}/{len} points, {elapsed} elapsed, eta {eta}",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-            );
+            let bar = progress_bar("{bar:40} {pos}/{len} points, {elapsed} elapsed, eta {eta}");
+            bar.set_length(total as u64);
             let rows = sweep::run(&base, &axes, shard, &|done| bar.set_position(done as u64));
             bar.finish_and_clear();
             let csv = sweep::to_csv(&axes, &rows);
@@ -875,12 +879,18 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
                 |n| Sampling::Grid { per_axis: n },
             );
             let started = Instant::now();
-            let e = envelope::run(
+            let bar = progress_bar("{bar:40} {pos}/{len} cases, {elapsed} elapsed, eta {eta}");
+            let e = envelope::run_with_progress(
                 &checked,
                 checked.get().strategy,
                 &MismatchRanges::default(),
                 sampling,
+                &|_, total| {
+                    bar.set_length(total as u64);
+                    bar.inc(1);
+                },
             )?;
+            bar.finish_and_clear();
             envelope_text(&e, started.elapsed().as_secs_f64()).into()
         }
         Command::Autotune {

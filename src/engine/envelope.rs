@@ -5,6 +5,8 @@
 //! The set is a grid over the ranges or a seeded random sample (ChaCha8, reproducible), and is
 //! run in parallel.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use rand::{RngExt as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -15,7 +17,7 @@ use super::error::{ScenarioError, check_range};
 use super::metrics::Metrics;
 use super::plant::PlantConfig;
 use super::scenario::CheckedScenario;
-use super::sim::{SimResult, simulate_strategy};
+use super::sim::{SimResult, Traces, simulate_strategy};
 
 /// The ranges of the mismatches, as factors or fractions of the nominal plant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -187,6 +189,46 @@ impl Band {
             *hi = hi.max(v);
         }
     }
+
+    fn merge(&mut self, other: &Self) {
+        for (lo, v) in self.min.iter_mut().zip(&other.min) {
+            *lo = lo.min(*v);
+        }
+        for (hi, v) in self.max.iter_mut().zip(&other.max) {
+            *hi = hi.max(*v);
+        }
+    }
+}
+
+/// The three bands being accumulated.
+struct Bands {
+    motor: Band,
+    load: Band,
+    current: Band,
+}
+
+impl Bands {
+    fn new(n: usize) -> Self {
+        Self {
+            motor: Band::new(n),
+            load: Band::new(n),
+            current: Band::new(n),
+        }
+    }
+
+    fn add(&mut self, t: &Traces) {
+        let error = t.ref_pos_m.iter().zip(&t.motor_pos_m).map(|(a, b)| a - b);
+        self.motor.add(error);
+        let deflection = t.load_pos_m.iter().zip(&t.motor_pos_m).map(|(a, b)| a - b);
+        self.load.add(deflection);
+        self.current.add(t.current_a.iter().copied());
+    }
+
+    fn merge(&mut self, other: &Self) {
+        self.motor.merge(&other.motor);
+        self.load.merge(&other.load);
+        self.current.merge(&other.current);
+    }
 }
 
 /// The worst case of each metric over the envelope.
@@ -235,26 +277,60 @@ pub fn run(
     ranges: &MismatchRanges,
     sampling: Sampling,
 ) -> Result<Envelope, ScenarioError> {
+    run_with_progress(scenario, strategy, ranges, sampling, &|_, _| {})
+}
+
+/// As [`run`], calling `progress(done, total)` from the worker threads after each case. The
+/// cases run in parallel (rayon) and are folded into the bands as they finish, so memory stays
+/// one trace per thread however large the grid; the result does not depend on the order.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_with_progress(
+    scenario: &CheckedScenario,
+    strategy: Strategy,
+    ranges: &MismatchRanges,
+    sampling: Sampling,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Envelope, ScenarioError> {
     ranges.validate()?;
     let nominal = simulate_strategy(scenario, strategy)?;
     let plants = ranges.plants(&scenario.get().plant, sampling);
-    let runs: Vec<SimResult> = plants
+    let total = plants.len();
+    let n = nominal.traces.len();
+    let done = AtomicUsize::new(0);
+    let empty = || (Bands::new(n), Vec::new());
+    let (cases_bands, mut indexed) = plants
         .into_par_iter()
-        .map(|plant| {
+        .enumerate()
+        .map(|(i, plant)| {
             let mut s = scenario.get().clone();
             s.plant = plant;
-            simulate_strategy(&s.check()?, strategy)
+            let r = simulate_strategy(&s.check()?, strategy)?;
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            Ok((i, r))
         })
-        .collect::<Result<_, _>>()?;
-    let n = nominal.traces.len();
-    let (mut motor, mut load, mut current) = (Band::new(n), Band::new(n), Band::new(n));
-    for r in std::iter::once(&nominal).chain(&runs) {
-        let t = &r.traces;
-        motor.add(t.ref_pos_m.iter().zip(&t.motor_pos_m).map(|(a, b)| a - b));
-        load.add(t.load_pos_m.iter().zip(&t.motor_pos_m).map(|(a, b)| a - b));
-        current.add(t.current_a.iter().copied());
-    }
-    let all: Vec<Metrics> = runs.iter().map(|r| r.metrics.clone()).collect();
+        .try_fold(empty, |(mut bands, mut metrics), case| {
+            let (i, r): (usize, SimResult) = case?;
+            bands.add(&r.traces);
+            metrics.push((i, r.metrics));
+            Ok::<_, ScenarioError>((bands, metrics))
+        })
+        .try_reduce(empty, |(mut a, mut ma), (b, mb)| {
+            a.merge(&b);
+            ma.extend(mb);
+            Ok((a, ma))
+        })?;
+    indexed.sort_by_key(|(i, _)| *i);
+    let mut bands = Bands::new(n);
+    bands.add(&nominal.traces);
+    bands.merge(&cases_bands);
+    let Bands {
+        motor,
+        load,
+        current,
+    } = bands;
+    let all: Vec<Metrics> = indexed.into_iter().map(|(_, m)| m).collect();
     let everything = || std::iter::once(&nominal.metrics).chain(&all);
     let unsettled_cases = everything().filter(|m| m.cycle_time_s.is_none()).count();
     let worst = WorstCase {
@@ -277,7 +353,7 @@ pub fn run(
     };
     Ok(Envelope {
         nominal,
-        cases: runs.len(),
+        cases: all.len(),
         motor_error_m: motor,
         load_deflection_m: load,
         current_a: current,
@@ -356,5 +432,49 @@ mod tests {
             "more load needs more current"
         );
         assert_eq!(e.cases, 24, "every case ran");
+    }
+
+    /// The parallel fold gives the same bands and metrics as simulating each case in order, and
+    /// reports every case once.
+    #[test]
+    fn parallel_fold_matches_the_cases_one_by_one_and_reports_progress() {
+        let checked = presets::default_scenario().check().expect("checks");
+        let ranges = MismatchRanges::default();
+        let sampling = Sampling::Random { cases: 12, seed: 5 };
+        let calls = AtomicUsize::new(0);
+        let last = AtomicUsize::new(0);
+        let e = run_with_progress(
+            &checked,
+            Strategy::Industrial,
+            &ranges,
+            sampling,
+            &|done, total| {
+                assert_eq!(total, 12, "total cases");
+                calls.fetch_add(1, Ordering::Relaxed);
+                last.fetch_max(done, Ordering::Relaxed);
+            },
+        )
+        .expect("runs");
+        assert_eq!(calls.load(Ordering::Relaxed), 12, "one report per case");
+        assert_eq!(last.load(Ordering::Relaxed), 12, "counts up to the total");
+        let mut max_current = e.nominal.traces.current_a.clone();
+        for (plant, metrics) in ranges
+            .plants(&checked.get().plant, sampling)
+            .iter()
+            .zip(&e.metrics)
+        {
+            let mut s = checked.get().clone();
+            s.plant = plant.clone();
+            let r =
+                simulate_strategy(&s.check().expect("checks"), Strategy::Industrial).expect("runs");
+            assert_eq!(&r.metrics, metrics, "metrics in the sampling's order");
+            for (m, c) in max_current.iter_mut().zip(&r.traces.current_a) {
+                *m = m.max(*c);
+            }
+        }
+        assert_eq!(
+            e.current_a.max, max_current,
+            "the band is the pointwise maximum"
+        );
     }
 }
