@@ -1,6 +1,8 @@
-//! Property tests: no scenario in the allowed ranges panics or yields NaN.
+//! Property tests: no scenario in the allowed ranges panics or yields NaN, in the simulation or
+//! in the stability view.
 
 use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::linear;
 use pfc_workbench::engine::presets;
 use pfc_workbench::engine::sim::simulate_strategy;
 use pfc_workbench::engine::trajectory::Profile;
@@ -70,5 +72,17 @@ proptest! {
             prop_assert!(v.is_finite(), "non-finite metric");
         }
         prop_assert!(m.cycle_time_s.is_none_or(f64::is_finite), "cycle time finite or not settled");
+
+        // The stability view of the same scenario: a verdict, finite margins, never a panic.
+        let a = linear::analyse(&checked, strategy).expect("loop analysis");
+        prop_assert!(a.spectral_radius.is_finite(), "finite spectral radius");
+        prop_assert_eq!(a.stable, a.spectral_radius < 1.0, "verdict from the poles");
+        for g in &a.margins.gain_margins {
+            prop_assert!(g.margin_db.is_finite() && g.frequency_hz > 0.0, "finite gain margin");
+        }
+        for p in &a.margins.phase_margins {
+            prop_assert!(p.margin_deg.is_finite() && p.frequency_hz > 0.0, "finite phase margin");
+        }
+        prop_assert!(a.open_loop.iter().all(|b| b.frequency_hz.is_finite()), "finite grid");
     }
 }
