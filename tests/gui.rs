@@ -363,3 +363,118 @@ fn each_strategy_shows_its_own_tuning_controls() {
         );
     }
 }
+
+#[test]
+fn report_export_writes_the_same_files_as_the_command_line() {
+    let mut harness = harness();
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let out = dir.path().join("report");
+    harness
+        .state_mut()
+        .queue(Command::ExportReport(out.clone()));
+    harness.run();
+    for file in [
+        "figures.svg",
+        "figures.png",
+        "scorecard.md",
+        "scorecard.csv",
+        "tables.md",
+        "tables.csv",
+        "scenario.ron",
+    ] {
+        assert!(out.join(file).is_file(), "the report holds {file}");
+    }
+    let reread = Scenario::load(&out.join("scenario.ron")).expect("the report's scenario loads");
+    assert_eq!(
+        reread.get(),
+        harness.state().scenario(),
+        "the report's scenario is the one shown"
+    );
+    harness.get_by_label_contains("Wrote the report (7 files)");
+}
+
+#[test]
+fn drive_parameters_export_by_extension() {
+    let mut harness = harness();
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    for (name, marker) in [
+        ("drive.md", "|"),
+        ("drive.csv", ","),
+        ("drive.h", "#define"),
+    ] {
+        let path = dir.path().join(name);
+        harness
+            .state_mut()
+            .queue(Command::ExportDrive(path.clone()));
+        harness.run();
+        let text = std::fs::read_to_string(&path).expect("the table was written");
+        assert!(text.contains(marker), "{name} is in its format");
+    }
+    harness
+        .state_mut()
+        .queue(Command::ExportDrive(dir.path().join("drive.txt")));
+    harness.run();
+    harness.get_by_label_contains("must end in .md, .csv or .h");
+}
+
+/// Writes the tuned strategy's simulated traces as a scope CSV (the engine's own column names).
+fn simulated_scope_csv(harness: &Harness<'static, WorkbenchApp>, path: &std::path::Path) {
+    let runs = harness.state().runs().expect("the runs arrived");
+    let strategy = harness.state().scenario().strategy;
+    let csv = runs
+        .result(strategy)
+        .expect("the tuned strategy ran")
+        .traces
+        .to_csv();
+    std::fs::write(path, csv).expect("write the scope CSV");
+}
+
+#[test]
+fn an_imported_trace_is_overlaid_in_the_three_plots_and_its_mapping_remembered() {
+    let mut harness = harness();
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let path = dir.path().join("scope.csv");
+    simulated_scope_csv(&harness, &path);
+    harness
+        .state_mut()
+        .queue(Command::ImportMeasured(path.clone()));
+    harness.run();
+    assert_eq!(legend_rows(&harness, "measured"), 0, "not overlaid yet");
+    harness.get_by_label("Overlay measured trace").click();
+    harness.run();
+    assert_eq!(
+        legend_rows(&harness, "measured"),
+        3,
+        "the measured trace has a legend row in each plot"
+    );
+    let persisted = harness.state().persisted();
+    assert_eq!(
+        persisted.measured_mappings.len(),
+        1,
+        "the mapping is remembered for this header"
+    );
+
+    // A bad cell: the engine's line and column are shown, the overlay is left as it was.
+    let before = harness.state().measured().map(|m| m.id);
+    let bad = dir.path().join("bad.csv");
+    let text = std::fs::read_to_string(&path).expect("read back");
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    lines[2] = lines[2].replacen(|c: char| c.is_ascii_digit(), "x", 1);
+    std::fs::write(&bad, lines.join("\n")).expect("write the bad CSV");
+    harness.state_mut().queue(Command::ImportMeasured(bad));
+    harness.run();
+    harness.get_by_label("Overlay measured trace").click();
+    harness.run();
+    assert!(
+        harness
+            .query_all_by_label_contains("line 3, column")
+            .count()
+            >= 1,
+        "the engine's line and column are shown"
+    );
+    assert_eq!(
+        harness.state().measured().map(|m| m.id),
+        before,
+        "the overlay is unchanged"
+    );
+}

@@ -18,6 +18,7 @@ use egui::{
 
 use super::command::{Command, FileAction};
 use super::files::{self, Dialogs};
+use super::measured::{MappingWindow, Measured, header_key, read_header};
 use super::parameters::{ParamsContext, parameters_ui};
 use super::persisted::{PersistedState, STORAGE_KEY, ScoreTab, ViewState};
 use super::plots::{PlotsState, visible_labels};
@@ -25,8 +26,11 @@ use super::scorecard::scorecard_ui;
 use super::simulator::{Arrivals, ComparisonSet, RunSet, Simulator};
 use super::widgets::{BAD, Rejection, fmt_si, strategy_color};
 use crate::engine::control::strategy::Strategy;
+use crate::engine::export::DriveTable;
+use crate::engine::measured;
 use crate::engine::presets;
-use crate::engine::scenario::Scenario;
+use crate::engine::scenario::{Scenario, write_atomically};
+use crate::report;
 
 /// Most undo steps kept.
 const MAX_UNDO: usize = 200;
@@ -129,6 +133,9 @@ pub struct WorkbenchApp {
     screenshot_rx: Receiver<Screenshot>,
     screenshot_pending: Option<PathBuf>,
     queue: Vec<Command>,
+    mapping: Option<MappingWindow>,
+    measured: Option<Arc<Measured>>,
+    measured_count: u64,
     frame_times: FrameTimes,
     builtin: Vec<(&'static str, String)>,
 }
@@ -178,6 +185,9 @@ impl WorkbenchApp {
             screenshot_rx,
             screenshot_pending: None,
             queue: Vec::new(),
+            mapping: None,
+            measured: None,
+            measured_count: 0,
             frame_times: FrameTimes::default(),
             builtin,
         }
@@ -326,10 +336,18 @@ impl WorkbenchApp {
                 ui,
                 self.runs.as_deref(),
                 self.pinned.as_deref(),
+                self.measured.as_deref(),
                 &mut self.state.view,
             );
         });
         commands.extend(self.dialogs.ui(ui));
+        if let Some(window) = self.mapping.as_mut() {
+            let mut close = false;
+            commands.extend(window.ui(ui, &mut close));
+            if close {
+                self.mapping = None;
+            }
+        }
         if self.state.view.debug_overlay {
             self.debug_overlay(ui);
         }
@@ -410,6 +428,29 @@ impl WorkbenchApp {
                         "Save screenshot as PNG…",
                         "",
                         Command::Ask(FileAction::Screenshot),
+                    );
+                    ui.separator();
+                    item(
+                        ui,
+                        "Import measured trace…",
+                        "",
+                        Command::Ask(FileAction::ImportMeasured),
+                    );
+                    if self.measured.is_some() {
+                        item(ui, "Remove measured trace", "", Command::ClearMeasured);
+                    }
+                    ui.separator();
+                    item(
+                        ui,
+                        "Export report…",
+                        "",
+                        Command::Ask(FileAction::ExportReport),
+                    );
+                    item(
+                        ui,
+                        "Export drive parameters…",
+                        "",
+                        Command::Ask(FileAction::ExportDrive),
                     );
                 });
                 ui.menu_button("Edit", |ui| {
@@ -692,6 +733,132 @@ impl WorkbenchApp {
         dir.join(format!("{stem}{suffix}"))
     }
 
+    /// Writes the headless report of the visible strategies into `dir`, as the command line does.
+    fn export_report(&mut self, dir: &Path) {
+        let visible = self.state.view.visible.clone();
+        if visible.is_empty() {
+            self.error("Nothing to report: no strategy is shown.".to_owned());
+            return;
+        }
+        let outcome = self
+            .state
+            .scenario
+            .check()
+            .and_then(|checked| report::write(&checked, &visible, dir));
+        match outcome {
+            Ok(files) => self.info(format!(
+                "Wrote the report ({} files) to {}.",
+                files.len(),
+                dir.display()
+            )),
+            Err(e) => self.error(format!("Could not write the report: {e}")),
+        }
+    }
+
+    /// Writes the engine's drive-terms table; the extension picks Markdown, CSV or a C header.
+    fn export_drive(&mut self, path: &Path) {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_lowercase())
+            .unwrap_or_default();
+        let table = match self
+            .state
+            .scenario
+            .check()
+            .and_then(|c| DriveTable::new(&c))
+        {
+            Ok(table) => table,
+            Err(e) => {
+                self.error(format!("Could not export the drive parameters: {e}"));
+                return;
+            }
+        };
+        let text = match ext.as_str() {
+            "md" => table.to_markdown(),
+            "csv" => table.to_csv(),
+            "h" => table.to_c_header(),
+            _ => {
+                self.error(format!(
+                    "Could not export the drive parameters to {}: the name must end in .md, .csv or .h.",
+                    path.display()
+                ));
+                return;
+            }
+        };
+        match write_atomically(path, text.as_bytes()) {
+            Ok(()) => self.info(format!(
+                "Exported {} drive parameters to {}.",
+                table.parameters.len(),
+                path.display()
+            )),
+            Err(e) => self.error(format!("Could not export the drive parameters: {e}")),
+        }
+    }
+
+    /// Reads the header of a measured CSV and opens the mapping window, pre-filled from the
+    /// mapping remembered for that header or the engine's guess.
+    fn import_measured(&mut self, path: PathBuf) {
+        let header = std::fs::read_to_string(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|text| read_header(&text));
+        match header {
+            Ok(header) => {
+                let remembered = self.state.measured_mappings.get(&header_key(&header));
+                self.mapping = Some(MappingWindow::new(path, header, remembered));
+            }
+            Err(e) => self.error(format!(
+                "Could not import the measured trace {}: {e}. Nothing was changed.",
+                path.display()
+            )),
+        }
+    }
+
+    /// Reads a measured CSV with `mapping` (the engine's parser) and overlays it.
+    fn load_measured(&mut self, path: PathBuf, mapping: &measured::ColumnMapping) {
+        let parsed = std::fs::read_to_string(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|text| {
+                let header = read_header(&text)?;
+                let trace = measured::parse(&text, mapping).map_err(|e| e.to_string())?;
+                Ok((header, trace))
+            });
+        match parsed {
+            Ok((header, trace)) => {
+                self.state
+                    .measured_mappings
+                    .insert(header_key(&header), mapping.clone());
+                self.measured_count += 1;
+                let samples = trace.t_s.len();
+                self.measured = Some(Arc::new(Measured {
+                    id: self.measured_count,
+                    path: path.clone(),
+                    trace,
+                }));
+                self.mapping = None;
+                self.info(format!(
+                    "Overlaid {samples} measured samples from {}.",
+                    path.display()
+                ));
+            }
+            Err(e) => {
+                let text = format!(
+                    "Could not read the measured trace {}: {e}. Nothing was changed.",
+                    path.display()
+                );
+                if let Some(w) = self.mapping.as_mut().filter(|w| w.path() == path) {
+                    w.error = Some(text.clone());
+                }
+                self.error(text);
+            }
+        }
+    }
+
+    /// The measured trace overlaid, if any.
+    #[must_use]
+    pub fn measured(&self) -> Option<&Measured> {
+        self.measured.as_deref()
+    }
+
     /// Runs one command. Called at the end of the frame for everything the panels returned.
     pub fn execute(&mut self, command: Command, ctx: &egui::Context) {
         match command {
@@ -748,6 +915,12 @@ impl WorkbenchApp {
                     self.error("Nothing to export yet: the simulation has not finished.".to_owned())
                 }
             },
+            Command::ExportReport(dir) => self.export_report(&dir),
+            Command::ExportDrive(path) => self.export_drive(&path),
+            Command::ImportMeasured(path) => self.import_measured(path),
+            Command::LoadMeasured { path, mapping } => self.load_measured(path, &mapping),
+            Command::ClearMeasured => self.measured = None,
+            Command::ShowIdentify => {}
             Command::Screenshot(path) => {
                 let tx = self.screenshot_tx.clone();
                 let repaint = ctx.clone();
@@ -764,6 +937,9 @@ impl WorkbenchApp {
                     FileAction::Open | FileAction::SaveAs => self.state.path.clone(),
                     FileAction::ExportCsv => Some(self.suggested("-traces.csv")),
                     FileAction::Screenshot => Some(self.suggested("-screenshot.png")),
+                    FileAction::ExportReport => Some(self.suggested("-report")),
+                    FileAction::ImportMeasured => self.state.path.clone(),
+                    FileAction::ExportDrive => Some(self.suggested("-drive.md")),
                 };
                 self.dialogs.ask(action, suggested.as_deref());
             }

@@ -6,6 +6,7 @@
 
 use std::path::PathBuf;
 
+use crate::engine::measured::ColumnMapping;
 use crate::engine::scenario::Scenario;
 
 /// Something that needs a file name, asked for by a dialog or a typed path.
@@ -19,6 +20,12 @@ pub enum FileAction {
     ExportCsv,
     /// Save a PNG screenshot of the window.
     Screenshot,
+    /// Write the headless report (figures, scorecard, tables, scenario) into a folder.
+    ExportReport,
+    /// Write the tuned parameters in drive terms (`.md`, `.csv` or `.h` by extension).
+    ExportDrive,
+    /// Read a measured trace from a drive scope (CSV).
+    ImportMeasured,
 }
 
 impl FileAction {
@@ -30,17 +37,35 @@ impl FileAction {
             Self::SaveAs => "Save scenario as",
             Self::ExportCsv => "Export traces as CSV",
             Self::Screenshot => "Save screenshot as PNG",
+            Self::ExportReport => "Export report into a folder",
+            Self::ExportDrive => "Export drive parameters",
+            Self::ImportMeasured => "Import measured trace",
         }
     }
 
-    /// The file extension it reads or writes.
+    /// The file extension it reads or writes (the first of [`Self::extensions`]; empty for a
+    /// folder).
     #[must_use]
     pub fn extension(self) -> &'static str {
+        self.extensions().first().copied().unwrap_or_default()
+    }
+
+    /// Every file extension it accepts; none for a folder.
+    #[must_use]
+    pub fn extensions(self) -> &'static [&'static str] {
         match self {
-            Self::Open | Self::SaveAs => "ron",
-            Self::ExportCsv => "csv",
-            Self::Screenshot => "png",
+            Self::Open | Self::SaveAs => &["ron"],
+            Self::ExportCsv | Self::ImportMeasured => &["csv"],
+            Self::Screenshot => &["png"],
+            Self::ExportReport => &[],
+            Self::ExportDrive => &["md", "csv", "h"],
         }
+    }
+
+    /// Whether it asks for a folder rather than a file.
+    #[must_use]
+    pub fn is_folder(self) -> bool {
+        self == Self::ExportReport
     }
 
     /// The command that performs the action on `path`.
@@ -50,6 +75,9 @@ impl FileAction {
             Self::SaveAs => Command::SaveAs(path),
             Self::ExportCsv => Command::ExportCsv(path),
             Self::Screenshot => Command::Screenshot(path),
+            Self::ExportReport => Command::ExportReport(path),
+            Self::ExportDrive => Command::ExportDrive(path),
+            Self::ImportMeasured => Command::ImportMeasured(path),
         }
     }
 }
@@ -78,6 +106,23 @@ pub enum Command {
     ExportCsv(PathBuf),
     /// Take a screenshot of the window and save it as PNG to this file.
     Screenshot(PathBuf),
+    /// Write the report of the visible strategies into this folder (as `pfc-workbench report`).
+    ExportReport(PathBuf),
+    /// Write the drive-terms table to this file; its extension (`md`, `csv`, `h`) picks the format.
+    ExportDrive(PathBuf),
+    /// Read the header of this CSV and open the column-mapping window.
+    ImportMeasured(PathBuf),
+    /// Read this CSV with `mapping` and overlay it on the plots (remembering the mapping).
+    LoadMeasured {
+        /// The CSV file.
+        path: PathBuf,
+        /// Which columns hold which signal, with their units.
+        mapping: ColumnMapping,
+    },
+    /// Remove the measured overlay.
+    ClearMeasured,
+    /// Open the rigid-model identification window.
+    ShowIdentify,
     /// Ask for a file name (dialog, or a typed path where no dialog can open), then act.
     Ask(FileAction),
     /// Undo the last edit.

@@ -55,9 +55,10 @@ impl Dialogs {
             .name("pfc-file-dialog".to_owned())
             .spawn(move || {
                 let ext = action.extension();
-                let mut dialog = rfd::FileDialog::new()
-                    .set_title(action.title())
-                    .add_filter(ext.to_uppercase(), &[ext]);
+                let mut dialog = rfd::FileDialog::new().set_title(action.title());
+                for e in action.extensions() {
+                    dialog = dialog.add_filter(e.to_uppercase(), &[*e]);
+                }
                 if let Some(dir) = suggested
                     .as_deref()
                     .and_then(Path::parent)
@@ -66,8 +67,12 @@ impl Dialogs {
                     dialog = dialog.set_directory(dir);
                 }
                 let answer = match action {
-                    FileAction::Open => dialog.pick_file(),
-                    FileAction::SaveAs | FileAction::ExportCsv | FileAction::Screenshot => {
+                    FileAction::Open | FileAction::ImportMeasured => dialog.pick_file(),
+                    FileAction::ExportReport => dialog.pick_folder(),
+                    FileAction::SaveAs
+                    | FileAction::ExportCsv
+                    | FileAction::Screenshot
+                    | FileAction::ExportDrive => {
                         let name = suggested.as_deref().and_then(Path::file_stem).map_or_else(
                             || "scenario".to_owned(),
                             |s| s.to_string_lossy().into_owned(),
@@ -95,7 +100,9 @@ impl Dialogs {
     pub fn type_path(&mut self, action: FileAction, reason: Option<String>) {
         self.pending = None;
         let text = match action {
-            FileAction::Open => String::new(),
+            FileAction::Open | FileAction::ImportMeasured => String::new(),
+            FileAction::ExportReport => "report".to_owned(),
+            FileAction::ExportDrive => "drive-parameters.md".to_owned(),
             FileAction::SaveAs => "scenario.ron".to_owned(),
             FileAction::ExportCsv => "traces.csv".to_owned(),
             FileAction::Screenshot => "screenshot.png".to_owned(),
@@ -172,7 +179,17 @@ impl Dialogs {
                 if let Some(reason) = &typed.reason {
                     ui.label(RichText::new(reason).color(BAD));
                 }
-                let label = ui.label(format!("path of the .{} file:", typed.action.extension()));
+                let label = ui.label(if typed.action.is_folder() {
+                    "path of the folder (created if needed):".to_owned()
+                } else {
+                    let exts: Vec<String> = typed
+                        .action
+                        .extensions()
+                        .iter()
+                        .map(|e| format!(".{e}"))
+                        .collect();
+                    format!("path of the {} file:", exts.join(" / "))
+                });
                 let edit = ui
                     .add(egui::TextEdit::singleline(&mut typed.text).desired_width(420.0))
                     .labelled_by(label.id);

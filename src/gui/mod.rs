@@ -16,12 +16,14 @@
 //! | [`plots`] | motor, load and current plots with a shared time axis |
 //! | [`scorecard`] | the engine's metrics and the paper's tables |
 //! | [`simulator`] | the background worker around the engine |
+//! | [`measured`] | the measured-trace column mapping and overlay |
 //! | [`files`] | dialogs, typed paths, presets folder, CSV and PNG |
 //! | [`widgets`] | quantity sliders, colours, refusals |
 
 pub mod app;
 pub mod command;
 pub mod files;
+pub mod measured;
 pub mod parameters;
 pub mod persisted;
 pub mod plots;

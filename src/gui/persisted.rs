@@ -1,15 +1,18 @@
-//! What survives a restart: the last scenario, its file, and how the window showed it.
+//! What survives a restart: the last scenario, its file, how the window showed it, and the
+//! column mappings chosen for measured files.
 //!
 //! A small `#[serde(default)]` struct stored by eframe's persistence under one key. Results,
 //! traces, undo history and pinned runs are never stored; they are recomputed or dropped. A
 //! stored state that cannot be read, or whose scenario no longer passes the engine's checks,
 //! falls back to the default with a message saying why.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
 use crate::engine::control::strategy::Strategy;
+use crate::engine::measured::ColumnMapping;
 use crate::engine::presets;
 use crate::engine::scenario::Scenario;
 
@@ -106,6 +109,8 @@ pub struct PersistedState {
     pub unsaved: bool,
     /// How it is shown.
     pub view: ViewState,
+    /// The column mapping chosen for each measured-file header (see `measured::header_key`).
+    pub measured_mappings: BTreeMap<String, ColumnMapping>,
 }
 
 impl Default for PersistedState {
@@ -115,6 +120,7 @@ impl Default for PersistedState {
             path: None,
             unsaved: false,
             view: ViewState::default(),
+            measured_mappings: BTreeMap::new(),
         }
     }
 }

@@ -4,7 +4,8 @@
 //! (min/max per pixel column over the visible time range, coarser outside it) and cached until
 //! the runs, the view or the visible range change; drawing passes the cached points borrowed.
 //! Besides that decimation and the differences of the error views (ref − x1, x2 − target,
-//! x2 − x1, in mm), nothing is computed here.
+//! x2 − x1, in mm), nothing is computed here. A measured trace, when imported, is drawn as a
+//! dashed line in the text colour, labelled "measured", in each plot whose signal it holds.
 
 use std::hash::{DefaultHasher, Hash as _, Hasher as _};
 
@@ -13,10 +14,12 @@ use egui_plot::{
     Corner, GridMark, HLine, Legend, Line, LineStyle, Plot, PlotPoint, PlotPoints, Span, VLine,
 };
 
+use super::measured::Measured;
 use super::persisted::{LoadView, MotorView, ViewState};
 use super::simulator::RunSet;
 use super::widgets::strategy_color;
 use crate::engine::control::strategy::Strategy;
+use crate::engine::measured::MeasuredTrace;
 use crate::engine::sim::{SimResult, Traces};
 
 /// The three plots.
@@ -34,6 +37,8 @@ struct Series {
     color: Color32,
     width: f32,
     dashed: bool,
+    /// Drawn in the theme's strongest text colour (the measured trace) instead of `color`.
+    ink: bool,
     points: Vec<PlotPoint>,
 }
 
@@ -69,6 +74,7 @@ impl PlotsState {
         ui: &mut Ui,
         runs: Option<&RunSet>,
         pinned: Option<&RunSet>,
+        measured: Option<&Measured>,
         view: &mut ViewState,
     ) {
         let Some(runs) = runs else {
@@ -85,10 +91,18 @@ impl PlotsState {
             {
                 header_ui(ui, kind, view);
                 let width = ui.available_width().max(50.0);
-                let key = cache_key(kind, runs, pinned, view, self.x_range, width);
+                let key = cache_key(kind, runs, pinned, measured, view, self.x_range, width);
                 let prepared = &mut self.prepared[i];
                 if prepared.key != key {
-                    *prepared = prepare(kind, runs, pinned, view, self.x_range, width as usize);
+                    *prepared = prepare(
+                        kind,
+                        runs,
+                        pinned,
+                        measured,
+                        view,
+                        self.x_range,
+                        width as usize,
+                    );
                     prepared.key = key;
                 }
                 let bounds = plot_ui(ui, kind, view, prepared, link);
@@ -127,6 +141,7 @@ fn cache_key(
     kind: Kind,
     runs: &RunSet,
     pinned: Option<&RunSet>,
+    measured: Option<&Measured>,
     view: &ViewState,
     range: Option<[f64; 2]>,
     width: f32,
@@ -135,6 +150,7 @@ fn cache_key(
     kind.hash(&mut h);
     runs.id.hash(&mut h);
     pinned.map(|p| p.id).hash(&mut h);
+    measured.map(|m| m.id).hash(&mut h);
     view.visible.hash(&mut h);
     view.motor.hash(&mut h);
     view.load.hash(&mut h);
@@ -172,6 +188,7 @@ fn prepare(
     kind: Kind,
     runs: &RunSet,
     pinned: Option<&RunSet>,
+    measured: Option<&Measured>,
     view: &ViewState,
     range: Option<[f64; 2]>,
     width_px: usize,
@@ -188,6 +205,7 @@ fn prepare(
             color,
             width,
             dashed: false,
+            ink: false,
             points,
         }
     };
@@ -216,6 +234,7 @@ fn prepare(
             color: Color32::from_gray(110),
             width: 1.5,
             dashed: true,
+            ink: false,
             points,
         });
     }
@@ -233,6 +252,19 @@ fn prepare(
                 .push((s.label().to_owned(), strategy_color(s), ct));
         }
     }
+    let tuned = runs.result(runs.scenario.get().strategy).or(first);
+    if let (Some(m), Some(r)) = (measured, tuned)
+        && let Some(points) = measured_points(kind, view, &m.trace, r, range, buckets)
+    {
+        p.series.push(Series {
+            name: "measured".to_owned(),
+            color: Color32::BLACK,
+            width: 1.8,
+            dashed: true,
+            ink: true,
+            points,
+        });
+    }
     p.move_end_s = first.map(|r| r.metrics.trajectory_duration_s);
     let sim = &runs.scenario.get().simulation;
     p.band = match (kind, view.motor, view.load) {
@@ -243,6 +275,60 @@ fn prepare(
     };
     p.limit = (kind == Kind::Current).then(|| runs.scenario.get().plant.current_limit_a);
     p
+}
+
+/// The measured trace in the plot's view and unit, or `None` when it lacks the signal. The
+/// error views subtract the tuned run's reference and target (interpolated on the measured time
+/// base), as for the simulated runs.
+fn measured_points(
+    kind: Kind,
+    view: &ViewState,
+    m: &MeasuredTrace,
+    run: &SimResult,
+    range: Option<[f64; 2]>,
+    buckets: usize,
+) -> Option<Vec<PlotPoint>> {
+    let reference = |n: usize| interpolate(&run.traces.t_s, &run.traces.ref_pos_m, m.t_s[n]);
+    let motor = &m.motor_pos_m;
+    let points = match (kind, view.motor, view.load) {
+        (Kind::Motor, MotorView::Position, _) => {
+            decimate(&m.t_s, range, buckets, |n| motor[n] * 1e3)
+        }
+        (Kind::Motor, MotorView::Error, _) => {
+            decimate(&m.t_s, range, buckets, |n| (reference(n) - motor[n]) * 1e3)
+        }
+        (Kind::Load, _, view) => {
+            let load = m.load_pos_m.as_ref()?;
+            match view {
+                LoadView::Position => decimate(&m.t_s, range, buckets, |n| load[n] * 1e3),
+                LoadView::ToTarget => {
+                    decimate(&m.t_s, range, buckets, |n| (load[n] - run.target_m) * 1e3)
+                }
+                LoadView::Deflection => {
+                    decimate(&m.t_s, range, buckets, |n| (load[n] - motor[n]) * 1e3)
+                }
+            }
+        }
+        (Kind::Current, _, _) => {
+            let current = m.current_a.as_ref()?;
+            decimate(&m.t_s, range, buckets, |n| current[n])
+        }
+    };
+    Some(points)
+}
+
+/// Linear interpolation of `y(x)` at `at`, held constant beyond the ends.
+fn interpolate(x: &[f64], y: &[f64], at: f64) -> f64 {
+    let k = x.partition_point(|&v| v < at);
+    match (
+        k.checked_sub(1).and_then(|i| x.get(i).zip(y.get(i))),
+        x.get(k).zip(y.get(k)),
+    ) {
+        (Some((x0, y0)), Some((x1, y1))) if x1 > x0 => y0 + (y1 - y0) * (at - x0) / (x1 - x0),
+        (_, Some((_, y1))) => *y1,
+        (Some((_, y0)), None) => *y0,
+        (None, None) => 0.0,
+    }
 }
 
 /// Min/max decimation: at most two points per bucket, `buckets` over the visible range and
@@ -320,6 +406,7 @@ fn plot_ui(ui: &mut Ui, kind: Kind, view: &ViewState, p: &Prepared, link: Id) ->
         _ => Corner::RightTop,
     };
     let height = ui.available_height().max(120.0);
+    let ink = ui.visuals().strong_text_color();
     let response = Plot::new(("plot", kind as u8))
         .height(height)
         .link_axis(link, [true, false])
@@ -381,8 +468,9 @@ fn plot_ui(ui: &mut Ui, kind: Kind, view: &ViewState, p: &Prepared, link: Id) ->
                 );
             }
             for s in &p.series {
+                let color = if s.ink { ink } else { s.color };
                 let mut line = Line::new(s.name.clone(), PlotPoints::Borrowed(&s.points))
-                    .color(s.color)
+                    .color(color)
                     .width(s.width);
                 if s.dashed {
                     line = line.style(LineStyle::dashed_loose());
