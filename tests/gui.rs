@@ -478,3 +478,59 @@ fn an_imported_trace_is_overlaid_in_the_three_plots_and_its_mapping_remembered()
         "the overlay is unchanged"
     );
 }
+
+#[test]
+fn identifying_a_simulated_run_shows_the_fit_and_apply_is_undoable() {
+    let mut harness = harness();
+    let before = harness.state().scenario().model.clone();
+    harness.state_mut().queue(Command::ShowIdentify);
+    settle(&mut harness);
+    harness.get_by_label("Identify rigid model");
+    let fit = harness
+        .state()
+        .identify_window()
+        .and_then(|w| w.fit().cloned())
+        .expect("the tuned strategy's run is fitted");
+    let plant = &harness.state().scenario().plant;
+    let total = plant.m1_kg + plant.m2_kg;
+    assert!(
+        (fit.mass_kg / total - 1.0).abs() < 0.02,
+        "the fitted mass {} kg is the axis's {total} kg",
+        fit.mass_kg
+    );
+    harness.get_by_label(&format!("{:.4} kg", fit.mass_kg));
+    harness.get_by_label_contains("residual (RMS)");
+    harness.get_by_label("Apply as controllers' model").click();
+    settle(&mut harness);
+    let model = &harness.state().scenario().model;
+    assert!(
+        (model.mass_kg - fit.mass_kg).abs() < 1e-12,
+        "Apply writes the fitted mass into the controllers' model"
+    );
+    assert!(
+        (model.viscous_friction_n_s_per_m - fit.viscous_friction_n_s_per_m.max(0.0)).abs() < 1e-12,
+        "and the viscous friction"
+    );
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario().model,
+        before,
+        "Undo restores the controllers' model"
+    );
+}
+
+#[test]
+fn identifying_without_dry_friction_says_so() {
+    let mut harness = harness();
+    harness.state_mut().queue(Command::ShowIdentify);
+    settle(&mut harness);
+    harness.get_by_label("fit fc").click();
+    settle(&mut harness);
+    harness.get_by_label("not fitted");
+    let window = harness.state().identify_window().expect("open");
+    assert!(
+        window.fit().is_some_and(|f| f.dry_friction_n.is_none()),
+        "the engine fitted two parameters"
+    );
+}

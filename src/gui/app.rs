@@ -18,6 +18,7 @@ use egui::{
 
 use super::command::{Command, FileAction};
 use super::files::{self, Dialogs};
+use super::identify::IdentifyWindow;
 use super::measured::{MappingWindow, Measured, header_key, read_header};
 use super::parameters::{ParamsContext, parameters_ui};
 use super::persisted::{PersistedState, STORAGE_KEY, ScoreTab, ViewState};
@@ -136,6 +137,7 @@ pub struct WorkbenchApp {
     mapping: Option<MappingWindow>,
     measured: Option<Arc<Measured>>,
     measured_count: u64,
+    identify: Option<IdentifyWindow>,
     frame_times: FrameTimes,
     builtin: Vec<(&'static str, String)>,
 }
@@ -188,6 +190,7 @@ impl WorkbenchApp {
             mapping: None,
             measured: None,
             measured_count: 0,
+            identify: None,
             frame_times: FrameTimes::default(),
             builtin,
         }
@@ -272,6 +275,17 @@ impl WorkbenchApp {
         self.take(arrivals);
     }
 
+    /// The identification window, when it is open.
+    #[must_use]
+    pub fn identify_window(&self) -> Option<&IdentifyWindow> {
+        self.identify.as_ref()
+    }
+
+    /// The identification window, to change its options (tests).
+    pub fn identify_window_mut(&mut self) -> Option<&mut IdentifyWindow> {
+        self.identify.as_mut()
+    }
+
     fn take(&mut self, arrivals: Arrivals) {
         if let Some(runs) = arrivals.runs {
             self.runs = Some(Arc::new(runs));
@@ -341,6 +355,19 @@ impl WorkbenchApp {
             );
         });
         commands.extend(self.dialogs.ui(ui));
+        if let Some(window) = self.identify.as_mut() {
+            let mut open = true;
+            commands.extend(window.ui(
+                ui,
+                &mut open,
+                &self.state.scenario,
+                self.runs.as_deref(),
+                self.measured.as_deref(),
+            ));
+            if !open {
+                self.identify = None;
+            }
+        }
         if let Some(window) = self.mapping.as_mut() {
             let mut close = false;
             commands.extend(window.ui(ui, &mut close));
@@ -439,6 +466,7 @@ impl WorkbenchApp {
                     if self.measured.is_some() {
                         item(ui, "Remove measured trace", "", Command::ClearMeasured);
                     }
+                    item(ui, "Identify rigid model…", "", Command::ShowIdentify);
                     ui.separator();
                     item(
                         ui,
@@ -920,7 +948,14 @@ impl WorkbenchApp {
             Command::ImportMeasured(path) => self.import_measured(path),
             Command::LoadMeasured { path, mapping } => self.load_measured(path, &mapping),
             Command::ClearMeasured => self.measured = None,
-            Command::ShowIdentify => {}
+            Command::ShowIdentify => {
+                if self.identify.is_none() {
+                    self.identify = Some(IdentifyWindow::new(
+                        &self.state.scenario,
+                        self.measured.as_deref(),
+                    ));
+                }
+            }
             Command::Screenshot(path) => {
                 let tx = self.screenshot_tx.clone();
                 let repaint = ctx.clone();

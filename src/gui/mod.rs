@@ -17,12 +17,14 @@
 //! | [`scorecard`] | the engine's metrics and the paper's tables |
 //! | [`simulator`] | the background worker around the engine |
 //! | [`measured`] | the measured-trace column mapping and overlay |
+//! | [`identify`] | the rigid-model identification window |
 //! | [`files`] | dialogs, typed paths, presets folder, CSV and PNG |
 //! | [`widgets`] | quantity sliders, colours, refusals |
 
 pub mod app;
 pub mod command;
 pub mod files;
+pub mod identify;
 pub mod measured;
 pub mod parameters;
 pub mod persisted;

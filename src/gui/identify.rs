@@ -1,0 +1,391 @@
+//! The "Identify rigid model" window: the engine's least-squares fit of total mass, viscous and
+//! (optionally) dry friction to one move, from the measured trace or from a simulated run, and
+//! "Apply as controllers' model" through the normal, undoable scenario edit.
+//!
+//! The fit is [`fit_rigid_model`] (the command line's `identify`); the window only chooses the
+//! record and the options, caches the fit until they change, and draws the engine's measured and
+//! fitted `kf·∫∫i` against time. Nothing here fits or integrates.
+
+use egui::{Color32, DragValue, Grid, RichText, Ui};
+use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints};
+
+use super::command::Command;
+use super::measured::Measured;
+use super::simulator::RunSet;
+use super::widgets::{BAD, fmt_si, strategy_color};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::identify::{RigidFit, fit_rigid_model};
+use crate::engine::scenario::Scenario;
+
+/// Which record is fitted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// The imported measured trace (it needs a current column).
+    Measured,
+    /// The current simulated run of this strategy.
+    Simulated(Strategy),
+}
+
+/// What a fit depends on; the fit is redone when it changes.
+#[derive(Clone, Debug, PartialEq)]
+struct Key {
+    source: Source,
+    record_id: u64,
+    force_constant_n_per_a: f64,
+    count_m: f64,
+    dry_friction: bool,
+}
+
+/// A fit and the record's time base, for the plot.
+#[derive(Debug)]
+struct Fitted {
+    key: Key,
+    outcome: Result<(RigidFit, Vec<f64>), String>,
+}
+
+/// The identification window's state.
+#[derive(Debug)]
+pub struct IdentifyWindow {
+    /// The record fitted.
+    pub source: Source,
+    /// Fit the dry friction `fc` too.
+    pub dry_friction: bool,
+    /// Force constant `kf` used to turn current into force [N/A].
+    pub force_constant_n_per_a: f64,
+    /// Encoder count for the direction's dead band [m] (0: exact positions).
+    pub count_m: f64,
+    fitted: Option<Fitted>,
+}
+
+impl IdentifyWindow {
+    /// A window on the measured trace if it holds a current, else on the tuned strategy's run;
+    /// `kf` and the encoder count start from the scenario's plant.
+    #[must_use]
+    pub fn new(scenario: &Scenario, measured: Option<&Measured>) -> Self {
+        let source = if measured.is_some_and(|m| m.trace.current_a.is_some()) {
+            Source::Measured
+        } else {
+            Source::Simulated(scenario.strategy)
+        };
+        Self {
+            source,
+            dry_friction: true,
+            force_constant_n_per_a: scenario.plant.force_constant_n_per_a,
+            count_m: scenario.plant.encoder_resolution_m.unwrap_or(0.0),
+            fitted: None,
+        }
+    }
+
+    /// The current fit, if one could be made.
+    #[must_use]
+    pub fn fit(&self) -> Option<&RigidFit> {
+        self.fitted
+            .as_ref()
+            .and_then(|f| f.outcome.as_ref().ok())
+            .map(|(fit, _)| fit)
+    }
+
+    /// Refits when the record or an option changed (the engine's fit takes milliseconds).
+    fn refresh(&mut self, runs: Option<&RunSet>, measured: Option<&Measured>) {
+        let record_id = match self.source {
+            Source::Measured => measured.map_or(0, |m| m.id),
+            Source::Simulated(_) => runs.map_or(0, |r| r.id),
+        };
+        let key = Key {
+            source: self.source,
+            record_id,
+            force_constant_n_per_a: self.force_constant_n_per_a,
+            count_m: self.count_m,
+            dry_friction: self.dry_friction,
+        };
+        if self.fitted.as_ref().is_some_and(|f| f.key == key) {
+            return;
+        }
+        let outcome = self.run_fit(runs, measured);
+        self.fitted = Some(Fitted { key, outcome });
+    }
+
+    fn run_fit(
+        &self,
+        runs: Option<&RunSet>,
+        measured: Option<&Measured>,
+    ) -> Result<(RigidFit, Vec<f64>), String> {
+        if !(self.force_constant_n_per_a.is_finite() && self.force_constant_n_per_a > 0.0) {
+            return Err(format!(
+                "force constant kf = {} N/A: it must be positive",
+                self.force_constant_n_per_a
+            ));
+        }
+        if !(self.count_m.is_finite() && self.count_m >= 0.0) {
+            return Err(format!(
+                "encoder count = {} m: it must be 0 (exact) or positive",
+                self.count_m
+            ));
+        }
+        let (t, x, i) = match self.source {
+            Source::Measured => {
+                let m = measured
+                    .ok_or("no measured trace is loaded (File › Import measured trace…)")?;
+                let current =
+                    m.trace.current_a.as_deref().ok_or(
+                        "the measured trace has no current column: map one when importing it",
+                    )?;
+                (&m.trace.t_s, &m.trace.motor_pos_m, current)
+            }
+            Source::Simulated(s) => {
+                let runs = runs.ok_or("the simulation has not finished yet")?;
+                let r = runs
+                    .result(s)
+                    .ok_or_else(|| format!("{} did not run on this scenario", s.label()))?;
+                (
+                    &r.traces.t_s,
+                    &r.traces.motor_pos_m,
+                    &r.traces.current_a[..],
+                )
+            }
+        };
+        let fit = fit_rigid_model(
+            t,
+            x,
+            i,
+            self.force_constant_n_per_a,
+            self.count_m,
+            self.dry_friction,
+        )
+        .map_err(|e| format!("the fit failed: {e}"))?;
+        let time = t.iter().take(fit.samples_used).copied().collect();
+        Ok((fit, time))
+    }
+
+    /// Draws the window; returns the edit of "Apply". `open` is cleared when it is closed.
+    pub fn ui(
+        &mut self,
+        ui: &Ui,
+        open: &mut bool,
+        scenario: &Scenario,
+        runs: Option<&RunSet>,
+        measured: Option<&Measured>,
+    ) -> Option<Command> {
+        self.refresh(runs, measured);
+        let mut command = None;
+        egui::Window::new("Identify rigid model")
+            .open(open)
+            .default_width(520.0)
+            .resizable(true)
+            .show(ui.ctx(), |ui| {
+                command = self.contents_ui(ui, scenario, measured);
+            });
+        command
+    }
+
+    fn contents_ui(
+        &mut self,
+        ui: &mut Ui,
+        scenario: &Scenario,
+        measured: Option<&Measured>,
+    ) -> Option<Command> {
+        ui.label(
+            "Least-squares fit of m·a + fv·v + fc·sgn(v) = kf·i (a, v: motor acceleration and speed) to one move that starts at rest, \
+             integrated twice (no signal is differentiated).",
+        );
+        let has_current = measured.is_some_and(|m| m.trace.current_a.is_some());
+        Grid::new("identify-options")
+            .num_columns(2)
+            .spacing([12.0, 4.0])
+            .show(ui, |ui| {
+                ui.label("record");
+                ui.vertical(|ui| {
+                    let text = measured.map_or_else(
+                        || "measured trace (none imported)".to_owned(),
+                        |m| {
+                            let name = m.path.file_name().map_or_else(
+                                || m.path.display().to_string(),
+                                |n| n.to_string_lossy().into_owned(),
+                            );
+                            if has_current {
+                                format!("measured trace {name}")
+                            } else {
+                                format!("measured trace {name} (no current column)")
+                            }
+                        },
+                    );
+                    ui.add_enabled_ui(has_current, |ui| {
+                        ui.radio_value(&mut self.source, Source::Measured, text)
+                            .on_hover_text("the imported trace; it needs a current column");
+                    });
+                    ui.horizontal_wrapped(|ui| {
+                        for s in Strategy::ALL {
+                            ui.radio_value(
+                                &mut self.source,
+                                Source::Simulated(s),
+                                RichText::new(format!("simulated {}", s.label()))
+                                    .color(strategy_color(s)),
+                            );
+                        }
+                    });
+                });
+                ui.end_row();
+
+                let label = ui.label("force constant kf");
+                ui.add(
+                    DragValue::new(&mut self.force_constant_n_per_a)
+                        .speed(0.1)
+                        .suffix(" N/A")
+                        .max_decimals(4),
+                )
+                .labelled_by(label.id)
+                .on_hover_text("turns the current into force; the plant's by default");
+                ui.end_row();
+
+                let label = ui.label("encoder count");
+                let mut count_um = self.count_m * 1e6;
+                if ui
+                    .add(
+                        DragValue::new(&mut count_um)
+                            .speed(0.01)
+                            .suffix(" µm")
+                            .max_decimals(4),
+                    )
+                    .labelled_by(label.id)
+                    .on_hover_text(
+                        "dead band of the direction of motion (3 counts); 0 for exact positions",
+                    )
+                    .changed()
+                {
+                    self.count_m = count_um * 1e-6;
+                }
+                ui.end_row();
+
+                ui.label("dry friction");
+                ui.checkbox(&mut self.dry_friction, "fit fc")
+                    .on_hover_text("fit the dry (Coulomb) friction fc too");
+                ui.end_row();
+            });
+        ui.separator();
+
+        let Some(fitted) = &self.fitted else {
+            return None;
+        };
+        let (fit, time) = match &fitted.outcome {
+            Ok(ok) => ok,
+            Err(e) => {
+                ui.label(RichText::new(format!("No fit: {e}")).color(BAD));
+                return None;
+            }
+        };
+        let rms = |v: &mut dyn Iterator<Item = f64>| {
+            let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+            (sum / n.max(1) as f64).sqrt()
+        };
+        let residual_rms = rms(&mut fit
+            .measured_n_s2
+            .iter()
+            .zip(&fit.fitted_n_s2)
+            .map(|(a, b)| a - b));
+        Grid::new("identify-results")
+            .num_columns(3)
+            .spacing([16.0, 4.0])
+            .striped(true)
+            .show(ui, |ui| {
+                ui.strong("fitted");
+                ui.strong("value");
+                ui.strong("controllers' model now");
+                ui.end_row();
+                ui.label("total mass m");
+                ui.label(format!("{:.4} kg", fit.mass_kg));
+                ui.label(format!("{:.4} kg", scenario.model.mass_kg));
+                ui.end_row();
+                ui.label("viscous friction fv");
+                ui.label(format!("{:.4} N·s/m", fit.viscous_friction_n_s_per_m));
+                ui.label(format!(
+                    "{:.4} N·s/m",
+                    scenario.model.viscous_friction_n_s_per_m
+                ));
+                ui.end_row();
+                ui.label("dry friction fc");
+                ui.label(
+                    fit.dry_friction_n
+                        .map_or_else(|| "not fitted".to_owned(), |fc| format!("{fc:.4} N")),
+                );
+                ui.label("(not in the model)");
+                ui.end_row();
+                ui.label("residual (RMS)");
+                ui.label(format!(
+                    "{} N·s² ({:.3e} of the RMS of kf·∫∫i)",
+                    fmt_si(residual_rms, 3, ""),
+                    fit.relative_residual
+                ));
+                ui.label(format!("over {} samples", fit.samples_used));
+                ui.end_row();
+            });
+        fit_plot_ui(ui, fit, time);
+
+        let mut candidate = scenario.clone();
+        candidate.model.mass_kg = fit.mass_kg;
+        candidate.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.max(0.0);
+        let refusal = candidate.check().err();
+        if let Some(e) = &refusal {
+            ui.label(RichText::new(format!("Cannot apply: {e}")).color(BAD));
+        }
+        let mut command = None;
+        ui.horizontal(|ui| {
+            let apply = ui
+                .add_enabled(
+                    refusal.is_none() && candidate != *scenario,
+                    egui::Button::new("Apply as controllers' model"),
+                )
+                .on_hover_text(
+                    "write the fitted mass and viscous friction into the controllers' rigid \
+                     model (undoable; dry friction is not part of the model)",
+                );
+            if apply.clicked() {
+                command = Some(Command::Edit {
+                    scenario: Box::new(candidate.clone()),
+                    group: None,
+                });
+            }
+            if fit.viscous_friction_n_s_per_m < 0.0 {
+                ui.weak("(a negative fv is applied as 0)");
+            }
+        });
+        command
+    }
+}
+
+/// The engine's two sides of the integrated equation against time.
+fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
+    let measured: Vec<[f64; 2]> = time
+        .iter()
+        .zip(&fit.measured_n_s2)
+        .map(|(t, y)| [*t, *y])
+        .collect();
+    let fitted: Vec<[f64; 2]> = time
+        .iter()
+        .zip(&fit.fitted_n_s2)
+        .map(|(t, y)| [*t, *y])
+        .collect();
+    let ink = ui.visuals().strong_text_color();
+    Plot::new("identify-fit")
+        .height(220.0)
+        .legend(
+            Legend::default()
+                .position(Corner::LeftTop)
+                .text_style(egui::TextStyle::Small),
+        )
+        .x_axis_label("time t [s]")
+        .y_axis_label("kf·∫∫i [N·s²]")
+        .y_axis_min_width(40.0)
+        .show(ui, |plot| {
+            plot.line(
+                Line::new("measured kf·∫∫i", PlotPoints::from(measured))
+                    .color(ink)
+                    .width(2.0),
+            );
+            plot.line(
+                Line::new("fit m·Δx + fv·∫Δx + fc·∫∫sgn(v)", PlotPoints::from(fitted))
+                    .color(Color32::from_rgb(220, 100, 20))
+                    .style(LineStyle::dashed_loose())
+                    .width(1.6),
+            );
+        });
+}
