@@ -6,9 +6,10 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::linear::analyse;
 use pfc_workbench::engine::presets;
 use pfc_workbench::engine::scenario::Scenario;
-use pfc_workbench::gui::persisted::ViewState;
+use pfc_workbench::gui::persisted::{MainTab, ViewState};
 use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
 
 fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
@@ -479,6 +480,20 @@ fn an_imported_trace_is_overlaid_in_the_three_plots_and_its_mapping_remembered()
     );
 }
 
+/// As [`settle`], waiting for the tabs' background computations too.
+fn settle_all(harness: &mut Harness<'static, WorkbenchApp>) {
+    harness.run_ok();
+    harness.state_mut().wait_for_background();
+    harness.run_ok();
+    harness.state_mut().wait_for_background();
+    harness.run();
+}
+
+fn open_tab(harness: &mut Harness<'static, WorkbenchApp>, tab: MainTab) {
+    harness.state_mut().view_mut().tab = tab;
+    settle_all(harness);
+}
+
 #[test]
 fn identifying_a_simulated_run_shows_the_fit_and_apply_is_undoable() {
     let mut harness = harness();
@@ -532,5 +547,163 @@ fn identifying_without_dry_friction_says_so() {
     assert!(
         window.fit().is_some_and(|f| f.dry_friction_n.is_none()),
         "the engine fitted two parameters"
+    );
+}
+
+#[test]
+fn jerk_designer_shows_the_engines_cancelling_tj_and_use_this_tj_is_undoable() {
+    let mut harness = harness();
+    harness
+        .get_by_role_and_label(Role::Slider, "jerk time Tj")
+        .set_value_accesskit(50.0);
+    settle(&mut harness);
+    let before = harness.state().scenario().clone();
+    assert!(
+        (before.trajectory.jerk_time_s - 0.05).abs() < 1e-12,
+        "Tj set to 50 ms"
+    );
+    harness.get_by_label("Jerk designer").click();
+    settle_all(&mut harness);
+    let period = harness
+        .state()
+        .jerk_tab()
+        .outcome()
+        .and_then(|o| o.sweep.as_ref().ok())
+        .map(|s| s.period_s)
+        .expect("the sweep arrived");
+    let engine = before.plant.figures().cancelling_jerk_time_s;
+    assert!(
+        (period - engine).abs() < 1e-15,
+        "the sweep's period is the plant's"
+    );
+    harness.get_by_label_contains(&format!("cancelling Tj = 2π/ω = {:.2} ms", engine * 1e3));
+    harness.get_by_label("Use this Tj").click();
+    settle_all(&mut harness);
+    assert!(
+        (harness.state().scenario().trajectory.jerk_time_s - engine).abs() < 1e-15,
+        "Use this Tj sets the cancelling jerk time"
+    );
+    harness.state_mut().queue(Command::Undo);
+    settle_all(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "Undo restores the previous jerk time"
+    );
+}
+
+#[test]
+fn envelope_shows_the_worst_case_table() {
+    let mut harness = harness();
+    open_tab(&mut harness, MainTab::Envelope);
+    harness.state_mut().envelope_tab_mut().cases = 12;
+    harness.get_by_label("Run envelope").click();
+    settle_all(&mut harness);
+    let worst = harness
+        .state()
+        .envelope_tab()
+        .outcome()
+        .and_then(|o| o.envelope.as_ref().ok())
+        .map(|e| (e.cases, e.worst.peak_current_a))
+        .expect("the envelope arrived");
+    assert_eq!(worst.0, 12, "every case ran");
+    harness.get_by_label("worst case");
+    harness.get_by_label_contains("over 12 mismatched plants");
+    harness.get_by_label(&format!("{:.2} A", worst.1));
+}
+
+#[test]
+fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    open_tab(&mut harness, MainTab::AutoTune);
+    harness.state_mut().autotune_tab_mut().vibration_bound_m = 1.5e-4;
+    harness.get_by_label("Run auto-tune").click();
+    settle_all(&mut harness);
+    let tuned = harness
+        .state()
+        .autotune_tab()
+        .outcome()
+        .and_then(|o| o.result.as_ref().ok())
+        .map(|r| r.tuned.tuning.clone())
+        .expect("the search finished");
+    assert_ne!(tuned, before.tuning, "the search found a better tuning");
+    harness.get_by_label("before");
+    harness.get_by_label("after");
+    harness.get_by_label("Accept").click();
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario().tuning,
+        tuned,
+        "Accept applies the tuned values"
+    );
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "Undo restores the tuning"
+    );
+}
+
+#[test]
+fn stability_tab_shows_margins_for_the_default_and_flags_an_unstable_tuning() {
+    let mut harness = harness();
+    open_tab(&mut harness, MainTab::Stability);
+    let outcome = harness.state().stability_tab().outcome().expect("analysed");
+    let cascaded = outcome
+        .analyses
+        .iter()
+        .find(|(s, _)| *s == Strategy::CascadedPfc)
+        .and_then(|(_, a)| a.as_ref().ok())
+        .expect("cascaded PFC analysed");
+    assert!(cascaded.stable, "the default tuning is stable");
+    if let Some(pm) = cascaded.margins.phase_margin {
+        harness.get_by_label_contains(&format!("{:.1}° @", pm.margin_deg));
+    }
+    assert_eq!(
+        harness
+            .query_all_by_label_contains("UNSTABLE on the flexible plant")
+            .count(),
+        outcome
+            .analyses
+            .iter()
+            .filter(|(_, a)| a.as_ref().is_ok_and(|a| !a.stable))
+            .count(),
+        "only the unstable loops are flagged"
+    );
+
+    // The industrial feedback is proportional to kv: beyond the upward gain margin it is unstable.
+    let mut unstable = harness.state().scenario().clone();
+    let industrial = analyse(&unstable.check().expect("checks"), Strategy::Industrial)
+        .expect("the engine analyses the industrial loop");
+    let upward = industrial
+        .margins
+        .gain_margins
+        .iter()
+        .filter(|g| g.margin_db > 0.0)
+        .map(|g| g.margin_db)
+        .fold(f64::INFINITY, f64::min);
+    assert!(upward.is_finite(), "the flexible plant limits the gain");
+    unstable.tuning.industrial.kv_a_per_m_per_s *= 1.5 * 10f64.powf(upward / 20.0);
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(unstable),
+        group: None,
+    });
+    settle_all(&mut harness);
+    let outcome = harness.state().stability_tab().outcome().expect("analysed");
+    let industrial = outcome
+        .analyses
+        .iter()
+        .find(|(s, _)| *s == Strategy::Industrial)
+        .and_then(|(_, a)| a.as_ref().ok())
+        .expect("industrial analysed");
+    assert!(!industrial.stable, "the engine calls this tuning unstable");
+    assert!(
+        harness
+            .query_all_by_label_contains("UNSTABLE on the flexible plant")
+            .count()
+            >= 1,
+        "and the tab says so"
     );
 }

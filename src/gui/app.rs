@@ -16,15 +16,19 @@ use egui::{
     ViewportCommand,
 };
 
+use super::autotune::AutoTuneTab;
 use super::command::{Command, FileAction};
+use super::envelope::EnvelopeTab;
 use super::files::{self, Dialogs};
 use super::identify::IdentifyWindow;
+use super::jerk::JerkTab;
 use super::measured::{MappingWindow, Measured, header_key, read_header};
 use super::parameters::{ParamsContext, parameters_ui};
-use super::persisted::{PersistedState, STORAGE_KEY, ScoreTab, ViewState};
+use super::persisted::{MainTab, PersistedState, STORAGE_KEY, ScoreTab, ViewState};
 use super::plots::{PlotsState, visible_labels};
 use super::scorecard::scorecard_ui;
 use super::simulator::{Arrivals, ComparisonSet, RunSet, Simulator};
+use super::stability::StabilityTab;
 use super::widgets::{BAD, Rejection, fmt_si, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::export::DriveTable;
@@ -138,6 +142,10 @@ pub struct WorkbenchApp {
     measured: Option<Arc<Measured>>,
     measured_count: u64,
     identify: Option<IdentifyWindow>,
+    jerk: JerkTab,
+    envelope: EnvelopeTab,
+    autotune: AutoTuneTab,
+    stability: StabilityTab,
     frame_times: FrameTimes,
     builtin: Vec<(&'static str, String)>,
 }
@@ -191,6 +199,10 @@ impl WorkbenchApp {
             measured: None,
             measured_count: 0,
             identify: None,
+            jerk: JerkTab::default(),
+            envelope: EnvelopeTab::default(),
+            autotune: AutoTuneTab::default(),
+            stability: StabilityTab::default(),
             frame_times: FrameTimes::default(),
             builtin,
         }
@@ -275,6 +287,51 @@ impl WorkbenchApp {
         self.take(arrivals);
     }
 
+    /// Waits until the simulations and every tab's background computation asked for so far
+    /// have finished, and takes them (tests).
+    pub fn wait_for_background(&mut self) {
+        self.wait_for_simulation();
+        let timeout = Duration::from_secs(120);
+        self.jerk.wait(timeout);
+        self.envelope.wait(timeout);
+        self.autotune.wait(timeout);
+        self.stability.wait(timeout);
+    }
+
+    /// The jerk-designer tab.
+    #[must_use]
+    pub fn jerk_tab(&self) -> &JerkTab {
+        &self.jerk
+    }
+
+    /// The envelope tab.
+    #[must_use]
+    pub fn envelope_tab(&self) -> &EnvelopeTab {
+        &self.envelope
+    }
+
+    /// The envelope tab, to change its settings (tests).
+    pub fn envelope_tab_mut(&mut self) -> &mut EnvelopeTab {
+        &mut self.envelope
+    }
+
+    /// The auto-tune tab.
+    #[must_use]
+    pub fn autotune_tab(&self) -> &AutoTuneTab {
+        &self.autotune
+    }
+
+    /// The auto-tune tab, to change its settings (tests).
+    pub fn autotune_tab_mut(&mut self) -> &mut AutoTuneTab {
+        &mut self.autotune
+    }
+
+    /// The stability tab.
+    #[must_use]
+    pub fn stability_tab(&self) -> &StabilityTab {
+        &self.stability
+    }
+
     /// The identification window, when it is open.
     #[must_use]
     pub fn identify_window(&self) -> Option<&IdentifyWindow> {
@@ -346,13 +403,7 @@ impl WorkbenchApp {
             });
         egui::CentralPanel::default().show(ui, |ui| {
             commands.extend(self.message_ui(ui));
-            self.plots.ui(
-                ui,
-                self.runs.as_deref(),
-                self.pinned.as_deref(),
-                self.measured.as_deref(),
-                &mut self.state.view,
-            );
+            commands.extend(self.central_ui(ui));
         });
         commands.extend(self.dialogs.ui(ui));
         if let Some(window) = self.identify.as_mut() {
@@ -390,6 +441,47 @@ impl WorkbenchApp {
         let interval = f64::from(ui.input(|i| i.unstable_dt));
         self.frame_times
             .add(start.elapsed().as_secs_f64(), interval);
+    }
+
+    /// The tab strip and the tab it selects.
+    fn central_ui(&mut self, ui: &mut Ui) -> Option<Command> {
+        let ctx = ui.ctx().clone();
+        self.envelope.update();
+        self.autotune.update();
+        ui.horizontal(|ui| {
+            for tab in MainTab::ALL {
+                ui.selectable_value(&mut self.state.view.tab, tab, tab.label());
+            }
+        });
+        ui.separator();
+        let scenario = &self.state.scenario;
+        match self.state.view.tab {
+            MainTab::Traces => {
+                self.plots.ui(
+                    ui,
+                    self.runs.as_deref(),
+                    self.pinned.as_deref(),
+                    self.measured.as_deref(),
+                    &mut self.state.view,
+                );
+                None
+            }
+            MainTab::JerkDesigner => {
+                self.jerk.update(&ctx, scenario);
+                self.jerk.ui(ui, scenario)
+            }
+            MainTab::Envelope => {
+                self.envelope.ui(ui, scenario);
+                None
+            }
+            MainTab::AutoTune => self.autotune.ui(ui, scenario),
+            MainTab::Stability => {
+                self.stability
+                    .update(&ctx, scenario, &self.state.view.visible);
+                self.stability.ui(ui);
+                None
+            }
+        }
     }
 
     fn shortcuts(&mut self, ui: &Ui) {

@@ -18,19 +18,26 @@
 //! | [`simulator`] | the background worker around the engine |
 //! | [`measured`] | the measured-trace column mapping and overlay |
 //! | [`identify`] | the rigid-model identification window |
+//! | [`jerk`], [`envelope`], [`autotune`], [`stability`] | the tabs beside the traces |
+//! | [`job`] | one background engine call at a time for a tab |
 //! | [`files`] | dialogs, typed paths, presets folder, CSV and PNG |
 //! | [`widgets`] | quantity sliders, colours, refusals |
 
 pub mod app;
+pub mod autotune;
 pub mod command;
+pub mod envelope;
 pub mod files;
 pub mod identify;
+pub mod jerk;
+pub mod job;
 pub mod measured;
 pub mod parameters;
 pub mod persisted;
 pub mod plots;
 pub mod scorecard;
 pub mod simulator;
+pub mod stability;
 pub mod widgets;
 
 pub use app::WorkbenchApp;

@@ -312,7 +312,7 @@ fn trajectory_ui(
             ui,
             format!(
                 "Tj / (2π/ω) = {:.3}   (2π/ω = {})",
-                t.jerk_time_s / cancelling,
+                accepted.jerk_time_ratio(),
                 fmt_si(cancelling * 1e3, 4, "ms")
             ),
         );

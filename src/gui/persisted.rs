@@ -51,6 +51,45 @@ pub enum ScoreTab {
     PaperTables,
 }
 
+/// What the central area shows, chosen by the tab strip above it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MainTab {
+    /// The motor, load and current plots.
+    #[default]
+    Traces,
+    /// Residual vibration and cycle time against the jerk time.
+    JerkDesigner,
+    /// Min-max bands over plant mismatches and the worst case.
+    Envelope,
+    /// The auto-tuner.
+    AutoTune,
+    /// Open-loop Bode plots, margins and closed-loop stability.
+    Stability,
+}
+
+impl MainTab {
+    /// Every tab, in the strip's order.
+    pub const ALL: [Self; 5] = [
+        Self::Traces,
+        Self::JerkDesigner,
+        Self::Envelope,
+        Self::AutoTune,
+        Self::Stability,
+    ];
+
+    /// The tab's title.
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Traces => "Traces",
+            Self::JerkDesigner => "Jerk designer",
+            Self::Envelope => "Envelope",
+            Self::AutoTune => "Auto-tune",
+            Self::Stability => "Stability",
+        }
+    }
+}
+
 /// How the window shows the scenario.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -65,6 +104,8 @@ pub struct ViewState {
     pub score_tab: ScoreTab,
     /// Frame-time overlay.
     pub debug_overlay: bool,
+    /// What the central area shows.
+    pub tab: MainTab,
 }
 
 impl Default for ViewState {
@@ -75,6 +116,7 @@ impl Default for ViewState {
             load: LoadView::default(),
             score_tab: ScoreTab::default(),
             debug_overlay: false,
+            tab: MainTab::default(),
         }
     }
 }

@@ -333,7 +333,7 @@ fn interpolate(x: &[f64], y: &[f64], at: f64) -> f64 {
 
 /// Min/max decimation: at most two points per bucket, `buckets` over the visible range and
 /// [`OUTSIDE_BUCKETS`] on each side of it. Points keep their time order.
-fn decimate(
+pub(super) fn decimate(
     t: &[f64],
     range: Option<[f64; 2]>,
     buckets: usize,

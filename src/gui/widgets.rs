@@ -215,3 +215,32 @@ pub fn fmt_gain(value: f64) -> String {
         fmt_si(value, 4, "")
     }
 }
+
+/// A strategy picker labelled `label`: "the tuned strategy" (`None`, follows the scenario) or
+/// one of the four.
+pub fn strategy_choice_ui(
+    ui: &mut Ui,
+    label: &str,
+    choice: &mut Option<Strategy>,
+    tuned: Strategy,
+) -> Response {
+    let label = ui.label(label);
+    let shown = choice.map_or_else(
+        || format!("tuned: {}", tuned.label()),
+        |s| s.label().to_owned(),
+    );
+    egui::ComboBox::from_id_salt(("strategy-choice", label.id))
+        .selected_text(shown)
+        .show_ui(ui, |ui| {
+            ui.selectable_value(choice, None, format!("tuned: {}", tuned.label()));
+            for s in Strategy::ALL {
+                ui.selectable_value(
+                    choice,
+                    Some(s),
+                    RichText::new(s.label()).color(strategy_color(s)),
+                );
+            }
+        })
+        .response
+        .labelled_by(label.id)
+}

@@ -1,0 +1,394 @@
+//! The "Auto-tune" tab: the engine's search for the shortest cycle time within the motor
+//! overshoot specification and a load-vibration bound, for one strategy, optionally with `Tj`
+//! and robustly over plant mismatches; then the engine's scores before and after, and Accept (an
+//! ordinary undoable edit) or Reject.
+//!
+//! The search is [`autotune::autotune`] on a [`Job`] thread, with its progress (simulations run)
+//! and its cancel flag wired to the window. The overshoot specification is the scenario's
+//! `simulation.overshoot_spec_m`, editable here for the search only. Nothing here simulates.
+
+use std::time::{Duration, Instant};
+
+use egui::{Color32, DragValue, Grid, RichText, Ui};
+
+use super::command::Command;
+use super::job::{Job, Poll, Progress, fmt_elapsed};
+use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
+use crate::engine::autotune::{self, AutoTuneConfig, AutoTuneResult, Score};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::envelope::{MismatchRanges, Sampling};
+use crate::engine::scenario::Scenario;
+
+/// One finished search.
+#[derive(Debug)]
+pub struct TuneOutcome {
+    /// The scenario the search started from.
+    pub start: Scenario,
+    /// The engine's result, or why it could not run.
+    pub result: Result<AutoTuneResult, String>,
+    /// The load-vibration bound the search used [m].
+    pub vibration_bound_m: f64,
+    /// Wall time.
+    pub elapsed: Duration,
+}
+
+/// The tab's state.
+#[derive(Debug)]
+pub struct AutoTuneTab {
+    /// The strategy tuned; `None` follows the scenario's tuned strategy.
+    pub strategy: Option<Strategy>,
+    /// Motor overshoot specification for the search [m]; `None` takes the scenario's.
+    pub overshoot_spec_m: Option<f64>,
+    /// Largest load residual vibration [m].
+    pub vibration_bound_m: f64,
+    /// Also tune the jerk time.
+    pub tune_jerk_time: bool,
+    /// Tune for the worst case over random mismatches.
+    pub robust: bool,
+    /// Mismatched cases of the robust search.
+    pub robust_cases: usize,
+    /// Most Nelder-Mead iterations.
+    pub max_iterations: u64,
+    job: Job<TuneOutcome>,
+    result: Option<TuneOutcome>,
+    error: Option<String>,
+}
+
+impl Default for AutoTuneTab {
+    fn default() -> Self {
+        let config = AutoTuneConfig::default();
+        Self {
+            strategy: None,
+            overshoot_spec_m: None,
+            vibration_bound_m: config.vibration_bound_m,
+            tune_jerk_time: config.tune_jerk_time,
+            robust: false,
+            robust_cases: 16,
+            max_iterations: config.max_iterations,
+            job: Job::default(),
+            result: None,
+            error: None,
+        }
+    }
+}
+
+impl AutoTuneTab {
+    /// The last finished search.
+    #[must_use]
+    pub fn outcome(&self) -> Option<&TuneOutcome> {
+        self.result.as_ref()
+    }
+
+    /// Whether a search is running.
+    #[must_use]
+    pub fn is_running(&self) -> bool {
+        self.job.is_running()
+    }
+
+    fn take(&mut self, poll: Poll<TuneOutcome>) {
+        match poll {
+            Poll::Pending => {}
+            Poll::Done(outcome) => {
+                self.error = None;
+                self.result = Some(outcome);
+            }
+            Poll::Failed => self.error = Some("the search stopped without a result".to_owned()),
+        }
+    }
+
+    /// Waits for a running search (tests).
+    pub fn wait(&mut self, timeout: Duration) {
+        let poll = self.job.wait(timeout);
+        self.take(poll);
+    }
+
+    /// Takes a finished search.
+    pub fn update(&mut self) {
+        let poll = self.job.poll();
+        self.take(poll);
+    }
+
+    /// Starts the search on `scenario` with the tab's settings.
+    pub fn start(&mut self, ctx: &egui::Context, scenario: &Scenario) {
+        let mut base = scenario.clone();
+        if let Some(spec) = self.overshoot_spec_m {
+            base.simulation.overshoot_spec_m = spec;
+        }
+        let checked = match base.check() {
+            Ok(c) => c,
+            Err(e) => {
+                self.error = Some(e.to_string());
+                return;
+            }
+        };
+        let strategy = self.strategy.unwrap_or(scenario.strategy);
+        let config = AutoTuneConfig {
+            tune_jerk_time: self.tune_jerk_time,
+            vibration_bound_m: self.vibration_bound_m,
+            robust: self.robust.then(|| {
+                (
+                    MismatchRanges::default(),
+                    Sampling::Random {
+                        cases: self.robust_cases,
+                        seed: 1,
+                    },
+                )
+            }),
+            max_iterations: self.max_iterations,
+        };
+        let start_scenario = scenario.clone();
+        let vibration_bound_m = self.vibration_bound_m;
+        let work = move |progress: &Progress| {
+            let start = Instant::now();
+            let result = autotune::autotune(
+                &checked,
+                strategy,
+                &config,
+                &|done| progress.set(done),
+                &progress.cancel,
+            )
+            .map_err(|e| e.to_string());
+            TuneOutcome {
+                start: start_scenario,
+                result,
+                vibration_bound_m,
+                elapsed: start.elapsed(),
+            }
+        };
+        self.result = None;
+        self.error = self.job.start(ctx, work).err();
+    }
+
+    /// Draws the tab; returns the edit of Accept.
+    pub fn ui(&mut self, ui: &mut Ui, scenario: &Scenario) -> Option<Command> {
+        let mut run = false;
+        let spec_now = self
+            .overshoot_spec_m
+            .unwrap_or(scenario.simulation.overshoot_spec_m);
+        Grid::new("autotune-settings")
+            .num_columns(2)
+            .spacing([12.0, 4.0])
+            .show(ui, |ui| {
+                ui.label("tuned");
+                ui.horizontal(|ui| {
+                    strategy_choice_ui(ui, "strategy", &mut self.strategy, scenario.strategy);
+                });
+                ui.end_row();
+
+                let label = ui.label("overshoot spec");
+                ui.horizontal(|ui| {
+                    let mut mm = spec_now * 1e3;
+                    if ui
+                        .add(
+                            DragValue::new(&mut mm)
+                                .speed(0.005)
+                                .suffix(" mm")
+                                .max_decimals(4),
+                        )
+                        .labelled_by(label.id)
+                        .on_hover_text("largest motor overshoot allowed (the paper's 0.2 mm)")
+                        .changed()
+                    {
+                        self.overshoot_spec_m = Some(mm * 1e-3);
+                    }
+                    if self.overshoot_spec_m.is_some() && ui.small_button("scenario's").clicked() {
+                        self.overshoot_spec_m = None;
+                    }
+                });
+                ui.end_row();
+
+                let label = ui.label("vibration bound");
+                let mut mm = self.vibration_bound_m * 1e3;
+                if ui
+                    .add(
+                        DragValue::new(&mut mm)
+                            .speed(0.005)
+                            .suffix(" mm")
+                            .max_decimals(4),
+                    )
+                    .labelled_by(label.id)
+                    .on_hover_text("largest load residual vibration |x2 − x1| after the move")
+                    .changed()
+                {
+                    self.vibration_bound_m = mm * 1e-3;
+                }
+                ui.end_row();
+
+                ui.label("also");
+                ui.checkbox(
+                    &mut self.tune_jerk_time,
+                    "tune the jerk time Tj (bang-bang jerk)",
+                );
+                ui.end_row();
+
+                ui.label("robust");
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut self.robust, "worst case over mismatches")
+                        .on_hover_text("the envelope's ranges, random cases with seed 1");
+                    if self.robust {
+                        let label = ui.label("cases");
+                        ui.add(DragValue::new(&mut self.robust_cases).range(1..=500))
+                            .labelled_by(label.id);
+                    }
+                });
+                ui.end_row();
+
+                let label = ui.label("iterations");
+                ui.add(DragValue::new(&mut self.max_iterations).range(1..=2000))
+                    .labelled_by(label.id)
+                    .on_hover_text("most Nelder-Mead iterations");
+                ui.end_row();
+            });
+        ui.horizontal(|ui| {
+            if self.job.is_running() {
+                ui.spinner();
+                let (done, elapsed) = self.job.progress().unwrap_or_default();
+                ui.label(format!(
+                    "searching… {done} simulations, {}",
+                    fmt_elapsed(elapsed)
+                ));
+                let cancelling = self.job.is_cancelling();
+                if ui
+                    .add_enabled(!cancelling, egui::Button::new("Cancel"))
+                    .on_hover_text("stop the search; the tuning is left as it was")
+                    .clicked()
+                {
+                    self.job.request_cancel();
+                }
+            } else if ui.button("Run auto-tune").clicked() {
+                run = true;
+            }
+        });
+        if run {
+            self.start(ui.ctx(), scenario);
+        }
+        if let Some(e) = &self.error {
+            ui.label(RichText::new(format!("Auto-tune: {e}")).color(BAD));
+        }
+        let outcome = self.result.as_ref()?;
+        let result = match &outcome.result {
+            Ok(r) => r,
+            Err(e) => {
+                ui.label(RichText::new(format!("Auto-tune refused: {e}")).color(BAD));
+                return None;
+            }
+        };
+        ui.separator();
+        let mut command = None;
+        let mut reject = false;
+        comparison_ui(ui, outcome, result);
+        let stale = outcome.start != *scenario;
+        let mut accepted = outcome.start.clone();
+        accepted.tuning = result.tuned.tuning.clone();
+        accepted.trajectory = result.tuned.trajectory.clone();
+        let unchanged = accepted == outcome.start;
+        if result.cancelled {
+            ui.label("Cancelled: the tuning is left as it was.");
+        } else if unchanged {
+            ui.label("Nothing better than the current tuning was found.");
+        }
+        if stale {
+            ui.label(
+                RichText::new(
+                    "The scenario has changed since this search started: run it again to accept.",
+                )
+                .color(Color32::from_rgb(200, 120, 0)),
+            );
+        }
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(!stale && !unchanged, egui::Button::new("Accept"))
+                .on_hover_text("apply the tuned values to the scenario (undoable)")
+                .clicked()
+            {
+                command = Some(Command::Edit {
+                    scenario: Box::new(accepted.clone()),
+                    group: None,
+                });
+                reject = true;
+            }
+            if ui
+                .button("Reject")
+                .on_hover_text("forget this result")
+                .clicked()
+            {
+                reject = true;
+            }
+        });
+        if reject {
+            self.result = None;
+        }
+        command
+    }
+}
+
+fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {
+    ui.label(
+        s.cycle_time_s
+            .map_or_else(|| "not settled".to_owned(), |c| format!("{c:.4} s")),
+    );
+    let color = |ok: bool| if ok { GOOD } else { BAD };
+    ui.label(
+        RichText::new(format!("{:.3} mm", s.motor_overshoot_m * 1e3))
+            .color(color(s.motor_overshoot_m <= spec_m)),
+    );
+    ui.label(
+        RichText::new(format!("{:.3} mm", s.load_residual_vibration_m * 1e3))
+            .color(color(s.load_residual_vibration_m <= bound_m)),
+    );
+    ui.label(RichText::new(if s.feasible { "yes" } else { "no" }).color(color(s.feasible)));
+    ui.label(format!("{:.4} s", s.cost));
+}
+
+fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
+    let spec = r.tuned.simulation.overshoot_spec_m;
+    let vibration_bound = outcome.vibration_bound_m;
+    ui.label(
+        RichText::new(format!(
+            "{}: {} simulations in {}",
+            r.strategy.label(),
+            r.evaluations,
+            fmt_elapsed(outcome.elapsed)
+        ))
+        .strong(),
+    );
+    Grid::new("autotune-scores")
+        .num_columns(6)
+        .striped(true)
+        .spacing([20.0, 2.0])
+        .show(ui, |ui| {
+            for h in [
+                "",
+                "cycle time",
+                "motor overshoot",
+                "load vibration",
+                "within constraints",
+                "cost",
+            ] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            ui.label("before");
+            score_cells(ui, &r.before, spec, vibration_bound);
+            ui.end_row();
+            ui.label("after");
+            score_cells(ui, &r.after, spec, vibration_bound);
+            ui.end_row();
+        });
+    Grid::new("autotune-changes")
+        .num_columns(3)
+        .striped(true)
+        .spacing([20.0, 2.0])
+        .show(ui, |ui| {
+            ui.strong("tuned quantity");
+            ui.strong("start");
+            ui.strong("result");
+            ui.end_row();
+            for (path, before, after) in &r.changes {
+                ui.monospace(*path);
+                ui.label(fmt_gain(*before));
+                ui.label(fmt_gain(*after));
+                ui.end_row();
+            }
+        });
+}

@@ -1,0 +1,408 @@
+//! The "Envelope" tab: the engine's robustness envelope of one strategy (plant mismatches around
+//! the nominal plant, the controllers keeping their model): min-max bands of the motor error,
+//! the load deflection and the current behind the nominal run, and the worst case of every
+//! metric.
+//!
+//! The envelope is [`envelope::run_with_progress`], on a [`Job`] thread when "Run" is pressed,
+//! with a progress bar of the cases done. The bands are thinned
+//! to the plot's resolution (min of the minima and max of the maxima per pixel column) once,
+//! when the result arrives. Nothing here simulates.
+
+use std::time::{Duration, Instant};
+
+use egui::{Color32, DragValue, Grid, RichText, Ui};
+use egui_plot::{Corner, FilledArea, Legend, Line, Plot, PlotPoint, PlotPoints};
+
+use super::job::{Job, Poll, fmt_elapsed};
+use super::plots::decimate;
+use super::widgets::{BAD, GOOD, strategy_choice_ui, strategy_color};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::envelope::{self, Band, Envelope, MismatchRanges, Sampling};
+use crate::engine::scenario::Scenario;
+
+/// Pixel columns the bands are thinned to.
+const BUCKETS: usize = 1200;
+
+/// A band thinned for drawing, in the plot's unit.
+#[derive(Debug, Default)]
+struct DrawnBand {
+    t: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    nominal: Vec<PlotPoint>,
+}
+
+/// One finished envelope.
+#[derive(Debug)]
+pub struct EnvelopeOutcome {
+    /// The scenario it ran on.
+    pub scenario: Scenario,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The sampling used.
+    pub sampling: Sampling,
+    /// The engine's envelope, or why it failed.
+    pub envelope: Result<Envelope, String>,
+    /// Wall time.
+    pub elapsed: Duration,
+    drawn: [DrawnBand; 3],
+}
+
+/// The tab's state.
+#[derive(Debug)]
+pub struct EnvelopeTab {
+    /// The strategy run; `None` follows the scenario's tuned strategy.
+    pub strategy: Option<Strategy>,
+    /// A grid over the ranges instead of random draws.
+    pub grid: bool,
+    /// Random cases.
+    pub cases: usize,
+    /// Seed of the random cases.
+    pub seed: u64,
+    /// Grid values per range.
+    pub per_axis: usize,
+    job: Job<EnvelopeOutcome>,
+    result: Option<EnvelopeOutcome>,
+    error: Option<String>,
+}
+
+impl Default for EnvelopeTab {
+    fn default() -> Self {
+        Self {
+            strategy: None,
+            grid: false,
+            cases: 200,
+            seed: 1,
+            per_axis: 3,
+            job: Job::default(),
+            result: None,
+            error: None,
+        }
+    }
+}
+
+/// Thins a band and its nominal signal to [`BUCKETS`] columns, scaled by `scale`.
+fn thin(t: &[f64], band: &Band, nominal: &dyn Fn(usize) -> f64, scale: f64) -> DrawnBand {
+    let n = t.len().min(band.min.len()).min(band.max.len());
+    let per = n.div_ceil(BUCKETS).max(1);
+    let mut out = DrawnBand::default();
+    let mut i = 0;
+    while i < n {
+        let stop = (i + per).min(n);
+        let lo = band.min[i..stop]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let hi = band.max[i..stop]
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_finite() && hi.is_finite() {
+            out.t.push(t[i]);
+            out.lo.push(lo * scale);
+            out.hi.push(hi * scale);
+        }
+        i = stop;
+    }
+    out.nominal = decimate(&t[..n], None, BUCKETS, |k| nominal(k) * scale);
+    out
+}
+
+impl EnvelopeTab {
+    /// The last finished envelope.
+    #[must_use]
+    pub fn outcome(&self) -> Option<&EnvelopeOutcome> {
+        self.result.as_ref()
+    }
+
+    /// Whether an envelope is running.
+    #[must_use]
+    pub fn is_running(&self) -> bool {
+        self.job.is_running()
+    }
+
+    fn take(&mut self, poll: Poll<EnvelopeOutcome>) {
+        match poll {
+            Poll::Pending => {}
+            Poll::Done(outcome) => {
+                self.error = None;
+                self.result = Some(outcome);
+            }
+            Poll::Failed => self.error = Some("the envelope stopped without a result".to_owned()),
+        }
+    }
+
+    /// Waits for a running envelope (tests).
+    pub fn wait(&mut self, timeout: Duration) {
+        let poll = self.job.wait(timeout);
+        self.take(poll);
+    }
+
+    /// Takes a finished envelope.
+    pub fn update(&mut self) {
+        let poll = self.job.poll();
+        self.take(poll);
+    }
+
+    fn sampling(&self) -> Sampling {
+        if self.grid {
+            Sampling::Grid {
+                per_axis: self.per_axis,
+            }
+        } else {
+            Sampling::Random {
+                cases: self.cases,
+                seed: self.seed,
+            }
+        }
+    }
+
+    /// Starts the envelope of the chosen strategy on `scenario`.
+    pub fn start(&mut self, ctx: &egui::Context, scenario: &Scenario) {
+        let checked = match scenario.check() {
+            Ok(c) => c,
+            Err(e) => {
+                self.error = Some(e.to_string());
+                return;
+            }
+        };
+        let strategy = self.strategy.unwrap_or(scenario.strategy);
+        let sampling = self.sampling();
+        let work = move |progress: &super::job::Progress| {
+            let start = Instant::now();
+            let envelope = envelope::run_with_progress(
+                &checked,
+                strategy,
+                &MismatchRanges::default(),
+                sampling,
+                &|done, total| progress.set_of(done, total),
+            )
+            .map_err(|e| e.to_string());
+            let drawn = match &envelope {
+                Ok(e) => {
+                    let tr = &e.nominal.traces;
+                    [
+                        thin(
+                            &tr.t_s,
+                            &e.motor_error_m,
+                            &|k| tr.ref_pos_m[k] - tr.motor_pos_m[k],
+                            1e3,
+                        ),
+                        thin(
+                            &tr.t_s,
+                            &e.load_deflection_m,
+                            &|k| tr.load_pos_m[k] - tr.motor_pos_m[k],
+                            1e3,
+                        ),
+                        thin(&tr.t_s, &e.current_a, &|k| tr.current_a[k], 1.0),
+                    ]
+                }
+                Err(_) => Default::default(),
+            };
+            EnvelopeOutcome {
+                scenario: checked.get().clone(),
+                strategy,
+                sampling,
+                envelope,
+                elapsed: start.elapsed(),
+                drawn,
+            }
+        };
+        self.error = self.job.start(ctx, work).err();
+    }
+
+    /// Draws the tab.
+    pub fn ui(&mut self, ui: &mut Ui, scenario: &Scenario) {
+        let mut run = false;
+        ui.horizontal_wrapped(|ui| {
+            strategy_choice_ui(ui, "strategy", &mut self.strategy, scenario.strategy);
+            ui.separator();
+            ui.radio_value(&mut self.grid, false, "random cases");
+            ui.radio_value(&mut self.grid, true, "grid");
+            if self.grid {
+                let label = ui.label("values per range");
+                ui.add(DragValue::new(&mut self.per_axis).range(1..=5))
+                    .labelled_by(label.id)
+                    .on_hover_text("grid of per_axis⁵ cases over the five mismatch ranges");
+                ui.weak(format!("= {} cases", self.per_axis.pow(5)));
+            } else {
+                let label = ui.label("cases");
+                ui.add(DragValue::new(&mut self.cases).range(1..=5000))
+                    .labelled_by(label.id)
+                    .on_hover_text("number of random plant mismatches");
+                let label = ui.label("seed");
+                ui.add(DragValue::new(&mut self.seed))
+                    .labelled_by(label.id)
+                    .on_hover_text(
+                        "seed of the ChaCha8 generator: the same seed gives the same cases",
+                    );
+            }
+            ui.separator();
+            if self.job.is_running() {
+                ui.spinner();
+                let (done, elapsed) = self.job.progress().unwrap_or_default();
+                let fraction = self.job.fraction().unwrap_or(0.0);
+                ui.add(
+                    egui::ProgressBar::new(fraction)
+                        .desired_width(160.0)
+                        .text(format!("{done} cases, {}", fmt_elapsed(elapsed))),
+                );
+                if ui
+                    .button("Cancel")
+                    .on_hover_text("stop waiting for this envelope and forget it")
+                    .clicked()
+                {
+                    self.job.cancel();
+                }
+            } else if ui
+                .button("Run envelope")
+                .on_hover_text(
+                    "extra load 0 to +100 % of m2, stiffness ±20 %, damping ×0.5 to ×2, viscous \
+                     and dry friction ×0 to ×2; the controllers keep their nominal model",
+                )
+                .clicked()
+            {
+                run = true;
+            }
+        });
+        if run {
+            self.start(ui.ctx(), scenario);
+        }
+        if let Some(e) = &self.error {
+            ui.label(RichText::new(format!("Envelope: {e}")).color(BAD));
+        }
+        let Some(outcome) = &self.result else {
+            ui.centered_and_justified(|ui| {
+                ui.label("Press “Run envelope” to simulate the plant mismatches.");
+            });
+            return;
+        };
+        let envelope = match &outcome.envelope {
+            Ok(e) => e,
+            Err(e) => {
+                ui.label(RichText::new(format!("The envelope failed: {e}")).color(BAD));
+                return;
+            }
+        };
+        if outcome.scenario != *scenario {
+            ui.label(
+                RichText::new("The scenario has changed since this envelope ran: run it again.")
+                    .color(Color32::from_rgb(200, 120, 0)),
+            );
+        }
+        worst_case_ui(ui, outcome, envelope, scenario);
+        bands_ui(ui, outcome);
+    }
+}
+
+fn worst_case_ui(ui: &mut Ui, outcome: &EnvelopeOutcome, e: &Envelope, scenario: &Scenario) {
+    let nominal = &e.nominal.metrics;
+    let w = &e.worst;
+    let spec = scenario.simulation.overshoot_spec_m;
+    let cycle =
+        |c: Option<f64>| c.map_or_else(|| "not settled".to_owned(), |c| format!("{c:.4} s"));
+    let mm = |v: f64| format!("{:.3} mm", v * 1e3);
+    ui.label(
+        RichText::new(format!(
+            "{} over {} mismatched plants and the nominal one ({}) · {}",
+            outcome.strategy.label(),
+            e.cases,
+            match outcome.sampling {
+                Sampling::Grid { per_axis } => format!("grid, {per_axis} values per range"),
+                Sampling::Random { seed, .. } => format!("random, seed {seed}"),
+            },
+            fmt_elapsed(outcome.elapsed)
+        ))
+        .strong(),
+    );
+    Grid::new("envelope-worst")
+        .num_columns(3)
+        .striped(true)
+        .spacing([24.0, 2.0])
+        .show(ui, |ui| {
+            ui.strong("metric");
+            ui.strong("nominal");
+            ui.strong("worst case");
+            ui.end_row();
+            ui.label("cycle time");
+            ui.label(cycle(nominal.cycle_time_s));
+            ui.label(cycle(w.cycle_time_s));
+            ui.end_row();
+            ui.label("motor overshoot");
+            ui.label(mm(nominal.motor_overshoot_m));
+            let color = if w.motor_overshoot_m <= spec {
+                GOOD
+            } else {
+                BAD
+            };
+            ui.label(
+                RichText::new(format!("{} (spec {})", mm(w.motor_overshoot_m), mm(spec)))
+                    .color(color),
+            );
+            ui.end_row();
+            ui.label("|static error|");
+            ui.label(mm(nominal.static_error_m.abs()));
+            ui.label(mm(w.static_error_m));
+            ui.end_row();
+            ui.label("load residual vibration");
+            ui.label(mm(nominal.load_residual_vibration_m));
+            ui.label(mm(w.load_residual_vibration_m));
+            ui.end_row();
+            ui.label("peak current");
+            ui.label(format!("{:.2} A", nominal.peak_current_a));
+            ui.label(format!("{:.2} A", w.peak_current_a));
+            ui.end_row();
+            ui.label("cases not settled");
+            ui.label(if nominal.cycle_time_s.is_some() {
+                "0"
+            } else {
+                "1"
+            });
+            let color = if w.unsettled_cases == 0 { GOOD } else { BAD };
+            ui.label(
+                RichText::new(format!("{} of {}", w.unsettled_cases, e.cases + 1)).color(color),
+            );
+            ui.end_row();
+        });
+}
+
+fn bands_ui(ui: &mut Ui, outcome: &EnvelopeOutcome) {
+    let color = strategy_color(outcome.strategy);
+    let fill = color.gamma_multiply(0.25);
+    let link = egui::Id::unique("envelope-time-axis");
+    let height = ui.available_height().max(140.0);
+    let titles = [
+        ("Motor tracking error", "tracking error ref − x1 [mm]"),
+        ("Load deflection", "deflection x2 − x1 [mm]"),
+        ("Current", "current [A]"),
+    ];
+    ui.columns(3, |cols| {
+        for ((col, band), (title, y_label)) in cols.iter_mut().zip(&outcome.drawn).zip(titles) {
+            col.label(RichText::new(title).strong());
+            Plot::new(("envelope", title))
+                .height(height - 24.0)
+                .link_axis(link, [true, false])
+                .link_cursor(link, [true, false])
+                .legend(
+                    Legend::default()
+                        .position(Corner::RightTop)
+                        .background_alpha(0.85)
+                        .text_style(egui::TextStyle::Small),
+                )
+                .x_axis_label("time t [s]")
+                .y_axis_label(y_label)
+                .y_axis_min_width(36.0)
+                .show(col, |plot| {
+                    plot.add(
+                        FilledArea::new("min-max over the cases", &band.t, &band.lo, &band.hi)
+                            .fill_color(fill),
+                    );
+                    plot.line(
+                        Line::new("nominal", PlotPoints::Borrowed(&band.nominal))
+                            .color(color)
+                            .width(1.8),
+                    );
+                });
+        }
+    });
+}

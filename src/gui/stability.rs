@@ -1,0 +1,332 @@
+//! The "Stability" tab: the engine's linear loop analysis of each visible strategy on the
+//! flexible plant: open-loop Bode magnitude and phase against frequency on a logarithmic axis,
+//! gain and phase margins with their frequencies, the sensitivity peak `Ms`, and a red marker
+//! when the closed loop is unstable.
+//!
+//! The analysis is [`linear::analyse`], run on a [`Job`] thread whenever the scenario or the
+//! visible strategies change while the tab is shown (the newest wins, one at a time), so it
+//! follows the CLRT and coincidence-point sliders as they move without ever holding up a frame.
+//! The plots draw `log10(f)` and label the ticks in Hz. Nothing here computes a response.
+
+use std::time::{Duration, Instant};
+
+use egui::{Color32, Grid, RichText, Ui};
+use egui_plot::{
+    Corner, GridInput, GridMark, HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints,
+    Points,
+};
+
+use super::job::{Job, Poll, fmt_elapsed};
+use super::widgets::{BAD, GOOD, strategy_color};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::linear::{self, BodePoint, LoopAnalysis};
+use crate::engine::scenario::Scenario;
+
+/// The analyses of one scenario.
+#[derive(Debug)]
+pub struct StabilityOutcome {
+    /// The scenario analysed.
+    pub scenario: Scenario,
+    /// One analysis per strategy, in [`Strategy::ALL`] order.
+    pub analyses: Vec<(Strategy, Result<LoopAnalysis, String>)>,
+    /// Wall time of all of them.
+    pub elapsed: Duration,
+}
+
+/// The tab's state.
+#[derive(Debug, Default)]
+pub struct StabilityTab {
+    job: Job<StabilityOutcome>,
+    requested: Option<(Scenario, Vec<Strategy>)>,
+    result: Option<StabilityOutcome>,
+    error: Option<String>,
+}
+
+impl StabilityTab {
+    /// The last finished analysis.
+    #[must_use]
+    pub fn outcome(&self) -> Option<&StabilityOutcome> {
+        self.result.as_ref()
+    }
+
+    /// Whether an analysis is running.
+    #[must_use]
+    pub fn is_running(&self) -> bool {
+        self.job.is_running()
+    }
+
+    fn take(&mut self, poll: Poll<StabilityOutcome>) {
+        match poll {
+            Poll::Pending => {}
+            Poll::Done(outcome) => self.result = Some(outcome),
+            Poll::Failed => self.error = Some("the analysis stopped without a result".to_owned()),
+        }
+    }
+
+    /// Waits for a running analysis (tests).
+    pub fn wait(&mut self, timeout: Duration) {
+        let poll = self.job.wait(timeout);
+        self.take(poll);
+    }
+
+    /// Takes a finished analysis and starts one for `scenario` and `visible` if they are not
+    /// the last ones asked for.
+    pub fn update(&mut self, ctx: &egui::Context, scenario: &Scenario, visible: &[Strategy]) {
+        let poll = self.job.poll();
+        self.take(poll);
+        let key = (scenario.clone(), visible.to_vec());
+        if self.job.is_running() || self.requested.as_ref() == Some(&key) {
+            return;
+        }
+        let checked = match scenario.check() {
+            Ok(c) => c,
+            Err(e) => {
+                self.error = Some(e.to_string());
+                self.requested = Some(key);
+                return;
+            }
+        };
+        let strategies = visible.to_vec();
+        let work = move |_: &super::job::Progress| {
+            let start = Instant::now();
+            let analyses = strategies
+                .iter()
+                .map(|&s| (s, linear::analyse(&checked, s).map_err(|e| e.to_string())))
+                .collect();
+            StabilityOutcome {
+                scenario: checked.get().clone(),
+                analyses,
+                elapsed: start.elapsed(),
+            }
+        };
+        self.error = self.job.start(ctx, work).err();
+        self.requested = Some(key);
+    }
+
+    /// Draws the tab.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        if let Some(e) = &self.error {
+            ui.label(RichText::new(format!("Stability: {e}")).color(BAD));
+        }
+        let Some(outcome) = &self.result else {
+            ui.centered_and_justified(|ui| ui.label("Analysing the loops…"));
+            return;
+        };
+        if outcome.analyses.is_empty() {
+            ui.label("No strategy is shown: switch one on in the toolbar.");
+            return;
+        }
+        ui.horizontal(|ui| {
+            ui.label(
+                RichText::new("Open loop L = −K·P broken at the plant input, flexible plant (no dry friction, no limits)")
+                    .strong(),
+            );
+            ui.weak(format!("analysed in {}", fmt_elapsed(outcome.elapsed)));
+            if self.job.is_running() {
+                ui.spinner();
+            }
+        });
+        margins_ui(ui, outcome);
+        bode_ui(ui, outcome);
+    }
+}
+
+fn hz(f: f64) -> String {
+    if f >= 1e3 {
+        format!("{:.3} kHz", f / 1e3)
+    } else if f >= 1.0 {
+        format!("{f:.2} Hz")
+    } else {
+        format!("{f:.3} Hz")
+    }
+}
+
+fn margins_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
+    Grid::new("stability-margins")
+        .num_columns(5)
+        .striped(true)
+        .spacing([24.0, 2.0])
+        .show(ui, |ui| {
+            for h in [
+                "strategy",
+                "gain margin",
+                "phase margin",
+                "sensitivity peak Ms",
+                "closed loop",
+            ] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for (s, analysis) in &outcome.analyses {
+                ui.label(RichText::new(s.label()).color(strategy_color(*s)).strong());
+                match analysis {
+                    Ok(a) => {
+                        let m = &a.margins;
+                        ui.label(m.gain_margin.map_or_else(
+                            || "none (phase never crosses −180°)".to_owned(),
+                            |g| format!("{:.2} dB @ {}", g.margin_db, hz(g.frequency_hz)),
+                        ));
+                        ui.label(m.phase_margin.map_or_else(
+                            || "none (|L| never crosses 0 dB)".to_owned(),
+                            |p| format!("{:.1}° @ {}", p.margin_deg, hz(p.frequency_hz)),
+                        ));
+                        ui.label(format!(
+                            "{:.2} ({:+.1} dB) @ {}",
+                            m.sensitivity_peak,
+                            20.0 * m.sensitivity_peak.log10(),
+                            hz(m.sensitivity_peak_hz)
+                        ));
+                        if a.stable {
+                            ui.label(
+                                RichText::new(format!(
+                                    "stable (largest pole |z| = {:.4})",
+                                    a.spectral_radius
+                                ))
+                                .color(GOOD),
+                            );
+                        } else {
+                            ui.label(
+                                RichText::new(format!(
+                                    "UNSTABLE on the flexible plant (largest pole |z| = {:.4})",
+                                    a.spectral_radius
+                                ))
+                                .color(BAD)
+                                .strong(),
+                            );
+                        }
+                    }
+                    Err(e) => {
+                        ui.label(RichText::new(format!("cannot analyse: {e}")).color(BAD));
+                        ui.label("");
+                        ui.label("");
+                        ui.label("");
+                    }
+                }
+                ui.end_row();
+            }
+        });
+}
+
+/// Grid lines at every decade (thick) and at 2…9 times it (thin), in `log10(f)`.
+fn log_spacer(input: GridInput) -> Vec<GridMark> {
+    let (lo, hi) = input.bounds;
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo || hi - lo > 30.0 {
+        return Vec::new();
+    }
+    let mut marks = Vec::new();
+    for decade in (lo.floor() as i32)..=(hi.ceil() as i32) {
+        for m in 1..=9 {
+            let value = f64::from(decade) + f64::from(m).log10();
+            if (lo..=hi).contains(&value) {
+                let step_size = if m == 1 { 1.0 } else { 0.1 };
+                marks.push(GridMark { value, step_size });
+            }
+        }
+    }
+    marks
+}
+
+/// The tick label of `log10(f)`: decades only.
+fn decade_label(mark: GridMark) -> String {
+    let rounded = mark.value.round();
+    if (mark.value - rounded).abs() > 1e-9 {
+        return String::new();
+    }
+    let f = 10f64.powf(rounded);
+    if f >= 1e3 {
+        format!("{} kHz", f / 1e3)
+    } else {
+        format!("{f} Hz")
+    }
+}
+
+fn bode_series(points: &[BodePoint], value: fn(&BodePoint) -> f64) -> Vec<[f64; 2]> {
+    points
+        .iter()
+        .filter(|p| p.frequency_hz > 0.0 && value(p).is_finite())
+        .map(|p| [p.frequency_hz.log10(), value(p)])
+        .collect()
+}
+
+fn bode_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
+    let link = egui::Id::unique("stability-frequency-axis");
+    let height = ((ui.available_height() - 40.0) / 2.0).max(120.0);
+    let plot = |name: &'static str, y_label: &'static str, y_unit: &'static str| {
+        Plot::new(name)
+            .height(height)
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .x_axis_label("frequency f [Hz] (logarithmic)")
+            .y_axis_label(y_label)
+            .x_grid_spacer(log_spacer)
+            .x_axis_formatter(|mark, _| decade_label(mark))
+            .y_axis_min_width(40.0)
+            .label_formatter(move |pos| {
+                let p = match pos {
+                    egui_plot::HoverPosition::NearDataPoint { position, .. }
+                    | egui_plot::HoverPosition::Elsewhere { position } => *position,
+                };
+                Some(format!("f = {}\n{:.2} {y_unit}", hz(10f64.powf(p.x)), p.y))
+            })
+    };
+    let ok: Vec<(Strategy, &LoopAnalysis)> = outcome
+        .analyses
+        .iter()
+        .filter_map(|(s, a)| a.as_ref().ok().map(|a| (*s, a)))
+        .collect();
+    let marker = Color32::from_gray(90);
+    // One legend, on the magnitude plot (its upper right is empty: |L| falls with frequency);
+    // the phase plot uses the same colours.
+    let legend = Legend::default()
+        .position(Corner::RightTop)
+        .follow_insertion_order(true)
+        .background_alpha(0.85)
+        .text_style(egui::TextStyle::Small);
+    plot("bode-magnitude", "open-loop magnitude |L| [dB]", "dB")
+        .legend(legend)
+        .show(ui, |plot| {
+            plot.hline(
+                HLine::new("0 dB (dots: gain crossovers)", 0.0)
+                    .color(marker)
+                    .style(LineStyle::dashed_dense())
+                    .width(1.0),
+            );
+            for (s, a) in &ok {
+                plot.line(
+                    Line::new(
+                        s.label(),
+                        PlotPoints::from(bode_series(&a.open_loop, |p| p.magnitude_db)),
+                    )
+                    .color(strategy_color(*s))
+                    .width(1.8),
+                );
+                if let Some(pm) = a.margins.phase_margin {
+                    // Named as the strategy's line, so that it shares its legend entry.
+                    plot.points(
+                        Points::new(s.label(), vec![[pm.frequency_hz.log10(), 0.0]])
+                            .shape(MarkerShape::Circle)
+                            .radius(4.0)
+                            .color(strategy_color(*s)),
+                    );
+                }
+            }
+        });
+    plot("bode-phase", "open-loop phase arg L [deg]", "deg").show(ui, |plot| {
+        plot.hline(
+            HLine::new("−180°", -180.0)
+                .color(marker)
+                .style(LineStyle::dashed_dense())
+                .width(1.0),
+        );
+        for (s, a) in &ok {
+            plot.line(
+                Line::new(
+                    s.label(),
+                    PlotPoints::from(bode_series(&a.open_loop, |p| p.phase_deg)),
+                )
+                .color(strategy_color(*s))
+                .width(1.8),
+            );
+        }
+    });
+}
