@@ -707,3 +707,43 @@ fn stability_tab_shows_margins_for_the_default_and_flags_an_unstable_tuning() {
         "and the tab says so"
     );
 }
+
+#[test]
+fn a_refused_auto_tune_setting_names_the_field_and_changes_nothing() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    open_tab(&mut harness, MainTab::AutoTune);
+    harness.state_mut().autotune_tab_mut().vibration_bound_m = 0.0;
+    harness.get_by_label("Run auto-tune").click();
+    settle_all(&mut harness);
+    harness.get_by_label_contains("autotune.vibration_bound_m");
+    assert_eq!(
+        harness.query_all_by_label("Accept").count(),
+        0,
+        "nothing to accept"
+    );
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "the scenario is untouched"
+    );
+}
+
+#[test]
+fn identification_with_a_bad_force_constant_says_which_field() {
+    let mut harness = harness();
+    harness.state_mut().queue(Command::ShowIdentify);
+    settle(&mut harness);
+    if let Some(w) = harness.state_mut().identify_window_mut() {
+        w.force_constant_n_per_a = -1.0;
+    }
+    settle(&mut harness);
+    harness.get_by_label_contains("force constant kf = -1 N/A");
+    assert!(
+        harness
+            .state()
+            .identify_window()
+            .is_some_and(|w| w.fit().is_none()),
+        "no fit is offered"
+    );
+}

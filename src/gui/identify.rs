@@ -171,6 +171,7 @@ impl IdentifyWindow {
         egui::Window::new("Identify rigid model")
             .open(open)
             .default_width(520.0)
+            .default_pos([420.0, 90.0])
             .resizable(true)
             .show(ui.ctx(), |ui| {
                 command = self.contents_ui(ui, scenario, measured);
@@ -364,17 +365,26 @@ fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
         .zip(&fit.fitted_n_s2)
         .map(|(t, y)| [*t, *y])
         .collect();
+    let residual: Vec<[f64; 2]> = time
+        .iter()
+        .zip(fit.measured_n_s2.iter().zip(&fit.fitted_n_s2))
+        .map(|(t, (m, f))| [*t, m - f])
+        .collect();
     let ink = ui.visuals().strong_text_color();
+    let link = egui::Id::unique("identify-time-axis");
     Plot::new("identify-fit")
-        .height(220.0)
+        .height(200.0)
+        .link_axis(link, [true, false])
+        .link_cursor(link, [true, false])
         .legend(
             Legend::default()
                 .position(Corner::LeftTop)
+                .follow_insertion_order(true)
                 .text_style(egui::TextStyle::Small),
         )
         .x_axis_label("time t [s]")
         .y_axis_label("kf·∫∫i [N·s²]")
-        .y_axis_min_width(40.0)
+        .y_axis_min_width(48.0)
         .show(ui, |plot| {
             plot.line(
                 Line::new("measured kf·∫∫i", PlotPoints::from(measured))
@@ -386,6 +396,20 @@ fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
                     .color(Color32::from_rgb(220, 100, 20))
                     .style(LineStyle::dashed_loose())
                     .width(1.6),
+            );
+        });
+    Plot::new("identify-residual")
+        .height(110.0)
+        .link_axis(link, [true, false])
+        .link_cursor(link, [true, false])
+        .x_axis_label("time t [s]")
+        .y_axis_label("residual [N·s²]")
+        .y_axis_min_width(48.0)
+        .show(ui, |plot| {
+            plot.line(
+                Line::new("measured − fit", PlotPoints::from(residual))
+                    .color(Color32::from_rgb(200, 60, 60))
+                    .width(1.4),
             );
         });
 }
