@@ -399,8 +399,8 @@ fn identify(
         lines.push(format!("dry friction        {fc:.4} N"));
     }
     lines.push(format!(
-        "relative residual   {:.3e} (of kf·∬i over {} samples)",
-        fit.relative_residual, fit.samples_used
+        "residual (RMS)      {:.3e} N·s², {:.3e} of kf·∬i over {} samples",
+        fit.residual_rms_n_s2, fit.relative_residual, fit.samples_used
     ));
     if let Some(path) = apply {
         let mut scenario = Scenario::load(path)?.get().clone();
@@ -634,20 +634,17 @@ fn progress_bar(template: &str) -> ProgressBar {
 /// The margins table of `stability`: one row per strategy.
 fn stability_text(analyses: &[linear::LoopAnalysis]) -> String {
     let mut lines = vec![
-        "strategy              stable  radius    gain margin            phase margin          Ms"
+        "strategy              stable  radius    gain margin (up, down)                 phase margin          Ms"
             .to_owned(),
     ];
     for a in analyses {
-        let gm = a.margins.gain_margin.map_or_else(
-            || "none".to_owned(),
-            |g| format!("{:+.1} dB @ {:.1} Hz", g.margin_db, g.frequency_hz),
-        );
+        let gm = a.margins.gain_margin_summary();
         let pm = a.margins.phase_margin.map_or_else(
             || "none".to_owned(),
             |p| format!("{:.1} deg @ {:.1} Hz", p.margin_deg, p.frequency_hz),
         );
         lines.push(format!(
-            "{:<21} {:<7} {:<9.6} {gm:<22} {pm:<21} {:.2} @ {:.1} Hz",
+            "{:<21} {:<7} {:<9.6} {gm:<38} {pm:<21} {:.2} @ {:.1} Hz",
             a.strategy.label(),
             if a.stable { "yes" } else { "NO" },
             a.spectral_radius,

@@ -677,14 +677,12 @@ fn stability_tab_shows_margins_for_the_default_and_flags_an_unstable_tuning() {
     let mut unstable = harness.state().scenario().clone();
     let industrial = analyse(&unstable.check().expect("checks"), Strategy::Industrial)
         .expect("the engine analyses the industrial loop");
+    harness.get_by_label(&industrial.margins.gain_margin_summary());
     let upward = industrial
         .margins
-        .gain_margins
-        .iter()
-        .filter(|g| g.margin_db > 0.0)
-        .map(|g| g.margin_db)
-        .fold(f64::INFINITY, f64::min);
-    assert!(upward.is_finite(), "the flexible plant limits the gain");
+        .upward_gain_margin
+        .expect("the flexible plant limits the gain")
+        .margin_db;
     unstable.tuning.industrial.kv_a_per_m_per_s *= 1.5 * 10f64.powf(upward / 20.0);
     harness.state_mut().queue(Command::Edit {
         scenario: Box::new(unstable),

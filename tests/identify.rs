@@ -47,6 +47,23 @@ fn fit_recovers_mass_and_viscous_friction_within_2_pct_with_encoder_quantisation
         "residual {}",
         fit.relative_residual
     );
+    let n = fit.measured_n_s2.len() as f64;
+    let rms = |v: &mut dyn Iterator<Item = f64>| (v.map(|x| x * x).sum::<f64>() / n).sqrt();
+    let misfit = rms(&mut fit
+        .measured_n_s2
+        .iter()
+        .zip(&fit.fitted_n_s2)
+        .map(|(a, b)| a - b));
+    let measured = rms(&mut fit.measured_n_s2.iter().copied());
+    assert!(
+        (fit.residual_rms_n_s2 - misfit).abs() <= 1e-12 * measured,
+        "absolute residual {} vs {misfit} N·s²",
+        fit.residual_rms_n_s2
+    );
+    assert!(
+        (fit.residual_rms_n_s2 / measured - fit.relative_residual).abs() < 1e-12,
+        "relative = absolute / RMS of the measured side"
+    );
 }
 
 #[test]

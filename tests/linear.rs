@@ -141,12 +141,14 @@ fn the_gain_margin_is_where_the_closed_loop_loses_stability() {
     let a = analyse(&check(&base), Strategy::Industrial).expect("analysis");
     let upward = a
         .margins
-        .gain_margins
-        .iter()
-        .filter(|g| g.margin_db > 0.0)
-        .map(|g| g.margin_db)
-        .fold(f64::INFINITY, f64::min);
-    assert!(upward.is_finite(), "the flexible plant limits the gain");
+        .upward_gain_margin
+        .expect("the flexible plant limits the gain")
+        .margin_db;
+    let smallest = a.margins.gain_margin.expect("phase crossovers").margin_db;
+    assert!(
+        smallest < 0.0,
+        "P/PI on a double integrator is conditionally stable: {smallest} dB"
+    );
     let factor = 10f64.powf(upward / 20.0);
     let with_gain = |scale: f64| {
         let mut s = base.clone();
@@ -207,6 +209,7 @@ fn margins_of_a_discrete_integrator_loop_match_the_closed_form() {
         };
         let m = loop_margins(&open_loop, &freqs);
         let gm = m.gain_margin.expect("phase crossover at Nyquist");
+        assert_eq!(m.upward_gain_margin, Some(gm), "the only margin is upward");
         assert!((gm.frequency_hz - nyquist).abs() < 1e-9, "GM at Nyquist");
         assert!(
             (gm.margin_db - 20.0 * (2.0 / gain).log10()).abs() < 1e-9,

@@ -42,6 +42,8 @@ pub struct RigidFit {
     pub fitted_n_s2: Vec<f64>,
     /// RMS of the difference relative to the RMS of the measured side [-].
     pub relative_residual: f64,
+    /// RMS of the difference between the measured and the fitted side [N·s²].
+    pub residual_rms_n_s2: f64,
     /// How many samples were used (from the start to the last motion).
     pub samples_used: usize,
 }
@@ -130,7 +132,9 @@ pub fn fit_rigid_model(
         .map_err(|_| IdentifyError::NotExcited)?;
     let fitted = &phi * &theta;
     let params: Vec<f64> = theta.iter().zip(&scales).map(|(t, s)| t / s).collect();
-    let residual = (&rhs - &fitted).norm() / rhs.norm().max(f64::MIN_POSITIVE);
+    let misfit = (&rhs - &fitted).norm();
+    let residual = misfit / rhs.norm().max(f64::MIN_POSITIVE);
+    let residual_rms_n_s2 = misfit / (rhs.len().max(1) as f64).sqrt();
     Ok(RigidFit {
         mass_kg: params[0],
         viscous_friction_n_s_per_m: params[1],
@@ -138,6 +142,7 @@ pub fn fit_rigid_model(
         measured_n_s2: y,
         fitted_n_s2: fitted.iter().copied().collect(),
         relative_residual: residual,
+        residual_rms_n_s2,
         samples_used: used,
     })
 }

@@ -1022,8 +1022,13 @@ pub struct PhaseMargin {
 /// Stability margins of an open loop `L` over a frequency range.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Margins {
-    /// The smallest gain margin in absolute dB; `None` when the phase never crosses −180°.
+    /// The smallest gain margin in absolute dB; `None` when the phase never crosses −180°. It is
+    /// negative for a conditionally stable loop whose gain may not drop (MATLAB's `margin`
+    /// reports this one).
     pub gain_margin: Option<GainMargin>,
+    /// The smallest positive gain margin: how far the gain may rise before the loop goes
+    /// unstable; `None` when no phase crossover limits it.
+    pub upward_gain_margin: Option<GainMargin>,
     /// The smallest phase margin in absolute degrees; `None` when `|L|` never crosses 1.
     pub phase_margin: Option<PhaseMargin>,
     /// Every phase crossover, by frequency.
@@ -1034,6 +1039,24 @@ pub struct Margins {
     pub sensitivity_peak: f64,
     /// Where `Ms` is reached [Hz].
     pub sensitivity_peak_hz: f64,
+}
+
+impl Margins {
+    /// The gain margin as an engineer reads it: the upward margin, and the downward one as well
+    /// when the loop is conditionally stable; e.g. `+35.5 dB @ 496.7 Hz, −12.6 dB @ 3.31 Hz`.
+    #[must_use]
+    pub fn gain_margin_summary(&self) -> String {
+        let text = |g: &GainMargin| format!("{:+.1} dB @ {:.3} Hz", g.margin_db, g.frequency_hz);
+        let downward = self
+            .gain_margin
+            .filter(|g| g.margin_db < 0.0)
+            .map(|g| text(&g));
+        match (self.upward_gain_margin.as_ref().map(text), downward) {
+            (Some(up), Some(down)) => format!("{up}, {down}"),
+            (Some(one), None) | (None, Some(one)) => one,
+            (None, None) => "none (the phase never crosses −180°)".to_owned(),
+        }
+    }
 }
 
 /// The margins and sensitivity peak of the open loop `open_loop(f)` sampled at the increasing
@@ -1094,6 +1117,11 @@ pub fn loop_margins(open_loop: &dyn Fn(f64) -> Complex<f64>, frequencies_hz: &[f
             .iter()
             .copied()
             .min_by(|a, b| by_abs(a.margin_db, b.margin_db)),
+        upward_gain_margin: gain_margins
+            .iter()
+            .copied()
+            .filter(|g| g.margin_db > 0.0)
+            .min_by(|a, b| a.margin_db.total_cmp(&b.margin_db)),
         phase_margin: phase_margins
             .iter()
             .copied()

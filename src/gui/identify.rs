@@ -274,15 +274,6 @@ impl IdentifyWindow {
                 return None;
             }
         };
-        let rms = |v: &mut dyn Iterator<Item = f64>| {
-            let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
-            (sum / n.max(1) as f64).sqrt()
-        };
-        let residual_rms = rms(&mut fit
-            .measured_n_s2
-            .iter()
-            .zip(&fit.fitted_n_s2)
-            .map(|(a, b)| a - b));
         Grid::new("identify-results")
             .num_columns(3)
             .spacing([16.0, 4.0])
@@ -313,7 +304,7 @@ impl IdentifyWindow {
                 ui.label("residual (RMS)");
                 ui.label(format!(
                     "{} N·s² ({:.3e} of the RMS of kf·∫∫i)",
-                    fmt_si(residual_rms, 3, ""),
+                    fmt_si(fit.residual_rms_n_s2, 3, ""),
                     fit.relative_residual
                 ));
                 ui.label(format!("over {} samples", fit.samples_used));

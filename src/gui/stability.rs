@@ -149,7 +149,7 @@ fn margins_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
         .show(ui, |ui| {
             for h in [
                 "strategy",
-                "gain margin",
+                "gain margin (up, down)",
                 "phase margin",
                 "sensitivity peak Ms",
                 "closed loop",
@@ -162,10 +162,7 @@ fn margins_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
                 match analysis {
                     Ok(a) => {
                         let m = &a.margins;
-                        ui.label(m.gain_margin.map_or_else(
-                            || "none (phase never crosses −180°)".to_owned(),
-                            |g| format!("{:.2} dB @ {}", g.margin_db, hz(g.frequency_hz)),
-                        ));
+                        ui.label(m.gain_margin_summary());
                         ui.label(m.phase_margin.map_or_else(
                             || "none (|L| never crosses 0 dB)".to_owned(),
                             |p| format!("{:.1}° @ {}", p.margin_deg, hz(p.frequency_hz)),
