@@ -886,7 +886,9 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
                     bar.set_length(total as u64);
                     bar.inc(1);
                 },
-            )?;
+                &AtomicBool::new(false),
+            )?
+            .ok_or_else(envelope::cancelled)?;
             bar.finish_and_clear();
             envelope_text(&e, started.elapsed().as_secs_f64()).into()
         }

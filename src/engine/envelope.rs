@@ -5,7 +5,7 @@
 //! The set is a grid over the ranges or a seeded random sample (ChaCha8, reproducible), and is
 //! run in parallel.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rand::{RngExt as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
@@ -277,10 +277,22 @@ pub fn run(
     ranges: &MismatchRanges,
     sampling: Sampling,
 ) -> Result<Envelope, ScenarioError> {
-    run_with_progress(scenario, strategy, ranges, sampling, &|_, _| {})
+    let never = AtomicBool::new(false);
+    run_with_progress(scenario, strategy, ranges, sampling, &|_, _| {}, &never)?
+        .ok_or_else(cancelled)
 }
 
-/// As [`run`], calling `progress(done, total)` from the worker threads after each case. The
+/// The error of an envelope that was cancelled where it must not be.
+#[must_use]
+pub fn cancelled() -> ScenarioError {
+    ScenarioError::Inconsistent {
+        field: "envelope".to_owned(),
+        message: "the envelope was cancelled".to_owned(),
+    }
+}
+
+/// As [`run`], calling `progress(done, total)` from the worker threads after each case, and
+/// returning `None` soon after `cancel` is set (the cases not yet started are skipped). The
 /// cases run in parallel (rayon) and are folded into the bands as they finish, so memory stays
 /// one trace per thread however large the grid; the result does not depend on the order.
 ///
@@ -292,7 +304,8 @@ pub fn run_with_progress(
     ranges: &MismatchRanges,
     sampling: Sampling,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Envelope, ScenarioError> {
+    cancel: &AtomicBool,
+) -> Result<Option<Envelope>, ScenarioError> {
     ranges.validate()?;
     let nominal = simulate_strategy(scenario, strategy)?;
     let plants = ranges.plants(&scenario.get().plant, sampling);
@@ -304,16 +317,21 @@ pub fn run_with_progress(
         .into_par_iter()
         .enumerate()
         .map(|(i, plant)| {
+            if cancel.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
             let mut s = scenario.get().clone();
             s.plant = plant;
             let r = simulate_strategy(&s.check()?, strategy)?;
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-            Ok((i, r))
+            Ok(Some((i, r)))
         })
         .try_fold(empty, |(mut bands, mut metrics), case| {
-            let (i, r): (usize, SimResult) = case?;
-            bands.add(&r.traces);
-            metrics.push((i, r.metrics));
+            let case: Option<(usize, SimResult)> = case?;
+            if let Some((i, r)) = case {
+                bands.add(&r.traces);
+                metrics.push((i, r.metrics));
+            }
             Ok::<_, ScenarioError>((bands, metrics))
         })
         .try_reduce(empty, |(mut a, mut ma), (b, mb)| {
@@ -321,6 +339,9 @@ pub fn run_with_progress(
             ma.extend(mb);
             Ok((a, ma))
         })?;
+    if cancel.load(Ordering::Relaxed) {
+        return Ok(None);
+    }
     indexed.sort_by_key(|(i, _)| *i);
     let mut bands = Bands::new(n);
     bands.add(&nominal.traces);
@@ -351,7 +372,7 @@ pub fn run_with_progress(
         peak_current_a: everything().map(|m| m.peak_current_a).fold(0.0, f64::max),
         unsettled_cases,
     };
-    Ok(Envelope {
+    Ok(Some(Envelope {
         nominal,
         cases: all.len(),
         motor_error_m: motor,
@@ -359,7 +380,7 @@ pub fn run_with_progress(
         current_a: current,
         worst,
         metrics: all,
-    })
+    }))
 }
 
 #[cfg(test)]
@@ -453,8 +474,10 @@ mod tests {
                 calls.fetch_add(1, Ordering::Relaxed);
                 last.fetch_max(done, Ordering::Relaxed);
             },
+            &AtomicBool::new(false),
         )
-        .expect("runs");
+        .expect("runs")
+        .expect("not cancelled");
         assert_eq!(calls.load(Ordering::Relaxed), 12, "one report per case");
         assert_eq!(last.load(Ordering::Relaxed), 12, "counts up to the total");
         let mut max_current = e.nominal.traces.current_a.clone();
@@ -475,6 +498,34 @@ mod tests {
         assert_eq!(
             e.current_a.max, max_current,
             "the band is the pointwise maximum"
+        );
+    }
+
+    #[test]
+    fn a_cancelled_envelope_stops_early_and_returns_nothing() {
+        let checked = presets::default_scenario().check().expect("checks");
+        let cancel = AtomicBool::new(false);
+        let started = AtomicUsize::new(0);
+        let e = run_with_progress(
+            &checked,
+            Strategy::Industrial,
+            &MismatchRanges::default(),
+            Sampling::Random {
+                cases: 400,
+                seed: 2,
+            },
+            &|_, _| {
+                started.fetch_add(1, Ordering::Relaxed);
+                cancel.store(true, Ordering::Relaxed);
+            },
+            &cancel,
+        )
+        .expect("no error");
+        assert!(e.is_none(), "cancelled");
+        assert!(
+            started.load(Ordering::Relaxed) < 400,
+            "cases after the cancel are skipped ({} ran)",
+            started.load(Ordering::Relaxed)
         );
     }
 }

@@ -3,7 +3,8 @@
 //! the load deflection and the current behind the nominal run, and the worst case of every
 //! metric.
 //!
-//! The envelope is [`envelope::run_with_progress`], on a [`Job`] thread when "Run" is pressed,
+//! The envelope is [`envelope::run_with_progress`], on a [`Job`] thread when "Run" is pressed
+//! (Cancel stops the cases not yet started),
 //! with a progress bar of the cases done. The bands are thinned
 //! to the plot's resolution (min of the minima and max of the maxima per pixel column) once,
 //! when the result arrives. Nothing here simulates.
@@ -176,8 +177,10 @@ impl EnvelopeTab {
                 &MismatchRanges::default(),
                 sampling,
                 &|done, total| progress.set_of(done, total),
+                &progress.cancel,
             )
-            .map_err(|e| e.to_string());
+            .map_err(|e| e.to_string())
+            .and_then(|e| e.ok_or_else(|| "cancelled".to_owned()));
             let drawn = match &envelope {
                 Ok(e) => {
                     let tr = &e.nominal.traces;
