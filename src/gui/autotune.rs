@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use egui::{Color32, DragValue, Grid, RichText, Ui};
 
 use super::command::Command;
-use super::job::{Job, Poll, Progress, fmt_elapsed};
+use super::job::{Progress, Worker, fmt_elapsed};
 use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
 use crate::engine::autotune::{self, AutoTuneConfig, AutoTuneResult, Score};
 use crate::engine::control::strategy::Strategy;
@@ -49,9 +49,7 @@ pub struct AutoTuneTab {
     pub robust_cases: usize,
     /// Most Nelder-Mead iterations.
     pub max_iterations: u64,
-    job: Job<TuneOutcome>,
-    result: Option<TuneOutcome>,
-    error: Option<String>,
+    worker: Worker<TuneOutcome>,
 }
 
 impl Default for AutoTuneTab {
@@ -65,9 +63,7 @@ impl Default for AutoTuneTab {
             robust: false,
             robust_cases: 16,
             max_iterations: config.max_iterations,
-            job: Job::default(),
-            result: None,
-            error: None,
+            worker: Worker::default(),
         }
     }
 }
@@ -76,36 +72,23 @@ impl AutoTuneTab {
     /// The last finished search.
     #[must_use]
     pub fn outcome(&self) -> Option<&TuneOutcome> {
-        self.result.as_ref()
+        self.worker.result.as_ref()
     }
 
     /// Whether a search is running.
     #[must_use]
     pub fn is_running(&self) -> bool {
-        self.job.is_running()
-    }
-
-    fn take(&mut self, poll: Poll<TuneOutcome>) {
-        match poll {
-            Poll::Pending => {}
-            Poll::Done(outcome) => {
-                self.error = None;
-                self.result = Some(outcome);
-            }
-            Poll::Failed => self.error = Some("the search stopped without a result".to_owned()),
-        }
+        self.worker.job.is_running()
     }
 
     /// Waits for a running search (tests).
     pub fn wait(&mut self, timeout: Duration) {
-        let poll = self.job.wait(timeout);
-        self.take(poll);
+        self.worker.wait(timeout);
     }
 
     /// Takes a finished search.
     pub fn update(&mut self) {
-        let poll = self.job.poll();
-        self.take(poll);
+        self.worker.poll();
     }
 
     /// Starts the search on `scenario` with the tab's settings.
@@ -117,7 +100,7 @@ impl AutoTuneTab {
         let checked = match base.check() {
             Ok(c) => c,
             Err(e) => {
-                self.error = Some(e.to_string());
+                self.worker.error = Some(e.to_string());
                 return;
             }
         };
@@ -155,8 +138,8 @@ impl AutoTuneTab {
                 elapsed: start.elapsed(),
             }
         };
-        self.result = None;
-        self.error = self.job.start(ctx, work).err();
+        self.worker.result = None;
+        self.worker.start(ctx, work);
     }
 
     /// Draws the tab; returns the edit of Accept.
@@ -240,20 +223,20 @@ impl AutoTuneTab {
                 ui.end_row();
             });
         ui.horizontal(|ui| {
-            if self.job.is_running() {
+            if self.worker.job.is_running() {
                 ui.spinner();
-                let (done, elapsed) = self.job.progress().unwrap_or_default();
+                let (done, elapsed) = self.worker.job.progress().unwrap_or_default();
                 ui.label(format!(
                     "searching… {done} simulations, {}",
                     fmt_elapsed(elapsed)
                 ));
-                let cancelling = self.job.is_cancelling();
+                let cancelling = self.worker.job.is_cancelling();
                 if ui
                     .add_enabled(!cancelling, egui::Button::new("Cancel"))
                     .on_hover_text("stop the search; the tuning is left as it was")
                     .clicked()
                 {
-                    self.job.request_cancel();
+                    self.worker.job.request_cancel();
                 }
             } else if ui.button("Run auto-tune").clicked() {
                 run = true;
@@ -262,10 +245,10 @@ impl AutoTuneTab {
         if run {
             self.start(ui.ctx(), scenario);
         }
-        if let Some(e) = &self.error {
+        if let Some(e) = &self.worker.error {
             ui.label(RichText::new(format!("Auto-tune: {e}")).color(BAD));
         }
-        let outcome = self.result.as_ref()?;
+        let outcome = self.worker.result.as_ref()?;
         let result = match &outcome.result {
             Ok(r) => r,
             Err(e) => {
@@ -316,7 +299,7 @@ impl AutoTuneTab {
             }
         });
         if reject {
-            self.result = None;
+            self.worker.result = None;
         }
         command
     }

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use egui::{Color32, DragValue, Grid, RichText, Ui};
 use egui_plot::{Corner, FilledArea, Legend, Line, Plot, PlotPoint, PlotPoints};
 
-use super::job::{Job, Poll, fmt_elapsed};
+use super::job::{Worker, fmt_elapsed};
 use super::plots::decimate;
 use super::widgets::{BAD, GOOD, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
@@ -62,9 +62,7 @@ pub struct EnvelopeTab {
     pub seed: u64,
     /// Grid values per range.
     pub per_axis: usize,
-    job: Job<EnvelopeOutcome>,
-    result: Option<EnvelopeOutcome>,
-    error: Option<String>,
+    worker: Worker<EnvelopeOutcome>,
 }
 
 impl Default for EnvelopeTab {
@@ -75,9 +73,7 @@ impl Default for EnvelopeTab {
             cases: 200,
             seed: 1,
             per_axis: 3,
-            job: Job::default(),
-            result: None,
-            error: None,
+            worker: Worker::default(),
         }
     }
 }
@@ -113,36 +109,23 @@ impl EnvelopeTab {
     /// The last finished envelope.
     #[must_use]
     pub fn outcome(&self) -> Option<&EnvelopeOutcome> {
-        self.result.as_ref()
+        self.worker.result.as_ref()
     }
 
     /// Whether an envelope is running.
     #[must_use]
     pub fn is_running(&self) -> bool {
-        self.job.is_running()
-    }
-
-    fn take(&mut self, poll: Poll<EnvelopeOutcome>) {
-        match poll {
-            Poll::Pending => {}
-            Poll::Done(outcome) => {
-                self.error = None;
-                self.result = Some(outcome);
-            }
-            Poll::Failed => self.error = Some("the envelope stopped without a result".to_owned()),
-        }
+        self.worker.job.is_running()
     }
 
     /// Waits for a running envelope (tests).
     pub fn wait(&mut self, timeout: Duration) {
-        let poll = self.job.wait(timeout);
-        self.take(poll);
+        self.worker.wait(timeout);
     }
 
     /// Takes a finished envelope.
     pub fn update(&mut self) {
-        let poll = self.job.poll();
-        self.take(poll);
+        self.worker.poll();
     }
 
     fn sampling(&self) -> Sampling {
@@ -163,7 +146,7 @@ impl EnvelopeTab {
         let checked = match scenario.check() {
             Ok(c) => c,
             Err(e) => {
-                self.error = Some(e.to_string());
+                self.worker.error = Some(e.to_string());
                 return;
             }
         };
@@ -211,7 +194,7 @@ impl EnvelopeTab {
                 drawn,
             }
         };
-        self.error = self.job.start(ctx, work).err();
+        self.worker.start(ctx, work);
     }
 
     /// Draws the tab.
@@ -241,10 +224,10 @@ impl EnvelopeTab {
                     );
             }
             ui.separator();
-            if self.job.is_running() {
+            if self.worker.job.is_running() {
                 ui.spinner();
-                let (done, elapsed) = self.job.progress().unwrap_or_default();
-                let fraction = self.job.fraction().unwrap_or(0.0);
+                let (done, elapsed) = self.worker.job.progress().unwrap_or_default();
+                let fraction = self.worker.job.fraction().unwrap_or(0.0);
                 ui.add(
                     egui::ProgressBar::new(fraction)
                         .desired_width(160.0)
@@ -255,7 +238,7 @@ impl EnvelopeTab {
                     .on_hover_text("stop waiting for this envelope and forget it")
                     .clicked()
                 {
-                    self.job.cancel();
+                    self.worker.job.cancel();
                 }
             } else if ui
                 .button("Run envelope")
@@ -271,10 +254,10 @@ impl EnvelopeTab {
         if run {
             self.start(ui.ctx(), scenario);
         }
-        if let Some(e) = &self.error {
+        if let Some(e) = &self.worker.error {
             ui.label(RichText::new(format!("Envelope: {e}")).color(BAD));
         }
-        let Some(outcome) = &self.result else {
+        let Some(outcome) = &self.worker.result else {
             ui.centered_and_justified(|ui| {
                 ui.label("Press “Run envelope” to simulate the plant mismatches.");
             });

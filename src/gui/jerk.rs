@@ -12,7 +12,7 @@ use egui::{Color32, RichText, Ui};
 use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::command::Command;
-use super::job::{Job, Poll, fmt_elapsed};
+use super::job::{Worker, fmt_elapsed};
 use super::widgets::{BAD, fmt_si, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::jerk::{self, FrequencyPoint, JerkSweep};
@@ -48,52 +48,40 @@ pub struct JerkOutcome {
 pub struct JerkTab {
     /// The strategy swept; `None` follows the scenario's tuned strategy.
     pub strategy: Option<Strategy>,
-    job: Job<JerkOutcome>,
+    worker: Worker<JerkOutcome>,
     requested: Option<(Scenario, Strategy)>,
-    result: Option<JerkOutcome>,
-    error: Option<String>,
 }
 
 impl JerkTab {
     /// The last finished sweep.
     #[must_use]
     pub fn outcome(&self) -> Option<&JerkOutcome> {
-        self.result.as_ref()
+        self.worker.result.as_ref()
     }
 
     /// Whether a sweep is running.
     #[must_use]
     pub fn is_running(&self) -> bool {
-        self.job.is_running()
-    }
-
-    fn take(&mut self, poll: Poll<JerkOutcome>) {
-        match poll {
-            Poll::Pending => {}
-            Poll::Done(outcome) => self.result = Some(outcome),
-            Poll::Failed => self.error = Some("the sweep stopped without a result".to_owned()),
-        }
+        self.worker.job.is_running()
     }
 
     /// Waits for a running sweep (tests).
     pub fn wait(&mut self, timeout: Duration) {
-        let poll = self.job.wait(timeout);
-        self.take(poll);
+        self.worker.wait(timeout);
     }
 
     /// Takes a finished sweep and starts one for `scenario` if it is not the last one asked for.
     pub fn update(&mut self, ctx: &egui::Context, scenario: &Scenario) {
-        let poll = self.job.poll();
-        self.take(poll);
+        self.worker.poll();
         let strategy = self.strategy.unwrap_or(scenario.strategy);
         let key = (scenario.clone(), strategy);
-        if self.job.is_running() || self.requested.as_ref() == Some(&key) {
+        if self.worker.job.is_running() || self.requested.as_ref() == Some(&key) {
             return;
         }
         let checked = match scenario.check() {
             Ok(c) => c,
             Err(e) => {
-                self.error = Some(e.to_string());
+                self.worker.error = Some(e.to_string());
                 self.requested = Some(key);
                 return;
             }
@@ -111,7 +99,7 @@ impl JerkTab {
                 elapsed: start.elapsed(),
             }
         };
-        self.error = self.job.start(ctx, work).err();
+        self.worker.start(ctx, work);
         self.requested = Some(key);
     }
 
@@ -120,17 +108,17 @@ impl JerkTab {
         let mut command = None;
         ui.horizontal(|ui| {
             strategy_choice_ui(ui, "strategy swept", &mut self.strategy, scenario.strategy);
-            if self.job.is_running() {
+            if self.worker.job.is_running() {
                 ui.spinner();
                 ui.weak("sweeping Tj…");
-            } else if let Some(r) = &self.result {
+            } else if let Some(r) = &self.worker.result {
                 ui.weak(format!("{} runs in {}", STEPS, fmt_elapsed(r.elapsed)));
             }
         });
-        if let Some(e) = &self.error {
+        if let Some(e) = &self.worker.error {
             ui.label(RichText::new(format!("Jerk designer: {e}")).color(BAD));
         }
-        let Some(outcome) = &self.result else {
+        let Some(outcome) = &self.worker.result else {
             ui.centered_and_justified(|ui| ui.label("Sweeping the jerk time…"));
             return None;
         };
@@ -180,7 +168,7 @@ impl JerkTab {
                 });
             }
         });
-        if outcome.scenario != *scenario && self.job.is_running() {
+        if outcome.scenario != *scenario && self.worker.job.is_running() {
             ui.weak("(showing the previous scenario's sweep until the new one is done)");
         }
         plots_ui(ui, sweep, &outcome.robustness, tj_ms);

@@ -153,17 +153,12 @@ impl<T: Send + 'static> Job<T> {
         let Some(r) = &self.running else {
             return Poll::Pending;
         };
-        match r.rx.try_recv() {
-            Ok(out) => {
-                self.running = None;
-                Poll::Done(out)
-            }
-            Err(TryRecvError::Empty) => Poll::Pending,
-            Err(TryRecvError::Disconnected) => {
-                self.running = None;
-                Poll::Failed
-            }
-        }
+        let received = match r.rx.try_recv() {
+            Ok(out) => Some(Some(out)),
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => Some(None),
+        };
+        self.settle(received)
     }
 
     /// Waits up to `timeout` for the running computation (tests and headless use).
@@ -171,15 +166,79 @@ impl<T: Send + 'static> Job<T> {
         let Some(r) = &self.running else {
             return Poll::Pending;
         };
-        match r.rx.recv_timeout(timeout) {
-            Ok(out) => {
-                self.running = None;
-                Poll::Done(out)
+        let received = match r.rx.recv_timeout(timeout) {
+            Ok(out) => Some(Some(out)),
+            Err(RecvTimeoutError::Timeout) => None,
+            Err(RecvTimeoutError::Disconnected) => Some(None),
+        };
+        self.settle(received)
+    }
+
+    /// `None`: still running; `Some(None)`: the thread ended without a result.
+    fn settle(&mut self, received: Option<Option<T>>) -> Poll<T> {
+        let Some(out) = received else {
+            return Poll::Pending;
+        };
+        self.running = None;
+        out.map_or(Poll::Failed, Poll::Done)
+    }
+}
+
+/// A [`Job`] with the last result it delivered and the last error, as each tab holds one.
+#[derive(Debug)]
+pub struct Worker<T> {
+    /// The computation, if one is running.
+    pub job: Job<T>,
+    /// The last finished result, shown until the next one arrives.
+    pub result: Option<T>,
+    /// Why the last request could not run or finish.
+    pub error: Option<String>,
+}
+
+impl<T> Default for Worker<T> {
+    fn default() -> Self {
+        Self {
+            job: Job::default(),
+            result: None,
+            error: None,
+        }
+    }
+}
+
+impl<T: Send + 'static> Worker<T> {
+    /// Starts `work`, as [`Job::start`]; a thread that cannot start becomes the error.
+    pub fn start(
+        &mut self,
+        ctx: &egui::Context,
+        work: impl FnOnce(&Progress) -> T + Send + 'static,
+    ) {
+        self.error = self.job.start(ctx, work).err();
+    }
+
+    /// Takes a finished result, without waiting.
+    pub fn poll(&mut self) {
+        let poll = self.job.poll();
+        self.take(poll);
+    }
+
+    /// Waits up to `timeout` for the running computation (tests).
+    pub fn wait(&mut self, timeout: Duration) {
+        let poll = self.job.wait(timeout);
+        self.take(poll);
+    }
+
+    fn take(&mut self, poll: Poll<T>) {
+        match poll {
+            Poll::Pending => {}
+            Poll::Done(out) => {
+                self.error = None;
+                self.result = Some(out);
             }
-            Err(RecvTimeoutError::Timeout) => Poll::Pending,
-            Err(RecvTimeoutError::Disconnected) => {
-                self.running = None;
-                Poll::Failed
+            Poll::Failed => {
+                self.error = Some(
+                    "the computation stopped without a result (a defect in the engine call)"
+                        .to_owned(),
+                );
             }
         }
     }

@@ -16,7 +16,7 @@ use egui_plot::{
     Points,
 };
 
-use super::job::{Job, Poll, fmt_elapsed};
+use super::job::{Worker, fmt_elapsed};
 use super::widgets::{BAD, GOOD, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::linear::{self, BodePoint, LoopAnalysis};
@@ -36,52 +36,40 @@ pub struct StabilityOutcome {
 /// The tab's state.
 #[derive(Debug, Default)]
 pub struct StabilityTab {
-    job: Job<StabilityOutcome>,
+    worker: Worker<StabilityOutcome>,
     requested: Option<(Scenario, Vec<Strategy>)>,
-    result: Option<StabilityOutcome>,
-    error: Option<String>,
 }
 
 impl StabilityTab {
     /// The last finished analysis.
     #[must_use]
     pub fn outcome(&self) -> Option<&StabilityOutcome> {
-        self.result.as_ref()
+        self.worker.result.as_ref()
     }
 
     /// Whether an analysis is running.
     #[must_use]
     pub fn is_running(&self) -> bool {
-        self.job.is_running()
-    }
-
-    fn take(&mut self, poll: Poll<StabilityOutcome>) {
-        match poll {
-            Poll::Pending => {}
-            Poll::Done(outcome) => self.result = Some(outcome),
-            Poll::Failed => self.error = Some("the analysis stopped without a result".to_owned()),
-        }
+        self.worker.job.is_running()
     }
 
     /// Waits for a running analysis (tests).
     pub fn wait(&mut self, timeout: Duration) {
-        let poll = self.job.wait(timeout);
-        self.take(poll);
+        self.worker.wait(timeout);
     }
 
     /// Takes a finished analysis and starts one for `scenario` and `visible` if they are not
     /// the last ones asked for.
     pub fn update(&mut self, ctx: &egui::Context, scenario: &Scenario, visible: &[Strategy]) {
-        let poll = self.job.poll();
-        self.take(poll);
+        self.worker.poll();
         let key = (scenario.clone(), visible.to_vec());
-        if self.job.is_running() || self.requested.as_ref() == Some(&key) {
+        if self.worker.job.is_running() || self.requested.as_ref() == Some(&key) {
             return;
         }
         let checked = match scenario.check() {
             Ok(c) => c,
             Err(e) => {
-                self.error = Some(e.to_string());
+                self.worker.error = Some(e.to_string());
                 self.requested = Some(key);
                 return;
             }
@@ -99,16 +87,16 @@ impl StabilityTab {
                 elapsed: start.elapsed(),
             }
         };
-        self.error = self.job.start(ctx, work).err();
+        self.worker.start(ctx, work);
         self.requested = Some(key);
     }
 
     /// Draws the tab.
     pub fn ui(&mut self, ui: &mut Ui) {
-        if let Some(e) = &self.error {
+        if let Some(e) = &self.worker.error {
             ui.label(RichText::new(format!("Stability: {e}")).color(BAD));
         }
-        let Some(outcome) = &self.result else {
+        let Some(outcome) = &self.worker.result else {
             ui.centered_and_justified(|ui| ui.label("Analysing the loops…"));
             return;
         };
@@ -122,7 +110,7 @@ impl StabilityTab {
                     .strong(),
             );
             ui.weak(format!("analysed in {}", fmt_elapsed(outcome.elapsed)));
-            if self.job.is_running() {
+            if self.worker.job.is_running() {
                 ui.spinner();
             }
         });
