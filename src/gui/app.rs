@@ -730,7 +730,10 @@ impl WorkbenchApp {
         command
     }
 
+    /// The frame-time overlay. While it is shown the window repaints continuously, so the frame
+    /// interval it reads is what the renderer can sustain, not the pace of the input.
     fn debug_overlay(&self, ui: &Ui) {
+        ui.ctx().request_repaint();
         let runs_ms = self
             .runs
             .as_ref()

@@ -47,6 +47,17 @@ pub use persisted::PersistedState;
 /// The window's title.
 pub const TITLE: &str = "PFC Workbench";
 
+/// The rendering backend: OpenGL (glow) by default, wgpu with `PFC_WORKBENCH_RENDERER=wgpu`.
+///
+/// On this CPU-only machine (Mesa's software rasterisers under Xvfb) glow draws the default
+/// window in about 50 ms a frame and wgpu in about 170 ms; on a GPU both are fast.
+fn renderer() -> eframe::Renderer {
+    match std::env::var("PFC_WORKBENCH_RENDERER").as_deref() {
+        Ok("wgpu") => eframe::Renderer::Wgpu,
+        _ => eframe::Renderer::Glow,
+    }
+}
+
 /// Opens the workbench window on the embedded default scenario (or the last session's).
 ///
 /// # Errors
@@ -58,6 +69,7 @@ pub fn run() -> eframe::Result {
             .with_app_id("pfc-workbench")
             .with_inner_size([1600.0, 1000.0])
             .with_min_inner_size([960.0, 640.0]),
+        renderer: renderer(),
         ..eframe::NativeOptions::default()
     };
     eframe::run_native(
