@@ -47,29 +47,45 @@ pub use persisted::PersistedState;
 /// The window's title.
 pub const TITLE: &str = "PFC Workbench";
 
-/// The rendering backend: OpenGL (glow) by default, wgpu with `PFC_WORKBENCH_RENDERER=wgpu`.
-///
-/// On this CPU-only machine (Mesa's software rasterisers under Xvfb) glow draws the default
-/// window in about 50 ms a frame and wgpu in about 170 ms; on a GPU both are fast.
-fn renderer() -> eframe::Renderer {
+/// The rendering backend asked for: `PFC_WORKBENCH_RENDERER=wgpu` or `glow`; `None` lets the
+/// workbench choose.
+fn requested_renderer() -> Option<eframe::Renderer> {
     match std::env::var("PFC_WORKBENCH_RENDERER").as_deref() {
-        Ok("wgpu") => eframe::Renderer::Wgpu,
-        _ => eframe::Renderer::Glow,
+        Ok("wgpu") => Some(eframe::Renderer::Wgpu),
+        Ok("glow") => Some(eframe::Renderer::Glow),
+        _ => None,
     }
 }
 
 /// Opens the workbench window on the embedded default scenario (or the last session's).
 ///
+/// It draws with OpenGL (glow) unless `PFC_WORKBENCH_RENDERER=wgpu`: on this CPU-only machine
+/// (Mesa's software rasterisers under Xvfb) glow draws the default window in about 50 ms a frame
+/// and wgpu in about 170 ms. When OpenGL cannot start and no renderer was asked for, it tries
+/// wgpu (eframe keeps its event loop for a second window).
+///
 /// # Errors
 /// When no window can be created.
 pub fn run() -> eframe::Result {
+    let requested = requested_renderer();
+    let first = requested.unwrap_or(eframe::Renderer::Glow);
+    match open_window(first) {
+        Err(e) if requested.is_none() => {
+            eprintln!("pfc-workbench: OpenGL could not start ({e}); trying wgpu");
+            open_window(eframe::Renderer::Wgpu)
+        }
+        outcome => outcome,
+    }
+}
+
+fn open_window(renderer: eframe::Renderer) -> eframe::Result {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(TITLE)
             .with_app_id("pfc-workbench")
             .with_inner_size([1600.0, 1000.0])
             .with_min_inner_size([960.0, 640.0]),
-        renderer: renderer(),
+        renderer,
         ..eframe::NativeOptions::default()
     };
     eframe::run_native(
