@@ -639,10 +639,7 @@ fn stability_text(analyses: &[linear::LoopAnalysis]) -> String {
     ];
     for a in analyses {
         let gm = a.margins.gain_margin_summary();
-        let pm = a.margins.phase_margin.map_or_else(
-            || "none".to_owned(),
-            |p| format!("{:.1} deg @ {:.1} Hz", p.margin_deg, p.frequency_hz),
-        );
+        let pm = a.margins.phase_margin_summary();
         lines.push(format!(
             "{:<21} {:<7} {:<9.6} {gm:<38} {pm:<21} {:.2} @ {:.1} Hz",
             a.strategy.label(),

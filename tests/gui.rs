@@ -658,9 +658,9 @@ fn stability_tab_shows_margins_for_the_default_and_flags_an_unstable_tuning() {
         .and_then(|(_, a)| a.as_ref().ok())
         .expect("cascaded PFC analysed");
     assert!(cascaded.stable, "the default tuning is stable");
-    if let Some(pm) = cascaded.margins.phase_margin {
-        harness.get_by_label_contains(&format!("{:.1}° @", pm.margin_deg));
-    }
+    // The table cell holds exactly the engine's phase margin (the tuned-loop line beside the
+    // sliders quotes it too, inside a longer label).
+    harness.get_by_label(&cascaded.margins.phase_margin_summary());
     assert_eq!(
         harness
             .query_all_by_label_contains("UNSTABLE on the flexible plant")
@@ -744,4 +744,35 @@ fn identification_with_a_bad_force_constant_says_which_field() {
             .is_some_and(|w| w.fit().is_none()),
         "no fit is offered"
     );
+}
+
+#[test]
+fn the_tuned_loop_verdict_stands_beside_the_sliders_and_turns_red_when_unstable() {
+    let mut harness = harness();
+    let scenario = harness.state().scenario().clone();
+    let engine = analyse(&scenario.check().expect("checks"), scenario.strategy)
+        .expect("the engine analyses the tuned loop");
+    assert!(engine.stable, "the default tuning is stable");
+    harness.get_by_label_contains(&format!(
+        "flexible plant: stable · GM {}",
+        engine.margins.gain_margin_summary()
+    ));
+    assert_eq!(
+        harness
+            .query_all_by_label_contains("UNSTABLE on the flexible plant")
+            .count(),
+        0,
+        "no red mark on a stable loop"
+    );
+
+    // 80 times the industrial kv is past its 35.5 dB gain margin.
+    let mut unstable = scenario;
+    unstable.strategy = Strategy::Industrial;
+    unstable.tuning.industrial.kv_a_per_m_per_s *= 80.0;
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(unstable),
+        group: None,
+    });
+    settle(&mut harness);
+    harness.get_by_label_contains("UNSTABLE on the flexible plant");
 }

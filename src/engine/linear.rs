@@ -1057,6 +1057,15 @@ impl Margins {
             (None, None) => "none (the phase never crosses −180°)".to_owned(),
         }
     }
+
+    /// The phase margin with its crossover, e.g. `58.6° @ 5.61 Hz`.
+    #[must_use]
+    pub fn phase_margin_summary(&self) -> String {
+        self.phase_margin.map_or_else(
+            || "none (|L| never crosses 0 dB)".to_owned(),
+            |p| format!("{:.1}° @ {:.3} Hz", p.margin_deg, p.frequency_hz),
+        )
+    }
 }
 
 /// The margins and sensitivity peak of the open loop `open_loop(f)` sampled at the increasing

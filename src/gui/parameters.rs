@@ -12,12 +12,14 @@ use egui::{CollapsingHeader, ComboBox, Id, Response, RichText, Ui};
 use super::command::Command;
 use super::simulator::RunSet;
 use super::widgets::{
-    Quantity, Rejection, figure_ui, fmt_gain, fmt_si, rejection_ui, strategy_color,
+    BAD, Quantity, Rejection, figure_ui, fmt_gain, fmt_si, rejection_ui, strategy_color,
 };
 use crate::engine::control::pfc::{
     Coincidence, MAX_BASE_FUNCTIONS, MAX_POINTS, PfcDesign, PfcTuning, SetpointHandling,
 };
 use crate::engine::control::strategy::{ModelConfig, SpeedLoopTimeConstant, Strategy};
+use crate::engine::error::ScenarioError;
+use crate::engine::linear::LoopAnalysis;
 use crate::engine::scenario::Scenario;
 use crate::engine::trajectory::Profile;
 
@@ -435,6 +437,39 @@ const COMPOSITE_KP: Quantity =
         .decimals(3)
         .hint("position-loop gain");
 
+/// The tuned loop on the flexible plant, live beside its sliders: margins, or a red mark when
+/// the engine finds a closed-loop pole on or outside the unit circle.
+fn loop_verdict_ui(ui: &mut Ui, analysis: &Result<LoopAnalysis, ScenarioError>) {
+    let hover = "engine::linear: the loop without current limit, dry friction and encoder \
+                 rounding, against the flexible two-mass plant; Bode plots in the Stability tab";
+    match analysis {
+        Ok(a) if a.stable => {
+            ui.label(
+                RichText::new(format!(
+                    "flexible plant: stable · GM {} · PM {} · Ms {:.2}",
+                    a.margins.gain_margin_summary(),
+                    a.margins.phase_margin_summary(),
+                    a.margins.sensitivity_peak
+                ))
+                .weak(),
+            )
+            .on_hover_text(hover);
+        }
+        Ok(a) => {
+            ui.label(
+                RichText::new(format!(
+                    "UNSTABLE on the flexible plant (largest pole |z| = {:.4})",
+                    a.spectral_radius
+                ))
+                .color(BAD)
+                .strong(),
+            )
+            .on_hover_text(hover);
+        }
+        Err(e) => figure_ui(ui, format!("no loop analysis: {e}")),
+    }
+}
+
 fn tuning_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, runs: Option<&RunSet>) {
     let te = draft.simulation.sample_time_s;
     ComboBox::from_label("tuned strategy")
@@ -454,6 +489,9 @@ fn tuning_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, runs: Optio
         })
         .response
         .on_hover_text("the scenario's strategy: its tuning is edited here and named in captions");
+    if let Some(r) = runs.filter(|r| r.scenario.get().strategy == draft.strategy) {
+        loop_verdict_ui(ui, &r.stability);
+    }
     let designs = runs
         .and_then(|r| r.result(draft.strategy))
         .map(|r| &r.designs);

@@ -1,8 +1,9 @@
 //! The background simulation worker: checked scenarios in, engine results out, off the UI thread.
 //!
 //! The window sends the scenario whenever it changes; the worker always runs the newest request
-//! (older ones still queued are dropped), calls [`simulate_all`] on the four strategies and the
-//! engine's [`scorecard`] of them and, when asked, the paper's [`Comparison`], then wakes the UI. Until a result arrives the window keeps
+//! (older ones still queued are dropped), calls [`simulate_all`] on the four strategies, the
+//! engine's [`scorecard`] of them and the tuned strategy's loop analysis and, when asked, the
+//! paper's [`Comparison`], then wakes the UI. Until a result arrives the window keeps
 //! showing the previous one. This module calls the engine; it computes nothing itself.
 
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
@@ -13,6 +14,7 @@ use std::time::{Duration, Instant};
 use crate::engine::compare::{Comparison, ScoreRow, scorecard};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
+use crate::engine::linear::{self, LoopAnalysis};
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::sim::{SimResult, simulate_all};
 
@@ -31,6 +33,9 @@ pub struct RunSet {
     pub scores: Vec<ScoreRow>,
     /// Wall time the engine took for all four runs.
     pub elapsed: Duration,
+    /// The tuned strategy's loop against the flexible plant ([`linear::analyse`]), shown beside
+    /// its sliders.
+    pub stability: Result<LoopAnalysis, ScenarioError>,
 }
 
 impl RunSet {
@@ -320,13 +325,15 @@ fn run_strategies(request: &Request) -> RunSet {
         }
     }
     let scores = scorecard(&results);
+    let elapsed = start.elapsed();
     RunSet {
         id: request.id,
         scenario: request.scenario.clone(),
         results,
         errors,
         scores,
-        elapsed: start.elapsed(),
+        elapsed,
+        stability: linear::analyse(&request.scenario, request.scenario.get().strategy),
     }
 }
 

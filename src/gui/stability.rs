@@ -151,10 +151,7 @@ fn margins_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
                     Ok(a) => {
                         let m = &a.margins;
                         ui.label(m.gain_margin_summary());
-                        ui.label(m.phase_margin.map_or_else(
-                            || "none (|L| never crosses 0 dB)".to_owned(),
-                            |p| format!("{:.1}° @ {}", p.margin_deg, hz(p.frequency_hz)),
-                        ));
+                        ui.label(m.phase_margin_summary());
                         ui.label(format!(
                             "{:.2} ({:+.1} dB) @ {}",
                             m.sensitivity_peak,
