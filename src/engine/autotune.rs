@@ -10,6 +10,7 @@
 //! when nothing better is found, so the result is never worse than where it started.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor};
 
@@ -160,6 +161,8 @@ struct Problem<'a> {
     evaluations: AtomicUsize,
     progress: &'a (dyn Fn(usize) + Sync),
     cancel: &'a AtomicBool,
+    /// The lowest cost evaluated so far and its log-parameters, kept for a cancelled search.
+    best: Mutex<Option<(f64, Vec<f64>)>>,
 }
 
 impl Problem<'_> {
@@ -245,12 +248,18 @@ impl CostFunction for Cost<'_, '_> {
         if self.0.cancel.load(Ordering::Relaxed) {
             return Ok(CANCELLED_COST);
         }
-        Ok(self.0.score(&self.0.scenario(logs)).cost)
+        let cost = self.0.score(&self.0.scenario(logs)).cost;
+        let mut best = self.0.best.lock().unwrap_or_else(PoisonError::into_inner);
+        if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+            *best = Some((cost, logs.clone()));
+        }
+        Ok(cost)
     }
 }
 
 /// Tunes `strategy` on `scenario`; `progress` receives the number of simulations so far and
-/// `cancel` stops the search (the best so far is then not kept: the start is returned).
+/// `cancel` stops the search, which then returns the best tuning evaluated before it (or the
+/// start, when none was better), with `cancelled` set.
 ///
 /// # Errors
 /// A vibration bound out of range, or mismatch ranges out of bounds.
@@ -295,6 +304,7 @@ pub fn autotune(
         evaluations: AtomicUsize::new(0),
         progress,
         cancel,
+        best: Mutex::new(None),
     };
     let start: Vec<f64> = problem
         .knobs
@@ -322,10 +332,16 @@ pub fn autotune(
         .configure(|state| state.max_iters(config.max_iterations))
         .run();
     let cancelled = cancel.load(Ordering::Relaxed);
-    let best = outcome
-        .ok()
-        .and_then(|r| r.state.best_param)
-        .filter(|_| !cancelled);
+    let best = if cancelled {
+        problem
+            .best
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take()
+            .map(|(_, p)| p)
+    } else {
+        outcome.ok().and_then(|r| r.state.best_param)
+    };
     let candidate = best.map(|p| (problem.score(&problem.scenario(&p)), p));
     let (after, tuned, logs) = match candidate {
         Some((score, p)) if score.cost < before.cost => (score, problem.scenario(&p), p),
@@ -424,7 +440,7 @@ mod tests {
     }
 
     #[test]
-    fn search_is_deterministic_and_cancel_returns_the_start() {
+    fn search_is_deterministic_and_an_early_cancel_returns_the_start() {
         let config = AutoTuneConfig {
             max_iterations: 15,
             ..AutoTuneConfig::default()
@@ -444,6 +460,42 @@ mod tests {
         assert!(
             r.cancelled && r.tuned.tuning == checked.get().tuning,
             "cancelled: the start comes back"
+        );
+    }
+
+    /// Cancelled after some simulations, the search offers the best tuning it had seen: no worse
+    /// than the start, and reproduced by its scenario.
+    #[test]
+    fn a_cancelled_search_keeps_the_best_so_far() {
+        let checked = presets::default_scenario().check().expect("checks");
+        let cancel = AtomicBool::new(false);
+        let r = autotune(
+            &checked,
+            Strategy::CascadedPfc,
+            &AutoTuneConfig::default(),
+            &|evaluations| {
+                if evaluations >= 12 {
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            },
+            &cancel,
+        )
+        .expect("runs");
+        assert!(r.cancelled, "cancelled");
+        assert!(r.evaluations < 20, "stopped early: {}", r.evaluations);
+        assert!(r.after.cost <= r.before.cost, "no worse than the start");
+        assert!(
+            r.after.cost < r.before.cost,
+            "the default cascaded tuning improves within 12 runs: {} vs {}",
+            r.after.cost,
+            r.before.cost
+        );
+        let again = simulate_strategy(&r.tuned.check().expect("checks"), Strategy::CascadedPfc)
+            .expect("runs")
+            .metrics;
+        assert_eq!(
+            again.cycle_time_s, r.after.cycle_time_s,
+            "the tuned scenario's score"
         );
     }
 }

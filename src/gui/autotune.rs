@@ -233,7 +233,9 @@ impl AutoTuneTab {
                 let cancelling = self.worker.job.is_cancelling();
                 if ui
                     .add_enabled(!cancelling, egui::Button::new("Cancel"))
-                    .on_hover_text("stop the search; the tuning is left as it was")
+                    .on_hover_text(
+                        "stop the search; its best tuning so far is offered to accept or reject",
+                    )
                     .clicked()
                 {
                     self.worker.job.request_cancel();
@@ -265,8 +267,10 @@ impl AutoTuneTab {
         accepted.tuning = result.tuned.tuning.clone();
         accepted.trajectory = result.tuned.trajectory.clone();
         let unchanged = accepted == outcome.start;
-        if result.cancelled {
-            ui.label("Cancelled: the tuning is left as it was.");
+        if result.cancelled && unchanged {
+            ui.label("Cancelled before anything better than the current tuning was found.");
+        } else if result.cancelled {
+            ui.label("Cancelled: the best tuning found so far, to accept or reject.");
         } else if unchanged {
             ui.label("Nothing better than the current tuning was found.");
         }
