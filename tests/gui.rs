@@ -637,6 +637,15 @@ fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
         tuned,
         "Accept applies the tuned values"
     );
+    let pinned = harness
+        .state()
+        .pinned()
+        .expect("the runs before are pinned");
+    assert_eq!(
+        pinned.scenario.get(),
+        &before,
+        "the pinned reference is the run before the tuning"
+    );
     harness.state_mut().queue(Command::Undo);
     settle(&mut harness);
     assert_eq!(

@@ -257,6 +257,12 @@ impl WorkbenchApp {
         self.runs.as_deref()
     }
 
+    /// The runs pinned as a faint reference, if any.
+    #[must_use]
+    pub fn pinned(&self) -> Option<&RunSet> {
+        self.pinned.as_deref()
+    }
+
     /// The message shown, if any.
     #[must_use]
     pub fn message(&self) -> Option<&Message> {
@@ -1092,6 +1098,21 @@ impl WorkbenchApp {
                 if self.pinned.is_some() {
                     self.info("Pinned the current runs as a faint reference.".to_owned());
                 }
+            }
+            Command::AcceptTuning(scenario) => {
+                self.pinned.clone_from(&self.runs);
+                self.execute(
+                    Command::Edit {
+                        scenario,
+                        group: None,
+                    },
+                    ctx,
+                );
+                self.info(
+                    "Accepted the tuning; the runs before it are pinned as a faint reference \
+                     (Edit > Undo reverts the tuning)."
+                        .to_owned(),
+                );
             }
             Command::Unpin => self.pinned = None,
             Command::DismissMessage => {

@@ -285,13 +285,12 @@ impl AutoTuneTab {
         ui.horizontal(|ui| {
             if ui
                 .add_enabled(!stale && !unchanged, egui::Button::new("Accept"))
-                .on_hover_text("apply the tuned values to the scenario (undoable)")
+                .on_hover_text(
+                    "apply the tuned values to the scenario (undoable); the runs before are pinned",
+                )
                 .clicked()
             {
-                command = Some(Command::Edit {
-                    scenario: Box::new(accepted.clone()),
-                    group: None,
-                });
+                command = Some(Command::AcceptTuning(Box::new(accepted.clone())));
                 reject = true;
             }
             if ui

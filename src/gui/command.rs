@@ -131,6 +131,9 @@ pub enum Command {
     Redo,
     /// Keep the current runs as a faint reference.
     Pin,
+    /// Accept a tuned scenario: pin the current runs (the "before"), then apply it as one
+    /// undoable edit.
+    AcceptTuning(Box<Scenario>),
     /// Drop the pinned runs.
     Unpin,
     /// Dismiss the message shown in the window.
