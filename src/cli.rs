@@ -623,6 +623,15 @@ pub fn metrics_text(m: &Metrics) -> String {
     lines.join("\n")
 }
 
+/// The strategies asked for, or all four when none were.
+fn or_all(strategies: &[Strategy]) -> Vec<Strategy> {
+    if strategies.is_empty() {
+        Strategy::ALL.to_vec()
+    } else {
+        strategies.to_vec()
+    }
+}
+
 /// A progress bar on standard error with `template` (hidden when standard error is not a
 /// terminal, as indicatif does).
 fn progress_bar(template: &str) -> ProgressBar {
@@ -758,11 +767,7 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
             strategies,
         } => {
             let checked = load_with_overrides(&scenario.scenario, &scenario.overrides)?;
-            let strategies = if strategies.is_empty() {
-                Strategy::ALL.to_vec()
-            } else {
-                strategies.clone()
-            };
+            let strategies = or_all(strategies);
             let files = report::write(&checked, &strategies, out)?;
             let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
             format!("wrote {}", names.join(", ")).into()
@@ -810,11 +815,7 @@ pub fn run(command: &Command) -> Result<Outcome, ScenarioError> {
             json,
         } => {
             let checked = load_with_overrides(&scenario.scenario, &scenario.overrides)?;
-            let strategies = if strategies.is_empty() {
-                Strategy::ALL.to_vec()
-            } else {
-                strategies.clone()
-            };
+            let strategies = or_all(strategies);
             let analyses = strategies
                 .iter()
                 .map(|&s| linear::analyse(&checked, s))

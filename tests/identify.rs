@@ -90,3 +90,20 @@ fn a_record_without_motion_is_refused() {
         .expect_err("no motion");
     assert_eq!(err, IdentifyError::NotExcited, "nothing to fit");
 }
+
+#[test]
+fn a_bad_force_constant_or_encoder_count_is_refused_by_name() {
+    let (t, x, i, kf) = experiment(0.0, 1e-6);
+    for bad_kf in [0.0, -1.0, f64::NAN] {
+        let e = fit_rigid_model(&t, &x, &i, bad_kf, 1e-6, false).expect_err("refused");
+        assert!(
+            e.to_string().contains("force constant kf"),
+            "names the force constant: {e}"
+        );
+    }
+    let e = fit_rigid_model(&t, &x, &i, kf, -1e-6, false).expect_err("refused");
+    assert!(
+        e.to_string().contains("encoder count"),
+        "names the count: {e}"
+    );
+}

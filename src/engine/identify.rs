@@ -22,6 +22,12 @@ pub enum IdentifyError {
     /// Time does not increase.
     #[error("time must increase strictly (sample {0})")]
     TimeNotIncreasing(usize),
+    /// The force constant is not a positive number [N/A].
+    #[error("force constant kf = {0} N/A: it must be positive")]
+    ForceConstant(f64),
+    /// The encoder count is negative or not a number [m].
+    #[error("encoder count = {0} m: it must be 0 (exact) or positive")]
+    EncoderCount(f64),
     /// The motion does not excite the parameters (e.g. the axis did not move).
     #[error("the record does not determine the parameters: the axis must move and accelerate")]
     NotExcited,
@@ -62,6 +68,12 @@ pub fn fit_rigid_model(
     count_m: f64,
     with_dry_friction: bool,
 ) -> Result<RigidFit, IdentifyError> {
+    if !(force_constant_n_per_a.is_finite() && force_constant_n_per_a > 0.0) {
+        return Err(IdentifyError::ForceConstant(force_constant_n_per_a));
+    }
+    if !(count_m.is_finite() && count_m >= 0.0) {
+        return Err(IdentifyError::EncoderCount(count_m));
+    }
     let n = t_s.len();
     if n < 10 || position_m.len() != n || current_a.len() != n {
         return Err(IdentifyError::TooShort(

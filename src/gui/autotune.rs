@@ -68,17 +68,25 @@ impl Default for AutoTuneTab {
     }
 }
 
+/// A length [m] typed or dragged in mm, labelled by `label`; the new value when it changed.
+fn length_mm_ui(ui: &mut Ui, label: egui::Id, value_m: f64, hover: &str) -> Option<f64> {
+    let mut mm = value_m * 1e3;
+    let drag = DragValue::new(&mut mm)
+        .speed(0.005)
+        .suffix(" mm")
+        .max_decimals(4);
+    ui.add(drag)
+        .labelled_by(label)
+        .on_hover_text(hover)
+        .changed()
+        .then_some(mm * 1e-3)
+}
+
 impl AutoTuneTab {
     /// The last finished search.
     #[must_use]
     pub fn outcome(&self) -> Option<&TuneOutcome> {
         self.worker.result.as_ref()
-    }
-
-    /// Whether a search is running.
-    #[must_use]
-    pub fn is_running(&self) -> bool {
-        self.worker.job.is_running()
     }
 
     /// Waits for a running search (tests).
@@ -160,19 +168,9 @@ impl AutoTuneTab {
 
                 let label = ui.label("overshoot spec");
                 ui.horizontal(|ui| {
-                    let mut mm = spec_now * 1e3;
-                    if ui
-                        .add(
-                            DragValue::new(&mut mm)
-                                .speed(0.005)
-                                .suffix(" mm")
-                                .max_decimals(4),
-                        )
-                        .labelled_by(label.id)
-                        .on_hover_text("largest motor overshoot allowed (the paper's 0.2 mm)")
-                        .changed()
-                    {
-                        self.overshoot_spec_m = Some(mm * 1e-3);
+                    let hover = "largest motor overshoot allowed (the paper's 0.2 mm)";
+                    if let Some(m) = length_mm_ui(ui, label.id, spec_now, hover) {
+                        self.overshoot_spec_m = Some(m);
                     }
                     if self.overshoot_spec_m.is_some() && ui.small_button("scenario's").clicked() {
                         self.overshoot_spec_m = None;
@@ -181,19 +179,9 @@ impl AutoTuneTab {
                 ui.end_row();
 
                 let label = ui.label("vibration bound");
-                let mut mm = self.vibration_bound_m * 1e3;
-                if ui
-                    .add(
-                        DragValue::new(&mut mm)
-                            .speed(0.005)
-                            .suffix(" mm")
-                            .max_decimals(4),
-                    )
-                    .labelled_by(label.id)
-                    .on_hover_text("largest load residual vibration |x2 − x1| after the move")
-                    .changed()
-                {
-                    self.vibration_bound_m = mm * 1e-3;
+                let hover = "largest load residual vibration |x2 − x1| after the move";
+                if let Some(m) = length_mm_ui(ui, label.id, self.vibration_bound_m, hover) {
+                    self.vibration_bound_m = m;
                 }
                 ui.end_row();
 

@@ -112,12 +112,6 @@ impl EnvelopeTab {
         self.worker.result.as_ref()
     }
 
-    /// Whether an envelope is running.
-    #[must_use]
-    pub fn is_running(&self) -> bool {
-        self.worker.job.is_running()
-    }
-
     /// Waits for a running envelope (tests).
     pub fn wait(&mut self, timeout: Duration) {
         self.worker.wait(timeout);

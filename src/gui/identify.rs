@@ -110,18 +110,6 @@ impl IdentifyWindow {
         runs: Option<&RunSet>,
         measured: Option<&Measured>,
     ) -> Result<(RigidFit, Vec<f64>), String> {
-        if !(self.force_constant_n_per_a.is_finite() && self.force_constant_n_per_a > 0.0) {
-            return Err(format!(
-                "force constant kf = {} N/A: it must be positive",
-                self.force_constant_n_per_a
-            ));
-        }
-        if !(self.count_m.is_finite() && self.count_m >= 0.0) {
-            return Err(format!(
-                "encoder count = {} m: it must be 0 (exact) or positive",
-                self.count_m
-            ));
-        }
         let (t, x, i) = match self.source {
             Source::Measured => {
                 let m = measured

@@ -59,12 +59,6 @@ impl JerkTab {
         self.worker.result.as_ref()
     }
 
-    /// Whether a sweep is running.
-    #[must_use]
-    pub fn is_running(&self) -> bool {
-        self.worker.job.is_running()
-    }
-
     /// Waits for a running sweep (tests).
     pub fn wait(&mut self, timeout: Duration) {
         self.worker.wait(timeout);
@@ -74,10 +68,14 @@ impl JerkTab {
     pub fn update(&mut self, ctx: &egui::Context, scenario: &Scenario) {
         self.worker.poll();
         let strategy = self.strategy.unwrap_or(scenario.strategy);
-        let key = (scenario.clone(), strategy);
-        if self.worker.job.is_running() || self.requested.as_ref() == Some(&key) {
+        let asked = self
+            .requested
+            .as_ref()
+            .is_some_and(|(s, st)| s == scenario && *st == strategy);
+        if self.worker.job.is_running() || asked {
             return;
         }
+        let key = (scenario.clone(), strategy);
         let checked = match scenario.check() {
             Ok(c) => c,
             Err(e) => {

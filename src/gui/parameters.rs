@@ -12,7 +12,7 @@ use egui::{CollapsingHeader, ComboBox, Id, Response, RichText, Ui};
 use super::command::Command;
 use super::simulator::RunSet;
 use super::widgets::{
-    BAD, Quantity, Rejection, figure_ui, fmt_gain, fmt_si, rejection_ui, strategy_color,
+    Quantity, Rejection, figure_ui, fmt_gain, fmt_si, rejection_ui, strategy_color, unstable_ui,
 };
 use crate::engine::control::pfc::{
     Coincidence, MAX_BASE_FUNCTIONS, MAX_POINTS, PfcDesign, PfcTuning, SetpointHandling,
@@ -456,15 +456,7 @@ fn loop_verdict_ui(ui: &mut Ui, analysis: &Result<LoopAnalysis, ScenarioError>) 
             .on_hover_text(hover);
         }
         Ok(a) => {
-            ui.label(
-                RichText::new(format!(
-                    "UNSTABLE on the flexible plant (largest pole |z| = {:.4})",
-                    a.spectral_radius
-                ))
-                .color(BAD)
-                .strong(),
-            )
-            .on_hover_text(hover);
+            unstable_ui(ui, a.spectral_radius).on_hover_text(hover);
         }
         Err(e) => figure_ui(ui, format!("no loop analysis: {e}")),
     }

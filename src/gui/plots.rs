@@ -21,6 +21,7 @@ use super::widgets::strategy_color;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::measured::MeasuredTrace;
 use crate::engine::sim::{SimResult, Traces};
+use crate::engine::trajectory::Trajectory;
 
 /// The three plots.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -252,9 +253,9 @@ fn prepare(
                 .push((s.label().to_owned(), strategy_color(s), ct));
         }
     }
-    let tuned = runs.result(runs.scenario.get().strategy).or(first);
-    if let (Some(m), Some(r)) = (measured, tuned)
-        && let Some(points) = measured_points(kind, view, &m.trace, r, range, buckets)
+    let planner = Trajectory::new(&runs.scenario.get().trajectory);
+    if let Some(m) = measured
+        && let Some(points) = measured_points(kind, view, &m.trace, &planner, range, buckets)
     {
         p.series.push(Series {
             name: "measured".to_owned(),
@@ -278,17 +279,18 @@ fn prepare(
 }
 
 /// The measured trace in the plot's view and unit, or `None` when it lacks the signal. The
-/// error views subtract the tuned run's reference and target (interpolated on the measured time
-/// base), as for the simulated runs.
+/// error views subtract the planner's reference (evaluated exactly at the measured times) and
+/// target, as for the simulated runs.
 fn measured_points(
     kind: Kind,
     view: &ViewState,
     m: &MeasuredTrace,
-    run: &SimResult,
+    planner: &Trajectory,
     range: Option<[f64; 2]>,
     buckets: usize,
 ) -> Option<Vec<PlotPoint>> {
-    let reference = |n: usize| interpolate(&run.traces.t_s, &run.traces.ref_pos_m, m.t_s[n]);
+    let reference = |n: usize| planner.sample(m.t_s[n]).position_m;
+    let target_m = planner.target_m();
     let motor = &m.motor_pos_m;
     let points = match (kind, view.motor, view.load) {
         (Kind::Motor, MotorView::Position, _) => {
@@ -302,7 +304,7 @@ fn measured_points(
             match view {
                 LoadView::Position => decimate(&m.t_s, range, buckets, |n| load[n] * 1e3),
                 LoadView::ToTarget => {
-                    decimate(&m.t_s, range, buckets, |n| (load[n] - run.target_m) * 1e3)
+                    decimate(&m.t_s, range, buckets, |n| (load[n] - target_m) * 1e3)
                 }
                 LoadView::Deflection => {
                     decimate(&m.t_s, range, buckets, |n| (load[n] - motor[n]) * 1e3)
@@ -315,20 +317,6 @@ fn measured_points(
         }
     };
     Some(points)
-}
-
-/// Linear interpolation of `y(x)` at `at`, held constant beyond the ends.
-fn interpolate(x: &[f64], y: &[f64], at: f64) -> f64 {
-    let k = x.partition_point(|&v| v < at);
-    match (
-        k.checked_sub(1).and_then(|i| x.get(i).zip(y.get(i))),
-        x.get(k).zip(y.get(k)),
-    ) {
-        (Some((x0, y0)), Some((x1, y1))) if x1 > x0 => y0 + (y1 - y0) * (at - x0) / (x1 - x0),
-        (_, Some((_, y1))) => *y1,
-        (Some((_, y0)), None) => *y0,
-        (None, None) => 0.0,
-    }
 }
 
 /// Min/max decimation: at most two points per bucket, `buckets` over the visible range and

@@ -17,7 +17,7 @@ use egui_plot::{
 };
 
 use super::job::{Worker, fmt_elapsed};
-use super::widgets::{BAD, GOOD, strategy_color};
+use super::widgets::{BAD, GOOD, strategy_color, unstable_ui};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::linear::{self, BodePoint, LoopAnalysis};
 use crate::engine::scenario::Scenario;
@@ -47,12 +47,6 @@ impl StabilityTab {
         self.worker.result.as_ref()
     }
 
-    /// Whether an analysis is running.
-    #[must_use]
-    pub fn is_running(&self) -> bool {
-        self.worker.job.is_running()
-    }
-
     /// Waits for a running analysis (tests).
     pub fn wait(&mut self, timeout: Duration) {
         self.worker.wait(timeout);
@@ -62,10 +56,14 @@ impl StabilityTab {
     /// the last ones asked for.
     pub fn update(&mut self, ctx: &egui::Context, scenario: &Scenario, visible: &[Strategy]) {
         self.worker.poll();
-        let key = (scenario.clone(), visible.to_vec());
-        if self.worker.job.is_running() || self.requested.as_ref() == Some(&key) {
+        let asked = self
+            .requested
+            .as_ref()
+            .is_some_and(|(s, v)| s == scenario && v == visible);
+        if self.worker.job.is_running() || asked {
             return;
         }
+        let key = (scenario.clone(), visible.to_vec());
         let checked = match scenario.check() {
             Ok(c) => c,
             Err(e) => {
@@ -167,14 +165,7 @@ fn margins_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
                                 .color(GOOD),
                             );
                         } else {
-                            ui.label(
-                                RichText::new(format!(
-                                    "UNSTABLE on the flexible plant (largest pole |z| = {:.4})",
-                                    a.spectral_radius
-                                ))
-                                .color(BAD)
-                                .strong(),
-                            );
+                            unstable_ui(ui, a.spectral_radius);
                         }
                     }
                     Err(e) => {
@@ -230,6 +221,20 @@ fn bode_series(points: &[BodePoint], value: fn(&BodePoint) -> f64) -> Vec<[f64; 
         .collect()
 }
 
+/// One strategy's open-loop curve of `value` against `log10(f)`, in its colour.
+fn bode_line(
+    strategy: Strategy,
+    analysis: &LoopAnalysis,
+    value: fn(&BodePoint) -> f64,
+) -> Line<'static> {
+    Line::new(
+        strategy.label(),
+        PlotPoints::from(bode_series(&analysis.open_loop, value)),
+    )
+    .color(strategy_color(strategy))
+    .width(1.8)
+}
+
 fn bode_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
     let link = egui::Id::unique("stability-frequency-axis");
     let height = ((ui.available_height() - 40.0) / 2.0).max(120.0);
@@ -274,14 +279,7 @@ fn bode_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
                     .width(1.0),
             );
             for (s, a) in &ok {
-                plot.line(
-                    Line::new(
-                        s.label(),
-                        PlotPoints::from(bode_series(&a.open_loop, |p| p.magnitude_db)),
-                    )
-                    .color(strategy_color(*s))
-                    .width(1.8),
-                );
+                plot.line(bode_line(*s, a, |p| p.magnitude_db));
                 if let Some(pm) = a.margins.phase_margin {
                     // Named as the strategy's line, so that it shares its legend entry.
                     plot.points(
@@ -301,14 +299,7 @@ fn bode_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
                 .width(1.0),
         );
         for (s, a) in &ok {
-            plot.line(
-                Line::new(
-                    s.label(),
-                    PlotPoints::from(bode_series(&a.open_loop, |p| p.phase_deg)),
-                )
-                .color(strategy_color(*s))
-                .width(1.8),
-            );
+            plot.line(bode_line(*s, a, |p| p.phase_deg));
         }
     });
 }

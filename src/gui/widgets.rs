@@ -183,6 +183,18 @@ pub fn figure_ui(ui: &mut Ui, text: impl Into<String>) {
     ui.label(RichText::new(text.into()).weak());
 }
 
+/// The red mark of a loop the engine finds unstable on the flexible plant, with its largest
+/// closed-loop pole modulus.
+pub fn unstable_ui(ui: &mut Ui, spectral_radius: f64) -> Response {
+    ui.label(
+        RichText::new(format!(
+            "UNSTABLE on the flexible plant (largest pole |z| = {spectral_radius:.4})"
+        ))
+        .color(BAD)
+        .strong(),
+    )
+}
+
 /// Formats a value with a fixed number of significant digits and a unit.
 #[must_use]
 pub fn fmt_si(value: f64, digits: usize, unit: &str) -> String {
