@@ -6,13 +6,13 @@ use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pfc_workbench::engine::autotune::{AutoTuneConfig, autotune};
-use pfc_workbench::engine::compare::Comparison;
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::envelope::{self, MismatchRanges, Sampling};
 use pfc_workbench::engine::linear;
-use pfc_workbench::engine::presets;
-use pfc_workbench::engine::sim::{simulate, simulate_all};
+use pfc_workbench::engine::scenario::presets;
+use pfc_workbench::engine::scenario::{simulate, simulate_all};
+use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, autotune};
+use pfc_workbench::engine::studies::compare::Comparison;
+use pfc_workbench::engine::studies::envelope::{self, MismatchRanges, Sampling};
 
 fn engine(c: &mut Criterion) {
     let scenario = presets::default_scenario().check().expect("default checks");

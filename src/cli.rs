@@ -10,22 +10,22 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::engine::autotune::{AutoTuneConfig, AutoTuneResult, autotune};
-use crate::engine::compare::Comparison;
 use crate::engine::control::strategy::{Designs, Strategy};
-use crate::engine::envelope::{self, MismatchRanges, Sampling};
+use crate::engine::data::export::DriveTable;
+use crate::engine::data::identify::fit_rigid_model;
+use crate::engine::data::measured::{self, Column, ColumnMapping, Unit};
 use crate::engine::error::ScenarioError;
-use crate::engine::expect;
-use crate::engine::export::DriveTable;
-use crate::engine::identify::fit_rigid_model;
-use crate::engine::jerk;
 use crate::engine::linear;
-use crate::engine::measured::{self, Column, ColumnMapping, Unit};
-use crate::engine::metrics::Metrics;
-use crate::engine::presets;
+use crate::engine::run::metrics::Metrics;
+use crate::engine::scenario::presets;
+use crate::engine::scenario::simulate;
 use crate::engine::scenario::{CheckedScenario, Scenario, write_atomically};
-use crate::engine::sim::simulate;
-use crate::engine::sweep::{self, Axis, Shard};
+use crate::engine::studies::autotune::{AutoTuneConfig, AutoTuneResult, autotune};
+use crate::engine::studies::compare::Comparison;
+use crate::engine::studies::envelope::{self, MismatchRanges, Sampling};
+use crate::engine::studies::jerk;
+use crate::engine::studies::regression;
+use crate::engine::studies::sweep::{self, Axis, Shard};
 use crate::report;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -295,7 +295,7 @@ fn check(path: &Path, bless: bool) -> Result<Outcome, ScenarioError> {
         let scenario = Scenario::load(&file)?;
         if bless {
             let mut blessed = scenario.get().clone();
-            blessed.expected = expect::bless(&scenario)?;
+            blessed.expected = regression::bless(&scenario)?;
             blessed.save(&file)?;
             lines.push(format!(
                 "{}: blessed {} metrics",
@@ -304,7 +304,7 @@ fn check(path: &Path, bless: bool) -> Result<Outcome, ScenarioError> {
             ));
             continue;
         }
-        let deviations = expect::verify(&scenario)?;
+        let deviations = regression::verify(&scenario)?;
         let count = scenario.get().expected.len();
         if count == 0 {
             lines.push(format!("{}: no expected metrics", file.display()));

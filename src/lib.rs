@@ -8,14 +8,10 @@
 //!
 //! | module | what it is |
 //! |---|---|
-//! | [`engine::plant`] | the flexible axis, exact integration, dry friction |
-//! | [`engine::trajectory`] | bang-bang acceleration and jerk profiles, steps |
-//! | [`engine::control`] | PFC, the industrial P/PI cascade, the four strategies |
-//! | [`engine::sim`] | one run: scenario in, traces out |
-//! | [`engine::metrics`] | cycle time, overshoot, vibration, current |
-//! | [`engine::compare`] | the paper's Tables 1 and 2 |
-//! | [`engine::scenario`] | the stored scenario, its checks and files |
-//! | [`engine::presets`] | the built-in presets |
+//! | [`engine`] | the engine, in layers: `model`, `control`, `run`, `scenario`, `linear`, `studies`, `data` (its own table says which may use which) |
+//! | [`cli`] | the command line |
+//! | [`report`] | the headless report: figures, scorecard, tables |
+//! | `gui` | the workbench window (feature `gui`) |
 
 pub mod cli;
 pub mod engine;

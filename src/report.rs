@@ -12,11 +12,12 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use crate::engine::compare::{Comparison, scorecard, scorecard_csv, scorecard_markdown};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
+use crate::engine::run::sim::SimResult;
+use crate::engine::scenario::simulate_all;
 use crate::engine::scenario::{CheckedScenario, write_atomically};
-use crate::engine::sim::{SimResult, simulate_all};
+use crate::engine::studies::compare::{Comparison, scorecard, scorecard_csv, scorecard_markdown};
 
 /// The font every figure uses (DejaVu Sans, free licence, see `assets/fonts/LICENSE`).
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");

@@ -7,8 +7,8 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::analyse;
-use pfc_workbench::engine::presets;
 use pfc_workbench::engine::scenario::Scenario;
+use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::gui::persisted::{MainTab, ViewState};
 use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
 

@@ -1,9 +1,9 @@
 //! Identification of the rigid model from one simulated experiment with known parameters.
 
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::identify::{IdentifyError, fit_rigid_model};
-use pfc_workbench::engine::presets;
-use pfc_workbench::engine::sim::simulate_strategy;
+use pfc_workbench::engine::data::identify::{IdentifyError, fit_rigid_model};
+use pfc_workbench::engine::scenario::presets;
+use pfc_workbench::engine::scenario::simulate_strategy;
 
 /// Runs a move and returns (t, quantised motor position, current, kf).
 fn experiment(dry_friction_n: f64, count_m: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>, f64) {

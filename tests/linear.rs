@@ -11,10 +11,10 @@ use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::{
     DiscreteSystem, analyse, loop_margins, simulate_linear, unit_circle_point,
 };
-use pfc_workbench::engine::presets::default_scenario;
+use pfc_workbench::engine::model::trajectory::Profile;
+use pfc_workbench::engine::scenario::presets::default_scenario;
+use pfc_workbench::engine::scenario::simulate_strategy;
 use pfc_workbench::engine::scenario::{CheckedScenario, Scenario};
-use pfc_workbench::engine::sim::simulate_strategy;
-use pfc_workbench::engine::trajectory::Profile;
 
 /// The default scenario with every nonlinearity switched off: no dry friction, a current limit
 /// that is never reached, no encoder rounding.

@@ -1,12 +1,12 @@
 //! The paper's qualitative results (section 5, Tables 1 and 2) on the default scenario, and the
 //! behaviour of the strategies under saturation, friction and load.
 
-use pfc_workbench::engine::compare::Comparison;
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::presets;
+use pfc_workbench::engine::model::trajectory::Profile;
+use pfc_workbench::engine::scenario::presets;
+use pfc_workbench::engine::scenario::simulate_strategy;
 use pfc_workbench::engine::scenario::{CheckedScenario, Scenario};
-use pfc_workbench::engine::sim::simulate_strategy;
-use pfc_workbench::engine::trajectory::Profile;
+use pfc_workbench::engine::studies::compare::Comparison;
 
 fn comparison() -> Comparison {
     Comparison::run(&presets::default_scenario().check().expect("default checks"))

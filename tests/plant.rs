@@ -3,7 +3,7 @@
 use std::f64::consts::TAU;
 
 use nalgebra::SVector;
-use pfc_workbench::engine::plant::{Plant, PlantConfig, PlantState, V1, X1, X2};
+use pfc_workbench::engine::model::plant::{Plant, PlantConfig, PlantState, V1, X1, X2};
 
 /// Runs `steps` samples with a constant current and records `f(state)` after each.
 fn run(

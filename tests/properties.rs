@@ -3,9 +3,9 @@
 
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear;
-use pfc_workbench::engine::presets;
-use pfc_workbench::engine::sim::simulate_strategy;
-use pfc_workbench::engine::trajectory::Profile;
+use pfc_workbench::engine::model::trajectory::Profile;
+use pfc_workbench::engine::scenario::presets;
+use pfc_workbench::engine::scenario::simulate_strategy;
 use proptest::prelude::*;
 
 proptest! {

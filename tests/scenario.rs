@@ -4,8 +4,8 @@ use std::path::Path;
 
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::error::ScenarioError;
-use pfc_workbench::engine::presets;
 use pfc_workbench::engine::scenario::Scenario;
+use pfc_workbench::engine::scenario::presets;
 
 #[test]
 fn every_preset_file_parses_checks_and_saves_back_identically() {

@@ -1,22 +1,25 @@
-//! The simulation engine: no GUI dependency, driven alike by the GUI, the command line and the tests.
+//! The simulation engine: no GUI dependency, driven alike by the GUI, the command line and the
+//! tests.
+//!
+//! The folders are layers; a layer uses only the layers above it in this table, never one below,
+//! so the engine has no import cycle.
+//!
+//! | layer | folder | what it holds | may use |
+//! |---|---|---|---|
+//! | 0 | [`error`] | why a scenario or an argument is refused | — |
+//! | 1 | [`model`] | the flexible axis, exact discretisation, motion profiles, ideal tracking | error |
+//! | 2 | [`control`] | PFC, the P/PI cascade, the four strategies, each as one control law | model |
+//! | 3 | [`run`] | one simulation of a plant, a law and a reference: traces and metrics | control, model |
+//! | 4 | [`scenario`] | the stored scenario: format, checks, overrides, presets, expected metrics; a scenario turned into a run | run, control, model |
+//! | 5 | [`linear`] | the control laws as linear loops: Bode data, margins, poles | scenario and below |
+//! | 6 | [`studies`] | the paper's comparison, sweeps, jerk designer, envelopes, auto-tune, regression checks | linear, scenario and below |
+//! | 6 | [`data`] | measured traces, rigid-model identification, drive-terms export | scenario and below |
 
-pub mod autotune;
-pub mod compare;
 pub mod control;
-pub mod discrete;
-pub mod envelope;
+pub mod data;
 pub mod error;
-pub mod expect;
-pub mod export;
-pub mod ideal;
-pub mod identify;
-pub mod jerk;
 pub mod linear;
-pub mod measured;
-pub mod metrics;
-pub mod plant;
-pub mod presets;
+pub mod model;
+pub mod run;
 pub mod scenario;
-pub mod sim;
-pub mod sweep;
-pub mod trajectory;
+pub mod studies;

@@ -31,9 +31,9 @@ use super::simulator::{Arrivals, ComparisonSet, RunSet, Simulator};
 use super::stability::StabilityTab;
 use super::widgets::{BAD, Rejection, fmt_si, strategy_color};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::export::DriveTable;
-use crate::engine::measured;
-use crate::engine::presets;
+use crate::engine::data::export::DriveTable;
+use crate::engine::data::measured;
+use crate::engine::scenario::presets;
 use crate::engine::scenario::{Scenario, write_atomically};
 use crate::report;
 

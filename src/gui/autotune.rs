@@ -14,10 +14,10 @@ use egui::{Color32, DragValue, Grid, RichText, Ui};
 use super::command::Command;
 use super::job::{Progress, Worker, fmt_elapsed};
 use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
-use crate::engine::autotune::{self, AutoTuneConfig, AutoTuneResult, Score};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::envelope::{MismatchRanges, Sampling};
 use crate::engine::scenario::Scenario;
+use crate::engine::studies::autotune::{self, AutoTuneConfig, AutoTuneResult, Score};
+use crate::engine::studies::envelope::{MismatchRanges, Sampling};
 
 /// One finished search.
 #[derive(Debug)]

@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use crate::engine::measured::ColumnMapping;
+use crate::engine::data::measured::ColumnMapping;
 use crate::engine::scenario::Scenario;
 
 /// Something that needs a file name, asked for by a dialog or a typed path.

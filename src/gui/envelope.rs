@@ -18,8 +18,8 @@ use super::job::{Worker, fmt_elapsed};
 use super::plots::decimate;
 use super::widgets::{BAD, GOOD, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::envelope::{self, Band, Envelope, MismatchRanges, Sampling};
 use crate::engine::scenario::Scenario;
+use crate::engine::studies::envelope::{self, Band, Envelope, MismatchRanges, Sampling};
 
 /// Pixel columns the bands are thinned to.
 const BUCKETS: usize = 1200;

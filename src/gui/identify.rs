@@ -14,7 +14,7 @@ use super::measured::Measured;
 use super::simulator::RunSet;
 use super::widgets::{BAD, fmt_si, strategy_color};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::identify::{RigidFit, fit_rigid_model};
+use crate::engine::data::identify::{RigidFit, fit_rigid_model};
 use crate::engine::scenario::Scenario;
 
 /// Which record is fitted.

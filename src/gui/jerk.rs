@@ -15,9 +15,9 @@ use super::command::Command;
 use super::job::{Worker, fmt_elapsed};
 use super::widgets::{BAD, fmt_si, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::jerk::{self, FrequencyPoint, JerkSweep};
+use crate::engine::model::trajectory::Profile;
 use crate::engine::scenario::Scenario;
-use crate::engine::trajectory::Profile;
+use crate::engine::studies::jerk::{self, FrequencyPoint, JerkSweep};
 
 /// Load-mode periods swept.
 pub const MAX_PERIODS: f64 = 3.0;

@@ -20,8 +20,8 @@ use crate::engine::control::pfc::{
 use crate::engine::control::strategy::{ModelConfig, SpeedLoopTimeConstant, Strategy};
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::LoopAnalysis;
+use crate::engine::model::trajectory::Profile;
 use crate::engine::scenario::Scenario;
-use crate::engine::trajectory::Profile;
 
 /// What the panel shows besides the scenario.
 #[derive(Clone, Copy, Debug, Default)]

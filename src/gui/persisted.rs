@@ -12,9 +12,9 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::engine::control::strategy::Strategy;
-use crate::engine::measured::ColumnMapping;
-use crate::engine::presets;
+use crate::engine::data::measured::ColumnMapping;
 use crate::engine::scenario::Scenario;
+use crate::engine::scenario::presets;
 
 /// The key under which the state is stored.
 pub const STORAGE_KEY: &str = "pfc-workbench-state";

@@ -19,9 +19,10 @@ use super::persisted::{LoadView, MotorView, ViewState};
 use super::simulator::RunSet;
 use super::widgets::strategy_color;
 use crate::engine::control::strategy::Strategy;
-use crate::engine::measured::MeasuredTrace;
-use crate::engine::sim::{SimResult, Traces};
-use crate::engine::trajectory::Trajectory;
+use crate::engine::data::measured::MeasuredTrace;
+use crate::engine::model::trajectory::Trajectory;
+use crate::engine::run::sim::SimResult;
+use crate::engine::run::traces::Traces;
 
 /// The three plots.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

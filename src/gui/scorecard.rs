@@ -2,17 +2,17 @@
 //! with the paper's Tables 1 and 2 as the engine's comparison computes them for this plant.
 //!
 //! Every figure is the engine's: [`Metrics`], the percentages of its scorecard
-//! ([`ScoreRow`](crate::engine::compare::ScoreRow)) and its [`Comparison`]; this module only formats them.
+//! ([`ScoreRow`](crate::engine::studies::compare::ScoreRow)) and its [`Comparison`]; this module only formats them.
 
 use egui::{Grid, RichText, ScrollArea, Ui};
 
 use super::persisted::{ScoreTab, ViewState};
 use super::simulator::{ComparisonSet, RunSet};
 use super::widgets::{BAD, GOOD, fmt_si, strategy_color};
-use crate::engine::compare::Comparison;
 use crate::engine::control::strategy::Strategy;
-use crate::engine::metrics::Metrics;
-use crate::engine::trajectory::Profile;
+use crate::engine::model::trajectory::Profile;
+use crate::engine::run::metrics::Metrics;
+use crate::engine::studies::compare::Comparison;
 
 fn pct_text(p: Option<f64>) -> String {
     p.map_or_else(|| "—".to_owned(), |p| format!("{p:+.0} %"))

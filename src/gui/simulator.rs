@@ -11,12 +11,13 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::engine::compare::{Comparison, ScoreRow, scorecard};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::{self, LoopAnalysis};
+use crate::engine::run::sim::SimResult;
 use crate::engine::scenario::CheckedScenario;
-use crate::engine::sim::{SimResult, simulate_all};
+use crate::engine::scenario::simulate_all;
+use crate::engine::studies::compare::{Comparison, ScoreRow, scorecard};
 
 /// The runs of the four strategies on one scenario, and the engine's scorecard of them.
 #[derive(Debug)]

@@ -14,8 +14,8 @@
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
-use crate::engine::discrete::zero_order_hold;
 use crate::engine::error::{ScenarioError, check_count, check_range};
+use crate::engine::model::discrete::zero_order_hold;
 
 /// Largest model order a [`Pfc`] runs (the strategies need 1 and 2).
 pub const MAX_ORDER: usize = 2;

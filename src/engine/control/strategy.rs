@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 use super::industrial::{IndustrialTuning, SpeedPi};
 use super::pfc::{Future, LinearModel, Pfc, PfcDesign, PfcTuning, SetpointHandling};
 use crate::engine::error::{ScenarioError, check_range};
-use crate::engine::plant::PlantConfig;
-use crate::engine::trajectory::SampledReference;
+use crate::engine::model::plant::PlantConfig;
+use crate::engine::model::trajectory::SampledReference;
 
 /// Which controller drives the axis.
 #[derive(
@@ -399,6 +399,17 @@ impl Controller {
                 }
             }
         })
+    }
+
+    /// The strategy this controller runs.
+    #[must_use]
+    pub fn strategy(&self) -> Strategy {
+        match self {
+            Self::Industrial { .. } => Strategy::Industrial,
+            Self::Pfc { .. } => Strategy::Pfc,
+            Self::Composite { .. } => Strategy::CompositePfc,
+            Self::Cascaded { .. } => Strategy::CascadedPfc,
+        }
     }
 
     /// The PFC designs of this controller.

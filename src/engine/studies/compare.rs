@@ -6,12 +6,13 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::control::strategy::Strategy;
-use super::error::ScenarioError;
-use super::metrics::Metrics;
-use super::scenario::CheckedScenario;
-use super::sim::{SimResult, simulate_strategy};
-use super::trajectory::Profile;
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+use crate::engine::model::trajectory::Profile;
+use crate::engine::run::metrics::Metrics;
+use crate::engine::run::sim::SimResult;
+use crate::engine::scenario::CheckedScenario;
+use crate::engine::scenario::simulate_strategy;
 
 /// One run of the experiment.
 #[derive(Clone, Debug, Serialize)]

@@ -8,10 +8,10 @@
 
 use std::fmt::Write as _;
 
-use super::control::pfc::PfcDesign;
-use super::control::strategy::{Controller, Strategy};
-use super::error::ScenarioError;
-use super::scenario::CheckedScenario;
+use crate::engine::control::pfc::PfcDesign;
+use crate::engine::control::strategy::{Controller, Strategy};
+use crate::engine::error::ScenarioError;
+use crate::engine::scenario::CheckedScenario;
 
 /// One exported number.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{ScenarioError, check_range};
+use crate::engine::error::{ScenarioError, check_range};
 
 /// The shape of the motion.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

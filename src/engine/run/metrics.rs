@@ -1,10 +1,10 @@
-//! Scores of one run, computed from its traces: cycle time, overshoot, static error, load
-//! vibration and current. Every field carries its unit in its name, as in the JSON output.
+//! Scores of one run, computed from its traces and a small [`Scoring`] configuration: cycle
+//! time, overshoot, static error, load vibration and current. Every field carries its unit in
+//! its name, as in the JSON output.
 
 use serde::Serialize;
 
-use super::scenario::Scenario;
-use super::sim::Traces;
+use super::traces::Traces;
 
 /// The scores of one simulation.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -39,6 +39,28 @@ pub struct Metrics {
     pub diverged_at_s: Option<f64>,
 }
 
+/// The metric keys that can be expected (the numeric ones of [`Metrics`]).
+pub const METRIC_KEYS: [&str; 11] = [
+    "trajectory_duration_s",
+    "cycle_time_s",
+    "motor_overshoot_m",
+    "static_error_m",
+    "max_tracking_error_m",
+    "load_overshoot_m",
+    "load_residual_vibration_m",
+    "load_settling_time_s",
+    "peak_current_a",
+    "rms_current_a",
+    "time_at_current_limit_s",
+];
+
+/// The value of a metric by key; `None` for an unknown key or a metric without a value
+/// (a cycle that never settled).
+#[must_use]
+pub fn metric(metrics: &Metrics, key: &str) -> Option<f64> {
+    serde_json::to_value(metrics).ok()?.get(key)?.as_f64()
+}
+
 /// The first time from which `signal` stays within `tolerance` of `target`; `None` if the last
 /// sample is outside.
 fn settling_time(t: &[f64], signal: &[f64], target: f64, tolerance: f64) -> Option<f64> {
@@ -48,20 +70,34 @@ fn settling_time(t: &[f64], signal: &[f64], target: f64, tolerance: f64) -> Opti
     }
 }
 
+/// What the scores are measured against: the move's target and direction, the tolerance band,
+/// the overshoot specification and the drive's limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scoring {
+    /// The move's target [m].
+    pub target_m: f64,
+    /// The sign of the move (+1 or −1): overshoot and static error are measured along it.
+    pub direction: f64,
+    /// When the planned move ends [s].
+    pub trajectory_duration_s: f64,
+    /// Band around the target that ends the cycle [m].
+    pub position_tolerance_m: f64,
+    /// Largest motor overshoot allowed [m].
+    pub overshoot_spec_m: f64,
+    /// The drive's current limit [A].
+    pub current_limit_a: f64,
+    /// Sample time `Te` [s].
+    pub sample_time_s: f64,
+}
+
 impl Metrics {
-    /// Scores `traces` of a run of `scenario` whose move lasted `trajectory_duration_s`.
+    /// Scores `traces` against `scoring`; `diverged_at_s` is when the run was stopped, if it was.
     #[must_use]
-    pub fn compute(
-        scenario: &Scenario,
-        traces: &Traces,
-        trajectory_duration_s: f64,
-        diverged_at_s: Option<f64>,
-    ) -> Self {
-        let traj = &scenario.trajectory;
-        let sim = &scenario.simulation;
-        let target = traj.start_m + traj.stroke_m;
-        let dir = traj.stroke_m.signum();
-        let tol = sim.position_tolerance_m;
+    pub fn compute(traces: &Traces, scoring: &Scoring, diverged_at_s: Option<f64>) -> Self {
+        let target = scoring.target_m;
+        let dir = scoring.direction;
+        let tol = scoring.position_tolerance_m;
+        let trajectory_duration_s = scoring.trajectory_duration_s;
         let beyond = |x: &[f64]| x.iter().map(|x| dir * (x - target)).fold(0.0_f64, f64::max);
         let motor_overshoot_m = beyond(&traces.motor_pos_m);
         let after_move = traces.t_s.partition_point(|&t| t < trajectory_duration_s);
@@ -76,7 +112,7 @@ impl Metrics {
             .zip(&traces.motor_pos_m)
             .map(|(r, x)| (r - x).abs())
             .fold(0.0, f64::max);
-        let limit = scenario.plant.current_limit_a;
+        let limit = scoring.current_limit_a;
         let at_limit = traces
             .current_a
             .iter()
@@ -96,7 +132,7 @@ impl Metrics {
             trajectory_duration_s,
             cycle_time_s,
             motor_overshoot_m,
-            overshoot_within_spec: motor_overshoot_m <= sim.overshoot_spec_m,
+            overshoot_within_spec: motor_overshoot_m <= scoring.overshoot_spec_m,
             static_error_m: traces
                 .motor_pos_m
                 .last()
@@ -110,7 +146,7 @@ impl Metrics {
                 .iter()
                 .fold(0.0, |m: f64, i| m.max(i.abs())),
             rms_current_a: (sum_sq / n as f64).sqrt(),
-            time_at_current_limit_s: at_limit as f64 * sim.sample_time_s,
+            time_at_current_limit_s: at_limit as f64 * scoring.sample_time_s,
             diverged_at_s,
         }
     }

@@ -18,13 +18,13 @@ use argmin::solver::neldermead::NelderMead;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::control::strategy::Strategy;
 use super::envelope::{MismatchRanges, Sampling};
-use super::error::{ScenarioError, check_range};
-use super::metrics::Metrics;
-use super::scenario::{CheckedScenario, Scenario};
-use super::sim::simulate_strategy;
-use super::trajectory::Profile;
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::{ScenarioError, check_range};
+use crate::engine::model::trajectory::Profile;
+use crate::engine::run::metrics::Metrics;
+use crate::engine::scenario::simulate_strategy;
+use crate::engine::scenario::{CheckedScenario, Scenario};
 
 /// What to tune and against what.
 #[derive(Clone, Debug, PartialEq)]
@@ -156,7 +156,7 @@ struct Problem<'a> {
     base: Scenario,
     strategy: Strategy,
     knobs: Vec<Knob>,
-    plants: Vec<super::plant::PlantConfig>,
+    plants: Vec<crate::engine::model::plant::PlantConfig>,
     config: &'a AutoTuneConfig,
     evaluations: AtomicUsize,
     progress: &'a (dyn Fn(usize) + Sync),
@@ -175,7 +175,7 @@ impl Problem<'_> {
     }
 
     fn score(&self, s: &Scenario) -> Score {
-        let run = |plant: &super::plant::PlantConfig| -> Option<Metrics> {
+        let run = |plant: &crate::engine::model::plant::PlantConfig| -> Option<Metrics> {
             let mut s = s.clone();
             s.plant = plant.clone();
             let checked = s.check().ok()?;
@@ -374,7 +374,7 @@ pub fn autotune(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::presets;
+    use crate::engine::scenario::presets;
 
     fn tune(strategy: Strategy, config: &AutoTuneConfig) -> AutoTuneResult {
         let checked = presets::default_scenario().check().expect("checks");

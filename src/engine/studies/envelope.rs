@@ -12,12 +12,14 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::control::strategy::Strategy;
-use super::error::{ScenarioError, check_range};
-use super::metrics::Metrics;
-use super::plant::PlantConfig;
-use super::scenario::CheckedScenario;
-use super::sim::{SimResult, Traces, simulate_strategy};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::{ScenarioError, check_range};
+use crate::engine::model::plant::PlantConfig;
+use crate::engine::run::metrics::Metrics;
+use crate::engine::run::sim::SimResult;
+use crate::engine::run::traces::Traces;
+use crate::engine::scenario::CheckedScenario;
+use crate::engine::scenario::simulate_strategy;
 
 /// The ranges of the mismatches, as factors or fractions of the nominal plant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -386,7 +388,7 @@ pub fn run_with_progress(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::presets;
+    use crate::engine::scenario::presets;
 
     #[test]
     fn random_sampling_is_reproducible_and_inside_the_ranges() {

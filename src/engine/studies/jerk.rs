@@ -10,12 +10,12 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::control::strategy::Strategy;
-use super::error::ScenarioError;
-use super::ideal::residual_vibration_m;
-use super::scenario::CheckedScenario;
-use super::sim::simulate_strategy;
-use super::trajectory::{Profile, Trajectory};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+use crate::engine::model::ideal::residual_vibration_m;
+use crate::engine::model::trajectory::{Profile, Trajectory};
+use crate::engine::scenario::CheckedScenario;
+use crate::engine::scenario::simulate_strategy;
 
 /// One `Tj` of the sweep.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -133,7 +133,7 @@ pub fn frequency_robustness(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::presets;
+    use crate::engine::scenario::presets;
 
     #[test]
     fn ideal_residual_is_smallest_at_the_load_period_and_its_multiples() {

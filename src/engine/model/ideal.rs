@@ -57,7 +57,7 @@ pub fn residual_vibration_m(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::trajectory::{Profile, TrajectoryConfig};
+    use crate::engine::model::trajectory::{Profile, TrajectoryConfig};
 
     fn residual_with(plant: &PlantConfig, cfg: &TrajectoryConfig) -> f64 {
         residual_vibration_m(plant, &Trajectory::new(cfg), 1.0, 1e-5)

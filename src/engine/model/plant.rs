@@ -2,7 +2,7 @@
 //!
 //! The motor-side mass `m1` carries the force `kf·i`, viscous friction `fv·v1` and Coulomb friction
 //! `fc`; the load `m2` hangs on a spring `k` with damper `c`. The linear part is integrated exactly
-//! between samples (zero-order hold of the current, see [`crate::engine::discrete`]); Coulomb
+//! between samples (zero-order hold of the current, see [`crate::engine::model::discrete`]); Coulomb
 //! friction is handled as a hybrid system, slipping or stuck, with the instants where the motor
 //! stops or breaks away located by bisection of the exact solution, so that a stopped axis really
 //! sticks. This module knows nothing of controllers: it is driven by an applied current.
@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 use super::discrete::zero_order_hold;
-use super::error::{ScenarioError, check_range};
+use crate::engine::error::{ScenarioError, check_range};
 
 /// Physical parameters of the axis, as stored in a scenario (SI units).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

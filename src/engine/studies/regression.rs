@@ -1,77 +1,11 @@
-//! Tuned sets as regression checks: expected metrics with tolerances, carried by a scenario.
-//!
-//! A scenario may list metrics it expects (by their JSON key, e.g. `cycle_time_s`) with an
-//! absolute tolerance in the metric's unit. [`verify`] re-simulates and reports every metric that
-//! left its band; [`bless`] rewrites the expected values from a fresh run.
+//! Tuned sets as regression checks: [`verify`] re-simulates a scenario and reports every expected
+//! metric that left its band; [`bless`] rewrites the expected values from a fresh run.
 
-use std::collections::BTreeMap;
-
-use serde::{Deserialize, Serialize};
-
-use super::error::{ScenarioError, check_range};
-use super::metrics::Metrics;
-use super::scenario::CheckedScenario;
-use super::sim::simulate;
-
-/// One expected metric.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Expected {
-    /// The expected value, in the metric's unit.
-    pub value: f64,
-    /// The allowed absolute deviation, in the metric's unit (≥ 0).
-    pub tolerance: f64,
-}
-
-/// Expected metrics by their key.
-pub type Expectations = BTreeMap<String, Expected>;
-
-/// The metric keys that can be expected (the numeric ones of [`Metrics`]).
-pub const METRIC_KEYS: [&str; 11] = [
-    "trajectory_duration_s",
-    "cycle_time_s",
-    "motor_overshoot_m",
-    "static_error_m",
-    "max_tracking_error_m",
-    "load_overshoot_m",
-    "load_residual_vibration_m",
-    "load_settling_time_s",
-    "peak_current_a",
-    "rms_current_a",
-    "time_at_current_limit_s",
-];
-
-/// The value of a metric by key; `None` for an unknown key or a metric without a value
-/// (a cycle that never settled).
-#[must_use]
-pub fn metric(metrics: &Metrics, key: &str) -> Option<f64> {
-    serde_json::to_value(metrics).ok()?.get(key)?.as_f64()
-}
-
-/// Checks that every key is a metric and every tolerance is valid.
-///
-/// # Errors
-/// The first unknown key or bad value, as `expected.KEY`.
-pub fn validate(expectations: &Expectations) -> Result<(), ScenarioError> {
-    for (key, e) in expectations {
-        if !METRIC_KEYS.contains(&key.as_str()) {
-            return Err(ScenarioError::OutOfRange {
-                field: format!("expected.{key}"),
-                value: key.clone(),
-                allowed: format!("one of {}", METRIC_KEYS.join(", ")),
-            });
-        }
-        check_range(&format!("expected.{key}.value"), e.value, -1e6, 1e6, "")?;
-        check_range(
-            &format!("expected.{key}.tolerance"),
-            e.tolerance,
-            0.0,
-            1e6,
-            "",
-        )?;
-    }
-    Ok(())
-}
+use crate::engine::error::ScenarioError;
+use crate::engine::run::metrics::metric;
+use crate::engine::scenario::CheckedScenario;
+use crate::engine::scenario::expected::{Expectations, Expected};
+use crate::engine::scenario::simulate;
 
 /// A metric that left its band.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,21 +1,24 @@
 //! The built-in presets: the files of `presets/`, compiled into the binary so that the program
 //! needs no file to start.
 
-use super::control::strategy::Strategy;
-use super::error::ScenarioError;
-use super::scenario::{CheckedScenario, Scenario};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+use crate::engine::scenario::{CheckedScenario, Scenario};
 
 /// Built-in presets as (key, RON text), one per strategy, with the paper's tuning.
 pub const BUILTIN: [(&str, &str); 4] = [
-    ("industrial", include_str!("../../presets/industrial.ron")),
-    ("pfc", include_str!("../../presets/pfc.ron")),
+    (
+        "industrial",
+        include_str!("../../../presets/industrial.ron"),
+    ),
+    ("pfc", include_str!("../../../presets/pfc.ron")),
     (
         "cascaded_pfc",
-        include_str!("../../presets/cascaded_pfc.ron"),
+        include_str!("../../../presets/cascaded_pfc.ron"),
     ),
     (
         "composite_pfc",
-        include_str!("../../presets/composite_pfc.ron"),
+        include_str!("../../../presets/composite_pfc.ron"),
     ),
 ];
 

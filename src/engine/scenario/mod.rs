@@ -3,18 +3,26 @@
 //! [`Scenario`] is the raw, editable, serialisable form (what the GUI edits and undoes, what the
 //! files hold). [`CheckedScenario`] is the same after every value has been checked; the simulation
 //! accepts only that, so it cannot meet a negative mass. Files are read with
-//! `#[serde(deny_unknown_fields)]` and a format [`FORMAT_VERSION`], and written atomically.
-
-use std::io::Write as _;
-use std::path::Path;
+//! `#[serde(deny_unknown_fields)]` and a format [`FORMAT_VERSION`], and written atomically
+//! ([`file`]); [`overrides`] sets any field by its path; [`simulate`] turns a checked scenario
+//! into the parts of a run and runs it.
 
 use serde::{Deserialize, Serialize};
 
-use super::control::strategy::{ModelConfig, Strategy, TuningConfig};
-use super::error::{ScenarioError, check_range};
-use super::expect::{self, Expectations};
-use super::plant::PlantConfig;
-use super::trajectory::TrajectoryConfig;
+use crate::engine::control::strategy::{ModelConfig, Strategy, TuningConfig};
+use crate::engine::error::{ScenarioError, check_range};
+use crate::engine::model::plant::PlantConfig;
+use crate::engine::model::trajectory::TrajectoryConfig;
+use expected::Expectations;
+
+pub mod expected;
+pub mod file;
+pub mod overrides;
+pub mod presets;
+pub mod simulate;
+
+pub use file::write_atomically;
+pub use simulate::{simulate, simulate_all, simulate_strategy};
 
 /// The scenario format this build reads and writes.
 pub const FORMAT_VERSION: u32 = 1;
@@ -166,124 +174,7 @@ impl Scenario {
         self.trajectory.validate("trajectory")?;
         self.tuning
             .validate("tuning", self.simulation.sample_time_s)?;
-        expect::validate(&self.expected)?;
+        expected::validate(&self.expected)?;
         Ok(CheckedScenario(self.clone()))
     }
-
-    /// Reads a scenario from RON text and checks it.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Parse`] with line and column for bad syntax, unknown fields or wrong
-    /// types; the check's error for values out of range.
-    pub fn from_ron(text: &str) -> Result<CheckedScenario, ScenarioError> {
-        let scenario: Self = ron::from_str(text).map_err(|e| ScenarioError::Parse {
-            message: e.to_string(),
-        })?;
-        scenario.check()
-    }
-
-    /// The scenario as pretty RON text.
-    #[must_use]
-    pub fn to_ron(&self) -> String {
-        let config = ron::ser::PrettyConfig::new()
-            .depth_limit(4)
-            .struct_names(false);
-        // Serialising plain data to a string cannot fail; an empty string would show it.
-        ron::ser::to_string_pretty(self, config).unwrap_or_default()
-    }
-
-    /// Reads and checks a scenario file.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Io`] when the file cannot be read; otherwise as [`Scenario::from_ron`],
-    /// with the file name in front of parse errors.
-    pub fn load(path: &Path) -> Result<CheckedScenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_ron(&text).map_err(|e| match e {
-            ScenarioError::Parse { message } => ScenarioError::Parse {
-                message: format!("{}:{message}", path.display()),
-            },
-            other => other,
-        })
-    }
-
-    /// Writes the scenario to `path` atomically: a failed save leaves the old file intact.
-    ///
-    /// # Errors
-    /// [`ScenarioError::Io`] when the file cannot be written.
-    pub fn save(&self, path: &Path) -> Result<(), ScenarioError> {
-        write_atomically(path, self.to_ron().as_bytes())
-    }
-
-    /// Applies a `path=value` override such as `plant.m2_kg=32` or `strategy=CascadedPfc`.
-    /// The value is read as JSON where it parses as such (numbers, `true`, `null`, arrays) and
-    /// as a string otherwise. The result is not checked; call [`Scenario::check`].
-    ///
-    /// # Errors
-    /// [`ScenarioError::Override`] when the path names no field or the value does not fit it.
-    pub fn set(&mut self, assignment: &str) -> Result<(), ScenarioError> {
-        let (path, value) = assignment
-            .split_once('=')
-            .ok_or_else(|| ScenarioError::Override {
-                path: assignment.to_owned(),
-                message: "expected path=value".to_owned(),
-            })?;
-        let err = |message: String| ScenarioError::Override {
-            path: path.to_owned(),
-            message,
-        };
-        let mut tree = serde_json::to_value(&*self).map_err(|e| err(e.to_string()))?;
-        let mut node = &mut tree;
-        for key in path.split('.') {
-            node = node
-                .get_mut(key)
-                .ok_or_else(|| err(format!("no field `{key}` here")))?;
-        }
-        let parsed: serde_json::Value = serde_json::from_str(value)
-            .unwrap_or_else(|_| serde_json::Value::String(value.to_owned()));
-        // An Option field that is None is null; any JSON value may replace it.
-        *node = match (&*node, parsed) {
-            (serde_json::Value::String(_), serde_json::Value::Number(n)) => {
-                serde_json::Value::String(n.to_string())
-            }
-            (_, parsed) => parsed,
-        };
-        *self = serde_json::from_value(tree)
-            .map_err(|e| err(format!("value `{value}` does not fit: {e}")))?;
-        Ok(())
-    }
-}
-
-/// Writes `bytes` to a temporary file beside `path`, syncs it and renames it over `path`.
-///
-/// # Errors
-/// [`ScenarioError::Io`] naming `path`; the old file is then untouched.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ScenarioError> {
-    let io = |e: std::io::Error| ScenarioError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or_else(|| Path::new("."));
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        // Best effort: the temporary file is ours and useless now.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
 }

@@ -7,10 +7,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::error::ScenarioError;
-use super::metrics::Metrics;
-use super::scenario::Scenario;
-use super::sim::simulate;
+use crate::engine::error::ScenarioError;
+use crate::engine::run::metrics::Metrics;
+use crate::engine::scenario::Scenario;
+use crate::engine::scenario::simulate;
 
 /// One swept field: `path=start..end:steps`.
 #[derive(Clone, Debug, PartialEq)]
@@ -185,7 +185,7 @@ pub fn run(
 #[must_use]
 pub fn to_csv(axes: &[Axis], rows: &[Row]) -> String {
     use std::fmt::Write as _;
-    let keys = super::expect::METRIC_KEYS;
+    let keys = crate::engine::run::metrics::METRIC_KEYS;
     let mut out = String::from("index,");
     for a in axes {
         out.push_str(&a.path);
@@ -203,7 +203,8 @@ pub fn to_csv(axes: &[Axis], rows: &[Row]) -> String {
                 let cells: Vec<String> = keys
                     .iter()
                     .map(|k| {
-                        super::expect::metric(m, k).map_or_else(String::new, |v| format!("{v}"))
+                        crate::engine::run::metrics::metric(m, k)
+                            .map_or_else(String::new, |v| format!("{v}"))
                     })
                     .collect();
                 let _ = writeln!(

@@ -1,0 +1,110 @@
+//! The loop of one strategy against the flexible plant: Bode data, margins, poles, verdict.
+
+use std::f64::consts::TAU;
+
+use nalgebra::Complex;
+
+use super::closed_loop::{ClosedLoop, plant_model};
+use super::controller::LinearController;
+use super::margins::{BodePoint, FrequencyGrid, Margins, bode, loop_margins};
+use super::system::{DiscreteSystem, unit_circle_point};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+use crate::engine::scenario::CheckedScenario;
+
+/// The loop of one strategy against the flexible plant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopAnalysis {
+    /// The strategy analysed.
+    pub strategy: Strategy,
+    /// The equivalent controller (every state the engine runs).
+    pub controller: LinearController,
+    /// The open loop `L = −K·P` broken at the plant input.
+    pub open_loop: Vec<BodePoint>,
+    /// The sensitivity `S = 1/(1 + L)`.
+    pub sensitivity: Vec<BodePoint>,
+    /// The set-point to motor position response of the closed loop, feed-forward included,
+    /// `P·Kff/(1 + L)` for a sinusoidal set-point (planner derivatives taken exact).
+    pub tracking: Vec<BodePoint>,
+    /// Gain and phase margins, sensitivity peak.
+    pub margins: Margins,
+    /// The closed loop's poles (minimal controller, flexible plant).
+    pub closed_loop_poles: Vec<Complex<f64>>,
+    /// The largest pole modulus [-].
+    pub spectral_radius: f64,
+    /// Whether every closed-loop pole lies strictly inside the unit circle.
+    pub stable: bool,
+}
+
+/// Analyses `strategy`'s loop on the scenario's flexible plant on the default
+/// [`FrequencyGrid`].
+///
+/// # Errors
+/// A PFC tuning that cannot be designed, naming its field; an eigenvalue computation that does
+/// not converge.
+pub fn analyse(
+    scenario: &CheckedScenario,
+    strategy: Strategy,
+) -> Result<LoopAnalysis, ScenarioError> {
+    analyse_with(scenario, strategy, &FrequencyGrid::default())
+}
+
+/// As [`analyse`] on the frequencies of `grid` (plus the plant's resonance and anti-resonance).
+///
+/// # Errors
+/// As [`analyse`], and the grid's own errors ([`FrequencyGrid::frequencies_hz`]).
+pub fn analyse_with(
+    scenario: &CheckedScenario,
+    strategy: Strategy,
+    grid: &FrequencyGrid,
+) -> Result<LoopAnalysis, ScenarioError> {
+    let s = scenario.get();
+    let te = s.simulation.sample_time_s;
+    let controller = LinearController::new(scenario, strategy)?;
+    let minimal = controller.minimal();
+    let plant = plant_model(&s.plant, te);
+    let closed_loop_poles = ClosedLoop::new(&plant, &minimal).poles()?;
+    let spectral_radius = closed_loop_poles
+        .iter()
+        .map(|p| p.norm())
+        .fold(0.0, f64::max);
+    let figures = s.plant.figures();
+    let freqs = grid.frequencies_hz(
+        te,
+        &[
+            figures.resonance_rad_per_s / TAU,
+            figures.load_mode_rad_per_s / TAU,
+        ],
+    )?;
+    let feedback = minimal.feedback();
+    let nan = Complex::new(f64::NAN, f64::NAN);
+    let at = |system: &DiscreteSystem, f: f64| {
+        system
+            .response_at(unit_circle_point(f, te))
+            .and_then(|m| m.get((0, 0)).copied())
+            .unwrap_or(nan)
+    };
+    let open_loop = |f: f64| -(at(&feedback, f) * at(&plant, f));
+    let mut l_values = Vec::with_capacity(freqs.len());
+    let mut s_values = Vec::with_capacity(freqs.len());
+    let mut t_values = Vec::with_capacity(freqs.len());
+    for &f in &freqs {
+        let l = open_loop(f);
+        let ff = minimal.setpoint_feedforward_response(f).unwrap_or(nan);
+        let one_plus_l = Complex::new(1.0, 0.0) + l;
+        l_values.push(l);
+        s_values.push(Complex::new(1.0, 0.0) / one_plus_l);
+        t_values.push(at(&plant, f) * ff / one_plus_l);
+    }
+    Ok(LoopAnalysis {
+        strategy,
+        open_loop: bode(&freqs, &l_values),
+        sensitivity: bode(&freqs, &s_values),
+        tracking: bode(&freqs, &t_values),
+        margins: loop_margins(&open_loop, &freqs),
+        stable: spectral_radius < 1.0,
+        spectral_radius,
+        closed_loop_poles,
+        controller,
+    })
+}

@@ -1,0 +1,218 @@
+//! Discrete linear systems: state-space realisations, their frequency responses, poles and
+//! rational transfer functions.
+
+use std::f64::consts::{PI, TAU};
+
+use nalgebra::linalg::Schur;
+use nalgebra::linalg::balancing::balance_parlett_reinsch;
+use nalgebra::{Complex, DMatrix};
+use serde::Serialize;
+
+use crate::engine::error::ScenarioError;
+
+/// `z = e^{j·2π·f·Te}`, exactly `−1` at Nyquist so that responses there are exactly real.
+#[must_use]
+pub fn unit_circle_point(frequency_hz: f64, te_s: f64) -> Complex<f64> {
+    let theta = TAU * frequency_hz * te_s;
+    if (theta - PI).abs() <= 1e-12 * PI {
+        Complex::new(-1.0, 0.0)
+    } else {
+        Complex::from_polar(1.0, theta)
+    }
+}
+
+/// A discrete linear system `x(n+1) = A x + B u`, `y = C x + D u`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiscreteSystem {
+    /// State matrix `A` (order × order).
+    pub a: DMatrix<f64>,
+    /// Input matrix `B` (order × inputs).
+    pub b: DMatrix<f64>,
+    /// Output matrix `C` (outputs × order).
+    pub c: DMatrix<f64>,
+    /// Feed-through `D` (outputs × inputs).
+    pub d: DMatrix<f64>,
+    /// Sample time `Te` [s].
+    pub sample_time_s: f64,
+}
+
+impl DiscreteSystem {
+    /// Number of states.
+    #[must_use]
+    pub fn order(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// Number of inputs.
+    #[must_use]
+    pub fn inputs(&self) -> usize {
+        self.b.ncols()
+    }
+
+    /// Number of outputs.
+    #[must_use]
+    pub fn outputs(&self) -> usize {
+        self.c.nrows()
+    }
+
+    /// The subsystem from the inputs `columns` to every output.
+    #[must_use]
+    pub fn with_inputs(&self, columns: std::ops::Range<usize>) -> Self {
+        let cols: Vec<usize> = columns.collect();
+        Self {
+            a: self.a.clone(),
+            b: self.b.select_columns(cols.iter()),
+            c: self.c.clone(),
+            d: self.d.select_columns(cols.iter()),
+            sample_time_s: self.sample_time_s,
+        }
+    }
+
+    /// The transfer matrix `C (zI − A)⁻¹ B + D` at the complex point `z`; `None` when `z` is an
+    /// eigenvalue of `A`.
+    #[must_use]
+    pub fn response_at(&self, z: Complex<f64>) -> Option<DMatrix<Complex<f64>>> {
+        let d = self.d.map(|v| Complex::new(v, 0.0));
+        if self.order() == 0 {
+            return Some(d);
+        }
+        let n = self.order();
+        let resolvent = DMatrix::<Complex<f64>>::from_fn(n, n, |r, c| {
+            let diagonal = if r == c { z } else { Complex::new(0.0, 0.0) };
+            diagonal - self.a[(r, c)]
+        });
+        let x = resolvent
+            .lu()
+            .solve(&self.b.map(|v| Complex::new(v, 0.0)))?;
+        let response = self.c.map(|v| Complex::new(v, 0.0)) * x + d;
+        response.iter().all(|v| v.is_finite()).then_some(response)
+    }
+
+    /// The frequency response at `frequency_hz` (`z = e^{jωTe}`); `None` at a pole on the unit
+    /// circle.
+    #[must_use]
+    pub fn frequency_response(&self, frequency_hz: f64) -> Option<DMatrix<Complex<f64>>> {
+        self.response_at(unit_circle_point(frequency_hz, self.sample_time_s))
+    }
+
+    /// The scalar response from input `input` to output `output` at `z`.
+    #[must_use]
+    pub fn scalar_response_at(
+        &self,
+        z: Complex<f64>,
+        input: usize,
+        output: usize,
+    ) -> Option<Complex<f64>> {
+        self.with_inputs(input..input + 1)
+            .response_at(z)
+            .and_then(|m| m.get((output, 0)).copied())
+    }
+
+    /// The eigenvalues of `A` (the poles of the realisation), from a balanced real Schur form.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Inconsistent`] if the Schur iteration does not converge.
+    pub fn poles(&self) -> Result<Vec<Complex<f64>>, ScenarioError> {
+        eigenvalues(&self.a)
+    }
+
+    /// The rational transfer function from input `input` to output `output`, in powers of `z`.
+    ///
+    /// # Errors
+    /// As [`DiscreteSystem::poles`]; [`ScenarioError::Inconsistent`] for an input or output that
+    /// does not exist.
+    pub fn transfer_function(
+        &self,
+        input: usize,
+        output: usize,
+    ) -> Result<TransferFunction, ScenarioError> {
+        if input >= self.inputs() || output >= self.outputs() {
+            return Err(inconsistent(
+                "linear",
+                format!(
+                    "no path from input {input} to output {output} in a system with {} inputs and {} outputs",
+                    self.inputs(),
+                    self.outputs()
+                ),
+            ));
+        }
+        let b = self.b.column(input).into_owned();
+        let c = self.c.row(output).into_owned();
+        let d = self.d[(output, input)];
+        let denominator = characteristic_polynomial(&self.a)?;
+        let mut numerator: Vec<f64> = denominator.iter().map(|p| d * p).collect();
+        let bc = &b * &c;
+        let bc_size = bc.amax();
+        if bc_size > 0.0 {
+            // det(zI − A + κ b c) − det(zI − A) = κ · c adj(zI − A) b (rank-one update): with κ
+            // chosen so that κ b c is as large as A, the difference loses no digits.
+            let kappa = self.a.amax().max(1.0) / bc_size;
+            let perturbed = characteristic_polynomial(&(&self.a - bc * kappa))?;
+            for ((n, p), q) in numerator.iter_mut().zip(&perturbed).zip(&denominator) {
+                *n += (p - q) / kappa;
+            }
+        }
+        Ok(TransferFunction {
+            numerator,
+            denominator,
+        })
+    }
+}
+
+/// A rational transfer function `N(z)/D(z)`, coefficients in descending powers of `z`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TransferFunction {
+    /// `N(z)`, same length as the denominator (leading coefficients may be zero).
+    pub numerator: Vec<f64>,
+    /// `D(z)`, monic: the characteristic polynomial of the realisation.
+    pub denominator: Vec<f64>,
+}
+
+impl TransferFunction {
+    /// `N(z)/D(z)` at `z`.
+    #[must_use]
+    pub fn evaluate(&self, z: Complex<f64>) -> Complex<f64> {
+        let horner = |p: &[f64]| {
+            p.iter()
+                .fold(Complex::new(0.0, 0.0), |acc, &coef| acc * z + coef)
+        };
+        horner(&self.numerator) / horner(&self.denominator)
+    }
+}
+
+/// Eigenvalues of a real square matrix from a balanced real Schur form.
+pub(crate) fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ScenarioError> {
+    if a.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    let mut balanced = a.clone();
+    let _scaling = balance_parlett_reinsch(&mut balanced);
+    let schur = Schur::try_new(balanced, f64::EPSILON, 100_000).ok_or_else(|| {
+        inconsistent(
+            "linear",
+            "the eigenvalues of the closed loop did not converge".to_owned(),
+        )
+    })?;
+    Ok(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// The monic characteristic polynomial `det(zI − A)`, descending powers of `z`.
+fn characteristic_polynomial(a: &DMatrix<f64>) -> Result<Vec<f64>, ScenarioError> {
+    let mut poly = vec![Complex::new(1.0, 0.0)];
+    for root in eigenvalues(a)? {
+        let mut next = vec![Complex::new(0.0, 0.0); poly.len() + 1];
+        for (i, p) in poly.iter().enumerate() {
+            next[i] += p;
+            next[i + 1] -= p * root;
+        }
+        poly = next;
+    }
+    Ok(poly.iter().map(|p| p.re).collect())
+}
+
+pub(crate) fn inconsistent(field: &str, message: String) -> ScenarioError {
+    ScenarioError::Inconsistent {
+        field: field.to_owned(),
+        message,
+    }
+}

@@ -1,0 +1,49 @@
+//! Expected metrics with tolerances, carried by a scenario: the data of a regression check
+//! (the check itself is [`crate::engine::studies::regression`]).
+//!
+//! A scenario may list metrics it expects (by their JSON key, e.g. `cycle_time_s`) with an
+//! absolute tolerance in the metric's unit.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::error::{ScenarioError, check_range};
+use crate::engine::run::metrics::METRIC_KEYS;
+/// One expected metric.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expected {
+    /// The expected value, in the metric's unit.
+    pub value: f64,
+    /// The allowed absolute deviation, in the metric's unit (≥ 0).
+    pub tolerance: f64,
+}
+
+/// Expected metrics by their key.
+pub type Expectations = BTreeMap<String, Expected>;
+
+/// Checks that every key is a metric and every tolerance is valid.
+///
+/// # Errors
+/// The first unknown key or bad value, as `expected.KEY`.
+pub fn validate(expectations: &Expectations) -> Result<(), ScenarioError> {
+    for (key, e) in expectations {
+        if !METRIC_KEYS.contains(&key.as_str()) {
+            return Err(ScenarioError::OutOfRange {
+                field: format!("expected.{key}"),
+                value: key.clone(),
+                allowed: format!("one of {}", METRIC_KEYS.join(", ")),
+            });
+        }
+        check_range(&format!("expected.{key}.value"), e.value, -1e6, 1e6, "")?;
+        check_range(
+            &format!("expected.{key}.tolerance"),
+            e.tolerance,
+            0.0,
+            1e6,
+            "",
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,134 @@
+//! The engine's folders are layers (see `src/engine/mod.rs`): a file may use its own folder and
+//! the layers below it, never a layer above or beside it, so the engine has no import cycle and
+//! no GUI crate.
+
+use std::path::{Path, PathBuf};
+
+/// Each folder of `src/engine` with its layer; `error.rs` is the bottom layer.
+const LAYERS: [(&str, u8); 8] = [
+    ("error", 0),
+    ("model", 1),
+    ("control", 2),
+    ("run", 3),
+    ("scenario", 4),
+    ("linear", 5),
+    ("studies", 6),
+    ("data", 6),
+];
+
+fn layer(folder: &str) -> Option<u8> {
+    LAYERS.iter().find(|(f, _)| *f == folder).map(|(_, l)| *l)
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let entries = std::fs::read_dir(dir).expect("the engine's folder is readable");
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// The engine folders a line of code names through `crate::engine::<folder>`.
+fn named_folders(code: &str) -> Vec<String> {
+    code.match_indices("crate::engine::")
+        .map(|(i, m)| {
+            code[i + m.len()..]
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect()
+        })
+        .collect()
+}
+
+/// Every use of an engine folder from a layer that may not use it: `(file, line, folder)`.
+fn violations(root: &Path) -> Vec<String> {
+    let mut files = Vec::new();
+    rust_files(root, &mut files);
+    files.sort();
+    let mut out = Vec::new();
+    for file in files {
+        let relative = file.strip_prefix(root).expect("under the root");
+        let own = relative
+            .components()
+            .next()
+            .and_then(|c| c.as_os_str().to_str())
+            .map(|c| c.trim_end_matches(".rs"))
+            .unwrap_or_default();
+        let Some(own_layer) = layer(own) else {
+            continue; // mod.rs of the engine itself
+        };
+        let text = std::fs::read_to_string(&file).expect("readable source");
+        for (n, line) in text.lines().enumerate() {
+            let code = line.trim_start();
+            if code.starts_with("//") {
+                continue;
+            }
+            for folder in named_folders(code) {
+                let allowed = folder == own || layer(&folder).is_some_and(|l| l < own_layer);
+                if !allowed {
+                    out.push(format!(
+                        "{}:{}: the {own} layer uses {folder}",
+                        relative.display(),
+                        n + 1
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_engine_file_uses_only_its_own_folder_and_the_layers_below() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/engine");
+    let found = violations(&root);
+    assert!(found.is_empty(), "layer violations:\n{}", found.join("\n"));
+}
+
+#[test]
+fn a_use_of_a_higher_layer_is_reported() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let model = dir.path().join("model");
+    std::fs::create_dir(&model).expect("folder");
+    std::fs::write(
+        model.join("plant.rs"),
+        "use crate::engine::error::ScenarioError;\nuse crate::engine::scenario::Scenario;\n// crate::engine::studies in a comment is fine\n",
+    )
+    .expect("written");
+    let found = violations(dir.path());
+    assert_eq!(
+        found,
+        vec!["plant.rs:2: the model layer uses scenario".replace("plant.rs", "model/plant.rs")],
+        "the upward use is found, the comment is not"
+    );
+}
+
+#[test]
+fn the_engine_names_no_front_end_and_no_gui_crate() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/engine");
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    for file in files {
+        let text = std::fs::read_to_string(&file).expect("readable source");
+        for crate_name in [
+            "egui",
+            "eframe",
+            "egui_plot",
+            "rfd",
+            "crate::gui",
+            "crate::cli",
+            "crate::report",
+        ] {
+            assert!(
+                !text.contains(&format!("{crate_name}::"))
+                    && !text.contains(&format!("{crate_name};")),
+                "{} names {crate_name}",
+                file.display()
+            );
+        }
+    }
+}
