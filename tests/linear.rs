@@ -283,3 +283,33 @@ fn margins_of_continuous_textbook_loops_match_the_closed_form() {
         pm.margin_deg
     );
 }
+
+/// The simulation steps the same control law whose matrices the linear loop is made of, so its
+/// nonlinear elements are the only difference: a current limit just above the run's peak leaves
+/// the two equal to rounding; just below the peak the clip and its anti-windup rules act and the
+/// runs part.
+#[test]
+fn the_current_clip_is_the_only_difference_between_the_simulation_and_the_linear_loop() {
+    for strategy in Strategy::ALL {
+        let free = linear_scenario();
+        let peak = simulate_strategy(&check(&free), strategy)
+            .expect("simulation")
+            .metrics
+            .peak_current_a;
+        let with_limit = |factor: f64| {
+            let mut s = free.clone();
+            s.plant.current_limit_a = peak * factor;
+            check(&s)
+        };
+        let (position_m, current_a, _) = discrepancy(&with_limit(1.001), strategy);
+        assert!(
+            position_m <= 1e-9 && current_a <= 1e-9,
+            "{strategy:?}: a limit that never binds changes nothing ({position_m:e} m, {current_a:e} A)"
+        );
+        let (position_m, current_a, _) = discrepancy(&with_limit(0.9), strategy);
+        assert!(
+            position_m > 1e-6 && current_a > 1e-3,
+            "{strategy:?}: a binding limit is what differs ({position_m:e} m, {current_a:e} A)"
+        );
+    }
+}

@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::law::{Expr, LawBuilder, Windup};
 use crate::engine::error::{ScenarioError, check_range};
 
 /// Tuning of the industrial cascade, as stored in a scenario.
@@ -62,34 +63,17 @@ impl IndustrialTuning {
     }
 }
 
-/// A PI speed controller with conditional integration.
-#[derive(Clone, Debug)]
-pub struct SpeedPi {
-    kv: f64,
-    te_over_ti: f64,
-    integral: f64,
-}
-
-impl SpeedPi {
-    /// A controller at rest.
-    #[must_use]
-    pub fn new(kv: f64, integral_time_s: f64, te_s: f64) -> Self {
-        Self {
-            kv,
-            te_over_ti: te_s / integral_time_s,
-            integral: 0.0,
-        }
-    }
-
-    /// The current for speed error `error` plus `feedforward`, clipped to `±limit`; updates the
-    /// integral unless that would deepen a saturation.
-    pub fn step(&mut self, error: f64, feedforward: f64, limit: f64) -> f64 {
-        let unclipped = self.kv * (error + self.integral) + feedforward;
-        let applied = unclipped.clamp(-limit, limit);
-        let pushing_further = applied != unclipped && error.signum() == unclipped.signum();
-        if !pushing_further {
-            self.integral += error * self.te_over_ti;
-        }
-        applied
-    }
+/// Writes the PI speed loop into `law`: `i = kv·(e_v + I)`, `I(n+1) = I(n) + e_v·Te/τv`,
+/// the integral held while the current is clipped and `e_v` would push it further (conditional
+/// integration). Returns the current command without feed-forward.
+pub fn speed_pi(law: &mut LawBuilder, speed_error: &Expr, kv: f64, integral_time_s: f64) -> Expr {
+    let te = law.sample_time_s();
+    let integral = law.add_state("speed PI integral [m/s]", 0.0);
+    let integral_now = Expr::state(integral);
+    law.set_next(
+        integral,
+        integral_now.clone() + speed_error.clone() * (te / integral_time_s),
+    );
+    law.integrate(integral, Windup::SameSignAsCommand);
+    (speed_error.clone() + integral_now) * kv
 }

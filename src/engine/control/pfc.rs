@@ -3,9 +3,10 @@
 //! A [`PfcDesign`] is computed once from a continuous linear model, the sample time and a
 //! [`PfcTuning`]: the model is discretised by zero-order hold (eq. 4), the base-function
 //! responses (eq. 7) are evaluated at the coincidence points (eq. 6, eq. 14), and the least-squares
-//! solution of eq. 6 is folded into the gains `k0`, `km` and `vx` of eq. 12. A [`Pfc`] runs that
-//! design: per sample it costs a few multiply-adds, and its independent model is fed the applied
-//! (saturated) input. The error prediction is flat (`ê(n+i) = e(n)`), as in the paper.
+//! solution of eq. 6 is folded into the gains `k0`, `km` and `vx` of eq. 12.
+//! [`PfcDesign::equations`] writes the loop into a control law, the one definition of the PFC's
+//! equations that the simulation steps and the stability view reads; its independent model is fed
+//! the applied (saturated) input. The error prediction is flat (`ê(n+i) = e(n)`), as in the paper.
 //!
 //! Sign convention: with `vx` defined exactly as in eq. 12,
 //! `u(n) = k0·(c(n) − yP(n)) + Σ_j v_j·(c(n+h_j) − c(n)) − vxᵀ·xM(n)`; the paper absorbs the minus
@@ -14,6 +15,7 @@
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
+use super::law::{Expr, LawBuilder, ReferenceSignal, Windup};
 use crate::engine::error::{ScenarioError, check_count, check_range};
 use crate::engine::model::discrete::zero_order_hold;
 
@@ -357,121 +359,121 @@ impl PfcDesign {
     }
 }
 
-/// What the controller knows of the set-point's future.
-#[derive(Clone, Copy, Debug)]
-pub enum Future<'a> {
-    /// Nothing: the set-point is taken as constant (an inner loop fed by an outer one).
+/// Where a PFC loop's set-point comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Future {
+    /// The loop knows nothing of the set-point's future and takes it as constant (an inner loop
+    /// fed by an outer one).
     Constant,
-    /// The set-point from now on: `samples[0] = c(n)`, `samples[i] = c(n+i)`, long enough for the
-    /// horizon (it is held at its last value beyond the end).
-    Samples(&'a [f64]),
-    /// The set-point's derivatives now: speed, acceleration and jerk of the set-point signal
-    /// [unit/s, unit/s², unit/s³], for the polynomial handling.
-    Derivatives([f64; 3]),
+    /// The loop reads the planner: the set-points at its coincidence points
+    /// ([`SetpointHandling::Exact`]) or the planner's derivatives for the polynomial
+    /// approximation.
+    Planner,
 }
 
-/// A running PFC loop: a design, its independent model's state and the integral of the error.
-#[derive(Clone, Debug)]
-pub struct Pfc {
-    design: PfcDesign,
-    state: SVector<f64, MAX_ORDER>,
-    integral: f64,
+/// What a PFC loop's output drives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Output {
+    /// The current: the drive may clip it, and the independent model is fed the applied value.
+    Current,
+    /// An inner loop's set-point, never clipped: the model is fed the loop's own output.
+    Setpoint,
 }
 
-impl Pfc {
-    /// A loop at rest; the model output starts at `output` (the position of a position model).
-    #[must_use]
-    pub fn new(design: PfcDesign) -> Self {
-        Self {
-            design,
-            state: SVector::zeros(),
-            integral: 0.0,
-        }
-    }
-
-    /// The design the loop runs.
-    #[must_use]
-    pub fn design(&self) -> &PfcDesign {
-        &self.design
-    }
-
-    /// The model output `yM(n)`.
-    #[must_use]
-    pub fn model_output(&self) -> f64 {
-        self.design.c.dot(&self.state)
-    }
-
-    /// Sets the model's state so that its output is `y` (the first state is the output for every
-    /// model the strategies use).
-    pub fn set_model_output(&mut self, y: f64) {
-        self.state[0] = y;
-    }
-
-    /// The unsaturated control `u(n)` of eq. 12 plus the integral action, for set-point `c_now`
-    /// with `future`, and process output `y_process`.
-    #[must_use]
-    pub fn control(&self, c_now: f64, future: Future<'_>, y_process: f64) -> f64 {
-        let d = &self.design;
-        let setpoint_term = match (future, d.setpoint) {
-            (Future::Constant, _) => 0.0,
-            (Future::Samples(s), SetpointHandling::Exact) => d
-                .points
-                .iter()
-                .zip(&d.v)
-                .map(|(&h, vj)| {
-                    vj * (s.get(h as usize).or(s.last()).copied().unwrap_or(c_now) - c_now)
-                })
-                .sum(),
-            (Future::Samples(s), SetpointHandling::Polynomial(degree)) => {
-                // Derivatives by finite differences of the samples (the planner's own values are
-                // passed as Future::Derivatives where available).
-                let at = |i: usize| s.get(i).or(s.last()).copied().unwrap_or(c_now);
-                let te = d.te_s;
-                let d1 = (at(1) - at(0)) / te;
-                let d2 = (at(2) - 2.0 * at(1) + at(0)) / (te * te);
-                let d3 = (at(3) - 3.0 * at(2) + 3.0 * at(1) - at(0)) / (te * te * te);
-                self.polynomial_term([d1, d2, d3], degree)
-            }
-            (Future::Derivatives(derivs), SetpointHandling::Polynomial(degree)) => {
-                self.polynomial_term(derivs, degree)
-            }
-            (Future::Derivatives(derivs), SetpointHandling::Exact) => {
-                self.polynomial_term(derivs, 3)
-            }
+impl PfcDesign {
+    /// Writes this loop into `law`: eq. 12 with the engine's sign convention,
+    /// `u(n) = k0·(c(n) − yP(n)) + Σ_j v_j·(c(n+h_j) − c(n)) − vxᵀ·xM(n) + I(n)` (or `Σ km·c_m`
+    /// with polynomial set-points), the independent model `xM(n+1) = F·xM(n) + G·(u(n) − I(n))`
+    /// (the integral compensates what the model does not contain, so the model sees the rest),
+    /// and the integral action `I(n+1) = I(n) + ki·Te·(c(n) − yP(n))`, held while the current is
+    /// clipped. `setpoint` is `c(n)`, `process` is `yP(n)`, and the model's output starts at
+    /// `initial_output`. Returns the loop's output `u(n)`.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "a loop's wiring: its set-point, process output, start and what it drives"
+    )]
+    pub fn equations(
+        &self,
+        law: &mut LawBuilder,
+        label: &str,
+        setpoint: &Expr,
+        future: Future,
+        process: &Expr,
+        initial_output: f64,
+        output: Output,
+    ) -> Expr {
+        let model: Vec<usize> = (0..self.order)
+            .map(|r| {
+                let initial = if r == 0 { initial_output } else { 0.0 };
+                law.add_state(format!("{label} model state {r}"), initial)
+            })
+            .collect();
+        let integral =
+            (self.integral_gain > 0.0).then(|| law.add_state(format!("{label} integral"), 0.0));
+        let integral_now = integral.map_or_else(Expr::zero, Expr::state);
+        let future_term = match future {
+            Future::Constant => Expr::zero(),
+            Future::Planner => self.future_term(law, setpoint),
         };
-        let vx_term: f64 = d.vx.iter().zip(self.state.iter()).map(|(a, b)| a * b).sum();
-        d.k0 * (c_now - y_process) + setpoint_term - vx_term + self.integral
-    }
-
-    /// `Σ k_m c_m` with `c_m = c^(m)(n)·Te^m/m!` up to `degree`.
-    fn polynomial_term(&self, derivs: [f64; 3], degree: u8) -> f64 {
-        let te = self.design.te_s;
-        let coeffs = [
-            derivs[0] * te,
-            derivs[1] * te * te / 2.0,
-            derivs[2] * te * te * te / 6.0,
-        ];
-        (0..usize::from(degree).min(3))
-            .map(|m| self.design.km[m] * coeffs[m])
-            .sum()
-    }
-
-    /// Advances the model with the input that was really applied (after saturation), and the
-    /// integral with the error `c_now − y_process` unless the input was clipped.
-    pub fn update(&mut self, applied: f64, c_now: f64, y_process: f64, clipped: bool) {
-        let d = &self.design;
-        // The integral compensates what the model does not contain: the model sees the rest.
-        let model_input = applied - self.integral;
-        self.state = d.f * self.state + d.g * model_input;
-        if d.integral_gain > 0.0 && !clipped {
-            self.integral += d.integral_gain * (c_now - y_process) * d.te_s;
+        let mut vx_term = Expr::zero();
+        for (r, &i) in model.iter().enumerate() {
+            vx_term = vx_term + Expr::state(i) * self.vx[r];
         }
+        let error = setpoint.clone() - process.clone();
+        let u = error.clone() * self.k0 + future_term - vx_term + integral_now.clone();
+        for (r, &i) in model.iter().enumerate() {
+            let mut next = (u.clone() - integral_now.clone()) * self.g[r];
+            for (c, &j) in model.iter().enumerate() {
+                next = next + Expr::state(j) * self.f[(r, c)];
+            }
+            law.set_next(i, next);
+            if output == Output::Current {
+                law.feed_applied_current(i, self.g[r]);
+            }
+        }
+        if let Some(i) = integral {
+            law.set_next(i, integral_now + error * (self.integral_gain * self.te_s));
+            law.integrate(i, Windup::WhileClipped);
+        }
+        u
+    }
+
+    /// The set-point's future in eq. 12: `Σ_j v_j·(c(n+h_j) − c(n))` from the planner's
+    /// set-points, or `Σ_m km·c_m` with `c_m = c⁽ᵐ⁾(n)·Teᵐ/m!` from its derivatives.
+    fn future_term(&self, law: &mut LawBuilder, setpoint: &Expr) -> Expr {
+        let mut term = Expr::zero();
+        match self.setpoint {
+            SetpointHandling::Exact => {
+                for (&h, &vj) in self.points.iter().zip(&self.v) {
+                    let ahead = law.reference(ReferenceSignal::Position {
+                        ahead_samples: h as usize,
+                    });
+                    term = term + (ahead - setpoint.clone()) * vj;
+                }
+            }
+            SetpointHandling::Polynomial(degree) => {
+                let te = self.te_s;
+                let signals = [
+                    (ReferenceSignal::Velocity, te),
+                    (ReferenceSignal::Acceleration, te * te / 2.0),
+                    (ReferenceSignal::Jerk, te * te * te / 6.0),
+                ];
+                for (m, (signal, scale)) in
+                    signals.iter().enumerate().take(usize::from(degree).min(3))
+                {
+                    term = term + law.reference(*signal) * (self.km[m] * scale);
+                }
+            }
+        }
+        term
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::control::law::ControlLaw;
+    use crate::engine::model::trajectory::SampledReference;
     use approx::assert_relative_eq;
 
     const TE: f64 = 5e-4;
@@ -485,17 +487,45 @@ mod tests {
         }
     }
 
+    /// One PFC loop on `design` as a law: set-point `c(n)` read as the reference position,
+    /// process output the measurement, current limit `limit`.
+    fn single_loop(design: &PfcDesign, future: Future, limit: f64) -> ControlLaw {
+        let mut law = LawBuilder::new(design.te_s);
+        let c = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
+        let u = design.equations(
+            &mut law,
+            "PFC",
+            &c,
+            future,
+            &Expr::measured(),
+            0.0,
+            Output::Current,
+        );
+        law.finish(&u, limit)
+    }
+
+    /// A constant set-point `value` over `samples` samples.
+    fn constant_reference(value: f64, samples: usize) -> SampledReference {
+        SampledReference {
+            position_m: vec![value; samples],
+            velocity_m_per_s: vec![0.0; samples],
+            acceleration_m_per_s2: vec![0.0; samples],
+            jerk_m_per_s3: vec![0.0; samples],
+        }
+    }
+
     /// Closed loop on a process equal to the model, set-point step to 1; output per sample.
     fn step_response(model: &LinearModel, tuning: &PfcTuning, samples: usize) -> Vec<f64> {
         let design = PfcDesign::new(model, tuning, TE, "t").expect("design");
         let (f, g, c) = (design.f, design.g, design.c);
-        let mut pfc = Pfc::new(design);
+        let law = single_loop(&design, Future::Constant, f64::INFINITY);
+        let reference = constant_reference(1.0, samples + 1);
+        let mut state = law.rest_state(0.0);
         let mut process = SVector::<f64, MAX_ORDER>::zeros();
         let mut out = Vec::with_capacity(samples);
-        for _ in 0..samples {
+        for n in 0..samples {
             let y = c.dot(&process);
-            let u = pfc.control(1.0, Future::Constant, y);
-            pfc.update(u, 1.0, y, false);
+            let u = law.step(&mut state, y, &reference, n);
             process = f * process + g * u;
             out.push(c.dot(&process));
         }
@@ -578,24 +608,33 @@ mod tests {
             ..PfcTuning::default()
         };
         let design = PfcDesign::new(&model, &t, TE, "t").expect("design");
-        let mut pfc = Pfc::new(design.clone());
-        pfc.state = SVector::<f64, 2>::new(0.12, 0.7);
+        let law = single_loop(&design, Future::Planner, f64::INFINITY);
+        let model_state = SVector::<f64, 2>::new(0.12, 0.7);
         let y_process = 0.118;
         let setpoints: Vec<f64> = (0..100)
             .map(|i| 0.1 + 0.002 * f64::from(i) + 1e-5 * f64::from(i * i))
             .collect();
-        let u = pfc.control(setpoints[0], Future::Samples(&setpoints), y_process);
+        // The law's output equation u = C·xc + D·[y; w] at the model state [0.12, 0.7].
+        let reference = SampledReference {
+            position_m: setpoints.clone(),
+            ..constant_reference(0.0, setpoints.len())
+        };
+        let inputs: Vec<f64> = std::iter::once(y_process)
+            .chain(law.references.iter().map(|r| r.sample(&reference, 0)))
+            .collect();
+        let u = (&law.c * DVector::from_column_slice(model_state.as_slice()))[0]
+            + (&law.d * DVector::from_vec(inputs))[0];
 
         // Independently: predict free and forced responses by simulation and solve the LS problem.
         let f = design.f;
         let g = design.g;
         let c = design.c;
-        let y_model = c.dot(&pfc.state);
+        let y_model = c.dot(&model_state);
         let points = [17_usize, 25, 50, 70];
         let mut rows = DMatrix::<f64>::zeros(points.len(), 2);
         let mut rhs = DVector::<f64>::zeros(points.len());
         for (j, &h) in points.iter().enumerate() {
-            let mut free = pfc.state;
+            let mut free = model_state;
             let mut forced = [SVector::<f64, 2>::zeros(); 2];
             for i in 0..h {
                 free = f * free;
@@ -622,29 +661,25 @@ mod tests {
         let (c0, v, a, j) = (0.3, 1.2, -3.0, 40.0);
         let at = |t: f64| c0 + v * t + a * t * t / 2.0 + j * t * t * t / 6.0;
         let samples: Vec<f64> = (0..=100).map(|i| at(f64::from(i) * TE)).collect();
-        let exact =
-            Pfc::new(PfcDesign::new(&model, &PfcTuning::default(), TE, "t").expect("design"));
-        let poly_tuning = PfcTuning {
-            setpoint: SetpointHandling::Polynomial(3),
-            ..PfcTuning::default()
+        let reference = SampledReference {
+            position_m: samples,
+            velocity_m_per_s: vec![v],
+            acceleration_m_per_s2: vec![a],
+            jerk_m_per_s3: vec![j],
         };
-        let poly = Pfc::new(PfcDesign::new(&model, &poly_tuning, TE, "t").expect("design"));
-        let u_exact = exact.control(c0, Future::Samples(&samples), 0.29);
-        let u_poly = poly.control(c0, Future::Derivatives([v, a, j]), 0.29);
+        let first_current = |setpoint: SetpointHandling| {
+            let tuning = PfcTuning {
+                setpoint,
+                ..PfcTuning::default()
+            };
+            let design = PfcDesign::new(&model, &tuning, TE, "t").expect("design");
+            let law = single_loop(&design, Future::Planner, f64::INFINITY);
+            law.step(&mut law.rest_state(0.29), 0.29, &reference, 0)
+        };
+        let u_exact = first_current(SetpointHandling::Exact);
+        let u_poly = first_current(SetpointHandling::Polynomial(3));
         assert_relative_eq!(u_exact, u_poly, max_relative = 1e-9);
-        let u_linear = Pfc::new(
-            PfcDesign::new(
-                &model,
-                &PfcTuning {
-                    setpoint: SetpointHandling::Polynomial(1),
-                    ..PfcTuning::default()
-                },
-                TE,
-                "t",
-            )
-            .expect("design"),
-        )
-        .control(c0, Future::Derivatives([v, a, j]), 0.29);
+        let u_linear = first_current(SetpointHandling::Polynomial(1));
         assert!(
             (u_linear - u_exact).abs() > 1e-6,
             "a degree-1 approximation differs"
@@ -667,16 +702,15 @@ mod tests {
     fn model_is_fed_the_applied_input() {
         let model = LinearModel::rigid_speed(50.0, 50.0, 20.0);
         let design = PfcDesign::new(&model, &PfcTuning::default(), TE, "t").expect("design");
-        let (f, g) = (design.f, design.g);
-        let mut pfc = Pfc::new(design);
-        let u = pfc.control(10.0, Future::Constant, 0.0);
-        let applied = u.clamp(-1.0, 1.0);
-        pfc.update(applied, 10.0, 0.0, true);
-        assert_relative_eq!(
-            pfc.model_output(),
-            (f * SVector::zeros() + g * applied)[0],
-            epsilon = 1e-15
-        );
+        let g = design.g;
+        let unlimited = single_loop(&design, Future::Constant, f64::INFINITY);
+        let reference = constant_reference(10.0, 2);
+        let u = unlimited.step(&mut unlimited.rest_state(0.0), 0.0, &reference, 0);
         assert!(u > 1.0, "the step asks for more than the limit");
+        let limited = single_loop(&design, Future::Constant, 1.0);
+        let mut state = limited.rest_state(0.0);
+        let applied = limited.step(&mut state, 0.0, &reference, 0);
+        assert_relative_eq!(applied, 1.0);
+        assert_relative_eq!(state.states()[0], g[0] * applied, epsilon = 1e-15);
     }
 }

@@ -11,11 +11,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::industrial::{IndustrialTuning, SpeedPi};
-use super::pfc::{Future, LinearModel, Pfc, PfcDesign, PfcTuning, SetpointHandling};
+use super::industrial::{IndustrialTuning, speed_pi};
+use super::law::{ControlLaw, Expr, LawBuilder, ReferenceSignal};
+use super::pfc::{Future, LinearModel, Output, PfcDesign, PfcTuning};
 use crate::engine::error::{ScenarioError, check_range};
 use crate::engine::model::plant::PlantConfig;
-use crate::engine::model::trajectory::SampledReference;
 
 /// Which controller drives the axis.
 #[derive(
@@ -207,59 +207,8 @@ impl TuningConfig {
     }
 }
 
-/// What a controller reads at sample `n`.
-#[derive(Clone, Copy, Debug)]
-pub struct Inputs<'a> {
-    /// The planner's reference, sampled.
-    pub reference: &'a SampledReference,
-    /// The sample number.
-    pub n: usize,
-    /// Measured motor position [m].
-    pub position_m: f64,
-    /// Motor speed derived from the measured position [m/s].
-    pub velocity_m_per_s: f64,
-}
-
-impl Inputs<'_> {
-    fn future(&self, handling: SetpointHandling) -> Future<'_> {
-        let r = self.reference;
-        match handling {
-            SetpointHandling::Exact => Future::Samples(r.position_m.get(self.n..).unwrap_or(&[])),
-            SetpointHandling::Polynomial(_) => Future::Derivatives([
-                r.velocity_m_per_s.get(self.n).copied().unwrap_or(0.0),
-                r.acceleration_m_per_s2.get(self.n).copied().unwrap_or(0.0),
-                r.jerk_m_per_s3.get(self.n).copied().unwrap_or(0.0),
-            ]),
-        }
-    }
-
-    fn position_ref(&self) -> f64 {
-        self.reference
-            .position_m
-            .get(self.n)
-            .copied()
-            .unwrap_or(0.0)
-    }
-
-    fn velocity_ref(&self) -> f64 {
-        self.reference
-            .velocity_m_per_s
-            .get(self.n)
-            .copied()
-            .unwrap_or(0.0)
-    }
-
-    fn acceleration_ref(&self) -> f64 {
-        self.reference
-            .acceleration_m_per_s2
-            .get(self.n)
-            .copied()
-            .unwrap_or(0.0)
-    }
-}
-
 /// The PFC designs a strategy uses, for display (gains, alpha, points).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Designs {
     /// The loop that outputs the current (global PFC or speed PFC), if it is a PFC.
     pub inner: Option<PfcDesign>,
@@ -267,57 +216,21 @@ pub struct Designs {
     pub outer: Option<PfcDesign>,
 }
 
-/// A running controller of one strategy.
-#[derive(Clone, Debug)]
-#[expect(
-    clippy::large_enum_variant,
-    reason = "one controller per run, stepped in the hot loop: no box"
-)]
-pub enum Controller {
-    /// See [`Strategy::Industrial`].
-    Industrial {
-        /// Tuning.
-        tuning: IndustrialTuning,
-        /// The speed loop.
-        pi: SpeedPi,
-        /// Rigid model used by the feed-forward.
-        model: ModelConfig,
-        /// Force constant [N/A].
-        kf: f64,
-        /// Current limit [A].
-        limit: f64,
-    },
-    /// See [`Strategy::Pfc`].
-    Pfc {
-        /// The loop.
-        pfc: Pfc,
-        /// Current limit [A].
-        limit: f64,
-    },
-    /// See [`Strategy::CompositePfc`].
-    Composite {
-        /// Position gain [1/s].
-        kp: f64,
-        /// Speed feed-forward on.
-        velocity_feedforward: bool,
-        /// The speed PFC.
-        speed: Pfc,
-        /// Current limit [A].
-        limit: f64,
-    },
-    /// See [`Strategy::CascadedPfc`].
-    Cascaded {
-        /// Position PFC, output a speed reference.
-        position: Pfc,
-        /// Speed PFC, output a current.
-        speed: Pfc,
-        /// Current limit [A].
-        limit: f64,
-    },
+/// A strategy's controller: its control law (the one definition of its equations, stepped by
+/// the simulation and read by the stability view) and the PFC designs it was built from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Its law.
+    pub law: ControlLaw,
+    /// Its PFC designs, for display.
+    pub designs: Designs,
 }
 
 impl Controller {
-    /// Builds the controller of `strategy` at rest at `start_m`.
+    /// Builds the controller of `strategy` at rest at `start_m`: the PFC designs from their
+    /// tunings and the rigid model, then the strategy's equations.
     ///
     /// # Errors
     /// A PFC whose tuning cannot be designed, naming the tuning field.
@@ -330,20 +243,31 @@ impl Controller {
         start_m: f64,
     ) -> Result<Self, ScenarioError> {
         let kf = plant.force_constant_n_per_a;
-        let limit = plant.current_limit_a;
         let (m, fv) = (model.mass_kg, model.viscous_friction_n_s_per_m);
-        Ok(match strategy {
-            Strategy::Industrial => Self::Industrial {
-                tuning: tuning.industrial.clone(),
-                pi: SpeedPi::new(
-                    tuning.industrial.kv_a_per_m_per_s,
-                    tuning.industrial.integral_time_s,
-                    te_s,
-                ),
-                model: model.clone(),
-                kf,
-                limit,
-            },
+        let mut law = LawBuilder::new(te_s);
+        let y = Expr::measured();
+        let (current, designs) = match strategy {
+            Strategy::Industrial => {
+                let t = &tuning.industrial;
+                let speed = law.speed_estimate();
+                let x_ref = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
+                let mut v_ref = (x_ref - y) * t.kp_per_s;
+                if t.velocity_feedforward {
+                    v_ref = v_ref + law.reference(ReferenceSignal::Velocity);
+                }
+                let mut u = speed_pi(
+                    &mut law,
+                    &(v_ref - speed),
+                    t.kv_a_per_m_per_s,
+                    t.integral_time_s,
+                );
+                if t.acceleration_feedforward {
+                    let a_ref = law.reference(ReferenceSignal::Acceleration);
+                    let v_traj = law.reference(ReferenceSignal::Velocity);
+                    u = u + a_ref * (m / kf) + v_traj * (fv / kf);
+                }
+                (u, Designs::default())
+            }
             Strategy::Pfc => {
                 let design = PfcDesign::new(
                     &LinearModel::rigid_position(m, fv, kf),
@@ -351,9 +275,23 @@ impl Controller {
                     te_s,
                     "tuning.pfc",
                 )?;
-                let mut pfc = Pfc::new(design);
-                pfc.set_model_output(start_m);
-                Self::Pfc { pfc, limit }
+                let c_now = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
+                let u = design.equations(
+                    &mut law,
+                    "PFC",
+                    &c_now,
+                    Future::Planner,
+                    &y,
+                    start_m,
+                    Output::Current,
+                );
+                (
+                    u,
+                    Designs {
+                        inner: Some(design),
+                        outer: None,
+                    },
+                )
             }
             Strategy::CompositePfc => {
                 let t = &tuning.composite;
@@ -363,16 +301,32 @@ impl Controller {
                     te_s,
                     "tuning.composite.speed",
                 )?;
-                Self::Composite {
-                    kp: t.kp_per_s,
-                    velocity_feedforward: t.velocity_feedforward,
-                    speed: Pfc::new(design),
-                    limit,
+                let speed = law.speed_estimate();
+                let x_ref = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
+                let mut v_ref = (x_ref - y) * t.kp_per_s;
+                if t.velocity_feedforward {
+                    v_ref = v_ref + law.reference(ReferenceSignal::Velocity);
                 }
+                let u = design.equations(
+                    &mut law,
+                    "speed PFC",
+                    &v_ref,
+                    Future::Constant,
+                    &speed,
+                    0.0,
+                    Output::Current,
+                );
+                (
+                    u,
+                    Designs {
+                        inner: Some(design),
+                        outer: None,
+                    },
+                )
             }
             Strategy::CascadedPfc => {
                 let t = &tuning.cascaded;
-                let speed = PfcDesign::new(
+                let speed_design = PfcDesign::new(
                     &LinearModel::rigid_speed(m, fv, kf),
                     &t.speed,
                     te_s,
@@ -380,139 +334,57 @@ impl Controller {
                 )?;
                 let tau = match t.speed_loop_time_constant {
                     SpeedLoopTimeConstant::FromDesign => {
-                        speed.first_order_closed_loop_time_constant_s()
+                        speed_design.first_order_closed_loop_time_constant_s()
                     }
                     SpeedLoopTimeConstant::ClrtOverThree => t.speed.clrt_s / 3.0,
                 };
-                let position = PfcDesign::new(
+                let position_design = PfcDesign::new(
                     &LinearModel::speed_loop_position(tau),
                     &t.position,
                     te_s,
                     "tuning.cascaded.position",
                 )?;
-                let mut position = Pfc::new(position);
-                position.set_model_output(start_m);
-                Self::Cascaded {
-                    position,
-                    speed: Pfc::new(speed),
-                    limit,
-                }
+                let speed = law.speed_estimate();
+                let c_now = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
+                // The speed reference is the position loop's own output: its model sees it
+                // unchanged; its integral (if any) holds while the inner loop is clipped.
+                let v_ref = position_design.equations(
+                    &mut law,
+                    "position PFC",
+                    &c_now,
+                    Future::Planner,
+                    &y,
+                    start_m,
+                    Output::Setpoint,
+                );
+                let u = speed_design.equations(
+                    &mut law,
+                    "speed PFC",
+                    &v_ref,
+                    Future::Constant,
+                    &speed,
+                    0.0,
+                    Output::Current,
+                );
+                (
+                    u,
+                    Designs {
+                        inner: Some(speed_design),
+                        outer: Some(position_design),
+                    },
+                )
             }
+        };
+        Ok(Self {
+            strategy,
+            law: law.finish(&current, plant.current_limit_a),
+            designs,
         })
-    }
-
-    /// The strategy this controller runs.
-    #[must_use]
-    pub fn strategy(&self) -> Strategy {
-        match self {
-            Self::Industrial { .. } => Strategy::Industrial,
-            Self::Pfc { .. } => Strategy::Pfc,
-            Self::Composite { .. } => Strategy::CompositePfc,
-            Self::Cascaded { .. } => Strategy::CascadedPfc,
-        }
-    }
-
-    /// The PFC designs of this controller.
-    #[must_use]
-    pub fn designs(&self) -> Designs {
-        match self {
-            Self::Industrial { .. } => Designs {
-                inner: None,
-                outer: None,
-            },
-            Self::Pfc { pfc, .. } => Designs {
-                inner: Some(pfc.design().clone()),
-                outer: None,
-            },
-            Self::Composite { speed, .. } => Designs {
-                inner: Some(speed.design().clone()),
-                outer: None,
-            },
-            Self::Cascaded {
-                position, speed, ..
-            } => Designs {
-                inner: Some(speed.design().clone()),
-                outer: Some(position.design().clone()),
-            },
-        }
     }
 
     /// How many samples of future set-points the controller reads.
     #[must_use]
     pub fn horizon(&self) -> usize {
-        match self {
-            Self::Industrial { .. } | Self::Composite { .. } => 0,
-            Self::Pfc { pfc, .. } => pfc.design().horizon(),
-            Self::Cascaded { position, .. } => position.design().horizon(),
-        }
-    }
-
-    /// The applied (clipped) current for sample `inputs.n` [A]; updates the controller's state.
-    pub fn step(&mut self, inputs: &Inputs<'_>) -> f64 {
-        let x = inputs.position_m;
-        let v = inputs.velocity_m_per_s;
-        let x_ref = inputs.position_ref();
-        match self {
-            Self::Industrial {
-                tuning,
-                pi,
-                model,
-                kf,
-                limit,
-            } => {
-                let ff_v = if tuning.velocity_feedforward {
-                    inputs.velocity_ref()
-                } else {
-                    0.0
-                };
-                let v_ref = tuning.kp_per_s * (x_ref - x) + ff_v;
-                let ff_i = if tuning.acceleration_feedforward {
-                    (model.mass_kg * inputs.acceleration_ref()
-                        + model.viscous_friction_n_s_per_m * inputs.velocity_ref())
-                        / *kf
-                } else {
-                    0.0
-                };
-                pi.step(v_ref - v, ff_i, *limit)
-            }
-            Self::Pfc { pfc, limit } => {
-                let u = pfc.control(x_ref, inputs.future(pfc.design().setpoint), x);
-                let applied = u.clamp(-*limit, *limit);
-                pfc.update(applied, x_ref, x, applied != u);
-                applied
-            }
-            Self::Composite {
-                kp,
-                velocity_feedforward,
-                speed,
-                limit,
-            } => {
-                let ff_v = if *velocity_feedforward {
-                    inputs.velocity_ref()
-                } else {
-                    0.0
-                };
-                let v_ref = *kp * (x_ref - x) + ff_v;
-                let u = speed.control(v_ref, Future::Constant, v);
-                let applied = u.clamp(-*limit, *limit);
-                speed.update(applied, v_ref, v, applied != u);
-                applied
-            }
-            Self::Cascaded {
-                position,
-                speed,
-                limit,
-            } => {
-                let v_ref = position.control(x_ref, inputs.future(position.design().setpoint), x);
-                let u = speed.control(v_ref, Future::Constant, v);
-                let applied = u.clamp(-*limit, *limit);
-                let clipped = applied != u;
-                speed.update(applied, v_ref, v, clipped);
-                // The speed reference is the position loop's applied output: its model sees it
-                // unchanged; its integral (if any) holds while the inner loop is clipped.
-                position.update(v_ref, x_ref, x, clipped);
-                applied
-            }
-        }
+        self.law.horizon()
     }
 }

@@ -140,7 +140,7 @@ impl DriveTable {
                 te,
                 s.trajectory.start_m,
             )?;
-            let designs = controller.designs();
+            let designs = &controller.designs;
             let mut p =
                 |loop_name: &'static str, name: &str, value: f64, unit: &str, meaning: &str| {
                     parameters.push(DriveParameter {

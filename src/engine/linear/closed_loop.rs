@@ -2,8 +2,9 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use super::controller::{LinearController, ReferenceSignal};
+use super::controller::LinearController;
 use super::system::DiscreteSystem;
+use crate::engine::control::law::ReferenceSignal;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::{CURRENT, Plant, PlantConfig, STATES, X1, X2};

@@ -2,9 +2,10 @@
 //! flexible axis, its frequency response, stability margins and closed-loop poles.
 //!
 //! Without constraints (no current limit, no dry friction, no encoder rounding) every strategy is
-//! a linear, time-invariant discrete controller. [`LinearController`] derives it from the PFC gains
-//! and the P/PI tuning, state for state as [`crate::engine::control::strategy::Controller`] runs it
-//! (the speed-from-position difference, the PFC models, the integrals):
+//! a linear, time-invariant discrete controller: the linear part of its control law
+//! ([`crate::engine::control::law::ControlLaw`], the one definition the simulation also steps).
+//! [`LinearController`] reads its matrices (the speed-from-position difference, the PFC models,
+//! the integrals):
 //! `xc(n+1) = Ac xc + Bc [y(n); w(n)]`, `u(n) = Cc xc + Dc [y(n); w(n)]`, with `y` the measured
 //! motor position, `w` the reference signals the controller reads ([`ReferenceSignal`]) and `u`
 //! the current. Its first input column is the feedback `K(z) = u/y`, the others the
@@ -27,9 +28,10 @@ mod controller;
 mod margins;
 mod system;
 
+pub use crate::engine::control::law::ReferenceSignal;
 pub use analysis::{LoopAnalysis, analyse, analyse_with};
 pub use closed_loop::{ClosedLoop, LinearRun, plant_model, plant_rest_state, simulate_linear};
-pub use controller::{LinearController, ReferenceSignal};
+pub use controller::{LinearController, per_setpoint};
 pub use margins::{BodePoint, FrequencyGrid, GainMargin, Margins, PhaseMargin, bode, loop_margins};
 pub use system::{DiscreteSystem, TransferFunction, unit_circle_point};
 
@@ -83,7 +85,7 @@ mod tests {
         let te = s.simulation.sample_time_s;
         let controller = Controller::new(Strategy::Pfc, &s.tuning, &s.model, &s.plant, te, 0.0)
             .expect("controller");
-        let d = controller.designs().inner.expect("design");
+        let d = controller.designs.inner.expect("design");
         let k = LinearController::new(&scenario, Strategy::Pfc).expect("controller");
         for f in TEST_FREQUENCIES_HZ {
             let z = unit_circle_point(f, te);

@@ -1,13 +1,13 @@
 //! One simulation of a discretised plant under a controller, deterministic.
 //!
-//! Each sample `n`: the encoder reads the motor, a speed is derived from the last two readings,
-//! the controller computes the current, the drive clips it, and the plant is integrated exactly
-//! over `Te` with that current held. A run that leaves its [`DivergenceBounds`] is stopped and
+//! Each sample `n`: the encoder reads the motor, the controller's law computes the current (its
+//! speed from the last two readings, its clip to the drive's limit and its anti-windup rules
+//! included), and the plant is integrated exactly over `Te` with that current held. A run that leaves its [`DivergenceBounds`] is stopped and
 //! reported as diverged, with its time; no NaN reaches a trace.
 
 use super::metrics::{Metrics, Scoring};
 use super::traces::Traces;
-use crate::engine::control::strategy::{Controller, Designs, Inputs, Strategy};
+use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::model::plant::{Plant, V1, V2, X1, X2};
 use crate::engine::model::trajectory::SampledReference;
 
@@ -41,7 +41,7 @@ pub struct DivergenceBounds {
 #[must_use]
 pub fn run(
     plant: &Plant,
-    mut controller: Controller,
+    controller: &Controller,
     reference: &SampledReference,
     samples: usize,
     start_m: f64,
@@ -49,11 +49,11 @@ pub fn run(
     bounds: DivergenceBounds,
 ) -> SimResult {
     let te = scoring.sample_time_s;
-    let strategy = controller.strategy();
+    let law = &controller.law;
     let mut traces = Traces::with_capacity(samples);
     let mut state = plant.rest_state(start_m);
+    let mut law_state = law.rest_state(plant.measure(&state));
     let target = scoring.target_m;
-    let mut previous = plant.measure(&state);
     let mut diverged_at_s = None;
     for n in 0..samples {
         let t = n as f64 * te;
@@ -65,19 +65,7 @@ pub fn run(
             diverged_at_s = Some(t);
             break;
         }
-        let measured = plant.measure(&state);
-        let velocity = if n == 0 {
-            0.0
-        } else {
-            (measured - previous) / te
-        };
-        previous = measured;
-        let current = controller.step(&Inputs {
-            reference,
-            n,
-            position_m: measured,
-            velocity_m_per_s: velocity,
-        });
+        let current = law.step(&mut law_state, plant.measure(&state), reference, n);
         traces.t_s.push(t);
         traces.ref_pos_m.push(reference.position_m[n]);
         traces.ref_vel_m_s.push(reference.velocity_m_per_s[n]);
@@ -90,10 +78,10 @@ pub fn run(
     }
     let metrics = Metrics::compute(&traces, scoring, diverged_at_s);
     SimResult {
-        strategy,
+        strategy: controller.strategy,
         traces,
         metrics,
-        designs: controller.designs(),
+        designs: controller.designs.clone(),
         target_m: target,
     }
 }

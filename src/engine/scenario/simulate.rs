@@ -103,7 +103,7 @@ pub fn simulate_strategy(
     };
     Ok(sim::run(
         &plant,
-        controller,
+        &controller,
         &reference,
         samples,
         trajectory.start_m(),
