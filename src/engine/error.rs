@@ -57,6 +57,31 @@ pub enum ScenarioError {
         /// The operating system's message.
         message: String,
     },
+    /// A run would take more samples than the entry point allows: its traces (or its time)
+    /// would not fit.
+    #[error(
+        "the run needs {samples} samples, more than the {limit} allowed here: a {move_s} s move \
+         (trajectory.stroke_m = {stroke_m} m at trajectory.max_velocity_m_per_s = \
+         {max_velocity_m_per_s} m/s) and simulation.settling_window_s = {settling_window_s} s, \
+         every simulation.sample_time_s = {sample_time_s} s; shorten the stroke or the settling \
+         window, or raise the speed limit or the sample time"
+    )]
+    RunTooLong {
+        /// Samples the run needs.
+        samples: usize,
+        /// Samples allowed.
+        limit: usize,
+        /// Duration of the planned move [s].
+        move_s: f64,
+        /// The stroke [m].
+        stroke_m: f64,
+        /// The speed limit [m/s].
+        max_velocity_m_per_s: f64,
+        /// The settling window [s].
+        settling_window_s: f64,
+        /// The sample time [s].
+        sample_time_s: f64,
+    },
 }
 
 /// Checks that `value` is finite and lies in `[min, max]`; `unit` and the bounds go into the message.

@@ -44,7 +44,8 @@ impl Rejection {
             ScenarioError::Override { path, .. } => path.clone(),
             ScenarioError::Parse { .. }
             | ScenarioError::Version { .. }
-            | ScenarioError::Io { .. } => String::new(),
+            | ScenarioError::Io { .. }
+            | ScenarioError::RunTooLong { .. } => String::new(),
         };
         Self {
             field,

@@ -20,7 +20,7 @@ use std::ops::{Add, Mul, Sub};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::engine::model::trajectory::SampledReference;
+use crate::engine::model::trajectory::Setpoints;
 
 /// One reference signal a controller reads at sample `n`, taken from the planner.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
@@ -39,24 +39,14 @@ pub enum ReferenceSignal {
 }
 
 impl ReferenceSignal {
-    /// The signal's value at sample `n` of `reference`, as the controllers read it (0 where the
-    /// planner has no sample, the last position beyond the end).
+    /// The signal's value at sample `n` of the planner's `setpoints`.
     #[must_use]
-    pub fn sample(self, reference: &SampledReference, n: usize) -> f64 {
+    pub fn sample<S: Setpoints + ?Sized>(self, setpoints: &S, n: usize) -> f64 {
         match self {
-            Self::Position { ahead_samples } => reference
-                .position_m
-                .get(n + ahead_samples)
-                .or(reference.position_m.last())
-                .copied()
-                .unwrap_or(0.0),
-            Self::Velocity => reference.velocity_m_per_s.get(n).copied().unwrap_or(0.0),
-            Self::Acceleration => reference
-                .acceleration_m_per_s2
-                .get(n)
-                .copied()
-                .unwrap_or(0.0),
-            Self::Jerk => reference.jerk_m_per_s3.get(n).copied().unwrap_or(0.0),
+            Self::Position { ahead_samples } => setpoints.position_m(n + ahead_samples),
+            Self::Velocity => setpoints.velocity_m_per_s(n),
+            Self::Acceleration => setpoints.acceleration_m_per_s2(n),
+            Self::Jerk => setpoints.jerk_m_per_s3(n),
         }
     }
 
@@ -407,11 +397,11 @@ impl ControlLaw {
 
     /// One sample: the applied (clipped) current for the measured position `measured_m` [m]
     /// and the planner's `reference` at sample `n` [A]; advances `state`.
-    pub fn step(
+    pub fn step<S: Setpoints + ?Sized>(
         &self,
         state: &mut LawState,
         measured_m: f64,
-        reference: &SampledReference,
+        reference: &S,
         n: usize,
     ) -> f64 {
         let k = &self.compiled;
@@ -450,6 +440,7 @@ impl ControlLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::model::trajectory::SampledReference;
 
     /// A law whose command is `10·(c(n) − y(n)) + I(n)`, clipped to ±1 A, with an integral
     /// `I(n+1) = I(n) + v(n)` of the planner's speed `v` under `rule`.

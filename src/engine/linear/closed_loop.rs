@@ -8,8 +8,9 @@ use crate::engine::control::law::ReferenceSignal;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::{CURRENT, Plant, PlantConfig, STATES, X1, X2};
-use crate::engine::model::trajectory::{SampledReference, Trajectory};
+use crate::engine::model::trajectory::SampledReference;
 use crate::engine::scenario::CheckedScenario;
+use crate::engine::scenario::simulate::MAX_TRACED_SAMPLES;
 
 /// The flexible two-mass axis without dry friction, discretised by zero-order hold: input the
 /// commanded current [A], output the motor position `x1` [m]; states `[x1, v1, x2, v2]`, and the
@@ -152,7 +153,7 @@ impl ClosedLoop {
 /// over the same samples as [`crate::engine::scenario::simulate_strategy`].
 ///
 /// # Errors
-/// A PFC tuning that cannot be designed, naming its field.
+/// A PFC tuning that cannot be designed, naming its field; a run too long to keep.
 pub fn simulate_linear(
     scenario: &CheckedScenario,
     strategy: Strategy,
@@ -162,9 +163,8 @@ pub fn simulate_linear(
     let controller = LinearController::new(scenario, strategy)?;
     let plant = plant_model(&s.plant, te);
     let closed = ClosedLoop::new(&plant, &controller);
-    let trajectory = Trajectory::new(&s.trajectory);
-    let samples =
-        ((trajectory.duration_s() + s.simulation.settling_window_s) / te).ceil() as usize + 1;
+    let trajectory = scenario.trajectory();
+    let samples = scenario.run_length(&trajectory, MAX_TRACED_SAMPLES)?;
     let horizon = controller
         .references
         .iter()

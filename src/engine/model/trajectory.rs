@@ -387,6 +387,80 @@ pub struct SampledReference {
     pub jerk_m_per_s3: Vec<f64>,
 }
 
+/// The planner's set-point by sample index `n` (time `n·Te`), as the controllers read it: from
+/// a [`SampledReference`] kept in memory, or computed on demand ([`OnDemand`]) for runs too long
+/// to keep.
+pub trait Setpoints {
+    /// Position at sample `n` [m].
+    fn position_m(&self, n: usize) -> f64;
+    /// Speed at sample `n` [m/s].
+    fn velocity_m_per_s(&self, n: usize) -> f64;
+    /// Acceleration at sample `n` [m/s²].
+    fn acceleration_m_per_s2(&self, n: usize) -> f64;
+    /// Jerk at sample `n` [m/s³].
+    fn jerk_m_per_s3(&self, n: usize) -> f64;
+}
+
+impl Setpoints for SampledReference {
+    /// Held at its last value beyond the samples (0 when there are none).
+    fn position_m(&self, n: usize) -> f64 {
+        self.position_m
+            .get(n)
+            .or(self.position_m.last())
+            .copied()
+            .unwrap_or(0.0)
+    }
+
+    /// 0 beyond the samples.
+    fn velocity_m_per_s(&self, n: usize) -> f64 {
+        self.velocity_m_per_s.get(n).copied().unwrap_or(0.0)
+    }
+
+    /// 0 beyond the samples.
+    fn acceleration_m_per_s2(&self, n: usize) -> f64 {
+        self.acceleration_m_per_s2.get(n).copied().unwrap_or(0.0)
+    }
+
+    /// 0 beyond the samples.
+    fn jerk_m_per_s3(&self, n: usize) -> f64 {
+        self.jerk_m_per_s3.get(n).copied().unwrap_or(0.0)
+    }
+}
+
+/// A planned move sampled every `te_s` when asked, keeping nothing: the same values as
+/// [`Trajectory::sampled`] at every sample.
+#[derive(Clone, Copy, Debug)]
+pub struct OnDemand<'a> {
+    /// The move.
+    pub trajectory: &'a Trajectory,
+    /// The sample time `Te` [s].
+    pub te_s: f64,
+}
+
+impl OnDemand<'_> {
+    fn at(&self, n: usize) -> Setpoint {
+        self.trajectory.sample(n as f64 * self.te_s)
+    }
+}
+
+impl Setpoints for OnDemand<'_> {
+    fn position_m(&self, n: usize) -> f64 {
+        self.at(n).position_m
+    }
+
+    fn velocity_m_per_s(&self, n: usize) -> f64 {
+        self.at(n).velocity_m_per_s
+    }
+
+    fn acceleration_m_per_s2(&self, n: usize) -> f64 {
+        self.at(n).acceleration_m_per_s2
+    }
+
+    fn jerk_m_per_s3(&self, n: usize) -> f64 {
+        self.at(n).jerk_m_per_s3
+    }
+}
+
 impl Trajectory {
     /// Samples the move at `n·te_s` for `n` in `0..samples`.
     #[must_use]

@@ -39,35 +39,254 @@ pub struct Metrics {
     pub diverged_at_s: Option<f64>,
 }
 
-/// The metric keys that can be expected (the numeric ones of [`Metrics`]).
-pub const METRIC_KEYS: [&str; 11] = [
-    "trajectory_duration_s",
-    "cycle_time_s",
-    "motor_overshoot_m",
-    "static_error_m",
-    "max_tracking_error_m",
-    "load_overshoot_m",
-    "load_residual_vibration_m",
-    "load_settling_time_s",
-    "peak_current_a",
-    "rms_current_a",
-    "time_at_current_limit_s",
-];
-
-/// The value of a metric by key; `None` for an unknown key or a metric without a value
-/// (a cycle that never settled).
-#[must_use]
-pub fn metric(metrics: &Metrics, key: &str) -> Option<f64> {
-    serde_json::to_value(metrics).ok()?.get(key)?.as_f64()
+/// One score of [`Metrics`] that has a number, as files, tables and plots name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub enum Metric {
+    /// [`Metrics::trajectory_duration_s`].
+    TrajectoryDuration,
+    /// [`Metrics::cycle_time_s`].
+    CycleTime,
+    /// [`Metrics::motor_overshoot_m`].
+    MotorOvershoot,
+    /// [`Metrics::static_error_m`].
+    StaticError,
+    /// [`Metrics::max_tracking_error_m`].
+    MaxTrackingError,
+    /// [`Metrics::load_overshoot_m`].
+    LoadOvershoot,
+    /// [`Metrics::load_residual_vibration_m`].
+    LoadResidualVibration,
+    /// [`Metrics::load_settling_time_s`].
+    LoadSettlingTime,
+    /// [`Metrics::peak_current_a`].
+    PeakCurrent,
+    /// [`Metrics::rms_current_a`].
+    RmsCurrent,
+    /// [`Metrics::time_at_current_limit_s`].
+    TimeAtCurrentLimit,
 }
 
-/// The first time from which `signal` stays within `tolerance` of `target`; `None` if the last
-/// sample is outside.
-fn settling_time(t: &[f64], signal: &[f64], target: f64, tolerance: f64) -> Option<f64> {
-    match signal.iter().rposition(|x| (x - target).abs() > tolerance) {
-        None => t.first().copied(),
-        Some(last_out) => t.get(last_out + 1).copied(),
+/// The unit a metric is shown in (its value is SI inside).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum ShownUnit {
+    /// Seconds, from seconds.
+    Seconds,
+    /// Millimetres, from metres.
+    Millimetres,
+    /// Amperes, from amperes.
+    Amperes,
+}
+
+impl ShownUnit {
+    /// The symbol, e.g. `mm`.
+    #[must_use]
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::Seconds => "s",
+            Self::Millimetres => "mm",
+            Self::Amperes => "A",
+        }
     }
+
+    /// Shown value per SI value.
+    #[must_use]
+    pub fn per_si(self) -> f64 {
+        match self {
+            Self::Seconds | Self::Amperes => 1.0,
+            Self::Millimetres => 1e3,
+        }
+    }
+}
+
+/// What a metric is and how it is shown: the one description every table, file and plot uses.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Descriptor {
+    /// The metric.
+    pub metric: Metric,
+    /// Its key in JSON, CSV and scenario files, with its SI unit, e.g. `cycle_time_s`.
+    pub key: &'static str,
+    /// Its name for people, e.g. `cycle time`.
+    pub label: &'static str,
+    /// The unit it is shown in.
+    pub unit: ShownUnit,
+    /// Decimals shown in that unit.
+    pub decimals: usize,
+    /// What is shown when it has no value (a move that never settled).
+    pub missing: &'static str,
+    /// What it measures, in one line.
+    pub doc: &'static str,
+}
+
+impl Descriptor {
+    /// The value shown with its unit, e.g. `0.100 mm`, or the missing text.
+    #[must_use]
+    pub fn format(&self, value_si: Option<f64>) -> String {
+        value_si.map_or_else(
+            || self.missing.to_owned(),
+            |v| format!("{} {}", self.format_number(v), self.unit.symbol()),
+        )
+    }
+
+    /// The value in the shown unit without the unit, e.g. `0.100`.
+    #[must_use]
+    pub fn format_number(&self, value_si: f64) -> String {
+        format!("{:.*}", self.decimals, value_si * self.unit.per_si())
+    }
+
+    /// The label with its unit, e.g. `motor overshoot [mm]`.
+    #[must_use]
+    pub fn heading(&self) -> String {
+        format!("{} [{}]", self.label, self.unit.symbol())
+    }
+}
+
+/// Every metric that has a number, in the order of [`Metrics`].
+pub const METRICS: [Descriptor; 11] = [
+    Descriptor {
+        metric: Metric::TrajectoryDuration,
+        key: "trajectory_duration_s",
+        label: "trajectory duration",
+        unit: ShownUnit::Seconds,
+        decimals: 4,
+        missing: "-",
+        doc: "duration of the planned move",
+    },
+    Descriptor {
+        metric: Metric::CycleTime,
+        key: "cycle_time_s",
+        label: "cycle time",
+        unit: ShownUnit::Seconds,
+        decimals: 4,
+        missing: "not settled",
+        doc: "until the motor enters the tolerance band around the target for good",
+    },
+    Descriptor {
+        metric: Metric::MotorOvershoot,
+        key: "motor_overshoot_m",
+        label: "motor overshoot",
+        unit: ShownUnit::Millimetres,
+        decimals: 3,
+        missing: "-",
+        doc: "largest motor excursion beyond the target, along the move",
+    },
+    Descriptor {
+        metric: Metric::StaticError,
+        key: "static_error_m",
+        label: "static error",
+        unit: ShownUnit::Millimetres,
+        decimals: 4,
+        missing: "-",
+        doc: "target minus final motor position, along the move (positive: stopped short)",
+    },
+    Descriptor {
+        metric: Metric::MaxTrackingError,
+        key: "max_tracking_error_m",
+        label: "largest tracking error",
+        unit: ShownUnit::Millimetres,
+        decimals: 3,
+        missing: "-",
+        doc: "largest |reference − motor position|",
+    },
+    Descriptor {
+        metric: Metric::LoadOvershoot,
+        key: "load_overshoot_m",
+        label: "load overshoot",
+        unit: ShownUnit::Millimetres,
+        decimals: 3,
+        missing: "-",
+        doc: "largest load excursion beyond the target, along the move",
+    },
+    Descriptor {
+        metric: Metric::LoadResidualVibration,
+        key: "load_residual_vibration_m",
+        label: "load residual vibration",
+        unit: ShownUnit::Millimetres,
+        decimals: 3,
+        missing: "-",
+        doc: "largest |x2 − x1| after the planned move has ended",
+    },
+    Descriptor {
+        metric: Metric::LoadSettlingTime,
+        key: "load_settling_time_s",
+        label: "load settling time",
+        unit: ShownUnit::Seconds,
+        decimals: 4,
+        missing: "not settled",
+        doc: "until the load enters the tolerance band around the target for good",
+    },
+    Descriptor {
+        metric: Metric::PeakCurrent,
+        key: "peak_current_a",
+        label: "peak current",
+        unit: ShownUnit::Amperes,
+        decimals: 1,
+        missing: "-",
+        doc: "largest |current|",
+    },
+    Descriptor {
+        metric: Metric::RmsCurrent,
+        key: "rms_current_a",
+        label: "RMS current",
+        unit: ShownUnit::Amperes,
+        decimals: 2,
+        missing: "-",
+        doc: "root mean square of the current over the run",
+    },
+    Descriptor {
+        metric: Metric::TimeAtCurrentLimit,
+        key: "time_at_current_limit_s",
+        label: "time at current limit",
+        unit: ShownUnit::Seconds,
+        decimals: 4,
+        missing: "-",
+        doc: "time spent with the current clipped at the drive's limit",
+    },
+];
+
+impl Metric {
+    /// Its description.
+    #[must_use]
+    pub fn descriptor(self) -> &'static Descriptor {
+        // The table lists every metric once, in declaration order.
+        &METRICS[self as usize]
+    }
+
+    /// The metric whose key is `key`, e.g. `cycle_time_s`.
+    #[must_use]
+    pub fn from_key(key: &str) -> Option<Self> {
+        METRICS.iter().find(|d| d.key == key).map(|d| d.metric)
+    }
+
+    /// Its value in `metrics` [SI]; `None` when it has none (a move that never settled).
+    #[must_use]
+    pub fn value(self, metrics: &Metrics) -> Option<f64> {
+        let m = metrics;
+        match self {
+            Self::TrajectoryDuration => Some(m.trajectory_duration_s),
+            Self::CycleTime => m.cycle_time_s,
+            Self::MotorOvershoot => Some(m.motor_overshoot_m),
+            Self::StaticError => Some(m.static_error_m),
+            Self::MaxTrackingError => Some(m.max_tracking_error_m),
+            Self::LoadOvershoot => Some(m.load_overshoot_m),
+            Self::LoadResidualVibration => Some(m.load_residual_vibration_m),
+            Self::LoadSettlingTime => m.load_settling_time_s,
+            Self::PeakCurrent => Some(m.peak_current_a),
+            Self::RmsCurrent => Some(m.rms_current_a),
+            Self::TimeAtCurrentLimit => Some(m.time_at_current_limit_s),
+        }
+    }
+
+    /// Its value in `metrics`, shown with its unit.
+    #[must_use]
+    pub fn format(self, metrics: &Metrics) -> String {
+        self.descriptor().format(self.value(metrics))
+    }
+}
+
+/// The keys of every metric with a number, e.g. for a CSV header.
+#[must_use]
+pub fn metric_keys() -> Vec<&'static str> {
+    METRICS.iter().map(|d| d.key).collect()
 }
 
 /// What the scores are measured against: the move's target and direction, the tolerance band,
@@ -90,65 +309,115 @@ pub struct Scoring {
     pub sample_time_s: f64,
 }
 
+/// The metrics of a run accumulated sample by sample, so that a run can be scored without
+/// keeping its traces; [`Metrics::compute`] feeds it a whole trace.
+#[derive(Clone, Debug)]
+pub struct Scorer {
+    scoring: Scoring,
+    samples: usize,
+    motor_overshoot_m: f64,
+    load_overshoot_m: f64,
+    max_tracking_error_m: f64,
+    load_residual_vibration_m: f64,
+    peak_current_a: f64,
+    sum_current_squared: f64,
+    at_limit: usize,
+    last_motor_m: Option<f64>,
+    /// Start of the motor's last stretch inside the band (`None` while outside) [s].
+    motor_inside_since_s: Option<f64>,
+    /// The same for the load [s].
+    load_inside_since_s: Option<f64>,
+}
+
+impl Scorer {
+    /// Nothing scored yet.
+    #[must_use]
+    pub fn new(scoring: &Scoring) -> Self {
+        Self {
+            scoring: *scoring,
+            samples: 0,
+            motor_overshoot_m: 0.0,
+            load_overshoot_m: 0.0,
+            max_tracking_error_m: 0.0,
+            load_residual_vibration_m: 0.0,
+            peak_current_a: 0.0,
+            sum_current_squared: 0.0,
+            at_limit: 0,
+            last_motor_m: None,
+            motor_inside_since_s: None,
+            load_inside_since_s: None,
+        }
+    }
+
+    /// Scores one sample: time [s], reference, motor and load positions [m], current [A].
+    pub fn add(&mut self, t_s: f64, reference_m: f64, motor_m: f64, load_m: f64, current_a: f64) {
+        let s = &self.scoring;
+        let (target, dir, tol) = (s.target_m, s.direction, s.position_tolerance_m);
+        self.samples += 1;
+        self.motor_overshoot_m = self.motor_overshoot_m.max(dir * (motor_m - target));
+        self.load_overshoot_m = self.load_overshoot_m.max(dir * (load_m - target));
+        self.max_tracking_error_m = self.max_tracking_error_m.max((reference_m - motor_m).abs());
+        if t_s >= s.trajectory_duration_s {
+            self.load_residual_vibration_m =
+                self.load_residual_vibration_m.max((load_m - motor_m).abs());
+        }
+        self.peak_current_a = self.peak_current_a.max(current_a.abs());
+        self.sum_current_squared += current_a * current_a;
+        if current_a.abs() >= s.current_limit_a * (1.0 - 1e-12) {
+            self.at_limit += 1;
+        }
+        self.last_motor_m = Some(motor_m);
+        let inside_since = |since: Option<f64>, x: f64| {
+            if (x - target).abs() > tol {
+                None
+            } else {
+                since.or(Some(t_s))
+            }
+        };
+        self.motor_inside_since_s = inside_since(self.motor_inside_since_s, motor_m);
+        self.load_inside_since_s = inside_since(self.load_inside_since_s, load_m);
+    }
+
+    /// The metrics of the samples scored; `diverged_at_s` is when the run was stopped, if it was.
+    #[must_use]
+    pub fn finish(&self, diverged_at_s: Option<f64>) -> Metrics {
+        let s = &self.scoring;
+        let settled = |since: Option<f64>| since.filter(|_| diverged_at_s.is_none());
+        Metrics {
+            trajectory_duration_s: s.trajectory_duration_s,
+            cycle_time_s: settled(self.motor_inside_since_s),
+            motor_overshoot_m: self.motor_overshoot_m,
+            overshoot_within_spec: self.motor_overshoot_m <= s.overshoot_spec_m,
+            static_error_m: self
+                .last_motor_m
+                .map_or(0.0, |x| s.direction * (s.target_m - x)),
+            max_tracking_error_m: self.max_tracking_error_m,
+            load_overshoot_m: self.load_overshoot_m,
+            load_residual_vibration_m: self.load_residual_vibration_m,
+            load_settling_time_s: settled(self.load_inside_since_s),
+            peak_current_a: self.peak_current_a,
+            rms_current_a: (self.sum_current_squared / self.samples.max(1) as f64).sqrt(),
+            time_at_current_limit_s: self.at_limit as f64 * s.sample_time_s,
+            diverged_at_s,
+        }
+    }
+}
+
 impl Metrics {
     /// Scores `traces` against `scoring`; `diverged_at_s` is when the run was stopped, if it was.
     #[must_use]
     pub fn compute(traces: &Traces, scoring: &Scoring, diverged_at_s: Option<f64>) -> Self {
-        let target = scoring.target_m;
-        let dir = scoring.direction;
-        let tol = scoring.position_tolerance_m;
-        let trajectory_duration_s = scoring.trajectory_duration_s;
-        let beyond = |x: &[f64]| x.iter().map(|x| dir * (x - target)).fold(0.0_f64, f64::max);
-        let motor_overshoot_m = beyond(&traces.motor_pos_m);
-        let after_move = traces.t_s.partition_point(|&t| t < trajectory_duration_s);
-        let load_residual_vibration_m = traces.load_pos_m[after_move..]
-            .iter()
-            .zip(&traces.motor_pos_m[after_move..])
-            .map(|(x2, x1)| (x2 - x1).abs())
-            .fold(0.0, f64::max);
-        let max_tracking_error_m = traces
-            .ref_pos_m
-            .iter()
-            .zip(&traces.motor_pos_m)
-            .map(|(r, x)| (r - x).abs())
-            .fold(0.0, f64::max);
-        let limit = scoring.current_limit_a;
-        let at_limit = traces
-            .current_a
-            .iter()
-            .filter(|i| i.abs() >= limit * (1.0 - 1e-12))
-            .count();
-        let n = traces.current_a.len().max(1);
-        let sum_sq: f64 = traces.current_a.iter().map(|i| i * i).sum();
-        let (cycle_time_s, load_settling_time_s) = if diverged_at_s.is_some() {
-            (None, None)
-        } else {
-            (
-                settling_time(&traces.t_s, &traces.motor_pos_m, target, tol),
-                settling_time(&traces.t_s, &traces.load_pos_m, target, tol),
-            )
-        };
-        Self {
-            trajectory_duration_s,
-            cycle_time_s,
-            motor_overshoot_m,
-            overshoot_within_spec: motor_overshoot_m <= scoring.overshoot_spec_m,
-            static_error_m: traces
-                .motor_pos_m
-                .last()
-                .map_or(0.0, |x| dir * (target - x)),
-            max_tracking_error_m,
-            load_overshoot_m: beyond(&traces.load_pos_m),
-            load_residual_vibration_m,
-            load_settling_time_s,
-            peak_current_a: traces
-                .current_a
-                .iter()
-                .fold(0.0, |m: f64, i| m.max(i.abs())),
-            rms_current_a: (sum_sq / n as f64).sqrt(),
-            time_at_current_limit_s: at_limit as f64 * scoring.sample_time_s,
-            diverged_at_s,
+        let mut scorer = Scorer::new(scoring);
+        for n in 0..traces.len() {
+            scorer.add(
+                traces.t_s[n],
+                traces.ref_pos_m[n],
+                traces.motor_pos_m[n],
+                traces.load_pos_m[n],
+                traces.current_a[n],
+            );
         }
+        scorer.finish(diverged_at_s)
     }
 }
 
@@ -156,19 +425,106 @@ impl Metrics {
 mod tests {
     use super::*;
 
+    fn scoring() -> Scoring {
+        Scoring {
+            target_m: 1.0,
+            direction: 1.0,
+            trajectory_duration_s: 2.0,
+            position_tolerance_m: 0.05,
+            overshoot_spec_m: 0.1,
+            current_limit_a: 5.0,
+            sample_time_s: 1.0,
+        }
+    }
+
+    fn traces(motor: &[f64], load: &[f64], current: &[f64]) -> Traces {
+        let n = motor.len();
+        Traces {
+            t_s: (0..n).map(|i| i as f64).collect(),
+            ref_pos_m: vec![1.0; n],
+            ref_vel_m_s: vec![0.0; n],
+            motor_pos_m: motor.to_vec(),
+            motor_vel_m_s: vec![0.0; n],
+            load_pos_m: load.to_vec(),
+            load_vel_m_s: vec![0.0; n],
+            current_a: current.to_vec(),
+        }
+    }
+
     #[test]
-    fn settling_time_is_first_sample_inside_for_good() {
-        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
-        let x = [0.0, 0.9, 1.2, 0.99, 1.0];
-        assert_eq!(
-            settling_time(&t, &x, 1.0, 0.05),
-            Some(3.0),
-            "enters at 3 s and stays"
+    fn cycle_time_is_the_first_sample_inside_the_band_for_good() {
+        let t = traces(&[0.0, 0.9, 1.2, 0.99, 1.0], &[0.0; 5], &[0.0; 5]);
+        let m = Metrics::compute(&t, &scoring(), None);
+        assert_eq!(m.cycle_time_s, Some(3.0), "enters at 3 s and stays");
+        let t = traces(&[0.0, 0.0, 0.0, 0.0, 0.5], &[0.0; 5], &[0.0; 5]);
+        let m = Metrics::compute(&t, &scoring(), None);
+        assert_eq!(m.cycle_time_s, None, "never settles");
+        let t = traces(&[1.0, 1.0], &[0.0; 2], &[0.0; 2]);
+        let m = Metrics::compute(&t, &scoring(), Some(1.0));
+        assert_eq!(m.cycle_time_s, None, "a diverged run has no cycle time");
+    }
+
+    #[test]
+    fn scores_follow_their_definitions_on_a_constructed_run() {
+        let t = traces(
+            &[0.0, 0.5, 1.2, 1.05, 1.01],
+            &[0.0, 0.4, 1.3, 1.0, 0.98],
+            &[5.0, -3.0, 4.0, 0.0, 0.0],
         );
+        let m = Metrics::compute(&t, &scoring(), None);
+        assert!((m.motor_overshoot_m - 0.2).abs() < 1e-12, "1.2 − 1");
+        assert!(!m.overshoot_within_spec, "0.2 > 0.1");
+        assert!((m.load_overshoot_m - 0.3).abs() < 1e-12, "1.3 − 1");
+        assert!((m.static_error_m + 0.01).abs() < 1e-12, "ends 0.01 beyond");
+        assert!(
+            (m.max_tracking_error_m - 1.0).abs() < 1e-12,
+            "|1 − 0| at t = 0"
+        );
+        // After the move (t ≥ 2 s): |x2 − x1| = 0.1, 0.05, 0.03.
+        assert!(
+            (m.load_residual_vibration_m - 0.1).abs() < 1e-12,
+            "from t = 2 s"
+        );
+        assert!((m.peak_current_a - 5.0).abs() < 1e-12, "largest |i|");
+        assert!(
+            (m.rms_current_a - (50.0_f64 / 5.0).sqrt()).abs() < 1e-12,
+            "√(Σi²/n)"
+        );
+        assert!(
+            (m.time_at_current_limit_s - 1.0).abs() < 1e-12,
+            "one sample at 5 A"
+        );
+        assert_eq!(m.load_settling_time_s, Some(3.0), "load inside from 3 s");
+    }
+
+    #[test]
+    fn every_metric_has_one_descriptor_in_declaration_order() {
+        for (i, d) in METRICS.iter().enumerate() {
+            assert_eq!(d.metric as usize, i, "{} in order", d.key);
+            assert_eq!(Metric::from_key(d.key), Some(d.metric), "{} by key", d.key);
+            let si = d.key.rsplit('_').next().unwrap_or_default();
+            let expected = match d.unit {
+                ShownUnit::Seconds => "s",
+                ShownUnit::Millimetres => "m",
+                ShownUnit::Amperes => "a",
+            };
+            assert_eq!(si, expected, "{}: the key carries the SI unit", d.key);
+        }
+        let m = Metrics::compute(&traces(&[1.0], &[1.0], &[2.5]), &scoring(), None);
+        let json = serde_json::to_value(&m).expect("serialises");
+        for d in &METRICS {
+            assert_eq!(
+                json.get(d.key).and_then(serde_json::Value::as_f64),
+                d.metric.value(&m),
+                "{}: the descriptor reads the field of that name",
+                d.key
+            );
+        }
+        assert_eq!(Metric::PeakCurrent.format(&m), "2.5 A", "one decimal");
         assert_eq!(
-            settling_time(&t, &[0.0, 0.0, 0.0, 0.0, 0.5], 1.0, 0.05),
-            None,
-            "never settles"
+            Metric::MotorOvershoot.descriptor().format(Some(1e-4)),
+            "0.100 mm",
+            "mm, three decimals"
         );
     }
 }

@@ -1,15 +1,17 @@
-//! One simulation of a discretised plant under a controller, deterministic.
+//! One simulation of a discretised plant under a controller's law, deterministic.
 //!
 //! Each sample `n`: the encoder reads the motor, the controller's law computes the current (its
 //! speed from the last two readings, its clip to the drive's limit and its anti-windup rules
-//! included), and the plant is integrated exactly over `Te` with that current held. A run that leaves its [`DivergenceBounds`] is stopped and
-//! reported as diverged, with its time; no NaN reaches a trace.
+//! included), and the plant is integrated exactly over `Te` with that current held. The metrics
+//! are scored as the samples come ([`Scorer`]); a [`Recorder`] keeps the traces, or nothing for
+//! runs too long to keep. A run that leaves its [`DivergenceBounds`] is stopped and reported as
+//! diverged, with its time; no NaN reaches a trace.
 
-use super::metrics::{Metrics, Scoring};
+use super::metrics::{Metrics, Scorer, Scoring};
 use super::traces::Traces;
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::model::plant::{Plant, V1, V2, X1, X2};
-use crate::engine::model::trajectory::SampledReference;
+use crate::engine::model::trajectory::Setpoints;
 
 /// The outcome of one run.
 #[derive(Clone, Debug)]
@@ -35,22 +37,89 @@ pub struct DivergenceBounds {
     pub speed_m_per_s: f64,
 }
 
-/// Runs `controller` on `plant` from rest at `start_m` for `samples` samples, reading the
-/// planner's `reference` (which must hold `samples` plus the controller's horizon plus one
-/// samples), and scores the traces with `scoring`.
-#[must_use]
-pub fn run(
-    plant: &Plant,
-    controller: &Controller,
-    reference: &SampledReference,
-    samples: usize,
-    start_m: f64,
-    scoring: &Scoring,
-    bounds: DivergenceBounds,
-) -> SimResult {
+/// The signals of one sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// Time [s].
+    pub t_s: f64,
+    /// Reference position [m].
+    pub ref_pos_m: f64,
+    /// Reference speed [m/s].
+    pub ref_vel_m_s: f64,
+    /// Motor position `x1` [m].
+    pub motor_pos_m: f64,
+    /// Motor speed `v1` [m/s].
+    pub motor_vel_m_s: f64,
+    /// Load position `x2` [m].
+    pub load_pos_m: f64,
+    /// Load speed `v2` [m/s].
+    pub load_vel_m_s: f64,
+    /// Current applied from this sample to the next [A].
+    pub current_a: f64,
+}
+
+/// Where the samples of a run go.
+pub trait Recorder {
+    /// Keeps (or not) one sample.
+    fn record(&mut self, sample: &Sample);
+}
+
+impl Recorder for Traces {
+    fn record(&mut self, s: &Sample) {
+        self.t_s.push(s.t_s);
+        self.ref_pos_m.push(s.ref_pos_m);
+        self.ref_vel_m_s.push(s.ref_vel_m_s);
+        self.motor_pos_m.push(s.motor_pos_m);
+        self.motor_vel_m_s.push(s.motor_vel_m_s);
+        self.load_pos_m.push(s.load_pos_m);
+        self.load_vel_m_s.push(s.load_vel_m_s);
+        self.current_a.push(s.current_a);
+    }
+}
+
+/// Keeps no sample: the run is only scored.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Discard;
+
+impl Recorder for Discard {
+    fn record(&mut self, _: &Sample) {}
+}
+
+/// Everything a run needs besides the planner's set-points.
+#[derive(Clone, Copy, Debug)]
+pub struct Setup<'a> {
+    /// The discretised axis.
+    pub plant: &'a Plant,
+    /// The strategy's controller.
+    pub controller: &'a Controller,
+    /// How many samples to run.
+    pub samples: usize,
+    /// Where the axis rests at the start [m].
+    pub start_m: f64,
+    /// What the run is scored against.
+    pub scoring: Scoring,
+    /// Where it counts as diverged.
+    pub bounds: DivergenceBounds,
+}
+
+/// Runs `setup` from rest, reading the planner's `setpoints` (at least `samples` plus the
+/// controller's horizon of them), giving every sample to `recorder`; returns the metrics.
+pub fn run<S: Setpoints + ?Sized, R: Recorder>(
+    setup: &Setup<'_>,
+    setpoints: &S,
+    recorder: &mut R,
+) -> Metrics {
+    let Setup {
+        plant,
+        controller,
+        samples,
+        start_m,
+        scoring,
+        bounds,
+    } = *setup;
     let te = scoring.sample_time_s;
     let law = &controller.law;
-    let mut traces = Traces::with_capacity(samples);
+    let mut scorer = Scorer::new(&scoring);
     let mut state = plant.rest_state(start_m);
     let mut law_state = law.rest_state(plant.measure(&state));
     let target = scoring.target_m;
@@ -65,23 +134,26 @@ pub fn run(
             diverged_at_s = Some(t);
             break;
         }
-        let current = law.step(&mut law_state, plant.measure(&state), reference, n);
-        traces.t_s.push(t);
-        traces.ref_pos_m.push(reference.position_m[n]);
-        traces.ref_vel_m_s.push(reference.velocity_m_per_s[n]);
-        traces.motor_pos_m.push(x[X1]);
-        traces.motor_vel_m_s.push(x[V1]);
-        traces.load_pos_m.push(x[X2]);
-        traces.load_vel_m_s.push(x[V2]);
-        traces.current_a.push(current);
+        let current = law.step(&mut law_state, plant.measure(&state), setpoints, n);
+        let sample = Sample {
+            t_s: t,
+            ref_pos_m: setpoints.position_m(n),
+            ref_vel_m_s: setpoints.velocity_m_per_s(n),
+            motor_pos_m: x[X1],
+            motor_vel_m_s: x[V1],
+            load_pos_m: x[X2],
+            load_vel_m_s: x[V2],
+            current_a: current,
+        };
+        scorer.add(
+            t,
+            sample.ref_pos_m,
+            sample.motor_pos_m,
+            sample.load_pos_m,
+            current,
+        );
+        recorder.record(&sample);
         plant.step(&mut state, current);
     }
-    let metrics = Metrics::compute(&traces, scoring, diverged_at_s);
-    SimResult {
-        strategy: controller.strategy,
-        traces,
-        metrics,
-        designs: controller.designs.clone(),
-        target_m: target,
-    }
+    scorer.finish(diverged_at_s)
 }

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::engine::error::{ScenarioError, check_range};
-use crate::engine::run::metrics::METRIC_KEYS;
+use crate::engine::run::metrics::{Metric, metric_keys};
 /// One expected metric.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -29,11 +29,11 @@ pub type Expectations = BTreeMap<String, Expected>;
 /// The first unknown key or bad value, as `expected.KEY`.
 pub fn validate(expectations: &Expectations) -> Result<(), ScenarioError> {
     for (key, e) in expectations {
-        if !METRIC_KEYS.contains(&key.as_str()) {
+        if Metric::from_key(key).is_none() {
             return Err(ScenarioError::OutOfRange {
                 field: format!("expected.{key}"),
                 value: key.clone(),
-                allowed: format!("one of {}", METRIC_KEYS.join(", ")),
+                allowed: format!("one of {}", metric_keys().join(", ")),
             });
         }
         check_range(&format!("expected.{key}.value"), e.value, -1e6, 1e6, "")?;

@@ -157,10 +157,12 @@ impl Scenario {
         self.trajectory.jerk_time_s / self.plant.figures().cancelling_jerk_time_s
     }
 
-    /// Checks every value against its allowed range.
+    /// Checks every value against its allowed range, and that a run of the scenario has at most
+    /// [`simulate::MAX_STREAMED_SAMPLES`] samples.
     ///
     /// # Errors
-    /// The first value that is wrong, naming its field, the value and what is allowed.
+    /// The first value that is wrong, naming its field, the value and what is allowed; a run too
+    /// long for any entry point ([`ScenarioError::RunTooLong`]).
     pub fn check(&self) -> Result<CheckedScenario, ScenarioError> {
         if self.version != FORMAT_VERSION {
             return Err(ScenarioError::Version {
@@ -175,6 +177,8 @@ impl Scenario {
         self.tuning
             .validate("tuning", self.simulation.sample_time_s)?;
         expected::validate(&self.expected)?;
-        Ok(CheckedScenario(self.clone()))
+        let checked = CheckedScenario(self.clone());
+        checked.run_length(&checked.trajectory(), simulate::MAX_STREAMED_SAMPLES)?;
+        Ok(checked)
     }
 }

@@ -3,12 +3,19 @@
 //! and every study takes to a simulation.
 
 use super::CheckedScenario;
-use crate::engine::control::strategy::{Controller, Strategy};
+use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::Plant;
-use crate::engine::model::trajectory::Trajectory;
-use crate::engine::run::metrics::Scoring;
-use crate::engine::run::sim::{self, DivergenceBounds, SimResult};
+use crate::engine::model::trajectory::{OnDemand, Trajectory};
+use crate::engine::run::metrics::{Metrics, Scoring};
+use crate::engine::run::sim::{self, Discard, DivergenceBounds, Setup, SimResult};
+use crate::engine::run::traces::Traces;
+
+/// Most samples of a run whose traces are kept (about 100 bytes each with the sampled move:
+/// some 50 MB): every entry point that shows or stores traces refuses longer runs.
+pub const MAX_TRACED_SAMPLES: usize = 500_000;
+/// Most samples of a run scored without traces ([`score_strategy`]; about 10 s of computing).
+pub const MAX_STREAMED_SAMPLES: usize = 200_000_000;
 
 /// A run has diverged when the motor or the load is this many strokes from the target…
 const DIVERGENCE_STROKES: f64 = 2.0;
@@ -27,6 +34,54 @@ impl CheckedScenario {
     pub fn samples(&self, trajectory: &Trajectory) -> usize {
         let sim = &self.get().simulation;
         ((trajectory.duration_s() + sim.settling_window_s) / sim.sample_time_s).ceil() as usize + 1
+    }
+
+    /// The samples of a run of `trajectory`, if at most `limit`.
+    ///
+    /// # Errors
+    /// [`ScenarioError::RunTooLong`], naming the fields that set the run's length.
+    pub fn run_length(
+        &self,
+        trajectory: &Trajectory,
+        limit: usize,
+    ) -> Result<usize, ScenarioError> {
+        let samples = self.samples(trajectory);
+        if samples <= limit {
+            return Ok(samples);
+        }
+        let s = self.get();
+        Err(ScenarioError::RunTooLong {
+            samples,
+            limit,
+            move_s: trajectory.duration_s(),
+            stroke_m: s.trajectory.stroke_m,
+            max_velocity_m_per_s: s.trajectory.max_velocity_m_per_s,
+            settling_window_s: s.simulation.settling_window_s,
+            sample_time_s: s.simulation.sample_time_s,
+        })
+    }
+
+    /// The parts of a run of `controller` on `plant` over `samples` samples of `trajectory`.
+    #[must_use]
+    pub fn setup<'a>(
+        &self,
+        plant: &'a Plant,
+        controller: &'a Controller,
+        trajectory: &Trajectory,
+        samples: usize,
+    ) -> Setup<'a> {
+        let t = &self.get().trajectory;
+        Setup {
+            plant,
+            controller,
+            samples,
+            start_m: trajectory.start_m(),
+            scoring: self.scoring(trajectory),
+            bounds: DivergenceBounds {
+                distance_m: DIVERGENCE_STROKES * t.stroke_m.abs() + 0.01,
+                speed_m_per_s: DIVERGENCE_SPEED_FACTOR * t.max_velocity_m_per_s + 1.0,
+            },
+        }
     }
 
     /// What the runs of `trajectory` are scored against.
@@ -82,32 +137,76 @@ pub fn simulate(scenario: &CheckedScenario) -> Result<SimResult, ScenarioError> 
     simulate_strategy(scenario, scenario.get().strategy)
 }
 
-/// Runs `strategy` on the scenario (its own tuning from the scenario).
+/// Runs `strategy` on the scenario (its own tuning from the scenario), keeping its traces.
 ///
 /// # Errors
-/// A PFC tuning that cannot be designed, naming its field.
+/// A PFC tuning that cannot be designed, naming its field; a run longer than
+/// [`MAX_TRACED_SAMPLES`], naming the fields that set its length.
 pub fn simulate_strategy(
     checked: &CheckedScenario,
     strategy: Strategy,
 ) -> Result<SimResult, ScenarioError> {
-    let s = checked.get();
-    let te = s.simulation.sample_time_s;
     let trajectory = checked.trajectory();
-    let plant = Plant::new(&s.plant, te);
+    let samples = checked.run_length(&trajectory, MAX_TRACED_SAMPLES)?;
+    let te = checked.get().simulation.sample_time_s;
+    let plant = Plant::new(&checked.get().plant, te);
     let controller = checked.controller(strategy)?;
-    let samples = checked.samples(&trajectory);
     let reference = trajectory.sampled(te, samples + controller.horizon() + 1);
-    let bounds = DivergenceBounds {
-        distance_m: DIVERGENCE_STROKES * s.trajectory.stroke_m.abs() + 0.01,
-        speed_m_per_s: DIVERGENCE_SPEED_FACTOR * s.trajectory.max_velocity_m_per_s + 1.0,
-    };
-    Ok(sim::run(
-        &plant,
-        &controller,
+    let mut traces = Traces::with_capacity(samples);
+    let metrics = sim::run(
+        &checked.setup(&plant, &controller, &trajectory, samples),
         &reference,
+        &mut traces,
+    );
+    Ok(SimResult {
+        strategy,
+        traces,
+        metrics,
+        designs: controller.designs,
+        target_m: trajectory.target_m(),
+    })
+}
+
+/// A run scored without keeping its traces or its sampled move, for long runs whose metrics
+/// alone are wanted: memory does not grow with the run's length.
+#[derive(Clone, Debug)]
+pub struct Scored {
+    /// The strategy that ran.
+    pub strategy: Strategy,
+    /// The scores (the same as [`simulate_strategy`]'s).
+    pub metrics: Metrics,
+    /// The PFC designs the strategy used.
+    pub designs: Designs,
+    /// How many samples ran.
+    pub samples: usize,
+}
+
+/// Scores `strategy` on the scenario without keeping traces, up to [`MAX_STREAMED_SAMPLES`].
+///
+/// # Errors
+/// As [`simulate_strategy`], with the larger limit.
+pub fn score_strategy(
+    checked: &CheckedScenario,
+    strategy: Strategy,
+) -> Result<Scored, ScenarioError> {
+    let trajectory = checked.trajectory();
+    let samples = checked.run_length(&trajectory, MAX_STREAMED_SAMPLES)?;
+    let te = checked.get().simulation.sample_time_s;
+    let plant = Plant::new(&checked.get().plant, te);
+    let controller = checked.controller(strategy)?;
+    let setpoints = OnDemand {
+        trajectory: &trajectory,
+        te_s: te,
+    };
+    let metrics = sim::run(
+        &checked.setup(&plant, &controller, &trajectory, samples),
+        &setpoints,
+        &mut Discard,
+    );
+    Ok(Scored {
+        strategy,
+        metrics,
+        designs: controller.designs,
         samples,
-        trajectory.start_m(),
-        &checked.scoring(&trajectory),
-        bounds,
-    ))
+    })
 }

@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::Metrics;
+use crate::engine::run::metrics::{Metric, Metrics};
 use crate::engine::run::sim::SimResult;
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
@@ -145,25 +145,41 @@ impl Comparison {
             let _ = writeln!(out, "{ct}\n{vib}\n");
         }
         out.push_str("### Absolute figures\n\n");
-        out.push_str(
-            "| Strategy | Profile | Load | Cycle time (s) | Motor overshoot (mm) | Static error (mm) | Load residual vibration (mm) | Peak current (A) |\n",
-        );
-        out.push_str("|---|---|---|---:|---:|---:|---:|---:|\n");
+        let columns = [
+            Metric::CycleTime,
+            Metric::MotorOvershoot,
+            Metric::StaticError,
+            Metric::LoadResidualVibration,
+            Metric::PeakCurrent,
+        ];
+        out.push_str("| Strategy | Profile | Load |");
+        for m in columns {
+            let d = m.descriptor();
+            let mut label = d.label.to_owned();
+            if let Some(first) = label.get_mut(..1) {
+                first.make_ascii_uppercase();
+            }
+            let _ = write!(out, " {label} ({}) |", d.unit.symbol());
+        }
+        out.push_str("\n|---|---|---|");
+        out.push_str(&"---:|".repeat(columns.len()));
+        out.push('\n');
         for c in &self.cases {
-            let m = &c.metrics;
-            let _ = writeln!(
+            let _ = write!(
                 out,
-                "| {} | {} | {} | {} | {:.3} | {:.4} | {:.3} | {:.1} |",
+                "| {} | {} | {} |",
                 c.strategy.label(),
                 c.profile.label(),
                 if c.loaded { "loaded" } else { "unloaded" },
-                m.cycle_time_s
-                    .map_or_else(|| "not settled".to_owned(), |t| format!("{t:.4}")),
-                m.motor_overshoot_m * 1e3,
-                m.static_error_m * 1e3,
-                m.load_residual_vibration_m * 1e3,
-                m.peak_current_a,
             );
+            for m in columns {
+                let d = m.descriptor();
+                let cell = m
+                    .value(&c.metrics)
+                    .map_or_else(|| d.missing.to_owned(), |v| d.format_number(v));
+                let _ = write!(out, " {cell} |");
+            }
+            out.push('\n');
         }
         out
     }

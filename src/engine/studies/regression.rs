@@ -2,7 +2,7 @@
 //! metric that left its band; [`bless`] rewrites the expected values from a fresh run.
 
 use crate::engine::error::ScenarioError;
-use crate::engine::run::metrics::metric;
+use crate::engine::run::metrics::Metric;
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::expected::{Expectations, Expected};
 use crate::engine::scenario::simulate;
@@ -42,7 +42,7 @@ pub fn verify(scenario: &CheckedScenario) -> Result<Vec<Deviation>, ScenarioErro
         .expected
         .iter()
         .filter_map(|(key, expected)| {
-            let actual = metric(&metrics, key);
+            let actual = Metric::from_key(key).and_then(|m| m.value(&metrics));
             let within = actual.is_some_and(|a| (a - expected.value).abs() <= expected.tolerance);
             (!within).then(|| Deviation {
                 key: key.clone(),
@@ -79,7 +79,7 @@ pub fn bless(scenario: &CheckedScenario) -> Result<Expectations, ScenarioError> 
     Ok(keys
         .into_iter()
         .filter_map(|key| {
-            let value = metric(&metrics, &key)?;
+            let value = Metric::from_key(&key)?.value(&metrics)?;
             let floor = if key.ends_with("_m") { 1e-6 } else { 1e-3 };
             let tolerance = current
                 .get(&key)

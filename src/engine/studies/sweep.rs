@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use crate::engine::error::ScenarioError;
-use crate::engine::run::metrics::Metrics;
+use crate::engine::run::metrics::{METRICS, Metrics, metric_keys};
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::simulate;
 
@@ -185,13 +185,12 @@ pub fn run(
 #[must_use]
 pub fn to_csv(axes: &[Axis], rows: &[Row]) -> String {
     use std::fmt::Write as _;
-    let keys = crate::engine::run::metrics::METRIC_KEYS;
     let mut out = String::from("index,");
     for a in axes {
         out.push_str(&a.path);
         out.push(',');
     }
-    out.push_str(&keys.join(","));
+    out.push_str(&metric_keys().join(","));
     out.push_str(",diverged_at_s,error\n");
     for row in rows {
         let _ = write!(out, "{},", row.index);
@@ -200,10 +199,11 @@ pub fn to_csv(axes: &[Axis], rows: &[Row]) -> String {
         }
         match &row.outcome {
             Ok(m) => {
-                let cells: Vec<String> = keys
+                let cells: Vec<String> = METRICS
                     .iter()
-                    .map(|k| {
-                        crate::engine::run::metrics::metric(m, k)
+                    .map(|d| {
+                        d.metric
+                            .value(m)
                             .map_or_else(String::new, |v| format!("{v}"))
                     })
                     .collect();
@@ -218,7 +218,7 @@ pub fn to_csv(axes: &[Axis], rows: &[Row]) -> String {
                 let _ = writeln!(
                     out,
                     "{}\"{}\"",
-                    ",".repeat(keys.len() + 1),
+                    ",".repeat(METRICS.len() + 1),
                     e.to_string().replace('"', "'")
                 );
             }
