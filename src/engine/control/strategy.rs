@@ -242,138 +242,20 @@ impl Controller {
         te_s: f64,
         start_m: f64,
     ) -> Result<Self, ScenarioError> {
-        let kf = plant.force_constant_n_per_a;
-        let (m, fv) = (model.mass_kg, model.viscous_friction_n_s_per_m);
+        let rigid = Rigid {
+            mass_kg: model.mass_kg,
+            viscous_n_s_per_m: model.viscous_friction_n_s_per_m,
+            force_constant_n_per_a: plant.force_constant_n_per_a,
+        };
         let mut law = LawBuilder::new(te_s);
-        let y = Expr::measured();
         let (current, designs) = match strategy {
-            Strategy::Industrial => {
-                let t = &tuning.industrial;
-                let speed = law.speed_estimate();
-                let x_ref = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
-                let mut v_ref = (x_ref - y) * t.kp_per_s;
-                if t.velocity_feedforward {
-                    v_ref = v_ref + law.reference(ReferenceSignal::Velocity);
-                }
-                let mut u = speed_pi(
-                    &mut law,
-                    &(v_ref - speed),
-                    t.kv_a_per_m_per_s,
-                    t.integral_time_s,
-                );
-                if t.acceleration_feedforward {
-                    let a_ref = law.reference(ReferenceSignal::Acceleration);
-                    let v_traj = law.reference(ReferenceSignal::Velocity);
-                    u = u + a_ref * (m / kf) + v_traj * (fv / kf);
-                }
-                (u, Designs::default())
-            }
-            Strategy::Pfc => {
-                let design = PfcDesign::new(
-                    &LinearModel::rigid_position(m, fv, kf),
-                    &tuning.pfc,
-                    te_s,
-                    "tuning.pfc",
-                )?;
-                let c_now = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
-                let u = design.equations(
-                    &mut law,
-                    "PFC",
-                    &c_now,
-                    Future::Planner,
-                    &y,
-                    start_m,
-                    Output::Current,
-                );
-                (
-                    u,
-                    Designs {
-                        inner: Some(design),
-                        outer: None,
-                    },
-                )
-            }
-            Strategy::CompositePfc => {
-                let t = &tuning.composite;
-                let design = PfcDesign::new(
-                    &LinearModel::rigid_speed(m, fv, kf),
-                    &t.speed,
-                    te_s,
-                    "tuning.composite.speed",
-                )?;
-                let speed = law.speed_estimate();
-                let x_ref = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
-                let mut v_ref = (x_ref - y) * t.kp_per_s;
-                if t.velocity_feedforward {
-                    v_ref = v_ref + law.reference(ReferenceSignal::Velocity);
-                }
-                let u = design.equations(
-                    &mut law,
-                    "speed PFC",
-                    &v_ref,
-                    Future::Constant,
-                    &speed,
-                    0.0,
-                    Output::Current,
-                );
-                (
-                    u,
-                    Designs {
-                        inner: Some(design),
-                        outer: None,
-                    },
-                )
-            }
-            Strategy::CascadedPfc => {
-                let t = &tuning.cascaded;
-                let speed_design = PfcDesign::new(
-                    &LinearModel::rigid_speed(m, fv, kf),
-                    &t.speed,
-                    te_s,
-                    "tuning.cascaded.speed",
-                )?;
-                let tau = match t.speed_loop_time_constant {
-                    SpeedLoopTimeConstant::FromDesign => {
-                        speed_design.first_order_closed_loop_time_constant_s()
-                    }
-                    SpeedLoopTimeConstant::ClrtOverThree => t.speed.clrt_s / 3.0,
-                };
-                let position_design = PfcDesign::new(
-                    &LinearModel::speed_loop_position(tau),
-                    &t.position,
-                    te_s,
-                    "tuning.cascaded.position",
-                )?;
-                let speed = law.speed_estimate();
-                let c_now = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
-                // The speed reference is the position loop's own output: its model sees it
-                // unchanged; its integral (if any) holds while the inner loop is clipped.
-                let v_ref = position_design.equations(
-                    &mut law,
-                    "position PFC",
-                    &c_now,
-                    Future::Planner,
-                    &y,
-                    start_m,
-                    Output::Setpoint,
-                );
-                let u = speed_design.equations(
-                    &mut law,
-                    "speed PFC",
-                    &v_ref,
-                    Future::Constant,
-                    &speed,
-                    0.0,
-                    Output::Current,
-                );
-                (
-                    u,
-                    Designs {
-                        inner: Some(speed_design),
-                        outer: Some(position_design),
-                    },
-                )
-            }
+            Strategy::Industrial => (
+                industrial(&mut law, &tuning.industrial, &rigid),
+                Designs::default(),
+            ),
+            Strategy::Pfc => global_pfc(&mut law, &tuning.pfc, &rigid, start_m)?,
+            Strategy::CompositePfc => composite_pfc(&mut law, &tuning.composite, &rigid)?,
+            Strategy::CascadedPfc => cascaded_pfc(&mut law, &tuning.cascaded, &rigid, start_m)?,
         };
         Ok(Self {
             strategy,
@@ -387,4 +269,158 @@ impl Controller {
     pub fn horizon(&self) -> usize {
         self.law.horizon()
     }
+}
+
+/// The controllers' rigid model of eq. 2 in the units the laws need.
+struct Rigid {
+    mass_kg: f64,
+    viscous_n_s_per_m: f64,
+    force_constant_n_per_a: f64,
+}
+
+impl Rigid {
+    fn position(&self) -> LinearModel {
+        LinearModel::rigid_position(
+            self.mass_kg,
+            self.viscous_n_s_per_m,
+            self.force_constant_n_per_a,
+        )
+    }
+
+    fn speed(&self) -> LinearModel {
+        LinearModel::rigid_speed(
+            self.mass_kg,
+            self.viscous_n_s_per_m,
+            self.force_constant_n_per_a,
+        )
+    }
+}
+
+/// The speed reference of a P position loop, `kp·(x_ref − y)`, plus the planner's speed when
+/// `velocity_feedforward`.
+fn p_position_loop(law: &mut LawBuilder, kp_per_s: f64, velocity_feedforward: bool) -> Expr {
+    let x_ref = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
+    let mut v_ref = (x_ref - Expr::measured()) * kp_per_s;
+    if velocity_feedforward {
+        v_ref = v_ref + law.reference(ReferenceSignal::Velocity);
+    }
+    v_ref
+}
+
+/// [`Strategy::Industrial`]: P position loop → PI speed loop, with the optional current
+/// feed-forward `(m·a_ref + fv·v_ref)/kf` on the rigid model.
+fn industrial(law: &mut LawBuilder, t: &IndustrialTuning, rigid: &Rigid) -> Expr {
+    let speed = law.speed_estimate();
+    let v_ref = p_position_loop(law, t.kp_per_s, t.velocity_feedforward);
+    let mut u = speed_pi(law, &(v_ref - speed), t.kv_a_per_m_per_s, t.integral_time_s);
+    if t.acceleration_feedforward {
+        let kf = rigid.force_constant_n_per_a;
+        let a_ref = law.reference(ReferenceSignal::Acceleration);
+        let v_traj = law.reference(ReferenceSignal::Velocity);
+        u = u + a_ref * (rigid.mass_kg / kf) + v_traj * (rigid.viscous_n_s_per_m / kf);
+    }
+    u
+}
+
+/// [`Strategy::Pfc`]: one PFC on the rigid position model, reading the planner.
+fn global_pfc(
+    law: &mut LawBuilder,
+    tuning: &PfcTuning,
+    rigid: &Rigid,
+    start_m: f64,
+) -> Result<(Expr, Designs), ScenarioError> {
+    let design = PfcDesign::new(&rigid.position(), tuning, law.sample_time_s(), "tuning.pfc")?;
+    let c_now = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
+    let u = design.equations(
+        law,
+        "PFC",
+        &c_now,
+        Future::Planner,
+        &Expr::measured(),
+        start_m,
+        Output::Current,
+    );
+    let designs = Designs {
+        inner: Some(design),
+        outer: None,
+    };
+    Ok((u, designs))
+}
+
+/// [`Strategy::CompositePfc`]: P position loop → speed PFC on the rigid speed model.
+fn composite_pfc(
+    law: &mut LawBuilder,
+    t: &CompositeTuning,
+    rigid: &Rigid,
+) -> Result<(Expr, Designs), ScenarioError> {
+    let design = PfcDesign::new(
+        &rigid.speed(),
+        &t.speed,
+        law.sample_time_s(),
+        "tuning.composite.speed",
+    )?;
+    let speed = law.speed_estimate();
+    let v_ref = p_position_loop(law, t.kp_per_s, t.velocity_feedforward);
+    let u = design.equations(
+        law,
+        "speed PFC",
+        &v_ref,
+        Future::Constant,
+        &speed,
+        0.0,
+        Output::Current,
+    );
+    let designs = Designs {
+        inner: Some(design),
+        outer: None,
+    };
+    Ok((u, designs))
+}
+
+/// [`Strategy::CascadedPfc`]: position PFC on eq. 15 → speed PFC on the rigid speed model. The
+/// speed reference is the position loop's own output: its model sees it unchanged; its integral
+/// (if any) holds while the inner loop is clipped.
+fn cascaded_pfc(
+    law: &mut LawBuilder,
+    t: &CascadedTuning,
+    rigid: &Rigid,
+    start_m: f64,
+) -> Result<(Expr, Designs), ScenarioError> {
+    let te = law.sample_time_s();
+    let speed_design = PfcDesign::new(&rigid.speed(), &t.speed, te, "tuning.cascaded.speed")?;
+    let tau = match t.speed_loop_time_constant {
+        SpeedLoopTimeConstant::FromDesign => speed_design.first_order_closed_loop_time_constant_s(),
+        SpeedLoopTimeConstant::ClrtOverThree => t.speed.clrt_s / 3.0,
+    };
+    let position_design = PfcDesign::new(
+        &LinearModel::speed_loop_position(tau),
+        &t.position,
+        te,
+        "tuning.cascaded.position",
+    )?;
+    let speed = law.speed_estimate();
+    let c_now = law.reference(ReferenceSignal::Position { ahead_samples: 0 });
+    let v_ref = position_design.equations(
+        law,
+        "position PFC",
+        &c_now,
+        Future::Planner,
+        &Expr::measured(),
+        start_m,
+        Output::Setpoint,
+    );
+    let u = speed_design.equations(
+        law,
+        "speed PFC",
+        &v_ref,
+        Future::Constant,
+        &speed,
+        0.0,
+        Output::Current,
+    );
+    let designs = Designs {
+        inner: Some(speed_design),
+        outer: Some(position_design),
+    };
+    Ok((u, designs))
 }
