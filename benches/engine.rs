@@ -1,4 +1,5 @@
-//! Engine benchmarks: one 2-s run, the GUI's re-simulation of four strategies, the paper's
+//! Engine benchmarks: one 2-s run through the public path (check, design, run, metrics), the
+//! same run of each strategy, the GUI's re-simulation of four strategies, the paper's
 //! comparison (16 runs), a 200-case robustness envelope, the loop analysis of the stability view,
 //! and one auto-tune.
 
@@ -15,7 +16,13 @@ use pfc_workbench::engine::studies::compare::Comparison;
 use pfc_workbench::engine::studies::envelope::{self, MismatchRanges, Sampling};
 
 fn engine(c: &mut Criterion) {
-    let scenario = presets::default_scenario().check().expect("default checks");
+    let raw = presets::default_scenario();
+    // What the GUI, a sweep or an auto-tune pays per run: check the edited scenario, design the
+    // controller, discretise the plant, plan and sample the move, run it and score it.
+    c.bench_function("public_run__check_and_simulate_default_scenario", |b| {
+        b.iter(|| black_box(&raw).check().and_then(|c| simulate(&c)))
+    });
+    let scenario = raw.check().expect("default checks");
     c.bench_function("simulate__default_scenario", |b| {
         b.iter(|| simulate(black_box(&scenario)))
     });

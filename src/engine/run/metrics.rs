@@ -138,6 +138,22 @@ impl Descriptor {
     pub fn heading(&self) -> String {
         format!("{} [{}]", self.label, self.unit.symbol())
     }
+
+    /// A table column's title, e.g. `Motor overshoot (mm)`.
+    #[must_use]
+    pub fn title(&self) -> String {
+        let mut label = self.label.to_owned();
+        if let Some(first) = label.get_mut(..1) {
+            first.make_ascii_uppercase();
+        }
+        format!("{label} ({})", self.unit.symbol())
+    }
+
+    /// A table cell: the number in the shown unit, or the missing text.
+    #[must_use]
+    pub fn cell(&self, value_si: Option<f64>) -> String {
+        value_si.map_or_else(|| self.missing.to_owned(), |v| self.format_number(v))
+    }
 }
 
 /// Every metric that has a number, in the order of [`Metrics`].
@@ -280,6 +296,12 @@ impl Metric {
     #[must_use]
     pub fn format(self, metrics: &Metrics) -> String {
         self.descriptor().format(self.value(metrics))
+    }
+
+    /// Its value in `metrics` as a table cell, in the shown unit without the unit.
+    #[must_use]
+    pub fn cell(self, metrics: &Metrics) -> String {
+        self.descriptor().cell(self.value(metrics))
     }
 }
 

@@ -154,12 +154,7 @@ impl Comparison {
         ];
         out.push_str("| Strategy | Profile | Load |");
         for m in columns {
-            let d = m.descriptor();
-            let mut label = d.label.to_owned();
-            if let Some(first) = label.get_mut(..1) {
-                first.make_ascii_uppercase();
-            }
-            let _ = write!(out, " {label} ({}) |", d.unit.symbol());
+            let _ = write!(out, " {} |", m.descriptor().title());
         }
         out.push_str("\n|---|---|---|");
         out.push_str(&"---:|".repeat(columns.len()));
@@ -173,11 +168,7 @@ impl Comparison {
                 if c.loaded { "loaded" } else { "unloaded" },
             );
             for m in columns {
-                let d = m.descriptor();
-                let cell = m
-                    .value(&c.metrics)
-                    .map_or_else(|| d.missing.to_owned(), |v| d.format_number(v));
-                let _ = write!(out, " {cell} |");
+                let _ = write!(out, " {} |", m.cell(&c.metrics));
             }
             out.push('\n');
         }
@@ -253,29 +244,34 @@ pub fn scorecard(results: &[SimResult]) -> Vec<ScoreRow> {
 #[must_use]
 pub fn scorecard_markdown(rows: &[ScoreRow], overshoot_spec_m: f64) -> String {
     let pct = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:+.0} %"));
+    let title = |m: Metric| m.descriptor().title();
     let mut out = format!(
-        "| Strategy | Cycle time (s) | vs industrial | Motor overshoot (mm), spec {:.2} | Static error (mm) | Load residual vibration (mm) | vs industrial | Peak current (A) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
-        overshoot_spec_m * 1e3
+        "| Strategy | {} | vs industrial | {}, spec {:.2} | {} | {} | vs industrial | {} |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        title(Metric::CycleTime),
+        title(Metric::MotorOvershoot),
+        overshoot_spec_m * 1e3,
+        title(Metric::StaticError),
+        title(Metric::LoadResidualVibration),
+        title(Metric::PeakCurrent),
     );
     for r in rows {
         let m = &r.metrics;
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {:.3} ({}) | {:.4} | {:.3} | {} | {:.1} |",
+            "| {} | {} | {} | {} ({}) | {} | {} | {} | {} |",
             r.strategy.label(),
-            m.cycle_time_s
-                .map_or_else(|| "not settled".to_owned(), |t| format!("{t:.4}")),
+            Metric::CycleTime.cell(m),
             pct(r.cycle_time_pct),
-            m.motor_overshoot_m * 1e3,
+            Metric::MotorOvershoot.cell(m),
             if m.overshoot_within_spec {
                 "pass"
             } else {
                 "FAIL"
             },
-            m.static_error_m * 1e3,
-            m.load_residual_vibration_m * 1e3,
+            Metric::StaticError.cell(m),
+            Metric::LoadResidualVibration.cell(m),
             pct(r.load_vibration_pct),
-            m.peak_current_a,
+            Metric::PeakCurrent.cell(m),
         );
     }
     out
