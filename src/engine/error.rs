@@ -6,7 +6,7 @@
 
 use thiserror::Error;
 
-/// Why a scenario was refused.
+/// Why a scenario, or a study of it, was refused.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum ScenarioError {
     /// A value lies outside the range the engine accepts.
@@ -55,6 +55,37 @@ pub enum ScenarioError {
         /// The file.
         path: String,
         /// The operating system's message.
+        message: String,
+    },
+    /// No built-in preset has this name.
+    #[error("no built-in preset `{name}` (known: {})", known.join(", "))]
+    UnknownPreset {
+        /// The name as given.
+        name: String,
+        /// The built-in presets' names.
+        known: Vec<String>,
+    },
+    /// Neither a scenario file nor a built-in preset has this name.
+    #[error("{name}: no such file or built-in preset (presets: {})", presets.join(", "))]
+    NotFound {
+        /// The name or path as given.
+        name: String,
+        /// The built-in presets' names.
+        presets: Vec<String>,
+    },
+    /// A study was cancelled where its caller needs a result.
+    #[error("the {study} was cancelled")]
+    Cancelled {
+        /// The study, e.g. `envelope`.
+        study: String,
+    },
+    /// A study's numerical solver refused to start (a defect of the study's setup, not of the
+    /// scenario).
+    #[error("{study}: the solver could not start: {message}")]
+    Solver {
+        /// The study, e.g. `autotune`.
+        study: String,
+        /// The solver's message.
         message: String,
     },
 }

@@ -44,7 +44,11 @@ impl Rejection {
             ScenarioError::Override { path, .. } => path.clone(),
             ScenarioError::Parse { .. }
             | ScenarioError::Version { .. }
-            | ScenarioError::Io { .. } => String::new(),
+            | ScenarioError::Io { .. }
+            | ScenarioError::UnknownPreset { .. }
+            | ScenarioError::NotFound { .. }
+            | ScenarioError::Cancelled { .. }
+            | ScenarioError::Solver { .. } => String::new(),
         };
         Self {
             field,

@@ -13,6 +13,70 @@ use crate::engine::control::strategy::{Controller, Strategy};
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::CheckedScenario;
 
+/// The formats a [`DriveTable`] is written in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ExportFormat {
+    /// A Markdown table.
+    #[default]
+    Markdown,
+    /// CSV with a header.
+    Csv,
+    /// A C header of `static const double` constants.
+    C,
+}
+
+impl ExportFormat {
+    /// Every format, in the order a front end offers them.
+    pub const ALL: [Self; 3] = [Self::Markdown, Self::Csv, Self::C];
+
+    /// The format's name, as the command line takes it (`markdown`, `csv`, `c`).
+    #[must_use]
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Markdown => "markdown",
+            Self::Csv => "csv",
+            Self::C => "c",
+        }
+    }
+
+    /// What the format is, in a few words.
+    #[must_use]
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Markdown => "A Markdown table",
+            Self::Csv => "CSV with a header",
+            Self::C => "A C header of `static const double` constants",
+        }
+    }
+
+    /// The file extension of the format, without the dot (`md`, `csv`, `h`).
+    #[must_use]
+    pub fn extension(self) -> &'static str {
+        match self {
+            Self::Markdown => "md",
+            Self::Csv => "csv",
+            Self::C => "h",
+        }
+    }
+
+    /// The format a file name ending in `.extension` asks for (`md`, `csv` or `h`, in any
+    /// case), or `None` for any other extension.
+    #[must_use]
+    pub fn from_extension(extension: &str) -> Option<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|f| f.extension().eq_ignore_ascii_case(extension))
+    }
+
+    /// The format of the file `path` by its extension, as [`ExportFormat::from_extension`].
+    #[must_use]
+    pub fn from_path(path: &std::path::Path) -> Option<Self> {
+        path.extension()
+            .and_then(|e| e.to_str())
+            .and_then(Self::from_extension)
+    }
+}
+
 /// One exported number.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DriveParameter {
@@ -227,6 +291,16 @@ impl DriveTable {
         })
     }
 
+    /// The table in `format`.
+    #[must_use]
+    pub fn render(&self, format: ExportFormat) -> String {
+        match format {
+            ExportFormat::Markdown => self.to_markdown(),
+            ExportFormat::Csv => self.to_csv(),
+            ExportFormat::C => self.to_c_header(),
+        }
+    }
+
     /// The table as Markdown.
     #[must_use]
     pub fn to_markdown(&self) -> String {
@@ -292,5 +366,33 @@ impl DriveTable {
         }
         out.push_str("\n#endif /* PFCWB_PARAMETERS_H */\n");
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn a_file_name_picks_the_format_by_its_extension() {
+        for (name, format) in [
+            ("drive.md", Some(ExportFormat::Markdown)),
+            ("drive.csv", Some(ExportFormat::Csv)),
+            ("drive.h", Some(ExportFormat::C)),
+            ("DRIVE.H", Some(ExportFormat::C)),
+            ("drive.txt", None),
+            ("drive", None),
+            ("drive.md.bak", None),
+        ] {
+            assert_eq!(ExportFormat::from_path(Path::new(name)), format, "{name}");
+        }
+        for format in ExportFormat::ALL {
+            assert_eq!(
+                ExportFormat::from_extension(format.extension()),
+                Some(format),
+                "{format:?} reads back from its extension"
+            );
+        }
     }
 }

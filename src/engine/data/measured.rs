@@ -23,7 +23,56 @@ pub enum Unit {
     Gravity,
 }
 
+/// Every unit name a column may be given in, with the unit it stands for, grouped by quantity
+/// (time, length, current, acceleration); micro is written `u` or `µ`, and `si` means SI for any
+/// quantity.
+pub const UNIT_NAMES: [(&str, Unit); 16] = [
+    ("s", Unit::Si),
+    ("ms", Unit::Milli),
+    ("us", Unit::Micro),
+    ("µs", Unit::Micro),
+    ("m", Unit::Si),
+    ("mm", Unit::Milli),
+    ("um", Unit::Micro),
+    ("µm", Unit::Micro),
+    ("A", Unit::Si),
+    ("mA", Unit::Milli),
+    ("uA", Unit::Micro),
+    ("µA", Unit::Micro),
+    ("m/s2", Unit::Si),
+    ("mm/s2", Unit::Milli),
+    ("g", Unit::Gravity),
+    ("si", Unit::Si),
+];
+
+/// A unit name that is not one of [`UNIT_NAMES`].
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+#[error("unit `{name}` is not known (allowed: {})", Unit::names().collect::<Vec<_>>().join(", "))]
+pub struct UnknownUnit {
+    /// The name as given.
+    pub name: String,
+}
+
 impl Unit {
+    /// The unit called `name` (case-sensitive: `mA` is milli, `MA` is nothing).
+    ///
+    /// # Errors
+    /// [`UnknownUnit`] when `name` is not one of [`UNIT_NAMES`].
+    pub fn from_name(name: &str) -> Result<Self, UnknownUnit> {
+        UNIT_NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|&(_, unit)| unit)
+            .ok_or_else(|| UnknownUnit {
+                name: name.to_owned(),
+            })
+    }
+
+    /// Every accepted unit name, in [`UNIT_NAMES`]'s order.
+    pub fn names() -> impl Iterator<Item = &'static str> {
+        UNIT_NAMES.iter().map(|(n, _)| *n)
+    }
+
     /// The factor that turns a value in this unit into SI.
     #[must_use]
     pub fn to_si(self) -> f64 {
@@ -304,6 +353,35 @@ mod tests {
         assert!(
             err.to_string().starts_with("line 3, column `time`"),
             "{err}"
+        );
+    }
+
+    #[test]
+    fn unit_names_read_as_their_factor_and_unknown_names_are_refused() {
+        for (name, unit) in [
+            ("s", Unit::Si),
+            ("ms", Unit::Milli),
+            ("um", Unit::Micro),
+            ("µA", Unit::Micro),
+            ("g", Unit::Gravity),
+        ] {
+            assert_eq!(Unit::from_name(name), Ok(unit), "`{name}`");
+        }
+        let err = Unit::from_name("lightyears").expect_err("unknown");
+        assert_eq!(
+            err,
+            UnknownUnit {
+                name: "lightyears".to_owned()
+            },
+            "names the unit"
+        );
+        assert!(
+            err.to_string().contains("allowed: s, ms, us, µs, m, mm"),
+            "lists the names: {err}"
+        );
+        assert!(
+            Unit::names().all(|n| Unit::from_name(n).is_ok()),
+            "every listed name reads"
         );
     }
 

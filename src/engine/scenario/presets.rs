@@ -22,25 +22,25 @@ pub const BUILTIN: [(&str, &str); 4] = [
     ),
 ];
 
+/// The built-in presets' keys, in [`BUILTIN`]'s order.
+#[must_use]
+pub fn keys() -> Vec<String> {
+    BUILTIN.iter().map(|(k, _)| (*k).to_owned()).collect()
+}
+
 /// The built-in preset named `key` (e.g. `cascaded_pfc`).
 ///
 /// # Errors
-/// [`ScenarioError::Parse`] for an unknown key (listing the known ones), or the preset's own
-/// error if it does not check (a build defect the tests catch).
+/// [`ScenarioError::UnknownPreset`] for an unknown key (listing the known ones), or the preset's
+/// own error if it does not check (a build defect the tests catch).
 pub fn builtin(key: &str) -> Result<CheckedScenario, ScenarioError> {
     let (_, text) =
         BUILTIN
             .iter()
             .find(|(k, _)| *k == key)
-            .ok_or_else(|| ScenarioError::Parse {
-                message: format!(
-                    "no built-in preset `{key}` (known: {})",
-                    BUILTIN
-                        .iter()
-                        .map(|(k, _)| *k)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
+            .ok_or_else(|| ScenarioError::UnknownPreset {
+                name: key.to_owned(),
+                known: keys(),
             })?;
     Scenario::from_ron(text)
 }
@@ -62,7 +62,8 @@ pub fn default_scenario() -> Scenario {
 /// A built-in preset's key, or a path to a scenario file.
 ///
 /// # Errors
-/// As [`builtin`] or [`Scenario::load`].
+/// [`ScenarioError::NotFound`] when no file and no preset has that name; otherwise as
+/// [`builtin`] or [`Scenario::load`].
 pub fn resolve(name_or_path: &str) -> Result<CheckedScenario, ScenarioError> {
     let path = std::path::Path::new(name_or_path);
     if path.exists() {
@@ -70,9 +71,9 @@ pub fn resolve(name_or_path: &str) -> Result<CheckedScenario, ScenarioError> {
     } else if BUILTIN.iter().any(|(k, _)| *k == name_or_path) {
         builtin(name_or_path)
     } else {
-        Err(ScenarioError::Io {
-            path: name_or_path.to_owned(),
-            message: "no such file or built-in preset".to_owned(),
+        Err(ScenarioError::NotFound {
+            name: name_or_path.to_owned(),
+            presets: keys(),
         })
     }
 }

@@ -262,7 +262,8 @@ impl CostFunction for Cost<'_, '_> {
 /// start, when none was better), with `cancelled` set.
 ///
 /// # Errors
-/// A vibration bound out of range, or mismatch ranges out of bounds.
+/// A vibration bound out of range, or mismatch ranges out of bounds;
+/// [`ScenarioError::Solver`] if the optimiser cannot start.
 pub fn autotune(
     scenario: &CheckedScenario,
     strategy: Strategy,
@@ -324,8 +325,8 @@ pub fn autotune(
     }
     let solver = NelderMead::new(simplex)
         .with_sd_tolerance(1e-7)
-        .map_err(|e| ScenarioError::Inconsistent {
-            field: "autotune".to_owned(),
+        .map_err(|e| ScenarioError::Solver {
+            study: "autotune".to_owned(),
             message: e.to_string(),
         })?;
     let outcome = Executor::new(Cost(&problem), solver)

@@ -287,9 +287,8 @@ pub fn run(
 /// The error of an envelope that was cancelled where it must not be.
 #[must_use]
 pub fn cancelled() -> ScenarioError {
-    ScenarioError::Inconsistent {
-        field: "envelope".to_owned(),
-        message: "the envelope was cancelled".to_owned(),
+    ScenarioError::Cancelled {
+        study: "envelope".to_owned(),
     }
 }
 
