@@ -17,6 +17,16 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Runs `args`, expects bad input (exit code 2, one line on standard error) and returns the line.
+fn refused(args: &[&str]) -> String {
+    let o = run(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?} is bad input: {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(o.stdout.is_empty(), "nothing on standard output");
+    err.trim_end().to_owned()
+}
+
 #[test]
 fn simulate_json_has_metrics_named_with_units() {
     let o = run(&["simulate", "cascaded_pfc", "--json", "--repeat", "2"]);
@@ -403,4 +413,122 @@ fn stability_reports_margins_and_writes_bode_data() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("NO"), "marked unstable: {}", stdout(&o));
+}
+
+#[test]
+fn compare_prints_exactly_the_one_format_asked_for() {
+    let markdown = stdout(&run(&["compare", "pfc"]));
+    assert!(markdown.contains("Table 1"), "Markdown by default");
+    for args in [["--markdown"], ["--format=markdown"]] {
+        assert_eq!(
+            stdout(&run(&[&["compare", "pfc"][..], &args].concat())),
+            markdown,
+            "{args:?} is the default"
+        );
+    }
+    let csv = stdout(&run(&["compare", "pfc", "--csv"]));
+    assert_ne!(csv, markdown, "CSV is not Markdown");
+    assert_eq!(
+        stdout(&run(&["compare", "pfc", "--format", "csv"])),
+        csv,
+        "--csv is --format csv"
+    );
+    let json = stdout(&run(&["compare", "pfc", "--json"]));
+    assert!(
+        serde_json::from_str::<serde_json::Value>(&json).is_ok(),
+        "JSON: {json}"
+    );
+    assert_eq!(
+        stdout(&run(&["compare", "pfc", "--format", "json"])),
+        json,
+        "--json is --format json"
+    );
+    for clash in [
+        &["compare", "--csv", "--json"][..],
+        &["compare", "--markdown", "--csv"],
+        &["compare", "--format", "csv", "--json"],
+    ] {
+        let o = run(clash);
+        assert_eq!(o.status.code(), Some(2), "{clash:?} asks for two formats");
+        assert!(stderr(&o).contains("cannot be used with"), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn an_unknown_preset_is_named_with_the_known_ones() {
+    let known = "industrial, pfc, cascaded_pfc, composite_pfc";
+    assert_eq!(
+        refused(&["preset", "fuzzy"]),
+        format!("error: no built-in preset `fuzzy` (known: {known})"),
+        "not a parse error"
+    );
+    assert_eq!(
+        refused(&["simulate", "fuzzy"]),
+        format!("error: fuzzy: no such file or built-in preset (presets: {known})"),
+        "neither a file nor a preset"
+    );
+}
+
+#[test]
+fn a_bad_shard_is_reported_as_the_shard() {
+    let base = ["sweep", "pfc", "--vary", "plant.m2_kg=15..35:3", "--shard"];
+    assert_eq!(
+        refused(&[&base[..], &["9/8"]].concat()),
+        "error: --shard 9/8: shard 9 of 8 does not exist (allowed: 0 ≤ I < N)",
+        "an index past the count"
+    );
+    assert_eq!(
+        refused(&[&base[..], &["two"]].concat()),
+        "error: --shard two: expected I/N, two whole numbers such as 2/8",
+        "not I/N"
+    );
+}
+
+#[test]
+fn a_bad_vary_is_reported_as_the_vary_and_says_what_is_wrong() {
+    let cases = [
+        (
+            "plant.m2_kg=15..35",
+            "error: --vary plant.m2_kg=15..35: expected :steps after the range",
+        ),
+        (
+            "plant.m2_kg=a..35:3",
+            "error: --vary plant.m2_kg=a..35:3: start `a` is not a finite number",
+        ),
+        (
+            "plant.m2_kg=15..35:0",
+            "error: --vary plant.m2_kg=15..35:0: steps `0` is out of range (allowed: whole numbers 1 to 100000)",
+        ),
+        (
+            "plant.nothing=1..2:2",
+            "error: --vary plant.nothing=1..2:2: `plant.nothing` cannot be swept: no field `nothing` here",
+        ),
+    ];
+    for (spec, message) in cases {
+        assert_eq!(
+            refused(&["sweep", "pfc", "--vary", spec]),
+            message,
+            "{spec}"
+        );
+    }
+}
+
+#[test]
+fn a_bad_column_unit_names_the_flag_the_unit_and_the_allowed_names() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("move.csv");
+    std::fs::write(&csv, "t_s,motor_pos_m,current_a\n0,0,0\n0.001,0,1\n").expect("write");
+    let err = refused(&[
+        "identify",
+        csv.to_str().expect("utf-8"),
+        "--time",
+        "t_s:lightyears",
+    ]);
+    assert!(
+        err.starts_with(
+            "error: --time t_s:lightyears: unit `lightyears` is not known (allowed: s, ms, us,"
+        ),
+        "{err}"
+    );
+    assert!(!err.contains("scenario"), "not a scenario error: {err}");
 }

@@ -6,6 +6,7 @@ use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
+use thiserror::Error;
 
 use crate::engine::error::ScenarioError;
 use crate::engine::run::metrics::Metrics;
@@ -37,34 +38,79 @@ impl Axis {
     }
 }
 
+/// The most values an axis may have.
+pub const MAX_STEPS: usize = 100_000;
+
+/// Why a `path=start..end:steps` axis was refused.
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+pub enum AxisError {
+    /// A separator is missing.
+    #[error("expected {expected}")]
+    Syntax {
+        /// The part that was expected, e.g. `:steps after the range`.
+        expected: &'static str,
+    },
+    /// A bound of the range is not a finite number.
+    #[error("{bound} `{text}` is not a finite number")]
+    NotANumber {
+        /// `start` or `end`.
+        bound: &'static str,
+        /// The text given.
+        text: String,
+    },
+    /// The number of steps is not a whole number in range.
+    #[error("steps `{text}` is out of range (allowed: whole numbers 1 to {max})")]
+    Steps {
+        /// The text given.
+        text: String,
+        /// The most steps allowed ([`MAX_STEPS`]).
+        max: usize,
+    },
+    /// The path names no field that takes a number.
+    #[error("`{path}` cannot be swept: {reason}")]
+    Field {
+        /// The path as given.
+        path: String,
+        /// What the override said.
+        reason: String,
+    },
+}
+
 impl FromStr for Axis {
-    type Err = ScenarioError;
+    type Err = AxisError;
 
     fn from_str(spec: &str) -> Result<Self, Self::Err> {
-        let bad = |message: &str| ScenarioError::Override {
-            path: spec.to_owned(),
-            message: message.to_owned(),
-        };
+        let syntax = |expected| AxisError::Syntax { expected };
         let (path, range) = spec
             .split_once('=')
-            .ok_or_else(|| bad("expected path=start..end:steps"))?;
+            .ok_or_else(|| syntax("path=start..end:steps"))?;
         let (range, steps) = range
             .split_once(':')
-            .ok_or_else(|| bad("expected :steps after the range"))?;
-        let (start, end) = range
-            .split_once("..")
-            .ok_or_else(|| bad("expected start..end"))?;
-        let number = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+            .ok_or_else(|| syntax(":steps after the range"))?;
+        let (start, end) = range.split_once("..").ok_or_else(|| syntax("start..end"))?;
+        let number = |bound, s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| AxisError::NotANumber {
+                    bound,
+                    text: s.to_owned(),
+                })
+        };
         Ok(Self {
             path: path.to_owned(),
-            start: number(start).ok_or_else(|| bad("start is not a number"))?,
-            end: number(end).ok_or_else(|| bad("end is not a number"))?,
+            start: number("start", start)?,
+            end: number("end", end)?,
             steps: steps
                 .trim()
                 .parse()
                 .ok()
-                .filter(|n| (1..=100_000).contains(n))
-                .ok_or_else(|| bad("steps must be 1 to 100000"))?,
+                .filter(|n| (1..=MAX_STEPS).contains(n))
+                .ok_or_else(|| AxisError::Steps {
+                    text: steps.to_owned(),
+                    max: MAX_STEPS,
+                })?,
         })
     }
 }
@@ -84,21 +130,33 @@ impl Default for Shard {
     }
 }
 
+/// Why an `i/n` shard was refused.
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+pub enum ShardError {
+    /// Not two whole numbers separated by `/`.
+    #[error("expected I/N, two whole numbers such as 2/8")]
+    Syntax,
+    /// The index is not below the number of shards.
+    #[error("shard {index} of {count} does not exist (allowed: 0 ≤ I < N)")]
+    OutOfRange {
+        /// The 0-based index given.
+        index: usize,
+        /// The number of shards given.
+        count: usize,
+    },
+}
+
 impl FromStr for Shard {
-    type Err = ScenarioError;
+    type Err = ShardError;
 
     fn from_str(spec: &str) -> Result<Self, Self::Err> {
-        let bad = || ScenarioError::Override {
-            path: format!("--shard {spec}"),
-            message: "expected i/n with 0 ≤ i < n".to_owned(),
-        };
-        let (i, n) = spec.split_once('/').ok_or_else(bad)?;
+        let (i, n) = spec.split_once('/').ok_or(ShardError::Syntax)?;
         let (index, count) = (
-            i.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
+            i.trim().parse().map_err(|_| ShardError::Syntax)?,
+            n.trim().parse().map_err(|_| ShardError::Syntax)?,
         );
-        if count == 0 || index >= count {
-            return Err(bad());
+        if index >= count {
+            return Err(ShardError::OutOfRange { index, count });
         }
         Ok(Self { index, count })
     }
@@ -136,16 +194,20 @@ fn values_at(axes: &[Axis], mut index: usize) -> Vec<f64> {
     values
 }
 
-/// Checks that every axis names a numeric field of `base`.
+/// Checks that `axis` names a numeric field of `base`.
 ///
 /// # Errors
-/// The first path that is not a field.
-pub fn validate_axes(base: &Scenario, axes: &[Axis]) -> Result<(), ScenarioError> {
-    for axis in axes {
-        let mut s = base.clone();
-        s.set(&format!("{}={}", axis.path, axis.start))?;
-    }
-    Ok(())
+/// [`AxisError::Field`] when its path is not a field or does not take its start value.
+pub fn validate_axis(base: &Scenario, axis: &Axis) -> Result<(), AxisError> {
+    let mut s = base.clone();
+    s.set(&format!("{}={}", axis.path, axis.start))
+        .map_err(|e| AxisError::Field {
+            path: axis.path.clone(),
+            reason: match e {
+                ScenarioError::Override { message, .. } => message,
+                other => other.to_string(),
+            },
+        })
 }
 
 /// Runs `shard` of the grid over `base` in parallel; `progress` is called with the number of
@@ -246,6 +308,52 @@ mod tests {
             "parsed"
         );
         assert!("3/3".parse::<Shard>().is_err(), "index below count");
+    }
+
+    #[test]
+    fn each_bad_spec_is_refused_with_its_own_kind() {
+        assert_eq!(
+            "plant.m2_kg=20..x:5".parse::<Axis>(),
+            Err(AxisError::NotANumber {
+                bound: "end",
+                text: "x".to_owned()
+            }),
+            "a bad bound names the bound"
+        );
+        assert_eq!(
+            "plant.m2_kg=20..40".parse::<Axis>(),
+            Err(AxisError::Syntax {
+                expected: ":steps after the range"
+            }),
+            "a missing part says which"
+        );
+        assert_eq!(
+            "plant.m2_kg=20..40:0".parse::<Axis>(),
+            Err(AxisError::Steps {
+                text: "0".to_owned(),
+                max: MAX_STEPS
+            }),
+            "zero steps"
+        );
+        assert_eq!(
+            "9/8".parse::<Shard>(),
+            Err(ShardError::OutOfRange { index: 9, count: 8 }),
+            "an index past the count"
+        );
+        assert_eq!(
+            "0/0".parse::<Shard>(),
+            Err(ShardError::OutOfRange { index: 0, count: 0 }),
+            "no shards at all"
+        );
+        assert_eq!("2-8".parse::<Shard>(), Err(ShardError::Syntax), "no slash");
+        let axis: Axis = "plant.nothing=1..2:2".parse().expect("parses");
+        assert!(
+            matches!(
+                validate_axis(&Scenario::default(), &axis),
+                Err(AxisError::Field { path, .. }) if path == "plant.nothing"
+            ),
+            "an unknown path is a field error naming the path"
+        );
     }
 
     #[test]

@@ -1,0 +1,66 @@
+//! Why a command failed: the engine's refusal of a scenario, or an argument of the command line
+//! that does not parse. Each failure has its own variant, with the flag and the text given, so
+//! that the one line the binary prints says which argument is wrong and what is allowed.
+
+use thiserror::Error;
+
+use crate::engine::data::identify::IdentifyError;
+use crate::engine::data::measured::{MeasuredError, UnknownUnit};
+use crate::engine::error::ScenarioError;
+use crate::engine::studies::sweep::{AxisError, ShardError};
+
+/// Why a command failed.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum CliError {
+    /// The engine refused the scenario, an override, a file or a tuning.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A `--vary` axis does not parse or names no numeric field.
+    #[error("--vary {spec}: {reason}")]
+    Vary {
+        /// The axis as given.
+        spec: String,
+        /// What is wrong with it.
+        reason: AxisError,
+    },
+    /// `--shard` is not `I/N` with `0 ≤ I < N`.
+    #[error("--shard {spec}: {reason}")]
+    Shard {
+        /// The shard as given.
+        spec: String,
+        /// What is wrong with it.
+        reason: ShardError,
+    },
+    /// A column's `NAME:UNIT` names an unknown unit.
+    #[error("--{flag} {spec}: {reason}")]
+    ColumnUnit {
+        /// The flag, e.g. `time`.
+        flag: &'static str,
+        /// The column as given.
+        spec: String,
+        /// The unit that is not known.
+        reason: UnknownUnit,
+    },
+    /// A measured trace cannot be read (header, a cell, a missing column).
+    #[error("{path}: {reason}")]
+    Measured {
+        /// The trace file.
+        path: String,
+        /// The reader's message, with line and column.
+        reason: MeasuredError,
+    },
+    /// The trace has no current column to identify from.
+    #[error("{path}: no current column: name it with --current")]
+    NoCurrent {
+        /// The trace file.
+        path: String,
+    },
+    /// The rigid-model fit failed on the trace.
+    #[error("{path}: {reason}")]
+    Identify {
+        /// The trace file.
+        path: String,
+        /// Why the fit failed.
+        reason: IdentifyError,
+    },
+}

@@ -1,0 +1,28 @@
+//! What the workbench writes for others: the drive-terms table (`export`), a built-in preset as
+//! RON (`preset`) and the headless report (`report`). The formats are the engine's; these
+//! handlers only pick one.
+
+use super::scenario::or_all;
+use super::{CliError, ExportArgs, Outcome, PresetArgs, ReportArgs};
+use crate::engine::data::export::DriveTable;
+use crate::engine::scenario::presets;
+use crate::report;
+
+/// Prints every strategy's tuning in drive terms, in the format asked for.
+pub(super) fn export(args: &ExportArgs) -> Result<Outcome, CliError> {
+    let table = DriveTable::new(&args.scenario.load()?)?;
+    Ok(table.render(args.format).into())
+}
+
+/// Prints a built-in preset as RON.
+pub(super) fn preset(args: &PresetArgs) -> Result<Outcome, CliError> {
+    Ok(presets::builtin(&args.name)?.get().to_ron().into())
+}
+
+/// Writes the report's figures, tables and scenario into a folder and lists the files.
+pub(super) fn report(args: &ReportArgs) -> Result<Outcome, CliError> {
+    let checked = args.scenario.load()?;
+    let files = report::write(&checked, &or_all(&args.strategies), &args.out)?;
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    Ok(format!("wrote {}", names.join(", ")).into())
+}

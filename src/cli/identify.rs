@@ -1,0 +1,116 @@
+//! `identify`: fit the rigid model to a recorded move, from a CSV trace whose columns are guessed
+//! from the header or named with their units, and optionally write it into a scenario file.
+
+use std::path::Path;
+
+use super::{CliError, IdentifyArgs, Outcome};
+use crate::engine::data::identify::{RigidFit, fit_rigid_model};
+use crate::engine::data::measured::{self, Column, ColumnMapping, MeasuredTrace, Unit};
+use crate::engine::error::ScenarioError;
+use crate::engine::scenario::Scenario;
+
+/// Fits the rigid model to the trace, prints it, and applies it when asked.
+pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
+    let path = args.trace.display().to_string();
+    let record = read_trace(args)?;
+    let current = record
+        .current_a
+        .as_ref()
+        .ok_or_else(|| CliError::NoCurrent { path: path.clone() })?;
+    let fit = fit_rigid_model(
+        &record.t_s,
+        &record.motor_pos_m,
+        current,
+        args.force_constant_n_per_a,
+        args.count_m,
+        !args.no_dry_friction,
+    )
+    .map_err(|reason| CliError::Identify { path, reason })?;
+    let mut lines = fit_lines(&fit);
+    if let Some(path) = &args.apply {
+        apply(&fit, path)?;
+        lines.push(format!(
+            "applied to the controller model of {}",
+            path.display()
+        ));
+    }
+    Ok(lines.join("\n").into())
+}
+
+/// The trace in SI units, with the columns named on the command line or guessed.
+fn read_trace(args: &IdentifyArgs) -> Result<MeasuredTrace, CliError> {
+    let path = args.trace.display().to_string();
+    let text = std::fs::read_to_string(&args.trace).map_err(|e| ScenarioError::Io {
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    let measured = |reason| CliError::Measured {
+        path: path.clone(),
+        reason,
+    };
+    let (names, _) = measured::header(&text).map_err(measured)?;
+    let mut mapping = ColumnMapping::guess(&names).unwrap_or(ColumnMapping {
+        time: Column::si("t_s"),
+        motor_position: Column::si("motor_pos_m"),
+        current: Some(Column::si("current_a")),
+        load_position: None,
+        load_acceleration: None,
+    });
+    if let Some(spec) = &args.time {
+        mapping.time = column("time", spec)?;
+    }
+    if let Some(spec) = &args.position {
+        mapping.motor_position = column("position", spec)?;
+    }
+    if let Some(spec) = &args.current {
+        mapping.current = Some(column("current", spec)?);
+    }
+    measured::parse(&text, &mapping).map_err(measured)
+}
+
+/// Reads the `NAME[:UNIT]` given to `--flag` (SI without a unit).
+fn column(flag: &'static str, spec: &str) -> Result<Column, CliError> {
+    let (name, unit) = match spec.split_once(':') {
+        Some((name, unit)) => (
+            name,
+            Unit::from_name(unit).map_err(|reason| CliError::ColumnUnit {
+                flag,
+                spec: spec.to_owned(),
+                reason,
+            })?,
+        ),
+        None => (spec, Unit::Si),
+    };
+    Ok(Column {
+        name: name.to_owned(),
+        unit,
+    })
+}
+
+/// The fitted parameters and the fit's residual, one per line.
+fn fit_lines(fit: &RigidFit) -> Vec<String> {
+    let mut lines = vec![
+        format!("mass                {:.4} kg", fit.mass_kg),
+        format!(
+            "viscous friction    {:.4} N·s/m",
+            fit.viscous_friction_n_s_per_m
+        ),
+    ];
+    if let Some(fc) = fit.dry_friction_n {
+        lines.push(format!("dry friction        {fc:.4} N"));
+    }
+    lines.push(format!(
+        "residual (RMS)      {:.3e} N·s², {:.3e} of kf·∬i over {} samples",
+        fit.residual_rms_n_s2, fit.relative_residual, fit.samples_used
+    ));
+    lines
+}
+
+/// Writes the fitted mass and viscous friction into the controller model of the scenario file.
+fn apply(fit: &RigidFit, path: &Path) -> Result<(), ScenarioError> {
+    let mut scenario = Scenario::load(path)?.get().clone();
+    scenario.model.mass_kg = fit.mass_kg;
+    scenario.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.max(0.0);
+    scenario.check()?;
+    scenario.save(path)
+}

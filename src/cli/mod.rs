@@ -1,0 +1,367 @@
+//! The command line: clap commands over the engine, sharing the binary with the GUI.
+//!
+//! Every command that takes a scenario loads it (a built-in preset name or a RON file) through
+//! the same [`ScenarioArgs`], applies its `--set` overrides, calls the engine and prints. This
+//! file holds the clap types and [`run`], which hands each command to its handler; the handlers
+//! live in one file per concern and only pick engine functions and format their results. Bad
+//! input ends with exit code 2 and one line naming what is wrong ([`CliError`]). It is not the
+//! engine: nothing here computes a number.
+
+mod check;
+mod compare;
+mod error;
+mod export;
+mod identify;
+mod scenario;
+mod simulate;
+mod stability;
+mod studies;
+mod sweep;
+
+use std::path::PathBuf;
+
+use clap::builder::PossibleValue;
+use clap::{Args, Parser, Subcommand};
+
+use crate::engine::control::strategy::Strategy;
+use crate::engine::data::export::ExportFormat;
+
+pub use error::CliError;
+pub use scenario::load_with_overrides;
+use scenario::parse_strategy;
+pub use simulate::{figures_text, metrics_text};
+
+/// PFC Workbench: tune and compare PFC strategies on a flexible axis.
+#[derive(Debug, Parser)]
+#[command(name = "pfc-workbench", version, about)]
+pub struct Cli {
+    /// What to do; without a command the workbench window opens.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The scenario to start from and the overrides to apply to it.
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// A scenario file (.ron) or a built-in preset: industrial, pfc, cascaded_pfc, composite_pfc.
+    pub scenario: String,
+    /// Override a field by its path, e.g. `--set plant.m2_kg=32` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub overrides: Vec<String>,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate one scenario and print its metrics.
+    Simulate(SimulateArgs),
+    /// Run the paper's comparison (Tables 1 and 2) on a scenario (default: cascaded_pfc).
+    #[command(mut_arg("scenario", |a| a.required(false).default_value("cascaded_pfc")))]
+    Compare(CompareArgs),
+    /// Write a report without a window: figures (SVG, PNG), scorecard and tables (Markdown,
+    /// CSV) and the scenario used.
+    Report(ReportArgs),
+    /// Run a grid of scenarios in parallel and write one CSV row of metrics per grid point.
+    Sweep(SweepArgs),
+    /// The jerk-time designer: vibration and cycle time against Tj, and robustness to the mode frequency.
+    Jerk(JerkArgs),
+    /// Robustness envelope: the scenario's strategy on plant mismatches around the nominal plant.
+    Envelope(EnvelopeArgs),
+    /// Auto-tune a strategy for the shortest cycle within the overshoot spec and a vibration bound.
+    Autotune(AutotuneArgs),
+    /// Stability and frequency view: each strategy as a linear loop against the flexible plant
+    /// (gain and phase margins, sensitivity peak, closed-loop poles).
+    Stability(StabilityArgs),
+    /// Re-simulate scenario files that carry expected metrics; exit code 1 when one moved.
+    Check(CheckArgs),
+    /// Print every strategy's tuning in drive terms (gains per sample, model matrices).
+    Export(ExportArgs),
+    /// Fit the rigid model (mass, viscous and dry friction) to a recorded move that starts at rest.
+    Identify(IdentifyArgs),
+    /// Print a built-in preset as RON, to start a scenario file from.
+    Preset(PresetArgs),
+}
+
+/// The arguments of `simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// Write the traces as CSV to this file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Print the metrics as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Run N times and report the mean wall time per run.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
+}
+
+/// The arguments of `compare`; its scenario is optional (default `cascaded_pfc`).
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    /// The output format.
+    pub format: TableFormatArgs,
+}
+
+/// How `compare` prints the paper's tables.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum TableFormat {
+    /// Markdown tables.
+    #[default]
+    Markdown,
+    /// CSV, one row per run.
+    Csv,
+    /// JSON.
+    Json,
+}
+
+/// The output format: `--format`, or one of its shorthands `--markdown`, `--csv`, `--json`
+/// (at most one of the four).
+#[derive(Debug, Args)]
+#[group(multiple = false)]
+pub struct TableFormatArgs {
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = TableFormat::Markdown)]
+    pub format: TableFormat,
+    /// Print Markdown tables, as `--format markdown` (the default).
+    #[arg(long)]
+    pub markdown: bool,
+    /// Print CSV, as `--format csv`.
+    #[arg(long)]
+    pub csv: bool,
+    /// Print JSON, as `--format json`.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl TableFormatArgs {
+    /// The one format these arguments ask for.
+    #[must_use]
+    pub fn choice(&self) -> TableFormat {
+        if self.csv {
+            TableFormat::Csv
+        } else if self.json {
+            TableFormat::Json
+        } else if self.markdown {
+            TableFormat::Markdown
+        } else {
+            self.format
+        }
+    }
+}
+
+/// The arguments of `report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// The folder to write into (created if needed).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Strategies to show, comma separated (default: all four).
+    #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
+    pub strategies: Vec<Strategy>,
+}
+
+/// The arguments of `sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// A swept field as PATH=START..END:STEPS (repeatable; the grid is their product).
+    #[arg(long = "vary", value_name = "PATH=START..END:STEPS", required = true)]
+    pub vary: Vec<String>,
+    /// Write the CSV to this file instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only shard I of N (0-based), e.g. 2/8, for a batch scheduler.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+}
+
+/// The arguments of `jerk`.
+#[derive(Debug, Args)]
+pub struct JerkArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// Sweep Tj up to this many load-mode periods.
+    #[arg(long, default_value_t = 3.0)]
+    pub periods: f64,
+    /// Points of the Tj sweep.
+    #[arg(long, default_value_t = 31)]
+    pub steps: usize,
+    /// Print JSON instead of tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The arguments of `envelope`.
+#[derive(Debug, Args)]
+pub struct EnvelopeArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// Number of random cases (seeded).
+    #[arg(long, default_value_t = 200)]
+    pub cases: usize,
+    /// Seed of the random sampling.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Use a grid of this many values per mismatch instead (N⁵ cases).
+    #[arg(long)]
+    pub grid: Option<usize>,
+}
+
+/// The arguments of `autotune`.
+#[derive(Debug, Args)]
+pub struct AutotuneArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// The strategy to tune (default: the scenario's).
+    #[arg(long, value_parser = parse_strategy)]
+    pub strategy: Option<Strategy>,
+    /// Also tune the jerk time.
+    #[arg(long)]
+    pub jerk: bool,
+    /// Largest load residual vibration allowed [m].
+    #[arg(long, default_value_t = 1e-4)]
+    pub vibration_bound_m: f64,
+    /// Tune for the worst case over this many seeded random plant mismatches (0: nominal only).
+    #[arg(long, default_value_t = 0)]
+    pub robust_cases: usize,
+    /// Write the tuned scenario to this file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The arguments of `stability`.
+#[derive(Debug, Args)]
+pub struct StabilityArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// Strategies to analyse, comma separated (default: all four).
+    #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
+    pub strategies: Vec<Strategy>,
+    /// Write the open-loop and sensitivity Bode data as CSV to this file.
+    #[arg(long)]
+    pub bode: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The arguments of `check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// A scenario file, or a folder whose `.ron` files are all checked.
+    pub path: PathBuf,
+    /// Rewrite each file's expected values from this run (tolerances kept).
+    #[arg(long)]
+    pub bless: bool,
+}
+
+/// The arguments of `export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ExportFormat::Markdown)]
+    pub format: ExportFormat,
+}
+
+/// The engine's export formats, offered by their keys and descriptions.
+impl clap::ValueEnum for ExportFormat {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Self::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.key()).help(self.description()))
+    }
+}
+
+/// The arguments of `identify`.
+#[derive(Debug, Args)]
+pub struct IdentifyArgs {
+    /// A CSV file with a header: time, motor position and current (a scope export, or
+    /// `simulate --csv`).
+    pub trace: PathBuf,
+    /// The motor's force constant [N/A].
+    #[arg(long, default_value_t = 20.0)]
+    pub force_constant_n_per_a: f64,
+    /// The encoder count [m] (0 for exact positions), for the direction's dead band.
+    #[arg(long, default_value_t = 0.0)]
+    pub count_m: f64,
+    /// Do not fit dry friction.
+    #[arg(long)]
+    pub no_dry_friction: bool,
+    /// Time column as NAME[:UNIT] (UNIT: s, ms, us); guessed from the header by default.
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Motor position column as NAME[:UNIT] (m, mm, um).
+    #[arg(long)]
+    pub position: Option<String>,
+    /// Current column as NAME[:UNIT] (A, mA).
+    #[arg(long)]
+    pub current: Option<String>,
+    /// Write the fitted mass and viscous friction into this scenario file's controller model.
+    #[arg(long)]
+    pub apply: Option<PathBuf>,
+}
+
+/// The arguments of `preset`.
+#[derive(Debug, Args)]
+pub struct PresetArgs {
+    /// industrial, pfc, cascaded_pfc or composite_pfc.
+    pub name: String,
+}
+
+/// What a command printed and how the process should exit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Outcome {
+    /// Standard output.
+    pub text: String,
+    /// 0 for success, 1 for a failed check.
+    pub exit_code: u8,
+}
+
+impl From<String> for Outcome {
+    fn from(text: String) -> Self {
+        Self { text, exit_code: 0 }
+    }
+}
+
+/// Runs a command and returns what to print on standard output.
+///
+/// # Errors
+/// Bad input (file, override, value, tuning, argument), as one message.
+pub fn run(command: &Command) -> Result<Outcome, CliError> {
+    match command {
+        Command::Simulate(args) => simulate::run(args),
+        Command::Compare(args) => compare::run(args),
+        Command::Report(args) => export::report(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Jerk(args) => studies::jerk(args),
+        Command::Envelope(args) => studies::envelope(args),
+        Command::Autotune(args) => studies::autotune(args),
+        Command::Stability(args) => stability::run(args),
+        Command::Check(args) => check::run(args),
+        Command::Export(args) => export::export(args),
+        Command::Identify(args) => identify::run(args),
+        Command::Preset(args) => export::preset(args),
+    }
+}

@@ -1,0 +1,54 @@
+//! The arguments every scenario command shares: the scenario's name or file, its `--set`
+//! overrides, and strategies named by key.
+
+use super::ScenarioArgs;
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+use crate::engine::scenario::{CheckedScenario, presets};
+
+impl ScenarioArgs {
+    /// The scenario these arguments name, with their overrides applied and checked.
+    ///
+    /// # Errors
+    /// As [`load_with_overrides`].
+    pub fn load(&self) -> Result<CheckedScenario, ScenarioError> {
+        load_with_overrides(&self.scenario, &self.overrides)
+    }
+}
+
+/// Loads `name_or_path` and applies the overrides in order.
+///
+/// # Errors
+/// The first load, override or check error.
+pub fn load_with_overrides(
+    name_or_path: &str,
+    overrides: &[String],
+) -> Result<CheckedScenario, ScenarioError> {
+    let mut scenario = presets::resolve(name_or_path)?.get().clone();
+    for assignment in overrides {
+        scenario.set(assignment)?;
+    }
+    scenario.check()
+}
+
+/// A strategy by its key (`industrial`, `pfc`, `cascaded_pfc`, `composite_pfc`).
+pub(super) fn parse_strategy(key: &str) -> Result<Strategy, String> {
+    Strategy::ALL
+        .into_iter()
+        .find(|s| s.key() == key)
+        .ok_or_else(|| {
+            format!(
+                "unknown strategy `{key}` (known: {})",
+                Strategy::ALL.map(Strategy::key).join(", ")
+            )
+        })
+}
+
+/// The strategies asked for, or all four when none were.
+pub(super) fn or_all(strategies: &[Strategy]) -> Vec<Strategy> {
+    if strategies.is_empty() {
+        Strategy::ALL.to_vec()
+    } else {
+        strategies.to_vec()
+    }
+}

@@ -1,0 +1,139 @@
+//! `simulate`: one run of a scenario, its metrics as text or JSON, and the traces as CSV.
+
+use std::time::Instant;
+
+use super::{CliError, Outcome, SimulateArgs};
+use crate::engine::control::strategy::{Designs, Strategy};
+use crate::engine::run::metrics::Metrics;
+use crate::engine::scenario::{Scenario, simulate, write_atomically};
+
+/// Simulates the scenario `repeat` times and prints the metrics of the last run.
+pub(super) fn run(args: &SimulateArgs) -> Result<Outcome, CliError> {
+    let checked = args.scenario.load()?;
+    let started = Instant::now();
+    let mut result = simulate(&checked)?;
+    for _ in 1..args.repeat {
+        result = simulate(&checked)?;
+    }
+    let wall_per_run_s = started.elapsed().as_secs_f64() / f64::from(args.repeat);
+    if let Some(path) = &args.csv {
+        write_atomically(path, result.traces.to_csv().as_bytes())?;
+    }
+    let timing = (args.repeat > 1).then_some(wall_per_run_s);
+    let text = if args.json {
+        json(&result.metrics, result.strategy, timing, args.repeat)
+    } else {
+        let mut text = format!(
+            "{} ({})\n{}\n{}",
+            checked.get().name,
+            result.strategy.label(),
+            figures_text(checked.get(), &result.designs),
+            metrics_text(&result.metrics)
+        );
+        if let Some(t) = timing {
+            text.push_str(&format!(
+                "\nwall time per run        {:.1} µs ({} runs)",
+                t * 1e6,
+                args.repeat
+            ));
+        }
+        text
+    };
+    Ok(text.into())
+}
+
+/// The metrics as JSON, with the strategy and, for repeated runs, the wall time per run.
+fn json(
+    metrics: &Metrics,
+    strategy: Strategy,
+    wall_time_per_run_s: Option<f64>,
+    runs: u32,
+) -> String {
+    let mut value = serde_json::to_value(metrics).unwrap_or_default();
+    if let Some(map) = value.as_object_mut() {
+        map.insert("strategy".to_owned(), strategy.key().into());
+        if let Some(t) = wall_time_per_run_s {
+            map.insert("wall_time_per_run_s".to_owned(), t.into());
+            map.insert("runs".to_owned(), runs.into());
+        }
+    }
+    serde_json::to_string_pretty(&value).unwrap_or_default()
+}
+
+/// The derived figures of the plant and the PFC gains, as text.
+#[must_use]
+pub fn figures_text(scenario: &Scenario, designs: &Designs) -> String {
+    let f = scenario.plant.figures();
+    let hz = |w: f64| w / std::f64::consts::TAU;
+    let mut lines = vec![
+        format!(
+            "plant: total mass {:.1} kg, two-mass resonance {:.2} Hz, load mode (motor held) {:.2} Hz",
+            f.total_mass_kg,
+            hz(f.resonance_rad_per_s),
+            hz(f.load_mode_rad_per_s)
+        ),
+        format!(
+            "jerk time {:.2} ms; the load mode's period (cancelling Tj) is {:.2} ms, ratio {:.3}",
+            scenario.trajectory.jerk_time_s * 1e3,
+            f.cancelling_jerk_time_s * 1e3,
+            scenario.jerk_time_ratio()
+        ),
+    ];
+    for (name, design) in [
+        ("position PFC", &designs.outer),
+        ("current-output PFC", &designs.inner),
+    ] {
+        if let Some(d) = design {
+            lines.push(format!(
+                "{name}: alpha {:.5}, points {:?}, k0 {:.4e}, km {:.4e} {:.4e} {:.4e}, vx {:.4e} {:.4e}",
+                d.alpha, d.points, d.k0, d.km[0], d.km[1], d.km[2], d.vx[0], d.vx[1]
+            ));
+        }
+    }
+    lines.push(String::new());
+    lines.join("\n")
+}
+
+/// Metrics as text, one per line with units.
+#[must_use]
+pub fn metrics_text(m: &Metrics) -> String {
+    let opt_s =
+        |v: Option<f64>| v.map_or_else(|| "not settled".to_owned(), |v| format!("{v:.4} s"));
+    let mut lines = vec![
+        format!("trajectory duration      {:.4} s", m.trajectory_duration_s),
+        format!("cycle time               {}", opt_s(m.cycle_time_s)),
+        format!(
+            "motor overshoot          {:.4} mm ({})",
+            m.motor_overshoot_m * 1e3,
+            if m.overshoot_within_spec {
+                "within spec"
+            } else {
+                "OUT OF SPEC"
+            }
+        ),
+        format!("static error             {:.4} mm", m.static_error_m * 1e3),
+        format!(
+            "largest tracking error   {:.3} mm",
+            m.max_tracking_error_m * 1e3
+        ),
+        format!(
+            "load overshoot           {:.4} mm",
+            m.load_overshoot_m * 1e3
+        ),
+        format!(
+            "load residual vibration  {:.4} mm",
+            m.load_residual_vibration_m * 1e3
+        ),
+        format!("load settling time       {}", opt_s(m.load_settling_time_s)),
+        format!("peak current             {:.2} A", m.peak_current_a),
+        format!("rms current              {:.2} A", m.rms_current_a),
+        format!(
+            "time at current limit    {:.4} s",
+            m.time_at_current_limit_s
+        ),
+    ];
+    if let Some(t) = m.diverged_at_s {
+        lines.push(format!("DIVERGED at              {t:.4} s"));
+    }
+    lines.join("\n")
+}
