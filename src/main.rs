@@ -1,5 +1,9 @@
 //! The `pfc-workbench` binary: the command line, or the workbench window without a command.
+//!
+//! It prints what a command returns and nothing else; a reader that goes away early (`| head`)
+//! ends the output quietly, with the command's own exit code.
 
+use std::io::{self, Write as _};
 use std::process::ExitCode;
 
 use clap::Parser as _;
@@ -11,15 +15,28 @@ fn main() -> ExitCode {
         return open_window();
     };
     match run(&command) {
-        Ok(outcome) => {
-            println!("{}", outcome.text.trim_end());
-            ExitCode::from(outcome.exit_code)
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
+        Ok(outcome) => match print(&outcome.text) {
+            Ok(()) => ExitCode::from(outcome.exit_code),
+            // The reader closed the pipe: what it did not read is not an error of the command.
+            Err(e) if e.kind() == io::ErrorKind::BrokenPipe => ExitCode::from(outcome.exit_code),
+            Err(e) => fail(&format!("cannot write to standard output: {e}")),
+        },
+        Err(e) => fail(&e.to_string()),
     }
+}
+
+/// Writes `text` and one newline to standard output.
+fn print(text: &str) -> io::Result<()> {
+    let mut out = io::stdout().lock();
+    writeln!(out, "{}", text.trim_end())?;
+    out.flush()
+}
+
+/// Reports `message` as one `error:` line on standard error (if anyone still reads it) and
+/// returns exit code 2.
+fn fail(message: &str) -> ExitCode {
+    let _ = writeln!(io::stderr(), "error: {message}");
+    ExitCode::from(2)
 }
 
 #[cfg(feature = "gui")]
@@ -27,7 +44,7 @@ fn open_window() -> ExitCode {
     match pfc_workbench::gui::run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            let _ = writeln!(io::stderr(), "error: {e}");
             ExitCode::FAILURE
         }
     }
@@ -35,8 +52,5 @@ fn open_window() -> ExitCode {
 
 #[cfg(not(feature = "gui"))]
 fn open_window() -> ExitCode {
-    eprintln!(
-        "error: this build has no GUI (built without the `gui` feature); see --help for the commands"
-    );
-    ExitCode::from(2)
+    fail("this build has no GUI (built without the `gui` feature); see --help for the commands")
 }

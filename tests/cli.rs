@@ -1,6 +1,6 @@
 //! The command line, run as a user would: exit codes, JSON keys, CSV header, one-line errors.
 
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pfc-workbench"))
@@ -531,4 +531,25 @@ fn a_bad_column_unit_names_the_flag_the_unit_and_the_allowed_names() {
         "{err}"
     );
     assert!(!err.contains("scenario"), "not a scenario error: {err}");
+}
+
+#[test]
+fn a_reader_that_closes_at_once_ends_the_output_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pfc-workbench"))
+        .arg("compare")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("binary starts");
+    // Close the reading end before the comparison (sixteen runs) has printed anything.
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("binary ends");
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "no panic: {err}");
+    assert!(err.is_empty(), "no error text: {err}");
+    assert!(
+        o.status.success(),
+        "exits as the command did: {:?}",
+        o.status
+    );
 }
