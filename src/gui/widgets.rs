@@ -45,7 +45,11 @@ impl Rejection {
             ScenarioError::Parse { .. }
             | ScenarioError::Version { .. }
             | ScenarioError::Io { .. }
-            | ScenarioError::RunTooLong { .. } => String::new(),
+            | ScenarioError::RunTooLong { .. }
+            | ScenarioError::UnknownPreset { .. }
+            | ScenarioError::NotFound { .. }
+            | ScenarioError::Cancelled { .. }
+            | ScenarioError::Solver { .. } => String::new(),
         };
         Self {
             field,
