@@ -592,7 +592,9 @@ fn a_run_too_long_to_keep_is_refused_for_traces_and_streamed_for_metrics() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
     assert!(
-        v["trajectory_duration_s"].as_f64().is_some_and(|t| t > 300.0),
+        v["trajectory_duration_s"]
+            .as_f64()
+            .is_some_and(|t| t > 300.0),
         "a 300 s move, more samples than a traced run keeps: {v}"
     );
 }

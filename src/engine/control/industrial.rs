@@ -68,12 +68,13 @@ impl IndustrialTuning {
 /// integration). Returns the current command without feed-forward.
 pub fn speed_pi(law: &mut LawBuilder, speed_error: &Expr, kv: f64, integral_time_s: f64) -> Expr {
     let te = law.sample_time_s();
+    let error = law.signal("speed error [m/s]", speed_error.clone());
     let integral = law.add_state("speed PI integral [m/s]", 0.0);
     let integral_now = Expr::state(integral);
     law.set_next(
         integral,
-        integral_now.clone() + speed_error.clone() * (te / integral_time_s),
+        integral_now.clone() + error.clone() * (te / integral_time_s),
     );
     law.integrate(integral, Windup::SameSignAsCommand);
-    (speed_error.clone() + integral_now) * kv
+    (error + integral_now) * kv
 }

@@ -2,25 +2,30 @@
 //! elements. The simulation steps it ([`ControlLaw::step`]); the stability view reads its
 //! matrices; nothing else restates a strategy's equations.
 //!
-//! The linear part is `xc(n+1) = A·xc(n) + B·[y(n); w(n)]`, `u(n) = C·xc(n) + D·[y(n); w(n)]`,
-//! with `y` the measured motor position [m], `w` the reference signals read from the planner
-//! ([`ReferenceSignal`]) and `u` the current command [A]. It holds the speed-from-position
-//! difference, the PFC models, the integrals and the planner feed-forward. The nonlinear elements
-//! act only when the drive clips the command to `±current_limit_a`:
-//! - the states that model the applied input (a PFC model whose output is the current) see the
-//!   applied current: `xc(n+1) += E·(u_applied − u)`;
+//! A strategy writes its equations with a [`LawBuilder`] in a small linear algebra of
+//! expressions ([`Expr`]) over the controller's states, the measured motor position `y` [m], the
+//! reference signals `w` read from the planner ([`ReferenceSignal`]), named intermediate signals
+//! (a loop's output, a speed estimate) and the applied current. Its linear part is
+//! `xc(n+1) = A·xc(n) + B·[y(n); w(n)]`, `u(n) = C·xc(n) + D·[y(n); w(n)]`, with `u` the current
+//! command [A]: the matrices are the equations with every signal substituted. It holds the
+//! speed-from-position difference, the PFC models, the integrals and the planner feed-forward.
+//! The nonlinear elements act only when the drive clips the command to `±current_limit_a`:
+//! - the equations that read the applied current (a PFC model whose output is the current) see
+//!   the clipped value, where the linear part sees `u`;
 //! - each integral follows its anti-windup rule ([`Windup`]) and holds its value.
 //!
 //! The encoder rounding (before `y`) and the dry friction belong to the plant, not to the law.
-//! Strategies write their equations with a [`LawBuilder`] in a small linear algebra of
-//! expressions ([`Expr`]); `control::pfc` and `control::industrial` provide the blocks.
+//! `control::pfc` and `control::industrial` provide the blocks of the strategies. The simulation
+//! evaluates the equations as written, signal by signal, rather than the expanded matrices: the
+//! same law at a fraction of the cost.
 
 use std::ops::{Add, Mul, Sub};
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::engine::model::trajectory::Setpoints;
+use crate::engine::error::ScenarioError;
+use crate::engine::model::trajectory::{SampledReference, Setpoints};
 
 /// One reference signal a controller reads at sample `n`, taken from the planner.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
@@ -85,15 +90,19 @@ pub struct Integrator {
 /// A variable of the law's equations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Var {
-    /// Controller state `i`.
+    /// Controller state `i` now.
     State(usize),
     /// The measured motor position `y(n)`.
     Measured,
     /// Reference signal `k`.
     Reference(usize),
+    /// Intermediate signal `k`, computed before the state updates.
+    Signal(usize),
+    /// The current the drive applies: the command clipped to the limit.
+    Applied,
 }
 
-/// A linear combination of the law's variables (states, the measurement, reference signals).
+/// A linear combination of the law's variables.
 #[derive(Clone, Debug, Default)]
 pub struct Expr(Vec<(Var, f64)>);
 
@@ -114,6 +123,13 @@ impl Expr {
     #[must_use]
     pub fn state(index: usize) -> Self {
         Self(vec![(Var::State(index), 1.0)])
+    }
+
+    /// The current the drive applies (the law's command clipped to the limit; the command
+    /// itself in the linear part).
+    #[must_use]
+    pub fn applied_current() -> Self {
+        Self(vec![(Var::Applied, 1.0)])
     }
 }
 
@@ -142,15 +158,15 @@ impl Mul<f64> for Expr {
     }
 }
 
-/// Collects the states, their updates, the reference signals and the nonlinear elements while
-/// a law's equations are written.
+/// Collects the states, their updates, the signals, the reference signals and the nonlinear
+/// elements while a law's equations are written.
 #[derive(Debug)]
 pub struct LawBuilder {
     te_s: f64,
     names: Vec<String>,
     initial: Vec<f64>,
     next: Vec<Expr>,
-    saturation: Vec<f64>,
+    signals: Vec<(String, Expr)>,
     references: Vec<ReferenceSignal>,
     integrators: Vec<Integrator>,
     previous_position: Vec<usize>,
@@ -165,7 +181,7 @@ impl LawBuilder {
             names: Vec::new(),
             initial: Vec::new(),
             next: Vec::new(),
-            saturation: Vec::new(),
+            signals: Vec::new(),
             references: Vec::new(),
             integrators: Vec::new(),
             previous_position: Vec::new(),
@@ -184,7 +200,6 @@ impl LawBuilder {
         self.names.push(name.into());
         self.initial.push(initial);
         self.next.push(Expr::zero());
-        self.saturation.push(0.0);
         self.names.len() - 1
     }
 
@@ -200,12 +215,11 @@ impl LawBuilder {
         self.integrators.push(Integrator { state, rule });
     }
 
-    /// Feeds the clipped part of the current into `state`: `xc(n+1) += gain·(u_applied − u)`,
-    /// for a model that must see the applied input.
-    pub fn feed_applied_current(&mut self, state: usize, gain: f64) {
-        if let Some(slot) = self.saturation.get_mut(state) {
-            *slot = gain;
-        }
+    /// A named intermediate signal equal to `value`, computed once per sample; `value` may use
+    /// the signals named before it but not the applied current.
+    pub fn signal(&mut self, name: impl Into<String>, value: Expr) -> Expr {
+        self.signals.push((name.into(), value));
+        Expr(vec![(Var::Signal(self.signals.len() - 1), 1.0)])
     }
 
     /// The planner's `signal` at sample `n`.
@@ -227,54 +241,190 @@ impl LawBuilder {
         let previous = self.add_state("previous position [m]", 0.0);
         self.set_next(previous, Expr::measured());
         self.previous_position.push(previous);
-        (Expr::measured() - Expr::state(previous)) * (1.0 / self.te_s)
+        let speed = (Expr::measured() - Expr::state(previous)) * (1.0 / self.te_s);
+        self.signal("speed estimate [m/s]", speed)
     }
 
     /// The law with output `current` [A], clipped to `±current_limit_a`.
-    #[must_use]
-    pub fn finish(self, current: &Expr, current_limit_a: f64) -> ControlLaw {
+    ///
+    /// # Errors
+    /// [`ScenarioError::Inconsistent`] when the law has more than [`MAX_LAW_STATES`] states.
+    pub fn finish(
+        mut self,
+        current: Expr,
+        current_limit_a: f64,
+    ) -> Result<ControlLaw, ScenarioError> {
+        let command = self.signal("current command [A]", current);
         let n = self.names.len();
-        let m = 1 + self.references.len();
+        if n > MAX_LAW_STATES {
+            return Err(ScenarioError::Inconsistent {
+                field: "tuning".to_owned(),
+                message: format!(
+                    "the control law has {n} states ({}); the engine runs at most {MAX_LAW_STATES}",
+                    self.names.join(", ")
+                ),
+            });
+        }
+        let inputs = 1 + self.references.len();
+        let width = n + inputs;
+        // Every equation over [xc; y; w; applied], its signals substituted.
+        let mut expanded: Vec<Vec<f64>> = Vec::with_capacity(self.signals.len());
+        for (_, value) in &self.signals {
+            let row = expand(value, &expanded, n, inputs);
+            expanded.push(row);
+        }
+        let u = expand(&command, &expanded, n, inputs);
+        let next: Vec<Vec<f64>> = self
+            .next
+            .iter()
+            .map(|e| expand(e, &expanded, n, inputs))
+            .collect();
+        let equations: Vec<&[f64]> = std::iter::once(u.as_slice())
+            .chain(next.iter().map(Vec::as_slice))
+            .collect();
+        let program = Program::new(&equations, n, inputs);
+        // The linear part: the applied current is the command.
         let mut a = DMatrix::zeros(n, n);
-        let mut b = DMatrix::zeros(n, m);
-        for (row, expr) in self.next.iter().enumerate() {
-            for &(v, coef) in &expr.0 {
-                match v {
-                    Var::State(i) => a[(row, i)] += coef,
-                    Var::Measured => b[(row, 0)] += coef,
-                    Var::Reference(k) => b[(row, 1 + k)] += coef,
+        let mut b = DMatrix::zeros(n, inputs);
+        for (i, row) in next.iter().enumerate() {
+            let applied = row[width];
+            for j in 0..width {
+                let coef = row[j] + applied * u[j];
+                if j < n {
+                    a[(i, j)] = coef;
+                } else {
+                    b[(i, j - n)] = coef;
                 }
             }
         }
-        let mut c = DMatrix::zeros(1, n);
-        let mut d = DMatrix::zeros(1, m);
-        for &(v, coef) in &current.0 {
-            match v {
-                Var::State(i) => c[(0, i)] += coef,
-                Var::Measured => d[(0, 0)] += coef,
-                Var::Reference(k) => d[(0, 1 + k)] += coef,
-            }
-        }
-        let compiled = Compiled::new(&a, &b, &c, &d, &self.saturation);
-        ControlLaw {
+        Ok(ControlLaw {
             sample_time_s: self.te_s,
+            c: DMatrix::from_row_slice(1, n, &u[..n]),
+            d: DMatrix::from_row_slice(1, inputs, &u[n..width]),
             a,
             b,
-            c,
-            d,
-            applied_current_feed: DVector::from_vec(self.saturation),
             references: self.references,
             state_names: self.names,
+            signal_names: self.signals.into_iter().map(|(name, _)| name).collect(),
             initial_state: DVector::from_vec(self.initial),
             previous_position_states: self.previous_position,
             integrators: self.integrators,
             current_limit_a,
-            compiled,
+            program,
+        })
+    }
+}
+
+/// `expr` as coefficients over `[xc; y; w; applied]` (`states` states, `inputs` inputs, then
+/// the applied current), with the signals' own expansions substituted.
+fn expand(expr: &Expr, signals: &[Vec<f64>], states: usize, inputs: usize) -> Vec<f64> {
+    let width = states + inputs;
+    let mut row = vec![0.0; width + 1];
+    for &(var, coef) in &expr.0 {
+        match var {
+            Var::State(i) => row[i] += coef,
+            Var::Measured => row[states] += coef,
+            Var::Reference(k) => row[states + 1 + k] += coef,
+            Var::Applied => row[width] += coef,
+            Var::Signal(k) => {
+                for (slot, c) in row.iter_mut().zip(&signals[k]) {
+                    *slot += coef * c;
+                }
+            }
+        }
+    }
+    row
+}
+
+/// Most states a control law has: the cascade with both integrals has 6. (The feedback rows
+/// are this wide, plus two, in the per-sample loop; a wider law needs a larger constant.)
+pub const MAX_LAW_STATES: usize = 6;
+
+/// The width of a feedback row `[xc; y; applied]`, padded to a multiple of four.
+const WIDTH: usize = (MAX_LAW_STATES + 2).div_ceil(4) * 4;
+
+/// The equations compiled for the per-sample loop: the command (equation 0) and each state
+/// update (equation `1 + i`) split into their feedback part, a row over the values
+/// `[xc; y; applied]` padded to [`WIDTH`], and their planner terms over the reference signals
+/// (signals substituted, zeros dropped).
+#[derive(Clone, Debug, PartialEq)]
+struct Program {
+    states: usize,
+    /// Where `y` sits in the values; the applied current follows it.
+    measured: usize,
+    applied: usize,
+    /// Every equation's feedback row.
+    feedback: Vec<[f64; WIDTH]>,
+    /// Every equation's planner terms, one equation after the other.
+    planner: Vec<Term>,
+    /// How many planner terms each equation has.
+    planner_counts: Vec<usize>,
+}
+
+/// `coef · w[value]` of a reference signal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Term {
+    value: usize,
+    coef: f64,
+}
+
+impl Program {
+    /// From the expanded equations over `[xc; y; w; applied]`, for at most
+    /// [`MAX_LAW_STATES`] states.
+    fn new(equations: &[&[f64]], states: usize, inputs: usize) -> Self {
+        let mut feedback = Vec::with_capacity(equations.len());
+        let (mut planner, mut planner_counts) = (Vec::new(), Vec::new());
+        for row in equations {
+            let before = planner.len();
+            let mut own = [0.0; WIDTH];
+            for (j, &coef) in row.iter().enumerate().filter(|(_, c)| **c != 0.0) {
+                if j <= states {
+                    own[j] = coef;
+                } else if j < states + inputs {
+                    planner.push(Term {
+                        value: j - states - 1,
+                        coef,
+                    });
+                } else {
+                    own[states + 1] = coef;
+                }
+            }
+            feedback.push(own);
+            planner_counts.push(planner.len() - before);
+        }
+        Self {
+            states,
+            measured: states,
+            applied: states + 1,
+            feedback,
+            planner,
+            planner_counts,
         }
     }
 }
 
-/// A control law: the linear controller's matrices and its nonlinear elements.
+/// `Σ a_i·b_i` in four partial sums.
+fn dot(a: &[f64; WIDTH], b: &[f64; WIDTH]) -> f64 {
+    let mut acc = [0.0; 4];
+    for chunk in 0..WIDTH / 4 {
+        for lane in 0..4 {
+            acc[lane] += a[4 * chunk + lane] * b[4 * chunk + lane];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// The planner's part of every equation of a law over a whole run, evaluated at once before
+/// the feedback loop: it depends on the planned move only.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Feedforward {
+    /// Per equation (0: the command, `1 + i`: state `i`), its planner part at every sample, or
+    /// nothing for an equation without one.
+    rows: Vec<Vec<f64>>,
+}
+
+/// A control law: the linear controller's matrices, its nonlinear elements, and its equations
+/// as written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControlLaw {
     /// Sample time `Te` [s].
@@ -288,12 +438,12 @@ pub struct ControlLaw {
     pub c: DMatrix<f64>,
     /// `D` (1 × inputs).
     pub d: DMatrix<f64>,
-    /// `E`: how the clipped part of the command `u_applied − u` enters each state.
-    pub applied_current_feed: DVector<f64>,
     /// The reference signals `w`, in the order of the inputs `1..`.
     pub references: Vec<ReferenceSignal>,
     /// What each state is, with its unit.
     pub state_names: Vec<String>,
+    /// What each intermediate signal is, with its unit; the last is the current command.
+    pub signal_names: Vec<String>,
     /// The state at rest at the move's start (the previous-position states at 0 until
     /// [`ControlLaw::rest_state`] sets them).
     pub initial_state: DVector<f64>,
@@ -303,59 +453,26 @@ pub struct ControlLaw {
     pub integrators: Vec<Integrator>,
     /// The drive's limit [A]: the command is clipped to `±current_limit_a`.
     pub current_limit_a: f64,
-    compiled: Compiled,
+    program: Program,
 }
 
-/// The matrices row by row in flat arrays, for the per-sample loop.
-#[derive(Clone, Debug, PartialEq)]
-struct Compiled {
-    states: usize,
-    inputs: usize,
-    a: Vec<f64>,
-    b: Vec<f64>,
-    c: Vec<f64>,
-    d: Vec<f64>,
-    e: Vec<f64>,
-}
-
-impl Compiled {
-    fn new(
-        a: &DMatrix<f64>,
-        b: &DMatrix<f64>,
-        c: &DMatrix<f64>,
-        d: &DMatrix<f64>,
-        e: &[f64],
-    ) -> Self {
-        let rows = |m: &DMatrix<f64>| m.transpose().as_slice().to_vec();
-        Self {
-            states: a.nrows(),
-            inputs: b.ncols(),
-            a: rows(a),
-            b: rows(b),
-            c: rows(c),
-            d: rows(d),
-            e: e.to_vec(),
-        }
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// The running state of a law: its states and the buffers of one step.
+/// The running state of a law: the values of one sample (states, inputs, signals, applied
+/// current) and the next states.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LawState {
-    x: Vec<f64>,
+    /// `[xc; y; applied]`, padded.
+    values: [f64; WIDTH],
     next: Vec<f64>,
-    inputs: Vec<f64>,
+    /// The planner part of each equation at the current sample.
+    planned: Vec<f64>,
+    states: usize,
 }
 
 impl LawState {
     /// The states `xc(n)`.
     #[must_use]
     pub fn states(&self) -> &[f64] {
-        &self.x
+        self.values.get(..self.states).unwrap_or_default()
     }
 }
 
@@ -382,17 +499,61 @@ impl ControlLaw {
     /// The state at rest with the first measured position `y0_m` [m] as the previous position.
     #[must_use]
     pub fn rest_state(&self, y0_m: f64) -> LawState {
-        let mut x: Vec<f64> = self.initial_state.iter().copied().collect();
+        let p = &self.program;
+        let mut values = [0.0; WIDTH];
+        for (slot, x0) in values.iter_mut().zip(self.initial_state.iter()) {
+            *slot = *x0;
+        }
         for &i in &self.previous_position_states {
-            if let Some(slot) = x.get_mut(i) {
+            if let Some(slot) = values.get_mut(i) {
                 *slot = y0_m;
             }
         }
         LawState {
-            next: vec![0.0; x.len()],
-            x,
-            inputs: vec![0.0; self.compiled.inputs],
+            values,
+            next: vec![0.0; p.states],
+            planned: vec![0.0; p.states + 1],
+            states: p.states,
         }
+    }
+
+    /// The planner's part of every equation over the first `samples` samples of `reference`
+    /// (which must hold the law's horizon beyond them), for [`Self::step_with`].
+    #[must_use]
+    pub fn feedforward(&self, reference: &SampledReference, samples: usize) -> Feedforward {
+        let p = &self.program;
+        let mut start = 0;
+        let rows = p
+            .planner_counts
+            .iter()
+            .map(|&count| {
+                let terms = &p.planner[start..start + count];
+                start += count;
+                if terms.is_empty() {
+                    return Vec::new();
+                }
+                let mut row = vec![0.0; samples];
+                for t in terms {
+                    let (series, offset) = match self.references[t.value] {
+                        ReferenceSignal::Position { ahead_samples } => {
+                            (&reference.position_m, ahead_samples)
+                        }
+                        ReferenceSignal::Velocity => (&reference.velocity_m_per_s, 0),
+                        ReferenceSignal::Acceleration => (&reference.acceleration_m_per_s2, 0),
+                        ReferenceSignal::Jerk => (&reference.jerk_m_per_s3, 0),
+                    };
+                    let available = series.get(offset..).unwrap_or_default();
+                    for (slot, w) in row.iter_mut().zip(available) {
+                        *slot += t.coef * w;
+                    }
+                    for (n, slot) in row.iter_mut().enumerate().skip(available.len()) {
+                        *slot += t.coef * self.references[t.value].sample(reference, n);
+                    }
+                }
+                row
+            })
+            .collect();
+        Feedforward { rows }
     }
 
     /// One sample: the applied (clipped) current for the measured position `measured_m` [m]
@@ -404,35 +565,71 @@ impl ControlLaw {
         reference: &S,
         n: usize,
     ) -> f64 {
-        let k = &self.compiled;
-        let LawState { x, next, inputs } = state;
-        if let Some((y, w)) = inputs.split_first_mut() {
-            *y = measured_m;
-            for (slot, r) in w.iter_mut().zip(&self.references) {
-                *slot = r.sample(reference, n);
-            }
+        let p = &self.program;
+        let mut planned = std::mem::take(&mut state.planned);
+        let mut terms = p.planner.as_slice();
+        for (slot, &count) in planned.iter_mut().zip(&p.planner_counts) {
+            let (own, rest) = terms.split_at(count);
+            terms = rest;
+            *slot = own
+                .iter()
+                .map(|t| t.coef * self.references[t.value].sample(reference, n))
+                .sum();
         }
-        let command = dot(&k.c, x) + dot(&k.d, inputs);
+        let applied = self.feedback_step(state, measured_m, &planned);
+        state.planned = planned;
+        applied
+    }
+
+    /// As [`Self::step`], with the planner's part computed before the loop
+    /// ([`Self::feedforward`]): the same current, at a fraction of the cost.
+    pub fn step_with(
+        &self,
+        state: &mut LawState,
+        measured_m: f64,
+        feedforward: &Feedforward,
+        n: usize,
+    ) -> f64 {
+        let mut planned = std::mem::take(&mut state.planned);
+        for (slot, row) in planned.iter_mut().zip(&feedforward.rows) {
+            *slot = row.get(n).copied().unwrap_or(0.0);
+        }
+        let applied = self.feedback_step(state, measured_m, &planned);
+        state.planned = planned;
+        applied
+    }
+
+    /// The feedback part of one sample, with the planner part of each equation in `planned`
+    /// (empty: none).
+    fn feedback_step(&self, state: &mut LawState, measured_m: f64, planned: &[f64]) -> f64 {
+        let p = &self.program;
+        let LawState { values, next, .. } = state;
+        values[p.measured] = measured_m;
+        let plan = |e: usize| planned.get(e).copied().unwrap_or(0.0);
+        let command = dot(&p.feedback[0], values) + plan(0);
         let applied = command.clamp(-self.current_limit_a, self.current_limit_a);
-        let excess = applied - command;
-        for (i, slot) in next.iter_mut().enumerate() {
-            let a = &k.a[i * k.states..(i + 1) * k.states];
-            let b = &k.b[i * k.inputs..(i + 1) * k.inputs];
-            *slot = dot(a, x) + dot(b, inputs) + k.e[i] * excess;
+        values[p.applied] = applied;
+        for (i, (slot, row)) in next.iter_mut().zip(&p.feedback[1..]).enumerate() {
+            *slot = dot(row, values) + plan(1 + i);
         }
         if applied != command {
             for integrator in &self.integrators {
                 let i = integrator.state;
+                let (Some(x), Some(x_next)) = (values.get(i), next.get_mut(i)) else {
+                    continue;
+                };
                 let holds = match integrator.rule {
                     Windup::WhileClipped => true,
-                    Windup::SameSignAsCommand => (next[i] - x[i]).signum() == command.signum(),
+                    Windup::SameSignAsCommand => (*x_next - x).signum() == command.signum(),
                 };
                 if holds {
-                    next[i] = x[i];
+                    *x_next = *x;
                 }
             }
         }
-        std::mem::swap(x, next);
+        for (x, x_next) in values.iter_mut().zip(next.iter()) {
+            *x = *x_next;
+        }
         applied
     }
 }
@@ -440,7 +637,6 @@ impl ControlLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::model::trajectory::SampledReference;
 
     /// A law whose command is `10·(c(n) − y(n)) + I(n)`, clipped to ±1 A, with an integral
     /// `I(n+1) = I(n) + v(n)` of the planner's speed `v` under `rule`.
@@ -452,7 +648,7 @@ mod tests {
         law.set_next(integral, Expr::state(integral) + v);
         law.integrate(integral, rule);
         let u = (c - Expr::measured()) * 10.0 + Expr::state(integral);
-        law.finish(&u, 1.0)
+        law.finish(u, 1.0).expect("a small law")
     }
 
     /// Set-point `c`, planner speed `v`.
@@ -520,7 +716,7 @@ mod tests {
         let x = law.add_state("x", 3.0);
         law.set_next(x, Expr::state(x) * 0.5 + w.clone() * 2.0);
         let u = speed * 4.0 + Expr::state(x) - w;
-        let law = law.finish(&u, 10.0);
+        let law = law.finish(u, 10.0).expect("a small law");
         // States: previous position, x. Inputs: y, planner speed.
         assert_eq!(law.a, DMatrix::from_row_slice(2, 2, &[0.0, 0.0, 0.0, 0.5]));
         assert_eq!(law.b, DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 2.0]));

@@ -383,8 +383,10 @@ pub enum Output {
 impl PfcDesign {
     /// Writes this loop into `law`: eq. 12 with the engine's sign convention,
     /// `u(n) = k0·(c(n) − yP(n)) + Σ_j v_j·(c(n+h_j) − c(n)) − vxᵀ·xM(n) + I(n)` (or `Σ km·c_m`
-    /// with polynomial set-points), the independent model `xM(n+1) = F·xM(n) + G·(u(n) − I(n))`
-    /// (the integral compensates what the model does not contain, so the model sees the rest),
+    /// with polynomial set-points), the independent model `xM(n+1) = F·xM(n) + G·(u_a(n) − I(n))`
+    /// fed the applied input `u_a` (the clipped current when the loop drives the current, `u`
+    /// itself when it feeds an inner loop; the integral compensates what the model does not
+    /// contain, so the model sees the rest),
     /// and the integral action `I(n+1) = I(n) + ki·Te·(c(n) − yP(n))`, held while the current is
     /// clipped. `setpoint` is `c(n)`, `process` is `yP(n)`, and the model's output starts at
     /// `initial_output`. Returns the loop's output `u(n)`.
@@ -420,16 +422,20 @@ impl PfcDesign {
             vx_term = vx_term + Expr::state(i) * self.vx[r];
         }
         let error = setpoint.clone() - process.clone();
-        let u = error.clone() * self.k0 + future_term - vx_term + integral_now.clone();
+        let u = law.signal(
+            format!("{label} output"),
+            error.clone() * self.k0 + future_term - vx_term + integral_now.clone(),
+        );
+        let model_input = match output {
+            Output::Current => Expr::applied_current(),
+            Output::Setpoint => u.clone(),
+        } - integral_now.clone();
         for (r, &i) in model.iter().enumerate() {
-            let mut next = (u.clone() - integral_now.clone()) * self.g[r];
+            let mut next = model_input.clone() * self.g[r];
             for (c, &j) in model.iter().enumerate() {
                 next = next + Expr::state(j) * self.f[(r, c)];
             }
             law.set_next(i, next);
-            if output == Output::Current {
-                law.feed_applied_current(i, self.g[r]);
-            }
         }
         if let Some(i) = integral {
             law.set_next(i, integral_now + error * (self.integral_gain * self.te_s));
@@ -501,7 +507,7 @@ mod tests {
             0.0,
             Output::Current,
         );
-        law.finish(&u, limit)
+        law.finish(u, limit).expect("one loop is a small law")
     }
 
     /// A constant set-point `value` over `samples` samples.

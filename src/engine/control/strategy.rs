@@ -259,7 +259,7 @@ impl Controller {
         };
         Ok(Self {
             strategy,
-            law: law.finish(&current, plant.current_limit_a),
+            law: law.finish(current, plant.current_limit_a)?,
             designs,
         })
     }

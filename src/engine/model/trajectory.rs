@@ -471,8 +471,21 @@ impl Trajectory {
             acceleration_m_per_s2: Vec::with_capacity(samples),
             jerk_m_per_s3: Vec::with_capacity(samples),
         };
+        // The times increase, so the segment of each sample is found by walking forward: the
+        // same segment as `sample`'s search, without the search.
+        let mut index = 0;
         for n in 0..samples {
-            let s = self.sample(n as f64 * te_s);
+            let t = n as f64 * te_s;
+            let s = if t >= self.duration_s {
+                self.sample(t)
+            } else {
+                while self.segments.get(index + 1).is_some_and(|seg| seg.t0 <= t) {
+                    index += 1;
+                }
+                self.segments
+                    .get(index)
+                    .map_or_else(|| self.sample(t), |seg| seg.sample(t))
+            };
             r.position_m.push(s.position_m);
             r.velocity_m_per_s.push(s.velocity_m_per_s);
             r.acceleration_m_per_s2.push(s.acceleration_m_per_s2);

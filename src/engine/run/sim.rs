@@ -9,6 +9,7 @@
 
 use super::metrics::{Metrics, Scorer, Scoring};
 use super::traces::Traces;
+use crate::engine::control::law::Feedforward;
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::model::plant::{Plant, V1, V2, X1, X2};
 use crate::engine::model::trajectory::Setpoints;
@@ -37,15 +38,9 @@ pub struct DivergenceBounds {
     pub speed_m_per_s: f64,
 }
 
-/// The signals of one sample.
+/// The plant's signals of one sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sample {
-    /// Time [s].
-    pub t_s: f64,
-    /// Reference position [m].
-    pub ref_pos_m: f64,
-    /// Reference speed [m/s].
-    pub ref_vel_m_s: f64,
     /// Motor position `x1` [m].
     pub motor_pos_m: f64,
     /// Motor speed `v1` [m/s].
@@ -60,20 +55,31 @@ pub struct Sample {
 
 /// Where the samples of a run go.
 pub trait Recorder {
-    /// Keeps (or not) one sample.
+    /// Keeps (or not) the plant's signals of one sample.
     fn record(&mut self, sample: &Sample);
+
+    /// The run has ended after `samples` samples every `te_s` of `setpoints`: the recorder may
+    /// add what it takes from them (time and reference).
+    fn finish<S: Setpoints + ?Sized>(&mut self, samples: usize, te_s: f64, setpoints: &S) {
+        let _ = (samples, te_s, setpoints);
+    }
 }
 
 impl Recorder for Traces {
     fn record(&mut self, s: &Sample) {
-        self.t_s.push(s.t_s);
-        self.ref_pos_m.push(s.ref_pos_m);
-        self.ref_vel_m_s.push(s.ref_vel_m_s);
         self.motor_pos_m.push(s.motor_pos_m);
         self.motor_vel_m_s.push(s.motor_vel_m_s);
         self.load_pos_m.push(s.load_pos_m);
         self.load_vel_m_s.push(s.load_vel_m_s);
         self.current_a.push(s.current_a);
+    }
+
+    fn finish<S: Setpoints + ?Sized>(&mut self, samples: usize, te_s: f64, setpoints: &S) {
+        self.t_s = (0..samples).map(|n| n as f64 * te_s).collect();
+        self.ref_pos_m = (0..samples).map(|n| setpoints.position_m(n)).collect();
+        self.ref_vel_m_s = (0..samples)
+            .map(|n| setpoints.velocity_m_per_s(n))
+            .collect();
     }
 }
 
@@ -100,6 +106,10 @@ pub struct Setup<'a> {
     pub scoring: Scoring,
     /// Where it counts as diverged.
     pub bounds: DivergenceBounds,
+    /// The law's planner part over the run, computed beforehand from the set-points
+    /// ([`crate::engine::control::law::ControlLaw::feedforward`]); `None` reads the set-points at
+    /// each sample.
+    pub feedforward: Option<&'a Feedforward>,
 }
 
 /// Runs `setup` from rest, reading the planner's `setpoints` (at least `samples` plus the
@@ -116,6 +126,7 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
         start_m,
         scoring,
         bounds,
+        feedforward,
     } = *setup;
     let te = scoring.sample_time_s;
     let law = &controller.law;
@@ -124,6 +135,7 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
     let mut law_state = law.rest_state(plant.measure(&state));
     let target = scoring.target_m;
     let mut diverged_at_s = None;
+    let mut ran = 0;
     for n in 0..samples {
         let t = n as f64 * te;
         let x = state.x;
@@ -134,11 +146,12 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
             diverged_at_s = Some(t);
             break;
         }
-        let current = law.step(&mut law_state, plant.measure(&state), setpoints, n);
+        let measured = plant.measure(&state);
+        let current = match feedforward {
+            Some(ff) => law.step_with(&mut law_state, measured, ff, n),
+            None => law.step(&mut law_state, measured, setpoints, n),
+        };
         let sample = Sample {
-            t_s: t,
-            ref_pos_m: setpoints.position_m(n),
-            ref_vel_m_s: setpoints.velocity_m_per_s(n),
             motor_pos_m: x[X1],
             motor_vel_m_s: x[V1],
             load_pos_m: x[X2],
@@ -147,13 +160,15 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
         };
         scorer.add(
             t,
-            sample.ref_pos_m,
+            setpoints.position_m(n),
             sample.motor_pos_m,
             sample.load_pos_m,
             current,
         );
         recorder.record(&sample);
         plant.step(&mut state, current);
+        ran = n + 1;
     }
+    recorder.finish(ran, te, setpoints);
     scorer.finish(diverged_at_s)
 }

@@ -81,6 +81,7 @@ impl CheckedScenario {
                 distance_m: DIVERGENCE_STROKES * t.stroke_m.abs() + 0.01,
                 speed_m_per_s: DIVERGENCE_SPEED_FACTOR * t.max_velocity_m_per_s + 1.0,
             },
+            feedforward: None,
         }
     }
 
@@ -152,12 +153,13 @@ pub fn simulate_strategy(
     let plant = Plant::new(&checked.get().plant, te);
     let controller = checked.controller(strategy)?;
     let reference = trajectory.sampled(te, samples + controller.horizon() + 1);
+    let feedforward = controller.law.feedforward(&reference, samples);
     let mut traces = Traces::with_capacity(samples);
-    let metrics = sim::run(
-        &checked.setup(&plant, &controller, &trajectory, samples),
-        &reference,
-        &mut traces,
-    );
+    let setup = Setup {
+        feedforward: Some(&feedforward),
+        ..checked.setup(&plant, &controller, &trajectory, samples)
+    };
+    let metrics = sim::run(&setup, &reference, &mut traces);
     Ok(SimResult {
         strategy,
         traces,
