@@ -49,6 +49,14 @@ pub enum ScenarioError {
         /// What is wrong with it.
         message: String,
     },
+    /// A `path=value` override names a path that is not a scenario field.
+    #[error("--set {path}: no such scenario field (nearest: {})", .nearest.join(", "))]
+    UnknownField {
+        /// The path as given.
+        path: String,
+        /// The known paths nearest to it, nearest first.
+        nearest: Vec<String>,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {message}")]
     Io {

@@ -41,7 +41,9 @@ impl Rejection {
             ScenarioError::OutOfRange { field, .. } | ScenarioError::Inconsistent { field, .. } => {
                 field.clone()
             }
-            ScenarioError::Override { path, .. } => path.clone(),
+            ScenarioError::Override { path, .. } | ScenarioError::UnknownField { path, .. } => {
+                path.clone()
+            }
             ScenarioError::Parse { .. }
             | ScenarioError::Version { .. }
             | ScenarioError::Io { .. } => String::new(),

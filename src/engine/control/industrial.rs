@@ -6,9 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine::error::{ScenarioError, check_range};
-
-/// Tuning of the industrial cascade, as stored in a scenario.
+/// Tuning of the industrial cascade, as stored in a scenario. The allowed ranges are the scenario
+/// schema's (`engine::scenario::schema`), which checks them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IndustrialTuning {
@@ -33,32 +32,6 @@ impl Default for IndustrialTuning {
             velocity_feedforward: false,
             acceleration_feedforward: false,
         }
-    }
-}
-
-impl IndustrialTuning {
-    /// Checks every field.
-    ///
-    /// # Errors
-    /// The first field out of range, with its path under `prefix`.
-    pub fn validate(&self, prefix: &str) -> Result<(), ScenarioError> {
-        let f = |name: &str| format!("{prefix}.{name}");
-        check_range(&f("kp_per_s"), self.kp_per_s, 0.01, 1e4, "1/s")?;
-        check_range(
-            &f("kv_a_per_m_per_s"),
-            self.kv_a_per_m_per_s,
-            0.01,
-            1e6,
-            "A/(m/s)",
-        )?;
-        check_range(
-            &f("integral_time_s"),
-            self.integral_time_s,
-            1e-4,
-            100.0,
-            "s",
-        )?;
-        Ok(())
     }
 }
 

@@ -14,7 +14,7 @@
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
-use crate::engine::error::{ScenarioError, check_count, check_range};
+use crate::engine::error::ScenarioError;
 use crate::engine::model::discrete::zero_order_hold;
 
 /// Largest model order a [`Pfc`] runs (the strategies need 1 and 2).
@@ -45,7 +45,8 @@ pub enum SetpointHandling {
     Polynomial(u8),
 }
 
-/// Tuning of one PFC loop, as stored in a scenario.
+/// Tuning of one PFC loop, as stored in a scenario. The allowed ranges are the scenario schema's
+/// (`engine::scenario::schema`, one definition for the four tunings), which checks them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PfcTuning {
@@ -92,39 +93,6 @@ impl PfcTuning {
             Coincidence::RuleOfThumb => rule_of_thumb_points(self.clrt_s, te_s),
             Coincidence::Samples(points) => points.clone(),
         }
-    }
-
-    /// Checks the tuning at sample time `te_s`.
-    ///
-    /// # Errors
-    /// The first field out of range, with its path under `prefix`.
-    pub fn validate(&self, prefix: &str, te_s: f64) -> Result<(), ScenarioError> {
-        let f = |name: &str| format!("{prefix}.{name}");
-        check_range(&f("clrt_s"), self.clrt_s, 2.0 * te_s, 10.0, "s")?;
-        check_range(&f("integral_gain"), self.integral_gain, 0.0, 1e6, "1/s")?;
-        let points = self.points(te_s);
-        check_count(&f("coincidence"), points.len(), 1, MAX_POINTS)?;
-        let increasing = points.windows(2).all(|w| w[0] < w[1]);
-        if !increasing
-            || points.first().is_some_and(|&p| p == 0)
-            || points.last().is_some_and(|&p| p > 100_000)
-        {
-            return Err(ScenarioError::OutOfRange {
-                field: f("coincidence"),
-                value: format!("{points:?}"),
-                allowed: "1 to 5 strictly increasing sample counts from 1 to 100000".to_owned(),
-            });
-        }
-        check_count(
-            &f("base_functions"),
-            usize::from(self.base_functions),
-            1,
-            MAX_BASE_FUNCTIONS.min(points.len()),
-        )?;
-        if let SetpointHandling::Polynomial(degree) = self.setpoint {
-            check_count(&f("setpoint"), usize::from(degree), 0, 3)?;
-        }
-        Ok(())
     }
 }
 
@@ -648,18 +616,6 @@ mod tests {
         assert!(
             (u_linear - u_exact).abs() > 1e-6,
             "a degree-1 approximation differs"
-        );
-    }
-
-    #[test]
-    fn more_base_functions_than_points_is_refused() {
-        let t = tuning(0.05, Coincidence::Samples(vec![10, 20]), 3);
-        let err = t
-            .validate("tuning.pfc", TE)
-            .expect_err("3 base functions on 2 points");
-        assert!(
-            err.to_string().contains("tuning.pfc.base_functions"),
-            "names the field: {err}"
         );
     }
 

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::industrial::{IndustrialTuning, SpeedPi};
 use super::pfc::{Future, LinearModel, Pfc, PfcDesign, PfcTuning, SetpointHandling};
-use crate::engine::error::{ScenarioError, check_range};
+use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::model::trajectory::SampledReference;
 
@@ -65,7 +65,8 @@ impl Strategy {
     }
 }
 
-/// The controllers' rigid model of the axis (eq. 2), by default the unloaded plant.
+/// The controllers' rigid model of the axis (eq. 2), by default the unloaded plant. The allowed
+/// ranges are the scenario schema's (`engine::scenario::schema`), which checks them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModelConfig {
@@ -89,22 +90,6 @@ impl ModelConfig {
             mass_kg: plant.m1_kg + plant.m2_kg,
             viscous_friction_n_s_per_m: plant.viscous_friction_n_s_per_m,
         }
-    }
-
-    /// Checks every field.
-    ///
-    /// # Errors
-    /// The first field out of range, with its path under `prefix`.
-    pub fn validate(&self, prefix: &str) -> Result<(), ScenarioError> {
-        check_range(&format!("{prefix}.mass_kg"), self.mass_kg, 0.1, 2e4, "kg")?;
-        check_range(
-            &format!("{prefix}.viscous_friction_n_s_per_m"),
-            self.viscous_friction_n_s_per_m,
-            0.0,
-            1e5,
-            "N·s/m",
-        )?;
-        Ok(())
     }
 }
 
@@ -165,7 +150,8 @@ impl Default for CascadedTuning {
     }
 }
 
-/// The tuning of every strategy, so that any of them can run on the same scenario.
+/// The tuning of every strategy, so that any of them can run on the same scenario. The allowed
+/// ranges are the scenario schema's (`engine::scenario::schema`), which checks them.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TuningConfig {
@@ -177,34 +163,6 @@ pub struct TuningConfig {
     pub cascaded: CascadedTuning,
     /// Composite PFC.
     pub composite: CompositeTuning,
-}
-
-impl TuningConfig {
-    /// Checks every strategy's tuning at sample time `te_s`.
-    ///
-    /// # Errors
-    /// The first field out of range, with its path under `prefix`.
-    pub fn validate(&self, prefix: &str, te_s: f64) -> Result<(), ScenarioError> {
-        self.industrial.validate(&format!("{prefix}.industrial"))?;
-        self.pfc.validate(&format!("{prefix}.pfc"), te_s)?;
-        self.cascaded
-            .position
-            .validate(&format!("{prefix}.cascaded.position"), te_s)?;
-        self.cascaded
-            .speed
-            .validate(&format!("{prefix}.cascaded.speed"), te_s)?;
-        check_range(
-            &format!("{prefix}.composite.kp_per_s"),
-            self.composite.kp_per_s,
-            0.01,
-            1e4,
-            "1/s",
-        )?;
-        self.composite
-            .speed
-            .validate(&format!("{prefix}.composite.speed"), te_s)?;
-        Ok(())
-    }
 }
 
 /// What a controller reads at sample `n`.

@@ -13,9 +13,9 @@ use nalgebra::{DMatrix, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 use super::discrete::zero_order_hold;
-use crate::engine::error::{ScenarioError, check_range};
 
-/// Physical parameters of the axis, as stored in a scenario (SI units).
+/// Physical parameters of the axis, as stored in a scenario (SI units). The allowed ranges are the
+/// scenario schema's (`engine::scenario::schema`), which checks them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantConfig {
@@ -118,48 +118,6 @@ impl PlantConfig {
     #[must_use]
     pub fn damping_n_s_per_m(&self) -> f64 {
         2.0 * self.damping_ratio * (self.stiffness_n_per_m * self.m2_kg).sqrt()
-    }
-
-    /// Checks every field against its allowed range.
-    ///
-    /// # Errors
-    /// The first field that is out of range, with its path under `prefix` (e.g. `plant`).
-    pub fn validate(&self, prefix: &str) -> Result<(), ScenarioError> {
-        let f = |name: &str| format!("{prefix}.{name}");
-        check_range(&f("m1_kg"), self.m1_kg, 0.1, 1e4, "kg")?;
-        check_range(&f("m2_kg"), self.m2_kg, 0.1, 1e4, "kg")?;
-        check_range(&f("extra_load_kg"), self.extra_load_kg, 0.0, 1e4, "kg")?;
-        check_range(
-            &f("stiffness_n_per_m"),
-            self.stiffness_n_per_m,
-            1.0,
-            1e9,
-            "N/m",
-        )?;
-        check_range(&f("damping_ratio"), self.damping_ratio, 0.0, 2.0, "")?;
-        check_range(
-            &f("viscous_friction_n_s_per_m"),
-            self.viscous_friction_n_s_per_m,
-            0.0,
-            1e5,
-            "N·s/m",
-        )?;
-        check_range(&f("dry_friction_n"), self.dry_friction_n, 0.0, 1e5, "N")?;
-        check_range(
-            &f("force_constant_n_per_a"),
-            self.force_constant_n_per_a,
-            0.01,
-            1e4,
-            "N/A",
-        )?;
-        check_range(&f("current_limit_a"), self.current_limit_a, 0.01, 1e5, "A")?;
-        if let Some(bw) = self.current_loop_bandwidth_hz {
-            check_range(&f("current_loop_bandwidth_hz"), bw, 1.0, 1e6, "Hz")?;
-        }
-        if let Some(res) = self.encoder_resolution_m {
-            check_range(&f("encoder_resolution_m"), res, 1e-10, 1e-2, "m")?;
-        }
-        Ok(())
     }
 }
 

@@ -9,8 +9,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine::error::{ScenarioError, check_range};
-
 /// The shape of the motion.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Profile {
@@ -39,7 +37,8 @@ impl Profile {
     }
 }
 
-/// A move as stored in a scenario (SI units).
+/// A move as stored in a scenario (SI units). The allowed ranges are the scenario schema's
+/// (`engine::scenario::schema`), which checks them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrajectoryConfig {
@@ -68,41 +67,6 @@ impl Default for TrajectoryConfig {
             max_acceleration_m_per_s2: 4.0,
             jerk_time_s: 0.078_84,
         }
-    }
-}
-
-impl TrajectoryConfig {
-    /// Checks every field against its allowed range.
-    ///
-    /// # Errors
-    /// The first field that is out of range, with its path under `prefix`.
-    pub fn validate(&self, prefix: &str) -> Result<(), ScenarioError> {
-        let f = |name: &str| format!("{prefix}.{name}");
-        check_range(&f("start_m"), self.start_m, -100.0, 100.0, "m")?;
-        check_range(&f("stroke_m"), self.stroke_m, -100.0, 100.0, "m")?;
-        if self.stroke_m.abs() < 1e-6 {
-            return Err(ScenarioError::OutOfRange {
-                field: f("stroke_m"),
-                value: format!("{}", self.stroke_m),
-                allowed: "-100 to 100 m, at least 1e-6 m away from 0".to_owned(),
-            });
-        }
-        check_range(
-            &f("max_velocity_m_per_s"),
-            self.max_velocity_m_per_s,
-            1e-3,
-            100.0,
-            "m/s",
-        )?;
-        check_range(
-            &f("max_acceleration_m_per_s2"),
-            self.max_acceleration_m_per_s2,
-            1e-3,
-            1000.0,
-            "m/s²",
-        )?;
-        check_range(&f("jerk_time_s"), self.jerk_time_s, 0.0, 10.0, "s")?;
-        Ok(())
     }
 }
 

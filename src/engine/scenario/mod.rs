@@ -4,13 +4,14 @@
 //! files hold). [`CheckedScenario`] is the same after every value has been checked; the simulation
 //! accepts only that, so it cannot meet a negative mass. Files are read with
 //! `#[serde(deny_unknown_fields)]` and a format [`FORMAT_VERSION`], and written atomically
-//! ([`file`]); [`overrides`] sets any field by its path; [`simulate`] turns a checked scenario
-//! into the parts of a run and runs it.
+//! ([`file`]); [`schema`] is the table of every field (unit, default, range, doc) that the check,
+//! the overrides, the GUI's sliders and the README read; [`overrides`] sets any field by its path;
+//! [`simulate`] turns a checked scenario into the parts of a run and runs it.
 
 use serde::{Deserialize, Serialize};
 
 use crate::engine::control::strategy::{ModelConfig, Strategy, TuningConfig};
-use crate::engine::error::{ScenarioError, check_range};
+use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::model::trajectory::TrajectoryConfig;
 use expected::Expectations;
@@ -19,6 +20,7 @@ pub mod expected;
 pub mod file;
 pub mod overrides;
 pub mod presets;
+pub mod schema;
 pub mod simulate;
 
 pub use file::write_atomically;
@@ -27,7 +29,7 @@ pub use simulate::{simulate, simulate_all, simulate_strategy};
 /// The scenario format this build reads and writes.
 pub const FORMAT_VERSION: u32 = 1;
 
-/// Sampling and scoring settings.
+/// Sampling and scoring settings. Allowed ranges: [`schema`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationConfig {
@@ -53,39 +55,13 @@ impl Default for SimulationConfig {
     }
 }
 
-impl SimulationConfig {
-    /// Checks every field.
-    ///
-    /// # Errors
-    /// The first field out of range, with its path under `prefix`.
-    pub fn validate(&self, prefix: &str) -> Result<(), ScenarioError> {
-        let f = |name: &str| format!("{prefix}.{name}");
-        check_range(&f("sample_time_s"), self.sample_time_s, 1e-5, 1e-2, "s")?;
-        check_range(
-            &f("settling_window_s"),
-            self.settling_window_s,
-            0.0,
-            60.0,
-            "s",
-        )?;
-        check_range(
-            &f("position_tolerance_m"),
-            self.position_tolerance_m,
-            1e-7,
-            1.0,
-            "m",
-        )?;
-        check_range(&f("overshoot_spec_m"), self.overshoot_spec_m, 0.0, 1.0, "m")?;
-        Ok(())
-    }
-}
-
 /// Everything one simulation needs: the axis, the controllers' model, the move, the strategy and
 /// every strategy's tuning, and the simulation settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// Format version; must be [`FORMAT_VERSION`].
+    /// Format version; must be [`FORMAT_VERSION`], which a file without it is read as.
+    #[serde(default = "format_version")]
     pub version: u32,
     /// A name for menus and captions.
     #[serde(default)]
@@ -129,6 +105,10 @@ impl Default for Scenario {
     }
 }
 
+fn format_version() -> u32 {
+    FORMAT_VERSION
+}
+
 /// A scenario whose every value has been checked. Build it with [`Scenario::check`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckedScenario(Scenario);
@@ -157,24 +137,12 @@ impl Scenario {
         self.trajectory.jerk_time_s / self.plant.figures().cancelling_jerk_time_s
     }
 
-    /// Checks every value against its allowed range.
+    /// Checks every value against its allowed range, as the [`schema`] gives it.
     ///
     /// # Errors
     /// The first value that is wrong, naming its field, the value and what is allowed.
     pub fn check(&self) -> Result<CheckedScenario, ScenarioError> {
-        if self.version != FORMAT_VERSION {
-            return Err(ScenarioError::Version {
-                found: self.version,
-                supported: FORMAT_VERSION,
-            });
-        }
-        self.simulation.validate("simulation")?;
-        self.plant.validate("plant")?;
-        self.model.validate("model")?;
-        self.trajectory.validate("trajectory")?;
-        self.tuning
-            .validate("tuning", self.simulation.sample_time_s)?;
-        expected::validate(&self.expected)?;
+        schema::check(self)?;
         Ok(CheckedScenario(self.clone()))
     }
 }
