@@ -2,9 +2,10 @@
 //! the figures derived from them beside the sliders they depend on.
 //!
 //! The panel edits a copy of the scenario and returns [`Command::Edit`] when something changed;
-//! it never applies the edit itself. Whether a value is allowed is the engine's call
-//! (`Scenario::check`, run when the command executes); a refusal comes back as a [`Rejection`]
-//! shown beside the slider. Derived figures (frequencies, α, PFC gains) are the engine's, read
+//! it never applies the edit itself. Every control names its field by the engine's schema
+//! (`engine::scenario::schema`), which also gives the sliders' ranges and scales and the
+//! tooltips. Whether a value is allowed is the engine's call (`Scenario::check`, run when the
+//! command executes); a refusal comes back as a [`Rejection`] shown beside the slider. Derived figures (frequencies, α, PFC gains) are the engine's, read
 //! from `PlantConfig::figures` and the designs of the last run; the panel computes no physics.
 
 use egui::{CollapsingHeader, ComboBox, Id, Response, RichText, Ui};
@@ -12,16 +13,18 @@ use egui::{CollapsingHeader, ComboBox, Id, Response, RichText, Ui};
 use super::command::Command;
 use super::simulator::RunSet;
 use super::widgets::{
-    Quantity, Rejection, figure_ui, fmt_gain, fmt_si, rejection_ui, strategy_color, unstable_ui,
+    Quantity, Rejection, field_tooltip, figure_ui, fmt_gain, fmt_si, rejection_ui, strategy_color,
+    unstable_ui,
 };
 use crate::engine::control::pfc::{
-    Coincidence, MAX_BASE_FUNCTIONS, MAX_POINTS, PfcDesign, PfcTuning, SetpointHandling,
+    Coincidence, MAX_POINTS, PfcDesign, PfcTuning, SetpointHandling,
 };
 use crate::engine::control::strategy::{ModelConfig, SpeedLoopTimeConstant, Strategy};
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::LoopAnalysis;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::scenario::Scenario;
+use crate::engine::scenario::schema::{self, Flag, Number, PfcLoop};
 
 /// What the panel shows besides the scenario.
 #[derive(Clone, Copy, Debug, Default)]
@@ -45,10 +48,40 @@ impl Editor<'_> {
         }
     }
 
-    fn quantity(&mut self, ui: &mut Ui, quantity: &Quantity, value_si: &mut f64) -> Response {
-        let response = quantity.ui(ui, value_si, self.rejection);
+    fn quantity<S>(&mut self, ui: &mut Ui, quantity: &Quantity<S>, section: &mut S) {
+        if let Some(response) = quantity.ui(ui, section, self.rejection) {
+            self.track(&response);
+        }
+    }
+
+    /// A checkbox for a switch of the scenario, with the schema's doc as its tooltip.
+    fn flag(&mut self, ui: &mut Ui, flag: &Flag<Scenario>, label: &str, draft: &mut Scenario) {
+        let response = ui
+            .checkbox((flag.get_mut)(draft), label)
+            .on_hover_text(field_tooltip(flag.doc, flag.path));
         self.track(&response);
-        response
+    }
+
+    /// The switch of an optional field (on: the schema's value when switched on) and its
+    /// slider while it is on.
+    fn optional(
+        &mut self,
+        ui: &mut Ui,
+        quantity: &Quantity<Scenario>,
+        switch: &str,
+        draft: &mut Scenario,
+    ) {
+        if let Number::Optional(field) = quantity.field {
+            let mut on = (field.get)(draft).is_some();
+            if ui
+                .checkbox(&mut on, switch)
+                .on_hover_text(field_tooltip(field.doc, field.path))
+                .changed()
+            {
+                *(field.get_mut)(draft) = on.then_some(field.when_on);
+            }
+        }
+        self.quantity(ui, quantity, draft);
     }
 }
 
@@ -85,104 +118,57 @@ pub fn parameters_ui(ui: &mut Ui, scenario: &Scenario, ctx: &ParamsContext<'_>) 
     })
 }
 
-const M1: Quantity = Quantity::new("m1", "kg", 1.0, 0.5..=500.0, "plant.m1_kg")
-    .log()
-    .decimals(2)
-    .hint("motor-side mass");
-const M2: Quantity = Quantity::new("m2", "kg", 1.0, 0.5..=500.0, "plant.m2_kg")
-    .log()
-    .decimals(2)
-    .hint("load mass");
-const EXTRA: Quantity = Quantity::new("extra load", "kg", 1.0, 0.0..=100.0, "plant.extra_load_kg")
-    .decimals(2)
-    .hint("added to m2 when on");
-const STIFFNESS: Quantity = Quantity::new(
-    "stiffness k",
-    "kN/m",
-    1e-3,
-    1.0..=10_000.0,
-    "plant.stiffness_n_per_m",
-)
-.log()
-.decimals(2)
-.hint("spring between motor and load");
-const DAMPING: Quantity =
-    Quantity::new("damping ratio ζ", "", 1.0, 0.0..=0.5, "plant.damping_ratio")
-        .decimals(4)
-        .hint("of the load mode");
-const VISCOUS: Quantity = Quantity::new(
+const M1: Quantity<Scenario> = Quantity::real("m1", "kg", 1.0, &schema::M1_KG).decimals(2);
+const M2: Quantity<Scenario> = Quantity::real("m2", "kg", 1.0, &schema::M2_KG).decimals(2);
+const EXTRA: Quantity<Scenario> =
+    Quantity::real("extra load", "kg", 1.0, &schema::EXTRA_LOAD_KG).decimals(2);
+const STIFFNESS: Quantity<Scenario> =
+    Quantity::real("stiffness k", "kN/m", 1e-3, &schema::STIFFNESS_N_PER_M).decimals(2);
+const DAMPING: Quantity<Scenario> =
+    Quantity::real("damping ratio ζ", "", 1.0, &schema::DAMPING_RATIO).decimals(4);
+const VISCOUS: Quantity<Scenario> = Quantity::real(
     "viscous friction",
     "N·s/m",
     1.0,
-    0.0..=500.0,
-    "plant.viscous_friction_n_s_per_m",
+    &schema::VISCOUS_FRICTION_N_S_PER_M,
 )
-.decimals(2)
-.hint("motor side");
-const DRY: Quantity = Quantity::new(
-    "dry friction",
-    "N",
-    1.0,
-    0.0..=100.0,
-    "plant.dry_friction_n",
-)
-.decimals(2)
-.hint("Coulomb, motor side");
-const KF: Quantity = Quantity::new(
+.decimals(2);
+const DRY: Quantity<Scenario> =
+    Quantity::real("dry friction", "N", 1.0, &schema::DRY_FRICTION_N).decimals(2);
+const KF: Quantity<Scenario> = Quantity::real(
     "force constant kf",
     "N/A",
     1.0,
-    1.0..=200.0,
-    "plant.force_constant_n_per_a",
+    &schema::FORCE_CONSTANT_N_PER_A,
 )
-.log()
 .decimals(2);
-const I_MAX: Quantity = Quantity::new(
-    "current limit",
-    "A",
-    1.0,
-    1.0..=300.0,
-    "plant.current_limit_a",
-)
-.log()
-.decimals(2)
-.hint("the drive clips commands beyond it");
-const BANDWIDTH: Quantity = Quantity::new(
+const I_MAX: Quantity<Scenario> =
+    Quantity::real("current limit", "A", 1.0, &schema::CURRENT_LIMIT_A).decimals(2);
+const BANDWIDTH: Quantity<Scenario> = Quantity::optional(
     "current-loop bandwidth",
     "Hz",
     1.0,
-    10.0..=10_000.0,
-    "plant.current_loop_bandwidth_hz",
+    &schema::CURRENT_LOOP_BANDWIDTH_HZ,
 )
-.log()
 .decimals(0);
 
 fn plant_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, accepted: &Scenario) {
-    let p = &mut draft.plant;
-    ed.quantity(ui, &M1, &mut p.m1_kg);
-    ed.quantity(ui, &M2, &mut p.m2_kg);
-    ui.horizontal(|ui| {
-        let r = ui.checkbox(&mut p.extra_load_on, "extra load on");
-        ed.track(&r);
-    });
-    ed.quantity(ui, &EXTRA, &mut p.extra_load_kg);
-    ed.quantity(ui, &STIFFNESS, &mut p.stiffness_n_per_m);
-    ed.quantity(ui, &DAMPING, &mut p.damping_ratio);
-    ed.quantity(ui, &VISCOUS, &mut p.viscous_friction_n_s_per_m);
-    ed.quantity(ui, &DRY, &mut p.dry_friction_n);
-    ed.quantity(ui, &KF, &mut p.force_constant_n_per_a);
-    ed.quantity(ui, &I_MAX, &mut p.current_limit_a);
-    let mut lag = p.current_loop_bandwidth_hz.is_some();
-    if ui
-        .checkbox(&mut lag, "current-loop lag (off: ideal current loop)")
-        .changed()
-    {
-        p.current_loop_bandwidth_hz =
-            lag.then_some(accepted.plant.current_loop_bandwidth_hz.unwrap_or(1000.0));
-    }
-    if let Some(bw) = p.current_loop_bandwidth_hz.as_mut() {
-        ed.quantity(ui, &BANDWIDTH, bw);
-    }
+    ed.quantity(ui, &M1, draft);
+    ed.quantity(ui, &M2, draft);
+    ui.horizontal(|ui| ed.flag(ui, &schema::EXTRA_LOAD_ON, "extra load on", draft));
+    ed.quantity(ui, &EXTRA, draft);
+    ed.quantity(ui, &STIFFNESS, draft);
+    ed.quantity(ui, &DAMPING, draft);
+    ed.quantity(ui, &VISCOUS, draft);
+    ed.quantity(ui, &DRY, draft);
+    ed.quantity(ui, &KF, draft);
+    ed.quantity(ui, &I_MAX, draft);
+    ed.optional(
+        ui,
+        &BANDWIDTH,
+        "current-loop lag (off: ideal current loop)",
+        draft,
+    );
     let f = accepted.plant.figures();
     let hz = |w: f64| w / std::f64::consts::TAU;
     figure_ui(
@@ -198,22 +184,19 @@ fn plant_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, accepted: &S
     );
 }
 
-const MODEL_MASS: Quantity = Quantity::new("model mass", "kg", 1.0, 0.5..=1000.0, "model.mass_kg")
-    .log()
-    .decimals(2)
-    .hint("m_tot of eq. 2");
-const MODEL_FV: Quantity = Quantity::new(
+const MODEL_MASS: Quantity<Scenario> =
+    Quantity::real("model mass", "kg", 1.0, &schema::MODEL_MASS_KG).decimals(2);
+const MODEL_FV: Quantity<Scenario> = Quantity::real(
     "model viscous friction",
     "N·s/m",
     1.0,
-    0.0..=500.0,
-    "model.viscous_friction_n_s_per_m",
+    &schema::MODEL_VISCOUS_FRICTION_N_S_PER_M,
 )
 .decimals(2);
 
 fn model_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario) {
-    ed.quantity(ui, &MODEL_MASS, &mut draft.model.mass_kg);
-    ed.quantity(ui, &MODEL_FV, &mut draft.model.viscous_friction_n_s_per_m);
+    ed.quantity(ui, &MODEL_MASS, draft);
+    ed.quantity(ui, &MODEL_FV, draft);
     let matching = ModelConfig::matching(&draft.plant);
     ui.horizontal(|ui| {
         if ui
@@ -248,39 +231,14 @@ fn model_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario) {
     }
 }
 
-const STROKE: Quantity = Quantity::new("stroke", "mm", 1e3, 1.0..=3000.0, "trajectory.stroke_m")
-    .log()
-    .decimals(2)
-    .hint("length of the move");
-const VMAX: Quantity = Quantity::new(
-    "vmax",
-    "m/s",
-    1.0,
-    0.05..=10.0,
-    "trajectory.max_velocity_m_per_s",
-)
-.log()
-.decimals(3)
-.hint("speed limit");
-const AMAX: Quantity = Quantity::new(
-    "amax",
-    "m/s²",
-    1.0,
-    0.1..=100.0,
-    "trajectory.max_acceleration_m_per_s2",
-)
-.log()
-.decimals(3)
-.hint("acceleration limit");
-const JERK_TIME: Quantity = Quantity::new(
-    "jerk time Tj",
-    "ms",
-    1e3,
-    0.0..=300.0,
-    "trajectory.jerk_time_s",
-)
-.decimals(3)
-.hint("duration of each jerk pulse of the bang-bang-jerk profile");
+const STROKE: Quantity<Scenario> =
+    Quantity::real("stroke", "mm", 1e3, &schema::STROKE_M).decimals(2);
+const VMAX: Quantity<Scenario> =
+    Quantity::real("vmax", "m/s", 1.0, &schema::MAX_VELOCITY_M_PER_S).decimals(3);
+const AMAX: Quantity<Scenario> =
+    Quantity::real("amax", "m/s²", 1.0, &schema::MAX_ACCELERATION_M_PER_S2).decimals(3);
+const JERK_TIME: Quantity<Scenario> =
+    Quantity::real("jerk time Tj", "ms", 1e3, &schema::JERK_TIME_S).decimals(3);
 
 fn trajectory_ui(
     ui: &mut Ui,
@@ -289,18 +247,21 @@ fn trajectory_ui(
     accepted: &Scenario,
     runs: Option<&RunSet>,
 ) {
-    let t = &mut draft.trajectory;
+    let profile = &mut draft.trajectory.profile;
     ComboBox::from_label("profile")
-        .selected_text(t.profile.label())
+        .selected_text(profile.label())
         .show_ui(ui, |ui| {
-            for profile in Profile::ALL {
-                ui.selectable_value(&mut t.profile, profile, profile.label());
+            for p in Profile::ALL {
+                ui.selectable_value(profile, p, p.label());
             }
-        });
-    ed.quantity(ui, &STROKE, &mut t.stroke_m);
-    ed.quantity(ui, &VMAX, &mut t.max_velocity_m_per_s);
-    ed.quantity(ui, &AMAX, &mut t.max_acceleration_m_per_s2);
-    ed.quantity(ui, &JERK_TIME, &mut t.jerk_time_s);
+        })
+        .response
+        .on_hover_text(field_tooltip(schema::PROFILE.doc, schema::PROFILE.path));
+    ed.quantity(ui, &STROKE, draft);
+    ed.quantity(ui, &VMAX, draft);
+    ed.quantity(ui, &AMAX, draft);
+    ed.quantity(ui, &JERK_TIME, draft);
+    let t = &mut draft.trajectory;
     let cancelling = accepted.plant.figures().cancelling_jerk_time_s;
     ui.horizontal(|ui| {
         if ui
@@ -333,109 +294,89 @@ fn trajectory_ui(
     }
 }
 
-/// Names of one PFC loop's controls and fields.
+/// Names of one PFC loop's controls, and the tuning they edit.
 struct LoopNames {
     title: &'static str,
-    clrt: Quantity,
+    clrt: Quantity<PfcTuning>,
     base: &'static str,
     points: &'static str,
     rule: &'static str,
     point_prefix: &'static str,
     setpoint: Option<&'static str>,
-    integral: Quantity,
-    field: &'static str,
+    integral: Quantity<PfcTuning>,
+    tuning: &'static PfcLoop,
 }
 
-const fn clrt(label: &'static str, field: &'static str) -> Quantity {
-    Quantity::new(label, "ms", 1e3, 1.0..=1000.0, field)
-        .log()
+const fn clrt(label: &'static str, tuning: &'static PfcLoop) -> Quantity<PfcTuning> {
+    Quantity::real(label, "ms", 1e3, &schema::CLRT_S)
         .decimals(2)
-        .hint("closed-loop rise time: α = exp(−3·Te/CLRT)")
+        .within(tuning)
 }
 
-const fn integral(label: &'static str, field: &'static str) -> Quantity {
-    Quantity::new(label, "1/s", 1.0, 0.0..=100.0, field)
+const fn integral(label: &'static str, tuning: &'static PfcLoop) -> Quantity<PfcTuning> {
+    Quantity::real(label, "1/s", 1.0, &schema::INTEGRAL_GAIN)
         .decimals(3)
-        .hint("integral action on the tracking error, 0 for none")
+        .within(tuning)
 }
 
 const GLOBAL_PFC: LoopNames = LoopNames {
     title: "PFC on the rigid model kf / (m s² + fv s)",
-    clrt: clrt("CLRT", "tuning.pfc.clrt_s"),
+    clrt: clrt("CLRT", &schema::TUNING_PFC),
     base: "base functions",
     points: "coincidence points",
     rule: "rule of thumb (eq. 14)",
     point_prefix: "h",
     setpoint: Some("set-point"),
-    integral: integral("integral gain", "tuning.pfc.integral_gain"),
-    field: "tuning.pfc",
+    integral: integral("integral gain", &schema::TUNING_PFC),
+    tuning: &schema::TUNING_PFC,
 };
 const CASCADED_SPEED: LoopNames = LoopNames {
     title: "Speed loop: PFC on kf / (m s + fv)",
-    clrt: clrt("CLRT", "tuning.cascaded.speed.clrt_s"),
+    clrt: clrt("CLRT", &schema::CASCADED_SPEED),
     base: "base functions",
     points: "coincidence points",
     rule: "rule of thumb (eq. 14)",
     point_prefix: "h",
     setpoint: None,
-    integral: integral("integral gain", "tuning.cascaded.speed.integral_gain"),
-    field: "tuning.cascaded.speed",
+    integral: integral("integral gain", &schema::CASCADED_SPEED),
+    tuning: &schema::CASCADED_SPEED,
 };
 const CASCADED_POSITION: LoopNames = LoopNames {
     title: "Position loop: PFC on 1 / (s (1 + τ s)) (eq. 15)",
-    clrt: clrt("position-loop CLRT", "tuning.cascaded.position.clrt_s"),
+    clrt: clrt("position-loop CLRT", &schema::CASCADED_POSITION),
     base: "position-loop base functions",
     points: "position-loop coincidence points",
     rule: "position-loop rule of thumb (eq. 14)",
     point_prefix: "position h",
     setpoint: Some("position-loop set-point"),
-    integral: integral(
-        "position-loop integral gain",
-        "tuning.cascaded.position.integral_gain",
-    ),
-    field: "tuning.cascaded.position",
+    integral: integral("position-loop integral gain", &schema::CASCADED_POSITION),
+    tuning: &schema::CASCADED_POSITION,
 };
 const COMPOSITE_SPEED: LoopNames = LoopNames {
     title: "Speed loop: PFC on kf / (m s + fv)",
-    clrt: clrt("CLRT", "tuning.composite.speed.clrt_s"),
+    clrt: clrt("CLRT", &schema::COMPOSITE_SPEED),
     base: "base functions",
     points: "coincidence points",
     rule: "rule of thumb (eq. 14)",
     point_prefix: "h",
     setpoint: None,
-    integral: integral("integral gain", "tuning.composite.speed.integral_gain"),
-    field: "tuning.composite.speed",
+    integral: integral("integral gain", &schema::COMPOSITE_SPEED),
+    tuning: &schema::COMPOSITE_SPEED,
 };
 
-const KP: Quantity = Quantity::new("kp", "1/s", 1.0, 0.1..=1000.0, "tuning.industrial.kp_per_s")
-    .log()
-    .decimals(3)
-    .hint("position-loop gain");
-const KV: Quantity = Quantity::new(
-    "kv",
-    "A/(m/s)",
-    1.0,
-    1.0..=10_000.0,
-    "tuning.industrial.kv_a_per_m_per_s",
-)
-.log()
-.decimals(2)
-.hint("speed-loop gain");
-const TI: Quantity = Quantity::new(
+const KP: Quantity<Scenario> =
+    Quantity::real("kp", "1/s", 1.0, &schema::INDUSTRIAL_KP_PER_S).decimals(3);
+const KV: Quantity<Scenario> =
+    Quantity::real("kv", "A/(m/s)", 1.0, &schema::INDUSTRIAL_KV_A_PER_M_PER_S).decimals(2);
+const TI: Quantity<Scenario> = Quantity::real(
     "integral time",
     "ms",
     1e3,
-    0.1..=1000.0,
-    "tuning.industrial.integral_time_s",
+    &schema::INDUSTRIAL_INTEGRAL_TIME_S,
 )
-.log()
-.decimals(3)
-.hint("speed-loop integral time τv");
-const COMPOSITE_KP: Quantity =
-    Quantity::new("kp", "1/s", 1.0, 0.1..=1000.0, "tuning.composite.kp_per_s")
-        .log()
-        .decimals(3)
-        .hint("position-loop gain");
+.decimals(3);
+const COMPOSITE_KP: Quantity<Scenario> =
+    Quantity::real("kp", "1/s", 1.0, &schema::COMPOSITE_KP_PER_S).decimals(3);
 
 /// The tuned loop on the flexible plant, live beside its sliders: margins, or a red mark when
 /// the engine finds a closed-loop pole on or outside the unit circle.
@@ -463,7 +404,6 @@ fn loop_verdict_ui(ui: &mut Ui, analysis: &Result<LoopAnalysis, ScenarioError>) 
 }
 
 fn tuning_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, runs: Option<&RunSet>) {
-    let te = draft.simulation.sample_time_s;
     ComboBox::from_label("tuned strategy")
         .selected_text(
             RichText::new(draft.strategy.label())
@@ -489,41 +429,43 @@ fn tuning_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, runs: Optio
         .map(|r| &r.designs);
     let inner = designs.and_then(|d| d.inner.as_ref());
     let outer = designs.and_then(|d| d.outer.as_ref());
-    let t = &mut draft.tuning;
     match draft.strategy {
         Strategy::Industrial => {
-            let i = &mut t.industrial;
-            ed.quantity(ui, &KP, &mut i.kp_per_s);
-            ed.quantity(ui, &KV, &mut i.kv_a_per_m_per_s);
-            ed.quantity(ui, &TI, &mut i.integral_time_s);
-            let r = ui.checkbox(&mut i.velocity_feedforward, "speed feed-forward");
-            ed.track(&r);
-            let r = ui.checkbox(&mut i.acceleration_feedforward, "acceleration feed-forward");
-            ed.track(&r);
+            ed.quantity(ui, &KP, draft);
+            ed.quantity(ui, &KV, draft);
+            ed.quantity(ui, &TI, draft);
+            let speed = &schema::INDUSTRIAL_VELOCITY_FEEDFORWARD;
+            ed.flag(ui, speed, "speed feed-forward", draft);
+            let acceleration = &schema::INDUSTRIAL_ACCELERATION_FEEDFORWARD;
+            ed.flag(ui, acceleration, "acceleration feed-forward", draft);
         }
-        Strategy::Pfc => pfc_loop_ui(ui, ed, &GLOBAL_PFC, &mut t.pfc, te, inner),
+        Strategy::Pfc => pfc_loop_ui(ui, ed, &GLOBAL_PFC, draft, inner),
         Strategy::CascadedPfc => {
-            let c = &mut t.cascaded;
-            pfc_loop_ui(ui, ed, &CASCADED_SPEED, &mut c.speed, te, inner);
+            pfc_loop_ui(ui, ed, &CASCADED_SPEED, draft, inner);
             ui.separator();
+            let tau = &mut draft.tuning.cascaded.speed_loop_time_constant;
             ComboBox::from_label("speed-loop τ in eq. 15")
-                .selected_text(tau_label(c.speed_loop_time_constant))
+                .selected_text(tau_label(*tau))
                 .show_ui(ui, |ui| {
-                    for tau in [
+                    for choice in [
                         SpeedLoopTimeConstant::FromDesign,
                         SpeedLoopTimeConstant::ClrtOverThree,
                     ] {
-                        ui.selectable_value(&mut c.speed_loop_time_constant, tau, tau_label(tau));
+                        ui.selectable_value(tau, choice, tau_label(choice));
                     }
-                });
-            pfc_loop_ui(ui, ed, &CASCADED_POSITION, &mut c.position, te, outer);
+                })
+                .response
+                .on_hover_text(field_tooltip(
+                    schema::SPEED_LOOP_TIME_CONSTANT.doc,
+                    schema::SPEED_LOOP_TIME_CONSTANT.path,
+                ));
+            pfc_loop_ui(ui, ed, &CASCADED_POSITION, draft, outer);
         }
         Strategy::CompositePfc => {
-            let c = &mut t.composite;
-            ed.quantity(ui, &COMPOSITE_KP, &mut c.kp_per_s);
-            let r = ui.checkbox(&mut c.velocity_feedforward, "speed feed-forward");
-            ed.track(&r);
-            pfc_loop_ui(ui, ed, &COMPOSITE_SPEED, &mut c.speed, te, inner);
+            ed.quantity(ui, &COMPOSITE_KP, draft);
+            let speed = &schema::COMPOSITE_VELOCITY_FEEDFORWARD;
+            ed.flag(ui, speed, "speed feed-forward", draft);
+            pfc_loop_ui(ui, ed, &COMPOSITE_SPEED, draft, inner);
         }
     }
 }
@@ -546,12 +488,13 @@ fn pfc_loop_ui(
     ui: &mut Ui,
     ed: &mut Editor<'_>,
     names: &LoopNames,
-    tuning: &mut PfcTuning,
-    te: f64,
+    draft: &mut Scenario,
     design: Option<&PfcDesign>,
 ) {
+    let te = draft.simulation.sample_time_s;
+    let tuning = (names.tuning.get_mut)(draft);
     ui.label(RichText::new(names.title).strong());
-    ed.quantity(ui, &names.clrt, &mut tuning.clrt_s);
+    ed.quantity(ui, &names.clrt, tuning);
     let alpha = design.map_or_else(String::new, |d| format!(" · α = {:.5}", d.alpha));
     figure_ui(
         ui,
@@ -561,12 +504,65 @@ fn pfc_loop_ui(
             fmt_si(te * 1e3, 3, "ms")
         ),
     );
+    coincidence_ui(ui, ed, names, tuning, te);
+    base_functions_ui(ui, ed, names, tuning);
+    if let Some(label) = names.setpoint {
+        let setpoint = &schema::SETPOINT;
+        ComboBox::from_label(label)
+            .selected_text(setpoint_label(tuning.setpoint))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(
+                    &mut tuning.setpoint,
+                    SetpointHandling::Exact,
+                    setpoint_label(SetpointHandling::Exact),
+                );
+                for d in 0..=schema::MAX_SETPOINT_DEGREE {
+                    let s = SetpointHandling::Polynomial(d);
+                    ui.selectable_value(&mut tuning.setpoint, s, setpoint_label(s));
+                }
+            })
+            .response
+            .on_hover_text(field_tooltip(
+                setpoint.doc,
+                &schema::join(names.tuning.path, setpoint.path),
+            ));
+    }
+    ed.quantity(ui, &names.integral, tuning);
 
-    // Coincidence points.
+    if let Some(d) = design {
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|&x| fmt_gain(x))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        figure_ui(
+            ui,
+            format!(
+                "gains (eq. 12): k0 = {} · km = [{}] · vx = [{}] · h = {}",
+                fmt_gain(d.k0),
+                list(&d.km),
+                list(&d.vx),
+                join(&d.points)
+            ),
+        );
+    }
+}
+
+/// The coincidence points: eq. 14's, or placed by hand.
+fn coincidence_ui(
+    ui: &mut Ui,
+    ed: &mut Editor<'_>,
+    names: &LoopNames,
+    tuning: &mut PfcTuning,
+    te: f64,
+) {
+    let path = schema::join(names.tuning.path, schema::COINCIDENCE.path);
     ui.horizontal_wrapped(|ui| match &mut tuning.coincidence {
         Coincidence::RuleOfThumb => {
             let points = tuning.points(te);
-            ui.label(format!("{}: eq. 14, h = {}", names.points, join(&points)));
+            ui.label(format!("{}: eq. 14, h = {}", names.points, join(&points)))
+                .on_hover_text(field_tooltip(schema::COINCIDENCE.doc, &path));
             if ui
                 .button(format!("edit {}", names.points))
                 .on_hover_text("place the points by hand")
@@ -576,11 +572,16 @@ fn pfc_loop_ui(
             }
         }
         Coincidence::Samples(points) => {
-            ui.label(format!("{} [samples]:", names.points));
+            ui.label(format!("{} [samples]:", names.points))
+                .on_hover_text(field_tooltip(schema::COINCIDENCE.doc, &path));
             for (i, h) in points.iter_mut().enumerate() {
                 let label = ui.label(format!("{}{}", names.point_prefix, i + 1));
                 let r = ui
-                    .add(egui::DragValue::new(h).range(1..=100_000).speed(0.5))
+                    .add(
+                        egui::DragValue::new(h)
+                            .range(1..=schema::MAX_POINT_SAMPLES)
+                            .speed(0.5),
+                    )
                     .labelled_by(label.id);
                 ed.track(&r);
             }
@@ -608,55 +609,30 @@ fn pfc_loop_ui(
             }
         }
     });
-    let field = format!("{}.coincidence", names.field);
-    rejection_ui(ui, ed.rejection, &field);
+    rejection_ui(ui, ed.rejection, &path);
+}
 
+/// The number of base functions; a typed value beyond the slider is the engine's to judge.
+fn base_functions_ui(ui: &mut Ui, ed: &mut Editor<'_>, names: &LoopNames, tuning: &mut PfcTuning) {
+    let field = &schema::BASE_FUNCTIONS;
+    let path = schema::join(names.tuning.path, field.path);
     let mut nb = tuning.base_functions;
-    let r = ui.add(
-        egui::Slider::new(&mut nb, 1..=u8::try_from(MAX_BASE_FUNCTIONS).unwrap_or(3))
-            .text(names.base),
-    );
+    let r = ui
+        .add(
+            egui::Slider::new(&mut nb, field.min..=field.max)
+                .text(names.base)
+                .clamping(egui::SliderClamping::Never),
+        )
+        .on_hover_text(format!(
+            "{} — scenario field {path}, allowed {} to {}, at most the number of coincidence \
+             points",
+            field.doc, field.min, field.max
+        ));
     if nb != tuning.base_functions {
         tuning.base_functions = nb;
         ed.track(&r);
     }
-    rejection_ui(ui, ed.rejection, &format!("{}.base_functions", names.field));
-
-    if let Some(label) = names.setpoint {
-        ComboBox::from_label(label)
-            .selected_text(setpoint_label(tuning.setpoint))
-            .show_ui(ui, |ui| {
-                ui.selectable_value(
-                    &mut tuning.setpoint,
-                    SetpointHandling::Exact,
-                    setpoint_label(SetpointHandling::Exact),
-                );
-                for d in 0..=3 {
-                    let s = SetpointHandling::Polynomial(d);
-                    ui.selectable_value(&mut tuning.setpoint, s, setpoint_label(s));
-                }
-            });
-    }
-    ed.quantity(ui, &names.integral, &mut tuning.integral_gain);
-
-    if let Some(d) = design {
-        let list = |v: &[f64]| {
-            v.iter()
-                .map(|&x| fmt_gain(x))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        figure_ui(
-            ui,
-            format!(
-                "gains (eq. 12): k0 = {} · km = [{}] · vx = [{}] · h = {}",
-                fmt_gain(d.k0),
-                list(&d.km),
-                list(&d.vx),
-                join(&d.points)
-            ),
-        );
-    }
+    rejection_ui(ui, ed.rejection, &path);
 }
 
 fn join(points: &[u32]) -> String {
@@ -667,67 +643,35 @@ fn join(points: &[u32]) -> String {
         .join(", ")
 }
 
-const TE: Quantity = Quantity::new("Te", "ms", 1e3, 0.05..=5.0, "simulation.sample_time_s")
-    .log()
-    .decimals(4)
-    .hint("control sample time");
-const SETTLING: Quantity = Quantity::new(
-    "settling window",
-    "s",
-    1.0,
-    0.0..=5.0,
-    "simulation.settling_window_s",
-)
-.decimals(3)
-.hint("time simulated after the move ends");
-const ENCODER: Quantity = Quantity::new(
+const TE: Quantity<Scenario> = Quantity::real("Te", "ms", 1e3, &schema::SAMPLE_TIME_S).decimals(4);
+const SETTLING: Quantity<Scenario> =
+    Quantity::real("settling window", "s", 1.0, &schema::SETTLING_WINDOW_S).decimals(3);
+const ENCODER: Quantity<Scenario> = Quantity::optional(
     "encoder resolution",
     "µm",
     1e6,
-    0.01..=100.0,
-    "plant.encoder_resolution_m",
+    &schema::ENCODER_RESOLUTION_M,
 )
-.log()
-.decimals(3)
-.hint("the measured motor position is rounded to it");
-const TOLERANCE: Quantity = Quantity::new(
+.decimals(3);
+const TOLERANCE: Quantity<Scenario> = Quantity::real(
     "position tolerance",
     "mm",
     1e3,
-    0.01..=10.0,
-    "simulation.position_tolerance_m",
+    &schema::POSITION_TOLERANCE_M,
 )
-.log()
-.decimals(3)
-.hint("band around the target that ends the cycle");
-const OVERSHOOT_SPEC: Quantity = Quantity::new(
-    "overshoot spec",
-    "mm",
-    1e3,
-    0.0..=2.0,
-    "simulation.overshoot_spec_m",
-)
-.decimals(3)
-.hint("largest motor overshoot allowed");
+.decimals(3);
+const OVERSHOOT_SPEC: Quantity<Scenario> =
+    Quantity::real("overshoot spec", "mm", 1e3, &schema::OVERSHOOT_SPEC_M).decimals(3);
 
 fn simulation_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario) {
-    let s = &mut draft.simulation;
-    ed.quantity(ui, &TE, &mut s.sample_time_s);
-    ed.quantity(ui, &SETTLING, &mut s.settling_window_s);
-    ed.quantity(ui, &TOLERANCE, &mut s.position_tolerance_m);
-    ed.quantity(ui, &OVERSHOOT_SPEC, &mut s.overshoot_spec_m);
-    let p = &mut draft.plant;
-    let mut quantised = p.encoder_resolution_m.is_some();
-    if ui
-        .checkbox(
-            &mut quantised,
-            "encoder quantisation (off: exact measurement)",
-        )
-        .changed()
-    {
-        p.encoder_resolution_m = quantised.then_some(1e-6);
-    }
-    if let Some(res) = p.encoder_resolution_m.as_mut() {
-        ed.quantity(ui, &ENCODER, res);
-    }
+    ed.quantity(ui, &TE, draft);
+    ed.quantity(ui, &SETTLING, draft);
+    ed.quantity(ui, &TOLERANCE, draft);
+    ed.quantity(ui, &OVERSHOOT_SPEC, draft);
+    ed.optional(
+        ui,
+        &ENCODER,
+        "encoder quantisation (off: exact measurement)",
+        draft,
+    );
 }

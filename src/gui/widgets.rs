@@ -2,15 +2,15 @@
 //! strategies' colours, and the display of a refused value.
 //!
 //! Values are SI inside; a [`Quantity`] converts to the unit shown (mm, ms, kN/m…) at the edge of
-//! the UI only. Slider ranges here are UI ranges, narrower than what the engine accepts; a typed
-//! value may go beyond them and is then judged by the engine's own check.
-
-use std::ops::RangeInclusive;
+//! the UI only. A slider's field, range, scale and doc are the engine's schema
+//! (`engine::scenario::schema`); its range is the typical one, narrower than what the engine
+//! accepts, and a typed value may go beyond it and is then judged by the engine's own check.
 
 use egui::{Color32, Response, RichText, Slider, SliderClamping, Ui};
 
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
+use crate::engine::scenario::schema::{self, Number, Optional, PfcLoop, Real, Scale};
 
 /// The fixed colour of a strategy in plots, legends and the scorecard.
 #[must_use]
@@ -61,54 +61,56 @@ impl Rejection {
     }
 }
 
-/// How one physical quantity is shown and edited.
-#[derive(Clone, Debug)]
-pub struct Quantity {
+/// How one numeric scenario field is shown and edited: the field (its path, allowed range, slider
+/// scale and range, and doc come from the engine's schema) and what only the window decides,
+/// the label, the unit shown and the decimals.
+pub struct Quantity<S: 'static> {
     /// Label, unique in the window (tests and screen readers find the slider by it).
     pub label: &'static str,
     /// Unit shown, e.g. `mm`.
     pub unit: &'static str,
     /// Shown value per SI value, e.g. 1000 for mm.
     pub scale: f64,
-    /// Slider range in the shown unit (typed values may leave it).
-    pub range: RangeInclusive<f64>,
-    /// Logarithmic slider (the range spans decades).
-    pub log: bool,
     /// Most decimals shown.
     pub decimals: usize,
-    /// The engine's field path, to show its refusal beside the slider.
-    pub field: &'static str,
-    /// What the value is, for the tooltip.
-    pub hint: &'static str,
+    /// The schema's field.
+    pub field: Number<S>,
+    /// The path of the section `S` sits at (a PFC tuning's), empty for the scenario itself.
+    pub section: &'static str,
 }
 
-impl Quantity {
-    /// A linear quantity.
+impl<S> Quantity<S> {
+    /// The slider of `field`, shown in `unit` (`scale` shown units per SI unit).
     #[must_use]
-    pub const fn new(
+    pub const fn real(
         label: &'static str,
         unit: &'static str,
         scale: f64,
-        range: RangeInclusive<f64>,
-        field: &'static str,
+        field: &'static Real<S>,
     ) -> Self {
+        Self::new(label, unit, scale, Number::Real(field))
+    }
+
+    /// The slider of an optional `field`, shown while it is on.
+    #[must_use]
+    pub const fn optional(
+        label: &'static str,
+        unit: &'static str,
+        scale: f64,
+        field: &'static Optional<S>,
+    ) -> Self {
+        Self::new(label, unit, scale, Number::Optional(field))
+    }
+
+    const fn new(label: &'static str, unit: &'static str, scale: f64, field: Number<S>) -> Self {
         Self {
             label,
             unit,
             scale,
-            range,
-            log: false,
             decimals: 3,
             field,
-            hint: "",
+            section: "",
         }
-    }
-
-    /// Logarithmic.
-    #[must_use]
-    pub const fn log(mut self) -> Self {
-        self.log = true;
-        self
     }
 
     /// At most this many decimals.
@@ -118,15 +120,28 @@ impl Quantity {
         self
     }
 
-    /// Tooltip text.
+    /// The field of the PFC tuning at `tuning`.
     #[must_use]
-    pub const fn hint(mut self, hint: &'static str) -> Self {
-        self.hint = hint;
+    pub const fn within(mut self, tuning: &'static PfcLoop) -> Self {
+        self.section = tuning.path;
         self
     }
 
-    /// A slider with a typed value for `value_si`; changes it only when the user does.
-    pub fn ui(&self, ui: &mut Ui, value_si: &mut f64, rejection: Option<&Rejection>) -> Response {
+    /// The field's whole path, as the engine names it in a refusal.
+    #[must_use]
+    pub fn path(&self) -> String {
+        schema::join(self.section, self.field.path())
+    }
+
+    /// A slider with a typed value for the field in `section`; changes it only when the user
+    /// does. Nothing (`None`) for an optional field that is off.
+    pub fn ui(
+        &self,
+        ui: &mut Ui,
+        section: &mut S,
+        rejection: Option<&Rejection>,
+    ) -> Option<Response> {
+        let value_si = self.field.value_mut(section)?;
         let mut shown = *value_si * self.scale;
         let before = shown;
         let suffix = if self.unit.is_empty() {
@@ -134,12 +149,14 @@ impl Quantity {
         } else {
             format!(" {}", self.unit)
         };
+        let slider = self.field.slider();
+        let range = slider.min_si * self.scale..=slider.max_si * self.scale;
         let response = ui
             .add(
-                Slider::new(&mut shown, self.range.clone())
+                Slider::new(&mut shown, range)
                     .text(self.label)
                     .suffix(suffix)
-                    .logarithmic(self.log)
+                    .logarithmic(slider.scale == Scale::Log)
                     .clamping(SliderClamping::Never)
                     .max_decimals(self.decimals)
                     .smallest_positive(1e-6),
@@ -148,8 +165,8 @@ impl Quantity {
         if shown != before {
             *value_si = shown / self.scale;
         }
-        rejection_ui(ui, rejection, self.field);
-        response
+        rejection_ui(ui, rejection, &self.path());
+        Some(response)
     }
 
     fn tooltip(&self) -> String {
@@ -158,15 +175,26 @@ impl Quantity {
         } else {
             format!(" [{}]", self.unit)
         };
-        if self.hint.is_empty() {
-            format!("{}{unit} — scenario field {}", self.label, self.field)
-        } else {
-            format!(
-                "{}{unit}: {} — scenario field {}",
-                self.label, self.hint, self.field
-            )
-        }
+        let si = self.field.unit();
+        format!(
+            "{}{unit}: {} — scenario field {}, allowed {}{}",
+            self.label,
+            self.field.doc(),
+            self.path(),
+            self.field.range().describe(),
+            if si.is_empty() {
+                String::new()
+            } else {
+                format!(" {si}")
+            }
+        )
     }
+}
+
+/// The tooltip of a control that is not a slider: the schema's doc and the field's path.
+#[must_use]
+pub fn field_tooltip(doc: &str, path: &str) -> String {
+    format!("{doc} — scenario field {path}")
 }
 
 /// The engine's refusal, in red, if it concerns `field`.

@@ -130,7 +130,9 @@ impl Range {
         }
     }
 
-    fn text(&self) -> String {
+    /// The range in words, as the table shows it: `0.1 to 1e4`, `2·Te to 10`.
+    #[must_use]
+    pub fn describe(&self) -> String {
         let span = format!("{} to {}", self.min.text(), self.max.text());
         match self.away_from_zero {
             Some(gap) => format!("{span}, at least {} from 0", number(gap)),
@@ -483,8 +485,8 @@ impl<S> Field<S> {
 
     fn allowed_text(&self) -> String {
         match self {
-            Self::Real(f) => f.range.text(),
-            Self::Optional(f) => format!("{}, or `None`", f.range.text()),
+            Self::Real(f) => f.range.describe(),
+            Self::Optional(f) => format!("{}, or `None`", f.range.describe()),
             Self::Count(f) if f.at_most_points => format!(
                 "{} to {}, at most the number of coincidence points",
                 f.min, f.max
