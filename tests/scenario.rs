@@ -1,11 +1,13 @@
-//! Scenario files: presets round-trip, bad files are refused with the field, saves are atomic.
+//! Scenario files: presets round-trip, bad files are refused with the field, saves are atomic;
+//! the schema's paths, ranges and README table.
 
 use std::path::Path;
 
+use pfc_workbench::engine::control::pfc::{Coincidence, SetpointHandling};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::error::ScenarioError;
-use pfc_workbench::engine::scenario::Scenario;
 use pfc_workbench::engine::scenario::presets;
+use pfc_workbench::engine::scenario::{Scenario, schema};
 
 #[test]
 fn every_preset_file_parses_checks_and_saves_back_identically() {
@@ -191,4 +193,145 @@ fn jerk_time_ratio_is_one_at_the_load_mode_period_and_follows_the_load_mass() {
         "{}",
         s.jerk_time_ratio()
     );
+}
+
+#[test]
+fn a_file_without_a_version_reads_as_version_1() {
+    let scenario = Scenario::from_ron("(name: \"no version\")").expect("version 1 is assumed");
+    assert_eq!(scenario.get().version, 1, "the README's default");
+    assert!(
+        matches!(
+            Scenario::from_ron("(version: 2)"),
+            Err(ScenarioError::Version { found: 2, .. })
+        ),
+        "an explicit other version is still refused"
+    );
+}
+
+#[test]
+fn readme_scenario_table_is_the_schemas_markdown() {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
+        .expect("README.md is readable");
+    let begin = readme
+        .find("<!-- schema:begin")
+        .and_then(|i| readme[i..].find('\n').map(|n| i + n + 1))
+        .expect("README.md marks the table's start with <!-- schema:begin ... -->");
+    let end = readme
+        .find("<!-- schema:end -->")
+        .expect("README.md marks the table's end with <!-- schema:end -->");
+    let generated = schema::markdown();
+    assert!(
+        readme[begin..end] == generated,
+        "README.md's scenario table differs from `pfc-workbench schema --markdown`; paste this \
+         between the markers:\n{generated}"
+    );
+}
+
+#[test]
+fn set_with_an_unknown_path_names_the_nearest_known_paths() {
+    let mut s = presets::default_scenario();
+    let before = s.clone();
+    let err = s.set("plant.m1kg=3").expect_err("no such field");
+    let ScenarioError::UnknownField { path, nearest } = &err else {
+        panic!("a typed unknown-field error, got {err:?}");
+    };
+    assert_eq!(path, "plant.m1kg", "names the path as given");
+    assert_eq!(
+        nearest.first().map(String::as_str),
+        Some("plant.m1_kg"),
+        "the field meant comes first: {err}"
+    );
+    assert!(
+        err.to_string().contains("plant.m1_kg"),
+        "and says so: {err}"
+    );
+    assert!(
+        matches!(
+            s.set("tuning.pfc=1"),
+            Err(ScenarioError::UnknownField { .. })
+        ),
+        "a section is not a field"
+    );
+    assert_eq!(s, before, "a refused path changes nothing");
+}
+
+#[test]
+fn set_reads_choices_with_data_as_ron_or_json_and_switches_options_off() {
+    let mut s = presets::default_scenario();
+    s.set("tuning.pfc.setpoint=Polynomial(2)").expect("RON");
+    s.set("tuning.pfc.coincidence={\"Samples\":[5,10]}")
+        .expect("JSON");
+    s.set("tuning.cascaded.speed.coincidence=Samples([4, 8, 16])")
+        .expect("RON");
+    s.set("plant.current_loop_bandwidth_hz=800").expect("on");
+    s.set("plant.encoder_resolution_m=1e-6").expect("on");
+    s.set("plant.encoder_resolution_m=null").expect("off");
+    assert_eq!(
+        s.tuning.pfc.setpoint,
+        SetpointHandling::Polynomial(2),
+        "RON variant with data"
+    );
+    assert_eq!(
+        s.tuning.pfc.coincidence,
+        Coincidence::Samples(vec![5, 10]),
+        "JSON variant with data"
+    );
+    assert_eq!(
+        s.tuning.cascaded.speed.coincidence,
+        Coincidence::Samples(vec![4, 8, 16]),
+        "under the cascade's path"
+    );
+    assert_eq!(
+        (
+            s.plant.current_loop_bandwidth_hz,
+            s.plant.encoder_resolution_m
+        ),
+        (Some(800.0), None),
+        "optional numbers on and off"
+    );
+}
+
+#[test]
+fn every_numeric_field_set_beyond_its_range_is_refused_naming_its_path_and_range() {
+    let base = presets::default_scenario();
+    for entry in schema::entries() {
+        let Some((min, max)) = entry.limits(&base) else {
+            continue;
+        };
+        for value in [max + max.abs() + 1.0, min - min.abs() - 1.0, f64::NAN] {
+            let mut s = base.clone();
+            s.set(&format!("{}={value}", entry.path()))
+                .unwrap_or_else(|e| panic!("{}: a number is read: {e}", entry.path()));
+            let err = s.check().expect_err("out of range");
+            let ScenarioError::OutOfRange { field, allowed, .. } = &err else {
+                panic!("{}: an out-of-range error, got {err:?}", entry.path());
+            };
+            assert_eq!(field, &entry.path(), "names the field: {err}");
+            assert!(
+                allowed.starts_with(&format!("{min} to {max}")),
+                "{}: gives the range: {err}",
+                entry.path()
+            );
+        }
+    }
+}
+
+#[test]
+fn every_numeric_field_accepts_its_limits_and_set_reads_them_back() {
+    let base = presets::default_scenario();
+    for entry in schema::entries() {
+        let Some((min, max)) = entry.limits(&base) else {
+            continue;
+        };
+        let away = entry.range().and_then(|r| r.away_from_zero).unwrap_or(0.0);
+        for value in [min, max] {
+            let value = if value.abs() < away { away } else { value };
+            let mut s = base.clone();
+            s.set(&format!("{}={value}", entry.path()))
+                .unwrap_or_else(|e| panic!("{}: {e}", entry.path()));
+            assert_eq!(entry.number(&s), Some(value), "{}: read back", entry.path());
+            s.check()
+                .unwrap_or_else(|e| panic!("{} = {value} is allowed: {e}", entry.path()));
+        }
+    }
 }

@@ -611,6 +611,16 @@ impl Entry {
             .map(|r| r.limits(scenario.simulation.sample_time_s))
     }
 
+    /// The value of a numeric field in `scenario`; `None` for an optional field that is off and
+    /// for the other fields.
+    #[must_use]
+    pub fn number(&self, scenario: &Scenario) -> Option<f64> {
+        match self {
+            Self::Scenario(f) => number_of(*f, scenario),
+            Self::Pfc(l, f) => number_of(*f, (l.get)(scenario)),
+        }
+    }
+
     /// Sets a numeric field (switching an optional one on); `false` for the other fields.
     pub fn set_number(&self, scenario: &mut Scenario, value: f64) -> bool {
         match self {
@@ -664,6 +674,14 @@ fn number_parts<S>(n: Number<S>) -> (Range, Slider, Option<f64>) {
         Number::Optional(f) => Some(f.when_on),
     };
     (n.range(), n.slider(), on)
+}
+
+fn number_of<S>(field: Field<S>, section: &S) -> Option<f64> {
+    match field {
+        Field::Real(f) => Some((f.get)(section)),
+        Field::Optional(f) => (f.get)(section),
+        Field::Count(_) | Field::Flag(_) | Field::Value(_) => None,
+    }
 }
 
 fn switch_off<S>(field: Field<S>, section: &mut S) -> bool {
@@ -1198,7 +1216,12 @@ pub const EXPECTED: Value<Scenario> = Value {
     path: "expected",
     unit: "-",
     doc: "metrics `check` expects, by key: `{\"cycle_time_s\": (value: 0.95, tolerance: 1e-3)}`",
-    allowed: || format!("keys {}; tolerance 0 to 1e6", METRIC_KEYS.join(", ")),
+    allowed: || {
+        format!(
+            "keys {}; values -1e6 to 1e6, tolerances 0 to 1e6",
+            METRIC_KEYS.join(", ")
+        )
+    },
     text: |s| {
         if s.expected.is_empty() {
             "{}".to_owned()
