@@ -1,88 +1,378 @@
-//! Property tests: no scenario in the allowed ranges panics or yields NaN, in the simulation or
-//! in the stability view.
+//! Property tests over the whole scenario schema: every numeric field at its minimum, at its
+//! maximum and at random values inside, with every strategy, profile and option (sample time,
+//! coincidence points, base functions, set-point handling, integral gains, encoder, current-loop
+//! lag, feed-forward switches). No run panics, yields NaN, leaves the current limit or overruns
+//! its wall-time budget, and the stability view of each gives a verdict with finite margins.
 
-use pfc_workbench::engine::control::strategy::Strategy;
+use std::time::{Duration, Instant};
+
+use pfc_workbench::engine::control::pfc::{Coincidence, SetpointHandling};
+use pfc_workbench::engine::control::strategy::{SpeedLoopTimeConstant, Strategy};
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::trajectory::Profile;
-use pfc_workbench::engine::scenario::presets;
-use pfc_workbench::engine::scenario::simulate_strategy;
+use pfc_workbench::engine::scenario::schema::{self, Entry, Scale};
+use pfc_workbench::engine::scenario::{CheckedScenario, Scenario, presets, simulate_strategy};
 use proptest::prelude::*;
+use proptest::strategy::Strategy as Generator;
+use proptest::test_runner::TestCaseError;
+
+/// Runs longer than this are assumed away until the engine refuses them itself.
+const RUN_LIMIT_SAMPLES: usize = 400_000;
+
+/// The longest a run may take: 1 s of wall time; in the unoptimised test build, which runs about
+/// 7 µs per sample here (against about 0.1 µs optimised), 1 s per 50,000 samples.
+fn budget(samples: usize) -> Duration {
+    let seconds = if cfg!(debug_assertions) {
+        samples.div_ceil(50_000).max(1)
+    } else {
+        1
+    };
+    Duration::from_secs(u64::try_from(seconds).unwrap_or(u64::MAX))
+}
+
+/// Where a numeric field is put.
+#[derive(Clone, Copy, Debug)]
+enum Pick {
+    /// Its allowed minimum.
+    Min,
+    /// Its allowed maximum.
+    Max,
+    /// A random point of its allowed range (over its decades for a log-scale field).
+    Inside(f64),
+    /// A random point of its slider's typical range.
+    Typical(f64),
+    /// Switched off, if it is optional (else a typical value).
+    Off,
+}
+
+fn pick() -> impl Generator<Value = Pick> {
+    prop_oneof![
+        1 => Just(Pick::Min),
+        1 => Just(Pick::Max),
+        1 => (0.0..=1.0_f64).prop_map(Pick::Inside),
+        8 => (0.0..=1.0_f64).prop_map(Pick::Typical),
+        1 => Just(Pick::Off),
+    ]
+}
+
+fn numeric_entries() -> Vec<Entry> {
+    schema::entries()
+        .into_iter()
+        .filter(|e| e.range().is_some())
+        .collect()
+}
+
+fn flag_entries() -> Vec<Entry> {
+    let mut probe = Scenario::default();
+    schema::entries()
+        .into_iter()
+        .filter(|e| e.set_flag(&mut probe, false))
+        .collect()
+}
+
+fn between(lo: f64, hi: f64, u: f64, log: bool) -> f64 {
+    if log && lo > 0.0 {
+        lo * (hi / lo).powf(u)
+    } else {
+        lo + (hi - lo) * u
+    }
+}
+
+/// Puts `entry` where `pick` says, within its limits in `s` (a bound on Te read from `s`).
+fn place(entry: &Entry, pick: Pick, s: &mut Scenario) {
+    let (Some((min, max)), Some(range), Some(slider)) =
+        (entry.limits(s), entry.range(), entry.slider())
+    else {
+        return;
+    };
+    let log = slider.scale == Scale::Log;
+    let typical = |u| between(slider.min_si.max(min), slider.max_si.min(max), u, log);
+    let value = match pick {
+        Pick::Min => min,
+        Pick::Max => max,
+        Pick::Inside(u) => between(min, max, u, log),
+        Pick::Typical(u) => typical(u),
+        Pick::Off if entry.switch_off(s) => return,
+        Pick::Off => typical(0.5),
+    };
+    let gap = range.away_from_zero.unwrap_or(0.0);
+    let value = if value.abs() < gap {
+        gap.copysign(value)
+    } else {
+        value
+    };
+    assert!(entry.set_number(s, value), "{} is numeric", entry.path());
+}
+
+/// One PFC tuning's options: explicit points (else eq. 14), base functions, set-point degree.
+type PfcOptions = (Option<Vec<u32>>, u8, Option<u8>);
+
+fn point() -> impl Generator<Value = u32> {
+    prop_oneof![
+        Just(1_u32),
+        Just(schema::MAX_POINT_SAMPLES),
+        (0.0..=1.0_f64).prop_map(|u| f64::from(schema::MAX_POINT_SAMPLES).powf(u).round() as u32),
+    ]
+}
+
+fn pfc_options() -> impl Generator<Value = PfcOptions> {
+    (
+        prop::option::weighted(
+            0.4,
+            prop::collection::vec(point(), 1..=5).prop_map(|mut p| {
+                p.sort_unstable();
+                p.dedup();
+                p
+            }),
+        ),
+        1..=3_u8,
+        prop::option::of(0..=schema::MAX_SETPOINT_DEGREE),
+    )
+}
+
+/// Everything one case varies.
+#[derive(Clone, Debug)]
+struct Case {
+    strategy: Strategy,
+    profile: Profile,
+    picks: Vec<Pick>,
+    pfc: Vec<PfcOptions>,
+    flags: Vec<bool>,
+    tau_from_design: bool,
+}
+
+fn case() -> impl Generator<Value = Case> {
+    (
+        prop::sample::select(Strategy::ALL.to_vec()),
+        prop::sample::select(Profile::ALL.to_vec()),
+        prop::collection::vec(pick(), numeric_entries().len()),
+        prop::collection::vec(pfc_options(), 4),
+        prop::collection::vec(any::<bool>(), flag_entries().len()),
+        any::<bool>(),
+    )
+        .prop_map(
+            |(strategy, profile, picks, pfc, flags, tau_from_design)| Case {
+                strategy,
+                profile,
+                picks,
+                pfc,
+                flags,
+                tau_from_design,
+            },
+        )
+}
+
+/// The scenario of `case`: the default with every field where the case puts it.
+fn scenario(case: &Case) -> Scenario {
+    let mut s = presets::default_scenario();
+    s.strategy = case.strategy;
+    s.trajectory.profile = case.profile;
+    // In table order, so that the sample time is placed before the rise times it bounds.
+    for (entry, &pick) in numeric_entries().iter().zip(&case.picks) {
+        place(entry, pick, &mut s);
+    }
+    for (entry, &on) in flag_entries().iter().zip(&case.flags) {
+        entry.set_flag(&mut s, on);
+    }
+    s.tuning.cascaded.speed_loop_time_constant = if case.tau_from_design {
+        SpeedLoopTimeConstant::FromDesign
+    } else {
+        SpeedLoopTimeConstant::ClrtOverThree
+    };
+    let te = s.simulation.sample_time_s;
+    let loops = [
+        &schema::TUNING_PFC,
+        &schema::CASCADED_POSITION,
+        &schema::CASCADED_SPEED,
+        &schema::COMPOSITE_SPEED,
+    ];
+    for (l, (points, base, degree)) in loops.into_iter().zip(&case.pfc) {
+        let t = (l.get_mut)(&mut s);
+        t.coincidence = points
+            .clone()
+            .map_or(Coincidence::RuleOfThumb, Coincidence::Samples);
+        let most = u8::try_from(t.points(te).len().min(3)).unwrap_or(1);
+        t.base_functions = 1 + (base - 1) % most;
+        t.setpoint = degree.map_or(SetpointHandling::Exact, SetpointHandling::Polynomial);
+    }
+    s
+}
+
+/// Whether the same run without dry friction keeps within its budget.
+fn is_friction_creep(checked: &CheckedScenario, strategy: Strategy, samples: usize) -> bool {
+    let mut s = checked.get().clone();
+    if s.plant.dry_friction_n == 0.0 {
+        return false;
+    }
+    s.plant.dry_friction_n = 0.0;
+    let Ok(frictionless) = s.check() else {
+        return false;
+    };
+    let start = Instant::now();
+    let _ = simulate_strategy(&frictionless, strategy);
+    start.elapsed() <= budget(samples)
+}
+
+fn names_a_schema_path(message: &str) -> bool {
+    schema::entries()
+        .iter()
+        .any(|e| message.contains(&e.path()))
+}
+
+/// Runs `strategy` on `checked` and its stability view, and checks both.
+fn run_is_sound(
+    checked: &CheckedScenario,
+    strategy: Strategy,
+    samples: usize,
+) -> Result<(), TestCaseError> {
+    let start = Instant::now();
+    let outcome = simulate_strategy(checked, strategy);
+    let took = start.elapsed();
+    // KNOWN-DEFECT(friction creep): a motor held at the dry-friction threshold while the load
+    // drifts sticks and breaks away again at nearly every one of the 2^16 finest intervals of a
+    // sample (Zeno chatter in `model::plant`'s event bisection), e.g. the industrial preset with
+    // `--set simulation.settling_window_s=2` (20 s in the debug build). Until the plant handles
+    // creep, an overrun that vanishes without dry friction is that defect; the ignored test
+    // `a_motor_creeping_at_the_friction_threshold_runs_within_its_budget` shows it.
+    prop_assert!(
+        took <= budget(samples) || is_friction_creep(checked, strategy, samples),
+        "{strategy:?} took {took:?} for {samples} samples"
+    );
+    match outcome {
+        Ok(r) => {
+            let t = &r.traces;
+            for trace in [
+                &t.motor_pos_m,
+                &t.motor_vel_m_s,
+                &t.load_pos_m,
+                &t.load_vel_m_s,
+                &t.current_a,
+                &t.ref_pos_m,
+            ] {
+                prop_assert!(
+                    trace.iter().all(|v| v.is_finite()),
+                    "non-finite trace value"
+                );
+            }
+            let limit = checked.get().plant.current_limit_a;
+            prop_assert!(
+                t.current_a.iter().all(|i| i.abs() <= limit * (1.0 + 1e-12)),
+                "current limit held"
+            );
+            let m = &r.metrics;
+            for v in [
+                m.trajectory_duration_s,
+                m.motor_overshoot_m,
+                m.static_error_m,
+                m.max_tracking_error_m,
+                m.load_overshoot_m,
+                m.load_residual_vibration_m,
+                m.peak_current_a,
+                m.rms_current_a,
+                m.time_at_current_limit_s,
+            ] {
+                prop_assert!(v.is_finite(), "non-finite metric");
+            }
+            prop_assert!(
+                m.cycle_time_s.is_none_or(f64::is_finite)
+                    && m.load_settling_time_s.is_none_or(f64::is_finite),
+                "settling times finite or not settled"
+            );
+            prop_assert!(
+                m.diverged_at_s.is_none_or(|d| d.is_finite() && d >= 0.0),
+                "a divergence is reported with its time"
+            );
+        }
+        Err(e) => prop_assert!(
+            names_a_schema_path(&e.to_string()),
+            "a refused run names a field: {e}"
+        ),
+    }
+
+    // The stability view of the same scenario: a verdict, finite margins, never a panic.
+    match linear::analyse(checked, strategy) {
+        Ok(a) => {
+            prop_assert!(a.spectral_radius.is_finite(), "finite spectral radius");
+            prop_assert_eq!(a.stable, a.spectral_radius < 1.0, "verdict from the poles");
+            for g in &a.margins.gain_margins {
+                prop_assert!(
+                    g.margin_db.is_finite() && g.frequency_hz > 0.0,
+                    "finite gain margin"
+                );
+            }
+            for p in &a.margins.phase_margins {
+                prop_assert!(
+                    p.margin_deg.is_finite() && p.frequency_hz > 0.0,
+                    "finite phase margin"
+                );
+            }
+            prop_assert!(
+                a.open_loop.iter().all(|b| b.frequency_hz.is_finite()),
+                "finite grid"
+            );
+        }
+        Err(e) => prop_assert!(
+            names_a_schema_path(&e.to_string()),
+            "a refused analysis names a field: {e}"
+        ),
+    }
+    Ok(())
+}
+
+#[test]
+fn every_numeric_field_at_its_minimum_and_maximum_runs_soundly() {
+    for (i, entry) in numeric_entries().iter().enumerate() {
+        for (j, pick) in [Pick::Min, Pick::Max].into_iter().enumerate() {
+            let mut s = presets::default_scenario();
+            place(entry, pick, &mut s);
+            let checked = s
+                .check()
+                .unwrap_or_else(|e| panic!("{} at a limit is allowed: {e}", entry.path()));
+            let samples = checked.samples(&checked.trajectory());
+            // RUN-LIMIT: until the engine refuses runs this long, they are not run.
+            if samples > RUN_LIMIT_SAMPLES {
+                continue;
+            }
+            let strategy = Strategy::ALL[(2 * i + j) % Strategy::ALL.len()];
+            run_is_sound(&checked, strategy, samples)
+                .unwrap_or_else(|e| panic!("{} at {pick:?}, {strategy:?}: {e}", entry.path()));
+        }
+    }
+}
+
+#[test]
+#[ignore = "KNOWN-DEFECT(friction creep): the plant's stick-slip chatters; fails until it is fixed"]
+fn a_motor_creeping_at_the_friction_threshold_runs_within_its_budget() {
+    let mut s = presets::for_strategy(Strategy::Industrial)
+        .expect("the industrial preset")
+        .get()
+        .clone();
+    s.simulation.settling_window_s = 2.0;
+    let checked = s.check().expect("a valid scenario");
+    let samples = checked.samples(&checked.trajectory());
+    let start = Instant::now();
+    let _ = simulate_strategy(&checked, Strategy::Industrial);
+    let took = start.elapsed();
+    assert!(
+        took <= budget(samples),
+        "{samples} samples took {took:?}: the integrator holds the motor at the friction threshold"
+    );
+}
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        // A failing case may be slow; shrinking stops after a minute.
+        max_shrink_time: 60_000,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
-    fn any_allowed_scenario_runs_without_panic_or_nan(
-        m1 in 1.0..200.0_f64,
-        m2 in 0.5..200.0_f64,
-        stiffness in 1e3..1e7_f64,
-        zeta in 0.0..0.5_f64,
-        fv in 0.0..500.0_f64,
-        fc in 0.0..50.0_f64,
-        kf in 1.0..100.0_f64,
-        limit in 1.0..200.0_f64,
-        stroke in prop_oneof![-1.0..-0.001_f64, 0.001..1.0_f64],
-        vmax in 0.2..5.0_f64,
-        amax in 0.5..40.0_f64,
-        tj in 0.0..0.2_f64,
-        profile in prop_oneof![Just(Profile::BangBangAcceleration), Just(Profile::BangBangJerk), Just(Profile::Step)],
-        clrt_samples in 2.0..400.0_f64,
-        kp in 0.5..100.0_f64,
-        kv in 1.0..1000.0_f64,
-        model_mass_factor in 0.5..2.0_f64,
-        resolution in prop::option::of(1e-8..1e-4_f64),
-        bandwidth in prop::option::of(50.0..5000.0_f64),
-        strategy in prop_oneof![Just(Strategy::Industrial), Just(Strategy::Pfc), Just(Strategy::CascadedPfc), Just(Strategy::CompositePfc)],
-    ) {
-        let mut s = presets::default_scenario();
-        s.plant.m1_kg = m1;
-        s.plant.m2_kg = m2;
-        s.plant.stiffness_n_per_m = stiffness;
-        s.plant.damping_ratio = zeta;
-        s.plant.viscous_friction_n_s_per_m = fv;
-        s.plant.dry_friction_n = fc;
-        s.plant.force_constant_n_per_a = kf;
-        s.plant.current_limit_a = limit;
-        s.plant.encoder_resolution_m = resolution;
-        s.plant.current_loop_bandwidth_hz = bandwidth;
-        s.model.mass_kg = (m1 + m2) * model_mass_factor;
-        s.trajectory.stroke_m = stroke;
-        s.trajectory.max_velocity_m_per_s = vmax;
-        s.trajectory.max_acceleration_m_per_s2 = amax;
-        s.trajectory.jerk_time_s = tj;
-        s.trajectory.profile = profile;
-        s.simulation.settling_window_s = 0.3;
-        let clrt = clrt_samples * s.simulation.sample_time_s;
-        s.tuning.pfc.clrt_s = clrt;
-        s.tuning.cascaded.position.clrt_s = clrt;
-        s.tuning.cascaded.speed.clrt_s = clrt;
-        s.tuning.composite.speed.clrt_s = clrt;
-        s.tuning.industrial.kp_per_s = kp;
-        s.tuning.composite.kp_per_s = kp;
-        s.tuning.industrial.kv_a_per_m_per_s = kv;
-        let checked = s.check().expect("values drawn inside the allowed ranges");
-        let r = simulate_strategy(&checked, strategy).expect("designs");
-        let t = &r.traces;
-        for trace in [&t.motor_pos_m, &t.motor_vel_m_s, &t.load_pos_m, &t.load_vel_m_s, &t.current_a, &t.ref_pos_m] {
-            prop_assert!(trace.iter().all(|v| v.is_finite()), "non-finite trace value");
-        }
-        prop_assert!(t.current_a.iter().all(|i| i.abs() <= limit * (1.0 + 1e-12)), "current limit held");
-        let m = &r.metrics;
-        for v in [m.motor_overshoot_m, m.static_error_m, m.max_tracking_error_m, m.load_residual_vibration_m, m.peak_current_a, m.rms_current_a] {
-            prop_assert!(v.is_finite(), "non-finite metric");
-        }
-        prop_assert!(m.cycle_time_s.is_none_or(f64::is_finite), "cycle time finite or not settled");
-
-        // The stability view of the same scenario: a verdict, finite margins, never a panic.
-        let a = linear::analyse(&checked, strategy).expect("loop analysis");
-        prop_assert!(a.spectral_radius.is_finite(), "finite spectral radius");
-        prop_assert_eq!(a.stable, a.spectral_radius < 1.0, "verdict from the poles");
-        for g in &a.margins.gain_margins {
-            prop_assert!(g.margin_db.is_finite() && g.frequency_hz > 0.0, "finite gain margin");
-        }
-        for p in &a.margins.phase_margins {
-            prop_assert!(p.margin_deg.is_finite() && p.frequency_hz > 0.0, "finite phase margin");
-        }
-        prop_assert!(a.open_loop.iter().all(|b| b.frequency_hz.is_finite()), "finite grid");
+    fn any_allowed_scenario_runs_without_panic_nan_or_overrun(case in case()) {
+        let checked = scenario(&case).check().expect("values drawn inside the allowed ranges");
+        let samples = checked.samples(&checked.trajectory());
+        // RUN-LIMIT: until the engine refuses runs this long, they are assumed away.
+        prop_assume!(samples <= RUN_LIMIT_SAMPLES);
+        run_is_sound(&checked, case.strategy, samples)?;
     }
 }

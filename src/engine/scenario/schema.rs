@@ -629,6 +629,14 @@ impl Entry {
         }
     }
 
+    /// Sets a switch; `false` for the other fields.
+    pub fn set_flag(&self, scenario: &mut Scenario, on: bool) -> bool {
+        match self {
+            Self::Scenario(f) => set_flag(*f, scenario, on),
+            Self::Pfc(l, f) => set_flag(*f, (l.get_mut)(scenario), on),
+        }
+    }
+
     /// Switches an optional field off; `false` for the other fields.
     pub fn switch_off(&self, scenario: &mut Scenario) -> bool {
         match self {
@@ -681,6 +689,15 @@ fn number_of<S>(field: Field<S>, section: &S) -> Option<f64> {
         Field::Real(f) => Some((f.get)(section)),
         Field::Optional(f) => (f.get)(section),
         Field::Count(_) | Field::Flag(_) | Field::Value(_) => None,
+    }
+}
+
+fn set_flag<S>(field: Field<S>, section: &mut S, on: bool) -> bool {
+    if let Field::Flag(f) = field {
+        *(f.get_mut)(section) = on;
+        true
+    } else {
+        false
     }
 }
 
