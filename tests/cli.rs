@@ -501,7 +501,7 @@ fn a_bad_vary_is_reported_as_the_vary_and_says_what_is_wrong() {
         ),
         (
             "plant.nothing=1..2:2",
-            "error: --vary plant.nothing=1..2:2: `plant.nothing` cannot be swept: no field `nothing` here",
+            "error: --vary plant.nothing=1..2:2: `plant.nothing` cannot be swept: no such scenario field (nearest: plant.m1_kg, plant.m2_kg, plant.damping_ratio)",
         ),
     ];
     for (spec, message) in cases {

@@ -205,6 +205,9 @@ pub fn validate_axis(base: &Scenario, axis: &Axis) -> Result<(), AxisError> {
             path: axis.path.clone(),
             reason: match e {
                 ScenarioError::Override { message, .. } => message,
+                ScenarioError::UnknownField { nearest, .. } => {
+                    format!("no such scenario field (nearest: {})", nearest.join(", "))
+                }
                 other => other.to_string(),
             },
         })

@@ -1,0 +1,834 @@
+//! The scenario schema: one table of every scenario field, read by the checks, by `--set`, by
+//! the GUI's sliders and tooltips and by the README's scenario table.
+//!
+//! An entry names a field by its path as `--set` takes it (`plant.m1_kg`) and gives its unit, its
+//! allowed range (a bound may depend on another field: a PFC rise time starts at 2·Te, the base
+//! functions are at most the coincidence points), for numbers the GUI slider's scale and typical
+//! range in SI, for optional numbers the value they take when switched on, a one-line doc, and
+//! typed access to the value (function pointers, no lookup by name). The defaults are the
+//! configuration types' own `Default`, read through that access, so each exists once. The four PFC
+//! tunings share one list of fields ([`PFC_FIELDS`]), placed under each tuning's path by a
+//! [`PfcLoop`]. Adding a field is one entry in [`TABLE`] (or in [`PFC_FIELDS`]); the test
+//! `every_scenario_field_is_in_the_schema` fails for a field that has none. This module judges
+//! values; it runs nothing.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use super::{FORMAT_VERSION, Scenario, expected};
+use crate::engine::control::pfc::{MAX_BASE_FUNCTIONS, MAX_POINTS, PfcTuning, SetpointHandling};
+use crate::engine::control::strategy::{SpeedLoopTimeConstant, Strategy};
+use crate::engine::error::{ScenarioError, check_count};
+use crate::engine::model::trajectory::Profile;
+use crate::engine::run::metrics::metric_keys;
+
+mod field;
+
+pub use field::{
+    Bound, Context, Count, Entry, Field, Flag, Group, Number, Optional, PfcLoop, Range, Real,
+    Scale, Slider, Value, join, number,
+};
+
+/// The largest coincidence point, in samples.
+pub const MAX_POINT_SAMPLES: u32 = 100_000;
+/// The highest degree of the polynomial set-point handling.
+pub const MAX_SETPOINT_DEGREE: u8 = 3;
+
+/// Every row of the table, in order (the order of the checks: the first error found is the
+/// first in this order).
+#[must_use]
+pub fn entries() -> Vec<Entry> {
+    let mut out = Vec::new();
+    for group in TABLE {
+        match group {
+            Group::Fields(fields) => out.extend(fields.iter().map(|&f| Entry::Scenario(f))),
+            Group::Pfc(l) => out.extend(PFC_FIELDS.iter().map(|&f| Entry::Pfc(l, f))),
+        }
+    }
+    out
+}
+
+/// The row of `path`, if the schema has one.
+#[must_use]
+pub fn find(path: &str) -> Option<Entry> {
+    entries().into_iter().find(|e| e.path() == path)
+}
+
+/// The three known paths nearest to `path` (by edit distance), nearest first.
+#[must_use]
+pub fn nearest(path: &str) -> Vec<String> {
+    let mut paths: Vec<(usize, String)> = entries()
+        .iter()
+        .map(|e| {
+            let p = e.path();
+            (strsim::levenshtein(path, &p), p)
+        })
+        .collect();
+    paths.sort();
+    paths.into_iter().take(3).map(|(_, p)| p).collect()
+}
+
+/// Checks every field of `scenario`, in the table's order.
+///
+/// # Errors
+/// The first field that is wrong, naming its path, the value and what is allowed.
+pub fn check(scenario: &Scenario) -> Result<(), ScenarioError> {
+    entries().iter().try_for_each(|e| e.check(scenario))
+}
+
+/// The README's scenario table, in Markdown: one row per field.
+#[must_use]
+pub fn markdown() -> String {
+    let mut out =
+        String::from("| field | unit | default | allowed | what it is |\n|---|---|---|---|---|\n");
+    for e in entries() {
+        let cell = |s: &str| s.replace('|', "\\|");
+        // Writing to a String cannot fail.
+        let _ = writeln!(
+            out,
+            "| `{}` | {} | {} | {} | {} |",
+            e.path(),
+            cell(e.unit()),
+            cell(&e.default_text()),
+            cell(&e.allowed()),
+            cell(e.doc())
+        );
+    }
+    out
+}
+
+/// Reads `text` as JSON, else as RON, else as a bare word (a JSON string), into `slot`.
+fn parse_into<T: DeserializeOwned>(slot: &mut T, text: &str) -> Result<(), String> {
+    let parsed = serde_json::from_str::<T>(text)
+        .ok()
+        .or_else(|| ron::from_str::<T>(text).ok())
+        .map_or_else(
+            || serde_json::from_value::<T>(serde_json::Value::String(text.to_owned())),
+            Ok,
+        );
+    match parsed {
+        Ok(value) => {
+            *slot = value;
+            Ok(())
+        }
+        Err(e) => Err(format!("value `{text}` does not fit: {e}")),
+    }
+}
+
+fn ron_text<T: Serialize>(value: &T) -> String {
+    // Serialising plain data cannot fail; an empty text would show it.
+    ron::to_string(value).unwrap_or_default()
+}
+
+fn names<T: Serialize>(values: &[T]) -> String {
+    values
+        .iter()
+        .map(|v| format!("`{}`", ron_text(v)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn no_check<S>(_: &S, _: &Context, _: &str) -> Result<(), ScenarioError> {
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// The scenario itself.
+
+/// `version`.
+pub const VERSION: Value<Scenario> = Value {
+    path: "version",
+    unit: "-",
+    doc: "format version; a file without it is read as version 1",
+    allowed: || FORMAT_VERSION.to_string(),
+    text: |s| s.version.to_string(),
+    assign: |s, v| parse_into(&mut s.version, v),
+    check: |s, _, _| {
+        if s.version == FORMAT_VERSION {
+            Ok(())
+        } else {
+            Err(ScenarioError::Version {
+                found: s.version,
+                supported: FORMAT_VERSION,
+            })
+        }
+    },
+};
+/// `name`.
+pub const NAME: Value<Scenario> = Value {
+    path: "name",
+    unit: "text",
+    doc: "a name for menus and captions",
+    allowed: || "any text".to_owned(),
+    text: |s| ron_text(&s.name),
+    assign: |s, v| parse_into(&mut s.name, v),
+    check: no_check,
+};
+/// `strategy`.
+pub const STRATEGY: Value<Scenario> = Value {
+    path: "strategy",
+    unit: "-",
+    doc: "the strategy that runs by default, whose tuning the workbench edits",
+    allowed: || names(&Strategy::ALL),
+    text: |s| ron_text(&s.strategy),
+    assign: |s, v| parse_into(&mut s.strategy, v),
+    check: no_check,
+};
+
+// ---------------------------------------------------------------------------------------------
+// simulation
+
+/// `simulation.sample_time_s`.
+pub const SAMPLE_TIME_S: Real<Scenario> = Real {
+    path: "simulation.sample_time_s",
+    unit: "s",
+    doc: "control sample time Te",
+    range: Range::new(1e-5, 1e-2),
+    slider: Slider::log(5e-5, 5e-3),
+    get: |s| s.simulation.sample_time_s,
+    get_mut: |s| &mut s.simulation.sample_time_s,
+};
+/// `simulation.settling_window_s`.
+pub const SETTLING_WINDOW_S: Real<Scenario> = Real {
+    path: "simulation.settling_window_s",
+    unit: "s",
+    doc: "time simulated after the move ends",
+    range: Range::new(0.0, 60.0),
+    slider: Slider::linear(0.0, 5.0),
+    get: |s| s.simulation.settling_window_s,
+    get_mut: |s| &mut s.simulation.settling_window_s,
+};
+/// `simulation.position_tolerance_m`.
+pub const POSITION_TOLERANCE_M: Real<Scenario> = Real {
+    path: "simulation.position_tolerance_m",
+    unit: "m",
+    doc: "band around the target that ends the cycle (the paper's 0.5 mm)",
+    range: Range::new(1e-7, 1.0),
+    slider: Slider::log(1e-5, 1e-2),
+    get: |s| s.simulation.position_tolerance_m,
+    get_mut: |s| &mut s.simulation.position_tolerance_m,
+};
+/// `simulation.overshoot_spec_m`.
+pub const OVERSHOOT_SPEC_M: Real<Scenario> = Real {
+    path: "simulation.overshoot_spec_m",
+    unit: "m",
+    doc: "largest motor overshoot allowed (the paper's 0.2 mm)",
+    range: Range::new(0.0, 1.0),
+    slider: Slider::linear(0.0, 2e-3),
+    get: |s| s.simulation.overshoot_spec_m,
+    get_mut: |s| &mut s.simulation.overshoot_spec_m,
+};
+
+// ---------------------------------------------------------------------------------------------
+// plant
+
+/// `plant.m1_kg`.
+pub const M1_KG: Real<Scenario> = Real {
+    path: "plant.m1_kg",
+    unit: "kg",
+    doc: "motor-side mass m1: carriage plus reflected rotor inertia",
+    range: Range::new(0.1, 1e4),
+    slider: Slider::log(0.5, 500.0),
+    get: |s| s.plant.m1_kg,
+    get_mut: |s| &mut s.plant.m1_kg,
+};
+/// `plant.m2_kg`.
+pub const M2_KG: Real<Scenario> = Real {
+    path: "plant.m2_kg",
+    unit: "kg",
+    doc: "load mass m2",
+    range: Range::new(0.1, 1e4),
+    slider: Slider::log(0.5, 500.0),
+    get: |s| s.plant.m2_kg,
+    get_mut: |s| &mut s.plant.m2_kg,
+};
+/// `plant.extra_load_on`.
+pub const EXTRA_LOAD_ON: Flag<Scenario> = Flag {
+    path: "plant.extra_load_on",
+    doc: "whether the extra load rides on m2 (in the plant only: a model mismatch)",
+    get: |s| s.plant.extra_load_on,
+    get_mut: |s| &mut s.plant.extra_load_on,
+};
+/// `plant.extra_load_kg`.
+pub const EXTRA_LOAD_KG: Real<Scenario> = Real {
+    path: "plant.extra_load_kg",
+    unit: "kg",
+    doc: "the extra load, added to m2 when it is on (the paper's robustness test)",
+    range: Range::new(0.0, 1e4),
+    slider: Slider::linear(0.0, 100.0),
+    get: |s| s.plant.extra_load_kg,
+    get_mut: |s| &mut s.plant.extra_load_kg,
+};
+/// `plant.stiffness_n_per_m`.
+pub const STIFFNESS_N_PER_M: Real<Scenario> = Real {
+    path: "plant.stiffness_n_per_m",
+    unit: "N/m",
+    doc: "spring stiffness k between motor and load",
+    range: Range::new(1.0, 1e9),
+    slider: Slider::log(1e3, 1e7),
+    get: |s| s.plant.stiffness_n_per_m,
+    get_mut: |s| &mut s.plant.stiffness_n_per_m,
+};
+/// `plant.damping_ratio`.
+pub const DAMPING_RATIO: Real<Scenario> = Real {
+    path: "plant.damping_ratio",
+    unit: "",
+    doc: "damping ratio ζ of the load mode; the damper is c = 2ζ·√(k·m2) with the unloaded m2",
+    range: Range::new(0.0, 2.0),
+    slider: Slider::linear(0.0, 0.5),
+    get: |s| s.plant.damping_ratio,
+    get_mut: |s| &mut s.plant.damping_ratio,
+};
+/// `plant.viscous_friction_n_s_per_m`.
+pub const VISCOUS_FRICTION_N_S_PER_M: Real<Scenario> = Real {
+    path: "plant.viscous_friction_n_s_per_m",
+    unit: "N·s/m",
+    doc: "viscous friction fv on the motor side",
+    range: Range::new(0.0, 1e5),
+    slider: Slider::linear(0.0, 500.0),
+    get: |s| s.plant.viscous_friction_n_s_per_m,
+    get_mut: |s| &mut s.plant.viscous_friction_n_s_per_m,
+};
+/// `plant.dry_friction_n`.
+pub const DRY_FRICTION_N: Real<Scenario> = Real {
+    path: "plant.dry_friction_n",
+    unit: "N",
+    doc: "Coulomb (dry) friction fc on the motor side",
+    range: Range::new(0.0, 1e5),
+    slider: Slider::linear(0.0, 100.0),
+    get: |s| s.plant.dry_friction_n,
+    get_mut: |s| &mut s.plant.dry_friction_n,
+};
+/// `plant.force_constant_n_per_a`.
+pub const FORCE_CONSTANT_N_PER_A: Real<Scenario> = Real {
+    path: "plant.force_constant_n_per_a",
+    unit: "N/A",
+    doc: "motor force constant kf: force = kf·current",
+    range: Range::new(0.01, 1e4),
+    slider: Slider::log(1.0, 200.0),
+    get: |s| s.plant.force_constant_n_per_a,
+    get_mut: |s| &mut s.plant.force_constant_n_per_a,
+};
+/// `plant.current_limit_a`.
+pub const CURRENT_LIMIT_A: Real<Scenario> = Real {
+    path: "plant.current_limit_a",
+    unit: "A",
+    doc: "largest current the drive delivers; the drive clips commands beyond it",
+    range: Range::new(0.01, 1e5),
+    slider: Slider::log(1.0, 300.0),
+    get: |s| s.plant.current_limit_a,
+    get_mut: |s| &mut s.plant.current_limit_a,
+};
+/// `plant.current_loop_bandwidth_hz`.
+pub const CURRENT_LOOP_BANDWIDTH_HZ: Optional<Scenario> = Optional {
+    path: "plant.current_loop_bandwidth_hz",
+    unit: "Hz",
+    doc: "bandwidth of the current loop as a first-order lag",
+    off: "ideal current loop, as in the paper",
+    when_on: 1000.0,
+    range: Range::new(1.0, 1e6),
+    slider: Slider::log(10.0, 1e4),
+    get: |s| s.plant.current_loop_bandwidth_hz,
+    get_mut: |s| &mut s.plant.current_loop_bandwidth_hz,
+};
+/// `plant.encoder_resolution_m`.
+pub const ENCODER_RESOLUTION_M: Optional<Scenario> = Optional {
+    path: "plant.encoder_resolution_m",
+    unit: "m",
+    doc: "motor encoder resolution: the measured motor position is rounded to it",
+    off: "exact measurement",
+    when_on: 1e-6,
+    range: Range::new(1e-10, 1e-2),
+    slider: Slider::log(1e-8, 1e-4),
+    get: |s| s.plant.encoder_resolution_m,
+    get_mut: |s| &mut s.plant.encoder_resolution_m,
+};
+
+// ---------------------------------------------------------------------------------------------
+// model
+
+/// `model.mass_kg`.
+pub const MODEL_MASS_KG: Real<Scenario> = Real {
+    path: "model.mass_kg",
+    unit: "kg",
+    doc: "the controllers' total moving mass m_tot (eq. 2); by default m1 + m2",
+    range: Range::new(0.1, 2e4),
+    slider: Slider::log(0.5, 1000.0),
+    get: |s| s.model.mass_kg,
+    get_mut: |s| &mut s.model.mass_kg,
+};
+/// `model.viscous_friction_n_s_per_m`.
+pub const MODEL_VISCOUS_FRICTION_N_S_PER_M: Real<Scenario> = Real {
+    path: "model.viscous_friction_n_s_per_m",
+    unit: "N·s/m",
+    doc: "the controllers' viscous friction fv",
+    range: Range::new(0.0, 1e5),
+    slider: Slider::linear(0.0, 500.0),
+    get: |s| s.model.viscous_friction_n_s_per_m,
+    get_mut: |s| &mut s.model.viscous_friction_n_s_per_m,
+};
+
+// ---------------------------------------------------------------------------------------------
+// trajectory
+
+/// `trajectory.profile`.
+pub const PROFILE: Value<Scenario> = Value {
+    path: "trajectory.profile",
+    unit: "-",
+    doc: "shape of the move",
+    allowed: || names(&Profile::ALL),
+    text: |s| ron_text(&s.trajectory.profile),
+    assign: |s, v| parse_into(&mut s.trajectory.profile, v),
+    check: no_check,
+};
+/// `trajectory.start_m`.
+pub const START_M: Real<Scenario> = Real {
+    path: "trajectory.start_m",
+    unit: "m",
+    doc: "start position",
+    range: Range::new(-100.0, 100.0),
+    slider: Slider::linear(-1.0, 1.0),
+    get: |s| s.trajectory.start_m,
+    get_mut: |s| &mut s.trajectory.start_m,
+};
+/// `trajectory.stroke_m`.
+pub const STROKE_M: Real<Scenario> = Real {
+    path: "trajectory.stroke_m",
+    unit: "m",
+    doc: "signed length of the move",
+    range: Range::new(-100.0, 100.0).away_from_zero(1e-6),
+    slider: Slider::log(1e-3, 3.0),
+    get: |s| s.trajectory.stroke_m,
+    get_mut: |s| &mut s.trajectory.stroke_m,
+};
+/// `trajectory.max_velocity_m_per_s`.
+pub const MAX_VELOCITY_M_PER_S: Real<Scenario> = Real {
+    path: "trajectory.max_velocity_m_per_s",
+    unit: "m/s",
+    doc: "speed limit vmax (the paper's 120 m/min)",
+    range: Range::new(1e-3, 100.0),
+    slider: Slider::log(0.05, 10.0),
+    get: |s| s.trajectory.max_velocity_m_per_s,
+    get_mut: |s| &mut s.trajectory.max_velocity_m_per_s,
+};
+/// `trajectory.max_acceleration_m_per_s2`.
+pub const MAX_ACCELERATION_M_PER_S2: Real<Scenario> = Real {
+    path: "trajectory.max_acceleration_m_per_s2",
+    unit: "m/s²",
+    doc: "acceleration limit amax",
+    range: Range::new(1e-3, 1000.0),
+    slider: Slider::log(0.1, 100.0),
+    get: |s| s.trajectory.max_acceleration_m_per_s2,
+    get_mut: |s| &mut s.trajectory.max_acceleration_m_per_s2,
+};
+/// `trajectory.jerk_time_s`.
+pub const JERK_TIME_S: Real<Scenario> = Real {
+    path: "trajectory.jerk_time_s",
+    unit: "s",
+    doc: "duration Tj of each jerk pulse of the bang-bang-jerk profile; 2π/√(k/m2) cancels the \
+          load mode (eq. 3)",
+    range: Range::new(0.0, 10.0),
+    slider: Slider::linear(0.0, 0.3),
+    get: |s| s.trajectory.jerk_time_s,
+    get_mut: |s| &mut s.trajectory.jerk_time_s,
+};
+
+// ---------------------------------------------------------------------------------------------
+// tuning
+
+/// `tuning.industrial.kp_per_s`.
+pub const INDUSTRIAL_KP_PER_S: Real<Scenario> = Real {
+    path: "tuning.industrial.kp_per_s",
+    unit: "1/s",
+    doc: "industrial position-loop gain kp",
+    range: Range::new(0.01, 1e4),
+    slider: Slider::log(0.1, 1000.0),
+    get: |s| s.tuning.industrial.kp_per_s,
+    get_mut: |s| &mut s.tuning.industrial.kp_per_s,
+};
+/// `tuning.industrial.kv_a_per_m_per_s`.
+pub const INDUSTRIAL_KV_A_PER_M_PER_S: Real<Scenario> = Real {
+    path: "tuning.industrial.kv_a_per_m_per_s",
+    unit: "A/(m/s)",
+    doc: "industrial speed-loop gain kv",
+    range: Range::new(0.01, 1e6),
+    slider: Slider::log(1.0, 1e4),
+    get: |s| s.tuning.industrial.kv_a_per_m_per_s,
+    get_mut: |s| &mut s.tuning.industrial.kv_a_per_m_per_s,
+};
+/// `tuning.industrial.integral_time_s`.
+pub const INDUSTRIAL_INTEGRAL_TIME_S: Real<Scenario> = Real {
+    path: "tuning.industrial.integral_time_s",
+    unit: "s",
+    doc: "industrial speed-loop integral time τv",
+    range: Range::new(1e-4, 100.0),
+    slider: Slider::log(1e-4, 1.0),
+    get: |s| s.tuning.industrial.integral_time_s,
+    get_mut: |s| &mut s.tuning.industrial.integral_time_s,
+};
+/// `tuning.industrial.velocity_feedforward`.
+pub const INDUSTRIAL_VELOCITY_FEEDFORWARD: Flag<Scenario> = Flag {
+    path: "tuning.industrial.velocity_feedforward",
+    doc: "add the planner's speed to the industrial speed reference",
+    get: |s| s.tuning.industrial.velocity_feedforward,
+    get_mut: |s| &mut s.tuning.industrial.velocity_feedforward,
+};
+/// `tuning.industrial.acceleration_feedforward`.
+pub const INDUSTRIAL_ACCELERATION_FEEDFORWARD: Flag<Scenario> = Flag {
+    path: "tuning.industrial.acceleration_feedforward",
+    doc: "add the current for the planner's acceleration and speed on the rigid model",
+    get: |s| s.tuning.industrial.acceleration_feedforward,
+    get_mut: |s| &mut s.tuning.industrial.acceleration_feedforward,
+};
+/// `tuning.cascaded.speed_loop_time_constant`.
+pub const SPEED_LOOP_TIME_CONSTANT: Value<Scenario> = Value {
+    path: "tuning.cascaded.speed_loop_time_constant",
+    unit: "-",
+    doc: "the speed-loop time constant τ the cascade's position PFC assumes (eq. 15)",
+    allowed: || {
+        names(&[
+            SpeedLoopTimeConstant::FromDesign,
+            SpeedLoopTimeConstant::ClrtOverThree,
+        ])
+    },
+    text: |s| ron_text(&s.tuning.cascaded.speed_loop_time_constant),
+    assign: |s, v| parse_into(&mut s.tuning.cascaded.speed_loop_time_constant, v),
+    check: no_check,
+};
+/// `tuning.composite.kp_per_s`.
+pub const COMPOSITE_KP_PER_S: Real<Scenario> = Real {
+    path: "tuning.composite.kp_per_s",
+    unit: "1/s",
+    doc: "composite position-loop gain kp",
+    range: Range::new(0.01, 1e4),
+    slider: Slider::log(0.1, 1000.0),
+    get: |s| s.tuning.composite.kp_per_s,
+    get_mut: |s| &mut s.tuning.composite.kp_per_s,
+};
+/// `tuning.composite.velocity_feedforward`.
+pub const COMPOSITE_VELOCITY_FEEDFORWARD: Flag<Scenario> = Flag {
+    path: "tuning.composite.velocity_feedforward",
+    doc: "add the planner's speed to the composite speed reference",
+    get: |s| s.tuning.composite.velocity_feedforward,
+    get_mut: |s| &mut s.tuning.composite.velocity_feedforward,
+};
+/// `expected`.
+pub const EXPECTED: Value<Scenario> = Value {
+    path: "expected",
+    unit: "-",
+    doc: "metrics `check` expects, by key: `{\"cycle_time_s\": (value: 0.95, tolerance: 1e-3)}`",
+    allowed: || {
+        format!(
+            "keys {}; values -1e6 to 1e6, tolerances 0 to 1e6",
+            metric_keys().join(", ")
+        )
+    },
+    text: |s| {
+        if s.expected.is_empty() {
+            "{}".to_owned()
+        } else {
+            ron_text(&s.expected)
+        }
+    },
+    assign: |s, v| parse_into(&mut s.expected, v),
+    check: |s, _, _| expected::validate(&s.expected),
+};
+
+// ---------------------------------------------------------------------------------------------
+// The fields of every PFC tuning.
+
+/// `clrt_s` of a PFC tuning.
+pub const CLRT_S: Real<PfcTuning> = Real {
+    path: "clrt_s",
+    unit: "s",
+    doc: "closed-loop rise time: α = exp(−3·Te/CLRT) (eq. 13)",
+    range: Range::from_sample_times(2.0, 10.0),
+    slider: Slider::log(1e-3, 1.0),
+    get: |t| t.clrt_s,
+    get_mut: |t| &mut t.clrt_s,
+};
+/// `integral_gain` of a PFC tuning.
+pub const INTEGRAL_GAIN: Real<PfcTuning> = Real {
+    path: "integral_gain",
+    unit: "1/s",
+    doc: "integral action on the tracking error, 0 for none",
+    range: Range::new(0.0, 1e6),
+    slider: Slider::linear(0.0, 100.0),
+    get: |t| t.integral_gain,
+    get_mut: |t| &mut t.integral_gain,
+};
+/// `coincidence` of a PFC tuning.
+pub const COINCIDENCE: Value<PfcTuning> = Value {
+    path: "coincidence",
+    unit: "-",
+    doc: "coincidence points: eq. 14's [CLRT/3, CLRT/2, CLRT]/Te, or explicit sample counts",
+    allowed: || {
+        format!(
+            "`RuleOfThumb`, or `Samples([h1, …])`: 1 to {MAX_POINTS} strictly increasing sample \
+             counts from 1 to {MAX_POINT_SAMPLES}"
+        )
+    },
+    text: |t| ron_text(&t.coincidence),
+    assign: |t, v| parse_into(&mut t.coincidence, v),
+    check: |t, ctx, path| check_points(&t.points(ctx.te_s), path),
+};
+/// `base_functions` of a PFC tuning.
+pub const BASE_FUNCTIONS: Count<PfcTuning> = Count {
+    path: "base_functions",
+    doc: "number of polynomial base functions nB (eq. 7)",
+    min: 1,
+    // MAX_BASE_FUNCTIONS is 3, well within a u8.
+    max: MAX_BASE_FUNCTIONS as u8,
+    at_most_points: true,
+    get: |t| t.base_functions,
+    get_mut: |t| &mut t.base_functions,
+};
+/// `setpoint` of a PFC tuning.
+pub const SETPOINT: Value<PfcTuning> = Value {
+    path: "setpoint",
+    unit: "-",
+    doc: "future set-point: the planner's exact values, or eq. 10-12's polynomial of degree d",
+    allowed: || format!("`Exact`, or `Polynomial(d)` with d from 0 to {MAX_SETPOINT_DEGREE}"),
+    text: |t| ron_text(&t.setpoint),
+    assign: |t, v| parse_into(&mut t.setpoint, v),
+    check: |t, _, path| match t.setpoint {
+        SetpointHandling::Exact => Ok(()),
+        SetpointHandling::Polynomial(d) => {
+            check_count(path, usize::from(d), 0, usize::from(MAX_SETPOINT_DEGREE)).map(|_| ())
+        }
+    },
+};
+
+fn check_points(points: &[u32], path: &str) -> Result<(), ScenarioError> {
+    check_count(path, points.len(), 1, MAX_POINTS)?;
+    let increasing = points.windows(2).all(|w| w[0] < w[1]);
+    if !increasing
+        || points.first().is_some_and(|&p| p == 0)
+        || points.last().is_some_and(|&p| p > MAX_POINT_SAMPLES)
+    {
+        return Err(ScenarioError::OutOfRange {
+            field: path.to_owned(),
+            value: format!("{points:?}"),
+            allowed: format!(
+                "1 to {MAX_POINTS} strictly increasing sample counts from 1 to {MAX_POINT_SAMPLES}"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The fields of a PFC tuning, in the order they are checked (the base functions after the
+/// points they depend on).
+pub const PFC_FIELDS: &[Field<PfcTuning>] = &[
+    Field::Real(&CLRT_S),
+    Field::Real(&INTEGRAL_GAIN),
+    Field::Value(&COINCIDENCE),
+    Field::Count(&BASE_FUNCTIONS),
+    Field::Value(&SETPOINT),
+];
+
+/// `tuning.pfc`: the global PFC on the rigid model.
+pub const TUNING_PFC: PfcLoop = PfcLoop {
+    path: "tuning.pfc",
+    get: |s| &s.tuning.pfc,
+    get_mut: |s| &mut s.tuning.pfc,
+};
+/// `tuning.cascaded.position`: the cascade's position PFC on eq. 15.
+pub const CASCADED_POSITION: PfcLoop = PfcLoop {
+    path: "tuning.cascaded.position",
+    get: |s| &s.tuning.cascaded.position,
+    get_mut: |s| &mut s.tuning.cascaded.position,
+};
+/// `tuning.cascaded.speed`: the cascade's speed PFC on the rigid speed model.
+pub const CASCADED_SPEED: PfcLoop = PfcLoop {
+    path: "tuning.cascaded.speed",
+    get: |s| &s.tuning.cascaded.speed,
+    get_mut: |s| &mut s.tuning.cascaded.speed,
+};
+/// `tuning.composite.speed`: the composite strategy's speed PFC.
+pub const COMPOSITE_SPEED: PfcLoop = PfcLoop {
+    path: "tuning.composite.speed",
+    get: |s| &s.tuning.composite.speed,
+    get_mut: |s| &mut s.tuning.composite.speed,
+};
+
+/// Every field, in the order of the checks: the version first, then the sample time (the
+/// rise times' bound), the plant, the model, the move, the tunings, the expected metrics.
+pub const TABLE: &[Group] = &[
+    Group::Fields(&[
+        Field::Value(&VERSION),
+        Field::Value(&NAME),
+        Field::Value(&STRATEGY),
+        Field::Real(&SAMPLE_TIME_S),
+        Field::Real(&SETTLING_WINDOW_S),
+        Field::Real(&POSITION_TOLERANCE_M),
+        Field::Real(&OVERSHOOT_SPEC_M),
+        Field::Real(&M1_KG),
+        Field::Real(&M2_KG),
+        Field::Flag(&EXTRA_LOAD_ON),
+        Field::Real(&EXTRA_LOAD_KG),
+        Field::Real(&STIFFNESS_N_PER_M),
+        Field::Real(&DAMPING_RATIO),
+        Field::Real(&VISCOUS_FRICTION_N_S_PER_M),
+        Field::Real(&DRY_FRICTION_N),
+        Field::Real(&FORCE_CONSTANT_N_PER_A),
+        Field::Real(&CURRENT_LIMIT_A),
+        Field::Optional(&CURRENT_LOOP_BANDWIDTH_HZ),
+        Field::Optional(&ENCODER_RESOLUTION_M),
+        Field::Real(&MODEL_MASS_KG),
+        Field::Real(&MODEL_VISCOUS_FRICTION_N_S_PER_M),
+        Field::Value(&PROFILE),
+        Field::Real(&START_M),
+        Field::Real(&STROKE_M),
+        Field::Real(&MAX_VELOCITY_M_PER_S),
+        Field::Real(&MAX_ACCELERATION_M_PER_S2),
+        Field::Real(&JERK_TIME_S),
+        Field::Real(&INDUSTRIAL_KP_PER_S),
+        Field::Real(&INDUSTRIAL_KV_A_PER_M_PER_S),
+        Field::Real(&INDUSTRIAL_INTEGRAL_TIME_S),
+        Field::Flag(&INDUSTRIAL_VELOCITY_FEEDFORWARD),
+        Field::Flag(&INDUSTRIAL_ACCELERATION_FEEDFORWARD),
+    ]),
+    Group::Pfc(&TUNING_PFC),
+    Group::Fields(&[Field::Value(&SPEED_LOOP_TIME_CONSTANT)]),
+    Group::Pfc(&CASCADED_POSITION),
+    Group::Pfc(&CASCADED_SPEED),
+    Group::Fields(&[
+        Field::Real(&COMPOSITE_KP_PER_S),
+        Field::Flag(&COMPOSITE_VELOCITY_FEEDFORWARD),
+    ]),
+    Group::Pfc(&COMPOSITE_SPEED),
+    Group::Fields(&[Field::Value(&EXPECTED)]),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The leaf paths of a JSON tree; an enum with data (a one-key object named by its
+    /// variant) and the map of expected metrics count as leaves.
+    fn leaves(path: &str, value: &serde_json::Value, out: &mut Vec<String>) {
+        let variant = |map: &serde_json::Map<String, serde_json::Value>| {
+            map.len() == 1 && map.keys().all(|k| k.starts_with(char::is_uppercase))
+        };
+        match value {
+            serde_json::Value::Object(map) if path != "expected" && !variant(map) => {
+                for (k, v) in map {
+                    leaves(&join(path, k), v, out);
+                }
+            }
+            _ => out.push(path.to_owned()),
+        }
+    }
+
+    #[test]
+    fn every_scenario_field_is_in_the_schema() {
+        let mut s = Scenario::default();
+        s.expected.insert(
+            "cycle_time_s".to_owned(),
+            expected::Expected {
+                value: 1.0,
+                tolerance: 0.1,
+            },
+        );
+        let tree = serde_json::to_value(&s).expect("a scenario is plain data");
+        let mut fields = Vec::new();
+        leaves("", &tree, &mut fields);
+        fields.sort();
+        let mut schema: Vec<String> = entries().iter().map(Entry::path).collect();
+        schema.sort();
+        assert_eq!(fields, schema, "one schema entry per scenario field");
+    }
+
+    #[test]
+    fn schema_paths_are_unique() {
+        let mut paths: Vec<String> = entries().iter().map(Entry::path).collect();
+        let count = paths.len();
+        paths.sort();
+        paths.dedup();
+        assert_eq!(paths.len(), count, "no path twice");
+    }
+
+    #[test]
+    fn the_defaults_pass_the_checks_and_lie_within_their_sliders() {
+        let s = Scenario::default();
+        assert_eq!(check(&s), Ok(()), "the default scenario is valid");
+        for e in entries() {
+            let Some((range, slider)) = e.range().zip(e.slider()) else {
+                continue;
+            };
+            let (min, max) = range.limits(s.simulation.sample_time_s);
+            assert!(
+                min <= slider.min_si && slider.max_si <= max && slider.min_si < slider.max_si,
+                "{}: the slider lies within the allowed range",
+                e.path()
+            );
+            if slider.scale == Scale::Log {
+                assert!(
+                    slider.min_si > 0.0,
+                    "{}: a log slider starts above 0",
+                    e.path()
+                );
+            }
+            if let Some(on) = e.when_on() {
+                assert!(
+                    (min..=max).contains(&on),
+                    "{}: the on value is allowed",
+                    e.path()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_rise_time_bound_follows_the_sample_time() {
+        let mut s = Scenario::default();
+        s.simulation.sample_time_s = 1e-3;
+        s.tuning.cascaded.speed.clrt_s = 1.5e-3;
+        let err = check(&s).expect_err("CLRT below 2·Te");
+        assert_eq!(
+            err.to_string(),
+            "tuning.cascaded.speed.clrt_s = 0.0015 is out of range (allowed: 0.002 to 10 s)",
+            "the bound is 2·Te"
+        );
+    }
+
+    #[test]
+    fn a_stroke_next_to_zero_is_refused_with_the_gap() {
+        let mut s = Scenario::default();
+        s.trajectory.stroke_m = 1e-7;
+        assert_eq!(
+            check(&s).expect_err("no length").to_string(),
+            "trajectory.stroke_m = 0.0000001 is out of range (allowed: -100 to 100 m, at least \
+             1e-6 m away from 0)",
+            "same text as before the schema"
+        );
+    }
+
+    #[test]
+    fn nearest_paths_of_a_typo_include_the_field_meant() {
+        assert!(
+            nearest("plant.m1kg").contains(&"plant.m1_kg".to_owned()),
+            "{:?}",
+            nearest("plant.m1kg")
+        );
+        assert!(
+            nearest("tuning.pfc.clrt").contains(&"tuning.pfc.clrt_s".to_owned()),
+            "{:?}",
+            nearest("tuning.pfc.clrt")
+        );
+    }
+
+    #[test]
+    fn table_numbers_are_short() {
+        assert_eq!(
+            [1e4, 1.27e5, 5e-4, 0.05, 0.07884, -100.0, 0.0, 1e-3, 0.01].map(number),
+            [
+                "1e4", "1.27e5", "5e-4", "0.05", "0.07884", "-100", "0", "1e-3", "0.01"
+            ],
+            "short forms"
+        );
+    }
+}
