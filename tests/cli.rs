@@ -598,3 +598,29 @@ fn a_run_too_long_to_keep_is_refused_for_traces_and_streamed_for_metrics() {
         "a 300 s move, more samples than a traced run keeps: {v}"
     );
 }
+
+/// The README's scenario table is what `schema` prints, and its JSON lists the same fields.
+#[test]
+fn schema_prints_the_readme_table_and_json_with_every_field() {
+    let o = run(&["schema"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README");
+    assert!(
+        readme.contains(&table),
+        "the README holds the printed table"
+    );
+    let o = run(&["schema", "--format", "json"]);
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&stdout(&o)).expect("JSON");
+    assert_eq!(
+        rows.len(),
+        table.lines().count() - 2,
+        "one JSON row per table row"
+    );
+    assert!(
+        rows.iter()
+            .any(|r| r["path"] == "plant.m1_kg" && r["unit"] == "kg"),
+        "a field with its unit"
+    );
+}

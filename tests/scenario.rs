@@ -222,7 +222,7 @@ fn readme_scenario_table_is_the_schemas_markdown() {
     let generated = schema::markdown();
     assert!(
         readme[begin..end] == generated,
-        "README.md's scenario table differs from `pfc-workbench schema --markdown`; paste this \
+        "README.md's scenario table differs from `pfc-workbench schema`; paste this \
          between the markers:\n{generated}"
     );
 }

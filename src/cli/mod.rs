@@ -13,6 +13,7 @@ mod error;
 mod export;
 mod identify;
 mod scenario;
+mod schema;
 mod simulate;
 mod stability;
 mod studies;
@@ -80,6 +81,8 @@ pub enum Command {
     Identify(IdentifyArgs),
     /// Print a built-in preset as RON, to start a scenario file from.
     Preset(PresetArgs),
+    /// Print every scenario field: path, unit, default, allowed range, what it is.
+    Schema(SchemaArgs),
 }
 
 /// The arguments of `simulate`.
@@ -323,6 +326,23 @@ pub struct IdentifyArgs {
     pub apply: Option<PathBuf>,
 }
 
+/// The arguments of `schema`.
+#[derive(Debug, Args)]
+pub struct SchemaArgs {
+    /// Output format: the README's Markdown table or JSON.
+    #[arg(long, value_enum, default_value_t = SchemaFormat::Markdown)]
+    pub format: SchemaFormat,
+}
+
+/// Formats of `schema`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SchemaFormat {
+    /// A Markdown table (the README's).
+    Markdown,
+    /// A JSON list of fields.
+    Json,
+}
+
 /// The arguments of `preset`.
 #[derive(Debug, Args)]
 pub struct PresetArgs {
@@ -363,5 +383,6 @@ pub fn run(command: &Command) -> Result<Outcome, CliError> {
         Command::Export(args) => export::export(args),
         Command::Identify(args) => identify::run(args),
         Command::Preset(args) => export::preset(args),
+        Command::Schema(args) => schema::run(args),
     }
 }
