@@ -405,13 +405,11 @@ impl Program {
 
 /// `Σ a_i·b_i` in four partial sums.
 fn dot(a: &[f64; WIDTH], b: &[f64; WIDTH]) -> f64 {
-    let mut acc = [0.0; 4];
-    for chunk in 0..WIDTH / 4 {
-        for lane in 0..4 {
-            acc[lane] += a[4 * chunk + lane] * b[4 * chunk + lane];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
+    let half = WIDTH / 2;
+    let pairs: [f64; WIDTH / 2] = std::array::from_fn(|i| a[i] * b[i] + a[i + half] * b[i + half]);
+    let quarter = half / 2;
+    let quads: [f64; WIDTH / 4] = std::array::from_fn(|i| pairs[i] + pairs[i + quarter]);
+    quads.iter().sum()
 }
 
 /// The planner's part of every equation of a law over a whole run, evaluated at once before
@@ -462,8 +460,8 @@ pub struct ControlLaw {
 pub struct LawState {
     /// `[xc; y; applied]`, padded.
     values: [f64; WIDTH],
-    next: Vec<f64>,
-    /// The planner part of each equation at the current sample.
+    next: [f64; MAX_LAW_STATES],
+    /// The planner part of each equation at the current sample, for [`ControlLaw::step`].
     planned: Vec<f64>,
     states: usize,
 }
@@ -511,7 +509,7 @@ impl ControlLaw {
         }
         LawState {
             values,
-            next: vec![0.0; p.states],
+            next: [0.0; MAX_LAW_STATES],
             planned: vec![0.0; p.states + 1],
             states: p.states,
         }
@@ -576,7 +574,9 @@ impl ControlLaw {
                 .map(|t| t.coef * self.references[t.value].sample(reference, n))
                 .sum();
         }
-        let applied = self.feedback_step(state, measured_m, &planned);
+        let applied = self.feedback_step(state, measured_m, |e| {
+            planned.get(e).copied().unwrap_or(0.0)
+        });
         state.planned = planned;
         applied
     }
@@ -590,22 +590,26 @@ impl ControlLaw {
         feedforward: &Feedforward,
         n: usize,
     ) -> f64 {
-        let mut planned = std::mem::take(&mut state.planned);
-        for (slot, row) in planned.iter_mut().zip(&feedforward.rows) {
-            *slot = row.get(n).copied().unwrap_or(0.0);
-        }
-        let applied = self.feedback_step(state, measured_m, &planned);
-        state.planned = planned;
-        applied
+        let rows = &feedforward.rows;
+        self.feedback_step(state, measured_m, |e| {
+            rows.get(e)
+                .and_then(|row| row.get(n))
+                .copied()
+                .unwrap_or(0.0)
+        })
     }
 
-    /// The feedback part of one sample, with the planner part of each equation in `planned`
-    /// (empty: none).
-    fn feedback_step(&self, state: &mut LawState, measured_m: f64, planned: &[f64]) -> f64 {
+    /// The feedback part of one sample, with the planner part of equation `e` from `plan(e)`.
+    #[inline]
+    fn feedback_step(
+        &self,
+        state: &mut LawState,
+        measured_m: f64,
+        plan: impl Fn(usize) -> f64,
+    ) -> f64 {
         let p = &self.program;
         let LawState { values, next, .. } = state;
         values[p.measured] = measured_m;
-        let plan = |e: usize| planned.get(e).copied().unwrap_or(0.0);
         let command = dot(&p.feedback[0], values) + plan(0);
         let applied = command.clamp(-self.current_limit_a, self.current_limit_a);
         values[p.applied] = applied;
@@ -627,7 +631,7 @@ impl ControlLaw {
                 }
             }
         }
-        for (x, x_next) in values.iter_mut().zip(next.iter()) {
+        for (x, x_next) in values.iter_mut().zip(&next[..p.states]) {
             *x = *x_next;
         }
         applied
