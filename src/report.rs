@@ -15,6 +15,7 @@ use plotters::style::FontStyle;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::run::sim::SimResult;
+use crate::engine::scenario::caption::caption;
 use crate::engine::scenario::simulate_all;
 use crate::engine::scenario::{CheckedScenario, write_atomically};
 use crate::engine::studies::compare::{Comparison, scorecard, scorecard_csv, scorecard_markdown};
@@ -46,35 +47,6 @@ fn register_font() {
     });
 }
 
-/// A two-line caption naming the scenario: name and strategies; move, masses, CLRTs, jerk time.
-#[must_use]
-pub fn caption(scenario: &CheckedScenario, strategies: &[Strategy]) -> String {
-    let s = scenario.get();
-    let t = &s.tuning;
-    let names: Vec<&str> = strategies.iter().map(|s| s.label()).collect();
-    let load = if s.plant.extra_load_on {
-        format!(" + {:.0} kg extra load", s.plant.extra_load_kg)
-    } else {
-        String::new()
-    };
-    format!(
-        "{}: {}\n{}, stroke {:.3} m, Tj {:.1} ms | m1 {:.0} kg, m2 {:.0} kg{load}, k {:.3e} N/m | CLRT PFC {:.0} ms, cascaded {:.0}/{:.0} ms, composite {:.0} ms | Te {:.2} ms",
-        s.name,
-        names.join(", "),
-        s.trajectory.profile.label(),
-        s.trajectory.stroke_m,
-        s.trajectory.jerk_time_s * 1e3,
-        s.plant.m1_kg,
-        s.plant.m2_kg,
-        s.plant.stiffness_n_per_m,
-        t.pfc.clrt_s * 1e3,
-        t.cascaded.position.clrt_s * 1e3,
-        t.cascaded.speed.clrt_s * 1e3,
-        t.composite.speed.clrt_s * 1e3,
-        s.simulation.sample_time_s * 1e3,
-    )
-}
-
 /// One panel: a title, a y label with unit, and a signal per run.
 struct Panel {
     title: &'static str,
@@ -88,13 +60,13 @@ fn panels(tolerance_mm: f64) -> [Panel; 3] {
         Panel {
             title: "Motor: tracking error",
             y_label: "reference − x1 [mm]",
-            signal: |r, n| (r.traces.ref_pos_m[n] - r.traces.motor_pos_m[n]) * 1e3,
+            signal: |r, n| r.traces.tracking_error_m(n) * 1e3,
             band: Some(tolerance_mm),
         },
         Panel {
             title: "Load: deflection",
             y_label: "x2 − x1 [mm]",
-            signal: |r, n| (r.traces.load_pos_m[n] - r.traces.motor_pos_m[n]) * 1e3,
+            signal: |r, n| r.traces.deflection_m(n) * 1e3,
             band: None,
         },
         Panel {
@@ -115,7 +87,8 @@ fn draw<DB: DrawingBackend>(
     tolerance_m: f64,
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
-    let (top, body) = root.split_vertically(70);
+    let lines = i32::try_from(caption.lines().count()).unwrap_or(1);
+    let (top, body) = root.split_vertically(14 + 28 * lines);
     for (row, line) in caption.lines().enumerate() {
         let y = 10 + 28 * i32::try_from(row).unwrap_or(0);
         top.draw(&Text::new(
@@ -252,9 +225,10 @@ pub fn write(
         .into_iter()
         .collect::<Result<_, _>>()?;
     let s = scenario.get();
+    let caption = caption(s, strategies);
     let mut files = write_figures(
         &dir.join("figures"),
-        &caption(scenario, strategies),
+        &caption.to_string(),
         &results,
         s.simulation.position_tolerance_m,
     )?;
@@ -265,7 +239,7 @@ pub fn write(
             "scorecard.md",
             format!(
                 "# Scorecard\n\n{}\n\n{}",
-                caption(scenario, strategies),
+                caption.one_line(),
                 scorecard_markdown(&rows, s.simulation.overshoot_spec_m)
             ),
         ),
@@ -286,4 +260,29 @@ pub fn write(
         files.push(path);
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::scenario::presets;
+
+    #[test]
+    fn the_figure_and_the_scorecard_carry_the_engines_caption() {
+        let scenario = presets::default_scenario().check().expect("checks");
+        let shown = [Strategy::Industrial, Strategy::CascadedPfc];
+        let dir = tempfile::tempdir().expect("a temporary directory");
+        write(&scenario, &shown, dir.path()).expect("the report is written");
+        let svg = std::fs::read_to_string(dir.path().join("figures.svg")).expect("the figure");
+        let expected = caption(scenario.get(), &shown);
+        for line in expected.lines() {
+            assert!(svg.contains(line), "the figure shows `{line}`");
+        }
+        let scorecard =
+            std::fs::read_to_string(dir.path().join("scorecard.md")).expect("the scorecard");
+        assert!(
+            scorecard.contains(&expected.one_line()),
+            "the scorecard names the scenario"
+        );
+    }
 }

@@ -1,4 +1,5 @@
-//! The sampled signals of one run, and their CSV form.
+//! The sampled signals of one run, the differences between them that the plots, the envelope
+//! and the report show (tracking error, deflection, distance to the target), and their CSV form.
 
 /// The sampled signals of one run, one entry per sample `n·Te`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -49,6 +50,33 @@ impl Traces {
         self.t_s.is_empty()
     }
 
+    /// Motor tracking error `ref − x1` at sample `n` [m].
+    ///
+    /// # Panics
+    /// When `n` is not below [`Self::len`].
+    #[must_use]
+    pub fn tracking_error_m(&self, n: usize) -> f64 {
+        self.ref_pos_m[n] - self.motor_pos_m[n]
+    }
+
+    /// Spring deflection `x2 − x1` at sample `n` [m]: the load's vibration.
+    ///
+    /// # Panics
+    /// When `n` is not below [`Self::len`].
+    #[must_use]
+    pub fn deflection_m(&self, n: usize) -> f64 {
+        self.load_pos_m[n] - self.motor_pos_m[n]
+    }
+
+    /// Load position against the move's target, `x2 − target`, at sample `n` [m].
+    ///
+    /// # Panics
+    /// When `n` is not below [`Self::len`].
+    #[must_use]
+    pub fn load_to_target_m(&self, n: usize, target_m: f64) -> f64 {
+        self.load_pos_m[n] - target_m
+    }
+
     /// The traces as CSV with a header naming each column and its unit.
     #[must_use]
     pub fn to_csv(&self) -> String {
@@ -70,5 +98,24 @@ impl Traces {
             out.push('\n');
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derived_signals_are_the_differences_of_the_sampled_positions() {
+        let t = Traces {
+            t_s: vec![0.0, 1e-3],
+            ref_pos_m: vec![0.0, 0.5],
+            motor_pos_m: vec![0.0, 0.375],
+            load_pos_m: vec![0.0, 0.25],
+            ..Traces::default()
+        };
+        assert_eq!(t.tracking_error_m(1), 0.125, "ref − x1");
+        assert_eq!(t.deflection_m(1), -0.125, "x2 − x1");
+        assert_eq!(t.load_to_target_m(1, 1.0), -0.75, "x2 − target");
     }
 }

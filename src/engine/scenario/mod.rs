@@ -15,6 +15,7 @@ use crate::engine::model::plant::PlantConfig;
 use crate::engine::model::trajectory::TrajectoryConfig;
 use expected::Expectations;
 
+pub mod caption;
 pub mod expected;
 pub mod file;
 pub mod overrides;

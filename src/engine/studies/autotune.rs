@@ -50,6 +50,26 @@ impl Default for AutoTuneConfig {
     }
 }
 
+impl AutoTuneConfig {
+    /// Mismatched cases of a robust search unless asked otherwise. 16.
+    pub const ROBUST_CASES: usize = 16;
+    /// Seed of a robust search's random cases. 1.
+    pub const ROBUST_SEED: u64 = 1;
+
+    /// The mismatches of a robust search: `cases` random plants (seed [`Self::ROBUST_SEED`]) over
+    /// the envelope's default ranges ([`MismatchRanges::default`]).
+    #[must_use]
+    pub fn robust_set(cases: usize) -> (MismatchRanges, Sampling) {
+        (
+            MismatchRanges::default(),
+            Sampling::Random {
+                cases,
+                seed: Self::ROBUST_SEED,
+            },
+        )
+    }
+}
+
 /// The score of one tuning.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Score {

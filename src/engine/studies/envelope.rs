@@ -219,10 +219,8 @@ impl Bands {
     }
 
     fn add(&mut self, t: &Traces) {
-        let error = t.ref_pos_m.iter().zip(&t.motor_pos_m).map(|(a, b)| a - b);
-        self.motor.add(error);
-        let deflection = t.load_pos_m.iter().zip(&t.motor_pos_m).map(|(a, b)| a - b);
-        self.load.add(deflection);
+        self.motor.add((0..t.len()).map(|n| t.tracking_error_m(n)));
+        self.load.add((0..t.len()).map(|n| t.deflection_m(n)));
         self.current.add(t.current_a.iter().copied());
     }
 

@@ -5,10 +5,11 @@
 //! is simulated with the bang-bang-jerk profile, and the residual under ideal motor tracking
 //! ([`super::ideal`]) is computed beside it: the first is what the engineer gets, the second what
 //! the profile alone can do. The cancelling `Tj = 2π/ω` and its multiples are the minima of the
-//! second.
+//! second. [`JerkDesignConfig`] holds how far and how finely both curves are computed, with the
+//! defaults the window and the command line share.
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
@@ -16,6 +17,31 @@ use crate::engine::model::ideal::residual_vibration_m;
 use crate::engine::model::trajectory::{Profile, Trajectory};
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
+
+/// How far and how finely the designer computes its two curves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JerkDesignConfig {
+    /// `Tj` is swept from 0 to this many load-mode periods [-]. Default 3.
+    pub max_periods: f64,
+    /// Points of the `Tj` sweep (at least 2; a tenth of a period apart by default). Default 31.
+    pub steps: usize,
+    /// The robustness curve moves the load mode by ± this much [%]. Default 30.
+    pub robustness_pct: f64,
+    /// Points of the robustness curve (at least 2; 5 % apart by default). Default 13.
+    pub robustness_steps: usize,
+}
+
+impl Default for JerkDesignConfig {
+    fn default() -> Self {
+        Self {
+            max_periods: 3.0,
+            steps: 31,
+            robustness_pct: 30.0,
+            robustness_steps: 13,
+        }
+    }
+}
 
 /// One `Tj` of the sweep.
 #[derive(Clone, Debug, PartialEq, Serialize)]

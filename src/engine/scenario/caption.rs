@@ -1,0 +1,208 @@
+//! The caption that names a scenario under a figure, in a report or in a screenshot, so that a
+//! picture explains itself: the scenario's name, the strategies shown and the tuned one, the
+//! move, the plant, the sample time and the tuning of each strategy shown.
+//!
+//! One function, [`caption`], for the window's status bar and the headless report. It formats
+//! the scenario's values (SI inside, mm, ms, kg and kN/m in the text); it computes nothing.
+
+use std::fmt;
+
+use super::Scenario;
+use crate::engine::control::strategy::Strategy;
+
+/// A scenario's caption in three lines: what is shown, the set-up, the tuning.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Caption {
+    /// `PFC Workbench · “name” · shown: … · tuned: …`.
+    pub title: String,
+    /// The move, the plant and the sample time.
+    pub setup: String,
+    /// The tuning of each strategy shown (of the tuned strategy when none is shown).
+    pub tuning: String,
+}
+
+impl Caption {
+    /// The three lines, in order.
+    #[must_use]
+    pub fn lines(&self) -> [&str; 3] {
+        [&self.title, &self.setup, &self.tuning]
+    }
+
+    /// The three lines joined by ` · `, for a status bar or a Markdown paragraph.
+    #[must_use]
+    pub fn one_line(&self) -> String {
+        self.lines().join(" · ")
+    }
+}
+
+impl fmt::Display for Caption {
+    /// The three lines, one per line.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}\n{}\n{}", self.title, self.setup, self.tuning)
+    }
+}
+
+/// `value` with `digits` significant digits (none dropped before the decimal point).
+#[must_use]
+pub fn significant(value: f64, digits: usize) -> String {
+    if !value.is_finite() {
+        return "—".to_owned();
+    }
+    let magnitude = if value == 0.0 {
+        0
+    } else {
+        value.abs().log10().floor() as i64
+    };
+    let decimals = (digits as i64 - 1 - magnitude).clamp(0, 9) as usize;
+    format!("{value:.decimals$}")
+}
+
+/// A duration in s, written in ms with three significant digits.
+fn ms(value_s: f64) -> String {
+    format!("{} ms", significant(value_s * 1e3, 3))
+}
+
+/// One strategy's tuning, named: `PFC CLRT 40.0 ms`.
+fn tuning_text(s: &Scenario, strategy: Strategy) -> String {
+    let t = &s.tuning;
+    let values = match strategy {
+        Strategy::Industrial => format!(
+            "kp {} 1/s, kv {} A/(m/s), Ti {}",
+            significant(t.industrial.kp_per_s, 3),
+            significant(t.industrial.kv_a_per_m_per_s, 3),
+            ms(t.industrial.integral_time_s)
+        ),
+        Strategy::Pfc => format!("CLRT {}", ms(t.pfc.clrt_s)),
+        Strategy::CascadedPfc => format!(
+            "CLRT speed {} / position {}",
+            ms(t.cascaded.speed.clrt_s),
+            ms(t.cascaded.position.clrt_s)
+        ),
+        Strategy::CompositePfc => format!(
+            "CLRT {}, kp {} 1/s",
+            ms(t.composite.speed.clrt_s),
+            significant(t.composite.kp_per_s, 3)
+        ),
+    };
+    format!("{} {values}", strategy.label())
+}
+
+/// The caption of `scenario` with the strategies `shown` (in their order).
+#[must_use]
+pub fn caption(scenario: &Scenario, shown: &[Strategy]) -> Caption {
+    let s = scenario;
+    let names: Vec<&str> = shown.iter().map(|s| s.label()).collect();
+    let names = if names.is_empty() {
+        "none".to_owned()
+    } else {
+        names.join(", ")
+    };
+    let title = format!(
+        "PFC Workbench · “{}” · shown: {names} · tuned: {}",
+        s.name,
+        s.strategy.label()
+    );
+    let p = &s.plant;
+    let extra = if p.extra_load_on {
+        format!(" + {} kg extra load", significant(p.extra_load_kg, 3))
+    } else {
+        String::new()
+    };
+    let setup = format!(
+        "{} {} mm, Tj {} · m1 {} kg, m2 {} kg{extra}, k {} kN/m · Te {}",
+        s.trajectory.profile.label(),
+        significant(s.trajectory.stroke_m * 1e3, 4),
+        ms(s.trajectory.jerk_time_s),
+        significant(p.m1_kg, 3),
+        significant(p.m2_kg, 3),
+        significant(p.stiffness_n_per_m * 1e-3, 4),
+        ms(s.simulation.sample_time_s),
+    );
+    let tuned = [s.strategy];
+    let listed = if shown.is_empty() { &tuned[..] } else { shown };
+    let tuning = listed
+        .iter()
+        .map(|&strategy| tuning_text(s, strategy))
+        .collect::<Vec<_>>()
+        .join("; ");
+    Caption {
+        title,
+        setup,
+        tuning,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::scenario::presets;
+
+    #[test]
+    fn the_caption_names_the_scenario_the_move_the_plant_and_each_shown_tuning() {
+        let mut s = presets::default_scenario();
+        s.name = "axis 3".to_owned();
+        s.plant.extra_load_on = true;
+        s.plant.extra_load_kg = 12.0;
+        let c = caption(&s, &[Strategy::Industrial, Strategy::Pfc]);
+        assert!(c.title.contains("“axis 3”"), "{}", c.title);
+        assert!(
+            c.title.contains("shown: Industrial P/PI, PFC"),
+            "{}",
+            c.title
+        );
+        assert!(
+            c.title.contains(&format!("tuned: {}", s.strategy.label())),
+            "{}",
+            c.title
+        );
+        let tj = format!("Tj {}", ms(s.trajectory.jerk_time_s));
+        assert!(c.setup.contains(&tj), "{} has {tj}", c.setup);
+        assert!(c.setup.contains("+ 12.0 kg extra load"), "{}", c.setup);
+        assert!(
+            c.setup
+                .contains(&format!("Te {}", ms(s.simulation.sample_time_s))),
+            "{}",
+            c.setup
+        );
+        let clrt = format!("PFC CLRT {}", ms(s.tuning.pfc.clrt_s));
+        assert!(c.tuning.contains(&clrt), "{} has {clrt}", c.tuning);
+        assert!(c.tuning.starts_with("Industrial P/PI kp "), "{}", c.tuning);
+        assert!(
+            !c.tuning.contains("Cascaded"),
+            "a hidden strategy's tuning is left out: {}",
+            c.tuning
+        );
+        assert_eq!(c.to_string().lines().count(), 3, "three lines for a figure");
+        assert_eq!(
+            c.one_line(),
+            format!("{} · {} · {}", c.title, c.setup, c.tuning),
+            "one line for a status bar"
+        );
+    }
+
+    #[test]
+    fn with_nothing_shown_the_caption_gives_the_tuned_strategys_tuning() {
+        let s = presets::default_scenario();
+        let c = caption(&s, &[]);
+        assert!(c.title.contains("shown: none"), "{}", c.title);
+        assert!(
+            c.tuning.starts_with(s.strategy.label()),
+            "{} names {}",
+            c.tuning,
+            s.strategy.label()
+        );
+    }
+
+    #[test]
+    fn significant_digits_keep_the_integer_part() {
+        assert_eq!(significant(78.83, 3), "78.8", "three digits");
+        assert_eq!(significant(0.5, 3), "0.500", "below one");
+        assert_eq!(
+            significant(1234.5, 3),
+            "1234",
+            "nothing dropped before the point"
+        );
+        assert_eq!(significant(0.0, 3), "0.00", "zero");
+        assert_eq!(significant(f64::NAN, 3), "—", "not a number");
+    }
+}
