@@ -6,9 +6,11 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::linear::analyse;
+use pfc_workbench::engine::linear::{LoopAnalysis, analyse};
 use pfc_workbench::engine::scenario::Scenario;
+use pfc_workbench::engine::scenario::caption::caption;
 use pfc_workbench::engine::scenario::presets;
+use pfc_workbench::engine::studies::jerk::JerkDesignConfig;
 use pfc_workbench::gui::persisted::{MainTab, ViewState};
 use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
 
@@ -17,7 +19,7 @@ fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
     let mut harness = Harness::builder()
         .with_size([1600.0, 1000.0])
         .with_max_steps(12)
-        .build_ui_state(|ui, app: &mut WorkbenchApp| app.ui(ui), app);
+        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
     settle(&mut harness);
     harness
 }
@@ -564,13 +566,20 @@ fn jerk_designer_shows_the_engines_cancelling_tj_and_use_this_tj_is_undoable() {
     );
     harness.get_by_label("Jerk designer").click();
     settle_all(&mut harness);
-    let period = harness
+    let (period, points) = harness
         .state()
-        .jerk_tab()
-        .outcome()
+        .studies()
+        .jerk
+        .result
+        .as_ref()
         .and_then(|o| o.sweep.as_ref().ok())
-        .map(|s| s.period_s)
+        .map(|s| (s.period_s, s.points.len()))
         .expect("the sweep arrived");
+    assert_eq!(
+        points,
+        JerkDesignConfig::default().steps,
+        "the tab sweeps as the engine's defaults say"
+    );
     let engine = before.plant.figures().cancelling_jerk_time_s;
     assert!(
         (period - engine).abs() < 1e-15,
@@ -596,13 +605,15 @@ fn jerk_designer_shows_the_engines_cancelling_tj_and_use_this_tj_is_undoable() {
 fn envelope_shows_the_worst_case_table() {
     let mut harness = harness();
     open_tab(&mut harness, MainTab::Envelope);
-    harness.state_mut().envelope_tab_mut().cases = 12;
+    harness.state_mut().tabs_mut().envelope.cases = 12;
     harness.get_by_label("Run envelope").click();
     settle_all(&mut harness);
     let worst = harness
         .state()
-        .envelope_tab()
-        .outcome()
+        .studies()
+        .envelope
+        .result
+        .as_ref()
         .and_then(|o| o.envelope.as_ref().ok())
         .map(|e| (e.cases, e.worst.peak_current_a))
         .expect("the envelope arrived");
@@ -617,13 +628,15 @@ fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
     let mut harness = harness();
     let before = harness.state().scenario().clone();
     open_tab(&mut harness, MainTab::AutoTune);
-    harness.state_mut().autotune_tab_mut().vibration_bound_m = 1.5e-4;
+    harness.state_mut().tabs_mut().autotune.vibration_bound_m = 1.5e-4;
     harness.get_by_label("Run auto-tune").click();
     settle_all(&mut harness);
     let tuned = harness
         .state()
-        .autotune_tab()
-        .outcome()
+        .studies()
+        .autotune
+        .result
+        .as_ref()
         .and_then(|o| o.result.as_ref().ok())
         .map(|r| r.tuned.tuning.clone())
         .expect("the search finished");
@@ -655,30 +668,36 @@ fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
     );
 }
 
+/// The simulator's analysis of `strategy` in the last runs.
+fn analysis(harness: &Harness<'static, WorkbenchApp>, strategy: Strategy) -> LoopAnalysis {
+    harness
+        .state()
+        .runs()
+        .expect("the runs arrived")
+        .stability
+        .of(strategy)
+        .clone()
+        .expect("the engine analyses the loop")
+}
+
 #[test]
 fn stability_tab_shows_margins_for_the_default_and_flags_an_unstable_tuning() {
     let mut harness = harness();
     open_tab(&mut harness, MainTab::Stability);
-    let outcome = harness.state().stability_tab().outcome().expect("analysed");
-    let cascaded = outcome
-        .analyses
-        .iter()
-        .find(|(s, _)| *s == Strategy::CascadedPfc)
-        .and_then(|(_, a)| a.as_ref().ok())
-        .expect("cascaded PFC analysed");
+    let cascaded = analysis(&harness, Strategy::CascadedPfc);
     assert!(cascaded.stable, "the default tuning is stable");
     // The table cell holds exactly the engine's phase margin (the tuned-loop line beside the
     // sliders quotes it too, inside a longer label).
     harness.get_by_label(&cascaded.margins.phase_margin_summary());
+    let unstable_loops = Strategy::ALL
+        .into_iter()
+        .filter(|&s| !analysis(&harness, s).stable)
+        .count();
     assert_eq!(
         harness
             .query_all_by_label_contains("UNSTABLE on the flexible plant")
             .count(),
-        outcome
-            .analyses
-            .iter()
-            .filter(|(_, a)| a.as_ref().is_ok_and(|a| !a.stable))
-            .count(),
+        unstable_loops,
         "only the unstable loops are flagged"
     );
 
@@ -686,6 +705,11 @@ fn stability_tab_shows_margins_for_the_default_and_flags_an_unstable_tuning() {
     let mut unstable = harness.state().scenario().clone();
     let industrial = analyse(&unstable.check().expect("checks"), Strategy::Industrial)
         .expect("the engine analyses the industrial loop");
+    assert_eq!(
+        analysis(&harness, Strategy::Industrial),
+        industrial,
+        "the tab shows the engine's analysis"
+    );
     harness.get_by_label(&industrial.margins.gain_margin_summary());
     let upward = industrial
         .margins
@@ -698,13 +722,7 @@ fn stability_tab_shows_margins_for_the_default_and_flags_an_unstable_tuning() {
         group: None,
     });
     settle_all(&mut harness);
-    let outcome = harness.state().stability_tab().outcome().expect("analysed");
-    let industrial = outcome
-        .analyses
-        .iter()
-        .find(|(s, _)| *s == Strategy::Industrial)
-        .and_then(|(_, a)| a.as_ref().ok())
-        .expect("industrial analysed");
+    let industrial = analysis(&harness, Strategy::Industrial);
     assert!(!industrial.stable, "the engine calls this tuning unstable");
     assert!(
         harness
@@ -716,11 +734,73 @@ fn stability_tab_shows_margins_for_the_default_and_flags_an_unstable_tuning() {
 }
 
 #[test]
+fn a_refused_tuning_is_not_accepted_pins_nothing_and_shows_the_refusal() {
+    let mut harness = harness();
+    harness.state_mut().queue(Command::Pin);
+    settle(&mut harness);
+    let pinned = harness
+        .state()
+        .pinned()
+        .map(|p| p.id)
+        .expect("the runs are pinned");
+    let message = harness.state().message().cloned();
+    // Newer runs, which an Accept would pin.
+    let mut edited = harness.state().scenario().clone();
+    edited.trajectory.stroke_m *= 0.5;
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(edited),
+        group: None,
+    });
+    settle(&mut harness);
+    assert_ne!(
+        harness.state().runs().map(|r| r.id),
+        Some(pinned),
+        "the runs have moved on"
+    );
+    let before = harness.state().scenario().clone();
+    let mut tuned = before.clone();
+    tuned.tuning.pfc.clrt_s = -1.0;
+    harness
+        .state_mut()
+        .queue(Command::AcceptTuning(Box::new(tuned)));
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "the refused tuning is not applied"
+    );
+    assert_eq!(
+        harness.state().pinned().map(|p| p.id),
+        Some(pinned),
+        "the pinned runs are the ones pinned before"
+    );
+    assert_eq!(
+        harness.state().message(),
+        message.as_ref(),
+        "the message is left as it was"
+    );
+    assert_eq!(
+        harness.query_all_by_label_contains("Accepted").count(),
+        0,
+        "nothing says Accepted"
+    );
+    harness.get_by_label_contains("Refused: tuning.pfc.clrt_s = -1");
+}
+
+#[test]
+fn the_status_bar_shows_the_engines_caption_of_the_scenario() {
+    let harness = harness();
+    let state = harness.state();
+    let expected = caption(state.scenario(), &state.view().visible).one_line();
+    harness.get_by_label(&expected);
+}
+
+#[test]
 fn a_refused_auto_tune_setting_names_the_field_and_changes_nothing() {
     let mut harness = harness();
     let before = harness.state().scenario().clone();
     open_tab(&mut harness, MainTab::AutoTune);
-    harness.state_mut().autotune_tab_mut().vibration_bound_m = 0.0;
+    harness.state_mut().tabs_mut().autotune.vibration_bound_m = 0.0;
     harness.get_by_label("Run auto-tune").click();
     settle_all(&mut harness);
     harness.get_by_label_contains("autotune.vibration_bound_m");

@@ -3,21 +3,22 @@
 //! and robustly over plant mismatches; then the engine's scores before and after, and Accept (an
 //! ordinary undoable edit) or Reject.
 //!
-//! The search is [`autotune::autotune`] on a [`Job`] thread, with its progress (simulations run)
-//! and its cancel flag wired to the window. The overshoot specification is the scenario's
+//! "Run auto-tune" returns [`Command::RunAutoTune`] with the tab's settings (their defaults are
+//! the engine's [`AutoTuneConfig`]); the workbench then runs [`search_work`]
+//! ([`autotune::autotune`]) on a worker, with its progress (simulations run) and its cancel flag
+//! wired to the window. The overshoot specification is the scenario's
 //! `simulation.overshoot_spec_m`, editable here for the search only. Nothing here simulates.
 
 use std::time::{Duration, Instant};
 
 use egui::{Color32, DragValue, Grid, RichText, Ui};
 
-use super::command::Command;
+use super::command::{Command, Study};
 use super::job::{Progress, Worker, fmt_elapsed};
 use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::scenario::Scenario;
+use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::autotune::{self, AutoTuneConfig, AutoTuneResult, Score};
-use crate::engine::studies::envelope::{MismatchRanges, Sampling};
 
 /// One finished search.
 #[derive(Debug)]
@@ -32,7 +33,7 @@ pub struct TuneOutcome {
     pub elapsed: Duration,
 }
 
-/// The tab's state.
+/// The tab's settings.
 #[derive(Debug)]
 pub struct AutoTuneTab {
     /// The strategy tuned; `None` follows the scenario's tuned strategy.
@@ -49,7 +50,6 @@ pub struct AutoTuneTab {
     pub robust_cases: usize,
     /// Most Nelder-Mead iterations.
     pub max_iterations: u64,
-    worker: Worker<TuneOutcome>,
 }
 
 impl Default for AutoTuneTab {
@@ -60,10 +60,9 @@ impl Default for AutoTuneTab {
             overshoot_spec_m: None,
             vibration_bound_m: config.vibration_bound_m,
             tune_jerk_time: config.tune_jerk_time,
-            robust: false,
-            robust_cases: 16,
+            robust: config.robust.is_some(),
+            robust_cases: AutoTuneConfig::ROBUST_CASES,
             max_iterations: config.max_iterations,
-            worker: Worker::default(),
         }
     }
 }
@@ -82,77 +81,103 @@ fn length_mm_ui(ui: &mut Ui, label: egui::Id, value_m: f64, hover: &str) -> Opti
         .then_some(mm * 1e-3)
 }
 
-impl AutoTuneTab {
-    /// The last finished search.
-    #[must_use]
-    pub fn outcome(&self) -> Option<&TuneOutcome> {
-        self.worker.result.as_ref()
-    }
-
-    /// Waits for a running search (tests).
-    pub fn wait(&mut self, timeout: Duration) {
-        self.worker.wait(timeout);
-    }
-
-    /// Takes a finished search.
-    pub fn update(&mut self) {
-        self.worker.poll();
-    }
-
-    /// Starts the search on `scenario` with the tab's settings.
-    pub fn start(&mut self, ctx: &egui::Context, scenario: &Scenario) {
-        let mut base = scenario.clone();
-        if let Some(spec) = self.overshoot_spec_m {
-            base.simulation.overshoot_spec_m = spec;
+/// The engine call of one search from `scenario` (its overshoot specification possibly
+/// replaced: `checked`), to run on a worker.
+pub fn search_work(
+    checked: CheckedScenario,
+    scenario: Scenario,
+    strategy: Strategy,
+    config: AutoTuneConfig,
+) -> impl FnOnce(&Progress) -> TuneOutcome + Send + 'static {
+    move |progress| {
+        let start = Instant::now();
+        let result = autotune::autotune(
+            &checked,
+            strategy,
+            &config,
+            &|done| progress.set(done),
+            &progress.cancel,
+        )
+        .map_err(|e| e.to_string());
+        TuneOutcome {
+            start: scenario,
+            result,
+            vibration_bound_m: config.vibration_bound_m,
+            elapsed: start.elapsed(),
         }
-        let checked = match base.check() {
-            Ok(c) => c,
-            Err(e) => {
-                self.worker.error = Some(e.to_string());
-                return;
-            }
-        };
-        let strategy = self.strategy.unwrap_or(scenario.strategy);
-        let config = AutoTuneConfig {
-            tune_jerk_time: self.tune_jerk_time,
-            vibration_bound_m: self.vibration_bound_m,
-            robust: self.robust.then(|| {
-                (
-                    MismatchRanges::default(),
-                    Sampling::Random {
-                        cases: self.robust_cases,
-                        seed: 1,
-                    },
-                )
-            }),
-            max_iterations: self.max_iterations,
-        };
-        let start_scenario = scenario.clone();
-        let vibration_bound_m = self.vibration_bound_m;
-        let work = move |progress: &Progress| {
-            let start = Instant::now();
-            let result = autotune::autotune(
-                &checked,
-                strategy,
-                &config,
-                &|done| progress.set(done),
-                &progress.cancel,
-            )
-            .map_err(|e| e.to_string());
-            TuneOutcome {
-                start: start_scenario,
-                result,
-                vibration_bound_m,
-                elapsed: start.elapsed(),
-            }
-        };
-        self.worker.result = None;
-        self.worker.start(ctx, work);
+    }
+}
+
+impl AutoTuneTab {
+    /// The search the settings ask for on `scenario`.
+    fn run_command(&self, scenario: &Scenario) -> Command {
+        Command::RunAutoTune {
+            strategy: self.strategy.unwrap_or(scenario.strategy),
+            config: AutoTuneConfig {
+                tune_jerk_time: self.tune_jerk_time,
+                vibration_bound_m: self.vibration_bound_m,
+                robust: self
+                    .robust
+                    .then(|| AutoTuneConfig::robust_set(self.robust_cases)),
+                max_iterations: self.max_iterations,
+            },
+            overshoot_spec_m: self.overshoot_spec_m,
+        }
     }
 
-    /// Draws the tab; returns the edit of Accept.
-    pub fn ui(&mut self, ui: &mut Ui, scenario: &Scenario) -> Option<Command> {
-        let mut run = false;
+    /// Draws the tab from the search `worker`; returns Run, Cancel, Accept or Reject.
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        scenario: &Scenario,
+        worker: &Worker<TuneOutcome>,
+    ) -> Option<Command> {
+        self.settings_ui(ui, scenario);
+        let mut command = self.run_ui(ui, scenario, worker);
+        if let Some(e) = &worker.error {
+            ui.label(RichText::new(format!("Auto-tune: {e}")).color(BAD));
+        }
+        if let Some(outcome) = &worker.result {
+            command = command.or(result_ui(ui, scenario, outcome));
+        }
+        command
+    }
+
+    /// The progress and Cancel of a running search, or Run.
+    fn run_ui(
+        &self,
+        ui: &mut Ui,
+        scenario: &Scenario,
+        worker: &Worker<TuneOutcome>,
+    ) -> Option<Command> {
+        let mut command = None;
+        ui.horizontal(|ui| {
+            if worker.job.is_running() {
+                ui.spinner();
+                let (done, elapsed) = worker.job.progress().unwrap_or_default();
+                ui.label(format!(
+                    "searching… {done} simulations, {}",
+                    fmt_elapsed(elapsed)
+                ));
+                let cancelling = worker.job.is_cancelling();
+                if ui
+                    .add_enabled(!cancelling, egui::Button::new("Cancel"))
+                    .on_hover_text(
+                        "stop the search; its best tuning so far is offered to accept or reject",
+                    )
+                    .clicked()
+                {
+                    command = Some(Command::CancelStudy(Study::AutoTune));
+                }
+            } else if ui.button("Run auto-tune").clicked() {
+                command = Some(self.run_command(scenario));
+            }
+        });
+        command
+    }
+
+    /// The settings grid.
+    fn settings_ui(&mut self, ui: &mut Ui, scenario: &Scenario) {
         let spec_now = self
             .overshoot_spec_m
             .unwrap_or(scenario.simulation.overshoot_spec_m);
@@ -195,7 +220,10 @@ impl AutoTuneTab {
                 ui.label("robust");
                 ui.horizontal(|ui| {
                     ui.checkbox(&mut self.robust, "worst case over mismatches")
-                        .on_hover_text("the envelope's ranges, random cases with seed 1");
+                        .on_hover_text(format!(
+                            "the envelope's ranges, random cases with seed {}",
+                            AutoTuneConfig::ROBUST_SEED
+                        ));
                     if self.robust {
                         let label = ui.label("cases");
                         ui.add(DragValue::new(&mut self.robust_cases).range(1..=500))
@@ -210,90 +238,60 @@ impl AutoTuneTab {
                     .on_hover_text("most Nelder-Mead iterations");
                 ui.end_row();
             });
-        ui.horizontal(|ui| {
-            if self.worker.job.is_running() {
-                ui.spinner();
-                let (done, elapsed) = self.worker.job.progress().unwrap_or_default();
-                ui.label(format!(
-                    "searching… {done} simulations, {}",
-                    fmt_elapsed(elapsed)
-                ));
-                let cancelling = self.worker.job.is_cancelling();
-                if ui
-                    .add_enabled(!cancelling, egui::Button::new("Cancel"))
-                    .on_hover_text(
-                        "stop the search; its best tuning so far is offered to accept or reject",
-                    )
-                    .clicked()
-                {
-                    self.worker.job.request_cancel();
-                }
-            } else if ui.button("Run auto-tune").clicked() {
-                run = true;
-            }
-        });
-        if run {
-            self.start(ui.ctx(), scenario);
-        }
-        if let Some(e) = &self.worker.error {
-            ui.label(RichText::new(format!("Auto-tune: {e}")).color(BAD));
-        }
-        let outcome = self.worker.result.as_ref()?;
-        let result = match &outcome.result {
-            Ok(r) => r,
-            Err(e) => {
-                ui.label(RichText::new(format!("Auto-tune refused: {e}")).color(BAD));
-                return None;
-            }
-        };
-        ui.separator();
-        let mut command = None;
-        let mut reject = false;
-        comparison_ui(ui, outcome, result);
-        let stale = outcome.start != *scenario;
-        let mut accepted = outcome.start.clone();
-        accepted.tuning = result.tuned.tuning.clone();
-        accepted.trajectory = result.tuned.trajectory.clone();
-        let unchanged = accepted == outcome.start;
-        if result.cancelled && unchanged {
-            ui.label("Cancelled before anything better than the current tuning was found.");
-        } else if result.cancelled {
-            ui.label("Cancelled: the best tuning found so far, to accept or reject.");
-        } else if unchanged {
-            ui.label("Nothing better than the current tuning was found.");
-        }
-        if stale {
-            ui.label(
-                RichText::new(
-                    "The scenario has changed since this search started: run it again to accept.",
-                )
-                .color(Color32::from_rgb(200, 120, 0)),
-            );
-        }
-        ui.horizontal(|ui| {
-            if ui
-                .add_enabled(!stale && !unchanged, egui::Button::new("Accept"))
-                .on_hover_text(
-                    "apply the tuned values to the scenario (undoable); the runs before are pinned",
-                )
-                .clicked()
-            {
-                command = Some(Command::AcceptTuning(Box::new(accepted.clone())));
-                reject = true;
-            }
-            if ui
-                .button("Reject")
-                .on_hover_text("forget this result")
-                .clicked()
-            {
-                reject = true;
-            }
-        });
-        if reject {
-            self.worker.result = None;
-        }
-        command
     }
+}
+
+/// The result of a search beside its start, with Accept and Reject.
+fn result_ui(ui: &mut Ui, scenario: &Scenario, outcome: &TuneOutcome) -> Option<Command> {
+    let result = match &outcome.result {
+        Ok(r) => r,
+        Err(e) => {
+            ui.label(RichText::new(format!("Auto-tune refused: {e}")).color(BAD));
+            return None;
+        }
+    };
+    ui.separator();
+    let mut command = None;
+    comparison_ui(ui, outcome, result);
+    let stale = outcome.start != *scenario;
+    let mut accepted = outcome.start.clone();
+    accepted.tuning = result.tuned.tuning.clone();
+    accepted.trajectory = result.tuned.trajectory.clone();
+    let unchanged = accepted == outcome.start;
+    if result.cancelled && unchanged {
+        ui.label("Cancelled before anything better than the current tuning was found.");
+    } else if result.cancelled {
+        ui.label("Cancelled: the best tuning found so far, to accept or reject.");
+    } else if unchanged {
+        ui.label("Nothing better than the current tuning was found.");
+    }
+    if stale {
+        ui.label(
+            RichText::new(
+                "The scenario has changed since this search started: run it again to accept.",
+            )
+            .color(Color32::from_rgb(200, 120, 0)),
+        );
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .add_enabled(!stale && !unchanged, egui::Button::new("Accept"))
+            .on_hover_text(
+                "apply the tuned values to the scenario (undoable); the runs before are pinned",
+            )
+            .clicked()
+        {
+            command = Some(Command::AcceptTuning(Box::new(accepted.clone())));
+        }
+        if ui
+            .button("Reject")
+            .on_hover_text("forget this result")
+            .clicked()
+        {
+            command = Some(Command::DismissStudy(Study::AutoTune));
+        }
+    });
+    command
 }
 
 fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {

@@ -1,13 +1,27 @@
 //! What the panels ask the workbench to do, run in one place at the end of the frame.
 //!
-//! Panels never act in the middle of layout: they return a [`Command`], and
-//! `WorkbenchApp::execute` runs it after every panel has been drawn. File dialogs are opened there
-//! only, so tests can send the path-carrying commands with temporary files instead.
+//! Panels and tabs never act in the middle of layout: they return a [`Command`], and
+//! `WorkbenchApp::run` executes it after every panel has been drawn. File dialogs are opened and
+//! background studies started there only, so tests can send the path-carrying commands with
+//! temporary files instead, and a study's settings travel with its command.
 
 use std::path::PathBuf;
 
+use crate::engine::control::strategy::Strategy;
 use crate::engine::data::measured::ColumnMapping;
 use crate::engine::scenario::Scenario;
+use crate::engine::studies::autotune::AutoTuneConfig;
+use crate::engine::studies::envelope::Sampling;
+
+/// A background study that a tab runs when asked (the jerk sweep follows the scenario by
+/// itself).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Study {
+    /// The robustness envelope.
+    Envelope,
+    /// The auto-tuner.
+    AutoTune,
+}
 
 /// Something that needs a file name, asked for by a dialog or a typed path.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -131,9 +145,31 @@ pub enum Command {
     Redo,
     /// Keep the current runs as a faint reference.
     Pin,
-    /// Accept a tuned scenario: pin the current runs (the "before"), then apply it as one
-    /// undoable edit.
+    /// Accept a tuned scenario: apply it as one undoable edit and, if the engine accepts it, pin
+    /// the runs before it (the "before") and forget the search's result. A refused scenario
+    /// changes nothing but shows the refusal.
     AcceptTuning(Box<Scenario>),
+    /// Run the robustness envelope of `strategy` on the scenario.
+    RunEnvelope {
+        /// The strategy run.
+        strategy: Strategy,
+        /// Random cases or a grid.
+        sampling: Sampling,
+    },
+    /// Run the auto-tuner on the scenario.
+    RunAutoTune {
+        /// The strategy tuned.
+        strategy: Strategy,
+        /// What to tune and against what.
+        config: AutoTuneConfig,
+        /// The motor overshoot specification of the search [m]; `None` keeps the scenario's.
+        overshoot_spec_m: Option<f64>,
+    },
+    /// Stop a running study: the envelope is forgotten, the auto-tuner stops and offers its best
+    /// tuning so far.
+    CancelStudy(Study),
+    /// Forget a study's last result (the auto-tuner's Reject).
+    DismissStudy(Study),
     /// Drop the pinned runs.
     Unpin,
     /// Dismiss the message shown in the window.

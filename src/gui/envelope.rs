@@ -3,22 +3,23 @@
 //! the load deflection and the current behind the nominal run, and the worst case of every
 //! metric.
 //!
-//! The envelope is [`envelope::run_with_progress`], on a [`Job`] thread when "Run" is pressed
-//! (Cancel stops the cases not yet started),
-//! with a progress bar of the cases done. The bands are thinned
-//! to the plot's resolution (min of the minima and max of the maxima per pixel column) once,
-//! when the result arrives. Nothing here simulates.
+//! "Run envelope" returns [`Command::RunEnvelope`]; the workbench then runs [`envelope_work`]
+//! ([`envelope::run_with_progress`]) on a worker, and the tab shows a progress bar of the cases
+//! done and a Cancel button ([`Command::CancelStudy`], which stops the cases not yet started).
+//! The bands are thinned to the plot's resolution (min of the minima and max of the maxima per
+//! pixel column) once, on the worker, when the result is ready. Nothing here simulates.
 
 use std::time::{Duration, Instant};
 
 use egui::{Color32, DragValue, Grid, RichText, Ui};
 use egui_plot::{Corner, FilledArea, Legend, Line, Plot, PlotPoint, PlotPoints};
 
-use super::job::{Worker, fmt_elapsed};
+use super::command::{Command, Study};
+use super::job::{Progress, Worker, fmt_elapsed};
 use super::plots::decimate;
 use super::widgets::{BAD, GOOD, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::scenario::Scenario;
+use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::envelope::{self, Band, Envelope, MismatchRanges, Sampling};
 
 /// Pixel columns the bands are thinned to.
@@ -49,7 +50,7 @@ pub struct EnvelopeOutcome {
     drawn: [DrawnBand; 3],
 }
 
-/// The tab's state.
+/// The tab's settings.
 #[derive(Debug)]
 pub struct EnvelopeTab {
     /// The strategy run; `None` follows the scenario's tuned strategy.
@@ -62,7 +63,6 @@ pub struct EnvelopeTab {
     pub seed: u64,
     /// Grid values per range.
     pub per_axis: usize,
-    worker: Worker<EnvelopeOutcome>,
 }
 
 impl Default for EnvelopeTab {
@@ -73,7 +73,6 @@ impl Default for EnvelopeTab {
             cases: 200,
             seed: 1,
             per_axis: 3,
-            worker: Worker::default(),
         }
     }
 }
@@ -105,24 +104,51 @@ fn thin(t: &[f64], band: &Band, nominal: &dyn Fn(usize) -> f64, scale: f64) -> D
     out
 }
 
+/// The engine call of one envelope of `scenario`, to run on a worker; the bands are thinned
+/// there too.
+pub fn envelope_work(
+    scenario: CheckedScenario,
+    strategy: Strategy,
+    sampling: Sampling,
+) -> impl FnOnce(&Progress) -> EnvelopeOutcome + Send + 'static {
+    move |progress| {
+        let start = Instant::now();
+        let envelope = envelope::run_with_progress(
+            &scenario,
+            strategy,
+            &MismatchRanges::default(),
+            sampling,
+            &|done, total| progress.set_of(done, total),
+            &progress.cancel,
+        )
+        .map_err(|e| e.to_string())
+        .and_then(|e| e.ok_or_else(|| "cancelled".to_owned()));
+        let drawn = match &envelope {
+            Ok(e) => {
+                let tr = &e.nominal.traces;
+                [
+                    thin(&tr.t_s, &e.motor_error_m, &|k| tr.tracking_error_m(k), 1e3),
+                    thin(&tr.t_s, &e.load_deflection_m, &|k| tr.deflection_m(k), 1e3),
+                    thin(&tr.t_s, &e.current_a, &|k| tr.current_a[k], 1.0),
+                ]
+            }
+            Err(_) => Default::default(),
+        };
+        EnvelopeOutcome {
+            scenario: scenario.get().clone(),
+            strategy,
+            sampling,
+            envelope,
+            elapsed: start.elapsed(),
+            drawn,
+        }
+    }
+}
+
 impl EnvelopeTab {
-    /// The last finished envelope.
+    /// The sampling the settings ask for.
     #[must_use]
-    pub fn outcome(&self) -> Option<&EnvelopeOutcome> {
-        self.worker.result.as_ref()
-    }
-
-    /// Waits for a running envelope (tests).
-    pub fn wait(&mut self, timeout: Duration) {
-        self.worker.wait(timeout);
-    }
-
-    /// Takes a finished envelope.
-    pub fn update(&mut self) {
-        self.worker.poll();
-    }
-
-    fn sampling(&self) -> Sampling {
+    pub fn sampling(&self) -> Sampling {
         if self.grid {
             Sampling::Grid {
                 per_axis: self.per_axis,
@@ -135,65 +161,49 @@ impl EnvelopeTab {
         }
     }
 
-    /// Starts the envelope of the chosen strategy on `scenario`.
-    pub fn start(&mut self, ctx: &egui::Context, scenario: &Scenario) {
-        let checked = match scenario.check() {
-            Ok(c) => c,
+    /// Draws the tab from the envelope `worker`; returns Run or Cancel.
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        scenario: &Scenario,
+        worker: &Worker<EnvelopeOutcome>,
+    ) -> Option<Command> {
+        let command = self.settings_ui(ui, scenario, worker);
+        if let Some(e) = &worker.error {
+            ui.label(RichText::new(format!("Envelope: {e}")).color(BAD));
+        }
+        let Some(outcome) = &worker.result else {
+            ui.centered_and_justified(|ui| {
+                ui.label("Press “Run envelope” to simulate the plant mismatches.");
+            });
+            return command;
+        };
+        let envelope = match &outcome.envelope {
+            Ok(e) => e,
             Err(e) => {
-                self.worker.error = Some(e.to_string());
-                return;
+                ui.label(RichText::new(format!("The envelope failed: {e}")).color(BAD));
+                return command;
             }
         };
-        let strategy = self.strategy.unwrap_or(scenario.strategy);
-        let sampling = self.sampling();
-        let work = move |progress: &super::job::Progress| {
-            let start = Instant::now();
-            let envelope = envelope::run_with_progress(
-                &checked,
-                strategy,
-                &MismatchRanges::default(),
-                sampling,
-                &|done, total| progress.set_of(done, total),
-                &progress.cancel,
-            )
-            .map_err(|e| e.to_string())
-            .and_then(|e| e.ok_or_else(|| "cancelled".to_owned()));
-            let drawn = match &envelope {
-                Ok(e) => {
-                    let tr = &e.nominal.traces;
-                    [
-                        thin(
-                            &tr.t_s,
-                            &e.motor_error_m,
-                            &|k| tr.ref_pos_m[k] - tr.motor_pos_m[k],
-                            1e3,
-                        ),
-                        thin(
-                            &tr.t_s,
-                            &e.load_deflection_m,
-                            &|k| tr.load_pos_m[k] - tr.motor_pos_m[k],
-                            1e3,
-                        ),
-                        thin(&tr.t_s, &e.current_a, &|k| tr.current_a[k], 1.0),
-                    ]
-                }
-                Err(_) => Default::default(),
-            };
-            EnvelopeOutcome {
-                scenario: checked.get().clone(),
-                strategy,
-                sampling,
-                envelope,
-                elapsed: start.elapsed(),
-                drawn,
-            }
-        };
-        self.worker.start(ctx, work);
+        if outcome.scenario != *scenario {
+            ui.label(
+                RichText::new("The scenario has changed since this envelope ran: run it again.")
+                    .color(Color32::from_rgb(200, 120, 0)),
+            );
+        }
+        worst_case_ui(ui, outcome, envelope, scenario);
+        bands_ui(ui, outcome);
+        command
     }
 
-    /// Draws the tab.
-    pub fn ui(&mut self, ui: &mut Ui, scenario: &Scenario) {
-        let mut run = false;
+    /// The strategy, the sampling, and Run (or the progress and Cancel).
+    fn settings_ui(
+        &mut self,
+        ui: &mut Ui,
+        scenario: &Scenario,
+        worker: &Worker<EnvelopeOutcome>,
+    ) -> Option<Command> {
+        let mut command = None;
         ui.horizontal_wrapped(|ui| {
             strategy_choice_ui(ui, "strategy", &mut self.strategy, scenario.strategy);
             ui.separator();
@@ -218,10 +228,10 @@ impl EnvelopeTab {
                     );
             }
             ui.separator();
-            if self.worker.job.is_running() {
+            if worker.job.is_running() {
                 ui.spinner();
-                let (done, elapsed) = self.worker.job.progress().unwrap_or_default();
-                let fraction = self.worker.job.fraction().unwrap_or(0.0);
+                let (done, elapsed) = worker.job.progress().unwrap_or_default();
+                let fraction = worker.job.fraction().unwrap_or(0.0);
                 ui.add(
                     egui::ProgressBar::new(fraction)
                         .desired_width(160.0)
@@ -232,7 +242,7 @@ impl EnvelopeTab {
                     .on_hover_text("stop waiting for this envelope and forget it")
                     .clicked()
                 {
-                    self.worker.job.cancel();
+                    command = Some(Command::CancelStudy(Study::Envelope));
                 }
             } else if ui
                 .button("Run envelope")
@@ -242,36 +252,13 @@ impl EnvelopeTab {
                 )
                 .clicked()
             {
-                run = true;
+                command = Some(Command::RunEnvelope {
+                    strategy: self.strategy.unwrap_or(scenario.strategy),
+                    sampling: self.sampling(),
+                });
             }
         });
-        if run {
-            self.start(ui.ctx(), scenario);
-        }
-        if let Some(e) = &self.worker.error {
-            ui.label(RichText::new(format!("Envelope: {e}")).color(BAD));
-        }
-        let Some(outcome) = &self.worker.result else {
-            ui.centered_and_justified(|ui| {
-                ui.label("Press “Run envelope” to simulate the plant mismatches.");
-            });
-            return;
-        };
-        let envelope = match &outcome.envelope {
-            Ok(e) => e,
-            Err(e) => {
-                ui.label(RichText::new(format!("The envelope failed: {e}")).color(BAD));
-                return;
-            }
-        };
-        if outcome.scenario != *scenario {
-            ui.label(
-                RichText::new("The scenario has changed since this envelope ran: run it again.")
-                    .color(Color32::from_rgb(200, 120, 0)),
-            );
-        }
-        worst_case_ui(ui, outcome, envelope, scenario);
-        bands_ui(ui, outcome);
+        command
     }
 }
 

@@ -3,8 +3,9 @@
 //! "Apply as controllers' model" through the normal, undoable scenario edit.
 //!
 //! The fit is [`fit_rigid_model`] (the command line's `identify`); the window only chooses the
-//! record and the options, caches the fit until they change, and draws the engine's measured and
-//! fitted `kf·∫∫i` against time. Nothing here fits or integrates.
+//! record and the options, caches the fit until they change ([`IdentifyWindow::refresh`], run by
+//! the workbench's logic before the window is drawn), and draws the engine's measured and fitted
+//! `kf·∫∫i` against time. Nothing here fits or integrates.
 
 use egui::{Color32, DragValue, Grid, RichText, Ui};
 use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints};
@@ -85,8 +86,9 @@ impl IdentifyWindow {
             .map(|(fit, _)| fit)
     }
 
-    /// Refits when the record or an option changed (the engine's fit takes milliseconds).
-    fn refresh(&mut self, runs: Option<&RunSet>, measured: Option<&Measured>) {
+    /// Refits when the record or an option changed (the engine's fit takes milliseconds); the
+    /// workbench calls it in its logic, before the window is drawn.
+    pub fn refresh(&mut self, runs: Option<&RunSet>, measured: Option<&Measured>) {
         let record_id = match self.source {
             Source::Measured => measured.map_or(0, |m| m.id),
             Source::Simulated(_) => runs.map_or(0, |r| r.id),
@@ -151,10 +153,8 @@ impl IdentifyWindow {
         ui: &Ui,
         open: &mut bool,
         scenario: &Scenario,
-        runs: Option<&RunSet>,
         measured: Option<&Measured>,
     ) -> Option<Command> {
-        self.refresh(runs, measured);
         let mut command = None;
         egui::Window::new("Identify rigid model")
             .open(open)
@@ -167,16 +167,8 @@ impl IdentifyWindow {
         command
     }
 
-    fn contents_ui(
-        &mut self,
-        ui: &mut Ui,
-        scenario: &Scenario,
-        measured: Option<&Measured>,
-    ) -> Option<Command> {
-        ui.label(
-            "Least-squares fit of m·a + fv·v + fc·sgn(v) = kf·i (a, v: motor acceleration and speed) to one move that starts at rest, \
-             integrated twice (no signal is differentiated).",
-        );
+    /// The record, `kf`, the encoder count and whether `fc` is fitted.
+    fn options_ui(&mut self, ui: &mut Ui, measured: Option<&Measured>) {
         let has_current = measured.is_some_and(|m| m.trace.current_a.is_some());
         Grid::new("identify-options")
             .num_columns(2)
@@ -250,6 +242,19 @@ impl IdentifyWindow {
                     .on_hover_text("fit the dry (Coulomb) friction fc too");
                 ui.end_row();
             });
+    }
+
+    fn contents_ui(
+        &mut self,
+        ui: &mut Ui,
+        scenario: &Scenario,
+        measured: Option<&Measured>,
+    ) -> Option<Command> {
+        ui.label(
+            "Least-squares fit of m·a + fv·v + fc·sgn(v) = kf·i (a, v: motor acceleration and speed) to one move that starts at rest, \
+             integrated twice (no signal is differentiated).",
+        );
+        self.options_ui(ui, measured);
         ui.separator();
 
         let Some(fitted) = &self.fitted else {
@@ -262,42 +267,7 @@ impl IdentifyWindow {
                 return None;
             }
         };
-        Grid::new("identify-results")
-            .num_columns(3)
-            .spacing([16.0, 4.0])
-            .striped(true)
-            .show(ui, |ui| {
-                ui.strong("fitted");
-                ui.strong("value");
-                ui.strong("controllers' model now");
-                ui.end_row();
-                ui.label("total mass m");
-                ui.label(format!("{:.4} kg", fit.mass_kg));
-                ui.label(format!("{:.4} kg", scenario.model.mass_kg));
-                ui.end_row();
-                ui.label("viscous friction fv");
-                ui.label(format!("{:.4} N·s/m", fit.viscous_friction_n_s_per_m));
-                ui.label(format!(
-                    "{:.4} N·s/m",
-                    scenario.model.viscous_friction_n_s_per_m
-                ));
-                ui.end_row();
-                ui.label("dry friction fc");
-                ui.label(
-                    fit.dry_friction_n
-                        .map_or_else(|| "not fitted".to_owned(), |fc| format!("{fc:.4} N")),
-                );
-                ui.label("(not in the model)");
-                ui.end_row();
-                ui.label("residual (RMS)");
-                ui.label(format!(
-                    "{} N·s² ({:.3e} of the RMS of kf·∫∫i)",
-                    fmt_si(fit.residual_rms_n_s2, 3, ""),
-                    fit.relative_residual
-                ));
-                ui.label(format!("over {} samples", fit.samples_used));
-                ui.end_row();
-            });
+        results_ui(ui, fit, scenario);
         fit_plot_ui(ui, fit, time);
 
         let mut candidate = scenario.clone();
@@ -330,6 +300,46 @@ impl IdentifyWindow {
         });
         command
     }
+}
+
+/// The fitted values beside the controllers' model, and the residual.
+fn results_ui(ui: &mut Ui, fit: &RigidFit, scenario: &Scenario) {
+    Grid::new("identify-results")
+        .num_columns(3)
+        .spacing([16.0, 4.0])
+        .striped(true)
+        .show(ui, |ui| {
+            ui.strong("fitted");
+            ui.strong("value");
+            ui.strong("controllers' model now");
+            ui.end_row();
+            ui.label("total mass m");
+            ui.label(format!("{:.4} kg", fit.mass_kg));
+            ui.label(format!("{:.4} kg", scenario.model.mass_kg));
+            ui.end_row();
+            ui.label("viscous friction fv");
+            ui.label(format!("{:.4} N·s/m", fit.viscous_friction_n_s_per_m));
+            ui.label(format!(
+                "{:.4} N·s/m",
+                scenario.model.viscous_friction_n_s_per_m
+            ));
+            ui.end_row();
+            ui.label("dry friction fc");
+            ui.label(
+                fit.dry_friction_n
+                    .map_or_else(|| "not fitted".to_owned(), |fc| format!("{fc:.4} N")),
+            );
+            ui.label("(not in the model)");
+            ui.end_row();
+            ui.label("residual (RMS)");
+            ui.label(format!(
+                "{} N·s² ({:.3e} of the RMS of kf·∫∫i)",
+                fmt_si(fit.residual_rms_n_s2, 3, ""),
+                fit.relative_residual
+            ));
+            ui.label(format!("over {} samples", fit.samples_used));
+            ui.end_row();
+        });
 }
 
 /// The engine's two sides of the integrated equation against time.

@@ -215,18 +215,6 @@ impl<T: Send + 'static> Worker<T> {
         self.error = self.job.start(ctx, work).err();
     }
 
-    /// Takes a finished result, without waiting.
-    pub fn poll(&mut self) {
-        let poll = self.job.poll();
-        self.take(poll);
-    }
-
-    /// Waits up to `timeout` for the running computation (tests).
-    pub fn wait(&mut self, timeout: Duration) {
-        let poll = self.job.wait(timeout);
-        self.take(poll);
-    }
-
     fn take(&mut self, poll: Poll<T>) {
         match poll {
             Poll::Pending => {}
@@ -241,6 +229,28 @@ impl<T: Send + 'static> Worker<T> {
                 );
             }
         }
+    }
+}
+
+/// What the workbench does with each of its background computations every frame, whatever
+/// their result: take a finished one, or wait for it (tests and headless use).
+pub trait Background {
+    /// Takes a finished result, without waiting.
+    fn poll(&mut self);
+
+    /// Waits up to `timeout` for the running computation, and takes its result.
+    fn wait(&mut self, timeout: Duration);
+}
+
+impl<T: Send + 'static> Background for Worker<T> {
+    fn poll(&mut self) {
+        let poll = self.job.poll();
+        self.take(poll);
+    }
+
+    fn wait(&mut self, timeout: Duration) {
+        let poll = self.job.wait(timeout);
+        self.take(poll);
     }
 }
 

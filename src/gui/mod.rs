@@ -4,22 +4,23 @@
 //! [`Scenario`](crate::engine::scenario::Scenario) and returns a [`Command`]; the app runs the
 //! commands at the end of the frame, asks the engine to `check` an edit (a refused value keeps the
 //! old scenario and shows the engine's reason), and sends a changed scenario to a background
-//! worker that calls `simulate_all` on the four strategies (and the paper's comparison when its
-//! tab is open). The plots and the scorecard borrow the last result.
+//! worker that calls `simulate_all` and the loop analysis on the four strategies (and the paper's
+//! comparison when its tab is open). The plots, the scorecard and the Stability tab borrow the
+//! last result; the other tabs' studies run on workers the app starts when a tab asks for one.
 //!
 //! | module | what it is |
 //! |---|---|
-//! | [`app`] | [`WorkbenchApp`], the `eframe::App`: layout, commands, undo, messages |
+//! | [`app`] | [`WorkbenchApp`], the `eframe::App`: its state in three groups, `logic` (workers, commands) and `ui` (layout) |
 //! | [`command`] | [`Command`], what panels ask for, run in one place |
 //! | [`persisted`] | [`PersistedState`], what survives a restart |
 //! | [`parameters`] | the left panel of grouped sliders with units |
 //! | [`plots`] | motor, load and current plots with a shared time axis |
 //! | [`scorecard`] | the engine's metrics and the paper's tables |
-//! | [`simulator`] | the background worker around the engine |
+//! | [`simulator`] | the background worker around the engine: runs and loop analyses |
 //! | [`measured`] | the measured-trace column mapping and overlay |
 //! | [`identify`] | the rigid-model identification window |
 //! | [`jerk`], [`envelope`], [`autotune`], [`stability`] | the tabs beside the traces |
-//! | [`job`] | one background engine call at a time for a tab |
+//! | [`job`] | one background engine call at a time, for a tab's study |
 //! | [`files`] | dialogs, typed paths, presets folder, CSV and PNG |
 //! | [`widgets`] | quantity sliders, colours, refusals |
 

@@ -482,7 +482,7 @@ fn tuning_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, runs: Optio
         .response
         .on_hover_text("the scenario's strategy: its tuning is edited here and named in captions");
     if let Some(r) = runs.filter(|r| r.scenario.get().strategy == draft.strategy) {
-        loop_verdict_ui(ui, &r.stability);
+        loop_verdict_ui(ui, r.stability.of(draft.strategy));
     }
     let designs = runs
         .and_then(|r| r.result(draft.strategy))

@@ -3,8 +3,8 @@
 //! The plots borrow the engine's traces: each series is decimated to the plot's pixel width
 //! (min/max per pixel column over the visible time range, coarser outside it) and cached until
 //! the runs, the view or the visible range change; drawing passes the cached points borrowed.
-//! Besides that decimation and the differences of the error views (ref − x1, x2 − target,
-//! x2 − x1, in mm), nothing is computed here. A measured trace, when imported, is drawn as a
+//! Besides that decimation, nothing is computed here: the error views (ref − x1, x2 − target,
+//! x2 − x1) are the engine's [`Traces`] methods, in mm. A measured trace, when imported, is drawn as a
 //! dashed line in the text colour, labelled "measured", in each plot whose signal it holds.
 
 use std::hash::{DefaultHasher, Hash as _, Hasher as _};
@@ -18,7 +18,6 @@ use super::measured::Measured;
 use super::persisted::{LoadView, MotorView, ViewState};
 use super::simulator::RunSet;
 use super::widgets::strategy_color;
-use crate::engine::control::strategy::Strategy;
 use crate::engine::data::measured::MeasuredTrace;
 use crate::engine::model::trajectory::Trajectory;
 use crate::engine::run::sim::SimResult;
@@ -178,10 +177,10 @@ fn y_axis(kind: Kind, view: &ViewState) -> (&'static str, &'static str) {
 fn value(kind: Kind, view: &ViewState, t: &Traces, target_m: f64, n: usize) -> f64 {
     match (kind, view.motor, view.load) {
         (Kind::Motor, MotorView::Position, _) => t.motor_pos_m[n] * 1e3,
-        (Kind::Motor, MotorView::Error, _) => (t.ref_pos_m[n] - t.motor_pos_m[n]) * 1e3,
+        (Kind::Motor, MotorView::Error, _) => t.tracking_error_m(n) * 1e3,
         (Kind::Load, _, LoadView::Position) => t.load_pos_m[n] * 1e3,
-        (Kind::Load, _, LoadView::ToTarget) => (t.load_pos_m[n] - target_m) * 1e3,
-        (Kind::Load, _, LoadView::Deflection) => (t.load_pos_m[n] - t.motor_pos_m[n]) * 1e3,
+        (Kind::Load, _, LoadView::ToTarget) => t.load_to_target_m(n, target_m) * 1e3,
+        (Kind::Load, _, LoadView::Deflection) => t.deflection_m(n) * 1e3,
         (Kind::Current, _, _) => t.current_a[n],
     }
 }
@@ -488,14 +487,4 @@ fn trim(v: f64) -> String {
     } else {
         s.to_owned()
     }
-}
-
-/// The strategies shown, for captions.
-#[must_use]
-pub fn visible_labels(view: &ViewState) -> String {
-    view.visible
-        .iter()
-        .map(|s: &Strategy| s.label())
-        .collect::<Vec<_>>()
-        .join(", ")
 }

@@ -2,9 +2,10 @@
 //!
 //! The window sends the scenario whenever it changes; the worker always runs the newest request
 //! (older ones still queued are dropped), calls [`simulate_all`] on the four strategies, the
-//! engine's [`scorecard`] of them and the tuned strategy's loop analysis and, when asked, the
-//! paper's [`Comparison`], then wakes the UI. Until a result arrives the window keeps
-//! showing the previous one. This module calls the engine; it computes nothing itself.
+//! engine's [`scorecard`] of them and the loop analysis of each ([`LoopAnalyses`]: the verdict
+//! beside the tuning sliders and the Stability tab both read it) and, when asked, the paper's
+//! [`Comparison`], then wakes the UI. Until a result arrives the window keeps showing the
+//! previous one. This module calls the engine; it computes nothing itself.
 
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -34,9 +35,47 @@ pub struct RunSet {
     pub scores: Vec<ScoreRow>,
     /// Wall time the engine took for all four runs.
     pub elapsed: Duration,
-    /// The tuned strategy's loop against the flexible plant ([`linear::analyse`]), shown beside
-    /// its sliders.
-    pub stability: Result<LoopAnalysis, ScenarioError>,
+    /// Each strategy's loop against the flexible plant: the verdict beside the tuning sliders
+    /// and the Stability tab.
+    pub stability: LoopAnalyses,
+}
+
+/// The engine's loop analysis ([`linear::analyse`]) of each of the four strategies on one
+/// scenario.
+#[derive(Debug)]
+pub struct LoopAnalyses {
+    industrial: Result<LoopAnalysis, ScenarioError>,
+    pfc: Result<LoopAnalysis, ScenarioError>,
+    cascaded: Result<LoopAnalysis, ScenarioError>,
+    composite: Result<LoopAnalysis, ScenarioError>,
+    /// Wall time of the four analyses.
+    pub elapsed: Duration,
+}
+
+impl LoopAnalyses {
+    /// Analyses the four strategies of `scenario`.
+    #[must_use]
+    pub fn of_scenario(scenario: &CheckedScenario) -> Self {
+        let start = Instant::now();
+        let analyse = |s| linear::analyse(scenario, s);
+        Self {
+            industrial: analyse(Strategy::Industrial),
+            pfc: analyse(Strategy::Pfc),
+            cascaded: analyse(Strategy::CascadedPfc),
+            composite: analyse(Strategy::CompositePfc),
+            elapsed: start.elapsed(),
+        }
+    }
+
+    /// The analysis of `strategy`, or why it could not be made.
+    pub fn of(&self, strategy: Strategy) -> &Result<LoopAnalysis, ScenarioError> {
+        match strategy {
+            Strategy::Industrial => &self.industrial,
+            Strategy::Pfc => &self.pfc,
+            Strategy::CascadedPfc => &self.cascaded,
+            Strategy::CompositePfc => &self.composite,
+        }
+    }
 }
 
 impl RunSet {
@@ -334,7 +373,7 @@ fn run_strategies(request: &Request) -> RunSet {
         errors,
         scores,
         elapsed,
-        stability: linear::analyse(&request.scenario, request.scenario.get().strategy),
+        stability: LoopAnalyses::of_scenario(&request.scenario),
     }
 }
 

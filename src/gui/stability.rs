@@ -3,12 +3,10 @@
 //! gain and phase margins with their frequencies, the sensitivity peak `Ms`, and a red marker
 //! when the closed loop is unstable.
 //!
-//! The analysis is [`linear::analyse`], run on a [`Job`] thread whenever the scenario or the
-//! visible strategies change while the tab is shown (the newest wins, one at a time), so it
-//! follows the CLRT and coincidence-point sliders as they move without ever holding up a frame.
-//! The plots draw `log10(f)` and label the ticks in Hz. Nothing here computes a response.
-
-use std::time::{Duration, Instant};
+//! The analyses are the simulator's ([`LoopAnalyses`], made with every re-simulation of the
+//! four strategies), so the tab follows the CLRT and coincidence-point sliders as they move
+//! without a computation of its own. The plots draw `log10(f)` and label the ticks in Hz.
+//! Nothing here computes a response.
 
 use egui::{Color32, Grid, RichText, Ui};
 use egui_plot::{
@@ -16,105 +14,44 @@ use egui_plot::{
     Points,
 };
 
-use super::job::{Worker, fmt_elapsed};
+use super::job::fmt_elapsed;
+use super::simulator::{LoopAnalyses, RunSet};
 use super::widgets::{BAD, GOOD, strategy_color, unstable_ui};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::linear::{self, BodePoint, LoopAnalysis};
-use crate::engine::scenario::Scenario;
+use crate::engine::error::ScenarioError;
+use crate::engine::linear::{BodePoint, LoopAnalysis};
 
-/// The analyses of one scenario.
-#[derive(Debug)]
-pub struct StabilityOutcome {
-    /// The scenario analysed.
-    pub scenario: Scenario,
-    /// One analysis per strategy, in [`Strategy::ALL`] order.
-    pub analyses: Vec<(Strategy, Result<LoopAnalysis, String>)>,
-    /// Wall time of all of them.
-    pub elapsed: Duration,
-}
+/// One strategy's analysis, as the tab lists it.
+type Row<'a> = (Strategy, &'a Result<LoopAnalysis, ScenarioError>);
 
-/// The tab's state.
-#[derive(Debug, Default)]
-pub struct StabilityTab {
-    worker: Worker<StabilityOutcome>,
-    requested: Option<(Scenario, Vec<Strategy>)>,
-}
-
-impl StabilityTab {
-    /// The last finished analysis.
-    #[must_use]
-    pub fn outcome(&self) -> Option<&StabilityOutcome> {
-        self.worker.result.as_ref()
+/// Draws the tab: the analyses of the `visible` strategies in the last runs; `pending` while
+/// newer runs are being computed.
+pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, visible: &[Strategy], pending: bool) {
+    let Some(runs) = runs else {
+        ui.centered_and_justified(|ui| ui.label("Analysing the loops…"));
+        return;
+    };
+    let analyses: &LoopAnalyses = &runs.stability;
+    let rows: Vec<Row<'_>> = visible.iter().map(|&s| (s, analyses.of(s))).collect();
+    if rows.is_empty() {
+        ui.label("No strategy is shown: switch one on in the toolbar.");
+        return;
     }
-
-    /// Waits for a running analysis (tests).
-    pub fn wait(&mut self, timeout: Duration) {
-        self.worker.wait(timeout);
-    }
-
-    /// Takes a finished analysis and starts one for `scenario` and `visible` if they are not
-    /// the last ones asked for.
-    pub fn update(&mut self, ctx: &egui::Context, scenario: &Scenario, visible: &[Strategy]) {
-        self.worker.poll();
-        let asked = self
-            .requested
-            .as_ref()
-            .is_some_and(|(s, v)| s == scenario && v == visible);
-        if self.worker.job.is_running() || asked {
-            return;
+    ui.horizontal(|ui| {
+        ui.label(
+            RichText::new("Open loop L = −K·P broken at the plant input, flexible plant (no dry friction, no limits)")
+                .strong(),
+        );
+        ui.weak(format!(
+            "four loops analysed in {}",
+            fmt_elapsed(analyses.elapsed)
+        ));
+        if pending {
+            ui.spinner();
         }
-        let key = (scenario.clone(), visible.to_vec());
-        let checked = match scenario.check() {
-            Ok(c) => c,
-            Err(e) => {
-                self.worker.error = Some(e.to_string());
-                self.requested = Some(key);
-                return;
-            }
-        };
-        let strategies = visible.to_vec();
-        let work = move |_: &super::job::Progress| {
-            let start = Instant::now();
-            let analyses = strategies
-                .iter()
-                .map(|&s| (s, linear::analyse(&checked, s).map_err(|e| e.to_string())))
-                .collect();
-            StabilityOutcome {
-                scenario: checked.get().clone(),
-                analyses,
-                elapsed: start.elapsed(),
-            }
-        };
-        self.worker.start(ctx, work);
-        self.requested = Some(key);
-    }
-
-    /// Draws the tab.
-    pub fn ui(&mut self, ui: &mut Ui) {
-        if let Some(e) = &self.worker.error {
-            ui.label(RichText::new(format!("Stability: {e}")).color(BAD));
-        }
-        let Some(outcome) = &self.worker.result else {
-            ui.centered_and_justified(|ui| ui.label("Analysing the loops…"));
-            return;
-        };
-        if outcome.analyses.is_empty() {
-            ui.label("No strategy is shown: switch one on in the toolbar.");
-            return;
-        }
-        ui.horizontal(|ui| {
-            ui.label(
-                RichText::new("Open loop L = −K·P broken at the plant input, flexible plant (no dry friction, no limits)")
-                    .strong(),
-            );
-            ui.weak(format!("analysed in {}", fmt_elapsed(outcome.elapsed)));
-            if self.worker.job.is_running() {
-                ui.spinner();
-            }
-        });
-        margins_ui(ui, outcome);
-        bode_ui(ui, outcome);
-    }
+    });
+    margins_ui(ui, &rows);
+    bode_ui(ui, &rows);
 }
 
 fn hz(f: f64) -> String {
@@ -127,7 +64,7 @@ fn hz(f: f64) -> String {
     }
 }
 
-fn margins_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
+fn margins_ui(ui: &mut Ui, rows: &[Row<'_>]) {
     Grid::new("stability-margins")
         .num_columns(5)
         .striped(true)
@@ -143,7 +80,7 @@ fn margins_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
                 ui.strong(h);
             }
             ui.end_row();
-            for (s, analysis) in &outcome.analyses {
+            for (s, analysis) in rows {
                 ui.label(RichText::new(s.label()).color(strategy_color(*s)).strong());
                 match analysis {
                     Ok(a) => {
@@ -235,7 +172,7 @@ fn bode_line(
     .width(1.8)
 }
 
-fn bode_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
+fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
     let link = egui::Id::unique("stability-frequency-axis");
     let height = ((ui.available_height() - 40.0) / 2.0).max(120.0);
     let plot = |name: &'static str, y_label: &'static str, y_unit: &'static str| {
@@ -256,8 +193,7 @@ fn bode_ui(ui: &mut Ui, outcome: &StabilityOutcome) {
                 Some(format!("f = {}\n{:.2} {y_unit}", hz(10f64.powf(p.x)), p.y))
             })
     };
-    let ok: Vec<(Strategy, &LoopAnalysis)> = outcome
-        .analyses
+    let ok: Vec<(Strategy, &LoopAnalysis)> = rows
         .iter()
         .filter_map(|(s, a)| a.as_ref().ok().map(|a| (*s, a)))
         .collect();

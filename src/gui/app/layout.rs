@@ -1,0 +1,435 @@
+//! The workbench's layout: menu, toolbar, status bar, parameters, scorecard, the tab strip and
+//! its tabs, the floating windows.
+//!
+//! [`WorkbenchApp::ui`] draws one frame from the state and returns the [`Command`]s the panels
+//! asked for; it edits only window settings in place (the view, the tabs' settings, typed
+//! text), and starts nothing: [`WorkbenchApp::run`] executes the commands afterwards.
+
+use std::path::Path;
+use std::time::Instant;
+
+use egui::{Color32, Id, Key, KeyboardShortcut, Modifiers, RichText, Ui};
+
+use super::super::command::{Command, FileAction};
+use super::super::files;
+use super::super::parameters::{ParamsContext, parameters_ui};
+use super::super::persisted::MainTab;
+use super::super::scorecard::scorecard_ui;
+use super::super::stability::stability_ui;
+use super::super::widgets::{BAD, strategy_color};
+use super::{Level, Message, WorkbenchApp};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::scenario::caption::caption;
+
+impl WorkbenchApp {
+    /// The layout half of a frame: draws every panel and returns what they asked for.
+    pub fn ui(&mut self, ui: &mut Ui) -> Vec<Command> {
+        let start = Instant::now();
+        let mut commands = self.shortcuts(ui);
+        // A gesture (one drag, one typed value) ends when the pointer is up and no text is typed.
+        if !ui.input(|i| i.pointer.any_down()) && !ui.ctx().egui_wants_keyboard_input() {
+            self.window.history.group = None;
+        }
+        commands.extend(self.menu_bar(ui));
+        commands.extend(self.toolbar(ui));
+        self.status_bar(ui);
+        commands.extend(self.side_panels_ui(ui));
+        egui::CentralPanel::default().show(ui, |ui| {
+            commands.extend(self.message_ui(ui));
+            commands.extend(self.central_ui(ui));
+        });
+        commands.extend(self.windows_ui(ui));
+        if self.state.view.debug_overlay {
+            self.debug_overlay(ui);
+        }
+        let interval = f64::from(ui.input(|i| i.unstable_dt));
+        self.window
+            .frame_times
+            .add(start.elapsed().as_secs_f64(), interval);
+        commands
+    }
+
+    /// The parameters on the left and the scorecard at the bottom.
+    fn side_panels_ui(&mut self, ui: &mut Ui) -> Option<Command> {
+        let Self {
+            state,
+            work,
+            window,
+        } = self;
+        let mut command = None;
+        egui::Panel::left("parameters")
+            .resizable(true)
+            .default_size(380.0)
+            .min_size(280.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .auto_shrink([false, false])
+                    .show(ui, |ui| {
+                        let ctx = ParamsContext {
+                            runs: work.runs.as_deref(),
+                            rejection: window.rejection.as_ref(),
+                        };
+                        command = parameters_ui(ui, &state.scenario, &ctx);
+                    });
+            });
+        egui::Panel::bottom("scorecard")
+            .resizable(true)
+            .default_size(210.0)
+            .min_size(120.0)
+            .show(ui, |ui| {
+                scorecard_ui(
+                    ui,
+                    work.runs.as_deref(),
+                    work.comparison.as_ref(),
+                    work.simulator.comparison_pending(),
+                    &mut state.view,
+                );
+            });
+        command
+    }
+
+    /// The dialogs, the identification window and the column-mapping window.
+    fn windows_ui(&mut self, ui: &Ui) -> Vec<Command> {
+        let Self {
+            state,
+            work: _,
+            window,
+        } = self;
+        let mut commands: Vec<Command> = window.dialogs.ui(ui).into_iter().collect();
+        if let Some(identify) = window.identify.as_mut() {
+            let mut open = true;
+            commands.extend(identify.ui(
+                ui,
+                &mut open,
+                &state.scenario,
+                window.measured.as_deref(),
+            ));
+            if !open {
+                window.identify = None;
+            }
+        }
+        if let Some(mapping) = window.mapping.as_mut() {
+            let mut close = false;
+            commands.extend(mapping.ui(ui, &mut close));
+            if close {
+                window.mapping = None;
+            }
+        }
+        commands
+    }
+
+    /// The tab strip and the tab it selects.
+    fn central_ui(&mut self, ui: &mut Ui) -> Option<Command> {
+        let Self {
+            state,
+            work,
+            window,
+        } = self;
+        ui.horizontal(|ui| {
+            for tab in MainTab::ALL {
+                ui.selectable_value(&mut state.view.tab, tab, tab.label());
+            }
+        });
+        ui.separator();
+        let scenario = &state.scenario;
+        let studies = &work.studies;
+        let tabs = &mut window.tabs;
+        match state.view.tab {
+            MainTab::Traces => {
+                window.plots.ui(
+                    ui,
+                    work.runs.as_deref(),
+                    window.pinned.as_deref(),
+                    window.measured.as_deref(),
+                    &mut state.view,
+                );
+                None
+            }
+            MainTab::JerkDesigner => tabs.jerk.ui(ui, scenario, &studies.jerk),
+            MainTab::Envelope => tabs.envelope.ui(ui, scenario, &studies.envelope),
+            MainTab::AutoTune => tabs.autotune.ui(ui, scenario, &studies.autotune),
+            MainTab::Stability => {
+                stability_ui(
+                    ui,
+                    work.runs.as_deref(),
+                    &state.view.visible,
+                    work.simulator.runs_pending(),
+                );
+                None
+            }
+        }
+    }
+
+    /// The keyboard shortcuts pressed this frame.
+    fn shortcuts(&mut self, ui: &Ui) -> Vec<Command> {
+        let typing = ui.ctx().egui_wants_keyboard_input();
+        let shortcut = |m: Modifiers, k: Key| KeyboardShortcut::new(m, k);
+        let cmd_shift = Modifiers::COMMAND | Modifiers::SHIFT;
+        let mut commands = Vec::new();
+        ui.input_mut(|i| {
+            if i.consume_shortcut(&shortcut(Modifiers::COMMAND, Key::O)) {
+                commands.push(Command::Ask(FileAction::Open));
+            }
+            if i.consume_shortcut(&shortcut(cmd_shift, Key::S)) {
+                commands.push(Command::Ask(FileAction::SaveAs));
+            } else if i.consume_shortcut(&shortcut(Modifiers::COMMAND, Key::S)) {
+                commands.push(Command::Save);
+            }
+            if i.consume_shortcut(&shortcut(Modifiers::NONE, Key::F12)) {
+                self.state.view.debug_overlay ^= true;
+            }
+            if typing {
+                return;
+            }
+            if i.consume_shortcut(&shortcut(cmd_shift, Key::Z))
+                || i.consume_shortcut(&shortcut(Modifiers::COMMAND, Key::Y))
+            {
+                commands.push(Command::Redo);
+            } else if i.consume_shortcut(&shortcut(Modifiers::COMMAND, Key::Z)) {
+                commands.push(Command::Undo);
+            }
+        });
+        commands
+    }
+
+    fn menu_bar(&mut self, ui: &mut Ui) -> Option<Command> {
+        let mut command = None;
+        egui::Panel::top("menu").show(ui, |ui| {
+            egui::MenuBar::new().ui(ui, |ui| {
+                ui.menu_button("File", |ui| command = self.file_menu_ui(ui));
+                ui.menu_button("Edit", |ui| command = self.edit_menu_ui(ui));
+                ui.menu_button("Presets", |ui| command = self.presets_menu_ui(ui));
+                ui.menu_button("View", |ui| {
+                    ui.checkbox(
+                        &mut self.state.view.debug_overlay,
+                        "Frame-time overlay (F12)",
+                    );
+                    ui.separator();
+                    egui::widgets::global_theme_preference_buttons(ui);
+                });
+                ui.separator();
+                self.file_name_ui(ui);
+            });
+        });
+        command
+    }
+
+    fn file_menu_ui(&self, ui: &mut Ui) -> Option<Command> {
+        let mut command = None;
+        let mut item = |ui: &mut Ui, text: &str, shortcut: &str, c: Command| {
+            if ui
+                .add(egui::Button::new(text).shortcut_text(shortcut))
+                .clicked()
+            {
+                command = Some(c);
+                ui.close();
+            }
+        };
+        let ask = Command::Ask;
+        item(ui, "Open…", "Ctrl+O", ask(FileAction::Open));
+        item(ui, "Save", "Ctrl+S", Command::Save);
+        item(ui, "Save as…", "Ctrl+Shift+S", ask(FileAction::SaveAs));
+        ui.separator();
+        let csv = ask(FileAction::ExportCsv);
+        item(ui, "Export visible traces as CSV…", "", csv);
+        let png = ask(FileAction::Screenshot);
+        item(ui, "Save screenshot as PNG…", "", png);
+        ui.separator();
+        let measured = ask(FileAction::ImportMeasured);
+        item(ui, "Import measured trace…", "", measured);
+        if self.window.measured.is_some() {
+            item(ui, "Remove measured trace", "", Command::ClearMeasured);
+        }
+        item(ui, "Identify rigid model…", "", Command::ShowIdentify);
+        ui.separator();
+        item(ui, "Export report…", "", ask(FileAction::ExportReport));
+        let drive = ask(FileAction::ExportDrive);
+        item(ui, "Export drive parameters…", "", drive);
+        command
+    }
+
+    fn edit_menu_ui(&self, ui: &mut Ui) -> Option<Command> {
+        let history = &self.window.history;
+        let mut command = None;
+        for (enabled, text, shortcut, c) in [
+            (!history.undo.is_empty(), "Undo", "Ctrl+Z", Command::Undo),
+            (
+                !history.redo.is_empty(),
+                "Redo",
+                "Ctrl+Shift+Z",
+                Command::Redo,
+            ),
+        ] {
+            let button = egui::Button::new(text).shortcut_text(shortcut);
+            if ui.add_enabled(enabled, button).clicked() {
+                command = Some(c);
+                ui.close();
+            }
+        }
+        command
+    }
+
+    fn presets_menu_ui(&self, ui: &mut Ui) -> Option<Command> {
+        let mut command = None;
+        ui.label(RichText::new("Built in").weak());
+        for (key, name) in &self.window.builtin {
+            if ui.button(format!("{key} — {name}")).clicked() {
+                command = Some(Command::LoadBuiltin((*key).to_owned()));
+                ui.close();
+            }
+        }
+        let files = files::preset_files();
+        ui.separator();
+        ui.label(RichText::new("presets/ folder").weak());
+        if files.is_empty() {
+            ui.weak("(no .ron files in ./presets)");
+        }
+        for path in files {
+            if ui.button(path.display().to_string()).clicked() {
+                command = Some(Command::Open(path));
+                ui.close();
+            }
+        }
+        command
+    }
+
+    /// The scenario's file (or name) and the unsaved-changes marker.
+    fn file_name_ui(&self, ui: &mut Ui) {
+        let file = self
+            .state
+            .path
+            .as_deref()
+            .and_then(Path::file_name)
+            .map_or_else(
+                || format!("“{}”", self.state.scenario.name),
+                |n| n.to_string_lossy().into_owned(),
+            );
+        ui.label(RichText::new(file).strong());
+        if self.is_unsaved() {
+            ui.label(RichText::new("• unsaved changes").color(Color32::from_rgb(200, 120, 0)))
+                .on_hover_text("the scenario differs from its file or preset; Ctrl+S saves it");
+        }
+    }
+
+    fn toolbar(&mut self, ui: &mut Ui) -> Option<Command> {
+        let Self {
+            state,
+            work,
+            window,
+        } = self;
+        let mut command = None;
+        egui::Panel::top("toolbar").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label("Strategies:");
+                for s in Strategy::ALL {
+                    let mut on = state.view.is_visible(s);
+                    let text = RichText::new(s.label()).color(strategy_color(s)).strong();
+                    if ui
+                        .toggle_value(&mut on, text)
+                        .on_hover_text("show or hide this strategy")
+                        .changed()
+                    {
+                        state.view.set_visible(s, on);
+                    }
+                }
+                ui.separator();
+                if ui
+                    .button("Pin run")
+                    .on_hover_text("keep the current runs as a faint reference")
+                    .clicked()
+                {
+                    command = Some(Command::Pin);
+                }
+                if window.pinned.is_some() && ui.button("Unpin").clicked() {
+                    command = Some(Command::Unpin);
+                }
+                if work.simulator.runs_pending() {
+                    ui.spinner();
+                    ui.weak("simulating…");
+                }
+                if let Some(m) = window.message.as_ref().filter(|m| m.level == Level::Info) {
+                    ui.separator();
+                    ui.label(&m.text);
+                    if ui.small_button("dismiss").clicked() {
+                        command = Some(Command::DismissMessage);
+                    }
+                }
+            });
+        });
+        command
+    }
+
+    /// The engine's caption of the scenario, bold while a screenshot is being taken.
+    fn status_bar(&self, ui: &mut Ui) {
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                let text = caption(&self.state.scenario, &self.state.view.visible).one_line();
+                if self.window.screenshots.pending.is_some() {
+                    ui.label(RichText::new(text).strong());
+                } else {
+                    ui.label(RichText::new(text).small());
+                }
+            });
+        });
+    }
+
+    fn message_ui(&self, ui: &mut Ui) -> Option<Command> {
+        let rejection = self.window.rejection.as_ref().map(|r| Message {
+            level: Level::Error,
+            text: format!("Refused: {}", r.message),
+        });
+        // Confirmations go to the toolbar; the banner is for what went wrong.
+        let message = self
+            .window
+            .message
+            .clone()
+            .filter(|m| m.level == Level::Error)
+            .or(rejection)?;
+        let mut command = None;
+        egui::Frame::group(ui.style()).show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                ui.label(RichText::new(&message.text).color(BAD));
+                if self.window.message.is_some() && ui.small_button("dismiss").clicked() {
+                    command = Some(Command::DismissMessage);
+                }
+            });
+        });
+        command
+    }
+
+    /// The frame-time overlay. While it is shown the window repaints continuously, so the frame
+    /// interval it reads is what the renderer can sustain, not the pace of the input.
+    fn debug_overlay(&self, ui: &Ui) {
+        ui.ctx().request_repaint();
+        let work = &self.work;
+        let runs_ms = work
+            .runs
+            .as_ref()
+            .map_or(0.0, |r| r.elapsed.as_secs_f64() * 1e3);
+        let analyses_ms = work
+            .runs
+            .as_ref()
+            .map_or(0.0, |r| r.stability.elapsed.as_secs_f64() * 1e3);
+        let times = &self.window.frame_times;
+        let text = format!(
+            "UI {:.2} ms/frame · frame interval {:.1} ms · engine {runs_ms:.1} ms for 4 runs, \
+             {analyses_ms:.1} ms for their loop analyses{}",
+            times.cpu_s * 1e3,
+            times.interval_s * 1e3,
+            if work.simulator.runs_pending() {
+                " · simulating"
+            } else {
+                ""
+            }
+        );
+        egui::Area::new(Id::unique("debug-overlay"))
+            .anchor(egui::Align2::RIGHT_TOP, [-8.0, 24.0])
+            .order(egui::Order::Foreground)
+            .interactable(false)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.label(RichText::new(text).monospace().small());
+                });
+            });
+    }
+}

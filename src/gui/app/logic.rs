@@ -1,0 +1,545 @@
+//! The workbench's logic: take what the workers finished, execute commands, start work.
+//!
+//! [`WorkbenchApp::logic`] runs before the layout of every frame; [`WorkbenchApp::run`], at the
+//! end of it, is the one place that executes [`Command`]s and then starts the work the new state
+//! asks for: the four runs (and the paper's tables) of a changed scenario, the jerk sweep while
+//! its tab is shown, and the studies a command asked for. Nothing here lays anything out.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use egui::{ScreenshotCallback, ViewportCommand};
+
+use super::super::autotune::search_work;
+use super::super::command::{Command, FileAction, Study};
+use super::super::envelope::envelope_work;
+use super::super::files;
+use super::super::identify::IdentifyWindow;
+use super::super::jerk::sweep_work;
+use super::super::measured::{MappingWindow, Measured, header_key, read_header};
+use super::super::persisted::{MainTab, ScoreTab};
+use super::super::simulator::Arrivals;
+use super::super::widgets::Rejection;
+use super::{Level, Message, Work, WorkbenchApp};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::data::export::DriveTable;
+use crate::engine::data::measured;
+use crate::engine::scenario::presets;
+use crate::engine::scenario::{Scenario, write_atomically};
+use crate::engine::studies::autotune::AutoTuneConfig;
+use crate::engine::studies::envelope::Sampling;
+use crate::engine::studies::jerk::JerkDesignConfig;
+use crate::report;
+
+impl Work {
+    /// Keeps what arrived from the simulator.
+    pub(super) fn take(&mut self, arrivals: Arrivals) {
+        if let Some(runs) = arrivals.runs {
+            self.runs = Some(Arc::new(runs));
+        }
+        if let Some(c) = arrivals.comparison {
+            self.comparison = Some(c);
+        }
+    }
+}
+
+impl WorkbenchApp {
+    /// The logic half of a frame: takes finished results, refits the identification window,
+    /// and runs the queued commands (dialog answers, tests).
+    pub fn logic(&mut self, ctx: &egui::Context) {
+        let work = &mut self.work;
+        work.simulator.set_context(ctx);
+        let arrivals = work.simulator.poll();
+        work.take(arrivals);
+        for study in work.studies.each() {
+            study.poll();
+        }
+        self.receive_screenshots();
+        if let Some(c) = self.window.dialogs.poll(ctx) {
+            self.window.queue.push(c);
+        }
+        if let Some(w) = self.window.identify.as_mut() {
+            w.refresh(self.work.runs.as_deref(), self.window.measured.as_deref());
+        }
+        let queued = std::mem::take(&mut self.window.queue);
+        self.run(queued, ctx);
+    }
+
+    /// Executes `commands`, then starts the work the state asks for. The one place where
+    /// commands run and workers start.
+    pub fn run(&mut self, commands: Vec<Command>, ctx: &egui::Context) {
+        if !commands.is_empty() {
+            // Show the outcome (a message, a new scenario) in the next frame.
+            ctx.request_repaint();
+        }
+        for command in commands {
+            self.execute(command, ctx);
+        }
+        self.request_simulation();
+        self.start_jerk_sweep(ctx);
+    }
+
+    /// Executes one command.
+    pub fn execute(&mut self, command: Command, ctx: &egui::Context) {
+        match command {
+            Command::Edit { scenario, group } => {
+                self.edit(*scenario, group);
+            }
+            Command::LoadBuiltin(key) => self.load_builtin(&key),
+            Command::Open(path) => self.open(path),
+            Command::Save => match self.state.path.clone() {
+                Some(path) => self.save_as(path),
+                None => self.ask(FileAction::SaveAs, ctx),
+            },
+            Command::SaveAs(path) => self.save_as(path),
+            Command::ExportCsv(path) => self.export_csv(&path),
+            Command::ExportReport(dir) => self.export_report(&dir),
+            Command::ExportDrive(path) => self.export_drive(&path),
+            Command::ImportMeasured(path) => self.import_measured(path),
+            Command::LoadMeasured { path, mapping } => self.load_measured(path, &mapping),
+            Command::ClearMeasured => self.window.measured = None,
+            Command::ShowIdentify => self.show_identify(),
+            Command::Screenshot(path) => self.screenshot(path, ctx),
+            Command::Ask(action) => self.ask(action, ctx),
+            Command::Undo => self.undo(),
+            Command::Redo => self.redo(),
+            Command::Pin => self.pin(),
+            Command::AcceptTuning(scenario) => self.accept_tuning(*scenario),
+            Command::Unpin => self.window.pinned = None,
+            Command::DismissMessage => {
+                self.window.message = None;
+                self.window.rejection = None;
+            }
+            Command::RunEnvelope { strategy, sampling } => {
+                self.run_envelope(strategy, sampling, ctx);
+            }
+            Command::RunAutoTune {
+                strategy,
+                config,
+                overshoot_spec_m,
+            } => self.run_autotune(strategy, config, overshoot_spec_m, ctx),
+            Command::CancelStudy(study) => self.cancel_study(study),
+            Command::DismissStudy(study) => self.dismiss_study(study),
+        }
+    }
+
+    /// Replaces the scenario by `scenario` if the engine accepts it (undoable); otherwise keeps
+    /// it and shows the refusal. Whether it was accepted.
+    fn edit(&mut self, scenario: Scenario, group: Option<egui::Id>) -> bool {
+        match scenario.check() {
+            Ok(_) => {
+                let before = std::mem::replace(&mut self.state.scenario, scenario);
+                self.window.history.record(before, group);
+                self.window.rejection = None;
+                true
+            }
+            Err(e) => {
+                self.window.rejection = Some(Rejection::from_error(&e));
+                false
+            }
+        }
+    }
+
+    /// Replaces the scenario by a loaded one (undoable).
+    fn replace(&mut self, scenario: Scenario, path: Option<PathBuf>) {
+        let before = std::mem::replace(&mut self.state.scenario, scenario);
+        if before != self.state.scenario {
+            self.window.history.record(before, None);
+        }
+        self.state.path = path;
+        self.window.saved = Some(self.state.scenario.clone());
+        self.window.rejection = None;
+        let strategy = self.state.scenario.strategy;
+        self.state.view.set_visible(strategy, true);
+    }
+
+    fn load_builtin(&mut self, key: &str) {
+        match presets::builtin(key) {
+            Ok(checked) => {
+                self.replace(checked.get().clone(), None);
+                self.info(format!("Loaded the built-in preset {key}."));
+            }
+            Err(e) => self.error(format!(
+                "Could not load the preset {key}: {e}. The scenario was left as it was."
+            )),
+        }
+    }
+
+    fn open(&mut self, path: PathBuf) {
+        match Scenario::load(&path) {
+            Ok(checked) => {
+                self.replace(checked.get().clone(), Some(path.clone()));
+                self.info(format!("Opened {}.", path.display()));
+            }
+            Err(e) => self.error(format!(
+                "Could not open {}: {e}. The scenario was left as it was.",
+                path.display()
+            )),
+        }
+    }
+
+    fn save_as(&mut self, path: PathBuf) {
+        match self.state.scenario.save(&path) {
+            Ok(()) => {
+                self.info(format!("Saved {}.", path.display()));
+                self.state.path = Some(path);
+                self.window.saved = Some(self.state.scenario.clone());
+            }
+            Err(e) => self.error(format!(
+                "Could not save: {e}. Any existing file was left intact."
+            )),
+        }
+    }
+
+    fn export_csv(&mut self, path: &Path) {
+        let Some(runs) = &self.work.runs else {
+            self.error("Nothing to export yet: the simulation has not finished.".to_owned());
+            return;
+        };
+        match files::export_csv(path, runs, &self.state.view.visible) {
+            Ok(rows) => self.info(format!(
+                "Exported {rows} rows of traces to {}.",
+                path.display()
+            )),
+            Err(e) => self.error(format!("Could not export the traces: {e}")),
+        }
+    }
+
+    fn undo(&mut self) {
+        match self.window.history.undo(&self.state.scenario) {
+            Some(s) => {
+                self.state.scenario = s;
+                self.window.rejection = None;
+            }
+            None => self.info("Nothing to undo.".to_owned()),
+        }
+    }
+
+    fn redo(&mut self) {
+        match self.window.history.redo(&self.state.scenario) {
+            Some(s) => {
+                self.state.scenario = s;
+                self.window.rejection = None;
+            }
+            None => self.info("Nothing to redo.".to_owned()),
+        }
+    }
+
+    fn pin(&mut self) {
+        self.window.pinned.clone_from(&self.work.runs);
+        if self.window.pinned.is_some() {
+            self.info("Pinned the current runs as a faint reference.".to_owned());
+        }
+    }
+
+    /// Applies a tuned scenario; only when the engine accepts it are the runs before it pinned,
+    /// the search's result forgotten and "Accepted" said. A refusal shows as any refused edit.
+    fn accept_tuning(&mut self, scenario: Scenario) {
+        let before = self.work.runs.clone();
+        if !self.edit(scenario, None) {
+            return;
+        }
+        self.window.pinned = before;
+        self.work.studies.autotune.result = None;
+        self.info(
+            "Accepted the tuning; the runs before it are pinned as a faint reference \
+             (Edit > Undo reverts the tuning)."
+                .to_owned(),
+        );
+    }
+
+    fn show_identify(&mut self) {
+        if self.window.identify.is_none() {
+            self.window.identify = Some(IdentifyWindow::new(
+                &self.state.scenario,
+                self.window.measured.as_deref(),
+            ));
+        }
+    }
+
+    fn screenshot(&mut self, path: PathBuf, ctx: &egui::Context) {
+        let tx = self.window.screenshots.tx.clone();
+        let repaint = ctx.clone();
+        self.window.screenshots.pending = Some(path.clone());
+        ctx.send_viewport_cmd(ViewportCommand::Screenshot(ScreenshotCallback::new(
+            move |image| {
+                let _ = tx.send((path, image));
+                repaint.request_repaint();
+            },
+        )));
+    }
+
+    fn receive_screenshots(&mut self) {
+        while let Ok((path, image)) = self.window.screenshots.rx.try_recv() {
+            self.window.screenshots.pending = None;
+            match files::save_png(&path, &image) {
+                Ok(()) => self.info(format!(
+                    "Saved screenshot {} ({}×{} px).",
+                    path.display(),
+                    image.size[0],
+                    image.size[1]
+                )),
+                Err(e) => self.error(format!("Could not save the screenshot: {e}")),
+            }
+        }
+    }
+
+    /// Asks for a file name for `action`, starting from a name suggested by the scenario's file.
+    fn ask(&mut self, action: FileAction, ctx: &egui::Context) {
+        let suggested = match action {
+            FileAction::Open | FileAction::SaveAs | FileAction::ImportMeasured => {
+                self.state.path.clone()
+            }
+            FileAction::ExportCsv => Some(self.suggested("-traces.csv")),
+            FileAction::Screenshot => Some(self.suggested("-screenshot.png")),
+            FileAction::ExportReport => Some(self.suggested("-report")),
+            FileAction::ExportDrive => Some(self.suggested("-drive.md")),
+        };
+        self.window.dialogs.ask(action, suggested.as_deref(), ctx);
+    }
+
+    fn suggested(&self, suffix: &str) -> PathBuf {
+        let path = self.state.path.as_deref();
+        let stem = path.and_then(Path::file_stem).map_or_else(
+            || self.state.scenario.strategy.key().to_owned(),
+            |s| s.to_string_lossy().into_owned(),
+        );
+        let dir = path
+            .and_then(Path::parent)
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        dir.join(format!("{stem}{suffix}"))
+    }
+
+    /// Writes the headless report of the visible strategies into `dir`, as the command line does.
+    fn export_report(&mut self, dir: &Path) {
+        let visible = self.state.view.visible.clone();
+        if visible.is_empty() {
+            self.error("Nothing to report: no strategy is shown.".to_owned());
+            return;
+        }
+        let outcome = self
+            .state
+            .scenario
+            .check()
+            .and_then(|checked| report::write(&checked, &visible, dir));
+        match outcome {
+            Ok(files) => self.info(format!(
+                "Wrote the report ({} files) to {}.",
+                files.len(),
+                dir.display()
+            )),
+            Err(e) => self.error(format!("Could not write the report: {e}")),
+        }
+    }
+
+    /// Writes the engine's drive-terms table; the extension picks Markdown, CSV or a C header.
+    fn export_drive(&mut self, path: &Path) {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_lowercase())
+            .unwrap_or_default();
+        let table = match self
+            .state
+            .scenario
+            .check()
+            .and_then(|c| DriveTable::new(&c))
+        {
+            Ok(table) => table,
+            Err(e) => {
+                self.error(format!("Could not export the drive parameters: {e}"));
+                return;
+            }
+        };
+        let text = match ext.as_str() {
+            "md" => table.to_markdown(),
+            "csv" => table.to_csv(),
+            "h" => table.to_c_header(),
+            _ => {
+                self.error(format!(
+                    "Could not export the drive parameters to {}: the name must end in .md, .csv or .h.",
+                    path.display()
+                ));
+                return;
+            }
+        };
+        match write_atomically(path, text.as_bytes()) {
+            Ok(()) => self.info(format!(
+                "Exported {} drive parameters to {}.",
+                table.parameters.len(),
+                path.display()
+            )),
+            Err(e) => self.error(format!("Could not export the drive parameters: {e}")),
+        }
+    }
+
+    /// Reads the header of a measured CSV and opens the mapping window, pre-filled from the
+    /// mapping remembered for that header or the engine's guess.
+    fn import_measured(&mut self, path: PathBuf) {
+        let header = std::fs::read_to_string(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|text| read_header(&text));
+        match header {
+            Ok(header) => {
+                let remembered = self.state.measured_mappings.get(&header_key(&header));
+                self.window.mapping = Some(MappingWindow::new(path, header, remembered));
+            }
+            Err(e) => self.error(format!(
+                "Could not import the measured trace {}: {e}. Nothing was changed.",
+                path.display()
+            )),
+        }
+    }
+
+    /// Reads a measured CSV with `mapping` (the engine's parser) and overlays it.
+    fn load_measured(&mut self, path: PathBuf, mapping: &measured::ColumnMapping) {
+        let parsed = std::fs::read_to_string(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|text| {
+                let header = read_header(&text)?;
+                let trace = measured::parse(&text, mapping).map_err(|e| e.to_string())?;
+                Ok((header, trace))
+            });
+        match parsed {
+            Ok((header, trace)) => {
+                self.state
+                    .measured_mappings
+                    .insert(header_key(&header), mapping.clone());
+                self.window.measured_count += 1;
+                let samples = trace.t_s.len();
+                self.window.measured = Some(Arc::new(Measured {
+                    id: self.window.measured_count,
+                    path: path.clone(),
+                    trace,
+                }));
+                self.window.mapping = None;
+                self.info(format!(
+                    "Overlaid {samples} measured samples from {}.",
+                    path.display()
+                ));
+            }
+            Err(e) => {
+                let text = format!(
+                    "Could not read the measured trace {}: {e}. Nothing was changed.",
+                    path.display()
+                );
+                if let Some(w) = self.window.mapping.as_mut().filter(|w| w.path() == path) {
+                    w.error = Some(text.clone());
+                }
+                self.error(text);
+            }
+        }
+    }
+
+    /// Starts the envelope of `strategy` on the scenario.
+    fn run_envelope(&mut self, strategy: Strategy, sampling: Sampling, ctx: &egui::Context) {
+        let worker = &mut self.work.studies.envelope;
+        match self.state.scenario.check() {
+            Ok(checked) => worker.start(ctx, envelope_work(checked, strategy, sampling)),
+            Err(e) => worker.error = Some(e.to_string()),
+        }
+    }
+
+    /// Starts the auto-tuner on the scenario, its overshoot specification replaced if asked.
+    fn run_autotune(
+        &mut self,
+        strategy: Strategy,
+        config: AutoTuneConfig,
+        overshoot_spec_m: Option<f64>,
+        ctx: &egui::Context,
+    ) {
+        let start = self.state.scenario.clone();
+        let mut base = start.clone();
+        if let Some(spec) = overshoot_spec_m {
+            base.simulation.overshoot_spec_m = spec;
+        }
+        let worker = &mut self.work.studies.autotune;
+        match base.check() {
+            Ok(checked) => {
+                worker.result = None;
+                worker.start(ctx, search_work(checked, start, strategy, config));
+            }
+            Err(e) => worker.error = Some(e.to_string()),
+        }
+    }
+
+    fn cancel_study(&mut self, study: Study) {
+        let studies = &mut self.work.studies;
+        match study {
+            Study::Envelope => studies.envelope.job.cancel(),
+            Study::AutoTune => studies.autotune.job.request_cancel(),
+        }
+    }
+
+    fn dismiss_study(&mut self, study: Study) {
+        let studies = &mut self.work.studies;
+        match study {
+            Study::Envelope => studies.envelope.result = None,
+            Study::AutoTune => studies.autotune.result = None,
+        }
+    }
+
+    /// Sends the scenario to the simulator when it differs from the last one sent.
+    fn request_simulation(&mut self) {
+        let scenario = &self.state.scenario;
+        let work = &mut self.work;
+        let wants_tables = self.state.view.score_tab == ScoreTab::PaperTables;
+        let runs_stale = work.runs_for.as_ref() != Some(scenario);
+        let tables_stale = wants_tables && work.comparison_for.as_ref() != Some(scenario);
+        if !runs_stale && !tables_stale {
+            return;
+        }
+        work.runs_for = Some(scenario.clone());
+        match scenario.check() {
+            Ok(checked) => {
+                work.simulator.request(checked, wants_tables);
+                if wants_tables {
+                    work.comparison_for = Some(scenario.clone());
+                }
+            }
+            // Only checked scenarios get here; a defect if not, but say so rather than hang.
+            Err(e) => self.error(format!("Cannot simulate: {e}")),
+        }
+    }
+
+    /// Starts the jerk sweep while its tab is shown, when the scenario or the swept strategy
+    /// differ from the last sweep's (after the running one, if any, has finished).
+    fn start_jerk_sweep(&mut self, ctx: &egui::Context) {
+        if self.state.view.tab != MainTab::JerkDesigner {
+            return;
+        }
+        let scenario = &self.state.scenario;
+        let strategy = self.window.tabs.jerk.strategy_for(scenario);
+        let work = &mut self.work;
+        let asked = work
+            .jerk_for
+            .as_ref()
+            .is_some_and(|(s, st)| s == scenario && *st == strategy);
+        if asked || work.studies.jerk.job.is_running() {
+            return;
+        }
+        work.jerk_for = Some((scenario.clone(), strategy));
+        let worker = &mut work.studies.jerk;
+        match scenario.check() {
+            Ok(checked) => worker.start(
+                ctx,
+                sweep_work(checked, strategy, JerkDesignConfig::default()),
+            ),
+            Err(e) => worker.error = Some(e.to_string()),
+        }
+    }
+
+    fn error(&mut self, text: String) {
+        self.window.message = Some(Message {
+            level: Level::Error,
+            text,
+        });
+    }
+
+    fn info(&mut self, text: String) {
+        self.window.message = Some(Message {
+            level: Level::Info,
+            text,
+        });
+    }
+}
