@@ -577,8 +577,8 @@ fn jerk_designer_shows_the_engines_cancelling_tj_and_use_this_tj_is_undoable() {
         .expect("the sweep arrived");
     assert_eq!(
         points,
-        JerkDesignConfig::default().steps,
-        "the tab sweeps as the engine's defaults say"
+        JerkDesignConfig::fine().steps,
+        "the tab sweeps as the engine's configuration for curves says"
     );
     let engine = before.plant.figures().cancelling_jerk_time_s;
     assert!(

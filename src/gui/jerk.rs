@@ -2,8 +2,8 @@
 //! 0 to a few load-mode periods) with the cancelling `Tj = 2π/ω` and its multiples marked, the
 //! scenario's `Tj`, and the cancellation's robustness to an error in the mode frequency.
 //!
-//! The sweep is [`jerk::sweep`] and [`jerk::frequency_robustness`] with the engine's
-//! [`JerkDesignConfig`] defaults (the command line's too). The workbench runs [`sweep_work`] on a
+//! The sweep is [`jerk::sweep`] and [`jerk::frequency_robustness`] over the engine's
+//! [`JerkDesignConfig::fine`] (the command line's default range, drawn finer). The workbench runs [`sweep_work`] on a
 //! worker whenever the scenario changes while the tab is shown (one at a time; the newest
 //! scenario wins), so dragging a slider never waits for it; the tab only draws the last result.
 //! "Use this Tj" is an ordinary undoable edit.

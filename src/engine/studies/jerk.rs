@@ -5,8 +5,8 @@
 //! is simulated with the bang-bang-jerk profile, and the residual under ideal motor tracking
 //! ([`super::ideal`]) is computed beside it: the first is what the engineer gets, the second what
 //! the profile alone can do. The cancelling `Tj = 2π/ω` and its multiples are the minima of the
-//! second. [`JerkDesignConfig`] holds how far and how finely both curves are computed, with the
-//! defaults the window and the command line share.
+//! second. [`JerkDesignConfig`] holds how far and how finely both curves are computed: its
+//! default is the command line's table, [`JerkDesignConfig::fine`] the window's curves.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -39,6 +39,20 @@ impl Default for JerkDesignConfig {
             steps: 31,
             robustness_pct: 30.0,
             robustness_steps: 13,
+        }
+    }
+}
+
+impl JerkDesignConfig {
+    /// The default range, fine enough to draw as curves: `Tj` a thirtieth of a period apart
+    /// (91 points) and the mode frequency 2.5 % apart (25 points), where the default's 5 % miss
+    /// the peaks of the bang-bang-acceleration residual.
+    #[must_use]
+    pub fn fine() -> Self {
+        Self {
+            steps: 91,
+            robustness_steps: 25,
+            ..Self::default()
         }
     }
 }

@@ -521,10 +521,9 @@ impl WorkbenchApp {
         work.jerk_for = Some((scenario.clone(), strategy));
         let worker = &mut work.studies.jerk;
         match scenario.check() {
-            Ok(checked) => worker.start(
-                ctx,
-                sweep_work(checked, strategy, JerkDesignConfig::default()),
-            ),
+            Ok(checked) => {
+                worker.start(ctx, sweep_work(checked, strategy, JerkDesignConfig::fine()))
+            }
             Err(e) => worker.error = Some(e.to_string()),
         }
     }
