@@ -4,7 +4,7 @@
 //!
 //! The fit is [`fit_rigid_model`] (the command line's `identify`); the window only chooses the
 //! record and the options, caches the fit until they change ([`IdentifyWindow::refresh`], run by
-//! the workbench's logic before the window is drawn), and draws the engine's measured and fitted
+//! the workbench after the layout, where it starts work), and draws the engine's measured and fitted
 //! `kf·∫∫i` against time. Nothing here fits or integrates.
 
 use egui::{Color32, DragValue, Grid, RichText, Ui};
@@ -87,8 +87,8 @@ impl IdentifyWindow {
     }
 
     /// Refits when the record or an option changed (the engine's fit takes milliseconds); the
-    /// workbench calls it in its logic, before the window is drawn.
-    pub fn refresh(&mut self, runs: Option<&RunSet>, measured: Option<&Measured>) {
+    /// workbench calls it where it starts work, after the layout. Whether it refitted.
+    pub fn refresh(&mut self, runs: Option<&RunSet>, measured: Option<&Measured>) -> bool {
         let record_id = match self.source {
             Source::Measured => measured.map_or(0, |m| m.id),
             Source::Simulated(_) => runs.map_or(0, |r| r.id),
@@ -101,10 +101,11 @@ impl IdentifyWindow {
             dry_friction: self.dry_friction,
         };
         if self.fitted.as_ref().is_some_and(|f| f.key == key) {
-            return;
+            return false;
         }
         let outcome = self.run_fit(runs, measured);
         self.fitted = Some(Fitted { key, outcome });
+        true
     }
 
     fn run_fit(

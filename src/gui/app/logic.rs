@@ -3,7 +3,8 @@
 //! [`WorkbenchApp::logic`] runs before the layout of every frame; [`WorkbenchApp::run`], at the
 //! end of it, is the one place that executes [`Command`]s and then starts the work the new state
 //! asks for: the four runs (and the paper's tables) of a changed scenario, the jerk sweep while
-//! its tab is shown, and the studies a command asked for. Nothing here lays anything out.
+//! its tab is shown, the studies a command asked for, and the identification window's fit of
+//! its record. Nothing here lays anything out.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -44,8 +45,8 @@ impl Work {
 }
 
 impl WorkbenchApp {
-    /// The logic half of a frame: takes finished results, refits the identification window,
-    /// and runs the queued commands (dialog answers, tests).
+    /// The logic half of a frame: takes finished results and runs the queued commands (dialog
+    /// answers, tests).
     pub fn logic(&mut self, ctx: &egui::Context) {
         let work = &mut self.work;
         work.simulator.set_context(ctx);
@@ -57,9 +58,6 @@ impl WorkbenchApp {
         self.receive_screenshots();
         if let Some(c) = self.window.dialogs.poll(ctx) {
             self.window.queue.push(c);
-        }
-        if let Some(w) = self.window.identify.as_mut() {
-            w.refresh(self.work.runs.as_deref(), self.window.measured.as_deref());
         }
         let queued = std::mem::take(&mut self.window.queue);
         self.run(queued, ctx);
@@ -77,6 +75,18 @@ impl WorkbenchApp {
         }
         self.request_simulation();
         self.start_jerk_sweep(ctx);
+        self.refit(ctx);
+    }
+
+    /// Refits the identification window when its record or options changed, and shows the new
+    /// fit in the next frame.
+    fn refit(&mut self, ctx: &egui::Context) {
+        let Some(w) = self.window.identify.as_mut() else {
+            return;
+        };
+        if w.refresh(self.work.runs.as_deref(), self.window.measured.as_deref()) {
+            ctx.request_repaint();
+        }
     }
 
     /// Executes one command.
