@@ -20,7 +20,7 @@ fn harness() -> Harness<'static, WorkbenchApp> {
     let mut harness = Harness::builder()
         .with_size([1600.0, 1000.0])
         .with_max_steps(12)
-        .build_ui_state(|ui, app: &mut WorkbenchApp| app.ui(ui), app);
+        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
     settle(&mut harness);
     harness
 }

@@ -33,8 +33,9 @@ fn too_long_is_refused(checked: &CheckedScenario, strategy: Strategy) -> Result<
     }
 }
 
-/// The longest a run may take: 1 s of wall time; in the unoptimised test build, which runs about
-/// 7 µs per sample here (against about 0.1 µs optimised), 1 s per 50,000 samples.
+/// The longest a run may take: 1 s of wall time; in the test build (lightly optimised, with debug
+/// assertions, several times slower than the release build) 1 s per 50,000 samples, a margin for
+/// a loaded machine that still catches a run stuck in a loop.
 fn budget(samples: usize) -> Duration {
     let seconds = if cfg!(debug_assertions) {
         samples.div_ceil(50_000).max(1)

@@ -88,3 +88,43 @@ fn scoring_without_traces_gives_the_metrics_of_the_traced_run() {
         );
     }
 }
+
+/// A controller whose own states overflow while the drive's clip still holds the axis is
+/// reported as diverged, with finite traces up to then.
+#[test]
+fn a_controller_whose_states_overflow_is_reported_as_diverged() {
+    use pfc_workbench::engine::control::law::{Expr, LawBuilder};
+    use pfc_workbench::engine::control::strategy::{Controller, Designs};
+    use pfc_workbench::engine::model::plant::Plant;
+    use pfc_workbench::engine::run::sim::{self, Discard};
+
+    let checked = default_scenario().check().expect("checks");
+    let te = checked.get().simulation.sample_time_s;
+    let mut law = LawBuilder::new(te);
+    let x = law.add_state("x", 1.0);
+    law.set_next(x, Expr::state(x) * 2.0);
+    // u = x − y: both double to infinity, and ∞ − ∞ is not a number.
+    let y = law.add_state("y", 1.0);
+    law.set_next(y, Expr::state(y) * 2.0);
+    let u = Expr::state(x) - Expr::state(y);
+    let controller = Controller {
+        strategy: Strategy::Industrial,
+        law: law.finish(u, 30.0).expect("a small law"),
+        designs: Designs::default(),
+    };
+    let trajectory = checked.trajectory();
+    let plant = Plant::new(&checked.get().plant, te);
+    let samples = checked.samples(&trajectory);
+    let reference = trajectory.sampled(te, samples + 1);
+    let metrics = sim::run(
+        &checked.setup(&plant, &controller, &trajectory, samples),
+        &reference,
+        &mut Discard,
+    );
+    let diverged = metrics.diverged_at_s.expect("reported as diverged");
+    assert!(
+        (0.4..0.6).contains(&diverged),
+        "after about 1024 doublings at {te} s: {diverged} s"
+    );
+    assert!(metrics.peak_current_a.is_finite(), "finite scores");
+}

@@ -197,12 +197,12 @@ pub struct JerkArgs {
     #[command(flatten)]
     /// Scenario and overrides.
     pub scenario: ScenarioArgs,
-    /// Sweep Tj up to this many load-mode periods.
-    #[arg(long, default_value_t = 3.0)]
-    pub periods: f64,
-    /// Points of the Tj sweep.
-    #[arg(long, default_value_t = 31)]
-    pub steps: usize,
+    /// Sweep Tj up to this many load-mode periods (default: the engine's, 3).
+    #[arg(long)]
+    pub periods: Option<f64>,
+    /// Points of the Tj sweep (default: the engine's, 31).
+    #[arg(long)]
+    pub steps: Option<usize>,
     /// Print JSON instead of tables.
     #[arg(long)]
     pub json: bool,

@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{AutotuneArgs, CliError, EnvelopeArgs, JerkArgs, Outcome};
 use crate::engine::studies::autotune::{AutoTuneConfig, AutoTuneResult, autotune as tune};
 use crate::engine::studies::envelope::{self, MismatchRanges, Sampling};
-use crate::engine::studies::jerk::{self as designer, FrequencyPoint, JerkSweep};
+use crate::engine::studies::jerk::{self as designer, FrequencyPoint, JerkDesignConfig, JerkSweep};
 
 /// A progress bar on standard error with `template` (hidden when standard error is not a
 /// terminal, as indicatif does).
@@ -22,8 +22,18 @@ pub(super) fn progress_bar(template: &str) -> ProgressBar {
 /// The jerk designer: the Tj sweep and the robustness to the mode frequency.
 pub(super) fn jerk(args: &JerkArgs) -> Result<Outcome, CliError> {
     let checked = args.scenario.load()?;
-    let sweep = designer::sweep(&checked, checked.get().strategy, args.periods, args.steps)?;
-    let robustness = designer::frequency_robustness(&checked, 30.0, 13);
+    let defaults = JerkDesignConfig::default();
+    let sweep = designer::sweep(
+        &checked,
+        checked.get().strategy,
+        args.periods.unwrap_or(defaults.max_periods),
+        args.steps.unwrap_or(defaults.steps),
+    )?;
+    let robustness = designer::frequency_robustness(
+        &checked,
+        defaults.robustness_pct,
+        defaults.robustness_steps,
+    );
     Ok(if args.json {
         serde_json::json!({ "tj_sweep": sweep, "frequency_robustness": robustness }).to_string()
     } else {
@@ -67,15 +77,7 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
     let config = AutoTuneConfig {
         tune_jerk_time: args.jerk,
         vibration_bound_m: args.vibration_bound_m,
-        robust: (args.robust_cases > 0).then(|| {
-            (
-                MismatchRanges::default(),
-                Sampling::Random {
-                    cases: args.robust_cases,
-                    seed: 1,
-                },
-            )
-        }),
+        robust: (args.robust_cases > 0).then(|| AutoTuneConfig::robust_set(args.robust_cases)),
         ..AutoTuneConfig::default()
     };
     let spinner = ProgressBar::new_spinner();

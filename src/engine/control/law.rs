@@ -611,7 +611,13 @@ impl ControlLaw {
         let LawState { values, next, .. } = state;
         values[p.measured] = measured_m;
         let command = dot(&p.feedback[0], values) + plan(0);
-        let applied = command.clamp(-self.current_limit_a, self.current_limit_a);
+        // A command that is no longer a number (the law's states overflowed) is not clipped to
+        // a plausible current: it stays non-finite, for the simulation to report.
+        let applied = if command.is_finite() {
+            command.clamp(-self.current_limit_a, self.current_limit_a)
+        } else {
+            f64::NAN
+        };
         values[p.applied] = applied;
         for (i, (slot, row)) in next.iter_mut().zip(&p.feedback[1..]).enumerate() {
             *slot = dot(row, values) + plan(1 + i);
@@ -709,6 +715,25 @@ mod tests {
             one_step(Windup::WhileClipped, 0.01, -0.5),
             (-0.5, 0.1),
             "not clipped: integrates"
+        );
+    }
+
+    #[test]
+    fn a_command_that_overflows_is_not_clipped_to_a_current() {
+        // x(n+1) = 2·x(n) + y, u = x: with y = 1 the state is infinite after about a thousand
+        // samples.
+        let mut law = LawBuilder::new(1e-3);
+        let x = law.add_state("x", 0.0);
+        law.set_next(x, Expr::state(x) * 2.0 + Expr::measured());
+        let law = law.finish(Expr::state(x), 5.0).expect("a small law");
+        let mut state = law.rest_state(1.0);
+        let currents: Vec<f64> = (0..1100)
+            .map(|_| law.step(&mut state, 1.0, &reference(0.0, 0.0), 0))
+            .collect();
+        assert_eq!(currents[10], 5.0, "clipped while finite");
+        assert!(
+            currents[1099].is_nan(),
+            "not a current once the state is infinite"
         );
     }
 

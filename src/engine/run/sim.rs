@@ -4,8 +4,9 @@
 //! speed from the last two readings, its clip to the drive's limit and its anti-windup rules
 //! included), and the plant is integrated exactly over `Te` with that current held. The metrics
 //! are scored as the samples come ([`Scorer`]); a [`Recorder`] keeps the traces, or nothing for
-//! runs too long to keep. A run that leaves its [`DivergenceBounds`] is stopped and reported as
-//! diverged, with its time; no NaN reaches a trace.
+//! runs too long to keep. A run that leaves its [`DivergenceBounds`], or whose controller's command
+//! is no longer a finite number, is stopped and reported as diverged, with its time; no NaN
+//! reaches a trace.
 
 use super::metrics::{Metrics, Scorer, Scoring};
 use super::traces::Traces;
@@ -151,6 +152,12 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
             Some(ff) => law.step_with(&mut law_state, measured, ff, n),
             None => law.step(&mut law_state, measured, setpoints, n),
         };
+        // A controller whose own states have overflowed while the clip held the plant has
+        // diverged too: its command is no longer a number.
+        if !current.is_finite() {
+            diverged_at_s = Some(t);
+            break;
+        }
         let sample = Sample {
             motor_pos_m: x[X1],
             motor_vel_m_s: x[V1],

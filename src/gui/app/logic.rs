@@ -23,7 +23,7 @@ use super::super::simulator::Arrivals;
 use super::super::widgets::Rejection;
 use super::{Level, Message, Work, WorkbenchApp};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::data::export::DriveTable;
+use crate::engine::data::export::{DriveTable, ExportFormat};
 use crate::engine::data::measured;
 use crate::engine::scenario::presets;
 use crate::engine::scenario::{Scenario, write_atomically};
@@ -345,10 +345,21 @@ impl WorkbenchApp {
 
     /// Writes the engine's drive-terms table; the extension picks Markdown, CSV or a C header.
     fn export_drive(&mut self, path: &Path) {
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().to_lowercase())
-            .unwrap_or_default();
+        let Some(format) = ExportFormat::from_path(path) else {
+            let names: Vec<String> = ExportFormat::ALL
+                .iter()
+                .map(|f| format!(".{}", f.extension()))
+                .collect();
+            let (last, rest) = names
+                .split_last()
+                .map_or(("", &[][..]), |(l, r)| (l.as_str(), r));
+            self.error(format!(
+                "Could not export the drive parameters to {}: the name must end in {} or {last}.",
+                path.display(),
+                rest.join(", ")
+            ));
+            return;
+        };
         let table = match self
             .state
             .scenario
@@ -361,18 +372,7 @@ impl WorkbenchApp {
                 return;
             }
         };
-        let text = match ext.as_str() {
-            "md" => table.to_markdown(),
-            "csv" => table.to_csv(),
-            "h" => table.to_c_header(),
-            _ => {
-                self.error(format!(
-                    "Could not export the drive parameters to {}: the name must end in .md, .csv or .h.",
-                    path.display()
-                ));
-                return;
-            }
-        };
+        let text = table.render(format);
         match write_atomically(path, text.as_bytes()) {
             Ok(()) => self.info(format!(
                 "Exported {} drive parameters to {}.",
