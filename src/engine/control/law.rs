@@ -340,8 +340,8 @@ fn expand(expr: &Expr, signals: &[Vec<f64>], states: usize, inputs: usize) -> Ve
 /// are this wide, plus two, in the per-sample loop; a wider law needs a larger constant.)
 pub const MAX_LAW_STATES: usize = 6;
 
-/// The width of a feedback row `[xc; y; applied]`, padded to a multiple of four.
-const WIDTH: usize = (MAX_LAW_STATES + 2).div_ceil(4) * 4;
+/// The width of a feedback row `[xc; y; applied]` of the widest law.
+const WIDTH: usize = MAX_LAW_STATES + 2;
 
 /// The equations compiled for the per-sample loop: the command (equation 0) and each state
 /// update (equation `1 + i`) split into their feedback part, a row over the values
@@ -403,15 +403,6 @@ impl Program {
     }
 }
 
-/// `Σ a_i·b_i` in four partial sums.
-fn dot(a: &[f64; WIDTH], b: &[f64; WIDTH]) -> f64 {
-    let half = WIDTH / 2;
-    let pairs: [f64; WIDTH / 2] = std::array::from_fn(|i| a[i] * b[i] + a[i + half] * b[i + half]);
-    let quarter = half / 2;
-    let quads: [f64; WIDTH / 4] = std::array::from_fn(|i| pairs[i] + pairs[i + quarter]);
-    quads.iter().sum()
-}
-
 /// The planner's part of every equation of a law over a whole run, evaluated at once before
 /// the feedback loop: it depends on the planned move only.
 #[derive(Clone, Debug, PartialEq)]
@@ -460,7 +451,6 @@ pub struct ControlLaw {
 pub struct LawState {
     /// `[xc; y; applied]`, padded.
     values: [f64; WIDTH],
-    next: [f64; MAX_LAW_STATES],
     /// The planner part of each equation at the current sample, for [`ControlLaw::step`].
     planned: Vec<f64>,
     states: usize,
@@ -509,7 +499,6 @@ impl ControlLaw {
         }
         LawState {
             values,
-            next: [0.0; MAX_LAW_STATES],
             planned: vec![0.0; p.states + 1],
             states: p.states,
         }
@@ -599,7 +588,8 @@ impl ControlLaw {
         })
     }
 
-    /// The feedback part of one sample, with the planner part of equation `e` from `plan(e)`.
+    /// The feedback part of one sample, with the planner part of equation `e` from `plan(e)`:
+    /// compiled for the law's number of states, so that every row is as wide as it is.
     #[inline]
     fn feedback_step(
         &self,
@@ -607,9 +597,37 @@ impl ControlLaw {
         measured_m: f64,
         plan: impl Fn(usize) -> f64,
     ) -> f64 {
+        match self.program.states {
+            0 => self.feedback::<0, 2>(state, measured_m, plan),
+            1 => self.feedback::<1, 3>(state, measured_m, plan),
+            2 => self.feedback::<2, 4>(state, measured_m, plan),
+            3 => self.feedback::<3, 5>(state, measured_m, plan),
+            4 => self.feedback::<4, 6>(state, measured_m, plan),
+            5 => self.feedback::<5, 7>(state, measured_m, plan),
+            6 => self.feedback::<6, 8>(state, measured_m, plan),
+            // `LawBuilder::finish` refuses a wider law.
+            _ => f64::NAN,
+        }
+    }
+
+    /// [`Self::feedback_step`] for `N` states, over rows `W = N + 2` wide.
+    #[inline]
+    fn feedback<const N: usize, const W: usize>(
+        &self,
+        state: &mut LawState,
+        measured_m: f64,
+        plan: impl Fn(usize) -> f64,
+    ) -> f64 {
         let p = &self.program;
-        let LawState { values, next, .. } = state;
-        values[p.measured] = measured_m;
+        let values = &mut state.values;
+        let dot = |row: &[f64; WIDTH], values: &[f64; WIDTH]| {
+            let mut sum = 0.0;
+            for k in 0..W {
+                sum += row[k] * values[k];
+            }
+            sum
+        };
+        values[N] = measured_m;
         let command = dot(&p.feedback[0], values) + plan(0);
         // A command that is no longer a number (the law's states overflowed) is not clipped to
         // a plausible current: it stays non-finite, for the simulation to report.
@@ -618,9 +636,10 @@ impl ControlLaw {
         } else {
             f64::NAN
         };
-        values[p.applied] = applied;
-        for (i, (slot, row)) in next.iter_mut().zip(&p.feedback[1..]).enumerate() {
-            *slot = dot(row, values) + plan(1 + i);
+        values[N + 1] = applied;
+        let mut next = [0.0; N];
+        for (i, slot) in next.iter_mut().enumerate() {
+            *slot = dot(&p.feedback[1 + i], values) + plan(1 + i);
         }
         if applied != command {
             for integrator in &self.integrators {
@@ -637,9 +656,7 @@ impl ControlLaw {
                 }
             }
         }
-        for (x, x_next) in values.iter_mut().zip(&next[..p.states]) {
-            *x = *x_next;
-        }
+        values[..N].copy_from_slice(&next);
         applied
     }
 }
