@@ -620,7 +620,11 @@ fn envelope_shows_the_worst_case_table() {
     assert_eq!(worst.0, 12, "every case ran");
     harness.get_by_label("worst case");
     harness.get_by_label_contains("over 12 mismatched plants");
-    harness.get_by_label(&format!("{:.2} A", worst.1));
+    harness.get_by_label(
+        &pfc_workbench::engine::run::metrics::Metric::PeakCurrent
+            .descriptor()
+            .format(Some(worst.1)),
+    );
 }
 
 #[test]

@@ -7,6 +7,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{AutotuneArgs, CliError, EnvelopeArgs, JerkArgs, Outcome};
+use crate::engine::run::metrics::Metric;
 use crate::engine::studies::autotune::{AutoTuneConfig, AutoTuneResult, autotune as tune};
 use crate::engine::studies::envelope::{self, MismatchRanges, Sampling};
 use crate::engine::studies::jerk::{self as designer, FrequencyPoint, JerkDesignConfig, JerkSweep};
@@ -144,7 +145,7 @@ fn jerk_text(sweep: &JerkSweep, robustness: &[FrequencyPoint]) -> String {
 
 /// Before and after of an auto-tune.
 fn autotune_text(r: &AutoTuneResult, wall_s: f64) -> String {
-    let opt = |v: Option<f64>| v.map_or_else(|| "not settled".to_owned(), |v| format!("{v:.4} s"));
+    let shown = |m: Metric, v: Option<f64>| m.descriptor().format(v);
     let mut lines = vec![format!(
         "{}: {} simulations in {:.2} s (Nelder-Mead on log-parameters)",
         r.strategy.label(),
@@ -156,10 +157,13 @@ fn autotune_text(r: &AutoTuneResult, wall_s: f64) -> String {
     }
     for (name, s) in [("before", &r.before), ("after ", &r.after)] {
         lines.push(format!(
-            "{name}: cycle {}, overshoot {:.4} mm, load vibration {:.4} mm, {}",
-            opt(s.cycle_time_s),
-            s.motor_overshoot_m * 1e3,
-            s.load_residual_vibration_m * 1e3,
+            "{name}: cycle {}, overshoot {}, load vibration {}, {}",
+            shown(Metric::CycleTime, s.cycle_time_s),
+            shown(Metric::MotorOvershoot, Some(s.motor_overshoot_m)),
+            shown(
+                Metric::LoadResidualVibration,
+                Some(s.load_residual_vibration_m)
+            ),
             if s.feasible {
                 "meets the constraints"
             } else {
@@ -170,43 +174,58 @@ fn autotune_text(r: &AutoTuneResult, wall_s: f64) -> String {
     lines.join("\n")
 }
 
-/// The envelope's worst case against the nominal run.
+/// The envelope's worst case against the nominal run, as the metric descriptors show them.
 fn envelope_text(e: &envelope::Envelope, wall_s: f64) -> String {
     let n = &e.nominal.metrics;
     let w = &e.worst;
-    let opt = |v: Option<f64>| v.map_or_else(|| "not settled".to_owned(), |v| format!("{v:.4} s"));
-    [
+    let rows = [
+        (
+            "cycle time",
+            Metric::CycleTime,
+            n.cycle_time_s,
+            w.cycle_time_s,
+        ),
+        (
+            "motor overshoot",
+            Metric::MotorOvershoot,
+            Some(n.motor_overshoot_m),
+            Some(w.motor_overshoot_m),
+        ),
+        (
+            "|static error|",
+            Metric::StaticError,
+            Some(n.static_error_m.abs()),
+            Some(w.static_error_m),
+        ),
+        (
+            "load vibration",
+            Metric::LoadResidualVibration,
+            Some(n.load_residual_vibration_m),
+            Some(w.load_residual_vibration_m),
+        ),
+        (
+            "peak current",
+            Metric::PeakCurrent,
+            Some(n.peak_current_a),
+            Some(w.peak_current_a),
+        ),
+    ];
+    let mut lines = vec![
         format!(
             "{} cases around the nominal plant, {:.1} ms",
             e.cases,
             wall_s * 1e3
         ),
         "metric                    nominal        worst".to_owned(),
-        format!(
-            "cycle time                {:<14} {}",
-            opt(n.cycle_time_s),
-            opt(w.cycle_time_s)
-        ),
-        format!(
-            "motor overshoot [mm]      {:<14.4} {:.4}",
-            n.motor_overshoot_m * 1e3,
-            w.motor_overshoot_m * 1e3
-        ),
-        format!(
-            "|static error| [mm]       {:<14.4} {:.4}",
-            n.static_error_m.abs() * 1e3,
-            w.static_error_m * 1e3
-        ),
-        format!(
-            "load vibration [mm]       {:<14.4} {:.4}",
-            n.load_residual_vibration_m * 1e3,
-            w.load_residual_vibration_m * 1e3
-        ),
-        format!(
-            "peak current [A]          {:<14.2} {:.2}",
-            n.peak_current_a, w.peak_current_a
-        ),
-        format!("cases not settled         {}", w.unsettled_cases),
-    ]
-    .join("\n")
+    ];
+    for (label, metric, nominal, worst) in rows {
+        let d = metric.descriptor();
+        lines.push(format!(
+            "{label:<26}{:<15}{}",
+            d.format(nominal),
+            d.format(worst)
+        ));
+    }
+    lines.push(format!("cases not settled         {}", w.unsettled_cases));
+    lines.join("\n")
 }

@@ -17,6 +17,7 @@ use super::command::{Command, Study};
 use super::job::{Progress, Worker, fmt_elapsed};
 use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
 use crate::engine::control::strategy::Strategy;
+use crate::engine::run::metrics::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::autotune::{self, AutoTuneConfig, AutoTuneResult, Score};
 
@@ -295,18 +296,19 @@ fn result_ui(ui: &mut Ui, scenario: &Scenario, outcome: &TuneOutcome) -> Option<
 }
 
 fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {
-    ui.label(
-        s.cycle_time_s
-            .map_or_else(|| "not settled".to_owned(), |c| format!("{c:.4} s")),
-    );
+    let shown = |m: Metric, v: Option<f64>| m.descriptor().format(v);
+    ui.label(shown(Metric::CycleTime, s.cycle_time_s));
     let color = |ok: bool| if ok { GOOD } else { BAD };
     ui.label(
-        RichText::new(format!("{:.3} mm", s.motor_overshoot_m * 1e3))
+        RichText::new(shown(Metric::MotorOvershoot, Some(s.motor_overshoot_m)))
             .color(color(s.motor_overshoot_m <= spec_m)),
     );
     ui.label(
-        RichText::new(format!("{:.3} mm", s.load_residual_vibration_m * 1e3))
-            .color(color(s.load_residual_vibration_m <= bound_m)),
+        RichText::new(shown(
+            Metric::LoadResidualVibration,
+            Some(s.load_residual_vibration_m),
+        ))
+        .color(color(s.load_residual_vibration_m <= bound_m)),
     );
     ui.label(RichText::new(if s.feasible { "yes" } else { "no" }).color(color(s.feasible)));
     ui.label(format!("{:.4} s", s.cost));

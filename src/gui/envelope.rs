@@ -19,6 +19,7 @@ use super::job::{Progress, Worker, fmt_elapsed};
 use super::plots::decimate;
 use super::widgets::{BAD, GOOD, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
+use crate::engine::run::metrics::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::envelope::{self, Band, Envelope, MismatchRanges, Sampling};
 
@@ -266,9 +267,9 @@ fn worst_case_ui(ui: &mut Ui, outcome: &EnvelopeOutcome, e: &Envelope, scenario:
     let nominal = &e.nominal.metrics;
     let w = &e.worst;
     let spec = scenario.simulation.overshoot_spec_m;
-    let cycle =
-        |c: Option<f64>| c.map_or_else(|| "not settled".to_owned(), |c| format!("{c:.4} s"));
-    let mm = |v: f64| format!("{:.3} mm", v * 1e3);
+    let cycle = |c: Option<f64>| Metric::CycleTime.descriptor().format(c);
+    let mm = |v: f64| Metric::MotorOvershoot.descriptor().format(Some(v));
+    let amps = |v: f64| Metric::PeakCurrent.descriptor().format(Some(v));
     ui.label(
         RichText::new(format!(
             "{} over {} mismatched plants and the nominal one ({}) · {}",
@@ -316,8 +317,8 @@ fn worst_case_ui(ui: &mut Ui, outcome: &EnvelopeOutcome, e: &Envelope, scenario:
             ui.label(mm(w.load_residual_vibration_m));
             ui.end_row();
             ui.label("peak current");
-            ui.label(format!("{:.2} A", nominal.peak_current_a));
-            ui.label(format!("{:.2} A", w.peak_current_a));
+            ui.label(amps(nominal.peak_current_a));
+            ui.label(amps(w.peak_current_a));
             ui.end_row();
             ui.label("cases not settled");
             ui.label(if nominal.cycle_time_s.is_some() {

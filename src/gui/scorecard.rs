@@ -11,7 +11,7 @@ use super::simulator::{ComparisonSet, RunSet};
 use super::widgets::{BAD, GOOD, fmt_si, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::Metrics;
+use crate::engine::run::metrics::{Metric, Metrics};
 use crate::engine::studies::compare::Comparison;
 
 fn pct_text(p: Option<f64>) -> String {
@@ -19,8 +19,7 @@ fn pct_text(p: Option<f64>) -> String {
 }
 
 fn cycle_text(m: &Metrics) -> String {
-    m.cycle_time_s
-        .map_or_else(|| "not settled".to_owned(), |t| format!("{t:.4} s"))
+    Metric::CycleTime.format(m)
 }
 
 /// The one-line summary of the tuned strategy, as shown above the table.
@@ -31,12 +30,12 @@ pub fn headline(runs: &RunSet) -> String {
         Some(Ok(r)) => {
             let pct = runs.score(strategy).and_then(|row| row.cycle_time_pct);
             format!(
-                "{} cycle time: {} ({} vs industrial) · overshoot {:.3} mm · load vibration {:.3} mm",
+                "{} cycle time: {} ({} vs industrial) · overshoot {} · load vibration {}",
                 strategy.label(),
                 cycle_text(&r.metrics),
                 pct_text(pct),
-                r.metrics.motor_overshoot_m * 1e3,
-                r.metrics.load_residual_vibration_m * 1e3,
+                Metric::MotorOvershoot.format(&r.metrics),
+                Metric::LoadResidualVibration.format(&r.metrics),
             )
         }
         Some(Err(e)) => format!("{} cannot run: {e}", strategy.label()),
@@ -112,22 +111,24 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
                         let row = runs.score(s);
                         ui.label(pct_text(row.and_then(|row| row.cycle_time_pct)));
                         let spec = format!(
-                            "{:.3} mm {} {:.2} mm",
-                            m.motor_overshoot_m * 1e3,
+                            "{} {} {}",
+                            Metric::MotorOvershoot.format(m),
                             if m.overshoot_within_spec { "≤" } else { ">" },
-                            sim.overshoot_spec_m * 1e3
+                            Metric::MotorOvershoot
+                                .descriptor()
+                                .format(Some(sim.overshoot_spec_m))
                         );
                         ui.label(RichText::new(spec).color(if m.overshoot_within_spec {
                             GOOD
                         } else {
                             BAD
                         }));
-                        ui.label(format!("{:.4} mm", m.static_error_m * 1e3));
-                        ui.label(format!("{:.3} mm", m.load_residual_vibration_m * 1e3));
+                        ui.label(Metric::StaticError.format(m));
+                        ui.label(Metric::LoadResidualVibration.format(m));
                         ui.label(pct_text(row.and_then(|row| row.load_vibration_pct)));
-                        ui.label(format!("{:.1} A", m.peak_current_a));
-                        ui.label(format!("{:.2} A", m.rms_current_a));
-                        let mut at_limit = format!("{:.1} ms", m.time_at_current_limit_s * 1e3);
+                        ui.label(Metric::PeakCurrent.format(m));
+                        ui.label(Metric::RmsCurrent.format(m));
+                        let mut at_limit = Metric::TimeAtCurrentLimit.format(m);
                         if let Some(t) = m.diverged_at_s {
                             at_limit.push_str(&format!(" · diverged at {t:.3} s"));
                         }
@@ -214,9 +215,7 @@ fn paper_tables_ui(ui: &mut Ui, comparison: &Comparison) {
                                 (0, Some(c)) => pct_text(c.cycle_time_pct),
                                 (1, Some(c)) => pct_text(c.load_vibration_pct),
                                 (2, Some(c)) => cycle_text(&c.metrics),
-                                (_, Some(c)) => {
-                                    format!("{:.3} mm", c.metrics.load_residual_vibration_m * 1e3)
-                                }
+                                (_, Some(c)) => Metric::LoadResidualVibration.format(&c.metrics),
                             };
                             ui.label(text);
                         }
