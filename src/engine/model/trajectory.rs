@@ -429,11 +429,19 @@ impl Trajectory {
     /// Samples the move at `n·te_s` for `n` in `0..samples`.
     #[must_use]
     pub fn sampled(&self, te_s: f64, samples: usize) -> SampledReference {
+        self.sampled_series(te_s, samples, Series::ALL)
+    }
+
+    /// Samples the series of `series` only (the others stay empty, and read as 0): the position
+    /// and speed always, the acceleration and jerk when asked for.
+    #[must_use]
+    pub fn sampled_series(&self, te_s: f64, samples: usize, series: Series) -> SampledReference {
+        let capacity = |wanted: bool| if wanted { samples } else { 0 };
         let mut r = SampledReference {
             position_m: Vec::with_capacity(samples),
             velocity_m_per_s: Vec::with_capacity(samples),
-            acceleration_m_per_s2: Vec::with_capacity(samples),
-            jerk_m_per_s3: Vec::with_capacity(samples),
+            acceleration_m_per_s2: Vec::with_capacity(capacity(series.acceleration)),
+            jerk_m_per_s3: Vec::with_capacity(capacity(series.jerk)),
         };
         // The times increase, so the segment of each sample is found by walking forward: the
         // same segment as `sample`'s search, without the search.
@@ -452,11 +460,32 @@ impl Trajectory {
             };
             r.position_m.push(s.position_m);
             r.velocity_m_per_s.push(s.velocity_m_per_s);
-            r.acceleration_m_per_s2.push(s.acceleration_m_per_s2);
-            r.jerk_m_per_s3.push(s.jerk_m_per_s3);
+            if series.acceleration {
+                r.acceleration_m_per_s2.push(s.acceleration_m_per_s2);
+            }
+            if series.jerk {
+                r.jerk_m_per_s3.push(s.jerk_m_per_s3);
+            }
         }
         r
     }
+}
+
+/// Which series of a move to sample besides its position and speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Series {
+    /// The acceleration.
+    pub acceleration: bool,
+    /// The jerk.
+    pub jerk: bool,
+}
+
+impl Series {
+    /// Every series.
+    pub const ALL: Self = Self {
+        acceleration: true,
+        jerk: true,
+    };
 }
 
 #[cfg(test)]

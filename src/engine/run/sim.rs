@@ -66,21 +66,51 @@ pub trait Recorder {
     }
 }
 
-impl Recorder for Traces {
+/// Keeps every sample, and turns them into [`Traces`] when the run ends (one push a sample
+/// instead of one per signal).
+#[derive(Clone, Debug, Default)]
+pub struct Keep {
+    samples: Vec<Sample>,
+    traces: Traces,
+}
+
+impl Keep {
+    /// Room for `samples` samples.
+    #[must_use]
+    pub fn with_capacity(samples: usize) -> Self {
+        Self {
+            samples: Vec::with_capacity(samples),
+            traces: Traces::default(),
+        }
+    }
+
+    /// The traces of the run.
+    #[must_use]
+    pub fn into_traces(self) -> Traces {
+        self.traces
+    }
+}
+
+impl Recorder for Keep {
     fn record(&mut self, s: &Sample) {
-        self.motor_pos_m.push(s.motor_pos_m);
-        self.motor_vel_m_s.push(s.motor_vel_m_s);
-        self.load_pos_m.push(s.load_pos_m);
-        self.load_vel_m_s.push(s.load_vel_m_s);
-        self.current_a.push(s.current_a);
+        self.samples.push(*s);
     }
 
     fn finish<S: Setpoints + ?Sized>(&mut self, samples: usize, te_s: f64, setpoints: &S) {
-        self.t_s = (0..samples).map(|n| n as f64 * te_s).collect();
-        self.ref_pos_m = (0..samples).map(|n| setpoints.position_m(n)).collect();
-        self.ref_vel_m_s = (0..samples)
-            .map(|n| setpoints.velocity_m_per_s(n))
-            .collect();
+        let kept = std::mem::take(&mut self.samples);
+        let column = |f: fn(&Sample) -> f64| kept.iter().map(f).collect::<Vec<f64>>();
+        self.traces = Traces {
+            t_s: (0..samples).map(|n| n as f64 * te_s).collect(),
+            ref_pos_m: (0..samples).map(|n| setpoints.position_m(n)).collect(),
+            ref_vel_m_s: (0..samples)
+                .map(|n| setpoints.velocity_m_per_s(n))
+                .collect(),
+            motor_pos_m: column(|s| s.motor_pos_m),
+            motor_vel_m_s: column(|s| s.motor_vel_m_s),
+            load_pos_m: column(|s| s.load_pos_m),
+            load_vel_m_s: column(|s| s.load_vel_m_s),
+            current_a: column(|s| s.current_a),
+        };
     }
 }
 

@@ -3,13 +3,13 @@
 //! and every study takes to a simulation.
 
 use super::CheckedScenario;
+use crate::engine::control::law::ReferenceSignal;
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::Plant;
-use crate::engine::model::trajectory::{OnDemand, Trajectory};
+use crate::engine::model::trajectory::{OnDemand, Series, Trajectory};
 use crate::engine::run::metrics::{Metrics, Scoring};
-use crate::engine::run::sim::{self, Discard, DivergenceBounds, Setup, SimResult};
-use crate::engine::run::traces::Traces;
+use crate::engine::run::sim::{self, Discard, DivergenceBounds, Keep, Setup, SimResult};
 
 /// Most samples of a run whose traces are kept (about 100 bytes each with the sampled move:
 /// some 50 MB): every entry point that shows or stores traces refuses longer runs.
@@ -152,14 +152,20 @@ pub fn simulate_strategy(
     let te = checked.get().simulation.sample_time_s;
     let plant = Plant::new(&checked.get().plant, te);
     let controller = checked.controller(strategy)?;
-    let reference = trajectory.sampled(te, samples + controller.horizon() + 1);
+    let reads = |signal| controller.law.references.contains(&signal);
+    let series = Series {
+        acceleration: reads(ReferenceSignal::Acceleration),
+        jerk: reads(ReferenceSignal::Jerk),
+    };
+    let reference = trajectory.sampled_series(te, samples + controller.horizon() + 1, series);
     let feedforward = controller.law.feedforward(&reference, samples);
-    let mut traces = Traces::with_capacity(samples);
+    let mut kept = Keep::with_capacity(samples);
     let setup = Setup {
         feedforward: Some(&feedforward),
         ..checked.setup(&plant, &controller, &trajectory, samples)
     };
-    let metrics = sim::run(&setup, &reference, &mut traces);
+    let metrics = sim::run(&setup, &reference, &mut kept);
+    let traces = kept.into_traces();
     Ok(SimResult {
         strategy,
         traces,
