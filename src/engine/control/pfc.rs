@@ -229,10 +229,16 @@ impl PfcDesign {
         let alpha = (-3.0 * te_s / tuning.clrt_s).exp();
         let nb = usize::from(tuning.base_functions);
         let h_max = points.last().copied().unwrap_or(1);
+        // The model padded to MAX_ORDER (zeros beyond its order), for allocation-free loops.
+        let f = SMatrix::<f64, MAX_ORDER, MAX_ORDER>::from_fn(|r, c| {
+            if r < n && c < n { zoh.f[(r, c)] } else { 0.0 }
+        });
+        let g = SVector::<f64, MAX_ORDER>::from_fn(|r, _| if r < n { zoh.g[(r, 0)] } else { 0.0 });
+        let c_row = SVector::<f64, MAX_ORDER>::from_fn(|r, _| if r < n { model.c[r] } else { 0.0 });
         // Base-function responses y_Bk(h) from zero state, u(i) = i^(k-1).
         let mut y_b = DMatrix::<f64>::zeros(points.len(), nb);
         for k in 0..nb {
-            let mut x = DVector::<f64>::zeros(n);
+            let mut x = SVector::<f64, MAX_ORDER>::zeros();
             let mut next_point = 0;
             for i in 0..h_max {
                 let u = if k == 0 {
@@ -240,9 +246,9 @@ impl PfcDesign {
                 } else {
                     f64::from(i).powi(i32::try_from(k).unwrap_or(0))
                 };
-                x = &zoh.f * &x + zoh.g.column(0) * u;
+                x = f * x + g * u;
                 if points.get(next_point) == Some(&(i + 1)) {
-                    y_b[(next_point, k)] = model.c.dot(&x);
+                    y_b[(next_point, k)] = c_row.dot(&x);
                     next_point += 1;
                 }
             }
@@ -274,35 +280,34 @@ impl PfcDesign {
                 .map(|(&h, vj)| vj * f64::from(h).powi(exponent))
                 .sum();
         }
-        let mut vx_d = DVector::<f64>::zeros(n);
+        // vx = Σ_j v_j·(C·(F^h_j − I))ᵀ, the powers of F taken in one pass.
+        let mut vx_d = SVector::<f64, MAX_ORDER>::zeros();
+        let mut power = SMatrix::<f64, MAX_ORDER, MAX_ORDER>::identity();
+        let mut reached = 0;
         for (&h, vj) in points.iter().zip(&v) {
-            let fh = zoh.f.pow(h);
-            let row = model.c.transpose() * (fh - DMatrix::<f64>::identity(n, n));
-            vx_d += row.transpose() * *vj;
+            while reached < h {
+                power = f * power;
+                reached += 1;
+            }
+            let row =
+                (power - SMatrix::<f64, MAX_ORDER, MAX_ORDER>::identity()).transpose() * c_row;
+            vx_d += row * *vj;
         }
-        let mut design = Self {
+        let design = Self {
             alpha,
             points,
             v,
             k0,
             km,
-            vx: [0.0; MAX_ORDER],
-            f: SMatrix::zeros(),
-            g: SVector::zeros(),
-            c: SVector::zeros(),
+            vx: [vx_d[0], vx_d[1]],
+            f,
+            g,
+            c: c_row,
             order: n,
             te_s,
             setpoint: tuning.setpoint,
             integral_gain: tuning.integral_gain,
         };
-        for r in 0..n {
-            design.vx[r] = vx_d[r];
-            design.g[r] = zoh.g[(r, 0)];
-            design.c[r] = model.c[r];
-            for c in 0..n {
-                design.f[(r, c)] = zoh.f[(r, c)];
-            }
-        }
         if !(design.k0.is_finite() && design.vx.iter().all(|v| v.is_finite())) {
             return Err(ScenarioError::Inconsistent {
                 field: format!("{field}.clrt_s"),
