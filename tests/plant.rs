@@ -3,7 +3,7 @@
 use std::f64::consts::TAU;
 
 use nalgebra::SVector;
-use pfc_workbench::engine::model::plant::{Plant, PlantConfig, PlantState, V1, X1, X2};
+use pfc_workbench::engine::model::plant::{Plant, PlantConfig, PlantState, V1, V2, X1, X2};
 
 /// Runs `steps` samples with a constant current and records `f(state)` after each.
 fn run(
@@ -230,5 +230,158 @@ fn encoder_rounds_to_its_resolution() {
     assert!(
         (plant.measure(&state) - 0.123_457).abs() < 1e-12,
         "rounded to the nearest micrometre"
+    );
+}
+
+/// The pull `k·y + c·ẏ` of the spring and damper on a held motor at time `t_s` after its load
+/// left the unstretched spring at `u0` m/s: `y = x2 − x1` swings as the damped load mode.
+fn swing_pull_n(config: &PlantConfig, u0: f64, t_s: f64) -> f64 {
+    let (k, m2, c) = (
+        config.stiffness_n_per_m,
+        config.load_mass_kg(),
+        config.damping_n_s_per_m(),
+    );
+    let w = (k / m2).sqrt();
+    let zeta = c / (2.0 * (k * m2).sqrt());
+    let wd = w * (1.0 - zeta * zeta).sqrt();
+    let decay = (-zeta * w * t_s).exp();
+    let y = u0 / wd * decay * (wd * t_s).sin();
+    let dy = u0 * decay * ((wd * t_s).cos() - zeta * w / wd * (wd * t_s).sin());
+    k * y + c * dy
+}
+
+/// The first time the swing's pull exceeds `fc`, to 1e-12 s.
+fn first_crossing_s(config: &PlantConfig, u0: f64, fc: f64) -> f64 {
+    let step = 1e-5;
+    let after = (1..100_000)
+        .map(|n| f64::from(n) * step)
+        .find(|t| swing_pull_n(config, u0, *t) > fc)
+        .expect("the pull reaches the friction");
+    let (mut lo, mut hi) = (after - step, after);
+    while hi - lo > 1e-12 {
+        let mid = 0.5 * (lo + hi);
+        if swing_pull_n(config, u0, mid) > fc {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
+
+/// The largest pull of the first swing [N].
+fn peak_pull_n(config: &PlantConfig, u0: f64) -> f64 {
+    (0..40_000)
+        .map(|n| swing_pull_n(config, u0, f64::from(n) * 1e-6))
+        .fold(0.0, f64::max)
+}
+
+/// A motor held at `held_at_m` whose load leaves the unstretched spring at `u0` m/s.
+fn swinging_load(plant: &Plant, held_at_m: f64, u0: f64) -> PlantState {
+    let mut x = SVector::zeros();
+    x[X1] = held_at_m;
+    x[X2] = held_at_m;
+    x[V2] = u0;
+    plant.state_from(x, 0.0)
+}
+
+#[test]
+fn a_swinging_load_breaks_a_held_motor_away_in_the_sample_where_its_pull_exceeds_the_friction() {
+    let u0 = 1e-3;
+    let base = PlantConfig::default();
+    let fc = 0.6 * peak_pull_n(&base, u0);
+    let config = PlantConfig {
+        dry_friction_n: fc,
+        ..base
+    };
+    let t_break = first_crossing_s(&config, u0, fc);
+    let dt = 1e-5;
+    let plant = Plant::new(&config, dt);
+    for held_at in [0.0, 0.9] {
+        let mut state = swinging_load(&plant, held_at, u0);
+        assert!(state.stuck, "no pull at the start");
+        let samples = (1..=20_000)
+            .find(|_| {
+                plant.step(&mut state, 0.0);
+                !state.stuck || state.x[X1] != held_at
+            })
+            .expect("the motor breaks away");
+        let breaks = f64::from(samples) * dt;
+        assert!(
+            !state.stuck && breaks - dt < t_break && t_break <= breaks,
+            "held at {held_at} m: broke away in the sample ending at {breaks} s, the pull exceeds \
+             the friction at {t_break} s"
+        );
+    }
+}
+
+#[test]
+fn a_held_motor_stays_held_through_a_swing_whose_pull_stays_within_the_friction() {
+    let u0 = 1e-3;
+    let base = PlantConfig::default();
+    let peak = peak_pull_n(&base, u0);
+    let dt = 1e-5;
+    for (margin, held) in [(1e-4, true), (-1e-4, false)] {
+        let config = PlantConfig {
+            dry_friction_n: peak * (1.0 + margin),
+            ..base.clone()
+        };
+        let plant = Plant::new(&config, dt);
+        for held_at in [0.0, 0.9] {
+            let mut state = swinging_load(&plant, held_at, u0);
+            // Five periods of the load mode.
+            let positions = run(&plant, &mut state, 0.0, 40_000, |s| s.x[X1]);
+            assert_eq!(
+                positions.iter().all(|x| *x == held_at),
+                held,
+                "friction {margin:+e} from the peak pull, held at {held_at} m"
+            );
+        }
+    }
+}
+
+/// Kinetic and spring energy of the axis [J].
+fn energy_j(config: &PlantConfig, state: &PlantState) -> f64 {
+    let x = &state.x;
+    0.5 * config.m1_kg * x[V1].powi(2)
+        + 0.5 * config.load_mass_kg() * x[V2].powi(2)
+        + 0.5 * config.stiffness_n_per_m * (x[X2] - x[X1]).powi(2)
+}
+
+#[test]
+fn dry_friction_dissipates_its_force_times_the_distance_slid() {
+    let fc = 2.0;
+    let config = PlantConfig {
+        damping_ratio: 0.0,
+        viscous_friction_n_s_per_m: 0.0,
+        dry_friction_n: fc,
+        ..PlantConfig::default()
+    };
+    let dt = 1e-5;
+    let plant = Plant::new(&config, dt);
+    let mut x = SVector::zeros();
+    x[X2] = 10.0 * fc / config.stiffness_n_per_m;
+    let mut state = plant.state_from(x, 0.0);
+    assert!(!state.stuck, "the spring pulls ten times the friction");
+    let start_j = energy_j(&config, &state);
+    let (mut slid_m, mut mode_changes) = (0.0, 0);
+    let (mut slowest, mut fastest) = (0.0_f64, 0.0_f64);
+    for _ in 0..100_000 {
+        let (x1, stuck) = (state.x[X1], state.stuck);
+        plant.step(&mut state, 0.0);
+        slid_m += (state.x[X1] - x1).abs();
+        mode_changes += usize::from(state.stuck != stuck);
+        slowest = slowest.min(state.x[V1]);
+        fastest = fastest.max(state.x[V1]);
+    }
+    assert!(
+        mode_changes >= 3 && slowest < -0.1 * fastest,
+        "stick-slip both ways: {mode_changes} changes, speeds {slowest} to {fastest} m/s"
+    );
+    let dissipated_j = start_j - energy_j(&config, &state);
+    assert!(
+        (dissipated_j / (fc * slid_m) - 1.0).abs() < 1e-5,
+        "dissipated {dissipated_j} J, fc·distance {} J",
+        fc * slid_m
     );
 }

@@ -5,7 +5,9 @@
 //! between samples (zero-order hold of the current, see [`crate::engine::model::discrete`]); Coulomb
 //! friction is handled as a hybrid system, slipping or stuck, with the instants where the motor
 //! stops or breaks away located by bisection of the exact solution, so that a stopped axis really
-//! sticks. This module knows nothing of controllers: it is driven by an applied current.
+//! sticks; a sample whose bisection absolute positions cannot resolve (a motor creeping at the
+//! friction threshold far from the origin) is bisected relative to where the motor stood. This
+//! module knows nothing of controllers: it is driven by an applied current.
 
 use std::f64::consts::TAU;
 
@@ -314,11 +316,49 @@ impl Plant {
             state.x =
                 self.slip.f[0] * state.x + self.slip.g[0] * SVector::<f64, 2>::new(current_a, 0.0);
         } else {
-            self.advance(state, current_a, 0);
+            let _ = self.advance_sample(state, current_a);
         }
         if self.ideal_current {
             state.x[CURRENT] = current_a;
         }
+    }
+
+    /// One sample of the hybrid axis: the exact solution of the mode it is in, bisected where the
+    /// mode changes.
+    ///
+    /// The bisection first runs on the state as it is, in absolute positions, and its result is
+    /// kept wherever it is consistent. It is not always: the axis is translation-invariant (its
+    /// forces depend on `x1 − x2`, never on where it stands), but a load creeping by 1e-16 m per
+    /// finest interval near 1 m moves by less than the rounding of its absolute position
+    /// (1.1e-16 m), so the finer levels see it stand still where the coarser ones see it move and
+    /// the halves of an interval contradict it ([`Bisection`]). Left to that, a motor that integral
+    /// action holds at the dry-friction threshold stuck and broke away, or bisected down to the
+    /// finest level without either, at nearly every one of the 2^16 finest intervals of a sample.
+    /// Such a sample is run again on positions relative to the motor's position at its start,
+    /// where the creep is resolved at every level: the motor creeps or sticks as the forces say.
+    ///
+    /// Returns the number of propagations it took.
+    fn advance_sample(&self, state: &mut PlantState, current_a: f64) -> usize {
+        let next = self.propagate(state, current_a, 0);
+        if !self.event(state, &next, current_a) {
+            state.x = next;
+            return 1;
+        }
+        let start = state.clone();
+        let mut absolute = Bisection::strict();
+        self.bisect_from(state, current_a, 0, next, &mut absolute);
+        if !absolute.contradicted {
+            return 1 + absolute.propagations;
+        }
+        *state = start;
+        let origin = state.x[X1];
+        state.x[X1] -= origin;
+        state.x[X2] -= origin;
+        let mut relative = Bisection::lenient();
+        self.bisect(state, current_a, 0, &mut relative);
+        state.x[X1] += origin;
+        state.x[X2] += origin;
+        1 + absolute.propagations + relative.propagations
     }
 
     fn propagate(&self, state: &PlantState, current_a: f64, level: usize) -> SVector<f64, STATES> {
@@ -341,16 +381,38 @@ impl Plant {
         }
     }
 
-    fn advance(&self, state: &mut PlantState, current_a: f64, level: usize) {
+    /// Advances over the interval `Te / 2^level`, halving it where the mode changes.
+    fn bisect(&self, state: &mut PlantState, current_a: f64, level: usize, run: &mut Bisection) {
+        if run.gave_up() {
+            return;
+        }
+        run.propagations += 1;
         let next = self.propagate(state, current_a, level);
+        self.bisect_from(state, current_a, level, next, run);
+    }
+
+    /// [`Self::bisect`] with the interval's propagation `next` already done.
+    fn bisect_from(
+        &self,
+        state: &mut PlantState,
+        current_a: f64,
+        level: usize,
+        next: SVector<f64, STATES>,
+        run: &mut Bisection,
+    ) {
         if !self.event(state, &next, current_a) {
             state.x = next;
         } else if level == MAX_LEVEL {
             state.x = next;
             self.resolve(state, current_a);
+            run.changes += 1;
         } else {
-            self.advance(state, current_a, level + 1);
-            self.advance(state, current_a, level + 1);
+            let changes = run.changes;
+            self.bisect(state, current_a, level + 1, run);
+            self.bisect(state, current_a, level + 1, run);
+            // The interval's end is its second half's end: unless a half changed the mode, they
+            // must agree that it changes.
+            run.contradicted |= run.changes == changes;
         }
     }
 
@@ -363,6 +425,89 @@ impl Plant {
         } else {
             state.stuck = false;
             state.direction = force.signum();
+        }
+    }
+}
+
+/// The bookkeeping of one sample's bisection, and what shows that rounding, not the exact
+/// solution, decided it: an interval found to change the mode whose two halves both run without a
+/// change. Its end is its second half's end, the same state in exact arithmetic.
+#[derive(Debug)]
+struct Bisection {
+    /// Give up at the first contradiction (absolute positions), or go on (relative ones).
+    strict: bool,
+    /// Propagations done so far.
+    propagations: usize,
+    /// Mode changes so far in the sample.
+    changes: u64,
+    /// A contradiction was found.
+    contradicted: bool,
+}
+
+impl Bisection {
+    const fn strict() -> Self {
+        Self {
+            strict: true,
+            propagations: 0,
+            changes: 0,
+            contradicted: false,
+        }
+    }
+
+    const fn lenient() -> Self {
+        Self {
+            strict: false,
+            ..Self::strict()
+        }
+    }
+
+    const fn gave_up(&self) -> bool {
+        self.strict && self.contradicted
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cost of a clean mode change: one propagation per half interval at each level.
+    const ONE_CHANGE: usize = 2 * MAX_LEVEL + 1;
+
+    /// A motor held at `held_at_m` just short of breaking away: the current leaves it half the
+    /// pull of its load's swing of `amplitude_m` from the friction.
+    fn at_the_threshold(
+        plant_config: &PlantConfig,
+        held_at_m: f64,
+        amplitude_m: f64,
+    ) -> (SVector<f64, STATES>, f64) {
+        let k = plant_config.stiffness_n_per_m;
+        let mode = (k / plant_config.load_mass_kg()).sqrt();
+        let mut x = SVector::zeros();
+        x[X1] = held_at_m;
+        x[X2] = held_at_m;
+        x[V2] = amplitude_m * mode;
+        let current = (plant_config.dry_friction_n - 0.5 * k * amplitude_m)
+            / plant_config.force_constant_n_per_a;
+        (x, current)
+    }
+
+    #[test]
+    fn a_motor_creeping_at_the_friction_threshold_costs_a_few_mode_changes_a_sample() {
+        let config = PlantConfig::default();
+        let plant = Plant::new(&config, 5e-4);
+        for held_at in [0.0, 0.9] {
+            for amplitude in [1e-12, 1e-11, 1e-10] {
+                let (x, current) = at_the_threshold(&config, held_at, amplitude);
+                let mut state = plant.state_from(x, current);
+                let most = (0..2000)
+                    .map(|_| plant.advance_sample(&mut state, current))
+                    .max()
+                    .unwrap_or(0);
+                assert!(
+                    most <= 4 * ONE_CHANGE,
+                    "held at {held_at} m, load swinging by {amplitude} m: {most} propagations in a sample"
+                );
+            }
         }
     }
 }
