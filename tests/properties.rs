@@ -213,21 +213,6 @@ fn scenario(case: &Case) -> Scenario {
     s
 }
 
-/// Whether the same run without dry friction keeps within its budget.
-fn is_friction_creep(checked: &CheckedScenario, strategy: Strategy, samples: usize) -> bool {
-    let mut s = checked.get().clone();
-    if s.plant.dry_friction_n == 0.0 {
-        return false;
-    }
-    s.plant.dry_friction_n = 0.0;
-    let Ok(frictionless) = s.check() else {
-        return false;
-    };
-    let start = Instant::now();
-    let _ = simulate_strategy(&frictionless, strategy);
-    start.elapsed() <= budget(samples)
-}
-
 fn names_a_schema_path(message: &str) -> bool {
     schema::entries()
         .iter()
@@ -243,14 +228,8 @@ fn run_is_sound(
     let start = Instant::now();
     let outcome = simulate_strategy(checked, strategy);
     let took = start.elapsed();
-    // KNOWN-DEFECT(friction creep): a motor held at the dry-friction threshold while the load
-    // drifts sticks and breaks away again at nearly every one of the 2^16 finest intervals of a
-    // sample (Zeno chatter in `model::plant`'s event bisection), e.g. the industrial preset with
-    // `--set simulation.settling_window_s=2` (20 s in the debug build). Until the plant handles
-    // creep, an overrun that vanishes without dry friction is that defect; the ignored test
-    // `a_motor_creeping_at_the_friction_threshold_runs_within_its_budget` shows it.
     prop_assert!(
-        took <= budget(samples) || is_friction_creep(checked, strategy, samples),
+        took <= budget(samples),
         "{strategy:?} took {took:?} for {samples} samples"
     );
     match outcome {
@@ -357,7 +336,6 @@ fn every_numeric_field_at_its_minimum_and_maximum_runs_soundly() {
 }
 
 #[test]
-#[ignore = "KNOWN-DEFECT(friction creep): the plant's stick-slip chatters; fails until it is fixed"]
 fn a_motor_creeping_at_the_friction_threshold_runs_within_its_budget() {
     let mut s = presets::for_strategy(Strategy::Industrial)
         .expect("the industrial preset")
