@@ -141,6 +141,8 @@ const MAX_LEVEL: usize = 16;
 
 type Mat = SMatrix<f64, STATES, STATES>;
 type InMat = SMatrix<f64, STATES, 2>;
+type MechMat = SMatrix<f64, CURRENT, CURRENT>;
+type MechInMat = SMatrix<f64, CURRENT, 2>;
 
 /// Exact one-interval propagators for one mode (slipping or stuck) at every bisection level.
 #[derive(Clone, Debug)]
@@ -148,6 +150,9 @@ struct Propagators {
     /// `f[l]`, `g[l]` propagate over `Te / 2^l`; `g` columns: commanded current, constant motor force.
     f: Vec<Mat>,
     g: Vec<InMat>,
+    /// The same for the four mechanical states alone, when the current state feeds none of them
+    /// (an ideal current loop): the terms left out are exact zeros.
+    mechanical: Option<Vec<(MechMat, MechInMat)>>,
 }
 
 impl Propagators {
@@ -163,7 +168,39 @@ impl Propagators {
         }
         f.reverse();
         g.reverse();
-        Self { f, g }
+        let decoupled = f
+            .iter()
+            .all(|fl| (0..CURRENT).all(|r| fl[(r, CURRENT)] == 0.0));
+        let mechanical = decoupled.then(|| {
+            f.iter()
+                .zip(&g)
+                .map(|(fl, gl)| {
+                    (
+                        MechMat::from_fn(|r, c| fl[(r, c)]),
+                        MechInMat::from_fn(|r, c| gl[(r, c)]),
+                    )
+                })
+                .collect()
+        });
+        Self { f, g, mechanical }
+    }
+
+    /// `x` propagated over `Te / 2^level` with the inputs `u` held.
+    #[inline]
+    fn apply(
+        &self,
+        level: usize,
+        x: &SVector<f64, STATES>,
+        u: SVector<f64, 2>,
+    ) -> SVector<f64, STATES> {
+        match &self.mechanical {
+            Some(mechanical) => {
+                let (f, g) = &mechanical[level];
+                let m = f * SVector::<f64, CURRENT>::new(x[X1], x[V1], x[X2], x[V2]) + g * u;
+                SVector::<f64, STATES>::new(m[X1], m[V1], m[X2], m[V2], x[CURRENT])
+            }
+            None => self.f[level] * x + self.g[level] * u,
+        }
     }
 }
 
@@ -313,8 +350,9 @@ impl Plant {
     pub fn step(&self, state: &mut PlantState, current_a: f64) {
         if self.fc == 0.0 {
             state.stuck = false;
-            state.x =
-                self.slip.f[0] * state.x + self.slip.g[0] * SVector::<f64, 2>::new(current_a, 0.0);
+            state.x = self
+                .slip
+                .apply(0, &state.x, SVector::<f64, 2>::new(current_a, 0.0));
         } else {
             let _ = self.advance_sample(state, current_a);
         }
@@ -363,12 +401,12 @@ impl Plant {
 
     fn propagate(&self, state: &PlantState, current_a: f64, level: usize) -> SVector<f64, STATES> {
         if state.stuck {
-            self.stick.f[level] * state.x
-                + self.stick.g[level] * SVector::<f64, 2>::new(current_a, 0.0)
+            self.stick
+                .apply(level, &state.x, SVector::<f64, 2>::new(current_a, 0.0))
         } else {
             let friction = -self.fc * state.direction;
-            self.slip.f[level] * state.x
-                + self.slip.g[level] * SVector::<f64, 2>::new(current_a, friction)
+            self.slip
+                .apply(level, &state.x, SVector::<f64, 2>::new(current_a, friction))
         }
     }
 

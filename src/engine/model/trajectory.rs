@@ -363,6 +363,16 @@ pub trait Setpoints {
     fn acceleration_m_per_s2(&self, n: usize) -> f64;
     /// Jerk at sample `n` [m/s³].
     fn jerk_m_per_s3(&self, n: usize) -> f64;
+
+    /// The positions of samples `0..samples` [m].
+    fn positions_m(&self, samples: usize) -> Vec<f64> {
+        (0..samples).map(|n| self.position_m(n)).collect()
+    }
+
+    /// The speeds of samples `0..samples` [m/s].
+    fn velocities_m_per_s(&self, samples: usize) -> Vec<f64> {
+        (0..samples).map(|n| self.velocity_m_per_s(n)).collect()
+    }
 }
 
 impl Setpoints for SampledReference {
@@ -388,6 +398,20 @@ impl Setpoints for SampledReference {
     /// 0 beyond the samples.
     fn jerk_m_per_s3(&self, n: usize) -> f64 {
         self.jerk_m_per_s3.get(n).copied().unwrap_or(0.0)
+    }
+
+    fn positions_m(&self, samples: usize) -> Vec<f64> {
+        match self.position_m.get(..samples) {
+            Some(kept) => kept.to_vec(),
+            None => (0..samples).map(|n| self.position_m(n)).collect(),
+        }
+    }
+
+    fn velocities_m_per_s(&self, samples: usize) -> Vec<f64> {
+        match self.velocity_m_per_s.get(..samples) {
+            Some(kept) => kept.to_vec(),
+            None => (0..samples).map(|n| self.velocity_m_per_s(n)).collect(),
+        }
     }
 }
 
@@ -444,20 +468,22 @@ impl Trajectory {
             jerk_m_per_s3: Vec::with_capacity(capacity(series.jerk)),
         };
         // The times increase, so the segment of each sample is found by walking forward: the
-        // same segment as `sample`'s search, without the search.
+        // same segment as `sample`'s search, without the search. Once the move has ended, every
+        // sample is the rest at the target.
         let mut index = 0;
-        for n in 0..samples {
+        let mut n = 0;
+        while n < samples {
             let t = n as f64 * te_s;
-            let s = if t >= self.duration_s {
-                self.sample(t)
-            } else {
-                while self.segments.get(index + 1).is_some_and(|seg| seg.t0 <= t) {
-                    index += 1;
-                }
-                self.segments
-                    .get(index)
-                    .map_or_else(|| self.sample(t), |seg| seg.sample(t))
-            };
+            if t >= self.duration_s {
+                break;
+            }
+            while self.segments.get(index + 1).is_some_and(|seg| seg.t0 <= t) {
+                index += 1;
+            }
+            let s = self
+                .segments
+                .get(index)
+                .map_or_else(|| self.sample(t), |seg| seg.sample(t));
             r.position_m.push(s.position_m);
             r.velocity_m_per_s.push(s.velocity_m_per_s);
             if series.acceleration {
@@ -466,6 +492,17 @@ impl Trajectory {
             if series.jerk {
                 r.jerk_m_per_s3.push(s.jerk_m_per_s3);
             }
+            n += 1;
+        }
+        let rest = self.sample(self.duration_s);
+        r.position_m.resize(samples, rest.position_m);
+        r.velocity_m_per_s.resize(samples, rest.velocity_m_per_s);
+        if series.acceleration {
+            r.acceleration_m_per_s2
+                .resize(samples, rest.acceleration_m_per_s2);
+        }
+        if series.jerk {
+            r.jerk_m_per_s3.resize(samples, rest.jerk_m_per_s3);
         }
         r
     }

@@ -101,10 +101,8 @@ impl Recorder for Keep {
         let column = |f: fn(&Sample) -> f64| kept.iter().map(f).collect::<Vec<f64>>();
         self.traces = Traces {
             t_s: (0..samples).map(|n| n as f64 * te_s).collect(),
-            ref_pos_m: (0..samples).map(|n| setpoints.position_m(n)).collect(),
-            ref_vel_m_s: (0..samples)
-                .map(|n| setpoints.velocity_m_per_s(n))
-                .collect(),
+            ref_pos_m: setpoints.positions_m(samples),
+            ref_vel_m_s: setpoints.velocities_m_per_s(samples),
             motor_pos_m: column(|s| s.motor_pos_m),
             motor_vel_m_s: column(|s| s.motor_vel_m_s),
             load_pos_m: column(|s| s.load_pos_m),
