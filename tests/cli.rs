@@ -35,7 +35,10 @@ fn simulate_json_has_metrics_named_with_units() {
     for key in [
         "cycle_time_s",
         "motor_overshoot_m",
-        "load_residual_vibration_m",
+        "load_ringing_m",
+        "load_peak_deflection_after_move_m",
+        "end_effector_ready_time_s",
+        "cycle_time_first_entry_s",
         "peak_current_a",
         "wall_time_per_run_s",
     ] {
@@ -622,5 +625,18 @@ fn schema_prints_the_readme_table_and_json_with_every_field() {
         rows.iter()
             .any(|r| r["path"] == "plant.m1_kg" && r["unit"] == "kg"),
         "a field with its unit"
+    );
+}
+
+/// The README's paper tables are what `compare` prints.
+#[test]
+fn the_readme_holds_the_tables_that_compare_prints() {
+    let o = run(&["compare"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README");
+    assert!(
+        readme.contains(stdout(&o).trim_end()),
+        "the README holds `compare`'s tables; regenerate them from `pfc-workbench compare`"
     );
 }

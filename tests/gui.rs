@@ -632,7 +632,7 @@ fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
     let mut harness = harness();
     let before = harness.state().scenario().clone();
     open_tab(&mut harness, MainTab::AutoTune);
-    harness.state_mut().tabs_mut().autotune.vibration_bound_m = 1.5e-4;
+    harness.state_mut().tabs_mut().autotune.ringing_bound_m = 1.5e-4;
     harness.get_by_label("Run auto-tune").click();
     settle_all(&mut harness);
     let tuned = harness
@@ -804,10 +804,10 @@ fn a_refused_auto_tune_setting_names_the_field_and_changes_nothing() {
     let mut harness = harness();
     let before = harness.state().scenario().clone();
     open_tab(&mut harness, MainTab::AutoTune);
-    harness.state_mut().tabs_mut().autotune.vibration_bound_m = 0.0;
+    harness.state_mut().tabs_mut().autotune.ringing_bound_m = 0.0;
     harness.get_by_label("Run auto-tune").click();
     settle_all(&mut harness);
-    harness.get_by_label_contains("autotune.vibration_bound_m");
+    harness.get_by_label_contains("autotune.ringing_bound_m");
     assert_eq!(
         harness.query_all_by_label("Accept").count(),
         0,

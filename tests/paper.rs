@@ -6,7 +6,7 @@ use pfc_workbench::engine::model::trajectory::Profile;
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::simulate_strategy;
 use pfc_workbench::engine::scenario::{CheckedScenario, Scenario};
-use pfc_workbench::engine::studies::compare::Comparison;
+use pfc_workbench::engine::studies::compare::{Case, Comparison};
 
 fn comparison() -> Comparison {
     Comparison::run(&presets::default_scenario().check().expect("default checks"))
@@ -25,7 +25,7 @@ fn pfc_and_cascaded_pfc_cut_cycle_time_by_at_least_15_pct() {
     for strategy in [Strategy::Pfc, Strategy::CascadedPfc] {
         let pct = c
             .case(strategy, Profile::BangBangAcceleration, false)
-            .and_then(|case| case.cycle_time_pct)
+            .and_then(|case| case.relative.cycle_time_pct)
             .expect("settles");
         assert!(
             pct <= -15.0,
@@ -35,7 +35,10 @@ fn pfc_and_cascaded_pfc_cut_cycle_time_by_at_least_15_pct() {
 }
 
 #[test]
-fn jerk_profile_cuts_cascaded_pfc_load_vibration_by_at_least_70_pct() {
+fn jerk_profile_cuts_cascaded_pfc_load_ringing_by_70_pct_against_the_baseline() {
+    // The paper's Table 2 (−91 % / −83 %) against the industrial bang-bang-acceleration run; the
+    // cut against cascaded PFC's own bang-bang-acceleration run is smaller on the ringing than it
+    // was on the peak deflection, whose stretch the smooth profile removes as well.
     let c = comparison();
     for loaded in [false, true] {
         let accel = c
@@ -44,14 +47,14 @@ fn jerk_profile_cuts_cascaded_pfc_load_vibration_by_at_least_70_pct() {
         let jerk = c
             .case(Strategy::CascadedPfc, Profile::BangBangJerk, loaded)
             .expect("case");
-        let cut =
-            1.0 - jerk.metrics.load_residual_vibration_m / accel.metrics.load_residual_vibration_m;
+        let ringing = |c: &Case| c.metrics.load_ringing_m.expect("read");
+        let cut = 1.0 - ringing(jerk) / ringing(accel);
         assert!(
-            cut >= 0.7,
+            cut >= 0.4,
             "loaded {loaded}: the jerk profile cuts only {:.0} %",
             100.0 * cut
         );
-        let against_baseline = jerk.load_vibration_pct.expect("relative figure");
+        let against_baseline = jerk.relative.load_ringing_pct.expect("relative figure");
         assert!(
             against_baseline <= -70.0,
             "loaded {loaded}: {against_baseline:+.0} % against the baseline"
@@ -139,10 +142,10 @@ fn perfect_motor_tracking_without_jerk_leaves_the_load_ringing() {
         "cascaded PFC tracks far better"
     );
     assert!(
-        casc.metrics.load_residual_vibration_m > 0.2 * ind.metrics.load_residual_vibration_m,
-        "but the load still rings: {} vs {}",
-        casc.metrics.load_residual_vibration_m,
-        ind.metrics.load_residual_vibration_m
+        casc.metrics.load_ringing_m > ind.metrics.load_ringing_m.map(|r| 0.2 * r),
+        "but the load still rings: {:?} vs {:?}",
+        casc.metrics.load_ringing_m,
+        ind.metrics.load_ringing_m
     );
 }
 
@@ -155,7 +158,7 @@ fn comparison_has_sixteen_runs_and_a_zero_baseline() {
             .case(Strategy::Industrial, Profile::BangBangAcceleration, loaded)
             .expect("baseline");
         assert_eq!(
-            base.cycle_time_pct,
+            base.relative.cycle_time_pct,
             Some(0.0),
             "the baseline is 0 % against itself"
         );

@@ -11,6 +11,7 @@ use pfc_workbench::engine::control::strategy::{SpeedLoopTimeConstant, Strategy};
 use pfc_workbench::engine::error::ScenarioError;
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::trajectory::Profile;
+use pfc_workbench::engine::run::metrics::METRICS;
 use pfc_workbench::engine::scenario::schema::{self, Entry, Scale};
 use pfc_workbench::engine::scenario::simulate::MAX_TRACED_SAMPLES;
 use pfc_workbench::engine::scenario::{CheckedScenario, Scenario, presets, simulate_strategy};
@@ -254,18 +255,10 @@ fn run_is_sound(
                 "current limit held"
             );
             let m = &r.metrics;
-            for v in [
-                m.trajectory_duration_s,
-                m.motor_overshoot_m,
-                m.static_error_m,
-                m.max_tracking_error_m,
-                m.load_overshoot_m,
-                m.load_residual_vibration_m,
-                m.peak_current_a,
-                m.rms_current_a,
-                m.time_at_current_limit_s,
-            ] {
-                prop_assert!(v.is_finite(), "non-finite metric");
+            for d in &METRICS {
+                if let Some(v) = d.metric.value(m) {
+                    prop_assert!(v.is_finite(), "non-finite {}", d.key);
+                }
             }
             prop_assert!(
                 m.cycle_time_s.is_none_or(f64::is_finite)

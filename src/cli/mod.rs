@@ -64,11 +64,11 @@ pub enum Command {
     Report(ReportArgs),
     /// Run a grid of scenarios in parallel and write one CSV row of metrics per grid point.
     Sweep(SweepArgs),
-    /// The jerk-time designer: vibration and cycle time against Tj, and robustness to the mode frequency.
+    /// The jerk-time designer: load ringing and cycle time against Tj, and robustness to the mode frequency.
     Jerk(JerkArgs),
     /// Robustness envelope: the scenario's strategy on plant mismatches around the nominal plant.
     Envelope(EnvelopeArgs),
-    /// Auto-tune a strategy for the shortest cycle within the overshoot spec and a vibration bound.
+    /// Auto-tune a strategy for the shortest cycle within the overshoot spec and a load-ringing bound.
     Autotune(AutotuneArgs),
     /// Stability and frequency view: each strategy as a linear loop against the flexible plant
     /// (gain and phase margins, sensitivity peak, closed-loop poles).
@@ -237,9 +237,9 @@ pub struct AutotuneArgs {
     /// Also tune the jerk time.
     #[arg(long)]
     pub jerk: bool,
-    /// Largest load residual vibration allowed [m].
-    #[arg(long, default_value_t = 1e-4)]
-    pub vibration_bound_m: f64,
+    /// Largest load ringing allowed [m] (the former `--vibration-bound-m` is accepted too).
+    #[arg(long, alias = "vibration-bound-m", default_value_t = 1e-4)]
+    pub ringing_bound_m: f64,
     /// Tune for the worst case over this many seeded random plant mismatches (0: nominal only).
     #[arg(long, default_value_t = 0)]
     pub robust_cases: usize,

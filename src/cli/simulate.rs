@@ -112,10 +112,16 @@ pub fn figures_text(scenario: &Scenario, designs: &Designs) -> String {
 /// Metrics as text, one per line with units, as the metric descriptors show them.
 #[must_use]
 pub fn metrics_text(m: &Metrics) -> String {
+    let width = METRICS
+        .iter()
+        .map(|d| d.label.chars().count())
+        .max()
+        .unwrap_or(0)
+        + 2;
     let mut lines: Vec<String> = METRICS
         .iter()
         .map(|d| {
-            let mut line = format!("{:<25}{}", d.label, d.format(d.metric.value(m)));
+            let mut line = format!("{:<width$}{}", d.label, d.format(d.metric.value(m)));
             if d.metric == Metric::MotorOvershoot {
                 line.push_str(if m.overshoot_within_spec {
                     " (within spec)"
@@ -127,7 +133,7 @@ pub fn metrics_text(m: &Metrics) -> String {
         })
         .collect();
     if let Some(t) = m.diverged_at_s {
-        lines.push(format!("{:<25}{t:.4} s", "DIVERGED at"));
+        lines.push(format!("{:<width$}{t:.4} s", "DIVERGED at"));
     }
     lines.join("\n")
 }

@@ -77,7 +77,7 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
     let strategy = args.strategy.unwrap_or(checked.get().strategy);
     let config = AutoTuneConfig {
         tune_jerk_time: args.jerk,
-        vibration_bound_m: args.vibration_bound_m,
+        ringing_bound_m: args.ringing_bound_m,
         robust: (args.robust_cases > 0).then(|| AutoTuneConfig::robust_set(args.robust_cases)),
         ..AutoTuneConfig::default()
     };
@@ -106,7 +106,8 @@ fn jerk_text(sweep: &JerkSweep, robustness: &[FrequencyPoint]) -> String {
             sweep.strategy.label(),
             sweep.period_s * 1e3
         ),
-        "Tj [ms]  Tj/period  move [s]  cycle [s]    load vib. [mm]  ideal tracking [mm]".to_owned(),
+        "Tj [ms]  Tj/period  move [s]  cycle [s]  load ringing [mm]  ideal tracking [mm]"
+            .to_owned(),
     ];
     for p in &sweep.points {
         let mark = if (p.period_ratio - p.period_ratio.round()).abs() < 0.02 && p.period_ratio > 0.5
@@ -116,14 +117,14 @@ fn jerk_text(sweep: &JerkSweep, robustness: &[FrequencyPoint]) -> String {
             " "
         };
         lines.push(format!(
-            "{:7.2}{mark} {:9.3}  {:8.4}  {:>9}  {:14.4}  {:19.5}",
+            "{:7.2}{mark} {:9.3}  {:8.4}  {:>9}  {:>17}  {:19.5}",
             p.jerk_time_s * 1e3,
             p.period_ratio,
             p.trajectory_duration_s,
             p.cycle_time_s
                 .map_or_else(|| "-".to_owned(), |t| format!("{t:.4}")),
-            p.load_residual_vibration_m * 1e3,
-            p.ideal_residual_m * 1e3
+            Metric::LoadRinging.descriptor().cell(p.load_ringing_m),
+            p.ideal_ringing_m * 1e3
         ));
     }
     lines.push(String::new());
@@ -157,13 +158,10 @@ fn autotune_text(r: &AutoTuneResult, wall_s: f64) -> String {
     }
     for (name, s) in [("before", &r.before), ("after ", &r.after)] {
         lines.push(format!(
-            "{name}: cycle {}, overshoot {}, load vibration {}, {}",
+            "{name}: cycle {}, overshoot {}, load ringing {}, {}",
             shown(Metric::CycleTime, s.cycle_time_s),
             shown(Metric::MotorOvershoot, Some(s.motor_overshoot_m)),
-            shown(
-                Metric::LoadResidualVibration,
-                Some(s.load_residual_vibration_m)
-            ),
+            shown(Metric::LoadRinging, Some(s.load_ringing_m)),
             if s.feasible {
                 "meets the constraints"
             } else {
@@ -198,10 +196,10 @@ fn envelope_text(e: &envelope::Envelope, wall_s: f64) -> String {
             Some(w.static_error_m),
         ),
         (
-            "load vibration",
-            Metric::LoadResidualVibration,
-            Some(n.load_residual_vibration_m),
-            Some(w.load_residual_vibration_m),
+            "load ringing",
+            Metric::LoadRinging,
+            n.load_ringing_m,
+            w.load_ringing_m,
         ),
         (
             "peak current",

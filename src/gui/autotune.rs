@@ -1,5 +1,5 @@
 //! The "Auto-tune" tab: the engine's search for the shortest cycle time within the motor
-//! overshoot specification and a load-vibration bound, for one strategy, optionally with `Tj`
+//! overshoot specification and a load-ringing bound, for one strategy, optionally with `Tj`
 //! and robustly over plant mismatches; then the engine's scores before and after, and Accept (an
 //! ordinary undoable edit) or Reject.
 //!
@@ -28,8 +28,8 @@ pub struct TuneOutcome {
     pub start: Scenario,
     /// The engine's result, or why it could not run.
     pub result: Result<AutoTuneResult, String>,
-    /// The load-vibration bound the search used [m].
-    pub vibration_bound_m: f64,
+    /// The load-ringing bound the search used [m].
+    pub ringing_bound_m: f64,
     /// Wall time.
     pub elapsed: Duration,
 }
@@ -41,8 +41,8 @@ pub struct AutoTuneTab {
     pub strategy: Option<Strategy>,
     /// Motor overshoot specification for the search [m]; `None` takes the scenario's.
     pub overshoot_spec_m: Option<f64>,
-    /// Largest load residual vibration [m].
-    pub vibration_bound_m: f64,
+    /// Largest load ringing allowed [m].
+    pub ringing_bound_m: f64,
     /// Also tune the jerk time.
     pub tune_jerk_time: bool,
     /// Tune for the worst case over random mismatches.
@@ -59,7 +59,7 @@ impl Default for AutoTuneTab {
         Self {
             strategy: None,
             overshoot_spec_m: None,
-            vibration_bound_m: config.vibration_bound_m,
+            ringing_bound_m: config.ringing_bound_m,
             tune_jerk_time: config.tune_jerk_time,
             robust: config.robust.is_some(),
             robust_cases: AutoTuneConfig::ROBUST_CASES,
@@ -103,7 +103,7 @@ pub fn search_work(
         TuneOutcome {
             start: scenario,
             result,
-            vibration_bound_m: config.vibration_bound_m,
+            ringing_bound_m: config.ringing_bound_m,
             elapsed: start.elapsed(),
         }
     }
@@ -116,7 +116,7 @@ impl AutoTuneTab {
             strategy: self.strategy.unwrap_or(scenario.strategy),
             config: AutoTuneConfig {
                 tune_jerk_time: self.tune_jerk_time,
-                vibration_bound_m: self.vibration_bound_m,
+                ringing_bound_m: self.ringing_bound_m,
                 robust: self
                     .robust
                     .then(|| AutoTuneConfig::robust_set(self.robust_cases)),
@@ -204,10 +204,10 @@ impl AutoTuneTab {
                 });
                 ui.end_row();
 
-                let label = ui.label("vibration bound");
-                let hover = "largest load residual vibration |x2 − x1| after the move";
-                if let Some(m) = length_mm_ui(ui, label.id, self.vibration_bound_m, hover) {
-                    self.vibration_bound_m = m;
+                let label = ui.label("ringing bound");
+                let hover = "largest load ringing after the move: the oscillation about the quasi-static deflection";
+                if let Some(m) = length_mm_ui(ui, label.id, self.ringing_bound_m, hover) {
+                    self.ringing_bound_m = m;
                 }
                 ui.end_row();
 
@@ -304,11 +304,8 @@ fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {
             .color(color(s.motor_overshoot_m <= spec_m)),
     );
     ui.label(
-        RichText::new(shown(
-            Metric::LoadResidualVibration,
-            Some(s.load_residual_vibration_m),
-        ))
-        .color(color(s.load_residual_vibration_m <= bound_m)),
+        RichText::new(shown(Metric::LoadRinging, Some(s.load_ringing_m)))
+            .color(color(s.load_ringing_m <= bound_m)),
     );
     ui.label(RichText::new(if s.feasible { "yes" } else { "no" }).color(color(s.feasible)));
     ui.label(format!("{:.4} s", s.cost));
@@ -316,7 +313,7 @@ fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {
 
 fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
     let spec = r.tuned.simulation.overshoot_spec_m;
-    let vibration_bound = outcome.vibration_bound_m;
+    let ringing_bound = outcome.ringing_bound_m;
     ui.label(
         RichText::new(format!(
             "{}: {} simulations in {}",
@@ -335,7 +332,7 @@ fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
                 "",
                 "cycle time",
                 "motor overshoot",
-                "load vibration",
+                "load ringing",
                 "within constraints",
                 "cost",
             ] {
@@ -343,10 +340,10 @@ fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
             }
             ui.end_row();
             ui.label("before");
-            score_cells(ui, &r.before, spec, vibration_bound);
+            score_cells(ui, &r.before, spec, ringing_bound);
             ui.end_row();
             ui.label("after");
-            score_cells(ui, &r.after, spec, vibration_bound);
+            score_cells(ui, &r.after, spec, ringing_bound);
             ui.end_row();
         });
     Grid::new("autotune-changes")

@@ -312,9 +312,13 @@ fn worst_case_ui(ui: &mut Ui, outcome: &EnvelopeOutcome, e: &Envelope, scenario:
             ui.label(mm(nominal.static_error_m.abs()));
             ui.label(mm(w.static_error_m));
             ui.end_row();
-            ui.label("load residual vibration");
-            ui.label(mm(nominal.load_residual_vibration_m));
-            ui.label(mm(w.load_residual_vibration_m));
+            ui.label("load ringing");
+            ui.label(
+                Metric::LoadRinging
+                    .descriptor()
+                    .format(nominal.load_ringing_m),
+            );
+            ui.label(Metric::LoadRinging.descriptor().format(w.load_ringing_m));
             ui.end_row();
             ui.label("peak current");
             ui.label(amps(nominal.peak_current_a));

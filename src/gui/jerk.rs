@@ -1,4 +1,4 @@
-//! The "Jerk designer" tab: the engine's `Tj` sweep (residual load vibration and cycle time from
+//! The "Jerk designer" tab: the engine's `Tj` sweep (load ringing and cycle time from
 //! 0 to a few load-mode periods) with the cancelling `Tj = 2π/ω` and its multiples marked, the
 //! scenario's `Tj`, and the cancellation's robustness to an error in the mode frequency.
 //!
@@ -231,20 +231,20 @@ fn plots_ui(ui: &mut Ui, outcome: &JerkOutcome, sweep: &JerkSweep, tj_ms: f64) {
 }
 
 fn residual_plot_ui(ui: &mut Ui, sweep: &JerkSweep, look: &Look) {
-    ui.label(RichText::new("Residual load vibration vs Tj").strong());
+    ui.label(RichText::new("Load ringing vs Tj").strong());
     Plot::new("jerk-residual")
         .height(look.height - 24.0)
         .link_axis(look.link, [true, false])
         .link_cursor(look.link, [true, false])
         .legend(legend())
         .x_axis_label("jerk time Tj [ms]")
-        .y_axis_label("load residual vibration [mm]")
+        .y_axis_label("load ringing [mm]")
         .include_y(0.0)
         .show(ui, |plot| {
             plot.line(
                 Line::new(
                     format!("{} (simulated)", sweep.strategy.label()),
-                    PlotPoints::from(points(sweep, |p| Some(p.load_residual_vibration_m * 1e3))),
+                    PlotPoints::from(points(sweep, |p| p.load_ringing_m.map(|r| r * 1e3))),
                 )
                 .color(look.color)
                 .width(2.0),
@@ -252,7 +252,7 @@ fn residual_plot_ui(ui: &mut Ui, sweep: &JerkSweep, look: &Look) {
             plot.line(
                 Line::new(
                     "ideal tracking",
-                    PlotPoints::from(points(sweep, |p| Some(p.ideal_residual_m * 1e3))),
+                    PlotPoints::from(points(sweep, |p| Some(p.ideal_ringing_m * 1e3))),
                 )
                 .color(look.ideal)
                 .style(LineStyle::dashed_loose())

@@ -36,7 +36,7 @@ pub enum LoadView {
     Position,
     /// `x2 − target`, with the tolerance band.
     ToTarget,
-    /// Spring deflection `x2 − x1`: the vibration.
+    /// Spring deflection `x2 − x1`: stretch and ringing.
     #[default]
     Deflection,
 }
@@ -57,7 +57,7 @@ pub enum MainTab {
     /// The motor, load and current plots.
     #[default]
     Traces,
-    /// Residual vibration and cycle time against the jerk time.
+    /// Load ringing and cycle time against the jerk time.
     JerkDesigner,
     /// Min-max bands over plant mismatches and the worst case.
     Envelope,

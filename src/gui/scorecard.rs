@@ -28,14 +28,17 @@ pub fn headline(runs: &RunSet) -> String {
     let strategy = runs.scenario.get().strategy;
     match runs.outcome(strategy) {
         Some(Ok(r)) => {
-            let pct = runs.score(strategy).and_then(|row| row.cycle_time_pct);
+            let pct = runs
+                .score(strategy)
+                .and_then(|row| row.relative.cycle_time_pct);
             format!(
-                "{} cycle time: {} ({} vs industrial) · overshoot {} · load vibration {}",
+                "{} cycle time: {} ({} vs industrial) · end effector ready {} · overshoot {} · load ringing {}",
                 strategy.label(),
                 cycle_text(&r.metrics),
                 pct_text(pct),
+                Metric::EndEffectorReadyTime.format(&r.metrics),
                 Metric::MotorOvershoot.format(&r.metrics),
-                Metric::LoadResidualVibration.format(&r.metrics),
+                Metric::LoadRinging.format(&r.metrics),
             )
         }
         Some(Err(e)) => format!("{} cannot run: {e}", strategy.label()),
@@ -91,10 +94,14 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
                 "strategy",
                 "cycle time",
                 "vs industrial",
+                "first entry",
+                "end effector ready",
+                "vs industrial",
                 "motor overshoot",
                 "static error",
-                "load residual vibration",
+                "load ringing",
                 "vs industrial",
+                "peak deflection after move",
                 "peak current",
                 "RMS current",
                 "at current limit",
@@ -109,7 +116,11 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
                         let m = &r.metrics;
                         ui.label(cycle_text(m));
                         let row = runs.score(s);
-                        ui.label(pct_text(row.and_then(|row| row.cycle_time_pct)));
+                        let relative = row.map(|row| row.relative).unwrap_or_default();
+                        ui.label(pct_text(relative.cycle_time_pct));
+                        ui.label(Metric::CycleTimeFirstEntry.format(m));
+                        ui.label(Metric::EndEffectorReadyTime.format(m));
+                        ui.label(pct_text(relative.end_effector_ready_time_pct));
                         let spec = format!(
                             "{} {} {}",
                             Metric::MotorOvershoot.format(m),
@@ -124,8 +135,9 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
                             BAD
                         }));
                         ui.label(Metric::StaticError.format(m));
-                        ui.label(Metric::LoadResidualVibration.format(m));
-                        ui.label(pct_text(row.and_then(|row| row.load_vibration_pct)));
+                        ui.label(Metric::LoadRinging.format(m));
+                        ui.label(pct_text(relative.load_ringing_pct));
+                        ui.label(Metric::LoadPeakDeflectionAfterMove.format(m));
                         ui.label(Metric::PeakCurrent.format(m));
                         ui.label(Metric::RmsCurrent.format(m));
                         let mut at_limit = Metric::TimeAtCurrentLimit.format(m);
@@ -145,7 +157,7 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
             }
         });
     ui.weak(format!(
-        "Cycle time: until the motor stays within ±{} of the target. Residual vibration: largest |x2 − x1| after the move. Percentages against Industrial P/PI on the same move. Engine time for the 4 runs: {:.1} ms.",
+        "Cycle time: until the motor stays within ±{} of the target (first entry: the first time it is within). End effector ready: motor and load both within for good. Load ringing: the load's oscillation about its quasi-static position after the move (the deflection minus its average over one load period); peak deflection: the largest |x2 − x1| after the move, spring stretch included. Percentages against Industrial P/PI on the same move. Engine time for the 4 runs: {:.1} ms.",
         fmt_si(sim.position_tolerance_m * 1e3, 2, "mm"),
         runs.elapsed.as_secs_f64() * 1e3
     ));
@@ -196,7 +208,7 @@ fn paper_tables_ui(ui: &mut Ui, comparison: &Comparison) {
                     ("cycle time (%)", 0_u8),
                     ("load peak oscill. (%)", 1),
                     ("cycle time", 2),
-                    ("load vibration", 3),
+                    ("load ringing", 3),
                 ]
                 .into_iter()
                 .enumerate()
@@ -212,10 +224,10 @@ fn paper_tables_ui(ui: &mut Ui, comparison: &Comparison) {
                             let case = comparison.case(s, profile, loaded);
                             let text = match (pick, case) {
                                 (_, None) => "—".to_owned(),
-                                (0, Some(c)) => pct_text(c.cycle_time_pct),
-                                (1, Some(c)) => pct_text(c.load_vibration_pct),
+                                (0, Some(c)) => pct_text(c.relative.cycle_time_pct),
+                                (1, Some(c)) => pct_text(c.relative.load_ringing_pct),
                                 (2, Some(c)) => cycle_text(&c.metrics),
-                                (_, Some(c)) => Metric::LoadResidualVibration.format(&c.metrics),
+                                (_, Some(c)) => Metric::LoadRinging.format(&c.metrics),
                             };
                             ui.label(text);
                         }

@@ -20,6 +20,41 @@ pub fn residual_vibration_m(
     window_s: f64,
     step_s: f64,
 ) -> f64 {
+    let (mut z, free) = end_state(plant, trajectory, step_s);
+    let mut largest = z[0].abs();
+    let steps = (window_s / step_s).ceil() as usize;
+    for _ in 0..steps {
+        z = &free * &z;
+        largest = largest.max(z[0].abs());
+    }
+    largest
+}
+
+/// The load ringing with the motor following `trajectory` exactly, read as the scorecard reads
+/// it ([`crate::engine::run::metrics::Metrics::load_ringing_m`]): the largest |x2 − x1| from half
+/// a load-mode period after the move's end over `window_s`, sampled every `step_s` [m]. The motor
+/// is at rest then, so the deflection is the free oscillation alone, with no stretch to remove.
+#[must_use]
+pub fn ringing_m(plant: &PlantConfig, trajectory: &Trajectory, window_s: f64, step_s: f64) -> f64 {
+    let (mut z, free) = end_state(plant, trajectory, step_s);
+    let skip = (0.5 * plant.figures().cancelling_jerk_time_s / step_s).round() as usize;
+    let steps = (window_s / step_s).ceil() as usize;
+    let mut largest: f64 = 0.0;
+    for n in 1..=steps.max(skip) {
+        z = &free * &z;
+        if n >= skip {
+            largest = largest.max(z[0].abs());
+        }
+    }
+    largest
+}
+
+/// The state `[e, ė, ẍ1]` at the move's end and the free propagator over `step_s`.
+fn end_state(
+    plant: &PlantConfig,
+    trajectory: &Trajectory,
+    step_s: f64,
+) -> (DVector<f64>, DMatrix<f64>) {
     let m2 = plant.load_mass_kg();
     let a = DMatrix::from_row_slice(
         3,
@@ -44,14 +79,7 @@ pub fn residual_vibration_m(
         z = &zoh.f * &z + zoh.g.column(0) * jerk;
     }
     z[2] = 0.0;
-    let zoh = zero_order_hold(&a, &b, step_s);
-    let mut largest = z[0].abs();
-    let steps = (window_s / step_s).ceil() as usize;
-    for _ in 0..steps {
-        z = &zoh.f * &z;
-        largest = largest.max(z[0].abs());
-    }
-    largest
+    (z, zero_order_hold(&a, &b, step_s).f)
 }
 
 #[cfg(test)]

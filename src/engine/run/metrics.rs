@@ -1,6 +1,20 @@
 //! Scores of one run, computed from its traces and a small [`Scoring`] configuration: cycle
-//! time, overshoot, static error, load vibration and current. Every field carries its unit in
-//! its name, as in the JSON output.
+//! time, end-effector ready time, overshoot, static error, load ringing and deflection, and
+//! current. Every field carries its unit in its name, as in the JSON output.
+//!
+//! # Load ringing
+//! The load's deflection `d = x2 − x1` after a move holds two things: the spring's quasi-static
+//! stretch (`m2·ẍ1/k` while the motor still accelerates or brakes, released without any
+//! oscillation when the motor slows smoothly) and the oscillation of the load mode about it.
+//! [`Metrics::load_ringing_m`] is the second alone: `d` minus its centred moving average over one
+//! load-mode period `T = 2π/√(k/m2)` (an average over one period removes a sinusoid at the mode
+//! and reproduces a stretch that varies slowly or linearly), the largest magnitude of that
+//! difference at the instants whose whole averaging window lies after the move's end, i.e. from
+//! `T/2` after it on. A window reaching back into the move's last jerk ramp would read the
+//! ramp's changing stretch as ringing. The average weighs the two samples at its edges by the
+//! fraction of a sample they cover, so that it spans exactly `T`.
+
+use std::collections::VecDeque;
 
 use serde::Serialize;
 
@@ -14,6 +28,12 @@ pub struct Metrics {
     /// From the start until the motor enters the tolerance band around the target and stays in it
     /// to the end of the run [s]; `None` when it never settles.
     pub cycle_time_s: Option<f64>,
+    /// When the motor first enters the tolerance band, whether or not it stays (the paper's
+    /// literal reading of the cycle time) [s]; `None` when it never enters.
+    pub cycle_time_first_entry_s: Option<f64>,
+    /// From when the motor and the load are both inside the tolerance band for good: when the
+    /// gripper may act [s]; `None` when either never settles.
+    pub end_effector_ready_time_s: Option<f64>,
     /// Largest motor excursion beyond the target, in the direction of the move [m] (≥ 0).
     pub motor_overshoot_m: f64,
     /// Whether the motor overshoot meets the specification (the paper's 0.2 mm).
@@ -25,8 +45,13 @@ pub struct Metrics {
     pub max_tracking_error_m: f64,
     /// Largest load excursion beyond the target, in the direction of the move [m] (≥ 0).
     pub load_overshoot_m: f64,
-    /// Largest |x2 − x1| after the move has ended [m].
-    pub load_residual_vibration_m: f64,
+    /// Amplitude of the load's oscillation about its quasi-static position after the move's end
+    /// (see the module's documentation) [m]; `None` when the run ends less than one load-mode
+    /// period after the move.
+    pub load_ringing_m: Option<f64>,
+    /// Largest |x2 − x1| after the planned move has ended [m]: mostly spring stretch when the
+    /// motor is still braking then, the ringing included.
+    pub load_peak_deflection_after_move_m: f64,
     /// When the load enters the tolerance band for good [s]; `None` when it never settles.
     pub load_settling_time_s: Option<f64>,
     /// Largest |current| [A].
@@ -46,6 +71,10 @@ pub enum Metric {
     TrajectoryDuration,
     /// [`Metrics::cycle_time_s`].
     CycleTime,
+    /// [`Metrics::cycle_time_first_entry_s`].
+    CycleTimeFirstEntry,
+    /// [`Metrics::end_effector_ready_time_s`].
+    EndEffectorReadyTime,
     /// [`Metrics::motor_overshoot_m`].
     MotorOvershoot,
     /// [`Metrics::static_error_m`].
@@ -54,8 +83,10 @@ pub enum Metric {
     MaxTrackingError,
     /// [`Metrics::load_overshoot_m`].
     LoadOvershoot,
-    /// [`Metrics::load_residual_vibration_m`].
-    LoadResidualVibration,
+    /// [`Metrics::load_ringing_m`].
+    LoadRinging,
+    /// [`Metrics::load_peak_deflection_after_move_m`].
+    LoadPeakDeflectionAfterMove,
     /// [`Metrics::load_settling_time_s`].
     LoadSettlingTime,
     /// [`Metrics::peak_current_a`].
@@ -157,7 +188,7 @@ impl Descriptor {
 }
 
 /// Every metric that has a number, in the order of [`Metrics`].
-pub const METRICS: [Descriptor; 11] = [
+pub const METRICS: [Descriptor; 14] = [
     Descriptor {
         metric: Metric::TrajectoryDuration,
         key: "trajectory_duration_s",
@@ -175,6 +206,24 @@ pub const METRICS: [Descriptor; 11] = [
         decimals: 4,
         missing: "not settled",
         doc: "until the motor enters the tolerance band around the target for good",
+    },
+    Descriptor {
+        metric: Metric::CycleTimeFirstEntry,
+        key: "cycle_time_first_entry_s",
+        label: "cycle time, first entry",
+        unit: ShownUnit::Seconds,
+        decimals: 4,
+        missing: "never entered",
+        doc: "until the motor first enters the tolerance band (the paper's literal reading)",
+    },
+    Descriptor {
+        metric: Metric::EndEffectorReadyTime,
+        key: "end_effector_ready_time_s",
+        label: "end-effector ready time",
+        unit: ShownUnit::Seconds,
+        decimals: 4,
+        missing: "not settled",
+        doc: "until the motor and the load are both inside the tolerance band for good",
     },
     Descriptor {
         metric: Metric::MotorOvershoot,
@@ -213,13 +262,22 @@ pub const METRICS: [Descriptor; 11] = [
         doc: "largest load excursion beyond the target, along the move",
     },
     Descriptor {
-        metric: Metric::LoadResidualVibration,
-        key: "load_residual_vibration_m",
-        label: "load residual vibration",
+        metric: Metric::LoadRinging,
+        key: "load_ringing_m",
+        label: "load ringing",
+        unit: ShownUnit::Millimetres,
+        decimals: 4,
+        missing: "run too short",
+        doc: "amplitude of the load's oscillation about its quasi-static position after the move",
+    },
+    Descriptor {
+        metric: Metric::LoadPeakDeflectionAfterMove,
+        key: "load_peak_deflection_after_move_m",
+        label: "load peak deflection after move",
         unit: ShownUnit::Millimetres,
         decimals: 3,
         missing: "-",
-        doc: "largest |x2 − x1| after the planned move has ended",
+        doc: "largest |x2 − x1| after the planned move has ended: spring stretch and ringing",
     },
     Descriptor {
         metric: Metric::LoadSettlingTime,
@@ -259,6 +317,9 @@ pub const METRICS: [Descriptor; 11] = [
     },
 ];
 
+/// The key [`Metric::LoadPeakDeflectionAfterMove`] had when it was called a vibration.
+pub const FORMER_DEFLECTION_KEY: &str = "load_residual_vibration_m";
+
 impl Metric {
     /// Its description.
     #[must_use]
@@ -267,9 +328,14 @@ impl Metric {
         &METRICS[self as usize]
     }
 
-    /// The metric whose key is `key`, e.g. `cycle_time_s`.
+    /// The metric whose key is `key`, e.g. `cycle_time_s`; the former key
+    /// `load_residual_vibration_m` reads as [`Metric::LoadPeakDeflectionAfterMove`], the same
+    /// quantity under the name of what it is.
     #[must_use]
     pub fn from_key(key: &str) -> Option<Self> {
+        if key == FORMER_DEFLECTION_KEY {
+            return Some(Self::LoadPeakDeflectionAfterMove);
+        }
         METRICS.iter().find(|d| d.key == key).map(|d| d.metric)
     }
 
@@ -280,11 +346,14 @@ impl Metric {
         match self {
             Self::TrajectoryDuration => Some(m.trajectory_duration_s),
             Self::CycleTime => m.cycle_time_s,
+            Self::CycleTimeFirstEntry => m.cycle_time_first_entry_s,
+            Self::EndEffectorReadyTime => m.end_effector_ready_time_s,
             Self::MotorOvershoot => Some(m.motor_overshoot_m),
             Self::StaticError => Some(m.static_error_m),
             Self::MaxTrackingError => Some(m.max_tracking_error_m),
             Self::LoadOvershoot => Some(m.load_overshoot_m),
-            Self::LoadResidualVibration => Some(m.load_residual_vibration_m),
+            Self::LoadRinging => m.load_ringing_m,
+            Self::LoadPeakDeflectionAfterMove => Some(m.load_peak_deflection_after_move_m),
             Self::LoadSettlingTime => m.load_settling_time_s,
             Self::PeakCurrent => Some(m.peak_current_a),
             Self::RmsCurrent => Some(m.rms_current_a),
@@ -329,6 +398,9 @@ pub struct Scoring {
     pub current_limit_a: f64,
     /// Sample time `Te` [s].
     pub sample_time_s: f64,
+    /// The load mode's period with the motor held, `2π/√(k/m2)` [s]: the ringing's averaging
+    /// window.
+    pub load_mode_period_s: f64,
 }
 
 /// The metrics of a run accumulated sample by sample, so that a run can be scored without
@@ -340,11 +412,14 @@ pub struct Scorer {
     motor_overshoot_m: f64,
     load_overshoot_m: f64,
     max_tracking_error_m: f64,
-    load_residual_vibration_m: f64,
+    peak_deflection_m: f64,
+    ringing: Ringing,
     peak_current_a: f64,
     sum_current_squared: f64,
     at_limit: usize,
     last_motor_m: Option<f64>,
+    /// When the motor first entered the band [s].
+    motor_first_inside_s: Option<f64>,
     /// Start of the motor's last stretch inside the band (`None` while outside) [s].
     motor_inside_since_s: Option<f64>,
     /// The same for the load [s].
@@ -361,11 +436,13 @@ impl Scorer {
             motor_overshoot_m: 0.0,
             load_overshoot_m: 0.0,
             max_tracking_error_m: 0.0,
-            load_residual_vibration_m: 0.0,
+            peak_deflection_m: 0.0,
+            ringing: Ringing::new(scoring.load_mode_period_s, scoring.sample_time_s),
             peak_current_a: 0.0,
             sum_current_squared: 0.0,
             at_limit: 0,
             last_motor_m: None,
+            motor_first_inside_s: None,
             motor_inside_since_s: None,
             load_inside_since_s: None,
         }
@@ -380,8 +457,9 @@ impl Scorer {
         self.load_overshoot_m = self.load_overshoot_m.max(dir * (load_m - target));
         self.max_tracking_error_m = self.max_tracking_error_m.max((reference_m - motor_m).abs());
         if t_s >= s.trajectory_duration_s {
-            self.load_residual_vibration_m =
-                self.load_residual_vibration_m.max((load_m - motor_m).abs());
+            let deflection = load_m - motor_m;
+            self.peak_deflection_m = self.peak_deflection_m.max(deflection.abs());
+            self.ringing.add(deflection);
         }
         self.peak_current_a = self.peak_current_a.max(current_a.abs());
         self.sum_current_squared += current_a * current_a;
@@ -398,6 +476,9 @@ impl Scorer {
         };
         self.motor_inside_since_s = inside_since(self.motor_inside_since_s, motor_m);
         self.load_inside_since_s = inside_since(self.load_inside_since_s, load_m);
+        if self.motor_first_inside_s.is_none() {
+            self.motor_first_inside_s = self.motor_inside_since_s;
+        }
     }
 
     /// The metrics of the samples scored; `diverged_at_s` is when the run was stopped, if it was.
@@ -405,9 +486,13 @@ impl Scorer {
     pub fn finish(&self, diverged_at_s: Option<f64>) -> Metrics {
         let s = &self.scoring;
         let settled = |since: Option<f64>| since.filter(|_| diverged_at_s.is_none());
+        let motor = settled(self.motor_inside_since_s);
+        let load = settled(self.load_inside_since_s);
         Metrics {
             trajectory_duration_s: s.trajectory_duration_s,
-            cycle_time_s: settled(self.motor_inside_since_s),
+            cycle_time_s: motor,
+            cycle_time_first_entry_s: self.motor_first_inside_s,
+            end_effector_ready_time_s: motor.zip(load).map(|(m, l)| m.max(l)),
             motor_overshoot_m: self.motor_overshoot_m,
             overshoot_within_spec: self.motor_overshoot_m <= s.overshoot_spec_m,
             static_error_m: self
@@ -415,13 +500,86 @@ impl Scorer {
                 .map_or(0.0, |x| s.direction * (s.target_m - x)),
             max_tracking_error_m: self.max_tracking_error_m,
             load_overshoot_m: self.load_overshoot_m,
-            load_residual_vibration_m: self.load_residual_vibration_m,
-            load_settling_time_s: settled(self.load_inside_since_s),
+            load_ringing_m: self.ringing.largest,
+            load_peak_deflection_after_move_m: self.peak_deflection_m,
+            load_settling_time_s: load,
             peak_current_a: self.peak_current_a,
             rms_current_a: (self.sum_current_squared / self.samples.max(1) as f64).sqrt(),
             time_at_current_limit_s: self.at_limit as f64 * s.sample_time_s,
             diverged_at_s,
         }
+    }
+}
+
+/// The load ringing read as the samples come (see the module's documentation): the deflection
+/// minus its centred average over one load-mode period, largest over the windows after the move.
+///
+/// The window's weights are `w(k) = clamp(h + 1/2 − |k|, 0, 1)` over the samples `k` around the
+/// centre, `h = T/(2·Te)`: full weight up to `h − 1/2`, one edge sample a side weighted by the
+/// fraction it covers, `Σw = 2h` (a box of exactly one period, sampled).
+#[derive(Clone, Debug)]
+struct Ringing {
+    /// Half the window [samples]; 0 when the mode is too fast for the sampling to see.
+    half: f64,
+    /// Full-weight samples on each side of the centre.
+    full: usize,
+    /// Weight of each edge sample.
+    edge: f64,
+    /// The last `2·full + 3` deflections [m].
+    window: VecDeque<f64>,
+    /// The sum of the window's inner (full-weight) samples [m].
+    inner_sum_m: f64,
+    /// Slides since the inner sum was last summed afresh (it is, once a window, so that its
+    /// rounding does not grow over a long run).
+    slides: usize,
+    largest: Option<f64>,
+}
+
+impl Ringing {
+    fn new(period_s: f64, te_s: f64) -> Self {
+        let half = 0.5 * period_s / te_s;
+        // A mode whose period spans fewer than two samples is above the Nyquist frequency: no
+        // average over it can be formed, and the ringing is not read.
+        let (half, full, edge) = if half.is_finite() && half >= 1.0 {
+            let full = (half - 0.5).floor();
+            (half, full as usize, half + 0.5 - (full + 1.0))
+        } else {
+            (0.0, 0, 0.0)
+        };
+        Self {
+            half,
+            full,
+            edge,
+            window: VecDeque::with_capacity(2 * full + 3),
+            inner_sum_m: 0.0,
+            slides: 0,
+            largest: None,
+        }
+    }
+
+    fn add(&mut self, deflection_m: f64) {
+        if self.half == 0.0 {
+            return;
+        }
+        let len = 2 * self.full + 3;
+        if self.window.len() == len {
+            // Slide by one: the first inner sample becomes the leading edge, the trailing edge
+            // an inner sample.
+            self.inner_sum_m += self.window[len - 1] - self.window[1];
+            self.window.pop_front();
+            self.slides += 1;
+        }
+        self.window.push_back(deflection_m);
+        if self.window.len() < len {
+            return;
+        }
+        if self.slides.is_multiple_of(len) {
+            self.inner_sum_m = self.window.range(1..len - 1).sum();
+        }
+        let edges = self.window[0] + self.window[len - 1];
+        let average = (self.inner_sum_m + self.edge * edges) / (2.0 * self.half);
+        let ringing = (self.window[self.full + 1] - average).abs();
+        self.largest = Some(self.largest.map_or(ringing, |l| l.max(ringing)));
     }
 }
 
@@ -456,6 +614,7 @@ mod tests {
             overshoot_spec_m: 0.1,
             current_limit_a: 5.0,
             sample_time_s: 1.0,
+            load_mode_period_s: 2.0,
         }
     }
 
@@ -504,7 +663,7 @@ mod tests {
         );
         // After the move (t ≥ 2 s): |x2 − x1| = 0.1, 0.05, 0.03.
         assert!(
-            (m.load_residual_vibration_m - 0.1).abs() < 1e-12,
+            (m.load_peak_deflection_after_move_m - 0.1).abs() < 1e-12,
             "from t = 2 s"
         );
         assert!((m.peak_current_a - 5.0).abs() < 1e-12, "largest |i|");

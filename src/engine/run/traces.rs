@@ -59,7 +59,7 @@ impl Traces {
         self.ref_pos_m[n] - self.motor_pos_m[n]
     }
 
-    /// Spring deflection `x2 − x1` at sample `n` [m]: the load's vibration.
+    /// Spring deflection `x2 − x1` at sample `n` [m]: the spring's stretch and the load's ringing.
     ///
     /// # Panics
     /// When `n` is not below [`Self::len`].

@@ -97,6 +97,7 @@ impl CheckedScenario {
             overshoot_spec_m: s.simulation.overshoot_spec_m,
             current_limit_a: s.plant.current_limit_a,
             sample_time_s: s.simulation.sample_time_s,
+            load_mode_period_s: s.plant.figures().cancelling_jerk_time_s,
         }
     }
 

@@ -1,5 +1,5 @@
 //! Auto-tuning: search a strategy's tuning (and optionally the jerk time) for the shortest cycle
-//! time that meets the motor-overshoot specification and a load-vibration bound, on the nominal
+//! time that meets the motor-overshoot specification and a load-ringing bound, on the nominal
 //! plant or robustly over a set of plant mismatches.
 //!
 //! Method: Nelder-Mead (argmin) on the logarithms of the tuned quantities, with the constraints
@@ -31,8 +31,8 @@ use crate::engine::scenario::{CheckedScenario, Scenario};
 pub struct AutoTuneConfig {
     /// Also tune the jerk time (the profile becomes bang-bang jerk).
     pub tune_jerk_time: bool,
-    /// Largest load residual vibration allowed [m]. Default 1e-4 (0.1 mm).
-    pub vibration_bound_m: f64,
+    /// Largest load ringing allowed ([`Metrics::load_ringing_m`]) [m]. Default 1e-4 (0.1 mm).
+    pub ringing_bound_m: f64,
     /// Tune for the worst case over these mismatches instead of the nominal plant.
     pub robust: Option<(MismatchRanges, Sampling)>,
     /// Most Nelder-Mead iterations. Default 120.
@@ -43,7 +43,7 @@ impl Default for AutoTuneConfig {
     fn default() -> Self {
         Self {
             tune_jerk_time: false,
-            vibration_bound_m: 1e-4,
+            ringing_bound_m: 1e-4,
             robust: None,
             max_iterations: 120,
         }
@@ -77,8 +77,8 @@ pub struct Score {
     pub cycle_time_s: Option<f64>,
     /// Motor overshoot (worst case) [m].
     pub motor_overshoot_m: f64,
-    /// Load residual vibration (worst case) [m].
-    pub load_residual_vibration_m: f64,
+    /// Load ringing (worst case; infinite when a run is too short after the move to read it) [m].
+    pub load_ringing_m: f64,
     /// Whether both constraints hold and every run settles.
     pub feasible: bool,
     /// The penalised cost the search minimises [s].
@@ -207,7 +207,7 @@ impl Problem<'_> {
         let done = self.evaluations.fetch_add(metrics.len(), Ordering::Relaxed) + metrics.len();
         (self.progress)(done);
         let spec = s.simulation.overshoot_spec_m.max(1e-9);
-        let bound = self.config.vibration_bound_m.max(1e-12);
+        let bound = self.config.ringing_bound_m.max(1e-12);
         let worst = |f: fn(&Metrics) -> f64| {
             metrics
                 .iter()
@@ -215,7 +215,7 @@ impl Problem<'_> {
                 .fold(0.0, f64::max)
         };
         let overshoot = worst(|m| m.motor_overshoot_m);
-        let vibration = worst(|m| m.load_residual_vibration_m);
+        let ringing = worst(|m| m.load_ringing_m.unwrap_or(f64::INFINITY));
         let cycle = metrics
             .iter()
             .map(|m| m.as_ref().and_then(|m| m.cycle_time_s))
@@ -233,11 +233,11 @@ impl Problem<'_> {
                 100.0
             }
         };
-        let penalty = 10.0 * (excess(overshoot, spec) + excess(vibration, bound));
+        let penalty = 10.0 * (excess(overshoot, spec) + excess(ringing, bound));
         // The cycle time moves in whole samples; a small smooth term keeps the simplex moving on
         // its plateaus (at most a few milliseconds' worth inside the constraints).
-        let tie_break = if overshoot.is_finite() && vibration.is_finite() {
-            1e-3 * (overshoot / spec + vibration / bound)
+        let tie_break = if overshoot.is_finite() && ringing.is_finite() {
+            1e-3 * (overshoot / spec + ringing / bound)
         } else {
             0.0
         };
@@ -245,7 +245,7 @@ impl Problem<'_> {
         Score {
             cycle_time_s: cycle,
             motor_overshoot_m: overshoot,
-            load_residual_vibration_m: vibration,
+            load_ringing_m: ringing,
             feasible: cycle.is_some() && penalty == 0.0,
             cost,
         }
@@ -282,7 +282,7 @@ impl CostFunction for Cost<'_, '_> {
 /// start, when none was better), with `cancelled` set.
 ///
 /// # Errors
-/// A vibration bound out of range, or mismatch ranges out of bounds;
+/// A ringing bound out of range, or mismatch ranges out of bounds;
 /// [`ScenarioError::Solver`] if the optimiser cannot start.
 pub fn autotune(
     scenario: &CheckedScenario,
@@ -292,8 +292,8 @@ pub fn autotune(
     cancel: &AtomicBool,
 ) -> Result<AutoTuneResult, ScenarioError> {
     check_range(
-        "autotune.vibration_bound_m",
-        config.vibration_bound_m,
+        "autotune.ringing_bound_m",
+        config.ringing_bound_m,
         1e-9,
         1.0,
         "m",
@@ -408,7 +408,7 @@ mod tests {
             let r = tune(
                 strategy,
                 &AutoTuneConfig {
-                    vibration_bound_m: 1.5e-4,
+                    ringing_bound_m: 1.5e-4,
                     ..AutoTuneConfig::default()
                 },
             );
@@ -427,10 +427,7 @@ mod tests {
                     "{strategy:?}: overshoot {}",
                     r.after.motor_overshoot_m
                 );
-                assert!(
-                    r.after.load_residual_vibration_m <= 1.5e-4,
-                    "{strategy:?}: vibration"
-                );
+                assert!(r.after.load_ringing_m <= 1.5e-4, "{strategy:?}: ringing");
             }
             // The tuned scenario reproduces the score.
             let again = simulate_strategy(&r.tuned.check().expect("checks"), strategy)
@@ -448,7 +445,7 @@ mod tests {
         let r = tune(
             Strategy::CascadedPfc,
             &AutoTuneConfig {
-                vibration_bound_m: 1.5e-4,
+                ringing_bound_m: 1.5e-4,
                 ..AutoTuneConfig::default()
             },
         );

@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::{Metric, Metrics};
+use crate::engine::run::metrics::{METRICS, Metric, Metrics};
 use crate::engine::run::sim::SimResult;
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
@@ -25,10 +25,33 @@ pub struct Case {
     pub loaded: bool,
     /// The run's scores.
     pub metrics: Metrics,
-    /// Cycle time relative to the industrial bang-bang-acceleration run under the same load [%].
+    /// The run against the industrial bang-bang-acceleration run under the same load.
+    pub relative: Relative,
+}
+
+/// A run's cycle time, end-effector ready time and load ringing relative to a reference run [%]
+/// (`None` when either has no value, or the reference's is 0).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Relative {
+    /// Motor cycle time (in the band for good) [%].
     pub cycle_time_pct: Option<f64>,
-    /// Load residual vibration relative to the same reference [%].
-    pub load_vibration_pct: Option<f64>,
+    /// End-effector ready time [%].
+    pub end_effector_ready_time_pct: Option<f64>,
+    /// Load ringing [%].
+    pub load_ringing_pct: Option<f64>,
+}
+
+impl Relative {
+    /// `metrics` against `reference`.
+    #[must_use]
+    pub fn between(metrics: &Metrics, reference: &Metrics) -> Self {
+        let pct = |m: Metric| relative_pct(m.value(metrics), m.value(reference));
+        Self {
+            cycle_time_pct: pct(Metric::CycleTime),
+            end_effector_ready_time_pct: pct(Metric::EndEffectorReadyTime),
+            load_ringing_pct: pct(Metric::LoadRinging),
+        }
+    }
 }
 
 /// The whole experiment: 4 strategies × 2 profiles × 2 loads.
@@ -68,30 +91,21 @@ impl Comparison {
                         profile,
                         loaded,
                         metrics,
-                        cycle_time_pct: None,
-                        load_vibration_pct: None,
+                        relative: Relative::default(),
                     });
                 }
             }
         }
-        let reference: Vec<(bool, Option<f64>, f64)> = cases
+        let reference: Vec<(bool, Metrics)> = cases
             .iter()
             .filter(|c| {
                 c.strategy == Strategy::Industrial && c.profile == Profile::BangBangAcceleration
             })
-            .map(|c| {
-                (
-                    c.loaded,
-                    c.metrics.cycle_time_s,
-                    c.metrics.load_residual_vibration_m,
-                )
-            })
+            .map(|c| (c.loaded, c.metrics.clone()))
             .collect();
         for case in &mut cases {
-            if let Some(&(_, ct, vib)) = reference.iter().find(|r| r.0 == case.loaded) {
-                case.cycle_time_pct = relative_pct(case.metrics.cycle_time_s, ct);
-                case.load_vibration_pct =
-                    relative_pct(Some(case.metrics.load_residual_vibration_m), Some(vib));
+            if let Some((_, r)) = reference.iter().find(|r| r.0 == case.loaded) {
+                case.relative = Relative::between(&case.metrics, r);
             }
         }
         Ok(Self { cases })
@@ -138,8 +152,9 @@ impl Comparison {
             for strategy in Strategy::ALL {
                 for loaded in [false, true] {
                     let case = self.case(strategy, profile, loaded);
-                    let _ = write!(ct, " {} |", pct(case.and_then(|c| c.cycle_time_pct)));
-                    let _ = write!(vib, " {} |", pct(case.and_then(|c| c.load_vibration_pct)));
+                    let relative = case.map(|c| c.relative).unwrap_or_default();
+                    let _ = write!(ct, " {} |", pct(relative.cycle_time_pct));
+                    let _ = write!(vib, " {} |", pct(relative.load_ringing_pct));
                 }
             }
             let _ = writeln!(out, "{ct}\n{vib}\n");
@@ -147,9 +162,12 @@ impl Comparison {
         out.push_str("### Absolute figures\n\n");
         let columns = [
             Metric::CycleTime,
+            Metric::CycleTimeFirstEntry,
+            Metric::EndEffectorReadyTime,
             Metric::MotorOvershoot,
             Metric::StaticError,
-            Metric::LoadResidualVibration,
+            Metric::LoadRinging,
+            Metric::LoadPeakDeflectionAfterMove,
             Metric::PeakCurrent,
         ];
         out.push_str("| Strategy | Profile | Load |");
@@ -175,32 +193,54 @@ impl Comparison {
         out
     }
 
-    /// One row per run, with a header.
+    /// One row per run, with a header: every metric by its key (SI), then the relative figures.
     #[must_use]
     pub fn to_csv(&self) -> String {
-        let mut out = String::from(
-            "strategy,profile,loaded,cycle_time_s,cycle_time_pct,motor_overshoot_m,static_error_m,load_residual_vibration_m,load_vibration_pct,peak_current_a\n",
-        );
-        let opt = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
+        let mut out = String::from("strategy,profile,loaded,");
+        out.push_str(&csv_header());
         for c in &self.cases {
-            let m = &c.metrics;
             let _ = writeln!(
                 out,
-                "{},{:?},{},{},{},{},{},{},{},{}",
+                "{},{:?},{},{}",
                 c.strategy.key(),
                 c.profile,
                 c.loaded,
-                opt(m.cycle_time_s),
-                opt(c.cycle_time_pct),
-                m.motor_overshoot_m,
-                m.static_error_m,
-                m.load_residual_vibration_m,
-                opt(c.load_vibration_pct),
-                m.peak_current_a,
+                csv_values(&c.metrics, &c.relative)
             );
         }
         out
     }
+}
+
+/// The metric keys, the overshoot's pass flag and the relative figures, as CSV columns.
+fn csv_header() -> String {
+    let mut keys: Vec<&str> = METRICS.iter().map(|d| d.key).collect();
+    keys.extend([
+        "overshoot_within_spec",
+        "cycle_time_pct",
+        "end_effector_ready_time_pct",
+        "load_ringing_pct",
+    ]);
+    keys.join(",") + "\n"
+}
+
+/// The values of [`csv_header`]'s columns.
+fn csv_values(metrics: &Metrics, relative: &Relative) -> String {
+    let opt = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
+    let mut cells: Vec<String> = METRICS
+        .iter()
+        .map(|d| opt(d.metric.value(metrics)))
+        .collect();
+    cells.push(metrics.overshoot_within_spec.to_string());
+    cells.extend(
+        [
+            relative.cycle_time_pct,
+            relative.end_effector_ready_time_pct,
+            relative.load_ringing_pct,
+        ]
+        .map(opt),
+    );
+    cells.join(",")
 }
 
 /// One row of a scorecard: a run's metrics, relative to the industrial run of the same scenario.
@@ -210,10 +250,8 @@ pub struct ScoreRow {
     pub strategy: Strategy,
     /// Its metrics.
     pub metrics: Metrics,
-    /// Cycle time against the industrial run among the same results [%].
-    pub cycle_time_pct: Option<f64>,
-    /// Load residual vibration against the same [%].
-    pub load_vibration_pct: Option<f64>,
+    /// Against the industrial run among the same results.
+    pub relative: Relative,
 }
 
 /// The scorecard of runs of one scenario; the baseline is the industrial run among them, if any.
@@ -228,14 +266,7 @@ pub fn scorecard(results: &[SimResult]) -> Vec<ScoreRow> {
         .map(|r| ScoreRow {
             strategy: r.strategy,
             metrics: r.metrics.clone(),
-            cycle_time_pct: baseline
-                .and_then(|b| relative_pct(r.metrics.cycle_time_s, b.cycle_time_s)),
-            load_vibration_pct: baseline.and_then(|b| {
-                relative_pct(
-                    Some(r.metrics.load_residual_vibration_m),
-                    Some(b.load_residual_vibration_m),
-                )
-            }),
+            relative: baseline.map_or_else(Relative::default, |b| Relative::between(&r.metrics, b)),
         })
         .collect()
 }
@@ -246,22 +277,26 @@ pub fn scorecard_markdown(rows: &[ScoreRow], overshoot_spec_m: f64) -> String {
     let pct = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:+.0} %"));
     let title = |m: Metric| m.descriptor().title();
     let mut out = format!(
-        "| Strategy | {} | vs industrial | {}, spec {:.2} | {} | {} | vs industrial | {} |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| Strategy | {} | vs industrial | {} | vs industrial | {}, spec {:.2} | {} | {} | vs industrial | {} | {} |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
         title(Metric::CycleTime),
+        title(Metric::EndEffectorReadyTime),
         title(Metric::MotorOvershoot),
         overshoot_spec_m * 1e3,
         title(Metric::StaticError),
-        title(Metric::LoadResidualVibration),
+        title(Metric::LoadRinging),
+        title(Metric::LoadPeakDeflectionAfterMove),
         title(Metric::PeakCurrent),
     );
     for r in rows {
         let m = &r.metrics;
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} ({}) | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} | {} | {} |",
             r.strategy.label(),
             Metric::CycleTime.cell(m),
-            pct(r.cycle_time_pct),
+            pct(r.relative.cycle_time_pct),
+            Metric::EndEffectorReadyTime.cell(m),
+            pct(r.relative.end_effector_ready_time_pct),
             Metric::MotorOvershoot.cell(m),
             if m.overshoot_within_spec {
                 "pass"
@@ -269,37 +304,26 @@ pub fn scorecard_markdown(rows: &[ScoreRow], overshoot_spec_m: f64) -> String {
                 "FAIL"
             },
             Metric::StaticError.cell(m),
-            Metric::LoadResidualVibration.cell(m),
-            pct(r.load_vibration_pct),
+            Metric::LoadRinging.cell(m),
+            pct(r.relative.load_ringing_pct),
+            Metric::LoadPeakDeflectionAfterMove.cell(m),
             Metric::PeakCurrent.cell(m),
         );
     }
     out
 }
 
-/// A scorecard as CSV with a header (SI units).
+/// A scorecard as CSV with a header: every metric by its key (SI), then the relative figures.
 #[must_use]
 pub fn scorecard_csv(rows: &[ScoreRow]) -> String {
-    let opt = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
-    let mut out = String::from(
-        "strategy,cycle_time_s,cycle_time_pct,motor_overshoot_m,overshoot_within_spec,static_error_m,max_tracking_error_m,load_residual_vibration_m,load_vibration_pct,peak_current_a,rms_current_a\n",
-    );
+    let mut out = String::from("strategy,");
+    out.push_str(&csv_header());
     for r in rows {
-        let m = &r.metrics;
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{}",
             r.strategy.key(),
-            opt(m.cycle_time_s),
-            opt(r.cycle_time_pct),
-            m.motor_overshoot_m,
-            m.overshoot_within_spec,
-            m.static_error_m,
-            m.max_tracking_error_m,
-            m.load_residual_vibration_m,
-            opt(r.load_vibration_pct),
-            m.peak_current_a,
-            m.rms_current_a,
+            csv_values(&r.metrics, &r.relative)
         );
     }
     out

@@ -240,8 +240,8 @@ pub struct WorstCase {
     pub motor_overshoot_m: f64,
     /// Largest |static error| [m].
     pub static_error_m: f64,
-    /// Largest load residual vibration [m].
-    pub load_residual_vibration_m: f64,
+    /// Largest load ringing [m]; `None` when some case ran too short after the move to read it.
+    pub load_ringing_m: Option<f64>,
     /// Largest peak current [A].
     pub peak_current_a: f64,
     /// Cases that did not settle or diverged.
@@ -365,9 +365,9 @@ pub fn run_with_progress(
         static_error_m: everything()
             .map(|m| m.static_error_m.abs())
             .fold(0.0, f64::max),
-        load_residual_vibration_m: everything()
-            .map(|m| m.load_residual_vibration_m)
-            .fold(0.0, f64::max),
+        load_ringing_m: everything()
+            .map(|m| m.load_ringing_m)
+            .try_fold(0.0, |worst: f64, r| r.map(|r| worst.max(r))),
         peak_current_a: everything().map(|m| m.peak_current_a).fold(0.0, f64::max),
         unsettled_cases,
     };
@@ -444,7 +444,7 @@ mod tests {
             );
         }
         assert!(
-            e.worst.load_residual_vibration_m >= e.nominal.metrics.load_residual_vibration_m,
+            e.worst.load_ringing_m >= e.nominal.metrics.load_ringing_m,
             "worst ≥ nominal"
         );
         assert!(

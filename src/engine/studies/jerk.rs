@@ -1,4 +1,4 @@
-//! The jerk-time designer: residual load vibration and cycle time against `Tj`, and the
+//! The jerk-time designer: load ringing and cycle time against `Tj`, and the
 //! cancellation's robustness to an error in the mode frequency.
 //!
 //! For each `Tj` of a sweep from 0 to a multiple of the load-mode period, the scenario's strategy
@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
-use crate::engine::model::ideal::residual_vibration_m;
+use crate::engine::model::ideal::{residual_vibration_m, ringing_m};
 use crate::engine::model::trajectory::{Profile, Trajectory};
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
@@ -68,10 +68,11 @@ pub struct JerkPoint {
     pub trajectory_duration_s: f64,
     /// The strategy's cycle time [s]; `None` when it does not settle.
     pub cycle_time_s: Option<f64>,
-    /// The strategy's load residual vibration [m].
-    pub load_residual_vibration_m: f64,
-    /// The residual with the motor following the profile exactly [m].
-    pub ideal_residual_m: f64,
+    /// The strategy's load ringing ([`crate::engine::run::metrics::Metrics::load_ringing_m`]) [m].
+    pub load_ringing_m: Option<f64>,
+    /// The ringing with the motor following the profile exactly, read over the same window
+    /// (from half a load period after the move's end) [m].
+    pub ideal_ringing_m: f64,
 }
 
 /// A `Tj` sweep for one strategy.
@@ -113,8 +114,8 @@ pub fn sweep(
                 period_ratio: jerk_time_s / period_s,
                 trajectory_duration_s: trajectory.duration_s(),
                 cycle_time_s: r.metrics.cycle_time_s,
-                load_residual_vibration_m: r.metrics.load_residual_vibration_m,
-                ideal_residual_m: residual_vibration_m(&s.plant, &trajectory, 1.0, 2e-4),
+                load_ringing_m: r.metrics.load_ringing_m,
+                ideal_ringing_m: ringing_m(&s.plant, &trajectory, 1.0, 2e-4),
             })
         })
         .collect::<Result<Vec<_>, ScenarioError>>()?;
@@ -181,7 +182,7 @@ mod tests {
         s.plant.damping_ratio = 0.0;
         let checked = s.check().expect("checks");
         let sweep = sweep(&checked, Strategy::CascadedPfc, 3.0, 61).expect("sweeps");
-        let r: Vec<f64> = sweep.points.iter().map(|p| p.ideal_residual_m).collect();
+        let r: Vec<f64> = sweep.points.iter().map(|p| p.ideal_ringing_m).collect();
         // Over the first one and a half periods the minimum lies at one period …
         let first = (0..=30)
             .min_by(|&a, &b| r[a].total_cmp(&r[b]))

@@ -67,7 +67,9 @@ pub fn bless(scenario: &CheckedScenario) -> Result<Expectations, ScenarioError> 
             "cycle_time_s",
             "motor_overshoot_m",
             "static_error_m",
-            "load_residual_vibration_m",
+            "load_ringing_m",
+            "load_peak_deflection_after_move_m",
+            "end_effector_ready_time_s",
             "peak_current_a",
         ]
         .iter()
