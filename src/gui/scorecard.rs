@@ -4,7 +4,7 @@
 //! Every figure is the engine's: [`Metrics`], the percentages of its scorecard
 //! ([`ScoreRow`](crate::engine::studies::compare::ScoreRow)) and its [`Comparison`]; this module only formats them.
 
-use egui::{Grid, RichText, ScrollArea, Ui};
+use egui::{Grid, Label, RichText, ScrollArea, Ui};
 
 use super::persisted::{ScoreTab, ViewState};
 use super::simulator::{ComparisonSet, RunSet};
@@ -67,12 +67,13 @@ pub fn scorecard_ui(
         }
     });
     ui.separator();
+    let text_width = ui.available_width() - 16.0;
     ScrollArea::both()
         .auto_shrink([false, false])
         .show(ui, |ui| match view.score_tab {
             ScoreTab::Metrics => {
                 if let Some(runs) = runs {
-                    metrics_ui(ui, runs, view);
+                    metrics_ui(ui, runs, view, text_width);
                 }
             }
             ScoreTab::PaperTables => match comparison {
@@ -84,27 +85,29 @@ pub fn scorecard_ui(
         });
 }
 
-fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
+fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
     let sim = &runs.scenario.get().simulation;
+    // A value and, for the figures the paper compares, its change against the industrial run.
+    let against = |value: String, pct: Option<f64>| match pct {
+        Some(_) => format!("{value} ({})", pct_text(pct)),
+        None => value,
+    };
     Grid::new("metrics")
         .striped(true)
-        .spacing([18.0, 4.0])
+        .spacing([12.0, 4.0])
         .show(ui, |ui| {
             for h in [
                 "strategy",
-                "cycle time",
-                "vs industrial",
+                "cycle time (vs industrial)",
                 "first entry",
-                "end effector ready",
-                "vs industrial",
+                "end effector ready (vs ind.)",
                 "motor overshoot",
                 "static error",
-                "load ringing",
-                "vs industrial",
-                "peak deflection after move",
+                "load ringing (vs ind.)",
+                "peak deflection",
                 "peak current",
                 "RMS current",
-                "at current limit",
+                "at limit",
             ] {
                 ui.label(RichText::new(h).strong());
             }
@@ -114,13 +117,13 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
                 match runs.outcome(s) {
                     Some(Ok(r)) => {
                         let m = &r.metrics;
-                        ui.label(cycle_text(m));
-                        let row = runs.score(s);
-                        let relative = row.map(|row| row.relative).unwrap_or_default();
-                        ui.label(pct_text(relative.cycle_time_pct));
+                        let relative = runs.score(s).map(|row| row.relative).unwrap_or_default();
+                        ui.label(against(cycle_text(m), relative.cycle_time_pct));
                         ui.label(Metric::CycleTimeFirstEntry.format(m));
-                        ui.label(Metric::EndEffectorReadyTime.format(m));
-                        ui.label(pct_text(relative.end_effector_ready_time_pct));
+                        ui.label(against(
+                            Metric::EndEffectorReadyTime.format(m),
+                            relative.end_effector_ready_time_pct,
+                        ));
                         let spec = format!(
                             "{} {} {}",
                             Metric::MotorOvershoot.format(m),
@@ -135,8 +138,10 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
                             BAD
                         }));
                         ui.label(Metric::StaticError.format(m));
-                        ui.label(Metric::LoadRinging.format(m));
-                        ui.label(pct_text(relative.load_ringing_pct));
+                        ui.label(against(
+                            Metric::LoadRinging.format(m),
+                            relative.load_ringing_pct,
+                        ));
                         ui.label(Metric::LoadPeakDeflectionAfterMove.format(m));
                         ui.label(Metric::PeakCurrent.format(m));
                         ui.label(Metric::RmsCurrent.format(m));
@@ -156,11 +161,15 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState) {
                 ui.end_row();
             }
         });
-    ui.weak(format!(
+    let note = format!(
         "Cycle time: until the motor stays within ±{} of the target (first entry: the first time it is within). End effector ready: motor and load both within for good. Load ringing: the load's oscillation about its quasi-static position after the move (the deflection minus its average over one load period); peak deflection: the largest |x2 − x1| after the move, spring stretch included. Percentages against Industrial P/PI on the same move. Engine time for the 4 runs: {:.1} ms.",
         fmt_si(sim.position_tolerance_m * 1e3, 2, "mm"),
         runs.elapsed.as_secs_f64() * 1e3
-    ));
+    );
+    ui.scope(|ui| {
+        ui.set_max_width(text_width);
+        ui.add(Label::new(RichText::new(note).weak()).wrap());
+    });
 }
 
 fn tables_ui(ui: &mut Ui, set: &ComparisonSet, pending: bool) {
