@@ -14,8 +14,6 @@
 //! ramp's changing stretch as ringing. The average weighs the two samples at its edges by the
 //! fraction of a sample they cover, so that it spans exactly `T`.
 
-use std::collections::VecDeque;
-
 use serde::Serialize;
 
 use super::traces::Traces;
@@ -500,7 +498,7 @@ impl Scorer {
                 .map_or(0.0, |x| s.direction * (s.target_m - x)),
             max_tracking_error_m: self.max_tracking_error_m,
             load_overshoot_m: self.load_overshoot_m,
-            load_ringing_m: self.ringing.largest,
+            load_ringing_m: (self.ringing.largest_m >= 0.0).then_some(self.ringing.largest_m),
             load_peak_deflection_after_move_m: self.peak_deflection_m,
             load_settling_time_s: load,
             peak_current_a: self.peak_current_a,
@@ -525,14 +523,18 @@ struct Ringing {
     full: usize,
     /// Weight of each edge sample.
     edge: f64,
-    /// The last `2·full + 3` deflections [m].
-    window: VecDeque<f64>,
+    /// The last `2·full + 3` deflections [m], a ring whose oldest sample is at `oldest`.
+    window: Vec<f64>,
+    oldest: usize,
+    /// How many samples it holds (up to its length).
+    filled: usize,
     /// The sum of the window's inner (full-weight) samples [m].
     inner_sum_m: f64,
-    /// Slides since the inner sum was last summed afresh (it is, once a window, so that its
-    /// rounding does not grow over a long run).
-    slides: usize,
-    largest: Option<f64>,
+    /// Slides until the inner sum is summed afresh (once a window, so that its rounding does not
+    /// grow over a long run).
+    until_resum: usize,
+    /// The largest ringing read, negative before the first full window [m].
+    largest_m: f64,
 }
 
 impl Ringing {
@@ -550,36 +552,53 @@ impl Ringing {
             half,
             full,
             edge,
-            window: VecDeque::with_capacity(2 * full + 3),
+            window: vec![0.0; 2 * full + 3],
+            oldest: 0,
+            filled: 0,
             inner_sum_m: 0.0,
-            slides: 0,
-            largest: None,
+            until_resum: 0,
+            largest_m: -1.0,
         }
+    }
+
+    /// The `k`-th oldest sample of the window.
+    fn at(&self, k: usize) -> f64 {
+        let len = self.window.len();
+        let i = self.oldest + k;
+        self.window[if i >= len { i - len } else { i }]
     }
 
     fn add(&mut self, deflection_m: f64) {
         if self.half == 0.0 {
             return;
         }
-        let len = 2 * self.full + 3;
-        if self.window.len() == len {
+        let len = self.window.len();
+        if self.filled < len {
+            self.window[self.filled] = deflection_m;
+            self.filled += 1;
+            if self.filled < len {
+                return;
+            }
+        } else {
             // Slide by one: the first inner sample becomes the leading edge, the trailing edge
-            // an inner sample.
-            self.inner_sum_m += self.window[len - 1] - self.window[1];
-            self.window.pop_front();
-            self.slides += 1;
+            // an inner sample, and the new sample the trailing edge.
+            self.inner_sum_m += self.at(len - 1) - self.at(1);
+            self.window[self.oldest] = deflection_m;
+            self.oldest = if self.oldest + 1 == len {
+                0
+            } else {
+                self.oldest + 1
+            };
         }
-        self.window.push_back(deflection_m);
-        if self.window.len() < len {
-            return;
+        if self.until_resum == 0 {
+            self.inner_sum_m = (1..len - 1).map(|k| self.at(k)).sum();
+            self.until_resum = len;
         }
-        if self.slides.is_multiple_of(len) {
-            self.inner_sum_m = self.window.range(1..len - 1).sum();
-        }
-        let edges = self.window[0] + self.window[len - 1];
+        self.until_resum -= 1;
+        let edges = self.at(0) + self.at(len - 1);
         let average = (self.inner_sum_m + self.edge * edges) / (2.0 * self.half);
-        let ringing = (self.window[self.full + 1] - average).abs();
-        self.largest = Some(self.largest.map_or(ringing, |l| l.max(ringing)));
+        let ringing = (self.at(self.full + 1) - average).abs();
+        self.largest_m = self.largest_m.max(ringing);
     }
 }
 
