@@ -2,6 +2,7 @@
 //! behaviour of the strategies under saturation, friction and load.
 
 use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::model::ideal;
 use pfc_workbench::engine::model::trajectory::Profile;
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::simulate_strategy;
@@ -236,5 +237,41 @@ fn unstable_tuning_is_reported_as_diverged_not_nan() {
     assert!(
         r.traces.motor_pos_m.iter().all(|x| x.is_finite()),
         "no NaN in the traces"
+    );
+}
+
+/// Why cascaded PFC still rings with the cancelling jerk time: not the damper, not the metric,
+/// but the motor, which does not follow the cancelling profile exactly (the closed loop yields
+/// to the spring's pull at the load mode), and the dry friction's stick at the end of the move.
+#[test]
+fn cascaded_pfc_rings_with_the_cancelling_jerk_time_because_its_motor_does_not_track_exactly() {
+    let run = |zeta: f64, friction_n: f64| {
+        let checked = scenario(|s| {
+            s.strategy = Strategy::CascadedPfc;
+            s.trajectory.profile = Profile::BangBangJerk;
+            s.plant.damping_ratio = zeta;
+            s.plant.dry_friction_n = friction_n;
+            s.trajectory.jerk_time_s = s.plant.figures().cancelling_jerk_time_s;
+        });
+        let r = simulate_strategy(&checked, Strategy::CascadedPfc).expect("runs");
+        let trajectory = checked.trajectory();
+        let ideal = ideal::ringing_m(&checked.get().plant, &trajectory, 1.0, 1e-5);
+        (r.metrics.load_ringing_m.expect("read"), ideal)
+    };
+    let (undamped_frictionless, ideal) = run(0.0, 0.0);
+    assert!(
+        ideal < 1e-3 * undamped_frictionless,
+        "with exact tracking the undamped mode is cancelled ({ideal} m); the closed loop rings \
+         at {undamped_frictionless} m"
+    );
+    let (undamped, _) = run(0.0, 1.0);
+    let (damped, _) = run(0.03, 1.0);
+    assert!(
+        (damped - undamped).abs() < 0.05 * undamped,
+        "the damper changes little: {damped} m against {undamped} m"
+    );
+    assert!(
+        undamped > 1.2 * undamped_frictionless,
+        "dry friction adds to it: {undamped} m against {undamped_frictionless} m without"
     );
 }
