@@ -640,3 +640,35 @@ fn the_readme_holds_the_tables_that_compare_prints() {
         "the README holds `compare`'s tables; regenerate them from `pfc-workbench compare`"
     );
 }
+
+/// `compare --paper` sets the paper's 32 cells beside ours, in Markdown and as JSON.
+#[test]
+fn compare_paper_lists_every_cell_of_the_paper_beside_ours() {
+    let o = run(&["compare", "--paper"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let rows = text
+        .lines()
+        .filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |"));
+    assert_eq!(rows.count(), 32, "28 numeric cells and 4 NO cells:\n{text}");
+    assert!(
+        text.contains("| 1 | cycle time | PFC | unloaded | -34 % |"),
+        "{text}"
+    );
+    assert!(text.contains("| NO |"), "{text}");
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README");
+    let table = text
+        .split_once("\n\n")
+        .map_or(text.as_str(), |(_, rest)| rest)
+        .trim_end();
+    assert!(
+        readme.contains(table),
+        "the README holds `compare --paper`'s cells"
+    );
+    let o = run(&["compare", "--paper", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    assert_eq!(v["cells"].as_array().map(Vec::len), Some(32), "{v}");
+    let o = run(&["compare", "--paper", "--csv"]);
+    assert_eq!(stdout(&o).lines().count(), 33, "a header and 32 rows");
+}

@@ -108,6 +108,9 @@ pub struct CompareArgs {
     #[command(flatten)]
     /// Scenario and overrides.
     pub scenario: ScenarioArgs,
+    /// Print the paper's Tables 1-2 cell by cell beside ours, with the difference in points.
+    #[arg(long)]
+    pub paper: bool,
     #[command(flatten)]
     /// The output format.
     pub format: TableFormatArgs,

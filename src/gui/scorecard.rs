@@ -13,6 +13,7 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::run::metrics::{Metric, Metrics};
 use crate::engine::studies::compare::Comparison;
+use crate::engine::studies::fidelity::{Figure, PAPER_CELLS, PaperValue};
 
 fn pct_text(p: Option<f64>) -> String {
     p.map_or_else(|| "—".to_owned(), |p| format!("{p:+.0} %"))
@@ -185,10 +186,29 @@ fn tables_ui(ui: &mut Ui, set: &ComparisonSet, pending: bool) {
     };
     paper_tables_ui(ui, comparison);
     ui.weak(format!(
-        "Relative to industrial control with bang-bang acceleration under the same load (Unl. = unloaded, Ld = extra load on); the jerk time is the scenario's. {} runs in {:.0} ms.",
+        "Relative to industrial control with bang-bang acceleration under the same load (Unl. = unloaded, Ld = extra load on); the jerk time is the scenario's. \"paper\": the paper's cells (NO: no oscillation). {} runs in {:.0} ms.",
         comparison.cases.len(),
         set.elapsed.as_secs_f64() * 1e3
     ));
+}
+
+/// The paper's value of a cell, e.g. `-34 %` or `NO` (no oscillation).
+fn paper_text(profile: Profile, figure: Figure, strategy: Strategy, loaded: bool) -> String {
+    PAPER_CELLS
+        .iter()
+        .find(|c| {
+            c.profile == profile
+                && c.figure == figure
+                && c.strategy == strategy
+                && c.loaded == loaded
+        })
+        .map_or_else(
+            || "—".to_owned(),
+            |c| match c.paper {
+                PaperValue::Pct(v) => format!("{v:+.0} %"),
+                PaperValue::No => "NO".to_owned(),
+            },
+        )
 }
 
 /// Tables 1 and 2 in one grid: a block of rows per profile, a column per strategy and load.
@@ -215,7 +235,9 @@ fn paper_tables_ui(ui: &mut Ui, comparison: &Comparison) {
             ] {
                 for (i, (row, pick)) in [
                     ("cycle time (%)", 0_u8),
+                    ("paper", 4),
                     ("load peak oscill. (%)", 1),
+                    ("paper", 5),
                     ("cycle time", 2),
                     ("load ringing", 3),
                 ]
@@ -232,6 +254,8 @@ fn paper_tables_ui(ui: &mut Ui, comparison: &Comparison) {
                         for loaded in [false, true] {
                             let case = comparison.case(s, profile, loaded);
                             let text = match (pick, case) {
+                                (4, _) => paper_text(profile, Figure::CycleTime, s, loaded),
+                                (5, _) => paper_text(profile, Figure::LoadOscillation, s, loaded),
                                 (_, None) => "—".to_owned(),
                                 (0, Some(c)) => pct_text(c.relative.cycle_time_pct),
                                 (1, Some(c)) => pct_text(c.relative.load_ringing_pct),
