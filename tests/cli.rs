@@ -114,7 +114,7 @@ fn check_passes_on_the_presets_and_fails_when_a_metric_moves() {
     assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
     assert_eq!(
         stdout(&o).matches(": ok (").count(),
-        4,
+        5,
         "every preset carries expectations: {}",
         stdout(&o)
     );
@@ -459,7 +459,7 @@ fn compare_prints_exactly_the_one_format_asked_for() {
 
 #[test]
 fn an_unknown_preset_is_named_with_the_known_ones() {
-    let known = "industrial, pfc, cascaded_pfc, composite_pfc";
+    let known = "industrial, pfc, cascaded_pfc, composite_pfc, cascaded_pfc_following_speed_loop";
     assert_eq!(
         refused(&["preset", "fuzzy"]),
         format!("error: no built-in preset `fuzzy` (known: {known})"),
@@ -650,7 +650,11 @@ fn compare_paper_lists_every_cell_of_the_paper_beside_ours() {
     let rows = text
         .lines()
         .filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |"));
-    assert_eq!(rows.count(), 32, "28 numeric cells and 4 NO cells:\n{text}");
+    assert_eq!(
+        rows.count(),
+        64,
+        "28 numeric cells and 4 NO cells, under two readings:\n{text}"
+    );
     assert!(
         text.contains("| 1 | cycle time | PFC | unloaded | -34 % |"),
         "{text}"
@@ -668,7 +672,11 @@ fn compare_paper_lists_every_cell_of_the_paper_beside_ours() {
     );
     let o = run(&["compare", "--paper", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
-    assert_eq!(v["cells"].as_array().map(Vec::len), Some(32), "{v}");
+    assert_eq!(v[0]["cells"].as_array().map(Vec::len), Some(32), "{v}");
+    assert_eq!(
+        v[1]["reading"], "speed loops following their reference",
+        "{v}"
+    );
     let o = run(&["compare", "--paper", "--csv"]);
-    assert_eq!(stdout(&o).lines().count(), 33, "a header and 32 rows");
+    assert_eq!(stdout(&o).lines().count(), 65, "a header and 2 × 32 rows");
 }

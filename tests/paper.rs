@@ -275,3 +275,47 @@ fn cascaded_pfc_rings_with_the_cancelling_jerk_time_because_its_motor_does_not_t
         "dry friction adds to it: {undamped} m against {undamped_frictionless} m without"
     );
 }
+
+/// The reading that makes eq. 15's assumption hold: a speed PFC with one coincidence point one
+/// sample ahead closes on the rigid model exactly as its reference trajectory, reaching 95 % of a
+/// step at its CLRT (within one sample); the literal eq. 14 points close about 2.5 times slower.
+#[test]
+fn a_speed_loop_that_follows_its_reference_reaches_95_pct_at_its_clrt() {
+    use pfc_workbench::engine::control::strategy::{Controller, SpeedLoopReading};
+    for strategy in [Strategy::CascadedPfc, Strategy::CompositePfc] {
+        for reading in [
+            SpeedLoopReading::Literal,
+            SpeedLoopReading::FollowsReference,
+        ] {
+            let checked = scenario(|s| {
+                s.tuning.cascaded.speed_loop = reading;
+                s.tuning.composite.speed_loop = reading;
+            });
+            let s = checked.get();
+            let te = s.simulation.sample_time_s;
+            let c =
+                Controller::new(strategy, &s.tuning, &s.model, &s.plant, te, 0.0).expect("designs");
+            let speed = c.designs.inner.expect("a speed PFC");
+            let clrt = match strategy {
+                Strategy::CascadedPfc => s.tuning.cascaded.speed.clrt_s,
+                _ => s.tuning.composite.speed.clrt_s,
+            };
+            // The closed loop on the first-order model: y(n) = 1 − pⁿ for a unit step.
+            let pole = (-te / speed.first_order_closed_loop_time_constant_s()).exp();
+            let reaches = (1..100_000)
+                .find(|&n| 1.0 - pole.powi(n) >= 0.95)
+                .expect("settles");
+            let at_s = f64::from(reaches) * te;
+            match reading {
+                SpeedLoopReading::FollowsReference => assert!(
+                    (at_s - clrt).abs() <= te,
+                    "{strategy:?}: 95 % at {at_s} s, CLRT {clrt} s"
+                ),
+                SpeedLoopReading::Literal => assert!(
+                    at_s > 2.0 * clrt,
+                    "{strategy:?}: the literal loop is slower than its CLRT: {at_s} s"
+                ),
+            }
+        }
+    }
+}

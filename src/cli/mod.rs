@@ -44,7 +44,8 @@ pub struct Cli {
 /// The scenario to start from and the overrides to apply to it.
 #[derive(Debug, Args)]
 pub struct ScenarioArgs {
-    /// A scenario file (.ron) or a built-in preset: industrial, pfc, cascaded_pfc, composite_pfc.
+    /// A scenario file (.ron) or a built-in preset: industrial, pfc, cascaded_pfc, composite_pfc,
+    /// cascaded_pfc_following_speed_loop.
     pub scenario: String,
     /// Override a field by its path, e.g. `--set plant.m2_kg=32` (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]

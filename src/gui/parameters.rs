@@ -19,12 +19,14 @@ use super::widgets::{
 use crate::engine::control::pfc::{
     Coincidence, MAX_POINTS, PfcDesign, PfcTuning, SetpointHandling,
 };
-use crate::engine::control::strategy::{ModelConfig, SpeedLoopTimeConstant, Strategy};
+use crate::engine::control::strategy::{
+    ModelConfig, SpeedLoopReading, SpeedLoopTimeConstant, Strategy,
+};
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::LoopAnalysis;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::scenario::Scenario;
-use crate::engine::scenario::schema::{self, Flag, Number, PfcLoop};
+use crate::engine::scenario::schema::{self, Flag, Number, PfcLoop, Value};
 
 /// What the panel shows besides the scenario.
 #[derive(Clone, Copy, Debug, Default)]
@@ -441,6 +443,8 @@ fn tuning_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, runs: Optio
         }
         Strategy::Pfc => pfc_loop_ui(ui, ed, &GLOBAL_PFC, draft, inner),
         Strategy::CascadedPfc => {
+            let reading = &mut draft.tuning.cascaded.speed_loop;
+            speed_loop_ui(ui, reading, &schema::CASCADED_SPEED_LOOP);
             pfc_loop_ui(ui, ed, &CASCADED_SPEED, draft, inner);
             ui.separator();
             let tau = &mut draft.tuning.cascaded.speed_loop_time_constant;
@@ -465,9 +469,31 @@ fn tuning_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, runs: Optio
             ed.quantity(ui, &COMPOSITE_KP, draft);
             let speed = &schema::COMPOSITE_VELOCITY_FEEDFORWARD;
             ed.flag(ui, speed, "speed feed-forward", draft);
+            let reading = &mut draft.tuning.composite.speed_loop;
+            speed_loop_ui(ui, reading, &schema::COMPOSITE_SPEED_LOOP);
             pfc_loop_ui(ui, ed, &COMPOSITE_SPEED, draft, inner);
         }
     }
+}
+
+/// The choice of how a speed PFC is read, with the schema entry's doc as its tooltip.
+fn speed_loop_ui(ui: &mut Ui, reading: &mut SpeedLoopReading, entry: &Value<Scenario>) {
+    let label = |r: SpeedLoopReading| match r {
+        SpeedLoopReading::Literal => "speed loop as tuned (the paper's text)",
+        SpeedLoopReading::FollowsReference => "speed loop follows its reference (h = 1)",
+    };
+    ComboBox::from_id_salt(entry.path)
+        .selected_text(label(*reading))
+        .show_ui(ui, |ui| {
+            for choice in [
+                SpeedLoopReading::Literal,
+                SpeedLoopReading::FollowsReference,
+            ] {
+                ui.selectable_value(reading, choice, label(choice));
+            }
+        })
+        .response
+        .on_hover_text(field_tooltip(entry.doc, entry.path));
 }
 
 fn tau_label(tau: SpeedLoopTimeConstant) -> &'static str {

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::industrial::{IndustrialTuning, speed_pi};
 use super::law::{ControlLaw, Expr, LawBuilder, ReferenceSignal};
-use super::pfc::{Future, LinearModel, Output, PfcDesign, PfcTuning};
+use super::pfc::{Coincidence, Future, LinearModel, Output, PfcDesign, PfcTuning};
 use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::PlantConfig;
 
@@ -101,6 +101,8 @@ pub struct CompositeTuning {
     pub kp_per_s: f64,
     /// Add the planner's speed to the speed reference. Default off (the paper's).
     pub velocity_feedforward: bool,
+    /// How the speed PFC is read. Default literal.
+    pub speed_loop: SpeedLoopReading,
     /// The speed PFC. Default CLRT 0.075 s (150·Te, the paper's best).
     pub speed: PfcTuning,
 }
@@ -110,7 +112,38 @@ impl Default for CompositeTuning {
         Self {
             kp_per_s: 14.0,
             velocity_feedforward: false,
+            speed_loop: SpeedLoopReading::Literal,
             speed: PfcTuning::with_clrt(0.075),
+        }
+    }
+}
+
+/// How the speed PFC of cascaded and composite PFC is read from the paper.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SpeedLoopReading {
+    /// As tuned (the paper's literal text: the eq. 14 coincidence points). On the slow rigid
+    /// speed model (`m/fv` = 1 s) that loop closes about 2.5 times slower than its reference
+    /// trajectory, against eq. 15's assumption.
+    #[default]
+    Literal,
+    /// The speed loop follows its reference trajectory: one coincidence point one sample ahead
+    /// (and one base function), so that the closed loop on the model is the reference trajectory
+    /// itself, `τ = CLRT/3`, the assumption of eq. 15. The tuning's coincidence points and base
+    /// functions are then not used; its CLRT, set-point handling and integral are.
+    FollowsReference,
+}
+
+impl SpeedLoopReading {
+    /// The speed PFC's tuning under this reading.
+    #[must_use]
+    pub fn tuning(self, speed: &PfcTuning) -> PfcTuning {
+        match self {
+            Self::Literal => speed.clone(),
+            Self::FollowsReference => PfcTuning {
+                coincidence: Coincidence::Samples(vec![1]),
+                base_functions: 1,
+                ..speed.clone()
+            },
         }
     }
 }
@@ -132,6 +165,8 @@ pub enum SpeedLoopTimeConstant {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CascadedTuning {
+    /// How the speed PFC is read. Default literal.
+    pub speed_loop: SpeedLoopReading,
     /// The speed-loop time constant in the position model. Default from the design.
     pub speed_loop_time_constant: SpeedLoopTimeConstant,
     /// The position PFC on eq. 15. Default CLRT 0.05 s (100·Te).
@@ -143,6 +178,7 @@ pub struct CascadedTuning {
 impl Default for CascadedTuning {
     fn default() -> Self {
         Self {
+            speed_loop: SpeedLoopReading::Literal,
             speed_loop_time_constant: SpeedLoopTimeConstant::FromDesign,
             position: PfcTuning::with_clrt(0.05),
             speed: PfcTuning::with_clrt(0.05),
@@ -313,7 +349,7 @@ fn composite_pfc(
 ) -> Result<(Expr, Designs), ScenarioError> {
     let design = PfcDesign::new(
         &rigid.speed(),
-        &t.speed,
+        &t.speed_loop.tuning(&t.speed),
         law.sample_time_s(),
         "tuning.composite.speed",
     )?;
@@ -345,7 +381,12 @@ fn cascaded_pfc(
     start_m: f64,
 ) -> Result<(Expr, Designs), ScenarioError> {
     let te = law.sample_time_s();
-    let speed_design = PfcDesign::new(&rigid.speed(), &t.speed, te, "tuning.cascaded.speed")?;
+    let speed_design = PfcDesign::new(
+        &rigid.speed(),
+        &t.speed_loop.tuning(&t.speed),
+        te,
+        "tuning.cascaded.speed",
+    )?;
     let tau = match t.speed_loop_time_constant {
         SpeedLoopTimeConstant::FromDesign => speed_design.first_order_closed_loop_time_constant_s(),
         SpeedLoopTimeConstant::ClrtOverThree => t.speed.clrt_s / 3.0,

@@ -5,8 +5,9 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 
-/// Built-in presets as (key, RON text), one per strategy, with the paper's tuning.
-pub const BUILTIN: [(&str, &str); 4] = [
+/// Built-in presets as (key, RON text): one per strategy with the paper's tuning, then the
+/// readings of the paper that work best.
+pub const BUILTIN: [(&str, &str); 5] = [
     (
         "industrial",
         include_str!("../../../presets/industrial.ron"),
@@ -19,6 +20,10 @@ pub const BUILTIN: [(&str, &str); 4] = [
     (
         "composite_pfc",
         include_str!("../../../presets/composite_pfc.ron"),
+    ),
+    (
+        "cascaded_pfc_following_speed_loop",
+        include_str!("../../../presets/cascaded_pfc_following_speed_loop.ron"),
     ),
 ];
 

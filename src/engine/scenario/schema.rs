@@ -19,7 +19,7 @@ use serde::de::DeserializeOwned;
 
 use super::{FORMAT_VERSION, Scenario, expected};
 use crate::engine::control::pfc::{MAX_BASE_FUNCTIONS, MAX_POINTS, PfcTuning, SetpointHandling};
-use crate::engine::control::strategy::{SpeedLoopTimeConstant, Strategy};
+use crate::engine::control::strategy::{SpeedLoopReading, SpeedLoopTimeConstant, Strategy};
 use crate::engine::error::{ScenarioError, check_count};
 use crate::engine::model::trajectory::Profile;
 use crate::engine::run::metrics::metric_keys;
@@ -482,6 +482,36 @@ pub const INDUSTRIAL_ACCELERATION_FEEDFORWARD: Flag<Scenario> = Flag {
     get: |s| s.tuning.industrial.acceleration_feedforward,
     get_mut: |s| &mut s.tuning.industrial.acceleration_feedforward,
 };
+/// `tuning.cascaded.speed_loop`.
+pub const CASCADED_SPEED_LOOP: Value<Scenario> = Value {
+    path: "tuning.cascaded.speed_loop",
+    unit: "-",
+    doc: "the cascade's speed PFC as tuned (`Literal`, eq. 14's points) or following its reference trajectory (`FollowsReference`: one point at h = 1, τ = CLRT/3 as eq. 15 assumes)",
+    allowed: || {
+        names(&[
+            SpeedLoopReading::Literal,
+            SpeedLoopReading::FollowsReference,
+        ])
+    },
+    text: |s| ron_text(&s.tuning.cascaded.speed_loop),
+    assign: |s, v| parse_into(&mut s.tuning.cascaded.speed_loop, v),
+    check: no_check,
+};
+/// `tuning.composite.speed_loop`.
+pub const COMPOSITE_SPEED_LOOP: Value<Scenario> = Value {
+    path: "tuning.composite.speed_loop",
+    unit: "-",
+    doc: "the composite speed PFC as tuned (`Literal`) or following its reference trajectory (`FollowsReference`: one point at h = 1)",
+    allowed: || {
+        names(&[
+            SpeedLoopReading::Literal,
+            SpeedLoopReading::FollowsReference,
+        ])
+    },
+    text: |s| ron_text(&s.tuning.composite.speed_loop),
+    assign: |s, v| parse_into(&mut s.tuning.composite.speed_loop, v),
+    check: no_check,
+};
 /// `tuning.cascaded.speed_loop_time_constant`.
 pub const SPEED_LOOP_TIME_CONSTANT: Value<Scenario> = Value {
     path: "tuning.cascaded.speed_loop_time_constant",
@@ -692,12 +722,16 @@ pub const TABLE: &[Group] = &[
         Field::Flag(&INDUSTRIAL_ACCELERATION_FEEDFORWARD),
     ]),
     Group::Pfc(&TUNING_PFC),
-    Group::Fields(&[Field::Value(&SPEED_LOOP_TIME_CONSTANT)]),
+    Group::Fields(&[
+        Field::Value(&CASCADED_SPEED_LOOP),
+        Field::Value(&SPEED_LOOP_TIME_CONSTANT),
+    ]),
     Group::Pfc(&CASCADED_POSITION),
     Group::Pfc(&CASCADED_SPEED),
     Group::Fields(&[
         Field::Real(&COMPOSITE_KP_PER_S),
         Field::Flag(&COMPOSITE_VELOCITY_FEEDFORWARD),
+        Field::Value(&COMPOSITE_SPEED_LOOP),
     ]),
     Group::Pfc(&COMPOSITE_SPEED),
     Group::Fields(&[Field::Value(&EXPECTED)]),
