@@ -319,3 +319,51 @@ fn a_speed_loop_that_follows_its_reference_reaches_95_pct_at_its_clrt() {
         }
     }
 }
+
+/// Why composite PFC overshoots: its P position loop closes on a speed loop about as slow as
+/// itself. With the speed loop's closed-loop time constant `τ`, the position loop is
+/// `τ·s² + s + kp`, damped `ζ = 1/(2·√(kp·τ))`: about 0.5 with the literal speed loop, 0.85 when
+/// the speed loop follows its reference (`τ = CLRT/3`), and the overshoot all but goes.
+#[test]
+fn composite_pfc_overshoots_because_its_position_loop_closes_on_a_speed_loop_as_slow_as_itself() {
+    use pfc_workbench::engine::control::strategy::{Controller, SpeedLoopReading};
+    let run = |reading: SpeedLoopReading| {
+        let checked = scenario(|s| {
+            s.strategy = Strategy::CompositePfc;
+            s.tuning.composite.speed_loop = reading;
+        });
+        let s = checked.get();
+        let te = s.simulation.sample_time_s;
+        let c = Controller::new(
+            Strategy::CompositePfc,
+            &s.tuning,
+            &s.model,
+            &s.plant,
+            te,
+            0.0,
+        )
+        .expect("designs");
+        let tau = c
+            .designs
+            .inner
+            .expect("a speed PFC")
+            .first_order_closed_loop_time_constant_s();
+        let zeta = 1.0 / (2.0 * (s.tuning.composite.kp_per_s * tau).sqrt());
+        let overshoot = simulate_strategy(&checked, Strategy::CompositePfc)
+            .expect("runs")
+            .metrics
+            .motor_overshoot_m;
+        (zeta, overshoot)
+    };
+    let (literal_zeta, literal_overshoot) = run(SpeedLoopReading::Literal);
+    let (following_zeta, following_overshoot) = run(SpeedLoopReading::FollowsReference);
+    assert!(
+        (0.4..0.6).contains(&literal_zeta),
+        "the literal loop's damping: {literal_zeta}"
+    );
+    assert!(following_zeta > 0.8, "following: {following_zeta}");
+    assert!(
+        following_overshoot < 0.05 * literal_overshoot,
+        "overshoot {following_overshoot} m against {literal_overshoot} m"
+    );
+}
