@@ -367,3 +367,33 @@ fn composite_pfc_overshoots_because_its_position_loop_closes_on_a_speed_loop_as_
         "overshoot {following_overshoot} m against {literal_overshoot} m"
     );
 }
+
+/// The industrial loop's ringing with the jerk profile is not a blurred cancellation: over a sweep
+/// of `Tj` it falls steadily, with no dip at the load period, where ideal tracking has its minimum.
+#[test]
+fn the_industrial_loop_shows_no_dip_at_the_cancelling_jerk_time() {
+    use pfc_workbench::engine::studies::jerk;
+    let checked = scenario(|s| s.strategy = Strategy::Industrial);
+    let sweep = jerk::sweep(&checked, Strategy::Industrial, 2.0, 21).expect("sweeps");
+    let at = |ratio: f64| {
+        sweep
+            .points
+            .iter()
+            .find(|p| (p.period_ratio - ratio).abs() < 1e-9)
+            .expect("point")
+    };
+    let (before, at_period, after) = (at(0.9), at(1.0), at(1.1));
+    assert!(
+        at_period.ideal_ringing_m < before.ideal_ringing_m
+            && at_period.ideal_ringing_m < after.ideal_ringing_m,
+        "ideal tracking has its minimum at one period"
+    );
+    let ringing = |p: &jerk::JerkPoint| p.load_ringing_m.expect("read");
+    assert!(
+        ringing(before) > ringing(at_period) && ringing(at_period) > ringing(after),
+        "the loop's ringing falls through the period: {} {} {} m",
+        ringing(before),
+        ringing(at_period),
+        ringing(after)
+    );
+}
