@@ -494,6 +494,9 @@ fn speed_loop_ui(ui: &mut Ui, reading: &mut SpeedLoopReading, entry: &Value<Scen
         })
         .response
         .on_hover_text(field_tooltip(entry.doc, entry.path));
+    if *reading == SpeedLoopReading::FollowsReference {
+        ui.weak("the coincidence points and base functions below are not used: one point, h = 1");
+    }
 }
 
 fn tau_label(tau: SpeedLoopTimeConstant) -> &'static str {
