@@ -869,3 +869,33 @@ fn the_tuned_loop_verdict_stands_beside_the_sliders_and_turns_red_when_unstable(
     settle(&mut harness);
     harness.get_by_label_contains("UNSTABLE on the flexible plant");
 }
+
+#[test]
+fn choosing_the_following_speed_loop_reruns_cascaded_pfc_with_one_coincidence_point() {
+    let mut harness = harness();
+    let before = shown_cycle_time(&harness);
+    harness
+        .query_all_by_role(Role::ComboBox)
+        .find(|n| {
+            n.accesskit_node()
+                .value()
+                .is_some_and(|v| v.contains("speed loop as tuned"))
+        })
+        .expect("the speed-loop choice")
+        .click();
+    harness.run();
+    harness
+        .get_by_label("speed loop follows its reference (h = 1)")
+        .click();
+    settle(&mut harness);
+    let reading = harness.state().scenario().tuning.cascaded.speed_loop;
+    assert_eq!(
+        reading,
+        pfc_workbench::engine::control::strategy::SpeedLoopReading::FollowsReference,
+        "the choice edits the scenario"
+    );
+    harness.get_by_label_contains("not used: one point, h = 1");
+    let after = shown_cycle_time(&harness);
+    assert_ne!(before, after, "the runs follow the reading: {after}");
+    assert!(after.contains("1.0330 s"), "{after}");
+}
