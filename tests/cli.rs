@@ -652,8 +652,8 @@ fn compare_paper_lists_every_cell_of_the_paper_beside_ours() {
         .filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |"));
     assert_eq!(
         rows.count(),
-        64,
-        "28 numeric cells and 4 NO cells, under two readings:\n{text}"
+        96,
+        "28 numeric cells and 4 NO cells, under three readings:\n{text}"
     );
     assert!(
         text.contains("| 1 | cycle time | PFC | unloaded | -34 % |"),
@@ -678,5 +678,27 @@ fn compare_paper_lists_every_cell_of_the_paper_beside_ours() {
         "{v}"
     );
     let o = run(&["compare", "--paper", "--csv"]);
-    assert_eq!(stdout(&o).lines().count(), 65, "a header and 2 × 32 rows");
+    assert_eq!(stdout(&o).lines().count(), 97, "a header and 3 × 32 rows");
+}
+
+/// A speed loop's first-order model cannot be re-aligned: the refusal names the field.
+#[test]
+fn a_realigned_speed_model_is_refused_naming_the_field() {
+    let message = refused(&[
+        "simulate",
+        "cascaded_pfc",
+        "--set",
+        "tuning.cascaded.speed.model=VelocityRealigned",
+    ]);
+    assert!(
+        message.contains("tuning.cascaded.speed.model") && message.contains("Independent"),
+        "{message}"
+    );
+    let o = run(&[
+        "simulate",
+        "pfc",
+        "--set",
+        "tuning.pfc.model=VelocityRealigned",
+    ]);
+    assert!(o.status.success(), "a position loop may: {}", stderr(&o));
 }

@@ -397,3 +397,49 @@ fn the_industrial_loop_shows_no_dip_at_the_cancelling_jerk_time() {
         ringing(after)
     );
 }
+
+/// The integrating model re-aligned on the measured speed: global PFC with the extra load then
+/// settles, and its static error under dry friction goes; the literal independent model keeps
+/// both defects (the paper's static error, and no settling within the window when loaded).
+#[test]
+fn global_pfc_with_its_model_realigned_settles_loaded_and_loses_its_static_error() {
+    use pfc_workbench::engine::control::pfc::ModelAlignment;
+    use pfc_workbench::engine::linear;
+    let run = |model: ModelAlignment, loaded: bool| {
+        let checked = scenario(|s| {
+            s.strategy = Strategy::Pfc;
+            s.tuning.pfc.model = model;
+            s.plant.extra_load_on = loaded;
+        });
+        let stable = linear::analyse(&checked, Strategy::Pfc)
+            .expect("a linear loop")
+            .stable;
+        let m = simulate_strategy(&checked, Strategy::Pfc)
+            .expect("runs")
+            .metrics;
+        (m, stable)
+    };
+    let (literal, _) = run(ModelAlignment::Independent, false);
+    let (literal_loaded, _) = run(ModelAlignment::Independent, true);
+    let (realigned, stable) = run(ModelAlignment::VelocityRealigned, false);
+    let (realigned_loaded, stable_loaded) = run(ModelAlignment::VelocityRealigned, true);
+    assert!(stable && stable_loaded, "the re-aligned loops are stable");
+    assert!(
+        literal.static_error_m > 3e-4,
+        "the literal model stops short under dry friction: {} m",
+        literal.static_error_m
+    );
+    assert_eq!(
+        literal_loaded.cycle_time_s, None,
+        "and does not settle when loaded"
+    );
+    assert!(
+        realigned.static_error_m.abs() < 0.05 * literal.static_error_m,
+        "re-aligned: {} m",
+        realigned.static_error_m
+    );
+    assert!(
+        realigned_loaded.cycle_time_s.is_some(),
+        "re-aligned, the loaded axis settles"
+    );
+}

@@ -2,8 +2,9 @@
 //! with `--paper`, the paper's cells beside ours.
 
 use super::{CliError, CompareArgs, Outcome, TableFormat};
+use crate::engine::control::pfc::ModelAlignment;
 use crate::engine::control::strategy::SpeedLoopReading;
-use crate::engine::scenario::CheckedScenario;
+use crate::engine::scenario::Scenario;
 use crate::engine::studies::compare::Comparison;
 use crate::engine::studies::fidelity::Fidelity;
 
@@ -12,24 +13,21 @@ pub(super) fn run(args: &CompareArgs) -> Result<Outcome, CliError> {
     let checked = args.scenario.load()?;
     let comparison = Comparison::run(&checked)?;
     if args.paper {
-        let fidelities = [
-            Fidelity::new(&comparison, "literal"),
-            Fidelity::new(
-                &Comparison::run(&following_speed_loops(&checked)?)?,
-                "speed loops following their reference",
-            ),
-        ];
+        let mut fidelities = vec![Fidelity::new(&comparison, "literal")];
+        for (reading, edit) in alternative_readings() {
+            let mut s = checked.get().clone();
+            edit(&mut s);
+            fidelities.push(Fidelity::new(&Comparison::run(&s.check()?)?, reading));
+        }
         return Ok(match args.format.choice() {
             TableFormat::Json => serde_json::to_string_pretty(&fidelities).unwrap_or_default(),
             TableFormat::Csv => {
-                let mut csv = fidelities[0].to_csv();
-                csv.extend(
-                    fidelities[1]
-                        .to_csv()
-                        .lines()
-                        .skip(1)
-                        .map(|l| format!("{l}\n")),
-                );
+                let mut csv = String::new();
+                for (i, f) in fidelities.iter().enumerate() {
+                    let rows = f.to_csv();
+                    let skip = usize::from(i > 0);
+                    csv.extend(rows.lines().skip(skip).map(|l| format!("{l}\n")));
+                }
                 csv
             }
             TableFormat::Markdown => fidelities
@@ -48,11 +46,21 @@ pub(super) fn run(args: &CompareArgs) -> Result<Outcome, CliError> {
     .into())
 }
 
-/// The scenario with the speed PFCs of cascaded and composite PFC following their reference
-/// trajectories (the reading that makes eq. 15's assumption hold).
-fn following_speed_loops(checked: &CheckedScenario) -> Result<CheckedScenario, CliError> {
-    let mut s = checked.get().clone();
-    s.tuning.cascaded.speed_loop = SpeedLoopReading::FollowsReference;
-    s.tuning.composite.speed_loop = SpeedLoopReading::FollowsReference;
-    Ok(s.check()?)
+/// An edit of a scenario.
+type Edit = fn(&mut Scenario);
+
+/// The readings of the paper that make its stated assumptions hold, each as an edit of the
+/// scenario: the speed loops of cascaded and composite PFC following their reference
+/// trajectories (eq. 15's assumption), and global PFC's integrating model re-aligned on the
+/// measured speed.
+fn alternative_readings() -> [(&'static str, Edit); 2] {
+    [
+        ("speed loops following their reference", |s| {
+            s.tuning.cascaded.speed_loop = SpeedLoopReading::FollowsReference;
+            s.tuning.composite.speed_loop = SpeedLoopReading::FollowsReference;
+        }),
+        ("global PFC's model re-aligned on the measured speed", |s| {
+            s.tuning.pfc.model = ModelAlignment::VelocityRealigned;
+        }),
+    ]
 }

@@ -17,7 +17,7 @@ use super::widgets::{
     unstable_ui,
 };
 use crate::engine::control::pfc::{
-    Coincidence, MAX_POINTS, PfcDesign, PfcTuning, SetpointHandling,
+    Coincidence, MAX_POINTS, ModelAlignment, PfcDesign, PfcTuning, SetpointHandling,
 };
 use crate::engine::control::strategy::{
     ModelConfig, SpeedLoopReading, SpeedLoopTimeConstant, Strategy,
@@ -557,6 +557,28 @@ fn pfc_loop_ui(
             ));
     }
     ed.quantity(ui, &names.integral, tuning);
+    if names.tuning.integrating {
+        let model = &schema::MODEL;
+        let label = |m: ModelAlignment| match m {
+            ModelAlignment::Independent => "independent model (the paper's)",
+            ModelAlignment::VelocityRealigned => "model velocity re-aligned on the measured speed",
+        };
+        ComboBox::from_id_salt(schema::join(names.tuning.path, model.path))
+            .selected_text(label(tuning.model))
+            .show_ui(ui, |ui| {
+                for m in [
+                    ModelAlignment::Independent,
+                    ModelAlignment::VelocityRealigned,
+                ] {
+                    ui.selectable_value(&mut tuning.model, m, label(m));
+                }
+            })
+            .response
+            .on_hover_text(field_tooltip(
+                model.doc,
+                &schema::join(names.tuning.path, model.path),
+            ));
+    }
 
     if let Some(d) = design {
         let list = |v: &[f64]| {

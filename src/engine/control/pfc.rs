@@ -64,6 +64,23 @@ pub struct PfcTuning {
     /// Integral action on the tracking error [output unit per (output unit·s)], 0 for none.
     /// Default 0, range 0 to 1e6.
     pub integral_gain: f64,
+    /// The internal model. Default independent (the paper's).
+    pub model: ModelAlignment,
+}
+
+/// How a PFC's internal model follows the process.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ModelAlignment {
+    /// An independent model, driven by the controller's output alone (the paper's). With an
+    /// integrating model it never re-aligns on the process: a mismatch or dry friction leaves a
+    /// static error and a slow recovery (the model's slow pole).
+    #[default]
+    Independent,
+    /// A position loop's model whose velocity state is replaced, at every sample, by the speed
+    /// measured from the encoder (the standard treatment of an integrating model in PFC
+    /// practice): its position still integrates independently, so the error prediction stays
+    /// the PFC's, but no speed difference between model and process builds up.
+    VelocityRealigned,
 }
 
 impl Default for PfcTuning {
@@ -74,6 +91,7 @@ impl Default for PfcTuning {
             base_functions: 1,
             setpoint: SetpointHandling::Exact,
             integral_gain: 0.0,
+            model: ModelAlignment::Independent,
         }
     }
 }
@@ -204,6 +222,8 @@ pub struct PfcDesign {
     pub setpoint: SetpointHandling,
     /// Integral gain (0 for none).
     pub integral_gain: f64,
+    /// The internal model's alignment.
+    pub alignment: ModelAlignment,
 }
 
 impl PfcDesign {
@@ -307,6 +327,7 @@ impl PfcDesign {
             te_s,
             setpoint: tuning.setpoint,
             integral_gain: tuning.integral_gain,
+            alignment: tuning.model,
         };
         if !(design.k0.is_finite() && design.vx.iter().all(|v| v.is_finite())) {
             return Err(ScenarioError::Inconsistent {
@@ -377,12 +398,23 @@ impl PfcDesign {
         initial_output: f64,
         output: Output,
     ) -> Expr {
-        let model: Vec<usize> = (0..self.order)
+        // A position model (position, velocity) re-aligned on the process keeps no velocity
+        // state of its own: the measured speed stands in for it wherever it is read.
+        let realigned = self.alignment == ModelAlignment::VelocityRealigned && self.order == 2;
+        let model: Vec<Option<usize>> = (0..self.order)
             .map(|r| {
                 let initial = if r == 0 { initial_output } else { 0.0 };
-                law.add_state(format!("{label} model state {r}"), initial)
+                (!(realigned && r == 1))
+                    .then(|| law.add_state(format!("{label} model state {r}"), initial))
             })
             .collect();
+        let measured_speed = realigned.then(|| law.speed_estimate());
+        let value = |state: Option<usize>| {
+            state.map_or_else(
+                || measured_speed.clone().unwrap_or_else(Expr::zero),
+                Expr::state,
+            )
+        };
         let integral =
             (self.integral_gain > 0.0).then(|| law.add_state(format!("{label} integral"), 0.0));
         let integral_now = integral.map_or_else(Expr::zero, Expr::state);
@@ -392,7 +424,7 @@ impl PfcDesign {
         };
         let mut vx_term = Expr::zero();
         for (r, &i) in model.iter().enumerate() {
-            vx_term = vx_term + Expr::state(i) * self.vx[r];
+            vx_term = vx_term + value(i) * self.vx[r];
         }
         let error = setpoint.clone() - process.clone();
         let u = law.signal(
@@ -404,9 +436,10 @@ impl PfcDesign {
             Output::Setpoint => u.clone(),
         } - integral_now.clone();
         for (r, &i) in model.iter().enumerate() {
+            let Some(i) = i else { continue };
             let mut next = model_input.clone() * self.g[r];
             for (c, &j) in model.iter().enumerate() {
-                next = next + Expr::state(j) * self.f[(r, c)];
+                next = next + value(j) * self.f[(r, c)];
             }
             law.set_next(i, next);
         }

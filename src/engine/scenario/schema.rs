@@ -18,7 +18,9 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use super::{FORMAT_VERSION, Scenario, expected};
-use crate::engine::control::pfc::{MAX_BASE_FUNCTIONS, MAX_POINTS, PfcTuning, SetpointHandling};
+use crate::engine::control::pfc::{
+    MAX_BASE_FUNCTIONS, MAX_POINTS, ModelAlignment, PfcTuning, SetpointHandling,
+};
 use crate::engine::control::strategy::{SpeedLoopReading, SpeedLoopTimeConstant, Strategy};
 use crate::engine::error::{ScenarioError, check_count};
 use crate::engine::model::trajectory::Profile;
@@ -631,6 +633,27 @@ pub const SETPOINT: Value<PfcTuning> = Value {
     },
 };
 
+/// `model` of a PFC tuning.
+pub const MODEL: Value<PfcTuning> = Value {
+    path: "model",
+    unit: "-",
+    doc: "the internal model: `Independent` (the paper's), or for a position loop `VelocityRealigned` (its velocity re-aligned on the measured speed each sample, the standard treatment of an integrating model)",
+    allowed: || "`Independent`, or `VelocityRealigned` for a position loop".to_owned(),
+    text: |t| ron_text(&t.model),
+    assign: |t, v| parse_into(&mut t.model, v),
+    check: |t, ctx, path| {
+        if t.model == ModelAlignment::VelocityRealigned && ctx.integrating == Some(false) {
+            return Err(ScenarioError::OutOfRange {
+                field: path.to_owned(),
+                value: ron_text(&t.model),
+                allowed: "`Independent`: a speed loop's first-order model does not integrate"
+                    .to_owned(),
+            });
+        }
+        Ok(())
+    },
+};
+
 fn check_points(points: &[u32], path: &str) -> Result<(), ScenarioError> {
     check_count(path, points.len(), 1, MAX_POINTS)?;
     let increasing = points.windows(2).all(|w| w[0] < w[1]);
@@ -657,6 +680,7 @@ pub const PFC_FIELDS: &[Field<PfcTuning>] = &[
     Field::Value(&COINCIDENCE),
     Field::Count(&BASE_FUNCTIONS),
     Field::Value(&SETPOINT),
+    Field::Value(&MODEL),
 ];
 
 /// `tuning.pfc`: the global PFC on the rigid model.
@@ -664,24 +688,28 @@ pub const TUNING_PFC: PfcLoop = PfcLoop {
     path: "tuning.pfc",
     get: |s| &s.tuning.pfc,
     get_mut: |s| &mut s.tuning.pfc,
+    integrating: true,
 };
 /// `tuning.cascaded.position`: the cascade's position PFC on eq. 15.
 pub const CASCADED_POSITION: PfcLoop = PfcLoop {
     path: "tuning.cascaded.position",
     get: |s| &s.tuning.cascaded.position,
     get_mut: |s| &mut s.tuning.cascaded.position,
+    integrating: true,
 };
 /// `tuning.cascaded.speed`: the cascade's speed PFC on the rigid speed model.
 pub const CASCADED_SPEED: PfcLoop = PfcLoop {
     path: "tuning.cascaded.speed",
     get: |s| &s.tuning.cascaded.speed,
     get_mut: |s| &mut s.tuning.cascaded.speed,
+    integrating: false,
 };
 /// `tuning.composite.speed`: the composite strategy's speed PFC.
 pub const COMPOSITE_SPEED: PfcLoop = PfcLoop {
     path: "tuning.composite.speed",
     get: |s| &s.tuning.composite.speed,
     get_mut: |s| &mut s.tuning.composite.speed,
+    integrating: false,
 };
 
 /// Every field, in the order of the checks: the version first, then the sample time (the

@@ -168,6 +168,8 @@ pub struct Context {
     pub te_s: f64,
     /// The number of coincidence points of the PFC tuning the field belongs to, if it does.
     pub points: Option<usize>,
+    /// Whether that tuning's model integrates (a position loop's), if the field belongs to one.
+    pub integrating: Option<bool>,
 }
 
 /// A real number, always present.
@@ -483,6 +485,8 @@ pub struct PfcLoop {
     pub get: fn(&Scenario) -> &PfcTuning,
     /// The tuning, to edit it.
     pub get_mut: fn(&mut Scenario) -> &mut PfcTuning,
+    /// Whether its model integrates: a position loop's (a speed loop's model is first order).
+    pub integrating: bool,
 }
 
 /// A run of rows of the table.
@@ -629,12 +633,21 @@ impl Entry {
     pub fn check(&self, scenario: &Scenario) -> Result<(), ScenarioError> {
         let te_s = scenario.simulation.sample_time_s;
         match self {
-            Self::Scenario(f) => f.check(scenario, &Context { te_s, points: None }, f.path()),
+            Self::Scenario(f) => f.check(
+                scenario,
+                &Context {
+                    te_s,
+                    points: None,
+                    integrating: None,
+                },
+                f.path(),
+            ),
             Self::Pfc(l, f) => {
                 let tuning = (l.get)(scenario);
                 let ctx = Context {
                     te_s,
                     points: Some(tuning.points(te_s).len()),
+                    integrating: Some(l.integrating),
                 };
                 f.check(tuning, &ctx, &join(l.path, f.path()))
             }
