@@ -447,6 +447,7 @@ impl Scorer {
     }
 
     /// Scores one sample: time [s], reference, motor and load positions [m], current [A].
+    #[inline]
     pub fn add(&mut self, t_s: f64, reference_m: f64, motor_m: f64, load_m: f64, current_a: f64) {
         let s = &self.scoring;
         let (target, dir, tol) = (s.target_m, s.direction, s.position_tolerance_m);
@@ -523,10 +524,13 @@ struct Ringing {
     full: usize,
     /// Weight of each edge sample.
     edge: f64,
-    /// The last `2·full + 3` deflections [m], a ring whose oldest sample is at `oldest`.
-    window: Vec<f64>,
-    oldest: usize,
-    /// How many samples it holds (up to its length).
+    /// The window's length `2·full + 3` [samples].
+    len: usize,
+    /// The last `len` deflections [m], twice over (each sample is written at `i` and `i + len`),
+    /// so that the window is always the contiguous `buffer[start..start + len]`.
+    buffer: Vec<f64>,
+    start: usize,
+    /// How many samples it holds (up to `len`).
     filled: usize,
     /// The sum of the window's inner (full-weight) samples [m].
     inner_sum_m: f64,
@@ -548,12 +552,14 @@ impl Ringing {
         } else {
             (0.0, 0, 0.0)
         };
+        let len = 2 * full + 3;
         Self {
             half,
             full,
             edge,
-            window: vec![0.0; 2 * full + 3],
-            oldest: 0,
+            len,
+            buffer: vec![0.0; 2 * len],
+            start: 0,
             filled: 0,
             inner_sum_m: 0.0,
             until_resum: 0,
@@ -561,43 +567,41 @@ impl Ringing {
         }
     }
 
-    /// The `k`-th oldest sample of the window.
-    fn at(&self, k: usize) -> f64 {
-        let len = self.window.len();
-        let i = self.oldest + k;
-        self.window[if i >= len { i - len } else { i }]
-    }
-
+    #[inline]
     fn add(&mut self, deflection_m: f64) {
         if self.half == 0.0 {
             return;
         }
-        let len = self.window.len();
+        let len = self.len;
         if self.filled < len {
-            self.window[self.filled] = deflection_m;
+            self.buffer[self.filled] = deflection_m;
+            self.buffer[self.filled + len] = deflection_m;
             self.filled += 1;
             if self.filled < len {
                 return;
             }
         } else {
             // Slide by one: the first inner sample becomes the leading edge, the trailing edge
-            // an inner sample, and the new sample the trailing edge.
-            self.inner_sum_m += self.at(len - 1) - self.at(1);
-            self.window[self.oldest] = deflection_m;
-            self.oldest = if self.oldest + 1 == len {
+            // an inner sample, and the new sample, written over the oldest, the trailing edge.
+            let window = &self.buffer[self.start..self.start + len];
+            self.inner_sum_m += window[len - 1] - window[1];
+            self.buffer[self.start] = deflection_m;
+            self.buffer[self.start + len] = deflection_m;
+            self.start = if self.start + 1 == len {
                 0
             } else {
-                self.oldest + 1
+                self.start + 1
             };
         }
+        let window = &self.buffer[self.start..self.start + len];
         if self.until_resum == 0 {
-            self.inner_sum_m = (1..len - 1).map(|k| self.at(k)).sum();
+            self.inner_sum_m = window[1..len - 1].iter().sum();
             self.until_resum = len;
         }
         self.until_resum -= 1;
-        let edges = self.at(0) + self.at(len - 1);
+        let edges = window[0] + window[len - 1];
         let average = (self.inner_sum_m + self.edge * edges) / (2.0 * self.half);
-        let ringing = (self.at(self.full + 1) - average).abs();
+        let ringing = (window[self.full + 1] - average).abs();
         self.largest_m = self.largest_m.max(ringing);
     }
 }
