@@ -652,8 +652,8 @@ fn compare_paper_lists_every_cell_of_the_paper_beside_ours() {
         .filter(|l| l.starts_with("| 1 |") || l.starts_with("| 2 |"));
     assert_eq!(
         rows.count(),
-        96,
-        "28 numeric cells and 4 NO cells, under three readings:\n{text}"
+        128,
+        "28 numeric cells and 4 NO cells, under three readings and under the closest:\n{text}"
     );
     assert!(
         text.contains("| 1 | cycle time | PFC | unloaded | -34 % |"),

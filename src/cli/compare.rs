@@ -6,7 +6,7 @@ use crate::engine::control::pfc::ModelAlignment;
 use crate::engine::control::strategy::SpeedLoopReading;
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::compare::Comparison;
-use crate::engine::studies::fidelity::Fidelity;
+use crate::engine::studies::fidelity::{Fidelity, best_reading_markdown};
 
 /// Runs the comparison and prints it in the one format asked for.
 pub(super) fn run(args: &CompareArgs) -> Result<Outcome, CliError> {
@@ -30,11 +30,11 @@ pub(super) fn run(args: &CompareArgs) -> Result<Outcome, CliError> {
                 }
                 csv
             }
-            TableFormat::Markdown => fidelities
-                .iter()
-                .map(Fidelity::to_markdown)
-                .collect::<Vec<_>>()
-                .join("\n"),
+            TableFormat::Markdown => {
+                let mut text: Vec<String> = fidelities.iter().map(Fidelity::to_markdown).collect();
+                text.push(best_reading_markdown(&fidelities));
+                text.join("\n")
+            }
         }
         .into());
     }

@@ -302,6 +302,64 @@ impl Fidelity {
     }
 }
 
+/// For every numeric cell, the reading among `fidelities` (all over the same cells) that comes
+/// closest to the paper, as a Markdown table: the paper's value, ours under that reading, the
+/// reading and the difference in points; a "NO" cell shows whether every reading rings below
+/// [`NO_OSCILLATION_BELOW_M`].
+#[must_use]
+pub fn best_reading_markdown(fidelities: &[Fidelity]) -> String {
+    let mut out = String::from(
+        "### Each cell under the reading that comes closest\n\n| table | figure | strategy | load | paper | ours | reading | ours − paper |\n|---|---|---|---|---:|---:|---|---:|\n",
+    );
+    let Some(first) = fidelities.first() else {
+        return out;
+    };
+    for (i, c) in first.cells.iter().enumerate() {
+        let table = match c.cell.profile {
+            Profile::BangBangAcceleration => "1",
+            _ => "2",
+        };
+        let load = if c.cell.loaded { "loaded" } else { "unloaded" };
+        let head = format!(
+            "| {table} | {} | {} | {load} |",
+            c.cell.figure.label(),
+            c.cell.strategy.label()
+        );
+        let row = match c.cell.paper {
+            PaperValue::Pct(paper) => {
+                let best = fidelities
+                    .iter()
+                    .filter_map(|f| {
+                        let cell = f.cells.get(i)?;
+                        Some((cell.difference_points?, f.reading.as_str()))
+                    })
+                    .min_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
+                match best {
+                    Some((d, reading)) => format!(
+                        " {paper:+.0} % | {:+.0} % | {reading} | {d:+.0} |",
+                        paper + d
+                    ),
+                    None => format!(" {paper:+.0} % | n/a | every reading | - |"),
+                }
+            }
+            PaperValue::No => {
+                let below = fidelities.iter().all(|f| {
+                    f.cells
+                        .get(i)
+                        .is_some_and(|c| matches!(c.ours, Reading::Ringing { below: true, .. }))
+                });
+                format!(
+                    " NO | {} {:.2} mm | every reading | - |",
+                    if below { "below" } else { "not always below" },
+                    NO_OSCILLATION_BELOW_M * 1e3
+                )
+            }
+        };
+        let _ = writeln!(out, "{head}{row}");
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
