@@ -13,7 +13,7 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::run::metrics::{Metric, Metrics};
 use crate::engine::studies::compare::Comparison;
-use crate::engine::studies::fidelity::{Figure, PAPER_CELLS, PaperValue};
+use crate::engine::studies::fidelity::{Figure, paper_cell};
 
 fn pct_text(p: Option<f64>) -> String {
     p.map_or_else(|| "—".to_owned(), |p| format!("{p:+.0} %"))
@@ -194,21 +194,7 @@ fn tables_ui(ui: &mut Ui, set: &ComparisonSet, pending: bool) {
 
 /// The paper's value of a cell, e.g. `-34 %` or `NO` (no oscillation).
 fn paper_text(profile: Profile, figure: Figure, strategy: Strategy, loaded: bool) -> String {
-    PAPER_CELLS
-        .iter()
-        .find(|c| {
-            c.profile == profile
-                && c.figure == figure
-                && c.strategy == strategy
-                && c.loaded == loaded
-        })
-        .map_or_else(
-            || "—".to_owned(),
-            |c| match c.paper {
-                PaperValue::Pct(v) => format!("{v:+.0} %"),
-                PaperValue::No => "NO".to_owned(),
-            },
-        )
+    paper_cell(profile, figure, strategy, loaded).map_or_else(|| "—".to_owned(), |c| c.paper.text())
 }
 
 /// Tables 1 and 2 in one grid: a block of rows per profile, a column per strategy and load.

@@ -8,8 +8,11 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use super::compare::Comparison;
-use crate::engine::control::strategy::Strategy;
+use crate::engine::control::pfc::ModelAlignment;
+use crate::engine::control::strategy::{SpeedLoopReading, Strategy};
+use crate::engine::error::ScenarioError;
 use crate::engine::model::trajectory::Profile;
+use crate::engine::scenario::{CheckedScenario, Scenario};
 
 /// The ringing under which a "NO" cell (no oscillation) counts as reproduced [m]: 0.05 mm, about
 /// the industrial baseline's ringing with bang-bang acceleration on the paper's axis.
@@ -42,6 +45,81 @@ pub enum PaperValue {
     Pct(f64),
     /// "NO": no oscillation.
     No,
+}
+
+impl PaperValue {
+    /// As the tables show it, e.g. `-34 %` or `NO`.
+    #[must_use]
+    pub fn text(self) -> String {
+        match self {
+            Self::Pct(v) => format!("{v:+.0} %"),
+            Self::No => "NO".to_owned(),
+        }
+    }
+}
+
+impl PaperCell {
+    /// The first columns of a table row: table, figure, strategy, load.
+    fn row_head(&self) -> String {
+        let table = match self.profile {
+            Profile::BangBangAcceleration => "1",
+            _ => "2",
+        };
+        let load = if self.loaded { "loaded" } else { "unloaded" };
+        format!(
+            "| {table} | {} | {} | {load} |",
+            self.figure.label(),
+            self.strategy.label()
+        )
+    }
+}
+
+/// The paper's cell of a table column and row, if it has one.
+#[must_use]
+pub fn paper_cell(
+    profile: Profile,
+    figure: Figure,
+    strategy: Strategy,
+    loaded: bool,
+) -> Option<&'static PaperCell> {
+    PAPER_CELLS.iter().find(|c| {
+        c.profile == profile && c.figure == figure && c.strategy == strategy && c.loaded == loaded
+    })
+}
+
+/// An edit of a scenario.
+type Edit = fn(&mut Scenario);
+
+/// The readings of the paper that make its stated assumptions hold, each as an edit of the
+/// scenario: the speed loops of cascaded and composite PFC following their reference
+/// trajectories (eq. 15's assumption), and global PFC's integrating model re-aligned on the
+/// measured speed.
+pub const ALTERNATIVE_READINGS: [(&str, Edit); 2] = [
+    ("speed loops following their reference", |s| {
+        s.tuning.cascaded.speed_loop = SpeedLoopReading::FollowsReference;
+        s.tuning.composite.speed_loop = SpeedLoopReading::FollowsReference;
+    }),
+    ("global PFC's model re-aligned on the measured speed", |s| {
+        s.tuning.pfc.model = ModelAlignment::VelocityRealigned;
+    }),
+];
+
+/// The paper's cells against `scenario` under the literal reading (the scenario as it is, whose
+/// `comparison` is given) and under each of [`ALTERNATIVE_READINGS`].
+///
+/// # Errors
+/// A reading whose scenario or tunings do not check or design.
+pub fn under_readings(
+    scenario: &CheckedScenario,
+    comparison: &Comparison,
+) -> Result<Vec<Fidelity>, ScenarioError> {
+    let mut fidelities = vec![Fidelity::new(comparison, "literal")];
+    for (reading, edit) in ALTERNATIVE_READINGS {
+        let mut s = scenario.get().clone();
+        edit(&mut s);
+        fidelities.push(Fidelity::new(&Comparison::run(&s.check()?)?, reading));
+    }
+    Ok(fidelities)
 }
 
 /// One cell of the paper's tables.
@@ -256,10 +334,7 @@ impl Fidelity {
             self.reading
         );
         for c in &self.cells {
-            let paper = match c.cell.paper {
-                PaperValue::Pct(v) => pct(v),
-                PaperValue::No => "NO".to_owned(),
-            };
+            let paper = c.cell.paper.text();
             let ours = match c.ours {
                 Reading::Pct(Some(v)) => pct(v),
                 Reading::Pct(None) => "n/a".to_owned(),
@@ -278,14 +353,8 @@ impl Fidelity {
                 .map_or_else(|| "-".to_owned(), |d| format!("{d:+.0}"));
             let _ = writeln!(
                 out,
-                "| {} | {} | {} | {} | {paper} | {ours} | {difference} |",
-                match c.cell.profile {
-                    Profile::BangBangAcceleration => "1",
-                    _ => "2",
-                },
-                c.cell.figure.label(),
-                c.cell.strategy.label(),
-                if c.cell.loaded { "loaded" } else { "unloaded" },
+                "{} {paper} | {ours} | {difference} |",
+                c.cell.row_head()
             );
         }
         out.push('\n');
@@ -315,16 +384,7 @@ pub fn best_reading_markdown(fidelities: &[Fidelity]) -> String {
         return out;
     };
     for (i, c) in first.cells.iter().enumerate() {
-        let table = match c.cell.profile {
-            Profile::BangBangAcceleration => "1",
-            _ => "2",
-        };
-        let load = if c.cell.loaded { "loaded" } else { "unloaded" };
-        let head = format!(
-            "| {table} | {} | {} | {load} |",
-            c.cell.figure.label(),
-            c.cell.strategy.label()
-        );
+        let head = c.cell.row_head();
         let row = match c.cell.paper {
             PaperValue::Pct(paper) => {
                 let best = fidelities
