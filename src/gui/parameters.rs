@@ -563,21 +563,24 @@ fn pfc_loop_ui(
             ModelAlignment::Independent => "independent model (the paper's)",
             ModelAlignment::VelocityRealigned => "model velocity re-aligned on the measured speed",
         };
-        ComboBox::from_id_salt(schema::join(names.tuning.path, model.path))
-            .selected_text(label(tuning.model))
-            .show_ui(ui, |ui| {
-                for m in [
-                    ModelAlignment::Independent,
-                    ModelAlignment::VelocityRealigned,
-                ] {
-                    ui.selectable_value(&mut tuning.model, m, label(m));
-                }
-            })
-            .response
-            .on_hover_text(field_tooltip(
-                model.doc,
-                &schema::join(names.tuning.path, model.path),
-            ));
+        ComboBox::new(
+            schema::join(names.tuning.path, model.path),
+            "internal model",
+        )
+        .selected_text(label(tuning.model))
+        .show_ui(ui, |ui| {
+            for m in [
+                ModelAlignment::Independent,
+                ModelAlignment::VelocityRealigned,
+            ] {
+                ui.selectable_value(&mut tuning.model, m, label(m));
+            }
+        })
+        .response
+        .on_hover_text(field_tooltip(
+            model.doc,
+            &schema::join(names.tuning.path, model.path),
+        ));
     }
 
     if let Some(d) = design {
