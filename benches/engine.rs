@@ -15,6 +15,10 @@ use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, autotune};
 use pfc_workbench::engine::studies::compare::Comparison;
 use pfc_workbench::engine::studies::envelope::{self, MismatchRanges, Sampling};
 
+/// The binary's allocator (`src/main.rs`), so that a run costs here what it costs there.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn engine(c: &mut Criterion) {
     let raw = presets::default_scenario();
     // What the GUI, a sweep or an auto-tune pays per run: check the edited scenario, design the

@@ -9,6 +9,11 @@ use std::process::ExitCode;
 use clap::Parser as _;
 use pfc_workbench::cli::{Cli, run};
 
+/// mimalloc keeps the memory a run frees for the next one, where the system's allocator may give
+/// it back to the kernel after every run (see `Cargo.toml`).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let Some(command) = cli.command else {

@@ -519,9 +519,12 @@ impl ControlLaw {
                 if terms.is_empty() {
                     return Vec::new();
                 }
-                let mut row = vec![0.0; samples];
-                for t in terms {
-                    let (series, offset) = match self.references[t.value] {
+                // The terms are summed from 0.0 in their order, as the per-sample `step` sums
+                // them; the first one writes the row instead of adding to zeros laid first.
+                let mut row = Vec::with_capacity(samples);
+                for (k, t) in terms.iter().enumerate() {
+                    let signal = self.references[t.value];
+                    let (series, offset) = match signal {
                         ReferenceSignal::Position { ahead_samples } => {
                             (&reference.position_m, ahead_samples)
                         }
@@ -530,11 +533,20 @@ impl ControlLaw {
                         ReferenceSignal::Jerk => (&reference.jerk_m_per_s3, 0),
                     };
                     let available = series.get(offset..).unwrap_or_default();
+                    let available = available.get(..samples).unwrap_or(available);
+                    if k == 0 {
+                        row.extend(available.iter().map(|w| 0.0 + t.coef * w));
+                        row.extend(
+                            (available.len()..samples)
+                                .map(|n| 0.0 + t.coef * signal.sample(reference, n)),
+                        );
+                        continue;
+                    }
                     for (slot, w) in row.iter_mut().zip(available) {
                         *slot += t.coef * w;
                     }
                     for (n, slot) in row.iter_mut().enumerate().skip(available.len()) {
-                        *slot += t.coef * self.references[t.value].sample(reference, n);
+                        *slot += t.coef * signal.sample(reference, n);
                     }
                 }
                 row

@@ -66,11 +66,9 @@ pub trait Recorder {
     }
 }
 
-/// Keeps every sample, and turns them into [`Traces`] when the run ends (one push a sample
-/// instead of one per signal).
+/// Keeps every sample in [`Traces`], the time and the reference added when the run ends.
 #[derive(Clone, Debug, Default)]
 pub struct Keep {
-    samples: Vec<Sample>,
     traces: Traces,
 }
 
@@ -79,8 +77,7 @@ impl Keep {
     #[must_use]
     pub fn with_capacity(samples: usize) -> Self {
         Self {
-            samples: Vec::with_capacity(samples),
-            traces: Traces::default(),
+            traces: Traces::with_capacity(samples),
         }
     }
 
@@ -92,23 +89,21 @@ impl Keep {
 }
 
 impl Recorder for Keep {
+    #[inline]
     fn record(&mut self, s: &Sample) {
-        self.samples.push(*s);
+        let t = &mut self.traces;
+        t.motor_pos_m.push(s.motor_pos_m);
+        t.motor_vel_m_s.push(s.motor_vel_m_s);
+        t.load_pos_m.push(s.load_pos_m);
+        t.load_vel_m_s.push(s.load_vel_m_s);
+        t.current_a.push(s.current_a);
     }
 
     fn finish<S: Setpoints + ?Sized>(&mut self, samples: usize, te_s: f64, setpoints: &S) {
-        let kept = std::mem::take(&mut self.samples);
-        let column = |f: fn(&Sample) -> f64| kept.iter().map(f).collect::<Vec<f64>>();
-        self.traces = Traces {
-            t_s: (0..samples).map(|n| n as f64 * te_s).collect(),
-            ref_pos_m: setpoints.positions_m(samples),
-            ref_vel_m_s: setpoints.velocities_m_per_s(samples),
-            motor_pos_m: column(|s| s.motor_pos_m),
-            motor_vel_m_s: column(|s| s.motor_vel_m_s),
-            load_pos_m: column(|s| s.load_pos_m),
-            load_vel_m_s: column(|s| s.load_vel_m_s),
-            current_a: column(|s| s.current_a),
-        };
+        let t = &mut self.traces;
+        t.t_s = (0..samples).map(|n| n as f64 * te_s).collect();
+        t.ref_pos_m = setpoints.positions_m(samples);
+        t.ref_vel_m_s = setpoints.velocities_m_per_s(samples);
     }
 }
 
