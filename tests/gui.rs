@@ -41,9 +41,10 @@ fn shown_cycle_time(harness: &Harness<'static, WorkbenchApp>) -> String {
     node.accesskit_node().value().unwrap_or_default()
 }
 
+/// The entries of the legend above the three plots labelled `label`.
 fn legend_rows(harness: &Harness<'static, WorkbenchApp>, label: &str) -> usize {
     harness
-        .query_all_by_role_and_label(Role::CheckBox, label)
+        .query_all_by_role_and_label(Role::ListItem, label)
         .count()
 }
 
@@ -126,16 +127,12 @@ fn toggling_a_strategy_adds_its_legend_row() {
     assert_eq!(legend_rows(&harness, "PFC"), 0, "PFC is hidden at first");
     assert_eq!(
         legend_rows(&harness, "Cascaded PFC"),
-        3,
-        "one legend row per plot"
+        1,
+        "one legend row above the three plots"
     );
     harness.get_by_role_and_label(Role::Button, "PFC").click();
     harness.run();
-    assert_eq!(
-        legend_rows(&harness, "PFC"),
-        3,
-        "PFC now has a legend row in each plot"
-    );
+    assert_eq!(legend_rows(&harness, "PFC"), 1, "PFC now has a legend row");
     harness.get_by_role_and_label(Role::Button, "PFC").click();
     harness.run();
     assert_eq!(
@@ -447,8 +444,8 @@ fn an_imported_trace_is_overlaid_in_the_three_plots_and_its_mapping_remembered()
     harness.run();
     assert_eq!(
         legend_rows(&harness, "measured"),
-        3,
-        "the measured trace has a legend row in each plot"
+        1,
+        "the measured trace has a legend row"
     );
     let persisted = harness.state().persisted();
     assert_eq!(

@@ -415,6 +415,12 @@ impl WorkbenchApp {
         self.window.identify.as_mut()
     }
 
+    /// The time plots' state: each plot's ranges as last drawn (tests).
+    #[must_use]
+    pub fn plots(&self) -> &PlotsState {
+        &self.window.plots
+    }
+
     /// The measured trace overlaid, if any.
     #[must_use]
     pub fn measured(&self) -> Option<&Measured> {

@@ -13,7 +13,7 @@ use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints};
 use super::command::Command;
 use super::measured::Measured;
 use super::simulator::RunSet;
-use super::widgets::{BAD, fmt_si, strategy_color};
+use super::widgets::{BAD, fmt_si, nice_axes, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::data::identify::{RigidFit, fit_rigid_model};
 use crate::engine::scenario::Scenario;
@@ -362,7 +362,7 @@ fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
         .collect();
     let ink = ui.visuals().strong_text_color();
     let link = egui::Id::unique("identify-time-axis");
-    Plot::new("identify-fit")
+    nice_axes(Plot::new("identify-fit"), "s")
         .height(200.0)
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])
@@ -388,7 +388,7 @@ fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
                     .width(1.6),
             );
         });
-    Plot::new("identify-residual")
+    nice_axes(Plot::new("identify-residual"), "s")
         .height(110.0)
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])

@@ -15,7 +15,7 @@ use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::command::Command;
 use super::job::{Progress, Worker, fmt_elapsed};
-use super::widgets::{BAD, fmt_si, strategy_choice_ui, strategy_color};
+use super::widgets::{BAD, fmt_si, nice_axes, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::scenario::{CheckedScenario, Scenario};
@@ -232,7 +232,7 @@ fn plots_ui(ui: &mut Ui, outcome: &JerkOutcome, sweep: &JerkSweep, tj_ms: f64) {
 
 fn residual_plot_ui(ui: &mut Ui, sweep: &JerkSweep, look: &Look) {
     ui.label(RichText::new("Load ringing vs Tj").strong());
-    Plot::new("jerk-residual")
+    nice_axes(Plot::new("jerk-residual"), "")
         .height(look.height - 24.0)
         .link_axis(look.link, [true, false])
         .link_cursor(look.link, [true, false])
@@ -264,7 +264,7 @@ fn residual_plot_ui(ui: &mut Ui, sweep: &JerkSweep, look: &Look) {
 
 fn time_plot_ui(ui: &mut Ui, sweep: &JerkSweep, look: &Look) {
     ui.label(RichText::new("Cycle time and move duration vs Tj").strong());
-    Plot::new("jerk-time")
+    nice_axes(Plot::new("jerk-time"), "")
         .height(look.height - 24.0)
         .link_axis(look.link, [true, false])
         .link_cursor(look.link, [true, false])
@@ -313,7 +313,7 @@ fn robustness_plot_ui(ui: &mut Ui, robustness: &[FrequencyPoint], look: &Look) {
             .map(|p| [p.frequency_error_pct, f(p) * 1e3])
             .collect()
     };
-    Plot::new("jerk-robustness")
+    nice_axes(Plot::new("jerk-robustness"), "%")
         .height(look.height - 24.0)
         .legend(legend())
         .x_axis_label("error of the load-mode frequency [%]")

@@ -41,6 +41,17 @@ pub enum LoadView {
     Deflection,
 }
 
+/// Which part of the run the time plots show.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum TimeWindow {
+    /// The whole run, every axis fitted to all of it.
+    #[default]
+    WholeRun,
+    /// Settling: from just before the end of the move to the end of the run, each y axis fitted
+    /// to what the traces do after the move (and to the tolerance band).
+    Settling,
+}
+
 /// Which tab the scorecard shows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ScoreTab {
@@ -100,6 +111,8 @@ pub struct ViewState {
     pub motor: MotorView,
     /// Load plot content.
     pub load: LoadView,
+    /// The part of the run the time plots show.
+    pub window: TimeWindow,
     /// Scorecard tab.
     pub score_tab: ScoreTab,
     /// Frame-time overlay.
@@ -114,6 +127,7 @@ impl Default for ViewState {
             visible: Strategy::ALL.to_vec(),
             motor: MotorView::default(),
             load: LoadView::default(),
+            window: TimeWindow::default(),
             score_tab: ScoreTab::default(),
             debug_overlay: false,
             tab: MainTab::default(),

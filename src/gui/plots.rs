@@ -1,4 +1,5 @@
-//! The three time plots side by side (motor, load, current), sharing one time axis and cursor.
+//! The three time plots side by side (motor, load, current), sharing one time axis and cursor,
+//! under one legend.
 //!
 //! The plots borrow the engine's traces: each series is decimated to the plot's pixel width
 //! (min/max per pixel column over the visible time range, coarser outside it) and cached until
@@ -6,18 +7,23 @@
 //! Besides that decimation, nothing is computed here: the error views (ref − x1, x2 − target,
 //! x2 − x1) are the engine's [`Traces`] methods, in mm. A measured trace, when imported, is drawn as a
 //! dashed line in the text colour, labelled "measured", in each plot whose signal it holds.
+//!
+//! The legend stands above the plots, outside them, in one order for all three. Pinned runs are
+//! drawn only for the strategies whose run has changed since they were pinned. The "settling"
+//! window shows the end of the move and what follows it, each y axis fitted to the traces there.
 
 use std::hash::{DefaultHasher, Hash as _, Hasher as _};
 
-use egui::{Color32, Id, RichText, Ui};
+use egui::{Color32, Id, RichText, Sense, Shape, Stroke, Ui, Vec2};
 use egui_plot::{
-    Corner, GridMark, HLine, Legend, Line, LineStyle, Plot, PlotPoint, PlotPoints, Span, VLine,
+    GridMark, HLine, Line, LineStyle, Plot, PlotBounds, PlotPoint, PlotPoints, Span, VLine,
 };
 
 use super::measured::Measured;
-use super::persisted::{LoadView, MotorView, ViewState};
+use super::persisted::{LoadView, MotorView, TimeWindow, ViewState};
 use super::simulator::RunSet;
-use super::widgets::strategy_color;
+use super::widgets::{decimals_for, nice_grid, strategy_color, tick};
+use crate::engine::control::strategy::Strategy;
 use crate::engine::data::measured::MeasuredTrace;
 use crate::engine::model::trajectory::Trajectory;
 use crate::engine::run::sim::SimResult;
@@ -52,10 +58,21 @@ struct Prepared {
     markers: Vec<(String, Color32, f64)>,
     /// End of the planned move [s].
     move_end_s: Option<f64>,
+    /// The run's time span [s], included by every plot so that their time axes stay equal.
+    span_s: [f64; 2],
     /// A tolerance band ±value in the plot's unit.
     band: Option<f64>,
     /// Horizontal limits ±value in the plot's unit.
     limit: Option<f64>,
+    /// The bounds of the settling window, when it is chosen.
+    settling: Option<PlotBounds>,
+}
+
+/// The strategies whose pinned run differs from the current one, for one pair of run sets.
+#[derive(Debug, Default)]
+struct Changed {
+    ids: Option<(u64, u64)>,
+    strategies: Vec<Strategy>,
 }
 
 /// Plot state kept between frames: the visible time range and the decimated series.
@@ -63,13 +80,23 @@ struct Prepared {
 pub struct PlotsState {
     x_range: Option<[f64; 2]>,
     prepared: [Prepared; 3],
+    /// Each plot's bounds as last drawn.
+    bounds: [Option<PlotBounds>; 3],
+    /// Each plot's settling bounds last applied (their hash; 0: none).
+    fitted: [u64; 3],
+    /// Clicks on "settling", so that a click fits the axes again.
+    refits: u64,
+    changed: Changed,
 }
 
 /// Extra samples kept outside the visible range so that resetting the view still sees all data.
 const OUTSIDE_BUCKETS: usize = 100;
 
+/// The share of the after-move time shown before the end of the move in the settling window.
+const SETTLING_LEAD: f64 = 0.1;
+
 impl PlotsState {
-    /// Draws the three plots filling `ui`, with their view switches above them.
+    /// Draws the three plots filling `ui`, with their view switches and legend above them.
     pub fn ui(
         &mut self,
         ui: &mut Ui,
@@ -82,6 +109,13 @@ impl PlotsState {
             ui.centered_and_justified(|ui| ui.label("Simulating…"));
             return;
         };
+        let changed = pinned.map(|p| self.changed_strategies(runs, p));
+        let pinned = pinned.zip(changed.as_deref());
+        self.window_ui(ui, view);
+        legend_ui(ui, &legend(runs, pinned, measured, view));
+        if view.visible.is_empty() {
+            ui.label("No strategy is shown: switch one on in the toolbar.");
+        }
         let link = Id::unique("time-axis");
         let mut new_range = None;
         ui.columns(3, |columns| {
@@ -106,9 +140,28 @@ impl PlotsState {
                     );
                     prepared.key = key;
                 }
-                let bounds = plot_ui(ui, kind, view, prepared, link);
+                let fit = prepared.settling.map(|b| {
+                    let mut h = DefaultHasher::new();
+                    (key, self.refits).hash(&mut h);
+                    bounds_bits(&b).hash(&mut h);
+                    (b, h.finish().max(1))
+                });
+                let fit = match fit {
+                    Some((b, hash)) if self.fitted[i] != hash => {
+                        self.fitted[i] = hash;
+                        Fit::To(b)
+                    }
+                    Some(_) => Fit::Keep,
+                    None if self.fitted[i] != 0 => {
+                        self.fitted[i] = 0;
+                        Fit::Auto
+                    }
+                    None => Fit::Keep,
+                };
+                let bounds = plot_ui(ui, kind, view, prepared, link, self.bounds[i], fit);
+                self.bounds[i] = Some(bounds);
                 if i == 0 {
-                    new_range = Some(bounds);
+                    new_range = Some([bounds.min()[0], bounds.max()[0]]);
                 }
             }
         });
@@ -116,6 +169,261 @@ impl PlotsState {
             self.x_range = Some(range);
         }
     }
+
+    /// Each plot's time range as last drawn [s] (motor, load, current).
+    #[must_use]
+    pub fn time_ranges(&self) -> [Option<[f64; 2]>; 3] {
+        self.bounds.map(|b| b.map(|b| [b.min()[0], b.max()[0]]))
+    }
+
+    /// Each plot's value range as last drawn, in its unit (motor, load, current).
+    #[must_use]
+    pub fn value_ranges(&self) -> [Option<[f64; 2]>; 3] {
+        self.bounds.map(|b| b.map(|b| [b.min()[1], b.max()[1]]))
+    }
+
+    /// The whole run or the settling window; a click on "settling" fits the axes again.
+    fn window_ui(&mut self, ui: &mut Ui, view: &mut ViewState) {
+        ui.horizontal(|ui| {
+            ui.label("time window:");
+            ui.selectable_value(&mut view.window, TimeWindow::WholeRun, "whole run")
+                .on_hover_text("every axis fitted to the whole run");
+            let settling = ui
+                .selectable_value(&mut view.window, TimeWindow::Settling, "settling")
+                .on_hover_text(
+                    "from just before the end of the move to the end of the run, each value \
+                     axis fitted to the traces after the move and to the tolerance band; click \
+                     again to fit after zooming",
+                );
+            if settling.clicked() {
+                self.refits += 1;
+            }
+        });
+    }
+
+    /// The strategies drawn from `pinned`: those whose run differs from the current one.
+    fn changed_strategies(&mut self, runs: &RunSet, pinned: &RunSet) -> Vec<Strategy> {
+        let ids = Some((runs.id, pinned.id));
+        if self.changed.ids != ids {
+            self.changed = Changed {
+                ids,
+                strategies: Strategy::ALL
+                    .into_iter()
+                    .filter(|&s| match (pinned.result(s), runs.result(s)) {
+                        (Some(p), Some(r)) => p.traces != r.traces,
+                        (Some(_), None) => true,
+                        (None, _) => false,
+                    })
+                    .collect(),
+            };
+        }
+        self.changed.strategies.clone()
+    }
+}
+
+/// The pinned runs and the strategies of theirs that are drawn.
+type Pinned<'a> = Option<(&'a RunSet, &'a [Strategy])>;
+
+/// What a plot does with its bounds this frame.
+#[derive(Clone, Copy, Debug)]
+enum Fit {
+    /// Leave them to the user (and to the automatic bounds).
+    Keep,
+    /// Set them to the settling window.
+    To(PlotBounds),
+    /// Back to the automatic bounds of the whole run.
+    Auto,
+}
+
+fn bounds_bits(b: &PlotBounds) -> [u64; 4] {
+    let (min, max) = (b.min(), b.max());
+    [min[0], min[1], max[0], max[1]].map(f64::to_bits)
+}
+
+/// How a legend entry's sample is drawn.
+#[derive(Clone, Copy, Debug)]
+enum Swatch {
+    Line {
+        width: f32,
+    },
+    Dashed,
+    Dotted,
+    /// A vertical dashed line (a time marker).
+    Marker,
+    Band,
+}
+
+/// One legend entry.
+struct Entry {
+    text: String,
+    color: Color32,
+    swatch: Swatch,
+    hover: &'static str,
+}
+
+/// The legend's entries, in one fixed order: the strategies, their pinned runs, the reference,
+/// the measured trace, then the marks.
+fn legend(
+    runs: &RunSet,
+    pinned: Pinned<'_>,
+    measured: Option<&Measured>,
+    view: &ViewState,
+) -> Vec<Entry> {
+    let scenario = runs.scenario.get();
+    let mut entries: Vec<Entry> = view
+        .visible
+        .iter()
+        .filter(|&&s| runs.result(s).is_some())
+        .map(|&s| Entry {
+            text: s.label().to_owned(),
+            color: strategy_color(s),
+            swatch: Swatch::Line {
+                width: if s == scenario.strategy { 2.2 } else { 1.6 },
+            },
+            hover: "the strategy's run (thicker: the tuned strategy)",
+        })
+        .collect();
+    if let Some((_, changed)) = pinned {
+        entries.extend(
+            view.visible
+                .iter()
+                .filter(|s| changed.contains(s))
+                .map(|&s| Entry {
+                    text: format!("{} (pinned)", s.label()),
+                    color: strategy_color(s).gamma_multiply(0.35),
+                    swatch: Swatch::Line { width: 1.0 },
+                    hover: "the run pinned before it changed",
+                }),
+        );
+    }
+    let shows_reference = view.motor == MotorView::Position || view.load == LoadView::Position;
+    if shows_reference {
+        entries.push(Entry {
+            text: "reference".to_owned(),
+            color: Color32::from_gray(110),
+            swatch: Swatch::Dashed,
+            hover: "the planned move, in the position views",
+        });
+    }
+    if measured.is_some() {
+        entries.push(Entry {
+            text: "measured".to_owned(),
+            color: Color32::PLACEHOLDER,
+            swatch: Swatch::Dashed,
+            hover: "the imported trace, in the plots whose signal it holds",
+        });
+    }
+    entries.extend(marks(runs, view));
+    entries
+}
+
+/// The legend entries of the marks: end of move, cycle times, tolerance band, current limit.
+fn marks(runs: &RunSet, view: &ViewState) -> Vec<Entry> {
+    let sim = &runs.scenario.get().simulation;
+    let mut entries = vec![Entry {
+        text: "end of move".to_owned(),
+        color: Color32::from_gray(140),
+        swatch: Swatch::Dotted,
+        hover: "the end of the planned move",
+    }];
+    if view.visible.iter().any(|&s| {
+        runs.result(s)
+            .is_some_and(|r| r.metrics.cycle_time_s.is_some())
+    }) {
+        entries.push(Entry {
+            text: "cycle time (in the strategy's colour)".to_owned(),
+            color: Color32::from_gray(90),
+            swatch: Swatch::Marker,
+            hover: "when the motor stays within the tolerance of the target",
+        });
+    }
+    if view.motor == MotorView::Error || view.load == LoadView::ToTarget {
+        entries.push(Entry {
+            text: format!("±{} mm tolerance", trim(sim.position_tolerance_m * 1e3)),
+            color: Color32::from_rgba_unmultiplied(120, 120, 120, 60),
+            swatch: Swatch::Band,
+            hover: "the position tolerance, in the error views",
+        });
+    }
+    entries.push(Entry {
+        text: "current limit".to_owned(),
+        color: Color32::from_rgb(200, 80, 80),
+        swatch: Swatch::Dashed,
+        hover: "the drive's current limit, in the current plot",
+    });
+    entries
+}
+
+/// The legend in one wrapped row; each entry is one item for screen readers.
+fn legend_ui(ui: &mut Ui, entries: &[Entry]) {
+    let ink = ui.visuals().strong_text_color();
+    let text_color = ui.visuals().text_color();
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 14.0;
+        for e in entries {
+            let color = if e.color == Color32::PLACEHOLDER {
+                ink
+            } else {
+                e.color
+            };
+            let font = egui::TextStyle::Small.resolve(ui.style());
+            let galley = ui
+                .painter()
+                .layout_no_wrap(e.text.clone(), font, text_color);
+            let sample = Vec2::new(26.0, galley.size().y.max(12.0));
+            let size = Vec2::new(sample.x + 4.0 + galley.size().x, sample.y);
+            let (rect, response) = ui.allocate_exact_size(size, Sense::hover());
+            let swatch = egui::Rect::from_min_size(rect.min, sample);
+            let (l, r, c) = (swatch.left_center(), swatch.right_center(), swatch.center());
+            let painter = ui.painter();
+            match e.swatch {
+                Swatch::Line { width } => {
+                    painter.line_segment([l, r], Stroke::new(width, color));
+                }
+                Swatch::Dashed => {
+                    painter.extend(Shape::dashed_line(
+                        &[l, r],
+                        Stroke::new(1.5, color),
+                        5.0,
+                        3.0,
+                    ));
+                }
+                Swatch::Dotted => {
+                    painter.extend(Shape::dashed_line(
+                        &[l, r],
+                        Stroke::new(1.5, color),
+                        1.5,
+                        2.0,
+                    ));
+                }
+                Swatch::Marker => {
+                    let (top, bottom) = (swatch.center_top(), swatch.center_bottom());
+                    painter.extend(Shape::dashed_line(
+                        &[top, bottom],
+                        Stroke::new(1.5, color),
+                        3.0,
+                        2.0,
+                    ));
+                }
+                Swatch::Band => {
+                    painter.rect_filled(
+                        egui::Rect::from_center_size(c, Vec2::new(sample.x, sample.y * 0.6)),
+                        0.0,
+                        color,
+                    );
+                }
+            }
+            let text_pos = egui::pos2(
+                swatch.right() + 4.0,
+                rect.center().y - galley.size().y / 2.0,
+            );
+            painter.galley(text_pos, galley, text_color);
+            response.widget_info(|| {
+                egui::WidgetInfo::labeled(egui::accesskit::Role::ListItem, true, &e.text)
+            });
+            response.on_hover_text(e.hover);
+        }
+    });
 }
 
 fn header_ui(ui: &mut Ui, kind: Kind, view: &mut ViewState) {
@@ -141,7 +449,7 @@ fn header_ui(ui: &mut Ui, kind: Kind, view: &mut ViewState) {
 fn cache_key(
     kind: Kind,
     runs: &RunSet,
-    pinned: Option<&RunSet>,
+    pinned: Pinned<'_>,
     measured: Option<&Measured>,
     view: &ViewState,
     range: Option<[f64; 2]>,
@@ -150,11 +458,12 @@ fn cache_key(
     let mut h = DefaultHasher::new();
     kind.hash(&mut h);
     runs.id.hash(&mut h);
-    pinned.map(|p| p.id).hash(&mut h);
+    pinned.map(|(p, changed)| (p.id, changed)).hash(&mut h);
     measured.map(|m| m.id).hash(&mut h);
     view.visible.hash(&mut h);
     view.motor.hash(&mut h);
     view.load.hash(&mut h);
+    view.window.hash(&mut h);
     range.map(|r| (r[0].to_bits(), r[1].to_bits())).hash(&mut h);
     (width as u32).hash(&mut h);
     // 0 is the "nothing prepared" key.
@@ -188,7 +497,7 @@ fn value(kind: Kind, view: &ViewState, t: &Traces, target_m: f64, n: usize) -> f
 fn prepare(
     kind: Kind,
     runs: &RunSet,
-    pinned: Option<&RunSet>,
+    pinned: Pinned<'_>,
     measured: Option<&Measured>,
     view: &ViewState,
     range: Option<[f64; 2]>,
@@ -210,13 +519,13 @@ fn prepare(
             points,
         }
     };
-    if let Some(pinned) = pinned {
-        for &s in &view.visible {
-            if let Some(r) = pinned.result(s) {
+    if let Some((pinned, changed)) = pinned {
+        for s in view.visible.iter().filter(|s| changed.contains(s)) {
+            if let Some(r) = pinned.result(*s) {
                 p.series.push(line(
                     r,
                     format!("{} (pinned)", s.label()),
-                    strategy_color(s).gamma_multiply(0.35),
+                    strategy_color(*s).gamma_multiply(0.35),
                     1.0,
                 ));
             }
@@ -275,7 +584,56 @@ fn prepare(
         _ => None,
     };
     p.limit = (kind == Kind::Current).then(|| runs.scenario.get().plant.current_limit_a);
+    if let Some(r) = first {
+        let t = &r.traces.t_s;
+        p.span_s = [
+            t.first().copied().unwrap_or(0.0),
+            t.last().copied().unwrap_or(0.0),
+        ];
+    }
+    if view.window == TimeWindow::Settling {
+        p.settling = settling_bounds(kind, runs, view, &p);
+    }
     p
+}
+
+/// The settling window: from a little before the end of the move to the end of the run, the
+/// values fitted to every visible run after the move (full resolution) and to the tolerance
+/// band.
+fn settling_bounds(
+    kind: Kind,
+    runs: &RunSet,
+    view: &ViewState,
+    p: &Prepared,
+) -> Option<PlotBounds> {
+    let end = p.move_end_s?;
+    let last = p.span_s[1];
+    if last <= end {
+        return None;
+    }
+    let x0 = end - SETTLING_LEAD * (last - end);
+    let (mut lo, mut hi) = p
+        .band
+        .map_or((f64::INFINITY, f64::NEG_INFINITY), |b| (-b, b));
+    for r in view.visible.iter().filter_map(|&s| runs.result(s)) {
+        let t = &r.traces;
+        let from = t.t_s.partition_point(|&x| x < end);
+        for n in from..t.len() {
+            let v = value(kind, view, t, r.target_m, n);
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return None;
+    }
+    let margin = ((hi - lo) * 0.08).max(1e-9);
+    Some(PlotBounds::from_min_max(
+        [x0, lo - margin],
+        [last, hi + margin],
+    ))
 }
 
 /// The measured trace in the plot's view and unit, or `None` when it lacks the signal. The
@@ -384,98 +742,112 @@ fn decimate_into(
     }
 }
 
-/// Draws one plot; returns its visible time range.
-fn plot_ui(ui: &mut Ui, kind: Kind, view: &ViewState, p: &Prepared, link: Id) -> [f64; 2] {
+/// A value as precise as a plot showing `span` of it can tell (about 1/500 of it).
+fn reading(v: f64, span: f64) -> String {
+    let decimals = decimals_for(span / 500.0);
+    format!("{v:.decimals$}")
+}
+
+/// Draws one plot; returns its bounds. `last` is its bounds in the previous frame (the hover
+/// label's precision follows them).
+fn plot_ui(
+    ui: &mut Ui,
+    kind: Kind,
+    view: &ViewState,
+    p: &Prepared,
+    link: Id,
+    last: Option<PlotBounds>,
+    fit: Fit,
+) -> PlotBounds {
     let (y_name, y_unit) = y_axis(kind, view);
-    let legend_corner = match (kind, view.motor, view.load) {
-        (Kind::Motor, MotorView::Position, _) | (Kind::Load, _, LoadView::Position) => {
-            Corner::RightBottom
-        }
-        _ => Corner::RightTop,
-    };
     let height = ui.available_height().max(120.0);
+    let (x_span, y_span) = last.map_or((1.0, 1.0), |b| (b.width(), b.height()));
     let ink = ui.visuals().strong_text_color();
     let response = Plot::new(("plot", kind as u8))
         .height(height)
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])
-        .legend(
-            Legend::default()
-                .position(legend_corner)
-                .follow_insertion_order(true)
-                .background_alpha(0.85)
-                .text_style(egui::TextStyle::Small),
-        )
+        .include_x(p.span_s[0])
+        .include_x(p.span_s[1])
         .x_axis_label("time t [s]")
         .y_axis_label(format!("{y_name} [{y_unit}]"))
-        .x_axis_formatter(|mark: GridMark, _range| format!("{} s", trim(mark.value)))
-        .y_axis_formatter(move |mark: GridMark, _range| trim(mark.value))
+        .x_grid_spacer(nice_grid(70.0))
+        .y_grid_spacer(nice_grid(28.0))
+        .x_axis_formatter(|mark: GridMark, _range| format!("{} s", tick(mark)))
+        .y_axis_formatter(|mark: GridMark, _range| tick(mark))
         .y_axis_min_width(36.0)
         .label_formatter(move |pos| {
-            Some(match pos {
+            let (name, position) = match pos {
                 egui_plot::HoverPosition::NearDataPoint {
                     plot_name,
                     position,
                     ..
-                } => {
-                    format!(
-                        "{plot_name}\nt = {:.4} s\n{y_name} = {:.4} {y_unit}",
-                        position.x, position.y
-                    )
-                }
-                egui_plot::HoverPosition::Elsewhere { position } => {
-                    format!("t = {:.4} s\n{:.4} {y_unit}", position.x, position.y)
-                }
-            })
+                } => (format!("{plot_name}\n"), *position),
+                egui_plot::HoverPosition::Elsewhere { position } => (String::new(), *position),
+            };
+            Some(format!(
+                "{name}t = {} s\n{y_name} = {} {y_unit}",
+                reading(position.x, x_span),
+                reading(position.y, y_span)
+            ))
         })
         .show(ui, |plot| {
-            if let Some(band) = p.band {
-                plot.span(
-                    Span::new(format!("±{} {y_unit} tolerance", trim(band)), -band..=band)
-                        .axis(egui_plot::Axis::Y)
-                        .fill(Color32::from_rgba_unmultiplied(120, 120, 120, 40))
-                        .border_width(0.0),
-                );
+            match fit {
+                Fit::Keep => {}
+                Fit::To(bounds) => plot.set_plot_bounds(bounds),
+                Fit::Auto => plot.set_auto_bounds(true),
             }
-            if let Some(limit) = p.limit {
-                for sign in [1.0, -1.0] {
-                    plot.hline(
-                        HLine::new("current limit", sign * limit)
-                            .color(Color32::from_rgb(200, 80, 80))
-                            .style(LineStyle::dashed_dense())
-                            .width(1.0),
-                    );
-                }
-            }
-            if let Some(end) = p.move_end_s {
-                plot.vline(
-                    VLine::new("end of move", end)
-                        .color(Color32::from_gray(140))
-                        .style(LineStyle::dotted_dense())
-                        .width(1.0),
-                );
-            }
-            for s in &p.series {
-                let color = if s.ink { ink } else { s.color };
-                let mut line = Line::new(s.name.clone(), PlotPoints::Borrowed(&s.points))
-                    .color(color)
-                    .width(s.width);
-                if s.dashed {
-                    line = line.style(LineStyle::dashed_loose());
-                }
-                plot.line(line);
-            }
-            for (name, color, t) in &p.markers {
-                plot.vline(
-                    VLine::new(name.clone(), *t)
-                        .color(*color)
-                        .style(LineStyle::dashed_dense())
-                        .width(1.2),
-                );
-            }
+            items_ui(plot, p, y_unit, ink);
         });
-    let bounds = response.transform.bounds();
-    [bounds.min()[0], bounds.max()[0]]
+    *response.transform.bounds()
+}
+
+/// The lines and marks of one plot, the faint and wide ones first.
+fn items_ui<'a>(plot: &mut egui_plot::PlotUi<'a>, p: &'a Prepared, y_unit: &str, ink: Color32) {
+    if let Some(band) = p.band {
+        plot.span(
+            Span::new(format!("±{} {y_unit} tolerance", trim(band)), -band..=band)
+                .axis(egui_plot::Axis::Y)
+                .fill(Color32::from_rgba_unmultiplied(120, 120, 120, 40))
+                .border_width(0.0),
+        );
+    }
+    if let Some(limit) = p.limit {
+        for sign in [1.0, -1.0] {
+            plot.hline(
+                HLine::new("current limit", sign * limit)
+                    .color(Color32::from_rgb(200, 80, 80))
+                    .style(LineStyle::dashed_dense())
+                    .width(1.0),
+            );
+        }
+    }
+    if let Some(end) = p.move_end_s {
+        plot.vline(
+            VLine::new("end of move", end)
+                .color(Color32::from_gray(140))
+                .style(LineStyle::dotted_dense())
+                .width(1.0),
+        );
+    }
+    for s in &p.series {
+        let color = if s.ink { ink } else { s.color };
+        let mut line = Line::new(s.name.clone(), PlotPoints::Borrowed(&s.points))
+            .color(color)
+            .width(s.width);
+        if s.dashed {
+            line = line.style(LineStyle::dashed_loose());
+        }
+        plot.line(line);
+    }
+    for (name, color, t) in &p.markers {
+        plot.vline(
+            VLine::new(format!("{name} cycle time"), *t)
+                .color(*color)
+                .style(LineStyle::dashed_dense())
+                .width(1.2),
+        );
+    }
 }
 
 /// A tick value without trailing zeros.

@@ -87,6 +87,10 @@ pub fn scorecard_ui(
 }
 
 fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
+    if view.visible.is_empty() {
+        ui.label("No strategy is shown: switch one on in the toolbar.");
+        return;
+    }
     let sim = &runs.scenario.get().simulation;
     // A value and, for the figures the paper compares, its change against the industrial run.
     let against = |value: String, pct: Option<f64>| match pct {
@@ -163,14 +167,25 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
             }
         });
     let note = format!(
-        "Cycle time: until the motor stays within ±{} of the target (first entry: the first time it is within). End effector ready: motor and load both within for good. Load ringing: the load's oscillation about its quasi-static position after the move (the deflection minus its average over one load period); peak deflection: the largest |x2 − x1| after the move, spring stretch included. Percentages against Industrial P/PI on the same move. Engine time for the 4 runs: {:.1} ms.",
+        "Cycle time: until the motor stays within ±{} of the target (first entry: the first time it is within). End effector ready: motor and load both within for good. Load ringing: the load's oscillation about its quasi-static position after the move (the deflection minus its average over one load period); peak deflection: the largest |x2 − x1| after the move, spring stretch included. Percentages against Industrial P/PI on the same move. Engine time for the {}: {:.1} ms.",
         fmt_si(sim.position_tolerance_m * 1e3, 2, "mm"),
+        runs_text(runs.results.len()),
         runs.elapsed.as_secs_f64() * 1e3
     );
     ui.scope(|ui| {
         ui.set_max_width(text_width);
         ui.add(Label::new(RichText::new(note).weak()).wrap());
     });
+}
+
+/// "1 run", "3 runs".
+#[must_use]
+pub fn runs_text(count: usize) -> String {
+    if count == 1 {
+        "1 run".to_owned()
+    } else {
+        format!("{count} runs")
+    }
 }
 
 fn tables_ui(ui: &mut Ui, set: &ComparisonSet, pending: bool) {

@@ -10,13 +10,13 @@
 
 use egui::{Color32, Grid, RichText, Ui};
 use egui_plot::{
-    Corner, GridInput, GridMark, HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints,
-    Points,
+    Corner, GridInput, GridMark, HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint,
+    PlotPoints, Points, Text,
 };
 
 use super::job::fmt_elapsed;
 use super::simulator::{LoopAnalyses, RunSet};
-use super::widgets::{BAD, GOOD, strategy_color, unstable_ui};
+use super::widgets::{BAD, GOOD, nice_grid, strategy_color, tick, unstable_ui};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::{BodePoint, LoopAnalysis};
@@ -184,6 +184,8 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
             .y_axis_label(y_label)
             .x_grid_spacer(log_spacer)
             .x_axis_formatter(|mark, _| decade_label(mark))
+            .y_grid_spacer(nice_grid(28.0))
+            .y_axis_formatter(|mark, _| tick(mark))
             .y_axis_min_width(40.0)
             .label_formatter(move |pos| {
                 let p = match pos {
@@ -227,6 +229,12 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                 }
             }
         });
+    let lowest = ok
+        .iter()
+        .flat_map(|(_, a)| a.open_loop.first())
+        .map(|p| p.frequency_hz)
+        .filter(|f| *f > 0.0)
+        .fold(f64::INFINITY, f64::min);
     plot("bode-phase", "open-loop phase arg L [deg]", "deg").show(ui, |plot| {
         plot.hline(
             HLine::new("−180°", -180.0)
@@ -234,6 +242,19 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                 .style(LineStyle::dashed_dense())
                 .width(1.0),
         );
+        if lowest.is_finite() {
+            // The line's name on the plot itself (the phase plot has no legend).
+            plot.text(
+                Text::new(
+                    "−180° label",
+                    PlotPoint::new(lowest.log10(), -180.0),
+                    RichText::new("−180° (phase crossovers: gain margin)")
+                        .small()
+                        .color(marker),
+                )
+                .anchor(egui::Align2::LEFT_BOTTOM),
+            );
+        }
         for (s, a) in &ok {
             plot.line(bode_line(*s, a, |p| p.phase_deg));
         }

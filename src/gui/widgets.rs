@@ -291,3 +291,146 @@ pub fn strategy_choice_ui(
         .response
         .labelled_by(label.id)
 }
+
+/// Grid marks at 1, 2 or 5 times a power of ten, the labelled step at least `label_px` points
+/// apart, with four or five thin lines between labels. egui_plot's default spacer steps by
+/// powers of ten only, so a range such as ±30 % in a narrow plot ends up with a single labelled
+/// tick ("0"); this one always labels a few.
+pub fn nice_grid(label_px: f64) -> impl Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    move |input: egui_plot::GridInput| {
+        let (lo, hi) = input.bounds;
+        // `base_step_size` is the value of egui_plot's smallest grid spacing (8 points).
+        let per_point = input.base_step_size / 8.0;
+        if !(lo.is_finite() && hi.is_finite() && per_point > 0.0) || hi <= lo {
+            return Vec::new();
+        }
+        let wanted = per_point * label_px;
+        let decade = 10f64.powf(wanted.log10().floor());
+        let label_step = [1.0, 2.0, 5.0, 10.0]
+            .into_iter()
+            .map(|m| m * decade)
+            .find(|&s| s >= wanted)
+            .unwrap_or(10.0 * decade);
+        let minor_step = label_step
+            / if (label_step / decade - 2.0).abs() < 1e-9 {
+                4.0
+            } else {
+                5.0
+            };
+        let first = (lo / minor_step).ceil() as i64;
+        let last = (hi / minor_step).floor() as i64;
+        if last - first > 10_000 {
+            return Vec::new();
+        }
+        (first..=last)
+            .map(|k| {
+                let value = k as f64 * minor_step;
+                let on_label =
+                    ((value / label_step).round() * label_step - value).abs() < minor_step * 1e-6;
+                if on_label {
+                    egui_plot::GridMark {
+                        value: (value / label_step).round() * label_step,
+                        step_size: label_step,
+                    }
+                } else {
+                    egui_plot::GridMark {
+                        value,
+                        step_size: minor_step,
+                    }
+                }
+            })
+            .collect()
+    }
+}
+
+/// Decimals enough to tell apart values `step` apart.
+#[must_use]
+pub fn decimals_for(step: f64) -> usize {
+    if !(step.is_finite() && step > 0.0) {
+        return 0;
+    }
+    (-step.log10() - 1e-9).ceil().clamp(0.0, 12.0) as usize
+}
+
+/// A tick label: the mark's value with as many decimals as its step needs ("0" never "-0").
+#[must_use]
+pub fn tick(mark: egui_plot::GridMark) -> String {
+    let decimals = decimals_for(mark.step_size);
+    let text = format!("{:.decimals$}", mark.value);
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        "0".to_owned()
+    } else {
+        text
+    }
+}
+
+/// A plot's x and y axes labelled with [`nice_grid`] and [`tick`] (`unit` after each x tick).
+pub fn nice_axes<'a>(plot: egui_plot::Plot<'a>, x_unit: &'a str) -> egui_plot::Plot<'a> {
+    plot.x_grid_spacer(nice_grid(70.0))
+        .y_grid_spacer(nice_grid(28.0))
+        .x_axis_formatter(move |mark, _| {
+            let t = tick(mark);
+            if x_unit.is_empty() || t.is_empty() {
+                t
+            } else {
+                format!("{t} {x_unit}")
+            }
+        })
+        .y_axis_formatter(|mark, _| tick(mark))
+}
+
+/// How a scenario field is named and shown: its slider's label, unit, scale and decimals.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shown {
+    /// The label, with the loop it belongs to when the label alone does not say it.
+    pub label: String,
+    /// Unit shown, e.g. `ms`.
+    pub unit: &'static str,
+    /// Shown value per SI value.
+    pub scale: f64,
+    /// Most decimals shown.
+    pub decimals: usize,
+}
+
+impl Shown {
+    /// `value_si` in the unit shown, e.g. `50.00 ms`.
+    #[must_use]
+    pub fn value(&self, value_si: f64) -> String {
+        let decimals = self.decimals;
+        let v = value_si * self.scale;
+        if self.unit.is_empty() {
+            format!("{v:.decimals$}")
+        } else {
+            format!("{v:.decimals$} {}", self.unit)
+        }
+    }
+
+    /// The label completed by its group's title (`"Speed loop: …"` gives `CLRT (speed loop)`)
+    /// unless it already names a loop.
+    #[must_use]
+    pub fn in_group(mut self, title: &str) -> Self {
+        if let Some((group, _)) = title.split_once(':')
+            && !self.label.contains("loop")
+        {
+            self.label = format!("{} ({})", self.label, group.to_lowercase());
+        }
+        self
+    }
+}
+
+impl<S> Quantity<S> {
+    /// How the field is named and shown.
+    #[must_use]
+    pub fn shown(&self) -> Shown {
+        Shown {
+            label: self.label.to_owned(),
+            unit: self.unit,
+            scale: self.scale,
+            decimals: self.decimals,
+        }
+    }
+}

@@ -252,6 +252,14 @@ impl Problem<'_> {
     }
 }
 
+/// The cost [`Score::cost`] in words, for the tables that show it (the formula is in the search's
+/// scoring, beside which this stands).
+pub const COST_EXPLAINED: &str = "The cost is what the search minimises, in seconds: the cycle \
+    time (the worst case when robust; a run that does not settle counts as the whole simulated \
+    time plus 1 s), plus 10 s per unit of relative excess over the overshoot specification or the \
+    ringing bound (+10 s for an overshoot 100 % over it), plus a tie-break of at most a few \
+    milliseconds inside the constraints.";
+
 /// The cost every vertex has once the search is cancelled [s].
 const CANCELLED_COST: f64 = 1e30;
 

@@ -14,7 +14,7 @@ use super::super::command::{Command, FileAction};
 use super::super::files;
 use super::super::parameters::{ParamsContext, parameters_ui};
 use super::super::persisted::MainTab;
-use super::super::scorecard::scorecard_ui;
+use super::super::scorecard::{runs_text, scorecard_ui};
 use super::super::stability::stability_ui;
 use super::super::widgets::{BAD, strategy_color};
 use super::{Level, Message, WorkbenchApp};
@@ -402,20 +402,20 @@ impl WorkbenchApp {
     fn debug_overlay(&self, ui: &Ui) {
         ui.ctx().request_repaint();
         let work = &self.work;
-        let runs_ms = work
-            .runs
-            .as_ref()
-            .map_or(0.0, |r| r.elapsed.as_secs_f64() * 1e3);
+        let (runs_ms, runs) = work.runs.as_ref().map_or((0.0, 0), |r| {
+            (r.elapsed.as_secs_f64() * 1e3, r.results.len())
+        });
         let analyses_ms = work
             .runs
             .as_ref()
             .map_or(0.0, |r| r.stability.elapsed.as_secs_f64() * 1e3);
         let times = &self.window.frame_times;
         let text = format!(
-            "UI {:.2} ms/frame · frame interval {:.1} ms · engine {runs_ms:.1} ms for 4 runs, \
+            "UI {:.2} ms/frame · frame interval {:.1} ms · engine {runs_ms:.1} ms for {}, \
              {analyses_ms:.1} ms for their loop analyses{}",
             times.cpu_s * 1e3,
             times.interval_s * 1e3,
+            runs_text(runs),
             if work.simulator.runs_pending() {
                 " · simulating"
             } else {
