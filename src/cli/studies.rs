@@ -65,8 +65,7 @@ pub(super) fn envelope(args: &EnvelopeArgs) -> Result<Outcome, CliError> {
             bar.inc(1);
         },
         &AtomicBool::new(false),
-    )?
-    .ok_or_else(envelope::cancelled)?;
+    )?;
     bar.finish_and_clear();
     Ok(envelope_text(&e, started.elapsed().as_secs_f64()).into())
 }

@@ -15,11 +15,14 @@ use egui::{Color32, DragValue, Grid, RichText, Ui};
 
 use super::command::{Command, Study};
 use super::job::{Progress, Worker, fmt_elapsed};
+use super::parameters::shown_field;
 use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::run::metrics::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
-use crate::engine::studies::autotune::{self, AutoTuneConfig, AutoTuneResult, Score};
+use crate::engine::studies::autotune::{
+    self, AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, Score,
+};
 
 /// One finished search.
 #[derive(Debug)]
@@ -254,12 +257,21 @@ fn result_ui(ui: &mut Ui, scenario: &Scenario, outcome: &TuneOutcome) -> Option<
     ui.separator();
     let mut command = None;
     comparison_ui(ui, outcome, result);
-    let stale = outcome.start != *scenario;
     let mut accepted = outcome.start.clone();
     accepted.tuning = result.tuned.tuning.clone();
     accepted.trajectory = result.tuned.trajectory.clone();
     let unchanged = accepted == outcome.start;
-    if result.cancelled && unchanged {
+    let applied = !unchanged && accepted == *scenario;
+    let stale = outcome.start != *scenario && !applied;
+    if applied {
+        ui.label(
+            RichText::new(
+                "Accepted: the scenario holds the tuned values; the runs before are pinned \
+                 (Edit > Undo reverts the tuning).",
+            )
+            .color(GOOD),
+        );
+    } else if result.cancelled && unchanged {
         ui.label("Cancelled before anything better than the current tuning was found.");
     } else if result.cancelled {
         ui.label("Cancelled: the best tuning found so far, to accept or reject.");
@@ -284,11 +296,12 @@ fn result_ui(ui: &mut Ui, scenario: &Scenario, outcome: &TuneOutcome) -> Option<
         {
             command = Some(Command::AcceptTuning(Box::new(accepted.clone())));
         }
-        if ui
-            .button("Reject")
-            .on_hover_text("forget this result")
-            .clicked()
-        {
+        let (forget, hover) = if applied {
+            ("Dismiss", "hide this result (the accepted tuning stays)")
+        } else {
+            ("Reject", "forget this result")
+        };
+        if ui.button(forget).on_hover_text(hover).clicked() {
             command = Some(Command::DismissStudy(Study::AutoTune));
         }
     });
@@ -308,7 +321,8 @@ fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {
             .color(color(s.load_ringing_m <= bound_m)),
     );
     ui.label(RichText::new(if s.feasible { "yes" } else { "no" }).color(color(s.feasible)));
-    ui.label(format!("{:.4} s", s.cost));
+    ui.label(format!("{:.3} s", s.cost))
+        .on_hover_text(COST_EXPLAINED);
 }
 
 fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
@@ -334,7 +348,7 @@ fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
                 "motor overshoot",
                 "load ringing",
                 "within constraints",
-                "cost",
+                "cost (see below)",
             ] {
                 ui.strong(h);
             }
@@ -356,10 +370,22 @@ fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
             ui.strong("result");
             ui.end_row();
             for (path, before, after) in &r.changes {
-                ui.monospace(*path);
-                ui.label(fmt_gain(*before));
-                ui.label(fmt_gain(*after));
+                // As the sliders name and show it; the field's path on hover.
+                match shown_field(path) {
+                    Some(shown) => {
+                        ui.label(&shown.label)
+                            .on_hover_text(format!("scenario field {path}"));
+                        ui.label(shown.value(*before));
+                        ui.label(shown.value(*after));
+                    }
+                    None => {
+                        ui.label(*path);
+                        ui.label(fmt_gain(*before));
+                        ui.label(fmt_gain(*after));
+                    }
+                }
                 ui.end_row();
             }
         });
+    ui.add(egui::Label::new(RichText::new(COST_EXPLAINED).weak()).wrap());
 }

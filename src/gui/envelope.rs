@@ -17,7 +17,7 @@ use egui_plot::{Corner, FilledArea, Legend, Line, Plot, PlotPoint, PlotPoints};
 use super::command::{Command, Study};
 use super::job::{Progress, Worker, fmt_elapsed};
 use super::plots::decimate;
-use super::widgets::{BAD, GOOD, strategy_choice_ui, strategy_color};
+use super::widgets::{BAD, GOOD, nice_axes, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::run::metrics::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
@@ -25,6 +25,12 @@ use crate::engine::studies::envelope::{self, Band, Envelope, MismatchRanges, Sam
 
 /// Pixel columns the bands are thinned to.
 const BUCKETS: usize = 1200;
+
+/// Most random cases the tab runs (a few minutes on two cores).
+pub const MAX_CASES: usize = 5000;
+
+/// Most grid values per range (5⁵ = 3125 cases).
+pub const MAX_PER_AXIS: usize = 5;
 
 /// A band thinned for drawing, in the plot's unit.
 #[derive(Debug, Default)]
@@ -122,8 +128,7 @@ pub fn envelope_work(
             &|done, total| progress.set_of(done, total),
             &progress.cancel,
         )
-        .map_err(|e| e.to_string())
-        .and_then(|e| e.ok_or_else(|| "cancelled".to_owned()));
+        .map_err(|e| e.to_string());
         let drawn = match &envelope {
             Ok(e) => {
                 let tr = &e.nominal.traces;
@@ -147,18 +152,31 @@ pub fn envelope_work(
 }
 
 impl EnvelopeTab {
-    /// The sampling the settings ask for.
+    /// The sampling the settings ask for, the counts held to [`MAX_CASES`] and
+    /// [`MAX_PER_AXIS`].
     #[must_use]
     pub fn sampling(&self) -> Sampling {
         if self.grid {
             Sampling::Grid {
-                per_axis: self.per_axis,
+                per_axis: self.per_axis.clamp(1, MAX_PER_AXIS),
             }
         } else {
             Sampling::Random {
-                cases: self.cases,
+                cases: self.cases.clamp(1, MAX_CASES),
                 seed: self.seed,
             }
+        }
+    }
+
+    /// What a count above its maximum becomes, said beside it.
+    fn clamped_ui(ui: &mut Ui, asked: usize, max: usize, what: &str) {
+        if asked > max {
+            ui.label(
+                RichText::new(format!(
+                    "{asked} is above the maximum: {max} {what} will run"
+                ))
+                .color(Color32::from_rgb(200, 120, 0)),
+            );
         }
     }
 
@@ -212,15 +230,23 @@ impl EnvelopeTab {
             ui.radio_value(&mut self.grid, true, "grid");
             if self.grid {
                 let label = ui.label("values per range");
-                ui.add(DragValue::new(&mut self.per_axis).range(1..=5))
+                ui.add(DragValue::new(&mut self.per_axis).range(1..=usize::MAX))
                     .labelled_by(label.id)
-                    .on_hover_text("grid of per_axis⁵ cases over the five mismatch ranges");
-                ui.weak(format!("= {} cases", self.per_axis.pow(5)));
+                    .on_hover_text(format!(
+                        "grid of per_axis⁵ cases over the five mismatch ranges, at most \
+                         {MAX_PER_AXIS} values per range"
+                    ));
+                let per_axis = self.per_axis.clamp(1, MAX_PER_AXIS);
+                Self::clamped_ui(ui, self.per_axis, MAX_PER_AXIS, "values per range");
+                ui.weak(format!("= {} cases", per_axis.pow(5)));
             } else {
                 let label = ui.label("cases");
-                ui.add(DragValue::new(&mut self.cases).range(1..=5000))
+                ui.add(DragValue::new(&mut self.cases).range(1..=usize::MAX))
                     .labelled_by(label.id)
-                    .on_hover_text("number of random plant mismatches");
+                    .on_hover_text(format!(
+                        "number of random plant mismatches, at most {MAX_CASES}"
+                    ));
+                Self::clamped_ui(ui, self.cases, MAX_CASES, "cases");
                 let label = ui.label("seed");
                 ui.add(DragValue::new(&mut self.seed))
                     .labelled_by(label.id)
@@ -233,14 +259,22 @@ impl EnvelopeTab {
                 ui.spinner();
                 let (done, elapsed) = worker.job.progress().unwrap_or_default();
                 let fraction = worker.job.fraction().unwrap_or(0.0);
+                let total = worker
+                    .job
+                    .total()
+                    .map_or_else(String::new, |t| format!(" of {t}"));
                 ui.add(
                     egui::ProgressBar::new(fraction)
-                        .desired_width(160.0)
-                        .text(format!("{done} cases, {}", fmt_elapsed(elapsed))),
+                        .desired_width(200.0)
+                        .text(format!("{done}{total} cases, {}", fmt_elapsed(elapsed))),
                 );
+                let cancelling = worker.job.is_cancelling();
                 if ui
-                    .button("Cancel")
-                    .on_hover_text("stop waiting for this envelope and forget it")
+                    .add_enabled(!cancelling, egui::Button::new("Cancel"))
+                    .on_hover_text(
+                        "stop: the cases not yet started are skipped, the envelope of those \
+                         that finished is shown",
+                    )
                     .clicked()
                 {
                     command = Some(Command::CancelStudy(Study::Envelope));
@@ -270,19 +304,29 @@ fn worst_case_ui(ui: &mut Ui, outcome: &EnvelopeOutcome, e: &Envelope, scenario:
     let cycle = |c: Option<f64>| Metric::CycleTime.descriptor().format(c);
     let mm = |v: f64| Metric::MotorOvershoot.descriptor().format(Some(v));
     let amps = |v: f64| Metric::PeakCurrent.descriptor().format(Some(v));
+    let sampling = match outcome.sampling {
+        Sampling::Grid { per_axis } => format!("grid, {per_axis} values per range"),
+        Sampling::Random { seed, .. } => format!("random, seed {seed}"),
+    };
     ui.label(
         RichText::new(format!(
-            "{} over {} mismatched plants and the nominal one ({}) · {}",
+            "{} over {} mismatched plants and the nominal one ({sampling}) · {}",
             outcome.strategy.label(),
             e.cases,
-            match outcome.sampling {
-                Sampling::Grid { per_axis } => format!("grid, {per_axis} values per range"),
-                Sampling::Random { seed, .. } => format!("random, seed {seed}"),
-            },
             fmt_elapsed(outcome.elapsed)
         ))
         .strong(),
     );
+    if e.cancelled {
+        ui.label(
+            RichText::new(format!(
+                "Cancelled after {} of {} cases: the bands and the worst case are those of the \
+                 cases that ran.",
+                e.cases, e.requested
+            ))
+            .color(Color32::from_rgb(200, 120, 0)),
+        );
+    }
     Grid::new("envelope-worst")
         .num_columns(3)
         .striped(true)
@@ -297,7 +341,20 @@ fn worst_case_ui(ui: &mut Ui, outcome: &EnvelopeOutcome, e: &Envelope, scenario:
             ui.label(cycle(w.cycle_time_s));
             ui.end_row();
             ui.label("motor overshoot");
-            ui.label(mm(nominal.motor_overshoot_m));
+            // As the scorecard says it: the engine's verdict against the specification.
+            let (sign, color) = if nominal.overshoot_within_spec {
+                ("≤", GOOD)
+            } else {
+                (">", BAD)
+            };
+            ui.label(
+                RichText::new(format!(
+                    "{} {sign} spec {}",
+                    mm(nominal.motor_overshoot_m),
+                    mm(spec)
+                ))
+                .color(color),
+            );
             let color = if w.motor_overshoot_m <= spec {
                 GOOD
             } else {
@@ -351,7 +408,7 @@ fn bands_ui(ui: &mut Ui, outcome: &EnvelopeOutcome) {
     ui.columns(3, |cols| {
         for ((col, band), (title, y_label)) in cols.iter_mut().zip(&outcome.drawn).zip(titles) {
             col.label(RichText::new(title).strong());
-            Plot::new(("envelope", title))
+            nice_axes(Plot::new(("envelope", title)), "s")
                 .height(height - 24.0)
                 .link_axis(link, [true, false])
                 .link_cursor(link, [true, false])

@@ -140,6 +140,14 @@ impl<T: Send + 'static> Job<T> {
             .map(|r| (r.progress.done.load(Ordering::Relaxed), r.started.elapsed()))
     }
 
+    /// The units of work in all, when the running computation knows them.
+    #[must_use]
+    pub fn total(&self) -> Option<usize> {
+        let r = self.running.as_ref()?;
+        let total = r.progress.total.load(Ordering::Relaxed);
+        (total > 0).then_some(total)
+    }
+
     /// The fraction of the work done, when the computation knows its total.
     #[must_use]
     pub fn fraction(&self) -> Option<f32> {

@@ -729,3 +729,30 @@ fn simulation_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario) {
         draft,
     );
 }
+
+/// How this panel names and shows the tuned field at `path` (its slider's label, unit and
+/// decimals, with its loop for a speed loop's), so that other panels (the auto-tuner's results)
+/// say it as the sliders do; `None` for a field this panel has no slider for.
+#[must_use]
+pub fn shown_field(path: &str) -> Option<super::widgets::Shown> {
+    let scenario = [&KP, &KV, &TI, &COMPOSITE_KP, &JERK_TIME]
+        .into_iter()
+        .find(|q| q.path() == path)
+        .map(|q| q.shown());
+    let pfc = || {
+        [
+            GLOBAL_PFC,
+            CASCADED_SPEED,
+            CASCADED_POSITION,
+            COMPOSITE_SPEED,
+        ]
+        .into_iter()
+        .flat_map(|names| {
+            let title = names.title;
+            [names.clrt, names.integral].map(move |q| (title, q))
+        })
+        .find(|(_, q)| q.path() == path)
+        .map(|(title, q)| q.shown().in_group(title))
+    };
+    scenario.or_else(pfc)
+}

@@ -253,8 +253,13 @@ pub struct WorstCase {
 pub struct Envelope {
     /// The nominal run.
     pub nominal: SimResult,
-    /// Number of mismatched cases.
+    /// Number of mismatched cases run (fewer than `requested` when cancelled).
     pub cases: usize,
+    /// Number of mismatched cases the sampling asked for.
+    pub requested: usize,
+    /// Whether the run was cancelled: the bands, the worst case and `metrics` then hold the
+    /// nominal run and the `cases` that had finished.
+    pub cancelled: bool,
     /// Band of the motor tracking error `reference − x1` [m], on the nominal time base.
     pub motor_error_m: Band,
     /// Band of the load deflection `x2 − x1` [m].
@@ -263,7 +268,7 @@ pub struct Envelope {
     pub current_a: Band,
     /// Worst case of every metric, the nominal included.
     pub worst: WorstCase,
-    /// Every case's metrics, in the sampling's order.
+    /// Every case's metrics, in the sampling's order (of the cases run, when cancelled).
     pub metrics: Vec<Metrics>,
 }
 
@@ -278,20 +283,12 @@ pub fn run(
     sampling: Sampling,
 ) -> Result<Envelope, ScenarioError> {
     let never = AtomicBool::new(false);
-    run_with_progress(scenario, strategy, ranges, sampling, &|_, _| {}, &never)?
-        .ok_or_else(cancelled)
-}
-
-/// The error of an envelope that was cancelled where it must not be.
-#[must_use]
-pub fn cancelled() -> ScenarioError {
-    ScenarioError::Cancelled {
-        study: "envelope".to_owned(),
-    }
+    run_with_progress(scenario, strategy, ranges, sampling, &|_, _| {}, &never)
 }
 
 /// As [`run`], calling `progress(done, total)` from the worker threads after each case, and
-/// returning `None` soon after `cancel` is set (the cases not yet started are skipped). The
+/// stopping soon after `cancel` is set: the cases not yet started are skipped, and the envelope
+/// of the nominal run and of the cases that finished is returned, marked `cancelled`. The
 /// cases run in parallel (rayon) and are folded into the bands as they finish, so memory stays
 /// one trace per thread however large the grid; the result does not depend on the order.
 ///
@@ -304,7 +301,7 @@ pub fn run_with_progress(
     sampling: Sampling,
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: &AtomicBool,
-) -> Result<Option<Envelope>, ScenarioError> {
+) -> Result<Envelope, ScenarioError> {
     ranges.validate()?;
     let nominal = simulate_strategy(scenario, strategy)?;
     let plants = ranges.plants(&scenario.get().plant, sampling);
@@ -338,9 +335,6 @@ pub fn run_with_progress(
             ma.extend(mb);
             Ok((a, ma))
         })?;
-    if cancel.load(Ordering::Relaxed) {
-        return Ok(None);
-    }
     indexed.sort_by_key(|(i, _)| *i);
     let mut bands = Bands::new(n);
     bands.add(&nominal.traces);
@@ -371,15 +365,18 @@ pub fn run_with_progress(
         peak_current_a: everything().map(|m| m.peak_current_a).fold(0.0, f64::max),
         unsettled_cases,
     };
-    Ok(Some(Envelope {
+    let cases = all.len();
+    Ok(Envelope {
         nominal,
-        cases: all.len(),
+        cases,
+        requested: total,
+        cancelled: cases < total,
         motor_error_m: motor,
         load_deflection_m: load,
         current_a: current,
         worst,
         metrics: all,
-    }))
+    })
 }
 
 #[cfg(test)]
@@ -475,8 +472,8 @@ mod tests {
             },
             &AtomicBool::new(false),
         )
-        .expect("runs")
-        .expect("not cancelled");
+        .expect("runs");
+        assert!(!e.cancelled, "not cancelled");
         assert_eq!(calls.load(Ordering::Relaxed), 12, "one report per case");
         assert_eq!(last.load(Ordering::Relaxed), 12, "counts up to the total");
         let mut max_current = e.nominal.traces.current_a.clone();
@@ -501,7 +498,7 @@ mod tests {
     }
 
     #[test]
-    fn a_cancelled_envelope_stops_early_and_returns_nothing() {
+    fn a_cancelled_envelope_stops_early_and_returns_the_cases_it_ran() {
         let checked = presets::default_scenario().check().expect("checks");
         let cancel = AtomicBool::new(false);
         let started = AtomicUsize::new(0);
@@ -520,11 +517,22 @@ mod tests {
             &cancel,
         )
         .expect("no error");
-        assert!(e.is_none(), "cancelled");
+        let ran = started.load(Ordering::Relaxed);
+        assert!(e.cancelled, "marked cancelled");
+        assert!(ran < 400, "cases after the cancel are skipped ({ran} ran)");
+        assert_eq!(e.requested, 400, "the cases asked for");
+        assert_eq!(e.cases, ran, "every case that finished is counted");
+        assert_eq!(e.metrics.len(), ran, "and its metrics kept");
         assert!(
-            started.load(Ordering::Relaxed) < 400,
-            "cases after the cancel are skipped ({} ran)",
-            started.load(Ordering::Relaxed)
+            e.worst.peak_current_a >= e.nominal.metrics.peak_current_a,
+            "the worst case covers the nominal run"
+        );
+        let t = &e.nominal.traces;
+        assert!(
+            (0..t.len())
+                .all(|n| e.current_a.min[n] <= t.current_a[n]
+                    && t.current_a[n] <= e.current_a.max[n]),
+            "the bands hold the nominal run"
         );
     }
 }

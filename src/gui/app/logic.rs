@@ -242,15 +242,14 @@ impl WorkbenchApp {
         }
     }
 
-    /// Applies a tuned scenario; only when the engine accepts it are the runs before it pinned,
-    /// the search's result forgotten and "Accepted" said. A refusal shows as any refused edit.
+    /// Applies a tuned scenario; only when the engine accepts it are the runs before it pinned
+    /// and "Accepted" said. The search's result stays shown until the next search. A refusal shows as any refused edit.
     fn accept_tuning(&mut self, scenario: Scenario) {
         let before = self.work.runs.clone();
         if !self.edit(scenario, None) {
             return;
         }
         self.window.pinned = before;
-        self.work.studies.autotune.result = None;
         self.info(
             "Accepted the tuning; the runs before it are pinned as a faint reference \
              (Edit > Undo reverts the tuning)."
@@ -476,7 +475,7 @@ impl WorkbenchApp {
     fn cancel_study(&mut self, study: Study) {
         let studies = &mut self.work.studies;
         match study {
-            Study::Envelope => studies.envelope.job.cancel(),
+            Study::Envelope => studies.envelope.job.request_cancel(),
             Study::AutoTune => studies.autotune.job.request_cancel(),
         }
     }

@@ -1,0 +1,304 @@
+//! Behaviour tests of the time plots, the scorecard's notes and the study tabs' results,
+//! headless and without GPU (egui_kittest): the settling window, the shared legend and the pinned
+//! runs, the empty view, the envelope's limits and cancel, the auto-tuner's wording.
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::studies::autotune::COST_EXPLAINED;
+use pfc_workbench::engine::studies::envelope::Sampling;
+use pfc_workbench::gui::command::Study;
+use pfc_workbench::gui::persisted::{LoadView, MainTab, TimeWindow, ViewState};
+use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
+
+fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
+    let app = WorkbenchApp::new(state, None);
+    let mut harness = Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .with_max_steps(12)
+        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
+    settle(&mut harness);
+    harness
+}
+
+fn harness() -> Harness<'static, WorkbenchApp> {
+    harness_with(PersistedState::default())
+}
+
+fn with_view(view: ViewState) -> Harness<'static, WorkbenchApp> {
+    harness_with(PersistedState {
+        view,
+        ..PersistedState::default()
+    })
+}
+
+/// Runs frames, waits for the background simulation, and runs again to show its result.
+fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
+    harness.run_ok();
+    harness.state_mut().wait_for_simulation();
+    harness.run();
+}
+
+/// As [`settle`], waiting for the tabs' background computations too.
+fn settle_all(harness: &mut Harness<'static, WorkbenchApp>) {
+    harness.run_ok();
+    harness.state_mut().wait_for_background();
+    harness.run_ok();
+    harness.state_mut().wait_for_background();
+    harness.run();
+}
+
+fn open_tab(harness: &mut Harness<'static, WorkbenchApp>, tab: MainTab) {
+    harness.state_mut().view_mut().tab = tab;
+    settle_all(harness);
+}
+
+/// The legend entries labelled `label` (the legend stands above the plots, once).
+fn legend_entries(harness: &Harness<'static, WorkbenchApp>, label: &str) -> usize {
+    harness
+        .query_all_by_role_and_label(Role::ListItem, label)
+        .count()
+}
+
+#[test]
+fn the_settling_window_fits_the_axes_to_what_follows_the_move_and_is_remembered() {
+    let mut harness = with_view(ViewState {
+        load: LoadView::ToTarget,
+        ..ViewState::default()
+    });
+    let whole = harness.state().plots().value_ranges()[1].expect("the load plot is drawn");
+    harness.get_by_label("settling").click();
+    harness.run();
+    harness.run();
+    let runs = harness.state().runs().expect("the runs arrived");
+    let move_end = runs.results[0].metrics.trajectory_duration_s;
+    let last = *runs.results[0].traces.t_s.last().expect("samples");
+    let tolerance_mm = runs.scenario.get().simulation.position_tolerance_m * 1e3;
+    let [t0, t1] = harness.state().plots().time_ranges()[1].expect("drawn");
+    assert!(
+        t0 > 0.5 * move_end && t0 < move_end && (t1 - last).abs() < 1e-6 * last,
+        "the window runs from just before the move's end ({move_end} s) to the end ({last} s): \
+         {t0}..{t1}"
+    );
+    let [y0, y1] = harness.state().plots().value_ranges()[1].expect("drawn");
+    assert!(
+        y0 < -tolerance_mm && y1 > tolerance_mm,
+        "the ±{tolerance_mm} mm band is in view: {y0}..{y1}"
+    );
+    assert!(
+        (y1 - y0) < 0.1 * (whole[1] - whole[0]),
+        "the values are fitted to the settling, not to the whole {whole:?} mm move: {y0}..{y1}"
+    );
+    let ranges = harness.state().plots().time_ranges();
+    assert!(
+        ranges.iter().all(|r| *r == ranges[1]),
+        "the three plots share the window: {ranges:?}"
+    );
+    let stored = harness.state().persisted().to_stored();
+    let (restored, message) = PersistedState::from_stored(Some(&stored));
+    assert_eq!(message, None, "the state reads back");
+    assert_eq!(
+        restored.view.window,
+        TimeWindow::Settling,
+        "the window is remembered with the view"
+    );
+}
+
+#[test]
+fn with_no_strategy_shown_the_plots_keep_one_time_axis_and_say_so() {
+    let harness = with_view(ViewState {
+        visible: Vec::new(),
+        ..ViewState::default()
+    });
+    assert!(
+        harness
+            .query_all_by_label("No strategy is shown: switch one on in the toolbar.")
+            .count()
+            >= 2,
+        "the plots and the scorecard say that no strategy is shown"
+    );
+    let runs = harness.state().runs().expect("the runs arrived");
+    let last = *runs.results[0].traces.t_s.last().expect("samples");
+    let ranges = harness.state().plots().time_ranges();
+    for range in ranges {
+        let [t0, t1] = range.expect("each plot is drawn");
+        assert!(
+            t0 <= 0.0 && t1 >= last,
+            "each plot spans the run 0..{last} s: {t0}..{t1}"
+        );
+        assert_eq!(range, ranges[0], "the three time axes stay linked");
+    }
+}
+
+#[test]
+fn the_scorecard_counts_the_runs_the_engine_made() {
+    let harness = harness();
+    let runs = harness.state().runs().expect("the runs arrived");
+    let made = runs.results.len();
+    assert_eq!(
+        harness
+            .query_all_by_label_contains(&format!("Engine time for the {made} runs:"))
+            .count(),
+        1,
+        "the note counts the {made} runs made"
+    );
+}
+
+#[test]
+fn pinning_draws_only_the_strategies_that_changed_under_one_legend() {
+    let mut harness = harness();
+    harness.state_mut().queue(Command::Pin);
+    settle(&mut harness);
+    for s in Strategy::ALL {
+        assert_eq!(
+            legend_entries(&harness, &format!("{} (pinned)", s.label())),
+            0,
+            "nothing has changed yet, so {} shows no pinned run",
+            s.label()
+        );
+    }
+    let mut edited = harness.state().scenario().clone();
+    edited.tuning.cascaded.speed.clrt_s *= 1.5;
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(edited),
+        group: None,
+    });
+    settle(&mut harness);
+    for s in Strategy::ALL {
+        let expected = usize::from(s == Strategy::CascadedPfc);
+        assert_eq!(
+            legend_entries(&harness, &format!("{} (pinned)", s.label())),
+            expected,
+            "only the changed cascaded PFC shows its pinned run, once ({})",
+            s.label()
+        );
+    }
+    let x: Vec<f32> = Strategy::ALL
+        .iter()
+        .map(|s| {
+            let entries: Vec<_> = harness
+                .query_all_by_role_and_label(Role::ListItem, s.label())
+                .collect();
+            assert_eq!(entries.len(), 1, "one legend entry for {}", s.label());
+            entries[0].rect().left()
+        })
+        .collect();
+    assert!(
+        x.windows(2).all(|w| w[0] < w[1]),
+        "the legend lists the strategies in the toolbar's order: {x:?}"
+    );
+}
+
+#[test]
+fn an_envelope_case_count_above_the_maximum_says_so_and_runs_the_maximum() {
+    let mut harness = harness();
+    open_tab(&mut harness, MainTab::Envelope);
+    harness.state_mut().tabs_mut().envelope.cases = 6000;
+    harness.run();
+    harness.get_by_label("6000 is above the maximum: 5000 cases will run");
+    assert_eq!(
+        harness.state_mut().tabs_mut().envelope.sampling(),
+        Sampling::Random {
+            cases: 5000,
+            seed: 1
+        },
+        "the envelope runs the maximum"
+    );
+}
+
+#[test]
+fn a_cancelled_envelope_says_how_far_it_got_and_keeps_what_it_computed() {
+    let mut harness = harness();
+    open_tab(&mut harness, MainTab::Envelope);
+    harness.state_mut().tabs_mut().envelope.cases = 5000;
+    harness.get_by_label("Run envelope").click();
+    harness.run_ok();
+    harness
+        .state_mut()
+        .queue(Command::CancelStudy(Study::Envelope));
+    settle_all(&mut harness);
+    let (cases, requested, cancelled) = harness
+        .state()
+        .studies()
+        .envelope
+        .result
+        .as_ref()
+        .and_then(|o| o.envelope.as_ref().ok())
+        .map(|e| (e.cases, e.requested, e.cancelled))
+        .expect("the partial envelope is kept");
+    assert!(cancelled && cases < requested, "{cases} of {requested} ran");
+    harness.get_by_label_contains(&format!("Cancelled after {cases} of 5000 cases"));
+    harness.get_by_label("worst case");
+}
+
+#[test]
+fn the_envelopes_nominal_overshoot_over_the_spec_is_flagged_as_in_the_scorecard() {
+    let mut harness = harness();
+    let mut strict = harness.state().scenario().clone();
+    strict.simulation.overshoot_spec_m = 0.0;
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(strict),
+        group: None,
+    });
+    settle(&mut harness);
+    let strategy = harness.state().scenario().strategy;
+    let nominal = harness
+        .state()
+        .runs()
+        .and_then(|r| r.result(strategy))
+        .map(|r| r.metrics.clone())
+        .expect("the tuned strategy ran");
+    assert!(
+        !nominal.overshoot_within_spec,
+        "a zero specification is exceeded"
+    );
+    open_tab(&mut harness, MainTab::Envelope);
+    harness.state_mut().tabs_mut().envelope.cases = 4;
+    harness.get_by_label("Run envelope").click();
+    settle_all(&mut harness);
+    assert_eq!(
+        harness.query_all_by_label_contains("> spec").count(),
+        1,
+        "the nominal overshoot says it exceeds the specification (in red)"
+    );
+}
+
+#[test]
+fn auto_tune_results_speak_as_the_sliders_and_stay_after_accept() {
+    let mut harness = harness();
+    open_tab(&mut harness, MainTab::AutoTune);
+    harness.state_mut().tabs_mut().autotune.ringing_bound_m = 1.5e-4;
+    let labels = |harness: &Harness<'static, WorkbenchApp>, label: &str| {
+        harness
+            .query_all_by_role_and_label(Role::Label, label)
+            .count()
+    };
+    // The slider's own label, before the table has one.
+    let sliders = labels(&harness, "position-loop CLRT");
+    harness.get_by_label("Run auto-tune").click();
+    settle_all(&mut harness);
+    let start = harness.state().scenario().tuning.cascaded.position.clrt_s;
+    assert_eq!(
+        labels(&harness, "position-loop CLRT"),
+        sliders + 1,
+        "the changes name the position loop's rise time as its slider does"
+    );
+    harness.get_by_role_and_label(Role::Label, "CLRT (speed loop)");
+    assert!(
+        labels(&harness, &format!("{:.2} ms", start * 1e3)) >= 1,
+        "its start in ms, as the slider shows it"
+    );
+    let paths: Vec<String> = harness
+        .query_all_by_role_and_label(Role::Label, "tuning.cascaded.position.clrt_s")
+        .chain(harness.query_all_by_role_and_label(Role::Label, "tuning.cascaded.speed.clrt_s"))
+        .map(|n| format!("{n:?}"))
+        .collect();
+    assert!(paths.is_empty(), "no field path is shown: {paths:?}");
+    harness.get_by_label(COST_EXPLAINED);
+    harness.get_by_label("Accept").click();
+    settle(&mut harness);
+    harness.get_by_label("before");
+    harness.get_by_label("after");
+    harness.get_by_label_contains("Accepted: the scenario holds the tuned values");
+}
