@@ -229,12 +229,17 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                 }
             }
         });
-    let lowest = ok
+    // Where the −180° line's name goes: under the line, a little past the middle of the
+    // frequency axis (the traces' phase lies above −180° there until near the end).
+    let (lo, hi) = ok
         .iter()
-        .flat_map(|(_, a)| a.open_loop.first())
-        .map(|p| p.frequency_hz)
-        .filter(|f| *f > 0.0)
-        .fold(f64::INFINITY, f64::min);
+        .flat_map(|(_, a)| &a.open_loop)
+        .filter(|p| p.frequency_hz > 0.0)
+        .map(|p| p.frequency_hz.log10())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), f| {
+            (lo.min(f), hi.max(f))
+        });
+    let label_at = lo + 0.6 * (hi - lo);
     plot("bode-phase", "open-loop phase arg L [deg]", "deg").show(ui, |plot| {
         plot.hline(
             HLine::new("−180°", -180.0)
@@ -242,17 +247,17 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                 .style(LineStyle::dashed_dense())
                 .width(1.0),
         );
-        if lowest.is_finite() {
+        if label_at.is_finite() {
             // The line's name on the plot itself (the phase plot has no legend).
             plot.text(
                 Text::new(
                     "−180° label",
-                    PlotPoint::new(lowest.log10(), -180.0),
+                    PlotPoint::new(label_at, -180.0),
                     RichText::new("−180° (phase crossovers: gain margin)")
                         .small()
                         .color(marker),
                 )
-                .anchor(egui::Align2::LEFT_BOTTOM),
+                .anchor(egui::Align2::LEFT_TOP),
             );
         }
         for (s, a) in &ok {
