@@ -10,13 +10,13 @@
 
 use egui::{Color32, Grid, RichText, Ui};
 use egui_plot::{
-    Corner, GridInput, GridMark, HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints,
-    Points,
+    Corner, GridInput, GridMark, HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint,
+    PlotPoints, Points, Text,
 };
 
 use super::job::fmt_elapsed;
 use super::simulator::{LoopAnalyses, RunSet};
-use super::widgets::{BAD, GOOD, strategy_color, unstable_ui};
+use super::widgets::{BAD, GOOD, nice_grid, strategy_color, tick, unstable_ui};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::{BodePoint, LoopAnalysis};
@@ -184,6 +184,8 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
             .y_axis_label(y_label)
             .x_grid_spacer(log_spacer)
             .x_axis_formatter(|mark, _| decade_label(mark))
+            .y_grid_spacer(nice_grid(28.0))
+            .y_axis_formatter(|mark, _| tick(mark))
             .y_axis_min_width(40.0)
             .label_formatter(move |pos| {
                 let p = match pos {
@@ -227,6 +229,17 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                 }
             }
         });
+    // Where the −180° line's name goes: under the line, a little past the middle of the
+    // frequency axis (the traces' phase lies above −180° there until near the end).
+    let (lo, hi) = ok
+        .iter()
+        .flat_map(|(_, a)| &a.open_loop)
+        .filter(|p| p.frequency_hz > 0.0)
+        .map(|p| p.frequency_hz.log10())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), f| {
+            (lo.min(f), hi.max(f))
+        });
+    let label_at = lo + 0.6 * (hi - lo);
     plot("bode-phase", "open-loop phase arg L [deg]", "deg").show(ui, |plot| {
         plot.hline(
             HLine::new("−180°", -180.0)
@@ -234,6 +247,19 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                 .style(LineStyle::dashed_dense())
                 .width(1.0),
         );
+        if label_at.is_finite() {
+            // The line's name on the plot itself (the phase plot has no legend).
+            plot.text(
+                Text::new(
+                    "−180° label",
+                    PlotPoint::new(label_at, -180.0),
+                    RichText::new("−180° (phase crossovers: gain margin)")
+                        .small()
+                        .color(marker),
+                )
+                .anchor(egui::Align2::LEFT_TOP),
+            );
+        }
         for (s, a) in &ok {
             plot.line(bode_line(*s, a, |p| p.phase_deg));
         }
