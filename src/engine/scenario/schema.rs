@@ -58,6 +58,17 @@ pub fn find(path: &str) -> Option<Entry> {
     entries().into_iter().find(|e| e.path() == path)
 }
 
+/// The paths of the fields whose values differ between `a` and `b`, in the table's order (the
+/// expected metrics are not fields of the table).
+#[must_use]
+pub fn changed(a: &Scenario, b: &Scenario) -> Vec<String> {
+    entries()
+        .into_iter()
+        .filter(|e| e.text(a) != e.text(b))
+        .map(|e| e.path())
+        .collect()
+}
+
 /// The three known paths nearest to `path` (by edit distance), nearest first.
 #[must_use]
 pub fn nearest(path: &str) -> Vec<String> {

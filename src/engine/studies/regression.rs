@@ -1,11 +1,12 @@
 //! Tuned sets as regression checks: [`verify`] re-simulates a scenario and reports every expected
-//! metric that left its band; [`bless`] rewrites the expected values from a fresh run.
+//! metric that left its band; [`bless`] rewrites the expected values from a fresh run;
+//! [`for_saving`] applies the choice a user makes for stale expectations before a file is written.
 
 use crate::engine::error::ScenarioError;
 use crate::engine::run::metrics::Metric;
-use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::expected::{Expectations, Expected};
 use crate::engine::scenario::simulate;
+use crate::engine::scenario::{CheckedScenario, Scenario};
 
 /// A metric that left its band.
 #[derive(Clone, Debug, PartialEq)]
@@ -89,4 +90,32 @@ pub fn bless(scenario: &CheckedScenario) -> Result<Expectations, ScenarioError> 
             Some((key, Expected { value, tolerance }))
         })
         .collect())
+}
+
+/// What becomes of expected metrics that a run no longer meets when a scenario is written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StaleExpectations {
+    /// Rewrite them from a fresh run ([`bless`]): `check` passes on the file.
+    Rebless,
+    /// Remove them: `check` says the file has no expected metrics.
+    Drop,
+    /// Keep them as they are: `check` fails on the file.
+    Keep,
+}
+
+/// The scenario to write, its expected metrics re-blessed, dropped or kept.
+///
+/// # Errors
+/// As [`bless`].
+pub fn for_saving(
+    scenario: &CheckedScenario,
+    stale: StaleExpectations,
+) -> Result<Scenario, ScenarioError> {
+    let mut out = scenario.get().clone();
+    match stale {
+        StaleExpectations::Rebless => out.expected = bless(scenario)?,
+        StaleExpectations::Drop => out.expected.clear(),
+        StaleExpectations::Keep => {}
+    }
+    Ok(out)
 }

@@ -449,6 +449,16 @@ impl<S> Field<S> {
         Ok(())
     }
 
+    fn text(&self, section: &S) -> String {
+        match self {
+            Self::Real(f) => number((f.get)(section)),
+            Self::Optional(f) => (f.get)(section).map_or_else(|| "None".to_owned(), number),
+            Self::Count(f) => (f.get)(section).to_string(),
+            Self::Flag(f) => (f.get)(section).to_string(),
+            Self::Value(f) => (f.text)(section),
+        }
+    }
+
     fn default_text(&self, section: &S) -> String {
         match self {
             Self::Real(f) => number((f.get)(section)),
@@ -651,6 +661,16 @@ impl Entry {
                 };
                 f.check(tuning, &ctx, &join(l.path, f.path()))
             }
+        }
+    }
+
+    /// The field's value in `scenario` as the table writes it (`2`, `1e-3`, `true`, `None`,
+    /// RON text for the other fields), in its SI unit.
+    #[must_use]
+    pub fn text(&self, scenario: &Scenario) -> String {
+        match self {
+            Self::Scenario(f) => f.text(scenario),
+            Self::Pfc(l, f) => f.text((l.get)(scenario)),
         }
     }
 
