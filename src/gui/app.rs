@@ -33,6 +33,7 @@ use super::job::{Background, Worker};
 use super::measured::{MappingWindow, Measured};
 use super::persisted::{PersistedState, STORAGE_KEY, ViewState};
 use super::plots::PlotsState;
+use super::questions::Question;
 use super::simulator::{ComparisonSet, RunSet, Simulator};
 use super::widgets::Rejection;
 use crate::engine::control::strategy::Strategy;
@@ -50,6 +51,8 @@ const MAX_UNDO: usize = 200;
 pub enum Level {
     /// A confirmation.
     Info,
+    /// Done, but with a consequence to know (a file that `check` will fail on).
+    Warning,
     /// Something failed; the scenario was left as it was.
     Error,
 }
@@ -63,18 +66,29 @@ pub struct Message {
     pub text: String,
 }
 
+/// One undo (or redo) step: the scenario to go back to and what the step did, in words
+/// ("the change of plant.m1_kg", "loading the built-in preset pfc").
+#[derive(Debug)]
+struct Step {
+    scenario: Scenario,
+    what: String,
+}
+
 /// Undo and redo of scenario edits; one slider drag is one step.
 #[derive(Debug, Default)]
 struct History {
-    undo: Vec<Scenario>,
-    redo: Vec<Scenario>,
+    undo: Vec<Step>,
+    redo: Vec<Step>,
     group: Option<Id>,
 }
 
 impl History {
-    fn record(&mut self, before: Scenario, group: Option<Id>) {
+    fn record(&mut self, before: Scenario, what: String, group: Option<Id>) {
         if group.is_none() || group != self.group {
-            self.undo.push(before);
+            self.undo.push(Step {
+                scenario: before,
+                what,
+            });
             if self.undo.len() > MAX_UNDO {
                 self.undo.remove(0);
             }
@@ -83,18 +97,34 @@ impl History {
         self.group = group;
     }
 
-    fn undo(&mut self, current: &Scenario) -> Option<Scenario> {
-        let previous = self.undo.pop()?;
-        self.redo.push(current.clone());
+    /// The scenario before the last step, and what that step did.
+    fn undo(&mut self, current: &Scenario) -> Option<(Scenario, String)> {
+        let step = self.undo.pop()?;
+        self.redo.push(Step {
+            scenario: current.clone(),
+            what: step.what.clone(),
+        });
         self.group = None;
-        Some(previous)
+        Some((step.scenario, step.what))
     }
 
-    fn redo(&mut self, current: &Scenario) -> Option<Scenario> {
-        let next = self.redo.pop()?;
-        self.undo.push(current.clone());
+    /// The scenario after the last undone step, and what that step did.
+    fn redo(&mut self, current: &Scenario) -> Option<(Scenario, String)> {
+        let step = self.redo.pop()?;
+        self.undo.push(Step {
+            scenario: current.clone(),
+            what: step.what.clone(),
+        });
         self.group = None;
-        Some(next)
+        Some((step.scenario, step.what))
+    }
+
+    /// What the next undo and redo would undo and redo.
+    fn next(&self) -> (Option<&str>, Option<&str>) {
+        (
+            self.undo.last().map(|s| s.what.as_str()),
+            self.redo.last().map(|s| s.what.as_str()),
+        )
     }
 }
 
@@ -227,6 +257,10 @@ pub struct WindowState {
     frame_times: FrameTimes,
     /// The built-in presets' keys and names, for the menu.
     builtin: Vec<(&'static str, String)>,
+    /// The folders the Presets menu lists the `.ron` files of.
+    preset_folders: Vec<PathBuf>,
+    /// The question waiting for an answer, if any.
+    question: Option<Question>,
 }
 
 /// The workbench.
@@ -286,6 +320,8 @@ impl WorkbenchApp {
                 tabs: Tabs::default(),
                 frame_times: FrameTimes::default(),
                 builtin,
+                preset_folders: super::files::preset_folders(),
+                question: None,
             },
         }
     }
@@ -413,6 +449,28 @@ impl WorkbenchApp {
     /// The identification window, to change its options (tests).
     pub fn identify_window_mut(&mut self) -> Option<&mut IdentifyWindow> {
         self.window.identify.as_mut()
+    }
+
+    /// The question waiting for an answer, if any.
+    #[must_use]
+    pub fn question(&self) -> Option<&Question> {
+        self.window.question.as_ref()
+    }
+
+    /// The folders the Presets menu lists, in the order it looks in them.
+    #[must_use]
+    pub fn preset_folders(&self) -> &[PathBuf] {
+        &self.window.preset_folders
+    }
+
+    /// Replaces the folders the Presets menu lists (tests).
+    pub fn set_preset_folders(&mut self, folders: Vec<PathBuf>) {
+        self.window.preset_folders = folders;
+    }
+
+    /// Replaces the file-dialog machinery (tests: a desktop without dialogs).
+    pub fn set_dialogs(&mut self, dialogs: Dialogs) {
+        self.window.dialogs = dialogs;
     }
 
     /// The measured trace overlaid, if any.

@@ -12,6 +12,7 @@ use crate::engine::data::measured::ColumnMapping;
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::autotune::AutoTuneConfig;
 use crate::engine::studies::envelope::Sampling;
+use crate::engine::studies::regression::StaleExpectations;
 
 /// A background study that a tab runs when asked (the jerk sweep follows the scenario by
 /// itself).
@@ -96,6 +97,24 @@ impl FileAction {
     }
 }
 
+/// A scenario to load in place of the one edited.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Load {
+    /// A built-in preset, by key (e.g. `pfc`).
+    Builtin(String),
+    /// A scenario file.
+    File(PathBuf),
+}
+
+/// Where the scenario is written.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// A scenario file (Save, Save as).
+    Scenario(PathBuf),
+    /// A report folder, whose `scenario.ron` holds the scenario.
+    Report(PathBuf),
+}
+
 /// One thing to do, produced by a panel, a shortcut or a test.
 #[derive(Clone, Debug, PartialEq)]
 #[must_use = "a command does nothing until the workbench executes it"]
@@ -108,10 +127,23 @@ pub enum Command {
         /// The gesture the edit belongs to (the widget being dragged), if any.
         group: Option<egui::Id>,
     },
-    /// Load a built-in preset by key (e.g. `pfc`).
+    /// Load a built-in preset by key (e.g. `pfc`); asks first when there are unsaved edits.
     LoadBuiltin(String),
-    /// Load a scenario file (a preset of `presets/` or any RON file).
+    /// Load a scenario file (a preset of `presets/` or any RON file); asks first when there are
+    /// unsaved edits.
     Open(PathBuf),
+    /// Load without asking, replacing the unsaved edits (the answer to that question).
+    Discard(Load),
+    /// Write the scenario, its expected metrics that the runs no longer meet re-blessed,
+    /// dropped or kept (the answer to that question).
+    Write {
+        /// The file or report folder.
+        target: Target,
+        /// What becomes of the stale expected metrics.
+        stale: StaleExpectations,
+    },
+    /// Close the question shown, doing nothing.
+    DismissQuestion,
     /// Save to the current file, or ask for one if there is none.
     Save,
     /// Save to this file.

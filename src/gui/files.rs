@@ -1,5 +1,6 @@
 //! Files: native dialogs (rfd) that never block the window, a typed path where no dialog can
-//! open, the presets folder, and the CSV and PNG exports.
+//! open, the presets folders, and the CSV and PNG exports. Paths are made absolute before they are
+//! used, so that prompts and messages say where a file is.
 //!
 //! A dialog is rfd's `AsyncFileDialog`, created on the UI thread (macOS shows dialogs from the
 //! main thread only, as a sheet of the window; Windows and the XDG backend run theirs on a thread
@@ -248,16 +249,38 @@ impl Dialogs {
         };
     }
 
-    /// Opens the typed-path window for `action`.
-    pub fn type_path(&mut self, action: FileAction, reason: Option<String>) {
+    /// Opens the typed-path window for `action`, holding the absolute path it would use: the
+    /// suggested one, or a default name in the working directory (for a file to read, the folder
+    /// to start from).
+    pub fn type_path(
+        &mut self,
+        action: FileAction,
+        suggested: Option<&Path>,
+        reason: Option<String>,
+    ) {
         self.pending = None;
+        let default = match action {
+            FileAction::Open | FileAction::ImportMeasured => "",
+            FileAction::ExportReport => "report",
+            FileAction::ExportDrive => "drive-parameters.md",
+            FileAction::SaveAs => "scenario.ron",
+            FileAction::ExportCsv => "traces.csv",
+            FileAction::Screenshot => "screenshot.png",
+        };
         let text = match action {
-            FileAction::Open | FileAction::ImportMeasured => String::new(),
-            FileAction::ExportReport => "report".to_owned(),
-            FileAction::ExportDrive => "drive-parameters.md".to_owned(),
-            FileAction::SaveAs => "scenario.ron".to_owned(),
-            FileAction::ExportCsv => "traces.csv".to_owned(),
-            FileAction::Screenshot => "screenshot.png".to_owned(),
+            FileAction::Open | FileAction::ImportMeasured => {
+                let folder = suggested
+                    .and_then(Path::parent)
+                    .map_or_else(PathBuf::new, Path::to_path_buf);
+                let mut text = absolute(folder).display().to_string();
+                if !text.ends_with(std::path::MAIN_SEPARATOR) {
+                    text.push(std::path::MAIN_SEPARATOR);
+                }
+                text
+            }
+            _ => absolute(suggested.map_or_else(|| PathBuf::from(default), Path::to_path_buf))
+                .display()
+                .to_string(),
         };
         self.typed = Some(Typed {
             action,
@@ -294,7 +317,8 @@ impl Dialogs {
                 }
                 Support::Known(DialogSupport::Unavailable(reason)) => {
                     let (action, reason) = (pending.action, reason.clone());
-                    self.type_path(action, Some(reason));
+                    let suggested = pending.suggested.clone();
+                    self.type_path(action, suggested.as_deref(), Some(reason));
                     return None;
                 }
                 // The probe wakes the window when it answers.
@@ -319,6 +343,7 @@ impl Dialogs {
         let ctx = ui.ctx().clone();
         if let Some(pending) = &self.pending {
             let action = pending.action;
+            let suggested = pending.suggested.clone();
             let mut type_instead = false;
             egui::Window::new("Waiting for the file dialog")
                 .collapsible(false)
@@ -329,7 +354,7 @@ impl Dialogs {
                     type_instead = ui.button("type a path instead").clicked();
                 });
             if type_instead {
-                self.type_path(action, None);
+                self.type_path(action, suggested.as_deref(), None);
             }
             return None;
         }
@@ -366,7 +391,8 @@ impl Dialogs {
                 ui.horizontal(|ui| {
                     let ok = ui.button("OK").clicked() || enter;
                     if ok && !typed.text.trim().is_empty() {
-                        command = Some(typed.action.with_path(PathBuf::from(typed.text.trim())));
+                        let path = absolute(PathBuf::from(typed.text.trim()));
+                        command = Some(typed.action.with_path(path));
                         close = true;
                     }
                     if ui.button("Cancel").clicked() {
@@ -381,19 +407,50 @@ impl Dialogs {
     }
 }
 
-/// The `.ron` files of the `presets/` folder of the working directory, sorted.
+/// `path` made absolute against the working directory (as it stands when the path is used), so
+/// that prompts and messages say where a file goes; unchanged if the working directory is gone.
 #[must_use]
-pub fn preset_files() -> Vec<PathBuf> {
-    let Ok(entries) = std::fs::read_dir("presets") else {
-        return Vec::new();
-    };
+pub fn absolute(path: PathBuf) -> PathBuf {
+    std::path::absolute(&path).unwrap_or(path)
+}
+
+/// The folders the Presets menu looks in, in order and without repeats: `presets/` in the working
+/// directory, beside the executable, and in the workbench's data folder (eframe's storage
+/// folder, where it keeps the last session: `~/.local/share/pfc-workbench/presets` on Linux).
+#[must_use]
+pub fn preset_folders() -> Vec<PathBuf> {
+    let exe_dir = std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().map(Path::to_path_buf));
+    let candidates = [
+        Some(absolute(PathBuf::from("presets"))),
+        exe_dir.map(|d| d.join("presets")),
+        eframe::storage_dir("pfc-workbench").map(|d| d.join("presets")),
+    ];
+    let mut folders: Vec<PathBuf> = Vec::new();
+    for folder in candidates.into_iter().flatten() {
+        let same = |f: &PathBuf| {
+            f == &folder
+                || (f.canonicalize().ok()).is_some_and(|c| Some(c) == folder.canonicalize().ok())
+        };
+        if !folders.iter().any(same) {
+            folders.push(folder);
+        }
+    }
+    folders
+}
+
+/// The `.ron` files of `folder`, sorted; `None` when it cannot be read (it does not exist).
+#[must_use]
+pub fn preset_files(folder: &Path) -> Option<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(folder).ok()?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(Result::ok)
         .map(|e| e.path())
         .filter(|p| p.extension().is_some_and(|e| e == "ron"))
         .collect();
     files.sort();
-    files
+    Some(files)
 }
 
 /// The traces of the visible strategies as one CSV: the engine's columns, prefixed by the

@@ -21,7 +21,8 @@
 //! | [`identify`] | the rigid-model identification window |
 //! | [`jerk`], [`envelope`], [`autotune`], [`stability`] | the tabs beside the traces |
 //! | [`job`] | one background engine call at a time, for a tab's study |
-//! | [`files`] | dialogs, typed paths, presets folder, CSV and PNG |
+//! | [`questions`] | what the window asks before replacing unsaved edits or writing stale expectations |
+//! | [`files`] | dialogs, typed paths, presets folders, CSV and PNG |
 //! | [`widgets`] | quantity sliders, colours, refusals |
 
 pub mod app;
@@ -36,6 +37,7 @@ pub mod measured;
 pub mod parameters;
 pub mod persisted;
 pub mod plots;
+pub mod questions;
 pub mod scorecard;
 pub mod simulator;
 pub mod stability;

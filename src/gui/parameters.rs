@@ -302,6 +302,8 @@ struct LoopNames {
     clrt: Quantity<PfcTuning>,
     base: &'static str,
     points: &'static str,
+    /// One of the points, for the add and remove buttons.
+    point: &'static str,
     rule: &'static str,
     point_prefix: &'static str,
     setpoint: Option<&'static str>,
@@ -326,6 +328,7 @@ const GLOBAL_PFC: LoopNames = LoopNames {
     clrt: clrt("CLRT", &schema::TUNING_PFC),
     base: "base functions",
     points: "coincidence points",
+    point: "coincidence point",
     rule: "rule of thumb (eq. 14)",
     point_prefix: "h",
     setpoint: Some("set-point"),
@@ -337,6 +340,7 @@ const CASCADED_SPEED: LoopNames = LoopNames {
     clrt: clrt("CLRT", &schema::CASCADED_SPEED),
     base: "base functions",
     points: "coincidence points",
+    point: "coincidence point",
     rule: "rule of thumb (eq. 14)",
     point_prefix: "h",
     setpoint: None,
@@ -348,6 +352,7 @@ const CASCADED_POSITION: LoopNames = LoopNames {
     clrt: clrt("position-loop CLRT", &schema::CASCADED_POSITION),
     base: "position-loop base functions",
     points: "position-loop coincidence points",
+    point: "position-loop coincidence point",
     rule: "position-loop rule of thumb (eq. 14)",
     point_prefix: "position h",
     setpoint: Some("position-loop set-point"),
@@ -359,6 +364,7 @@ const COMPOSITE_SPEED: LoopNames = LoopNames {
     clrt: clrt("CLRT", &schema::COMPOSITE_SPEED),
     base: "base functions",
     points: "coincidence points",
+    point: "coincidence point",
     rule: "rule of thumb (eq. 14)",
     point_prefix: "h",
     setpoint: None,
@@ -629,27 +635,29 @@ fn coincidence_ui(
             ui.label(format!("{} [samples]:", names.points))
                 .on_hover_text(field_tooltip(schema::COINCIDENCE.doc, &path));
             for (i, h) in points.iter_mut().enumerate() {
-                let label = ui.label(format!("{}{}", names.point_prefix, i + 1));
-                let r = ui
-                    .add(
-                        egui::DragValue::new(h)
-                            .range(1..=schema::MAX_POINT_SAMPLES)
-                            .speed(0.5),
-                    )
-                    .labelled_by(label.id);
-                ed.track(&r);
+                // A point's name and value wrap together.
+                ui.horizontal(|ui| {
+                    let label = ui.label(format!("{}{}", names.point_prefix, i + 1));
+                    let r = ui
+                        .add(
+                            egui::DragValue::new(h)
+                                .range(1..=schema::MAX_POINT_SAMPLES)
+                                .speed(0.5)
+                                .update_while_editing(false),
+                        )
+                        .labelled_by(label.id);
+                    ed.track(&r);
+                });
             }
             if points.len() < MAX_POINTS
-                && ui
-                    .small_button(format!("add {} point", names.points))
-                    .clicked()
+                && ui.small_button(format!("add a {}", names.point)).clicked()
             {
                 let next = points.last().map_or(1, |&h| h.saturating_mul(2).max(h + 1));
                 points.push(next);
             }
             if points.len() > 1
                 && ui
-                    .small_button(format!("remove last of {}", names.points))
+                    .small_button(format!("remove the last {}", names.point))
                     .clicked()
             {
                 points.pop();
@@ -675,7 +683,8 @@ fn base_functions_ui(ui: &mut Ui, ed: &mut Editor<'_>, names: &LoopNames, tuning
         .add(
             egui::Slider::new(&mut nb, field.min..=field.max)
                 .text(names.base)
-                .clamping(egui::SliderClamping::Never),
+                .clamping(egui::SliderClamping::Never)
+                .update_while_editing(false),
         )
         .on_hover_text(format!(
             "{} — scenario field {path}, allowed {} to {}, at most the number of coincidence \

@@ -10,6 +10,7 @@ use egui::{Color32, Response, RichText, Slider, SliderClamping, Ui};
 
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
+use crate::engine::scenario::Scenario;
 use crate::engine::scenario::schema::{self, Number, Optional, PfcLoop, Real, Scale};
 
 /// The fixed colour of a strategy in plots, legends and the scorecard.
@@ -21,6 +22,8 @@ pub fn strategy_color(strategy: Strategy) -> Color32 {
 
 /// Red for values that fail a specification.
 pub const BAD: Color32 = Color32::from_rgb(200, 40, 40);
+/// Orange for what was done but has a consequence to know.
+pub const WARNING: Color32 = Color32::from_rgb(200, 120, 0);
 /// Green for values that meet it.
 pub const GOOD: Color32 = Color32::from_rgb(20, 140, 60);
 
@@ -31,6 +34,8 @@ pub struct Rejection {
     pub field: String,
     /// The engine's message (field, value and allowed range).
     pub message: String,
+    /// The value the scenario keeps instead, e.g. `plant.m1_kg stays at 2 kg`.
+    pub kept: Option<String>,
 }
 
 impl Rejection {
@@ -56,6 +61,31 @@ impl Rejection {
         Self {
             field,
             message: error.to_string(),
+            kept: None,
+        }
+    }
+
+    /// From an engine error about an edit of `kept`, the scenario that stays: names the value
+    /// the refused field keeps.
+    #[must_use]
+    pub fn keeping(error: &ScenarioError, kept: &Scenario) -> Self {
+        let mut rejection = Self::from_error(error);
+        rejection.kept = schema::find(&rejection.field).map(|entry| {
+            let unit = match entry.unit() {
+                "-" | "bool" | "text" => String::new(),
+                unit => format!(" {unit}"),
+            };
+            format!("{} stays at {}{unit}", entry.path(), entry.text(kept))
+        });
+        rejection
+    }
+
+    /// The message and, when known, the value kept.
+    #[must_use]
+    pub fn text(&self) -> String {
+        match &self.kept {
+            Some(kept) => format!("{}; {kept}", self.message),
+            None => self.message.clone(),
         }
     }
 
@@ -164,7 +194,10 @@ impl<S> Quantity<S> {
                     .logarithmic(slider.scale == Scale::Log)
                     .clamping(SliderClamping::Never)
                     .max_decimals(self.decimals)
-                    .smallest_positive(1e-6),
+                    .smallest_positive(1e-6)
+                    // A typed value applies on Enter or when the box loses focus, not on every
+                    // keystroke (typing 1e9 would apply 1 first); dragging stays live.
+                    .update_while_editing(false),
             )
             .on_hover_text(self.tooltip());
         if shown != before {
@@ -206,7 +239,7 @@ pub fn field_tooltip(doc: &str, path: &str) -> String {
 pub fn rejection_ui(ui: &mut Ui, rejection: Option<&Rejection>, field: &str) {
     if let Some(r) = rejection.filter(|r| r.concerns(field)) {
         ui.label(
-            RichText::new(format!("refused: {}", r.message))
+            RichText::new(format!("refused: {}", r.text()))
                 .color(BAD)
                 .small(),
         );

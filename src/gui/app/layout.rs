@@ -16,7 +16,7 @@ use super::super::parameters::{ParamsContext, parameters_ui};
 use super::super::persisted::MainTab;
 use super::super::scorecard::scorecard_ui;
 use super::super::stability::stability_ui;
-use super::super::widgets::{BAD, strategy_color};
+use super::super::widgets::{BAD, WARNING, strategy_color};
 use super::{Level, Message, WorkbenchApp};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::scenario::caption::caption;
@@ -107,6 +107,9 @@ impl WorkbenchApp {
             if !open {
                 window.identify = None;
             }
+        }
+        if let Some(question) = window.question.as_ref() {
+            commands.extend(question.ui(ui));
         }
         if let Some(mapping) = window.mapping.as_mut() {
             let mut close = false;
@@ -205,7 +208,7 @@ impl WorkbenchApp {
                         "Frame-time overlay (F12)",
                     );
                     ui.separator();
-                    egui::widgets::global_theme_preference_buttons(ui);
+                    theme_ui(ui);
                 });
                 ui.separator();
                 self.file_name_ui(ui);
@@ -249,19 +252,19 @@ impl WorkbenchApp {
     }
 
     fn edit_menu_ui(&self, ui: &mut Ui) -> Option<Command> {
-        let history = &self.window.history;
+        let (undo, redo) = self.window.history.next();
         let mut command = None;
-        for (enabled, text, shortcut, c) in [
-            (!history.undo.is_empty(), "Undo", "Ctrl+Z", Command::Undo),
-            (
-                !history.redo.is_empty(),
-                "Redo",
-                "Ctrl+Shift+Z",
-                Command::Redo,
-            ),
+        for (next, text, shortcut, c) in [
+            (undo, "Undo", "Ctrl+Z", Command::Undo),
+            (redo, "Redo", "Ctrl+Shift+Z", Command::Redo),
         ] {
             let button = egui::Button::new(text).shortcut_text(shortcut);
-            if ui.add_enabled(enabled, button).clicked() {
+            let response = ui.add_enabled(next.is_some(), button);
+            let response = match next {
+                Some(what) => response.on_hover_text(format!("{text} {what}")),
+                None => response,
+            };
+            if response.clicked() {
                 command = Some(c);
                 ui.close();
             }
@@ -278,16 +281,33 @@ impl WorkbenchApp {
                 ui.close();
             }
         }
-        let files = files::preset_files();
-        ui.separator();
-        ui.label(RichText::new("presets/ folder").weak());
-        if files.is_empty() {
-            ui.weak("(no .ron files in ./presets)");
-        }
-        for path in files {
-            if ui.button(path.display().to_string()).clicked() {
-                command = Some(Command::Open(path));
-                ui.close();
+        // Each folder looked in, and what it holds.
+        for folder in &self.window.preset_folders {
+            ui.separator();
+            ui.label(RichText::new(folder.display().to_string()).weak());
+            match files::preset_files(folder) {
+                None => {
+                    ui.weak("(no such folder)");
+                }
+                Some(files) if files.is_empty() => {
+                    ui.weak("(no .ron files)");
+                }
+                Some(files) => {
+                    for path in files {
+                        let name = path.file_name().map_or_else(
+                            || path.display().to_string(),
+                            |n| n.to_string_lossy().into_owned(),
+                        );
+                        if ui
+                            .button(name)
+                            .on_hover_text(path.display().to_string())
+                            .clicked()
+                        {
+                            command = Some(Command::Open(path));
+                            ui.close();
+                        }
+                    }
+                }
             }
         }
         command
@@ -304,7 +324,10 @@ impl WorkbenchApp {
                 || format!("“{}”", self.state.scenario.name),
                 |n| n.to_string_lossy().into_owned(),
             );
-        ui.label(RichText::new(file).strong());
+        let name = ui.label(RichText::new(file).strong());
+        if let Some(path) = &self.state.path {
+            name.on_hover_text(path.display().to_string());
+        }
         if self.is_unsaved() {
             ui.label(RichText::new("• unsaved changes").color(Color32::from_rgb(200, 120, 0)))
                 .on_hover_text("the scenario differs from its file or preset; Ctrl+S saves it");
@@ -376,19 +399,23 @@ impl WorkbenchApp {
     fn message_ui(&self, ui: &mut Ui) -> Option<Command> {
         let rejection = self.window.rejection.as_ref().map(|r| Message {
             level: Level::Error,
-            text: format!("Refused: {}", r.message),
+            text: format!("Refused: {}", r.text()),
         });
         // Confirmations go to the toolbar; the banner is for what went wrong.
         let message = self
             .window
             .message
             .clone()
-            .filter(|m| m.level == Level::Error)
+            .filter(|m| m.level != Level::Info)
             .or(rejection)?;
+        let color = match message.level {
+            Level::Warning => WARNING,
+            Level::Info | Level::Error => BAD,
+        };
         let mut command = None;
         egui::Frame::group(ui.style()).show(ui, |ui| {
             ui.horizontal_wrapped(|ui| {
-                ui.label(RichText::new(&message.text).color(BAD));
+                ui.label(RichText::new(&message.text).color(color));
                 if self.window.message.is_some() && ui.small_button("dismiss").clicked() {
                     command = Some(Command::DismissMessage);
                 }
@@ -431,5 +458,21 @@ impl WorkbenchApp {
                     ui.label(RichText::new(text).monospace().small());
                 });
             });
+    }
+}
+
+/// The theme switch, in words (egui's own shows icons that the shipped fonts lack).
+fn theme_ui(ui: &mut Ui) {
+    let mut preference = ui.ctx().options(|o| o.theme_preference);
+    let before = preference;
+    for (choice, text) in [
+        (egui::ThemePreference::Light, "Light theme"),
+        (egui::ThemePreference::Dark, "Dark theme"),
+        (egui::ThemePreference::System, "Theme of the system"),
+    ] {
+        ui.radio_value(&mut preference, choice, text);
+    }
+    if preference != before {
+        ui.ctx().set_theme(preference);
     }
 }

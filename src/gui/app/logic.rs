@@ -12,13 +12,14 @@ use std::sync::Arc;
 use egui::{ScreenshotCallback, ViewportCommand};
 
 use super::super::autotune::search_work;
-use super::super::command::{Command, FileAction, Study};
+use super::super::command::{Command, FileAction, Load, Study, Target};
 use super::super::envelope::envelope_work;
 use super::super::files;
 use super::super::identify::IdentifyWindow;
 use super::super::jerk::sweep_work;
 use super::super::measured::{MappingWindow, Measured, header_key, read_header};
 use super::super::persisted::{MainTab, ScoreTab};
+use super::super::questions::Question;
 use super::super::simulator::Arrivals;
 use super::super::widgets::Rejection;
 use super::{Level, Message, Work, WorkbenchApp};
@@ -26,10 +27,11 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::data::export::{DriveTable, ExportFormat};
 use crate::engine::data::measured;
 use crate::engine::scenario::presets;
-use crate::engine::scenario::{Scenario, write_atomically};
+use crate::engine::scenario::{Scenario, schema, write_atomically};
 use crate::engine::studies::autotune::AutoTuneConfig;
 use crate::engine::studies::envelope::Sampling;
 use crate::engine::studies::jerk::JerkDesignConfig;
+use crate::engine::studies::regression::{self, StaleExpectations};
 use crate::report;
 
 impl Work {
@@ -93,23 +95,32 @@ impl WorkbenchApp {
     pub fn execute(&mut self, command: Command, ctx: &egui::Context) {
         match command {
             Command::Edit { scenario, group } => {
-                self.edit(*scenario, group);
+                self.edit(*scenario, group, None);
             }
-            Command::LoadBuiltin(key) => self.load_builtin(&key),
-            Command::Open(path) => self.open(path),
+            Command::LoadBuiltin(key) => self.load(Load::Builtin(key), false),
+            Command::Open(path) => self.load(Load::File(files::absolute(path)), false),
+            Command::Discard(load) => {
+                self.window.question = None;
+                self.load(load, true);
+            }
             Command::Save => match self.state.path.clone() {
-                Some(path) => self.save_as(path),
+                Some(path) => self.write(Target::Scenario(path), None),
                 None => self.ask(FileAction::SaveAs, ctx),
             },
-            Command::SaveAs(path) => self.save_as(path),
-            Command::ExportCsv(path) => self.export_csv(&path),
-            Command::ExportReport(dir) => self.export_report(&dir),
-            Command::ExportDrive(path) => self.export_drive(&path),
-            Command::ImportMeasured(path) => self.import_measured(path),
+            Command::SaveAs(path) => self.write(Target::Scenario(files::absolute(path)), None),
+            Command::Write { target, stale } => {
+                self.window.question = None;
+                self.write(target, Some(stale));
+            }
+            Command::DismissQuestion => self.window.question = None,
+            Command::ExportCsv(path) => self.export_csv(&files::absolute(path)),
+            Command::ExportReport(dir) => self.write(Target::Report(files::absolute(dir)), None),
+            Command::ExportDrive(path) => self.export_drive(&files::absolute(path)),
+            Command::ImportMeasured(path) => self.import_measured(files::absolute(path)),
             Command::LoadMeasured { path, mapping } => self.load_measured(path, &mapping),
             Command::ClearMeasured => self.window.measured = None,
             Command::ShowIdentify => self.show_identify(),
-            Command::Screenshot(path) => self.screenshot(path, ctx),
+            Command::Screenshot(path) => self.screenshot(files::absolute(path), ctx),
             Command::Ask(action) => self.ask(action, ctx),
             Command::Undo => self.undo(),
             Command::Redo => self.redo(),
@@ -133,28 +144,55 @@ impl WorkbenchApp {
         }
     }
 
-    /// Replaces the scenario by `scenario` if the engine accepts it (undoable); otherwise keeps
-    /// it and shows the refusal. Whether it was accepted.
-    fn edit(&mut self, scenario: Scenario, group: Option<egui::Id>) -> bool {
+    /// Replaces the scenario by `scenario` if the engine accepts it (undoable, as `what` or the
+    /// fields it changes); otherwise keeps it and shows the refusal with the value kept. An
+    /// accepted edit retires the confirmation shown, which spoke of the scenario before it.
+    /// Whether it was accepted.
+    fn edit(&mut self, scenario: Scenario, group: Option<egui::Id>, what: Option<String>) -> bool {
         match scenario.check() {
             Ok(_) => {
+                let what = what.unwrap_or_else(|| edit_words(&self.state.scenario, &scenario));
                 let before = std::mem::replace(&mut self.state.scenario, scenario);
-                self.window.history.record(before, group);
+                self.window.history.record(before, what, group);
                 self.window.rejection = None;
+                if self
+                    .window
+                    .message
+                    .as_ref()
+                    .is_some_and(|m| m.level == Level::Info)
+                {
+                    self.window.message = None;
+                }
                 true
             }
             Err(e) => {
-                self.window.rejection = Some(Rejection::from_error(&e));
+                self.window.rejection = Some(Rejection::keeping(&e, &self.state.scenario));
                 false
             }
         }
     }
 
-    /// Replaces the scenario by a loaded one (undoable).
-    fn replace(&mut self, scenario: Scenario, path: Option<PathBuf>) {
+    /// Loads `load`; over unsaved edits, only when `discard` (the user answered) and otherwise
+    /// asks first.
+    fn load(&mut self, load: Load, discard: bool) {
+        if !discard && self.is_unsaved() {
+            self.window.question = Some(Question::Discard {
+                load,
+                name: self.state.scenario.name.clone(),
+            });
+            return;
+        }
+        match load {
+            Load::Builtin(key) => self.load_builtin(&key),
+            Load::File(path) => self.open(path),
+        }
+    }
+
+    /// Replaces the scenario by a loaded one (undoable, as `what`).
+    fn replace(&mut self, scenario: Scenario, path: Option<PathBuf>, what: String) {
         let before = std::mem::replace(&mut self.state.scenario, scenario);
         if before != self.state.scenario {
-            self.window.history.record(before, None);
+            self.window.history.record(before, what, None);
         }
         self.state.path = path;
         self.window.saved = Some(self.state.scenario.clone());
@@ -166,7 +204,8 @@ impl WorkbenchApp {
     fn load_builtin(&mut self, key: &str) {
         match presets::builtin(key) {
             Ok(checked) => {
-                self.replace(checked.get().clone(), None);
+                let what = format!("loading the built-in preset {key}");
+                self.replace(checked.get().clone(), None, what);
                 self.info(format!("Loaded the built-in preset {key}."));
             }
             Err(e) => self.error(format!(
@@ -178,7 +217,8 @@ impl WorkbenchApp {
     fn open(&mut self, path: PathBuf) {
         match Scenario::load(&path) {
             Ok(checked) => {
-                self.replace(checked.get().clone(), Some(path.clone()));
+                let what = format!("opening {}", path.display());
+                self.replace(checked.get().clone(), Some(path.clone()), what);
                 self.info(format!("Opened {}.", path.display()));
             }
             Err(e) => self.error(format!(
@@ -188,17 +228,110 @@ impl WorkbenchApp {
         }
     }
 
-    fn save_as(&mut self, path: PathBuf) {
-        match self.state.scenario.save(&path) {
-            Ok(()) => {
-                self.info(format!("Saved {}.", path.display()));
-                self.state.path = Some(path);
-                self.window.saved = Some(self.state.scenario.clone());
+    /// Writes the scenario to `target`. With `stale` unknown, first asks the engine whether the
+    /// scenario's expected metrics still hold, and asks the user what to do when they do not.
+    fn write(&mut self, target: Target, stale: Option<StaleExpectations>) {
+        let checked = match self.state.scenario.check() {
+            Ok(checked) => checked,
+            Err(e) => {
+                self.error(format!("Could not write: {e}. Nothing was written."));
+                return;
             }
-            Err(e) => self.error(format!(
-                "Could not save: {e}. Any existing file was left intact."
-            )),
+        };
+        let stale = match stale {
+            Some(stale) => Some(stale),
+            None if checked.get().expected.is_empty() => None,
+            None => match regression::verify(&checked) {
+                Ok(deviations) if deviations.is_empty() => None,
+                Ok(deviations) => {
+                    self.window.question = Some(Question::Expectations {
+                        target,
+                        deviations,
+                        count: checked.get().expected.len(),
+                    });
+                    return;
+                }
+                Err(e) => {
+                    let text = format!("Could not check the expected metrics: {e}.");
+                    self.error(format!("{text} Nothing was written."));
+                    return;
+                }
+            },
+        };
+        let written =
+            match regression::for_saving(&checked, stale.unwrap_or(StaleExpectations::Keep)) {
+                Ok(s) => s,
+                Err(e) => {
+                    self.error(format!("Could not re-bless: {e}. Nothing was written."));
+                    return;
+                }
+            };
+        match target {
+            Target::Scenario(path) => self.save_as(path, written, stale),
+            Target::Report(dir) => self.export_report(&dir, &written, stale),
         }
+    }
+
+    /// Saves `scenario` (the edited one, its expectations settled) to `path`; an edited scenario
+    /// saved under a new name takes the file's name. What the save changed (name, expected
+    /// metrics) is one undoable step.
+    fn save_as(&mut self, path: PathBuf, mut scenario: Scenario, stale: Option<StaleExpectations>) {
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .filter(|s| !s.is_empty());
+        let renamed = (self.state.path.as_ref() != Some(&path) && self.is_unsaved())
+            .then_some(stem)
+            .flatten()
+            .filter(|name| *name != scenario.name);
+        if let Some(name) = &renamed {
+            scenario.name.clone_from(name);
+        }
+        if let Err(e) = scenario.save(&path) {
+            self.error(format!(
+                "Could not save: {e}. Any existing file was left intact."
+            ));
+            return;
+        }
+        let mut changes = Vec::new();
+        if let Some(name) = &renamed {
+            changes.push(format!("naming it “{name}”"));
+        }
+        if scenario.expected != self.state.scenario.expected {
+            changes.push(stale_words(stale).to_owned());
+        }
+        if scenario != self.state.scenario {
+            let before = std::mem::replace(&mut self.state.scenario, scenario);
+            let what = format!("{} on saving", changes.join(" and "));
+            self.window.history.record(before, what, None);
+        }
+        let mut text = format!("Saved {}", path.display());
+        if let Some(name) = &renamed {
+            text.push_str(&format!(" as “{name}”"));
+        }
+        self.state.path = Some(path);
+        self.window.saved = Some(self.state.scenario.clone());
+        self.written(text, stale);
+    }
+
+    /// The confirmation of a write, with what became of stale expected metrics; kept ones are a
+    /// warning.
+    fn written(&mut self, mut text: String, stale: Option<StaleExpectations>) {
+        match stale {
+            None => text.push('.'),
+            Some(StaleExpectations::Keep) => {
+                text.push_str(
+                    ", keeping expected metrics that the current runs no longer meet: \
+                     `pfc-workbench check` will fail on it.",
+                );
+                self.warn(text);
+                return;
+            }
+            Some(stale) => {
+                text.push_str(&format!(", {}.", stale_words(Some(stale))));
+            }
+        }
+        self.info(text);
     }
 
     fn export_csv(&mut self, path: &Path) {
@@ -217,9 +350,10 @@ impl WorkbenchApp {
 
     fn undo(&mut self) {
         match self.window.history.undo(&self.state.scenario) {
-            Some(s) => {
+            Some((s, what)) => {
                 self.state.scenario = s;
                 self.window.rejection = None;
+                self.info(format!("Undid {what}."));
             }
             None => self.info("Nothing to undo.".to_owned()),
         }
@@ -227,9 +361,10 @@ impl WorkbenchApp {
 
     fn redo(&mut self) {
         match self.window.history.redo(&self.state.scenario) {
-            Some(s) => {
+            Some((s, what)) => {
                 self.state.scenario = s;
                 self.window.rejection = None;
+                self.info(format!("Redid {what}."));
             }
             None => self.info("Nothing to redo.".to_owned()),
         }
@@ -246,7 +381,8 @@ impl WorkbenchApp {
     /// the search's result forgotten and "Accepted" said. A refusal shows as any refused edit.
     fn accept_tuning(&mut self, scenario: Scenario) {
         let before = self.work.runs.clone();
-        if !self.edit(scenario, None) {
+        let what = "accepting the auto-tuner's tuning".to_owned();
+        if !self.edit(scenario, None, Some(what)) {
             return;
         }
         self.window.pinned = before;
@@ -268,6 +404,9 @@ impl WorkbenchApp {
     }
 
     fn screenshot(&mut self, path: PathBuf, ctx: &egui::Context) {
+        // The window as it is, without the confirmation of what was done before.
+        self.window.message = None;
+        self.window.rejection = None;
         let tx = self.window.screenshots.tx.clone();
         let repaint = ctx.clone();
         self.window.screenshots.pending = Some(path.clone());
@@ -297,9 +436,13 @@ impl WorkbenchApp {
     /// Asks for a file name for `action`, starting from a name suggested by the scenario's file.
     fn ask(&mut self, action: FileAction, ctx: &egui::Context) {
         let suggested = match action {
-            FileAction::Open | FileAction::SaveAs | FileAction::ImportMeasured => {
-                self.state.path.clone()
-            }
+            FileAction::Open | FileAction::ImportMeasured => self.state.path.clone(),
+            FileAction::SaveAs => Some(
+                self.state
+                    .path
+                    .clone()
+                    .unwrap_or_else(|| self.suggested(".ron")),
+            ),
             FileAction::ExportCsv => Some(self.suggested("-traces.csv")),
             FileAction::Screenshot => Some(self.suggested("-screenshot.png")),
             FileAction::ExportReport => Some(self.suggested("-report")),
@@ -321,24 +464,26 @@ impl WorkbenchApp {
         dir.join(format!("{stem}{suffix}"))
     }
 
-    /// Writes the headless report of the visible strategies into `dir`, as the command line does.
-    fn export_report(&mut self, dir: &Path) {
+    /// Writes the headless report of the visible strategies into `dir`, as the command line does,
+    /// with `scenario` (the edited one, its expectations settled) as its `scenario.ron`.
+    fn export_report(&mut self, dir: &Path, scenario: &Scenario, stale: Option<StaleExpectations>) {
         let visible = self.state.view.visible.clone();
         if visible.is_empty() {
             self.error("Nothing to report: no strategy is shown.".to_owned());
             return;
         }
-        let outcome = self
-            .state
-            .scenario
+        let outcome = scenario
             .check()
             .and_then(|checked| report::write(&checked, &visible, dir));
         match outcome {
-            Ok(files) => self.info(format!(
-                "Wrote the report ({} files) to {}.",
-                files.len(),
-                dir.display()
-            )),
+            Ok(files) => {
+                let text = format!(
+                    "Wrote the report ({} files) to {}",
+                    files.len(),
+                    dir.display()
+                );
+                self.written(text, stale);
+            }
             Err(e) => self.error(format!("Could not write the report: {e}")),
         }
     }
@@ -545,10 +690,35 @@ impl WorkbenchApp {
         });
     }
 
+    fn warn(&mut self, text: String) {
+        self.window.message = Some(Message {
+            level: Level::Warning,
+            text,
+        });
+    }
+
     fn info(&mut self, text: String) {
         self.window.message = Some(Message {
             level: Level::Info,
             text,
         });
+    }
+}
+
+/// An edit in words, by the fields it changes: "the change of plant.m1_kg".
+fn edit_words(before: &Scenario, after: &Scenario) -> String {
+    match schema::changed(before, after).as_slice() {
+        [] => "an edit".to_owned(),
+        [one] => format!("the change of {one}"),
+        [first, rest @ ..] => format!("the change of {first} and {} more fields", rest.len()),
+    }
+}
+
+/// What became of stale expected metrics, in words.
+fn stale_words(stale: Option<StaleExpectations>) -> &'static str {
+    match stale {
+        Some(StaleExpectations::Rebless) => "its expected metrics re-blessed from the current run",
+        Some(StaleExpectations::Drop) => "its expected metrics dropped",
+        Some(StaleExpectations::Keep) | None => "its expected metrics kept",
     }
 }
