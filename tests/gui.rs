@@ -261,6 +261,11 @@ fn save_as_writes_a_file_that_reopens_identically() {
     let path = dir.path().join("tuned.ron");
     harness.state_mut().queue(Command::SaveAs(path.clone()));
     settle(&mut harness);
+    // The preset's expected metrics moved with the stroke: the window asks what to do.
+    harness
+        .get_by_label("Re-bless them from the current run")
+        .click();
+    settle(&mut harness);
     assert!(
         !harness.state().is_unsaved(),
         "saving clears the unsaved marker"
@@ -747,7 +752,6 @@ fn a_refused_tuning_is_not_accepted_pins_nothing_and_shows_the_refusal() {
         .pinned()
         .map(|p| p.id)
         .expect("the runs are pinned");
-    let message = harness.state().message().cloned();
     // Newer runs, which an Accept would pin.
     let mut edited = harness.state().scenario().clone();
     edited.trajectory.stroke_m *= 0.5;
@@ -761,6 +765,8 @@ fn a_refused_tuning_is_not_accepted_pins_nothing_and_shows_the_refusal() {
         Some(pinned),
         "the runs have moved on"
     );
+    // (The edit retired the confirmation of the pin, which spoke of the runs before it.)
+    let message = harness.state().message().cloned();
     let before = harness.state().scenario().clone();
     let mut tuned = before.clone();
     tuned.tuning.pfc.clrt_s = -1.0;

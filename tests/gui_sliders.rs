@@ -9,6 +9,7 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::scenario::schema;
+use pfc_workbench::gui::command::Load;
 use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
 
 /// Typed into a slider, beyond every field's allowed range in any display unit (the largest
@@ -42,9 +43,10 @@ fn slider_labels(harness: &Harness<'static, WorkbenchApp>) -> Vec<String> {
 /// Loads a strategy's preset and shows every slider: the collapsed groups opened, the optional
 /// fields switched on (to the schema's values when switched on).
 fn show_every_slider(harness: &mut Harness<'static, WorkbenchApp>, key: &str) {
+    // Over the edits of the previous strategy's sliders, without asking.
     harness
         .state_mut()
-        .queue(Command::LoadBuiltin(key.to_owned()));
+        .queue(Command::Discard(Load::Builtin(key.to_owned())));
     settle(harness);
     for (group, slider) in [
         ("Controller model", "model mass"),
