@@ -261,6 +261,8 @@ pub struct WindowState {
     preset_folders: Vec<PathBuf>,
     /// The question waiting for an answer, if any.
     question: Option<Question>,
+    /// The central area under the tab strip, where the floating windows open (last frame's).
+    below_tabs: Option<egui::Rect>,
 }
 
 /// The workbench.
@@ -322,6 +324,7 @@ impl WorkbenchApp {
                 builtin,
                 preset_folders: super::files::preset_folders(),
                 question: None,
+                below_tabs: None,
             },
         }
     }

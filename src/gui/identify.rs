@@ -148,10 +148,13 @@ impl IdentifyWindow {
         Ok((fit, time))
     }
 
-    /// Draws the window; returns the edit of "Apply". `open` is cleared when it is closed.
+    /// Draws the window inside `area` (the central area under the tab strip), at its right so that
+    /// the plots' axes stay visible; returns the edit of "Apply". `open` is cleared when it is
+    /// closed.
     pub fn ui(
         &mut self,
         ui: &Ui,
+        area: egui::Rect,
         open: &mut bool,
         scenario: &Scenario,
         measured: Option<&Measured>,
@@ -160,7 +163,12 @@ impl IdentifyWindow {
         egui::Window::new("Identify rigid model")
             .open(open)
             .default_width(520.0)
-            .default_pos([420.0, 90.0])
+            .pivot(egui::Align2::RIGHT_TOP)
+            .default_pos(area.right_top() + egui::vec2(-8.0, 8.0))
+            .constrain_to(area)
+            .default_height(area.height() - 16.0)
+            .max_height(area.height())
+            .vscroll(true)
             .resizable(true)
             .show(ui.ctx(), |ui| {
                 command = self.contents_ui(ui, scenario, measured);
@@ -269,7 +277,6 @@ impl IdentifyWindow {
             }
         };
         results_ui(ui, fit, scenario);
-        fit_plot_ui(ui, fit, time);
 
         let mut candidate = scenario.clone();
         candidate.model.mass_kg = fit.mass_kg;
@@ -299,6 +306,9 @@ impl IdentifyWindow {
                 ui.weak("(a negative fv is applied as 0)");
             }
         });
+        // The plots last: the window scrolls when it is taller than the area under the tabs, and
+        // Apply stays in view.
+        fit_plot_ui(ui, fit, time);
         command
     }
 }

@@ -94,7 +94,10 @@ pub fn parameters_ui(ui: &mut Ui, scenario: &Scenario, ctx: &ParamsContext<'_>) 
         rejection: ctx.rejection,
         gesture: None,
     };
-    ui.spacing_mut().slider_width = 150.0;
+    // Room for the longest label ("model viscous friction") and its value box beside the slider,
+    // however narrow the panel is made.
+    ui.spacing_mut().slider_width =
+        (ui.available_width() - LABEL_AND_VALUE_WIDTH).clamp(60.0, 150.0);
 
     CollapsingHeader::new("Plant")
         .default_open(true)
@@ -119,6 +122,9 @@ pub fn parameters_ui(ui: &mut Ui, scenario: &Scenario, ctx: &ParamsContext<'_>) 
         group: ed.gesture,
     })
 }
+
+/// The width of the longest slider label and its value box, with their spacing [points].
+const LABEL_AND_VALUE_WIDTH: f32 = 240.0;
 
 const M1: Quantity<Scenario> = Quantity::real("m1", "kg", 1.0, &schema::M1_KG).decimals(2);
 const M2: Quantity<Scenario> = Quantity::real("m2", "kg", 1.0, &schema::M2_KG).decimals(2);

@@ -98,8 +98,10 @@ impl WorkbenchApp {
         let mut commands: Vec<Command> = window.dialogs.ui(ui).into_iter().collect();
         if let Some(identify) = window.identify.as_mut() {
             let mut open = true;
+            let area = window.below_tabs.unwrap_or_else(|| ui.ctx().content_rect());
             commands.extend(identify.ui(
                 ui,
+                area,
                 &mut open,
                 &state.scenario,
                 window.measured.as_deref(),
@@ -134,6 +136,10 @@ impl WorkbenchApp {
             }
         });
         ui.separator();
+        let below = ui
+            .max_rect()
+            .intersect(egui::Rect::everything_below(ui.cursor().top()));
+        window.below_tabs = Some(below);
         let scenario = &state.scenario;
         let studies = &work.studies;
         let tabs = &mut window.tabs;
