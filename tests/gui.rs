@@ -2,6 +2,11 @@
 //! are found by role and label as a screen reader would, and file commands are sent with
 //! temporary paths instead of dialogs.
 
+mod common;
+#[path = "common/tabs.rs"]
+mod tabs;
+
+use common::{harness, harness_with, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
@@ -13,27 +18,7 @@ use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::studies::jerk::JerkDesignConfig;
 use pfc_workbench::gui::persisted::{MainTab, ViewState};
 use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
-
-fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
-    let app = WorkbenchApp::new(state, None);
-    let mut harness = Harness::builder()
-        .with_size([1600.0, 1000.0])
-        .with_max_steps(12)
-        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
-    settle(&mut harness);
-    harness
-}
-
-fn harness() -> Harness<'static, WorkbenchApp> {
-    harness_with(PersistedState::default())
-}
-
-/// Runs frames, waits for the background simulation, and runs again to show its result.
-fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
-    harness.run_ok();
-    harness.state_mut().wait_for_simulation();
-    harness.run();
-}
+use tabs::{open_tab, settle_all};
 
 /// The text of the scorecard's headline for the tuned strategy.
 fn shown_cycle_time(harness: &Harness<'static, WorkbenchApp>) -> String {
@@ -482,20 +467,6 @@ fn an_imported_trace_is_overlaid_in_the_three_plots_and_its_mapping_remembered()
         before,
         "the overlay is unchanged"
     );
-}
-
-/// As [`settle`], waiting for the tabs' background computations too.
-fn settle_all(harness: &mut Harness<'static, WorkbenchApp>) {
-    harness.run_ok();
-    harness.state_mut().wait_for_background();
-    harness.run_ok();
-    harness.state_mut().wait_for_background();
-    harness.run();
-}
-
-fn open_tab(harness: &mut Harness<'static, WorkbenchApp>, tab: MainTab) {
-    harness.state_mut().view_mut().tab = tab;
-    settle_all(harness);
 }
 
 #[test]

@@ -2,6 +2,11 @@
 //! headless and without GPU (egui_kittest): the settling window, the shared legend and the pinned
 //! runs, the empty view, the envelope's limits and cancel, the auto-tuner's wording.
 
+mod common;
+#[path = "common/tabs.rs"]
+mod tabs;
+
+use common::{harness, harness_with, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -11,47 +16,13 @@ use pfc_workbench::engine::studies::envelope::Sampling;
 use pfc_workbench::gui::command::Study;
 use pfc_workbench::gui::persisted::{LoadView, MainTab, TimeWindow, ViewState};
 use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
-
-fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
-    let app = WorkbenchApp::new(state, None);
-    let mut harness = Harness::builder()
-        .with_size([1600.0, 1000.0])
-        .with_max_steps(12)
-        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
-    settle(&mut harness);
-    harness
-}
-
-fn harness() -> Harness<'static, WorkbenchApp> {
-    harness_with(PersistedState::default())
-}
+use tabs::{open_tab, settle_all};
 
 fn with_view(view: ViewState) -> Harness<'static, WorkbenchApp> {
     harness_with(PersistedState {
         view,
         ..PersistedState::default()
     })
-}
-
-/// Runs frames, waits for the background simulation, and runs again to show its result.
-fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
-    harness.run_ok();
-    harness.state_mut().wait_for_simulation();
-    harness.run();
-}
-
-/// As [`settle`], waiting for the tabs' background computations too.
-fn settle_all(harness: &mut Harness<'static, WorkbenchApp>) {
-    harness.run_ok();
-    harness.state_mut().wait_for_background();
-    harness.run_ok();
-    harness.state_mut().wait_for_background();
-    harness.run();
-}
-
-fn open_tab(harness: &mut Harness<'static, WorkbenchApp>, tab: MainTab) {
-    harness.state_mut().view_mut().tab = tab;
-    settle_all(harness);
 }
 
 /// The legend entries labelled `label` (the legend stands above the plots, once).

@@ -3,35 +3,21 @@
 //! the runs' numbers or a clear refusal, never panics, and a refused value leaves the scenario as
 //! it was.
 
+mod common;
+
 use std::collections::BTreeSet;
 
+use common::{harness, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::scenario::schema;
 use pfc_workbench::gui::command::Load;
-use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
+use pfc_workbench::gui::{Command, WorkbenchApp};
 
 /// Typed into a slider, beyond every field's allowed range in any display unit (the largest
 /// allowed value, 1e9 N/m, shows as 1e6 kN/m).
 const BEYOND: f64 = 1e12;
-
-fn harness() -> Harness<'static, WorkbenchApp> {
-    let app = WorkbenchApp::new(PersistedState::default(), None);
-    let mut harness = Harness::builder()
-        .with_size([1600.0, 1000.0])
-        .with_max_steps(12)
-        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
-    settle(&mut harness);
-    harness
-}
-
-/// Runs frames, waits for the background simulation, and runs again to show its result.
-fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
-    harness.run_ok();
-    harness.state_mut().wait_for_simulation();
-    harness.run();
-}
 
 fn slider_labels(harness: &Harness<'static, WorkbenchApp>) -> Vec<String> {
     harness

@@ -3,9 +3,12 @@
 //! unsaved edits ask first; the Presets menu names the folders it looks in; typed paths and
 //! messages are absolute; undo and redo say what they did. Headless, without GPU (egui_kittest).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use common::{harness, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
@@ -15,24 +18,7 @@ use pfc_workbench::engine::studies::regression;
 use pfc_workbench::gui::command::FileAction;
 use pfc_workbench::gui::files::{DialogFuture, DialogSupport, Dialogs};
 use pfc_workbench::gui::questions::Question;
-use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
-
-fn harness() -> Harness<'static, WorkbenchApp> {
-    let app = WorkbenchApp::new(PersistedState::default(), None);
-    let mut harness = Harness::builder()
-        .with_size([1600.0, 1000.0])
-        .with_max_steps(12)
-        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
-    settle(&mut harness);
-    harness
-}
-
-/// Runs frames, waits for the background simulation, and runs again to show its result.
-fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
-    harness.run_ok();
-    harness.state_mut().wait_for_simulation();
-    harness.run();
-}
+use pfc_workbench::gui::{Command, WorkbenchApp};
 
 fn message(harness: &Harness<'static, WorkbenchApp>) -> String {
     harness

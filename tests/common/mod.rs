@@ -1,0 +1,28 @@
+//! The window under test, shared by the GUI test files: a headless harness at the README's
+//! window size, and the wait for the engine's background runs.
+
+use egui_kittest::Harness;
+use pfc_workbench::gui::{PersistedState, WorkbenchApp};
+
+/// The window on `state`, its first runs shown.
+pub fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
+    let app = WorkbenchApp::new(state, None);
+    let mut harness = Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .with_max_steps(12)
+        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
+    settle(&mut harness);
+    harness
+}
+
+/// The window on the default state (the embedded default scenario).
+pub fn harness() -> Harness<'static, WorkbenchApp> {
+    harness_with(PersistedState::default())
+}
+
+/// Runs frames, waits for the background simulation, and runs again to show its result.
+pub fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
+    harness.run_ok();
+    harness.state_mut().wait_for_simulation();
+    harness.run();
+}
