@@ -1,14 +1,17 @@
 //! Engine benchmarks: one 2-s run through the public path (check, design, run, metrics), the
 //! same run of each strategy, the GUI's re-simulation of four strategies, the paper's
 //! comparison (16 runs), a 200-case robustness envelope, the loop analysis of the stability view,
-//! and one auto-tune.
+//! one auto-tune, and the flexible model's identification from a frequency-response record.
 
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::data::excitation::{self, Experiment};
+use pfc_workbench::engine::data::flexible::{self, Record, Setup};
 use pfc_workbench::engine::linear;
+use pfc_workbench::engine::model::plant::PlantConfig;
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};
 use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, autotune};
@@ -103,5 +106,32 @@ fn tuning(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, engine, tuning);
+/// The flexible model identified from the experiment: a 10 s closed-loop chirp at 2 kHz
+/// on the default axis (1 µm encoder, 1 N dry friction, 0.05 A RMS of current noise); the
+/// estimate (Welch H1 from the excitation) and the fit, not the simulated experiment.
+fn identification(c: &mut Criterion) {
+    let plant = PlantConfig {
+        encoder_resolution_m: Some(1e-6),
+        ..presets::default_scenario().plant
+    };
+    let mut experiment = Experiment::for_plant(&plant, 5e-4);
+    experiment.excitation.duration_s = 10.0;
+    experiment.current_noise_a_rms = 0.05;
+    let record = excitation::simulate(&plant, &experiment).expect("the default experiment");
+    let setup = Setup::of(&plant);
+    c.bench_function("identify_flexible__10_s_at_2_khz", |b| {
+        b.iter(|| {
+            let measured = Record {
+                sample_time_s: 5e-4,
+                excitation_a: Some(&record.excitation_a),
+                current_a: &record.current_a,
+                motor_pos_m: &record.motor_pos_m,
+                load: None,
+            };
+            black_box(flexible::identify(&measured, &setup).expect("a fit"))
+        });
+    });
+}
+
+criterion_group!(benches, engine, tuning, identification);
 criterion_main!(benches);

@@ -702,3 +702,82 @@ fn a_realigned_speed_model_is_refused_naming_the_field() {
     ]);
     assert!(o.status.success(), "a position loop may: {}", stderr(&o));
 }
+
+#[test]
+fn excite_then_identify_flexible_finds_the_plant_and_applies_it() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = |name: &str| dir.path().join(name).to_str().expect("utf-8").to_owned();
+    // The excitation alone: its columns, one row per sample of 10 s at 2 kHz.
+    let o = run(&["excite", "cascaded_pfc", "--out", &path("e.csv")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(path("e.csv")).expect("read");
+    assert!(text.starts_with("t_s,excitation_a\n"), "{}", &text[..40]);
+    assert_eq!(text.lines().count(), 20_001);
+    // The experiment on the preset's plant, identified and applied to a copy of the preset.
+    let o = run(&[
+        "excite",
+        "cascaded_pfc",
+        "--simulate",
+        "--noise-a-rms",
+        "0.05",
+        "--set",
+        "plant.encoder_resolution_m=1e-6",
+        "--out",
+        &path("record.csv"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("clipped at 0 of 20000 samples"),
+        "{}",
+        stdout(&o)
+    );
+    let o = run(&["preset", "cascaded_pfc"]);
+    std::fs::write(path("s.ron"), stdout(&o)).expect("write");
+    let o = run(&[
+        "identify",
+        "--flexible",
+        &path("record.csv"),
+        "--apply",
+        &path("s.ron"),
+        "--bode",
+        &path("bode.csv"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("resonance              16.3"), "{out}");
+    assert!(out.contains("anti-resonance (load)  12.6"), "{out}");
+    assert!(out.contains("applied m1, m2, k, ζ and fv"), "{out}");
+    let applied = std::fs::read_to_string(path("s.ron")).expect("read");
+    assert!(applied.contains("stiffness_n_per_m: 127"), "{applied}");
+    let bode = std::fs::read_to_string(path("bode.csv")).expect("read");
+    assert!(bode.starts_with("response,frequency_hz,measured_magnitude,"));
+    assert!(
+        bode.contains("\nload_position_m_per_a,"),
+        "the load's response too"
+    );
+    // The excitation alone is no record: its file has no motor position.
+    let err = refused(&["identify", "--flexible", &path("e.csv")]);
+    assert!(
+        err.contains("column `motor_pos_m` is not in the header"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_excitation_out_of_range_names_its_field_and_the_limit() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("e.csv");
+    let err = refused(&[
+        "excite",
+        "cascaded_pfc",
+        "--amplitude-a",
+        "60",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(
+        err.contains("amplitude_a = 60: above 0 and at most the current limit, 30 A"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written");
+}

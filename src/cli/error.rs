@@ -4,6 +4,8 @@
 
 use thiserror::Error;
 
+use crate::engine::data::excitation::ExcitationError;
+use crate::engine::data::flexible::FlexibleError;
 use crate::engine::data::identify::IdentifyError;
 use crate::engine::data::measured::{MeasuredError, UnknownUnit};
 use crate::engine::error::ScenarioError;
@@ -62,5 +64,26 @@ pub enum CliError {
         path: String,
         /// Why the fit failed.
         reason: IdentifyError,
+    },
+    /// An excitation or experiment field out of its range.
+    #[error("excitation: {0}")]
+    Excitation(#[from] ExcitationError),
+    /// The flexible-model identification refused the record.
+    #[error("{path}: {reason}")]
+    Flexible {
+        /// The record file.
+        path: String,
+        /// Why, with what to change in the experiment.
+        reason: FlexibleError,
+    },
+    /// A record has no column for a signal the command needs.
+    #[error("{path}: no {signal} column: name it with --{flag}")]
+    NoColumn {
+        /// The record file.
+        path: String,
+        /// The signal.
+        signal: &'static str,
+        /// The flag that names it.
+        flag: &'static str,
     },
 }

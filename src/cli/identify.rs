@@ -3,14 +3,20 @@
 
 use std::path::Path;
 
+mod flexible;
+
 use super::{CliError, IdentifyArgs, Outcome};
 use crate::engine::data::identify::{RigidFit, fit_rigid_model};
 use crate::engine::data::measured::{self, Column, ColumnMapping, MeasuredTrace, Unit};
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::Scenario;
 
-/// Fits the rigid model to the trace, prints it, and applies it when asked.
+/// Fits the rigid model (or with `--flexible` the two-mass model) to the trace, prints it, and
+/// applies it when asked.
 pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
+    if args.flexible {
+        return flexible::run(args);
+    }
     let path = args.trace.display().to_string();
     let record = read_trace(args)?;
     let current = record
@@ -21,7 +27,8 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
         &record.t_s,
         &record.motor_pos_m,
         current,
-        args.force_constant_n_per_a,
+        args.force_constant_n_per_a
+            .unwrap_or(DEFAULT_FORCE_CONSTANT_N_PER_A),
         args.count_m,
         !args.no_dry_friction,
     )
@@ -36,6 +43,9 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     }
     Ok(lines.join("\n").into())
 }
+
+/// The force constant when neither the command line nor a scenario gives one [N/A].
+const DEFAULT_FORCE_CONSTANT_N_PER_A: f64 = 20.0;
 
 /// The trace in SI units, with the columns named on the command line or guessed.
 fn read_trace(args: &IdentifyArgs) -> Result<MeasuredTrace, CliError> {
@@ -55,6 +65,7 @@ fn read_trace(args: &IdentifyArgs) -> Result<MeasuredTrace, CliError> {
         current: Some(Column::si("current_a")),
         load_position: None,
         load_acceleration: None,
+        excitation: None,
     });
     if let Some(spec) = &args.time {
         mapping.time = column("time", spec)?;
@@ -64,6 +75,9 @@ fn read_trace(args: &IdentifyArgs) -> Result<MeasuredTrace, CliError> {
     }
     if let Some(spec) = &args.current {
         mapping.current = Some(column("current", spec)?);
+    }
+    if let Some(spec) = &args.excitation {
+        mapping.excitation = Some(column("excitation", spec)?);
     }
     measured::parse(&text, &mapping).map_err(measured)
 }

@@ -10,6 +10,7 @@
 mod check;
 mod compare;
 mod error;
+mod excite;
 mod export;
 mod identify;
 mod scenario;
@@ -25,6 +26,7 @@ use clap::builder::PossibleValue;
 use clap::{Args, Parser, Subcommand};
 
 use crate::engine::control::strategy::Strategy;
+use crate::engine::data::excitation::ExcitationKind;
 use crate::engine::data::export::ExportFormat;
 
 pub use error::CliError;
@@ -78,7 +80,11 @@ pub enum Command {
     Check(CheckArgs),
     /// Print every strategy's tuning in drive terms (gains per sample, model matrices).
     Export(ExportArgs),
-    /// Fit the rigid model (mass, viscous and dry friction) to a recorded move that starts at rest.
+    /// Write an excitation for the drive's current reference (a frequency-response experiment),
+    /// or with `--simulate` the experiment run on the scenario's plant, as a record to identify.
+    Excite(ExciteArgs),
+    /// Fit the rigid model (mass, viscous and dry friction) to a recorded move that starts at
+    /// rest, or with `--flexible` the two-mass model to a frequency-response experiment.
     Identify(IdentifyArgs),
     /// Print a built-in preset as RON, to start a scenario file from.
     Preset(PresetArgs),
@@ -301,15 +307,82 @@ impl clap::ValueEnum for ExportFormat {
     }
 }
 
+/// The arguments of `excite`. Every excitation field defaults to what suits the scenario's
+/// plant: a chirp over 0.2× to 5× its resonance, 10 s, at a fifth of the current limit.
+#[derive(Debug, Args)]
+pub struct ExciteArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// The CSV file to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The excitation's shape.
+    #[arg(long, default_value = "chirp")]
+    pub kind: ExcitationKind,
+    /// Lowest frequency excited [Hz].
+    #[arg(long)]
+    pub f_min_hz: Option<f64>,
+    /// Highest frequency excited [Hz].
+    #[arg(long)]
+    pub f_max_hz: Option<f64>,
+    /// Length of the record [s].
+    #[arg(long)]
+    pub duration_s: Option<f64>,
+    /// Peak amplitude [A].
+    #[arg(long, conflicts_with = "amplitude_share")]
+    pub amplitude_a: Option<f64>,
+    /// Peak amplitude as a share of the current limit [-].
+    #[arg(long)]
+    pub amplitude_share: Option<f64>,
+    /// Speed of the stabilising loop's ramp [m/s], so that the axis never reverses.
+    #[arg(long)]
+    pub speed_offset_m_per_s: Option<f64>,
+    /// Seed of the PRBS and of the simulated noise.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run the experiment on the scenario's plant (encoder, dry friction, current limit) under
+    /// a low-gain stabilising loop and write its record, not the excitation alone.
+    #[arg(long)]
+    pub simulate: bool,
+    /// With `--simulate`: RMS of white noise on the applied current [A].
+    #[arg(long, default_value_t = 0.0, requires = "simulate")]
+    pub noise_a_rms: f64,
+    /// With `--simulate`: bandwidth of the stabilising PD loop [Hz] (default: a tenth of the
+    /// lowest frequency).
+    #[arg(long, requires = "simulate")]
+    pub loop_bandwidth_hz: Option<f64>,
+}
+
+/// The excitation shapes, offered by their keys.
+impl clap::ValueEnum for ExcitationKind {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Self::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.key()))
+    }
+}
+
 /// The arguments of `identify`.
 #[derive(Debug, Args)]
 pub struct IdentifyArgs {
     /// A CSV file with a header: time, motor position and current (a scope export, or
     /// `simulate --csv`).
     pub trace: PathBuf,
-    /// The motor's force constant [N/A].
-    #[arg(long, default_value_t = 20.0)]
-    pub force_constant_n_per_a: f64,
+    /// The motor's force constant [N/A] (default 20, or with `--flexible --apply` the
+    /// scenario's).
+    #[arg(long)]
+    pub force_constant_n_per_a: Option<f64>,
+    /// With `--flexible`: the drive's current limit [A], to find clipped samples (default: the
+    /// `--apply` scenario's, else unchecked).
+    #[arg(long, requires = "flexible")]
+    pub current_limit_a: Option<f64>,
+    /// With `--flexible`: the current loop's bandwidth [Hz] (default: the `--apply` scenario's,
+    /// else an ideal current loop).
+    #[arg(long, requires = "flexible")]
+    pub current_loop_bandwidth_hz: Option<f64>,
     /// The encoder count [m] (0 for exact positions), for the direction's dead band.
     #[arg(long, default_value_t = 0.0)]
     pub count_m: f64,
@@ -325,9 +398,26 @@ pub struct IdentifyArgs {
     /// Current column as NAME[:UNIT] (A, mA).
     #[arg(long)]
     pub current: Option<String>,
-    /// Write the fitted mass and viscous friction into this scenario file's controller model.
+    /// Write the fitted mass and viscous friction into this scenario file's controller model;
+    /// with `--flexible`, the fitted m1, m2, k, ζ and fv into its plant. The drive's force
+    /// constant, current limit and current loop are then read from it.
     #[arg(long)]
     pub apply: Option<PathBuf>,
+    /// Fit the flexible two-mass model to a frequency-response experiment (time, excitation,
+    /// current, motor position, optionally load position or acceleration), as `excite
+    /// --simulate` writes it.
+    #[arg(long)]
+    pub flexible: bool,
+    /// With `--flexible`: the excitation column as NAME[:UNIT] (A, mA).
+    #[arg(long, requires = "flexible")]
+    pub excitation: Option<String>,
+    /// With `--flexible`: write the measured responses, their coherence and the fitted model
+    /// per frequency line to this CSV file.
+    #[arg(long, requires = "flexible")]
+    pub bode: Option<PathBuf>,
+    /// With `--flexible`: print the fit as JSON.
+    #[arg(long, requires = "flexible")]
+    pub json: bool,
 }
 
 /// The arguments of `schema`.
@@ -385,6 +475,7 @@ pub fn run(command: &Command) -> Result<Outcome, CliError> {
         Command::Stability(args) => stability::run(args),
         Command::Check(args) => check::run(args),
         Command::Export(args) => export::export(args),
+        Command::Excite(args) => excite::run(args),
         Command::Identify(args) => identify::run(args),
         Command::Preset(args) => export::preset(args),
         Command::Schema(args) => schema::run(args),

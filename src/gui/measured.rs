@@ -171,6 +171,7 @@ impl MappingWindow {
             current: column(current),
             load_position: column(load),
             load_acceleration: column(acc),
+            excitation: None,
         })
     }
 

@@ -118,6 +118,10 @@ pub struct ColumnMapping {
     pub load_position: Option<Column>,
     /// Load acceleration (an accelerometer), if recorded.
     pub load_acceleration: Option<Column>,
+    /// The excitation added to the current reference of a frequency-response experiment, if
+    /// recorded.
+    #[serde(default)]
+    pub excitation: Option<Column>,
 }
 
 impl ColumnMapping {
@@ -142,6 +146,7 @@ impl ColumnMapping {
             current: find(&["current_a", "current", "iq", "i"]),
             load_position: find(&["load_pos_m", "load_position", "load", "x2"]),
             load_acceleration: find(&["load_acc_m_s2", "load_acceleration", "acc", "a2"]),
+            excitation: find(&["excitation_a", "excitation", "exc"]),
         })
     }
 }
@@ -159,6 +164,8 @@ pub struct MeasuredTrace {
     pub load_pos_m: Option<Vec<f64>>,
     /// Load acceleration [m/s²], if mapped.
     pub load_acc_m_s2: Option<Vec<f64>>,
+    /// The experiment's excitation [A], if mapped.
+    pub excitation_a: Option<Vec<f64>>,
 }
 
 /// Why a measured file could not be read.
@@ -227,6 +234,7 @@ pub fn parse(text: &str, mapping: &ColumnMapping) -> Result<MeasuredTrace, Measu
     let current = optional(&mapping.current)?;
     let load = optional(&mapping.load_position)?;
     let acc = optional(&mapping.load_acceleration)?;
+    let excitation = optional(&mapping.excitation)?;
     let mut reader = csv::ReaderBuilder::new()
         .delimiter(delimiter)
         .trim(csv::Trim::All)
@@ -235,6 +243,7 @@ pub fn parse(text: &str, mapping: &ColumnMapping) -> Result<MeasuredTrace, Measu
         current_a: current.as_ref().map(|_| Vec::new()),
         load_pos_m: load.as_ref().map(|_| Vec::new()),
         load_acc_m_s2: acc.as_ref().map(|_| Vec::new()),
+        excitation_a: excitation.as_ref().map(|_| Vec::new()),
         ..MeasuredTrace::default()
     };
     for (row, record) in reader.records().enumerate() {
@@ -267,6 +276,7 @@ pub fn parse(text: &str, mapping: &ColumnMapping) -> Result<MeasuredTrace, Measu
             (&current, &mut trace.current_a),
             (&load, &mut trace.load_pos_m),
             (&acc, &mut trace.load_acc_m_s2),
+            (&excitation, &mut trace.excitation_a),
         ] {
             if let (Some(c), Some(v)) = (column, values.as_mut()) {
                 v.push(cell(c)?);
@@ -310,6 +320,7 @@ mod tests {
                 name: "acc".into(),
                 unit: Unit::Gravity,
             }),
+            excitation: None,
         }
     }
 

@@ -1,6 +1,12 @@
 //! Data in and out: measured drive-scope traces, the rigid model identified from one of them,
-//! and the tuned strategies in drive terms.
+//! the frequency-response experiment (its excitation, its simulation on the workbench's plant,
+//! the estimate from its record, the flexible two-mass model fitted to that estimate by the
+//! least-squares solver beside it), and the tuned strategies in drive terms.
 
+pub mod excitation;
 pub mod export;
+pub mod flexible;
+pub mod frf;
 pub mod identify;
+pub mod least_squares;
 pub mod measured;

@@ -1,0 +1,220 @@
+//! Nonlinear least squares by Levenberg–Marquardt, for the few-parameter fits of the data layer.
+//!
+//! Minimises `½·Σ rᵢ(θ)²`. Each step solves `(JᵀJ + λ·diag(JᵀJ))·δ = −Jᵀr` (Marquardt's scaling,
+//! so that the step does not depend on the parameters' units) by Cholesky; a step that lowers
+//! the cost is taken and `λ` divided by three, one that does not is refused and `λ` doubled. The
+//! Jacobian is taken by central differences.
+//!
+//! Why not a crate: `levenberg-marquardt` 0.15 is built on nalgebra 0.34 and argmin-math's
+//! nalgebra backend stops at 0.34 too (the workbench is on 0.35), and argmin's `Vec` backend
+//! has no matrix inverse, so its Gauss–Newton solvers cannot run on it.
+
+use nalgebra::{DMatrix, DVector};
+
+/// How a minimisation stops.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// Most iterations (steps tried, taken or refused).
+    pub max_iterations: usize,
+    /// Stop when a taken step lowers the cost by less than this share of it.
+    pub relative_tolerance: f64,
+    /// Central-difference step, relative to `1 + |θᵢ|`.
+    pub difference_step: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            max_iterations: 200,
+            relative_tolerance: 1e-12,
+            difference_step: 1e-6,
+        }
+    }
+}
+
+/// A minimisation's end.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Minimum {
+    /// The parameters at the minimum.
+    pub parameters: Vec<f64>,
+    /// The residuals there.
+    pub residuals: Vec<f64>,
+    /// The Jacobian there, one row per residual.
+    pub jacobian: DMatrix<f64>,
+    /// Iterations made.
+    pub iterations: usize,
+    /// Whether the cost stopped falling (rather than the iterations running out).
+    pub converged: bool,
+}
+
+impl Minimum {
+    /// `Σ rᵢ²`.
+    #[must_use]
+    pub fn sum_of_squares(&self) -> f64 {
+        self.residuals.iter().map(|r| r * r).sum()
+    }
+
+    /// The parameters' covariance `s²·(JᵀJ)⁻¹`, `s² = Σr²/(m − n)` with `m` residuals and `n`
+    /// parameters: their standard errors are the roots of its diagonal. `None` when the
+    /// residuals do not outnumber the parameters or `JᵀJ` is singular.
+    #[must_use]
+    pub fn covariance(&self) -> Option<DMatrix<f64>> {
+        let (m, n) = self.jacobian.shape();
+        if m <= n {
+            return None;
+        }
+        let variance = self.sum_of_squares() / (m - n) as f64;
+        let normal = self.jacobian.tr_mul(&self.jacobian);
+        normal.cholesky().map(|c| c.inverse() * variance)
+    }
+}
+
+/// The Jacobian of `residuals` at `theta` by central differences, one row per residual.
+fn jacobian<F>(residuals: &F, theta: &[f64], rows: usize, step: f64) -> DMatrix<f64>
+where
+    F: Fn(&[f64], &mut Vec<f64>),
+{
+    let mut jacobian = DMatrix::zeros(rows, theta.len());
+    let (mut plus, mut minus) = (Vec::with_capacity(rows), Vec::with_capacity(rows));
+    let mut shifted = theta.to_vec();
+    for j in 0..theta.len() {
+        let h = step * (1.0 + theta[j].abs());
+        shifted[j] = theta[j] + h;
+        residuals(&shifted, &mut plus);
+        shifted[j] = theta[j] - h;
+        residuals(&shifted, &mut minus);
+        shifted[j] = theta[j];
+        for (i, (p, m)) in plus.iter().zip(&minus).enumerate() {
+            jacobian[(i, j)] = (p - m) / (2.0 * h);
+        }
+    }
+    jacobian
+}
+
+fn sum_of_squares(r: &[f64]) -> f64 {
+    r.iter().map(|x| x * x).sum()
+}
+
+/// Minimises the sum of squares of `residuals` from `start`. `residuals(θ, r)` fills `r` (always
+/// with as many values); a non-finite residual makes a step refused.
+#[must_use]
+pub fn minimise<F>(residuals: F, start: &[f64], options: Options) -> Minimum
+where
+    F: Fn(&[f64], &mut Vec<f64>),
+{
+    let mut theta = start.to_vec();
+    let mut r = Vec::new();
+    residuals(&theta, &mut r);
+    let mut cost = sum_of_squares(&r);
+    let mut j = jacobian(&residuals, &theta, r.len(), options.difference_step);
+    let mut lambda = None;
+    let mut trial = Vec::with_capacity(r.len());
+    let mut converged = false;
+    let mut iterations = 0;
+    while iterations < options.max_iterations {
+        iterations += 1;
+        let normal = j.tr_mul(&j);
+        let gradient = j.tr_mul(&DVector::from_column_slice(&r));
+        let diagonal: Vec<f64> = (0..theta.len())
+            .map(|i| normal[(i, i)].max(1e-300))
+            .collect();
+        let l = *lambda.get_or_insert(1e-3 * diagonal.iter().copied().fold(0.0, f64::max));
+        let mut damped = normal.clone();
+        for (i, d) in diagonal.iter().enumerate() {
+            damped[(i, i)] += l * d;
+        }
+        let Some(step) = damped.cholesky().map(|c| c.solve(&(-&gradient))) else {
+            lambda = Some(l * 2.0);
+            continue;
+        };
+        let candidate: Vec<f64> = theta.iter().zip(step.iter()).map(|(t, d)| t + d).collect();
+        residuals(&candidate, &mut trial);
+        let trial_cost = sum_of_squares(&trial);
+        if trial_cost.is_finite() && trial_cost < cost {
+            let gain = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
+            theta = candidate;
+            std::mem::swap(&mut r, &mut trial);
+            cost = trial_cost;
+            j = jacobian(&residuals, &theta, r.len(), options.difference_step);
+            lambda = Some(l / 3.0);
+            if gain < options.relative_tolerance {
+                converged = true;
+                break;
+            }
+        } else {
+            lambda = Some(l * 2.0);
+            // A step too small to change the parameters: the minimum is reached.
+            if step
+                .iter()
+                .zip(&theta)
+                .all(|(d, t)| d.abs() <= 1e-15 * (1.0 + t.abs()))
+            {
+                converged = true;
+                break;
+            }
+        }
+    }
+    Minimum {
+        parameters: theta,
+        residuals: r,
+        jacobian: j,
+        iterations,
+        converged,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn rosenbrock_as_least_squares_reaches_its_minimum_from_far() {
+        // r = (10·(y − x²), 1 − x): the minimum is (1, 1), cost 0.
+        let residuals = |t: &[f64], r: &mut Vec<f64>| {
+            r.clear();
+            r.extend([10.0 * (t[1] - t[0] * t[0]), 1.0 - t[0]]);
+        };
+        let minimum = minimise(residuals, &[-1.2, 1.0], Options::default());
+        assert!(minimum.converged);
+        assert_relative_eq!(minimum.parameters[0], 1.0, epsilon = 1e-8);
+        assert_relative_eq!(minimum.parameters[1], 1.0, epsilon = 1e-8);
+    }
+
+    #[test]
+    fn an_exponential_fit_to_noisy_samples_has_the_textbook_standard_errors() {
+        // y = a·e^(−b·t) + e, e alternating ±σ: the covariance must match s²·(JᵀJ)⁻¹ computed
+        // from the closed-form Jacobian at the fitted parameters.
+        let t: Vec<f64> = (0..50).map(|i| 0.1 * f64::from(i)).collect();
+        let (a, b, sigma) = (3.0, 0.7, 0.01);
+        let y: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(i, t)| a * (-b * t).exp() + if i % 2 == 0 { sigma } else { -sigma })
+            .collect();
+        let residuals = |p: &[f64], r: &mut Vec<f64>| {
+            r.clear();
+            r.extend(t.iter().zip(&y).map(|(t, y)| p[0] * (-p[1] * t).exp() - y));
+        };
+        let minimum = minimise(residuals, &[1.0, 0.1], Options::default());
+        assert!(minimum.converged);
+        assert_relative_eq!(minimum.parameters[0], a, max_relative = 1e-2);
+        assert_relative_eq!(minimum.parameters[1], b, max_relative = 1e-2);
+        let (pa, pb) = (minimum.parameters[0], minimum.parameters[1]);
+        let exact = DMatrix::from_fn(t.len(), 2, |i, j| {
+            let e = (-pb * t[i]).exp();
+            if j == 0 { e } else { -pa * t[i] * e }
+        });
+        let s2 = minimum.sum_of_squares() / (t.len() - 2) as f64;
+        let expected = (exact.tr_mul(&exact))
+            .try_inverse()
+            .expect("a regular normal matrix")
+            * s2;
+        let covariance = minimum
+            .covariance()
+            .expect("more residuals than parameters");
+        for (c, e) in covariance.iter().zip(expected.iter()) {
+            assert_relative_eq!(*c, *e, max_relative = 1e-5);
+        }
+    }
+}

@@ -1,0 +1,279 @@
+//! The flexible model identified from the engine's own simulated closed-loop experiments: the
+//! issue's acceptance figures on three plants, with the extra load, and from a load
+//! accelerometer; and the records that must be refused with what to change.
+
+use pfc_workbench::engine::data::excitation::{self, Experiment, ExperimentRecord};
+use pfc_workbench::engine::data::flexible::{
+    self, FlexibleError, FlexibleFit, LoadSignal, Record, Setup,
+};
+use pfc_workbench::engine::model::plant::PlantConfig;
+use pfc_workbench::engine::scenario::presets;
+
+/// 2 kHz.
+const TE: f64 = 5e-4;
+
+/// The acceptance's axis: the default plant with a 1 µm encoder and 1 N of dry friction.
+fn measured_axis() -> PlantConfig {
+    PlantConfig {
+        encoder_resolution_m: Some(1e-6),
+        dry_friction_n: 1.0,
+        ..presets::default_scenario().plant
+    }
+}
+
+/// The default experiment on `plant`, 10 s, with 0.05 A RMS of current noise.
+fn experiment(plant: &PlantConfig) -> ExperimentRecord {
+    let mut experiment = Experiment::for_plant(plant, TE);
+    experiment.excitation.duration_s = 10.0;
+    experiment.current_noise_a_rms = 0.05;
+    let record = excitation::simulate(plant, &experiment).expect("the default experiment");
+    assert_eq!(
+        record.saturated_samples, 0,
+        "the default experiment clips nothing"
+    );
+    record
+}
+
+fn record_of<'a>(r: &'a ExperimentRecord, load: Option<LoadSignal<'a>>) -> Record<'a> {
+    Record {
+        sample_time_s: TE,
+        excitation_a: Some(&r.excitation_a),
+        current_a: &r.current_a,
+        motor_pos_m: &r.motor_pos_m,
+        load,
+    }
+}
+
+/// The drive's figures of `plant`, but nothing of its friction: the fit must find it or say
+/// that it cannot.
+fn setup(plant: &PlantConfig) -> Setup {
+    Setup {
+        viscous_friction_n_s_per_m: None,
+        ..Setup::of(plant)
+    }
+}
+
+fn relative(measured: f64, truth: f64) -> f64 {
+    (measured - truth).abs() / truth
+}
+
+/// The bounds: resonance and anti-resonance within 1 %, k and m2 within 3 %, m1 + m2
+/// within 2 %, ζ within 30 %; and each true value inside the fit's own 95 % bound widened by
+/// its bias allowance.
+fn assert_acceptance(what: &str, fit: &FlexibleFit, plant: &PlantConfig) {
+    let figures = plant.figures();
+    let zeta =
+        figures.damping_n_s_per_m / (2.0 * (plant.stiffness_n_per_m * figures.load_mass_kg).sqrt());
+    let checks = [
+        (
+            "resonance",
+            fit.resonance_hz.value,
+            figures.resonance_rad_per_s / std::f64::consts::TAU,
+            0.01,
+        ),
+        (
+            "anti-resonance",
+            fit.anti_resonance_hz.value,
+            figures.load_mode_rad_per_s / std::f64::consts::TAU,
+            0.01,
+        ),
+        (
+            "k",
+            fit.stiffness_n_per_m.value,
+            plant.stiffness_n_per_m,
+            0.03,
+        ),
+        ("m2", fit.m2_kg.value, figures.load_mass_kg, 0.03),
+        (
+            "m1 + m2",
+            fit.total_mass_kg.value,
+            figures.total_mass_kg,
+            0.02,
+        ),
+        ("ζ", fit.anti_resonance_damping.value, zeta, 0.30),
+    ];
+    let report: Vec<String> = checks
+        .iter()
+        .map(|(name, m, t, _)| {
+            format!(
+                "{name} {m:.4} (true {t:.4}, {:.2} %)",
+                100.0 * relative(*m, *t)
+            )
+        })
+        .collect();
+    for (name, measured, truth, bound) in checks {
+        assert!(
+            relative(measured, truth) <= bound,
+            "{what}: {name} off by more than {} %: {}",
+            100.0 * bound,
+            report.join(", ")
+        );
+    }
+    // The only warning a clean record may carry: fv not determined by the band.
+    assert!(
+        fit.warnings
+            .iter()
+            .all(|w| w.contains("does not determine fv")),
+        "{what}: {:?}",
+        fit.warnings
+    );
+    eprintln!("{what}: {}", report.join(", "));
+}
+
+#[test]
+fn the_default_axis_is_identified_within_the_acceptance_bounds() {
+    let plant = measured_axis();
+    let record = experiment(&plant);
+    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    assert_acceptance("default axis", &fit, &plant);
+    // The fitted model follows the measurement to a few per cent over the band.
+    assert!(fit.residual_rms < 0.1, "residual {}", fit.residual_rms);
+}
+
+#[test]
+fn a_stiffer_axis_with_a_heavier_load_is_identified_within_the_bounds() {
+    let plant = PlantConfig {
+        stiffness_n_per_m: 5e5,
+        m2_kg: 40.0,
+        ..measured_axis()
+    };
+    let record = experiment(&plant);
+    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    assert_acceptance("stiff axis, 40 kg load", &fit, &plant);
+}
+
+#[test]
+fn a_soft_axis_near_5_hz_is_identified_within_the_bounds() {
+    // √(k/m2) = 5 Hz with m2 = 20 kg.
+    let plant = PlantConfig {
+        stiffness_n_per_m: 20.0 * (std::f64::consts::TAU * 5.0).powi(2),
+        ..measured_axis()
+    };
+    let record = experiment(&plant);
+    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    assert_acceptance("soft axis, 5 Hz", &fit, &plant);
+}
+
+#[test]
+fn the_extra_load_is_identified_and_applied_back_as_the_scenario_defines_it() {
+    let plant = PlantConfig {
+        extra_load_on: true,
+        ..measured_axis()
+    };
+    let record = experiment(&plant);
+    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    assert_acceptance("extra load on", &fit, &plant);
+    // Applied to the scenario's plant, the extra load comes off m2 again and ζ is of the
+    // unloaded m2.
+    let applied = fit.applied_to(&plant);
+    assert!(
+        relative(applied.m2_kg, plant.m2_kg) < 0.05,
+        "{}",
+        applied.m2_kg
+    );
+    assert!(relative(applied.damping_ratio, plant.damping_ratio) < 0.3);
+    assert!(applied.extra_load_on);
+}
+
+#[test]
+fn a_load_position_or_accelerometer_gives_the_same_figures() {
+    let plant = measured_axis();
+    let record = experiment(&plant);
+    let setup = setup(&plant);
+    for load in [
+        LoadSignal::Position(&record.load_pos_m),
+        LoadSignal::Acceleration(&record.load_acc_m_per_s2),
+    ] {
+        let fit = flexible::identify(&record_of(&record, Some(load)), &setup).expect("a fit");
+        assert_eq!(fit.responses.len(), 2, "motor and load responses");
+        let name = match load {
+            LoadSignal::Position(_) => "with load position",
+            LoadSignal::Acceleration(_) => "with load accelerometer",
+        };
+        assert_acceptance(name, &fit, &plant);
+    }
+}
+
+#[test]
+fn a_record_too_short_for_the_lowest_frequency_says_how_long_it_must_be() {
+    let plant = measured_axis();
+    let record = experiment(&plant);
+    let cut = 2000; // 1 s of a sweep from 3.3 Hz.
+    let short = Record {
+        sample_time_s: TE,
+        excitation_a: Some(&record.excitation_a[..cut]),
+        current_a: &record.current_a[..cut],
+        motor_pos_m: &record.motor_pos_m[..cut],
+        load: None,
+    };
+    let error = flexible::identify(&short, &setup(&plant)).expect_err("too short");
+    let text = error.to_string();
+    assert!(
+        text.contains("record longer or raise the lowest frequency"),
+        "{text}"
+    );
+}
+
+#[test]
+fn an_excitation_that_misses_the_mode_is_refused_with_the_band_to_excite() {
+    let plant = measured_axis();
+    let mut experiment = Experiment::for_plant(&plant, TE);
+    // Only above the resonance (16.4 Hz): the accelerance has no extreme inside the band.
+    experiment.excitation.f_min_hz = 30.0;
+    experiment.excitation.f_max_hz = 80.0;
+    experiment.loop_bandwidth_hz = 1.0;
+    let record = excitation::simulate(&plant, &experiment).expect("an experiment");
+    let error = flexible::identify(&record_of(&record, None), &setup(&plant)).expect_err("no mode");
+    assert!(matches!(error, FlexibleError::NoMode { .. }), "{error}");
+    assert!(
+        error
+            .to_string()
+            .contains("excite from a third of the expected anti-resonance"),
+        "{error}"
+    );
+}
+
+#[test]
+fn a_saturated_current_is_refused_with_its_share() {
+    let plant = measured_axis();
+    let mut experiment = Experiment::for_plant(&plant, TE);
+    experiment.excitation.amplitude_a = plant.current_limit_a;
+    let record = excitation::simulate(&plant, &experiment).expect("an experiment");
+    assert!(
+        record.saturated_samples > 0,
+        "the loop adds to a full excitation"
+    );
+    let error = flexible::identify(&record_of(&record, None), &setup(&plant)).expect_err("clipped");
+    let FlexibleError::Saturated { percent, .. } = error else {
+        panic!("expected saturated, got {error}");
+    };
+    let expected = 100.0 * record.saturated_samples as f64 / record.current_a.len() as f64;
+    assert!(
+        percent >= expected * 0.9,
+        "{percent} % against {expected} %"
+    );
+    assert!(
+        error
+            .to_string()
+            .contains("lower the excitation's amplitude")
+    );
+}
+
+#[test]
+fn a_record_drowned_in_noise_is_refused_for_its_coherence() {
+    let plant = measured_axis();
+    let mut experiment = Experiment::for_plant(&plant, TE);
+    experiment.excitation.amplitude_a = 0.5;
+    experiment.current_noise_a_rms = 5.0;
+    let record = excitation::simulate(&plant, &experiment).expect("an experiment");
+    let error = flexible::identify(&record_of(&record, None), &setup(&plant)).expect_err("noisy");
+    assert!(
+        matches!(error, FlexibleError::LowCoherence { .. }),
+        "{error}"
+    );
+    assert!(
+        error
+            .to_string()
+            .contains("raise the excitation's amplitude")
+    );
+}
