@@ -12,7 +12,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+pub mod identification;
+
 use crate::engine::control::strategy::Strategy;
+use crate::engine::data::flexible::FlexibleFit;
 use crate::engine::error::ScenarioError;
 use crate::engine::run::sim::SimResult;
 use crate::engine::scenario::caption::caption;
@@ -177,6 +180,22 @@ pub fn write_figures(
     results: &[SimResult],
     tolerance_m: f64,
 ) -> Result<Vec<PathBuf>, ScenarioError> {
+    write_svg_and_png(
+        stem,
+        FIGURE_SIZE,
+        |root| draw(root, caption, results, tolerance_m),
+        |root| draw(root, caption, results, tolerance_m),
+    )
+}
+
+/// Draws one figure of `size` pixels twice, by `svg` to `stem.svg` and by `png` to `stem.png`
+/// (the same drawing function on each backend), each written atomically.
+fn write_svg_and_png(
+    stem: &Path,
+    size: (u32, u32),
+    svg: impl for<'a> FnOnce(&DrawingArea<SVGBackend<'a>, Shift>) -> DrawResult<SVGBackend<'a>>,
+    png: impl for<'a> FnOnce(&DrawingArea<BitMapBackend<'a>, Shift>) -> DrawResult<BitMapBackend<'a>>,
+) -> Result<Vec<PathBuf>, ScenarioError> {
     register_font();
     let svg_path = stem.with_extension("svg");
     let png_path = stem.with_extension("png");
@@ -184,37 +203,38 @@ pub fn write_figures(
         path: path.display().to_string(),
         message: e,
     };
-    let mut svg = String::new();
+    let mut text = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, FIGURE_SIZE).into_drawing_area();
-        draw(&root, caption, results, tolerance_m).map_err(|e| err(&svg_path, e.to_string()))?;
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        svg(&root).map_err(|e| err(&svg_path, e.to_string()))?;
     }
-    write_atomically(&svg_path, svg.as_bytes())?;
-    let mut pixels = vec![0_u8; (FIGURE_SIZE.0 * FIGURE_SIZE.1 * 3) as usize];
+    write_atomically(&svg_path, text.as_bytes())?;
+    let mut pixels = vec![0_u8; (size.0 * size.1 * 3) as usize];
     {
-        let root = BitMapBackend::with_buffer(&mut pixels, FIGURE_SIZE).into_drawing_area();
-        draw(&root, caption, results, tolerance_m).map_err(|e| err(&png_path, e.to_string()))?;
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        png(&root).map_err(|e| err(&png_path, e.to_string()))?;
     }
-    let image = image::RgbImage::from_raw(FIGURE_SIZE.0, FIGURE_SIZE.1, pixels)
+    let image = image::RgbImage::from_raw(size.0, size.1, pixels)
         .ok_or_else(|| err(&png_path, "the bitmap has the wrong size".to_owned()))?;
-    let mut png = std::io::Cursor::new(Vec::new());
+    let mut encoded = std::io::Cursor::new(Vec::new());
     image
-        .write_to(&mut png, image::ImageFormat::Png)
+        .write_to(&mut encoded, image::ImageFormat::Png)
         .map_err(|e| err(&png_path, e.to_string()))?;
-    let png = png.into_inner();
-    write_atomically(&png_path, &png)?;
+    write_atomically(&png_path, &encoded.into_inner())?;
     Ok(vec![svg_path, png_path])
 }
 
 /// Writes the whole report of `scenario` for `strategies` into `dir` (created if needed):
 /// `figures.svg`, `figures.png`, `scorecard.md`, `scorecard.csv`, `tables.md`, `tables.csv` and
-/// `scenario.ron`. Returns the files written.
+/// `scenario.ron`, and with `identified` the flexible model's `identification.svg`, `.png` and
+/// `.md` ([`identification::write`]). Returns the files written.
 ///
 /// # Errors
 /// A tuning that cannot be designed, or a file that cannot be written.
 pub fn write(
     scenario: &CheckedScenario,
     strategies: &[Strategy],
+    identified: Option<&FlexibleFit>,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, ScenarioError> {
     std::fs::create_dir_all(dir).map_err(|e| ScenarioError::Io {
@@ -259,6 +279,9 @@ pub fn write(
         write_atomically(&path, text.as_bytes())?;
         files.push(path);
     }
+    if let Some(fit) = identified {
+        files.extend(identification::write(dir, &caption.to_string(), fit)?);
+    }
     Ok(files)
 }
 
@@ -272,7 +295,7 @@ mod tests {
         let scenario = presets::default_scenario().check().expect("checks");
         let shown = [Strategy::Industrial, Strategy::CascadedPfc];
         let dir = tempfile::tempdir().expect("a temporary directory");
-        write(&scenario, &shown, dir.path()).expect("the report is written");
+        write(&scenario, &shown, None, dir.path()).expect("the report is written");
         let svg = std::fs::read_to_string(dir.path().join("figures.svg")).expect("the figure");
         let expected = caption(scenario.get(), &shown);
         for line in expected.lines() {

@@ -744,8 +744,8 @@ fn excite_then_identify_flexible_finds_the_plant_and_applies_it() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    assert!(out.contains("resonance              16.3"), "{out}");
-    assert!(out.contains("anti-resonance (load)  12.6"), "{out}");
+    assert!(out.contains("\nresonance                   16.3"), "{out}");
+    assert!(out.contains("\nanti-resonance (load mode)  12.6"), "{out}");
     assert!(out.contains("applied m1, m2, k, ζ and fv"), "{out}");
     let applied = std::fs::read_to_string(path("s.ron")).expect("read");
     assert!(applied.contains("stiffness_n_per_m: 127"), "{applied}");
@@ -755,6 +755,30 @@ fn excite_then_identify_flexible_finds_the_plant_and_applies_it() {
         bode.contains("\nload_position_m_per_a,"),
         "the load's response too"
     );
+    // The report includes the identification: its figure and its table.
+    let o = run(&[
+        "report",
+        "cascaded_pfc",
+        "--strategies",
+        "cascaded_pfc",
+        "--identify",
+        &path("record.csv"),
+        "--out",
+        &path("report"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in [
+        "identification.svg",
+        "identification.png",
+        "identification.md",
+    ] {
+        assert!(
+            dir.path().join("report").join(name).exists(),
+            "{name} written"
+        );
+    }
+    let table = std::fs::read_to_string(dir.path().join("report/identification.md")).expect("read");
+    assert!(table.contains("| resonance | 16.3"), "{table}");
     // The excitation alone is no record: its file has no motor position.
     let err = refused(&["identify", "--flexible", &path("e.csv")]);
     assert!(

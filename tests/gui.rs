@@ -511,6 +511,74 @@ fn identifying_a_simulated_run_shows_the_fit_and_apply_is_undoable() {
 }
 
 #[test]
+fn identifying_the_flexible_model_from_the_simulated_experiment_shows_it_and_apply_is_undoable() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    harness.state_mut().queue(Command::ShowIdentifyFlexible);
+    settle(&mut harness);
+    harness.get_by_label("Identify flexible model");
+    let fit = harness
+        .state()
+        .flexible_window()
+        .and_then(|w| w.fit().cloned())
+        .expect("the simulated experiment is identified");
+    let figures = before.plant.figures();
+    let resonance_hz = figures.resonance_rad_per_s / std::f64::consts::TAU;
+    assert!(
+        (fit.resonance_hz.value / resonance_hz - 1.0).abs() < 0.01,
+        "the fitted resonance {} Hz is the plant's {resonance_hz} Hz",
+        fit.resonance_hz.value
+    );
+    // The engine's figures, as the engine formats them, beside the scenario's.
+    harness.get_by_label(&fit.resonance_hz.text(4, "Hz"));
+    harness.get_by_label(&fit.stiffness_n_per_m.text(0, "N/m"));
+    harness.get_by_label_contains("mean coherence");
+    harness.get_by_label("Apply to plant").click();
+    settle(&mut harness);
+    let after = harness.state().scenario().clone();
+    assert!(
+        (after.plant.stiffness_n_per_m - fit.stiffness_n_per_m.value).abs() < 1e-9,
+        "Apply writes the fitted stiffness into the plant"
+    );
+    assert!((after.plant.m1_kg - fit.m1_kg.value).abs() < 1e-12);
+    assert!(
+        (after.model.mass_kg - fit.total_mass_kg.value).abs() < 1e-12,
+        "and, as ticked by default, m1 + m2 into the controllers' model"
+    );
+    assert!(
+        (after.trajectory.jerk_time_s - 1.0 / fit.anti_resonance_hz.value).abs() < 1e-12,
+        "and the cancelling jerk time"
+    );
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "one Undo restores the plant, the model and the jerk time"
+    );
+}
+
+#[test]
+fn a_flexible_experiment_the_engine_refuses_says_what_to_change() {
+    let mut harness = harness();
+    harness.state_mut().queue(Command::ShowIdentifyFlexible);
+    settle(&mut harness);
+    // 15 A RMS of noise on a 30 A drive: the current is at its limit for more than 1 % of the
+    // record.
+    harness
+        .state_mut()
+        .flexible_window_mut()
+        .expect("open")
+        .noise_a_rms = 15.0;
+    settle(&mut harness);
+    let window = harness.state().flexible_window().expect("open");
+    assert!(window.fit().is_none(), "no fit on a clipped record");
+    let reason = window.refusal().expect("a refusal").to_owned();
+    assert!(reason.contains("at its limit"), "{reason}");
+    harness.get_by_label(&format!("No fit: {reason}"));
+}
+
+#[test]
 fn identifying_without_dry_friction_says_so() {
     let mut harness = harness();
     harness.state_mut().queue(Command::ShowIdentify);

@@ -2,9 +2,11 @@
 //! RON (`preset`) and the headless report (`report`). The formats are the engine's; these
 //! handlers only pick one.
 
+use super::identify::flexible::identify_file;
 use super::scenario::or_all;
 use super::{CliError, ExportArgs, Outcome, PresetArgs, ReportArgs};
 use crate::engine::data::export::DriveTable;
+use crate::engine::data::flexible::Setup;
 use crate::engine::scenario::presets;
 use crate::report;
 
@@ -22,7 +24,17 @@ pub(super) fn preset(args: &PresetArgs) -> Result<Outcome, CliError> {
 /// Writes the report's figures, tables and scenario into a folder and lists the files.
 pub(super) fn report(args: &ReportArgs) -> Result<Outcome, CliError> {
     let checked = args.scenario.load()?;
-    let files = report::write(&checked, &or_all(&args.strategies), &args.out)?;
+    let identified = args
+        .identify
+        .as_deref()
+        .map(|record| identify_file(record, &Setup::of(&checked.get().plant)))
+        .transpose()?;
+    let files = report::write(
+        &checked,
+        &or_all(&args.strategies),
+        identified.as_ref(),
+        &args.out,
+    )?;
     let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
     Ok(format!("wrote {}", names.join(", ")).into())
 }

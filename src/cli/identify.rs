@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-mod flexible;
+pub(super) mod flexible;
 
 use super::{CliError, IdentifyArgs, Outcome};
 use crate::engine::data::identify::{RigidFit, fit_rigid_model};

@@ -182,6 +182,11 @@ pub struct ReportArgs {
     /// Strategies to show, comma separated (default: all four).
     #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
     pub strategies: Vec<Strategy>,
+    /// A frequency-response record (as `excite --simulate` writes it; columns guessed from its
+    /// header) whose flexible-model identification the report includes, with the scenario's
+    /// drive figures.
+    #[arg(long, value_name = "RECORD.csv")]
+    pub identify: Option<PathBuf>,
 }
 
 /// The arguments of `sweep`.

@@ -28,6 +28,7 @@ use super::command::Command;
 use super::envelope::{EnvelopeOutcome, EnvelopeTab};
 use super::files::Dialogs;
 use super::identify::IdentifyWindow;
+use super::identify_flexible::FlexibleWindow;
 use super::jerk::{JerkOutcome, JerkTab};
 use super::job::{Background, Worker};
 use super::measured::{MappingWindow, Measured};
@@ -251,6 +252,8 @@ pub struct WindowState {
     measured_count: u64,
     /// The identification window, when open.
     identify: Option<IdentifyWindow>,
+    /// The flexible-model identification window, when open.
+    identify_flexible: Option<FlexibleWindow>,
     /// The tabs' settings.
     tabs: Tabs,
     /// For the debug overlay.
@@ -319,6 +322,7 @@ impl WorkbenchApp {
                 measured: None,
                 measured_count: 0,
                 identify: None,
+                identify_flexible: None,
                 tabs: Tabs::default(),
                 frame_times: FrameTimes::default(),
                 builtin,
@@ -452,6 +456,17 @@ impl WorkbenchApp {
     /// The identification window, to change its options (tests).
     pub fn identify_window_mut(&mut self) -> Option<&mut IdentifyWindow> {
         self.window.identify.as_mut()
+    }
+
+    /// The flexible-model identification window, when it is open.
+    #[must_use]
+    pub fn flexible_window(&self) -> Option<&FlexibleWindow> {
+        self.window.identify_flexible.as_ref()
+    }
+
+    /// The flexible-model identification window, to change its options (tests).
+    pub fn flexible_window_mut(&mut self) -> Option<&mut FlexibleWindow> {
+        self.window.identify_flexible.as_mut()
     }
 
     /// The time plots' state: each plot's ranges as last drawn (tests).

@@ -169,6 +169,8 @@ pub enum Command {
     ClearMeasured,
     /// Open the rigid-model identification window.
     ShowIdentify,
+    /// Open the flexible-model (frequency-response) identification window.
+    ShowIdentifyFlexible,
     /// Ask for a file name (dialog, or a typed path where no dialog can open), then act.
     Ask(FileAction),
     /// Undo the last edit.

@@ -13,7 +13,7 @@ use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints};
 use super::command::Command;
 use super::measured::Measured;
 use super::simulator::RunSet;
-use super::widgets::{BAD, fmt_si, nice_axes, strategy_color};
+use super::widgets::{BAD, fmt_si, nice_axes, side_window, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::data::identify::{RigidFit, fit_rigid_model};
 use crate::engine::scenario::Scenario;
@@ -160,19 +160,9 @@ impl IdentifyWindow {
         measured: Option<&Measured>,
     ) -> Option<Command> {
         let mut command = None;
-        egui::Window::new("Identify rigid model")
-            .open(open)
-            .default_width(520.0)
-            .pivot(egui::Align2::RIGHT_TOP)
-            .default_pos(area.right_top() + egui::vec2(-8.0, 8.0))
-            .constrain_to(area)
-            .default_height(area.height() - 16.0)
-            .max_height(area.height())
-            .vscroll(true)
-            .resizable(true)
-            .show(ui.ctx(), |ui| {
-                command = self.contents_ui(ui, scenario, measured);
-            });
+        side_window("Identify rigid model", area, 520.0, open).show(ui.ctx(), |ui| {
+            command = self.contents_ui(ui, scenario, measured);
+        });
         command
     }
 
@@ -188,10 +178,7 @@ impl IdentifyWindow {
                     let text = measured.map_or_else(
                         || "measured trace (none imported)".to_owned(),
                         |m| {
-                            let name = m.path.file_name().map_or_else(
-                                || m.path.display().to_string(),
-                                |n| n.to_string_lossy().into_owned(),
-                            );
+                            let name = m.file_name();
                             if has_current {
                                 format!("measured trace {name}")
                             } else {

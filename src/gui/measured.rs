@@ -25,6 +25,17 @@ pub struct Measured {
     pub trace: MeasuredTrace,
 }
 
+impl Measured {
+    /// The file's name, for labels (the whole path when it has none).
+    #[must_use]
+    pub fn file_name(&self) -> String {
+        self.path.file_name().map_or_else(
+            || self.path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
+    }
+}
+
 /// The key under which a mapping is remembered: the header's column names.
 #[must_use]
 pub fn header_key(header: &[String]) -> String {
@@ -39,15 +50,17 @@ enum Signal {
     Current,
     LoadPosition,
     LoadAcceleration,
+    Excitation,
 }
 
 impl Signal {
-    const ALL: [Self; 5] = [
+    const ALL: [Self; 6] = [
         Self::Time,
         Self::MotorPosition,
         Self::Current,
         Self::LoadPosition,
         Self::LoadAcceleration,
+        Self::Excitation,
     ];
 
     fn label(self) -> &'static str {
@@ -57,6 +70,7 @@ impl Signal {
             Self::Current => "current",
             Self::LoadPosition => "load position",
             Self::LoadAcceleration => "load acceleration",
+            Self::Excitation => "excitation (frequency response)",
         }
     }
 
@@ -71,7 +85,7 @@ impl Signal {
             Self::MotorPosition | Self::LoadPosition => {
                 &[(Unit::Si, "m"), (Unit::Milli, "mm"), (Unit::Micro, "µm")]
             }
-            Self::Current => &[(Unit::Si, "A"), (Unit::Milli, "mA")],
+            Self::Current | Self::Excitation => &[(Unit::Si, "A"), (Unit::Milli, "mA")],
             Self::LoadAcceleration => &[
                 (Unit::Si, "m/s²"),
                 (Unit::Milli, "mm/s²"),
@@ -100,7 +114,7 @@ struct Choice {
 pub struct MappingWindow {
     path: PathBuf,
     header: Vec<String>,
-    choices: [Choice; 5],
+    choices: [Choice; 6],
     /// Why the last attempt failed (the engine's message).
     pub error: Option<String>,
 }
@@ -130,8 +144,9 @@ impl MappingWindow {
                 find(m.current.as_ref()),
                 find(m.load_position.as_ref()),
                 find(m.load_acceleration.as_ref()),
+                find(m.excitation.as_ref()),
             ],
-            None => [find(None); 5],
+            None => [find(None); 6],
         };
         // Nothing known: the first two columns are the usual time and position.
         for (k, c) in choices.iter_mut().take(2).enumerate() {
@@ -164,14 +179,14 @@ impl MappingWindow {
                     unit: c.unit,
                 })
         };
-        let [time, motor, current, load, acc] = &self.choices;
+        let [time, motor, current, load, acc, excitation] = &self.choices;
         Some(ColumnMapping {
             time: column(time)?,
             motor_position: column(motor)?,
             current: column(current),
             load_position: column(load),
             load_acceleration: column(acc),
-            excitation: None,
+            excitation: column(excitation),
         })
     }
 

@@ -19,6 +19,7 @@
 //! | [`simulator`] | the background worker around the engine: runs and loop analyses |
 //! | [`measured`] | the measured-trace column mapping and overlay |
 //! | [`identify`] | the rigid-model identification window |
+//! | [`identify_flexible`] | the flexible-model (frequency-response) identification window |
 //! | [`jerk`], [`envelope`], [`autotune`], [`stability`] | the tabs beside the traces |
 //! | [`job`] | one background engine call at a time, for a tab's study |
 //! | [`questions`] | what the window asks before replacing unsaved edits or writing stale expectations |
@@ -31,6 +32,7 @@ pub mod command;
 pub mod envelope;
 pub mod files;
 pub mod identify;
+pub mod identify_flexible;
 pub mod jerk;
 pub mod job;
 pub mod measured;

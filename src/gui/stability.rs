@@ -10,13 +10,14 @@
 
 use egui::{Color32, Grid, RichText, Ui};
 use egui_plot::{
-    Corner, GridInput, GridMark, HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint,
-    PlotPoints, Points, Text,
+    Corner, HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Text,
 };
 
 use super::job::fmt_elapsed;
 use super::simulator::{LoopAnalyses, RunSet};
-use super::widgets::{BAD, GOOD, nice_grid, strategy_color, tick, unstable_ui};
+use super::widgets::{
+    BAD, GOOD, decade_label, hz, log_spacer, nice_grid, strategy_color, tick, unstable_ui,
+};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::{BodePoint, LoopAnalysis};
@@ -52,16 +53,6 @@ pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, visible: &[Strategy], pe
     });
     margins_ui(ui, &rows);
     bode_ui(ui, &rows);
-}
-
-fn hz(f: f64) -> String {
-    if f >= 1e3 {
-        format!("{:.3} kHz", f / 1e3)
-    } else if f >= 1.0 {
-        format!("{f:.2} Hz")
-    } else {
-        format!("{f:.3} Hz")
-    }
 }
 
 fn margins_ui(ui: &mut Ui, rows: &[Row<'_>]) {
@@ -115,39 +106,6 @@ fn margins_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                 ui.end_row();
             }
         });
-}
-
-/// Grid lines at every decade (thick) and at 2…9 times it (thin), in `log10(f)`.
-fn log_spacer(input: GridInput) -> Vec<GridMark> {
-    let (lo, hi) = input.bounds;
-    if !(lo.is_finite() && hi.is_finite()) || hi <= lo || hi - lo > 30.0 {
-        return Vec::new();
-    }
-    let mut marks = Vec::new();
-    for decade in (lo.floor() as i32)..=(hi.ceil() as i32) {
-        for m in 1..=9 {
-            let value = f64::from(decade) + f64::from(m).log10();
-            if (lo..=hi).contains(&value) {
-                let step_size = if m == 1 { 1.0 } else { 0.1 };
-                marks.push(GridMark { value, step_size });
-            }
-        }
-    }
-    marks
-}
-
-/// The tick label of `log10(f)`: decades only.
-fn decade_label(mark: GridMark) -> String {
-    let rounded = mark.value.round();
-    if (mark.value - rounded).abs() > 1e-9 {
-        return String::new();
-    }
-    let f = 10f64.powf(rounded);
-    if f >= 1e3 {
-        format!("{} kHz", f / 1e3)
-    } else {
-        format!("{f} Hz")
-    }
 }
 
 fn bode_series(points: &[BodePoint], value: fn(&BodePoint) -> f64) -> Vec<[f64; 2]> {

@@ -467,3 +467,92 @@ impl<S> Quantity<S> {
         }
     }
 }
+
+/// A frequency for a label: Hz with two or three decimals, or kHz.
+#[must_use]
+pub fn hz(f: f64) -> String {
+    if f >= 1e3 {
+        format!("{:.3} kHz", f / 1e3)
+    } else if f >= 1.0 {
+        format!("{f:.2} Hz")
+    } else {
+        format!("{f:.3} Hz")
+    }
+}
+
+/// Grid lines at every decade (thick) and at 2…9 times it (thin), in `log10(f)`.
+#[must_use]
+pub fn log_spacer(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    let (lo, hi) = input.bounds;
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo || hi - lo > 30.0 {
+        return Vec::new();
+    }
+    let mut marks = Vec::new();
+    for decade in (lo.floor() as i32)..=(hi.ceil() as i32) {
+        for m in 1..=9 {
+            let value = f64::from(decade) + f64::from(m).log10();
+            if (lo..=hi).contains(&value) {
+                let step_size = if m == 1 { 1.0 } else { 0.1 };
+                marks.push(egui_plot::GridMark { value, step_size });
+            }
+        }
+    }
+    marks
+}
+
+/// The tick label of `log10(f)`: decades only.
+#[must_use]
+pub fn decade_label(mark: egui_plot::GridMark) -> String {
+    let rounded = mark.value.round();
+    if (mark.value - rounded).abs() > 1e-9 {
+        return String::new();
+    }
+    let f = 10f64.powf(rounded);
+    if f >= 1e3 {
+        format!("{} kHz", f / 1e3)
+    } else {
+        format!("{f} Hz")
+    }
+}
+
+/// The tick label of `log10(f)` at 1, 2 and 5 times a decade, for axes that span too few
+/// decades for decade labels alone.
+#[must_use]
+pub fn log_125_label(mark: egui_plot::GridMark) -> String {
+    let decade = mark.value.floor();
+    let mantissa = 10f64.powf(mark.value - decade);
+    let Some(m) = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .find(|m: &f64| (mantissa - m).abs() < 1e-6 * m)
+    else {
+        return String::new();
+    };
+    let f = m * 10f64.powf(decade);
+    if f >= 1e3 {
+        format!("{} kHz", f / 1e3)
+    } else if f >= 1.0 {
+        format!("{f} Hz")
+    } else {
+        format!("{f:.1} Hz")
+    }
+}
+
+/// A tool window at the right of `area` (the central area under the tab strip), `width` wide,
+/// as tall as the area and scrolling inside it, so that the plots' axes stay visible.
+pub fn side_window<'open>(
+    title: &'static str,
+    area: egui::Rect,
+    width: f32,
+    open: &'open mut bool,
+) -> egui::Window<'open> {
+    egui::Window::new(title)
+        .open(open)
+        .default_width(width)
+        .pivot(egui::Align2::RIGHT_TOP)
+        .default_pos(area.right_top() + egui::vec2(-8.0, 8.0))
+        .constrain_to(area)
+        .default_height(area.height() - 16.0)
+        .max_height(area.height())
+        .vscroll(true)
+        .resizable(true)
+}

@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{CliError, DEFAULT_FORCE_CONSTANT_N_PER_A, IdentifyArgs, Outcome, read_trace};
-use crate::engine::data::flexible::{self, FlexibleFit, LoadSignal, Record, Setup};
-use crate::engine::data::measured::MeasuredTrace;
+use crate::engine::data::flexible::{self, FlexibleFit, Record, Setup};
+use crate::engine::data::measured::{self, ColumnMapping, MeasuredError, MeasuredTrace};
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::{Scenario, write_atomically};
 
@@ -14,14 +14,6 @@ use crate::engine::scenario::{Scenario, write_atomically};
 pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     let path = args.trace.display().to_string();
     let trace = read_trace(args)?;
-    let current = trace
-        .current_a
-        .as_deref()
-        .ok_or_else(|| CliError::NoColumn {
-            path: path.clone(),
-            signal: "current",
-            flag: "current",
-        })?;
     let scenario = args
         .apply
         .as_deref()
@@ -45,35 +37,14 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     if let Some(bandwidth) = args.current_loop_bandwidth_hz {
         setup.current_loop_bandwidth_hz = Some(bandwidth);
     }
-    let sample_time_s = sample_time(&trace).map_err(|message| {
-        CliError::Scenario(ScenarioError::Io {
-            path: path.clone(),
-            message,
-        })
-    })?;
-    let load = trace
-        .load_pos_m
-        .as_deref()
-        .map(LoadSignal::Position)
-        .or_else(|| trace.load_acc_m_s2.as_deref().map(LoadSignal::Acceleration));
-    let record = Record {
-        sample_time_s,
-        excitation_a: trace.excitation_a.as_deref(),
-        current_a: current,
-        motor_pos_m: &trace.motor_pos_m,
-        load,
-    };
-    let fit = flexible::identify(&record, &setup).map_err(|reason| CliError::Flexible {
-        path: path.clone(),
-        reason,
-    })?;
+    let (fit, record_len, sample_time_s) = identify_trace(&trace, &path, &setup)?;
     if let Some(bode) = &args.bode {
         write_atomically(bode, bode_csv(&fit).as_bytes())?;
     }
     let mut text = if args.json {
         json(&fit)
     } else {
-        table(&fit, &record, &setup)
+        table(&fit, record_len, sample_time_s, &setup)
     };
     if let (Some(target), Some(mut scenario)) = (&args.apply, scenario) {
         scenario.plant = fit.applied_to(&scenario.plant);
@@ -89,33 +60,52 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     Ok(text.into())
 }
 
-/// The record's sample time: the mean step, which every step must match to 1 %.
-fn sample_time(trace: &MeasuredTrace) -> Result<f64, String> {
-    let t = &trace.t_s;
-    let n = t.len();
-    let mean = (t[n - 1] - t[0]) / (n - 1) as f64;
-    match t
-        .windows(2)
-        .position(|w| ((w[1] - w[0]) - mean).abs() > 0.01 * mean)
-    {
-        Some(k) => Err(format!(
-            "the time steps must be uniform for a frequency response: row {} steps {} s, the \
-             mean is {mean} s",
-            k + 3,
-            t[k + 1] - t[k]
-        )),
-        None => Ok(mean),
-    }
+/// Identifies `trace` (read from `path`) with `setup`: the fit, the record's samples and its
+/// sample time [s].
+fn identify_trace(
+    trace: &MeasuredTrace,
+    path: &str,
+    setup: &Setup,
+) -> Result<(FlexibleFit, usize, f64), CliError> {
+    let flexible = |reason| CliError::Flexible {
+        path: path.to_owned(),
+        reason,
+    };
+    let record = Record::of_trace(trace).map_err(flexible)?;
+    let fit = flexible::identify(&record, setup).map_err(flexible)?;
+    Ok((fit, record.current_a.len(), record.sample_time_s))
+}
+
+/// Reads the record at `path`, its columns guessed from its header, and identifies it with
+/// `setup` (the report's `--identify`).
+pub(in crate::cli) fn identify_file(path: &Path, setup: &Setup) -> Result<FlexibleFit, CliError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        path: name.clone(),
+        message: e.to_string(),
+    })?;
+    let measured = |reason| CliError::Measured {
+        path: name.clone(),
+        reason,
+    };
+    let (header, _) = measured::header(&text).map_err(measured)?;
+    let mapping = ColumnMapping::guess(&header).ok_or_else(|| {
+        measured(MeasuredError::Format(
+            "the header names no time and motor position columns (t_s, motor_pos_m)".to_owned(),
+        ))
+    })?;
+    let trace = measured::parse(&text, &mapping).map_err(measured)?;
+    identify_trace(&trace, &name, setup).map(|(fit, _, _)| fit)
 }
 
 /// The fit as a table, one figure per line.
-fn table(fit: &FlexibleFit, record: &Record<'_>, setup: &Setup) -> String {
+fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &Setup) -> String {
     let motor = &fit.responses[0].frf;
     let mut lines = vec![
         format!(
             "flexible two-mass model from {} samples at {} s, {}",
-            record.current_a.len(),
-            record.sample_time_s,
+            samples,
+            sample_time_s,
             if fit.from_excitation {
                 "estimated from the excitation column"
             } else {
@@ -129,55 +119,25 @@ fn table(fit: &FlexibleFit, record: &Record<'_>, setup: &Setup) -> String {
             fit.band_hz.1,
             motor.averages,
             motor.segment_samples,
-            1.0 / (motor.segment_samples as f64 * record.sample_time_s),
+            1.0 / (motor.segment_samples as f64 * sample_time_s),
             fit.mean_coherence,
             setup.force_constant_n_per_a
         ),
         String::new(),
-        "figure                 value ± 95 % bound".to_owned(),
-        format!("m1                     {}", fit.m1_kg.text(3, "kg")),
-        format!("m2                     {}", fit.m2_kg.text(3, "kg")),
-        format!("m1 + m2                {}", fit.total_mass_kg.text(3, "kg")),
-        format!(
-            "k                      {}",
-            fit.stiffness_n_per_m.text(0, "N/m")
-        ),
-        format!(
-            "c                      {}",
-            fit.damper_n_s_per_m.text(3, "N·s/m")
-        ),
-        if fit.viscous_friction_fixed {
-            format!(
-                "fv                     {:.3} N·s/m (held: see the warning)",
-                fit.viscous_friction_n_s_per_m.value
-            )
-        } else {
-            format!(
-                "fv                     {}",
-                fit.viscous_friction_n_s_per_m.text(3, "N·s/m")
-            )
-        },
-        format!(
-            "resonance              {}, damping ratio {:.4}",
-            fit.resonance_hz.text(4, "Hz"),
-            fit.resonance_damping
-        ),
-        format!(
-            "anti-resonance (load)  {}, damping ratio {}",
-            fit.anti_resonance_hz.text(4, "Hz"),
-            fit.anti_resonance_damping.text(4, "")
-        ),
-        format!(
-            "cancelling jerk time   {:.5} s",
-            1.0 / fit.anti_resonance_hz.value
-        ),
-        format!(
-            "fit residual (RMS)     {:.4} (log of model over measurement), {} responses, {} iterations",
-            fit.residual_rms,
-            fit.responses.len(),
-            fit.iterations
-        ),
+        format!("{:<28}value ± 95 % bound", "figure"),
     ];
+    lines.extend(
+        fit.rows()
+            .into_iter()
+            .map(|(name, value)| format!("{name:<28}{value}")),
+    );
+    lines.push(format!(
+        "{:<28}{:.4} (log of model over measurement), {} responses, {} iterations",
+        "fit residual (RMS)",
+        fit.residual_rms,
+        fit.responses.len(),
+        fit.iterations
+    ));
     lines.extend(fit.warnings.iter().map(|w| format!("warning: {w}")));
     lines.join("\n")
 }

@@ -38,6 +38,7 @@ use thiserror::Error;
 
 use super::frf::{self, Frf, FrfError, OutputKind};
 use super::least_squares::{self, Options};
+use super::measured::MeasuredTrace;
 use crate::engine::model::plant::PlantConfig;
 
 /// What the drive tells about itself, known to the fit.
@@ -93,6 +94,43 @@ pub struct Record<'a> {
     pub motor_pos_m: &'a [f64],
     /// A load signal, when one is recorded.
     pub load: Option<LoadSignal<'a>>,
+}
+
+impl<'a> Record<'a> {
+    /// The record of a measured trace: its sample time the mean step, its excitation, current,
+    /// motor position and load signal (the position when both are mapped).
+    ///
+    /// # Errors
+    /// [`FlexibleError::NoCurrent`] without a current column, [`FlexibleError::UnevenSampling`]
+    /// when a step differs from the mean by more than 1 %.
+    pub fn of_trace(trace: &'a MeasuredTrace) -> Result<Self, FlexibleError> {
+        let current_a = trace.current_a.as_deref().ok_or(FlexibleError::NoCurrent)?;
+        let t = &trace.t_s;
+        let n = t.len();
+        let mean = (t[n - 1] - t[0]) / (n - 1) as f64;
+        if let Some(k) = t
+            .windows(2)
+            .position(|w| ((w[1] - w[0]) - mean).abs() > 0.01 * mean)
+        {
+            return Err(FlexibleError::UnevenSampling {
+                row: k + 3,
+                step_s: t[k + 1] - t[k],
+                mean_s: mean,
+            });
+        }
+        let load = trace
+            .load_pos_m
+            .as_deref()
+            .map(LoadSignal::Position)
+            .or_else(|| trace.load_acc_m_s2.as_deref().map(LoadSignal::Acceleration));
+        Ok(Self {
+            sample_time_s: mean,
+            excitation_a: trace.excitation_a.as_deref(),
+            current_a,
+            motor_pos_m: &trace.motor_pos_m,
+            load,
+        })
+    }
 }
 
 /// The output of a response.
@@ -405,6 +443,22 @@ impl Sampled {
     }
 }
 
+/// The phase of `response` at each line [deg], unwrapped: continuous from the first line, each
+/// step the shortest turn (for plots that would otherwise jump at ±180°).
+#[must_use]
+pub fn unwrapped_phase_deg(response: &[Complex64]) -> Vec<f64> {
+    let mut previous: Option<f64> = None;
+    response
+        .iter()
+        .map(|h| {
+            let raw = h.arg().to_degrees();
+            let value = previous.map_or(raw, |p| p + (raw - p + 180.0).rem_euclid(360.0) - 180.0);
+            previous = Some(value);
+            value
+        })
+        .collect()
+}
+
 /// A fitted figure and its 95 % bound.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
@@ -487,6 +541,45 @@ pub struct FlexibleFit {
 }
 
 impl FlexibleFit {
+    /// The fitted figures as a table lists them: name, and value with unit and 95 % bound
+    /// (`fv` held says so); the same rows in the command line, the window and the report.
+    #[must_use]
+    pub fn rows(&self) -> Vec<(&'static str, String)> {
+        let fv = if self.viscous_friction_fixed {
+            format!(
+                "{:.3} N·s/m (held: not determined by the band)",
+                self.viscous_friction_n_s_per_m.value
+            )
+        } else {
+            self.viscous_friction_n_s_per_m.text(3, "N·s/m")
+        };
+        vec![
+            ("motor mass m1", self.m1_kg.text(3, "kg")),
+            ("load mass m2", self.m2_kg.text(3, "kg")),
+            ("total mass m1 + m2", self.total_mass_kg.text(3, "kg")),
+            ("stiffness k", self.stiffness_n_per_m.text(0, "N/m")),
+            ("damper c", self.damper_n_s_per_m.text(3, "N·s/m")),
+            ("viscous friction fv", fv),
+            ("resonance", self.resonance_hz.text(4, "Hz")),
+            (
+                "resonance damping ratio",
+                format!("{:.4}", self.resonance_damping),
+            ),
+            (
+                "anti-resonance (load mode)",
+                self.anti_resonance_hz.text(4, "Hz"),
+            ),
+            (
+                "load-mode damping ratio ζ",
+                self.anti_resonance_damping.text(4, ""),
+            ),
+            (
+                "cancelling jerk time",
+                format!("{:.5} s", 1.0 / self.anti_resonance_hz.value),
+            ),
+        ]
+    }
+
     /// `plant` with the fitted mechanics: `m1`, `m2` (less the extra load when it is on), `k`,
     /// `ζ` (of the unloaded `m2`, as the scenario defines it) and `fv`.
     #[must_use]
@@ -515,6 +608,22 @@ pub enum FlexibleError {
     /// The response cannot be estimated (too short, malformed).
     #[error(transparent)]
     Frf(#[from] FrfError),
+    /// The trace has no current column.
+    #[error("the record has no current column: map the drive's current")]
+    NoCurrent,
+    /// The time steps of a trace are not uniform.
+    #[error(
+        "the time steps must be uniform for a frequency response: row {row} steps {step_s} s, \
+         the mean is {mean_s} s"
+    )]
+    UnevenSampling {
+        /// The CSV row (1-based, the header first).
+        row: usize,
+        /// Its step [s].
+        step_s: f64,
+        /// The mean step [s].
+        mean_s: f64,
+    },
     /// A known drive figure out of range.
     #[error("{field} = {value}: {allowed}")]
     Setup {
@@ -1035,6 +1144,20 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_unwrapped_phase_turns_continuously_through_minus_180_degrees() {
+        let degrees = [-170.0_f64, -179.0, 179.0, 170.0, 100.0, -100.0];
+        let response: Vec<Complex64> = degrees
+            .iter()
+            .map(|d| Complex64::from_polar(1.0, d.to_radians()))
+            .collect();
+        let unwrapped = unwrapped_phase_deg(&response);
+        let expected = [-170.0, -179.0, -181.0, -190.0, -260.0, -460.0];
+        for (u, e) in unwrapped.iter().zip(expected) {
+            assert!((u - e).abs() < 1e-9, "{unwrapped:?}");
         }
     }
 

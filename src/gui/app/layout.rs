@@ -110,6 +110,20 @@ impl WorkbenchApp {
                 window.identify = None;
             }
         }
+        if let Some(flexible) = window.identify_flexible.as_mut() {
+            let mut open = true;
+            let area = window.below_tabs.unwrap_or_else(|| ui.ctx().content_rect());
+            commands.extend(flexible.ui(
+                ui,
+                area,
+                &mut open,
+                &state.scenario,
+                window.measured.as_deref(),
+            ));
+            if !open {
+                window.identify_flexible = None;
+            }
+        }
         if let Some(question) = window.question.as_ref() {
             commands.extend(question.ui(ui));
         }
@@ -250,6 +264,12 @@ impl WorkbenchApp {
             item(ui, "Remove measured trace", "", Command::ClearMeasured);
         }
         item(ui, "Identify rigid model…", "", Command::ShowIdentify);
+        item(
+            ui,
+            "Identify flexible model…",
+            "",
+            Command::ShowIdentifyFlexible,
+        );
         ui.separator();
         item(ui, "Export report…", "", ask(FileAction::ExportReport));
         let drive = ask(FileAction::ExportDrive);

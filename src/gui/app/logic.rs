@@ -16,6 +16,7 @@ use super::super::command::{Command, FileAction, Load, Study, Target};
 use super::super::envelope::envelope_work;
 use super::super::files;
 use super::super::identify::IdentifyWindow;
+use super::super::identify_flexible::FlexibleWindow;
 use super::super::jerk::sweep_work;
 use super::super::measured::{MappingWindow, Measured, header_key, read_header};
 use super::super::persisted::{MainTab, ScoreTab};
@@ -78,6 +79,7 @@ impl WorkbenchApp {
         self.request_simulation();
         self.start_jerk_sweep(ctx);
         self.refit(ctx);
+        self.reidentify(ctx);
     }
 
     /// Refits the identification window when its record or options changed, and shows the new
@@ -87,6 +89,16 @@ impl WorkbenchApp {
             return;
         };
         if w.refresh(self.work.runs.as_deref(), self.window.measured.as_deref()) {
+            ctx.request_repaint();
+        }
+    }
+
+    /// Re-identifies the flexible-model window when its record, the plant or its noise changed.
+    fn reidentify(&mut self, ctx: &egui::Context) {
+        let Some(w) = self.window.identify_flexible.as_mut() else {
+            return;
+        };
+        if w.refresh(&self.state.scenario, self.window.measured.as_deref()) {
             ctx.request_repaint();
         }
     }
@@ -120,6 +132,12 @@ impl WorkbenchApp {
             Command::LoadMeasured { path, mapping } => self.load_measured(path, &mapping),
             Command::ClearMeasured => self.window.measured = None,
             Command::ShowIdentify => self.show_identify(),
+            Command::ShowIdentifyFlexible => {
+                if self.window.identify_flexible.is_none() {
+                    self.window.identify_flexible =
+                        Some(FlexibleWindow::new(self.window.measured.as_deref()));
+                }
+            }
             Command::Screenshot(path) => self.screenshot(files::absolute(path), ctx),
             Command::Ask(action) => self.ask(action, ctx),
             Command::Undo => self.undo(),
@@ -464,16 +482,19 @@ impl WorkbenchApp {
     }
 
     /// Writes the headless report of the visible strategies into `dir`, as the command line does,
-    /// with `scenario` (the edited one, its expectations settled) as its `scenario.ron`.
+    /// with `scenario` (the edited one, its expectations settled) as its `scenario.ron`, and the
+    /// flexible identification window's fit when it has one.
     fn export_report(&mut self, dir: &Path, scenario: &Scenario, stale: Option<StaleExpectations>) {
         let visible = self.state.view.visible.clone();
         if visible.is_empty() {
             self.error("Nothing to report: no strategy is shown.".to_owned());
             return;
         }
+        // The flexible model, when the identification window holds a fit, goes in too.
+        let identified = self.window.identify_flexible.as_ref().and_then(|w| w.fit());
         let outcome = scenario
             .check()
-            .and_then(|checked| report::write(&checked, &visible, dir));
+            .and_then(|checked| report::write(&checked, &visible, identified, dir));
         match outcome {
             Ok(files) => {
                 let text = format!(

@@ -1,0 +1,506 @@
+//! The "Identify flexible model" window: the engine's frequency-response identification of the
+//! two-mass model (eq. 1-2) from a measured experiment or from the experiment simulated on the
+//! scenario's plant, and "Apply to plant" through the normal, undoable scenario edit.
+//!
+//! The experiment is [`excitation::simulate`], the estimate and the fit [`flexible::identify`]
+//! (the command line's `excite --simulate` and `identify --flexible`); the window chooses the
+//! record and the noise, caches the fit until they change ([`FlexibleWindow::refresh`], run by
+//! the workbench after the layout) and draws the engine's measured and fitted responses, their
+//! coherence, and the resonance and anti-resonance. Nothing here estimates or fits.
+
+use egui::{Color32, DragValue, Grid, RichText, Ui};
+use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use realfft::num_complex::Complex64;
+
+use super::command::Command;
+use super::measured::Measured;
+use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
+use crate::engine::data::excitation::{self, Experiment};
+use crate::engine::data::flexible::{self, FlexibleFit, LoadSignal, Measured as Response};
+use crate::engine::data::flexible::{Record, Setup};
+use crate::engine::model::plant::PlantConfig;
+use crate::engine::scenario::Scenario;
+
+/// Which record is identified.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FlexibleSource {
+    /// The imported measured trace (it needs current and excitation columns).
+    Measured,
+    /// The default experiment simulated on the scenario's plant (its encoder, dry friction and
+    /// current limit), with the window's current noise.
+    Simulated,
+}
+
+/// What a fit depends on; the fit is redone when it changes.
+#[derive(Clone, Debug, PartialEq)]
+struct Key {
+    source: FlexibleSource,
+    record_id: u64,
+    plant: PlantConfig,
+    sample_time_s: f64,
+    noise_a_rms: f64,
+}
+
+/// The flexible-identification window's state.
+#[derive(Debug)]
+pub struct FlexibleWindow {
+    /// The record identified.
+    pub source: FlexibleSource,
+    /// RMS of the white noise on the simulated experiment's current [A], ≥ 0.
+    pub noise_a_rms: f64,
+    /// Apply also writes the controllers' rigid model (`m = m1 + m2`, `fv`).
+    pub apply_model: bool,
+    /// Apply also sets the bang-bang-jerk profile's jerk time to the cancelling one, the
+    /// anti-resonance's period.
+    pub apply_jerk_time: bool,
+    fitted: Option<(Key, Result<FlexibleFit, String>)>,
+}
+
+impl FlexibleWindow {
+    /// A window on the measured trace if it holds an excitation and a current, else on the
+    /// simulated experiment with 0.05 A RMS of current noise.
+    #[must_use]
+    pub fn new(measured: Option<&Measured>) -> Self {
+        let has_record = measured.is_some_and(|m| is_experiment(&m.trace));
+        Self {
+            source: if has_record {
+                FlexibleSource::Measured
+            } else {
+                FlexibleSource::Simulated
+            },
+            noise_a_rms: 0.05,
+            apply_model: true,
+            apply_jerk_time: true,
+            fitted: None,
+        }
+    }
+
+    /// The current fit, if one could be made.
+    #[must_use]
+    pub fn fit(&self) -> Option<&FlexibleFit> {
+        self.fitted.as_ref().and_then(|(_, f)| f.as_ref().ok())
+    }
+
+    /// Why no fit could be made, if so.
+    #[must_use]
+    pub fn refusal(&self) -> Option<&str> {
+        self.fitted
+            .as_ref()
+            .and_then(|(_, f)| f.as_ref().err())
+            .map(String::as_str)
+    }
+
+    /// Re-identifies when the record, the plant or the noise changed (the engine takes tens of
+    /// milliseconds); the workbench calls it where it starts work, after the layout. Whether it
+    /// re-identified.
+    pub fn refresh(&mut self, scenario: &Scenario, measured: Option<&Measured>) -> bool {
+        let key = Key {
+            source: self.source,
+            record_id: measured.map_or(0, |m| m.id),
+            plant: scenario.plant.clone(),
+            sample_time_s: scenario.simulation.sample_time_s,
+            noise_a_rms: self.noise_a_rms,
+        };
+        if self.fitted.as_ref().is_some_and(|(k, _)| *k == key) {
+            return false;
+        }
+        let outcome = self.identify(scenario, measured);
+        self.fitted = Some((key, outcome));
+        true
+    }
+
+    fn identify(
+        &self,
+        scenario: &Scenario,
+        measured: Option<&Measured>,
+    ) -> Result<FlexibleFit, String> {
+        let setup = Setup::of(&scenario.plant);
+        match self.source {
+            FlexibleSource::Measured => {
+                let m = measured
+                    .ok_or("no measured trace is loaded (File › Import measured trace…)")?;
+                let record = Record::of_trace(&m.trace).map_err(|e| e.to_string())?;
+                flexible::identify(&record, &setup).map_err(|e| e.to_string())
+            }
+            FlexibleSource::Simulated => {
+                let mut experiment =
+                    Experiment::for_plant(&scenario.plant, scenario.simulation.sample_time_s);
+                experiment.current_noise_a_rms = self.noise_a_rms;
+                let r = excitation::simulate(&scenario.plant, &experiment)
+                    .map_err(|e| format!("the experiment is refused: {e}"))?;
+                let record = Record {
+                    sample_time_s: experiment.excitation.sample_time_s,
+                    excitation_a: Some(&r.excitation_a),
+                    current_a: &r.current_a,
+                    motor_pos_m: &r.motor_pos_m,
+                    load: Some(LoadSignal::Position(&r.load_pos_m)),
+                };
+                flexible::identify(&record, &setup).map_err(|e| e.to_string())
+            }
+        }
+    }
+
+    /// The scenario with the fit applied as the window's options say.
+    #[must_use]
+    pub fn applied(&self, scenario: &Scenario) -> Option<Scenario> {
+        let fit = self.fit()?;
+        let mut candidate = scenario.clone();
+        candidate.plant = fit.applied_to(&scenario.plant);
+        if self.apply_model {
+            candidate.model.mass_kg = fit.total_mass_kg.value;
+            candidate.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.value;
+        }
+        if self.apply_jerk_time {
+            candidate.trajectory.jerk_time_s = 1.0 / fit.anti_resonance_hz.value;
+        }
+        Some(candidate)
+    }
+
+    /// Draws the window inside `area` (the central area under the tab strip), at its right;
+    /// returns the edit of "Apply to plant". `open` is cleared when it is closed.
+    pub fn ui(
+        &mut self,
+        ui: &Ui,
+        area: egui::Rect,
+        open: &mut bool,
+        scenario: &Scenario,
+        measured: Option<&Measured>,
+    ) -> Option<Command> {
+        let mut command = None;
+        side_window("Identify flexible model", area, 620.0, open).show(ui.ctx(), |ui| {
+            command = self.contents_ui(ui, scenario, measured);
+        });
+        command
+    }
+
+    fn options_ui(&mut self, ui: &mut Ui, measured: Option<&Measured>) {
+        let has_record = measured.is_some_and(|m| is_experiment(&m.trace));
+        Grid::new("flexible-options")
+            .num_columns(2)
+            .spacing([12.0, 4.0])
+            .show(ui, |ui| {
+                ui.label("record");
+                ui.vertical(|ui| {
+                    let text = measured.map_or_else(
+                        || "measured experiment (none imported)".to_owned(),
+                        |m| {
+                            let name = m.file_name();
+                            if has_record {
+                                format!("measured experiment {name}")
+                            } else {
+                                format!("measured trace {name} (no current column)")
+                            }
+                        },
+                    );
+                    ui.add_enabled_ui(has_record, |ui| {
+                        ui.radio_value(&mut self.source, FlexibleSource::Measured, text)
+                            .on_hover_text(
+                                "the imported trace: time, current, motor position, and the \
+                                 excitation column of a closed-loop experiment",
+                            );
+                    });
+                    ui.radio_value(
+                        &mut self.source,
+                        FlexibleSource::Simulated,
+                        "experiment simulated on this scenario's plant",
+                    )
+                    .on_hover_text(
+                        "a 10 s chirp over 0.2× to 5× the resonance at a fifth of the current \
+                         limit, added to a low-gain PD loop (the command line's excite --simulate)",
+                    );
+                });
+                ui.end_row();
+                if self.source == FlexibleSource::Simulated {
+                    let label = ui.label("current noise");
+                    ui.add(
+                        DragValue::new(&mut self.noise_a_rms)
+                            .speed(0.005)
+                            .range(0.0..=30.0)
+                            .suffix(" A RMS")
+                            .max_decimals(3),
+                    )
+                    .labelled_by(label.id)
+                    .on_hover_text(
+                        "white noise on the applied current of the simulated experiment",
+                    );
+                    ui.end_row();
+                }
+            });
+    }
+
+    fn contents_ui(
+        &mut self,
+        ui: &mut Ui,
+        scenario: &Scenario,
+        measured: Option<&Measured>,
+    ) -> Option<Command> {
+        ui.label(
+            "The response from the current to the motor position (and to the load, when \
+             recorded), estimated from the excitation (Welch H1), with m1, m2, k, c and fv of \
+             eq. 1-2 fitted to it (Levenberg–Marquardt, weighted by coherence).",
+        );
+        self.options_ui(ui, measured);
+        ui.separator();
+        if let Some(reason) = self.refusal() {
+            ui.label(RichText::new(format!("No fit: {reason}")).color(BAD));
+            return None;
+        }
+        let fit = self.fit()?;
+        results_ui(ui, fit, scenario);
+        for warning in &fit.warnings {
+            ui.label(RichText::new(format!("Note: {warning}.")).color(WARNING));
+        }
+        let command = self.apply_ui(ui, scenario);
+        if let Some(fit) = self.fit() {
+            response_plots_ui(ui, fit);
+        }
+        command
+    }
+
+    fn apply_ui(&mut self, ui: &mut Ui, scenario: &Scenario) -> Option<Command> {
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.apply_model, "also the controllers' model")
+                .on_hover_text("m = m1 + m2 and fv, the rigid model the PFC controllers use");
+            ui.checkbox(&mut self.apply_jerk_time, "also the cancelling jerk time")
+                .on_hover_text("Tj = 1/f of the anti-resonance, the load's mode");
+        });
+        let candidate = self.applied(scenario)?;
+        let refusal = candidate.clone().check().err();
+        if let Some(e) = &refusal {
+            ui.label(RichText::new(format!("Cannot apply: {e}")).color(BAD));
+        }
+        let apply = ui
+            .add_enabled(
+                refusal.is_none() && candidate != *scenario,
+                egui::Button::new("Apply to plant"),
+            )
+            .on_hover_text(
+                "write m1, m2, k, ζ and fv into the simulated plant (one undoable edit; the \
+                 extra load, when on, comes off m2)",
+            );
+        apply.clicked().then(|| Command::Edit {
+            scenario: Box::new(candidate),
+            group: None,
+        })
+    }
+}
+
+/// Whether a measured trace can be identified: it needs a current.
+fn is_experiment(trace: &crate::engine::data::measured::MeasuredTrace) -> bool {
+    trace.current_a.is_some()
+}
+
+/// The fitted figures beside the scenario's.
+fn results_ui(ui: &mut Ui, fit: &FlexibleFit, scenario: &Scenario) {
+    let plant = &scenario.plant;
+    let figures = plant.figures();
+    let now = flexible::TwoMass::of(plant);
+    Grid::new("flexible-results")
+        .num_columns(3)
+        .spacing([16.0, 3.0])
+        .striped(true)
+        .show(ui, |ui| {
+            ui.strong("figure");
+            ui.strong("fitted ± 95 % bound");
+            ui.strong("scenario's plant now");
+            ui.end_row();
+            let mut row = |name: &str, fitted: String, scenario: String| {
+                ui.label(name);
+                ui.label(fitted);
+                ui.label(scenario);
+                ui.end_row();
+            };
+            // The engine's rows, each beside the scenario's figure.
+            let scenario_figures = [
+                format!("{:.3} kg", plant.m1_kg),
+                format!("{:.3} kg", figures.load_mass_kg),
+                format!("{:.3} kg", figures.total_mass_kg),
+                format!("{:.0} N/m", plant.stiffness_n_per_m),
+                format!("{:.3} N·s/m", figures.damping_n_s_per_m),
+                format!("{:.3} N·s/m", plant.viscous_friction_n_s_per_m),
+                hz(now.resonance_hz()),
+                format!("{:.4}", now.resonance_damping()),
+                hz(now.anti_resonance_hz()),
+                format!("{:.4}", now.anti_resonance_damping()),
+                format!("{:.5} s (jerk time now)", scenario.trajectory.jerk_time_s),
+            ];
+            for ((name, fitted), now) in fit.rows().into_iter().zip(scenario_figures) {
+                row(name, fitted, now);
+            }
+            row(
+                "record",
+                format!(
+                    "band {} to {}, mean coherence {:.3}",
+                    hz(fit.band_hz.0),
+                    hz(fit.band_hz.1),
+                    fit.mean_coherence
+                ),
+                format!(
+                    "fit residual {:.4} (RMS of ln model/measured)",
+                    fit.residual_rms
+                ),
+            );
+        });
+}
+
+/// The colours of the measured responses and of the model.
+const MEASURED: [Color32; 2] = [
+    Color32::from_rgb(40, 110, 200),
+    Color32::from_rgb(30, 150, 80),
+];
+const MODEL: Color32 = Color32::from_rgb(220, 100, 20);
+
+/// The lines of a response within a quarter past the fitted band (the lines below it carry no
+/// excitation).
+fn shown_lines(r: &Response, band: (f64, f64)) -> Vec<usize> {
+    let shown = band.0 / 1.25..=band.1 * 1.25;
+    (0..r.frf.frequency_hz.len())
+        .filter(|&k| shown.contains(&r.frf.frequency_hz[k]))
+        .collect()
+}
+
+/// `[log10(f), value]` over the shown lines of a response.
+fn series(r: &Response, band: (f64, f64), value: impl Fn(usize) -> f64) -> Vec<[f64; 2]> {
+    shown_lines(r, band)
+        .into_iter()
+        .map(|k| [r.frf.frequency_hz[k].log10(), value(k)])
+        .collect()
+}
+
+/// The resonance and the anti-resonance as named vertical lines.
+fn mode_marks(plot: &mut egui_plot::PlotUi<'_>, fit: &FlexibleFit) {
+    plot.vline(
+        VLine::new(
+            format!("resonance {}", hz(fit.resonance_hz.value)),
+            fit.resonance_hz.value.log10(),
+        )
+        .color(Color32::from_rgb(200, 60, 60))
+        .style(LineStyle::dashed_dense())
+        .width(1.0),
+    );
+    plot.vline(
+        VLine::new(
+            format!("anti-resonance {}", hz(fit.anti_resonance_hz.value)),
+            fit.anti_resonance_hz.value.log10(),
+        )
+        .color(Color32::from_rgb(140, 60, 200))
+        .style(LineStyle::dashed_dense())
+        .width(1.0),
+    );
+}
+
+/// Magnitude, phase and coherence against frequency (logarithmic), measured and fitted, with the
+/// resonance and anti-resonance marked.
+fn response_plots_ui(ui: &mut Ui, fit: &FlexibleFit) {
+    let link = egui::Id::unique("flexible-frequency-axis");
+    let plot = |name: &'static str, y_label: String, height: f32| {
+        Plot::new(name)
+            .height(height)
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .x_axis_label("frequency f [Hz] (logarithmic)")
+            .y_axis_label(y_label)
+            .x_grid_spacer(log_spacer)
+            .x_axis_formatter(|mark, _| log_125_label(mark))
+            .y_grid_spacer(nice_grid(24.0))
+            .y_axis_formatter(|mark, _| tick(mark))
+            .y_axis_min_width(44.0)
+            .include_x(fit.band_hz.0.log10())
+            .include_x(fit.band_hz.1.log10())
+    };
+    let legend = Legend::default()
+        .position(Corner::RightTop)
+        .follow_insertion_order(true)
+        .background_alpha(0.85)
+        .text_style(egui::TextStyle::Small);
+    for (i, r) in fit.responses.iter().enumerate() {
+        let name = r.output.label();
+        let mut shown = plot(
+            ["flexible-magnitude-0", "flexible-magnitude-1"][i.min(1)],
+            format!("|{name}| [dB re 1 {}]", r.output.unit()),
+            170.0,
+        );
+        if i == 0 {
+            shown = shown.legend(legend.clone());
+        }
+        shown.show(ui, |plot| {
+            measured_and_model(plot, fit, i, &format!("measured {name}"), Value::Magnitude);
+        });
+    }
+    let motor = &fit.responses[0];
+    plot(
+        "flexible-phase",
+        format!("phase of {} [deg]", motor.output.label()),
+        150.0,
+    )
+    .show(ui, |plot| {
+        measured_and_model(plot, fit, 0, "measured", Value::Phase);
+    });
+    plot("flexible-coherence", "coherence γ² [-]".to_owned(), 120.0)
+        .include_y(0.0)
+        .include_y(1.0)
+        .show(ui, |plot| {
+            for (i, r) in fit.responses.iter().enumerate() {
+                plot.line(
+                    Line::new(
+                        format!("coherence, {}", r.output.label()),
+                        PlotPoints::from(series(r, fit.band_hz, |k| r.frf.coherence[k])),
+                    )
+                    .color(MEASURED[i % MEASURED.len()])
+                    .width(1.4),
+                );
+            }
+            mode_marks(plot, fit);
+        });
+}
+
+/// What a curve shows of a response.
+#[derive(Clone, Copy)]
+enum Value {
+    /// `20·log10|H|` [dB].
+    Magnitude,
+    /// The engine's unwrapped phase [deg].
+    Phase,
+}
+
+/// `[log10(f), value]` of `response` (measured or model) at the lines of `r` shown; the phase
+/// unwrapped over those lines only, so that the measurement and the model start on the same
+/// branch.
+fn curve(r: &Response, band: (f64, f64), response: &[Complex64], value: Value) -> Vec<[f64; 2]> {
+    let points = series(r, band, |k| k as f64);
+    let shown: Vec<Complex64> = points.iter().map(|p| response[p[1] as usize]).collect();
+    let values: Vec<f64> = match value {
+        Value::Magnitude => shown.iter().map(|h| 20.0 * h.norm().log10()).collect(),
+        Value::Phase => flexible::unwrapped_phase_deg(&shown),
+    };
+    points.iter().zip(values).map(|(p, v)| [p[0], v]).collect()
+}
+
+/// Response `i`'s measured and fitted `value` and the modes' marks.
+fn measured_and_model(
+    plot: &mut egui_plot::PlotUi<'_>,
+    fit: &FlexibleFit,
+    i: usize,
+    name: &str,
+    value: Value,
+) {
+    let r = &fit.responses[i];
+    plot.line(
+        Line::new(
+            name,
+            PlotPoints::from(curve(r, fit.band_hz, &r.frf.response, value)),
+        )
+        .color(MEASURED[i % MEASURED.len()])
+        .width(1.6),
+    );
+    plot.line(
+        Line::new(
+            "fitted model",
+            PlotPoints::from(curve(r, fit.band_hz, &r.model, value)),
+        )
+        .color(MODEL)
+        .style(LineStyle::dashed_loose())
+        .width(1.4),
+    );
+    mode_marks(plot, fit);
+}
