@@ -1,7 +1,8 @@
 //! Data in and out: measured drive-scope traces, the rigid model identified from one of them,
 //! the frequency-response experiment (its excitation, its simulation on the workbench's plant,
 //! the estimate from its record, the flexible two-mass model fitted to that estimate by the
-//! least-squares solver beside it), and the tuned strategies in drive terms.
+//! least-squares solver beside it), the load mode's frequency and damping read from the ringing
+//! of a load signal after a move, and the tuned strategies in drive terms.
 
 pub mod excitation;
 pub mod export;
@@ -10,3 +11,4 @@ pub mod frf;
 pub mod identify;
 pub mod least_squares;
 pub mod measured;
+pub mod ringing;
