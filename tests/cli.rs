@@ -805,3 +805,50 @@ fn an_excitation_out_of_range_names_its_field_and_the_limit() {
     );
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn identify_reads_the_load_mode_from_the_ringing_after_a_move() {
+    // A stiff industrial loop with feed-forward holds the motor after the move, and the load
+    // rings at its closed-loop mode (12.548 Hz, ζ 0.0257: tests/ringing_identification.rs).
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("move.csv");
+    let o = run(&[
+        "simulate",
+        "industrial",
+        "--set",
+        "trajectory.profile=BangBangAcceleration",
+        "--set",
+        "simulation.settling_window_s=2",
+        "--set",
+        "plant.damping_ratio=0.01",
+        "--set",
+        "plant.dry_friction_n=0",
+        "--set",
+        "tuning.industrial.kv_a_per_m_per_s=2000",
+        "--set",
+        "tuning.industrial.velocity_feedforward=true",
+        "--set",
+        "tuning.industrial.acceleration_feedforward=true",
+        "--csv",
+        csv.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&[
+        "identify",
+        csv.to_str().expect("utf-8"),
+        "--ringing-from-s",
+        "1.2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("natural frequency       12.54"), "{out}");
+    assert!(out.contains("damping ratio           0.025"), "{out}");
+    // Too late a window leaves too few periods, and the message says what to change.
+    let err = refused(&[
+        "identify",
+        csv.to_str().expect("utf-8"),
+        "--ringing-from-s",
+        "2.8",
+    ]);
+    assert!(err.contains("record longer after the move"), "{err}");
+}

@@ -8,6 +8,7 @@ use crate::engine::data::excitation::ExcitationError;
 use crate::engine::data::flexible::FlexibleError;
 use crate::engine::data::identify::IdentifyError;
 use crate::engine::data::measured::{MeasuredError, UnknownUnit};
+use crate::engine::data::ringing::RingingError;
 use crate::engine::error::ScenarioError;
 use crate::engine::studies::sweep::{AxisError, ShardError};
 
@@ -75,6 +76,14 @@ pub enum CliError {
         path: String,
         /// Why, with what to change in the experiment.
         reason: FlexibleError,
+    },
+    /// No load mode can be read from the ringing.
+    #[error("{path}: {reason}")]
+    Ringing {
+        /// The trace file.
+        path: String,
+        /// Why, with what to change.
+        reason: RingingError,
     },
     /// A record has no column for a signal the command needs.
     #[error("{path}: no {signal} column: name it with --{flag}")]

@@ -8,6 +8,7 @@ pub(super) mod flexible;
 use super::{CliError, IdentifyArgs, Outcome};
 use crate::engine::data::identify::{RigidFit, fit_rigid_model};
 use crate::engine::data::measured::{self, Column, ColumnMapping, MeasuredTrace, Unit};
+use crate::engine::data::ringing::load_mode_from_ringing;
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::Scenario;
 
@@ -16,6 +17,9 @@ use crate::engine::scenario::Scenario;
 pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     if args.flexible {
         return flexible::run(args);
+    }
+    if let Some(from_s) = args.ringing_from_s {
+        return ringing(args, from_s);
     }
     let path = args.trace.display().to_string();
     let record = read_trace(args)?;
@@ -42,6 +46,57 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
         ));
     }
     Ok(lines.join("\n").into())
+}
+
+/// Fits the load mode to the ringing of the trace's load signal from `from_s`, and prints it.
+fn ringing(args: &IdentifyArgs, from_s: f64) -> Result<Outcome, CliError> {
+    let path = args.trace.display().to_string();
+    let trace = read_trace(args)?;
+    let (signal, name): (Vec<f64>, &str) = if let Some(a) = &trace.load_acc_m_s2 {
+        (a.clone(), "load acceleration")
+    } else if let Some(x2) = &trace.load_pos_m {
+        (
+            x2.iter()
+                .zip(&trace.motor_pos_m)
+                .map(|(l, m)| l - m)
+                .collect(),
+            "deflection load − motor position",
+        )
+    } else {
+        return Err(CliError::NoColumn {
+            path,
+            signal: "load position or acceleration",
+            flag: "load",
+        });
+    };
+    let fit = load_mode_from_ringing(&trace.t_s, &signal, from_s)
+        .map_err(|reason| CliError::Ringing { path, reason })?;
+    Ok([
+        format!(
+            "load mode from the ringing of the {name} from {from_s} s ({:.1} periods, {} samples)",
+            fit.periods, fit.samples
+        ),
+        format!("natural frequency       {}", fit.frequency_hz.text(4, "Hz")),
+        format!(
+            "damped frequency        {}",
+            fit.damped_frequency_hz.text(4, "Hz")
+        ),
+        format!("damping ratio           {}", fit.damping_ratio.text(5, "")),
+        format!(
+            "logarithmic decrement   {:.5} (ζ {:.5}, from {} peaks: the fit's start)",
+            fit.decrement.logarithmic_decrement, fit.decrement.damping_ratio, fit.decrement.peaks
+        ),
+        format!(
+            "cancelling jerk time    {:.5} s (1/natural frequency)",
+            1.0 / fit.frequency_hz.value
+        ),
+        format!(
+            "residual (RMS)          {:.3e} of the amplitude",
+            fit.relative_residual_rms
+        ),
+    ]
+    .join("\n")
+    .into())
 }
 
 /// The force constant when neither the command line nor a scenario gives one [N/A].
@@ -78,6 +133,12 @@ fn read_trace(args: &IdentifyArgs) -> Result<MeasuredTrace, CliError> {
     }
     if let Some(spec) = &args.excitation {
         mapping.excitation = Some(column("excitation", spec)?);
+    }
+    if let Some(spec) = &args.load {
+        mapping.load_position = Some(column("load", spec)?);
+    }
+    if let Some(spec) = &args.load_acceleration {
+        mapping.load_acceleration = Some(column("load-acceleration", spec)?);
     }
     measured::parse(&text, &mapping).map_err(measured)
 }

@@ -413,6 +413,17 @@ pub struct IdentifyArgs {
     /// --simulate` writes it.
     #[arg(long)]
     pub flexible: bool,
+    /// Load position column as NAME[:UNIT] (m, mm, um); guessed from the header by default.
+    #[arg(long)]
+    pub load: Option<String>,
+    /// Load acceleration column as NAME[:UNIT] (m/s2, mm/s2, g); guessed by default.
+    #[arg(long)]
+    pub load_acceleration: Option<String>,
+    /// Fit the load mode (frequency, damping) to the ringing of the load signal from this time
+    /// [s] to the record's end: the load acceleration when recorded, else the deflection
+    /// load − motor position.
+    #[arg(long, value_name = "T_S", conflicts_with = "flexible")]
+    pub ringing_from_s: Option<f64>,
     /// With `--flexible`: the excitation column as NAME[:UNIT] (A, mA).
     #[arg(long, requires = "flexible")]
     pub excitation: Option<String>,

@@ -417,7 +417,7 @@ fn response_plots_ui(ui: &mut Ui, fit: &FlexibleFit) {
         let name = r.output.label();
         let mut shown = plot(
             ["flexible-magnitude-0", "flexible-magnitude-1"][i.min(1)],
-            format!("|{name}| [dB re 1 {}]", r.output.unit()),
+            format!("|{}| [dB re 1 {}]", r.output.symbol(), r.output.unit()),
             170.0,
         );
         if i == 0 {
@@ -430,7 +430,7 @@ fn response_plots_ui(ui: &mut Ui, fit: &FlexibleFit) {
     let motor = &fit.responses[0];
     plot(
         "flexible-phase",
-        format!("phase of {} [deg]", motor.output.label()),
+        format!("phase of {} [deg]", motor.output.symbol()),
         150.0,
     )
     .show(ui, |plot| {

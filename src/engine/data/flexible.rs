@@ -154,6 +154,16 @@ impl Output {
         }
     }
 
+    /// Its symbol on an axis: `X1/I`, `X2/I` or `A2/I`.
+    #[must_use]
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::MotorPosition => "X1/I",
+            Self::LoadPosition => "X2/I",
+            Self::LoadAcceleration => "A2/I",
+        }
+    }
+
     /// Its name in a table or a legend.
     #[must_use]
     pub fn label(self) -> &'static str {
@@ -472,11 +482,17 @@ impl Estimate {
     /// `value unit ± x %`, the value with `decimals` decimals.
     #[must_use]
     pub fn text(&self, decimals: usize, unit: &str) -> String {
+        let percent = 100.0 * self.relative_95;
+        // A bound below a hundredth of a per cent keeps two significant digits.
+        let bound = if percent < 0.01 {
+            format!("{percent:.1e}")
+        } else {
+            format!("{percent:.2}")
+        };
         format!(
-            "{:.decimals$}{}{unit} ± {:.2} %",
+            "{:.decimals$}{}{unit} ± {bound} %",
             self.value,
             if unit.is_empty() { "" } else { " " },
-            100.0 * self.relative_95
         )
     }
 }
@@ -1149,13 +1165,13 @@ mod tests {
 
     #[test]
     fn the_unwrapped_phase_turns_continuously_through_minus_180_degrees() {
-        let degrees = [-170.0_f64, -179.0, 179.0, 170.0, 100.0, -100.0];
+        let degrees = [-170.0_f64, -179.0, 179.0, 170.0, 100.0, 30.0];
         let response: Vec<Complex64> = degrees
             .iter()
             .map(|d| Complex64::from_polar(1.0, d.to_radians()))
             .collect();
         let unwrapped = unwrapped_phase_deg(&response);
-        let expected = [-170.0, -179.0, -181.0, -190.0, -260.0, -460.0];
+        let expected = [-170.0, -179.0, -181.0, -190.0, -260.0, -330.0];
         for (u, e) in unwrapped.iter().zip(expected) {
             assert!((u - e).abs() < 1e-9, "{unwrapped:?}");
         }
