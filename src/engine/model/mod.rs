@@ -5,4 +5,5 @@
 pub mod discrete;
 pub mod ideal;
 pub mod plant;
+pub mod shaper;
 pub mod trajectory;
