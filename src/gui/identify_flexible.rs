@@ -151,7 +151,7 @@ impl FlexibleWindow {
             candidate.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.value;
         }
         if self.apply_jerk_time {
-            candidate.trajectory.jerk_time_s = 1.0 / fit.anti_resonance_hz.value;
+            candidate.trajectory.jerk_time_s = fit.cancelling_jerk_time_s();
         }
         Some(candidate)
     }

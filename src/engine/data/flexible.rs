@@ -591,9 +591,16 @@ impl FlexibleFit {
             ),
             (
                 "cancelling jerk time",
-                format!("{:.5} s", 1.0 / self.anti_resonance_hz.value),
+                format!("{:.5} s", self.cancelling_jerk_time_s()),
             ),
         ]
+    }
+
+    /// The jerk time that cancels the fitted load mode, its period `1/f` of the anti-resonance
+    /// [s] (as [`PlantConfig::figures`] gives the plant's).
+    #[must_use]
+    pub fn cancelling_jerk_time_s(&self) -> f64 {
+        1.0 / self.anti_resonance_hz.value
     }
 
     /// `plant` with the fitted mechanics: `m1`, `m2` (less the extra load when it is on), `k`,
