@@ -14,9 +14,10 @@ use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::plant::PlantConfig;
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};
-use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, autotune};
+use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, MoveSearch, autotune};
 use pfc_workbench::engine::studies::compare::Comparison;
 use pfc_workbench::engine::studies::envelope::{self, MismatchRanges, Sampling};
+use pfc_workbench::engine::studies::suppression;
 
 /// The binary's allocator (`src/main.rs`), so that a run costs here what it costs there.
 #[global_allocator]
@@ -103,7 +104,43 @@ fn tuning(c: &mut Criterion) {
             )
         })
     });
+    // The co-design (issue 12): the move searched with the tuning, every suppressor.
+    let co_design = AutoTuneConfig {
+        moves: Some(MoveSearch::default()),
+        ..AutoTuneConfig::default()
+    };
+    group.bench_function("co_design__cascaded_pfc_nominal", |b| {
+        b.iter(|| {
+            autotune(
+                black_box(&scenario),
+                Strategy::CascadedPfc,
+                &co_design,
+                &|_| {},
+                &cancel,
+            )
+        })
+    });
+    let co_design_robust = AutoTuneConfig {
+        robust: Some(AutoTuneConfig::robust_set(16)),
+        ..co_design
+    };
+    group.bench_function("co_design__cascaded_pfc_robust_16_cases", |b| {
+        b.iter(|| {
+            autotune(
+                black_box(&scenario),
+                Strategy::CascadedPfc,
+                &co_design_robust,
+                &|_| {},
+                &cancel,
+            )
+        })
+    });
     group.finish();
+    // The robustness curves of the jerk time and every shaper with ideal tracking (201 errors).
+    let errors: Vec<f64> = (0..=200).map(|k| -50.0 + 0.5 * f64::from(k)).collect();
+    c.bench_function("suppression__ideal_curves_all_shapers", |b| {
+        b.iter(|| suppression::ideal_curves(black_box(scenario.get()), &errors))
+    });
 }
 
 /// The flexible model identified from the issue's experiment: a 10 s closed-loop chirp at 2 kHz

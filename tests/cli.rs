@@ -352,6 +352,92 @@ fn jerk_designer_and_envelope_print_their_tables() {
 }
 
 #[test]
+fn shapers_prints_every_suppressor_and_writes_its_curves() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("shapers.csv");
+    let o = run(&[
+        "shapers",
+        "cascaded_pfc",
+        "--set",
+        "trajectory.shaper_damping_ratio=0",
+        "--csv",
+        csv.to_str().expect("utf-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    for label in ["jerk time", "ZV ", "MZV", "ZVD", "EI ", "2-hump EI"] {
+        assert!(text.contains(label), "{label} in {text}");
+    }
+    // Undamped design on a lightly damped mode: ZVD's 5 % band is close to ±14.4 %.
+    let zvd = text
+        .lines()
+        .find(|l| l.starts_with("ZVD"))
+        .expect("a ZVD row");
+    assert!(zvd.contains("-14.") && zvd.contains("+14."), "{zvd}");
+    let curves = std::fs::read_to_string(&csv).expect("the CSV");
+    let mut lines = curves.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "suppressor,error_pct,relative_vibration,ideal_residual_m,load_ringing_m,\
+             end_effector_ready_time_s,peak_current_a"
+        )
+    );
+    assert_eq!(lines.count(), 7 * 201, "seven suppressors, 201 errors");
+    let o = run(&["shapers", "cascaded_pfc", "--max-error-pct", "150"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("outside 1 to 90 %"), "{}", stderr(&o));
+    let message = refused(&["simulate", "pfc", "--set", "trajectory.shaper=Zvv"]);
+    assert!(
+        message.contains("trajectory.shaper") && message.contains("`TwoHumpEi`"),
+        "{message}"
+    );
+}
+
+#[test]
+fn autotune_move_prints_the_fastest_move_and_writes_it() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("fast.ron");
+    let o = run(&[
+        "autotune",
+        "cascaded_pfc",
+        "--move",
+        "--strategy",
+        "pfc",
+        "--suppressors",
+        "zv,jerk",
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.starts_with("Fastest move of 900 mm: speed ≤ 2 m/s"),
+        "{text}"
+    );
+    assert!(
+        text.contains("acceleration ≤ 12.00 m/s² (kf·Imax/(m1 + m2))"),
+        "{text}"
+    );
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("PFC "))
+        .expect("a PFC row");
+    assert!(row.contains("ZV") || row.contains("jerk time"), "{row}");
+    assert!(!row.contains("violates"), "{row}");
+    assert!(text.contains("restarts"), "{text}");
+    let tuned = std::fs::read_to_string(&out).expect("the tuned scenario");
+    assert!(tuned.contains("max_acceleration_m_per_s2"), "{tuned}");
+    let o = run(&["autotune", "pfc", "--move", "--suppressors", "zz"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("`zz` is none of none, jerk, zv"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn autotune_writes_a_tuned_scenario_that_meets_the_spec() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("tuned.ron");

@@ -605,7 +605,7 @@ fn jerk_designer_shows_the_engines_cancelling_tj_and_use_this_tj_is_undoable() {
         (before.trajectory.jerk_time_s - 0.05).abs() < 1e-12,
         "Tj set to 50 ms"
     );
-    harness.get_by_label("Jerk designer").click();
+    harness.get_by_label("Vibration suppression").click();
     settle_all(&mut harness);
     let (period, points) = harness
         .state()

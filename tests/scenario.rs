@@ -182,6 +182,30 @@ fn set_overrides_fields_by_path() {
 }
 
 #[test]
+fn the_shaper_is_set_by_its_name_in_any_case_and_saved_with_the_scenario() {
+    use pfc_workbench::engine::model::shaper::ShaperKind;
+    let mut s = presets::default_scenario();
+    s.set("trajectory.shaper=zvd").expect("a shaper by name");
+    assert_eq!(s.trajectory.shaper, Some(ShaperKind::Zvd));
+    s.set("trajectory.shaper=Some(TwoHumpEi)").expect("as RON");
+    s.set("trajectory.shaper_frequency_hz=11.5")
+        .expect("a frequency");
+    let back = Scenario::from_ron(&s.to_ron()).expect("reads back");
+    assert_eq!(back.get(), &s, "saved and read back");
+    assert!(s.check().is_ok());
+    s.set("trajectory.shaper=None").expect("off");
+    assert_eq!(s.trajectory.shaper, None);
+    let err = s
+        .set("trajectory.shaper=zvv")
+        .expect_err("no such shaper")
+        .to_string();
+    assert!(
+        err.contains("trajectory.shaper") && err.contains("Zvd"),
+        "{err}"
+    );
+}
+
+#[test]
 fn jerk_time_ratio_is_one_at_the_load_mode_period_and_follows_the_load_mass() {
     let mut s = presets::default_scenario();
     s.trajectory.jerk_time_s = s.plant.figures().cancelling_jerk_time_s;

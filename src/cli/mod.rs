@@ -15,6 +15,7 @@ mod export;
 mod identify;
 mod scenario;
 mod schema;
+mod shapers;
 mod simulate;
 mod stability;
 mod studies;
@@ -28,6 +29,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::data::excitation::ExcitationKind;
 use crate::engine::data::export::ExportFormat;
+use crate::engine::studies::suppression::Suppressor;
 
 pub use error::CliError;
 pub use scenario::load_with_overrides;
@@ -69,6 +71,9 @@ pub enum Command {
     Sweep(SweepArgs),
     /// The jerk-time designer: load ringing and cycle time against Tj, and robustness to the mode frequency.
     Jerk(JerkArgs),
+    /// The vibration-suppression designer: the jerk time and each input shaper (ZV, MZV, ZVD,
+    /// EI, 2-hump EI) side by side, their price in time and their robustness to the mode frequency.
+    Shapers(ShapersArgs),
     /// Robustness envelope: the scenario's strategy on plant mismatches around the nominal plant.
     Envelope(EnvelopeArgs),
     /// Auto-tune a strategy for the shortest cycle within the overshoot spec and a load-ringing bound.
@@ -223,6 +228,50 @@ pub struct JerkArgs {
     pub json: bool,
 }
 
+/// The arguments of `shapers`.
+#[derive(Debug, Args)]
+pub struct ShapersArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// The strategy in the loop (default: the scenario's).
+    #[arg(long, value_parser = parse_strategy)]
+    pub strategy: Option<Strategy>,
+    /// The mode-frequency error runs from −this to +this, in %, 1 to 90 (default: the engine's,
+    /// 50).
+    #[arg(long, value_name = "PCT", value_parser = parse_error_pct)]
+    pub max_error_pct: Option<f64>,
+    /// Write the curves (relative vibration, ideal residual, the strategy's runs) as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A suppressor by its command-line name.
+fn parse_suppressor(text: &str) -> Result<Suppressor, String> {
+    Suppressor::all()
+        .into_iter()
+        .find(|s| s.key() == text)
+        .ok_or_else(|| {
+            let keys: Vec<&str> = Suppressor::all().into_iter().map(Suppressor::key).collect();
+            format!("`{text}` is none of {}", keys.join(", "))
+        })
+}
+
+/// A mode-frequency error range in %, 1 to 90.
+fn parse_error_pct(text: &str) -> Result<f64, String> {
+    let value: f64 = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number"))?;
+    if (1.0..=90.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(format!("{value} is outside 1 to 90 %"))
+    }
+}
+
 /// The arguments of `envelope`.
 #[derive(Debug, Args)]
 pub struct EnvelopeArgs {
@@ -258,9 +307,34 @@ pub struct AutotuneArgs {
     /// Tune for the worst case over this many seeded random plant mismatches (0: nominal only).
     #[arg(long, default_value_t = 0)]
     pub robust_cases: usize,
-    /// Write the tuned scenario to this file.
+    /// Write the tuned scenario to this file (with `--move` and several strategies: the fastest).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Search the move too (co-design): its speed and acceleration limits and the jerk time or
+    /// a shaper's frequency, with the tuning, for the shortest end-effector ready time within the
+    /// current limit. Without `--strategy`, every strategy: the "fastest move" table.
+    #[arg(long = "move")]
+    pub search_move: bool,
+    /// With `--move`: the highest speed limit [m/s].
+    #[arg(long, default_value_t = 2.0)]
+    pub max_velocity_m_per_s: f64,
+    /// With `--move`: the highest acceleration limit [m/s²] (default: what the current limit
+    /// allows the whole mass, kf·Imax/(m1 + m2)).
+    #[arg(long)]
+    pub max_acceleration_m_per_s2: Option<f64>,
+    /// With `--move`: the time the current may spend at its limit [s].
+    #[arg(long, default_value_t = 0.0)]
+    pub max_time_at_current_limit_s: f64,
+    /// With `--move`: the largest RMS current over the run [A] (motor heating).
+    #[arg(long)]
+    pub rms_current_bound_a: Option<f64>,
+    /// With `--move`: the suppressors to try, comma-separated: none, jerk, zv, mzv, zvd, ei,
+    /// 2hump-ei (default: all).
+    #[arg(long, value_delimiter = ',', value_parser = parse_suppressor)]
+    pub suppressors: Vec<Suppressor>,
+    /// Searches restarted from the best point after the first.
+    #[arg(long, default_value_t = 2)]
+    pub restarts: usize,
 }
 
 /// The arguments of `stability`.
@@ -486,6 +560,7 @@ pub fn run(command: &Command) -> Result<Outcome, CliError> {
         Command::Report(args) => export::report(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Jerk(args) => studies::jerk(args),
+        Command::Shapers(args) => shapers::run(args),
         Command::Envelope(args) => studies::envelope(args),
         Command::Autotune(args) => studies::autotune(args),
         Command::Stability(args) => stability::run(args),

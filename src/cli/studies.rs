@@ -7,10 +7,15 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{AutotuneArgs, CliError, EnvelopeArgs, JerkArgs, Outcome};
+use crate::engine::control::strategy::Strategy;
 use crate::engine::run::metrics::Metric;
-use crate::engine::studies::autotune::{AutoTuneConfig, AutoTuneResult, autotune as tune};
+use crate::engine::scenario::Scenario;
+use crate::engine::studies::autotune::{
+    AutoTuneConfig, AutoTuneResult, MoveSearch, Objective, Score, autotune as tune, fastest_moves,
+};
 use crate::engine::studies::envelope::{self, MismatchRanges, Sampling};
 use crate::engine::studies::jerk::{self as designer, FrequencyPoint, JerkDesignConfig, JerkSweep};
+use crate::engine::studies::suppression::Suppressor;
 
 /// A progress bar on standard error with `template` (hidden when standard error is not a
 /// terminal, as indicatif does).
@@ -70,7 +75,8 @@ pub(super) fn envelope(args: &EnvelopeArgs) -> Result<Outcome, CliError> {
     Ok(envelope_text(&e, started.elapsed().as_secs_f64()).into())
 }
 
-/// The auto-tune of a strategy, optionally writing the tuned scenario.
+/// The auto-tune of a strategy, optionally writing the tuned scenario; with `--move`, the
+/// co-design of the move and the tuning, for one strategy or every one.
 pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
     let checked = args.scenario.load()?;
     let strategy = args.strategy.unwrap_or(checked.get().strategy);
@@ -78,23 +84,141 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
         tune_jerk_time: args.jerk,
         ringing_bound_m: args.ringing_bound_m,
         robust: (args.robust_cases > 0).then(|| AutoTuneConfig::robust_set(args.robust_cases)),
+        restarts: args.restarts,
+        moves: args.search_move.then(|| MoveSearch {
+            max_velocity_m_per_s: args.max_velocity_m_per_s,
+            max_acceleration_m_per_s2: args.max_acceleration_m_per_s2,
+            suppressors: if args.suppressors.is_empty() {
+                Suppressor::all()
+            } else {
+                args.suppressors.clone()
+            },
+            max_time_at_current_limit_s: args.max_time_at_current_limit_s,
+            rms_current_bound_a: args.rms_current_bound_a,
+        }),
         ..AutoTuneConfig::default()
     };
     let spinner = ProgressBar::new_spinner();
     let started = Instant::now();
-    let r = tune(
-        &checked,
-        strategy,
-        &config,
-        &|n| spinner.set_message(format!("{n} simulations")),
-        &AtomicBool::new(false),
-    )?;
+    let progress = |n: usize| spinner.set_message(format!("{n} simulations"));
+    let cancel = AtomicBool::new(false);
+    if config.moves.is_some() {
+        let strategies = args.strategy.map_or(Strategy::ALL.to_vec(), |s| vec![s]);
+        let results = fastest_moves(&checked, &strategies, &config, &progress, &cancel)?;
+        spinner.finish_and_clear();
+        if let Some(path) = &args.out {
+            let fastest = results
+                .iter()
+                .filter(|r| r.after.feasible)
+                .min_by(|a, b| a.after.cost.total_cmp(&b.after.cost))
+                .unwrap_or(&results[0]);
+            fastest.tuned.check()?;
+            fastest.tuned.save(path)?;
+        }
+        return Ok(fastest_text(
+            &results,
+            &config,
+            checked.get(),
+            started.elapsed().as_secs_f64(),
+        )
+        .into());
+    }
+    let r = tune(&checked, strategy, &config, &progress, &cancel)?;
     spinner.finish_and_clear();
     if let Some(path) = &args.out {
         r.tuned.check()?;
         r.tuned.save(path)?;
     }
     Ok(autotune_text(&r, started.elapsed().as_secs_f64()).into())
+}
+
+/// The "fastest move" table: per strategy, the move and tuning found, its ready time against the
+/// start's and its margins to each constraint.
+fn fastest_text(
+    results: &[AutoTuneResult],
+    config: &AutoTuneConfig,
+    scenario: &Scenario,
+    wall_s: f64,
+) -> String {
+    let moves = config.moves.clone().unwrap_or_default();
+    let ready = |s: &Score| {
+        Metric::EndEffectorReadyTime
+            .descriptor()
+            .format(s.end_effector_ready_time_s)
+    };
+    let evaluations: usize = results.iter().map(|r| r.evaluations).sum();
+    let restarts: usize = results.iter().map(|r| r.restarts).sum();
+    let improved: usize = results.iter().map(|r| r.restarts_improved).sum();
+    let mut lines = vec![
+        format!(
+            "Fastest move of {:.0} mm: speed ≤ {} m/s, acceleration ≤ {:.2} m/s²{}, {} at the current \
+             limit; overshoot ≤ {:.3} mm, load ringing ≤ {:.3} mm{}",
+            scenario.trajectory.stroke_m * 1e3,
+            moves.max_velocity_m_per_s,
+            moves.acceleration_bound(&scenario.plant),
+            if moves.max_acceleration_m_per_s2.is_none() {
+                " (kf·Imax/(m1 + m2))"
+            } else {
+                ""
+            },
+            if moves.max_time_at_current_limit_s > 0.0 {
+                format!("at most {} s", moves.max_time_at_current_limit_s)
+            } else {
+                "no time".to_owned()
+            },
+            scenario.simulation.overshoot_spec_m * 1e3,
+            config.ringing_bound_m * 1e3,
+            moves
+                .rms_current_bound_a
+                .map_or_else(String::new, |b| format!(", RMS current ≤ {b} A"))
+        ),
+        format!(
+            "{:<16} {:<14} {:>8} {:>10} {:>10} {:>11} {:>11} {:>7} {:>9} {:>9} {:>9} {:>8}",
+            "strategy",
+            "suppressor",
+            "vmax",
+            "amax",
+            "Tj / f",
+            "ready",
+            "start",
+            "gain",
+            "overshoot",
+            "ringing",
+            "peak I",
+            "RMS I"
+        ),
+    ];
+    for r in results {
+        let t = &r.tuned.trajectory;
+        let m = r.margins(config);
+        let design = match r.suppressor {
+            Some(Suppressor::JerkTime) => format!("{:.1} ms", t.jerk_time_s * 1e3),
+            Some(Suppressor::Shaper(_)) => format!("{:.2} Hz", t.shaper_frequency_hz),
+            _ => "-".to_owned(),
+        };
+        lines.push(format!(
+            "{:<16} {:<14} {:>4.2} m/s {:>5.2} m/s² {:>10} {:>11} {:>11} {:>6} {:>8.0} % {:>7.0} % {:>7.0} % {:>6.1} A{}",
+            r.strategy.label(),
+            r.suppressor.map_or("(start kept)", Suppressor::label),
+            t.max_velocity_m_per_s,
+            t.max_acceleration_m_per_s2,
+            design,
+            ready(&r.after),
+            ready(&r.before),
+            r.gain(Objective::ReadyTime)
+                .map_or_else(|| "-".to_owned(), |g| format!("{:.1} %", g * 100.0)),
+            m.overshoot_of_spec * 100.0,
+            m.ringing_of_bound * 100.0,
+            m.peak_current_of_limit * 100.0,
+            r.after.rms_current_a,
+            if r.after.feasible { "" } else { "  violates a constraint" }
+        ));
+    }
+    lines.push(format!(
+        "overshoot, ringing and peak current as shares of their limits; {evaluations} simulations \
+         in {wall_s:.2} s; {restarts} restarts, {improved} of which found a better point"
+    ));
+    lines.join("\n")
 }
 
 /// The jerk designer's tables.
@@ -147,10 +271,13 @@ fn jerk_text(sweep: &JerkSweep, robustness: &[FrequencyPoint]) -> String {
 fn autotune_text(r: &AutoTuneResult, wall_s: f64) -> String {
     let shown = |m: Metric, v: Option<f64>| m.descriptor().format(v);
     let mut lines = vec![format!(
-        "{}: {} simulations in {:.2} s (Nelder-Mead on log-parameters)",
+        "{}: {} simulations in {:.2} s (Nelder-Mead on log-parameters, {} restarts, {} of which \
+         found a better point)",
         r.strategy.label(),
         r.evaluations,
-        wall_s
+        wall_s,
+        r.restarts,
+        r.restarts_improved
     )];
     for (path, before, after) in &r.changes {
         lines.push(format!("  {path:<36} {before:>12.6} -> {after:.6}"));

@@ -1,7 +1,10 @@
 //! The "Auto-tune" tab: the engine's search for the shortest cycle time within the motor
 //! overshoot specification and a load-ringing bound, for one strategy, optionally with `Tj`
-//! and robustly over plant mismatches; then the engine's scores before and after, and Accept (an
-//! ordinary undoable edit) or Reject.
+//! and robustly over plant mismatches, or with the move searched too (the co-design: its speed
+//! and acceleration up to bounds, the jerk time or a shaper's frequency, for the shortest
+//! end-effector ready time within the current limit), then optionally for every strategy as the
+//! "fastest move" table; then the engine's scores before and after, and Accept (an ordinary
+//! undoable edit) or Reject.
 //!
 //! "Run auto-tune" returns [`Command::RunAutoTune`] with the tab's settings (their defaults are
 //! the engine's [`AutoTuneConfig`]); the workbench then runs [`search_work`]
@@ -21,16 +24,21 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::run::metrics::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::autotune::{
-    self, AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, Score,
+    self, AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, MoveSearch, Objective, Score,
 };
+use crate::engine::studies::suppression::Suppressor;
 
 /// One finished search.
 #[derive(Debug)]
 pub struct TuneOutcome {
     /// The scenario the search started from.
     pub start: Scenario,
-    /// The engine's result, or why it could not run.
+    /// The engine's result for the tuned strategy, or why it could not run.
     pub result: Result<AutoTuneResult, String>,
+    /// With "every strategy", the fastest move of each strategy, the tuned one included.
+    pub fastest: Vec<AutoTuneResult>,
+    /// The configuration searched.
+    pub config: AutoTuneConfig,
     /// The load-ringing bound the search used [m].
     pub ringing_bound_m: f64,
     /// Wall time.
@@ -54,6 +62,10 @@ pub struct AutoTuneTab {
     pub robust_cases: usize,
     /// Most Nelder-Mead iterations.
     pub max_iterations: u64,
+    /// Search the move too; `None` keeps the scenario's move.
+    pub moves: Option<MoveSearch>,
+    /// With the move searched, every strategy's fastest move too.
+    pub every_strategy: bool,
 }
 
 impl Default for AutoTuneTab {
@@ -67,6 +79,8 @@ impl Default for AutoTuneTab {
             robust: config.robust.is_some(),
             robust_cases: AutoTuneConfig::ROBUST_CASES,
             max_iterations: config.max_iterations,
+            moves: config.moves,
+            every_strategy: false,
         }
     }
 }
@@ -91,22 +105,32 @@ pub fn search_work(
     checked: CheckedScenario,
     scenario: Scenario,
     strategy: Strategy,
+    every_strategy: bool,
     config: AutoTuneConfig,
 ) -> impl FnOnce(&Progress) -> TuneOutcome + Send + 'static {
     move |progress| {
         let start = Instant::now();
-        let result = autotune::autotune(
-            &checked,
-            strategy,
-            &config,
-            &|done| progress.set(done),
-            &progress.cancel,
-        )
-        .map_err(|e| e.to_string());
+        let report = |done| progress.set(done);
+        let (result, fastest) = if every_strategy && config.moves.is_some() {
+            // The tuned strategy first, so that a cancel keeps its result.
+            let order: Vec<Strategy> = std::iter::once(strategy)
+                .chain(Strategy::ALL.into_iter().filter(|&s| s != strategy))
+                .collect();
+            match autotune::fastest_moves(&checked, &order, &config, &report, &progress.cancel) {
+                Ok(all) => (Ok(all[0].clone()), all),
+                Err(e) => (Err(e.to_string()), Vec::new()),
+            }
+        } else {
+            let one = autotune::autotune(&checked, strategy, &config, &report, &progress.cancel)
+                .map_err(|e| e.to_string());
+            (one, Vec::new())
+        };
         TuneOutcome {
             start: scenario,
             result,
+            fastest,
             ringing_bound_m: config.ringing_bound_m,
+            config,
             elapsed: start.elapsed(),
         }
     }
@@ -117,6 +141,7 @@ impl AutoTuneTab {
     fn run_command(&self, scenario: &Scenario) -> Command {
         Command::RunAutoTune {
             strategy: self.strategy.unwrap_or(scenario.strategy),
+            every_strategy: self.every_strategy && self.moves.is_some(),
             config: AutoTuneConfig {
                 tune_jerk_time: self.tune_jerk_time,
                 ringing_bound_m: self.ringing_bound_m,
@@ -124,6 +149,8 @@ impl AutoTuneTab {
                     .robust
                     .then(|| AutoTuneConfig::robust_set(self.robust_cases)),
                 max_iterations: self.max_iterations,
+                moves: self.moves.clone(),
+                ..AutoTuneConfig::default()
             },
             overshoot_spec_m: self.overshoot_spec_m,
         }
@@ -215,11 +242,16 @@ impl AutoTuneTab {
                 ui.end_row();
 
                 ui.label("also");
-                ui.checkbox(
-                    &mut self.tune_jerk_time,
-                    "tune the jerk time Tj (bang-bang jerk)",
+                ui.add_enabled(
+                    self.moves.is_none(),
+                    egui::Checkbox::new(
+                        &mut self.tune_jerk_time,
+                        "tune the jerk time Tj (bang-bang jerk)",
+                    ),
                 );
                 ui.end_row();
+
+                self.move_ui(ui, scenario);
 
                 ui.label("robust");
                 ui.horizontal(|ui| {
@@ -243,6 +275,121 @@ impl AutoTuneTab {
                 ui.end_row();
             });
     }
+}
+
+impl AutoTuneTab {
+    /// The co-design's rows: whether to search the move, its bounds and constraints.
+    fn move_ui(&mut self, ui: &mut Ui, scenario: &Scenario) {
+        ui.label("move");
+        let mut on = self.moves.is_some();
+        ui.checkbox(
+            &mut on,
+            "search the move too: speed, acceleration, jerk time or shaper frequency \
+             (shortest end-effector ready time)",
+        )
+        .on_hover_text(
+            "the co-design: every suppressor (unshaped, jerk time, each input shaper) is \
+             searched with the tuning, within the bounds below and the current limit",
+        );
+        ui.end_row();
+        match (on, self.moves.is_some()) {
+            (true, false) => self.moves = Some(MoveSearch::default()),
+            (false, true) => self.moves = None,
+            _ => {}
+        }
+        let Some(moves) = &mut self.moves else {
+            return;
+        };
+        let label = ui.label("speed bound");
+        ui.add(
+            DragValue::new(&mut moves.max_velocity_m_per_s)
+                .range(0.01..=100.0)
+                .speed(0.01)
+                .suffix(" m/s"),
+        )
+        .labelled_by(label.id)
+        .on_hover_text("the axis's mechanical speed limit");
+        ui.end_row();
+        acceleration_bound_ui(ui, moves, scenario);
+        let label = ui.label("at current limit");
+        let mut ms = moves.max_time_at_current_limit_s * 1e3;
+        if ui
+            .add(
+                DragValue::new(&mut ms)
+                    .range(0.0..=10_000.0)
+                    .speed(0.5)
+                    .suffix(" ms"),
+            )
+            .labelled_by(label.id)
+            .on_hover_text("time the current may spend clipped at its limit; 0: never")
+            .changed()
+        {
+            moves.max_time_at_current_limit_s = ms * 1e-3;
+        }
+        ui.end_row();
+        ui.label("RMS current");
+        ui.horizontal(|ui| {
+            let mut bounded = moves.rms_current_bound_a.is_some();
+            ui.checkbox(&mut bounded, "bounded (motor heating)");
+            match (bounded, moves.rms_current_bound_a) {
+                (true, None) => moves.rms_current_bound_a = Some(10.0),
+                (false, Some(_)) => moves.rms_current_bound_a = None,
+                _ => {}
+            }
+            if let Some(rms) = &mut moves.rms_current_bound_a {
+                ui.add(
+                    DragValue::new(rms)
+                        .range(0.01..=1e5)
+                        .speed(0.1)
+                        .suffix(" A"),
+                );
+            }
+        });
+        ui.end_row();
+        ui.label("strategies");
+        ui.checkbox(
+            &mut self.every_strategy,
+            "every strategy too: the fastest-move table",
+        );
+        ui.end_row();
+    }
+}
+
+/// The co-design's acceleration bound: the current limit's, or the engineer's own.
+fn acceleration_bound_ui(ui: &mut Ui, moves: &mut MoveSearch, scenario: &Scenario) {
+    let label = ui.label("acceleration bound");
+    ui.horizontal(|ui| {
+        let allowed = MoveSearch {
+            max_acceleration_m_per_s2: None,
+            ..moves.clone()
+        }
+        .acceleration_bound(&scenario.plant);
+        let mut own = moves.max_acceleration_m_per_s2.is_some();
+        ui.checkbox(&mut own, "own bound").on_hover_text(format!(
+            "otherwise what the current limit allows the whole mass, kf·Imax/(m1 + m2) = \
+                 {allowed:.2} m/s²"
+        ));
+        match (own, moves.max_acceleration_m_per_s2) {
+            (true, None) => moves.max_acceleration_m_per_s2 = Some(allowed),
+            (false, Some(_)) => moves.max_acceleration_m_per_s2 = None,
+            _ => {}
+        }
+        match &mut moves.max_acceleration_m_per_s2 {
+            Some(a) => {
+                ui.add(
+                    DragValue::new(a)
+                        .range(0.01..=1000.0)
+                        .speed(0.05)
+                        .suffix(" m/s²"),
+                )
+                .labelled_by(label.id);
+            }
+            None => {
+                ui.label(format!("{allowed:.2} m/s² (kf·Imax/(m1 + m2))"));
+            }
+        }
+    });
+    ui.end_row();
 }
 
 /// The result of a search beside its start, with Accept and Reject.
@@ -311,6 +458,15 @@ fn result_ui(ui: &mut Ui, scenario: &Scenario, outcome: &TuneOutcome) -> Option<
 fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {
     let shown = |m: Metric, v: Option<f64>| m.descriptor().format(v);
     ui.label(shown(Metric::CycleTime, s.cycle_time_s));
+    ui.label(shown(
+        Metric::EndEffectorReadyTime,
+        s.end_effector_ready_time_s,
+    ));
+    ui.label(shown(Metric::PeakCurrent, Some(s.peak_current_a)));
+    ui.label(shown(
+        Metric::TimeAtCurrentLimit,
+        Some(s.time_at_current_limit_s),
+    ));
     let color = |ok: bool| if ok { GOOD } else { BAD };
     ui.label(
         RichText::new(shown(Metric::MotorOvershoot, Some(s.motor_overshoot_m)))
@@ -328,23 +484,33 @@ fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {
 fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
     let spec = r.tuned.simulation.overshoot_spec_m;
     let ringing_bound = outcome.ringing_bound_m;
+    let found = match r.suppressor {
+        Some(s) => format!("; the move found: {}", s.label()),
+        None if outcome.config.moves.is_some() => "; the start's move is kept".to_owned(),
+        None => String::new(),
+    };
     ui.label(
         RichText::new(format!(
-            "{}: {} simulations in {}",
+            "{}: {} simulations in {}, {} restarts of which {} found a better point{found}",
             r.strategy.label(),
             r.evaluations,
-            fmt_elapsed(outcome.elapsed)
+            fmt_elapsed(outcome.elapsed),
+            r.restarts,
+            r.restarts_improved
         ))
         .strong(),
     );
     Grid::new("autotune-scores")
-        .num_columns(6)
+        .num_columns(9)
         .striped(true)
         .spacing([20.0, 2.0])
         .show(ui, |ui| {
             for h in [
                 "",
                 "cycle time",
+                "end effector ready",
+                "peak current",
+                "at current limit",
                 "motor overshoot",
                 "load ringing",
                 "within constraints",
@@ -387,5 +553,71 @@ fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
                 ui.end_row();
             }
         });
+    if !outcome.fastest.is_empty() {
+        fastest_ui(ui, outcome);
+    }
     ui.add(egui::Label::new(RichText::new(COST_EXPLAINED).weak()).wrap());
+}
+
+/// The "fastest move" table: per strategy, the move and tuning found and its margins.
+fn fastest_ui(ui: &mut Ui, outcome: &TuneOutcome) {
+    ui.label(RichText::new("Fastest move of each strategy").strong());
+    let shown = |m: Metric, v: Option<f64>| m.descriptor().format(v);
+    let pct = |v: f64| format!("{:.0} %", v * 100.0);
+    Grid::new("autotune-fastest")
+        .num_columns(11)
+        .striped(true)
+        .spacing([14.0, 2.0])
+        .show(ui, |ui| {
+            for h in [
+                "strategy",
+                "suppressor",
+                "vmax",
+                "amax",
+                "Tj / shaper",
+                "ready",
+                "start",
+                "gain",
+                "overshoot / spec",
+                "ringing / bound",
+                "peak / limit",
+            ] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for r in &outcome.fastest {
+                let t = &r.tuned.trajectory;
+                let m = r.margins(&outcome.config);
+                ui.label(r.strategy.label());
+                ui.label(r.suppressor.map_or("(start kept)", Suppressor::label));
+                ui.label(format!("{:.2} m/s", t.max_velocity_m_per_s));
+                ui.label(format!("{:.2} m/s²", t.max_acceleration_m_per_s2));
+                ui.label(match r.suppressor {
+                    Some(Suppressor::JerkTime) => format!("{:.1} ms", t.jerk_time_s * 1e3),
+                    Some(Suppressor::Shaper(_)) => format!("{:.2} Hz", t.shaper_frequency_hz),
+                    _ => "—".to_owned(),
+                });
+                let ready = shown(
+                    Metric::EndEffectorReadyTime,
+                    r.after.end_effector_ready_time_s,
+                );
+                ui.label(RichText::new(ready).color(if r.after.feasible { GOOD } else { BAD }));
+                ui.label(shown(
+                    Metric::EndEffectorReadyTime,
+                    r.before.end_effector_ready_time_s,
+                ));
+                ui.label(
+                    r.gain(Objective::ReadyTime)
+                        .map_or_else(|| "—".to_owned(), pct),
+                );
+                ui.label(pct(m.overshoot_of_spec));
+                ui.label(pct(m.ringing_of_bound));
+                ui.label(pct(m.peak_current_of_limit));
+                ui.end_row();
+            }
+        });
+    ui.weak(
+        "Accept applies the tuned strategy's row (the first); the others are for comparison: \
+         select a strategy above and run again to accept its move.",
+    );
 }

@@ -192,8 +192,11 @@ pub enum Command {
     },
     /// Run the auto-tuner on the scenario.
     RunAutoTune {
-        /// The strategy tuned.
+        /// The strategy tuned (whose result Accept applies).
         strategy: Strategy,
+        /// With a move search, also find the fastest move of every other strategy (the "fastest
+        /// move" table).
+        every_strategy: bool,
         /// What to tune and against what.
         config: AutoTuneConfig,
         /// The motor overshoot specification of the search [m]; `None` keeps the scenario's.

@@ -1,25 +1,32 @@
-//! The "Jerk designer" tab: the engine's `Tj` sweep (load ringing and cycle time from
-//! 0 to a few load-mode periods) with the cancelling `Tj = 2π/ω` and its multiples marked, the
-//! scenario's `Tj`, and the cancellation's robustness to an error in the mode frequency.
+//! The "Vibration suppression" tab: the jerk time and the input shapers side by side. A table of
+//! every suppressor (its price in move duration, the strategy's ready time and ringing, its
+//! tolerance bands, a "Use" button), the engine's `Tj` sweep (load ringing and cycle time from 0
+//! to a few load-mode periods, the cancelling `Tj = 2π/ω` and its multiples marked), and each
+//! suppressor's robustness to an error in the mode frequency, with ideal tracking and with the
+//! strategy in the loop.
 //!
-//! The sweep is [`jerk::sweep`] and [`jerk::frequency_robustness`] over the engine's
-//! [`JerkDesignConfig::fine`] (the command line's default range, drawn finer). The workbench runs [`sweep_work`] on a
-//! worker whenever the scenario changes while the tab is shown (one at a time; the newest
-//! scenario wins), so dragging a slider never waits for it; the tab only draws the last result.
-//! "Use this Tj" is an ordinary undoable edit.
+//! The numbers are [`jerk::sweep`] over the engine's [`JerkDesignConfig::fine`] and
+//! [`suppression::study`] with its default configuration (the command line's `shapers`). The
+//! workbench runs [`sweep_work`] on a worker whenever the scenario changes while the tab is shown
+//! (one at a time; the newest scenario wins), so dragging a slider never waits for it; the tab
+//! only draws the last result. "Use this Tj" and "Use" are ordinary undoable edits.
 
 use std::time::{Duration, Instant};
 
-use egui::{Color32, RichText, Ui};
-use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui::{Color32, Grid, RichText, Ui};
+use egui_plot::{Corner, HLine, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use super::command::Command;
 use super::job::{Progress, Worker, fmt_elapsed};
 use super::widgets::{BAD, fmt_si, nice_axes, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
+use crate::engine::run::metrics::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
-use crate::engine::studies::jerk::{self, FrequencyPoint, JerkDesignConfig, JerkSweep};
+use crate::engine::studies::jerk::{self, JerkDesignConfig, JerkSweep};
+use crate::engine::studies::suppression::{
+    self, Band, SuppressionConfig, SuppressionStudy, Suppressor,
+};
 
 /// One finished sweep.
 #[derive(Debug)]
@@ -32,8 +39,8 @@ pub struct JerkOutcome {
     pub config: JerkDesignConfig,
     /// The engine's sweep, or why it failed.
     pub sweep: Result<JerkSweep, String>,
-    /// The robustness of the scenario's `Tj` to the mode frequency.
-    pub robustness: Vec<FrequencyPoint>,
+    /// The jerk time and every shaper side by side, or why it failed.
+    pub suppression: Result<SuppressionStudy, String>,
     /// Wall time.
     pub elapsed: Duration,
 }
@@ -48,14 +55,14 @@ pub fn sweep_work(
         let start = Instant::now();
         let sweep = jerk::sweep(&scenario, strategy, config.max_periods, config.steps)
             .map_err(|e| e.to_string());
-        let robustness =
-            jerk::frequency_robustness(&scenario, config.robustness_pct, config.robustness_steps);
+        let suppression = suppression::study(&scenario, strategy, &SuppressionConfig::default())
+            .map_err(|e| e.to_string());
         JerkOutcome {
             scenario: scenario.get().clone(),
             strategy,
             config,
             sweep,
-            robustness,
+            suppression,
             elapsed: start.elapsed(),
         }
     }
@@ -86,7 +93,7 @@ impl JerkTab {
             strategy_choice_ui(ui, "strategy swept", &mut self.strategy, scenario.strategy);
             if worker.job.is_running() {
                 ui.spinner();
-                ui.weak("sweeping Tj…");
+                ui.weak("sweeping Tj and the shapers…");
             } else if let Some(r) = &worker.result {
                 ui.weak(format!(
                     "{} runs in {}",
@@ -96,10 +103,10 @@ impl JerkTab {
             }
         });
         if let Some(e) = &worker.error {
-            ui.label(RichText::new(format!("Jerk designer: {e}")).color(BAD));
+            ui.label(RichText::new(format!("Vibration suppression: {e}")).color(BAD));
         }
         let Some(outcome) = &worker.result else {
-            ui.centered_and_justified(|ui| ui.label("Sweeping the jerk time…"));
+            ui.centered_and_justified(|ui| ui.label("Sweeping the jerk time and the shapers…"));
             return None;
         };
         let sweep = match &outcome.sweep {
@@ -109,12 +116,22 @@ impl JerkTab {
                 return None;
             }
         };
-        let command = header_ui(ui, scenario, sweep);
+        let mut command = header_ui(ui, scenario, sweep);
         if outcome.scenario != *scenario && worker.job.is_running() {
             ui.weak("(showing the previous scenario's sweep until the new one is done)");
         }
+        let study = match &outcome.suppression {
+            Ok(study) => {
+                command = table_ui(ui, scenario, study).or(command);
+                Some(study)
+            }
+            Err(e) => {
+                ui.label(RichText::new(format!("The shaper study failed: {e}")).color(BAD));
+                None
+            }
+        };
         let tj_ms = scenario.trajectory.jerk_time_s * 1e3;
-        plots_ui(ui, outcome, sweep, tj_ms);
+        plots_ui(ui, outcome, sweep, study, tj_ms);
         command
     }
 }
@@ -211,23 +228,215 @@ fn points(sweep: &JerkSweep, f: impl Fn(&jerk::JerkPoint) -> Option<f64>) -> Vec
         .collect()
 }
 
-fn plots_ui(ui: &mut Ui, outcome: &JerkOutcome, sweep: &JerkSweep, tj_ms: f64) {
+fn plots_ui(
+    ui: &mut Ui,
+    outcome: &JerkOutcome,
+    sweep: &JerkSweep,
+    study: Option<&SuppressionStudy>,
+    tj_ms: f64,
+) {
     let look = Look {
         color: strategy_color(sweep.strategy),
         ink: ui.visuals().strong_text_color(),
         ideal: Color32::from_gray(120),
         link: egui::Id::unique("jerk-tj-axis"),
-        height: ui.available_height().max(160.0),
+        height: ((ui.available_height() - 8.0) / 2.0).max(160.0),
         period_ms: sweep.period_s * 1e3,
         tj_ms,
         max_periods: outcome.config.max_periods,
     };
-    ui.columns(3, |cols| {
-        let [a, b, c] = cols else { return };
+    ui.columns(2, |cols| {
+        let [a, b] = cols else { return };
         residual_plot_ui(a, sweep, &look);
         time_plot_ui(b, sweep, &look);
-        robustness_plot_ui(c, &outcome.robustness, &look);
     });
+    if let Some(study) = study {
+        let error_link = egui::Id::unique("suppression-error-axis");
+        ui.columns(2, |cols| {
+            let [a, b] = cols else { return };
+            relative_plot_ui(a, study, &look, error_link);
+            loop_plot_ui(b, study, &look, error_link);
+        });
+    }
+}
+
+/// A colour per suppressor, in [`Suppressor::all`]'s order: grey for the unsuppressed move.
+fn suppressor_color(index: usize) -> Color32 {
+    const COLORS: [Color32; 7] = [
+        Color32::from_gray(130),
+        Color32::from_rgb(31, 119, 180),
+        Color32::from_rgb(255, 127, 14),
+        Color32::from_rgb(44, 160, 44),
+        Color32::from_rgb(214, 39, 40),
+        Color32::from_rgb(148, 103, 189),
+        Color32::from_rgb(140, 86, 75),
+    ];
+    COLORS[index % COLORS.len()]
+}
+
+/// A suppressor's name with the design it uses.
+fn suppressor_name(suppressor: Suppressor, scenario: &Scenario) -> String {
+    let t = &scenario.trajectory;
+    match suppressor {
+        Suppressor::None => "none (bang-bang acceleration)".to_owned(),
+        Suppressor::JerkTime => format!("jerk time {}", fmt_si(t.jerk_time_s * 1e3, 4, "ms")),
+        Suppressor::Shaper(kind) => kind.label().to_owned(),
+    }
+}
+
+/// One row per suppressor: its price, what the strategy makes of it, its bands, and "Use".
+fn table_ui(ui: &mut Ui, scenario: &Scenario, study: &SuppressionStudy) -> Option<Command> {
+    const WITHIN_PCT: f64 = 20.0;
+    let t = &scenario.trajectory;
+    ui.label(format!(
+        "Shapers designed for {} (ζ {}, EI tolerance {} %); load mode {}; {} in the loop",
+        fmt_si(t.shaper_frequency_hz, 4, "Hz"),
+        t.shaper_damping_ratio,
+        t.shaper_vibration_tolerance * 100.0,
+        fmt_si(study.load_mode_hz, 4, "Hz"),
+        study.strategy.label()
+    ));
+    let ready = Metric::EndEffectorReadyTime.descriptor();
+    let ringing = Metric::LoadRinging.descriptor();
+    let band = |b: Option<Band>| b.map_or_else(|| "—".to_owned(), |b| b.text());
+    let mut command = None;
+    Grid::new("suppression-table")
+        .striped(true)
+        .num_columns(9)
+        .show(ui, |ui| {
+            for head in [
+                "suppressor",
+                "move",
+                "added",
+                "ready time",
+                "load ringing",
+                "worst ±20 %",
+                "band ≤ 5 %",
+                "band ≤ 10 %",
+                "",
+            ] {
+                ui.label(RichText::new(head).strong());
+            }
+            ui.end_row();
+            for (index, row) in study.rows.iter().enumerate() {
+                ui.label(
+                    RichText::new(suppressor_name(row.suppressor, scenario))
+                        .color(suppressor_color(index)),
+                );
+                ui.label(fmt_si(row.move_duration_s * 1e3, 4, "ms"));
+                ui.label(fmt_si(row.added_duration_s * 1e3, 3, "ms"));
+                ui.label(ready.format(row.nominal.end_effector_ready_time_s));
+                ui.label(ringing.format(row.nominal.load_ringing_m));
+                ui.label(ringing.format(row.worst_ringing_within_m(WITHIN_PCT)));
+                ui.label(band(row.band_5pct));
+                ui.label(band(row.band_10pct));
+                let target = Scenario {
+                    trajectory: row.suppressor.applied_to(t),
+                    ..scenario.clone()
+                };
+                let use_it = ui
+                    .add_enabled(target != *scenario, egui::Button::new("Use"))
+                    .on_hover_text(format!(
+                        "move with {} (profile {}); undoable",
+                        suppressor_name(row.suppressor, scenario),
+                        target.trajectory.profile.label()
+                    ));
+                if use_it.clicked() {
+                    command = Some(Command::Edit {
+                        scenario: Box::new(target),
+                        group: None,
+                    });
+                }
+                ui.end_row();
+            }
+        });
+    ui.weak(
+        "ready time and load ringing: the strategy on the nominal plant; worst: its largest \
+         ringing with the load mode off by up to ±20 %; bands: the mode errors over which the \
+         vibration left with ideal tracking, relative to the move the suppressor filters, stays \
+         at or below 5 % and 10 %",
+    );
+    command
+}
+
+/// Each suppressor's relative vibration against the mode error, ideal tracking, in %.
+fn relative_plot_ui(ui: &mut Ui, study: &SuppressionStudy, look: &Look, link: egui::Id) {
+    ui.label(
+        RichText::new(
+            "Vibration left vs mode-frequency error (ideal tracking; colours as in the table)",
+        )
+        .strong(),
+    );
+    nice_axes(Plot::new("suppression-relative"), "%")
+        .height(look.height - 24.0)
+        .link_axis(link, [true, false])
+        .link_cursor(link, [true, false])
+        .x_axis_label("error of the load-mode frequency [%]")
+        .y_axis_label("vibration left [%]")
+        .default_y_bounds(0.0, 40.0)
+        .show(ui, |plot| {
+            for (index, row) in study.rows.iter().enumerate().skip(1) {
+                let points: Vec<[f64; 2]> = study
+                    .ideal_errors_pct
+                    .iter()
+                    .zip(&row.relative_vibration)
+                    .map(|(&e, &v)| [e, 100.0 * v])
+                    .collect();
+                plot.line(
+                    Line::new(row.suppressor.label(), PlotPoints::from(points))
+                        .color(suppressor_color(index))
+                        .width(1.8),
+                );
+            }
+            for level in [5.0, 10.0] {
+                plot.hline(
+                    HLine::new(format!("{level:.0} %"), level)
+                        .color(look.ideal)
+                        .style(LineStyle::dashed_dense())
+                        .width(1.0),
+                );
+            }
+        });
+}
+
+/// Each suppressor's load ringing with the strategy in the loop against the mode error, in mm.
+fn loop_plot_ui(ui: &mut Ui, study: &SuppressionStudy, look: &Look, link: egui::Id) {
+    ui.label(
+        RichText::new(format!(
+            "Load ringing with {} vs mode-frequency error (colours as in the table)",
+            study.strategy.label()
+        ))
+        .strong(),
+    );
+    // Framed on the suppressors' worst ringing within ±30 %: the unshaped move's far larger
+    // ringing at −50 % would flatten every other curve (zoom out to see it).
+    let top_mm = study
+        .rows
+        .iter()
+        .filter_map(|r| r.worst_ringing_within_m(30.0))
+        .fold(0.0, f64::max)
+        * 1.1e3;
+    nice_axes(Plot::new("suppression-loop"), "%")
+        .height(look.height - 24.0)
+        .link_axis(link, [true, false])
+        .link_cursor(link, [true, false])
+        .x_axis_label("error of the load-mode frequency [%]")
+        .y_axis_label("load ringing [mm]")
+        .default_y_bounds(0.0, if top_mm > 0.0 { top_mm } else { 1.0 })
+        .show(ui, |plot| {
+            for (index, row) in study.rows.iter().enumerate() {
+                let points: Vec<[f64; 2]> = row
+                    .in_loop
+                    .iter()
+                    .filter_map(|p| p.load_ringing_m.map(|r| [p.error_pct, r * 1e3]))
+                    .collect();
+                plot.line(
+                    Line::new(row.suppressor.label(), PlotPoints::from(points))
+                        .color(suppressor_color(index))
+                        .width(1.8),
+                );
+            }
+        });
 }
 
 fn residual_plot_ui(ui: &mut Ui, sweep: &JerkSweep, look: &Look) {
@@ -302,46 +511,5 @@ fn time_plot_ui(ui: &mut Ui, sweep: &JerkSweep, look: &Look) {
                 .width(1.5),
             );
             look.marks(plot);
-        });
-}
-
-fn robustness_plot_ui(ui: &mut Ui, robustness: &[FrequencyPoint], look: &Look) {
-    ui.label(RichText::new("Robustness of the scenario Tj to the mode frequency").strong());
-    let series = |f: fn(&FrequencyPoint) -> f64| -> Vec<[f64; 2]> {
-        robustness
-            .iter()
-            .map(|p| [p.frequency_error_pct, f(p) * 1e3])
-            .collect()
-    };
-    nice_axes(Plot::new("jerk-robustness"), "%")
-        .height(look.height - 24.0)
-        .legend(legend())
-        .x_axis_label("error of the load-mode frequency [%]")
-        .y_axis_label("residual vibration, ideal tracking [mm]")
-        .include_y(0.0)
-        .show(ui, |plot| {
-            plot.line(
-                Line::new(
-                    format!("bang-bang jerk, Tj {}", fmt_si(look.tj_ms, 4, "ms")),
-                    PlotPoints::from(series(|p| p.jerk_residual_m)),
-                )
-                .color(look.color)
-                .width(2.0),
-            );
-            plot.line(
-                Line::new(
-                    "bang-bang acceleration",
-                    PlotPoints::from(series(|p| p.acceleration_residual_m)),
-                )
-                .color(look.ideal)
-                .style(LineStyle::dashed_loose())
-                .width(1.5),
-            );
-            plot.vline(
-                VLine::new("designed frequency", 0.0)
-                    .color(Color32::from_rgb(60, 150, 60))
-                    .style(LineStyle::dashed_dense())
-                    .width(1.2),
-            );
         });
 }

@@ -24,6 +24,7 @@ use crate::engine::control::strategy::{
 };
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::LoopAnalysis;
+use crate::engine::model::shaper::ShaperKind;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::schema::{self, Flag, Number, PfcLoop, Value};
@@ -247,6 +248,65 @@ const AMAX: Quantity<Scenario> =
     Quantity::real("amax", "m/s²", 1.0, &schema::MAX_ACCELERATION_M_PER_S2).decimals(3);
 const JERK_TIME: Quantity<Scenario> =
     Quantity::real("jerk time Tj", "ms", 1e3, &schema::JERK_TIME_S).decimals(3);
+const SHAPER_FREQUENCY: Quantity<Scenario> =
+    Quantity::real("shaper frequency", "Hz", 1.0, &schema::SHAPER_FREQUENCY_HZ).decimals(3);
+const SHAPER_DAMPING: Quantity<Scenario> =
+    Quantity::real("shaper damping ζ", "", 1.0, &schema::SHAPER_DAMPING_RATIO).decimals(3);
+const SHAPER_TOLERANCE: Quantity<Scenario> = Quantity::real(
+    "EI tolerance",
+    "%",
+    1e2,
+    &schema::SHAPER_VIBRATION_TOLERANCE,
+)
+.decimals(1);
+
+/// The input shaper: its type, and when there is one the mode it is designed for.
+fn shaper_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, accepted: &Scenario) {
+    let shaper = &mut draft.trajectory.shaper;
+    ComboBox::from_label("input shaper")
+        .selected_text(shaper.map_or("none", ShaperKind::label))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(shaper, None, "none");
+            for k in ShaperKind::ALL {
+                ui.selectable_value(shaper, Some(k), k.label());
+            }
+        })
+        .response
+        .on_hover_text(field_tooltip(schema::SHAPER.doc, schema::SHAPER.path));
+    let Some(kind) = draft.trajectory.shaper else {
+        return;
+    };
+    ed.quantity(ui, &SHAPER_FREQUENCY, draft);
+    ed.quantity(ui, &SHAPER_DAMPING, draft);
+    if matches!(kind, ShaperKind::Ei | ShaperKind::TwoHumpEi) {
+        ed.quantity(ui, &SHAPER_TOLERANCE, draft);
+    }
+    let figures = accepted.plant.figures();
+    let mode_hz = figures.load_mode_rad_per_s / std::f64::consts::TAU;
+    ui.horizontal(|ui| {
+        if ui
+            .button("design for the load mode")
+            .on_hover_text("frequency √(k/m2)/2π and damping ratio ζ of the plant's load mode")
+            .clicked()
+        {
+            draft.trajectory.shaper_frequency_hz = mode_hz;
+            draft.trajectory.shaper_damping_ratio = accepted.plant.damping_ratio;
+        }
+        figure_ui(ui, format!("load mode {}", fmt_si(mode_hz, 4, "Hz")));
+    });
+    if draft.trajectory.profile == Profile::Step {
+        figure_ui(ui, "a position step is not shaped");
+    } else if let Some(s) = accepted.trajectory.designed_shaper() {
+        figure_ui(
+            ui,
+            format!(
+                "{} impulses, the move {} longer",
+                s.amplitudes.len(),
+                fmt_si(s.duration_s() * 1e3, 4, "ms")
+            ),
+        );
+    }
+}
 
 fn trajectory_ui(
     ui: &mut Ui,
@@ -291,6 +351,7 @@ fn trajectory_ui(
     if t.profile != Profile::BangBangJerk {
         figure_ui(ui, "Tj is used by the bang-bang jerk profile only");
     }
+    shaper_ui(ui, ed, draft, accepted);
     if let Some(run) = runs.and_then(|r| r.results.first()) {
         figure_ui(
             ui,

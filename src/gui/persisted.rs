@@ -93,7 +93,7 @@ impl MainTab {
     pub fn label(self) -> &'static str {
         match self {
             Self::Traces => "Traces",
-            Self::JerkDesigner => "Jerk designer",
+            Self::JerkDesigner => "Vibration suppression",
             Self::Envelope => "Envelope",
             Self::AutoTune => "Auto-tune",
             Self::Stability => "Stability",

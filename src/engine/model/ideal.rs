@@ -49,6 +49,19 @@ pub fn ringing_m(plant: &PlantConfig, trajectory: &Trajectory, window_s: f64, st
     largest
 }
 
+/// The amplitude of the load's free oscillation after the move, with the motor following
+/// `trajectory` exactly: `√(e² + ((ė + σ·e)/ωd)²)` from the deflection `e = x2 − x1` and its
+/// rate at the move's end, with `σ = c/(2·m2)` and `ωd = √(k/m2 − σ²)` of the load as carried:
+/// the envelope the oscillation decays from, its phase left out. For an underdamped mode [m].
+#[must_use]
+pub fn residual_amplitude_m(plant: &PlantConfig, trajectory: &Trajectory) -> f64 {
+    let (z, _) = end_state(plant, trajectory, 1e-3);
+    let m2 = plant.load_mass_kg();
+    let sigma = plant.damping_n_s_per_m() / (2.0 * m2);
+    let wd = (plant.stiffness_n_per_m / m2 - sigma * sigma).sqrt();
+    z[0].hypot((z[1] + sigma * z[0]) / wd)
+}
+
 /// The state `[e, ė, ẍ1]` at the move's end and the free propagator over `step_s`.
 fn end_state(
     plant: &PlantConfig,

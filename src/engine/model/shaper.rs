@@ -152,6 +152,29 @@ impl Shaper {
     }
 }
 
+/// The residual vibration a jerk pulse of `jerk_time_s` leaves on the mode `frequency_hz`,
+/// `damping_ratio`, relative to the acceleration step it replaces [-]: the bang-bang-jerk move is
+/// the bang-bang-acceleration one convolved with a box of width `Tj`, a continuous shaper whose
+/// vibration is `|1 − e^{−λ·Tj}|/(|λ|·Tj)` with `λ = ζω + jωd`; undamped, the `|sinc(ω·Tj/2)|`
+/// of eq. 3, zero at every multiple of the period.
+#[must_use]
+pub fn jerk_pulse_vibration(jerk_time_s: f64, frequency_hz: f64, damping_ratio: f64) -> f64 {
+    if jerk_time_s <= 0.0 {
+        return 1.0;
+    }
+    let w = TAU * frequency_hz;
+    let (sigma, wd) = (
+        damping_ratio * w,
+        w * (1.0 - damping_ratio * damping_ratio).sqrt(),
+    );
+    let decay = (-sigma * jerk_time_s).exp();
+    let (re, im) = (
+        1.0 - decay * (wd * jerk_time_s).cos(),
+        decay * (wd * jerk_time_s).sin(),
+    );
+    re.hypot(im) / (sigma.hypot(wd) * jerk_time_s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -228,7 +251,3 @@ mod tests {
         assert!((zvd.0 + expected).abs() < 2e-4, "symmetric: {zvd:?}");
     }
 }
-// Measured with `tolerance_band` (not yet a test; for the README's comparison with Klipper's
-// table, ZVD ±15 %/±22 %, EI ±20 %/±25 %, 2-hump EI ±35 %/±40 %, ZV ±5 % at 10 %), vibration
-// below 5 % / 10 %, undamped: ZV ±3.2 %/±6.4 %, MZV −4.9…+5.5 %/−9.3…+12.1 %, ZVD ±14.4 %/±20.5 %,
-// EI ±20.0 %/±24.7 %, 2-hump EI ±36.2 %/±40.3 %; ζ = 0.1 widens each by 1 to 3 points.

@@ -4,10 +4,14 @@
 //! at any time, so controllers can read future set-points (the planner knows the whole move). The
 //! bang-bang-acceleration profile is the time-optimal move under speed and acceleration limits;
 //! the bang-bang-jerk profile replaces every acceleration step by a jerk pulse of duration `Tj`
-//! (Fig. 3), which cancels a vibration mode of period `Tj` (eq. 3). This module plans; it does not
-//! control.
+//! (Fig. 3), which cancels a vibration mode of period `Tj` (eq. 3). Either move can be convolved
+//! with an input shaper ([`super::shaper`]): the shaped move `Σ Aᵢ·r(t − tᵢ)` is again a list of
+//! segments of constant jerk, cut at every shifted break of the move, so it stays exact. This
+//! module plans; it does not control.
 
 use serde::{Deserialize, Serialize};
+
+use super::shaper::{Shaper, ShaperKind};
 
 /// The shape of the motion.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -55,6 +59,32 @@ pub struct TrajectoryConfig {
     /// Duration `Tj` of each jerk pulse [s], used by the bang-bang-jerk profile. Default 0.07884,
     /// the period of the default load mode `2π/√(k/m2)`; range 0 to 10.
     pub jerk_time_s: f64,
+    /// The input shaper convolved with the move, `None` for the move as planned. Ignored by the
+    /// position step. Default `None`.
+    pub shaper: Option<ShaperKind>,
+    /// The mode frequency the shaper is designed for [Hz]. Default 12.683, the default load mode
+    /// `√(k/m2)/2π`; range 0.1 to 1000.
+    pub shaper_frequency_hz: f64,
+    /// The damping ratio of that mode, as the shaper assumes it [-]. Default 0.03 (the default
+    /// plant's); range 0 to 0.9.
+    pub shaper_damping_ratio: f64,
+    /// The vibration the EI shapers leave at their design mode, relative to the unshaped move's
+    /// [-]. Default 0.05 (Klipper's); range 0.001 to 0.3.
+    pub shaper_vibration_tolerance: f64,
+}
+
+impl TrajectoryConfig {
+    /// The shaper of this configuration, designed, when there is one and the profile is a move.
+    #[must_use]
+    pub fn designed_shaper(&self) -> Option<Shaper> {
+        let kind = self.shaper.filter(|_| self.profile != Profile::Step)?;
+        Some(Shaper::design(
+            kind,
+            self.shaper_frequency_hz,
+            self.shaper_damping_ratio,
+            self.shaper_vibration_tolerance,
+        ))
+    }
 }
 
 impl Default for TrajectoryConfig {
@@ -66,6 +96,10 @@ impl Default for TrajectoryConfig {
             max_velocity_m_per_s: 2.0,
             max_acceleration_m_per_s2: 4.0,
             jerk_time_s: 0.078_84,
+            shaper: None,
+            shaper_frequency_hz: 12.683,
+            shaper_damping_ratio: 0.03,
+            shaper_vibration_tolerance: 0.05,
         }
     }
 }
@@ -184,12 +218,22 @@ pub struct Trajectory {
     target_m: f64,
     duration_s: f64,
     timing: Option<Timing>,
+    shaper_duration_s: f64,
 }
 
 impl Trajectory {
-    /// Plans the move of a validated configuration.
+    /// Plans the move of a validated configuration, shaped when it names a shaper.
     #[must_use]
     pub fn new(config: &TrajectoryConfig) -> Self {
+        let planned = Self::unshaped(config);
+        match config.designed_shaper() {
+            Some(shaper) => planned.shaped(&shaper),
+            None => planned,
+        }
+    }
+
+    /// The move of `config` without its shaper.
+    fn unshaped(config: &TrajectoryConfig) -> Self {
         let start = config.start_m;
         let target = config.start_m + config.stroke_m;
         let jerk_s = match config.profile {
@@ -202,6 +246,7 @@ impl Trajectory {
                     target_m: target,
                     duration_s: 0.0,
                     timing: None,
+                    shaper_duration_s: 0.0,
                 };
             }
         };
@@ -266,7 +311,87 @@ impl Trajectory {
             target_m: target,
             duration_s: timing.duration_s(),
             timing: Some(timing),
+            shaper_duration_s: 0.0,
         }
+    }
+
+    /// This move convolved with `shaper`: `Σ Aᵢ·r(t − tᵢ)`, cut at every break of every shifted
+    /// copy, each piece of constant jerk `Σ Aᵢ·jᵢ`. It lasts the shaper's length longer.
+    fn shaped(&self, shaper: &Shaper) -> Self {
+        let mut breaks: Vec<f64> = shaper
+            .times_s
+            .iter()
+            .flat_map(|&ti| {
+                self.segments
+                    .iter()
+                    .map(move |s| ti + s.t0)
+                    .chain(std::iter::once(ti + self.duration_s))
+            })
+            .collect();
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup();
+        let segments = breaks
+            .windows(2)
+            .filter(|w| w[1] > w[0])
+            .map(|w| {
+                // Each copy's piece is chosen at the interval's middle, away from its breaks,
+                // and its polynomial read at the interval's start.
+                let middle = 0.5 * (w[0] + w[1]);
+                shaper.amplitudes.iter().zip(&shaper.times_s).fold(
+                    Segment {
+                        t0: w[0],
+                        p0: 0.0,
+                        v0: 0.0,
+                        a0: 0.0,
+                        jerk: 0.0,
+                    },
+                    |sum, (&a, &ti)| {
+                        let s = self.piece_at(middle - ti).sample(w[0] - ti);
+                        Segment {
+                            p0: sum.p0 + a * s.position_m,
+                            v0: sum.v0 + a * s.velocity_m_per_s,
+                            a0: sum.a0 + a * s.acceleration_m_per_s2,
+                            jerk: sum.jerk + a * s.jerk_m_per_s3,
+                            ..sum
+                        }
+                    },
+                )
+            })
+            .collect();
+        Self {
+            segments,
+            start_m: self.start_m,
+            target_m: self.target_m,
+            duration_s: self.duration_s + shaper.duration_s(),
+            timing: self.timing,
+            shaper_duration_s: shaper.duration_s(),
+        }
+    }
+
+    /// The piece that holds time `t_s`: the rest at the start before the move, the rest on the
+    /// target after it.
+    fn piece_at(&self, t_s: f64) -> Segment {
+        let rest = |p0| Segment {
+            t0: t_s,
+            p0,
+            v0: 0.0,
+            a0: 0.0,
+            jerk: 0.0,
+        };
+        if t_s < 0.0 {
+            return rest(self.start_m);
+        }
+        if t_s >= self.duration_s {
+            return rest(self.target_m);
+        }
+        let index = self
+            .segments
+            .partition_point(|s| s.t0 <= t_s)
+            .saturating_sub(1);
+        self.segments
+            .get(index)
+            .copied()
+            .unwrap_or_else(|| rest(self.target_m))
     }
 
     /// The set-point at time `t_s` (before the start: at rest at the start; after the end: at rest
@@ -331,10 +456,16 @@ impl Trajectory {
             .map(|(s, end)| (s.t0, end - s.t0, s.a0, s.jerk))
     }
 
-    /// The phase durations, `None` for a step.
+    /// The phase durations of the move before shaping, `None` for a step.
     #[must_use]
     pub fn timing(&self) -> Option<Timing> {
         self.timing
+    }
+
+    /// How much the shaper lengthened the move [s] (0 without one).
+    #[must_use]
+    pub fn shaper_duration_s(&self) -> f64 {
+        self.shaper_duration_s
     }
 }
 
@@ -538,6 +669,7 @@ mod tests {
             max_velocity_m_per_s: vmax,
             max_acceleration_m_per_s2: amax,
             jerk_time_s: tj,
+            ..TrajectoryConfig::default()
         }
     }
 
@@ -656,6 +788,69 @@ mod tests {
         let a = Trajectory::new(&config(Profile::BangBangAcceleration, 0.9, 2.0, 4.0, 0.0));
         let j = Trajectory::new(&config(Profile::BangBangJerk, 0.9, 2.0, 4.0, 0.0));
         assert_relative_eq!(a.duration_s(), j.duration_s(), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn a_shaped_move_is_the_sum_of_shifted_moves_and_lasts_the_shapers_length_longer() {
+        for profile in [Profile::BangBangAcceleration, Profile::BangBangJerk] {
+            for kind in ShaperKind::ALL {
+                for stroke in [0.01, 0.9, -3.0] {
+                    let plain = config(profile, stroke, 2.0, 4.0, 0.05);
+                    let cfg = TrajectoryConfig {
+                        shaper: Some(kind),
+                        shaper_frequency_hz: 9.0,
+                        shaper_damping_ratio: 0.05,
+                        ..plain.clone()
+                    };
+                    let shaper = cfg.designed_shaper().expect("a move is shaped");
+                    let (base, shaped) = (Trajectory::new(&plain), Trajectory::new(&cfg));
+                    assert_relative_eq!(
+                        shaped.duration_s(),
+                        base.duration_s() + shaper.duration_s(),
+                        max_relative = 1e-12
+                    );
+                    assert_relative_eq!(shaped.shaper_duration_s(), shaper.duration_s());
+                    assert_consistent(&shaped, &cfg);
+                    for i in 0..=997 {
+                        let t = shaped.duration_s() * f64::from(i) / 997.0;
+                        let sum = |f: fn(Setpoint) -> f64| -> f64 {
+                            shaper
+                                .amplitudes
+                                .iter()
+                                .zip(&shaper.times_s)
+                                .map(|(a, ti)| a * f(base.sample(t - ti)))
+                                .sum()
+                        };
+                        let s = shaped.sample(t);
+                        assert_relative_eq!(s.position_m, sum(|p| p.position_m), epsilon = 1e-12);
+                        assert_relative_eq!(
+                            s.velocity_m_per_s,
+                            sum(|p| p.velocity_m_per_s),
+                            epsilon = 1e-11
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_step_is_not_shaped() {
+        let cfg = TrajectoryConfig {
+            shaper: Some(ShaperKind::Zvd),
+            ..config(Profile::Step, 0.01, 2.0, 4.0, 0.0)
+        };
+        assert!(cfg.designed_shaper().is_none());
+        assert_relative_eq!(Trajectory::new(&cfg).duration_s(), 0.0);
+    }
+
+    #[test]
+    fn the_default_shaper_frequency_is_the_default_load_mode() {
+        let plant = super::super::plant::PlantConfig::default();
+        let mode_hz = plant.figures().load_mode_rad_per_s / std::f64::consts::TAU;
+        let cfg = TrajectoryConfig::default();
+        assert_relative_eq!(cfg.shaper_frequency_hz, mode_hz, max_relative = 1e-4);
+        assert_relative_eq!(cfg.shaper_damping_ratio, plant.damping_ratio);
     }
 
     #[test]

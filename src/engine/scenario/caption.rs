@@ -108,8 +108,18 @@ pub fn caption(scenario: &Scenario, shown: &[Strategy]) -> Caption {
     } else {
         String::new()
     };
+    let tr = &s.trajectory;
+    let shaper = match tr.designed_shaper().and(tr.shaper) {
+        Some(kind) => format!(
+            ", {} shaper at {} Hz (ζ {})",
+            kind.label(),
+            significant(tr.shaper_frequency_hz, 3),
+            significant(tr.shaper_damping_ratio, 2)
+        ),
+        None => String::new(),
+    };
     let setup = format!(
-        "{} {} mm, Tj {} · m1 {} kg, m2 {} kg{extra}, k {} kN/m · Te {}",
+        "{} {} mm, Tj {}{shaper} · m1 {} kg, m2 {} kg{extra}, k {} kN/m · Te {}",
         s.trajectory.profile.label(),
         significant(s.trajectory.stroke_m * 1e3, 4),
         ms(s.trajectory.jerk_time_s),
@@ -157,6 +167,14 @@ mod tests {
         );
         let tj = format!("Tj {}", ms(s.trajectory.jerk_time_s));
         assert!(c.setup.contains(&tj), "{} has {tj}", c.setup);
+        assert!(!c.setup.contains("shaper"), "{}", c.setup);
+        let mut shaped = s.clone();
+        shaped.trajectory.shaper = Some(crate::engine::model::shaper::ShaperKind::Zvd);
+        let setup = caption(&shaped, &[]).setup;
+        assert!(
+            setup.contains(", ZVD shaper at 12.7 Hz (ζ 0.030)"),
+            "{setup}"
+        );
         assert!(c.setup.contains("+ 12.0 kg extra load"), "{}", c.setup);
         assert!(
             c.setup

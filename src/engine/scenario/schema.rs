@@ -23,6 +23,7 @@ use crate::engine::control::pfc::{
 };
 use crate::engine::control::strategy::{SpeedLoopReading, SpeedLoopTimeConstant, Strategy};
 use crate::engine::error::{ScenarioError, check_count};
+use crate::engine::model::shaper::ShaperKind;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::run::metrics::metric_keys;
 
@@ -447,6 +448,63 @@ pub const JERK_TIME_S: Real<Scenario> = Real {
     get: |s| s.trajectory.jerk_time_s,
     get_mut: |s| &mut s.trajectory.jerk_time_s,
 };
+/// `trajectory.shaper`.
+pub const SHAPER: Value<Scenario> = Value {
+    path: "trajectory.shaper",
+    unit: "-",
+    doc: "input shaper convolved with the move (Singer and Seering; ignored by the position step)",
+    allowed: || format!("`None`, {}", names(&ShaperKind::ALL)),
+    text: |s| {
+        s.trajectory
+            .shaper
+            .map_or_else(|| "None".to_owned(), |k| ron_text(&k))
+    },
+    assign: |s, v| {
+        let word = v.trim();
+        if word.eq_ignore_ascii_case("none") {
+            s.trajectory.shaper = None;
+        } else if let Some(kind) = ShaperKind::ALL
+            .into_iter()
+            .find(|k| ron_text(k).eq_ignore_ascii_case(word))
+        {
+            s.trajectory.shaper = Some(kind);
+        } else {
+            return parse_into(&mut s.trajectory.shaper, v);
+        }
+        Ok(())
+    },
+    check: no_check,
+};
+/// `trajectory.shaper_frequency_hz`.
+pub const SHAPER_FREQUENCY_HZ: Real<Scenario> = Real {
+    path: "trajectory.shaper_frequency_hz",
+    unit: "Hz",
+    doc: "mode frequency the shaper cancels; by default the load mode √(k/m2)/2π",
+    range: Range::new(0.1, 1000.0),
+    slider: Slider::log(1.0, 200.0),
+    get: |s| s.trajectory.shaper_frequency_hz,
+    get_mut: |s| &mut s.trajectory.shaper_frequency_hz,
+};
+/// `trajectory.shaper_damping_ratio`.
+pub const SHAPER_DAMPING_RATIO: Real<Scenario> = Real {
+    path: "trajectory.shaper_damping_ratio",
+    unit: "",
+    doc: "damping ratio of that mode, as the shaper assumes it",
+    range: Range::new(0.0, 0.9),
+    slider: Slider::linear(0.0, 0.3),
+    get: |s| s.trajectory.shaper_damping_ratio,
+    get_mut: |s| &mut s.trajectory.shaper_damping_ratio,
+};
+/// `trajectory.shaper_vibration_tolerance`.
+pub const SHAPER_VIBRATION_TOLERANCE: Real<Scenario> = Real {
+    path: "trajectory.shaper_vibration_tolerance",
+    unit: "",
+    doc: "vibration the EI shapers leave at their design mode, as a share of the unshaped move's",
+    range: Range::new(1e-3, 0.3),
+    slider: Slider::linear(1e-3, 0.3),
+    get: |s| s.trajectory.shaper_vibration_tolerance,
+    get_mut: |s| &mut s.trajectory.shaper_vibration_tolerance,
+};
 
 // ---------------------------------------------------------------------------------------------
 // tuning
@@ -754,6 +812,10 @@ pub const TABLE: &[Group] = &[
         Field::Real(&MAX_VELOCITY_M_PER_S),
         Field::Real(&MAX_ACCELERATION_M_PER_S2),
         Field::Real(&JERK_TIME_S),
+        Field::Value(&SHAPER),
+        Field::Real(&SHAPER_FREQUENCY_HZ),
+        Field::Real(&SHAPER_DAMPING_RATIO),
+        Field::Real(&SHAPER_VIBRATION_TOLERANCE),
         Field::Real(&INDUSTRIAL_KP_PER_S),
         Field::Real(&INDUSTRIAL_KV_A_PER_M_PER_S),
         Field::Real(&INDUSTRIAL_INTEGRAL_TIME_S),

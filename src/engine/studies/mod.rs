@@ -8,4 +8,5 @@ pub mod envelope;
 pub mod fidelity;
 pub mod jerk;
 pub mod regression;
+pub mod suppression;
 pub mod sweep;

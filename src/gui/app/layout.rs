@@ -170,7 +170,13 @@ impl WorkbenchApp {
             }
             MainTab::JerkDesigner => tabs.jerk.ui(ui, scenario, &studies.jerk),
             MainTab::Envelope => tabs.envelope.ui(ui, scenario, &studies.envelope),
-            MainTab::AutoTune => tabs.autotune.ui(ui, scenario, &studies.autotune),
+            // Its settings, scores and the fastest-move table outgrow the plots' height.
+            MainTab::AutoTune => {
+                egui::ScrollArea::vertical()
+                    .auto_shrink([false, false])
+                    .show(ui, |ui| tabs.autotune.ui(ui, scenario, &studies.autotune))
+                    .inner
+            }
             MainTab::Stability => {
                 stability_ui(
                     ui,

@@ -154,9 +154,10 @@ impl WorkbenchApp {
             }
             Command::RunAutoTune {
                 strategy,
+                every_strategy,
                 config,
                 overshoot_spec_m,
-            } => self.run_autotune(strategy, config, overshoot_spec_m, ctx),
+            } => self.run_autotune(strategy, every_strategy, config, overshoot_spec_m, ctx),
             Command::CancelStudy(study) => self.cancel_study(study),
             Command::DismissStudy(study) => self.dismiss_study(study),
         }
@@ -619,6 +620,7 @@ impl WorkbenchApp {
     fn run_autotune(
         &mut self,
         strategy: Strategy,
+        every_strategy: bool,
         config: AutoTuneConfig,
         overshoot_spec_m: Option<f64>,
         ctx: &egui::Context,
@@ -632,7 +634,10 @@ impl WorkbenchApp {
         match base.check() {
             Ok(checked) => {
                 worker.result = None;
-                worker.start(ctx, search_work(checked, start, strategy, config));
+                worker.start(
+                    ctx,
+                    search_work(checked, start, strategy, every_strategy, config),
+                );
             }
             Err(e) => worker.error = Some(e.to_string()),
         }

@@ -1,0 +1,464 @@
+//! Auto-tuning: search a strategy's tuning (and optionally the jerk time) for the shortest cycle
+//! time that meets the motor-overshoot specification and a load-ringing bound, on the nominal
+//! plant or robustly over a set of plant mismatches; or, as a co-design ([`MoveSearch`]), the
+//! move too, for the shortest end-effector ready time within the current limit as well.
+//!
+//! Method: Nelder-Mead (argmin) on the logarithms of the tuned quantities, with the constraints
+//! as penalties, restarted from its best point ([`search`]). The cost is not smooth (the cycle
+//! time moves in whole samples), which rules out gradient methods; with two to five parameters a
+//! simplex search converges in tens to hundreds of simulations. The search is deterministic
+//! (fixed initial simplices, seeded mismatches), starts from the scenario, and returns the start
+//! unchanged when nothing better is found, so the result is never worse than where it started.
+//!
+//! A co-design searches, for each vibration suppressor it is given (the unshaped move, the jerk
+//! time, each input shaper: a discrete choice), the move's speed and acceleration limits and the
+//! jerk time or the shaper's frequency together with the strategy's tuning; the suppressors are
+//! searched side by side (rayon) and the best feasible one wins. [`fastest_moves`] does it for
+//! every strategy: the answer to "which strategy lets this axis run fastest".
+
+mod problem;
+mod search;
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::envelope::{MismatchRanges, Sampling};
+use super::suppression::Suppressor;
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::{ScenarioError, check_range};
+use crate::engine::model::plant::PlantConfig;
+use crate::engine::model::trajectory::Profile;
+use crate::engine::scenario::{CheckedScenario, Scenario};
+use problem::{Knob, Problem, move_knobs, tuning_knobs};
+
+/// The move's part of a co-design: its bounds and the constraints a faster move meets.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MoveSearch {
+    /// Highest speed limit the move may have (the axis's mechanical limit) [m/s]. Default 2 (the
+    /// paper's 120 m/min).
+    pub max_velocity_m_per_s: f64,
+    /// Highest acceleration limit [m/s²]; `None` is what the current limit allows the whole mass,
+    /// `kf·Imax/(m1 + m2)` ([`MoveSearch::acceleration_bound`]). Default `None`.
+    pub max_acceleration_m_per_s2: Option<f64>,
+    /// The vibration suppressors to try, each searched on its own. Default: all of
+    /// [`Suppressor::all`].
+    pub suppressors: Vec<Suppressor>,
+    /// Time the current may spend clipped at its limit [s]. Default 0.
+    pub max_time_at_current_limit_s: f64,
+    /// Largest RMS current over the run (motor heating) [A]; `None` for no bound. Default `None`.
+    pub rms_current_bound_a: Option<f64>,
+}
+
+impl Default for MoveSearch {
+    fn default() -> Self {
+        Self {
+            max_velocity_m_per_s: 2.0,
+            max_acceleration_m_per_s2: None,
+            suppressors: Suppressor::all(),
+            max_time_at_current_limit_s: 0.0,
+            rms_current_bound_a: None,
+        }
+    }
+}
+
+impl MoveSearch {
+    /// The acceleration bound on `plant`: the configured one, else `kf·Imax/(m1 + m2)` [m/s²].
+    #[must_use]
+    pub fn acceleration_bound(&self, plant: &PlantConfig) -> f64 {
+        self.max_acceleration_m_per_s2.unwrap_or_else(|| {
+            plant.force_constant_n_per_a * plant.current_limit_a / plant.figures().total_mass_kg
+        })
+    }
+}
+
+/// What to tune and against what.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AutoTuneConfig {
+    /// Also tune the jerk time (the profile becomes bang-bang jerk); a co-design ignores it.
+    pub tune_jerk_time: bool,
+    /// Largest load ringing allowed ([`crate::engine::run::metrics::Metrics::load_ringing_m`])
+    /// [m]. Default 1e-4 (0.1 mm).
+    pub ringing_bound_m: f64,
+    /// Tune for the worst case over these mismatches instead of the nominal plant.
+    pub robust: Option<(MismatchRanges, Sampling)>,
+    /// Most Nelder-Mead iterations of each search. Default 120.
+    pub max_iterations: u64,
+    /// Searches restarted from the best point after the first. Default 2.
+    pub restarts: usize,
+    /// Search the move too (co-design), for the shortest end-effector ready time. Default `None`.
+    pub moves: Option<MoveSearch>,
+}
+
+impl Default for AutoTuneConfig {
+    fn default() -> Self {
+        Self {
+            tune_jerk_time: false,
+            ringing_bound_m: 1e-4,
+            robust: None,
+            max_iterations: 120,
+            restarts: 2,
+            moves: None,
+        }
+    }
+}
+
+/// What a search minimises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Objective {
+    /// The motor's cycle time (the paper's).
+    CycleTime,
+    /// The end-effector ready time: motor and load both in the band for good.
+    ReadyTime,
+}
+
+impl AutoTuneConfig {
+    /// Mismatched cases of a robust search unless asked otherwise. 16.
+    pub const ROBUST_CASES: usize = 16;
+    /// Seed of a robust search's random cases. 1.
+    pub const ROBUST_SEED: u64 = 1;
+
+    /// The mismatches of a robust search: `cases` random plants (seed [`Self::ROBUST_SEED`]) over
+    /// the envelope's default ranges ([`MismatchRanges::default`]).
+    #[must_use]
+    pub fn robust_set(cases: usize) -> (MismatchRanges, Sampling) {
+        (
+            MismatchRanges::default(),
+            Sampling::Random {
+                cases,
+                seed: Self::ROBUST_SEED,
+            },
+        )
+    }
+
+    /// The cycle time, or the ready time for a co-design.
+    #[must_use]
+    pub fn objective(&self) -> Objective {
+        if self.moves.is_some() {
+            Objective::ReadyTime
+        } else {
+            Objective::CycleTime
+        }
+    }
+}
+
+/// The score of one tuning (the worst case over the plants of a robust search).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Score {
+    /// Cycle time [s]; `None` when a run does not settle.
+    pub cycle_time_s: Option<f64>,
+    /// End-effector ready time [s]; `None` when a run's motor or load does not settle.
+    pub end_effector_ready_time_s: Option<f64>,
+    /// Motor overshoot [m].
+    pub motor_overshoot_m: f64,
+    /// Load ringing (infinite when a run is too short after the move to read it) [m].
+    pub load_ringing_m: f64,
+    /// Peak current [A].
+    pub peak_current_a: f64,
+    /// RMS current over the run [A].
+    pub rms_current_a: f64,
+    /// Time with the current clipped at its limit [s].
+    pub time_at_current_limit_s: f64,
+    /// Whether every constraint holds and every run settles.
+    pub feasible: bool,
+    /// The penalised cost the search minimises [s].
+    pub cost: f64,
+}
+
+/// The outcome: the scenario before and after, with their scores.
+#[derive(Clone, Debug)]
+pub struct AutoTuneResult {
+    /// The strategy tuned.
+    pub strategy: Strategy,
+    /// The tuned quantities' paths and their values before and after.
+    pub changes: Vec<(&'static str, f64, f64)>,
+    /// The tuned scenario (the start itself when nothing better was found).
+    pub tuned: Scenario,
+    /// Score of the start.
+    pub before: Score,
+    /// Score of the result.
+    pub after: Score,
+    /// For a co-design, the suppressor of the move found (`None` when the start was kept or
+    /// without a co-design).
+    pub suppressor: Option<Suppressor>,
+    /// Simulations run.
+    pub evaluations: usize,
+    /// Restarts run, over all searches.
+    pub restarts: usize,
+    /// Restarts that found a lower cost than the search before them.
+    pub restarts_improved: usize,
+    /// Whether the search was cancelled.
+    pub cancelled: bool,
+}
+
+/// How close a result comes to each constraint, as shares of its limit [-] (1 is on the limit).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Margins {
+    /// Motor overshoot over the specification.
+    pub overshoot_of_spec: f64,
+    /// Load ringing over its bound.
+    pub ringing_of_bound: f64,
+    /// Peak current over the current limit.
+    pub peak_current_of_limit: f64,
+    /// RMS current over its bound, when there is one.
+    pub rms_current_of_bound: Option<f64>,
+}
+
+impl AutoTuneResult {
+    /// The tuned result's margins under `config` (the configuration it was searched with).
+    #[must_use]
+    pub fn margins(&self, config: &AutoTuneConfig) -> Margins {
+        let s = &self.after;
+        Margins {
+            overshoot_of_spec: s.motor_overshoot_m
+                / self.tuned.simulation.overshoot_spec_m.max(1e-12),
+            ringing_of_bound: s.load_ringing_m / config.ringing_bound_m,
+            peak_current_of_limit: s.peak_current_a / self.tuned.plant.current_limit_a,
+            rms_current_of_bound: config
+                .moves
+                .as_ref()
+                .and_then(|m| m.rms_current_bound_a)
+                .map(|b| s.rms_current_a / b),
+        }
+    }
+
+    /// How much shorter the objective is after than before, relative to before [-]; `None` when
+    /// either does not settle.
+    #[must_use]
+    pub fn gain(&self, objective: Objective) -> Option<f64> {
+        let time = |s: &Score| match objective {
+            Objective::CycleTime => s.cycle_time_s,
+            Objective::ReadyTime => s.end_effector_ready_time_s,
+        };
+        Some(1.0 - time(&self.after)? / time(&self.before)?)
+    }
+}
+
+/// The cost [`Score::cost`] in words, for the tables that show it (the formula is in the search's
+/// scoring, beside which this stands).
+pub const COST_EXPLAINED: &str = "The cost is what the search minimises, in seconds: the cycle \
+    time (the end-effector ready time when the move is searched too; the worst case when robust; \
+    a run that does not settle counts as the whole simulated time plus 1 s), plus 10 s per unit \
+    of relative excess over the overshoot specification, the ringing bound or the RMS-current \
+    bound (+10 s for an overshoot 100 % over it) and per ten samples at the current limit beyond \
+    the time allowed, plus a tie-break of at most a few milliseconds inside the constraints.";
+
+/// One search of the co-design (or the only one): its base scenario and what it varies.
+struct Plan {
+    base: Scenario,
+    knobs: Vec<Knob>,
+    suppressor: Option<Suppressor>,
+}
+
+/// The searches `config` asks for from `base`.
+fn plans(base: &Scenario, strategy: Strategy, config: &AutoTuneConfig) -> Vec<Plan> {
+    let te = base.simulation.sample_time_s;
+    let Some(moves) = &config.moves else {
+        let mut base = base.clone();
+        if config.tune_jerk_time {
+            base.trajectory.profile = Profile::BangBangJerk;
+        }
+        return vec![Plan {
+            base,
+            knobs: tuning_knobs(strategy, te, config.tune_jerk_time),
+            suppressor: None,
+        }];
+    };
+    let mode_hz = base.plant.figures().load_mode_rad_per_s / std::f64::consts::TAU;
+    moves
+        .suppressors
+        .iter()
+        .map(|&suppressor| {
+            let mut s = base.clone();
+            s.trajectory = suppressor.applied_to(&base.trajectory);
+            let mut knobs = tuning_knobs(strategy, te, false);
+            knobs.extend(move_knobs(
+                suppressor,
+                moves.max_velocity_m_per_s,
+                moves.acceleration_bound(&base.plant),
+                mode_hz,
+            ));
+            Plan {
+                base: s,
+                knobs,
+                suppressor: Some(suppressor),
+            }
+        })
+        .collect()
+}
+
+/// Checks the configuration's numbers.
+fn validate(config: &AutoTuneConfig) -> Result<(), ScenarioError> {
+    check_range(
+        "autotune.ringing_bound_m",
+        config.ringing_bound_m,
+        1e-9,
+        1.0,
+        "m",
+    )?;
+    if let Some(m) = &config.moves {
+        check_range(
+            "autotune.move.max_velocity_m_per_s",
+            m.max_velocity_m_per_s,
+            1e-3,
+            100.0,
+            "m/s",
+        )?;
+        if let Some(a) = m.max_acceleration_m_per_s2 {
+            check_range(
+                "autotune.move.max_acceleration_m_per_s2",
+                a,
+                1e-3,
+                1000.0,
+                "m/s²",
+            )?;
+        }
+        check_range(
+            "autotune.move.max_time_at_current_limit_s",
+            m.max_time_at_current_limit_s,
+            0.0,
+            60.0,
+            "s",
+        )?;
+        if let Some(rms) = m.rms_current_bound_a {
+            check_range("autotune.move.rms_current_bound_a", rms, 1e-3, 1e5, "A")?;
+        }
+        if m.suppressors.is_empty() {
+            return Err(ScenarioError::Solver {
+                study: "autotune".to_owned(),
+                message: "a move search needs at least one suppressor to try".to_owned(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Tunes `strategy` on `scenario`; `progress` receives the number of simulations so far and
+/// `cancel` stops the search, which then returns the best tuning evaluated before it (or the
+/// start, when none was better), with `cancelled` set.
+///
+/// # Errors
+/// A bound out of range, mismatch ranges out of bounds, a move search with no suppressor;
+/// [`ScenarioError::Solver`] if the optimiser cannot start.
+pub fn autotune(
+    scenario: &CheckedScenario,
+    strategy: Strategy,
+    config: &AutoTuneConfig,
+    progress: &(dyn Fn(usize) + Sync),
+    cancel: &AtomicBool,
+) -> Result<AutoTuneResult, ScenarioError> {
+    validate(config)?;
+    let mut start = scenario.get().clone();
+    start.strategy = strategy;
+    let plants = match &config.robust {
+        None => vec![start.plant.clone()],
+        Some((ranges, sampling)) => {
+            ranges.validate()?;
+            std::iter::once(start.plant.clone())
+                .chain(ranges.plants(&start.plant, *sampling))
+                .collect()
+        }
+    };
+    let evaluations = AtomicUsize::new(0);
+    let problem = |plan: Plan| Problem {
+        base: plan.base,
+        strategy,
+        knobs: plan.knobs,
+        plants: plants.clone(),
+        config,
+        evaluations: &evaluations,
+        progress,
+        cancel,
+        best: Mutex::new(None),
+    };
+    let plans = plans(&start, strategy, config);
+    let suppressors: Vec<Option<Suppressor>> = plans.iter().map(|p| p.suppressor).collect();
+    let problems: Vec<Problem<'_>> = plans.into_iter().map(problem).collect();
+    // The start as it is, scored once (the first problem's plants and configuration).
+    let before = problems[0].score(&start);
+    let found = problems
+        .par_iter()
+        .map(|p| {
+            let logs = p.logs_of(&p.base);
+            let cost = p.score(&p.scenario(&logs)).cost;
+            search::search(p, &logs, cost, config.max_iterations, config.restarts)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let (restarts, restarts_improved) = found.iter().fold((0, 0), |(r, i), f| {
+        (r + f.restarts, i + f.restarts_improved)
+    });
+    let best = found
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
+        .map(|(i, _)| i)
+        .filter(|&i| found[i].cost < before.cost);
+    let (after, tuned, suppressor) = match best {
+        Some(i) => {
+            let tuned = problems[i].scenario(&found[i].logs);
+            (problems[i].score(&tuned), tuned, suppressors[i])
+        }
+        // Nothing better: the start itself, bit for bit.
+        None => (before.clone(), start.clone(), None),
+    };
+    let knobs = best.map_or(&problems[0].knobs, |i| &problems[i].knobs);
+    let changes = knobs
+        .iter()
+        .map(|k| {
+            let (mut a, mut b) = (start.clone(), tuned.clone());
+            (k.path, *(k.field)(&mut a), *(k.field)(&mut b))
+        })
+        .collect();
+    Ok(AutoTuneResult {
+        strategy,
+        changes,
+        tuned,
+        before,
+        after,
+        suppressor,
+        evaluations: evaluations.load(Ordering::Relaxed),
+        restarts,
+        restarts_improved,
+        cancelled: cancel.load(Ordering::Relaxed),
+    })
+}
+
+/// The fastest move of each of `strategies` on `scenario`: a co-design per strategy (with
+/// `config.moves`, or its default when `None`), one after the other, with the simulations of all
+/// counted by `progress`.
+///
+/// # Errors
+/// As [`autotune`].
+pub fn fastest_moves(
+    scenario: &CheckedScenario,
+    strategies: &[Strategy],
+    config: &AutoTuneConfig,
+    progress: &(dyn Fn(usize) + Sync),
+    cancel: &AtomicBool,
+) -> Result<Vec<AutoTuneResult>, ScenarioError> {
+    let config = AutoTuneConfig {
+        moves: Some(config.moves.clone().unwrap_or_default()),
+        ..config.clone()
+    };
+    let mut done = 0;
+    strategies
+        .iter()
+        .map(|&strategy| {
+            let before = done;
+            let r = autotune(
+                scenario,
+                strategy,
+                &config,
+                &|n| progress(before + n),
+                cancel,
+            )?;
+            done += r.evaluations;
+            Ok(r)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests;

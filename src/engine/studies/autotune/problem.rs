@@ -1,0 +1,250 @@
+//! What the search varies and how it scores a candidate: the tuned quantities (the strategy's
+//! gains or CLRTs, and for a co-design the move's speed and acceleration limits and its jerk time
+//! or shaper frequency), each searched on its logarithm within its bounds, and the penalised cost
+//! of a scenario over the plants of the search.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use super::{AutoTuneConfig, Objective, Score};
+use crate::engine::control::strategy::Strategy;
+use crate::engine::model::plant::PlantConfig;
+use crate::engine::run::metrics::Metrics;
+use crate::engine::scenario::{Scenario, simulate_strategy};
+use crate::engine::studies::suppression::Suppressor;
+
+/// A tuned quantity: its path, accessor and allowed range.
+pub(super) struct Knob {
+    pub path: &'static str,
+    pub field: fn(&mut Scenario) -> &mut f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// The strategy's tuned quantities, and the jerk time when `jerk`.
+pub(super) fn tuning_knobs(strategy: Strategy, te: f64, jerk: bool) -> Vec<Knob> {
+    let clrt = |path, field| Knob {
+        path,
+        field,
+        min: 4.0 * te,
+        max: 2.0,
+    };
+    let mut k = match strategy {
+        Strategy::Industrial => vec![
+            Knob {
+                path: "tuning.industrial.kp_per_s",
+                field: |s| &mut s.tuning.industrial.kp_per_s,
+                min: 0.5,
+                max: 500.0,
+            },
+            Knob {
+                path: "tuning.industrial.kv_a_per_m_per_s",
+                field: |s| &mut s.tuning.industrial.kv_a_per_m_per_s,
+                min: 1.0,
+                max: 5000.0,
+            },
+            Knob {
+                path: "tuning.industrial.integral_time_s",
+                field: |s| &mut s.tuning.industrial.integral_time_s,
+                min: 1e-3,
+                max: 1.0,
+            },
+        ],
+        Strategy::Pfc => vec![clrt("tuning.pfc.clrt_s", |s| &mut s.tuning.pfc.clrt_s)],
+        Strategy::CascadedPfc => vec![
+            clrt("tuning.cascaded.position.clrt_s", |s| {
+                &mut s.tuning.cascaded.position.clrt_s
+            }),
+            clrt("tuning.cascaded.speed.clrt_s", |s| {
+                &mut s.tuning.cascaded.speed.clrt_s
+            }),
+        ],
+        Strategy::CompositePfc => vec![
+            Knob {
+                path: "tuning.composite.kp_per_s",
+                field: |s| &mut s.tuning.composite.kp_per_s,
+                min: 0.5,
+                max: 500.0,
+            },
+            clrt("tuning.composite.speed.clrt_s", |s| {
+                &mut s.tuning.composite.speed.clrt_s
+            }),
+        ],
+    };
+    if jerk {
+        k.push(jerk_time_knob());
+    }
+    k
+}
+
+fn jerk_time_knob() -> Knob {
+    Knob {
+        path: "trajectory.jerk_time_s",
+        field: |s| &mut s.trajectory.jerk_time_s,
+        min: 1e-3,
+        max: 1.0,
+    }
+}
+
+/// The move's quantities a co-design searches with `suppressor`: the speed limit up to
+/// `max_velocity` [m/s], the acceleration limit up to `max_acceleration` [m/s²], and the jerk
+/// time or the shaper's frequency (within half to twice `mode_hz`).
+pub(super) fn move_knobs(
+    suppressor: Suppressor,
+    max_velocity: f64,
+    max_acceleration: f64,
+    mode_hz: f64,
+) -> Vec<Knob> {
+    let mut k = vec![
+        Knob {
+            path: "trajectory.max_velocity_m_per_s",
+            field: |s| &mut s.trajectory.max_velocity_m_per_s,
+            min: (0.01 * max_velocity).max(1e-3),
+            max: max_velocity,
+        },
+        Knob {
+            path: "trajectory.max_acceleration_m_per_s2",
+            field: |s| &mut s.trajectory.max_acceleration_m_per_s2,
+            min: (0.01 * max_acceleration).max(1e-3),
+            max: max_acceleration,
+        },
+    ];
+    match suppressor {
+        Suppressor::None => {}
+        Suppressor::JerkTime => k.push(jerk_time_knob()),
+        Suppressor::Shaper(_) => k.push(Knob {
+            path: "trajectory.shaper_frequency_hz",
+            field: |s| &mut s.trajectory.shaper_frequency_hz,
+            min: (0.5 * mode_hz).max(0.1),
+            max: (2.0 * mode_hz).min(1000.0),
+        }),
+    }
+    k
+}
+
+/// One search: the scenario it starts from, what it varies, the plants it scores on.
+pub(super) struct Problem<'a> {
+    pub base: Scenario,
+    pub strategy: Strategy,
+    pub knobs: Vec<Knob>,
+    pub plants: Vec<PlantConfig>,
+    pub config: &'a AutoTuneConfig,
+    /// Simulations run, shared by the searches that run side by side.
+    pub evaluations: &'a AtomicUsize,
+    pub progress: &'a (dyn Fn(usize) + Sync),
+    pub cancel: &'a AtomicBool,
+    /// The lowest cost evaluated so far and its log-parameters.
+    pub best: Mutex<Option<(f64, Vec<f64>)>>,
+}
+
+impl Problem<'_> {
+    /// The base scenario with the knobs at `logs` (clamped to their bounds).
+    pub fn scenario(&self, logs: &[f64]) -> Scenario {
+        let mut s = self.base.clone();
+        for (knob, log) in self.knobs.iter().zip(logs) {
+            *(knob.field)(&mut s) = log.exp().clamp(knob.min, knob.max);
+        }
+        s
+    }
+
+    /// The knobs' values in `scenario`, as the search's log-parameters.
+    pub fn logs_of(&self, scenario: &Scenario) -> Vec<f64> {
+        self.knobs
+            .iter()
+            .map(|k| {
+                let mut s = scenario.clone();
+                (k.field)(&mut s).clamp(k.min, k.max).ln()
+            })
+            .collect()
+    }
+
+    /// The worst case of `s` over the search's plants, and its penalised cost.
+    pub fn score(&self, s: &Scenario) -> Score {
+        let run = |plant: &PlantConfig| -> Option<Metrics> {
+            let mut s = s.clone();
+            s.plant = plant.clone();
+            let checked = s.check().ok()?;
+            simulate_strategy(&checked, self.strategy)
+                .ok()
+                .map(|r| r.metrics)
+        };
+        let metrics: Vec<Option<Metrics>> = self.plants.par_iter().map(run).collect();
+        let done = self.evaluations.fetch_add(metrics.len(), Ordering::Relaxed) + metrics.len();
+        (self.progress)(done);
+        score_of(s, &metrics, self.config)
+    }
+}
+
+/// The worst case of `metrics` (one run per plant; `None` for a run that could not be made) and
+/// the penalised cost of the scenario `s` under `config`.
+fn score_of(s: &Scenario, metrics: &[Option<Metrics>], config: &AutoTuneConfig) -> Score {
+    let worst = |f: fn(&Metrics) -> f64| {
+        metrics
+            .iter()
+            .map(|m| m.as_ref().map_or(f64::INFINITY, f))
+            .fold(0.0, f64::max)
+    };
+    let worst_time = |f: fn(&Metrics) -> Option<f64>| {
+        metrics
+            .iter()
+            .map(|m| m.as_ref().and_then(f))
+            .try_fold(0.0_f64, |acc, c| c.map(|c| acc.max(c)))
+    };
+    let overshoot = worst(|m| m.motor_overshoot_m);
+    let ringing = worst(|m| m.load_ringing_m.unwrap_or(f64::INFINITY));
+    let at_limit = worst(|m| m.time_at_current_limit_s);
+    let rms = worst(|m| m.rms_current_a);
+    let cycle = worst_time(|m| m.cycle_time_s);
+    let ready = worst_time(|m| m.end_effector_ready_time_s);
+    let horizon = metrics
+        .iter()
+        .flatten()
+        .map(|m| m.trajectory_duration_s + s.simulation.settling_window_s)
+        .fold(s.simulation.settling_window_s, f64::max);
+    let excess = |v: f64, limit: f64| {
+        if v.is_finite() {
+            (v / limit - 1.0).max(0.0)
+        } else {
+            100.0
+        }
+    };
+    let spec = s.simulation.overshoot_spec_m.max(1e-9);
+    let bound = config.ringing_bound_m.max(1e-12);
+    let mut penalty = excess(overshoot, spec) + excess(ringing, bound);
+    if let Some(moves) = &config.moves {
+        // Time at the limit is measured against ten samples when none is allowed.
+        let allowed = moves.max_time_at_current_limit_s;
+        let scale = allowed.max(10.0 * s.simulation.sample_time_s);
+        penalty += if at_limit.is_finite() {
+            ((at_limit - allowed) / scale).max(0.0)
+        } else {
+            100.0
+        };
+        if let Some(limit) = moves.rms_current_bound_a {
+            penalty += excess(rms, limit.max(1e-9));
+        }
+    }
+    let penalty = 10.0 * penalty;
+    let tie_break = if overshoot.is_finite() && ringing.is_finite() {
+        1e-3 * (overshoot / spec + ringing / bound)
+    } else {
+        0.0
+    };
+    let objective = match config.objective() {
+        Objective::CycleTime => cycle,
+        Objective::ReadyTime => ready,
+    };
+    Score {
+        cycle_time_s: cycle,
+        end_effector_ready_time_s: ready,
+        motor_overshoot_m: overshoot,
+        load_ringing_m: ringing,
+        peak_current_a: worst(|m| m.peak_current_a),
+        rms_current_a: rms,
+        time_at_current_limit_s: at_limit,
+        feasible: objective.is_some() && penalty == 0.0,
+        cost: objective.unwrap_or(horizon + 1.0) + penalty + tie_break,
+    }
+}

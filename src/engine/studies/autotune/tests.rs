@@ -1,0 +1,213 @@
+//! The auto-tuner's own tests: constraints met, never worse than the start, deterministic,
+//! cancellable; a co-design within its bounds.
+
+use super::*;
+use crate::engine::scenario::presets;
+use crate::engine::scenario::simulate_strategy;
+
+fn tune(strategy: Strategy, config: &AutoTuneConfig) -> AutoTuneResult {
+    let checked = presets::default_scenario().check().expect("checks");
+    autotune(&checked, strategy, config, &|_| {}, &AtomicBool::new(false)).expect("tunes")
+}
+
+#[test]
+fn tuned_result_meets_its_constraints_and_is_no_worse_than_the_preset() {
+    for strategy in [Strategy::CascadedPfc, Strategy::Pfc] {
+        let r = tune(
+            strategy,
+            &AutoTuneConfig {
+                ringing_bound_m: 1.5e-4,
+                ..AutoTuneConfig::default()
+            },
+        );
+        assert!(
+            r.after.cost <= r.before.cost,
+            "{strategy:?}: {} s vs {} s",
+            r.after.cost,
+            r.before.cost
+        );
+        if r.before.feasible {
+            assert!(r.after.feasible, "{strategy:?}: stays feasible");
+        }
+        if r.after.feasible {
+            assert!(
+                r.after.motor_overshoot_m <= 2e-4,
+                "{strategy:?}: overshoot {}",
+                r.after.motor_overshoot_m
+            );
+            assert!(r.after.load_ringing_m <= 1.5e-4, "{strategy:?}: ringing");
+        }
+        // The tuned scenario reproduces the score.
+        let again = simulate_strategy(&r.tuned.check().expect("checks"), strategy)
+            .expect("runs")
+            .metrics;
+        assert_eq!(
+            again.cycle_time_s, r.after.cycle_time_s,
+            "{strategy:?}: the result is the tuned scenario's"
+        );
+    }
+}
+
+#[test]
+fn cascaded_pfc_gets_faster_within_the_spec() {
+    let r = tune(
+        Strategy::CascadedPfc,
+        &AutoTuneConfig {
+            ringing_bound_m: 1.5e-4,
+            ..AutoTuneConfig::default()
+        },
+    );
+    assert!(r.after.feasible, "feasible: {:?}", r.after);
+    let (before, after) = (
+        r.before.cycle_time_s.expect("settles"),
+        r.after.cycle_time_s.expect("settles"),
+    );
+    assert!(after < before, "faster: {after} s vs {before} s");
+}
+
+#[test]
+fn search_is_deterministic_and_an_early_cancel_returns_the_start() {
+    let config = AutoTuneConfig {
+        max_iterations: 15,
+        ..AutoTuneConfig::default()
+    };
+    let a = tune(Strategy::Pfc, &config);
+    let b = tune(Strategy::Pfc, &config);
+    assert_eq!(a.changes, b.changes, "same search, same result");
+    let checked = presets::default_scenario().check().expect("checks");
+    let r = autotune(
+        &checked,
+        Strategy::Pfc,
+        &config,
+        &|_| {},
+        &AtomicBool::new(true),
+    )
+    .expect("runs");
+    assert!(
+        r.cancelled && r.tuned.tuning == checked.get().tuning,
+        "cancelled: the start comes back"
+    );
+}
+
+/// Cancelled after some simulations, the search offers the best tuning it had seen: no worse
+/// than the start, and reproduced by its scenario.
+#[test]
+fn a_cancelled_search_keeps_the_best_so_far() {
+    let checked = presets::default_scenario().check().expect("checks");
+    let cancel = AtomicBool::new(false);
+    let r = autotune(
+        &checked,
+        Strategy::CascadedPfc,
+        &AutoTuneConfig::default(),
+        &|evaluations| {
+            if evaluations >= 12 {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        },
+        &cancel,
+    )
+    .expect("runs");
+    assert!(r.cancelled, "cancelled");
+    assert!(r.evaluations < 20, "stopped early: {}", r.evaluations);
+    assert!(r.after.cost <= r.before.cost, "no worse than the start");
+    assert!(
+        r.after.cost < r.before.cost,
+        "the default cascaded tuning improves within 12 runs: {} vs {}",
+        r.after.cost,
+        r.before.cost
+    );
+    let again = simulate_strategy(&r.tuned.check().expect("checks"), Strategy::CascadedPfc)
+        .expect("runs")
+        .metrics;
+    assert_eq!(
+        again.cycle_time_s, r.after.cycle_time_s,
+        "the tuned scenario's score"
+    );
+}
+
+#[test]
+fn restarts_are_run_and_counted() {
+    let r = tune(
+        Strategy::CascadedPfc,
+        &AutoTuneConfig {
+            ringing_bound_m: 1.5e-4,
+            restarts: 3,
+            ..AutoTuneConfig::default()
+        },
+    );
+    assert_eq!(r.restarts, 3);
+    assert!(r.restarts_improved <= r.restarts);
+    let single = tune(
+        Strategy::CascadedPfc,
+        &AutoTuneConfig {
+            ringing_bound_m: 1.5e-4,
+            restarts: 0,
+            ..AutoTuneConfig::default()
+        },
+    );
+    assert!(
+        r.after.cost <= single.after.cost,
+        "restarting from the best never loses: {} vs {}",
+        r.after.cost,
+        single.after.cost
+    );
+    assert!(r.evaluations > single.evaluations);
+}
+
+#[test]
+fn a_co_design_stays_within_its_bounds_and_constraints() {
+    use crate::engine::model::shaper::ShaperKind;
+    let moves = MoveSearch {
+        suppressors: vec![Suppressor::Shaper(ShaperKind::Zv)],
+        max_velocity_m_per_s: 1.5,
+        ..MoveSearch::default()
+    };
+    let checked = presets::default_scenario().check().expect("checks");
+    let bound = moves.acceleration_bound(&checked.get().plant);
+    // kf·Imax/(m1 + m2) = 20 N/A · 30 A / 50 kg.
+    assert!((bound - 12.0).abs() < 1e-12, "{bound}");
+    let r = tune(
+        Strategy::CascadedPfc,
+        &AutoTuneConfig {
+            moves: Some(moves),
+            ..AutoTuneConfig::default()
+        },
+    );
+    assert_eq!(r.suppressor, Some(Suppressor::Shaper(ShaperKind::Zv)));
+    let t = &r.tuned.trajectory;
+    assert_eq!(t.shaper, Some(ShaperKind::Zv));
+    assert!(t.max_velocity_m_per_s <= 1.5 && t.max_acceleration_m_per_s2 <= bound);
+    assert!(r.after.feasible, "{:?}", r.after);
+    assert!(r.after.time_at_current_limit_s == 0.0);
+    let before = r.before.end_effector_ready_time_s.expect("settles");
+    let after = r.after.end_effector_ready_time_s.expect("settles");
+    assert!(after < before, "faster: {after} s vs {before} s");
+    let again = simulate_strategy(&r.tuned.check().expect("checks"), Strategy::CascadedPfc)
+        .expect("runs")
+        .metrics;
+    assert_eq!(
+        again.end_effector_ready_time_s,
+        r.after.end_effector_ready_time_s
+    );
+}
+
+#[test]
+fn a_move_search_with_nothing_to_try_is_refused() {
+    let checked = presets::default_scenario().check().expect("checks");
+    let config = AutoTuneConfig {
+        moves: Some(MoveSearch {
+            suppressors: Vec::new(),
+            ..MoveSearch::default()
+        }),
+        ..AutoTuneConfig::default()
+    };
+    let err = autotune(
+        &checked,
+        Strategy::Pfc,
+        &config,
+        &|_| {},
+        &AtomicBool::new(false),
+    )
+    .expect_err("nothing to search");
+    assert!(err.to_string().contains("suppressor"), "{err}");
+}

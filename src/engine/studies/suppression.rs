@@ -1,0 +1,501 @@
+//! The vibration-suppression designer: the jerk time and each input shaper side by side, their
+//! robustness to an error in the load mode's frequency and their price in time.
+//!
+//! Every suppressor is applied to the scenario's move as the scenario designs it: the jerk time
+//! `trajectory.jerk_time_s` on the bang-bang-jerk profile, each shaper on the bang-bang-
+//! acceleration profile with `trajectory.shaper_frequency_hz`, `_damping_ratio` and
+//! `_vibration_tolerance`. The real load mode is then moved by an error `e` (the stiffness scaled
+//! by `(1 + e)²`, as an identification that is off by `e` would leave it), and three things are
+//! read at each error:
+//! - the **relative vibration**: the residual oscillation the suppressor leaves relative to the
+//!   move it filters, the figure of merit of the shaper literature: a shaper's `V(ω, ζ)`, a jerk
+//!   pulse's `|1 − e^{−λTj}|/(|λ|·Tj)` (`|sinc|` undamped). `tests/input_shapers.rs` proves each
+//!   equal, to 1e-6, to the ratio of the residuals of the simulated motions; its tolerance bands
+//!   are the error ranges around 0 over which it stays at or below 5 % and 10 %;
+//! - the residual oscillation's amplitude after the real move with ideal tracking
+//!   ([`crate::engine::model::ideal`]): what the move itself leaves on this axis (the unsuppressed
+//!   move's own four acceleration steps can cancel each other at some frequencies, which the
+//!   relative figure does not show);
+//! - with the scenario's strategy in the loop, the scorecard's load ringing, the end-effector
+//!   ready time and the peak current.
+
+use std::f64::consts::TAU;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::engine::control::strategy::Strategy;
+use crate::engine::error::ScenarioError;
+use crate::engine::model::ideal::residual_amplitude_m;
+use crate::engine::model::plant::PlantConfig;
+use crate::engine::model::shaper::{Shaper, ShaperKind, jerk_pulse_vibration};
+use crate::engine::model::trajectory::{Profile, Trajectory, TrajectoryConfig};
+use crate::engine::scenario::{CheckedScenario, Scenario, simulate_strategy};
+
+/// A way to leave the load mode still after the move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Suppressor {
+    /// The bang-bang-acceleration move as planned: the reference the others are measured by.
+    None,
+    /// The paper's bang-bang-jerk profile with the scenario's jerk time.
+    JerkTime,
+    /// An input shaper on the bang-bang-acceleration move.
+    Shaper(ShaperKind),
+}
+
+impl Suppressor {
+    /// Every suppressor, the unsuppressed move first, then the jerk time, then the shapers
+    /// shortest first.
+    #[must_use]
+    pub fn all() -> Vec<Self> {
+        [Self::None, Self::JerkTime]
+            .into_iter()
+            .chain(ShaperKind::ALL.into_iter().map(Self::Shaper))
+            .collect()
+    }
+
+    /// Its name in a table.
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::None => "none (bang-bang acceleration)",
+            Self::JerkTime => "jerk time",
+            Self::Shaper(kind) => kind.label(),
+        }
+    }
+
+    /// Its name on the command line: `none`, `jerk`, `zv`, `mzv`, `zvd`, `ei`, `2hump-ei`.
+    #[must_use]
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::JerkTime => "jerk",
+            Self::Shaper(ShaperKind::Zv) => "zv",
+            Self::Shaper(ShaperKind::Mzv) => "mzv",
+            Self::Shaper(ShaperKind::Zvd) => "zvd",
+            Self::Shaper(ShaperKind::Ei) => "ei",
+            Self::Shaper(ShaperKind::TwoHumpEi) => "2hump-ei",
+        }
+    }
+
+    /// The vibration this suppressor, as `trajectory` designs it, leaves on a mode of
+    /// `frequency_hz` and `damping_ratio`, relative to the move it filters [-] (see the module's
+    /// notes).
+    #[must_use]
+    pub fn relative_vibration(
+        self,
+        trajectory: &TrajectoryConfig,
+        frequency_hz: f64,
+        damping_ratio: f64,
+    ) -> f64 {
+        match self {
+            Self::None => 1.0,
+            Self::JerkTime => {
+                jerk_pulse_vibration(trajectory.jerk_time_s, frequency_hz, damping_ratio)
+            }
+            Self::Shaper(kind) => Shaper::design(
+                kind,
+                trajectory.shaper_frequency_hz,
+                trajectory.shaper_damping_ratio,
+                trajectory.shaper_vibration_tolerance,
+            )
+            .vibration(frequency_hz, damping_ratio),
+        }
+    }
+
+    /// The move of `trajectory` with this suppressor and nothing else.
+    #[must_use]
+    pub fn applied_to(self, trajectory: &TrajectoryConfig) -> TrajectoryConfig {
+        let (profile, shaper) = match self {
+            Self::None => (Profile::BangBangAcceleration, None),
+            Self::JerkTime => (Profile::BangBangJerk, None),
+            Self::Shaper(kind) => (Profile::BangBangAcceleration, Some(kind)),
+        };
+        TrajectoryConfig {
+            profile,
+            shaper,
+            ..trajectory.clone()
+        }
+    }
+}
+
+/// How finely the designer computes its curves.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SuppressionConfig {
+    /// The mode-frequency error runs from −this to +this [%]. Default 50.
+    pub max_error_pct: f64,
+    /// Points of the ideal-tracking curves (at least 3). Default 201 (0.5 % apart).
+    pub ideal_steps: usize,
+    /// Points of the curves with the strategy in the loop (at least 3). Default 21 (5 % apart).
+    pub strategy_steps: usize,
+}
+
+impl Default for SuppressionConfig {
+    fn default() -> Self {
+        Self {
+            max_error_pct: 50.0,
+            ideal_steps: 201,
+            strategy_steps: 21,
+        }
+    }
+}
+
+impl SuppressionConfig {
+    fn errors_pct(&self, steps: usize) -> Vec<f64> {
+        let steps = steps.max(3);
+        (0..steps)
+            .map(|k| -self.max_error_pct + 2.0 * self.max_error_pct * k as f64 / (steps - 1) as f64)
+            .collect()
+    }
+}
+
+/// The band of mode-frequency errors around 0 over which a relative vibration stays at or below a
+/// level, its ends found by linear interpolation between the curve's points [%].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Band {
+    /// The lowest error of the band (≤ 0) [%].
+    pub below_pct: f64,
+    /// The highest error of the band (≥ 0) [%].
+    pub above_pct: f64,
+    /// Whether the band reaches an end of the curve (so it may be wider than it says).
+    pub open: bool,
+}
+
+impl Band {
+    /// The band of `curve` (relative vibration at each of `errors_pct`) at `level`; `None` when
+    /// the vibration at 0 error is above the level.
+    #[must_use]
+    pub fn of(errors_pct: &[f64], curve: &[f64], level: f64) -> Option<Self> {
+        let zero = errors_pct
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?
+            .0;
+        if curve.get(zero).is_none_or(|&v| v > level) {
+            return None;
+        }
+        // Walks from the zero point while the curve stays within the level, then interpolates to
+        // the crossing.
+        let reach = |step: isize| -> (f64, bool) {
+            let mut k = zero;
+            loop {
+                let next = k.checked_add_signed(step).filter(|&n| n < curve.len());
+                match next {
+                    None => return (errors_pct[k], true),
+                    Some(n) if curve[n] > level => {
+                        let share = (level - curve[k]) / (curve[n] - curve[k]);
+                        return (
+                            errors_pct[k] + share * (errors_pct[n] - errors_pct[k]),
+                            false,
+                        );
+                    }
+                    Some(n) => k = n,
+                }
+            }
+        };
+        let ((below_pct, open_below), (above_pct, open_above)) = (reach(-1), reach(1));
+        Some(Self {
+            below_pct,
+            above_pct,
+            open: open_below || open_above,
+        })
+    }
+
+    /// `-14.4 … +14.4 %`, followed by ` or wider` when an end is the curve's.
+    #[must_use]
+    pub fn text(&self) -> String {
+        let wider = if self.open { " or wider" } else { "" };
+        format!("{:+.1} … {:+.1} %{wider}", self.below_pct, self.above_pct)
+    }
+}
+
+/// One run of a suppressed move with the strategy in the loop.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct LoopPoint {
+    /// The mode-frequency error [%].
+    pub error_pct: f64,
+    /// The scorecard's load ringing [m]; `None` when the run ends too early to read it.
+    pub load_ringing_m: Option<f64>,
+    /// The end-effector ready time [s]; `None` when motor or load never settles.
+    pub end_effector_ready_time_s: Option<f64>,
+    /// The peak current [A].
+    pub peak_current_a: f64,
+}
+
+/// One suppressor of the study.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SuppressorRow {
+    /// What suppresses the vibration.
+    pub suppressor: Suppressor,
+    /// The planned move's duration [s].
+    pub move_duration_s: f64,
+    /// How much longer the move is than the unsuppressed one [s].
+    pub added_duration_s: f64,
+    /// The relative vibration with ideal tracking at each of the study's `ideal_errors_pct` [-].
+    pub relative_vibration: Vec<f64>,
+    /// The residual oscillation's amplitude with ideal tracking at each error [m].
+    pub ideal_residual_m: Vec<f64>,
+    /// The band where the relative vibration stays at or below 5 %.
+    pub band_5pct: Option<Band>,
+    /// The band where it stays at or below 10 %.
+    pub band_10pct: Option<Band>,
+    /// The runs with the strategy at each of the study's `loop_errors_pct`.
+    pub in_loop: Vec<LoopPoint>,
+    /// The run with the strategy on the nominal plant.
+    pub nominal: LoopPoint,
+}
+
+impl SuppressorRow {
+    /// The largest load ringing with the strategy over the errors within ±`pct` [m]; `None`
+    /// when a run there has none.
+    #[must_use]
+    pub fn worst_ringing_within_m(&self, pct: f64) -> Option<f64> {
+        self.in_loop
+            .iter()
+            .filter(|p| p.error_pct.abs() <= pct + 1e-9)
+            .map(|p| p.load_ringing_m)
+            .try_fold(0.0_f64, |worst, r| r.map(|r| worst.max(r)))
+    }
+}
+
+/// The study: every suppressor on the scenario's move.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SuppressionStudy {
+    /// The strategy in the loop.
+    pub strategy: Strategy,
+    /// The nominal plant's load mode `√(k/m2)/2π` [Hz].
+    pub load_mode_hz: f64,
+    /// The errors of the ideal-tracking curves [%].
+    pub ideal_errors_pct: Vec<f64>,
+    /// The errors of the runs with the strategy [%].
+    pub loop_errors_pct: Vec<f64>,
+    /// One row per suppressor, in [`Suppressor::all`]'s order.
+    pub rows: Vec<SuppressorRow>,
+}
+
+impl SuppressionStudy {
+    /// The curves in long form, one row per suppressor and error: `suppressor, error_pct,
+    /// relative_vibration, ideal_residual_m`, and where the strategy ran at that error
+    /// `load_ringing_m, end_effector_ready_time_s, peak_current_a` (empty cells elsewhere, and
+    /// where a metric has no value).
+    #[must_use]
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from(
+            "suppressor,error_pct,relative_vibration,ideal_residual_m,load_ringing_m,\
+             end_effector_ready_time_s,peak_current_a\n",
+        );
+        let cell = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:e}"));
+        for row in &self.rows {
+            for (k, &e) in self.ideal_errors_pct.iter().enumerate() {
+                let run = row.in_loop.iter().find(|p| (p.error_pct - e).abs() < 1e-9);
+                out.push_str(&format!(
+                    "{},{e},{:e},{:e},{},{},{}\n",
+                    row.suppressor.label(),
+                    row.relative_vibration[k],
+                    row.ideal_residual_m[k],
+                    cell(run.and_then(|p| p.load_ringing_m)),
+                    cell(run.and_then(|p| p.end_effector_ready_time_s)),
+                    cell(run.map(|p| p.peak_current_a)),
+                ));
+            }
+        }
+        out
+    }
+}
+
+/// The plant of `base` with its load mode off by `error_pct`.
+fn mistuned(base: &PlantConfig, error_pct: f64) -> PlantConfig {
+    PlantConfig {
+        stiffness_n_per_m: base.stiffness_n_per_m * (1.0 + error_pct / 100.0).powi(2),
+        ..base.clone()
+    }
+}
+
+/// The load mode of `plant` as carried: its frequency [Hz] and damping ratio [-].
+fn load_mode(plant: &PlantConfig) -> (f64, f64) {
+    let m2 = plant.load_mass_kg();
+    let w = (plant.stiffness_n_per_m / m2).sqrt();
+    (w / TAU, plant.damping_n_s_per_m() / (2.0 * m2 * w))
+}
+
+/// The ideal-tracking curves only: for each suppressor, in [`Suppressor::all`]'s order, the
+/// relative vibration and the residual amplitude [m] at each error of `errors_pct` [%].
+#[must_use]
+pub fn ideal_curves(scenario: &Scenario, errors_pct: &[f64]) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let suppressors = Suppressor::all();
+    let moves: Vec<Trajectory> = suppressors
+        .iter()
+        .map(|s| Trajectory::new(&s.applied_to(&scenario.trajectory)))
+        .collect();
+    // One column per error: every suppressor on that plant.
+    let columns: Vec<Vec<(f64, f64)>> = errors_pct
+        .par_iter()
+        .map(|&e| {
+            let plant = mistuned(&scenario.plant, e);
+            let (f, zeta) = load_mode(&plant);
+            suppressors
+                .iter()
+                .zip(&moves)
+                .map(|(s, m)| {
+                    (
+                        s.relative_vibration(&scenario.trajectory, f, zeta),
+                        residual_amplitude_m(&plant, m),
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    (0..suppressors.len())
+        .map(|i| columns.iter().map(|c| c[i]).unzip())
+        .collect()
+}
+
+/// Runs the study for `strategy` on `scenario`.
+///
+/// # Errors
+/// A tuning that cannot be designed, or a suppressed move that the scenario's checks refuse.
+pub fn study(
+    scenario: &CheckedScenario,
+    strategy: Strategy,
+    config: &SuppressionConfig,
+) -> Result<SuppressionStudy, ScenarioError> {
+    let base = scenario.get();
+    let ideal_errors_pct = config.errors_pct(config.ideal_steps);
+    let loop_errors_pct = config.errors_pct(config.strategy_steps);
+    let curves = ideal_curves(base, &ideal_errors_pct);
+    let suppressors = Suppressor::all();
+    let run = |suppressor: Suppressor, error_pct: f64| -> Result<LoopPoint, ScenarioError> {
+        let mut s = base.clone();
+        s.trajectory = suppressor.applied_to(&base.trajectory);
+        s.plant = mistuned(&base.plant, error_pct);
+        let m = simulate_strategy(&s.check()?, strategy)?.metrics;
+        Ok(LoopPoint {
+            error_pct,
+            load_ringing_m: m.load_ringing_m,
+            end_effector_ready_time_s: m.end_effector_ready_time_s,
+            peak_current_a: m.peak_current_a,
+        })
+    };
+    let jobs: Vec<(usize, f64)> = (0..suppressors.len())
+        .flat_map(|i| {
+            std::iter::once(0.0)
+                .chain(loop_errors_pct.iter().copied())
+                .map(move |e| (i, e))
+        })
+        .collect();
+    let points = jobs
+        .par_iter()
+        .map(|&(i, e)| run(suppressors[i], e))
+        .collect::<Result<Vec<_>, _>>()?;
+    let per_row = loop_errors_pct.len() + 1;
+    let durations: Vec<f64> = suppressors
+        .iter()
+        .map(|s| Trajectory::new(&s.applied_to(&base.trajectory)).duration_s())
+        .collect();
+    let rows = suppressors
+        .iter()
+        .zip(curves)
+        .zip(points.chunks(per_row))
+        .zip(&durations)
+        .map(
+            |(((&suppressor, (relative_vibration, ideal_residual_m)), runs), &duration)| {
+                SuppressorRow {
+                    suppressor,
+                    move_duration_s: duration,
+                    added_duration_s: duration - durations[0],
+                    band_5pct: Band::of(&ideal_errors_pct, &relative_vibration, 0.05),
+                    band_10pct: Band::of(&ideal_errors_pct, &relative_vibration, 0.10),
+                    relative_vibration,
+                    ideal_residual_m,
+                    nominal: runs[0],
+                    in_loop: runs[1..].to_vec(),
+                }
+            },
+        )
+        .collect();
+    Ok(SuppressionStudy {
+        strategy,
+        load_mode_hz: load_mode(&base.plant).0,
+        ideal_errors_pct,
+        loop_errors_pct,
+        rows,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::scenario::presets;
+
+    #[test]
+    fn a_band_is_read_around_zero_and_interpolated() {
+        let errors = [-20.0, -10.0, 0.0, 10.0, 20.0];
+        let curve = [0.3, 0.04, 0.0, 0.02, 0.06];
+        let band = Band::of(&errors, &curve, 0.05).expect("within at 0");
+        assert!((band.below_pct + 10.0 + 10.0 * 0.01 / 0.26).abs() < 1e-12);
+        assert!((band.above_pct - (10.0 + 10.0 * 0.03 / 0.04)).abs() < 1e-12);
+        assert!(!band.open);
+        assert!(Band::of(&errors, &curve, 0.5).expect("all within").open);
+        assert!(Band::of(&errors, &[1.0; 5], 0.05).is_none());
+    }
+
+    #[test]
+    fn a_shapers_relative_vibration_is_the_ratio_of_its_residual_to_the_unshaped_moves() {
+        let mut s = presets::default_scenario();
+        s.trajectory.stroke_m = 3.0;
+        let errors = [-40.0, -12.5, 0.0, 7.5, 33.0];
+        let curves = ideal_curves(&s, &errors);
+        let unshaped = &curves[0].1;
+        for (suppressor, (relative, residual)) in Suppressor::all().into_iter().zip(&curves) {
+            if !matches!(suppressor, Suppressor::Shaper(_)) {
+                continue;
+            }
+            for k in 0..errors.len() {
+                let ratio = residual[k] / unshaped[k];
+                assert!(
+                    (ratio - relative[k]).abs() < 1e-6,
+                    "{suppressor:?} at {} %: {ratio} against {}",
+                    errors[k],
+                    relative[k]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_study_prices_each_suppressor_and_finds_the_textbook_bands() {
+        let checked = presets::default_scenario().check().expect("checks");
+        let study = study(
+            &checked,
+            Strategy::CascadedPfc,
+            &SuppressionConfig {
+                strategy_steps: 3,
+                ..SuppressionConfig::default()
+            },
+        )
+        .expect("runs");
+        let row = |s| {
+            study
+                .rows
+                .iter()
+                .find(|r| r.suppressor == s)
+                .expect("every suppressor")
+        };
+        let zvd = row(Suppressor::Shaper(ShaperKind::Zvd));
+        let period = 1.0 / checked.get().trajectory.shaper_frequency_hz;
+        // ZVD lasts one damped period longer than the move it shapes.
+        assert!((zvd.added_duration_s - period / (1.0 - 0.03_f64.powi(2)).sqrt()).abs() < 1e-9);
+        let band = zvd.band_5pct.expect("ZVD cancels its design mode");
+        assert!(band.below_pct < -14.0 && band.above_pct > 14.0, "{band:?}");
+        let ei = row(Suppressor::Shaper(ShaperKind::Ei))
+            .band_5pct
+            .expect("EI");
+        assert!(
+            ei.above_pct > band.above_pct,
+            "EI is wider than ZVD: {ei:?}"
+        );
+        assert!(row(Suppressor::None).band_5pct.is_none());
+        assert_eq!(zvd.in_loop.len(), 3);
+        assert!(zvd.nominal.end_effector_ready_time_s.is_some());
+    }
+}

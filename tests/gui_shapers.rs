@@ -1,0 +1,136 @@
+//! The input shapers in the window (issue 12): the trajectory panel's shaper choice shapes the
+//! move, and the "Vibration suppression" tab shows the engine's study of the jerk time and every
+//! shaper, whose "Use" is an undoable edit. Headless, without GPU (egui_kittest).
+
+mod common;
+#[path = "common/tabs.rs"]
+mod tabs;
+
+use common::{harness, settle};
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable as _;
+use pfc_workbench::engine::model::shaper::ShaperKind;
+use pfc_workbench::engine::model::trajectory::{Profile, Trajectory};
+use pfc_workbench::gui::Command;
+use pfc_workbench::gui::persisted::MainTab;
+use pfc_workbench::gui::widgets::fmt_si;
+use tabs::{open_tab, settle_all};
+
+#[test]
+fn choosing_a_shaper_shapes_the_move_and_says_how_much_longer_it_lasts() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    assert!(
+        harness.query_by_label("shaper frequency").is_none(),
+        "no shaper, no design sliders"
+    );
+    harness
+        .get_by_role_and_label(Role::ComboBox, "input shaper")
+        .click();
+    harness.run();
+    harness.get_by_label("ZVD").click();
+    settle(&mut harness);
+    let shaped = harness.state().scenario().clone();
+    assert_eq!(shaped.trajectory.shaper, Some(ShaperKind::Zvd));
+    let shaper = shaped.trajectory.designed_shaper().expect("a move");
+    let longer = Trajectory::new(&shaped.trajectory).duration_s()
+        - Trajectory::new(&before.trajectory).duration_s();
+    assert!((longer - shaper.duration_s()).abs() < 1e-12);
+    harness.get_by_label_contains(&format!(
+        "3 impulses, the move {} longer",
+        fmt_si(shaper.duration_s() * 1e3, 4, "ms")
+    ));
+    harness.get_by_role_and_label(Role::Slider, "shaper frequency");
+    assert!(
+        harness.query_by_label("EI tolerance").is_none(),
+        "the tolerance is an EI shaper's"
+    );
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(harness.state().scenario(), &before, "one undo step");
+}
+
+#[test]
+fn the_suppression_tab_tabulates_every_suppressor_and_use_is_undoable() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    open_tab(&mut harness, MainTab::JerkDesigner);
+    let study = harness
+        .state()
+        .studies()
+        .jerk
+        .result
+        .as_ref()
+        .and_then(|o| o.suppression.as_ref().ok())
+        .cloned()
+        .expect("the study arrived");
+    assert_eq!(study.rows.len(), 7, "none, the jerk time and five shapers");
+    let zvd = &study.rows[4];
+    let band = zvd.band_5pct.expect("ZVD cancels its design mode");
+    harness.get_by_label(&band.text());
+    assert!(harness.query_all_by_label("2-hump EI").count() >= 1);
+    let uses: Vec<_> = harness.query_all_by_label("Use").collect();
+    assert_eq!(uses.len(), 7, "one Use per row");
+    uses[4].click();
+    settle_all(&mut harness);
+    let t = &harness.state().scenario().trajectory;
+    assert_eq!(
+        (t.shaper, t.profile),
+        (Some(ShaperKind::Zvd), Profile::BangBangAcceleration),
+        "Use moves with ZVD on the bang-bang-acceleration profile"
+    );
+    harness.state_mut().queue(Command::Undo);
+    settle_all(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "Undo restores the move"
+    );
+}
+
+#[test]
+fn the_auto_tune_tab_searches_the_move_and_tabulates_every_strategys_fastest() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    open_tab(&mut harness, MainTab::AutoTune);
+    harness.get_by_label_contains("search the move too").click();
+    harness.run();
+    harness.get_by_label("speed bound");
+    harness.get_by_label_contains("(kf·Imax/(m1 + m2))");
+    harness
+        .get_by_label("every strategy too: the fastest-move table")
+        .click();
+    harness.run();
+    harness.get_by_label("Run auto-tune").click();
+    settle_all(&mut harness);
+    let outcome = harness
+        .state()
+        .studies()
+        .autotune
+        .result
+        .as_ref()
+        .expect("the search finished");
+    let result = outcome.result.as_ref().expect("it ran").clone();
+    assert_eq!(outcome.fastest.len(), 4, "one row per strategy");
+    assert_eq!(result.strategy, before.strategy, "the tuned strategy first");
+    assert!(result.suppressor.is_some() && result.after.feasible);
+    harness.get_by_label("Fastest move of each strategy");
+    for strategy in ["Industrial P/PI", "PFC", "Composite PFC"] {
+        assert!(
+            harness.query_all_by_label(strategy).count() >= 1,
+            "{strategy}"
+        );
+    }
+    harness.get_by_label("Accept").scroll_to_me();
+    harness.run();
+    harness.get_by_label("Accept").click();
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario().trajectory,
+        result.tuned.trajectory,
+        "Accept moves as the search found"
+    );
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(harness.state().scenario(), &before, "one undo step");
+}
