@@ -489,12 +489,20 @@ fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
         None if outcome.config.moves.is_some() => "; the start's move is kept".to_owned(),
         None => String::new(),
     };
+    let others = if outcome.fastest.len() > 1 {
+        let total: usize = outcome.fastest.iter().map(|f| f.evaluations).sum();
+        format!(
+            "; with the other strategies' searches {total} simulations in {}",
+            fmt_elapsed(outcome.elapsed)
+        )
+    } else {
+        format!(" in {}", fmt_elapsed(outcome.elapsed))
+    };
     ui.label(
         RichText::new(format!(
-            "{}: {} simulations in {}, {} restarts of which {} found a better point{found}",
+            "{}: {} simulations, {} restarts of which {} found a better point{found}{others}",
             r.strategy.label(),
             r.evaluations,
-            fmt_elapsed(outcome.elapsed),
             r.restarts,
             r.restarts_improved
         ))

@@ -811,10 +811,19 @@ fn simulation_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario) {
 /// say it as the sliders do; `None` for a field this panel has no slider for.
 #[must_use]
 pub fn shown_field(path: &str) -> Option<super::widgets::Shown> {
-    let scenario = [&KP, &KV, &TI, &COMPOSITE_KP, &JERK_TIME]
-        .into_iter()
-        .find(|q| q.path() == path)
-        .map(|q| q.shown());
+    let scenario = [
+        &KP,
+        &KV,
+        &TI,
+        &COMPOSITE_KP,
+        &JERK_TIME,
+        &VMAX,
+        &AMAX,
+        &SHAPER_FREQUENCY,
+    ]
+    .into_iter()
+    .find(|q| q.path() == path)
+    .map(|q| q.shown());
     let pfc = || {
         [
             GLOBAL_PFC,
