@@ -17,7 +17,8 @@ use pfc_workbench::engine::scenario::{simulate, simulate_all};
 use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, MoveSearch, autotune};
 use pfc_workbench::engine::studies::compare::Comparison;
 use pfc_workbench::engine::studies::envelope::{self, MismatchRanges, Sampling};
-use pfc_workbench::engine::studies::suppression;
+use pfc_workbench::engine::studies::map::{self, MapConfig};
+use pfc_workbench::engine::studies::suppression::{self, Suppressor};
 
 /// The binary's allocator (`src/main.rs`), so that a run costs here what it costs there.
 #[global_allocator]
@@ -143,6 +144,23 @@ fn tuning(c: &mut Criterion) {
     });
 }
 
+/// A move map as issue 13 sizes it: 40 strokes × 20 payloads × the four strategies, bang-bang
+/// jerk (3200 runs, rayon on both cores).
+fn maps(c: &mut Criterion) {
+    let scenario = presets::default_scenario().check().expect("default checks");
+    let config = MapConfig {
+        suppressors: vec![Suppressor::JerkTime],
+        ..MapConfig::of(scenario.get())
+    };
+    let cancel = AtomicBool::new(false);
+    let mut group = c.benchmark_group("map");
+    group.sample_size(10);
+    group.bench_function("40_strokes_x_20_payloads_x_4_strategies", |b| {
+        b.iter(|| map::run(black_box(&scenario), &config, &|_| {}, &cancel))
+    });
+    group.finish();
+}
+
 /// The flexible model identified from the issue's experiment: a 10 s closed-loop chirp at 2 kHz
 /// on the default axis (1 µm encoder, 1 N dry friction, 0.05 A RMS of current noise); the
 /// estimate (Welch H1 from the excitation) and the fit, not the simulated experiment.
@@ -170,5 +188,5 @@ fn identification(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, engine, tuning, identification);
+criterion_group!(benches, engine, tuning, maps, identification);
 criterion_main!(benches);

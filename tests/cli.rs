@@ -395,6 +395,54 @@ fn shapers_prints_every_suppressor_and_writes_its_curves() {
 }
 
 #[test]
+fn map_writes_one_row_per_cell() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("map.csv");
+    let o = run(&[
+        "map",
+        "cascaded_pfc",
+        "--strokes",
+        "0.01..0.9:3",
+        "--payloads",
+        "0..20:2",
+        "--strategies",
+        "industrial,cascaded_pfc",
+        "--profiles",
+        "jerk",
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("wrote 12 cells (3 strokes × 2 payloads × 2 strategies × 1 profiles)"),
+        "{}",
+        stdout(&o)
+    );
+    let csv = std::fs::read_to_string(&out).expect("the CSV");
+    let mut lines = csv.lines();
+    assert!(
+        lines
+            .next()
+            .is_some_and(|h| h.starts_with("strategy,profile,stroke_m,payload_kg,")),
+        "{csv}"
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 12);
+    assert!(
+        rows[0].starts_with("industrial,jerk,1e-2,0e0,"),
+        "{}",
+        rows[0]
+    );
+    let o = run(&["map", "pfc", "--strokes", "0.9..0.1:3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("MIN must not exceed MAX"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn autotune_move_prints_the_fastest_move_and_writes_it() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("fast.ron");

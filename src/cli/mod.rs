@@ -13,6 +13,7 @@ mod error;
 mod excite;
 mod export;
 mod identify;
+mod map;
 mod scenario;
 mod schema;
 mod shapers;
@@ -74,6 +75,9 @@ pub enum Command {
     /// The vibration-suppression designer: the jerk time and each input shaper (ZV, MZV, ZVD,
     /// EI, 2-hump EI) side by side, their price in time and their robustness to the mode frequency.
     Shapers(ShapersArgs),
+    /// Move maps: every strategy and profile over a grid of strokes (logarithmic) × payloads on
+    /// the load, one CSV row of scores per cell.
+    Map(MapArgs),
     /// Robustness envelope: the scenario's strategy on plant mismatches around the nominal plant.
     Envelope(EnvelopeArgs),
     /// Auto-tune a strategy for the shortest cycle within the overshoot spec and a load-ringing bound.
@@ -247,6 +251,30 @@ pub struct ShapersArgs {
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The arguments of `map`.
+#[derive(Debug, Args)]
+pub struct MapArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// Strokes MIN..MAX:N in m, spaced logarithmically (default 1 mm to the scenario's stroke, 40).
+    #[arg(long, value_parser = map::parse_range)]
+    pub strokes: Option<(f64, f64, usize)>,
+    /// Payloads on the load MIN..MAX:N in kg, spaced linearly (default 0 to m2, 20).
+    #[arg(long, value_parser = map::parse_range)]
+    pub payloads: Option<(f64, f64, usize)>,
+    /// The strategies, comma-separated (default: all four).
+    #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
+    pub strategies: Vec<Strategy>,
+    /// The profiles, comma-separated: none (bang-bang acceleration), jerk (bang-bang jerk), zv,
+    /// mzv, zvd, ei, 2hump-ei (default: none,jerk).
+    #[arg(long, value_delimiter = ',', value_parser = parse_suppressor)]
+    pub profiles: Vec<Suppressor>,
+    /// Write the CSV to this file instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// A suppressor by its command-line name.
@@ -561,6 +589,7 @@ pub fn run(command: &Command) -> Result<Outcome, CliError> {
         Command::Sweep(args) => sweep::run(args),
         Command::Jerk(args) => studies::jerk(args),
         Command::Shapers(args) => shapers::run(args),
+        Command::Map(args) => map::run(args),
         Command::Envelope(args) => studies::envelope(args),
         Command::Autotune(args) => studies::autotune(args),
         Command::Stability(args) => stability::run(args),

@@ -8,6 +8,7 @@ pub mod compare;
 pub mod envelope;
 pub mod fidelity;
 pub mod jerk;
+pub mod map;
 pub mod regression;
 pub mod suppression;
 pub mod sweep;
