@@ -356,6 +356,9 @@ pub struct AutotuneArgs {
     /// With `--move`: the largest RMS current over the run [A] (motor heating).
     #[arg(long)]
     pub rms_current_bound_a: Option<f64>,
+    /// With `--move`: the largest peak current [A], below the drive's limit for headroom.
+    #[arg(long)]
+    pub peak_current_bound_a: Option<f64>,
     /// With `--move`: the suppressors to try, comma-separated: none, jerk, zv, mzv, zvd, ei,
     /// 2hump-ei (default: all).
     #[arg(long, value_delimiter = ',', value_parser = parse_suppressor)]

@@ -95,6 +95,7 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
             },
             max_time_at_current_limit_s: args.max_time_at_current_limit_s,
             rms_current_bound_a: args.rms_current_bound_a,
+            peak_current_bound_a: args.peak_current_bound_a,
         }),
         ..AutoTuneConfig::default()
     };
@@ -168,9 +169,15 @@ fn fastest_text(
             },
             scenario.simulation.overshoot_spec_m * 1e3,
             config.ringing_bound_m * 1e3,
-            moves
-                .rms_current_bound_a
-                .map_or_else(String::new, |b| format!(", RMS current ≤ {b} A"))
+            format!(
+                "{}{}",
+                moves
+                    .rms_current_bound_a
+                    .map_or_else(String::new, |b| format!(", RMS current ≤ {b} A")),
+                moves
+                    .peak_current_bound_a
+                    .map_or_else(String::new, |b| format!(", peak current ≤ {b} A"))
+            )
         ),
         format!(
             "{:<16} {:<14} {:>8} {:>10} {:>10} {:>11} {:>11} {:>7} {:>9} {:>9} {:>9} {:>8}",

@@ -327,25 +327,21 @@ impl AutoTuneTab {
             moves.max_time_at_current_limit_s = ms * 1e-3;
         }
         ui.end_row();
-        ui.label("RMS current");
-        ui.horizontal(|ui| {
-            let mut bounded = moves.rms_current_bound_a.is_some();
-            ui.checkbox(&mut bounded, "bounded (motor heating)");
-            match (bounded, moves.rms_current_bound_a) {
-                (true, None) => moves.rms_current_bound_a = Some(10.0),
-                (false, Some(_)) => moves.rms_current_bound_a = None,
-                _ => {}
-            }
-            if let Some(rms) = &mut moves.rms_current_bound_a {
-                ui.add(
-                    DragValue::new(rms)
-                        .range(0.01..=1e5)
-                        .speed(0.1)
-                        .suffix(" A"),
-                );
-            }
-        });
-        ui.end_row();
+        let limit = scenario.plant.current_limit_a;
+        current_bound_ui(
+            ui,
+            "RMS current",
+            "bounded (motor heating)",
+            &mut moves.rms_current_bound_a,
+            limit / 3.0,
+        );
+        current_bound_ui(
+            ui,
+            "peak current",
+            "below the drive's limit (headroom)",
+            &mut moves.peak_current_bound_a,
+            0.8 * limit,
+        );
         ui.label("strategies");
         ui.checkbox(
             &mut self.every_strategy,
@@ -353,6 +349,31 @@ impl AutoTuneTab {
         );
         ui.end_row();
     }
+}
+
+/// An optional bound on a current, a grid row: `label`, a checkbox `what` that switches it on
+/// at `start` [A], and its value.
+fn current_bound_ui(ui: &mut Ui, label: &str, what: &str, bound: &mut Option<f64>, start: f64) {
+    let label = ui.label(label);
+    ui.horizontal(|ui| {
+        let mut bounded = bound.is_some();
+        ui.checkbox(&mut bounded, what);
+        match (bounded, *bound) {
+            (true, None) => *bound = Some(start),
+            (false, Some(_)) => *bound = None,
+            _ => {}
+        }
+        if let Some(value) = bound {
+            ui.add(
+                DragValue::new(value)
+                    .range(0.01..=1e5)
+                    .speed(0.1)
+                    .suffix(" A"),
+            )
+            .labelled_by(label.id);
+        }
+    });
+    ui.end_row();
 }
 
 /// The co-design's acceleration bound: the current limit's, or the engineer's own.

@@ -50,6 +50,9 @@ pub struct MoveSearch {
     pub max_time_at_current_limit_s: f64,
     /// Largest RMS current over the run (motor heating) [A]; `None` for no bound. Default `None`.
     pub rms_current_bound_a: Option<f64>,
+    /// Largest peak current [A], below the drive's limit to keep headroom for a payload or a
+    /// friction the plan does not know; `None` for the limit itself. Default `None`.
+    pub peak_current_bound_a: Option<f64>,
 }
 
 impl Default for MoveSearch {
@@ -60,6 +63,7 @@ impl Default for MoveSearch {
             suppressors: Suppressor::all(),
             max_time_at_current_limit_s: 0.0,
             rms_current_bound_a: None,
+            peak_current_bound_a: None,
         }
     }
 }
@@ -204,6 +208,8 @@ pub struct Margins {
     pub peak_current_of_limit: f64,
     /// RMS current over its bound, when there is one.
     pub rms_current_of_bound: Option<f64>,
+    /// Peak current over its bound, when there is one.
+    pub peak_current_of_bound: Option<f64>,
 }
 
 impl AutoTuneResult {
@@ -221,6 +227,11 @@ impl AutoTuneResult {
                 .as_ref()
                 .and_then(|m| m.rms_current_bound_a)
                 .map(|b| s.rms_current_a / b),
+            peak_current_of_bound: config
+                .moves
+                .as_ref()
+                .and_then(|m| m.peak_current_bound_a)
+                .map(|b| s.peak_current_a / b),
         }
     }
 
@@ -241,8 +252,8 @@ impl AutoTuneResult {
 pub const COST_EXPLAINED: &str = "The cost is what the search minimises, in seconds: the cycle \
     time (the end-effector ready time when the move is searched too; the worst case when robust; \
     a run that does not settle counts as the whole simulated time plus 1 s), plus 10 s per unit \
-    of relative excess over the overshoot specification, the ringing bound or the RMS-current \
-    bound (+10 s for an overshoot 100 % over it) and per ten samples at the current limit beyond \
+    of relative excess over the overshoot specification, the ringing bound or the RMS- or \
+    peak-current bound (+10 s for an overshoot 100 % over it) and per ten samples at the current limit beyond \
     the time allowed, plus a tie-break of at most a few milliseconds inside the constraints.";
 
 /// One search of the co-design (or the only one): its base scenario and what it varies.
@@ -324,6 +335,9 @@ fn validate(config: &AutoTuneConfig) -> Result<(), ScenarioError> {
         )?;
         if let Some(rms) = m.rms_current_bound_a {
             check_range("autotune.move.rms_current_bound_a", rms, 1e-3, 1e5, "A")?;
+        }
+        if let Some(peak) = m.peak_current_bound_a {
+            check_range("autotune.move.peak_current_bound_a", peak, 1e-3, 1e5, "A")?;
         }
         if m.suppressors.is_empty() {
             return Err(ScenarioError::Solver {

@@ -225,6 +225,9 @@ fn score_of(s: &Scenario, metrics: &[Option<Metrics>], config: &AutoTuneConfig) 
         if let Some(limit) = moves.rms_current_bound_a {
             penalty += excess(rms, limit.max(1e-9));
         }
+        if let Some(limit) = moves.peak_current_bound_a {
+            penalty += excess(worst(|m| m.peak_current_a), limit.max(1e-9));
+        }
     }
     let penalty = 10.0 * penalty;
     let tie_break = if overshoot.is_finite() && ringing.is_finite() {

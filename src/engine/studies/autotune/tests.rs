@@ -211,3 +211,30 @@ fn a_move_search_with_nothing_to_try_is_refused() {
     .expect_err("nothing to search");
     assert!(err.to_string().contains("suppressor"), "{err}");
 }
+
+#[test]
+fn a_peak_current_bound_keeps_headroom_below_the_limit() {
+    use crate::engine::model::shaper::ShaperKind;
+    let r = tune(
+        Strategy::CascadedPfc,
+        &AutoTuneConfig {
+            moves: Some(MoveSearch {
+                suppressors: vec![Suppressor::Shaper(ShaperKind::Zv)],
+                peak_current_bound_a: Some(24.0),
+                ..MoveSearch::default()
+            }),
+            ..AutoTuneConfig::default()
+        },
+    );
+    assert!(r.after.feasible, "{:?}", r.after);
+    assert!(r.after.peak_current_a <= 24.0, "{}", r.after.peak_current_a);
+    let margins = r.margins(&AutoTuneConfig {
+        moves: Some(MoveSearch {
+            peak_current_bound_a: Some(24.0),
+            ..MoveSearch::default()
+        }),
+        ..AutoTuneConfig::default()
+    });
+    assert!(margins.peak_current_of_bound.is_some_and(|m| m <= 1.0));
+    assert!(margins.peak_current_of_limit <= 0.8 + 1e-12);
+}
