@@ -198,11 +198,10 @@ fn fastest_text(
     for r in results {
         let t = &r.tuned.trajectory;
         let m = r.margins(config);
-        let design = match r.suppressor {
-            Some(Suppressor::JerkTime) => format!("{:.1} ms", t.jerk_time_s * 1e3),
-            Some(Suppressor::Shaper(_)) => format!("{:.2} Hz", t.shaper_frequency_hz),
-            _ => "-".to_owned(),
-        };
+        let design = r
+            .suppressor
+            .and_then(|s| s.design_text(t))
+            .unwrap_or_else(|| "-".to_owned());
         lines.push(format!(
             "{:<16} {:<14} {:>4.2} m/s {:>5.2} m/s² {:>10} {:>11} {:>11} {:>6} {:>8.0} % {:>7.0} % {:>7.0} % {:>6.1} A{}",
             r.strategy.label(),

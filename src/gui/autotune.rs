@@ -380,11 +380,7 @@ fn current_bound_ui(ui: &mut Ui, label: &str, what: &str, bound: &mut Option<f64
 fn acceleration_bound_ui(ui: &mut Ui, moves: &mut MoveSearch, scenario: &Scenario) {
     let label = ui.label("acceleration bound");
     ui.horizontal(|ui| {
-        let allowed = MoveSearch {
-            max_acceleration_m_per_s2: None,
-            ..moves.clone()
-        }
-        .acceleration_bound(&scenario.plant);
+        let allowed = MoveSearch::current_limited_acceleration(&scenario.plant);
         let mut own = moves.max_acceleration_m_per_s2.is_some();
         ui.checkbox(&mut own, "own bound").on_hover_text(format!(
             "otherwise what the current limit allows the whole mass, kf·Imax/(m1 + m2) = \
@@ -621,11 +617,11 @@ fn fastest_ui(ui: &mut Ui, outcome: &TuneOutcome) {
                 ui.label(r.suppressor.map_or("(start kept)", Suppressor::label));
                 ui.label(format!("{:.2} m/s", t.max_velocity_m_per_s));
                 ui.label(format!("{:.2} m/s²", t.max_acceleration_m_per_s2));
-                ui.label(match r.suppressor {
-                    Some(Suppressor::JerkTime) => format!("{:.1} ms", t.jerk_time_s * 1e3),
-                    Some(Suppressor::Shaper(_)) => format!("{:.2} Hz", t.shaper_frequency_hz),
-                    _ => "—".to_owned(),
-                });
+                ui.label(
+                    r.suppressor
+                        .and_then(|s| s.design_text(t))
+                        .unwrap_or_else(|| "—".to_owned()),
+                );
                 let ready = shown(
                     Metric::EndEffectorReadyTime,
                     r.after.end_effector_ready_time_s,

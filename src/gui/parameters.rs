@@ -281,16 +281,17 @@ fn shaper_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, accepted: &
     if matches!(kind, ShaperKind::Ei | ShaperKind::TwoHumpEi) {
         ed.quantity(ui, &SHAPER_TOLERANCE, draft);
     }
-    let figures = accepted.plant.figures();
-    let mode_hz = figures.load_mode_rad_per_s / std::f64::consts::TAU;
+    let (mode_hz, mode_zeta) = accepted.plant.load_mode();
     ui.horizontal(|ui| {
         if ui
             .button("design for the load mode")
-            .on_hover_text("frequency √(k/m2)/2π and damping ratio ζ of the plant's load mode")
+            .on_hover_text(
+                "frequency √(k/m2)/2π and damping ratio of the plant's load mode, as carried",
+            )
             .clicked()
         {
             draft.trajectory.shaper_frequency_hz = mode_hz;
-            draft.trajectory.shaper_damping_ratio = accepted.plant.damping_ratio;
+            draft.trajectory.shaper_damping_ratio = mode_zeta;
         }
         figure_ui(ui, format!("load mode {}", fmt_si(mode_hz, 4, "Hz")));
     });

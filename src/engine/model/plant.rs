@@ -116,6 +116,15 @@ impl PlantConfig {
         }
     }
 
+    /// The load mode with the motor held, as carried (the extra load included): its frequency
+    /// `√(k/m2)/2π` [Hz] and its damping ratio `c/(2·√(k·m2))` [-], what a shaper is designed for.
+    #[must_use]
+    pub fn load_mode(&self) -> (f64, f64) {
+        let m2 = self.load_mass_kg();
+        let w = (self.stiffness_n_per_m / m2).sqrt();
+        (w / TAU, self.damping_n_s_per_m() / (2.0 * m2 * w))
+    }
+
     /// The damper `c = 2ζ·√(k·m2)` with the unloaded `m2` [N·s/m].
     #[must_use]
     pub fn damping_n_s_per_m(&self) -> f64 {

@@ -398,29 +398,7 @@ impl Trajectory {
     /// on the target).
     #[must_use]
     pub fn sample(&self, t_s: f64) -> Setpoint {
-        if t_s >= self.duration_s {
-            return Setpoint {
-                position_m: self.target_m,
-                ..Setpoint::default()
-            };
-        }
-        if t_s < 0.0 {
-            return Setpoint {
-                position_m: self.start_m,
-                ..Setpoint::default()
-            };
-        }
-        let index = self
-            .segments
-            .partition_point(|s| s.t0 <= t_s)
-            .saturating_sub(1);
-        self.segments.get(index).map_or(
-            Setpoint {
-                position_m: self.target_m,
-                ..Setpoint::default()
-            },
-            |s| s.sample(t_s),
-        )
+        self.piece_at(t_s).sample(t_s)
     }
 
     /// Duration of the move [s] (0 for a step).

@@ -19,8 +19,6 @@
 //! - with the scenario's strategy in the loop, the scorecard's load ringing, the end-effector
 //!   ready time and the peak current.
 
-use std::f64::consts::TAU;
-
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -100,6 +98,17 @@ impl Suppressor {
                 trajectory.shaper_vibration_tolerance,
             )
             .vibration(frequency_hz, damping_ratio),
+        }
+    }
+
+    /// What this suppressor is tuned by in `trajectory`, for a table: the jerk time (`15.8 ms`)
+    /// or the shaper's frequency (`12.76 Hz`); `None` for the unsuppressed move.
+    #[must_use]
+    pub fn design_text(self, trajectory: &TrajectoryConfig) -> Option<String> {
+        match self {
+            Self::None => None,
+            Self::JerkTime => Some(format!("{:.1} ms", trajectory.jerk_time_s * 1e3)),
+            Self::Shaper(_) => Some(format!("{:.2} Hz", trajectory.shaper_frequency_hz)),
         }
     }
 
@@ -311,13 +320,6 @@ fn mistuned(base: &PlantConfig, error_pct: f64) -> PlantConfig {
     }
 }
 
-/// The load mode of `plant` as carried: its frequency [Hz] and damping ratio [-].
-fn load_mode(plant: &PlantConfig) -> (f64, f64) {
-    let m2 = plant.load_mass_kg();
-    let w = (plant.stiffness_n_per_m / m2).sqrt();
-    (w / TAU, plant.damping_n_s_per_m() / (2.0 * m2 * w))
-}
-
 /// The ideal-tracking curves only: for each suppressor, in [`Suppressor::all`]'s order, the
 /// relative vibration and the residual amplitude [m] at each error of `errors_pct` [%].
 #[must_use]
@@ -332,7 +334,7 @@ pub fn ideal_curves(scenario: &Scenario, errors_pct: &[f64]) -> Vec<(Vec<f64>, V
         .par_iter()
         .map(|&e| {
             let plant = mistuned(&scenario.plant, e);
-            let (f, zeta) = load_mode(&plant);
+            let (f, zeta) = plant.load_mode();
             suppressors
                 .iter()
                 .zip(&moves)
@@ -415,7 +417,7 @@ pub fn study(
         .collect();
     Ok(SuppressionStudy {
         strategy,
-        load_mode_hz: load_mode(&base.plant).0,
+        load_mode_hz: base.plant.load_mode().0,
         ideal_errors_pct,
         loop_errors_pct,
         rows,

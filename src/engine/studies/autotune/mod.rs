@@ -69,12 +69,18 @@ impl Default for MoveSearch {
 }
 
 impl MoveSearch {
-    /// The acceleration bound on `plant`: the configured one, else `kf·Imax/(m1 + m2)` [m/s²].
+    /// The acceleration bound on `plant`: the configured one, else
+    /// [`Self::current_limited_acceleration`] [m/s²].
     #[must_use]
     pub fn acceleration_bound(&self, plant: &PlantConfig) -> f64 {
-        self.max_acceleration_m_per_s2.unwrap_or_else(|| {
-            plant.force_constant_n_per_a * plant.current_limit_a / plant.figures().total_mass_kg
-        })
+        self.max_acceleration_m_per_s2
+            .unwrap_or_else(|| Self::current_limited_acceleration(plant))
+    }
+
+    /// What the current limit allows the whole mass, `kf·Imax/(m1 + m2)` [m/s²].
+    #[must_use]
+    pub fn current_limited_acceleration(plant: &PlantConfig) -> f64 {
+        plant.force_constant_n_per_a * plant.current_limit_a / plant.figures().total_mass_kg
     }
 }
 
@@ -277,7 +283,7 @@ fn plans(base: &Scenario, strategy: Strategy, config: &AutoTuneConfig) -> Vec<Pl
             suppressor: None,
         }];
     };
-    let mode_hz = base.plant.figures().load_mode_rad_per_s / std::f64::consts::TAU;
+    let mode_hz = base.plant.load_mode().0;
     moves
         .suppressors
         .iter()
