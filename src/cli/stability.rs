@@ -1,5 +1,6 @@
-//! `stability`: each strategy as a linear loop against the flexible plant, its margins as a table
-//! or JSON and its Bode data as CSV.
+//! `stability`: each strategy as a linear loop against the flexible plant, its margins and the
+//! peaks of its sensitivity functions as a table or JSON, and its Bode data (open loop, S, T, KS,
+//! load-force responses) as CSV.
 
 use super::scenario::or_all;
 use super::{CliError, Outcome, StabilityArgs};
@@ -25,6 +26,7 @@ pub(super) fn run(args: &StabilityArgs) -> Result<Outcome, CliError> {
                     "stable": a.stable,
                     "spectral_radius": a.spectral_radius,
                     "margins": a.margins,
+                    "sensitivity_peaks": a.sensitivities.peaks,
                 })
             })
             .collect();
@@ -53,11 +55,38 @@ fn stability_text(analyses: &[linear::LoopAnalysis]) -> String {
             a.margins.sensitivity_peak_hz
         ));
     }
+    lines.push(String::new());
+    lines.push(
+        "strategy              Mt               max KS [A/mm]       load compliance [µm/N]  motor compliance [µm/N]"
+            .to_owned(),
+    );
+    for a in analyses {
+        let p = &a.sensitivities.peaks;
+        let at = |value: f64, hz: f64| format!("{value:.3} @ {hz:.1} Hz");
+        lines.push(format!(
+            "{:<21} {:<16} {:<19} {:<23} {}",
+            a.strategy.label(),
+            at(p.complementary.value, p.complementary.frequency_hz),
+            at(
+                p.control_effort_a_per_m.value * 1e-3,
+                p.control_effort_a_per_m.frequency_hz
+            ),
+            at(
+                p.load_compliance_m_per_n.value * 1e6,
+                p.load_compliance_m_per_n.frequency_hz
+            ),
+            at(
+                p.motor_compliance_m_per_n.value * 1e6,
+                p.motor_compliance_m_per_n.frequency_hz
+            ),
+        ));
+    }
     lines.join("\n")
 }
 
-/// The Bode data of `stability --bode`: one row per frequency, open loop and sensitivity of each
-/// strategy (all analyses share the scenario's frequency grid).
+/// The Bode data of `stability --bode`: one row per frequency, open loop, S, T, KS and the
+/// load-force responses of each strategy in dB of their units (all analyses share the scenario's
+/// frequency grid).
 fn bode_csv(analyses: &[linear::LoopAnalysis]) -> String {
     let mut header = vec!["frequency_hz".to_owned()];
     for a in analyses {
@@ -66,6 +95,10 @@ fn bode_csv(analyses: &[linear::LoopAnalysis]) -> String {
             format!("{key}_open_loop_db"),
             format!("{key}_open_loop_deg"),
             format!("{key}_sensitivity_db"),
+            format!("{key}_complementary_db"),
+            format!("{key}_control_effort_db_a_per_m"),
+            format!("{key}_load_force_to_motor_db_m_per_n"),
+            format!("{key}_load_force_to_load_db_m_per_n"),
         ]);
     }
     let mut lines = vec![header.join(",")];
@@ -74,10 +107,15 @@ fn bode_csv(analyses: &[linear::LoopAnalysis]) -> String {
         let mut row = vec![format!("{}", analyses[0].open_loop[i].frequency_hz)];
         for a in analyses {
             let (l, s) = (a.open_loop[i], a.sensitivity[i]);
+            let sens = &a.sensitivities;
             row.extend([
                 format!("{}", l.magnitude_db),
                 format!("{}", l.phase_deg),
                 format!("{}", s.magnitude_db),
+                format!("{}", sens.complementary[i].magnitude_db),
+                format!("{}", sens.control_effort[i].magnitude_db),
+                format!("{}", sens.load_force_to_motor[i].magnitude_db),
+                format!("{}", sens.load_force_to_load[i].magnitude_db),
             ]);
         }
         lines.push(row.join(","));

@@ -70,9 +70,13 @@ pub enum ScenarioError {
     #[error(
         "the run needs {samples} samples, more than the {limit} allowed here: a {move_s} s move \
          (trajectory.stroke_m = {stroke_m} m at trajectory.max_velocity_m_per_s = \
-         {max_velocity_m_per_s} m/s) and simulation.settling_window_s = {settling_window_s} s, \
+         {max_velocity_m_per_s} m/s){} and simulation.settling_window_s = {settling_window_s} s, \
          every simulation.sample_time_s = {sample_time_s} s; shorten the stroke or the settling \
-         window, or raise the speed limit or the sample time"
+         window, or raise the speed limit or the sample time",
+        disturbance_delay_s.map_or_else(String::new, |d| format!(
+            ", a disturbance until {d} s after it (disturbance.delay_after_move_s, \
+             disturbance.pulse_duration_s)"
+        ))
     )]
     RunTooLong {
         /// Samples the run needs.
@@ -81,6 +85,9 @@ pub enum ScenarioError {
         limit: usize,
         /// Duration of the planned move [s].
         move_s: f64,
+        /// How long after the move's end the disturbance last changes, when it lengthens the run
+        /// [s].
+        disturbance_delay_s: Option<f64>,
         /// The stroke [m].
         stroke_m: f64,
         /// The speed limit [m/s].

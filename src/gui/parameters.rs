@@ -24,6 +24,7 @@ use crate::engine::control::strategy::{
 };
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::LoopAnalysis;
+use crate::engine::model::disturbance::{DisturbanceKind, ForcePoint};
 use crate::engine::model::shaper::ShaperKind;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::scenario::Scenario;
@@ -117,6 +118,9 @@ pub fn parameters_ui(ui: &mut Ui, scenario: &Scenario, ctx: &ParamsContext<'_>) 
     CollapsingHeader::new("Simulation")
         .default_open(false)
         .show(ui, |ui| simulation_ui(ui, &mut ed, &mut draft));
+    CollapsingHeader::new("Disturbance")
+        .default_open(false)
+        .show(ui, |ui| disturbance_ui(ui, &mut ed, &mut draft));
 
     (draft != *scenario).then(|| Command::Edit {
         scenario: Box::new(draft),
@@ -805,6 +809,70 @@ fn simulation_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario) {
         "encoder quantisation (off: exact measurement)",
         draft,
     );
+}
+
+const FORCE: Quantity<Scenario> =
+    Quantity::real("force", "N", 1.0, &schema::DISTURBANCE_FORCE_N).decimals(2);
+const DELAY: Quantity<Scenario> = Quantity::real(
+    "start after the move",
+    "s",
+    1.0,
+    &schema::DISTURBANCE_DELAY_AFTER_MOVE_S,
+)
+.decimals(3);
+const PULSE: Quantity<Scenario> = Quantity::real(
+    "pulse duration",
+    "ms",
+    1e3,
+    &schema::DISTURBANCE_PULSE_DURATION_S,
+)
+.decimals(3);
+const NOISE: Quantity<Scenario> =
+    Quantity::optional("encoder noise σ", "µm", 1e6, &schema::ENCODER_NOISE_M).decimals(4);
+
+fn disturbance_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario) {
+    let d = &mut draft.disturbance;
+    ComboBox::from_label("disturbance")
+        .selected_text(d.kind.label())
+        .show_ui(ui, |ui| {
+            for k in DisturbanceKind::ALL {
+                ui.selectable_value(&mut d.kind, k, k.label());
+            }
+        })
+        .response
+        .on_hover_text(field_tooltip(
+            schema::DISTURBANCE_KIND.doc,
+            schema::DISTURBANCE_KIND.path,
+        ));
+    if matches!(
+        d.kind,
+        DisturbanceKind::ForceStep | DisturbanceKind::ForcePulse
+    ) {
+        ComboBox::from_label("acts on")
+            .selected_text(d.acts_on.label())
+            .show_ui(ui, |ui| {
+                for p in ForcePoint::ALL {
+                    ui.selectable_value(&mut d.acts_on, p, p.label());
+                }
+            })
+            .response
+            .on_hover_text(field_tooltip(
+                schema::DISTURBANCE_ACTS_ON.doc,
+                schema::DISTURBANCE_ACTS_ON.path,
+            ));
+        let pulse = d.kind == DisturbanceKind::ForcePulse;
+        ed.quantity(ui, &FORCE, draft);
+        ed.quantity(ui, &DELAY, draft);
+        if pulse {
+            ed.quantity(ui, &PULSE, draft);
+        }
+    } else if d.kind == DisturbanceKind::DryFriction {
+        figure_ui(
+            ui,
+            "scored against the same run without dry friction (the dry friction slider under Plant)",
+        );
+    }
+    ed.optional(ui, &NOISE, "noise on the encoder", draft);
 }
 
 /// How this panel names and shows the tuned field at `path` (its slider's label, unit and

@@ -62,6 +62,16 @@ pub enum ScoreTab {
     PaperTables,
 }
 
+/// What the Stability tab plots.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StabilityView {
+    /// The open loop's Bode magnitude and phase.
+    #[default]
+    OpenLoop,
+    /// The sensitivity functions S, T, KS and the load-force responses.
+    Sensitivities,
+}
+
 /// What the central area shows, chosen by the tab strip above it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum MainTab {
@@ -115,6 +125,8 @@ pub struct ViewState {
     pub window: TimeWindow,
     /// Scorecard tab.
     pub score_tab: ScoreTab,
+    /// What the Stability tab plots.
+    pub stability: StabilityView,
     /// Frame-time overlay.
     pub debug_overlay: bool,
     /// What the central area shows.
@@ -129,6 +141,7 @@ impl Default for ViewState {
             load: LoadView::default(),
             window: TimeWindow::default(),
             score_tab: ScoreTab::default(),
+            stability: StabilityView::default(),
             debug_overlay: false,
             tab: MainTab::default(),
         }

@@ -11,7 +11,7 @@ use super::simulator::{ComparisonSet, RunSet};
 use super::widgets::{BAD, GOOD, fmt_si, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::{Metric, Metrics};
+use crate::engine::run::metrics::{DISTURBANCE_METRICS, Metric, Metrics};
 use crate::engine::studies::compare::Comparison;
 use crate::engine::studies::fidelity::{Figure, paper_cell};
 
@@ -92,6 +92,7 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
         return;
     }
     let sim = &runs.scenario.get().simulation;
+    let disturbed = runs.scenario.get().disturbance.is_active();
     // A value and, for the figures the paper compares, its change against the industrial run.
     let against = |value: String, pct: Option<f64>| match pct {
         Some(_) => format!("{value} ({})", pct_text(pct)),
@@ -115,6 +116,12 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
                 "at limit",
             ] {
                 ui.label(RichText::new(h).strong());
+            }
+            if disturbed {
+                for m in DISTURBANCE_METRICS {
+                    ui.label(RichText::new(m.descriptor().label).strong())
+                        .on_hover_text(m.descriptor().doc);
+                }
             }
             ui.end_row();
             for &s in &view.visible {
@@ -155,6 +162,11 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
                             at_limit.push_str(&format!(" · diverged at {t:.3} s"));
                         }
                         ui.label(at_limit);
+                        if disturbed {
+                            for metric in DISTURBANCE_METRICS {
+                                ui.label(metric.format(m));
+                            }
+                        }
                     }
                     Some(Err(e)) => {
                         ui.label(RichText::new(format!("cannot run: {e}")).color(BAD));
@@ -166,16 +178,27 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
                 ui.end_row();
             }
         });
-    let note = format!(
-        "Cycle time: until the motor stays within ±{} of the target (first entry: the first time it is within). End effector ready: motor and load both within for good. Load ringing: the load's oscillation about its quasi-static position after the move (the deflection minus its average over one load period); peak deflection: the largest |x2 − x1| after the move, spring stretch included. Percentages against Industrial P/PI on the same move. Engine time for the {}: {:.1} ms.",
-        fmt_si(sim.position_tolerance_m * 1e3, 2, "mm"),
-        runs_text(runs.results.len()),
-        runs.elapsed.as_secs_f64() * 1e3
-    );
+    let note = metrics_note(runs, disturbed);
     ui.scope(|ui| {
         ui.set_max_width(text_width);
         ui.add(Label::new(RichText::new(note).weak()).wrap());
     });
+}
+
+/// What the scorecard's columns mean, under it.
+fn metrics_note(runs: &RunSet, disturbed: bool) -> String {
+    let sim = &runs.scenario.get().simulation;
+    let disturbance_note = if disturbed {
+        " Under the disturbance: the motor's and the load's largest deviation from the same run without it, from the disturbance's start on, and the time until both deviations stay within the tolerance band."
+    } else {
+        ""
+    };
+    format!(
+        "Cycle time: until the motor stays within ±{} of the target (first entry: the first time it is within). End effector ready: motor and load both within for good. Load ringing: the load's oscillation about its quasi-static position after the move (the deflection minus its average over one load period); peak deflection: the largest |x2 − x1| after the move, spring stretch included. Percentages against Industrial P/PI on the same move.{disturbance_note} Engine time for the {}: {:.1} ms.",
+        fmt_si(sim.position_tolerance_m * 1e3, 2, "mm"),
+        runs_text(runs.results.len()),
+        runs.elapsed.as_secs_f64() * 1e3
+    )
 }
 
 /// "1 run", "3 runs".

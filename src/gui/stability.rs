@@ -1,7 +1,9 @@
 //! The "Stability" tab: the engine's linear loop analysis of each visible strategy on the
 //! flexible plant: open-loop Bode magnitude and phase against frequency on a logarithmic axis,
 //! gain and phase margins with their frequencies, the sensitivity peak `Ms`, and a red marker
-//! when the closed loop is unstable.
+//! when the closed loop is unstable; or, switched to "Sensitivities", the sensitivity `S`, the
+//! complementary sensitivity `T`, the controller effort `KS` (current per unit of encoder noise)
+//! and the load-force to motor and load position responses, with their peaks.
 //!
 //! The analyses are the simulator's ([`LoopAnalyses`], made with every re-simulation of the
 //! four strategies), so the tab follows the CLRT and coincidence-point sliders as they move
@@ -14,20 +16,22 @@ use egui_plot::{
 };
 
 use super::job::fmt_elapsed;
+use super::persisted::{StabilityView, ViewState};
 use super::simulator::{LoopAnalyses, RunSet};
 use super::widgets::{
     BAD, GOOD, decade_label, hz, log_spacer, nice_grid, strategy_color, tick, unstable_ui,
 };
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
-use crate::engine::linear::{BodePoint, LoopAnalysis};
+use crate::engine::linear::{BodePoint, LoopAnalysis, Peak};
 
 /// One strategy's analysis, as the tab lists it.
 type Row<'a> = (Strategy, &'a Result<LoopAnalysis, ScenarioError>);
 
 /// Draws the tab: the analyses of the `visible` strategies in the last runs; `pending` while
 /// newer runs are being computed.
-pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, visible: &[Strategy], pending: bool) {
+pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, view: &mut ViewState, pending: bool) {
+    let visible = &view.visible;
     let Some(runs) = runs else {
         ui.centered_and_justified(|ui| ui.label("Analysing the loops…"));
         return;
@@ -39,9 +43,19 @@ pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, visible: &[Strategy], pe
         return;
     }
     ui.horizontal(|ui| {
+        ui.selectable_value(&mut view.stability, StabilityView::OpenLoop, "Open loop");
+        ui.selectable_value(
+            &mut view.stability,
+            StabilityView::Sensitivities,
+            "Sensitivities",
+        );
+        ui.separator();
         ui.label(
-            RichText::new("Open loop L = −K·P broken at the plant input, flexible plant (no dry friction, no limits)")
-                .strong(),
+            RichText::new(match view.stability {
+                StabilityView::OpenLoop => "Open loop L = −K·P broken at the plant input, flexible plant (no dry friction, no limits)",
+                StabilityView::Sensitivities => "Closed loop on the flexible plant (no dry friction, no limits): S = 1/(1+L), T = L/(1+L), KS, load force F to positions",
+            })
+            .strong(),
         );
         ui.weak(format!(
             "four loops analysed in {}",
@@ -51,8 +65,234 @@ pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, visible: &[Strategy], pe
             ui.spinner();
         }
     });
-    margins_ui(ui, &rows);
-    bode_ui(ui, &rows);
+    match view.stability {
+        StabilityView::OpenLoop => {
+            margins_ui(ui, &rows);
+            bode_ui(ui, &rows);
+        }
+        StabilityView::Sensitivities => {
+            peaks_ui(ui, &rows);
+            sensitivities_ui(ui, &rows);
+        }
+    }
+}
+
+/// A peak as `value unit @ f`.
+fn peak_text(peak: Peak, scale: f64, unit: &str, decimals: usize) -> String {
+    format!(
+        "{:.*} {unit} @ {}",
+        decimals,
+        peak.value * scale,
+        hz(peak.frequency_hz)
+    )
+}
+
+fn peaks_ui(ui: &mut Ui, rows: &[Row<'_>]) {
+    Grid::new("stability-peaks")
+        .num_columns(6)
+        .striped(true)
+        .spacing([24.0, 2.0])
+        .show(ui, |ui| {
+            for h in [
+                "strategy",
+                "Ms = max|S|",
+                "Mt = max|T|",
+                "max|KS| (noise to current)",
+                "max|x2/F| (load compliance)",
+                "max|x1/F| (motor)",
+            ] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for (s, analysis) in rows {
+                ui.label(RichText::new(s.label()).color(strategy_color(*s)).strong());
+                match analysis {
+                    Ok(a) => {
+                        let m = &a.margins;
+                        let p = &a.sensitivities.peaks;
+                        ui.label(format!(
+                            "{:.2} @ {}",
+                            m.sensitivity_peak,
+                            hz(m.sensitivity_peak_hz)
+                        ));
+                        ui.label(peak_text(p.complementary, 1.0, "", 2));
+                        ui.label(peak_text(p.control_effort_a_per_m, 1e-3, "A/mm", 1));
+                        ui.label(peak_text(p.load_compliance_m_per_n, 1e6, "µm/N", 2));
+                        ui.label(peak_text(p.motor_compliance_m_per_n, 1e6, "µm/N", 2));
+                    }
+                    Err(e) => {
+                        ui.label(RichText::new(format!("cannot analyse: {e}")).color(BAD));
+                        for _ in 0..4 {
+                            ui.label("");
+                        }
+                    }
+                }
+                ui.end_row();
+            }
+        });
+}
+
+/// The four sensitivity plots in a 2 × 2 grid sharing the frequency axis: `|S|` and `|T|`
+/// (dashed) in dB, `|KS|` in dB re 1 A/mm, the load-force responses in dB re 1 µm/N (the
+/// motor's dashed).
+/// A plot `height` high against `log10(f)`, its frequency axis and cursor shared through `link`,
+/// its hover read-out in Hz and `y_unit`.
+fn frequency_plot(
+    name: &'static str,
+    y_label: &'static str,
+    y_unit: &'static str,
+    link: egui::Id,
+    height: f32,
+) -> Plot<'static> {
+    Plot::new(name)
+        .height(height)
+        .link_axis(link, [true, false])
+        .link_cursor(link, [true, false])
+        .x_axis_label("frequency f [Hz] (logarithmic)")
+        .y_axis_label(y_label)
+        .x_grid_spacer(log_spacer)
+        .x_axis_formatter(|mark, _| decade_label(mark))
+        .y_grid_spacer(nice_grid(28.0))
+        .y_axis_formatter(|mark, _| tick(mark))
+        .y_axis_min_width(40.0)
+        .label_formatter(move |pos| {
+            let p = match pos {
+                egui_plot::HoverPosition::NearDataPoint { position, .. }
+                | egui_plot::HoverPosition::Elsewhere { position } => *position,
+            };
+            Some(format!("f = {}\n{:.2} {y_unit}", hz(10f64.powf(p.x)), p.y))
+        })
+}
+
+/// A sensitivity plot `width` × `height`, with its legend.
+fn sensitivity_plot(
+    name: &'static str,
+    y_label: &'static str,
+    y_unit: &'static str,
+    link: egui::Id,
+    [width, height]: [f32; 2],
+) -> Plot<'static> {
+    frequency_plot(name, y_label, y_unit, link, height)
+        .width(width)
+        .legend(
+            Legend::default()
+                .position(Corner::RightBottom)
+                .follow_insertion_order(true)
+                .background_alpha(0.85)
+                .text_style(egui::TextStyle::Small),
+        )
+}
+
+/// A magnitude curve in its strategy's colour, `offset_db` added (a change of unit).
+fn magnitude_curve(
+    name: String,
+    s: Strategy,
+    points: &[BodePoint],
+    offset_db: f64,
+    dashed: bool,
+) -> Line<'static> {
+    let line = Line::new(
+        name,
+        PlotPoints::from(
+            bode_series(points, |p| p.magnitude_db)
+                .into_iter()
+                .map(|[f, db]| [f, db + offset_db])
+                .collect::<Vec<_>>(),
+        ),
+    )
+    .color(strategy_color(s))
+    .width(1.6);
+    if dashed {
+        line.style(LineStyle::dashed_loose())
+    } else {
+        line
+    }
+}
+
+/// What the sensitivity plots mean, beside them.
+const SENSITIVITY_NOTE: &str = "S: how much of a disturbance at the plant's output is left (Ms: the robustness). \
+     T: how much encoder noise the motor follows. KS: the current one millimetre of encoder noise \
+     costs at each frequency (it grows to Nyquist where a loop differences the position). x2/F: \
+     how far the load gives under a force on it, closed loop; a curve that keeps rising to the \
+     left has no integral action against a force (global PFC's independent model).";
+
+fn sensitivities_ui(ui: &mut Ui, rows: &[Row<'_>]) {
+    let ok: Vec<(Strategy, &LoopAnalysis)> = rows
+        .iter()
+        .filter_map(|(s, a)| a.as_ref().ok().map(|a| (*s, a)))
+        .collect();
+    let link = egui::Id::unique("sensitivity-frequency-axis");
+    let width = ((ui.available_width() - 12.0) / 2.0).max(200.0);
+    let size = [width, ((ui.available_height() - 40.0) / 2.0).max(120.0)];
+    let plot = |name, y_label, y_unit| sensitivity_plot(name, y_label, y_unit, link, size);
+    let curve = magnitude_curve;
+    ui.horizontal(|ui| {
+        plot("sensitivity-s-t", "|S| solid, |T| dashed [dB]", "dB").show(ui, |plot| {
+            for (s, a) in &ok {
+                plot.line(curve(
+                    format!("{} S", s.label()),
+                    *s,
+                    &a.sensitivity,
+                    0.0,
+                    false,
+                ));
+                plot.line(curve(
+                    format!("{} T", s.label()),
+                    *s,
+                    &a.sensitivities.complementary,
+                    0.0,
+                    true,
+                ));
+            }
+        });
+        plot(
+            "sensitivity-ks",
+            "|KS| noise to current [dB re 1 A/mm]",
+            "dB re 1 A/mm",
+        )
+        .show(ui, |plot| {
+            for (s, a) in &ok {
+                // dB of A/m to dB of A/mm: −60 dB.
+                plot.line(curve(
+                    s.label().to_owned(),
+                    *s,
+                    &a.sensitivities.control_effort,
+                    -60.0,
+                    false,
+                ));
+            }
+        });
+    });
+    ui.horizontal(|ui| {
+        plot(
+            "sensitivity-load-force",
+            "|x2/F| load, |x1/F| motor dashed [dB re 1 µm/N]",
+            "dB re 1 µm/N",
+        )
+        .show(ui, |plot| {
+            for (s, a) in &ok {
+                // dB of m/N to dB of µm/N: +120 dB.
+                plot.line(curve(
+                    format!("{} load", s.label()),
+                    *s,
+                    &a.sensitivities.load_force_to_load,
+                    120.0,
+                    false,
+                ));
+                plot.line(curve(
+                    format!("{} motor", s.label()),
+                    *s,
+                    &a.sensitivities.load_force_to_motor,
+                    120.0,
+                    true,
+                ));
+            }
+        });
+        ui.vertical(|ui| {
+            ui.set_width(width);
+            ui.add(egui::Label::new(RichText::new(SENSITIVITY_NOTE).weak()).wrap());
+        });
+    });
 }
 
 fn margins_ui(ui: &mut Ui, rows: &[Row<'_>]) {
@@ -133,26 +373,7 @@ fn bode_line(
 fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
     let link = egui::Id::unique("stability-frequency-axis");
     let height = ((ui.available_height() - 40.0) / 2.0).max(120.0);
-    let plot = |name: &'static str, y_label: &'static str, y_unit: &'static str| {
-        Plot::new(name)
-            .height(height)
-            .link_axis(link, [true, false])
-            .link_cursor(link, [true, false])
-            .x_axis_label("frequency f [Hz] (logarithmic)")
-            .y_axis_label(y_label)
-            .x_grid_spacer(log_spacer)
-            .x_axis_formatter(|mark, _| decade_label(mark))
-            .y_grid_spacer(nice_grid(28.0))
-            .y_axis_formatter(|mark, _| tick(mark))
-            .y_axis_min_width(40.0)
-            .label_formatter(move |pos| {
-                let p = match pos {
-                    egui_plot::HoverPosition::NearDataPoint { position, .. }
-                    | egui_plot::HoverPosition::Elsewhere { position } => *position,
-                };
-                Some(format!("f = {}\n{:.2} {y_unit}", hz(10f64.powf(p.x)), p.y))
-            })
-    };
+    let plot = |name, y_label, y_unit| frequency_plot(name, y_label, y_unit, link, height);
     let ok: Vec<(Strategy, &LoopAnalysis)> = rows
         .iter()
         .filter_map(|(s, a)| a.as_ref().ok().map(|a| (*s, a)))

@@ -6,6 +6,7 @@ use nalgebra::Complex;
 
 use super::closed_loop::{ClosedLoop, plant_model};
 use super::controller::LinearController;
+use super::disturbance::{DisturbanceLoop, LoopResponses, Sensitivities, plant_model_with_forces};
 use super::margins::{BodePoint, FrequencyGrid, Margins, bode, loop_margins};
 use super::system::{DiscreteSystem, unit_circle_point};
 use crate::engine::control::strategy::Strategy;
@@ -23,6 +24,8 @@ pub struct LoopAnalysis {
     pub open_loop: Vec<BodePoint>,
     /// The sensitivity `S = 1/(1 + L)`.
     pub sensitivity: Vec<BodePoint>,
+    /// `T`, `KS` and the load-force responses on the same grid, with the peaks.
+    pub sensitivities: Sensitivities,
     /// The set-point to motor position response of the closed loop, feed-forward included,
     /// `P·Kff/(1 + L)` for a sinusoidal set-point (planner derivatives taken exact).
     pub tracking: Vec<BodePoint>,
@@ -96,8 +99,17 @@ pub fn analyse_with(
         s_values.push(Complex::new(1.0, 0.0) / one_plus_l);
         t_values.push(at(&plant, f) * ff / one_plus_l);
     }
+    let disturbances = DisturbanceLoop::new(&plant_model_with_forces(&s.plant, te), &minimal);
     Ok(LoopAnalysis {
         strategy,
+        sensitivities: Sensitivities::new(
+            &freqs,
+            &LoopResponses {
+                open_loop: &open_loop,
+                feedback: &|f| at(&feedback, f),
+                closed: &disturbances,
+            },
+        ),
         open_loop: bode(&freqs, &l_values),
         sensitivity: bode(&freqs, &s_values),
         tracking: bode(&freqs, &t_values),

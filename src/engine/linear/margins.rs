@@ -180,24 +180,8 @@ pub fn loop_margins(open_loop: &dyn Fn(f64) -> Complex<f64>, frequencies_hz: &[f
             })
             .collect();
     let sensitivity = |f: f64| 1.0 / (1.0 + open_loop(f)).norm();
-    let mut peak = (f64::NAN, 0.0);
-    for (i, (f, l)) in points.iter().enumerate() {
-        let s = 1.0 / (1.0 + l).norm();
-        if s.is_finite() && (peak.0.is_nan() || s > peak.1) {
-            peak = (*f, s);
-        }
-        let before = i.checked_sub(1).and_then(|j| points.get(j));
-        let after = points.get(i + 1);
-        if let (Some(&(lo, l_lo)), Some(&(hi, l_hi))) = (before, after) {
-            let local_max = s >= 1.0 / (1.0 + l_lo).norm() && s >= 1.0 / (1.0 + l_hi).norm();
-            if local_max {
-                let (f_max, s_max) = golden_maximum(&sensitivity, lo, hi);
-                if s_max > peak.1 {
-                    peak = (f_max, s_max);
-                }
-            }
-        }
-    }
+    let values: Vec<f64> = points.iter().map(|(_, l)| 1.0 / (1.0 + l).norm()).collect();
+    let peak = refined_maximum(&freqs, &values, &sensitivity);
     let by_abs = |a: f64, b: f64| a.abs().total_cmp(&b.abs());
     Margins {
         gain_margin: gain_margins
@@ -218,6 +202,33 @@ pub fn loop_margins(open_loop: &dyn Fn(f64) -> Complex<f64>, frequencies_hz: &[f
         sensitivity_peak: peak.1,
         sensitivity_peak_hz: peak.0,
     }
+}
+
+/// The largest value of `g` from its samples `values = g(freqs)`: the largest sample, and every
+/// local maximum of the samples refined by golden-section search between its neighbours;
+/// `(frequency [Hz], value)`, `(NaN, 0)` when no sample is finite.
+#[must_use]
+pub fn refined_maximum(freqs: &[f64], values: &[f64], g: &dyn Fn(f64) -> f64) -> (f64, f64) {
+    let mut peak = (f64::NAN, 0.0);
+    for (i, (&f, &v)) in freqs.iter().zip(values).enumerate() {
+        if v.is_finite() && (peak.0.is_nan() || v > peak.1) {
+            peak = (f, v);
+        }
+        let before = i
+            .checked_sub(1)
+            .and_then(|j| freqs.get(j).zip(values.get(j)));
+        let after = freqs.get(i + 1).zip(values.get(i + 1));
+        if let (Some((&lo, &v_lo)), Some((&hi, &v_hi))) = (before, after)
+            && v >= v_lo
+            && v >= v_hi
+        {
+            let (f_max, v_max) = golden_maximum(g, lo, hi);
+            if v_max > peak.1 {
+                peak = (f_max, v_max);
+            }
+        }
+    }
+    peak
 }
 
 /// The zeros of `h` located from its samples `values` at `freqs`: exact zeros at grid points,

@@ -16,7 +16,9 @@
 //! position, `fc = 0`), the loop broken at the plant input is `L(z) = −K(z)·P(z)`.
 //! [`analyse`] returns its Bode data on a logarithmic grid up to Nyquist, the gain and phase
 //! margins with their crossover frequencies, the sensitivity peak `Ms = max |1/(1+L)|`, and the
-//! stability verdict from the eigenvalues of the closed-loop state matrix.
+//! stability verdict from the eigenvalues of the closed-loop state matrix, and the sensitivity
+//! functions: `T`, the controller effort `KS` and the load-force responses of the loop closed
+//! with its disturbances as inputs ([`DisturbanceLoop`]).
 //!
 //! This module is not the simulation: limits, friction and quantisation are ignored here, and the
 //! time-domain truth stays [`crate::engine::run`]. The tests prove that, with those inactive, the
@@ -25,6 +27,7 @@
 mod analysis;
 mod closed_loop;
 mod controller;
+mod disturbance;
 mod margins;
 mod system;
 
@@ -32,6 +35,11 @@ pub use crate::engine::control::law::ReferenceSignal;
 pub use analysis::{LoopAnalysis, analyse, analyse_with};
 pub use closed_loop::{ClosedLoop, LinearRun, plant_model, plant_rest_state, simulate_linear};
 pub use controller::{LinearController, per_setpoint};
+pub use disturbance::{
+    CURRENT_OUT, DisturbanceLoop, DisturbanceResponse, ENCODER_NOISE, LOAD_FORCE, LOAD_POSITION,
+    LoopResponses, MOTOR_FORCE, MOTOR_POSITION, Peak, Sensitivities, SensitivityPeaks,
+    plant_model_with_forces,
+};
 pub use margins::{BodePoint, FrequencyGrid, GainMargin, Margins, PhaseMargin, bode, loop_margins};
 pub use system::{DiscreteSystem, TransferFunction, unit_circle_point};
 

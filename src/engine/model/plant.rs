@@ -15,6 +15,7 @@ use nalgebra::{DMatrix, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 use super::discrete::zero_order_hold;
+use super::disturbance::Forces;
 
 /// Physical parameters of the axis, as stored in a scenario (SI units). The allowed ranges are the
 /// scenario schema's (`engine::scenario::schema`), which checks them.
@@ -149,14 +150,20 @@ pub const CURRENT: usize = 4;
 const MAX_LEVEL: usize = 16;
 
 type Mat = SMatrix<f64, STATES, STATES>;
-type InMat = SMatrix<f64, STATES, 2>;
+/// Inputs: the commanded current [A], a constant force on the motor [N] (the dry friction and
+/// any disturbing force), a constant force on the load [N].
+const INPUTS: usize = 3;
+
+type InMat = SMatrix<f64, STATES, INPUTS>;
+type Input = SVector<f64, INPUTS>;
 type MechMat = SMatrix<f64, CURRENT, CURRENT>;
-type MechInMat = SMatrix<f64, CURRENT, 2>;
+type MechInMat = SMatrix<f64, CURRENT, INPUTS>;
 
 /// Exact one-interval propagators for one mode (slipping or stuck) at every bisection level.
 #[derive(Clone, Debug)]
 struct Propagators {
-    /// `f[l]`, `g[l]` propagate over `Te / 2^l`; `g` columns: commanded current, constant motor force.
+    /// `f[l]`, `g[l]` propagate over `Te / 2^l`; `g` columns: commanded current, constant motor
+    /// force, constant load force.
     f: Vec<Mat>,
     g: Vec<InMat>,
     /// The same for the four mechanical states alone, when the current state feeds none of them
@@ -196,12 +203,7 @@ impl Propagators {
 
     /// `x` propagated over `Te / 2^level` with the inputs `u` held.
     #[inline]
-    fn apply(
-        &self,
-        level: usize,
-        x: &SVector<f64, STATES>,
-        u: SVector<f64, 2>,
-    ) -> SVector<f64, STATES> {
+    fn apply(&self, level: usize, x: &SVector<f64, STATES>, u: Input) -> SVector<f64, STATES> {
         match &self.mechanical {
             Some(mechanical) => {
                 let (f, g) = &mechanical[level];
@@ -249,7 +251,7 @@ impl Plant {
         let fv = config.viscous_friction_n_s_per_m;
         let kf = config.force_constant_n_per_a;
         let mut a = DMatrix::<f64>::zeros(STATES, STATES);
-        let mut b = DMatrix::<f64>::zeros(STATES, 2);
+        let mut b = DMatrix::<f64>::zeros(STATES, INPUTS);
         a[(X1, V1)] = 1.0;
         a[(V1, X1)] = -k / m1;
         a[(V1, V1)] = -(c + fv) / m1;
@@ -261,6 +263,7 @@ impl Plant {
         a[(V2, X2)] = -k / m2;
         a[(V2, V2)] = -c / m2;
         b[(V1, 1)] = 1.0 / m1;
+        b[(V2, 2)] = 1.0 / m2;
         match config.current_loop_bandwidth_hz {
             None => b[(V1, 0)] = kf / m1,
             Some(bw) => {
@@ -271,7 +274,8 @@ impl Plant {
             }
         }
         let slip = Propagators::new(&a, &b, sample_time_s);
-        // Stuck: the motor neither moves nor accelerates; the load and the current loop go on.
+        // Stuck: the motor neither moves nor accelerates; the load (and a force on it) and the
+        // current loop go on.
         let mut a_stuck = a.clone();
         let mut b_stuck = b.clone();
         for row in [X1, V1] {
@@ -292,15 +296,16 @@ impl Plant {
         }
     }
 
-    /// The one-sample zero-order-hold propagator of the slipping axis, `x(n+1) = F x(n) + G i(n)`
-    /// over `[x1, v1, x2, v2, i]`: the very matrices [`Self::step`] applies when there is no dry
-    /// friction, for the linear analysis to reproduce the simulation to rounding.
+    /// The one-sample zero-order-hold propagator of the slipping axis, `x(n+1) = F x(n) + G u(n)`
+    /// over `[x1, v1, x2, v2, i]`, the inputs `u` the commanded current [A], a force on the motor
+    /// and a force on the load [N]: the very matrices [`Self::step_forced`] applies when there is
+    /// no dry friction, for the linear analysis to reproduce the simulation to rounding.
     #[must_use]
     pub fn slip_propagator(&self) -> (DMatrix<f64>, DMatrix<f64>) {
         let (f, g) = (&self.slip.f[0], &self.slip.g[0]);
         (
             DMatrix::from_fn(STATES, STATES, |r, c| f[(r, c)]),
-            DMatrix::from_fn(STATES, 1, |r, _| g[(r, 0)]),
+            DMatrix::from_fn(STATES, INPUTS, |r, c| g[(r, c)]),
         )
     }
 
@@ -322,7 +327,7 @@ impl Plant {
     #[must_use]
     pub fn state_from(&self, x: SVector<f64, STATES>, current_a: f64) -> PlantState {
         let moving = x[V1] != 0.0;
-        let force = self.motor_force(&x, current_a);
+        let force = self.motor_force(&x, &Drive::current(current_a));
         let direction = if moving {
             x[V1].signum()
         } else {
@@ -338,7 +343,14 @@ impl Plant {
     /// The motor position as the encoder reports it [m].
     #[must_use]
     pub fn measure(&self, state: &PlantState) -> f64 {
-        let x1 = state.x[X1];
+        self.measure_with_noise(state, 0.0)
+    }
+
+    /// The motor position as the encoder reports it with `noise_m` [m] added before its
+    /// rounding [m].
+    #[must_use]
+    pub fn measure_with_noise(&self, state: &PlantState, noise_m: f64) -> f64 {
+        let x1 = state.x[X1] + noise_m;
         match self.encoder_resolution_m {
             Some(res) => (x1 / res).round() * res,
             None => x1,
@@ -346,24 +358,30 @@ impl Plant {
     }
 
     /// The force on the motor mass from everything but dry friction [N].
-    fn motor_force(&self, x: &SVector<f64, STATES>, current_a: f64) -> f64 {
+    fn motor_force(&self, x: &SVector<f64, STATES>, drive: &Drive) -> f64 {
         let i = if self.ideal_current {
-            current_a
+            drive.current_a
         } else {
             x[CURRENT]
         };
         self.kf * i - self.k * (x[X1] - x[X2]) - self.c * (x[V1] - x[V2]) - self.fv * x[V1]
+            + drive.forces.motor_n
     }
 
     /// Advances the axis by one sample with the applied current `current_a` held constant.
     pub fn step(&self, state: &mut PlantState, current_a: f64) {
+        self.step_forced(state, current_a, Forces::default());
+    }
+
+    /// Advances the axis by one sample with the applied current `current_a` and the disturbing
+    /// `forces` held constant.
+    pub fn step_forced(&self, state: &mut PlantState, current_a: f64, forces: Forces) {
+        let drive = Drive { current_a, forces };
         if self.fc == 0.0 {
             state.stuck = false;
-            state.x = self
-                .slip
-                .apply(0, &state.x, SVector::<f64, 2>::new(current_a, 0.0));
+            state.x = self.slip.apply(0, &state.x, drive.input(0.0));
         } else {
-            let _ = self.advance_sample(state, current_a);
+            let _ = self.advance_sample(state, &drive);
         }
         if self.ideal_current {
             state.x[CURRENT] = current_a;
@@ -385,15 +403,15 @@ impl Plant {
     /// where the creep is resolved at every level: the motor creeps or sticks as the forces say.
     ///
     /// Returns the number of propagations it took.
-    fn advance_sample(&self, state: &mut PlantState, current_a: f64) -> usize {
-        let next = self.propagate(state, current_a, 0);
-        if !self.event(state, &next, current_a) {
+    fn advance_sample(&self, state: &mut PlantState, drive: &Drive) -> usize {
+        let next = self.propagate(state, drive, 0);
+        if !self.event(state, &next, drive) {
             state.x = next;
             return 1;
         }
         let start = state.clone();
         let mut absolute = Bisection::strict();
-        self.bisect_from(state, current_a, 0, next, &mut absolute);
+        self.bisect_from(state, drive, 0, next, &mut absolute);
         if !absolute.contradicted {
             return 1 + absolute.propagations;
         }
@@ -402,61 +420,59 @@ impl Plant {
         state.x[X1] -= origin;
         state.x[X2] -= origin;
         let mut relative = Bisection::lenient();
-        self.bisect(state, current_a, 0, &mut relative);
+        self.bisect(state, drive, 0, &mut relative);
         state.x[X1] += origin;
         state.x[X2] += origin;
         1 + absolute.propagations + relative.propagations
     }
 
-    fn propagate(&self, state: &PlantState, current_a: f64, level: usize) -> SVector<f64, STATES> {
+    fn propagate(&self, state: &PlantState, drive: &Drive, level: usize) -> SVector<f64, STATES> {
         if state.stuck {
-            self.stick
-                .apply(level, &state.x, SVector::<f64, 2>::new(current_a, 0.0))
+            self.stick.apply(level, &state.x, drive.input(0.0))
         } else {
             let friction = -self.fc * state.direction;
-            self.slip
-                .apply(level, &state.x, SVector::<f64, 2>::new(current_a, friction))
+            self.slip.apply(level, &state.x, drive.input(friction))
         }
     }
 
     /// Whether a mode change happens within the interval that ends in `next`.
-    fn event(&self, state: &PlantState, next: &SVector<f64, STATES>, current_a: f64) -> bool {
+    fn event(&self, state: &PlantState, next: &SVector<f64, STATES>, drive: &Drive) -> bool {
         if state.stuck {
-            self.motor_force(next, current_a).abs() > self.fc
+            self.motor_force(next, drive).abs() > self.fc
         } else {
             next[V1] * state.direction <= 0.0
         }
     }
 
     /// Advances over the interval `Te / 2^level`, halving it where the mode changes.
-    fn bisect(&self, state: &mut PlantState, current_a: f64, level: usize, run: &mut Bisection) {
+    fn bisect(&self, state: &mut PlantState, drive: &Drive, level: usize, run: &mut Bisection) {
         if run.gave_up() {
             return;
         }
         run.propagations += 1;
-        let next = self.propagate(state, current_a, level);
-        self.bisect_from(state, current_a, level, next, run);
+        let next = self.propagate(state, drive, level);
+        self.bisect_from(state, drive, level, next, run);
     }
 
     /// [`Self::bisect`] with the interval's propagation `next` already done.
     fn bisect_from(
         &self,
         state: &mut PlantState,
-        current_a: f64,
+        drive: &Drive,
         level: usize,
         next: SVector<f64, STATES>,
         run: &mut Bisection,
     ) {
-        if !self.event(state, &next, current_a) {
+        if !self.event(state, &next, drive) {
             state.x = next;
         } else if level == MAX_LEVEL {
             state.x = next;
-            self.resolve(state, current_a);
+            self.resolve(state, drive);
             run.changes += 1;
         } else {
             let changes = run.changes;
-            self.bisect(state, current_a, level + 1, run);
-            self.bisect(state, current_a, level + 1, run);
+            self.bisect(state, drive, level + 1, run);
+            self.bisect(state, drive, level + 1, run);
             // The interval's end is its second half's end: unless a half changed the mode, they
             // must agree that it changes.
             run.contradicted |= run.changes == changes;
@@ -464,15 +480,43 @@ impl Plant {
     }
 
     /// Decides the mode at an event: the motor stops and sticks, reverses, or breaks away.
-    fn resolve(&self, state: &mut PlantState, current_a: f64) {
+    fn resolve(&self, state: &mut PlantState, drive: &Drive) {
         state.x[V1] = 0.0;
-        let force = self.motor_force(&state.x, current_a);
+        let force = self.motor_force(&state.x, drive);
         if force.abs() <= self.fc {
             state.stuck = true;
         } else {
             state.stuck = false;
             state.direction = force.signum();
         }
+    }
+}
+
+/// What drives the axis over one sample: the applied current and the disturbing forces.
+#[derive(Clone, Copy, Debug)]
+struct Drive {
+    current_a: f64,
+    forces: Forces,
+}
+
+impl Drive {
+    const fn current(current_a: f64) -> Self {
+        Self {
+            current_a,
+            forces: Forces {
+                motor_n: 0.0,
+                load_n: 0.0,
+            },
+        }
+    }
+
+    /// The propagators' inputs with the dry friction `friction_n` [N] on the motor.
+    fn input(&self, friction_n: f64) -> Input {
+        Input::new(
+            self.current_a,
+            friction_n + self.forces.motor_n,
+            self.forces.load_n,
+        )
     }
 }
 
@@ -547,7 +591,7 @@ mod tests {
                 let (x, current) = at_the_threshold(&config, held_at, amplitude);
                 let mut state = plant.state_from(x, current);
                 let most = (0..2000)
-                    .map(|_| plant.advance_sample(&mut state, current))
+                    .map(|_| plant.advance_sample(&mut state, &Drive::current(current)))
                     .max()
                     .unwrap_or(0);
                 assert!(

@@ -13,6 +13,14 @@
 //! `T/2` after it on. A window reaching back into the move's last jerk ramp would read the
 //! ramp's changing stretch as ringing. The average weighs the two samples at its edges by the
 //! fraction of a sample they cover, so that it spans exactly `T`.
+//!
+//! # Disturbance rejection
+//! A disturbed run ([`crate::engine::model::disturbance`]) is scored against the same run without
+//! the disturbance, stepped in lockstep: the deviations `x1 − x1°` and `x2 − x2°` of the
+//! disturbed motor and load from the undisturbed ones, from the disturbance's start on, give the
+//! peak deviations and the recovery time (when both deviations are back inside the tolerance band
+//! for good); the current is the disturbed run's own. The move's tracking error is in both runs
+//! and cancels.
 
 use serde::Serialize;
 
@@ -58,6 +66,18 @@ pub struct Metrics {
     pub rms_current_a: f64,
     /// Time spent with the current clipped at its limit [s].
     pub time_at_current_limit_s: f64,
+    /// Largest |x1 − x1°| of the motor from the undisturbed run's, from the disturbance's start
+    /// on [m]; `None` without a disturbance.
+    pub disturbance_motor_deviation_m: Option<f64>,
+    /// Largest |x2 − x2°| of the load from the undisturbed run's, from the disturbance's start on
+    /// [m]; `None` without a disturbance.
+    pub disturbance_load_deviation_m: Option<f64>,
+    /// From the disturbance's start until both deviations are inside the tolerance band for good
+    /// [s]; `None` without a disturbance, or when they never come back (a force step the loop
+    /// holds off with a static offset larger than the band).
+    pub disturbance_recovery_s: Option<f64>,
+    /// Largest |current| from the disturbance's start on [A]; `None` without a disturbance.
+    pub disturbance_peak_current_a: Option<f64>,
     /// When the run was stopped because it diverged [s]; `None` for a run that stayed bounded.
     pub diverged_at_s: Option<f64>,
 }
@@ -93,6 +113,14 @@ pub enum Metric {
     RmsCurrent,
     /// [`Metrics::time_at_current_limit_s`].
     TimeAtCurrentLimit,
+    /// [`Metrics::disturbance_motor_deviation_m`].
+    DisturbanceMotorDeviation,
+    /// [`Metrics::disturbance_load_deviation_m`].
+    DisturbanceLoadDeviation,
+    /// [`Metrics::disturbance_recovery_s`].
+    DisturbanceRecovery,
+    /// [`Metrics::disturbance_peak_current_a`].
+    DisturbancePeakCurrent,
 }
 
 /// The unit a metric is shown in (its value is SI inside).
@@ -186,7 +214,7 @@ impl Descriptor {
 }
 
 /// Every metric that has a number, in the order of [`Metrics`].
-pub const METRICS: [Descriptor; 14] = [
+pub const METRICS: [Descriptor; 18] = [
     Descriptor {
         metric: Metric::TrajectoryDuration,
         key: "trajectory_duration_s",
@@ -313,6 +341,50 @@ pub const METRICS: [Descriptor; 14] = [
         missing: "-",
         doc: "time spent with the current clipped at the drive's limit",
     },
+    Descriptor {
+        metric: Metric::DisturbanceMotorDeviation,
+        key: "disturbance_motor_deviation_m",
+        label: "motor deviation under the disturbance",
+        unit: ShownUnit::Millimetres,
+        decimals: 4,
+        missing: "no disturbance",
+        doc: "largest |x1 − x1°| from the undisturbed run, from the disturbance's start on",
+    },
+    Descriptor {
+        metric: Metric::DisturbanceLoadDeviation,
+        key: "disturbance_load_deviation_m",
+        label: "load deviation under the disturbance",
+        unit: ShownUnit::Millimetres,
+        decimals: 4,
+        missing: "no disturbance",
+        doc: "largest |x2 − x2°| from the undisturbed run, from the disturbance's start on",
+    },
+    Descriptor {
+        metric: Metric::DisturbanceRecovery,
+        key: "disturbance_recovery_s",
+        label: "recovery from the disturbance",
+        unit: ShownUnit::Seconds,
+        decimals: 4,
+        missing: "not recovered",
+        doc: "from the disturbance's start until motor and load deviations stay inside the band",
+    },
+    Descriptor {
+        metric: Metric::DisturbancePeakCurrent,
+        key: "disturbance_peak_current_a",
+        label: "peak current under the disturbance",
+        unit: ShownUnit::Amperes,
+        decimals: 2,
+        missing: "no disturbance",
+        doc: "largest |current| from the disturbance's start on",
+    },
+];
+
+/// The scores of a disturbance's rejection, which tables show when a run is disturbed.
+pub const DISTURBANCE_METRICS: [Metric; 4] = [
+    Metric::DisturbanceMotorDeviation,
+    Metric::DisturbanceLoadDeviation,
+    Metric::DisturbanceRecovery,
+    Metric::DisturbancePeakCurrent,
 ];
 
 /// The key [`Metric::LoadPeakDeflectionAfterMove`] had when it was called a vibration.
@@ -356,6 +428,10 @@ impl Metric {
             Self::PeakCurrent => Some(m.peak_current_a),
             Self::RmsCurrent => Some(m.rms_current_a),
             Self::TimeAtCurrentLimit => Some(m.time_at_current_limit_s),
+            Self::DisturbanceMotorDeviation => m.disturbance_motor_deviation_m,
+            Self::DisturbanceLoadDeviation => m.disturbance_load_deviation_m,
+            Self::DisturbanceRecovery => m.disturbance_recovery_s,
+            Self::DisturbancePeakCurrent => m.disturbance_peak_current_a,
         }
     }
 
@@ -399,6 +475,8 @@ pub struct Scoring {
     /// The load mode's period with the motor held, `2π/√(k/m2)` [s]: the ringing's averaging
     /// window.
     pub load_mode_period_s: f64,
+    /// From when a disturbance is scored [s]; `None` for an undisturbed run.
+    pub disturbance_from_s: Option<f64>,
 }
 
 /// The metrics of a run accumulated sample by sample, so that a run can be scored without
@@ -422,6 +500,19 @@ pub struct Scorer {
     motor_inside_since_s: Option<f64>,
     /// The same for the load [s].
     load_inside_since_s: Option<f64>,
+    /// The disturbance's scores, for a disturbed run.
+    disturbance: Option<DisturbanceScore>,
+}
+
+/// The disturbance's scores accumulated sample by sample.
+#[derive(Clone, Copy, Debug)]
+struct DisturbanceScore {
+    from_s: f64,
+    motor_deviation_m: f64,
+    load_deviation_m: f64,
+    peak_current_a: f64,
+    /// Start of the last stretch with both deviations inside the band (`None` while outside).
+    inside_since_s: Option<f64>,
 }
 
 impl Scorer {
@@ -443,7 +534,33 @@ impl Scorer {
             motor_first_inside_s: None,
             motor_inside_since_s: None,
             load_inside_since_s: None,
+            disturbance: scoring.disturbance_from_s.map(|from_s| DisturbanceScore {
+                from_s,
+                motor_deviation_m: 0.0,
+                load_deviation_m: 0.0,
+                peak_current_a: 0.0,
+                inside_since_s: None,
+            }),
         }
+    }
+
+    /// Scores the disturbance's effect at one sample: time [s], the deviations of the disturbed
+    /// motor and load from the undisturbed run's [m], the disturbed run's current [A]. Samples
+    /// before the disturbance's start, and every sample of an undisturbed run, are ignored.
+    #[inline]
+    pub fn add_deviation(&mut self, t_s: f64, motor_m: f64, load_m: f64, current_a: f64) {
+        let tol = self.scoring.position_tolerance_m;
+        let Some(d) = self.disturbance.as_mut().filter(|d| t_s >= d.from_s) else {
+            return;
+        };
+        d.motor_deviation_m = d.motor_deviation_m.max(motor_m.abs());
+        d.load_deviation_m = d.load_deviation_m.max(load_m.abs());
+        d.peak_current_a = d.peak_current_a.max(current_a.abs());
+        d.inside_since_s = if motor_m.abs() > tol || load_m.abs() > tol {
+            None
+        } else {
+            d.inside_since_s.or(Some(t_s))
+        };
     }
 
     /// Scores one sample: time [s], reference, motor and load positions [m], current [A].
@@ -505,6 +622,12 @@ impl Scorer {
             peak_current_a: self.peak_current_a,
             rms_current_a: (self.sum_current_squared / self.samples.max(1) as f64).sqrt(),
             time_at_current_limit_s: self.at_limit as f64 * s.sample_time_s,
+            disturbance_motor_deviation_m: self.disturbance.map(|d| d.motor_deviation_m),
+            disturbance_load_deviation_m: self.disturbance.map(|d| d.load_deviation_m),
+            disturbance_recovery_s: self
+                .disturbance
+                .and_then(|d| settled(d.inside_since_s).map(|t| t - d.from_s)),
+            disturbance_peak_current_a: self.disturbance.map(|d| d.peak_current_a),
             diverged_at_s,
         }
     }
@@ -608,9 +731,13 @@ impl Ringing {
 
 impl Metrics {
     /// Scores `traces` against `scoring`; `diverged_at_s` is when the run was stopped, if it was.
+    /// Traces hold no undisturbed run: a disturbance is not scored here.
     #[must_use]
     pub fn compute(traces: &Traces, scoring: &Scoring, diverged_at_s: Option<f64>) -> Self {
-        let mut scorer = Scorer::new(scoring);
+        let mut scorer = Scorer::new(&Scoring {
+            disturbance_from_s: None,
+            ..*scoring
+        });
         for n in 0..traces.len() {
             scorer.add(
                 traces.t_s[n],
@@ -638,6 +765,7 @@ mod tests {
             current_limit_a: 5.0,
             sample_time_s: 1.0,
             load_mode_period_s: 2.0,
+            disturbance_from_s: None,
         }
     }
 
@@ -730,5 +858,57 @@ mod tests {
             "0.100 mm",
             "mm, three decimals"
         );
+    }
+
+    #[test]
+    fn a_decaying_deviation_recovers_when_it_enters_the_band_for_good() {
+        // Deviations A·e^(−t/τ) of the motor and half that of the load from t0 = 3 s, sampled
+        // every millisecond; tolerance 0.05, A = 0.8, τ = 0.5 s: inside from
+        // τ·ln(A/tol) = 1.386 s after t0, to a sample.
+        let scoring = Scoring {
+            sample_time_s: 1e-3,
+            disturbance_from_s: Some(3.0),
+            ..scoring()
+        };
+        let mut scorer = Scorer::new(&scoring);
+        for n in 0..10_000 {
+            let t = n as f64 * 1e-3;
+            let deviation = if t < 3.0 {
+                // Before the disturbance: large, and not scored.
+                9.0
+            } else {
+                0.8 * (-(t - 3.0) / 0.5).exp()
+            };
+            scorer.add(t, 1.0, 1.0, 1.0, 0.0);
+            scorer.add_deviation(
+                t,
+                deviation,
+                -0.5 * deviation,
+                if t < 3.0 { 7.0 } else { 2.0 },
+            );
+        }
+        let m = scorer.finish(None);
+        let recovery = 0.5 * (0.8_f64 / 0.05).ln();
+        let got = m.disturbance_recovery_s.expect("recovered");
+        assert!((got - recovery).abs() <= 1e-3, "{got} vs {recovery}");
+        assert_eq!(m.disturbance_motor_deviation_m, Some(0.8));
+        assert_eq!(m.disturbance_load_deviation_m, Some(0.4));
+        assert_eq!(
+            m.disturbance_peak_current_a,
+            Some(2.0),
+            "from the start on only"
+        );
+
+        // A deviation that settles at an offset beyond the band never recovers.
+        let mut scorer = Scorer::new(&scoring);
+        for n in 3000..6000 {
+            scorer.add_deviation(n as f64 * 1e-3, 0.06, 0.0, 0.0);
+        }
+        assert_eq!(scorer.finish(None).disturbance_recovery_s, None);
+
+        // Undisturbed runs have none of these scores.
+        let m = Scorer::new(&super::tests::scoring()).finish(None);
+        assert_eq!(m.disturbance_motor_deviation_m, None);
+        assert_eq!(m.disturbance_peak_current_a, None);
     }
 }

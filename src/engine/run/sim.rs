@@ -4,15 +4,17 @@
 //! speed from the last two readings, its clip to the drive's limit and its anti-windup rules
 //! included), and the plant is integrated exactly over `Te` with that current held. The metrics
 //! are scored as the samples come ([`Scorer`]); a [`Recorder`] keeps the traces, or nothing for
-//! runs too long to keep. A run that leaves its [`DivergenceBounds`], or whose controller's command
+//! runs too long to keep. A disturbed run steps the undisturbed one alongside ([`Disturbed`]).
+//! A run that leaves its [`DivergenceBounds`], or whose controller's command
 //! is no longer a finite number, is stopped and reported as diverged, with its time; no NaN
 //! reaches a trace.
 
 use super::metrics::{Metrics, Scorer, Scoring};
 use super::traces::Traces;
-use crate::engine::control::law::Feedforward;
+use crate::engine::control::law::{ControlLaw, Feedforward, LawState};
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
-use crate::engine::model::plant::{Plant, V1, V2, X1, X2};
+use crate::engine::model::disturbance::Disturbance;
+use crate::engine::model::plant::{Plant, PlantState, V1, V2, X1, X2};
 use crate::engine::model::trajectory::Setpoints;
 
 /// The outcome of one run.
@@ -115,6 +117,16 @@ impl Recorder for Discard {
     fn record(&mut self, _: &Sample) {}
 }
 
+/// What disturbs a run, and the axis of the undisturbed run it is scored against.
+#[derive(Clone, Copy, Debug)]
+pub struct Disturbed<'a> {
+    /// The disturbances on the run's time axis.
+    pub disturbance: &'a Disturbance,
+    /// The axis of the undisturbed run: the same axis, or without its dry friction
+    /// ([`Disturbance::without_friction_as_reference`]).
+    pub reference_plant: &'a Plant,
+}
+
 /// Everything a run needs besides the planner's set-points.
 #[derive(Clone, Copy, Debug)]
 pub struct Setup<'a> {
@@ -134,10 +146,34 @@ pub struct Setup<'a> {
     /// ([`crate::engine::control::law::ControlLaw::feedforward`]); `None` reads the set-points at
     /// each sample.
     pub feedforward: Option<&'a Feedforward>,
+    /// What disturbs the run, if anything: the undisturbed run is stepped alongside.
+    pub disturbed: Option<Disturbed<'a>>,
+}
+
+/// One axis under the law: its state and the law's.
+struct Axis<'a> {
+    plant: &'a Plant,
+    state: PlantState,
+    law_state: LawState,
+}
+
+impl<'a> Axis<'a> {
+    fn at_rest(plant: &'a Plant, law: &ControlLaw, start_m: f64) -> Self {
+        let state = plant.rest_state(start_m);
+        let law_state = law.rest_state(plant.measure(&state));
+        Self {
+            plant,
+            state,
+            law_state,
+        }
+    }
 }
 
 /// Runs `setup` from rest, reading the planner's `setpoints` (at least `samples` plus the
 /// controller's horizon of them), giving every sample to `recorder`; returns the metrics.
+///
+/// A disturbed run steps the undisturbed one in lockstep (same law, same set-points, its own
+/// axis at rest), for the scorer to measure the disturbance's effect alone.
 pub fn run<S: Setpoints + ?Sized, R: Recorder>(
     setup: &Setup<'_>,
     setpoints: &S,
@@ -151,18 +187,24 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
         scoring,
         bounds,
         feedforward,
+        disturbed,
     } = *setup;
     let te = scoring.sample_time_s;
     let law = &controller.law;
+    let control = |law_state: &mut LawState, measured: f64, n: usize| match feedforward {
+        Some(ff) => law.step_with(law_state, measured, ff, n),
+        None => law.step(law_state, measured, setpoints, n),
+    };
     let mut scorer = Scorer::new(&scoring);
-    let mut state = plant.rest_state(start_m);
-    let mut law_state = law.rest_state(plant.measure(&state));
+    let mut axis = Axis::at_rest(plant, law, start_m);
+    let mut undisturbed = disturbed.map(|d| Axis::at_rest(d.reference_plant, law, start_m));
+    let mut noise = disturbed.and_then(|d| d.disturbance.noise());
     let target = scoring.target_m;
     let mut diverged_at_s = None;
     let mut ran = 0;
     for n in 0..samples {
         let t = n as f64 * te;
-        let x = state.x;
+        let x = axis.state.x;
         let bounded = (x[X1] - target).abs() < bounds.distance_m
             && (x[X2] - target).abs() < bounds.distance_m
             && x[V1].abs() < bounds.speed_m_per_s;
@@ -170,11 +212,11 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
             diverged_at_s = Some(t);
             break;
         }
-        let measured = plant.measure(&state);
-        let current = match feedforward {
-            Some(ff) => law.step_with(&mut law_state, measured, ff, n),
-            None => law.step(&mut law_state, measured, setpoints, n),
+        let measured = match &mut noise {
+            Some(noise) => plant.measure_with_noise(&axis.state, noise.next_m()),
+            None => plant.measure(&axis.state),
         };
+        let current = control(&mut axis.law_state, measured, n);
         // A controller whose own states have overflowed while the clip held the plant has
         // diverged too: its command is no longer a number.
         if !current.is_finite() {
@@ -196,7 +238,21 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
             current,
         );
         recorder.record(&sample);
-        plant.step(&mut state, current);
+        match (&mut undisturbed, disturbed) {
+            (Some(reference), Some(d)) => {
+                let xr = reference.state.x;
+                let measured = reference.plant.measure(&reference.state);
+                let current_r = control(&mut reference.law_state, measured, n);
+                if !(current_r.is_finite() && xr.iter().all(|v| v.is_finite())) {
+                    diverged_at_s = Some(t);
+                    break;
+                }
+                scorer.add_deviation(t, x[X1] - xr[X1], x[X2] - xr[X2], current);
+                reference.plant.step(&mut reference.state, current_r);
+                plant.step_forced(&mut axis.state, current, d.disturbance.forces_at(n));
+            }
+            _ => plant.step(&mut axis.state, current),
+        }
         ran = n + 1;
     }
     recorder.finish(ran, te, setpoints);

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::control::strategy::{ModelConfig, Strategy, TuningConfig};
 use crate::engine::error::ScenarioError;
+use crate::engine::model::disturbance::DisturbanceConfig;
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::model::trajectory::TrajectoryConfig;
 use expected::Expectations;
@@ -85,6 +86,9 @@ pub struct Scenario {
     /// Sampling and scoring.
     #[serde(default)]
     pub simulation: SimulationConfig,
+    /// What disturbs the run (nothing by default).
+    #[serde(default)]
+    pub disturbance: DisturbanceConfig,
     /// Expected metrics with tolerances, for `pfc-workbench check` (none by default).
     #[serde(default, skip_serializing_if = "Expectations::is_empty")]
     pub expected: Expectations,
@@ -101,6 +105,7 @@ impl Default for Scenario {
             strategy: Strategy::default(),
             tuning: TuningConfig::default(),
             simulation: SimulationConfig::default(),
+            disturbance: DisturbanceConfig::default(),
             expected: Expectations::new(),
         }
     }

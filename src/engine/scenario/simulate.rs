@@ -6,10 +6,11 @@ use super::CheckedScenario;
 use crate::engine::control::law::ReferenceSignal;
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::error::ScenarioError;
+use crate::engine::model::disturbance::Disturbance;
 use crate::engine::model::plant::Plant;
 use crate::engine::model::trajectory::{OnDemand, Series, Trajectory};
 use crate::engine::run::metrics::{Metrics, Scoring};
-use crate::engine::run::sim::{self, Discard, DivergenceBounds, Keep, Setup, SimResult};
+use crate::engine::run::sim::{self, Discard, Disturbed, DivergenceBounds, Keep, Setup, SimResult};
 
 /// Most samples of a run whose traces are kept (about 100 bytes each with the sampled move:
 /// some 50 MB): every entry point that shows or stores traces refuses longer runs.
@@ -29,11 +30,39 @@ impl CheckedScenario {
         Trajectory::new(&self.get().trajectory)
     }
 
-    /// How many samples a run of `trajectory` takes: the move and the settling window.
+    /// How many samples a run of `trajectory` takes: the move and the settling window, or the
+    /// disturbance's last change and the settling window when that is later.
     #[must_use]
     pub fn samples(&self, trajectory: &Trajectory) -> usize {
         let sim = &self.get().simulation;
-        ((trajectory.duration_s() + sim.settling_window_s) / sim.sample_time_s).ceil() as usize + 1
+        let last = self
+            .disturbance(trajectory)
+            .map_or(0.0, |d| d.last_change_s())
+            .max(trajectory.duration_s());
+        ((last + sim.settling_window_s) / sim.sample_time_s).ceil() as usize + 1
+    }
+
+    /// The scenario's disturbances on the time axis of a run of `trajectory`, if any.
+    #[must_use]
+    pub fn disturbance(&self, trajectory: &Trajectory) -> Option<Disturbance> {
+        let s = self.get();
+        Disturbance::new(
+            &s.disturbance,
+            trajectory.duration_s(),
+            s.simulation.sample_time_s,
+        )
+    }
+
+    /// The axis the undisturbed run of `disturbance` uses: the scenario's, or without its dry
+    /// friction for the friction case.
+    #[must_use]
+    pub fn reference_plant(&self, disturbance: &Disturbance) -> Plant {
+        let s = self.get();
+        let mut config = s.plant.clone();
+        if disturbance.without_friction_as_reference() {
+            config.dry_friction_n = 0.0;
+        }
+        Plant::new(&config, s.simulation.sample_time_s)
     }
 
     /// The samples of a run of `trajectory`, if at most `limit`.
@@ -54,6 +83,10 @@ impl CheckedScenario {
             samples,
             limit,
             move_s: trajectory.duration_s(),
+            disturbance_delay_s: self
+                .disturbance(trajectory)
+                .map(|d| d.last_change_s() - trajectory.duration_s())
+                .filter(|&delay| delay > 0.0),
             stroke_m: s.trajectory.stroke_m,
             max_velocity_m_per_s: s.trajectory.max_velocity_m_per_s,
             settling_window_s: s.simulation.settling_window_s,
@@ -82,6 +115,7 @@ impl CheckedScenario {
                 speed_m_per_s: DIVERGENCE_SPEED_FACTOR * t.max_velocity_m_per_s + 1.0,
             },
             feedforward: None,
+            disturbed: None,
         }
     }
 
@@ -98,6 +132,7 @@ impl CheckedScenario {
             current_limit_a: s.plant.current_limit_a,
             sample_time_s: s.simulation.sample_time_s,
             load_mode_period_s: s.plant.figures().cancelling_jerk_time_s,
+            disturbance_from_s: self.disturbance(trajectory).map(|d| d.scored_from_s()),
         }
     }
 
@@ -161,8 +196,11 @@ pub fn simulate_strategy(
     let reference = trajectory.sampled_series(te, samples + controller.horizon() + 1, series);
     let feedforward = controller.law.feedforward(&reference, samples);
     let mut kept = Keep::with_capacity(samples);
+    let disturbance = checked.disturbance(&trajectory);
+    let reference_plant = disturbance.as_ref().map(|d| checked.reference_plant(d));
     let setup = Setup {
         feedforward: Some(&feedforward),
+        disturbed: disturbed(disturbance.as_ref(), reference_plant.as_ref()),
         ..checked.setup(&plant, &controller, &trajectory, samples)
     };
     let metrics = sim::run(&setup, &reference, &mut kept);
@@ -207,15 +245,30 @@ pub fn score_strategy(
         trajectory: &trajectory,
         te_s: te,
     };
-    let metrics = sim::run(
-        &checked.setup(&plant, &controller, &trajectory, samples),
-        &setpoints,
-        &mut Discard,
-    );
+    let disturbance = checked.disturbance(&trajectory);
+    let reference_plant = disturbance.as_ref().map(|d| checked.reference_plant(d));
+    let setup = Setup {
+        disturbed: disturbed(disturbance.as_ref(), reference_plant.as_ref()),
+        ..checked.setup(&plant, &controller, &trajectory, samples)
+    };
+    let metrics = sim::run(&setup, &setpoints, &mut Discard);
     Ok(Scored {
         strategy,
         metrics,
         designs: controller.designs,
         samples,
     })
+}
+
+/// The disturbed part of a run's setup from its disturbance and undisturbed axis.
+fn disturbed<'a>(
+    disturbance: Option<&'a Disturbance>,
+    reference_plant: Option<&'a Plant>,
+) -> Option<Disturbed<'a>> {
+    disturbance
+        .zip(reference_plant)
+        .map(|(disturbance, reference_plant)| Disturbed {
+            disturbance,
+            reference_plant,
+        })
 }

@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::{METRICS, Metric, Metrics};
+use crate::engine::run::metrics::{DISTURBANCE_METRICS, METRICS, Metric, Metrics};
 use crate::engine::run::sim::SimResult;
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
@@ -309,6 +309,26 @@ pub fn scorecard_markdown(rows: &[ScoreRow], overshoot_spec_m: f64) -> String {
             Metric::LoadPeakDeflectionAfterMove.cell(m),
             Metric::PeakCurrent.cell(m),
         );
+    }
+    if rows
+        .iter()
+        .any(|r| r.metrics.disturbance_motor_deviation_m.is_some())
+    {
+        out.push_str("\nUnder the disturbance (deviations from the same run without it):\n\n");
+        out.push_str("| Strategy |");
+        for m in DISTURBANCE_METRICS {
+            let _ = write!(out, " {} |", m.descriptor().title());
+        }
+        out.push_str("\n|---|");
+        out.push_str(&"---:|".repeat(DISTURBANCE_METRICS.len()));
+        out.push('\n');
+        for r in rows {
+            let _ = write!(out, "| {} |", r.strategy.label());
+            for m in DISTURBANCE_METRICS {
+                let _ = write!(out, " {} |", m.cell(&r.metrics));
+            }
+            out.push('\n');
+        }
     }
     out
 }

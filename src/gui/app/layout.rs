@@ -181,7 +181,7 @@ impl WorkbenchApp {
                 stability_ui(
                     ui,
                     work.runs.as_deref(),
-                    &state.view.visible,
+                    &mut state.view,
                     work.simulator.runs_pending(),
                 );
                 None

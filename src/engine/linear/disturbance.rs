@@ -1,0 +1,260 @@
+//! The loop's answer to what disturbs it: forces on the two masses and noise on the encoder.
+//!
+//! [`DisturbanceLoop`] closes the strategy's linear controller around the flexible axis with the
+//! disturbances as inputs, `[force on the motor [N], force on the load [N], encoder noise [m]]`,
+//! and the motor position, the load position [m] and the current [A] as outputs; the planner's
+//! reference is zero (by superposition the disturbance's effect is what a disturbed run adds to
+//! the undisturbed one). Its frequency responses are the disturbance sensitivities of
+//! [`Sensitivities`]; its time response is what the simulation's disturbed run deviates from its
+//! undisturbed one, with the nonlinear elements off.
+
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::Serialize;
+
+use super::controller::LinearController;
+use super::margins::{BodePoint, bode, refined_maximum};
+use super::system::{DiscreteSystem, unit_circle_point};
+use crate::engine::model::disturbance::Forces;
+use crate::engine::model::plant::{CURRENT, Plant, PlantConfig, STATES, X1, X2};
+
+/// Input of [`DisturbanceLoop`]: a force on the motor [N].
+pub const MOTOR_FORCE: usize = 0;
+/// Input: a force on the load [N].
+pub const LOAD_FORCE: usize = 1;
+/// Input: noise added to the measured motor position [m].
+pub const ENCODER_NOISE: usize = 2;
+/// Output of [`DisturbanceLoop`]: the motor position `x1` [m].
+pub const MOTOR_POSITION: usize = 0;
+/// Output: the load position `x2` [m].
+pub const LOAD_POSITION: usize = 1;
+/// Output: the current [A].
+pub const CURRENT_OUT: usize = 2;
+
+/// The flexible axis of [`super::plant_model`] with the disturbing forces as its inputs 1 (on
+/// the motor) and 2 (on the load) [N] after the current [A], and the load position as its
+/// second output: the matrices the simulation steps.
+#[must_use]
+pub fn plant_model_with_forces(config: &PlantConfig, sample_time_s: f64) -> DiscreteSystem {
+    let n = if config.current_loop_bandwidth_hz.is_some() {
+        STATES
+    } else {
+        CURRENT
+    };
+    let (f, g) = Plant::new(config, sample_time_s).slip_propagator();
+    let mut out = DMatrix::zeros(2, n);
+    out[(0, X1)] = 1.0;
+    out[(1, X2)] = 1.0;
+    DiscreteSystem {
+        a: f.view((0, 0), (n, n)).into_owned(),
+        b: g.view((0, 0), (n, 3)).into_owned(),
+        c: out,
+        d: DMatrix::zeros(2, 3),
+        sample_time_s,
+    }
+}
+
+/// The loop closed around the axis with the disturbances as inputs (see the module's
+/// documentation); states the plant's, then the controller's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DisturbanceLoop {
+    /// The closed-loop realisation: inputs [`MOTOR_FORCE`], [`LOAD_FORCE`], [`ENCODER_NOISE`];
+    /// outputs [`MOTOR_POSITION`], [`LOAD_POSITION`], [`CURRENT_OUT`].
+    pub system: DiscreteSystem,
+}
+
+/// A disturbance's effect over a run, one entry per sample.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DisturbanceResponse {
+    /// Motor position [m].
+    pub motor_pos_m: Vec<f64>,
+    /// Load position [m].
+    pub load_pos_m: Vec<f64>,
+    /// Current [A].
+    pub current_a: Vec<f64>,
+}
+
+impl DisturbanceLoop {
+    /// Closes `controller` around `plant` ([`plant_model_with_forces`]).
+    #[must_use]
+    pub fn new(plant: &DiscreteSystem, controller: &LinearController) -> Self {
+        let (np, nc) = (plant.order(), controller.system.order());
+        let ctrl = &controller.system;
+        let gu = plant.b.column(0);
+        let gf = plant.b.columns(1, 2);
+        let c1 = plant.c.row(0);
+        let c2 = plant.c.row(1);
+        let dy = ctrl.d[(0, 0)];
+        let by = ctrl.b.column(0);
+        let mut a = DMatrix::zeros(np + nc, np + nc);
+        a.view_mut((0, 0), (np, np))
+            .copy_from(&(&plant.a + gu * c1 * dy));
+        a.view_mut((0, np), (np, nc)).copy_from(&(gu * &ctrl.c));
+        a.view_mut((np, 0), (nc, np)).copy_from(&(by * c1));
+        a.view_mut((np, np), (nc, nc)).copy_from(&ctrl.a);
+        let mut b = DMatrix::zeros(np + nc, 3);
+        b.view_mut((0, 0), (np, 2)).copy_from(&gf);
+        b.view_mut((0, ENCODER_NOISE), (np, 1))
+            .copy_from(&(gu * dy));
+        b.view_mut((np, ENCODER_NOISE), (nc, 1)).copy_from(&by);
+        let mut c = DMatrix::zeros(3, np + nc);
+        c.view_mut((MOTOR_POSITION, 0), (1, np)).copy_from(&c1);
+        c.view_mut((LOAD_POSITION, 0), (1, np)).copy_from(&c2);
+        c.view_mut((CURRENT_OUT, 0), (1, np)).copy_from(&(c1 * dy));
+        c.view_mut((CURRENT_OUT, np), (1, nc)).copy_from(&ctrl.c);
+        let mut d = DMatrix::zeros(3, 3);
+        d[(CURRENT_OUT, ENCODER_NOISE)] = dy;
+        Self {
+            system: DiscreteSystem {
+                a,
+                b,
+                c,
+                d,
+                sample_time_s: plant.sample_time_s,
+            },
+        }
+    }
+
+    /// The response from rest to the forces `forces(n)` held over each sample `n` and the encoder
+    /// noise `noise_m(n)`, over `samples` samples.
+    #[must_use]
+    pub fn run(
+        &self,
+        forces: impl Fn(usize) -> Forces,
+        noise_m: impl Fn(usize) -> f64,
+        samples: usize,
+    ) -> DisturbanceResponse {
+        let s = &self.system;
+        let mut x = DVector::zeros(s.order());
+        let mut out = DisturbanceResponse {
+            motor_pos_m: Vec::with_capacity(samples),
+            load_pos_m: Vec::with_capacity(samples),
+            current_a: Vec::with_capacity(samples),
+        };
+        for n in 0..samples {
+            let f = forces(n);
+            let input = DVector::from_column_slice(&[f.motor_n, f.load_n, noise_m(n)]);
+            let y = &s.c * &x + &s.d * &input;
+            out.motor_pos_m.push(y[MOTOR_POSITION]);
+            out.load_pos_m.push(y[LOAD_POSITION]);
+            out.current_a.push(y[CURRENT_OUT]);
+            x = &s.a * &x + &s.b * &input;
+        }
+        out
+    }
+
+    /// The response from input `input` to output `output` at `frequency_hz`; NaN where the
+    /// loop's resolvent is singular.
+    #[must_use]
+    pub fn response(&self, output: usize, input: usize, frequency_hz: f64) -> Complex<f64> {
+        let z = unit_circle_point(frequency_hz, self.system.sample_time_s);
+        self.system
+            .response_at(z)
+            .and_then(|m| m.get((output, input)).copied())
+            .unwrap_or(Complex::new(f64::NAN, f64::NAN))
+    }
+}
+
+/// The loop's sensitivity functions as Bode data on one frequency grid, and their peaks.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Sensitivities {
+    /// The complementary sensitivity `T = L/(1 + L)`: the share of encoder noise the motor
+    /// follows [-].
+    pub complementary: Vec<BodePoint>,
+    /// The controller effort `KS = K/(1 + L)`: current per unit of encoder noise [A/m] (the
+    /// Bode magnitude is `20·log10` of it in A/m).
+    pub control_effort: Vec<BodePoint>,
+    /// Load force to motor position, closed loop [m/N].
+    pub load_force_to_motor: Vec<BodePoint>,
+    /// Load force to load position, closed loop [m/N].
+    pub load_force_to_load: Vec<BodePoint>,
+    /// The peaks.
+    pub peaks: SensitivityPeaks,
+}
+
+/// A peak of a frequency response: its value and where it is reached.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Peak {
+    /// The largest magnitude, in the response's unit (not dB): the largest grid value, each
+    /// local maximum refined between its neighbours.
+    pub value: f64,
+    /// Where it is reached [Hz].
+    pub frequency_hz: f64,
+}
+
+/// The peaks of the sensitivity functions (`Ms` is the margins').
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SensitivityPeaks {
+    /// `Mt = max|T|` [-].
+    pub complementary: Peak,
+    /// `max|KS|` [A/m]: the current a unit of encoder noise can cost, at worst.
+    pub control_effort_a_per_m: Peak,
+    /// The load's largest closed-loop compliance to a force on it [m/N].
+    pub load_compliance_m_per_n: Peak,
+    /// The motor's largest closed-loop compliance to a force on the load [m/N].
+    pub motor_compliance_m_per_n: Peak,
+}
+
+/// The loop's responses as functions of frequency [Hz].
+pub struct LoopResponses<'a> {
+    /// The open loop `L(f)`.
+    pub open_loop: &'a dyn Fn(f64) -> Complex<f64>,
+    /// The feedback `K(f) = u/y` [A/m].
+    pub feedback: &'a dyn Fn(f64) -> Complex<f64>,
+    /// The loop closed with its disturbances as inputs.
+    pub closed: &'a DisturbanceLoop,
+}
+
+impl LoopResponses<'_> {
+    fn complementary(&self, f: f64) -> Complex<f64> {
+        let l = (self.open_loop)(f);
+        l / (Complex::new(1.0, 0.0) + l)
+    }
+
+    fn control_effort(&self, f: f64) -> Complex<f64> {
+        (self.feedback)(f) / (Complex::new(1.0, 0.0) + (self.open_loop)(f))
+    }
+}
+
+impl Sensitivities {
+    /// The responses on the grid `freqs` and their peaks.
+    #[must_use]
+    pub fn new(freqs: &[f64], loop_: &LoopResponses<'_>) -> Self {
+        let t: Vec<Complex<f64>> = freqs.iter().map(|&f| loop_.complementary(f)).collect();
+        let ks: Vec<Complex<f64>> = freqs.iter().map(|&f| loop_.control_effort(f)).collect();
+        let (to_motor, to_load): (Vec<Complex<f64>>, Vec<Complex<f64>>) = freqs
+            .iter()
+            .map(|&f| {
+                (
+                    loop_.closed.response(MOTOR_POSITION, LOAD_FORCE, f),
+                    loop_.closed.response(LOAD_POSITION, LOAD_FORCE, f),
+                )
+            })
+            .unzip();
+        let peak = |values: &[Complex<f64>], g: &dyn Fn(f64) -> f64| {
+            let magnitudes: Vec<f64> = values.iter().map(|h| h.norm()).collect();
+            let (frequency_hz, value) = refined_maximum(freqs, &magnitudes, g);
+            Peak {
+                value,
+                frequency_hz,
+            }
+        };
+        let closed = loop_.closed;
+        let peaks = SensitivityPeaks {
+            complementary: peak(&t, &|f| loop_.complementary(f).norm()),
+            control_effort_a_per_m: peak(&ks, &|f| loop_.control_effort(f).norm()),
+            load_compliance_m_per_n: peak(&to_load, &|f| {
+                closed.response(LOAD_POSITION, LOAD_FORCE, f).norm()
+            }),
+            motor_compliance_m_per_n: peak(&to_motor, &|f| {
+                closed.response(MOTOR_POSITION, LOAD_FORCE, f).norm()
+            }),
+        };
+        Self {
+            complementary: bode(freqs, &t),
+            control_effort: bode(freqs, &ks),
+            load_force_to_motor: bode(freqs, &to_motor),
+            load_force_to_load: bode(freqs, &to_load),
+            peaks,
+        }
+    }
+}
