@@ -164,19 +164,19 @@ fn frequency_plot(
         })
 }
 
-/// A sensitivity plot `width` × `height`, with its legend.
+/// A sensitivity plot `width` × `height`, with its legend of the strategies in `corner`.
 fn sensitivity_plot(
     name: &'static str,
     y_label: &'static str,
     y_unit: &'static str,
     link: egui::Id,
-    [width, height]: [f32; 2],
+    ([width, height], corner): ([f32; 2], Corner),
 ) -> Plot<'static> {
     frequency_plot(name, y_label, y_unit, link, height)
         .width(width)
         .legend(
             Legend::default()
-                .position(Corner::RightBottom)
+                .position(corner)
                 .follow_insertion_order(true)
                 .background_alpha(0.85)
                 .text_style(egui::TextStyle::Small),
@@ -224,20 +224,26 @@ fn sensitivities_ui(ui: &mut Ui, rows: &[Row<'_>]) {
     let link = egui::Id::unique("sensitivity-frequency-axis");
     let width = ((ui.available_width() - 12.0) / 2.0).max(200.0);
     let size = [width, ((ui.available_height() - 40.0) / 2.0).max(120.0)];
-    let plot = |name, y_label, y_unit| sensitivity_plot(name, y_label, y_unit, link, size);
+    let plot = |name, y_label, y_unit, corner| {
+        sensitivity_plot(name, y_label, y_unit, link, (size, corner))
+    };
     let curve = magnitude_curve;
+    // A legend in a lower corner lists its entries from the bottom up: the strategies are drawn
+    // in reverse there, so that it reads in the paper's order. Both curves of a strategy share
+    // its name, hence one legend entry.
+    let bottom_up: Vec<(Strategy, &LoopAnalysis)> = ok.iter().rev().copied().collect();
     ui.horizontal(|ui| {
-        plot("sensitivity-s-t", "|S| solid, |T| dashed [dB]", "dB").show(ui, |plot| {
-            for (s, a) in &ok {
+        plot(
+            "sensitivity-s-t",
+            "|S| solid, |T| dashed [dB]",
+            "dB",
+            Corner::RightBottom,
+        )
+        .show(ui, |plot| {
+            for (s, a) in &bottom_up {
+                plot.line(curve(s.label().to_owned(), *s, &a.sensitivity, 0.0, false));
                 plot.line(curve(
-                    format!("{} S", s.label()),
-                    *s,
-                    &a.sensitivity,
-                    0.0,
-                    false,
-                ));
-                plot.line(curve(
-                    format!("{} T", s.label()),
+                    s.label().to_owned(),
                     *s,
                     &a.sensitivities.complementary,
                     0.0,
@@ -249,9 +255,10 @@ fn sensitivities_ui(ui: &mut Ui, rows: &[Row<'_>]) {
             "sensitivity-ks",
             "|KS| noise to current [dB re 1 A/mm]",
             "dB re 1 A/mm",
+            Corner::RightBottom,
         )
         .show(ui, |plot| {
-            for (s, a) in &ok {
+            for (s, a) in &bottom_up {
                 // dB of A/m to dB of A/mm: −60 dB.
                 plot.line(curve(
                     s.label().to_owned(),
@@ -268,19 +275,20 @@ fn sensitivities_ui(ui: &mut Ui, rows: &[Row<'_>]) {
             "sensitivity-load-force",
             "|x2/F| load, |x1/F| motor dashed [dB re 1 µm/N]",
             "dB re 1 µm/N",
+            Corner::RightTop,
         )
         .show(ui, |plot| {
             for (s, a) in &ok {
                 // dB of m/N to dB of µm/N: +120 dB.
                 plot.line(curve(
-                    format!("{} load", s.label()),
+                    s.label().to_owned(),
                     *s,
                     &a.sensitivities.load_force_to_load,
                     120.0,
                     false,
                 ));
                 plot.line(curve(
-                    format!("{} motor", s.label()),
+                    s.label().to_owned(),
                     *s,
                     &a.sensitivities.load_force_to_motor,
                     120.0,

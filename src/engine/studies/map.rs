@@ -17,6 +17,7 @@ use serde::Serialize;
 use super::suppression::Suppressor;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::{ScenarioError, check_range};
+use crate::engine::run::metrics::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario, simulate_strategy};
 
 /// The grid of a map.
@@ -264,9 +265,224 @@ pub fn to_csv(cells: &[MapCell]) -> String {
     out
 }
 
+/// What a map shows in each cell: one of the scores a cell keeps (lower is better for each).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize)]
+pub enum MapQuantity {
+    /// [`MapCell::end_effector_ready_time_s`].
+    #[default]
+    ReadyTime,
+    /// [`MapCell::cycle_time_s`].
+    CycleTime,
+    /// [`MapCell::load_ringing_m`].
+    LoadRinging,
+    /// [`MapCell::peak_current_a`].
+    PeakCurrent,
+}
+
+impl MapQuantity {
+    /// Every quantity, in the order menus list them.
+    pub const ALL: [Self; 4] = [
+        Self::ReadyTime,
+        Self::CycleTime,
+        Self::LoadRinging,
+        Self::PeakCurrent,
+    ];
+
+    /// The metric it is: its label, unit and format.
+    #[must_use]
+    pub fn metric(self) -> Metric {
+        match self {
+            Self::ReadyTime => Metric::EndEffectorReadyTime,
+            Self::CycleTime => Metric::CycleTime,
+            Self::LoadRinging => Metric::LoadRinging,
+            Self::PeakCurrent => Metric::PeakCurrent,
+        }
+    }
+
+    /// Its value in `cell` [SI]; `None` where the cell has none (never settled, not run).
+    #[must_use]
+    pub fn value(self, cell: &MapCell) -> Option<f64> {
+        match self {
+            Self::ReadyTime => cell.end_effector_ready_time_s,
+            Self::CycleTime => cell.cycle_time_s,
+            Self::LoadRinging => cell.load_ringing_m,
+            Self::PeakCurrent => Some(cell.peak_current_a).filter(|v| v.is_finite()),
+        }
+    }
+}
+
+/// One layer of a map as a grid: a quantity over the strokes (columns) and payloads (rows) for
+/// one strategy and suppressor, or the difference of two such layers.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MapLayer {
+    /// The columns' strokes [m].
+    pub strokes_m: Vec<f64>,
+    /// The rows' payloads [kg].
+    pub payloads_kg: Vec<f64>,
+    /// The values [SI], row by row from the first payload, one column per stroke; `None` where
+    /// the cell has none.
+    pub values: Vec<Option<f64>>,
+    /// Whether each cell meets the overshoot specification (for a difference: both do).
+    pub within_spec: Vec<bool>,
+}
+
+impl MapLayer {
+    /// The layer of `quantity` for `strategy` and `suppressor` in `cells` (a map of `config`);
+    /// cells the map did not run (cancelled) have no value.
+    #[must_use]
+    pub fn of(
+        cells: &[MapCell],
+        config: &MapConfig,
+        strategy: Strategy,
+        suppressor: Suppressor,
+        quantity: MapQuantity,
+    ) -> Self {
+        let (ns, np) = (config.strokes_m.len(), config.payloads_kg.len());
+        let mut layer = Self {
+            strokes_m: config.strokes_m.clone(),
+            payloads_kg: config.payloads_kg.clone(),
+            values: vec![None; ns * np],
+            within_spec: vec![false; ns * np],
+        };
+        for c in cells
+            .iter()
+            .filter(|c| c.strategy == strategy && c.suppressor == suppressor)
+        {
+            let column = config.strokes_m.iter().position(|&s| s == c.stroke_m);
+            let row = config.payloads_kg.iter().position(|&p| p == c.payload_kg);
+            if let (Some(i), Some(j)) = (column, row) {
+                layer.values[j * ns + i] = quantity.value(c);
+                layer.within_spec[j * ns + i] = c.overshoot_within_spec;
+            }
+        }
+        layer
+    }
+
+    /// `self − other` in every cell where both have a value and both meet the overshoot
+    /// specification; no value elsewhere (a cell out of specification wins nothing).
+    #[must_use]
+    pub fn minus(&self, other: &Self) -> Self {
+        let values = self
+            .values
+            .iter()
+            .zip(&other.values)
+            .zip(self.within_spec.iter().zip(&other.within_spec))
+            .map(|((a, b), (&sa, &sb))| a.zip(*b).filter(|_| sa && sb).map(|(a, b)| a - b))
+            .collect();
+        let within_spec = self
+            .within_spec
+            .iter()
+            .zip(&other.within_spec)
+            .map(|(a, b)| *a && *b)
+            .collect();
+        Self {
+            strokes_m: self.strokes_m.clone(),
+            payloads_kg: self.payloads_kg.clone(),
+            values,
+            within_spec,
+        }
+    }
+
+    /// The value at `stroke` column and `payload` row, if any.
+    #[must_use]
+    pub fn at(&self, column: usize, row: usize) -> Option<f64> {
+        (column < self.strokes_m.len())
+            .then(|| self.values.get(row * self.strokes_m.len() + column))
+            .flatten()
+            .copied()
+            .flatten()
+    }
+
+    /// The smallest and largest value, if any cell has one.
+    #[must_use]
+    pub fn range(&self) -> Option<(f64, f64)> {
+        self.values.iter().flatten().fold(None, |r, &v| match r {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
+    }
+
+    /// For a difference `A − B`: how many cells A wins (negative: lower is better), how many B
+    /// wins, and how many are ties.
+    #[must_use]
+    pub fn wins(&self) -> (usize, usize, usize) {
+        self.values
+            .iter()
+            .flatten()
+            .fold((0, 0, 0), |(a, b, tie), &d| {
+                if d < 0.0 {
+                    (a + 1, b, tie)
+                } else if d > 0.0 {
+                    (a, b + 1, tie)
+                } else {
+                    (a, b, tie + 1)
+                }
+            })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn cell(stroke_m: f64, payload_kg: f64, strategy: Strategy, ready: f64, spec: bool) -> MapCell {
+        MapCell {
+            stroke_m,
+            payload_kg,
+            strategy,
+            suppressor: Suppressor::JerkTime,
+            move_duration_s: 0.1,
+            end_effector_ready_time_s: Some(ready),
+            cycle_time_s: None,
+            load_ringing_m: None,
+            peak_current_a: 3.0,
+            motor_overshoot_m: 0.0,
+            overshoot_within_spec: spec,
+            error: None,
+        }
+    }
+
+    #[test]
+    fn a_difference_masks_the_cells_out_of_specification() {
+        let config = MapConfig {
+            strokes_m: vec![0.01, 0.1],
+            payloads_kg: vec![0.0, 5.0],
+            strategies: vec![Strategy::Industrial, Strategy::CascadedPfc],
+            suppressors: vec![Suppressor::JerkTime],
+        };
+        let (i, c) = (Strategy::Industrial, Strategy::CascadedPfc);
+        let cells = vec![
+            cell(0.01, 0.0, i, 0.5, true),
+            cell(0.1, 0.0, i, 0.9, true),
+            cell(0.01, 5.0, i, 0.6, true),
+            cell(0.1, 5.0, i, 1.0, true),
+            cell(0.01, 0.0, c, 0.4, true),
+            cell(0.1, 0.0, c, 1.2, true),
+            cell(0.01, 5.0, c, 0.1, false),
+            // (0.1 m, 5 kg) not run: cancelled.
+        ];
+        let layer = |s| {
+            MapLayer::of(
+                &cells,
+                &config,
+                s,
+                Suppressor::JerkTime,
+                MapQuantity::ReadyTime,
+            )
+        };
+        let d = layer(c).minus(&layer(i));
+        assert!((d.at(0, 0).expect("both in spec") + 0.1).abs() < 1e-12);
+        assert!((d.at(1, 0).expect("both in spec") - 0.3).abs() < 1e-12);
+        assert_eq!(d.at(0, 1), None, "cascaded out of spec there: masked");
+        assert_eq!(d.at(1, 1), None, "not run");
+        assert_eq!(d.wins(), (1, 1, 0));
+        assert_eq!(
+            layer(i).at(1, 1),
+            Some(1.0),
+            "row = payload, column = stroke"
+        );
+        assert_eq!(layer(i).range(), Some((0.5, 1.0)));
+    }
 
     #[test]
     fn the_grids_span_their_ends() {
