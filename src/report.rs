@@ -13,6 +13,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 pub mod identification;
+pub mod map;
 
 use crate::engine::control::strategy::Strategy;
 use crate::engine::data::flexible::FlexibleFit;
@@ -226,8 +227,9 @@ fn write_svg_and_png(
 
 /// Writes the whole report of `scenario` for `strategies` into `dir` (created if needed):
 /// `figures.svg`, `figures.png`, `scorecard.md`, `scorecard.csv`, `tables.md`, `tables.csv` and
-/// `scenario.ron`, and with `identified` the flexible model's `identification.svg`, `.png` and
-/// `.md` ([`identification::write`]). Returns the files written.
+/// `scenario.ron`, with `identified` the flexible model's `identification.svg`, `.png` and
+/// `.md` ([`identification::write`]), and `with_map` the move map's `map.svg`, `.png`, `.md` and
+/// `.csv` ([`map::write`]). Returns the files written.
 ///
 /// # Errors
 /// A tuning that cannot be designed, or a file that cannot be written.
@@ -235,6 +237,7 @@ pub fn write(
     scenario: &CheckedScenario,
     strategies: &[Strategy],
     identified: Option<&FlexibleFit>,
+    with_map: bool,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, ScenarioError> {
     std::fs::create_dir_all(dir).map_err(|e| ScenarioError::Io {
@@ -282,6 +285,9 @@ pub fn write(
     if let Some(fit) = identified {
         files.extend(identification::write(dir, &caption.to_string(), fit)?);
     }
+    if with_map {
+        files.extend(map::write(dir, &caption.to_string(), scenario)?);
+    }
     Ok(files)
 }
 
@@ -295,7 +301,7 @@ mod tests {
         let scenario = presets::default_scenario().check().expect("checks");
         let shown = [Strategy::Industrial, Strategy::CascadedPfc];
         let dir = tempfile::tempdir().expect("a temporary directory");
-        write(&scenario, &shown, None, dir.path()).expect("the report is written");
+        write(&scenario, &shown, None, false, dir.path()).expect("the report is written");
         let svg = std::fs::read_to_string(dir.path().join("figures.svg")).expect("the figure");
         let expected = caption(scenario.get(), &shown);
         for line in expected.lines() {

@@ -223,6 +223,51 @@ fn identify_fits_a_simulated_trace_and_applies_it_to_a_scenario() {
 }
 
 #[test]
+fn report_with_the_map_writes_its_pages_and_the_wins_cover_every_cell() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("report");
+    let o = run(&[
+        "report",
+        "cascaded_pfc",
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--strategies",
+        "cascaded_pfc",
+        "--map",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in ["map.svg", "map.png", "map.md", "map.csv"] {
+        assert!(out.join(name).is_file(), "{name} written");
+    }
+    let svg = std::fs::read_to_string(out.join("map.svg")).expect("svg");
+    for text in [
+        "stroke [mm] (logarithmic)",
+        "payload on the load [kg]",
+        "Industrial P/PI: end-effector ready time [s]",
+        "Cascaded PFC − industrial [s]",
+    ] {
+        assert!(svg.contains(text), "the map figure shows `{text}`");
+    }
+    // 40 strokes × 20 payloads: each profile's row of wins (and cells where no strategy is
+    // within the specification) counts every cell once.
+    let page = std::fs::read_to_string(out.join("map.md")).expect("page");
+    let rows: Vec<&str> = page
+        .lines()
+        .filter(|l| l.starts_with("| none") || l.starts_with("| jerk"))
+        .collect();
+    assert_eq!(rows.len(), 2, "one row per profile:\n{page}");
+    for row in rows {
+        let total: usize = row
+            .split('|')
+            .filter_map(|c| c.trim().parse::<usize>().ok())
+            .sum();
+        assert_eq!(total, 800, "{row}");
+    }
+    let csv = std::fs::read_to_string(out.join("map.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 1 + 6400, "a header and every cell");
+}
+
+#[test]
 fn report_writes_figures_tables_and_the_scenario() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("report");

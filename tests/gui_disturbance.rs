@@ -21,7 +21,7 @@ fn a_force_step_shows_the_engines_disturbance_scores_in_the_scorecard() {
     let mut harness = harness();
     assert_eq!(
         harness
-            .query_all_by_label(Metric::DisturbanceRecovery.descriptor().label)
+            .query_all_by_label("disturbance: motor dev.")
             .count(),
         0,
         "no disturbance columns without a disturbance"
@@ -43,7 +43,7 @@ fn a_force_step_shows_the_engines_disturbance_scores_in_the_scorecard() {
             > 0,
         "the step's start is set in the section"
     );
-    harness.get_by_label(Metric::DisturbanceRecovery.descriptor().label);
+    harness.get_by_label("disturbance: motor dev.");
     let runs = harness.state().runs().expect("runs");
     for strategy in [Strategy::Industrial, Strategy::CascadedPfc] {
         let metrics = &runs.outcome(strategy).expect("ran").expect("runs").metrics;

@@ -33,6 +33,7 @@ pub(super) fn report(args: &ReportArgs) -> Result<Outcome, CliError> {
         &checked,
         &or_all(&args.strategies),
         identified.as_ref(),
+        args.map,
         &args.out,
     )?;
     let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();

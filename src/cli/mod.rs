@@ -196,6 +196,10 @@ pub struct ReportArgs {
     /// drive figures.
     #[arg(long, value_name = "RECORD.csv")]
     pub identify: Option<PathBuf>,
+    /// Add the move map's pages: heat maps of the ready time per strategy on bang-bang jerk and
+    /// cascaded PFC − industrial, where each strategy wins, every cell as CSV.
+    #[arg(long)]
+    pub map: bool,
 }
 
 /// The arguments of `sweep`.

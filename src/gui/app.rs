@@ -31,6 +31,7 @@ use super::identify::IdentifyWindow;
 use super::identify_flexible::FlexibleWindow;
 use super::jerk::{JerkOutcome, JerkTab};
 use super::job::{Background, Worker};
+use super::map::{MapOutcome, MapTab};
 use super::measured::{MappingWindow, Measured};
 use super::persisted::{PersistedState, STORAGE_KEY, ViewState};
 use super::plots::PlotsState;
@@ -184,12 +185,19 @@ pub struct Studies {
     pub envelope: Worker<EnvelopeOutcome>,
     /// The auto-tuner's search, run when asked.
     pub autotune: Worker<TuneOutcome>,
+    /// The move map, run when asked.
+    pub map: Worker<MapOutcome>,
 }
 
 impl Studies {
     /// Every study, to poll or wait for whatever its result.
-    fn each(&mut self) -> [&mut dyn Background; 3] {
-        [&mut self.jerk, &mut self.envelope, &mut self.autotune]
+    fn each(&mut self) -> [&mut dyn Background; 4] {
+        [
+            &mut self.jerk,
+            &mut self.envelope,
+            &mut self.autotune,
+            &mut self.map,
+        ]
     }
 }
 
@@ -221,6 +229,8 @@ pub struct Tabs {
     pub envelope: EnvelopeTab,
     /// The auto-tuner's.
     pub autotune: AutoTuneTab,
+    /// The move map's.
+    pub map: MapTab,
 }
 
 /// Everything else the window keeps between frames; never persisted.

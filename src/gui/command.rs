@@ -12,6 +12,7 @@ use crate::engine::data::measured::ColumnMapping;
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::autotune::AutoTuneConfig;
 use crate::engine::studies::envelope::Sampling;
+use crate::engine::studies::map::MapConfig;
 use crate::engine::studies::regression::StaleExpectations;
 
 /// A background study that a tab runs when asked (the jerk sweep follows the scenario by
@@ -22,6 +23,8 @@ pub enum Study {
     Envelope,
     /// The auto-tuner.
     AutoTune,
+    /// The move map.
+    Map,
 }
 
 /// Something that needs a file name, asked for by a dialog or a typed path.
@@ -202,6 +205,8 @@ pub enum Command {
         /// The motor overshoot specification of the search [m]; `None` keeps the scenario's.
         overshoot_spec_m: Option<f64>,
     },
+    /// Run the move map of this grid on the scenario.
+    RunMap(MapConfig),
     /// Stop a running study: the envelope is forgotten, the auto-tuner stops and offers its best
     /// tuning so far.
     CancelStudy(Study),

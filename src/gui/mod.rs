@@ -35,6 +35,7 @@ pub mod identify;
 pub mod identify_flexible;
 pub mod jerk;
 pub mod job;
+pub mod map;
 pub mod measured;
 pub mod parameters;
 pub mod persisted;

@@ -86,16 +86,19 @@ pub enum MainTab {
     AutoTune,
     /// Open-loop Bode plots, margins and closed-loop stability.
     Stability,
+    /// Heat maps over strokes × payloads.
+    Maps,
 }
 
 impl MainTab {
     /// Every tab, in the strip's order.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::Traces,
         Self::JerkDesigner,
         Self::Envelope,
         Self::AutoTune,
         Self::Stability,
+        Self::Maps,
     ];
 
     /// The tab's title.
@@ -107,6 +110,7 @@ impl MainTab {
             Self::Envelope => "Envelope",
             Self::AutoTune => "Auto-tune",
             Self::Stability => "Stability",
+            Self::Maps => "Move maps",
         }
     }
 }

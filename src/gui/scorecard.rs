@@ -102,8 +102,18 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
         .striped(true)
         .spacing([12.0, 4.0])
         .show(ui, |ui| {
+            ui.label(RichText::new("strategy").strong());
+            if disturbed {
+                // The disturbance's scores first: with a disturbance on, they are the question.
+                for (m, h) in DISTURBANCE_METRICS.iter().zip(DISTURBANCE_HEADINGS) {
+                    ui.label(RichText::new(h).strong()).on_hover_text(format!(
+                        "{}: {}",
+                        m.descriptor().label,
+                        m.descriptor().doc
+                    ));
+                }
+            }
             for h in [
-                "strategy",
                 "cycle time (vs industrial)",
                 "first entry",
                 "end effector ready (vs ind.)",
@@ -117,18 +127,17 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
             ] {
                 ui.label(RichText::new(h).strong());
             }
-            if disturbed {
-                for m in DISTURBANCE_METRICS {
-                    ui.label(RichText::new(m.descriptor().label).strong())
-                        .on_hover_text(m.descriptor().doc);
-                }
-            }
             ui.end_row();
             for &s in &view.visible {
                 ui.label(RichText::new(s.label()).color(strategy_color(s)).strong());
                 match runs.outcome(s) {
                     Some(Ok(r)) => {
                         let m = &r.metrics;
+                        if disturbed {
+                            for metric in DISTURBANCE_METRICS {
+                                ui.label(metric.format(m));
+                            }
+                        }
                         let relative = runs.score(s).map(|row| row.relative).unwrap_or_default();
                         ui.label(against(cycle_text(m), relative.cycle_time_pct));
                         ui.label(Metric::CycleTimeFirstEntry.format(m));
@@ -162,11 +171,6 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
                             at_limit.push_str(&format!(" · diverged at {t:.3} s"));
                         }
                         ui.label(at_limit);
-                        if disturbed {
-                            for metric in DISTURBANCE_METRICS {
-                                ui.label(metric.format(m));
-                            }
-                        }
                     }
                     Some(Err(e)) => {
                         ui.label(RichText::new(format!("cannot run: {e}")).color(BAD));
@@ -184,6 +188,14 @@ fn metrics_ui(ui: &mut Ui, runs: &RunSet, view: &ViewState, text_width: f32) {
         ui.add(Label::new(RichText::new(note).weak()).wrap());
     });
 }
+
+/// The columns of [`DISTURBANCE_METRICS`], short (their descriptors' labels are the tooltips).
+const DISTURBANCE_HEADINGS: [&str; 4] = [
+    "disturbance: motor dev.",
+    "load dev.",
+    "recovery",
+    "current",
+];
 
 /// What the scorecard's columns mean, under it.
 fn metrics_note(runs: &RunSet, disturbed: bool) -> String {

@@ -177,6 +177,7 @@ impl WorkbenchApp {
                     .show(ui, |ui| tabs.autotune.ui(ui, scenario, &studies.autotune))
                     .inner
             }
+            MainTab::Maps => tabs.map.ui(ui, scenario, &studies.map),
             MainTab::Stability => {
                 stability_ui(
                     ui,

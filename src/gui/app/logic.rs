@@ -18,6 +18,7 @@ use super::super::files;
 use super::super::identify::IdentifyWindow;
 use super::super::identify_flexible::FlexibleWindow;
 use super::super::jerk::sweep_work;
+use super::super::map::map_work;
 use super::super::measured::{MappingWindow, Measured, header_key, read_header};
 use super::super::persisted::{MainTab, ScoreTab};
 use super::super::questions::Question;
@@ -32,6 +33,7 @@ use crate::engine::scenario::{Scenario, schema, write_atomically};
 use crate::engine::studies::autotune::AutoTuneConfig;
 use crate::engine::studies::envelope::Sampling;
 use crate::engine::studies::jerk::JerkDesignConfig;
+use crate::engine::studies::map::MapConfig;
 use crate::engine::studies::regression::{self, StaleExpectations};
 use crate::report;
 
@@ -158,6 +160,7 @@ impl WorkbenchApp {
                 config,
                 overshoot_spec_m,
             } => self.run_autotune(strategy, every_strategy, config, overshoot_spec_m, ctx),
+            Command::RunMap(config) => self.run_map(config, ctx),
             Command::CancelStudy(study) => self.cancel_study(study),
             Command::DismissStudy(study) => self.dismiss_study(study),
         }
@@ -495,7 +498,7 @@ impl WorkbenchApp {
         let identified = self.window.identify_flexible.as_ref().and_then(|w| w.fit());
         let outcome = scenario
             .check()
-            .and_then(|checked| report::write(&checked, &visible, identified, dir));
+            .and_then(|checked| report::write(&checked, &visible, identified, false, dir));
         match outcome {
             Ok(files) => {
                 let text = format!(
@@ -616,6 +619,15 @@ impl WorkbenchApp {
         }
     }
 
+    /// Starts the move map of `config` on the scenario.
+    fn run_map(&mut self, config: MapConfig, ctx: &egui::Context) {
+        let worker = &mut self.work.studies.map;
+        match self.state.scenario.check() {
+            Ok(checked) => worker.start(ctx, map_work(checked, config)),
+            Err(e) => worker.error = Some(e.to_string()),
+        }
+    }
+
     /// Starts the auto-tuner on the scenario, its overshoot specification replaced if asked.
     fn run_autotune(
         &mut self,
@@ -648,6 +660,7 @@ impl WorkbenchApp {
         match study {
             Study::Envelope => studies.envelope.job.request_cancel(),
             Study::AutoTune => studies.autotune.job.request_cancel(),
+            Study::Map => studies.map.job.request_cancel(),
         }
     }
 
@@ -656,6 +669,7 @@ impl WorkbenchApp {
         match study {
             Study::Envelope => studies.envelope.result = None,
             Study::AutoTune => studies.autotune.result = None,
+            Study::Map => studies.map.result = None,
         }
     }
 

@@ -1,0 +1,123 @@
+//! The "Move maps" tab (issue 13 §1), headless: a map runs on a worker with progress and
+//! cancel, the tab shows the engine's cells, and a cell opens as its own scenario.
+
+mod common;
+#[path = "common/tabs.rs"]
+mod tabs;
+
+use common::harness;
+use egui_kittest::kittest::Queryable as _;
+use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::scenario::simulate_strategy;
+use pfc_workbench::engine::studies::map::{self, MapConfig, MapLayer, MapQuantity};
+use pfc_workbench::engine::studies::suppression::Suppressor;
+use pfc_workbench::gui::Command;
+use pfc_workbench::gui::command::Study;
+use pfc_workbench::gui::map::{MapTab, MapView};
+use pfc_workbench::gui::persisted::MainTab;
+use tabs::{open_tab, settle_all};
+
+fn small_map(scenario: &pfc_workbench::engine::scenario::Scenario) -> MapConfig {
+    MapConfig {
+        strokes_m: map::logarithmic(2e-3, 0.9, 4),
+        payloads_kg: map::linear(0.0, 20.0, 3),
+        ..MapConfig::of(scenario)
+    }
+}
+
+#[test]
+fn a_map_runs_and_shows_the_engines_difference_and_a_cell_opens_as_its_scenario() {
+    let mut harness = harness();
+    open_tab(&mut harness, MainTab::Maps);
+    harness.get_by_label("Run map");
+    let scenario = harness.state().scenario().clone();
+    let config = small_map(&scenario);
+    harness.state_mut().queue(Command::RunMap(config.clone()));
+    settle_all(&mut harness);
+    let outcome = harness
+        .state()
+        .studies()
+        .map
+        .result
+        .as_ref()
+        .expect("the map arrived");
+    let cells = outcome.cells.as_ref().expect("the map ran");
+    assert_eq!(cells.len(), config.cells(), "every cell");
+    // The tab's default view: cascaded PFC's ready time minus the industrial one's, jerk profile.
+    let tab = MapTab::default();
+    assert_eq!(
+        tab.view,
+        MapView::Difference(Strategy::CascadedPfc, Strategy::Industrial)
+    );
+    let of = |s| {
+        MapLayer::of(
+            cells,
+            &config,
+            s,
+            Suppressor::JerkTime,
+            MapQuantity::ReadyTime,
+        )
+    };
+    let difference = of(Strategy::CascadedPfc).minus(&of(Strategy::Industrial));
+    let (a, b, _) = difference.wins();
+    harness.get_by_label_contains(&format!(
+        "Cascaded PFC better in {a} cells, Industrial P/PI in {b}"
+    ));
+    assert_eq!(tab.layer(outcome, cells), difference, "the layer drawn");
+
+    // A cell opens as the scenario the map ran there: its run gives the cell's numbers.
+    let Command::Edit {
+        scenario: opened, ..
+    } = tab.open_cell(outcome, &difference, (2, 1))
+    else {
+        panic!("opening a cell is an edit");
+    };
+    assert_eq!(
+        opened.strategy,
+        Strategy::CascadedPfc,
+        "the first strategy tuned"
+    );
+    let checked = opened.clone().check().expect("the cell's scenario checks");
+    let run = simulate_strategy(&checked, Strategy::CascadedPfc).expect("runs");
+    let ready = of(Strategy::CascadedPfc).at(2, 1);
+    assert_eq!(run.metrics.end_effector_ready_time_s, ready, "the same run");
+    harness.state_mut().queue(Command::Edit {
+        scenario: opened.clone(),
+        group: None,
+    });
+    settle_all(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &*opened,
+        "the window shows that cell"
+    );
+}
+
+#[test]
+fn a_cancelled_map_keeps_the_cells_it_ran() {
+    let mut harness = harness();
+    open_tab(&mut harness, MainTab::Maps);
+    let scenario = harness.state().scenario().clone();
+    // 80 000 runs: minutes, so that the cancel lands while it runs.
+    let config = MapConfig {
+        strokes_m: map::logarithmic(1e-3, 0.9, 100),
+        payloads_kg: map::linear(0.0, 20.0, 100),
+        ..MapConfig::of(&scenario)
+    };
+    harness.state_mut().queue(Command::RunMap(config.clone()));
+    harness.run_ok();
+    harness.get_by_label("Cancel");
+    harness.state_mut().queue(Command::CancelStudy(Study::Map));
+    settle_all(&mut harness);
+    let outcome = harness
+        .state()
+        .studies()
+        .map
+        .result
+        .as_ref()
+        .expect("the cancelled map arrived");
+    let ran = outcome.cells.as_ref().expect("ran").len();
+    assert!(outcome.cancelled, "marked cancelled");
+    assert!(ran < config.cells(), "{ran} of {} cells", config.cells());
+    harness.get_by_label_contains("(cancelled:");
+}
