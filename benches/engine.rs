@@ -1,5 +1,5 @@
-//! Engine benchmarks: one 2-s run through the public path (check, design, run, metrics), the
-//! same run of each strategy, the GUI's re-simulation of four strategies, the paper's
+//! Engine benchmarks: one 2-s run through the public path (check, design, run, metrics), with a
+//! force step on the load, the same run of each strategy, the GUI's re-simulation of four strategies, the paper's
 //! comparison (16 runs), a 200-case robustness envelope, the loop analysis of the stability view,
 //! one auto-tune, and the flexible model's identification from a frequency-response record.
 
@@ -11,6 +11,7 @@ use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::data::excitation::{self, Experiment};
 use pfc_workbench::engine::data::flexible::{self, Record, Setup};
 use pfc_workbench::engine::linear;
+use pfc_workbench::engine::model::disturbance::DisturbanceKind;
 use pfc_workbench::engine::model::plant::PlantConfig;
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};
@@ -41,6 +42,13 @@ fn engine(c: &mut Criterion) {
             b.iter(|| simulate(black_box(&s)))
         });
     }
+    // A 50 N step on the load 0.2 s after the move: the undisturbed run is stepped alongside,
+    // and the run lasts 0.2 s longer.
+    let mut disturbed = raw.clone();
+    disturbed.disturbance.kind = DisturbanceKind::ForceStep;
+    c.bench_function("public_run__force_step_on_the_load", |b| {
+        b.iter(|| black_box(&disturbed).check().and_then(|c| simulate(&c)))
+    });
     c.bench_function("gui_resimulate__four_strategies", |b| {
         b.iter(|| simulate_all(black_box(&scenario), &Strategy::ALL))
     });

@@ -6,7 +6,7 @@ use nalgebra::Complex;
 
 use super::closed_loop::{ClosedLoop, plant_model};
 use super::controller::LinearController;
-use super::disturbance::{DisturbanceLoop, LoopResponses, Sensitivities, plant_model_with_forces};
+use super::disturbance::{LoopResponses, Sensitivities, plant_model_with_forces};
 use super::margins::{BodePoint, FrequencyGrid, Margins, bode, loop_margins};
 use super::system::{DiscreteSystem, unit_circle_point};
 use crate::engine::control::strategy::Strategy;
@@ -99,15 +99,14 @@ pub fn analyse_with(
         s_values.push(Complex::new(1.0, 0.0) / one_plus_l);
         t_values.push(at(&plant, f) * ff / one_plus_l);
     }
-    let disturbances = DisturbanceLoop::new(&plant_model_with_forces(&s.plant, te), &minimal);
+    let forced_plant = plant_model_with_forces(&s.plant, te);
     Ok(LoopAnalysis {
         strategy,
         sensitivities: Sensitivities::new(
             &freqs,
             &LoopResponses {
-                open_loop: &open_loop,
-                feedback: &|f| at(&feedback, f),
-                closed: &disturbances,
+                feedback: &feedback,
+                plant: &forced_plant,
             },
         ),
         open_loop: bode(&freqs, &l_values),

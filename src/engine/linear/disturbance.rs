@@ -4,9 +4,10 @@
 //! disturbances as inputs, `[force on the motor [N], force on the load [N], encoder noise [m]]`,
 //! and the motor position, the load position [m] and the current [A] as outputs; the planner's
 //! reference is zero (by superposition the disturbance's effect is what a disturbed run adds to
-//! the undisturbed one). Its frequency responses are the disturbance sensitivities of
-//! [`Sensitivities`]; its time response is what the simulation's disturbed run deviates from its
-//! undisturbed one, with the nonlinear elements off.
+//! the undisturbed one): its time response is what the simulation's disturbed run deviates from
+//! its undisturbed one, with the nonlinear elements off, and its frequency responses are the
+//! open-loop algebra [`Sensitivities`] reads (from the feedback and the plant alone, cheaper per
+//! frequency; the tests hold the two equal).
 
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
@@ -194,24 +195,53 @@ pub struct SensitivityPeaks {
     pub motor_compliance_m_per_n: Peak,
 }
 
-/// The loop's responses as functions of frequency [Hz].
+/// The loop's feedback and plant, from which the sensitivities are read at any frequency.
+#[derive(Clone, Copy, Debug)]
 pub struct LoopResponses<'a> {
-    /// The open loop `L(f)`.
-    pub open_loop: &'a dyn Fn(f64) -> Complex<f64>,
-    /// The feedback `K(f) = u/y` [A/m].
-    pub feedback: &'a dyn Fn(f64) -> Complex<f64>,
-    /// The loop closed with its disturbances as inputs.
-    pub closed: &'a DisturbanceLoop,
+    /// The feedback `K = u/y` [A/m] (first input and output of the controller).
+    pub feedback: &'a DiscreteSystem,
+    /// The plant with its force inputs ([`plant_model_with_forces`]).
+    pub plant: &'a DiscreteSystem,
+}
+
+/// The sensitivities at one frequency.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    complementary: Complex<f64>,
+    control_effort: Complex<f64>,
+    to_motor: Complex<f64>,
+    to_load: Complex<f64>,
 }
 
 impl LoopResponses<'_> {
-    fn complementary(&self, f: f64) -> Complex<f64> {
-        let l = (self.open_loop)(f);
-        l / (Complex::new(1.0, 0.0) + l)
-    }
-
-    fn control_effort(&self, f: f64) -> Complex<f64> {
-        (self.feedback)(f) / (Complex::new(1.0, 0.0) + (self.open_loop)(f))
+    /// `T`, `KS` and the load-force responses at `f` [Hz] from the open-loop algebra (`L = −K·P_u1`,
+    /// `x1/F = P_F1/(1 + L)`, `x2/F = P_F2 + P_u2·K·x1/F`, which the tests hold equal to the
+    /// closed loop [`DisturbanceLoop`]); NaN where a resolvent is singular.
+    fn at(&self, f: f64) -> Point {
+        let nan = Complex::new(f64::NAN, f64::NAN);
+        let z = unit_circle_point(f, self.plant.sample_time_s);
+        let k = self
+            .feedback
+            .response_at(z)
+            .and_then(|m| m.get((0, 0)).copied())
+            .unwrap_or(nan);
+        let Some(p) = self.plant.response_at(z) else {
+            return Point {
+                complementary: nan,
+                control_effort: nan,
+                to_motor: nan,
+                to_load: nan,
+            };
+        };
+        let one = Complex::new(1.0, 0.0);
+        let l = -(k * p[(0, 0)]);
+        let to_motor = p[(0, 2)] / (one + l);
+        Point {
+            complementary: l / (one + l),
+            control_effort: k / (one + l),
+            to_motor,
+            to_load: p[(1, 2)] + p[(1, 0)] * k * to_motor,
+        }
     }
 }
 
@@ -219,35 +249,28 @@ impl Sensitivities {
     /// The responses on the grid `freqs` and their peaks.
     #[must_use]
     pub fn new(freqs: &[f64], loop_: &LoopResponses<'_>) -> Self {
-        let t: Vec<Complex<f64>> = freqs.iter().map(|&f| loop_.complementary(f)).collect();
-        let ks: Vec<Complex<f64>> = freqs.iter().map(|&f| loop_.control_effort(f)).collect();
-        let (to_motor, to_load): (Vec<Complex<f64>>, Vec<Complex<f64>>) = freqs
-            .iter()
-            .map(|&f| {
-                (
-                    loop_.closed.response(MOTOR_POSITION, LOAD_FORCE, f),
-                    loop_.closed.response(LOAD_POSITION, LOAD_FORCE, f),
-                )
-            })
-            .unzip();
-        let peak = |values: &[Complex<f64>], g: &dyn Fn(f64) -> f64| {
+        let points: Vec<Point> = freqs.iter().map(|&f| loop_.at(f)).collect();
+        let series = |pick: fn(&Point) -> Complex<f64>| -> Vec<Complex<f64>> {
+            points.iter().map(pick).collect()
+        };
+        let t = series(|p| p.complementary);
+        let ks = series(|p| p.control_effort);
+        let to_motor = series(|p| p.to_motor);
+        let to_load = series(|p| p.to_load);
+        let peak = |values: &[Complex<f64>], pick: fn(&Point) -> Complex<f64>| {
             let magnitudes: Vec<f64> = values.iter().map(|h| h.norm()).collect();
-            let (frequency_hz, value) = refined_maximum(freqs, &magnitudes, g);
+            let (frequency_hz, value) =
+                refined_maximum(freqs, &magnitudes, &|f| pick(&loop_.at(f)).norm());
             Peak {
                 value,
                 frequency_hz,
             }
         };
-        let closed = loop_.closed;
         let peaks = SensitivityPeaks {
-            complementary: peak(&t, &|f| loop_.complementary(f).norm()),
-            control_effort_a_per_m: peak(&ks, &|f| loop_.control_effort(f).norm()),
-            load_compliance_m_per_n: peak(&to_load, &|f| {
-                closed.response(LOAD_POSITION, LOAD_FORCE, f).norm()
-            }),
-            motor_compliance_m_per_n: peak(&to_motor, &|f| {
-                closed.response(MOTOR_POSITION, LOAD_FORCE, f).norm()
-            }),
+            complementary: peak(&t, |p| p.complementary),
+            control_effort_a_per_m: peak(&ks, |p| p.control_effort),
+            load_compliance_m_per_n: peak(&to_load, |p| p.to_load),
+            motor_compliance_m_per_n: peak(&to_motor, |p| p.to_motor),
         };
         Self {
             complementary: bode(freqs, &t),

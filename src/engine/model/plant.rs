@@ -150,12 +150,15 @@ pub const CURRENT: usize = 4;
 const MAX_LEVEL: usize = 16;
 
 type Mat = SMatrix<f64, STATES, STATES>;
-/// Inputs: the commanded current [A], a constant force on the motor [N] (the dry friction and
-/// any disturbing force), a constant force on the load [N].
-const INPUTS: usize = 3;
+/// Inputs of the propagators' matrices `g`: the commanded current [A] and a constant force on the
+/// motor [N] (the dry friction and any disturbing force). A constant force on the load [N], the
+/// third input, has its own column, applied only when it is not zero.
+const INPUTS: usize = 2;
 
 type InMat = SMatrix<f64, STATES, INPUTS>;
 type Input = SVector<f64, INPUTS>;
+type Column = SVector<f64, STATES>;
+type MechColumn = SVector<f64, CURRENT>;
 type MechMat = SMatrix<f64, CURRENT, CURRENT>;
 type MechInMat = SMatrix<f64, CURRENT, INPUTS>;
 
@@ -163,20 +166,23 @@ type MechInMat = SMatrix<f64, CURRENT, INPUTS>;
 #[derive(Clone, Debug)]
 struct Propagators {
     /// `f[l]`, `g[l]` propagate over `Te / 2^l`; `g` columns: commanded current, constant motor
-    /// force, constant load force.
+    /// force; `load[l]` the constant load force's column.
     f: Vec<Mat>,
     g: Vec<InMat>,
+    load: Vec<Column>,
     /// The same for the four mechanical states alone, when the current state feeds none of them
     /// (an ideal current loop): the terms left out are exact zeros.
-    mechanical: Option<Vec<(MechMat, MechInMat)>>,
+    mechanical: Option<Vec<(MechMat, MechInMat, MechColumn)>>,
 }
 
 impl Propagators {
+    /// The propagators of `ẋ = a·x + b·u` over `period_s / 2^l`, `b`'s columns the current,
+    /// the motor force and the load force.
     fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, period_s: f64) -> Self {
         // One exponential at the finest level, then squaring: F(2h) = F(h)², G(2h) = F(h)G(h) + G(h).
         let finest = zero_order_hold(a, b, period_s / f64::from(1_u32 << MAX_LEVEL));
         let mut f = vec![Mat::from_fn(|r, c| finest.f[(r, c)])];
-        let mut g = vec![InMat::from_fn(|r, c| finest.g[(r, c)])];
+        let mut g = vec![SMatrix::<f64, STATES, 3>::from_fn(|r, c| finest.g[(r, c)])];
         for _ in 0..MAX_LEVEL {
             let (fl, gl) = (f[f.len() - 1], g[g.len() - 1]);
             f.push(fl * fl);
@@ -184,33 +190,60 @@ impl Propagators {
         }
         f.reverse();
         g.reverse();
+        let load: Vec<Column> = g.iter().map(|gl| gl.column(2).into_owned()).collect();
+        let g: Vec<InMat> = g
+            .iter()
+            .map(|gl| InMat::from_fn(|r, c| gl[(r, c)]))
+            .collect();
         let decoupled = f
             .iter()
             .all(|fl| (0..CURRENT).all(|r| fl[(r, CURRENT)] == 0.0));
         let mechanical = decoupled.then(|| {
             f.iter()
                 .zip(&g)
-                .map(|(fl, gl)| {
+                .zip(&load)
+                .map(|((fl, gl), ll)| {
                     (
                         MechMat::from_fn(|r, c| fl[(r, c)]),
                         MechInMat::from_fn(|r, c| gl[(r, c)]),
+                        MechColumn::from_fn(|r, _| ll[r]),
                     )
                 })
                 .collect()
         });
-        Self { f, g, mechanical }
+        Self {
+            f,
+            g,
+            load,
+            mechanical,
+        }
     }
 
-    /// `x` propagated over `Te / 2^level` with the inputs `u` held.
+    /// `x` propagated over `Te / 2^level` with the inputs `u` and the load force `load_n` [N]
+    /// held.
     #[inline]
-    fn apply(&self, level: usize, x: &SVector<f64, STATES>, u: Input) -> SVector<f64, STATES> {
+    fn apply(
+        &self,
+        level: usize,
+        x: &SVector<f64, STATES>,
+        (u, load_n): (Input, f64),
+    ) -> SVector<f64, STATES> {
         match &self.mechanical {
             Some(mechanical) => {
-                let (f, g) = &mechanical[level];
-                let m = f * SVector::<f64, CURRENT>::new(x[X1], x[V1], x[X2], x[V2]) + g * u;
+                let (f, g, load) = &mechanical[level];
+                let mut m = f * SVector::<f64, CURRENT>::new(x[X1], x[V1], x[X2], x[V2]) + g * u;
+                if load_n != 0.0 {
+                    m += load * load_n;
+                }
                 SVector::<f64, STATES>::new(m[X1], m[V1], m[X2], m[V2], x[CURRENT])
             }
-            None => self.f[level] * x + self.g[level] * u,
+            None => {
+                let mut next = self.f[level] * x + self.g[level] * u;
+                if load_n != 0.0 {
+                    next += self.load[level] * load_n;
+                }
+                next
+            }
         }
     }
 }
@@ -251,7 +284,7 @@ impl Plant {
         let fv = config.viscous_friction_n_s_per_m;
         let kf = config.force_constant_n_per_a;
         let mut a = DMatrix::<f64>::zeros(STATES, STATES);
-        let mut b = DMatrix::<f64>::zeros(STATES, INPUTS);
+        let mut b = DMatrix::<f64>::zeros(STATES, 3);
         a[(X1, V1)] = 1.0;
         a[(V1, X1)] = -k / m1;
         a[(V1, V1)] = -(c + fv) / m1;
@@ -305,7 +338,13 @@ impl Plant {
         let (f, g) = (&self.slip.f[0], &self.slip.g[0]);
         (
             DMatrix::from_fn(STATES, STATES, |r, c| f[(r, c)]),
-            DMatrix::from_fn(STATES, INPUTS, |r, c| g[(r, c)]),
+            DMatrix::from_fn(STATES, 3, |r, c| {
+                if c < INPUTS {
+                    g[(r, c)]
+                } else {
+                    self.slip.load[0][r]
+                }
+            }),
         )
     }
 
@@ -510,11 +549,11 @@ impl Drive {
         }
     }
 
-    /// The propagators' inputs with the dry friction `friction_n` [N] on the motor.
-    fn input(&self, friction_n: f64) -> Input {
-        Input::new(
-            self.current_a,
-            friction_n + self.forces.motor_n,
+    /// The propagators' inputs with the dry friction `friction_n` [N] on the motor, and the
+    /// load force [N].
+    fn input(&self, friction_n: f64) -> (Input, f64) {
+        (
+            Input::new(self.current_a, friction_n + self.forces.motor_n),
             self.forces.load_n,
         )
     }

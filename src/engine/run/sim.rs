@@ -13,7 +13,7 @@ use super::metrics::{Metrics, Scorer, Scoring};
 use super::traces::Traces;
 use crate::engine::control::law::{ControlLaw, Feedforward, LawState};
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
-use crate::engine::model::disturbance::Disturbance;
+use crate::engine::model::disturbance::{Disturbance, EncoderNoise};
 use crate::engine::model::plant::{Plant, PlantState, V1, V2, X1, X2};
 use crate::engine::model::trajectory::Setpoints;
 
@@ -91,7 +91,8 @@ impl Keep {
 }
 
 impl Recorder for Keep {
-    #[inline]
+    // Inlined into the run's loop, whose five pushes it is.
+    #[inline(always)]
     fn record(&mut self, s: &Sample) {
         let t = &mut self.traces;
         t.motor_pos_m.push(s.motor_pos_m);
@@ -169,6 +170,86 @@ impl<'a> Axis<'a> {
     }
 }
 
+/// What a run does beside its own axis each sample: nothing ([`Calm`]), or the disturbance and
+/// the undisturbed run in lockstep ([`Lockstep`]). The run's loop is compiled for each, so that
+/// an undisturbed run pays nothing for disturbances.
+trait Companion {
+    /// The encoder's reading of `axis` at this sample.
+    fn measure(&mut self, axis: &Axis<'_>) -> f64;
+
+    /// Steps `axis` over sample `n` at `t_s` (`sample = (n, t_s)`) with `current`, and
+    /// whatever runs beside it; `false` when that diverged.
+    fn advance(
+        &mut self,
+        axis: &mut Axis<'_>,
+        current: f64,
+        sample: (usize, f64),
+        scorer: &mut Scorer,
+        control: &dyn Fn(&mut LawState, f64, usize) -> f64,
+    ) -> bool;
+}
+
+/// An undisturbed run.
+struct Calm;
+
+impl Companion for Calm {
+    #[inline]
+    fn measure(&mut self, axis: &Axis<'_>) -> f64 {
+        axis.plant.measure(&axis.state)
+    }
+
+    #[inline]
+    fn advance(
+        &mut self,
+        axis: &mut Axis<'_>,
+        current: f64,
+        _: (usize, f64),
+        _: &mut Scorer,
+        _: &dyn Fn(&mut LawState, f64, usize) -> f64,
+    ) -> bool {
+        axis.plant.step(&mut axis.state, current);
+        true
+    }
+}
+
+/// A disturbed run: its forces and noise, and the undisturbed run stepped alongside.
+struct Lockstep<'a> {
+    disturbance: &'a Disturbance,
+    noise: Option<EncoderNoise>,
+    reference: Axis<'a>,
+}
+
+impl Companion for Lockstep<'_> {
+    fn measure(&mut self, axis: &Axis<'_>) -> f64 {
+        match &mut self.noise {
+            Some(noise) => axis.plant.measure_with_noise(&axis.state, noise.next_m()),
+            None => axis.plant.measure(&axis.state),
+        }
+    }
+
+    fn advance(
+        &mut self,
+        axis: &mut Axis<'_>,
+        current: f64,
+        (n, t_s): (usize, f64),
+        scorer: &mut Scorer,
+        control: &dyn Fn(&mut LawState, f64, usize) -> f64,
+    ) -> bool {
+        let reference = &mut self.reference;
+        let (x, xr) = (axis.state.x, reference.state.x);
+        let measured = reference.plant.measure(&reference.state);
+        let current_r = control(&mut reference.law_state, measured, n);
+        if !(current_r.is_finite() && xr.iter().all(|v| v.is_finite())) {
+            return false;
+        }
+        scorer.add_deviation(t_s, x[X1] - xr[X1], x[X2] - xr[X2], current);
+        reference.plant.step(&mut reference.state, current_r);
+        axis.plant
+            .step_forced(&mut axis.state, current, self.disturbance.forces_at(n));
+        true
+    }
+}
+
 /// Runs `setup` from rest, reading the planner's `setpoints` (at least `samples` plus the
 /// controller's horizon of them), giving every sample to `recorder`; returns the metrics.
 ///
@@ -179,6 +260,27 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
     setpoints: &S,
     recorder: &mut R,
 ) -> Metrics {
+    match setup.disturbed {
+        None => run_with(setup, setpoints, recorder, Calm),
+        Some(d) => {
+            let law = &setup.controller.law;
+            let lockstep = Lockstep {
+                disturbance: d.disturbance,
+                noise: d.disturbance.noise(),
+                reference: Axis::at_rest(d.reference_plant, law, setup.start_m),
+            };
+            run_with(setup, setpoints, recorder, lockstep)
+        }
+    }
+}
+
+/// [`run`] with `companion` beside the run's own axis.
+fn run_with<S: Setpoints + ?Sized, R: Recorder, C: Companion>(
+    setup: &Setup<'_>,
+    setpoints: &S,
+    recorder: &mut R,
+    mut companion: C,
+) -> Metrics {
     let Setup {
         plant,
         controller,
@@ -187,7 +289,7 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
         scoring,
         bounds,
         feedforward,
-        disturbed,
+        disturbed: _,
     } = *setup;
     let te = scoring.sample_time_s;
     let law = &controller.law;
@@ -197,8 +299,6 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
     };
     let mut scorer = Scorer::new(&scoring);
     let mut axis = Axis::at_rest(plant, law, start_m);
-    let mut undisturbed = disturbed.map(|d| Axis::at_rest(d.reference_plant, law, start_m));
-    let mut noise = disturbed.and_then(|d| d.disturbance.noise());
     let target = scoring.target_m;
     let mut diverged_at_s = None;
     let mut ran = 0;
@@ -212,10 +312,7 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
             diverged_at_s = Some(t);
             break;
         }
-        let measured = match &mut noise {
-            Some(noise) => plant.measure_with_noise(&axis.state, noise.next_m()),
-            None => plant.measure(&axis.state),
-        };
+        let measured = companion.measure(&axis);
         let current = control(&mut axis.law_state, measured, n);
         // A controller whose own states have overflowed while the clip held the plant has
         // diverged too: its command is no longer a number.
@@ -238,20 +335,9 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
             current,
         );
         recorder.record(&sample);
-        match (&mut undisturbed, disturbed) {
-            (Some(reference), Some(d)) => {
-                let xr = reference.state.x;
-                let measured = reference.plant.measure(&reference.state);
-                let current_r = control(&mut reference.law_state, measured, n);
-                if !(current_r.is_finite() && xr.iter().all(|v| v.is_finite())) {
-                    diverged_at_s = Some(t);
-                    break;
-                }
-                scorer.add_deviation(t, x[X1] - xr[X1], x[X2] - xr[X2], current);
-                reference.plant.step(&mut reference.state, current_r);
-                plant.step_forced(&mut axis.state, current, d.disturbance.forces_at(n));
-            }
-            _ => plant.step(&mut axis.state, current),
+        if !companion.advance(&mut axis, current, (n, t), &mut scorer, &control) {
+            diverged_at_s = Some(t);
+            break;
         }
         ran = n + 1;
     }
