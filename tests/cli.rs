@@ -223,6 +223,47 @@ fn identify_fits_a_simulated_trace_and_applies_it_to_a_scenario() {
 }
 
 #[test]
+fn codegen_writes_a_c_module_that_compiles_cleanly() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let o = run(&[
+        "codegen",
+        "composite_pfc",
+        "--out",
+        dir.path().to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let header =
+        std::fs::read_to_string(dir.path().join("pfcwb_composite_pfc.h")).expect("the header");
+    for text in [
+        "pfcwb_composite_pfc_init",
+        "pfcwb_composite_pfc_step",
+        "Composite PFC, from scenario",
+        "w[0]: ",
+    ] {
+        assert!(header.contains(text), "the header has `{text}`");
+    }
+    let cc = Command::new("cc")
+        .args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-pedantic",
+            "-Werror",
+            "-c",
+            "-o",
+        ])
+        .arg(dir.path().join("m.o"))
+        .arg(dir.path().join("pfcwb_composite_pfc.c"))
+        .output()
+        .expect("the system C compiler runs");
+    assert!(
+        cc.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cc.stderr)
+    );
+}
+
+#[test]
 fn report_with_the_map_writes_its_pages_and_the_wins_cover_every_cell() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("report");

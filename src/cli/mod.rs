@@ -89,6 +89,9 @@ pub enum Command {
     Check(CheckArgs),
     /// Print every strategy's tuning in drive terms (gains per sample, model matrices).
     Export(ExportArgs),
+    /// Write the tuned strategy's control law as a C99 module (header and source), the very
+    /// equations the simulation steps, for the drive's control period.
+    Codegen(CodegenArgs),
     /// Write an excitation for the drive's current reference (a frequency-response experiment),
     /// or with `--simulate` the experiment run on the scenario's plant, as a record to identify.
     Excite(ExciteArgs),
@@ -399,6 +402,20 @@ pub struct CheckArgs {
     pub bless: bool,
 }
 
+/// The arguments of `codegen`.
+#[derive(Debug, Args)]
+pub struct CodegenArgs {
+    #[command(flatten)]
+    /// Scenario and overrides.
+    pub scenario: ScenarioArgs,
+    /// The strategy (default: the scenario's).
+    #[arg(long, value_parser = parse_strategy)]
+    pub strategy: Option<Strategy>,
+    /// The folder to write `pfcwb_<strategy>.h` and `.c` into (created if needed).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
 /// The arguments of `export`.
 #[derive(Debug, Args)]
 pub struct ExportArgs {
@@ -602,6 +619,7 @@ pub fn run(command: &Command) -> Result<Outcome, CliError> {
         Command::Stability(args) => stability::run(args),
         Command::Check(args) => check::run(args),
         Command::Export(args) => export::export(args),
+        Command::Codegen(args) => export::codegen(args),
         Command::Excite(args) => excite::run(args),
         Command::Identify(args) => identify::run(args),
         Command::Preset(args) => export::preset(args),

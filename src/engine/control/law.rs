@@ -21,6 +21,10 @@
 
 use std::ops::{Add, Mul, Sub};
 
+mod codegen;
+
+pub use codegen::CModule;
+
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
