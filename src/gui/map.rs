@@ -171,14 +171,15 @@ impl MapTab {
                 return command;
             }
         };
-        self.view_ui(ui, outcome, cells);
+        self.view_ui(ui, outcome);
+        let layer = self.layer(outcome, cells);
+        self.summary_ui(ui, outcome, cells.len(), &layer);
         if outcome.scenario != *scenario {
             ui.label(
                 RichText::new("The scenario has changed since this map ran: run it again.")
                     .color(Color32::from_rgb(200, 120, 0)),
             );
         }
-        let layer = self.layer(outcome, cells);
         if let Some(clicked) = self.heat_map_ui(ui, &layer) {
             command = Some(self.open_cell(outcome, &layer, clicked));
         }
@@ -261,8 +262,8 @@ impl MapTab {
         command
     }
 
-    /// What is shown: quantity, profile, strategy or difference, and the summary line.
-    fn view_ui(&mut self, ui: &mut Ui, outcome: &MapOutcome, cells: &[MapCell]) {
+    /// What is shown: quantity, profile, strategy or difference.
+    fn view_ui(&mut self, ui: &mut Ui, outcome: &MapOutcome) {
         ui.horizontal_wrapped(|ui| {
             ComboBox::from_label("quantity")
                 .selected_text(self.quantity.metric().descriptor().heading())
@@ -298,14 +299,16 @@ impl MapTab {
                 MapView::Strategy(first)
             };
         });
-        let layer = self.layer(outcome, cells);
+    }
+
+    /// The cells run, and for a difference how many each strategy wins, of `layer` (drawn).
+    fn summary_ui(&self, ui: &mut Ui, outcome: &MapOutcome, run: usize, layer: &MapLayer) {
         let ran = outcome.config.cells();
         let mut summary = format!(
-            "{} cells run in {}{}",
-            cells.len(),
+            "{run} cells run in {}{}",
             fmt_elapsed(outcome.elapsed),
-            if outcome.cancelled || cells.len() < ran {
-                format!(" (cancelled: {} of {ran})", cells.len())
+            if outcome.cancelled || run < ran {
+                format!(" (cancelled: {run} of {ran})")
             } else {
                 String::new()
             }
