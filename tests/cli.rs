@@ -223,15 +223,15 @@ fn identify_fits_a_simulated_trace_and_applies_it_to_a_scenario() {
 }
 
 #[test]
-fn codegen_writes_a_c_module_that_compiles_cleanly() {
+fn codegen_writes_c_modules_that_compile_cleanly_in_either_precision_with_or_without_planner() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let o = run(&[
-        "codegen",
-        "composite_pfc",
-        "--out",
-        dir.path().to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().to_str().expect("utf-8");
+    for extra in [&[][..], &["--precision", "single"], &["--no-planner"]] {
+        let mut args = vec!["codegen", "composite_pfc", "--out", out];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+    }
     let header =
         std::fs::read_to_string(dir.path().join("pfcwb_composite_pfc.h")).expect("the header");
     for text in [
@@ -239,28 +239,61 @@ fn codegen_writes_a_c_module_that_compiles_cleanly() {
         "pfcwb_composite_pfc_step",
         "Composite PFC, from scenario",
         "w[0]: ",
+        "typedef double pfcwb_composite_pfc_real;",
     ] {
         assert!(header.contains(text), "the header has `{text}`");
     }
-    let cc = Command::new("cc")
-        .args([
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-pedantic",
-            "-Werror",
-            "-c",
-            "-o",
-        ])
-        .arg(dir.path().join("m.o"))
-        .arg(dir.path().join("pfcwb_composite_pfc.c"))
-        .output()
-        .expect("the system C compiler runs");
     assert!(
-        cc.status.success(),
-        "{}",
-        String::from_utf8_lossy(&cc.stderr)
+        !header.contains("_references"),
+        "written last without the planner"
     );
+    let single = std::fs::read_to_string(dir.path().join("pfcwb_composite_pfc_f32.h"))
+        .expect("the single-precision header");
+    for text in [
+        "typedef float pfcwb_composite_pfc_f32_real;",
+        "void pfcwb_composite_pfc_f32_references(unsigned long n",
+        "PFCWB_COMPOSITE_PFC_F32_MOVE_DURATION_S",
+    ] {
+        assert!(
+            single.contains(text),
+            "the single-precision header has `{text}`"
+        );
+    }
+    for module in ["pfcwb_composite_pfc", "pfcwb_composite_pfc_f32"] {
+        let cc = Command::new("cc")
+            .args([
+                "-std=c99",
+                "-Wall",
+                "-Wextra",
+                "-pedantic",
+                "-Werror",
+                "-c",
+                "-o",
+            ])
+            .arg(dir.path().join(format!("{module}.o")))
+            .arg(dir.path().join(format!("{module}.c")))
+            .output()
+            .expect("the system C compiler runs");
+        assert!(
+            cc.status.success(),
+            "{module}: {}",
+            String::from_utf8_lossy(&cc.stderr)
+        );
+    }
+    let o = run(&[
+        "codegen",
+        "composite_pfc",
+        "--out",
+        out,
+        "--precision",
+        "half",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "an unknown precision is bad input"
+    );
+    assert!(stderr(&o).contains("single"), "{}", stderr(&o));
 }
 
 #[test]

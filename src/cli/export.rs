@@ -5,11 +5,10 @@
 use super::identify::flexible::identify_file;
 use super::scenario::or_all;
 use super::{CliError, CodegenArgs, ExportArgs, Outcome, PresetArgs, ReportArgs};
+use crate::engine::data::codegen::{CodeOptions, controller_module, write_module};
 use crate::engine::data::export::DriveTable;
 use crate::engine::data::flexible::Setup;
-use crate::engine::error::ScenarioError;
-use crate::engine::scenario::caption::caption;
-use crate::engine::scenario::{presets, write_atomically};
+use crate::engine::scenario::presets;
 use crate::report;
 
 /// Prints every strategy's tuning in drive terms, in the format asked for.
@@ -18,30 +17,21 @@ pub(super) fn export(args: &ExportArgs) -> Result<Outcome, CliError> {
     Ok(table.render(args.format).into())
 }
 
-/// Writes the strategy's control law as `pfcwb_<strategy>.h` and `.c` into the folder, the
-/// scenario's caption at their top, and lists the files.
+/// Writes the strategy's control law (and the move's planner unless `--no-planner`) as
+/// `pfcwb_<strategy>.h` and `.c` into the folder, the scenario's caption at their top, and lists
+/// the files.
 pub(super) fn codegen(args: &CodegenArgs) -> Result<Outcome, CliError> {
     let checked = args.scenario.load()?;
     let strategy = args.strategy.unwrap_or(checked.get().strategy);
-    let controller = checked.controller(strategy)?;
-    let name = format!("pfcwb_{}", strategy.key());
-    let comment = format!(
-        "{}, from scenario \"{}\"\n{}",
-        strategy.label(),
-        checked.get().name,
-        caption(checked.get(), &[strategy])
-    );
-    let module = controller.law.c_module(&name, &comment);
-    std::fs::create_dir_all(&args.out).map_err(|e| ScenarioError::Io {
-        path: args.out.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let mut files = Vec::new();
-    for (extension, text) in [("h", &module.header), ("c", &module.source)] {
-        let path = args.out.join(format!("{name}.{extension}"));
-        write_atomically(&path, text.as_bytes())?;
-        files.push(path.display().to_string());
-    }
+    let options = CodeOptions {
+        precision: args.precision,
+        planner: !args.no_planner,
+    };
+    let module = controller_module(&checked, strategy, options)?;
+    let files: Vec<String> = write_module(&module, &args.out)?
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
     Ok(format!("wrote {}", files.join(", ")).into())
 }
 

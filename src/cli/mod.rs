@@ -27,6 +27,7 @@ use std::path::PathBuf;
 use clap::builder::PossibleValue;
 use clap::{Args, Parser, Subcommand};
 
+use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::data::excitation::ExcitationKind;
 use crate::engine::data::export::ExportFormat;
@@ -414,6 +415,22 @@ pub struct CodegenArgs {
     /// The folder to write `pfcwb_<strategy>.h` and `.c` into (created if needed).
     #[arg(long)]
     pub out: PathBuf,
+    /// The module's arithmetic (single: `pfcwb_<strategy>_f32`).
+    #[arg(long, value_enum, default_value_t = Precision::Double)]
+    pub precision: Precision,
+    /// Leave out the planner (`<name>_references`): the drive computes the reference signals.
+    #[arg(long)]
+    pub no_planner: bool,
+}
+
+impl clap::ValueEnum for Precision {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Self::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.key()).help(self.description()))
+    }
 }
 
 /// The arguments of `export`.

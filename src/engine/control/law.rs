@@ -23,7 +23,7 @@ use std::ops::{Add, Mul, Sub};
 
 mod codegen;
 
-pub use codegen::CModule;
+pub use codegen::{CModule, CodegenOptions, Precision};
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;

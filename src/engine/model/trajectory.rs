@@ -126,6 +126,24 @@ impl Segment {
     }
 }
 
+/// One piece of a planned move as the planner evaluates it (for the generated C planner): from
+/// `start_s` until the next piece's start, at `τ = t − start_s`,
+/// `position = p0 + τ·(v0 + τ·(a0/2 + τ·j/6))`, `speed = v0 + τ·(a0 + τ·j/2)`,
+/// `acceleration = a0 + τ·j`, jerk `j`, each evaluated in that order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece {
+    /// Where the piece starts [s].
+    pub start_s: f64,
+    /// Position at its start `p0` [m].
+    pub position_m: f64,
+    /// Speed at its start `v0` [m/s].
+    pub velocity_m_per_s: f64,
+    /// Acceleration at its start `a0` [m/s²].
+    pub acceleration_m_per_s2: f64,
+    /// Its constant jerk `j` [m/s³].
+    pub jerk_m_per_s3: f64,
+}
+
 /// Position and its derivatives at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Setpoint {
@@ -432,6 +450,18 @@ impl Trajectory {
             .iter()
             .zip(ends)
             .map(|(s, end)| (s.t0, end - s.t0, s.a0, s.jerk))
+    }
+
+    /// The pieces of constant jerk as the planner evaluates them ([`Piece`]), in time order;
+    /// before the first the axis rests at the start, from [`Self::duration_s`] on at the target.
+    pub fn polynomial_pieces(&self) -> impl Iterator<Item = Piece> + '_ {
+        self.segments.iter().map(|s| Piece {
+            start_s: s.t0,
+            position_m: s.p0,
+            velocity_m_per_s: s.v0,
+            acceleration_m_per_s2: s.a0,
+            jerk_m_per_s3: s.jerk,
+        })
     }
 
     /// The phase durations of the move before shaping, `None` for a step.

@@ -170,6 +170,61 @@ impl<'a> Axis<'a> {
     }
 }
 
+/// Which of a run's loops a law steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Loop {
+    /// The run's own axis.
+    Run,
+    /// The undisturbed axis stepped beside a disturbed run ([`Disturbed`]).
+    Undisturbed,
+}
+
+/// A control law stepped in place of the setup's own, sample by sample: a controller outside the
+/// engine (the tests drive the generated C module this way, against the engine's plant), or the
+/// engine's own law watched from outside (what it was given at each sample).
+pub trait ExternalLaw {
+    /// Loop `which` starts from rest, its encoder reading `measured_m` [m].
+    fn rest(&mut self, which: Loop, measured_m: f64);
+
+    /// The current [A] of loop `which` at sample `n` for the encoder's reading `measured_m` [m].
+    fn current(&mut self, which: Loop, measured_m: f64, n: usize) -> f64;
+}
+
+/// How a run's loops compute their current.
+trait Control {
+    /// The current [A] of loop `which` (whose law state is `law_state`) at sample `n` for the
+    /// encoder's reading `measured_m` [m].
+    fn current(&mut self, law_state: &mut LawState, which: Loop, measured_m: f64, n: usize) -> f64;
+}
+
+/// The setup's own law, with the planner's part computed beforehand or read from the
+/// set-points.
+struct Own<'a, S: ?Sized> {
+    law: &'a ControlLaw,
+    feedforward: Option<&'a Feedforward>,
+    setpoints: &'a S,
+}
+
+impl<S: Setpoints + ?Sized> Control for Own<'_, S> {
+    // Inlined into the run's loop: the law's step is most of a run's time.
+    #[inline(always)]
+    fn current(&mut self, law_state: &mut LawState, _: Loop, measured_m: f64, n: usize) -> f64 {
+        match self.feedforward {
+            Some(ff) => self.law.step_with(law_state, measured_m, ff, n),
+            None => self.law.step(law_state, measured_m, self.setpoints, n),
+        }
+    }
+}
+
+/// A law outside the engine.
+struct Outside<'a>(&'a mut dyn ExternalLaw);
+
+impl Control for Outside<'_> {
+    fn current(&mut self, _: &mut LawState, which: Loop, measured_m: f64, n: usize) -> f64 {
+        self.0.current(which, measured_m, n)
+    }
+}
+
 /// What a run does beside its own axis each sample: nothing ([`Calm`]), or the disturbance and
 /// the undisturbed run in lockstep ([`Lockstep`]). The run's loop is compiled for each, so that
 /// an undisturbed run pays nothing for disturbances.
@@ -179,13 +234,13 @@ trait Companion {
 
     /// Steps `axis` over sample `n` at `t_s` (`sample = (n, t_s)`) with `current`, and
     /// whatever runs beside it; `false` when that diverged.
-    fn advance(
+    fn advance<K: Control>(
         &mut self,
         axis: &mut Axis<'_>,
         current: f64,
         sample: (usize, f64),
         scorer: &mut Scorer,
-        control: &dyn Fn(&mut LawState, f64, usize) -> f64,
+        control: &mut K,
     ) -> bool;
 }
 
@@ -199,13 +254,13 @@ impl Companion for Calm {
     }
 
     #[inline]
-    fn advance(
+    fn advance<K: Control>(
         &mut self,
         axis: &mut Axis<'_>,
         current: f64,
         _: (usize, f64),
         _: &mut Scorer,
-        _: &dyn Fn(&mut LawState, f64, usize) -> f64,
+        _: &mut K,
     ) -> bool {
         axis.plant.step(&mut axis.state, current);
         true
@@ -227,18 +282,18 @@ impl Companion for Lockstep<'_> {
         }
     }
 
-    fn advance(
+    fn advance<K: Control>(
         &mut self,
         axis: &mut Axis<'_>,
         current: f64,
         (n, t_s): (usize, f64),
         scorer: &mut Scorer,
-        control: &dyn Fn(&mut LawState, f64, usize) -> f64,
+        control: &mut K,
     ) -> bool {
         let reference = &mut self.reference;
         let (x, xr) = (axis.state.x, reference.state.x);
         let measured = reference.plant.measure(&reference.state);
-        let current_r = control(&mut reference.law_state, measured, n);
+        let current_r = control.current(&mut reference.law_state, Loop::Undisturbed, measured, n);
         if !(current_r.is_finite() && xr.iter().all(|v| v.is_finite())) {
             return false;
         }
@@ -260,27 +315,70 @@ pub fn run<S: Setpoints + ?Sized, R: Recorder>(
     setpoints: &S,
     recorder: &mut R,
 ) -> Metrics {
+    let control = Own {
+        law: &setup.controller.law,
+        feedforward: setup.feedforward,
+        setpoints,
+    };
+    with_companion(setup, setpoints, recorder, control)
+}
+
+/// [`run`] with `law` computing every current instead of the setup's controller (whose
+/// horizon and start still shape the run): the same plant, encoder, disturbances, bounds and
+/// scoring. `law` is told each loop's rest reading before the first sample.
+pub fn run_external<S: Setpoints + ?Sized, R: Recorder>(
+    setup: &Setup<'_>,
+    setpoints: &S,
+    recorder: &mut R,
+    law: &mut dyn ExternalLaw,
+) -> Metrics {
+    let rest_reading = |plant: &Plant| plant.measure(&plant.rest_state(setup.start_m));
+    law.rest(Loop::Run, rest_reading(setup.plant));
+    if let Some(d) = setup.disturbed {
+        law.rest(Loop::Undisturbed, rest_reading(d.reference_plant));
+    }
+    with_companion(setup, setpoints, recorder, Outside(law))
+}
+
+/// The run of `setup` with `control`, the undisturbed run beside it when it is disturbed.
+fn with_companion<S, R, K>(
+    setup: &Setup<'_>,
+    setpoints: &S,
+    recorder: &mut R,
+    control: K,
+) -> Metrics
+where
+    S: Setpoints + ?Sized,
+    R: Recorder,
+    K: Control,
+{
     match setup.disturbed {
-        None => run_with(setup, setpoints, recorder, Calm),
+        None => run_with(setup, setpoints, recorder, Calm, control),
         Some(d) => {
-            let law = &setup.controller.law;
             let lockstep = Lockstep {
                 disturbance: d.disturbance,
                 noise: d.disturbance.noise(),
-                reference: Axis::at_rest(d.reference_plant, law, setup.start_m),
+                reference: Axis::at_rest(d.reference_plant, &setup.controller.law, setup.start_m),
             };
-            run_with(setup, setpoints, recorder, lockstep)
+            run_with(setup, setpoints, recorder, lockstep, control)
         }
     }
 }
 
 /// [`run`] with `companion` beside the run's own axis.
-fn run_with<S: Setpoints + ?Sized, R: Recorder, C: Companion>(
+fn run_with<S, R, C, K>(
     setup: &Setup<'_>,
     setpoints: &S,
     recorder: &mut R,
     mut companion: C,
-) -> Metrics {
+    mut control: K,
+) -> Metrics
+where
+    S: Setpoints + ?Sized,
+    R: Recorder,
+    C: Companion,
+    K: Control,
+{
     let Setup {
         plant,
         controller,
@@ -288,15 +386,11 @@ fn run_with<S: Setpoints + ?Sized, R: Recorder, C: Companion>(
         start_m,
         scoring,
         bounds,
-        feedforward,
+        feedforward: _,
         disturbed: _,
     } = *setup;
     let te = scoring.sample_time_s;
     let law = &controller.law;
-    let control = |law_state: &mut LawState, measured: f64, n: usize| match feedforward {
-        Some(ff) => law.step_with(law_state, measured, ff, n),
-        None => law.step(law_state, measured, setpoints, n),
-    };
     let mut scorer = Scorer::new(&scoring);
     let mut axis = Axis::at_rest(plant, law, start_m);
     let target = scoring.target_m;
@@ -313,7 +407,7 @@ fn run_with<S: Setpoints + ?Sized, R: Recorder, C: Companion>(
             break;
         }
         let measured = companion.measure(&axis);
-        let current = control(&mut axis.law_state, measured, n);
+        let current = control.current(&mut axis.law_state, Loop::Run, measured, n);
         // A controller whose own states have overflowed while the clip held the plant has
         // diverged too: its command is no longer a number.
         if !current.is_finite() {
@@ -335,7 +429,7 @@ fn run_with<S: Setpoints + ?Sized, R: Recorder, C: Companion>(
             current,
         );
         recorder.record(&sample);
-        if !companion.advance(&mut axis, current, (n, t), &mut scorer, &control) {
+        if !companion.advance(&mut axis, current, (n, t), &mut scorer, &mut control) {
             diverged_at_s = Some(t);
             break;
         }

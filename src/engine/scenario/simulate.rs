@@ -10,7 +10,9 @@ use crate::engine::model::disturbance::Disturbance;
 use crate::engine::model::plant::Plant;
 use crate::engine::model::trajectory::{OnDemand, Series, Trajectory};
 use crate::engine::run::metrics::{Metrics, Scoring};
-use crate::engine::run::sim::{self, Discard, Disturbed, DivergenceBounds, Keep, Setup, SimResult};
+use crate::engine::run::sim::{
+    self, Discard, Disturbed, DivergenceBounds, ExternalLaw, Keep, Setup, SimResult,
+};
 
 /// Most samples of a run whose traces are kept (about 100 bytes each with the sampled move:
 /// some 50 MB): every entry point that shows or stores traces refuses longer runs.
@@ -183,6 +185,29 @@ pub fn simulate_strategy(
     checked: &CheckedScenario,
     strategy: Strategy,
 ) -> Result<SimResult, ScenarioError> {
+    traced(checked, strategy, None)
+}
+
+/// [`simulate_strategy`] with `law` computing the currents in place of the strategy's own law
+/// ([`sim::run_external`]): the same plant, set-points, disturbances and scoring, so a law
+/// outside the engine that computes the same currents gets the same traces and metrics.
+///
+/// # Errors
+/// As [`simulate_strategy`].
+pub fn simulate_strategy_external(
+    checked: &CheckedScenario,
+    strategy: Strategy,
+    law: &mut dyn ExternalLaw,
+) -> Result<SimResult, ScenarioError> {
+    traced(checked, strategy, Some(law))
+}
+
+/// A run of `strategy` with its traces, stepping `external` instead of its law if given.
+fn traced(
+    checked: &CheckedScenario,
+    strategy: Strategy,
+    external: Option<&mut dyn ExternalLaw>,
+) -> Result<SimResult, ScenarioError> {
     let trajectory = checked.trajectory();
     let samples = checked.run_length(&trajectory, MAX_TRACED_SAMPLES)?;
     let te = checked.get().simulation.sample_time_s;
@@ -203,7 +228,10 @@ pub fn simulate_strategy(
         disturbed: disturbed(disturbance.as_ref(), reference_plant.as_ref()),
         ..checked.setup(&plant, &controller, &trajectory, samples)
     };
-    let metrics = sim::run(&setup, &reference, &mut kept);
+    let metrics = match external {
+        Some(law) => sim::run_external(&setup, &reference, &mut kept, law),
+        None => sim::run(&setup, &reference, &mut kept),
+    };
     let traces = kept.into_traces();
     Ok(SimResult {
         strategy,

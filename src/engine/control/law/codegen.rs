@@ -1,15 +1,18 @@
 //! A control law as a self-contained C99 module: the law's compiled equations (the same rows the
 //! simulation steps, [`super::Program`]) written out as constant tables, with the current clip and
-//! the anti-windup rules as [`ControlLaw::step_with`] applies them. No dynamic allocation; from
-//! `<math.h>` only the macros `isfinite`, `signbit` and `NAN`.
+//! the anti-windup rules as [`ControlLaw::step_with`] applies them; optionally the planner, the
+//! move's pieces of constant jerk evaluated as [`Trajectory`] evaluates them. No dynamic
+//! allocation; from `<math.h>` only the macros `isfinite`, `signbit` and `NAN`.
 //!
 //! The generated `step` takes the measured motor position `y` [m] and the law's reference
 //! signals `w[k]` in the order of [`ControlLaw::references`] (each named in the header), and
-//! returns the current to apply [A].
+//! returns the current to apply [A]. The generated `references` fills `w` for sample `n` of the
+//! planned move.
 
 use std::fmt::Write as _;
 
 use super::{ControlLaw, ReferenceSignal, Windup};
+use crate::engine::model::trajectory::Trajectory;
 
 /// A generated C module: its header and its source.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -22,13 +25,74 @@ pub struct CModule {
     pub source: String,
 }
 
-/// A number as C reads it back exactly (17 significant digits).
-fn c_number(v: f64) -> String {
-    if v == 0.0 {
-        "0.0".to_owned()
-    } else {
-        format!("{v:.17e}")
+/// The arithmetic of a generated module.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// `double` throughout: the simulation's own arithmetic.
+    #[default]
+    Double,
+    /// `float` throughout, for drives whose processor has a single-precision FPU only; the
+    /// constants rounded to the nearest `float`.
+    Single,
+}
+
+impl Precision {
+    /// Both, in the order a front end offers them.
+    pub const ALL: [Self; 2] = [Self::Double, Self::Single];
+
+    /// The precision's name, as the command line takes it (`double`, `single`).
+    #[must_use]
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Double => "double",
+            Self::Single => "single",
+        }
     }
+
+    /// What it is, in a few words.
+    #[must_use]
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Double => "`double` throughout, the simulation's arithmetic",
+            Self::Single => "`float` throughout, for a single-precision FPU",
+        }
+    }
+
+    /// The C type.
+    #[must_use]
+    pub fn c_type(self) -> &'static str {
+        match self {
+            Self::Double => "double",
+            Self::Single => "float",
+        }
+    }
+
+    /// A number as C reads it back as exactly as this type holds it: 17 significant digits, or
+    /// the nearest `float` with 9 and the `f` suffix.
+    fn number(self, v: f64) -> String {
+        match self {
+            Self::Double if v == 0.0 => "0.0".to_owned(),
+            Self::Double => format!("{v:.16e}"),
+            Self::Single => {
+                let f = v as f32;
+                if f == 0.0 {
+                    "0.0f".to_owned()
+                } else {
+                    format!("{f:.8e}f")
+                }
+            }
+        }
+    }
+}
+
+/// What a generated module holds besides the law.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CodegenOptions<'a> {
+    /// Its arithmetic.
+    pub precision: Precision,
+    /// The planned move whose reference signals `NAME_references` computes; `None` leaves the
+    /// set-points to the drive's own planner.
+    pub planner: Option<&'a Trajectory>,
 }
 
 /// What reference signal `k` is, for the header's comment.
@@ -43,78 +107,150 @@ fn describe(signal: ReferenceSignal) -> String {
     }
 }
 
+/// `text`'s lines as the lines of a C block comment.
+fn comment_lines(text: &str) -> String {
+    text.lines().map(|l| format!(" * {l}\n")).collect()
+}
+
+/// One module being written: its name, its arithmetic and the law's sizes.
+struct Writer<'a> {
+    law: &'a ControlLaw,
+    name: &'a str,
+    precision: Precision,
+    planner: Option<&'a Trajectory>,
+}
+
+impl Writer<'_> {
+    fn real(&self) -> String {
+        format!("{}_real", self.name)
+    }
+
+    fn number(&self, v: f64) -> String {
+        self.precision.number(v)
+    }
+
+    /// Controller states.
+    fn states(&self) -> usize {
+        self.law.program.states
+    }
+
+    /// Reference signals.
+    fn references(&self) -> usize {
+        self.law.references.len()
+    }
+
+    /// The size of `w[]` (at least 1: C has no empty arrays).
+    fn w_size(&self) -> usize {
+        self.references().max(1)
+    }
+}
+
 impl ControlLaw {
     /// The law as a C99 module named `name` (a C identifier), `comment` (the scenario that
     /// produced it, its strategy) at the top of both files.
     #[must_use]
-    pub fn c_module(&self, name: &str, comment: &str) -> CModule {
+    pub fn c_module(&self, name: &str, comment: &str, options: &CodegenOptions<'_>) -> CModule {
+        let w = Writer {
+            law: self,
+            name,
+            precision: options.precision,
+            planner: options.planner,
+        };
         CModule {
             name: name.to_owned(),
-            header: self.c_header(name, comment),
-            source: self.c_source(name, comment),
+            header: w.header(comment),
+            source: w.source(comment),
         }
     }
+}
 
-    fn c_header(&self, name: &str, comment: &str) -> String {
-        let p = &self.program;
+impl Writer<'_> {
+    fn header(&self, comment: &str) -> String {
+        let (law, name, real) = (self.law, self.name, self.real());
         let upper = name.to_ascii_uppercase();
         let mut h = format!(
-            "/* {name}.h: generated by PFC Workbench; do not edit.\n *\n{} *\n * Sample time Te = {} s; \
-             the current is clipped to +/-{} A.\n *\n * Call {name}_init once at rest, then {name}_step \
-             once per control period with the\n * measured motor position y [m] and the reference \
-             signals w[]:\n",
-            comment
-                .lines()
-                .map(|l| format!(" * {l}\n"))
-                .collect::<String>(),
-            c_number(self.sample_time_s),
-            c_number(self.current_limit_a),
+            "/* {name}.h: generated by PFC Workbench; do not edit.\n *\n{} *\n * Arithmetic: {}. \
+             Sample time Te = {} s; the current is clipped to +/-{} A.\n *\n * Call {name}_init \
+             once at rest, then {name}_step once per control period with the\n * measured motor \
+             position y [m] and the reference signals w[]:\n",
+            comment_lines(comment),
+            self.precision.c_type(),
+            law.sample_time_s,
+            law.current_limit_a,
         );
-        for (k, r) in self.references.iter().enumerate() {
+        for (k, r) in law.references.iter().enumerate() {
             let _ = writeln!(h, " *   w[{k}]: {}", describe(*r));
         }
-        let _ = write!(
-            h,
-            " * It returns the current to apply [A].\n *\n * States:\n"
-        );
-        for (i, n) in self.state_names.iter().enumerate() {
+        h.push_str(" * It returns the current to apply [A].\n");
+        if self.planner.is_some() {
+            let _ = writeln!(
+                h,
+                " *\n * {name}_references(n, w) fills w[] for sample n (time n*Te) of the planned \
+                 move,\n * n = 0 at the start of the move (the sample of {name}_init)."
+            );
+        }
+        h.push_str(" *\n * States:\n");
+        for (i, n) in law.state_names.iter().enumerate() {
             let _ = writeln!(h, " *   x[{i}]: {n}");
         }
         let _ = write!(
             h,
             " */\n#ifndef {upper}_H\n#define {upper}_H\n\n\
+             /* The module's arithmetic. */\ntypedef {c_type} {real};\n\n\
              /* Number of controller states and of reference signals. */\n\
-             #define {upper}_STATES {n}\n#define {upper}_REFERENCES {nw}\n\n\
-             /* The law's running state: the states, the measured position and the last applied\n   \
-             current. */\ntypedef struct {{\n    double v[{width}];\n}} {name}_state;\n\n\
-             /* From rest, the first measured position being y0_m [m]. */\n\
-             void {name}_init({name}_state *s, double y0_m);\n\n\
-             /* One control period: the current to apply [A]. */\n\
-             double {name}_step({name}_state *s, double y_m, const double w[{nw_array}]);\n\n\
-             #endif\n",
-            n = p.states,
-            nw = self.references.len(),
-            width = p.states + 2,
-            nw_array = self.references.len().max(1),
+             #define {upper}_STATES {n}\n#define {upper}_REFERENCES {nw}\n\
+             /* The control period Te [s]. */\n#define {upper}_SAMPLE_TIME_S {te}\n",
+            c_type = self.precision.c_type(),
+            n = self.states(),
+            nw = self.references(),
+            te = self.number(law.sample_time_s),
         );
+        if let Some(t) = self.planner {
+            let _ = write!(
+                h,
+                "/* The planned move: from [m], to [m], its duration [s]. */\n\
+                 #define {upper}_MOVE_START_M {}\n#define {upper}_MOVE_TARGET_M {}\n\
+                 #define {upper}_MOVE_DURATION_S {}\n",
+                self.number(t.start_m()),
+                self.number(t.target_m()),
+                self.number(t.duration_s()),
+            );
+        }
+        let _ = write!(
+            h,
+            "\n/* The law's running state: the states, the measured position and the last applied\n   \
+             current. */\ntypedef struct {{\n    {real} v[{width}];\n}} {name}_state;\n\n\
+             /* From rest, the first measured position being y0_m [m]. */\n\
+             void {name}_init({name}_state *s, {real} y0_m);\n\n\
+             /* One control period: the current to apply [A]. */\n\
+             {real} {name}_step({name}_state *s, {real} y_m, const {real} w[{nwa}]);\n",
+            width = self.states() + 2,
+            nwa = self.w_size(),
+        );
+        if self.planner.is_some() {
+            let _ = write!(
+                h,
+                "\n/* The reference signals w[] of sample n of the planned move. */\n\
+                 void {name}_references(unsigned long n, {real} w[{}]);\n",
+                self.w_size()
+            );
+        }
+        h.push_str("\n#endif\n");
         h
     }
 
-    fn c_source(&self, name: &str, comment: &str) -> String {
-        let p = &self.program;
-        let (n, nw) = (p.states, self.references.len());
+    fn source(&self, comment: &str) -> String {
+        let (p, name, real) = (&self.law.program, self.name, self.real());
+        let (n, nw) = (self.states(), self.references());
         let mut c = format!(
             "/* {name}.c: generated by PFC Workbench; do not edit.\n{} */\n\
              #include <math.h>\n#include \"{name}.h\"\n\n",
-            comment
-                .lines()
-                .map(|l| format!(" * {l}\n"))
-                .collect::<String>(),
+            comment_lines(comment),
         );
         // The feedback rows over [x; y; applied], equation 0 the command, 1 + i state i.
-        let _ = writeln!(c, "static const double FEEDBACK[{}][{}] = {{", n + 1, n + 2);
+        let _ = writeln!(c, "static const {real} FEEDBACK[{}][{}] = {{", n + 1, n + 2);
         for row in &p.feedback {
-            let cells: Vec<String> = row[..n + 2].iter().map(|&v| c_number(v)).collect();
+            let cells: Vec<String> = row[..n + 2].iter().map(|&v| self.number(v)).collect();
             let _ = writeln!(c, "    {{{}}},", cells.join(", "));
         }
         c.push_str("};\n\n");
@@ -129,59 +265,62 @@ impl ControlLaw {
         }
         let _ = writeln!(
             c,
-            "static const double PLANNER[{}][{}] = {{",
+            "static const {real} PLANNER[{}][{}] = {{",
             n + 1,
-            nw.max(1)
+            self.w_size()
         );
         for row in &planner {
             let cells: Vec<String> = if row.is_empty() {
-                vec!["0.0".to_owned()]
+                vec![self.number(0.0)]
             } else {
-                row.iter().map(|&v| c_number(v)).collect()
+                row.iter().map(|&v| self.number(v)).collect()
             };
             let _ = writeln!(c, "    {{{}}},", cells.join(", "));
         }
         c.push_str("};\n\n");
-        self.c_functions(&mut c, name);
+        self.functions(&mut c);
+        if let Some(trajectory) = self.planner {
+            self.planner_functions(&mut c, trajectory);
+        }
         c
     }
 
-    fn c_functions(&self, c: &mut String, name: &str) {
-        let p = &self.program;
-        let (n, nw) = (p.states, self.references.len());
+    fn functions(&self, c: &mut String) {
+        let (law, name, real) = (self.law, self.name, self.real());
+        let (n, nw, nwa) = (self.states(), self.references(), self.w_size());
+        let zero = self.number(0.0);
         let _ = write!(
             c,
             "/* Row e of FEEDBACK against the values, plus the planner's part of equation e. */\n\
-             static double equation(int e, const double v[{w}], const double w[{nwa}]) {{\n    \
-             double sum = 0.0;\n    double plan = 0.0;\n    int k;\n    \
+             static {real} equation(int e, const {real} v[{w}], const {real} w[{nwa}]) {{\n    \
+             {real} sum = {zero};\n    {real} plan = {zero};\n    int k;\n    \
              for (k = 0; k < {w}; ++k) {{\n        sum += FEEDBACK[e][k] * v[k];\n    }}\n    \
              for (k = 0; k < {nw}; ++k) {{\n        plan += PLANNER[e][k] * w[k];\n    }}\n    \
              return sum + plan;\n}}\n\n",
             w = n + 2,
-            nwa = nw.max(1),
         );
-        let _ = writeln!(c, "void {name}_init({name}_state *s, double y0_m) {{");
-        if self.previous_position_states.is_empty() {
+        let _ = writeln!(c, "void {name}_init({name}_state *s, {real} y0_m) {{");
+        if law.previous_position_states.is_empty() {
             c.push_str("    (void)y0_m;\n");
         }
-        for (i, x0) in self.initial_state.iter().enumerate() {
-            let value = if self.previous_position_states.contains(&i) {
+        for (i, x0) in law.initial_state.iter().enumerate() {
+            let value = if law.previous_position_states.contains(&i) {
                 "y0_m".to_owned()
             } else {
-                c_number(*x0)
+                self.number(*x0)
             };
             let _ = writeln!(c, "    s->v[{i}] = {value};");
         }
         let _ = write!(
             c,
-            "    s->v[{n}] = 0.0;\n    s->v[{}] = 0.0;\n}}\n\n",
+            "    s->v[{n}] = {zero};\n    s->v[{}] = {zero};\n}}\n\n",
             n + 1
         );
-        let limit = c_number(self.current_limit_a);
+        let limit = self.number(law.current_limit_a);
         let _ = write!(
             c,
-            "double {name}_step({name}_state *s, double y_m, const double w[{nwa}]) {{\n    \
-             double next[{nn}];\n    double command;\n    double applied;\n    int i;\n    \
+            "{real} {name}_step({name}_state *s, {real} y_m, const {real} w[{nwa}]) {{\n    \
+             {real} next[{nn}];\n    {real} command;\n    {real} applied;\n    int i;\n    \
              s->v[{n}] = y_m;\n    command = equation(0, s->v, w);\n    \
              /* A command that is no longer a number is not clipped to a plausible current. */\n    \
              if (!isfinite(command)) {{\n        applied = NAN;\n    }} else if (command > {limit}) {{\n        \
@@ -189,37 +328,120 @@ impl ControlLaw {
              }} else {{\n        applied = command;\n    }}\n    s->v[{}] = applied;\n    \
              for (i = 0; i < {n}; ++i) {{\n        next[i] = equation(1 + i, s->v, w);\n    }}\n",
             n + 1,
-            nwa = nw.max(1),
             nn = n.max(1),
         );
-        if !self.integrators.is_empty() {
-            c.push_str("    if (applied != command) {\n");
-            for integrator in &self.integrators {
-                let i = integrator.state;
-                match integrator.rule {
-                    Windup::WhileClipped => {
-                        let _ = writeln!(
-                            c,
-                            "        /* x[{i}] holds while the current is clipped. */\n        \
-                             next[{i}] = s->v[{i}];"
-                        );
-                    }
-                    Windup::SameSignAsCommand => {
-                        let _ = writeln!(
-                            c,
-                            "        /* x[{i}] holds while its increment would deepen the saturation. */\n        \
-                             if ((signbit(next[{i}] - s->v[{i}]) != 0) == (signbit(command) != 0)) {{\n            \
-                             next[{i}] = s->v[{i}];\n        }}"
-                        );
-                    }
-                }
-            }
-            c.push_str("    }\n");
-        }
+        self.windup(c);
         let _ = write!(
             c,
             "    for (i = 0; i < {n}; ++i) {{\n        s->v[i] = next[i];\n    }}\n    \
              return applied;\n}}\n"
         );
+    }
+
+    /// The integrals' anti-windup rules, as [`ControlLaw::step_with`] applies them.
+    fn windup(&self, c: &mut String) {
+        if self.law.integrators.is_empty() {
+            return;
+        }
+        c.push_str("    if (applied != command) {\n");
+        for integrator in &self.law.integrators {
+            let i = integrator.state;
+            match integrator.rule {
+                Windup::WhileClipped => {
+                    let _ = writeln!(
+                        c,
+                        "        /* x[{i}] holds while the current is clipped. */\n        \
+                         next[{i}] = s->v[{i}];"
+                    );
+                }
+                Windup::SameSignAsCommand => {
+                    let _ = writeln!(
+                        c,
+                        "        /* x[{i}] holds while its increment would deepen the saturation. */\n        \
+                         if ((signbit(next[{i}] - s->v[{i}]) != 0) == (signbit(command) != 0)) {{\n            \
+                         next[{i}] = s->v[{i}];\n        }}"
+                    );
+                }
+            }
+        }
+        c.push_str("    }\n");
+    }
+
+    /// The planner: the move's pieces as a table, the set-point at a time, the law's reference
+    /// signals at a sample.
+    fn planner_functions(&self, c: &mut String, trajectory: &Trajectory) {
+        let (name, real) = (self.name, self.real());
+        let upper = name.to_ascii_uppercase();
+        let pieces: Vec<_> = trajectory.polynomial_pieces().collect();
+        let num = |v| self.number(v);
+        let _ = write!(
+            c,
+            "\n/* The planned move: from {upper}_MOVE_DURATION_S on, at rest on the target. */\n\
+             static void setpoint({real} t_s, {real} at[4]) {{\n"
+        );
+        if pieces.is_empty() {
+            let _ = write!(
+                c,
+                "    (void)t_s;\n    at[0] = {upper}_MOVE_TARGET_M;\n    at[1] = {z};\n    \
+                 at[2] = {z};\n    at[3] = {z};\n}}\n",
+                z = num(0.0)
+            );
+        } else {
+            let _ = writeln!(
+                c,
+                "    /* Pieces of constant jerk: start [s], position [m], speed [m/s],\n       \
+                 acceleration [m/s^2] at the start, jerk [m/s^3]. */\n    \
+                 static const {real} PIECES[{}][5] = {{",
+                pieces.len()
+            );
+            for p in &pieces {
+                let _ = writeln!(
+                    c,
+                    "        {{{}, {}, {}, {}, {}}},",
+                    num(p.start_s),
+                    num(p.position_m),
+                    num(p.velocity_m_per_s),
+                    num(p.acceleration_m_per_s2),
+                    num(p.jerk_m_per_s3)
+                );
+            }
+            let _ = write!(
+                c,
+                "    }};\n    int k = {last};\n    {real} tau;\n    \
+                 if (t_s >= {upper}_MOVE_DURATION_S) {{\n        at[0] = {upper}_MOVE_TARGET_M;\n        \
+                 at[1] = {z};\n        at[2] = {z};\n        at[3] = {z};\n        return;\n    }}\n    \
+                 while (k > 0 && PIECES[k][0] > t_s) {{\n        --k;\n    }}\n    \
+                 tau = t_s - PIECES[k][0];\n    \
+                 at[0] = PIECES[k][1] + tau * (PIECES[k][2] + tau * (PIECES[k][3] / {two} + tau * PIECES[k][4] / {six}));\n    \
+                 at[1] = PIECES[k][2] + tau * (PIECES[k][3] + tau * PIECES[k][4] / {two});\n    \
+                 at[2] = PIECES[k][3] + tau * PIECES[k][4];\n    at[3] = PIECES[k][4];\n}}\n",
+                last = pieces.len() - 1,
+                z = num(0.0),
+                two = num(2.0),
+                six = num(6.0),
+            );
+        }
+        let _ = write!(
+            c,
+            "\nvoid {name}_references(unsigned long n, {real} w[{}]) {{\n    {real} at[4];\n",
+            self.w_size()
+        );
+        if self.law.references.is_empty() {
+            c.push_str("    (void)n;\n    (void)at;\n    w[0] = 0;\n");
+        }
+        for (k, r) in self.law.references.iter().enumerate() {
+            let (ahead, slot) = match r {
+                ReferenceSignal::Position { ahead_samples } => (*ahead_samples, 0),
+                ReferenceSignal::Velocity => (0, 1),
+                ReferenceSignal::Acceleration => (0, 2),
+                ReferenceSignal::Jerk => (0, 3),
+            };
+            let _ = writeln!(
+                c,
+                "    setpoint(({real})(n + {ahead}UL) * {upper}_SAMPLE_TIME_S, at);\n    \
+                 w[{k}] = at[{slot}];"
+            );
+        }
+        c.push_str("}\n");
     }
 }
