@@ -16,6 +16,7 @@ pub mod identification;
 pub mod map;
 
 use crate::engine::control::strategy::Strategy;
+use crate::engine::data::codegen::{self, CodeOptions};
 use crate::engine::data::flexible::FlexibleFit;
 use crate::engine::error::ScenarioError;
 use crate::engine::run::sim::SimResult;
@@ -227,7 +228,9 @@ fn write_svg_and_png(
 
 /// Writes the whole report of `scenario` for `strategies` into `dir` (created if needed):
 /// `figures.svg`, `figures.png`, `scorecard.md`, `scorecard.csv`, `tables.md`, `tables.csv` and
-/// `scenario.ron`, with `identified` the flexible model's `identification.svg`, `.png` and
+/// `scenario.ron`, the strategies' generated C controllers in `controller/` with their list
+/// `controller/controller.md` ([`codegen::write_controllers`]: double precision, the planner,
+/// the benchmark), with `identified` the flexible model's `identification.svg`, `.png` and
 /// `.md` ([`identification::write`]), and `with_map` the move map's `map.svg`, `.png`, `.md` and
 /// `.csv` ([`map::write`]). Returns the files written.
 ///
@@ -282,6 +285,16 @@ pub fn write(
         write_atomically(&path, text.as_bytes())?;
         files.push(path);
     }
+    let code = CodeOptions {
+        benchmark: true,
+        ..CodeOptions::default()
+    };
+    files.extend(codegen::write_controllers(
+        scenario,
+        strategies,
+        code,
+        &dir.join("controller"),
+    )?);
     if let Some(fit) = identified {
         files.extend(identification::write(dir, &caption.to_string(), fit)?);
     }

@@ -362,8 +362,21 @@ fn report_writes_figures_tables_and_the_scenario() {
         "tables.md",
         "tables.csv",
         "scenario.ron",
+        "controller/controller.md",
+        "controller/pfcwb_industrial.h",
+        "controller/pfcwb_industrial.c",
+        "controller/pfcwb_industrial_bench.c",
+        "controller/pfcwb_cascaded_pfc.c",
     ] {
         assert!(out.join(name).is_file(), "{name} written");
+    }
+    let listing = std::fs::read_to_string(out.join("controller/controller.md")).expect("listed");
+    for text in [
+        "| Industrial P/PI | `pfcwb_industrial` | double |",
+        "| Cascaded PFC | `pfcwb_cascaded_pfc` | double | 4 | c(n), c(n+33), c(n+50), c(n+100) |",
+        "`pfcwb_cascaded_pfc_bench.c`",
+    ] {
+        assert!(listing.contains(text), "the list has `{text}`:\n{listing}");
     }
     let svg = std::fs::read_to_string(out.join("figures.svg")).expect("svg");
     for text in [

@@ -5,6 +5,8 @@
 //! returns the engine's current at every sample; and the C law closing the loop around the
 //! engine's plant gives the run `simulate` gives: the same currents, the same metrics. For every
 //! preset, both profiles and the four strategies, and for 200 scenarios drawn from the schema.
+//! Single precision within its stated bound; the benchmark program and the README's interrupt
+//! example build and run.
 
 use std::fmt::Write as _;
 use std::io::{BufRead, BufReader, Write};
@@ -14,7 +16,9 @@ use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use pfc_workbench::engine::control::law::{ControlLaw, LawState, Precision};
 use pfc_workbench::engine::control::pfc::SetpointHandling;
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::data::codegen::{CodeOptions, controller_module, write_module};
+use pfc_workbench::engine::data::codegen::{
+    CodeOptions, controller_code, controller_module, write_code, write_module,
+};
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
 use pfc_workbench::engine::model::trajectory::{Profile, SampledReference};
 use pfc_workbench::engine::run::metrics::{METRICS, Metrics};
@@ -122,6 +126,7 @@ impl Compiled {
             let options = CodeOptions {
                 precision,
                 planner: true,
+                benchmark: false,
             };
             let module = controller_module(checked, strategy, options).expect("the law builds");
             let files = write_module(&module, dir.path()).expect("written");
@@ -687,4 +692,111 @@ fn two_hundred_allowed_scenarios_in_c_are_the_engines_runs() {
     ] {
         assert!(n >= 20, "{n} runs {what}: the draw covers too little");
     }
+}
+
+#[test]
+fn the_generated_benchmark_builds_runs_and_reports_the_cost_of_a_step() {
+    // Timing is not asserted (the README states what it measured); the program must build
+    // without a warning, run every step of the move and print a finite cost per call.
+    let checked = presets::default_scenario().check().expect("checks");
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    for strategy in Strategy::ALL {
+        for precision in Precision::ALL {
+            for planner in [true, false] {
+                let options = CodeOptions {
+                    precision,
+                    planner,
+                    benchmark: true,
+                };
+                let code = controller_code(&checked, strategy, options).expect("the law builds");
+                let files = write_code(&code, dir.path()).expect("written");
+                let exe = dir.path().join("bench");
+                let out = cc()
+                    .arg("-o")
+                    .arg(&exe)
+                    .args(&files[1..])
+                    .output()
+                    .expect("cc runs");
+                let what = format!("{strategy:?}, {precision:?}, planner {planner}");
+                assert!(
+                    out.status.success(),
+                    "{what}: {}",
+                    String::from_utf8_lossy(&out.stderr)
+                );
+                let run = Command::new(&exe).arg("2").output().expect("it runs");
+                assert!(run.status.success(), "{what}: the benchmark runs");
+                let text = String::from_utf8_lossy(&run.stdout);
+                let lines: Vec<&str> = text.lines().collect();
+                assert_eq!(lines.len(), 1 + usize::from(planner), "{what}: {text}");
+                let name = &code.module.name;
+                assert!(lines[0].starts_with(&format!("{name}_step: ")), "{text}");
+                for line in lines {
+                    let ns: f64 = line
+                        .split_whitespace()
+                        .nth(1)
+                        .and_then(|v| v.parse().ok())
+                        .unwrap_or(f64::NAN);
+                    assert!(ns.is_finite() && ns >= 0.0, "{what}: {line}");
+                    let calls = 2 * checked.samples(&checked.trajectory());
+                    assert!(
+                        line.ends_with(&format!("({calls} calls)")),
+                        "{what}: {line}"
+                    );
+                }
+            }
+        }
+    }
+    let refused = Command::new(dir.path().join("bench"))
+        .arg("0")
+        .output()
+        .expect("it runs");
+    assert_eq!(refused.status.code(), Some(2), "no repeats is refused");
+}
+
+#[test]
+fn the_readmes_interrupt_example_compiles_against_the_generated_module() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README");
+    let section = readme
+        .split("## Controller code")
+        .nth(1)
+        .expect("the README's controller-code section");
+    let example = section
+        .split("```c\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("its C example");
+    let checked = presets::default_scenario().check().expect("checks");
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let module = controller_module(&checked, Strategy::CascadedPfc, CodeOptions::default())
+        .expect("the law builds");
+    let files = write_module(&module, dir.path()).expect("written");
+    // The drive's functions, declared before the example and defined after it.
+    let program = format!(
+        "double encoder_position_m(void);\nvoid set_current_reference_a(double current_a);\n\
+         {example}\nstatic double applied_a;\ndouble encoder_position_m(void) {{ return 0.0; }}\n\
+         void set_current_reference_a(double current_a) {{ applied_a = current_a; }}\n\
+         int main(void) {{\n    int k;\n    start_move();\n    for (k = 0; k < 10; ++k) {{\n        \
+         control_isr_2khz();\n    }}\n    return applied_a > 0.0 ? 0 : 1;\n}}\n"
+    );
+    let main = dir.path().join("example.c");
+    std::fs::write(&main, program).expect("written");
+    let exe = dir.path().join("example");
+    let out = cc()
+        .arg("-o")
+        .arg(&exe)
+        .arg(&main)
+        .arg(&files[1])
+        .output()
+        .expect("cc runs");
+    assert!(
+        out.status.success(),
+        "the README's example compiles: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run = Command::new(&exe).output().expect("it runs");
+    assert!(
+        run.status.success(),
+        "the axis held at rest at the start is pushed forward by the move"
+    );
 }

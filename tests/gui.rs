@@ -11,6 +11,7 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::data::codegen::{CodeOptions, controller_module};
 use pfc_workbench::engine::linear::{LoopAnalysis, analyse};
 use pfc_workbench::engine::scenario::Scenario;
 use pfc_workbench::engine::scenario::caption::caption;
@@ -380,7 +381,12 @@ fn report_export_writes_the_same_files_as_the_command_line() {
         harness.state().scenario(),
         "the report's scenario is the one shown"
     );
-    harness.get_by_label_contains("Wrote the report (7 files)");
+    assert!(
+        out.join("controller").join("controller.md").is_file(),
+        "with the controller code"
+    );
+    let visible = harness.state().view().visible.len();
+    harness.get_by_label_contains(&format!("Wrote the report ({} files)", 7 + 3 * visible + 1));
 }
 
 #[test]
@@ -405,6 +411,54 @@ fn drive_parameters_export_by_extension() {
         .queue(Command::ExportDrive(dir.path().join("drive.txt")));
     harness.run();
     harness.get_by_label_contains("must end in .md, .csv or .h");
+}
+
+#[test]
+fn controller_code_export_writes_the_engines_modules_of_the_visible_strategies_and_lists_them() {
+    let mut harness = harness();
+    harness.get_by_label("File").click();
+    harness.run();
+    // The menu's items end in their (empty) shortcut.
+    harness.get_by_label("Export controller code… ");
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let out = dir.path().join("controller");
+    harness
+        .state_mut()
+        .queue(Command::ExportController(out.clone()));
+    harness.run();
+    let visible = harness.state().view().visible.clone();
+    assert!(!visible.is_empty(), "strategies are shown");
+    let checked = harness.state().scenario().check().expect("checks");
+    for &strategy in &visible {
+        let module =
+            controller_module(&checked, strategy, CodeOptions::default()).expect("the law builds");
+        for (extension, text) in [("h", &module.header), ("c", &module.source)] {
+            let written = std::fs::read_to_string(out.join(format!("{}.{extension}", module.name)))
+                .expect("the module was written");
+            assert_eq!(&written, text, "the engine's module of {strategy:?}");
+        }
+        assert!(
+            out.join(format!("{}_bench.c", module.name)).is_file(),
+            "with its benchmark"
+        );
+    }
+    let listing = std::fs::read_to_string(out.join("controller.md")).expect("the list");
+    for &strategy in &visible {
+        assert!(listing.contains(strategy.label()), "{strategy:?} is listed");
+    }
+    let files = 3 * visible.len() + 1;
+    harness.get_by_label_contains(&format!(
+        "Wrote the controller code of {} strategies ({files} files",
+        visible.len()
+    ));
+    // A folder that cannot be made (a file is in its way) is refused with the reason.
+    let blocked = dir.path().join("blocked");
+    std::fs::write(&blocked, "a file").expect("a file");
+    harness
+        .state_mut()
+        .queue(Command::ExportController(blocked.join("inside")));
+    harness.run();
+    harness.get_by_label_contains("Could not write the controller code");
 }
 
 /// Writes the tuned strategy's simulated traces as a scope CSV (the engine's own column names).

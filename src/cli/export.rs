@@ -5,7 +5,7 @@
 use super::identify::flexible::identify_file;
 use super::scenario::or_all;
 use super::{CliError, CodegenArgs, ExportArgs, Outcome, PresetArgs, ReportArgs};
-use crate::engine::data::codegen::{CodeOptions, controller_module, write_module};
+use crate::engine::data::codegen::{CodeOptions, controller_code, write_code};
 use crate::engine::data::export::DriveTable;
 use crate::engine::data::flexible::Setup;
 use crate::engine::scenario::presets;
@@ -18,7 +18,7 @@ pub(super) fn export(args: &ExportArgs) -> Result<Outcome, CliError> {
 }
 
 /// Writes the strategy's control law (and the move's planner unless `--no-planner`) as
-/// `pfcwb_<strategy>.h` and `.c` into the folder, the scenario's caption at their top, and lists
+/// `pfcwb_<strategy>.h` and `.c` into the folder (and with `--benchmark` its timing program), the scenario's caption at their top, and lists
 /// the files.
 pub(super) fn codegen(args: &CodegenArgs) -> Result<Outcome, CliError> {
     let checked = args.scenario.load()?;
@@ -26,9 +26,10 @@ pub(super) fn codegen(args: &CodegenArgs) -> Result<Outcome, CliError> {
     let options = CodeOptions {
         precision: args.precision,
         planner: !args.no_planner,
+        benchmark: args.benchmark,
     };
-    let module = controller_module(&checked, strategy, options)?;
-    let files: Vec<String> = write_module(&module, &args.out)?
+    let code = controller_code(&checked, strategy, options)?;
+    let files: Vec<String> = write_code(&code, &args.out)?
         .iter()
         .map(|p| p.display().to_string())
         .collect();

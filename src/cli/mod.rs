@@ -421,6 +421,9 @@ pub struct CodegenArgs {
     /// Leave out the planner (`<name>_references`): the drive computes the reference signals.
     #[arg(long)]
     pub no_planner: bool,
+    /// Also write `<name>_bench.c`, a program that times `step` on the machine it is built for.
+    #[arg(long)]
+    pub benchmark: bool,
 }
 
 impl clap::ValueEnum for Precision {

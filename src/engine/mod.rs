@@ -13,7 +13,7 @@
 //! | 4 | [`scenario`] | the stored scenario: format, checks, overrides, presets, expected metrics; a scenario turned into a run | run, control, model |
 //! | 5 | [`linear`] | the control laws as linear loops: Bode data, margins, poles | scenario and below |
 //! | 6 | [`studies`] | the paper's comparison, sweeps, jerk designer, vibration suppression (shapers), envelopes, auto-tune and co-design, regression checks | linear, scenario and below |
-//! | 6 | [`data`] | measured traces, rigid-model identification, the frequency-response experiment, its estimate and the flexible model fitted to it, the load mode from a ringing, drive-terms export | scenario and below |
+//! | 6 | [`data`] | measured traces, rigid-model identification, the frequency-response experiment, its estimate and the flexible model fitted to it, the load mode from a ringing, drive-terms export, generated C controller code | scenario and below |
 
 pub mod control;
 pub mod data;

@@ -42,6 +42,8 @@ pub enum FileAction {
     ExportReport,
     /// Write the tuned parameters in drive terms (`.md`, `.csv` or `.h` by extension).
     ExportDrive,
+    /// Write the visible strategies' control laws as generated C into a folder.
+    ExportController,
     /// Read a measured trace from a drive scope (CSV).
     ImportMeasured,
 }
@@ -57,6 +59,7 @@ impl FileAction {
             Self::Screenshot => "Save screenshot as PNG",
             Self::ExportReport => "Export report into a folder",
             Self::ExportDrive => "Export drive parameters",
+            Self::ExportController => "Export controller code into a folder",
             Self::ImportMeasured => "Import measured trace",
         }
     }
@@ -75,7 +78,7 @@ impl FileAction {
             Self::Open | Self::SaveAs => &["ron"],
             Self::ExportCsv | Self::ImportMeasured => &["csv"],
             Self::Screenshot => &["png"],
-            Self::ExportReport => &[],
+            Self::ExportReport | Self::ExportController => &[],
             Self::ExportDrive => &["md", "csv", "h"],
         }
     }
@@ -83,7 +86,7 @@ impl FileAction {
     /// Whether it asks for a folder rather than a file.
     #[must_use]
     pub fn is_folder(self) -> bool {
-        self == Self::ExportReport
+        matches!(self, Self::ExportReport | Self::ExportController)
     }
 
     /// The command that performs the action on `path`.
@@ -95,6 +98,7 @@ impl FileAction {
             Self::Screenshot => Command::Screenshot(path),
             Self::ExportReport => Command::ExportReport(path),
             Self::ExportDrive => Command::ExportDrive(path),
+            Self::ExportController => Command::ExportController(path),
             Self::ImportMeasured => Command::ImportMeasured(path),
         }
     }
@@ -159,6 +163,9 @@ pub enum Command {
     ExportReport(PathBuf),
     /// Write the drive-terms table to this file; its extension (`md`, `csv`, `h`) picks the format.
     ExportDrive(PathBuf),
+    /// Write the visible strategies' control laws as C (with the planner and a benchmark) and
+    /// their list `controller.md` into this folder (as `pfc-workbench codegen`).
+    ExportController(PathBuf),
     /// Read the header of this CSV and open the column-mapping window.
     ImportMeasured(PathBuf),
     /// Read this CSV with `mapping` and overlay it on the plots (remembering the mapping).

@@ -19,6 +19,8 @@ pub struct CodeOptions {
     pub precision: Precision,
     /// With the planner of the scenario's move (`<name>_references`).
     pub planner: bool,
+    /// With `<name>_bench.c`, a program that times `step` on the machine it is built for.
+    pub benchmark: bool,
 }
 
 impl Default for CodeOptions {
@@ -26,6 +28,7 @@ impl Default for CodeOptions {
         Self {
             precision: Precision::Double,
             planner: true,
+            benchmark: false,
         }
     }
 }
@@ -40,6 +43,23 @@ pub fn module_name(strategy: Strategy, precision: Precision) -> String {
     }
 }
 
+/// A strategy's generated code: its module and, if asked for, its benchmark program.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ControllerCode {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// What the module holds besides the law.
+    pub options: CodeOptions,
+    /// The module.
+    pub module: CModule,
+    /// `<name>_bench.c`.
+    pub benchmark: Option<String>,
+    /// The law's states.
+    pub states: usize,
+    /// The law's reference signals `w[k]`, named (e.g. `c(n+17)`).
+    pub references: Vec<String>,
+}
+
 /// `strategy`'s control law on `checked` as a C module.
 ///
 /// # Errors
@@ -49,6 +69,18 @@ pub fn controller_module(
     strategy: Strategy,
     options: CodeOptions,
 ) -> Result<CModule, ScenarioError> {
+    controller_code(checked, strategy, options).map(|code| code.module)
+}
+
+/// `strategy`'s control law on `checked` as a C module, with its benchmark if `options` asks.
+///
+/// # Errors
+/// A PFC tuning that cannot be designed, naming its field.
+pub fn controller_code(
+    checked: &CheckedScenario,
+    strategy: Strategy,
+    options: CodeOptions,
+) -> Result<ControllerCode, ScenarioError> {
     let controller = checked.controller(strategy)?;
     let trajectory = checked.trajectory();
     let name = module_name(strategy, options.precision);
@@ -58,14 +90,41 @@ pub fn controller_module(
         checked.get().name,
         caption(checked.get(), &[strategy])
     );
-    Ok(controller.law.c_module(
-        &name,
-        &comment,
-        &CodegenOptions {
-            precision: options.precision,
-            planner: options.planner.then_some(&trajectory),
-        },
-    ))
+    let codegen = CodegenOptions {
+        precision: options.precision,
+        planner: options.planner.then_some(&trajectory),
+    };
+    let samples = checked.samples(&trajectory);
+    Ok(ControllerCode {
+        strategy,
+        options,
+        states: controller.law.order(),
+        references: controller
+            .law
+            .references
+            .iter()
+            .map(|r| r.label())
+            .collect(),
+        module: controller.law.c_module(&name, &comment, &codegen),
+        benchmark: options
+            .benchmark
+            .then(|| controller.law.c_benchmark(&name, samples, &codegen)),
+    })
+}
+
+/// Writes `code` as `<name>.h`, `<name>.c` and its benchmark `<name>_bench.c` into `dir`
+/// (created if needed), each atomically; the paths written.
+///
+/// # Errors
+/// The folder or a file cannot be written, naming it.
+pub fn write_code(code: &ControllerCode, dir: &Path) -> Result<Vec<PathBuf>, ScenarioError> {
+    let mut files = write_module(&code.module, dir)?;
+    if let Some(benchmark) = &code.benchmark {
+        let path = dir.join(format!("{}_bench.c", code.module.name));
+        write_atomically(&path, benchmark.as_bytes())?;
+        files.push(path);
+    }
+    Ok(files)
 }
 
 /// Writes `module` as `<name>.h` and `<name>.c` into `dir` (created if needed), each atomically;
@@ -85,4 +144,74 @@ pub fn write_module(module: &CModule, dir: &Path) -> Result<Vec<PathBuf>, Scenar
         files.push(path);
     }
     Ok(files)
+}
+
+/// The code of every one of `strategies` on `checked`, written into `dir` with
+/// `controller.md`, the list of what was generated (files, states, reference signals, how to
+/// build the benchmark); the paths written, the list last.
+///
+/// # Errors
+/// A PFC tuning that cannot be designed, naming its field; a file that cannot be written.
+pub fn write_controllers(
+    checked: &CheckedScenario,
+    strategies: &[Strategy],
+    options: CodeOptions,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ScenarioError> {
+    let codes: Vec<ControllerCode> = strategies
+        .iter()
+        .map(|&s| controller_code(checked, s, options))
+        .collect::<Result<_, _>>()?;
+    let mut files = Vec::new();
+    let mut written = Vec::new();
+    for code in &codes {
+        let paths = write_code(code, dir)?;
+        written.push(paths.clone());
+        files.extend(paths);
+    }
+    let path = dir.join("controller.md");
+    write_atomically(&path, listing(checked, &codes, &written).as_bytes())?;
+    files.push(path);
+    Ok(files)
+}
+
+/// `controller.md`: what was generated for which strategy, in Markdown.
+fn listing(checked: &CheckedScenario, codes: &[ControllerCode], files: &[Vec<PathBuf>]) -> String {
+    let s = checked.get();
+    let mut md = format!(
+        "# Controller code
+
+Generated by PFC Workbench from scenario \"{}\" (Te = {} s,          current clipped to ±{} A). Each module is C99 with no allocation; call `<name>_init`          once at rest, then `<name>_step(&state, y, w)` every Te with the measured motor          position `y` [m] and the reference signals `w[]`",
+        s.name, s.simulation.sample_time_s, s.plant.current_limit_a
+    );
+    md.push_str(if codes.iter().any(|c| c.options.planner) {
+        ", which `<name>_references(n, w)` fills for sample `n` of the planned move.\n\n"
+    } else {
+        ".\n\n"
+    });
+    md.push_str("| strategy | module | arithmetic | states | reference signals `w[k]` | files |\n");
+    md.push_str("|---|---|---|---|---|---|\n");
+    for (code, paths) in codes.iter().zip(files) {
+        let names: Vec<String> = paths
+            .iter()
+            .filter_map(|p| p.file_name())
+            .map(|n| format!("`{}`", n.to_string_lossy()))
+            .collect();
+        md.push_str(&format!(
+            "| {} | `{}` | {} | {} | {} | {} |\n",
+            code.strategy.label(),
+            code.module.name,
+            code.options.precision.c_type(),
+            code.states,
+            code.references.join(", "),
+            names.join(", ")
+        ));
+    }
+    if codes.iter().any(|c| c.benchmark.is_some()) {
+        md.push_str(
+            "\nEach `<name>_bench.c` times `step` on the machine it is built for: \
+             `cc -std=c99 -O2 -o bench <name>_bench.c <name>.c && ./bench`.\n",
+        );
+    }
+    md
 }

@@ -281,6 +281,8 @@ impl WorkbenchApp {
         item(ui, "Export report…", "", ask(FileAction::ExportReport));
         let drive = ask(FileAction::ExportDrive);
         item(ui, "Export drive parameters…", "", drive);
+        let code = ask(FileAction::ExportController);
+        item(ui, "Export controller code…", "", code);
         command
     }
 

@@ -26,6 +26,7 @@ use super::super::simulator::Arrivals;
 use super::super::widgets::Rejection;
 use super::{Level, Message, Work, WorkbenchApp};
 use crate::engine::control::strategy::Strategy;
+use crate::engine::data::codegen::{self, CodeOptions};
 use crate::engine::data::export::{DriveTable, ExportFormat};
 use crate::engine::data::measured;
 use crate::engine::scenario::presets;
@@ -130,6 +131,7 @@ impl WorkbenchApp {
             Command::ExportCsv(path) => self.export_csv(&files::absolute(path)),
             Command::ExportReport(dir) => self.write(Target::Report(files::absolute(dir)), None),
             Command::ExportDrive(path) => self.export_drive(&files::absolute(path)),
+            Command::ExportController(dir) => self.export_controller(&files::absolute(dir)),
             Command::ImportMeasured(path) => self.import_measured(files::absolute(path)),
             Command::LoadMeasured { path, mapping } => self.load_measured(path, &mapping),
             Command::ClearMeasured => self.window.measured = None,
@@ -468,6 +470,7 @@ impl WorkbenchApp {
             FileAction::Screenshot => Some(self.suggested("-screenshot.png")),
             FileAction::ExportReport => Some(self.suggested("-report")),
             FileAction::ExportDrive => Some(self.suggested("-drive.md")),
+            FileAction::ExportController => Some(self.suggested("-controller")),
         };
         self.window.dialogs.ask(action, suggested.as_deref(), ctx);
     }
@@ -509,6 +512,34 @@ impl WorkbenchApp {
                 self.written(text, stale);
             }
             Err(e) => self.error(format!("Could not write the report: {e}")),
+        }
+    }
+
+    /// Writes the visible strategies' control laws as C modules (double precision, with the
+    /// move's planner and a benchmark program) and their list into `dir`, as `codegen` does.
+    fn export_controller(&mut self, dir: &Path) {
+        let visible = self.state.view.visible.clone();
+        if visible.is_empty() {
+            self.error("No controller code to write: no strategy is shown.".to_owned());
+            return;
+        }
+        let options = CodeOptions {
+            benchmark: true,
+            ..CodeOptions::default()
+        };
+        let outcome = self
+            .state
+            .scenario
+            .check()
+            .and_then(|checked| codegen::write_controllers(&checked, &visible, options, dir));
+        match outcome {
+            Ok(files) => self.info(format!(
+                "Wrote the controller code of {} strategies ({} files, listed in controller.md) to {}.",
+                visible.len(),
+                files.len(),
+                dir.display()
+            )),
+            Err(e) => self.error(format!("Could not write the controller code: {e}")),
         }
     }
 
