@@ -378,6 +378,7 @@ fn report_writes_figures_tables_and_the_scenario() {
     ] {
         assert!(listing.contains(text), "the list has `{text}`:\n{listing}");
     }
+    assert!(!listing.contains("  "), "its sentences flow: {listing}");
     let svg = std::fs::read_to_string(out.join("figures.svg")).expect("svg");
     for text in [
         "time [s]",
