@@ -20,6 +20,7 @@ use pfc_workbench::engine::data::codegen::{
     CodeOptions, controller_code, controller_module, write_code, write_module,
 };
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
+use pfc_workbench::engine::model::shaper::ShaperKind;
 use pfc_workbench::engine::model::trajectory::{Profile, SampledReference};
 use pfc_workbench::engine::run::metrics::{METRICS, Metrics};
 use pfc_workbench::engine::run::sim::{ExternalLaw, Loop, SimResult};
@@ -559,7 +560,8 @@ const MOST_SAMPLES: usize = 40_000;
 const CLOSING_EVERY: usize = 4;
 
 /// `count` allowed scenarios drawn from the schema (deterministically: the same on every
-/// machine), each with a disturbance kind in turn, none longer than [`MOST_SAMPLES`].
+/// machine), each with a disturbance kind and an input shaper (or none) in turn, none longer
+/// than [`MOST_SAMPLES`].
 fn drawn(count: usize) -> Vec<(allowed::Case, CheckedScenario)> {
     let mut runner = TestRunner::new_with_rng(
         Config::default(),
@@ -573,6 +575,11 @@ fn drawn(count: usize) -> Vec<(allowed::Case, CheckedScenario)> {
         let case = generator.new_tree(&mut runner).expect("a case").current();
         let mut s = allowed::scenario(&case);
         s.disturbance.kind = DisturbanceKind::ALL[draws % DisturbanceKind::ALL.len()];
+        // Each input shaper in turn, and none (the draw leaves the move unshaped).
+        let shapers = ShaperKind::ALL.len() + 1;
+        s.trajectory.shaper = ShaperKind::ALL
+            .get((draws / DisturbanceKind::ALL.len()) % shapers)
+            .copied();
         // Too long to keep traces: refused, nothing to generate code for.
         let Ok(checked) = s.check() else { continue };
         if checked.samples(&checked.trajectory()) <= MOST_SAMPLES {
@@ -594,6 +601,7 @@ struct Coverage {
     integral: usize,
     polynomial: usize,
     disturbed: usize,
+    shaped: usize,
     noise: usize,
     diverged: usize,
     profiles: [usize; 3],
@@ -634,6 +642,8 @@ impl Coverage {
             .any(|&h| h != SetpointHandling::Exact),
         );
         self.disturbed += count(s.disturbance.kind != DisturbanceKind::Off);
+        self.shaped +=
+            count(s.trajectory.shaper.is_some() && s.trajectory.profile != Profile::Step);
         self.noise += count(s.disturbance.encoder_noise_m.is_some());
         self.diverged += count(proof.run.metrics.diverged_at_s.is_some());
         if let Some(i) = Profile::ALL.iter().position(|&p| p == s.trajectory.profile) {
@@ -686,6 +696,7 @@ fn two_hundred_allowed_scenarios_in_c_are_the_engines_runs() {
         ("with integral action", c.integral),
         ("with polynomial set-points", c.polynomial),
         ("disturbed", c.disturbed),
+        ("with an input shaper", c.shaped),
         ("with encoder noise", c.noise),
         ("bang-bang acceleration", c.profiles[0]),
         ("bang-bang jerk", c.profiles[1]),
