@@ -2,6 +2,11 @@
 
 use std::process::{Command, Output, Stdio};
 
+#[path = "support/strict_cc.rs"]
+mod strict_cc;
+
+use strict_cc::strict_cc;
+
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pfc-workbench"))
         .args(args)
@@ -260,16 +265,8 @@ fn codegen_writes_c_modules_that_compile_cleanly_in_either_precision_with_or_wit
         );
     }
     for module in ["pfcwb_composite_pfc", "pfcwb_composite_pfc_f32"] {
-        let cc = Command::new("cc")
-            .args([
-                "-std=c99",
-                "-Wall",
-                "-Wextra",
-                "-pedantic",
-                "-Werror",
-                "-c",
-                "-o",
-            ])
+        let cc = strict_cc()
+            .args(["-c", "-o"])
             .arg(dir.path().join(format!("{module}.o")))
             .arg(dir.path().join(format!("{module}.c")))
             .output()

@@ -32,6 +32,10 @@ use rayon::prelude::*;
 
 #[path = "support/allowed.rs"]
 mod allowed;
+#[path = "support/strict_cc.rs"]
+mod strict_cc;
+
+use strict_cc::strict_cc;
 
 /// The loop's index in the driver's commands.
 fn index(which: Loop) -> usize {
@@ -95,20 +99,6 @@ fn driver(modules: &[String]) -> String {
     c
 }
 
-/// The system C compiler's strictest C99 at `-O2`, every warning an error.
-fn cc() -> Command {
-    let mut cc = Command::new("cc");
-    cc.args([
-        "-std=c99",
-        "-Wall",
-        "-Wextra",
-        "-pedantic",
-        "-Werror",
-        "-O2",
-    ]);
-    cc
-}
-
 /// A scenario's generated modules compiled with their driver, in a folder of their own.
 struct Compiled {
     _dir: tempfile::TempDir,
@@ -137,7 +127,7 @@ impl Compiled {
         let main = dir.path().join("driver.c");
         std::fs::write(&main, driver(&names)).expect("driver written");
         let exe = dir.path().join("driver");
-        let out = cc()
+        let out = strict_cc()
             .arg("-o")
             .arg(&exe)
             .arg(&main)
@@ -722,7 +712,7 @@ fn the_generated_benchmark_builds_runs_and_reports_the_cost_of_a_step() {
                 let code = controller_code(&checked, strategy, options).expect("the law builds");
                 let files = write_code(&code, dir.path()).expect("written");
                 let exe = dir.path().join("bench");
-                let out = cc()
+                let out = strict_cc()
                     .arg("-o")
                     .arg(&exe)
                     .args(&files[1..])
@@ -793,7 +783,7 @@ fn the_readmes_interrupt_example_compiles_against_the_generated_module() {
     let main = dir.path().join("example.c");
     std::fs::write(&main, program).expect("written");
     let exe = dir.path().join("example");
-    let out = cc()
+    let out = strict_cc()
         .arg("-o")
         .arg(&exe)
         .arg(&main)
