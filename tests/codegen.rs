@@ -535,10 +535,10 @@ fn integral_action_clipping_polynomial_set_points_and_a_disturbance_are_the_engi
 }
 
 /// The single-precision module's largest current difference from the engine's, relative to the
-/// run's peak current, over the presets (the README states it: measured 1.69 % for the industrial
-/// cascade, whose speed is the difference of two positions a float holds to 60 nm near 1 m,
-/// divided by Te; 0.65 % cascaded PFC, 0.13 % composite PFC, 0.004 % global PFC).
-const SINGLE_PRECISION_BOUND: f64 = 0.02;
+/// run's peak current, over the presets (the README states it: measured 0.13 % for cascaded PFC,
+/// 0.093 % industrial, 0.035 % composite, 0.003 % global PFC; 1.69 % for the industrial cascade
+/// before the rows were evaluated relative to the measured position).
+const SINGLE_PRECISION_BOUND: f64 = 0.002;
 
 /// How many allowed scenarios the random proof runs.
 const DRAWN_SCENARIOS: usize = 200;

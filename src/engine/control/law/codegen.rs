@@ -8,6 +8,10 @@
 //! signals `w[k]` in the order of [`ControlLaw::references`] (each named in the header), and
 //! returns the current to apply [A]. The generated `references` fills `w` for sample `n` of the
 //! planned move.
+//!
+//! In single precision the rows are evaluated relative to the measured position ([`translation`]:
+//! the law does not depend on where the axis is), so that their large, cancelling coefficients
+//! act on small numbers; in double precision exactly as the simulation evaluates them.
 
 use std::fmt::Write as _;
 
@@ -32,7 +36,8 @@ pub enum Precision {
     #[default]
     Double,
     /// `float` throughout, for drives whose processor has a single-precision FPU only; the
-    /// constants rounded to the nearest `float`.
+    /// constants rounded to the nearest `float`, the rows evaluated relative to the measured
+    /// position.
     Single,
 }
 
@@ -95,6 +100,90 @@ pub struct CodegenOptions<'a> {
     pub planner: Option<&'a Trajectory>,
 }
 
+/// How the law's states and reference signals move when the whole axis moves by one metre (the
+/// measured position, the set-points and the positions the law holds): `(states, references)`,
+/// or `None` when no such motion leaves the command and the states' updates unchanged.
+///
+/// A law is unchanged by where the axis is when, with `y` and every set-point shifted by `d`
+/// and each state `i` by `s_i·d`, the command is the same and each next state moves by `s_i·d`:
+/// `C·s + D_y + D_w·s_w = 0` and `(A − I)·s + B_y + B_w·s_w = 0`, solved for `s` by least squares
+/// and checked.
+fn translation(law: &ControlLaw) -> Option<(Vec<f64>, Vec<f64>)> {
+    let p = &law.program;
+    let n = p.states;
+    let shifted: Vec<f64> = law
+        .references
+        .iter()
+        .map(|r| match r {
+            ReferenceSignal::Position { .. } => 1.0,
+            _ => 0.0,
+        })
+        .collect();
+    let planner = dense_planner(law);
+    let mut m = nalgebra::DMatrix::zeros(n + 1, n);
+    let mut rhs = nalgebra::DVector::zeros(n + 1);
+    for (e, row) in p.feedback.iter().enumerate() {
+        for j in 0..n {
+            m[(e, j)] = row[j] - if e == j + 1 { 1.0 } else { 0.0 };
+        }
+        let moved: f64 = row[n]
+            + planner[e]
+                .iter()
+                .zip(&shifted)
+                .map(|(c, s)| c * s)
+                .sum::<f64>();
+        rhs[e] = -moved;
+        // Each equation scaled by its largest coefficient: the speed difference's `1/Te` and a
+        // model's unit coefficients then weigh alike in the solve and in the check.
+        let scale = row[..=n]
+            .iter()
+            .chain(&planner[e])
+            .fold(0.0_f64, |a, v| a.max(v.abs()))
+            .max(1.0);
+        for j in 0..n {
+            m[(e, j)] /= scale;
+        }
+        rhs[e] /= scale;
+    }
+    let solved = if n == 0 {
+        nalgebra::DVector::zeros(0)
+    } else {
+        m.clone().svd(true, true).solve(&rhs, 1e-12).ok()?
+    };
+    // The solve leaves rounding where a state moves by exactly 0 or 1 (a position, an integral
+    // of a speed): snapped to the whole number when that satisfies the equations as well.
+    let snapped = solved.map(|v| {
+        if (v - v.round()).abs() < 1e-6 {
+            v.round()
+        } else {
+            v
+        }
+    });
+    let fits = |s: &nalgebra::DVector<f64>| (&m * s - &rhs).amax() <= 1e-9;
+    let states = if fits(&snapped) {
+        snapped
+    } else if fits(&solved) {
+        solved
+    } else {
+        return None;
+    };
+    Some((states.iter().copied().collect(), shifted))
+}
+
+/// The planner's coefficients per equation and reference signal.
+fn dense_planner(law: &ControlLaw) -> Vec<Vec<f64>> {
+    let p = &law.program;
+    let mut planner = vec![vec![0.0; law.references.len()]; p.states + 1];
+    let mut start = 0;
+    for (e, &count) in p.planner_counts.iter().enumerate() {
+        for t in &p.planner[start..start + count] {
+            planner[e][t.value] = t.coef;
+        }
+        start += count;
+    }
+    planner
+}
+
 /// What reference signal `k` is, for the header's comment.
 fn describe(signal: ReferenceSignal) -> String {
     match signal {
@@ -121,6 +210,16 @@ struct Writer<'a> {
 }
 
 impl Writer<'_> {
+    /// In single precision, how the law moves with the axis (see [`translation`]), for the rows
+    /// to be evaluated relative to the measured position; in double precision the rows are
+    /// evaluated as the simulation evaluates them.
+    fn shift(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        match self.precision {
+            Precision::Double => None,
+            Precision::Single => translation(self.law),
+        }
+    }
+
     fn real(&self) -> String {
         format!("{}_real", self.name)
     }
@@ -241,7 +340,7 @@ impl Writer<'_> {
 
     fn source(&self, comment: &str) -> String {
         let (p, name, real) = (&self.law.program, self.name, self.real());
-        let (n, nw) = (self.states(), self.references());
+        let n = self.states();
         let mut c = format!(
             "/* {name}.c: generated by PFC Workbench; do not edit.\n{} */\n\
              #include <math.h>\n#include \"{name}.h\"\n\n",
@@ -254,15 +353,7 @@ impl Writer<'_> {
             let _ = writeln!(c, "    {{{}}},", cells.join(", "));
         }
         c.push_str("};\n\n");
-        // The planner's coefficients per equation and reference signal.
-        let mut planner = vec![vec![0.0; nw]; n + 1];
-        let mut start = 0;
-        for (e, &count) in p.planner_counts.iter().enumerate() {
-            for t in &p.planner[start..start + count] {
-                planner[e][t.value] = t.coef;
-            }
-            start += count;
-        }
+        let planner = dense_planner(self.law);
         let _ = writeln!(
             c,
             "static const {real} PLANNER[{}][{}] = {{",
@@ -286,7 +377,7 @@ impl Writer<'_> {
     }
 
     fn functions(&self, c: &mut String) {
-        let (law, name, real) = (self.law, self.name, self.real());
+        let real = self.real();
         let (n, nw, nwa) = (self.states(), self.references(), self.w_size());
         let zero = self.number(0.0);
         let _ = write!(
@@ -299,6 +390,15 @@ impl Writer<'_> {
              return sum + plan;\n}}\n\n",
             w = n + 2,
         );
+        self.init(c);
+        self.step(c);
+    }
+
+    /// `<name>_init`: the states at rest, the previous position the first reading.
+    fn init(&self, c: &mut String) {
+        let (law, name, real) = (self.law, self.name, self.real());
+        let n = self.states();
+        let zero = self.number(0.0);
         let _ = writeln!(c, "void {name}_init({name}_state *s, {real} y0_m) {{");
         if law.previous_position_states.is_empty() {
             c.push_str("    (void)y0_m;\n");
@@ -316,19 +416,79 @@ impl Writer<'_> {
             "    s->v[{n}] = {zero};\n    s->v[{}] = {zero};\n}}\n\n",
             n + 1
         );
+    }
+
+    /// `<name>_step`: one control period, as [`ControlLaw::step_with`] computes it.
+    fn step(&self, c: &mut String) {
+        let (law, name, real) = (self.law, self.name, self.real());
+        let (n, nw, nwa) = (self.states(), self.references(), self.w_size());
+        let zero = self.number(0.0);
         let limit = self.number(law.current_limit_a);
+        let shift = self.shift();
+        if let Some((states, references)) = &shift {
+            let list = |v: &[f64]| {
+                let cells: Vec<String> = v.iter().map(|&x| self.number(x)).collect();
+                if cells.is_empty() {
+                    self.number(0.0)
+                } else {
+                    cells.join(", ")
+                }
+            };
+            let _ = write!(
+                c,
+                "/* How each state and reference signal moves with the axis [m/m]: the rows are \
+                 evaluated\n   relative to the measured position, where their large, cancelling \
+                 coefficients act on\n   small numbers. */\n\
+                 static const {real} STATE_SHIFT[{nn}] = {{{}}};\n\
+                 static const {real} REFERENCE_SHIFT[{nwa}] = {{{}}};\n\n",
+                list(states),
+                list(references),
+                nn = n.max(1),
+            );
+        }
+        let (values, signals) = if shift.is_some() {
+            ("rel", "wr")
+        } else {
+            ("s->v", "w")
+        };
         let _ = write!(
             c,
             "{real} {name}_step({name}_state *s, {real} y_m, const {real} w[{nwa}]) {{\n    \
-             {real} next[{nn}];\n    {real} command;\n    {real} applied;\n    int i;\n    \
-             s->v[{n}] = y_m;\n    command = equation(0, s->v, w);\n    \
+             {real} next[{nn}];\n    {real} command;\n    {real} applied;\n    int i;\n",
+            nn = n.max(1),
+        );
+        if shift.is_some() {
+            let _ = write!(
+                c,
+                "    {real} rel[{w}];\n    {real} wr[{nwa}];\n    \
+                 for (i = 0; i < {n}; ++i) {{\n        rel[i] = s->v[i] - STATE_SHIFT[i] * y_m;\n    }}\n    \
+                 rel[{n}] = {zero};\n    rel[{applied}] = s->v[{applied}];\n    wr[0] = {zero};\n    \
+                 for (i = 0; i < {nw}; ++i) {{\n        wr[i] = w[i] - REFERENCE_SHIFT[i] * y_m;\n    }}\n",
+                w = n + 2,
+                applied = n + 1,
+            );
+        }
+        let moved_back = if shift.is_some() {
+            " + STATE_SHIFT[i] * y_m"
+        } else {
+            ""
+        };
+        let _ = write!(
+            c,
+            "    s->v[{n}] = y_m;\n    command = equation(0, {values}, {signals});\n    \
              /* A command that is no longer a number is not clipped to a plausible current. */\n    \
              if (!isfinite(command)) {{\n        applied = NAN;\n    }} else if (command > {limit}) {{\n        \
              applied = {limit};\n    }} else if (command < -{limit}) {{\n        applied = -{limit};\n    \
-             }} else {{\n        applied = command;\n    }}\n    s->v[{}] = applied;\n    \
-             for (i = 0; i < {n}; ++i) {{\n        next[i] = equation(1 + i, s->v, w);\n    }}\n",
+             }} else {{\n        applied = command;\n    }}\n    s->v[{}] = applied;\n",
             n + 1,
-            nn = n.max(1),
+        );
+        if shift.is_some() {
+            let _ = writeln!(c, "    rel[{}] = applied;", n + 1);
+        }
+        let _ = write!(
+            c,
+            "    for (i = 0; i < {n}; ++i) {{\n        \
+             next[i] = equation(1 + i, {values}, {signals}){moved_back};\n    }}\n",
         );
         self.windup(c);
         let _ = write!(
