@@ -10,6 +10,7 @@ use common::{harness, harness_with, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
+use pfc_workbench::engine::control::law::Precision;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::data::codegen::{CodeOptions, controller_module};
 use pfc_workbench::engine::linear::{LoopAnalysis, analyse};
@@ -420,18 +421,25 @@ fn controller_code_export_writes_the_engines_modules_of_the_visible_strategies_a
     harness.run();
     // The menu's items end in their (empty) shortcut.
     harness.get_by_label("Export controller code… ");
+    harness.get_by_label("Export controller code, single precision… ");
     let dir = tempfile::tempdir().expect("a temporary directory");
     let out = dir.path().join("controller");
-    harness
-        .state_mut()
-        .queue(Command::ExportController(out.clone()));
-    harness.run();
+    for precision in Precision::ALL {
+        harness.state_mut().queue(Command::ExportController {
+            dir: out.clone(),
+            precision,
+        });
+        harness.run();
+    }
     let visible = harness.state().view().visible.clone();
     assert!(!visible.is_empty(), "strategies are shown");
     let checked = harness.state().scenario().check().expect("checks");
-    for &strategy in &visible {
-        let module =
-            controller_module(&checked, strategy, CodeOptions::default()).expect("the law builds");
+    for (&strategy, precision) in visible.iter().flat_map(|s| Precision::ALL.map(|p| (s, p))) {
+        let options = CodeOptions {
+            precision,
+            ..CodeOptions::default()
+        };
+        let module = controller_module(&checked, strategy, options).expect("the law builds");
         for (extension, text) in [("h", &module.header), ("c", &module.source)] {
             let written = std::fs::read_to_string(out.join(format!("{}.{extension}", module.name)))
                 .expect("the module was written");
@@ -448,15 +456,16 @@ fn controller_code_export_writes_the_engines_modules_of_the_visible_strategies_a
     }
     let files = 3 * visible.len() + 1;
     harness.get_by_label_contains(&format!(
-        "Wrote the controller code of {} strategies ({files} files",
+        "Wrote the controller code (float) of {} strategies ({files} files",
         visible.len()
     ));
     // A folder that cannot be made (a file is in its way) is refused with the reason.
     let blocked = dir.path().join("blocked");
     std::fs::write(&blocked, "a file").expect("a file");
-    harness
-        .state_mut()
-        .queue(Command::ExportController(blocked.join("inside")));
+    harness.state_mut().queue(Command::ExportController {
+        dir: blocked.join("inside"),
+        precision: Precision::Double,
+    });
     harness.run();
     harness.get_by_label_contains("Could not write the controller code");
 }

@@ -7,6 +7,7 @@
 
 use std::path::PathBuf;
 
+use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::data::measured::ColumnMapping;
 use crate::engine::scenario::Scenario;
@@ -42,8 +43,9 @@ pub enum FileAction {
     ExportReport,
     /// Write the tuned parameters in drive terms (`.md`, `.csv` or `.h` by extension).
     ExportDrive,
-    /// Write the visible strategies' control laws as generated C into a folder.
-    ExportController,
+    /// Write the visible strategies' control laws as generated C, in this arithmetic, into a
+    /// folder.
+    ExportController(Precision),
     /// Read a measured trace from a drive scope (CSV).
     ImportMeasured,
 }
@@ -59,7 +61,10 @@ impl FileAction {
             Self::Screenshot => "Save screenshot as PNG",
             Self::ExportReport => "Export report into a folder",
             Self::ExportDrive => "Export drive parameters",
-            Self::ExportController => "Export controller code into a folder",
+            Self::ExportController(Precision::Double) => "Export controller code into a folder",
+            Self::ExportController(Precision::Single) => {
+                "Export single-precision controller code into a folder"
+            }
             Self::ImportMeasured => "Import measured trace",
         }
     }
@@ -78,7 +83,7 @@ impl FileAction {
             Self::Open | Self::SaveAs => &["ron"],
             Self::ExportCsv | Self::ImportMeasured => &["csv"],
             Self::Screenshot => &["png"],
-            Self::ExportReport | Self::ExportController => &[],
+            Self::ExportReport | Self::ExportController(_) => &[],
             Self::ExportDrive => &["md", "csv", "h"],
         }
     }
@@ -86,7 +91,7 @@ impl FileAction {
     /// Whether it asks for a folder rather than a file.
     #[must_use]
     pub fn is_folder(self) -> bool {
-        matches!(self, Self::ExportReport | Self::ExportController)
+        matches!(self, Self::ExportReport | Self::ExportController(_))
     }
 
     /// The command that performs the action on `path`.
@@ -98,7 +103,10 @@ impl FileAction {
             Self::Screenshot => Command::Screenshot(path),
             Self::ExportReport => Command::ExportReport(path),
             Self::ExportDrive => Command::ExportDrive(path),
-            Self::ExportController => Command::ExportController(path),
+            Self::ExportController(precision) => Command::ExportController {
+                dir: path,
+                precision,
+            },
             Self::ImportMeasured => Command::ImportMeasured(path),
         }
     }
@@ -165,7 +173,12 @@ pub enum Command {
     ExportDrive(PathBuf),
     /// Write the visible strategies' control laws as C (with the planner and a benchmark) and
     /// their list `controller.md` into this folder (as `pfc-workbench codegen`).
-    ExportController(PathBuf),
+    ExportController {
+        /// The folder.
+        dir: PathBuf,
+        /// The modules' arithmetic.
+        precision: Precision,
+    },
     /// Read the header of this CSV and open the column-mapping window.
     ImportMeasured(PathBuf),
     /// Read this CSV with `mapping` and overlay it on the plots (remembering the mapping).

@@ -121,7 +121,9 @@ fn rfd_dialog(action: FileAction, suggested: Option<&Path>) -> DialogFuture {
     }
     let answer: Pin<Box<dyn Future<Output = Option<rfd::FileHandle>> + Send>> = match action {
         FileAction::Open | FileAction::ImportMeasured => Box::pin(dialog.pick_file()),
-        FileAction::ExportReport | FileAction::ExportController => Box::pin(dialog.pick_folder()),
+        FileAction::ExportReport | FileAction::ExportController(_) => {
+            Box::pin(dialog.pick_folder())
+        }
         FileAction::SaveAs
         | FileAction::ExportCsv
         | FileAction::Screenshot
@@ -263,7 +265,7 @@ impl Dialogs {
             FileAction::Open | FileAction::ImportMeasured => "",
             FileAction::ExportReport => "report",
             FileAction::ExportDrive => "drive-parameters.md",
-            FileAction::ExportController => "controller",
+            FileAction::ExportController(_) => "controller",
             FileAction::SaveAs => "scenario.ron",
             FileAction::ExportCsv => "traces.csv",
             FileAction::Screenshot => "screenshot.png",

@@ -18,6 +18,7 @@ use super::super::scorecard::{runs_text, scorecard_ui};
 use super::super::stability::stability_ui;
 use super::super::widgets::{BAD, WARNING, strategy_color};
 use super::{Level, Message, WorkbenchApp};
+use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::scenario::caption::caption;
 
@@ -281,8 +282,10 @@ impl WorkbenchApp {
         item(ui, "Export report…", "", ask(FileAction::ExportReport));
         let drive = ask(FileAction::ExportDrive);
         item(ui, "Export drive parameters…", "", drive);
-        let code = ask(FileAction::ExportController);
+        let code = ask(FileAction::ExportController(Precision::Double));
         item(ui, "Export controller code…", "", code);
+        let code = ask(FileAction::ExportController(Precision::Single));
+        item(ui, "Export controller code, single precision…", "", code);
         command
     }
 

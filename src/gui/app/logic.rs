@@ -25,6 +25,7 @@ use super::super::questions::Question;
 use super::super::simulator::Arrivals;
 use super::super::widgets::Rejection;
 use super::{Level, Message, Work, WorkbenchApp};
+use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::data::codegen::{self, CodeOptions};
 use crate::engine::data::export::{DriveTable, ExportFormat};
@@ -131,7 +132,9 @@ impl WorkbenchApp {
             Command::ExportCsv(path) => self.export_csv(&files::absolute(path)),
             Command::ExportReport(dir) => self.write(Target::Report(files::absolute(dir)), None),
             Command::ExportDrive(path) => self.export_drive(&files::absolute(path)),
-            Command::ExportController(dir) => self.export_controller(&files::absolute(dir)),
+            Command::ExportController { dir, precision } => {
+                self.export_controller(&files::absolute(dir), precision);
+            }
             Command::ImportMeasured(path) => self.import_measured(files::absolute(path)),
             Command::LoadMeasured { path, mapping } => self.load_measured(path, &mapping),
             Command::ClearMeasured => self.window.measured = None,
@@ -470,7 +473,7 @@ impl WorkbenchApp {
             FileAction::Screenshot => Some(self.suggested("-screenshot.png")),
             FileAction::ExportReport => Some(self.suggested("-report")),
             FileAction::ExportDrive => Some(self.suggested("-drive.md")),
-            FileAction::ExportController => Some(self.suggested("-controller")),
+            FileAction::ExportController(_) => Some(self.suggested("-controller")),
         };
         self.window.dialogs.ask(action, suggested.as_deref(), ctx);
     }
@@ -515,17 +518,18 @@ impl WorkbenchApp {
         }
     }
 
-    /// Writes the visible strategies' control laws as C modules (double precision, with the
-    /// move's planner and a benchmark program) and their list into `dir`, as `codegen` does.
-    fn export_controller(&mut self, dir: &Path) {
+    /// Writes the visible strategies' control laws as C modules in `precision` (with the move's
+    /// planner and a benchmark program) and their list into `dir`, as `codegen` does.
+    fn export_controller(&mut self, dir: &Path, precision: Precision) {
         let visible = self.state.view.visible.clone();
         if visible.is_empty() {
             self.error("No controller code to write: no strategy is shown.".to_owned());
             return;
         }
         let options = CodeOptions {
+            precision,
+            planner: true,
             benchmark: true,
-            ..CodeOptions::default()
         };
         let outcome = self
             .state
@@ -534,7 +538,8 @@ impl WorkbenchApp {
             .and_then(|checked| codegen::write_controllers(&checked, &visible, options, dir));
         match outcome {
             Ok(files) => self.info(format!(
-                "Wrote the controller code of {} strategies ({} files, listed in controller.md) to {}.",
+                "Wrote the controller code ({}) of {} strategies ({} files, listed in controller.md) to {}.",
+                precision.c_type(),
                 visible.len(),
                 files.len(),
                 dir.display()
