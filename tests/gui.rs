@@ -12,7 +12,9 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::control::law::Precision;
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::data::codegen::{CodeOptions, controller_module};
+use pfc_workbench::engine::data::codegen::{
+    CodeOptions, controller_module, listing_name, module_name,
+};
 use pfc_workbench::engine::linear::{LoopAnalysis, analyse};
 use pfc_workbench::engine::scenario::Scenario;
 use pfc_workbench::engine::scenario::caption::caption;
@@ -450,13 +452,19 @@ fn controller_code_export_writes_the_engines_modules_of_the_visible_strategies_a
             "with its benchmark"
         );
     }
-    let listing = std::fs::read_to_string(out.join("controller.md")).expect("the list");
-    for &strategy in &visible {
-        assert!(listing.contains(strategy.label()), "{strategy:?} is listed");
+    for precision in Precision::ALL {
+        let listing =
+            std::fs::read_to_string(out.join(listing_name(precision))).expect("each export's list");
+        for &strategy in &visible {
+            assert!(
+                listing.contains(&module_name(strategy, precision)),
+                "{strategy:?} is listed"
+            );
+        }
     }
     let files = 3 * visible.len() + 1;
     harness.get_by_label_contains(&format!(
-        "Wrote the controller code (float) of {} strategies ({files} files",
+        "Wrote the controller code (float) of {} strategies ({files} files, listed in controller_f32.md",
         visible.len()
     ));
     // A folder that cannot be made (a file is in its way) is refused with the reason.

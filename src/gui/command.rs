@@ -172,7 +172,7 @@ pub enum Command {
     /// Write the drive-terms table to this file; its extension (`md`, `csv`, `h`) picks the format.
     ExportDrive(PathBuf),
     /// Write the visible strategies' control laws as C (with the planner and a benchmark) and
-    /// their list `controller.md` into this folder (as `pfc-workbench codegen`).
+    /// their list (`controller.md`, `controller_f32.md`) into this folder (as `pfc-workbench codegen`).
     ExportController {
         /// The folder.
         dir: PathBuf,

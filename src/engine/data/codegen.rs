@@ -43,6 +43,16 @@ pub fn module_name(strategy: Strategy, precision: Precision) -> String {
     }
 }
 
+/// The list of the modules written in `precision`: `controller.md`, `controller_f32.md` in single
+/// precision (so that an export of each into one folder lists both).
+#[must_use]
+pub fn listing_name(precision: Precision) -> &'static str {
+    match precision {
+        Precision::Double => "controller.md",
+        Precision::Single => "controller_f32.md",
+    }
+}
+
 /// A strategy's generated code: its module and, if asked for, its benchmark program.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ControllerCode {
@@ -147,7 +157,7 @@ pub fn write_module(module: &CModule, dir: &Path) -> Result<Vec<PathBuf>, Scenar
 }
 
 /// The code of every one of `strategies` on `checked`, written into `dir` with
-/// `controller.md`, the list of what was generated (files, states, reference signals, how to
+/// [`listing_name`] (`controller.md` in double precision), the list of what was generated (files, states, reference signals, how to
 /// build the benchmark); the paths written, the list last.
 ///
 /// # Errors
@@ -169,13 +179,13 @@ pub fn write_controllers(
         written.push(paths.clone());
         files.extend(paths);
     }
-    let path = dir.join("controller.md");
+    let path = dir.join(listing_name(options.precision));
     write_atomically(&path, listing(checked, &codes, &written).as_bytes())?;
     files.push(path);
     Ok(files)
 }
 
-/// `controller.md`: what was generated for which strategy, in Markdown.
+/// The list of what was generated for which strategy, in Markdown.
 fn listing(checked: &CheckedScenario, codes: &[ControllerCode], files: &[Vec<PathBuf>]) -> String {
     let s = checked.get();
     let mut md = format!(

@@ -538,10 +538,11 @@ impl WorkbenchApp {
             .and_then(|checked| codegen::write_controllers(&checked, &visible, options, dir));
         match outcome {
             Ok(files) => self.info(format!(
-                "Wrote the controller code ({}) of {} strategies ({} files, listed in controller.md) to {}.",
+                "Wrote the controller code ({}) of {} strategies ({} files, listed in {}) to {}.",
                 precision.c_type(),
                 visible.len(),
                 files.len(),
+                codegen::listing_name(precision),
                 dir.display()
             )),
             Err(e) => self.error(format!("Could not write the controller code: {e}")),
