@@ -359,6 +359,10 @@ struct Program {
     applied: usize,
     /// Every equation's feedback row.
     feedback: Vec<[f64; WIDTH]>,
+    /// The state updates' feedback rows by column: `next_columns[k][i]` is the coefficient of
+    /// value `k` in state `i`'s update, so that the per-sample loop computes every update at
+    /// once, value by value (each update still summed in the order of its row).
+    next_columns: [[f64; MAX_LAW_STATES]; WIDTH],
     /// Every equation's planner terms, one equation after the other.
     planner: Vec<Term>,
     /// How many planner terms each equation has.
@@ -396,11 +400,18 @@ impl Program {
             feedback.push(own);
             planner_counts.push(planner.len() - before);
         }
+        let mut next_columns = [[0.0; MAX_LAW_STATES]; WIDTH];
+        for (i, row) in feedback.iter().skip(1).take(MAX_LAW_STATES).enumerate() {
+            for (column, &coef) in next_columns.iter_mut().zip(row) {
+                column[i] = coef;
+            }
+        }
         Self {
             states,
             measured: states,
             applied: states + 1,
             feedback,
+            next_columns,
             planner,
             planner_counts,
         }
@@ -411,9 +422,9 @@ impl Program {
 /// the feedback loop: it depends on the planned move only.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Feedforward {
-    /// Per equation (0: the command, `1 + i`: state `i`), its planner part at every sample, or
-    /// nothing for an equation without one.
-    rows: Vec<Vec<f64>>,
+    /// Each equation that has a planner part (0: the command, `1 + i`: state `i`) and that
+    /// part at every sample; the other equations' parts are 0.
+    rows: Vec<(usize, Vec<f64>)>,
 }
 
 /// A control law: the linear controller's matrices, its nonlinear elements, and its equations
@@ -514,48 +525,45 @@ impl ControlLaw {
     pub fn feedforward(&self, reference: &SampledReference, samples: usize) -> Feedforward {
         let p = &self.program;
         let mut start = 0;
-        let rows = p
-            .planner_counts
-            .iter()
-            .map(|&count| {
-                let terms = &p.planner[start..start + count];
-                start += count;
-                if terms.is_empty() {
-                    return Vec::new();
+        let mut rows = Vec::new();
+        for (e, &count) in p.planner_counts.iter().enumerate() {
+            let terms = &p.planner[start..start + count];
+            start += count;
+            if terms.is_empty() {
+                continue;
+            }
+            // The terms are summed from 0.0 in their order, as the per-sample `step` sums
+            // them; the first one writes the row instead of adding to zeros laid first.
+            let mut row = Vec::with_capacity(samples);
+            for (k, t) in terms.iter().enumerate() {
+                let signal = self.references[t.value];
+                let (series, offset) = match signal {
+                    ReferenceSignal::Position { ahead_samples } => {
+                        (&reference.position_m, ahead_samples)
+                    }
+                    ReferenceSignal::Velocity => (&reference.velocity_m_per_s, 0),
+                    ReferenceSignal::Acceleration => (&reference.acceleration_m_per_s2, 0),
+                    ReferenceSignal::Jerk => (&reference.jerk_m_per_s3, 0),
+                };
+                let available = series.get(offset..).unwrap_or_default();
+                let available = available.get(..samples).unwrap_or(available);
+                if k == 0 {
+                    row.extend(available.iter().map(|w| 0.0 + t.coef * w));
+                    row.extend(
+                        (available.len()..samples)
+                            .map(|n| 0.0 + t.coef * signal.sample(reference, n)),
+                    );
+                    continue;
                 }
-                // The terms are summed from 0.0 in their order, as the per-sample `step` sums
-                // them; the first one writes the row instead of adding to zeros laid first.
-                let mut row = Vec::with_capacity(samples);
-                for (k, t) in terms.iter().enumerate() {
-                    let signal = self.references[t.value];
-                    let (series, offset) = match signal {
-                        ReferenceSignal::Position { ahead_samples } => {
-                            (&reference.position_m, ahead_samples)
-                        }
-                        ReferenceSignal::Velocity => (&reference.velocity_m_per_s, 0),
-                        ReferenceSignal::Acceleration => (&reference.acceleration_m_per_s2, 0),
-                        ReferenceSignal::Jerk => (&reference.jerk_m_per_s3, 0),
-                    };
-                    let available = series.get(offset..).unwrap_or_default();
-                    let available = available.get(..samples).unwrap_or(available);
-                    if k == 0 {
-                        row.extend(available.iter().map(|w| 0.0 + t.coef * w));
-                        row.extend(
-                            (available.len()..samples)
-                                .map(|n| 0.0 + t.coef * signal.sample(reference, n)),
-                        );
-                        continue;
-                    }
-                    for (slot, w) in row.iter_mut().zip(available) {
-                        *slot += t.coef * w;
-                    }
-                    for (n, slot) in row.iter_mut().enumerate().skip(available.len()) {
-                        *slot += t.coef * signal.sample(reference, n);
-                    }
+                for (slot, w) in row.iter_mut().zip(available) {
+                    *slot += t.coef * w;
                 }
-                row
-            })
-            .collect();
+                for (n, slot) in row.iter_mut().enumerate().skip(available.len()) {
+                    *slot += t.coef * signal.sample(reference, n);
+                }
+            }
+            rows.push((e, row));
+        }
         Feedforward { rows }
     }
 
@@ -579,9 +587,7 @@ impl ControlLaw {
                 .map(|t| t.coef * self.references[t.value].sample(reference, n))
                 .sum();
         }
-        let applied = self.feedback_step(state, measured_m, |e| {
-            planned.get(e).copied().unwrap_or(0.0)
-        });
+        let applied = self.feedback_step(state, measured_m, &planned);
         state.planned = planned;
         applied
     }
@@ -595,56 +601,55 @@ impl ControlLaw {
         feedforward: &Feedforward,
         n: usize,
     ) -> f64 {
-        let rows = &feedforward.rows;
-        self.feedback_step(state, measured_m, |e| {
-            rows.get(e)
-                .and_then(|row| row.get(n))
-                .copied()
-                .unwrap_or(0.0)
-        })
+        let mut plan = [0.0; MAX_LAW_STATES + 1];
+        for (e, row) in &feedforward.rows {
+            if let (Some(slot), Some(&part)) = (plan.get_mut(*e), row.get(n)) {
+                *slot = part;
+            }
+        }
+        self.feedback_step(state, measured_m, &plan)
     }
 
-    /// The feedback part of one sample, with the planner part of equation `e` from `plan(e)`:
-    /// compiled for the law's number of states, so that every row is as wide as it is.
+    /// The feedback part of one sample, with the planner part of equation `e` in `plan[e]`
+    /// (0 for those `plan` does not reach): compiled for the law's number of states, so that
+    /// every row is as wide as it is.
     #[inline]
-    fn feedback_step(
-        &self,
-        state: &mut LawState,
-        measured_m: f64,
-        plan: impl Fn(usize) -> f64,
-    ) -> f64 {
+    fn feedback_step(&self, state: &mut LawState, measured_m: f64, plan: &[f64]) -> f64 {
         match self.program.states {
-            0 => self.feedback::<0, 2>(state, measured_m, plan),
-            1 => self.feedback::<1, 3>(state, measured_m, plan),
-            2 => self.feedback::<2, 4>(state, measured_m, plan),
-            3 => self.feedback::<3, 5>(state, measured_m, plan),
-            4 => self.feedback::<4, 6>(state, measured_m, plan),
-            5 => self.feedback::<5, 7>(state, measured_m, plan),
-            6 => self.feedback::<6, 8>(state, measured_m, plan),
+            0 => self.feedback::<0, 2, 1>(state, measured_m, plan),
+            1 => self.feedback::<1, 3, 2>(state, measured_m, plan),
+            2 => self.feedback::<2, 4, 3>(state, measured_m, plan),
+            3 => self.feedback::<3, 5, 4>(state, measured_m, plan),
+            4 => self.feedback::<4, 6, 5>(state, measured_m, plan),
+            5 => self.feedback::<5, 7, 6>(state, measured_m, plan),
+            6 => self.feedback::<6, 8, 7>(state, measured_m, plan),
             // `LawBuilder::finish` refuses a wider law.
             _ => f64::NAN,
         }
     }
 
-    /// [`Self::feedback_step`] for `N` states, over rows `W = N + 2` wide.
+    /// [`Self::feedback_step`] for `N` states, over rows `W = N + 2` wide, `E = N + 1`
+    /// equations.
     #[inline]
-    fn feedback<const N: usize, const W: usize>(
+    fn feedback<const N: usize, const W: usize, const E: usize>(
         &self,
         state: &mut LawState,
         measured_m: f64,
-        plan: impl Fn(usize) -> f64,
+        plan: &[f64],
     ) -> f64 {
         let p = &self.program;
+        let plan: [f64; E] = plan
+            .get(..E)
+            .and_then(|parts| parts.try_into().ok())
+            .unwrap_or_else(|| std::array::from_fn(|e| plan.get(e).copied().unwrap_or(0.0)));
         let values = &mut state.values;
-        let dot = |row: &[f64; WIDTH], values: &[f64; WIDTH]| {
-            let mut sum = 0.0;
-            for k in 0..W {
-                sum += row[k] * values[k];
-            }
-            sum
-        };
         values[N] = measured_m;
-        let command = dot(&p.feedback[0], values) + plan(0);
+        let row = p.feedback.first().unwrap_or(&[0.0; WIDTH]);
+        let mut command = 0.0;
+        for k in 0..W {
+            command += row[k] * values[k];
+        }
+        let command = command + plan[0];
         // A command that is no longer a number (the law's states overflowed) is not clipped to
         // a plausible current: it stays non-finite, for the simulation to report.
         let applied = if command.is_finite() {
@@ -653,9 +658,15 @@ impl ControlLaw {
             f64::NAN
         };
         values[N + 1] = applied;
+        // Every update summed over the values in the order of its row, all updates at once.
         let mut next = [0.0; N];
-        for (i, slot) in next.iter_mut().enumerate() {
-            *slot = dot(&p.feedback[1 + i], values) + plan(1 + i);
+        for (column, &value) in p.next_columns.iter().zip(values.iter()).take(W) {
+            for i in 0..N {
+                next[i] += column[i] * value;
+            }
+        }
+        for i in 0..N {
+            next[i] += plan[1 + i];
         }
         if applied != command {
             for integrator in &self.integrators {

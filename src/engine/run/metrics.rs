@@ -492,6 +492,8 @@ pub struct Scorer {
     ringing: Ringing,
     peak_current_a: f64,
     sum_current_squared: f64,
+    /// From which current a sample counts as at the drive's limit [A].
+    at_limit_a: f64,
     at_limit: usize,
     last_motor_m: Option<f64>,
     /// When the motor first entered the band [s].
@@ -529,6 +531,7 @@ impl Scorer {
             ringing: Ringing::new(scoring.load_mode_period_s, scoring.sample_time_s),
             peak_current_a: 0.0,
             sum_current_squared: 0.0,
+            at_limit_a: scoring.current_limit_a * (1.0 - 1e-12),
             at_limit: 0,
             last_motor_m: None,
             motor_first_inside_s: None,
@@ -553,9 +556,9 @@ impl Scorer {
         let Some(d) = self.disturbance.as_mut().filter(|d| t_s >= d.from_s) else {
             return;
         };
-        d.motor_deviation_m = d.motor_deviation_m.max(motor_m.abs());
-        d.load_deviation_m = d.load_deviation_m.max(load_m.abs());
-        d.peak_current_a = d.peak_current_a.max(current_a.abs());
+        raise(&mut d.motor_deviation_m, motor_m.abs());
+        raise(&mut d.load_deviation_m, load_m.abs());
+        raise(&mut d.peak_current_a, current_a.abs());
         d.inside_since_s = if motor_m.abs() > tol || load_m.abs() > tol {
             None
         } else {
@@ -569,17 +572,20 @@ impl Scorer {
         let s = &self.scoring;
         let (target, dir, tol) = (s.target_m, s.direction, s.position_tolerance_m);
         self.samples += 1;
-        self.motor_overshoot_m = self.motor_overshoot_m.max(dir * (motor_m - target));
-        self.load_overshoot_m = self.load_overshoot_m.max(dir * (load_m - target));
-        self.max_tracking_error_m = self.max_tracking_error_m.max((reference_m - motor_m).abs());
+        raise(&mut self.motor_overshoot_m, dir * (motor_m - target));
+        raise(&mut self.load_overshoot_m, dir * (load_m - target));
+        raise(
+            &mut self.max_tracking_error_m,
+            (reference_m - motor_m).abs(),
+        );
         if t_s >= s.trajectory_duration_s {
             let deflection = load_m - motor_m;
-            self.peak_deflection_m = self.peak_deflection_m.max(deflection.abs());
+            raise(&mut self.peak_deflection_m, deflection.abs());
             self.ringing.add(deflection);
         }
-        self.peak_current_a = self.peak_current_a.max(current_a.abs());
+        raise(&mut self.peak_current_a, current_a.abs());
         self.sum_current_squared += current_a * current_a;
-        if current_a.abs() >= s.current_limit_a * (1.0 - 1e-12) {
+        if current_a.abs() >= self.at_limit_a {
             self.at_limit += 1;
         }
         self.last_motor_m = Some(motor_m);
@@ -725,7 +731,16 @@ impl Ringing {
         let edges = window[0] + window[len - 1];
         let average = (self.inner_sum_m + self.edge * edges) / (2.0 * self.half);
         let ringing = (window[self.full + 1] - average).abs();
-        self.largest_m = self.largest_m.max(ringing);
+        raise(&mut self.largest_m, ringing);
+    }
+}
+
+/// Raises `largest` to `value` when `value` is larger: a running maximum of the finite numbers
+/// a run scores (a run stops before a value that is not finite).
+#[inline(always)]
+fn raise(largest: &mut f64, value: f64) {
+    if value > *largest {
+        *largest = value;
     }
 }
 

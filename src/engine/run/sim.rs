@@ -14,8 +14,8 @@ use super::traces::Traces;
 use crate::engine::control::law::{ControlLaw, Feedforward, LawState};
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::model::disturbance::{Disturbance, EncoderNoise};
-use crate::engine::model::plant::{Plant, PlantState, V1, V2, X1, X2};
-use crate::engine::model::trajectory::Setpoints;
+use crate::engine::model::plant::{CURRENT, Plant, PlantState, V1, V2, X1, X2};
+use crate::engine::model::trajectory::{SampledReference, Setpoints};
 
 /// The outcome of one run.
 #[derive(Clone, Debug)]
@@ -61,17 +61,20 @@ pub trait Recorder {
     /// Keeps (or not) the plant's signals of one sample.
     fn record(&mut self, sample: &Sample);
 
-    /// The run has ended after `samples` samples every `te_s` of `setpoints`: the recorder may
-    /// add what it takes from them (time and reference).
-    fn finish<S: Setpoints + ?Sized>(&mut self, samples: usize, te_s: f64, setpoints: &S) {
-        let _ = (samples, te_s, setpoints);
+    /// The run has ended after `samples` samples every `te_s`: the recorder may add their times.
+    fn finish(&mut self, samples: usize, te_s: f64) {
+        let _ = (samples, te_s);
     }
 }
 
-/// Keeps every sample in [`Traces`], the time and the reference added when the run ends.
+/// Keeps every sample, and makes them [`Traces`] with their times and the reference when the
+/// traces are taken ([`Keep::into_traces`]).
 #[derive(Clone, Debug, Default)]
 pub struct Keep {
-    traces: Traces,
+    /// The samples in the order they came (one push a sample; split into the traces' signals
+    /// once, at the end).
+    samples: Vec<Sample>,
+    te_s: f64,
 }
 
 impl Keep {
@@ -79,35 +82,60 @@ impl Keep {
     #[must_use]
     pub fn with_capacity(samples: usize) -> Self {
         Self {
-            traces: Traces::with_capacity(samples),
+            samples: Vec::with_capacity(samples),
+            te_s: 0.0,
         }
     }
 
-    /// The traces of the run.
+    /// The traces of the run, with the planner's position and speed from the `reference` it
+    /// ran on (moved, not copied: cut to the run's length, or held at their last values if
+    /// shorter).
     #[must_use]
-    pub fn into_traces(self) -> Traces {
-        self.traces
+    pub fn into_traces(self, reference: SampledReference) -> Traces {
+        let samples = &self.samples;
+        let signal = |value: fn(&Sample) -> f64| samples.iter().map(value).collect();
+        let SampledReference {
+            mut position_m,
+            mut velocity_m_per_s,
+            ..
+        } = reference;
+        // Beyond its samples, a sampled move holds its position and has no speed.
+        let last_position_m = position_m.last().copied().unwrap_or(0.0);
+        position_m.resize(samples.len(), last_position_m);
+        velocity_m_per_s.resize(samples.len(), 0.0);
+        Traces {
+            t_s: sample_times(samples.len(), self.te_s).collect(),
+            ref_pos_m: position_m,
+            ref_vel_m_s: velocity_m_per_s,
+            motor_pos_m: signal(|s| s.motor_pos_m),
+            motor_vel_m_s: signal(|s| s.motor_vel_m_s),
+            load_pos_m: signal(|s| s.load_pos_m),
+            load_vel_m_s: signal(|s| s.load_vel_m_s),
+            current_a: signal(|s| s.current_a),
+        }
     }
 }
 
 impl Recorder for Keep {
-    // Inlined into the run's loop, whose five pushes it is.
+    // Inlined into the run's loop, whose one push it is.
     #[inline(always)]
     fn record(&mut self, s: &Sample) {
-        let t = &mut self.traces;
-        t.motor_pos_m.push(s.motor_pos_m);
-        t.motor_vel_m_s.push(s.motor_vel_m_s);
-        t.load_pos_m.push(s.load_pos_m);
-        t.load_vel_m_s.push(s.load_vel_m_s);
-        t.current_a.push(s.current_a);
+        self.samples.push(*s);
     }
 
-    fn finish<S: Setpoints + ?Sized>(&mut self, samples: usize, te_s: f64, setpoints: &S) {
-        let t = &mut self.traces;
-        t.t_s = (0..samples).map(|n| n as f64 * te_s).collect();
-        t.ref_pos_m = setpoints.positions_m(samples);
-        t.ref_vel_m_s = setpoints.velocities_m_per_s(samples);
+    fn finish(&mut self, _: usize, te_s: f64) {
+        self.te_s = te_s;
     }
+}
+
+/// The times `n·te_s` [s] of the samples `n` in `0..samples`, counted in floating point (exact
+/// below 2^53 samples): the same times as `n as f64 * te_s`, without converting each index.
+fn sample_times(samples: usize, te_s: f64) -> impl ExactSizeIterator<Item = f64> {
+    let mut count = -1.0;
+    (0..samples).map(move |_| {
+        count += 1.0;
+        count * te_s
+    })
 }
 
 /// Keeps no sample: the run is only scored.
@@ -396,13 +424,14 @@ where
     let target = scoring.target_m;
     let mut diverged_at_s = None;
     let mut ran = 0;
-    for n in 0..samples {
-        let t = n as f64 * te;
+    for (n, t) in sample_times(samples, te).enumerate() {
         let x = axis.state.x;
+        // Inside the bounds is finite too (a comparison with NaN fails): the other two states
+        // are checked on their own.
         let bounded = (x[X1] - target).abs() < bounds.distance_m
             && (x[X2] - target).abs() < bounds.distance_m
             && x[V1].abs() < bounds.speed_m_per_s;
-        if !(x.iter().all(|v| v.is_finite()) && bounded) {
+        if !(bounded && x[V2].is_finite() && x[CURRENT].is_finite()) {
             diverged_at_s = Some(t);
             break;
         }
@@ -435,6 +464,6 @@ where
         }
         ran = n + 1;
     }
-    recorder.finish(ran, te, setpoints);
+    recorder.finish(ran, te);
     scorer.finish(diverged_at_s)
 }
