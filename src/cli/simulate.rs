@@ -121,7 +121,7 @@ pub fn metrics_text(m: &Metrics) -> String {
     let mut lines: Vec<String> = METRICS
         .iter()
         .map(|d| {
-            let mut line = format!("{:<width$}{}", d.label, d.format(d.metric.value(m)));
+            let mut line = format!("{:<width$}{}", d.label, d.metric.format(m));
             if d.metric == Metric::MotorOvershoot {
                 line.push_str(if m.overshoot_within_spec {
                     " (within spec)"

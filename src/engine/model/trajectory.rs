@@ -599,23 +599,26 @@ impl Trajectory {
     /// and speed always, the acceleration and jerk when asked for.
     #[must_use]
     pub fn sampled_series(&self, te_s: f64, samples: usize, series: Series) -> SampledReference {
-        let capacity = |wanted: bool| if wanted { samples } else { 0 };
+        // Every sample starts as the rest at the target; those before the move's end are then
+        // evaluated on their segment.
+        let rest = self.sample(self.duration_s);
+        let length = |wanted: bool| if wanted { samples } else { 0 };
         let mut r = SampledReference {
-            position_m: Vec::with_capacity(samples),
-            velocity_m_per_s: Vec::with_capacity(samples),
-            acceleration_m_per_s2: Vec::with_capacity(capacity(series.acceleration)),
-            jerk_m_per_s3: Vec::with_capacity(capacity(series.jerk)),
+            position_m: vec![rest.position_m; samples],
+            velocity_m_per_s: vec![rest.velocity_m_per_s; samples],
+            acceleration_m_per_s2: vec![rest.acceleration_m_per_s2; length(series.acceleration)],
+            jerk_m_per_s3: vec![rest.jerk_m_per_s3; length(series.jerk)],
         };
         // The times increase, so the segment of each sample is found by walking forward: the
-        // same segment as `sample`'s search, without the search. Once the move has ended, every
-        // sample is the rest at the target.
+        // same segment as `sample`'s search, without the search.
         let mut index = 0;
-        let mut n = 0;
-        while n < samples {
-            let t = n as f64 * te_s;
-            if t >= self.duration_s {
-                break;
-            }
+        let moving = r
+            .position_m
+            .iter_mut()
+            .zip(r.velocity_m_per_s.iter_mut())
+            .zip(sample_times(samples, te_s))
+            .take_while(|(_, t)| *t < self.duration_s);
+        for (n, ((position, velocity), t)) in moving.enumerate() {
             while self.segments.get(index + 1).is_some_and(|seg| seg.t0 <= t) {
                 index += 1;
             }
@@ -623,28 +626,27 @@ impl Trajectory {
                 .segments
                 .get(index)
                 .map_or_else(|| self.sample(t), |seg| seg.sample(t));
-            r.position_m.push(s.position_m);
-            r.velocity_m_per_s.push(s.velocity_m_per_s);
-            if series.acceleration {
-                r.acceleration_m_per_s2.push(s.acceleration_m_per_s2);
+            *position = s.position_m;
+            *velocity = s.velocity_m_per_s;
+            if let Some(slot) = r.acceleration_m_per_s2.get_mut(n) {
+                *slot = s.acceleration_m_per_s2;
             }
-            if series.jerk {
-                r.jerk_m_per_s3.push(s.jerk_m_per_s3);
+            if let Some(slot) = r.jerk_m_per_s3.get_mut(n) {
+                *slot = s.jerk_m_per_s3;
             }
-            n += 1;
-        }
-        let rest = self.sample(self.duration_s);
-        r.position_m.resize(samples, rest.position_m);
-        r.velocity_m_per_s.resize(samples, rest.velocity_m_per_s);
-        if series.acceleration {
-            r.acceleration_m_per_s2
-                .resize(samples, rest.acceleration_m_per_s2);
-        }
-        if series.jerk {
-            r.jerk_m_per_s3.resize(samples, rest.jerk_m_per_s3);
         }
         r
     }
+}
+
+/// The times `n·te_s` [s] of the samples `n` in `0..samples`, counted in floating point (exact
+/// below 2^53 samples): the same times as `n as f64 * te_s`, without converting each index.
+pub fn sample_times(samples: usize, te_s: f64) -> impl ExactSizeIterator<Item = f64> {
+    let mut count = -1.0;
+    (0..samples).map(move |_| {
+        count += 1.0;
+        count * te_s
+    })
 }
 
 /// Which series of a move to sample besides its position and speed.

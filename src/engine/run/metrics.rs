@@ -438,13 +438,30 @@ impl Metric {
     /// Its value in `metrics`, shown with its unit.
     #[must_use]
     pub fn format(self, metrics: &Metrics) -> String {
-        self.descriptor().format(self.value(metrics))
+        match self.value(metrics) {
+            Some(value) => self.descriptor().format(Some(value)),
+            None => self.missing(metrics).to_owned(),
+        }
     }
 
     /// Its value in `metrics` as a table cell, in the shown unit without the unit.
     #[must_use]
     pub fn cell(self, metrics: &Metrics) -> String {
-        self.descriptor().cell(self.value(metrics))
+        match self.value(metrics) {
+            Some(value) => self.descriptor().cell(Some(value)),
+            None => self.missing(metrics).to_owned(),
+        }
+    }
+
+    /// Why it has no value in `metrics`: its missing text, except that a run without a
+    /// disturbance has no disturbance to recover from (rather than "not recovered").
+    fn missing(self, metrics: &Metrics) -> &'static str {
+        let undisturbed = metrics.disturbance_peak_current_a.is_none();
+        if DISTURBANCE_METRICS.contains(&self) && undisturbed {
+            Metric::DisturbancePeakCurrent.descriptor().missing
+        } else {
+            self.descriptor().missing
+        }
     }
 }
 
@@ -919,11 +936,25 @@ mod tests {
         for n in 3000..6000 {
             scorer.add_deviation(n as f64 * 1e-3, 0.06, 0.0, 0.0);
         }
-        assert_eq!(scorer.finish(None).disturbance_recovery_s, None);
+        let never = scorer.finish(None);
+        assert_eq!(never.disturbance_recovery_s, None);
+        assert_eq!(
+            Metric::DisturbanceRecovery.format(&never),
+            "not recovered",
+            "disturbed, never back in the band"
+        );
 
-        // Undisturbed runs have none of these scores.
+        // Undisturbed runs have none of these scores, and nothing to recover from.
         let m = Scorer::new(&super::tests::scoring()).finish(None);
         assert_eq!(m.disturbance_motor_deviation_m, None);
         assert_eq!(m.disturbance_peak_current_a, None);
+        for metric in DISTURBANCE_METRICS {
+            assert_eq!(
+                metric.format(&m),
+                "no disturbance",
+                "{metric:?} undisturbed"
+            );
+            assert_eq!(metric.cell(&m), "no disturbance", "{metric:?} undisturbed");
+        }
     }
 }

@@ -15,7 +15,7 @@ use crate::engine::control::law::{ControlLaw, Feedforward, LawState};
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::model::disturbance::{Disturbance, EncoderNoise};
 use crate::engine::model::plant::{CURRENT, Plant, PlantState, V1, V2, X1, X2};
-use crate::engine::model::trajectory::{SampledReference, Setpoints};
+use crate::engine::model::trajectory::{SampledReference, Setpoints, sample_times};
 
 /// The outcome of one run.
 #[derive(Clone, Debug)]
@@ -126,16 +126,6 @@ impl Recorder for Keep {
     fn finish(&mut self, _: usize, te_s: f64) {
         self.te_s = te_s;
     }
-}
-
-/// The times `n·te_s` [s] of the samples `n` in `0..samples`, counted in floating point (exact
-/// below 2^53 samples): the same times as `n as f64 * te_s`, without converting each index.
-fn sample_times(samples: usize, te_s: f64) -> impl ExactSizeIterator<Item = f64> {
-    let mut count = -1.0;
-    (0..samples).map(move |_| {
-        count += 1.0;
-        count * te_s
-    })
 }
 
 /// Keeps no sample: the run is only scored.
