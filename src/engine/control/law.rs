@@ -347,6 +347,9 @@ pub const MAX_LAW_STATES: usize = 6;
 /// The width of a feedback row `[xc; y; applied]` of the widest law.
 const WIDTH: usize = MAX_LAW_STATES + 2;
 
+/// The equations of the widest law: its command and one update per state.
+const EQUATIONS: usize = MAX_LAW_STATES + 1;
+
 /// The equations compiled for the per-sample loop: the command (equation 0) and each state
 /// update (equation `1 + i`) split into their feedback part, a row over the values
 /// `[xc; y; applied]` padded to [`WIDTH`], and their planner terms over the reference signals
@@ -466,8 +469,6 @@ pub struct ControlLaw {
 pub struct LawState {
     /// `[xc; y; applied]`, padded.
     values: [f64; WIDTH],
-    /// The planner part of each equation at the current sample, for [`ControlLaw::step`].
-    planned: Vec<f64>,
     states: usize,
 }
 
@@ -514,7 +515,6 @@ impl ControlLaw {
         }
         LawState {
             values,
-            planned: vec![0.0; p.states + 1],
             states: p.states,
         }
     }
@@ -577,7 +577,7 @@ impl ControlLaw {
         n: usize,
     ) -> f64 {
         let p = &self.program;
-        let mut planned = std::mem::take(&mut state.planned);
+        let mut planned = [0.0; EQUATIONS];
         let mut terms = p.planner.as_slice();
         for (slot, &count) in planned.iter_mut().zip(&p.planner_counts) {
             let (own, rest) = terms.split_at(count);
@@ -587,9 +587,7 @@ impl ControlLaw {
                 .map(|t| t.coef * self.references[t.value].sample(reference, n))
                 .sum();
         }
-        let applied = self.feedback_step(state, measured_m, &planned);
-        state.planned = planned;
-        applied
+        self.feedback_step(state, measured_m, &planned)
     }
 
     /// As [`Self::step`], with the planner's part computed before the loop
@@ -601,7 +599,7 @@ impl ControlLaw {
         feedforward: &Feedforward,
         n: usize,
     ) -> f64 {
-        let mut plan = [0.0; MAX_LAW_STATES + 1];
+        let mut plan = [0.0; EQUATIONS];
         for (e, row) in &feedforward.rows {
             if let (Some(slot), Some(&part)) = (plan.get_mut(*e), row.get(n)) {
                 *slot = part;
@@ -610,38 +608,32 @@ impl ControlLaw {
         self.feedback_step(state, measured_m, &plan)
     }
 
-    /// The feedback part of one sample, with the planner part of equation `e` in `plan[e]`
-    /// (0 for those `plan` does not reach): compiled for the law's number of states, so that
-    /// every row is as wide as it is.
+    /// The feedback part of one sample, with the planner part of equation `e` in `plan[e]`:
+    /// compiled for the law's number of states, so that every row is as wide as it is.
     #[inline]
-    fn feedback_step(&self, state: &mut LawState, measured_m: f64, plan: &[f64]) -> f64 {
+    fn feedback_step(&self, state: &mut LawState, measured_m: f64, plan: &[f64; EQUATIONS]) -> f64 {
         match self.program.states {
-            0 => self.feedback::<0, 2, 1>(state, measured_m, plan),
-            1 => self.feedback::<1, 3, 2>(state, measured_m, plan),
-            2 => self.feedback::<2, 4, 3>(state, measured_m, plan),
-            3 => self.feedback::<3, 5, 4>(state, measured_m, plan),
-            4 => self.feedback::<4, 6, 5>(state, measured_m, plan),
-            5 => self.feedback::<5, 7, 6>(state, measured_m, plan),
-            6 => self.feedback::<6, 8, 7>(state, measured_m, plan),
+            0 => self.feedback::<0, 2>(state, measured_m, plan),
+            1 => self.feedback::<1, 3>(state, measured_m, plan),
+            2 => self.feedback::<2, 4>(state, measured_m, plan),
+            3 => self.feedback::<3, 5>(state, measured_m, plan),
+            4 => self.feedback::<4, 6>(state, measured_m, plan),
+            5 => self.feedback::<5, 7>(state, measured_m, plan),
+            6 => self.feedback::<6, 8>(state, measured_m, plan),
             // `LawBuilder::finish` refuses a wider law.
             _ => f64::NAN,
         }
     }
 
-    /// [`Self::feedback_step`] for `N` states, over rows `W = N + 2` wide, `E = N + 1`
-    /// equations.
+    /// [`Self::feedback_step`] for `N` states, over rows `W = N + 2` wide.
     #[inline]
-    fn feedback<const N: usize, const W: usize, const E: usize>(
+    fn feedback<const N: usize, const W: usize>(
         &self,
         state: &mut LawState,
         measured_m: f64,
-        plan: &[f64],
+        plan: &[f64; EQUATIONS],
     ) -> f64 {
         let p = &self.program;
-        let plan: [f64; E] = plan
-            .get(..E)
-            .and_then(|parts| parts.try_into().ok())
-            .unwrap_or_else(|| std::array::from_fn(|e| plan.get(e).copied().unwrap_or(0.0)));
         let values = &mut state.values;
         values[N] = measured_m;
         let row = p.feedback.first().unwrap_or(&[0.0; WIDTH]);

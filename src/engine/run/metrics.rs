@@ -606,17 +606,18 @@ impl Scorer {
             self.at_limit += 1;
         }
         self.last_motor_m = Some(motor_m);
-        let inside_since = |since: Option<f64>, x: f64| {
-            if (x - target).abs() > tol {
-                None
-            } else {
-                since.or(Some(t_s))
-            }
-        };
-        self.motor_inside_since_s = inside_since(self.motor_inside_since_s, motor_m);
-        self.load_inside_since_s = inside_since(self.load_inside_since_s, load_m);
-        if self.motor_first_inside_s.is_none() {
-            self.motor_first_inside_s = self.motor_inside_since_s;
+        // Each stretch inside the band starts where the position enters it; written only when
+        // it enters or leaves.
+        if (motor_m - target).abs() > tol {
+            self.motor_inside_since_s = None;
+        } else if self.motor_inside_since_s.is_none() {
+            self.motor_inside_since_s = Some(t_s);
+            self.motor_first_inside_s = self.motor_first_inside_s.or(Some(t_s));
+        }
+        if (load_m - target).abs() > tol {
+            self.load_inside_since_s = None;
+        } else if self.load_inside_since_s.is_none() {
+            self.load_inside_since_s = Some(t_s);
         }
     }
 
