@@ -60,11 +60,6 @@ pub struct Sample {
 pub trait Recorder {
     /// Keeps (or not) the plant's signals of one sample.
     fn record(&mut self, sample: &Sample);
-
-    /// The run has ended after `samples` samples every `te_s`: the recorder may add their times.
-    fn finish(&mut self, samples: usize, te_s: f64) {
-        let _ = (samples, te_s);
-    }
 }
 
 /// Keeps every sample, and makes them [`Traces`] with their times and the reference when the
@@ -74,7 +69,6 @@ pub struct Keep {
     /// The samples in the order they came (one push a sample; split into the traces' signals
     /// once, at the end).
     samples: Vec<Sample>,
-    te_s: f64,
 }
 
 impl Keep {
@@ -83,30 +77,36 @@ impl Keep {
     pub fn with_capacity(samples: usize) -> Self {
         Self {
             samples: Vec::with_capacity(samples),
-            te_s: 0.0,
         }
     }
 
-    /// The traces of the run, with the planner's position and speed from the `reference` it
-    /// ran on (moved, not copied: cut to the run's length, or held at their last values if
-    /// shorter).
+    /// The traces of the run, sampled every `te_s` [s], with the planner's position and speed
+    /// from the `reference` it ran on (moved, not copied: cut to the run's length; a reference
+    /// shorter than the run is read beyond its end as [`Setpoints`] reads it).
     #[must_use]
-    pub fn into_traces(self, reference: SampledReference) -> Traces {
+    pub fn into_traces(self, reference: SampledReference, te_s: f64) -> Traces {
         let samples = &self.samples;
+        let len = samples.len();
         let signal = |value: fn(&Sample) -> f64| samples.iter().map(value).collect();
-        let SampledReference {
-            mut position_m,
-            mut velocity_m_per_s,
-            ..
-        } = reference;
-        // Beyond its samples, a sampled move holds its position and has no speed.
-        let last_position_m = position_m.last().copied().unwrap_or(0.0);
-        position_m.resize(samples.len(), last_position_m);
-        velocity_m_per_s.resize(samples.len(), 0.0);
+        let beyond = |series: &[f64], value: fn(&SampledReference, usize) -> f64| -> Vec<f64> {
+            (series.len().min(len)..len)
+                .map(|n| value(&reference, n))
+                .collect()
+        };
+        let position_beyond = beyond(&reference.position_m, SampledReference::position_m);
+        let velocity_beyond = beyond(
+            &reference.velocity_m_per_s,
+            SampledReference::velocity_m_per_s,
+        );
+        let along = |mut series: Vec<f64>, beyond: Vec<f64>| {
+            series.truncate(len);
+            series.extend(beyond);
+            series
+        };
         Traces {
-            t_s: sample_times(samples.len(), self.te_s).collect(),
-            ref_pos_m: position_m,
-            ref_vel_m_s: velocity_m_per_s,
+            t_s: sample_times(len, te_s).collect(),
+            ref_pos_m: along(reference.position_m, position_beyond),
+            ref_vel_m_s: along(reference.velocity_m_per_s, velocity_beyond),
             motor_pos_m: signal(|s| s.motor_pos_m),
             motor_vel_m_s: signal(|s| s.motor_vel_m_s),
             load_pos_m: signal(|s| s.load_pos_m),
@@ -121,10 +121,6 @@ impl Recorder for Keep {
     #[inline(always)]
     fn record(&mut self, s: &Sample) {
         self.samples.push(*s);
-    }
-
-    fn finish(&mut self, _: usize, te_s: f64) {
-        self.te_s = te_s;
     }
 }
 
@@ -413,7 +409,6 @@ where
     let mut axis = Axis::at_rest(plant, law, start_m);
     let target = scoring.target_m;
     let mut diverged_at_s = None;
-    let mut ran = 0;
     for (n, t) in sample_times(samples, te).enumerate() {
         let x = axis.state.x;
         // Inside the bounds is finite too (a comparison with NaN fails): the other two states
@@ -452,8 +447,6 @@ where
             diverged_at_s = Some(t);
             break;
         }
-        ran = n + 1;
     }
-    recorder.finish(ran, te);
     scorer.finish(diverged_at_s)
 }

@@ -232,7 +232,7 @@ fn traced(
         Some(law) => sim::run_external(&setup, &reference, &mut kept, law),
         None => sim::run(&setup, &reference, &mut kept),
     };
-    let traces = kept.into_traces(reference);
+    let traces = kept.into_traces(reference, te);
     Ok(SimResult {
         strategy,
         traces,
