@@ -219,6 +219,37 @@ fn pfc_integral_action_reduces_the_dry_friction_static_error() {
 }
 
 #[test]
+fn a_fast_current_loop_moves_the_axis_from_its_dry_friction_as_the_ideal_one_does() {
+    // An 800 Hz current loop lags by 0.2 ms, against closed loops of some 40 ms: every strategy
+    // breaks the motor away from its dry friction, makes the move and settles nearly as with the
+    // ideal current loop of the paper.
+    for profile in [Profile::BangBangAcceleration, Profile::BangBangJerk] {
+        let ideal = scenario(|s| s.trajectory.profile = profile);
+        let lagging = scenario(|s| {
+            s.trajectory.profile = profile;
+            s.plant.current_loop_bandwidth_hz = Some(800.0);
+        });
+        for strategy in Strategy::ALL {
+            let run = |c: &CheckedScenario| simulate_strategy(c, strategy).expect("runs").metrics;
+            let (a, b) = (run(&ideal), run(&lagging));
+            let (Some(ta), Some(tb)) = (a.cycle_time_s, b.cycle_time_s) else {
+                panic!("{strategy:?}, {profile:?}: settles: ideal {a:?}, lagging {b:?}");
+            };
+            assert!(
+                (tb - ta).abs() <= 0.01 * ta,
+                "{strategy:?}, {profile:?}: cycle time {tb} s lagging vs {ta} s ideal"
+            );
+            assert!(
+                (b.static_error_m - a.static_error_m).abs() < 5e-5,
+                "{strategy:?}, {profile:?}: static error {} m lagging vs {} m ideal",
+                b.static_error_m,
+                a.static_error_m
+            );
+        }
+    }
+}
+
+#[test]
 fn unstable_tuning_is_reported_as_diverged_not_nan() {
     let s = scenario(|s| {
         s.strategy = Strategy::Industrial;

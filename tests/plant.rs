@@ -201,6 +201,49 @@ fn current_above_breakaway_accelerates_by_net_force() {
 }
 
 #[test]
+fn a_lagging_current_loop_breaks_the_motor_away_when_its_current_reaches_the_friction() {
+    // A rigid axis held by `fc`, a current step of `2·fc/kf` behind a first-order current loop
+    // of time constant `tau`: the force `kf·i(t) = 2·fc·(1 − e^(−t/tau))` reaches `fc` at
+    // `tb = tau·ln 2`, after which `m·ẍ = kf·i(t) − fc`.
+    let fc = 5.0;
+    let bandwidth_hz = 100.0;
+    let config = PlantConfig {
+        current_loop_bandwidth_hz: Some(bandwidth_hz),
+        ..rigid_config(fc)
+    };
+    let dt = 5e-4;
+    let steps = 200;
+    let plant = Plant::new(&config, dt);
+    let mut state = plant.rest_state(0.0);
+    assert!(state.stuck, "starts held");
+    let current = 2.0 * fc / config.force_constant_n_per_a;
+    let positions = run(&plant, &mut state, current, steps, |s| s.x[X1]);
+    assert!(!state.stuck, "breaks away");
+    let tau = 1.0 / (TAU * bandwidth_hz);
+    let tb = tau * 2.0_f64.ln();
+    let force = config.force_constant_n_per_a * current;
+    let m = config.m1_kg + config.m2_kg;
+    let x = |t: f64| {
+        let s = t - tb;
+        let lag = (-tb / tau).exp() * s - tau * ((-tb / tau).exp() - (-t / tau).exp());
+        ((force - fc) * s * s / 2.0 - force * tau * lag) / m
+    };
+    let held = positions.iter().take_while(|p| **p == 0.0).count();
+    let t_held = held as f64 * dt;
+    assert!(
+        (t_held - tb).abs() <= dt,
+        "held until the current reaches the friction: {t_held} s, tb = {tb} s"
+    );
+    let t = steps as f64 * dt;
+    assert!(
+        (positions[steps - 1] / x(t) - 1.0).abs() < 1e-3,
+        "x(t) of the lagging force: {} vs {}",
+        positions[steps - 1],
+        x(t)
+    );
+}
+
+#[test]
 fn current_loop_lag_is_first_order() {
     let config = PlantConfig {
         current_loop_bandwidth_hz: Some(100.0),

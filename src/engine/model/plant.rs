@@ -170,15 +170,18 @@ struct Propagators {
     f: Vec<Mat>,
     g: Vec<InMat>,
     load: Vec<Column>,
-    /// The same for the four mechanical states alone, when the current state feeds none of them
-    /// (an ideal current loop): the terms left out are exact zeros.
+    /// The same for the four mechanical states alone, when the current state is the commanded
+    /// current (an ideal current loop, whose state the step sets) and feeds none of them: the
+    /// terms left out are exact zeros. Not for a lagging current loop, whose current changes
+    /// even where it moves nothing (a motor held by dry friction).
     mechanical: Option<Vec<(MechMat, MechInMat, MechColumn)>>,
 }
 
 impl Propagators {
     /// The propagators of `ẋ = a·x + b·u` over `period_s / 2^l`, `b`'s columns the current,
-    /// the motor force and the load force.
-    fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, period_s: f64) -> Self {
+    /// the motor force and the load force; `ideal_current` when the current state is the
+    /// commanded current.
+    fn new(a: &DMatrix<f64>, b: &DMatrix<f64>, period_s: f64, ideal_current: bool) -> Self {
         // One exponential at the finest level, then squaring: F(2h) = F(h)², G(2h) = F(h)G(h) + G(h).
         let finest = zero_order_hold(a, b, period_s / f64::from(1_u32 << MAX_LEVEL));
         let mut f = vec![Mat::from_fn(|r, c| finest.f[(r, c)])];
@@ -195,9 +198,9 @@ impl Propagators {
             .iter()
             .map(|gl| InMat::from_fn(|r, c| gl[(r, c)]))
             .collect();
-        let decoupled = f
-            .iter()
-            .all(|fl| (0..CURRENT).all(|r| fl[(r, CURRENT)] == 0.0));
+        let decoupled = ideal_current
+            && f.iter()
+                .all(|fl| (0..CURRENT).all(|r| fl[(r, CURRENT)] == 0.0));
         let mechanical = decoupled.then(|| {
             f.iter()
                 .zip(&g)
@@ -306,7 +309,8 @@ impl Plant {
                 b[(CURRENT, 0)] = wc;
             }
         }
-        let slip = Propagators::new(&a, &b, sample_time_s);
+        let ideal_current = config.current_loop_bandwidth_hz.is_none();
+        let slip = Propagators::new(&a, &b, sample_time_s, ideal_current);
         // Stuck: the motor neither moves nor accelerates; the load (and a force on it) and the
         // current loop go on.
         let mut a_stuck = a.clone();
@@ -315,7 +319,7 @@ impl Plant {
             a_stuck.row_mut(row).fill(0.0);
             b_stuck.row_mut(row).fill(0.0);
         }
-        let stick = Propagators::new(&a_stuck, &b_stuck, sample_time_s);
+        let stick = Propagators::new(&a_stuck, &b_stuck, sample_time_s, ideal_current);
         Self {
             slip,
             stick,
@@ -324,7 +328,7 @@ impl Plant {
             fv,
             fc: config.dry_friction_n,
             kf,
-            ideal_current: config.current_loop_bandwidth_hz.is_none(),
+            ideal_current,
             encoder_resolution_m: config.encoder_resolution_m,
         }
     }
