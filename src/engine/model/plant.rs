@@ -155,26 +155,64 @@ type Mat = SMatrix<f64, STATES, STATES>;
 /// third input, has its own column, applied only when it is not zero.
 const INPUTS: usize = 2;
 
-type InMat = SMatrix<f64, STATES, INPUTS>;
-type Input = SVector<f64, INPUTS>;
-type Column = SVector<f64, STATES>;
-type MechColumn = SVector<f64, CURRENT>;
-type MechMat = SMatrix<f64, CURRENT, CURRENT>;
-type MechInMat = SMatrix<f64, CURRENT, INPUTS>;
+type Input = [f64; INPUTS];
+type State = SVector<f64, STATES>;
+
+/// One propagator over `S` states, column by column as it is applied: `f`'s columns, `g`'s
+/// columns (commanded current, constant motor force) and the constant load force's column.
+#[derive(Clone, Copy, Debug)]
+struct Columns<const S: usize> {
+    f: [[f64; S]; S],
+    g: [[f64; S]; INPUTS],
+    load: [f64; S],
+}
+
+impl<const S: usize> Columns<S> {
+    /// The propagator of the states `rows` alone, from the whole `f` and `gl` (`g`'s two input
+    /// columns, then the load's).
+    fn new(f: &Mat, gl: &SMatrix<f64, STATES, 3>, rows: [usize; S]) -> Self {
+        Self {
+            f: std::array::from_fn(|c| rows.map(|r| f[(r, rows[c])])),
+            g: std::array::from_fn(|c| rows.map(|r| gl[(r, c)])),
+            load: rows.map(|r| gl[(r, 2)]),
+        }
+    }
+
+    /// `x` propagated with the inputs `u` and the load force `load_n` [N] held: `f·x + g·u`,
+    /// each product summed column after column as nalgebra's matrix product sums it (the
+    /// propagator the linear analysis reads is applied to the same bits), then the load's
+    /// column when the force is not zero. Inlined into the step, a few dozen instructions every
+    /// sample.
+    #[inline(always)]
+    fn apply(&self, x: &[f64; S], u: Input, load_n: f64) -> [f64; S] {
+        let mut next = self.f[0].map(|c| c * x[0]);
+        for (column, &value) in self.f[1..].iter().zip(&x[1..]) {
+            for (sum, c) in next.iter_mut().zip(column) {
+                *sum += c * value;
+            }
+        }
+        for ((sum, g0), g1) in next.iter_mut().zip(&self.g[0]).zip(&self.g[1]) {
+            *sum += g0 * u[0] + g1 * u[1];
+        }
+        if load_n != 0.0 {
+            for (sum, c) in next.iter_mut().zip(&self.load) {
+                *sum += c * load_n;
+            }
+        }
+        next
+    }
+}
 
 /// Exact one-interval propagators for one mode (slipping or stuck) at every bisection level.
 #[derive(Clone, Debug)]
 struct Propagators {
-    /// `f[l]`, `g[l]` propagate over `Te / 2^l`; `g` columns: commanded current, constant motor
-    /// force; `load[l]` the constant load force's column.
-    f: Vec<Mat>,
-    g: Vec<InMat>,
-    load: Vec<Column>,
+    /// `full[l]` propagates over `Te / 2^l`.
+    full: Vec<Columns<STATES>>,
     /// The same for the four mechanical states alone, when the current state is the commanded
     /// current (an ideal current loop, whose state the step sets) and feeds none of them: the
     /// terms left out are exact zeros. Not for a lagging current loop, whose current changes
     /// even where it moves nothing (a motor held by dry friction).
-    mechanical: Option<Vec<(MechMat, MechInMat, MechColumn)>>,
+    mechanical: Option<Vec<Columns<CURRENT>>>,
 }
 
 impl Propagators {
@@ -193,60 +231,34 @@ impl Propagators {
         }
         f.reverse();
         g.reverse();
-        let load: Vec<Column> = g.iter().map(|gl| gl.column(2).into_owned()).collect();
-        let g: Vec<InMat> = g
-            .iter()
-            .map(|gl| InMat::from_fn(|r, c| gl[(r, c)]))
-            .collect();
         let decoupled = ideal_current
             && f.iter()
                 .all(|fl| (0..CURRENT).all(|r| fl[(r, CURRENT)] == 0.0));
-        let mechanical = decoupled.then(|| {
-            f.iter()
-                .zip(&g)
-                .zip(&load)
-                .map(|((fl, gl), ll)| {
-                    (
-                        MechMat::from_fn(|r, c| fl[(r, c)]),
-                        MechInMat::from_fn(|r, c| gl[(r, c)]),
-                        MechColumn::from_fn(|r, _| ll[r]),
-                    )
-                })
-                .collect()
-        });
+        let levels = f.iter().zip(&g);
         Self {
-            f,
-            g,
-            load,
-            mechanical,
+            full: levels
+                .clone()
+                .map(|(fl, gl)| Columns::new(fl, gl, [X1, V1, X2, V2, CURRENT]))
+                .collect(),
+            mechanical: decoupled.then(|| {
+                levels
+                    .map(|(fl, gl)| Columns::new(fl, gl, [X1, V1, X2, V2]))
+                    .collect()
+            }),
         }
     }
 
     /// `x` propagated over `Te / 2^level` with the inputs `u` and the load force `load_n` [N]
-    /// held.
-    #[inline]
-    fn apply(
-        &self,
-        level: usize,
-        x: &SVector<f64, STATES>,
-        (u, load_n): (Input, f64),
-    ) -> SVector<f64, STATES> {
+    /// held (inlined like [`Columns::apply`]).
+    #[inline(always)]
+    fn apply(&self, level: usize, x: &State, (u, load_n): (Input, f64)) -> State {
         match &self.mechanical {
             Some(mechanical) => {
-                let (f, g, load) = &mechanical[level];
-                let mut m = f * SVector::<f64, CURRENT>::new(x[X1], x[V1], x[X2], x[V2]) + g * u;
-                if load_n != 0.0 {
-                    m += load * load_n;
-                }
-                SVector::<f64, STATES>::new(m[X1], m[V1], m[X2], m[V2], x[CURRENT])
+                let [x1, v1, x2, v2, current] = x.data.0[0];
+                let [x1, v1, x2, v2] = mechanical[level].apply(&[x1, v1, x2, v2], u, load_n);
+                State::new(x1, v1, x2, v2, current)
             }
-            None => {
-                let mut next = self.f[level] * x + self.g[level] * u;
-                if load_n != 0.0 {
-                    next += self.load[level] * load_n;
-                }
-                next
-            }
+            None => State::from(self.full[level].apply(&x.data.0[0], u, load_n)),
         }
     }
 }
@@ -339,16 +351,10 @@ impl Plant {
     /// no dry friction, for the linear analysis to reproduce the simulation to rounding.
     #[must_use]
     pub fn slip_propagator(&self) -> (DMatrix<f64>, DMatrix<f64>) {
-        let (f, g) = (&self.slip.f[0], &self.slip.g[0]);
+        let p = &self.slip.full[0];
         (
-            DMatrix::from_fn(STATES, STATES, |r, c| f[(r, c)]),
-            DMatrix::from_fn(STATES, 3, |r, c| {
-                if c < INPUTS {
-                    g[(r, c)]
-                } else {
-                    self.slip.load[0][r]
-                }
-            }),
+            DMatrix::from_fn(STATES, STATES, |r, c| p.f[c][r]),
+            DMatrix::from_fn(STATES, 3, |r, c| p.g.get(c).map_or(p.load[r], |g| g[r])),
         )
     }
 
@@ -412,12 +418,14 @@ impl Plant {
     }
 
     /// Advances the axis by one sample with the applied current `current_a` held constant.
+    #[inline]
     pub fn step(&self, state: &mut PlantState, current_a: f64) {
         self.step_forced(state, current_a, Forces::default());
     }
 
     /// Advances the axis by one sample with the applied current `current_a` and the disturbing
     /// `forces` held constant.
+    #[inline]
     pub fn step_forced(&self, state: &mut PlantState, current_a: f64, forces: Forces) {
         let drive = Drive { current_a, forces };
         if self.fc == 0.0 {
@@ -446,12 +454,21 @@ impl Plant {
     /// where the creep is resolved at every level: the motor creeps or sticks as the forces say.
     ///
     /// Returns the number of propagations it took.
+    #[inline]
     fn advance_sample(&self, state: &mut PlantState, drive: &Drive) -> usize {
         let next = self.propagate(state, drive, 0);
         if !self.event(state, &next, drive) {
             state.x = next;
             return 1;
         }
+        self.changing_mode(state, drive, next)
+    }
+
+    /// [`Self::advance_sample`] of a sample whose one propagation `next` changed the mode (few
+    /// do: kept out of the run's loop).
+    #[cold]
+    #[inline(never)]
+    fn changing_mode(&self, state: &mut PlantState, drive: &Drive, next: State) -> usize {
         let start = state.clone();
         let mut absolute = Bisection::strict();
         self.bisect_from(state, drive, 0, next, &mut absolute);
@@ -469,7 +486,8 @@ impl Plant {
         1 + absolute.propagations + relative.propagations
     }
 
-    fn propagate(&self, state: &PlantState, drive: &Drive, level: usize) -> SVector<f64, STATES> {
+    #[inline]
+    fn propagate(&self, state: &PlantState, drive: &Drive, level: usize) -> State {
         if state.stuck {
             self.stick.apply(level, &state.x, drive.input(0.0))
         } else {
@@ -479,7 +497,8 @@ impl Plant {
     }
 
     /// Whether a mode change happens within the interval that ends in `next`.
-    fn event(&self, state: &PlantState, next: &SVector<f64, STATES>, drive: &Drive) -> bool {
+    #[inline]
+    fn event(&self, state: &PlantState, next: &State, drive: &Drive) -> bool {
         if state.stuck {
             self.motor_force(next, drive).abs() > self.fc
         } else {
@@ -557,7 +576,7 @@ impl Drive {
     /// load force [N].
     fn input(&self, friction_n: f64) -> (Input, f64) {
         (
-            Input::new(self.current_a, friction_n + self.forces.motor_n),
+            [self.current_a, friction_n + self.forces.motor_n],
             self.forces.load_n,
         )
     }
