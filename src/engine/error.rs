@@ -130,6 +130,31 @@ pub enum ScenarioError {
     },
 }
 
+impl ScenarioError {
+    /// The error with the field it names renamed by `rename` (a section's fields are checked by
+    /// their own names, and the whole path is written only for an error); errors that name no
+    /// field are unchanged.
+    #[must_use]
+    pub fn rename_field(self, rename: impl FnOnce(&str) -> String) -> Self {
+        match self {
+            Self::OutOfRange {
+                field,
+                value,
+                allowed,
+            } => Self::OutOfRange {
+                field: rename(&field),
+                value,
+                allowed,
+            },
+            Self::Inconsistent { field, message } => Self::Inconsistent {
+                field: rename(&field),
+                message,
+            },
+            other => other,
+        }
+    }
+}
+
 /// Checks that `value` is finite and lies in `[min, max]`; `unit` and the bounds go into the message.
 ///
 /// # Errors

@@ -36,14 +36,9 @@ pub fn validate(expectations: &Expectations) -> Result<(), ScenarioError> {
                 allowed: format!("one of {}", metric_keys().join(", ")),
             });
         }
-        check_range(&format!("expected.{key}.value"), e.value, -1e6, 1e6, "")?;
-        check_range(
-            &format!("expected.{key}.tolerance"),
-            e.tolerance,
-            0.0,
-            1e6,
-            "",
-        )?;
+        let under = |err: ScenarioError| err.rename_field(|name| format!("expected.{key}.{name}"));
+        check_range("value", e.value, -1e6, 1e6, "").map_err(under)?;
+        check_range("tolerance", e.tolerance, 0.0, 1e6, "").map_err(under)?;
     }
     Ok(())
 }

@@ -44,14 +44,24 @@ pub const MAX_SETPOINT_DEGREE: u8 = 3;
 /// first in this order).
 #[must_use]
 pub fn entries() -> Vec<Entry> {
-    let mut out = Vec::new();
-    for group in TABLE {
-        match group {
-            Group::Fields(fields) => out.extend(fields.iter().map(|&f| Entry::Scenario(f))),
-            Group::Pfc(l) => out.extend(PFC_FIELDS.iter().map(|&f| Entry::Pfc(l, f))),
-        }
-    }
-    out
+    each_entry().collect()
+}
+
+/// The rows of [`entries`], one after the other.
+fn each_entry() -> impl Iterator<Item = Entry> {
+    TABLE.iter().flat_map(|group| {
+        let (fields, tuning) = match group {
+            Group::Fields(fields) => (*fields, None),
+            Group::Pfc(l) => (&[][..], Some(l)),
+        };
+        let tuning_fields = tuning
+            .into_iter()
+            .flat_map(|l| PFC_FIELDS.iter().map(move |&f| Entry::Pfc(l, f)));
+        fields
+            .iter()
+            .map(|&f| Entry::Scenario(f))
+            .chain(tuning_fields)
+    })
 }
 
 /// The row of `path`, if the schema has one.
@@ -90,7 +100,7 @@ pub fn nearest(path: &str) -> Vec<String> {
 /// # Errors
 /// The first field that is wrong, naming its path, the value and what is allowed.
 pub fn check(scenario: &Scenario) -> Result<(), ScenarioError> {
-    entries().iter().try_for_each(|e| e.check(scenario))
+    each_entry().try_for_each(|e| e.check(scenario))
 }
 
 /// The README's scenario table, in Markdown: one row per field.

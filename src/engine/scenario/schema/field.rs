@@ -659,7 +659,8 @@ impl Entry {
                     points: Some(tuning.points(te_s).len()),
                     integrating: Some(l.integrating),
                 };
-                f.check(tuning, &ctx, &join(l.path, f.path()))
+                f.check(tuning, &ctx, f.path())
+                    .map_err(|e| e.rename_field(|name| join(l.path, name)))
             }
         }
     }
