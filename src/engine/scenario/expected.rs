@@ -42,3 +42,32 @@ pub fn validate(expectations: &Expectations) -> Result<(), ScenarioError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refused_field(value: f64, tolerance: f64) -> Option<String> {
+        let expectations =
+            Expectations::from([("cycle_time_s".to_owned(), Expected { value, tolerance })]);
+        match validate(&expectations) {
+            Err(ScenarioError::OutOfRange { field, .. }) => Some(field),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn a_bad_value_or_tolerance_is_refused_by_its_whole_path() {
+        assert_eq!(refused_field(1.0, 0.01), None, "accepted");
+        assert_eq!(
+            refused_field(f64::NAN, 0.01).as_deref(),
+            Some("expected.cycle_time_s.value"),
+            "a value that is not a number"
+        );
+        assert_eq!(
+            refused_field(1.0, -0.01).as_deref(),
+            Some("expected.cycle_time_s.tolerance"),
+            "a negative tolerance"
+        );
+    }
+}
