@@ -486,7 +486,10 @@ impl Plant {
         1 + absolute.propagations + relative.propagations
     }
 
-    #[inline]
+    /// `state` propagated over `Te / 2^level` in its mode, `drive` held.
+    // Inlined whole into the sample's step: a call here cost some 30 instructions a sample
+    // (-4.9 % of a run's, callgrind), more than the step's inlining into the run's loop saves.
+    #[inline(always)]
     fn propagate(&self, state: &PlantState, drive: &Drive, level: usize) -> State {
         if state.stuck {
             self.stick.apply(level, &state.x, drive.input(0.0))
