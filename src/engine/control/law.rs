@@ -19,6 +19,7 @@
 //! evaluates the equations as written, signal by signal, rather than the expanded matrices: the
 //! same law at a fraction of the cost.
 
+use std::borrow::Cow;
 use std::ops::{Add, Mul, Sub};
 
 mod codegen;
@@ -45,6 +46,40 @@ pub enum ReferenceSignal {
     Acceleration,
     /// The planner's jerk at `n` [m/s³].
     Jerk,
+}
+
+/// Adds up to four `(coefficient, signal)` terms to every sample of `row`, in their order:
+/// `((row + a·x) + b·y) + …`, one pass for all of them.
+fn add_terms(row: &mut [f64], terms: &[(f64, Cow<'_, [f64]>)]) {
+    match terms {
+        [(a, x)] => {
+            for (s, x) in row.iter_mut().zip(x.iter()) {
+                *s += a * x;
+            }
+        }
+        [(a, x), (b, y)] => {
+            for ((s, x), y) in row.iter_mut().zip(x.iter()).zip(y.iter()) {
+                *s = *s + a * x + b * y;
+            }
+        }
+        [(a, x), (b, y), (c, z)] => {
+            let signals = x.iter().zip(y.iter()).zip(z.iter());
+            for (s, ((x, y), z)) in row.iter_mut().zip(signals) {
+                *s = *s + a * x + b * y + c * z;
+            }
+        }
+        [(a, x), (b, y), (c, z), (d, w)] => {
+            let signals = x.iter().zip(y.iter()).zip(z.iter()).zip(w.iter());
+            for (s, (((x, y), z), w)) in row.iter_mut().zip(signals) {
+                *s = *s + a * x + b * y + c * z + d * w;
+            }
+        }
+        _ => {
+            for chunk in terms.chunks(4) {
+                add_terms(row, chunk);
+            }
+        }
+    }
 }
 
 impl ReferenceSignal {
@@ -529,38 +564,40 @@ impl ControlLaw {
         for (e, &count) in p.planner_counts.iter().enumerate() {
             let terms = &p.planner[start..start + count];
             start += count;
-            if terms.is_empty() {
+            // Each term's signal over the samples: the sampled move where it reaches, the
+            // set-points' own reading beyond (borrowed when the move holds them all).
+            let signals: Vec<(f64, Cow<'_, [f64]>)> = terms
+                .iter()
+                .map(|t| {
+                    let signal = self.references[t.value];
+                    let (series, offset) = match signal {
+                        ReferenceSignal::Position { ahead_samples } => {
+                            (&reference.position_m, ahead_samples)
+                        }
+                        ReferenceSignal::Velocity => (&reference.velocity_m_per_s, 0),
+                        ReferenceSignal::Acceleration => (&reference.acceleration_m_per_s2, 0),
+                        ReferenceSignal::Jerk => (&reference.jerk_m_per_s3, 0),
+                    };
+                    let available = series.get(offset..).unwrap_or_default();
+                    let available = available.get(..samples).unwrap_or(available);
+                    let values = if available.len() == samples {
+                        Cow::Borrowed(available)
+                    } else {
+                        let beyond =
+                            (available.len()..samples).map(|n| signal.sample(reference, n));
+                        Cow::Owned(available.iter().copied().chain(beyond).collect())
+                    };
+                    (t.coef, values)
+                })
+                .collect();
+            // The terms are summed from 0.0 in their order, as the per-sample `step` sums them:
+            // the first one writes the row, the others are added up to four a pass.
+            let Some(((a, x), others)) = signals.split_first() else {
                 continue;
-            }
-            // The terms are summed from 0.0 in their order, as the per-sample `step` sums
-            // them; the first one writes the row instead of adding to zeros laid first.
-            let mut row = Vec::with_capacity(samples);
-            for (k, t) in terms.iter().enumerate() {
-                let signal = self.references[t.value];
-                let (series, offset) = match signal {
-                    ReferenceSignal::Position { ahead_samples } => {
-                        (&reference.position_m, ahead_samples)
-                    }
-                    ReferenceSignal::Velocity => (&reference.velocity_m_per_s, 0),
-                    ReferenceSignal::Acceleration => (&reference.acceleration_m_per_s2, 0),
-                    ReferenceSignal::Jerk => (&reference.jerk_m_per_s3, 0),
-                };
-                let available = series.get(offset..).unwrap_or_default();
-                let available = available.get(..samples).unwrap_or(available);
-                if k == 0 {
-                    row.extend(available.iter().map(|w| 0.0 + t.coef * w));
-                    row.extend(
-                        (available.len()..samples)
-                            .map(|n| 0.0 + t.coef * signal.sample(reference, n)),
-                    );
-                    continue;
-                }
-                for (slot, w) in row.iter_mut().zip(available) {
-                    *slot += t.coef * w;
-                }
-                for (n, slot) in row.iter_mut().enumerate().skip(available.len()) {
-                    *slot += t.coef * signal.sample(reference, n);
-                }
+            };
+            let mut row: Vec<f64> = x.iter().map(|x| 0.0 + a * x).collect();
+            for chunk in others.chunks(4) {
+                add_terms(&mut row, chunk);
             }
             rows.push((e, row));
         }
@@ -714,6 +751,50 @@ mod tests {
         let mut state = law.rest_state(0.0);
         let applied = law.step(&mut state, 0.0, &reference(c, v), 0);
         (state.states()[0], applied)
+    }
+
+    #[test]
+    fn the_planner_parts_computed_beforehand_are_the_sums_of_every_sample() {
+        // Six planner terms on one equation (the first written, then more than a pass of four),
+        // two on the command, and a sampled move too short for the samples read ahead of it.
+        let mut law = LawBuilder::new(1e-3);
+        let signals = [
+            ReferenceSignal::Position { ahead_samples: 0 },
+            ReferenceSignal::Position { ahead_samples: 3 },
+            ReferenceSignal::Velocity,
+            ReferenceSignal::Acceleration,
+            ReferenceSignal::Jerk,
+            ReferenceSignal::Position { ahead_samples: 1 },
+        ];
+        let refs: Vec<Expr> = signals.iter().map(|&s| law.reference(s)).collect();
+        let x = law.add_state("x", 0.0);
+        let next = refs
+            .iter()
+            .zip([0.3, -1.7, 2.9, 1e-3, -4e-6, 0.11])
+            .fold(Expr::state(x) * 0.5, |sum, (r, k)| sum + r.clone() * k);
+        law.set_next(x, next);
+        let u =
+            refs[0].clone() * 2.0 - Expr::measured() + Expr::state(x) * 0.1 + refs[1].clone() * 0.7;
+        let law = law.finish(u, 1e3).expect("a small law");
+        let samples = 40;
+        let wave = |len: usize, f: fn(f64) -> f64| -> Vec<f64> {
+            (0..len).map(|n| f(0.37 * n as f64)).collect()
+        };
+        let reference = SampledReference {
+            position_m: wave(samples - 2, f64::sin),
+            velocity_m_per_s: wave(samples, f64::cos),
+            acceleration_m_per_s2: wave(samples, |t| (2.0 * t).sin()),
+            jerk_m_per_s3: wave(samples, |t| (3.0 * t).cos()),
+        };
+        let feedforward = law.feedforward(&reference, samples);
+        let (mut each, mut beforehand) = (law.rest_state(0.0), law.rest_state(0.0));
+        for n in 0..samples {
+            let y = 0.01 * n as f64;
+            let a = law.step(&mut each, y, &reference, n);
+            let b = law.step_with(&mut beforehand, y, &feedforward, n);
+            assert_eq!(a.to_bits(), b.to_bits(), "sample {n}: current {a} vs {b}");
+            assert_eq!(each.states(), beforehand.states(), "sample {n}: states");
+        }
     }
 
     #[test]
