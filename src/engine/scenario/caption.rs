@@ -1,6 +1,7 @@
 //! The caption that names a scenario under a figure, in a report or in a screenshot, so that a
 //! picture explains itself: the scenario's name, the strategies shown and the tuned one, the
-//! move, the plant, the sample time and the tuning of each strategy shown.
+//! move, the plant (with its current loop and encoder when they are on), the sample time and the
+//! tuning of each strategy shown.
 //!
 //! One function, [`caption`], for the window's status bar and the headless report. It formats
 //! the scenario's values (SI inside, mm, ms, kg and kN/m in the text); it computes nothing.
@@ -15,7 +16,7 @@ use crate::engine::control::strategy::Strategy;
 pub struct Caption {
     /// `PFC Workbench · “name” · shown: … · tuned: …`.
     pub title: String,
-    /// The move, the plant and the sample time.
+    /// The move, the plant (its current loop and encoder when on) and the sample time.
     pub setup: String,
     /// The tuning of each strategy shown (of the tuned strategy when none is shown).
     pub tuning: String,
@@ -108,6 +109,16 @@ pub fn caption(scenario: &Scenario, shown: &[Strategy]) -> Caption {
     } else {
         String::new()
     };
+    // The plant's departures from the paper's ideal drive, when on.
+    let drive: String = [
+        p.current_loop_bandwidth_hz
+            .map(|bw| format!(", current loop {} Hz", significant(bw, 3))),
+        p.encoder_resolution_m
+            .map(|r| format!(", encoder {} µm", significant(r * 1e6, 3))),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     let tr = &s.trajectory;
     let shaper = match tr.designed_shaper().and(tr.shaper) {
         Some(kind) => format!(
@@ -119,7 +130,7 @@ pub fn caption(scenario: &Scenario, shown: &[Strategy]) -> Caption {
         None => String::new(),
     };
     let setup = format!(
-        "{} {} mm, Tj {}{shaper} · m1 {} kg, m2 {} kg{extra}, k {} kN/m · Te {}",
+        "{} {} mm, Tj {}{shaper} · m1 {} kg, m2 {} kg{extra}, k {} kN/m{drive} · Te {}",
         s.trajectory.profile.label(),
         significant(s.trajectory.stroke_m * 1e3, 4),
         ms(s.trajectory.jerk_time_s),
@@ -176,6 +187,19 @@ mod tests {
             "{setup}"
         );
         assert!(c.setup.contains("+ 12.0 kg extra load"), "{}", c.setup);
+        assert!(
+            !c.setup.contains("current loop") && !c.setup.contains("encoder"),
+            "an ideal drive says nothing: {}",
+            c.setup
+        );
+        let mut drive = s.clone();
+        drive.plant.current_loop_bandwidth_hz = Some(800.0);
+        drive.plant.encoder_resolution_m = Some(1e-6);
+        let setup = caption(&drive, &[]).setup;
+        assert!(
+            setup.contains("k 127.0 kN/m, current loop 800 Hz, encoder 1.00 µm · Te"),
+            "{setup}"
+        );
         assert!(
             c.setup
                 .contains(&format!("Te {}", ms(s.simulation.sample_time_s))),
