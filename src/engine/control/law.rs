@@ -48,36 +48,35 @@ pub enum ReferenceSignal {
     Jerk,
 }
 
-/// Adds up to four `(coefficient, signal)` terms to every sample of `row`, in their order:
-/// `((row + a·x) + b·y) + …`, one pass for all of them.
+/// Adds the `(coefficient, signal)` terms to every sample of `row`, in their order:
+/// `((row + a·x) + b·y) + …`, one pass for each four of them.
 fn add_terms(row: &mut [f64], terms: &[(f64, Cow<'_, [f64]>)]) {
-    match terms {
-        [(a, x)] => {
-            for (s, x) in row.iter_mut().zip(x.iter()) {
-                *s += a * x;
+    for chunk in terms.chunks(4) {
+        match chunk {
+            [(a, x)] => {
+                for (s, x) in row.iter_mut().zip(x.iter()) {
+                    *s += a * x;
+                }
             }
-        }
-        [(a, x), (b, y)] => {
-            for ((s, x), y) in row.iter_mut().zip(x.iter()).zip(y.iter()) {
-                *s = *s + a * x + b * y;
+            [(a, x), (b, y)] => {
+                for ((s, x), y) in row.iter_mut().zip(x.iter()).zip(y.iter()) {
+                    *s = *s + a * x + b * y;
+                }
             }
-        }
-        [(a, x), (b, y), (c, z)] => {
-            let signals = x.iter().zip(y.iter()).zip(z.iter());
-            for (s, ((x, y), z)) in row.iter_mut().zip(signals) {
-                *s = *s + a * x + b * y + c * z;
+            [(a, x), (b, y), (c, z)] => {
+                let signals = x.iter().zip(y.iter()).zip(z.iter());
+                for (s, ((x, y), z)) in row.iter_mut().zip(signals) {
+                    *s = *s + a * x + b * y + c * z;
+                }
             }
-        }
-        [(a, x), (b, y), (c, z), (d, w)] => {
-            let signals = x.iter().zip(y.iter()).zip(z.iter()).zip(w.iter());
-            for (s, (((x, y), z), w)) in row.iter_mut().zip(signals) {
-                *s = *s + a * x + b * y + c * z + d * w;
+            [(a, x), (b, y), (c, z), (d, w), ..] => {
+                let signals = x.iter().zip(y.iter()).zip(z.iter()).zip(w.iter());
+                for (s, (((x, y), z), w)) in row.iter_mut().zip(signals) {
+                    *s = *s + a * x + b * y + c * z + d * w;
+                }
             }
-        }
-        _ => {
-            for chunk in terms.chunks(4) {
-                add_terms(row, chunk);
-            }
+            // A chunk is never empty.
+            [] => {}
         }
     }
 }
@@ -596,9 +595,7 @@ impl ControlLaw {
                 continue;
             };
             let mut row: Vec<f64> = x.iter().map(|x| 0.0 + a * x).collect();
-            for chunk in others.chunks(4) {
-                add_terms(&mut row, chunk);
-            }
+            add_terms(&mut row, others);
             rows.push((e, row));
         }
         Feedforward { rows }
