@@ -9,6 +9,8 @@
 //! segments of constant jerk, cut at every shifted break of the move, so it stays exact. This
 //! module plans; it does not control.
 
+use std::ops::Range;
+
 use serde::{Deserialize, Serialize};
 
 use super::shaper::{Shaper, ShaperKind};
@@ -122,6 +124,28 @@ impl Segment {
             velocity_m_per_s: self.v0 + tau * (self.a0 + tau * self.jerk / 2.0),
             acceleration_m_per_s2: self.a0 + tau * self.jerk,
             jerk_m_per_s3: self.jerk,
+        }
+    }
+
+    /// Writes the segment's samples at `times` [s] into `samples` `range` of `r` (the series `r`
+    /// holds), each series in one pass.
+    fn sample_over(&self, times: &[f64], r: &mut SampledReference, range: Range<usize>) {
+        let positions = r.position_m.get_mut(range.clone()).unwrap_or_default();
+        let velocities = r
+            .velocity_m_per_s
+            .get_mut(range.clone())
+            .unwrap_or_default();
+        for ((position, velocity), &t) in positions.iter_mut().zip(velocities).zip(times) {
+            let s = self.sample(t);
+            (*position, *velocity) = (s.position_m, s.velocity_m_per_s);
+        }
+        if let Some(accelerations) = r.acceleration_m_per_s2.get_mut(range.clone()) {
+            for (acceleration, &t) in accelerations.iter_mut().zip(times) {
+                *acceleration = self.sample(t).acceleration_m_per_s2;
+            }
+        }
+        if let Some(jerks) = r.jerk_m_per_s3.get_mut(range) {
+            jerks.fill(self.jerk);
         }
     }
 }
@@ -609,31 +633,22 @@ impl Trajectory {
             acceleration_m_per_s2: vec![rest.acceleration_m_per_s2; length(series.acceleration)],
             jerk_m_per_s3: vec![rest.jerk_m_per_s3; length(series.jerk)],
         };
-        // The times increase, so the segment of each sample is found by walking forward: the
-        // same segment as `sample`'s search, without the search.
-        let mut index = 0;
-        let moving = r
-            .position_m
-            .iter_mut()
-            .zip(r.velocity_m_per_s.iter_mut())
-            .zip(sample_times(samples, te_s))
-            .take_while(|(_, t)| *t < self.duration_s);
-        for (n, ((position, velocity), t)) in moving.enumerate() {
-            while self.segments.get(index + 1).is_some_and(|seg| seg.t0 <= t) {
-                index += 1;
-            }
-            let s = self
+        let times: Vec<f64> = sample_times(samples, te_s)
+            .take_while(|t| *t < self.duration_s)
+            .collect();
+        // The times increase: each segment's samples follow one another, up to the next
+        // segment's start (the segment `sample`'s search finds for each, without the search). A
+        // move without segments is at rest on its target throughout, as `sample` reads it.
+        let mut start = 0;
+        for (k, segment) in self.segments.iter().enumerate() {
+            let later = times.get(start..).unwrap_or_default();
+            let count = self
                 .segments
-                .get(index)
-                .map_or_else(|| self.sample(t), |seg| seg.sample(t));
-            *position = s.position_m;
-            *velocity = s.velocity_m_per_s;
-            if let Some(slot) = r.acceleration_m_per_s2.get_mut(n) {
-                *slot = s.acceleration_m_per_s2;
-            }
-            if let Some(slot) = r.jerk_m_per_s3.get_mut(n) {
-                *slot = s.jerk_m_per_s3;
-            }
+                .get(k + 1)
+                .map_or(later.len(), |next| later.partition_point(|&t| t < next.t0));
+            let range = start..start + count;
+            start += count;
+            segment.sample_over(later.get(..count).unwrap_or_default(), &mut r, range);
         }
         r
     }
