@@ -96,7 +96,7 @@ fn a_controller_whose_states_overflow_is_reported_as_diverged() {
     use pfc_workbench::engine::control::law::{Expr, LawBuilder};
     use pfc_workbench::engine::control::strategy::{Controller, Designs};
     use pfc_workbench::engine::model::plant::Plant;
-    use pfc_workbench::engine::run::sim::{self, Discard};
+    use pfc_workbench::engine::run::sim;
 
     let checked = default_scenario().check().expect("checks");
     let te = checked.get().simulation.sample_time_s;
@@ -119,7 +119,6 @@ fn a_controller_whose_states_overflow_is_reported_as_diverged() {
     let metrics = sim::run(
         &checked.setup(&plant, &controller, &trajectory, samples),
         &reference,
-        &mut Discard,
     );
     let diverged = metrics.diverged_at_s.expect("reported as diverged");
     assert!(

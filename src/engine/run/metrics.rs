@@ -496,10 +496,22 @@ pub struct Scoring {
     pub disturbance_from_s: Option<f64>,
 }
 
-/// The metrics of a run accumulated sample by sample, so that a run can be scored without
-/// keeping its traces; [`Metrics::compute`] feeds it a whole trace.
+/// The metrics of a run accumulated as its samples come, so that a run can be scored without
+/// keeping its traces, or from its traces at once ([`Scorer::add_traces`], what
+/// [`Metrics::compute`] does). Either way the samples are scored a stretch at a time, each score
+/// over the stretch in one pass (the samples given one by one are gathered in blocks of 64): the
+/// same scores as sample by sample, since maxima and counts do not depend on the
+/// order, and the sums and the ringing's window still take the samples in their order.
 #[derive(Clone, Debug)]
 pub struct Scorer {
+    scores: Scores,
+    /// The samples given one by one and not scored yet.
+    block: Box<Block>,
+}
+
+/// The scores so far.
+#[derive(Clone, Debug)]
+struct Scores {
     scoring: Scoring,
     samples: usize,
     motor_overshoot_m: f64,
@@ -523,6 +535,35 @@ pub struct Scorer {
     disturbance: Option<DisturbanceScore>,
 }
 
+/// How many samples given one by one a [`Scorer`] gathers before it scores them.
+const BLOCK: usize = 64;
+
+/// Samples gathered for scoring, signal by signal.
+#[derive(Clone, Debug)]
+struct Block {
+    len: usize,
+    t_s: [f64; BLOCK],
+    reference_m: [f64; BLOCK],
+    motor_m: [f64; BLOCK],
+    load_m: [f64; BLOCK],
+    current_a: [f64; BLOCK],
+}
+
+/// A stretch of consecutive samples to score, signal by signal (all of one length).
+#[derive(Clone, Copy, Debug)]
+struct Stretch<'a> {
+    /// Times [s], increasing.
+    t_s: &'a [f64],
+    /// The planner's positions [m].
+    reference_m: &'a [f64],
+    /// Motor positions [m].
+    motor_m: &'a [f64],
+    /// Load positions [m].
+    load_m: &'a [f64],
+    /// Currents [A].
+    current_a: &'a [f64],
+}
+
 /// The disturbance's scores accumulated sample by sample.
 #[derive(Clone, Copy, Debug)]
 struct DisturbanceScore {
@@ -538,7 +579,7 @@ impl Scorer {
     /// Nothing scored yet.
     #[must_use]
     pub fn new(scoring: &Scoring) -> Self {
-        Self {
+        let scores = Scores {
             scoring: *scoring,
             samples: 0,
             motor_overshoot_m: 0.0,
@@ -561,7 +602,16 @@ impl Scorer {
                 peak_current_a: 0.0,
                 inside_since_s: None,
             }),
-        }
+        };
+        let block = Box::new(Block {
+            len: 0,
+            t_s: [0.0; BLOCK],
+            reference_m: [0.0; BLOCK],
+            motor_m: [0.0; BLOCK],
+            load_m: [0.0; BLOCK],
+            current_a: [0.0; BLOCK],
+        });
+        Self { scores, block }
     }
 
     /// Scores the disturbance's effect at one sample: time [s], the deviations of the disturbed
@@ -569,8 +619,8 @@ impl Scorer {
     /// before the disturbance's start, and every sample of an undisturbed run, are ignored.
     #[inline]
     pub fn add_deviation(&mut self, t_s: f64, motor_m: f64, load_m: f64, current_a: f64) {
-        let tol = self.scoring.position_tolerance_m;
-        let Some(d) = self.disturbance.as_mut().filter(|d| t_s >= d.from_s) else {
+        let tol = self.scores.scoring.position_tolerance_m;
+        let Some(d) = self.scores.disturbance.as_mut().filter(|d| t_s >= d.from_s) else {
             return;
         };
         raise(&mut d.motor_deviation_m, motor_m.abs());
@@ -583,47 +633,117 @@ impl Scorer {
         };
     }
 
-    /// Scores one sample: time [s], reference, motor and load positions [m], current [A].
+    /// Scores one sample: time [s], reference, motor and load positions [m], current [A]. The
+    /// times increase from one sample to the next.
     #[inline]
     pub fn add(&mut self, t_s: f64, reference_m: f64, motor_m: f64, load_m: f64, current_a: f64) {
-        let s = &self.scoring;
-        let (target, dir, tol) = (s.target_m, s.direction, s.position_tolerance_m);
-        self.samples += 1;
-        raise(&mut self.motor_overshoot_m, dir * (motor_m - target));
-        raise(&mut self.load_overshoot_m, dir * (load_m - target));
-        raise(
-            &mut self.max_tracking_error_m,
-            (reference_m - motor_m).abs(),
-        );
-        if t_s >= s.trajectory_duration_s {
-            let deflection = load_m - motor_m;
-            raise(&mut self.peak_deflection_m, deflection.abs());
-            self.ringing.add(deflection);
+        let b = &mut *self.block;
+        let (Some(t), Some(r), Some(m), Some(l), Some(c)) = (
+            b.t_s.get_mut(b.len),
+            b.reference_m.get_mut(b.len),
+            b.motor_m.get_mut(b.len),
+            b.load_m.get_mut(b.len),
+            b.current_a.get_mut(b.len),
+        ) else {
+            return;
+        };
+        (*t, *r, *m, *l, *c) = (t_s, reference_m, motor_m, load_m, current_a);
+        b.len += 1;
+        if b.len == BLOCK {
+            self.score_block();
         }
-        raise(&mut self.peak_current_a, current_a.abs());
-        self.sum_current_squared += current_a * current_a;
-        if current_a.abs() >= self.at_limit_a {
-            self.at_limit += 1;
-        }
-        self.last_motor_m = Some(motor_m);
-        // Each stretch inside the band starts where the position enters it; written only when
-        // it enters or leaves.
-        if (motor_m - target).abs() > tol {
-            self.motor_inside_since_s = None;
-        } else if self.motor_inside_since_s.is_none() {
-            self.motor_inside_since_s = Some(t_s);
-            self.motor_first_inside_s = self.motor_first_inside_s.or(Some(t_s));
-        }
-        if (load_m - target).abs() > tol {
-            self.load_inside_since_s = None;
-        } else if self.load_inside_since_s.is_none() {
-            self.load_inside_since_s = Some(t_s);
-        }
+    }
+
+    /// Scores every sample of `traces`, after the samples scored before.
+    pub fn add_traces(&mut self, traces: &Traces) {
+        self.score_block();
+        self.scores.score(Stretch {
+            t_s: &traces.t_s,
+            reference_m: &traces.ref_pos_m,
+            motor_m: &traces.motor_pos_m,
+            load_m: &traces.load_pos_m,
+            current_a: &traces.current_a,
+        });
+    }
+
+    /// Scores the samples gathered one by one, and empties the block.
+    #[inline(never)]
+    fn score_block(&mut self) {
+        let b = &mut *self.block;
+        let len = std::mem::replace(&mut b.len, 0).min(BLOCK);
+        self.scores.score(Stretch {
+            t_s: &b.t_s[..len],
+            reference_m: &b.reference_m[..len],
+            motor_m: &b.motor_m[..len],
+            load_m: &b.load_m[..len],
+            current_a: &b.current_a[..len],
+        });
     }
 
     /// The metrics of the samples scored; `diverged_at_s` is when the run was stopped, if it was.
     #[must_use]
-    pub fn finish(&self, diverged_at_s: Option<f64>) -> Metrics {
+    pub fn finish(mut self, diverged_at_s: Option<f64>) -> Metrics {
+        self.score_block();
+        self.scores.metrics(diverged_at_s)
+    }
+}
+
+impl Scores {
+    /// Scores the samples of `stretch`, which follow those scored before.
+    fn score(&mut self, stretch: Stretch<'_>) {
+        let s = self.scoring;
+        let (target, dir, tol) = (s.target_m, s.direction, s.position_tolerance_m);
+        let Stretch {
+            t_s: t,
+            reference_m: reference,
+            motor_m: motor,
+            load_m: load,
+            current_a: current,
+        } = stretch;
+        let Some(&last_motor) = motor.last() else {
+            return;
+        };
+        self.samples += motor.len();
+        raise_over(&mut self.motor_overshoot_m, motor, motor, |m, _| {
+            dir * (m - target)
+        });
+        raise_over(&mut self.load_overshoot_m, load, load, |l, _| {
+            dir * (l - target)
+        });
+        raise_over(&mut self.max_tracking_error_m, reference, motor, |r, m| {
+            (r - m).abs()
+        });
+        raise_over(&mut self.peak_current_a, current, current, |c, _| c.abs());
+        for c in current {
+            self.sum_current_squared += c * c;
+        }
+        let at_limit_a = self.at_limit_a;
+        self.at_limit += current.iter().filter(|c| c.abs() >= at_limit_a).count();
+        self.last_motor_m = Some(last_motor);
+        // After the move: the deflection's peak and its ringing, sample by sample.
+        let after = t.partition_point(|&t| t < s.trajectory_duration_s);
+        let load_after = load.get(after..).unwrap_or_default();
+        let motor_after = motor.get(after..).unwrap_or_default();
+        for (l, m) in load_after.iter().zip(motor_after) {
+            let deflection = l - m;
+            raise(&mut self.peak_deflection_m, deflection.abs());
+            self.ringing.add(deflection);
+        }
+        // Each stretch inside the band starts where the position enters it: after the last
+        // sample outside, or before these samples when every one is inside.
+        let outside = |x: &f64| (x - target).abs() > tol;
+        if self.motor_first_inside_s.is_none() {
+            self.motor_first_inside_s = motor
+                .iter()
+                .position(|x| !outside(x))
+                .and_then(|k| t.get(k).copied());
+        }
+        self.motor_inside_since_s = inside_since(self.motor_inside_since_s, t, motor, outside);
+        self.load_inside_since_s = inside_since(self.load_inside_since_s, t, load, outside);
+    }
+
+    /// The metrics of the samples scored; `diverged_at_s` is when the run was stopped, if it was.
+    fn metrics(&self, diverged_at_s: Option<f64>) -> Metrics {
         let s = &self.scoring;
         let settled = |since: Option<f64>| since.filter(|_| diverged_at_s.is_none());
         let motor = settled(self.motor_inside_since_s);
@@ -762,6 +882,41 @@ fn raise(largest: &mut f64, value: f64) {
     }
 }
 
+/// Raises `largest` to the largest `score(x, y)` over the pairs of `xs` and `ys`, four running
+/// maxima side by side (a maximum of finite numbers does not depend on their order).
+#[inline(always)]
+fn raise_over(largest: &mut f64, xs: &[f64], ys: &[f64], score: impl Fn(f64, f64) -> f64) {
+    let mut lanes = [*largest; 4];
+    let (xs, ys) = (xs.chunks_exact(4), ys.chunks_exact(4));
+    let (x_rest, y_rest) = (xs.remainder(), ys.remainder());
+    for (x, y) in xs.zip(ys) {
+        for ((lane, &x), &y) in lanes.iter_mut().zip(x).zip(y) {
+            raise(lane, score(x, y));
+        }
+    }
+    for (&x, &y) in x_rest.iter().zip(y_rest) {
+        raise(largest, score(x, y));
+    }
+    for lane in lanes {
+        raise(largest, lane);
+    }
+}
+
+/// The start [s] of the stretch inside the band that the samples `xs` at times `t` [s] end in
+/// (`None` when the last is `outside`), given the stretch `since` [s] that was open before them.
+#[inline(always)]
+fn inside_since(
+    since: Option<f64>,
+    t: &[f64],
+    xs: &[f64],
+    outside: impl Fn(&f64) -> bool,
+) -> Option<f64> {
+    match xs.iter().rposition(outside) {
+        Some(k) => t.get(k + 1).copied(),
+        None => since.or_else(|| t.first().copied()),
+    }
+}
+
 impl Metrics {
     /// Scores `traces` against `scoring`; `diverged_at_s` is when the run was stopped, if it was.
     /// Traces hold no undisturbed run: a disturbance is not scored here.
@@ -771,15 +926,7 @@ impl Metrics {
             disturbance_from_s: None,
             ..*scoring
         });
-        for n in 0..traces.len() {
-            scorer.add(
-                traces.t_s[n],
-                traces.ref_pos_m[n],
-                traces.motor_pos_m[n],
-                traces.load_pos_m[n],
-                traces.current_a[n],
-            );
-        }
+        scorer.add_traces(traces);
         scorer.finish(diverged_at_s)
     }
 }
@@ -827,6 +974,47 @@ mod tests {
         let t = traces(&[1.0, 1.0], &[0.0; 2], &[0.0; 2]);
         let m = Metrics::compute(&t, &scoring(), Some(1.0));
         assert_eq!(m.cycle_time_s, None, "a diverged run has no cycle time");
+    }
+
+    #[test]
+    fn samples_scored_one_by_one_score_as_the_whole_trace_at_once() {
+        // 1000 samples (not a whole number of blocks): a motor that swings through the band and
+        // leaves it again across block boundaries, a ringing load, a current at the limit.
+        let n = 1000;
+        let wave = |f: fn(f64) -> f64| -> Vec<f64> { (0..n).map(|k| f(k as f64)).collect() };
+        let motor = wave(|k| 1.0 + 0.3 * (0.021 * k).cos() * (-0.0037 * k).exp());
+        let load =
+            wave(|k| 1.0 + 0.3 * (0.021 * k).cos() * (-0.0037 * k).exp() + 0.01 * (0.7 * k).sin());
+        let current = wave(|k| (6.0 * (0.013 * k).sin()).clamp(-5.0, 5.0));
+        let t = traces(&motor, &load, &current);
+        let at_once = Metrics::compute(&t, &scoring(), None);
+        let mut scorer = Scorer::new(&scoring());
+        for k in 0..n {
+            scorer.add(t.t_s[k], t.ref_pos_m[k], motor[k], load[k], current[k]);
+        }
+        assert_eq!(scorer.finish(None), at_once, "the same scores, bit for bit");
+        // The cycle time is the sample after the motor's last one outside the band, here in
+        // the middle of a block.
+        let last_outside = motor.iter().rposition(|x| (x - 1.0).abs() > 0.05);
+        let entered = last_outside.map(|k| t.t_s[k + 1]);
+        assert_eq!(
+            at_once.cycle_time_s, entered,
+            "enters for good after the last swing out"
+        );
+        assert!(
+            entered.is_some_and(|t| t % 64.0 != 0.0),
+            "not at a block's start: {entered:?}"
+        );
+        let squares: f64 = current.iter().map(|c| c * c).sum();
+        assert_eq!(
+            at_once.rms_current_a,
+            (squares / n as f64).sqrt(),
+            "√(Σi²/n)"
+        );
+        assert!(
+            at_once.time_at_current_limit_s > 0.0,
+            "some samples at the limit"
+        );
     }
 
     #[test]

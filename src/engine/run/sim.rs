@@ -2,9 +2,10 @@
 //!
 //! Each sample `n`: the encoder reads the motor, the controller's law computes the current (its
 //! speed from the last two readings, its clip to the drive's limit and its anti-windup rules
-//! included), and the plant is integrated exactly over `Te` with that current held. The metrics
-//! are scored as the samples come ([`Scorer`]); a [`Recorder`] keeps the traces, or nothing for
-//! runs too long to keep. A disturbed run steps the undisturbed one alongside ([`Disturbed`]).
+//! included), and the plant is integrated exactly over `Te` with that current held. A run that
+//! keeps its traces ([`run_traced`]) is scored from them at once when it ends; a run too long to
+//! keep ([`run`]) is scored as its samples come ([`Scorer`], the same scores either way). A
+//! disturbed run steps the undisturbed one alongside ([`Disturbed`]).
 //! A run that leaves its [`DivergenceBounds`], or whose controller's command
 //! is no longer a finite number, is stopped and reported as diverged, with its time; no NaN
 //! reaches a trace.
@@ -56,10 +57,12 @@ pub struct Sample {
     pub current_a: f64,
 }
 
-/// Where the samples of a run go.
+/// Where the samples of a run go: kept, to be scored from the traces they make
+/// ([`run_traced`]), or scored as they come and dropped ([`run`]).
 pub trait Recorder {
-    /// Keeps (or not) the plant's signals of one sample.
-    fn record(&mut self, sample: &Sample);
+    /// Takes the plant's signals of one sample at `t_s` [s], whose set-point is `reference_m`
+    /// [m]: keeps them, or has `scorer` score them.
+    fn record(&mut self, sample: &Sample, t_s: f64, reference_m: f64, scorer: &mut Scorer);
 }
 
 /// Keeps every sample, and makes them [`Traces`] with their times and the reference when the
@@ -119,17 +122,20 @@ impl Keep {
 impl Recorder for Keep {
     // Inlined into the run's loop, whose one push it is.
     #[inline(always)]
-    fn record(&mut self, s: &Sample) {
+    fn record(&mut self, s: &Sample, _: f64, _: f64, _: &mut Scorer) {
         self.samples.push(*s);
     }
 }
 
-/// Keeps no sample: the run is only scored.
+/// Keeps no sample: each is scored as it comes.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Discard;
 
 impl Recorder for Discard {
-    fn record(&mut self, _: &Sample) {}
+    #[inline(always)]
+    fn record(&mut self, s: &Sample, t_s: f64, reference_m: f64, scorer: &mut Scorer) {
+        scorer.add(t_s, reference_m, s.motor_pos_m, s.load_pos_m, s.current_a);
+    }
 }
 
 /// What disturbs a run, and the axis of the undisturbed run it is scored against.
@@ -320,47 +326,61 @@ impl Companion for Lockstep<'_> {
 }
 
 /// Runs `setup` from rest, reading the planner's `setpoints` (at least `samples` plus the
-/// controller's horizon of them), giving every sample to `recorder`; returns the metrics.
+/// controller's horizon of them), scoring every sample as it comes and keeping none; returns the
+/// metrics.
 ///
 /// A disturbed run steps the undisturbed one in lockstep (same law, same set-points, its own
 /// axis at rest), for the scorer to measure the disturbance's effect alone.
-pub fn run<S: Setpoints + ?Sized, R: Recorder>(
+pub fn run<S: Setpoints + ?Sized>(setup: &Setup<'_>, setpoints: &S) -> Metrics {
+    let (scorer, diverged_at_s) =
+        with_companion(setup, setpoints, &mut Discard, own(setup, setpoints));
+    scorer.finish(diverged_at_s)
+}
+
+/// [`run`] of the planner's sampled move `reference`, keeping every sample: the run's traces
+/// ([`Keep::into_traces`]) and its metrics, scored from them at once. `external`, if given,
+/// computes every current instead of the setup's controller (whose horizon and start still
+/// shape the run): the same plant, encoder, disturbances, bounds and scoring; it is told each
+/// loop's rest reading before the first sample.
+pub fn run_traced(
     setup: &Setup<'_>,
-    setpoints: &S,
-    recorder: &mut R,
-) -> Metrics {
-    let control = Own {
+    reference: SampledReference,
+    external: Option<&mut dyn ExternalLaw>,
+) -> (Traces, Metrics) {
+    let mut kept = Keep::with_capacity(setup.samples);
+    let (mut scorer, diverged_at_s) = match external {
+        Some(law) => {
+            let rest_reading = |plant: &Plant| plant.measure(&plant.rest_state(setup.start_m));
+            law.rest(Loop::Run, rest_reading(setup.plant));
+            if let Some(d) = setup.disturbed {
+                law.rest(Loop::Undisturbed, rest_reading(d.reference_plant));
+            }
+            with_companion(setup, &reference, &mut kept, Outside(law))
+        }
+        None => with_companion(setup, &reference, &mut kept, own(setup, &reference)),
+    };
+    let traces = kept.into_traces(reference, setup.scoring.sample_time_s);
+    scorer.add_traces(&traces);
+    (traces, scorer.finish(diverged_at_s))
+}
+
+/// The setup's own law over `setpoints`.
+fn own<'a, S: Setpoints + ?Sized>(setup: &Setup<'a>, setpoints: &'a S) -> Own<'a, S> {
+    Own {
         law: &setup.controller.law,
         feedforward: setup.feedforward,
         setpoints,
-    };
-    with_companion(setup, setpoints, recorder, control)
-}
-
-/// [`run`] with `law` computing every current instead of the setup's controller (whose
-/// horizon and start still shape the run): the same plant, encoder, disturbances, bounds and
-/// scoring. `law` is told each loop's rest reading before the first sample.
-pub fn run_external<S: Setpoints + ?Sized, R: Recorder>(
-    setup: &Setup<'_>,
-    setpoints: &S,
-    recorder: &mut R,
-    law: &mut dyn ExternalLaw,
-) -> Metrics {
-    let rest_reading = |plant: &Plant| plant.measure(&plant.rest_state(setup.start_m));
-    law.rest(Loop::Run, rest_reading(setup.plant));
-    if let Some(d) = setup.disturbed {
-        law.rest(Loop::Undisturbed, rest_reading(d.reference_plant));
     }
-    with_companion(setup, setpoints, recorder, Outside(law))
 }
 
-/// The run of `setup` with `control`, the undisturbed run beside it when it is disturbed.
+/// The run of `setup` with `control`, the undisturbed run beside it when it is disturbed: its
+/// scorer and when it diverged, if it did.
 fn with_companion<S, R, K>(
     setup: &Setup<'_>,
     setpoints: &S,
     recorder: &mut R,
     control: K,
-) -> Metrics
+) -> (Scorer, Option<f64>)
 where
     S: Setpoints + ?Sized,
     R: Recorder,
@@ -386,7 +406,7 @@ fn run_with<S, R, C, K>(
     recorder: &mut R,
     mut companion: C,
     mut control: K,
-) -> Metrics
+) -> (Scorer, Option<f64>)
 where
     S: Setpoints + ?Sized,
     R: Recorder,
@@ -435,18 +455,11 @@ where
             load_vel_m_s: x[V2],
             current_a: current,
         };
-        scorer.add(
-            t,
-            setpoints.position_m(n),
-            sample.motor_pos_m,
-            sample.load_pos_m,
-            current,
-        );
-        recorder.record(&sample);
+        recorder.record(&sample, t, setpoints.position_m(n), &mut scorer);
         if !companion.advance(&mut axis, current, (n, t), &mut scorer, &mut control) {
             diverged_at_s = Some(t);
             break;
         }
     }
-    scorer.finish(diverged_at_s)
+    (scorer, diverged_at_s)
 }

@@ -10,9 +10,7 @@ use crate::engine::model::disturbance::Disturbance;
 use crate::engine::model::plant::Plant;
 use crate::engine::model::trajectory::{OnDemand, Series, Trajectory};
 use crate::engine::run::metrics::{Metrics, Scoring};
-use crate::engine::run::sim::{
-    self, Discard, Disturbed, DivergenceBounds, ExternalLaw, Keep, Setup, SimResult,
-};
+use crate::engine::run::sim::{self, Disturbed, DivergenceBounds, ExternalLaw, Setup, SimResult};
 
 /// Most samples of a run whose traces are kept (about 100 bytes each with the sampled move:
 /// some 50 MB): every entry point that shows or stores traces refuses longer runs.
@@ -189,7 +187,7 @@ pub fn simulate_strategy(
 }
 
 /// [`simulate_strategy`] with `law` computing the currents in place of the strategy's own law
-/// ([`sim::run_external`]): the same plant, set-points, disturbances and scoring, so a law
+/// ([`sim::run_traced`]): the same plant, set-points, disturbances and scoring, so a law
 /// outside the engine that computes the same currents gets the same traces and metrics.
 ///
 /// # Errors
@@ -220,7 +218,6 @@ fn traced(
     };
     let reference = trajectory.sampled_series(te, samples + controller.horizon() + 1, series);
     let feedforward = controller.law.feedforward(&reference, samples);
-    let mut kept = Keep::with_capacity(samples);
     let disturbance = checked.disturbance(&trajectory);
     let reference_plant = disturbance.as_ref().map(|d| checked.reference_plant(d));
     let setup = Setup {
@@ -228,11 +225,7 @@ fn traced(
         disturbed: disturbed(disturbance.as_ref(), reference_plant.as_ref()),
         ..checked.setup(&plant, &controller, &trajectory, samples)
     };
-    let metrics = match external {
-        Some(law) => sim::run_external(&setup, &reference, &mut kept, law),
-        None => sim::run(&setup, &reference, &mut kept),
-    };
-    let traces = kept.into_traces(reference, te);
+    let (traces, metrics) = sim::run_traced(&setup, reference, external);
     Ok(SimResult {
         strategy,
         traces,
@@ -279,7 +272,7 @@ pub fn score_strategy(
         disturbed: disturbed(disturbance.as_ref(), reference_plant.as_ref()),
         ..checked.setup(&plant, &controller, &trajectory, samples)
     };
-    let metrics = sim::run(&setup, &setpoints, &mut Discard);
+    let metrics = sim::run(&setup, &setpoints);
     Ok(Scored {
         strategy,
         metrics,
