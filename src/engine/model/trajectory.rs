@@ -654,14 +654,11 @@ impl Trajectory {
     }
 }
 
-/// The times `n·te_s` [s] of the samples `n` in `0..samples`, counted in floating point (exact
-/// below 2^53 samples): the same times as `n as f64 * te_s`, without converting each index.
+/// The times `n·te_s` [s] of the samples `n` in `0..samples` (the index converted exactly below
+/// 2^53 samples). Each time on its own, so that a loop that only collects them is not held up
+/// by a running count.
 pub fn sample_times(samples: usize, te_s: f64) -> impl ExactSizeIterator<Item = f64> {
-    let mut count = -1.0;
-    (0..samples).map(move |_| {
-        count += 1.0;
-        count * te_s
-    })
+    (0..samples).map(move |n| n as f64 * te_s)
 }
 
 /// Which series of a move to sample besides its position and speed.
