@@ -127,8 +127,8 @@ impl Segment {
         }
     }
 
-    /// Writes the segment's samples at `times` [s] into `samples` `range` of `r` (the series `r`
-    /// holds), each series in one pass.
+    /// Writes the segment's samples at `times` [s] into the samples `range` of each series `r`
+    /// holds, one pass a series.
     fn sample_over(&self, times: &[f64], r: &mut SampledReference, range: Range<usize>) {
         let positions = r.position_m.get_mut(range.clone()).unwrap_or_default();
         let velocities = r

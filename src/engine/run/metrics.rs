@@ -549,6 +549,20 @@ struct Block {
     current_a: [f64; BLOCK],
 }
 
+impl Block {
+    /// The samples gathered so far.
+    fn stretch(&self) -> Stretch<'_> {
+        let len = self.len.min(BLOCK);
+        Stretch {
+            t_s: &self.t_s[..len],
+            reference_m: &self.reference_m[..len],
+            motor_m: &self.motor_m[..len],
+            load_m: &self.load_m[..len],
+            current_a: &self.current_a[..len],
+        }
+    }
+}
+
 /// A stretch of consecutive samples to score, signal by signal (all of one length).
 #[derive(Clone, Copy, Debug)]
 struct Stretch<'a> {
@@ -669,15 +683,8 @@ impl Scorer {
     /// Scores the samples gathered one by one, and empties the block.
     #[inline(never)]
     fn score_block(&mut self) {
-        let b = &mut *self.block;
-        let len = std::mem::replace(&mut b.len, 0).min(BLOCK);
-        self.scores.score(Stretch {
-            t_s: &b.t_s[..len],
-            reference_m: &b.reference_m[..len],
-            motor_m: &b.motor_m[..len],
-            load_m: &b.load_m[..len],
-            current_a: &b.current_a[..len],
-        });
+        self.scores.score(self.block.stretch());
+        self.block.len = 0;
     }
 
     /// The metrics of the samples scored; `diverged_at_s` is when the run was stopped, if it was.
@@ -704,16 +711,12 @@ impl Scores {
             return;
         };
         self.samples += motor.len();
-        raise_over(&mut self.motor_overshoot_m, motor, motor, |m, _| {
-            dir * (m - target)
-        });
-        raise_over(&mut self.load_overshoot_m, load, load, |l, _| {
-            dir * (l - target)
-        });
-        raise_over(&mut self.max_tracking_error_m, reference, motor, |r, m| {
+        raise_over(&mut self.motor_overshoot_m, motor, |m| dir * (m - target));
+        raise_over(&mut self.load_overshoot_m, load, |l| dir * (l - target));
+        raise_over_pairs(&mut self.max_tracking_error_m, reference, motor, |r, m| {
             (r - m).abs()
         });
-        raise_over(&mut self.peak_current_a, current, current, |c, _| c.abs());
+        raise_over(&mut self.peak_current_a, current, f64::abs);
         for c in current {
             self.sum_current_squared += c * c;
         }
@@ -882,10 +885,16 @@ fn raise(largest: &mut f64, value: f64) {
     }
 }
 
+/// Raises `largest` to the largest `score(x)` over `xs` ([`raise_over_pairs`]).
+#[inline(always)]
+fn raise_over(largest: &mut f64, xs: &[f64], score: impl Fn(f64) -> f64) {
+    raise_over_pairs(largest, xs, xs, |x, _| score(x));
+}
+
 /// Raises `largest` to the largest `score(x, y)` over the pairs of `xs` and `ys`, four running
 /// maxima side by side (a maximum of finite numbers does not depend on their order).
 #[inline(always)]
-fn raise_over(largest: &mut f64, xs: &[f64], ys: &[f64], score: impl Fn(f64, f64) -> f64) {
+fn raise_over_pairs(largest: &mut f64, xs: &[f64], ys: &[f64], score: impl Fn(f64, f64) -> f64) {
     let mut lanes = [*largest; 4];
     let (xs, ys) = (xs.chunks_exact(4), ys.chunks_exact(4));
     let (x_rest, y_rest) = (xs.remainder(), ys.remainder());
