@@ -320,7 +320,7 @@ impl LawBuilder {
         let equations: Vec<&[f64]> = std::iter::once(u.as_slice())
             .chain(next.iter().map(Vec::as_slice))
             .collect();
-        let program = Program::new(&equations, n, inputs);
+        let program = Program::new(&equations, n, inputs).hold_while_clipped(&self.integrators);
         // The linear part: the applied current is the command.
         let mut a = DMatrix::zeros(n, n);
         let mut b = DMatrix::zeros(n, inputs);
@@ -404,6 +404,8 @@ struct Program {
     planner: Vec<Term>,
     /// How many planner terms each equation has.
     planner_counts: Vec<usize>,
+    /// Each state's anti-windup rule, if it integrates ([`Program::hold_while_clipped`]).
+    windup: [Option<Windup>; MAX_LAW_STATES],
 }
 
 /// `coef · w[value]` of a reference signal.
@@ -451,7 +453,24 @@ impl Program {
             next_columns,
             planner,
             planner_counts,
+            windup: [None; MAX_LAW_STATES],
         }
+    }
+
+    /// The integrals' rules by state. A state given several rules holds whenever one of them
+    /// would: a held value no longer moves, so a later rule finds nothing to undo.
+    fn hold_while_clipped(mut self, integrators: &[Integrator]) -> Self {
+        for integrator in integrators {
+            if let Some(rule) = self.windup.get_mut(integrator.state) {
+                *rule = match (*rule, integrator.rule) {
+                    (Some(Windup::WhileClipped), _) | (_, Windup::WhileClipped) => {
+                        Some(Windup::WhileClipped)
+                    }
+                    _ => Some(Windup::SameSignAsCommand),
+                };
+            }
+        }
+        self
     }
 }
 
@@ -459,9 +478,21 @@ impl Program {
 /// the feedback loop: it depends on the planned move only.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Feedforward {
-    /// Each equation that has a planner part (0: the command, `1 + i`: state `i`) and that
-    /// part at every sample; the other equations' parts are 0.
-    rows: Vec<(usize, Vec<f64>)>,
+    /// Each equation's planner part (0: the command, `1 + i`: state `i`) at every sample;
+    /// empty for an equation without one, whose part is 0.
+    parts: [Vec<f64>; EQUATIONS],
+}
+
+impl Feedforward {
+    /// Equation `e`'s planner part at sample `n` (0 where it has none, or beyond the run).
+    #[inline(always)]
+    fn part(&self, e: usize, n: usize) -> f64 {
+        self.parts
+            .get(e)
+            .and_then(|part| part.get(n))
+            .copied()
+            .unwrap_or(0.0)
+    }
 }
 
 /// A control law: the linear controller's matrices, its nonlinear elements, and its equations
@@ -559,8 +590,8 @@ impl ControlLaw {
     pub fn feedforward(&self, reference: &SampledReference, samples: usize) -> Feedforward {
         let p = &self.program;
         let mut start = 0;
-        let mut rows = Vec::new();
-        for (e, &count) in p.planner_counts.iter().enumerate() {
+        let mut parts: [Vec<f64>; EQUATIONS] = Default::default();
+        for (part, &count) in parts.iter_mut().zip(&p.planner_counts) {
             let terms = &p.planner[start..start + count];
             start += count;
             // Each term's signal over the samples: the sampled move where it reaches, the
@@ -596,9 +627,9 @@ impl ControlLaw {
             };
             let mut row: Vec<f64> = x.iter().map(|x| 0.0 + a * x).collect();
             add_terms(&mut row, others);
-            rows.push((e, row));
+            *part = row;
         }
-        Feedforward { rows }
+        Feedforward { parts }
     }
 
     /// One sample: the applied (clipped) current for the measured position `measured_m` [m]
@@ -634,12 +665,31 @@ impl ControlLaw {
         n: usize,
     ) -> f64 {
         let mut plan = [0.0; EQUATIONS];
-        for (e, row) in &feedforward.rows {
-            if let (Some(slot), Some(&part)) = (plan.get_mut(*e), row.get(n)) {
-                *slot = part;
-            }
+        for (e, slot) in plan.iter_mut().enumerate() {
+            *slot = feedforward.part(e, n);
         }
         self.feedback_step(state, measured_m, &plan)
+    }
+
+    /// Runs `visitor` with [`Self::step_with`] compiled for the law's number of states
+    /// ([`Planned`]), for a loop that steps it to be compiled for it too; gives the visitor back
+    /// for a law wider than [`MAX_LAW_STATES`] (which [`LawBuilder::finish`] refuses).
+    pub fn with_planned<'a, V: WithPlanned>(
+        &'a self,
+        feedforward: &'a Feedforward,
+        visitor: V,
+    ) -> Result<V::Output, V> {
+        let law = self;
+        Ok(match self.program.states {
+            0 => visitor.run(Planned::<0> { law, feedforward }),
+            1 => visitor.run(Planned::<1> { law, feedforward }),
+            2 => visitor.run(Planned::<2> { law, feedforward }),
+            3 => visitor.run(Planned::<3> { law, feedforward }),
+            4 => visitor.run(Planned::<4> { law, feedforward }),
+            5 => visitor.run(Planned::<5> { law, feedforward }),
+            6 => visitor.run(Planned::<6> { law, feedforward }),
+            _ => return Err(visitor),
+        })
     }
 
     /// The feedback part of one sample, with the planner part of equation `e` in `plan[e]`:
@@ -647,21 +697,22 @@ impl ControlLaw {
     #[inline]
     fn feedback_step(&self, state: &mut LawState, measured_m: f64, plan: &[f64; EQUATIONS]) -> f64 {
         match self.program.states {
-            0 => self.feedback::<0, 2>(state, measured_m, plan),
-            1 => self.feedback::<1, 3>(state, measured_m, plan),
-            2 => self.feedback::<2, 4>(state, measured_m, plan),
-            3 => self.feedback::<3, 5>(state, measured_m, plan),
-            4 => self.feedback::<4, 6>(state, measured_m, plan),
-            5 => self.feedback::<5, 7>(state, measured_m, plan),
-            6 => self.feedback::<6, 8>(state, measured_m, plan),
+            0 => self.feedback::<0>(state, measured_m, plan),
+            1 => self.feedback::<1>(state, measured_m, plan),
+            2 => self.feedback::<2>(state, measured_m, plan),
+            3 => self.feedback::<3>(state, measured_m, plan),
+            4 => self.feedback::<4>(state, measured_m, plan),
+            5 => self.feedback::<5>(state, measured_m, plan),
+            6 => self.feedback::<6>(state, measured_m, plan),
             // `LawBuilder::finish` refuses a wider law.
             _ => f64::NAN,
         }
     }
 
-    /// [`Self::feedback_step`] for `N` states, over rows `W = N + 2` wide.
-    #[inline]
-    fn feedback<const N: usize, const W: usize>(
+    /// [`Self::feedback_step`] for `N` states, over rows `N + 2` wide (the states, `y` and the
+    /// applied current). Inlined into the loop a [`Planned`] step is compiled for.
+    #[inline(always)]
+    fn feedback<const N: usize>(
         &self,
         state: &mut LawState,
         measured_m: f64,
@@ -672,7 +723,7 @@ impl ControlLaw {
         values[N] = measured_m;
         let row = p.feedback.first().unwrap_or(&[0.0; WIDTH]);
         let mut command = 0.0;
-        for k in 0..W {
+        for k in 0..N + 2 {
             command += row[k] * values[k];
         }
         let command = command + plan[0];
@@ -686,7 +737,7 @@ impl ControlLaw {
         values[N + 1] = applied;
         // Every update summed over the values in the order of its row, all updates at once.
         let mut next = [0.0; N];
-        for (column, &value) in p.next_columns.iter().zip(values.iter()).take(W) {
+        for (column, &value) in p.next_columns.iter().zip(values.iter()).take(N + 2) {
             for i in 0..N {
                 next[i] += column[i] * value;
             }
@@ -695,23 +746,54 @@ impl ControlLaw {
             next[i] += plan[1 + i];
         }
         if applied != command {
-            for integrator in &self.integrators {
-                let i = integrator.state;
-                let (Some(x), Some(x_next)) = (values.get(i), next.get_mut(i)) else {
-                    continue;
-                };
-                let holds = match integrator.rule {
-                    Windup::WhileClipped => true,
-                    Windup::SameSignAsCommand => (*x_next - x).signum() == command.signum(),
+            // State by state (not integral by integral), so that the updates stay in registers.
+            for i in 0..N {
+                let holds = match p.windup[i] {
+                    None => false,
+                    Some(Windup::WhileClipped) => true,
+                    Some(Windup::SameSignAsCommand) => {
+                        (next[i] - values[i]).signum() == command.signum()
+                    }
                 };
                 if holds {
-                    *x_next = *x;
+                    next[i] = values[i];
                 }
             }
         }
         values[..N].copy_from_slice(&next);
         applied
     }
+}
+
+/// [`ControlLaw::step_with`] of a law with `N` states, compiled for them
+/// ([`ControlLaw::with_planned`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Planned<'a, const N: usize> {
+    law: &'a ControlLaw,
+    feedforward: &'a Feedforward,
+}
+
+impl<const N: usize> Planned<'_, N> {
+    /// [`ControlLaw::step_with`] at sample `n`: the same current, bit for bit.
+    #[inline(always)]
+    pub fn step(&self, state: &mut LawState, measured_m: f64, n: usize) -> f64 {
+        let mut plan = [0.0; EQUATIONS];
+        // Only the equations the law has: the others' parts are empty.
+        for (e, slot) in plan.iter_mut().enumerate().take(N + 1) {
+            *slot = self.feedforward.part(e, n);
+        }
+        self.law.feedback::<N>(state, measured_m, &plan)
+    }
+}
+
+/// What runs with a law's [`Planned`] step, whatever its number of states
+/// ([`ControlLaw::with_planned`]).
+pub trait WithPlanned {
+    /// What the run gives.
+    type Output;
+
+    /// Runs with `step`.
+    fn run<const N: usize>(self, step: Planned<'_, N>) -> Self::Output;
 }
 
 #[cfg(test)]
@@ -748,6 +830,79 @@ mod tests {
         let mut state = law.rest_state(0.0);
         let applied = law.step(&mut state, 0.0, &reference(c, v), 0);
         (state.states()[0], applied)
+    }
+
+    /// Steps a law `samples` times through its [`Planned`] step: the currents and states.
+    struct PlannedSteps {
+        samples: usize,
+    }
+
+    impl WithPlanned for PlannedSteps {
+        type Output = Vec<(f64, Vec<f64>)>;
+
+        fn run<const N: usize>(self, step: Planned<'_, N>) -> Self::Output {
+            let mut state = step.law.rest_state(0.0);
+            (0..self.samples)
+                .map(|n| {
+                    let u = step.step(&mut state, 0.02 * n as f64, n);
+                    (u, state.states().to_vec())
+                })
+                .collect()
+        }
+    }
+
+    #[test]
+    fn the_planned_step_compiled_for_the_states_is_the_step_with_its_planner_part() {
+        // Three states, two of them integrals (one rule each), a planner part on the command
+        // and on the last update, and a limit the command reaches: the clip and both rules act.
+        let mut law = LawBuilder::new(1e-3);
+        let c = law.reference(ReferenceSignal::Position { ahead_samples: 2 });
+        let v = law.reference(ReferenceSignal::Velocity);
+        let p = law.add_state("previous", 0.0);
+        let i1 = law.add_state("integral 1", 0.0);
+        let i2 = law.add_state("integral 2", 0.0);
+        law.set_next(p, Expr::measured());
+        law.set_next(i1, Expr::state(i1) + (c.clone() - Expr::measured()) * 0.3);
+        law.set_next(
+            i2,
+            Expr::state(i2) + v.clone() * 0.2 - Expr::applied_current() * 1e-3,
+        );
+        law.integrate(i1, Windup::SameSignAsCommand);
+        law.integrate(i2, Windup::WhileClipped);
+        let u = (c - Expr::measured()) * 40.0 + Expr::state(i1) + Expr::state(i2) * 0.5
+            - (Expr::measured() - Expr::state(p)) * 3.0
+            + v * 0.8;
+        let law = law.finish(u, 2.0).expect("a small law");
+        let samples = 60;
+        let wave = |f: fn(f64) -> f64| -> Vec<f64> {
+            (0..samples + 2).map(|n| f(0.21 * n as f64)).collect()
+        };
+        let reference = SampledReference {
+            position_m: wave(|t| t.sin()),
+            velocity_m_per_s: wave(|t| 0.21 * t.cos()),
+            acceleration_m_per_s2: Vec::new(),
+            jerk_m_per_s3: Vec::new(),
+        };
+        let feedforward = law.feedforward(&reference, samples);
+        let planned = law
+            .with_planned(&feedforward, PlannedSteps { samples })
+            .unwrap_or_else(|_| panic!("three states are compiled for"));
+        let mut state = law.rest_state(0.0);
+        let mut clipped = 0;
+        for (n, (u, states)) in planned.iter().enumerate() {
+            let expected = law.step_with(&mut state, 0.02 * n as f64, &feedforward, n);
+            assert_eq!(
+                u.to_bits(),
+                expected.to_bits(),
+                "sample {n}: {u} vs {expected}"
+            );
+            assert_eq!(states.as_slice(), state.states(), "sample {n}: states");
+            clipped += usize::from(u.abs() == 2.0);
+        }
+        assert!(
+            clipped > 0 && clipped < samples,
+            "{clipped} clipped samples"
+        );
     }
 
     #[test]

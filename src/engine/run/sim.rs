@@ -12,7 +12,7 @@
 
 use super::metrics::{Metrics, Scorer, Scoring};
 use super::traces::Traces;
-use crate::engine::control::law::{ControlLaw, Feedforward, LawState};
+use crate::engine::control::law::{ControlLaw, Feedforward, LawState, Planned, WithPlanned};
 use crate::engine::control::strategy::{Controller, Designs, Strategy};
 use crate::engine::model::disturbance::{Disturbance, EncoderNoise};
 use crate::engine::model::plant::{CURRENT, Plant, PlantState, V1, V2, X1, X2};
@@ -217,11 +217,9 @@ trait Control {
     fn current(&mut self, law_state: &mut LawState, which: Loop, measured_m: f64, n: usize) -> f64;
 }
 
-/// The setup's own law, with the planner's part computed beforehand or read from the
-/// set-points.
+/// The setup's own law, reading the planner's set-points at each sample.
 struct Own<'a, S: ?Sized> {
     law: &'a ControlLaw,
-    feedforward: Option<&'a Feedforward>,
     setpoints: &'a S,
 }
 
@@ -229,10 +227,16 @@ impl<S: Setpoints + ?Sized> Control for Own<'_, S> {
     // Inlined into the run's loop: the law's step is most of a run's time.
     #[inline(always)]
     fn current(&mut self, law_state: &mut LawState, _: Loop, measured_m: f64, n: usize) -> f64 {
-        match self.feedforward {
-            Some(ff) => self.law.step_with(law_state, measured_m, ff, n),
-            None => self.law.step(law_state, measured_m, self.setpoints, n),
-        }
+        self.law.step(law_state, measured_m, self.setpoints, n)
+    }
+}
+
+/// The setup's own law with its planner part computed beforehand, compiled for its number of
+/// states, and with it the run's loop.
+impl<const N: usize> Control for Planned<'_, N> {
+    #[inline(always)]
+    fn current(&mut self, law_state: &mut LawState, _: Loop, measured_m: f64, n: usize) -> f64 {
+        self.step(law_state, measured_m, n)
     }
 }
 
@@ -332,8 +336,7 @@ impl Companion for Lockstep<'_> {
 /// A disturbed run steps the undisturbed one in lockstep (same law, same set-points, its own
 /// axis at rest), for the scorer to measure the disturbance's effect alone.
 pub fn run<S: Setpoints + ?Sized>(setup: &Setup<'_>, setpoints: &S) -> Metrics {
-    let (scorer, diverged_at_s) =
-        with_companion(setup, setpoints, &mut Discard, own(setup, setpoints));
+    let (scorer, diverged_at_s) = with_own(setup, setpoints, &mut Discard);
     scorer.finish(diverged_at_s)
 }
 
@@ -357,19 +360,49 @@ pub fn run_traced(
             }
             with_companion(setup, &reference, &mut kept, Outside(law))
         }
-        None => with_companion(setup, &reference, &mut kept, own(setup, &reference)),
+        None => with_own(setup, &reference, &mut kept),
     };
     let traces = kept.into_traces(reference, setup.scoring.sample_time_s);
     scorer.add_traces(&traces);
     (traces, scorer.finish(diverged_at_s))
 }
 
-/// The setup's own law over `setpoints`.
-fn own<'a, S: Setpoints + ?Sized>(setup: &Setup<'a>, setpoints: &'a S) -> Own<'a, S> {
-    Own {
-        law: &setup.controller.law,
-        feedforward: setup.feedforward,
-        setpoints,
+/// The run of `setup` with its own law over `setpoints`: the [`Planned`] step, and the loop
+/// compiled for the law's number of states, when its planner part was computed beforehand.
+fn with_own<S, R>(setup: &Setup<'_>, setpoints: &S, recorder: &mut R) -> (Scorer, Option<f64>)
+where
+    S: Setpoints + ?Sized,
+    R: Recorder,
+{
+    let law = &setup.controller.law;
+    let reading =
+        |recorder: &mut R| with_companion(setup, setpoints, recorder, Own { law, setpoints });
+    match setup.feedforward {
+        Some(feedforward) => {
+            let run = PlannedRun {
+                setup,
+                setpoints,
+                recorder,
+            };
+            law.with_planned(feedforward, run)
+                .unwrap_or_else(|run| reading(run.recorder))
+        }
+        None => reading(recorder),
+    }
+}
+
+/// A run of a law's [`Planned`] step.
+struct PlannedRun<'r, 'a, S: ?Sized, R> {
+    setup: &'r Setup<'a>,
+    setpoints: &'r S,
+    recorder: &'r mut R,
+}
+
+impl<S: Setpoints + ?Sized, R: Recorder> WithPlanned for PlannedRun<'_, '_, S, R> {
+    type Output = (Scorer, Option<f64>);
+
+    fn run<const N: usize>(self, step: Planned<'_, N>) -> Self::Output {
+        with_companion(self.setup, self.setpoints, self.recorder, step)
     }
 }
 
