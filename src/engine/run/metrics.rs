@@ -723,15 +723,18 @@ impl Scores {
         let at_limit_a = self.at_limit_a;
         self.at_limit += current.iter().filter(|c| c.abs() >= at_limit_a).count();
         self.last_motor_m = Some(last_motor);
-        // After the move: the deflection's peak and its ringing, sample by sample.
+        // After the move: the deflection's peak and its ringing.
         let after = t.partition_point(|&t| t < s.trajectory_duration_s);
         let load_after = load.get(after..).unwrap_or_default();
         let motor_after = motor.get(after..).unwrap_or_default();
-        for (l, m) in load_after.iter().zip(motor_after) {
-            let deflection = l - m;
-            raise(&mut self.peak_deflection_m, deflection.abs());
-            self.ringing.add(deflection);
-        }
+        raise_over_pairs(
+            &mut self.peak_deflection_m,
+            load_after,
+            motor_after,
+            |l, m| (l - m).abs(),
+        );
+        let deflections = load_after.iter().zip(motor_after).map(|(l, m)| l - m);
+        self.ringing.add_all(deflections);
         // Each stretch inside the band starts where the position enters it: after the last
         // sample outside, or before these samples when every one is inside.
         let outside = |x: &f64| (x - target).abs() > tol;
@@ -763,7 +766,7 @@ impl Scores {
                 .map_or(0.0, |x| s.direction * (s.target_m - x)),
             max_tracking_error_m: self.max_tracking_error_m,
             load_overshoot_m: self.load_overshoot_m,
-            load_ringing_m: (self.ringing.largest_m >= 0.0).then_some(self.ringing.largest_m),
+            load_ringing_m: Some(self.ringing.largest_m()).filter(|r| *r >= 0.0),
             load_peak_deflection_after_move_m: self.peak_deflection_m,
             load_settling_time_s: load,
             peak_current_a: self.peak_current_a,
@@ -788,6 +791,18 @@ impl Scores {
 /// fraction it covers, `Σw = 2h` (a box of exactly one period, sampled).
 #[derive(Clone, Debug)]
 struct Ringing {
+    /// The window's shape.
+    shape: Window,
+    /// The last `len` deflections [m], twice over (each sample is written at `i` and `i + len`),
+    /// so that the window is always the contiguous `buffer[start..start + len]`.
+    buffer: Vec<f64>,
+    /// Where it stands.
+    at: Cursor,
+}
+
+/// The shape of [`Ringing`]'s window.
+#[derive(Clone, Copy, Debug)]
+struct Window {
     /// Half the window [samples]; 0 when the mode is too fast for the sampling to see.
     half: f64,
     /// Full-weight samples on each side of the centre.
@@ -796,9 +811,12 @@ struct Ringing {
     edge: f64,
     /// The window's length `2·full + 3` [samples].
     len: usize,
-    /// The last `len` deflections [m], twice over (each sample is written at `i` and `i + len`),
-    /// so that the window is always the contiguous `buffer[start..start + len]`.
-    buffer: Vec<f64>,
+}
+
+/// Where [`Ringing`] stands: copied out for a stretch of samples and back, so that the loop over
+/// them keeps it in registers (its buffer's writes cannot alias locals).
+#[derive(Clone, Copy, Debug)]
+struct Cursor {
     start: usize,
     /// How many samples it holds (up to `len`).
     filled: usize,
@@ -824,28 +842,51 @@ impl Ringing {
         };
         let len = 2 * full + 3;
         Self {
-            half,
-            full,
-            edge,
-            len,
+            shape: Window {
+                half,
+                full,
+                edge,
+                len,
+            },
             buffer: vec![0.0; 2 * len],
-            start: 0,
-            filled: 0,
-            inner_sum_m: 0.0,
-            until_resum: 0,
-            largest_m: -1.0,
+            at: Cursor {
+                start: 0,
+                filled: 0,
+                inner_sum_m: 0.0,
+                until_resum: 0,
+                largest_m: -1.0,
+            },
         }
     }
 
-    #[inline]
-    fn add(&mut self, deflection_m: f64) {
-        if self.half == 0.0 {
+    /// The largest ringing read, negative before the first full window [m].
+    fn largest_m(&self) -> f64 {
+        self.at.largest_m
+    }
+
+    /// Reads the deflections `deflections_m` [m], in their order.
+    fn add_all(&mut self, deflections_m: impl Iterator<Item = f64>) {
+        let shape = self.shape;
+        if shape.half == 0.0 {
             return;
         }
-        let len = self.len;
+        let mut at = self.at;
+        let buffer = self.buffer.as_mut_slice();
+        for deflection_m in deflections_m {
+            at.add(&shape, buffer, deflection_m);
+        }
+        self.at = at;
+    }
+}
+
+impl Cursor {
+    /// Reads one deflection [m] into `buffer`, a window of `shape`.
+    #[inline(always)]
+    fn add(&mut self, shape: &Window, buffer: &mut [f64], deflection_m: f64) {
+        let len = shape.len;
         if self.filled < len {
-            self.buffer[self.filled] = deflection_m;
-            self.buffer[self.filled + len] = deflection_m;
+            buffer[self.filled] = deflection_m;
+            buffer[self.filled + len] = deflection_m;
             self.filled += 1;
             if self.filled < len {
                 return;
@@ -853,25 +894,25 @@ impl Ringing {
         } else {
             // Slide by one: the first inner sample becomes the leading edge, the trailing edge
             // an inner sample, and the new sample, written over the oldest, the trailing edge.
-            let window = &self.buffer[self.start..self.start + len];
+            let window = &buffer[self.start..self.start + len];
             self.inner_sum_m += window[len - 1] - window[1];
-            self.buffer[self.start] = deflection_m;
-            self.buffer[self.start + len] = deflection_m;
+            buffer[self.start] = deflection_m;
+            buffer[self.start + len] = deflection_m;
             self.start = if self.start + 1 == len {
                 0
             } else {
                 self.start + 1
             };
         }
-        let window = &self.buffer[self.start..self.start + len];
+        let window = &buffer[self.start..self.start + len];
         if self.until_resum == 0 {
             self.inner_sum_m = window[1..len - 1].iter().sum();
             self.until_resum = len;
         }
         self.until_resum -= 1;
         let edges = window[0] + window[len - 1];
-        let average = (self.inner_sum_m + self.edge * edges) / (2.0 * self.half);
-        let ringing = (window[self.full + 1] - average).abs();
+        let average = (self.inner_sum_m + shape.edge * edges) / (2.0 * shape.half);
+        let ringing = (window[shape.full + 1] - average).abs();
         raise(&mut self.largest_m, ringing);
     }
 }
@@ -988,12 +1029,16 @@ mod tests {
     #[test]
     fn samples_scored_one_by_one_score_as_the_whole_trace_at_once() {
         // 1000 samples (not a whole number of blocks): a motor that swings through the band and
-        // leaves it again across block boundaries, a ringing load, a current at the limit.
+        // leaves it again across block boundaries, a ringing load with a kick at the start of
+        // a block (sample 640, read only by the window that the block before begins), a
+        // current at the limit.
         let n = 1000;
         let wave = |f: fn(f64) -> f64| -> Vec<f64> { (0..n).map(|k| f(k as f64)).collect() };
         let motor = wave(|k| 1.0 + 0.3 * (0.021 * k).cos() * (-0.0037 * k).exp());
-        let load =
-            wave(|k| 1.0 + 0.3 * (0.021 * k).cos() * (-0.0037 * k).exp() + 0.01 * (0.7 * k).sin());
+        let load = wave(|k| {
+            let kick = if k == 640.0 { 0.2 } else { 0.0 };
+            1.0 + 0.3 * (0.021 * k).cos() * (-0.0037 * k).exp() + 0.01 * (0.7 * k).sin() + kick
+        });
         let current = wave(|k| (6.0 * (0.013 * k).sin()).clamp(-5.0, 5.0));
         let t = traces(&motor, &load, &current);
         let at_once = Metrics::compute(&t, &scoring(), None);
@@ -1002,6 +1047,12 @@ mod tests {
             scorer.add(t.t_s[k], t.ref_pos_m[k], motor[k], load[k], current[k]);
         }
         assert_eq!(scorer.finish(None), at_once, "the same scores, bit for bit");
+        // The kick is the ringing: 0.2 less the window's average of it (half-weight edges).
+        assert!(
+            at_once.load_ringing_m.is_some_and(|r| r > 0.09),
+            "{:?}",
+            at_once.load_ringing_m
+        );
         // The cycle time is the sample after the motor's last one outside the band, here in
         // the middle of a block.
         let last_outside = motor.iter().rposition(|x| (x - 1.0).abs() > 0.05);
