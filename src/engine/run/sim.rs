@@ -464,12 +464,14 @@ where
     let mut diverged_at_s = None;
     for (n, t) in sample_times(samples, te).enumerate() {
         let x = axis.state.x;
-        // Inside the bounds is finite too (a comparison with NaN fails): the other two states
-        // are checked on their own.
-        let bounded = (x[X1] - target).abs() < bounds.distance_m
-            && (x[X2] - target).abs() < bounds.distance_m
-            && x[V1].abs() < bounds.speed_m_per_s;
-        if !(bounded && x[V2].is_finite() && x[CURRENT].is_finite()) {
+        // Inside the bounds is finite too (a comparison with NaN fails), the other two states
+        // are checked for a finite magnitude; every comparison made, one branch on them all.
+        let bounded = ((x[X1] - target).abs() < bounds.distance_m)
+            & ((x[X2] - target).abs() < bounds.distance_m)
+            & (x[V1].abs() < bounds.speed_m_per_s)
+            & (x[V2].abs() < f64::INFINITY)
+            & (x[CURRENT].abs() < f64::INFINITY);
+        if !bounded {
             diverged_at_s = Some(t);
             break;
         }
