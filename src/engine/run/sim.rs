@@ -60,18 +60,27 @@ pub struct Sample {
 /// Where the samples of a run go: kept, to be scored from the traces they make
 /// ([`run_traced`]), or scored as they come and dropped ([`run`]).
 pub trait Recorder {
-    /// Takes the plant's signals of one sample at `t_s` [s], whose set-point is `reference_m`
+    /// Takes the plant's signals of sample `n` at `t_s` [s], whose set-point is `reference_m`
     /// [m]: keeps them, or has `scorer` score them.
-    fn record(&mut self, sample: &Sample, t_s: f64, reference_m: f64, scorer: &mut Scorer);
+    fn record(
+        &mut self,
+        n: usize,
+        sample: &Sample,
+        t_s: f64,
+        reference_m: f64,
+        scorer: &mut Scorer,
+    );
 }
 
-/// Keeps every sample, and makes them [`Traces`] with their times and the reference when the
-/// traces are taken ([`Keep::into_traces`]).
+/// Keeps every sample in its signals, and makes them [`Traces`] with their times and the
+/// reference when the traces are taken ([`Keep::into_traces`]).
 #[derive(Clone, Debug, Default)]
 pub struct Keep {
-    /// The samples in the order they came (one push a sample; split into the traces' signals
-    /// once, at the end).
-    samples: Vec<Sample>,
+    /// The signals of every sample a run can have, written in place: motor position and
+    /// speed, load position and speed, current.
+    signals: [Vec<f64>; 5],
+    /// How many samples were kept.
+    kept: usize,
 }
 
 impl Keep {
@@ -79,7 +88,8 @@ impl Keep {
     #[must_use]
     pub fn with_capacity(samples: usize) -> Self {
         Self {
-            samples: Vec::with_capacity(samples),
+            signals: std::array::from_fn(|_| vec![0.0; samples]),
+            kept: 0,
         }
     }
 
@@ -88,9 +98,7 @@ impl Keep {
     /// shorter than the run is read beyond its end as [`Setpoints`] reads it).
     #[must_use]
     pub fn into_traces(self, reference: SampledReference, te_s: f64) -> Traces {
-        let samples = &self.samples;
-        let len = samples.len();
-        let signal = |value: fn(&Sample) -> f64| samples.iter().map(value).collect();
+        let len = self.kept;
         let beyond = |series: &[f64], value: fn(&SampledReference, usize) -> f64| -> Vec<f64> {
             (series.len().min(len)..len)
                 .map(|n| value(&reference, n))
@@ -106,24 +114,46 @@ impl Keep {
             series.extend(beyond);
             series
         };
+        let [
+            motor_pos_m,
+            motor_vel_m_s,
+            load_pos_m,
+            load_vel_m_s,
+            current_a,
+        ] = self.signals.map(|mut signal| {
+            signal.truncate(len);
+            signal
+        });
         Traces {
             t_s: sample_times(len, te_s).collect(),
             ref_pos_m: along(reference.position_m, position_beyond),
             ref_vel_m_s: along(reference.velocity_m_per_s, velocity_beyond),
-            motor_pos_m: signal(|s| s.motor_pos_m),
-            motor_vel_m_s: signal(|s| s.motor_vel_m_s),
-            load_pos_m: signal(|s| s.load_pos_m),
-            load_vel_m_s: signal(|s| s.load_vel_m_s),
-            current_a: signal(|s| s.current_a),
+            motor_pos_m,
+            motor_vel_m_s,
+            load_pos_m,
+            load_vel_m_s,
+            current_a,
         }
     }
 }
 
 impl Recorder for Keep {
-    // Inlined into the run's loop, whose one push it is.
+    // Inlined into the run's loop, whose five stores it is.
     #[inline(always)]
-    fn record(&mut self, s: &Sample, _: f64, _: f64, _: &mut Scorer) {
-        self.samples.push(*s);
+    fn record(&mut self, n: usize, s: &Sample, _: f64, _: f64, _: &mut Scorer) {
+        let values = [
+            s.motor_pos_m,
+            s.motor_vel_m_s,
+            s.load_pos_m,
+            s.load_vel_m_s,
+            s.current_a,
+        ];
+        for (signal, value) in self.signals.iter_mut().zip(values) {
+            if let Some(slot) = signal.get_mut(n) {
+                *slot = value;
+            }
+        }
+        self.kept = n + 1;
     }
 }
 
@@ -133,7 +163,7 @@ pub struct Discard;
 
 impl Recorder for Discard {
     #[inline(always)]
-    fn record(&mut self, s: &Sample, t_s: f64, reference_m: f64, scorer: &mut Scorer) {
+    fn record(&mut self, _: usize, s: &Sample, t_s: f64, reference_m: f64, scorer: &mut Scorer) {
         scorer.add(t_s, reference_m, s.motor_pos_m, s.load_pos_m, s.current_a);
     }
 }
@@ -490,7 +520,7 @@ where
             load_vel_m_s: x[V2],
             current_a: current,
         };
-        recorder.record(&sample, t, setpoints.position_m(n), &mut scorer);
+        recorder.record(n, &sample, t, setpoints.position_m(n), &mut scorer);
         if !companion.advance(&mut axis, current, (n, t), &mut scorer, &mut control) {
             diverged_at_s = Some(t);
             break;
