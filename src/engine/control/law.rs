@@ -484,14 +484,15 @@ pub struct Feedforward {
 }
 
 impl Feedforward {
-    /// Equation `e`'s planner part at sample `n` (0 where it has none, or beyond the run).
+    /// The planner parts of the first `equations` equations at sample `n`, the others 0 (0
+    /// where an equation has none, or beyond the run).
     #[inline(always)]
-    fn part(&self, e: usize, n: usize) -> f64 {
-        self.parts
-            .get(e)
-            .and_then(|part| part.get(n))
-            .copied()
-            .unwrap_or(0.0)
+    fn plan(&self, n: usize, equations: usize) -> [f64; EQUATIONS] {
+        let mut plan = [0.0; EQUATIONS];
+        for (slot, part) in plan.iter_mut().zip(&self.parts).take(equations) {
+            *slot = part.get(n).copied().unwrap_or(0.0);
+        }
+        plan
     }
 }
 
@@ -664,11 +665,7 @@ impl ControlLaw {
         feedforward: &Feedforward,
         n: usize,
     ) -> f64 {
-        let mut plan = [0.0; EQUATIONS];
-        for (e, slot) in plan.iter_mut().enumerate() {
-            *slot = feedforward.part(e, n);
-        }
-        self.feedback_step(state, measured_m, &plan)
+        self.feedback_step(state, measured_m, &feedforward.plan(n, EQUATIONS))
     }
 
     /// Runs `visitor` with [`Self::step_with`] compiled for the law's number of states
@@ -777,11 +774,8 @@ impl<const N: usize> Planned<'_, N> {
     /// [`ControlLaw::step_with`] at sample `n`: the same current, bit for bit.
     #[inline(always)]
     pub fn step(&self, state: &mut LawState, measured_m: f64, n: usize) -> f64 {
-        let mut plan = [0.0; EQUATIONS];
         // Only the equations the law has: the others' parts are empty.
-        for (e, slot) in plan.iter_mut().enumerate().take(N + 1) {
-            *slot = self.feedforward.part(e, n);
-        }
+        let plan = self.feedforward.plan(n, N + 1);
         self.law.feedback::<N>(state, measured_m, &plan)
     }
 }

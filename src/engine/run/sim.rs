@@ -84,9 +84,9 @@ pub struct Keep {
 }
 
 impl Keep {
-    /// Room for `samples` samples.
+    /// Zeroed signals for a run of `samples` samples.
     #[must_use]
-    pub fn with_capacity(samples: usize) -> Self {
+    pub fn for_samples(samples: usize) -> Self {
         Self {
             signals: std::array::from_fn(|_| vec![0.0; samples]),
             kept: 0,
@@ -380,7 +380,7 @@ pub fn run_traced(
     reference: SampledReference,
     external: Option<&mut dyn ExternalLaw>,
 ) -> (Traces, Metrics) {
-    let mut kept = Keep::with_capacity(setup.samples);
+    let mut kept = Keep::for_samples(setup.samples);
     let (mut scorer, diverged_at_s) = match external {
         Some(law) => {
             let rest_reading = |plant: &Plant| plant.measure(&plant.rest_state(setup.start_m));
