@@ -121,7 +121,7 @@ fn check_passes_on_the_presets_and_fails_when_a_metric_moves() {
     assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
     assert_eq!(
         stdout(&o).matches(": ok (").count(),
-        5,
+        pfc_workbench::engine::scenario::presets::BUILTIN.len(),
         "every preset carries expectations: {}",
         stdout(&o)
     );
@@ -806,8 +806,7 @@ fn compare_prints_exactly_the_one_format_asked_for() {
 
 #[test]
 fn an_unknown_preset_is_named_with_the_known_ones() {
-    let known =
-        "default, industrial, pfc, cascaded_pfc, composite_pfc, cascaded_pfc_following_speed_loop";
+    let known = "default, industrial, pfc, cascaded_pfc, composite_pfc, cascaded_pfc_following_speed_loop, gantry_two_modes";
     assert_eq!(
         refused(&["preset", "fuzzy"]),
         format!("error: no built-in preset `fuzzy` (known: {known})"),

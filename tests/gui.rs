@@ -1109,3 +1109,53 @@ fn choosing_the_following_speed_loop_reruns_cascaded_pfc_with_one_coincidence_po
     assert_ne!(before, after, "the runs follow the reading: {after}");
     assert!(after.contains("1.0330 s"), "{after}");
 }
+
+#[test]
+fn a_mass_added_behind_the_load_is_edited_shown_with_its_modes_and_undone_in_one_step() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    harness
+        .get_by_label("add a mass behind the load")
+        .click_accesskit();
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario().plant.chain.len(),
+        1,
+        "one mass added"
+    );
+    harness
+        .get_by_role_and_label(Role::Slider, "spring k3")
+        .set_value_accesskit(250.0);
+    settle(&mut harness);
+    let plant = &harness.state().scenario().plant;
+    assert!(
+        (plant.chain[0].stiffness_n_per_m - 2.5e5).abs() < 1e-6,
+        "k3 in kN/m"
+    );
+    // The engine's modes (11.2 and 40.2 Hz), shown beside the plant's sliders to three digits.
+    let held: Vec<String> = plant
+        .clamped_modes(true)
+        .iter()
+        .map(|m| format!("{:.1} Hz", m.frequency_hz))
+        .collect();
+    harness.get_by_label_contains(&format!("modes with the motor held {}", held.join(", ")));
+    harness.get_by_label_contains("end effector m3");
+    harness.get_by_label("remove").click_accesskit();
+    settle(&mut harness);
+    assert!(harness.state().scenario().plant.chain.is_empty(), "removed");
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario().plant.chain.len(),
+        1,
+        "the removal undone"
+    );
+    harness.state_mut().queue(Command::Undo);
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "back to the two-mass axis"
+    );
+}

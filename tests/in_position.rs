@@ -28,6 +28,7 @@ fn scoring(target_m: f64, end_s: f64) -> Scoring {
         current_limit_a: 30.0,
         sample_time_s: TE_S,
         load_mode_period_s: 0.078_85,
+        further_mode_periods_s: [0.0; 3],
         disturbance_from_s: None,
     }
 }

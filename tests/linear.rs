@@ -313,3 +313,32 @@ fn the_current_clip_is_the_only_difference_between_the_simulation_and_the_linear
         );
     }
 }
+
+#[test]
+fn linear_closed_loop_reproduces_the_simulation_on_axes_with_more_than_one_mode() {
+    use pfc_workbench::engine::model::plant::ChainMass;
+    let tool = ChainMass {
+        mass_kg: 5.0,
+        stiffness_n_per_m: 2.5e5,
+        damping_ratio: 0.02,
+    };
+    let wrist = ChainMass {
+        mass_kg: 1.0,
+        stiffness_n_per_m: 6e5,
+        damping_ratio: 0.05,
+    };
+    let mut three = linear_scenario();
+    three.plant.chain = vec![tool.clone()];
+    three.model.mass_kg = three.plant.rigid_mass_kg();
+    assert_reproduces(&three, "three masses");
+    let mut four = three.clone();
+    four.plant.chain.push(wrist.clone());
+    four.plant.end_effector_mass = Some(3);
+    four.plant.current_loop_bandwidth_hz = Some(600.0);
+    four.plant.extra_load_on = true;
+    assert_reproduces(&four, "four masses, the end effector third, a current loop");
+    let mut five = four.clone();
+    five.plant.chain.push(wrist);
+    five.plant.end_effector_mass = None;
+    assert_reproduces(&five, "five masses");
+}

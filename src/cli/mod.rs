@@ -54,7 +54,7 @@ pub struct Cli {
 pub struct ScenarioArgs {
     /// A scenario file (.ron) or a built-in preset: default (the embedded default scenario, the
     /// cascaded-PFC preset), industrial, pfc, cascaded_pfc, composite_pfc,
-    /// cascaded_pfc_following_speed_loop.
+    /// cascaded_pfc_following_speed_loop, gantry_two_modes.
     pub scenario: String,
     /// Override a field by its path, e.g. `--set plant.m2_kg=32` (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -663,7 +663,7 @@ pub enum SchemaFormat {
 #[derive(Debug, Args)]
 pub struct PresetArgs {
     /// A built-in preset: default (the cascaded-PFC preset), industrial, pfc, cascaded_pfc,
-    /// composite_pfc or cascaded_pfc_following_speed_loop.
+    /// composite_pfc, cascaded_pfc_following_speed_loop or gantry_two_modes.
     pub name: String,
 }
 

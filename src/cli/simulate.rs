@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use super::{CliError, Outcome, SimulateArgs};
 use crate::engine::control::strategy::{Designs, Strategy};
+use crate::engine::model::plant::Mode;
 use crate::engine::run::metrics::{METRICS, Metric, Metrics};
 use crate::engine::scenario::simulate::{MAX_TRACED_SAMPLES, score_strategy};
 use crate::engine::scenario::{Scenario, simulate, write_atomically};
@@ -80,13 +81,32 @@ fn json(
 pub fn figures_text(scenario: &Scenario, designs: &Designs) -> String {
     let f = scenario.plant.figures();
     let hz = |w: f64| w / std::f64::consts::TAU;
-    let mut lines = vec![
+    let plant = if scenario.plant.chain.is_empty() {
         format!(
             "plant: total mass {:.1} kg, two-mass resonance {:.2} Hz, load mode (motor held) {:.2} Hz",
             f.total_mass_kg,
             hz(f.resonance_rad_per_s),
             hz(f.load_mode_rad_per_s)
-        ),
+        )
+    } else {
+        let list = |modes: Vec<Mode>| {
+            let hz: Vec<String> = modes
+                .iter()
+                .map(|m| format!("{:.2}", m.frequency_hz))
+                .collect();
+            hz.join(", ")
+        };
+        format!(
+            "plant: {} masses, total mass {:.1} kg, end effector m{}, resonances {} Hz, modes with the motor held {} Hz",
+            scenario.plant.masses(),
+            f.total_mass_kg,
+            scenario.plant.end_effector() + 1,
+            list(scenario.plant.free_modes()),
+            list(scenario.plant.clamped_modes(true))
+        )
+    };
+    let mut lines = vec![
+        plant,
         format!(
             "jerk time {:.2} ms; the load mode's period (cancelling Tj) is {:.2} ms, ratio {:.3}",
             scenario.trajectory.jerk_time_s * 1e3,

@@ -162,6 +162,13 @@ impl<S> Quantity<S> {
         self
     }
 
+    /// The field of the section at `path` (a chain mass's, `plant.chain[0]`).
+    #[must_use]
+    pub const fn at(mut self, path: &'static str) -> Self {
+        self.section = path;
+        self
+    }
+
     /// The field's whole path, as the engine names it in a refusal.
     #[must_use]
     pub fn path(&self) -> String {

@@ -69,7 +69,7 @@ impl ModelConfig {
     #[must_use]
     pub fn matching(plant: &PlantConfig) -> Self {
         Self {
-            mass_kg: plant.m1_kg + plant.m2_kg,
+            mass_kg: plant.rigid_mass_kg(),
             viscous_friction_n_s_per_m: plant.viscous_friction_n_s_per_m,
         }
     }

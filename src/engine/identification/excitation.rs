@@ -26,7 +26,7 @@ use rand_distr::{Distribution as _, Normal};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::engine::model::plant::{Plant, PlantConfig, V1, V2, X1, X2};
+use crate::engine::model::plant::{Plant, PlantConfig, X2};
 
 /// The shape of the excitation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -373,7 +373,6 @@ pub fn simulate(
     let mut record = ExperimentRecord::default();
     let mut previous_m = axis.measure(&state);
     let limit = plant.current_limit_a;
-    let c = figures.damping_n_s_per_m;
     for (n, &e) in excitation.iter().enumerate() {
         let t = n as f64 * te;
         let measured = axis.measure(&state);
@@ -388,16 +387,14 @@ pub fn simulate(
             record.saturated_samples += 1;
         }
         let applied = clipped + noise.sample(&mut rng);
-        let x = state.x;
-        let spring_n = plant.stiffness_n_per_m * (x[X1] - x[X2]) + c * (x[V1] - x[V2]);
         record.t_s.push(t);
         record.excitation_a.push(e);
         record.current_a.push(applied);
         record.motor_pos_m.push(measured);
-        record.load_pos_m.push(x[X2]);
+        record.load_pos_m.push(state.x[X2]);
         record
             .load_acc_m_per_s2
-            .push(spring_n / figures.load_mass_kg);
+            .push(axis.end_effector_acceleration_m_per_s2(&state));
         axis.step(&mut state, applied);
     }
     Ok(record)

@@ -7,34 +7,43 @@ use super::system::{DiscreteSystem, NamedSignal, StateSpaceExport};
 use crate::engine::control::law::ReferenceSignal;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
-use crate::engine::model::plant::{CURRENT, Plant, PlantConfig, STATES, X1, X2};
+use crate::engine::model::plant::{CURRENT, Plant, PlantConfig, X1};
 use crate::engine::model::trajectory::SampledReference;
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate::MAX_TRACED_SAMPLES;
 
-/// The flexible two-mass axis without dry friction, discretised by zero-order hold: input the
-/// commanded current \[A], output the motor position `x1` \[m]; states `[x1, v1, x2, v2]`, and the
-/// actual current `i` as a fifth when the current loop has a bandwidth. The same equations as
+/// The flexible axis without dry friction, discretised by zero-order hold: input the commanded
+/// current \[A], output the motor position `x1` \[m]; states `[x1, v1, x2, v2]` (`x2` the end
+/// effector), the actual current `i` as a fifth when the current loop has a bandwidth, then the
+/// other masses' positions and speeds. The same equations as
 /// [`crate::engine::model::plant::Plant`] in its slipping mode.
 #[must_use]
 pub fn plant_model(config: &PlantConfig, sample_time_s: f64) -> DiscreteSystem {
-    let n = if config.current_loop_bandwidth_hz.is_some() {
-        STATES
-    } else {
-        CURRENT
-    };
-    // Without a current loop the current state is decoupled (its row and column of the
-    // continuous matrix are zero), so the leading block is the exact four-state propagator.
-    let (f, g) = Plant::new(config, sample_time_s).slip_propagator();
+    let (f, g) = slipping(config, sample_time_s);
+    let n = f.nrows();
     let mut out = DMatrix::zeros(1, n);
     out[(0, X1)] = 1.0;
     DiscreteSystem {
-        a: f.view((0, 0), (n, n)).into_owned(),
-        b: g.view((0, 0), (n, 1)).into_owned(),
+        a: f,
+        b: g.columns(0, 1).into_owned(),
         c: out,
         d: DMatrix::zeros(1, 1),
         sample_time_s,
     }
+}
+
+/// The slipping axis's one-sample propagator over the states the analysis keeps
+/// ([`Plant::analysed_states`]): `F`, and `G`'s columns for the current, the motor force and the
+/// end effector's force. Without a current loop the current state is decoupled (its row and
+/// column of the continuous matrix are zero), so leaving it out is exact.
+pub(super) fn slipping(config: &PlantConfig, sample_time_s: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let plant = Plant::new(config, sample_time_s);
+    let (f, g) = plant.slip_propagator();
+    let kept = plant.analysed_states();
+    (
+        f.select_rows(&kept).select_columns(&kept),
+        g.select_rows(&kept),
+    )
 }
 
 /// [`plant_model`] as another tool rebuilds it: input the current \[A], output the motor
@@ -42,31 +51,25 @@ pub fn plant_model(config: &PlantConfig, sample_time_s: f64) -> DiscreteSystem {
 #[must_use]
 pub fn plant_export(config: &PlantConfig, sample_time_s: f64) -> StateSpaceExport {
     let plant = plant_model(config, sample_time_s);
-    let names = [
-        "motor position x1 [m]",
-        "motor speed v1 [m/s]",
-        "load position x2 [m]",
-        "load speed v2 [m/s]",
-        "current i [A]",
-    ];
+    let names = config.state_names();
+    let kept = Plant::new(config, sample_time_s).analysed_states();
     plant.export(
         vec![NamedSignal::new("current command u", "A")],
         vec![NamedSignal::new("motor position x1", "m")],
-        names
-            .iter()
-            .take(plant.order())
-            .map(|s| (*s).to_owned())
-            .collect(),
+        kept.iter().map(|&i| names[i].clone()).collect(),
     )
 }
 
-/// The state of [`plant_model`] at rest with motor and load at `position_m`.
+/// The state of [`plant_model`] at rest with every mass at `position_m`.
 #[must_use]
-pub fn plant_rest_state(plant: &DiscreteSystem, position_m: f64) -> DVector<f64> {
-    let mut x = DVector::zeros(plant.order());
-    x[X1] = position_m;
-    x[X2] = position_m;
-    x
+pub fn plant_rest_state(config: &PlantConfig, position_m: f64) -> DVector<f64> {
+    let plant = Plant::new(config, 1e-3);
+    let mut rest = plant.rest_state(position_m).x;
+    rest[CURRENT] = 0.0;
+    DVector::from_iterator(
+        plant.analysed_states().len(),
+        plant.analysed_states().iter().map(|&i| rest[i]),
+    )
 }
 
 /// The loop closed around a plant: input the reference signals `w`, outputs the motor position
@@ -198,7 +201,7 @@ pub fn simulate_linear(
         .max()
         .unwrap_or(0);
     let reference = trajectory.sampled(te, samples + horizon + 1);
-    let mut initial = plant_rest_state(&plant, trajectory.start_m());
+    let mut initial = plant_rest_state(&s.plant, trajectory.start_m());
     initial = DVector::from_iterator(
         initial.len() + controller.initial_state.len(),
         initial

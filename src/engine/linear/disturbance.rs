@@ -16,7 +16,7 @@ use super::controller::LinearController;
 use super::margins::{BodePoint, bode, refined_maximum};
 use super::system::{DiscreteSystem, unit_circle_point};
 use crate::engine::model::disturbance::Forces;
-use crate::engine::model::plant::{CURRENT, Plant, PlantConfig, STATES, X1, X2};
+use crate::engine::model::plant::{PlantConfig, X1, X2};
 
 /// Input of [`DisturbanceLoop`]: a force on the motor \[N].
 pub const MOTOR_FORCE: usize = 0;
@@ -36,18 +36,14 @@ pub const CURRENT_OUT: usize = 2;
 /// second output: the matrices the simulation steps.
 #[must_use]
 pub fn plant_model_with_forces(config: &PlantConfig, sample_time_s: f64) -> DiscreteSystem {
-    let n = if config.current_loop_bandwidth_hz.is_some() {
-        STATES
-    } else {
-        CURRENT
-    };
-    let (f, g) = Plant::new(config, sample_time_s).slip_propagator();
+    let (f, g) = super::closed_loop::slipping(config, sample_time_s);
+    let n = f.nrows();
     let mut out = DMatrix::zeros(2, n);
     out[(0, X1)] = 1.0;
     out[(1, X2)] = 1.0;
     DiscreteSystem {
-        a: f.view((0, 0), (n, n)).into_owned(),
-        b: g.view((0, 0), (n, 3)).into_owned(),
+        a: f,
+        b: g,
         c: out,
         d: DMatrix::zeros(2, 3),
         sample_time_s,

@@ -4,11 +4,14 @@
 //! piece of constant jerk the state `[e, ė, ẍ1]` is propagated exactly (matrix exponential), so
 //! the residual vibration of a profile is a closed-form property of the profile and the load
 //! mode, free of any controller. This is the reference against which the jerk time is chosen.
+//! With a chain behind the load each mass `j` has its own deflection `e_j = x_j − x1`, and
+//! `M·ë + C·ė + K·e = −M·1·ẍ1` with the motor held ([`crate::engine::model::plant::PlantConfig::
+//! clamped_modes`]); the load error is the end effector's.
 
 use nalgebra::{DMatrix, DVector};
 
 use super::discrete::zero_order_hold;
-use super::plant::PlantConfig;
+use super::plant::{PlantConfig, clamped_matrix};
 use super::trajectory::Trajectory;
 
 /// Largest |x2 − x1| after the move ends, with the motor following `trajectory` exactly, over
@@ -53,8 +56,15 @@ pub fn ringing_m(plant: &PlantConfig, trajectory: &Trajectory, window_s: f64, st
 /// `trajectory` exactly: `√(e² + ((ė + σ·e)/ωd)²)` from the deflection `e = x2 − x1` and its
 /// rate at the move's end, with `σ = c/(2·m2)` and `ωd = √(k/m2 − σ²)` of the load as carried:
 /// the envelope the oscillation decays from, its phase left out. For an underdamped mode \[m].
+/// With a chain, whose modes beat, the end effector's largest deflection over two periods of its
+/// lowest mode after the move.
 #[must_use]
 pub fn residual_amplitude_m(plant: &PlantConfig, trajectory: &Trajectory) -> f64 {
+    if !plant.chain.is_empty() {
+        // Several modes beat: the largest deflection over two periods of the lowest.
+        let period_s = plant.figures().cancelling_jerk_time_s;
+        return residual_vibration_m(plant, trajectory, 2.0 * period_s, period_s / 200.0);
+    }
     let (z, _) = end_state(plant, trajectory, 1e-3);
     let m2 = plant.load_mass_kg();
     let sigma = plant.damping_n_s_per_m() / (2.0 * m2);
@@ -62,36 +72,41 @@ pub fn residual_amplitude_m(plant: &PlantConfig, trajectory: &Trajectory) -> f64
     z[0].hypot((z[1] + sigma * z[0]) / wd)
 }
 
-/// The state `[e, ė, ẍ1]` at the move's end and the free propagator over `step_s`.
+/// The state `[e, ė, ẍ1]` at the move's end and the free propagator over `step_s`; with a chain,
+/// every mass's deflection and its rate, then `ẍ1`, the end effector's deflection first.
 fn end_state(
     plant: &PlantConfig,
     trajectory: &Trajectory,
     step_s: f64,
 ) -> (DVector<f64>, DMatrix<f64>) {
-    let m2 = plant.load_mass_kg();
-    let a = DMatrix::from_row_slice(
-        3,
-        3,
-        &[
-            0.0,
-            1.0,
-            0.0,
-            -plant.stiffness_n_per_m / m2,
-            -plant.damping_n_s_per_m() / m2,
-            -1.0,
-            0.0,
-            0.0,
-            0.0,
-        ],
-    );
-    let b = DMatrix::from_column_slice(3, 1, &[0.0, 0.0, 1.0]);
-    let mut z = DVector::<f64>::zeros(3);
+    let structure = plant.structure(true);
+    // The end effector first: the state's first entry is its deflection.
+    let e = structure.end_effector;
+    let n = structure.masses.len();
+    let order: Vec<usize> = std::iter::once(e)
+        .chain((1..n).filter(|&j| j != e))
+        .collect();
+    let clamped = clamped_matrix(&structure);
+    let dim = clamped.nrows() + 1;
+    let index = |j: usize| 2 * (j - 1);
+    let mut a = DMatrix::zeros(dim, dim);
+    for (r, &jr) in order.iter().enumerate() {
+        for (c, &jc) in order.iter().enumerate() {
+            for (dr, dc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                a[(2 * r + dr, 2 * c + dc)] = clamped[(index(jr) + dr, index(jc) + dc)];
+            }
+        }
+        a[(2 * r + 1, dim - 1)] = -1.0;
+    }
+    let mut b = DMatrix::zeros(dim, 1);
+    b[(dim - 1, 0)] = 1.0;
+    let mut z = DVector::<f64>::zeros(dim);
     for (_, duration, a0, jerk) in trajectory.pieces() {
-        z[2] = a0;
+        z[dim - 1] = a0;
         let zoh = zero_order_hold(&a, &b, duration);
         z = &zoh.f * &z + zoh.g.column(0) * jerk;
     }
-    z[2] = 0.0;
+    z[dim - 1] = 0.0;
     (z, zero_order_hold(&a, &b, step_s).f)
 }
 

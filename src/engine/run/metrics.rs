@@ -34,6 +34,7 @@
 use serde::Serialize;
 
 use super::traces::Traces;
+use crate::engine::model::plant::MAX_CHAIN;
 
 /// The scores of one simulation.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -506,8 +507,12 @@ pub struct Scoring {
     /// Sample time `Te` \[s].
     pub sample_time_s: f64,
     /// The load mode's period with the motor held, `2π/√(k/m2)` \[s]: the ringing's averaging
-    /// window.
+    /// window (with a chain, its lowest mode's).
     pub load_mode_period_s: f64,
+    /// The periods of a chain's further modes with the motor held \[s], 0 where there is none:
+    /// each adds its own averaging window in series with the first (see the module's
+    /// documentation).
+    pub further_mode_periods_s: [f64; MAX_CHAIN],
     /// From when a disturbance is scored \[s]; `None` for an undisturbed run.
     pub disturbance_from_s: Option<f64>,
 }
@@ -621,7 +626,11 @@ impl Scorer {
             load_overshoot_m: 0.0,
             max_tracking_error_m: 0.0,
             peak_deflection_m: 0.0,
-            ringing: Ringing::new(scoring.load_mode_period_s, scoring.sample_time_s),
+            ringing: Ringing::new(
+                scoring.load_mode_period_s,
+                &scoring.further_mode_periods_s,
+                scoring.sample_time_s,
+            ),
             peak_current_a: 0.0,
             sum_current_squared: 0.0,
             at_limit_a: scoring.current_limit_a * (1.0 - 1e-12),
@@ -863,6 +872,78 @@ struct Ringing {
     buffer: Vec<f64>,
     /// Where it stands.
     at: Cursor,
+    /// With further modes, the windows in series that read the ringing instead.
+    cascade: Option<Cascade>,
+}
+
+/// The ringing of an axis with several modes: the deflection minus its centred average over one
+/// period of each mode in turn (a box average over each period, in series: the convolution of
+/// the boxes, which removes a sinusoid at every mode and reproduces a linear stretch), largest
+/// over the windows after the move.
+#[derive(Clone, Debug)]
+struct Cascade {
+    /// The weights of the averaging kernel, symmetric, of odd length `len`, summing to 1.
+    weights: Vec<f64>,
+    /// The last `len` deflections \[m], twice over as in [`Ringing`].
+    buffer: Vec<f64>,
+    /// Where the oldest sample is.
+    start: usize,
+    /// How many samples it holds (up to `len`).
+    filled: usize,
+    /// The largest ringing read, negative before the first full window \[m].
+    largest_m: f64,
+}
+
+impl Cascade {
+    /// The windows of the periods `periods_s` \[s] sampled every `te_s` \[s] (a period spanning
+    /// fewer than two samples is left out, as [`Ringing`] leaves it); `None` when none is left.
+    fn new(periods_s: impl Iterator<Item = f64>, te_s: f64) -> Option<Self> {
+        let mut weights = vec![1.0];
+        for period_s in periods_s {
+            let half = 0.5 * period_s / te_s;
+            if !(half.is_finite() && half >= 1.0) {
+                continue;
+            }
+            let reach = (half - 0.5).floor() as usize + 1;
+            let boxed: Vec<f64> = (0..=2 * reach)
+                .map(|i| (half + 0.5 - i.abs_diff(reach) as f64).clamp(0.0, 1.0) / (2.0 * half))
+                .collect();
+            let mut wider = vec![0.0; weights.len() + boxed.len() - 1];
+            for (i, w) in weights.iter().enumerate() {
+                for (j, b) in boxed.iter().enumerate() {
+                    wider[i + j] += w * b;
+                }
+            }
+            weights = wider;
+        }
+        (weights.len() > 1).then(|| Self {
+            buffer: vec![0.0; 2 * weights.len()],
+            weights,
+            start: 0,
+            filled: 0,
+            largest_m: -1.0,
+        })
+    }
+
+    /// Reads one deflection \[m].
+    fn add(&mut self, deflection_m: f64) {
+        let len = self.weights.len();
+        if self.filled < len {
+            self.buffer[self.filled] = deflection_m;
+            self.buffer[self.filled + len] = deflection_m;
+            self.filled += 1;
+            if self.filled < len {
+                return;
+            }
+        } else {
+            self.buffer[self.start] = deflection_m;
+            self.buffer[self.start + len] = deflection_m;
+            self.start = (self.start + 1) % len;
+        }
+        let window = &self.buffer[self.start..self.start + len];
+        let average: f64 = window.iter().zip(&self.weights).map(|(d, w)| d * w).sum();
+        raise(&mut self.largest_m, (window[len / 2] - average).abs());
+    }
 }
 
 /// The shape of [`Ringing`]'s window.
@@ -895,7 +976,17 @@ struct Cursor {
 }
 
 impl Ringing {
-    fn new(period_s: f64, te_s: f64) -> Self {
+    /// The ringing of the load mode of period `period_s` \[s], and of the `further_s` \[s]
+    /// (0 for none), sampled every `te_s` \[s].
+    fn new(period_s: f64, further_s: &[f64], te_s: f64) -> Self {
+        let cascade = further_s
+            .iter()
+            .any(|&p| p > 0.0)
+            .then(|| {
+                let periods = std::iter::once(period_s).chain(further_s.iter().copied());
+                Cascade::new(periods.filter(|&p| p > 0.0), te_s)
+            })
+            .flatten();
         let half = 0.5 * period_s / te_s;
         // A mode whose period spans fewer than two samples is above the Nyquist frequency: no
         // average over it can be formed, and the ringing is not read.
@@ -921,16 +1012,23 @@ impl Ringing {
                 until_resum: 0,
                 largest_m: -1.0,
             },
+            cascade,
         }
     }
 
     /// The largest ringing read, negative before the first full window \[m].
     fn largest_m(&self) -> f64 {
-        self.at.largest_m
+        self.cascade
+            .as_ref()
+            .map_or(self.at.largest_m, |c| c.largest_m)
     }
 
     /// Reads the deflections `deflections_m` \[m], in their order.
     fn add_all(&mut self, deflections_m: impl Iterator<Item = f64>) {
+        if let Some(cascade) = &mut self.cascade {
+            deflections_m.for_each(|d| cascade.add(d));
+            return;
+        }
         let shape = self.shape;
         if shape.half == 0.0 {
             return;
@@ -1062,6 +1160,7 @@ mod tests {
             current_limit_a: 5.0,
             sample_time_s: 1.0,
             load_mode_period_s: 2.0,
+            further_mode_periods_s: [0.0; MAX_CHAIN],
             disturbance_from_s: None,
         }
     }

@@ -6,7 +6,8 @@ use crate::engine::error::ScenarioError;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 
 /// Built-in presets as (key, RON text): one per strategy with the paper's tuning, then the
-/// readings of the paper that work best.
+/// readings of the paper that work best, then an axis with a second mode (a 5 kg tool on a
+/// 40 Hz spring behind the load).
 pub const BUILTIN: &[(&str, &str)] = &[
     (
         "industrial",
@@ -24,6 +25,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
     (
         "cascaded_pfc_following_speed_loop",
         include_str!("../../../presets/cascaded_pfc_following_speed_loop.ron"),
+    ),
+    (
+        "gantry_two_modes",
+        include_str!("../../../presets/gantry_two_modes.ron"),
     ),
 ];
 

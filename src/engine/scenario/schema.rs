@@ -24,6 +24,7 @@ use crate::engine::control::pfc::{
 use crate::engine::control::strategy::{SpeedLoopReading, SpeedLoopTimeConstant, Strategy};
 use crate::engine::error::{ScenarioError, check_count};
 use crate::engine::model::disturbance::{DisturbanceKind, ForcePoint};
+use crate::engine::model::plant::{ChainMass, MAX_CHAIN, MAX_MASSES};
 use crate::engine::model::shaper::ShaperKind;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::run::metrics::metric_keys;
@@ -84,8 +85,19 @@ pub fn changed(a: &Scenario, b: &Scenario) -> Vec<String> {
 /// The three known paths nearest to `path` (by edit distance), nearest first.
 #[must_use]
 pub fn nearest(path: &str) -> Vec<String> {
-    let mut paths: Vec<(usize, String)> = entries()
-        .iter()
+    nearest_of(path, entries())
+}
+
+/// [`nearest`] among the fields that hold a number (those a sweep can vary).
+#[must_use]
+pub fn nearest_number(path: &str) -> Vec<String> {
+    nearest_of(path, entries().into_iter().filter(|e| e.range().is_some()))
+}
+
+/// The three paths of `among` nearest to `path`.
+fn nearest_of(path: &str, among: impl IntoIterator<Item = Entry>) -> Vec<String> {
+    let mut paths: Vec<(usize, String)> = among
+        .into_iter()
         .map(|e| {
             let p = e.path();
             (strsim::levenshtein(path, &p), p)
@@ -504,6 +516,86 @@ pub const ENCODER_RESOLUTION_M: Optional<Scenario> = Optional {
     slider: Slider::log(1e-8, 1e-4),
     get: |s| s.plant.encoder_resolution_m,
     get_mut: |s| &mut s.plant.encoder_resolution_m,
+};
+
+/// `plant.chain`.
+pub const CHAIN: Value<Scenario> = Value {
+    path: "plant.chain",
+    unit: "list",
+    doc: "further masses behind the load, each on its own spring from the mass before it (a chain m1 – m2 – m3 – …): `[(mass_kg: 5, stiffness_n_per_m: 3.2e5, damping_ratio: 0.02)]`; the damper is c = 2ζ·√(k·m) with the mass",
+    allowed: || {
+        let each: Vec<String> = CHAIN_FIELDS
+            .iter()
+            .map(|f| format!("{} {} {}", f.path, f.range.describe(), f.unit))
+            .map(|text| text.trim_end().to_owned())
+            .collect();
+        format!(
+            "at most {MAX_CHAIN} masses (four modes); each {}",
+            each.join(", ")
+        )
+    },
+    text: |s| ron_text(&s.plant.chain),
+    assign: |s, v| parse_into(&mut s.plant.chain, v),
+    check: |s, _, path| {
+        let chain = &s.plant.chain;
+        check_count(path, chain.len(), 0, MAX_CHAIN)?;
+        for (i, mass) in chain.iter().enumerate() {
+            for field in CHAIN_FIELDS {
+                let name = format!("{path}[{i}].{}", field.path);
+                field
+                    .range
+                    .check(&name, (field.get)(mass), field.unit, 0.0)?;
+            }
+        }
+        Ok(())
+    },
+};
+/// The fields of each mass of `plant.chain`, under `plant.chain[i]`.
+pub const CHAIN_FIELDS: [&Real<ChainMass>; 3] = [&CHAIN_MASS_KG, &CHAIN_STIFFNESS, &CHAIN_DAMPING];
+/// `mass_kg` of a chain mass.
+pub const CHAIN_MASS_KG: Real<ChainMass> = Real {
+    path: "mass_kg",
+    unit: "kg",
+    doc: "a mass behind the load",
+    range: Range::new(0.1, 1e4),
+    slider: Slider::log(0.1, 100.0),
+    get: |m| m.mass_kg,
+    get_mut: |m| &mut m.mass_kg,
+};
+/// `stiffness_n_per_m` of a chain mass.
+pub const CHAIN_STIFFNESS: Real<ChainMass> = Real {
+    path: "stiffness_n_per_m",
+    unit: "N/m",
+    doc: "the spring from the mass before it",
+    range: Range::new(1.0, 1e9),
+    slider: Slider::log(1e3, 1e8),
+    get: |m| m.stiffness_n_per_m,
+    get_mut: |m| &mut m.stiffness_n_per_m,
+};
+/// `damping_ratio` of a chain mass.
+pub const CHAIN_DAMPING: Real<ChainMass> = Real {
+    path: "damping_ratio",
+    unit: "",
+    doc: "damping ratio ζ of the mass on its spring; the damper is c = 2ζ·√(k·m)",
+    range: Range::new(0.0, 2.0),
+    slider: Slider::linear(0.0, 0.5),
+    get: |m| m.damping_ratio,
+    get_mut: |m| &mut m.damping_ratio,
+};
+/// `plant.end_effector_mass`.
+pub const END_EFFECTOR_MASS: Value<Scenario> = Value {
+    path: "plant.end_effector_mass",
+    unit: "-",
+    doc: "which mass is the end effector, numbered from the motor (1): the one the load traces, the ringing and the in-position metrics follow; `None` is the last",
+    allowed: || {
+        format!("None, or Some(n) with n from 2 to the number of masses (at most {MAX_MASSES})")
+    },
+    text: |s| ron_text(&s.plant.end_effector_mass),
+    assign: |s, v| parse_into(&mut s.plant.end_effector_mass, v),
+    check: |s, _, path| match s.plant.end_effector_mass {
+        Some(m) => check_count(path, m, 2, s.plant.masses()).map(|_| ()),
+        None => Ok(()),
+    },
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -1053,6 +1145,8 @@ pub const TABLE: &[Group] = &[
         Field::Real(&CURRENT_LIMIT_A),
         Field::Optional(&CURRENT_LOOP_BANDWIDTH_HZ),
         Field::Optional(&ENCODER_RESOLUTION_M),
+        Field::Value(&CHAIN),
+        Field::Value(&END_EFFECTOR_MASS),
         Field::Real(&MODEL_MASS_KG),
         Field::Real(&MODEL_VISCOUS_FRICTION_N_S_PER_M),
         Field::Value(&PROFILE),
@@ -1108,7 +1202,9 @@ mod tests {
             map.len() == 1 && map.keys().all(|k| k.starts_with(char::is_uppercase))
         };
         match value {
-            serde_json::Value::Object(map) if path != "expected" && !variant(map) => {
+            serde_json::Value::Object(map)
+                if path != "expected" && path != "plant.end_effector_mass" && !variant(map) =>
+            {
                 for (k, v) in map {
                     leaves(&join(path, k), v, out);
                 }
@@ -1120,6 +1216,10 @@ mod tests {
     #[test]
     fn every_scenario_field_is_in_the_schema() {
         let mut s = Scenario::default();
+        s.plant
+            .chain
+            .push(crate::engine::model::plant::ChainMass::default());
+        s.plant.end_effector_mass = Some(3);
         s.expected.insert(
             "cycle_time_s".to_owned(),
             expected::Expected {

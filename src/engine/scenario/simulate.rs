@@ -138,6 +138,7 @@ impl CheckedScenario {
             current_limit_a: s.plant.current_limit_a,
             sample_time_s: s.simulation.sample_time_s,
             load_mode_period_s: s.plant.figures().cancelling_jerk_time_s,
+            further_mode_periods_s: s.plant.further_mode_periods_s(),
             disturbance_from_s: self.disturbance(trajectory).map(|d| d.scored_from_s()),
         }
     }

@@ -10,8 +10,8 @@ use thiserror::Error;
 
 use crate::engine::error::ScenarioError;
 use crate::engine::run::metrics::{METRICS, Metrics, metric_keys};
-use crate::engine::scenario::Scenario;
 use crate::engine::scenario::simulate;
+use crate::engine::scenario::{Scenario, schema};
 
 /// One swept field: `path=start..end:steps`.
 #[derive(Clone, Debug, PartialEq)]
@@ -205,9 +205,10 @@ pub fn validate_axis(base: &Scenario, axis: &SweepAxis) -> Result<(), AxisError>
             path: axis.path.clone(),
             reason: match e {
                 ScenarioError::Override { message, .. } => message,
-                ScenarioError::UnknownField { nearest, .. } => {
-                    format!("no such scenario field (nearest: {})", nearest.join(", "))
-                }
+                ScenarioError::UnknownField { .. } => format!(
+                    "no such scenario field (nearest: {})",
+                    schema::nearest_number(&axis.path).join(", ")
+                ),
                 other => other.to_string(),
             },
         })
