@@ -293,8 +293,6 @@ impl TwoMass {
     /// The sampled response of `output` (see [`Sampled`]).
     fn sampled(&self, output: OutputSignal, setup: &DriveSetup, te: f64) -> Sampled {
         let (m2, k, c) = (self.m2_kg, self.stiffness_n_per_m, self.damper_n_s_per_m);
-        let kf = setup.force_constant_n_per_a;
-        let current_loop = setup.current_loop_bandwidth_hz.map(|f| TAU * f);
         // The slow real root of D (the friction's `−fv/(m1 + m2)` when lightly damped) apart
         // from the others.
         let mut roots = self.denominator_roots().to_vec();
@@ -304,94 +302,122 @@ impl TwoMass {
             let real = |r: &Complex64| r.im.abs() <= 1e-9 * r.norm();
             real(b).cmp(&real(a)).then(a.norm().total_cmp(&b.norm()))
         });
-        let slow = roots[0].re;
-        let mut others: Vec<Complex64> = roots[1..].to_vec();
-        if let Some(w) = current_loop {
-            others.push(Complex64::new(-w, 0.0));
-        }
-        let numerator = |s: Complex64| {
-            let mechanics = match output {
-                OutputSignal::MotorPosition => m2 * s * s + c * s + k,
-                OutputSignal::LoadPosition => c * s + k,
-                OutputSignal::LoadAcceleration => s * (c * s + k),
-            };
-            kf * mechanics * current_loop.unwrap_or(1.0)
+        let mechanics = match output {
+            OutputSignal::MotorPosition => vec![k, c, m2],
+            OutputSignal::LoadPosition => vec![k, c],
+            OutputSignal::LoadAcceleration => vec![0.0, k, c],
         };
-        let lead = self.m1_kg * m2;
-        let integrates = output != OutputSignal::LoadAcceleration;
-        // The modes of the fast poles, `N(λ)/Q'(λ)` with `Q = m1·m2·(s − a)·Π(s − λⱼ)` (times s
-        // for a position).
-        let mut modes: Vec<(Complex64, Complex64)> = others
+        sampled_response(
+            &mechanics,
+            (roots[0].re, &roots[1..]),
+            self.m1_kg * m2,
+            output,
+            setup,
+            te,
+        )
+    }
+}
+
+/// The sampled response `kf·N(s)/(lead·(s − a)·Π(s − λⱼ))`, times `1/s` for a position `output`
+/// and `ωc/(s + ωc)` with a current loop: `N`'s coefficients `mechanics` from the constant term
+/// up, `a` the slow real root of the mechanics' denominator `D(s)/s` and `λⱼ` its others (`roots`),
+/// `lead` its leading coefficient. Its fast modes `N(λ)/Q'(λ)` each held over a sample; for a
+/// position, the integrator and the slow pole held together as one rigid body (see the module's
+/// notes).
+pub(super) fn sampled_response(
+    mechanics: &[f64],
+    (slow, fast): (f64, &[Complex64]),
+    lead: f64,
+    output: OutputSignal,
+    setup: &DriveSetup,
+    te: f64,
+) -> Sampled {
+    let current_loop = setup.current_loop_bandwidth_hz.map(|f| TAU * f);
+    let scale = setup.force_constant_n_per_a * current_loop.unwrap_or(1.0);
+    let n_coefficients: Vec<f64> = mechanics.iter().map(|m| scale * m).collect();
+    let mut others: Vec<Complex64> = fast.to_vec();
+    if let Some(w) = current_loop {
+        others.push(Complex64::new(-w, 0.0));
+    }
+    let numerator = |s: Complex64| {
+        n_coefficients
             .iter()
-            .enumerate()
-            .map(|(i, &pole)| {
-                let mut derivative: Complex64 = others
-                    .iter()
-                    .enumerate()
-                    .filter(|(j, _)| *j != i)
-                    .map(|(_, other)| pole - other)
-                    .product();
-                derivative *= lead * (pole - slow);
-                if integrates {
-                    derivative *= pole;
-                }
-                (
-                    numerator(pole) / derivative * hold(pole, te),
-                    (pole * te).exp(),
-                )
-            })
-            .collect();
-        // `f(s) = N(s)/P(s)` with `P = m1·m2·Π(s − λⱼ)` over the fast poles, both real
-        // polynomials (the fast poles are the resonance's pair and the current loop's).
-        // `(s − r1)(s − r2)`: real for a complex pair as for two real roots.
-        let (r1, r2) = (roots[1], roots[2]);
-        let mut p_coefficients = vec![lead * (r1 * r2).re, -lead * (r1 + r2).re, lead];
-        let scale = kf * current_loop.unwrap_or(1.0);
-        let mut n_coefficients = match output {
-            OutputSignal::MotorPosition => vec![scale * k, scale * c, scale * m2],
-            OutputSignal::LoadPosition | OutputSignal::LoadAcceleration => {
-                vec![scale * k, scale * c]
+            .rev()
+            .fold(Complex64::new(0.0, 0.0), |acc, c| acc * s + c)
+    };
+    let integrates = output != OutputSignal::LoadAcceleration;
+    // The modes of the fast poles, `N(λ)/Q'(λ)` with `Q = lead·(s − a)·Π(s − λⱼ)` (times s for
+    // a position).
+    let mut modes: Vec<(Complex64, Complex64)> = others
+        .iter()
+        .enumerate()
+        .map(|(i, &pole)| {
+            let mut derivative: Complex64 = others
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, other)| pole - other)
+                .product();
+            derivative *= lead * (pole - slow);
+            if integrates {
+                derivative *= pole;
             }
-        };
-        if output == OutputSignal::LoadAcceleration {
-            n_coefficients.insert(0, 0.0);
-        }
-        if let Some(w) = current_loop {
-            p_coefficients = multiply(&p_coefficients, &[w, 1.0]);
-        }
-        let f = |s: f64| evaluate(&n_coefficients, s) / evaluate(&p_coefficients, s);
-        let slow_pole = Complex64::new(slow, 0.0);
-        let p = (slow * te).exp();
-        if !integrates {
-            modes.push((f(slow) * hold(slow_pole, te), Complex64::new(p, 0.0)));
-            return Sampled { modes, rigid: None };
-        }
-        // `f(s)/(s·(s − a)) = (α + β·s)/(s·(s − a)) + …` with `α = f(0)` and `β` the divided
-        // difference `(f(a) − f(0))/a`, taken on the polynomials' coefficients: written so,
-        // the integrator and the slow pole do not cancel each other's large residues `∓f(0)/a`.
-        let alpha = f(0.0);
-        let (n0, p0) = (n_coefficients[0], p_coefficients[0]);
-        let beta = (divided_difference(&n_coefficients, slow) * p0
-            - n0 * divided_difference(&p_coefficients, slow))
-            / (evaluate(&p_coefficients, slow) * p0);
-        let g2 = hold(slow_pole, te).re;
-        modes.push((Complex64::new(beta * g2, 0.0), Complex64::new(p, 0.0)));
-        // The ZOH of `α/(s·(s − a))`: `α·(g1·(z − p) + g2²)/((z − 1)(z − p))` with
-        // `g1 = (e^{aT} − 1 − aT)/a²` and `g2 = (e^{aT} − 1)/a`.
-        let at = slow * te;
-        let g1 = if at.abs() < 1e-3 {
-            te * te * (0.5 + at / 6.0 + at * at / 24.0 + at * at * at / 120.0)
-        } else {
-            (at.exp_m1() - at) / (slow * slow)
-        };
-        Sampled {
-            modes,
-            rigid: Some(RigidBody {
-                z1: alpha * g1,
-                z0: alpha * (g2 * g2 - g1 * p),
-                pole: p,
-            }),
-        }
+            (
+                numerator(pole) / derivative * hold(pole, te),
+                (pole * te).exp(),
+            )
+        })
+        .collect();
+    // `f(s) = N(s)/P(s)` with `P = lead·Π(s − λⱼ)` over the fast poles, both real polynomials
+    // (the fast poles are the mechanics' pairs and real roots, and the current loop's).
+    let mut p_coefficients = fast
+        .iter()
+        .fold(vec![Complex64::new(1.0, 0.0)], |p, r| {
+            let mut next = vec![Complex64::new(0.0, 0.0); p.len() + 1];
+            for (i, c) in p.iter().enumerate() {
+                next[i + 1] += c;
+                next[i] -= c * r;
+            }
+            next
+        })
+        .iter()
+        .map(|c| lead * c.re)
+        .collect::<Vec<f64>>();
+    if let Some(w) = current_loop {
+        p_coefficients = multiply(&p_coefficients, &[w, 1.0]);
+    }
+    let f = |s: f64| evaluate(&n_coefficients, s) / evaluate(&p_coefficients, s);
+    let slow_pole = Complex64::new(slow, 0.0);
+    let p = (slow * te).exp();
+    if !integrates {
+        modes.push((f(slow) * hold(slow_pole, te), Complex64::new(p, 0.0)));
+        return Sampled { modes, rigid: None };
+    }
+    // `f(s)/(s·(s − a)) = (α + β·s)/(s·(s − a)) + …` with `α = f(0)` and `β` the divided
+    // difference `(f(a) − f(0))/a`, taken on the polynomials' coefficients: written so, the
+    // integrator and the slow pole do not cancel each other's large residues `∓f(0)/a`.
+    let alpha = f(0.0);
+    let (n0, p0) = (n_coefficients[0], p_coefficients[0]);
+    let beta = (divided_difference(&n_coefficients, slow) * p0
+        - n0 * divided_difference(&p_coefficients, slow))
+        / (evaluate(&p_coefficients, slow) * p0);
+    let g2 = hold(slow_pole, te).re;
+    modes.push((Complex64::new(beta * g2, 0.0), Complex64::new(p, 0.0)));
+    // The ZOH of `α/(s·(s − a))`: `α·(g1·(z − p) + g2²)/((z − 1)(z − p))` with
+    // `g1 = (e^{aT} − 1 − aT)/a²` and `g2 = (e^{aT} − 1)/a`.
+    let at = slow * te;
+    let g1 = if at.abs() < 1e-3 {
+        te * te * (0.5 + at / 6.0 + at * at / 24.0 + at * at * at / 120.0)
+    } else {
+        (at.exp_m1() - at) / (slow * slow)
+    };
+    Sampled {
+        modes,
+        rigid: Some(RigidBody {
+            z1: alpha * g1,
+            z0: alpha * (g2 * g2 - g1 * p),
+            pole: p,
+        }),
     }
 }
 
@@ -436,14 +462,14 @@ struct RigidBody {
 
 /// A sampled response: `Σ gᵢ/(z − pᵢ)` over the modes, plus the rigid body's integrator and
 /// slow pole for a position.
-struct Sampled {
+pub(super) struct Sampled {
     modes: Vec<(Complex64, Complex64)>,
     rigid: Option<RigidBody>,
 }
 
 impl Sampled {
     /// The response at `z`.
-    fn at(&self, z: Complex64) -> Complex64 {
+    pub(super) fn at(&self, z: Complex64) -> Complex64 {
         let modal: Complex64 = self
             .modes
             .iter()

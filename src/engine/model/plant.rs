@@ -540,23 +540,29 @@ impl<const S: usize, const M: usize> Propagators<S, M> {
     /// `x` propagated over `Te / 2^level` with the inputs `u` and the load force `load_n` \[N]
     /// held (inlined like [`Columns::apply`]); the states beyond the axis's are left as they are.
     #[inline(always)]
-    fn apply(&self, level: usize, x: &State, (u, load_n): (Input, f64)) -> State {
+    fn apply(&self, level: usize, x: &State, input: (Input, f64)) -> State {
         let mut next = *x;
+        self.apply_in_place(level, &mut next, input);
+        next
+    }
+
+    /// [`Self::apply`] in place: `x`'s states of the axis propagated, the others left as they are.
+    #[inline(always)]
+    fn apply_in_place(&self, level: usize, x: &mut State, (u, load_n): (Input, f64)) {
         match &self.mechanical {
             Some(mechanical) => {
                 let part = std::array::from_fn(|i| x[row_of(i, false)]);
                 let part = mechanical[level].apply(&part, u, load_n);
                 for (i, value) in part.into_iter().enumerate() {
-                    next[row_of(i, false)] = value;
+                    x[row_of(i, false)] = value;
                 }
             }
             None => {
                 let part = std::array::from_fn(|i| x[i]);
                 let part = self.full[level].apply(&part, u, load_n);
-                next.as_mut_slice()[..S].copy_from_slice(&part);
+                x.as_mut_slice()[..S].copy_from_slice(&part);
             }
         }
-        next
     }
 
     /// The one-sample propagator over the `S` states: `f`, and `g`'s three columns.
@@ -825,13 +831,20 @@ impl Plant {
     }
 
     /// The force on the motor mass from everything but dry friction \[N].
+    #[inline(always)]
     fn motor_force(&self, x: &SVector<f64, STATES>, drive: &Drive) -> f64 {
+        self.motor_force_at(self.m2, x, drive)
+    }
+
+    /// [`Self::motor_force`] with `m2`'s position at index `m2` of the state (a constant in a
+    /// two-mass axis's loop).
+    #[inline(always)]
+    fn motor_force_at(&self, m2: usize, x: &SVector<f64, STATES>, drive: &Drive) -> f64 {
         let i = if self.ideal_current {
             drive.current_a
         } else {
             x[CURRENT]
         };
-        let m2 = self.m2;
         self.kf * i - self.k * (x[X1] - x[m2]) - self.c * (x[V1] - x[m2 + 1]) - self.fv * x[V1]
             + drive.forces.motor_n
     }
@@ -851,11 +864,12 @@ impl Plant {
         let drive = Drive { current_a, forces };
         if self.fc == 0.0 {
             state.stuck = false;
-            state.x = match &self.body {
-                Body::Two(m) => m.slip.apply(0, &state.x, drive.input(0.0)),
-                Body::Three(m) => m.slip.apply(0, &state.x, drive.input(0.0)),
-                Body::Five(m) => m.slip.apply(0, &state.x, drive.input(0.0)),
-            };
+            let input = drive.input(0.0);
+            match &self.body {
+                Body::Two(m) => m.slip.apply_in_place(0, &mut state.x, input),
+                Body::Three(m) => m.slip.apply_in_place(0, &mut state.x, input),
+                Body::Five(m) => m.slip.apply_in_place(0, &mut state.x, input),
+            }
         } else {
             let _ = self.advance_sample(state, &drive);
         }
@@ -881,11 +895,45 @@ impl Plant {
     /// Returns the number of propagations it took.
     #[inline(always)]
     fn advance_sample(&self, state: &mut PlantState, drive: &Drive) -> usize {
-        let next = self.propagate(state, drive, 0);
-        if !self.event(state, &next, drive) {
-            state.x = next;
+        match &self.body {
+            Body::Two(m) => self.advance_in(m, state, drive),
+            _ => self.advance_chain(state, drive),
+        }
+    }
+
+    /// [`Self::advance_sample`] of an axis with a chain, kept out of the two-mass axis's loop.
+    #[inline(never)]
+    fn advance_chain(&self, state: &mut PlantState, drive: &Drive) -> usize {
+        match &self.body {
+            Body::Three(m) => self.advance_in(m, state, drive),
+            Body::Five(m) => self.advance_in(m, state, drive),
+            Body::Two(m) => self.advance_in(m, state, drive),
+        }
+    }
+
+    /// [`Self::advance_sample`] with the propagators `modes` of the axis's size: propagated in
+    /// place, the axis's states kept aside for the sample that changes the mode.
+    #[inline(always)]
+    fn advance_in<const S: usize, const M: usize>(
+        &self,
+        modes: &Modes<S, M>,
+        state: &mut PlantState,
+        drive: &Drive,
+    ) -> usize {
+        let before: [f64; S] = std::array::from_fn(|i| state.x[i]);
+        let (propagators, friction) = if state.stuck {
+            (&modes.stick, 0.0)
+        } else {
+            (&modes.slip, -self.fc * state.direction)
+        };
+        propagators.apply_in_place(0, &mut state.x, drive.input(friction));
+        // m2 is the end effector of a two-mass axis, at X2.
+        let m2 = if S == 5 { X2 } else { self.m2 };
+        if !self.event_at(m2, state, &state.x, drive) {
             return 1;
         }
+        let next = state.x;
+        state.x.as_mut_slice()[..S].copy_from_slice(&before);
         self.changing_mode(state, drive, next)
     }
 
@@ -945,8 +993,14 @@ impl Plant {
     /// Whether a mode change happens within the interval that ends in `next`.
     #[inline]
     fn event(&self, state: &PlantState, next: &State, drive: &Drive) -> bool {
+        self.event_at(self.m2, state, next, drive)
+    }
+
+    /// [`Self::event`] with `m2`'s position at index `m2`.
+    #[inline(always)]
+    fn event_at(&self, m2: usize, state: &PlantState, next: &State, drive: &Drive) -> bool {
         if state.stuck {
-            self.motor_force(next, drive).abs() > self.fc
+            self.motor_force_at(m2, next, drive).abs() > self.fc
         } else {
             next[V1] * state.direction <= 0.0
         }

@@ -497,7 +497,7 @@ where
     let target = scoring.target_m;
     let mut diverged_at_s = None;
     for (n, t) in sample_times(samples, te).enumerate() {
-        let x = axis.state.x;
+        let x = &axis.state.x;
         // Inside the bounds is finite too (a comparison with NaN fails), the other two states
         // are checked for a finite magnitude; every comparison made, one branch on them all.
         let bounded = ((x[X1] - target).abs() < bounds.distance_m)
