@@ -12,7 +12,7 @@ use pfc_workbench::engine::identification::excitation::{self, Experiment};
 use pfc_workbench::engine::identification::flexible::{self, DriveSetup, Record};
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
-use pfc_workbench::engine::model::plant::PlantConfig;
+use pfc_workbench::engine::model::plant::{ChainMass, PlantConfig};
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};
 use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, MoveSearch, autotune};
@@ -46,6 +46,14 @@ fn engine(c: &mut Criterion) {
     // and the run lasts 0.2 s longer.
     let mut disturbed = raw.clone();
     disturbed.disturbance.kind = DisturbanceKind::ForceStep;
+    // An axis with a second mode (a tool on a spring behind the load): three masses.
+    let gantry = presets::builtin("gantry_two_modes")
+        .expect("the preset")
+        .get()
+        .clone();
+    c.bench_function("public_run__gantry_two_modes", |b| {
+        b.iter(|| black_box(&gantry).check().and_then(|c| simulate(&c)))
+    });
     c.bench_function("public_run__force_step_on_the_load", |b| {
         b.iter(|| black_box(&disturbed).check().and_then(|c| simulate(&c)))
     });
@@ -207,6 +215,31 @@ fn identification(c: &mut Criterion) {
                 load: None,
             };
             black_box(flexible::identify(&measured, &setup).expect("a fit"))
+        });
+    });
+    // A third mass, 3 kg on an 8 Hz spring behind the load: the two-mass fit, then the 2-mode
+    // chain the response asks for.
+    let three = PlantConfig {
+        chain: vec![ChainMass {
+            mass_kg: 3.0,
+            stiffness_n_per_m: 3.0 * (std::f64::consts::TAU * 8.0).powi(2),
+            damping_ratio: 0.02,
+        }],
+        ..plant
+    };
+    let record = excitation::simulate(&three, &experiment).expect("the experiment");
+    c.bench_function("identify_flexible__three_masses_10_s_at_2_khz", |b| {
+        b.iter(|| {
+            let measured = Record {
+                sample_time_s: 5e-4,
+                excitation_a: Some(&record.excitation_a),
+                current_a: &record.current_a,
+                motor_pos_m: &record.motor_pos_m,
+                load: None,
+            };
+            let fit = flexible::identify(&measured, &setup).expect("a fit");
+            assert_eq!(fit.modes, 2, "the chain is fitted");
+            black_box(fit)
         });
     });
 }

@@ -408,9 +408,14 @@ fn three_mass_record(m3_kg: f64, mode_hz: f64) -> ExperimentRecord {
 #[test]
 fn a_two_mass_fit_of_a_three_mass_axis_warns_and_names_where_it_misses() {
     let plant = presets::default_scenario().plant;
+    let two_masses = flexible::FitOptions {
+        modes: Some(1),
+        ..flexible::FitOptions::default()
+    };
     for m3 in [3.0, 8.0] {
         let record = three_mass_record(m3, 8.0);
-        let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+        let fit = flexible::identify_with(&record_of(&record, None), &setup(&plant), two_masses)
+            .expect("a fit");
         let warning = fit
             .warnings
             .iter()
@@ -503,4 +508,108 @@ fn viscous_friction_from_an_axis_that_reverses_is_flagged_as_biased_by_dry_frict
             .iter()
             .all(|w| !w.contains("the axis reversed"))
     );
+}
+
+/// A three-mass axis: the default plant with `m3_kg` on a spring behind the load whose mode,
+/// held at its base, is at `mode_hz`, measured as the acceptance's axis is.
+fn chain_axis(m3_kg: f64, mode_hz: f64) -> PlantConfig {
+    PlantConfig {
+        chain: vec![pfc_workbench::engine::model::plant::ChainMass {
+            mass_kg: m3_kg,
+            stiffness_n_per_m: m3_kg * (std::f64::consts::TAU * mode_hz).powi(2),
+            damping_ratio: 0.02,
+        }],
+        ..measured_axis()
+    }
+}
+
+/// The acceptance on three-mass axes simulated by the engine: 3 kg or 8 kg on an 8 Hz
+/// spring behind the load (the motor's response shows both modes: residual 0.05 and 0.07 where
+/// the two-mass model leaves 0.35 and 0.64), and the gantry's 5 kg tool at 45 Hz, which hardly
+/// moves the motor (its anti-resonance and resonance 0.03 Hz apart) and is seen by an
+/// accelerometer on it, excited with a speed offset so that the axis does not reverse. The order
+/// comes from the response; both resonances and anti-resonances within 2 %, the masses within
+/// 5 % (the tool's within its bound); the two-mass model forced on the soft axes warns.
+#[test]
+fn a_three_mass_axis_is_identified_with_both_modes_and_its_masses() {
+    for (m3, mode_hz) in [(3.0, 8.0), (8.0, 8.0), (5.0, 40.0)] {
+        let plant = chain_axis(m3, mode_hz);
+        let mut experiment = Experiment::for_plant(&plant, TE);
+        experiment.excitation.duration_s = 10.0;
+        experiment.excitation.f_max_hz = experiment.excitation.f_max_hz.max(2.5 * mode_hz);
+        experiment.current_noise_a_rms = 0.05;
+        if mode_hz > 20.0 {
+            experiment.excitation.speed_offset_m_per_s = 0.05;
+        }
+        let record = excitation::simulate(&plant, &experiment).expect("the experiment");
+        // A light tool behind a stiff spring hardly moves the motor (its anti-resonance and
+        // resonance 0.04 Hz apart): an accelerometer on it shows its mode.
+        let load = (mode_hz > 20.0).then_some(LoadSignal::Acceleration(&record.load_acc_m_per_s2));
+        let fit = flexible::identify(&record_of(&record, load), &setup(&plant)).expect("a fit");
+        let what = format!("m3 {m3} kg at {mode_hz} Hz");
+        let chain = fit
+            .chosen_chain()
+            .unwrap_or_else(|| panic!("{what}: {} ({:?})", fit.order_note, fit.warnings));
+        assert_eq!(chain.modes(), 2, "{what}: {}", fit.order_note);
+        let truth = |modes: Vec<pfc_workbench::engine::model::plant::Mode>| {
+            modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>()
+        };
+        for (fitted, true_hz, kind) in [
+            (&chain.resonances_hz, truth(plant.free_modes()), "resonance"),
+            (
+                &chain.anti_resonances_hz,
+                truth(plant.clamped_modes(true)),
+                "anti-resonance",
+            ),
+        ] {
+            for (f, t) in fitted.iter().zip(&true_hz) {
+                assert!(
+                    relative(f.value, *t) < 0.02,
+                    "{what}: {kind} {} Hz against {t} Hz ({})",
+                    f.value,
+                    fit.order_note
+                );
+            }
+        }
+        let masses = [plant.m1_kg, plant.m2_kg, m3];
+        for (j, (f, t)) in chain.masses_kg.iter().zip(masses).enumerate() {
+            // The tool behind the stiff spring barely shows even to its accelerometer: its
+            // mass is known to its bound (15 %), not to 5 %.
+            let allowed = if mode_hz > 20.0 && j == 2 {
+                f.relative_95
+            } else {
+                0.05
+            };
+            assert!(
+                relative(f.value, t) < allowed,
+                "{what}: m{} {} kg against {t} kg (± {:.1} %)",
+                j + 1,
+                f.value,
+                100.0 * f.relative_95
+            );
+        }
+        assert!(
+            fit.warnings.iter().all(|w| !w.contains("does not fit")),
+            "{what}: {:?}",
+            fit.warnings
+        );
+        // Forced to two masses, the fit warns.
+        let forced = flexible::identify_with(
+            &record_of(&record, None),
+            &setup(&plant),
+            flexible::FitOptions {
+                modes: Some(1),
+                ..flexible::FitOptions::default()
+            },
+        )
+        .expect("a two-mass fit");
+        assert_eq!(forced.modes, 1);
+        if mode_hz < 20.0 {
+            assert!(
+                forced.warnings.iter().any(|w| w.contains("does not fit")),
+                "{what}: {:?}",
+                forced.warnings
+            );
+        }
+    }
 }

@@ -1159,3 +1159,56 @@ fn a_mass_added_behind_the_load_is_edited_shown_with_its_modes_and_undone_in_one
         "back to the two-mass axis"
     );
 }
+
+/// On an axis with a third mass behind the load, the window fits the chain the measured response
+/// asks for (two modes), lists every fitted mass, spring and mode beside the plant's, marks the
+/// modes, and Apply writes the whole chain in one undoable edit.
+#[test]
+fn a_three_mass_axis_is_identified_as_a_chain_and_applied_in_one_undoable_edit() {
+    let mut harness = harness();
+    let mut three = harness.state().scenario().clone();
+    three.plant.chain = vec![pfc_workbench::engine::model::plant::ChainMass {
+        mass_kg: 3.0,
+        stiffness_n_per_m: 3.0 * (std::f64::consts::TAU * 8.0).powi(2),
+        damping_ratio: 0.02,
+    }];
+    three.model.mass_kg = three.plant.rigid_mass_kg();
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(three.clone()),
+        group: None,
+    });
+    settle(&mut harness);
+    harness.state_mut().queue(Command::ShowIdentifyFlexible);
+    settle(&mut harness);
+    let fit = harness
+        .state()
+        .flexible_window()
+        .and_then(|w| w.fit().cloned())
+        .expect("the simulated experiment is identified");
+    let chain = fit.chosen_chain().expect("a chain fitted");
+    assert_eq!(chain.modes(), 2, "{}", fit.order_note);
+    // The engine's rows, the third mass's among them (its slider in the plant panel has the
+    // same name).
+    harness.get_by_label(&chain.masses_kg[2].text(3, "kg"));
+    harness.get_by_label(&chain.resonances_hz[1].text(4, "Hz"));
+    harness.get_by_label_contains("Model order: 2 modes");
+    harness.get_by_label("Apply to plant").click();
+    settle(&mut harness);
+    let after = harness.state().scenario().clone();
+    assert_eq!(after.plant.chain.len(), 1, "the third mass applied");
+    assert!(
+        (after.plant.chain[0].mass_kg - chain.model.masses_kg[2]).abs() < 1e-12,
+        "the fitted m3"
+    );
+    assert!(
+        (after.model.mass_kg - chain.model.masses_kg.iter().sum::<f64>()).abs() < 1e-9,
+        "every mass into the controllers' model"
+    );
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &three,
+        "one Undo restores it all"
+    );
+}

@@ -123,8 +123,14 @@ fn names_where(error: &ScenarioError, text: &str) -> Result<(), String> {
             _ => Err(format!("a parse error without its line: {message}")),
         },
         ScenarioError::OutOfRange { field, .. } | ScenarioError::Inconsistent { field, .. } => {
+            // A chain mass's field is named with its place: `plant.chain[0].mass_kg`.
+            let chain_field = field.strip_prefix("plant.chain[").is_some_and(|rest| {
+                rest.split_once("].")
+                    .is_some_and(|(_, name)| schema::CHAIN_FIELDS.iter().any(|f| f.path == name))
+            });
             let known = schema::entries().iter().any(|e| e.path() == *field)
-                || field.starts_with("expected.");
+                || field.starts_with("expected.")
+                || chain_field;
             if known {
                 Ok(())
             } else {

@@ -633,6 +633,11 @@ pub struct IdentifyArgs {
     /// put its power in (either is cut to what the record resolves).
     #[arg(long, requires = "flexible", value_parser = parse_band, value_name = "LOW..HIGH")]
     pub band: Option<(f64, f64)>,
+    /// With `--flexible`: the model's number of modes, 1 (the two-mass model) to 4, instead of
+    /// the one the measured response asks for (its resonances and anti-resonances, kept when it
+    /// lowers Akaike's criterion).
+    #[arg(long, requires = "flexible", value_name = "N")]
+    pub modes: Option<usize>,
     /// With `--flexible`: write the measured responses, their coherence and the fitted model
     /// per frequency line to this CSV file.
     #[arg(long, requires = "flexible")]

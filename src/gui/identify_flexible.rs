@@ -15,6 +15,7 @@ use realfft::num_complex::Complex64;
 use super::command::Command;
 use super::measured::Measured;
 use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
+use crate::engine::identification::chain::{Chain, ChainFit};
 use crate::engine::identification::excitation::{self, Experiment};
 use crate::engine::identification::flexible::{
     self, FlexibleFit, LoadSignal, MeasuredResponse as Response,
@@ -155,7 +156,7 @@ impl FlexibleWindow {
         let mut candidate = scenario.clone();
         candidate.plant = fit.applied_to(&scenario.plant);
         if self.apply_model {
-            candidate.model.mass_kg = fit.total_mass_kg.value;
+            candidate.model.mass_kg = fit.total_mass_kg();
             candidate.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.value;
         }
         if self.apply_jerk_time {
@@ -294,7 +295,11 @@ impl FlexibleWindow {
             return None;
         }
         let fit = self.fit()?;
-        results_ui(ui, fit, scenario);
+        match fit.chosen_chain() {
+            Some(chain) => chain_results_ui(ui, fit, chain, scenario),
+            None => results_ui(ui, fit, scenario),
+        }
+        ui.label(format!("Model order: {}.", fit.order_note));
         let listed = |f: &[f64]| {
             if f.is_empty() {
                 "none".to_owned()
@@ -336,8 +341,9 @@ impl FlexibleWindow {
                 egui::Button::new("Apply to plant"),
             )
             .on_hover_text(
-                "write m1, m2, k, ζ and fv into the simulated plant (one undoable edit; the \
-                 extra load, when on, comes off m2)",
+                "write the fitted model into the simulated plant: m1, m2, k, ζ and fv, and with \
+                 more modes every mass behind the load on its spring and damping ratio (one \
+                 undoable edit; the extra load, when on, comes off m2)",
             );
         apply.clicked().then(|| Command::Edit {
             scenario: Box::new(candidate),
@@ -404,6 +410,61 @@ fn results_ui(ui: &mut Ui, fit: &FlexibleFit, scenario: &Scenario) {
         });
 }
 
+/// The fitted chain's figures beside the scenario's (a dash where its plant has no such mass).
+fn chain_results_ui(ui: &mut Ui, fit: &FlexibleFit, chain: &ChainFit, scenario: &Scenario) {
+    let now = Chain::of(&scenario.plant);
+    let (free, held) = now.spectra();
+    let dash = || "—".to_owned();
+    let mut scenario_figures: Vec<String> = (0..chain.masses_kg.len())
+        .map(|j| {
+            now.masses_kg
+                .get(j)
+                .map_or_else(dash, |m| format!("{m:.3} kg"))
+        })
+        .collect();
+    for j in 0..chain.stiffness_n_per_m.len() {
+        let spring = now.springs.get(j);
+        scenario_figures.push(spring.map_or_else(dash, |s| format!("{:.0} N/m", s.0)));
+        scenario_figures.push(spring.map_or_else(dash, |s| format!("{:.3} N·s/m", s.1)));
+    }
+    for j in 0..chain.resonances_hz.len() {
+        scenario_figures.push(free.get(j).map_or_else(dash, |m| hz(m.frequency_hz)));
+    }
+    for j in 0..chain.anti_resonances_hz.len() {
+        scenario_figures.push(held.get(j).map_or_else(dash, |m| {
+            format!("{}, ζ {:.4}", hz(m.frequency_hz), m.damping_ratio)
+        }));
+    }
+    Grid::new("flexible-chain-results")
+        .num_columns(3)
+        .spacing([16.0, 3.0])
+        .striped(true)
+        .show(ui, |ui| {
+            ui.strong("figure");
+            ui.strong("fitted ± 95 % bound");
+            ui.strong("scenario's plant now");
+            ui.end_row();
+            for ((name, fitted), now) in chain.rows().into_iter().zip(scenario_figures) {
+                ui.label(name);
+                ui.label(fitted);
+                ui.label(now);
+                ui.end_row();
+            }
+            ui.label("record");
+            ui.label(format!(
+                "band {} to {}, mean coherence {:.3}",
+                hz(fit.band_hz.0),
+                hz(fit.band_hz.1),
+                fit.mean_coherence
+            ));
+            ui.label(format!(
+                "fit residual {:.4} (RMS of ln model/measured)",
+                chain.residual_rms
+            ));
+            ui.end_row();
+        });
+}
+
 /// The colours of the measured responses and of the model.
 const MEASURED: [Color32; 2] = [
     Color32::from_rgb(40, 110, 200),
@@ -428,8 +489,41 @@ fn series(r: &Response, band: (f64, f64), value: impl Fn(usize) -> f64) -> Vec<[
         .collect()
 }
 
-/// The resonance and the anti-resonance as named vertical lines.
+/// The resonances and the anti-resonances of the fitted model as named vertical lines.
 fn mode_marks(plot: &mut egui_plot::PlotUi<'_>, fit: &FlexibleFit) {
+    if let Some(chain) = fit.chosen_chain() {
+        let marks = [
+            (
+                "resonance",
+                &chain.resonances_hz,
+                Color32::from_rgb(200, 60, 60),
+            ),
+            (
+                "anti-resonance",
+                &chain.anti_resonances_hz,
+                Color32::from_rgb(140, 60, 200),
+            ),
+        ];
+        for (name, modes, color) in marks {
+            for (j, f) in modes.iter().enumerate() {
+                plot.vline(
+                    VLine::new(
+                        format!(
+                            "{name} {} {} ± {:.2} %",
+                            j + 1,
+                            hz(f.value),
+                            100.0 * f.relative_95
+                        ),
+                        f.value.log10(),
+                    )
+                    .color(color)
+                    .style(LineStyle::dashed_dense())
+                    .width(1.0),
+                );
+            }
+        }
+        return;
+    }
     plot.vline(
         VLine::new(
             format!("resonance {}", hz(fit.resonance_hz.value)),

@@ -288,6 +288,8 @@ fn chain_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario) {
         {
             draft.plant.chain.push(ChainMass::default());
         }
+    });
+    ui.horizontal(|ui| {
         if !draft.plant.chain.is_empty() {
             let masses = draft.plant.masses();
             let shown = |m: Option<usize>| match m {

@@ -40,7 +40,11 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     if let Some(bandwidth) = args.current_loop_bandwidth_hz {
         setup.current_loop_bandwidth_hz = Some(bandwidth);
     }
-    let (fit, record_len, sample_time_s) = identify_trace(&trace, &path, &setup, args.band)?;
+    let options = flexible::FitOptions {
+        band_hz: args.band,
+        modes: args.modes,
+    };
+    let (fit, record_len, sample_time_s) = identify_trace(&trace, &path, &setup, options)?;
     if let Some(bode) = &args.bode {
         write_atomically(bode, bode_csv(&fit).as_bytes())?;
     }
@@ -58,9 +62,17 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
             stale_expectations(args.drop_expected),
         )?;
         if !args.json {
+            let what = if fit.modes > 1 {
+                format!(
+                    "the {}-mode chain (every mass, spring and damping ratio) and fv",
+                    fit.modes
+                )
+            } else {
+                "m1, m2, k, ζ and fv".to_owned()
+            };
             let _ = write!(
                 text,
-                "\napplied m1, m2, k, ζ and fv to the plant of {}",
+                "\napplied {what} to the plant of {}",
                 target.display()
             );
         }
@@ -68,20 +80,20 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     Ok(text.into())
 }
 
-/// Identifies `trace` (read from `path`) with `setup` over `band_hz` (by default the excited
-/// band): the fit, the record's samples and its sample time [s].
+/// Identifies `trace` (read from `path`) with `setup` and `options` (by default over the excited
+/// band, the order the response asks for): the fit, the record's samples and its sample time [s].
 fn identify_trace(
     trace: &MeasuredTrace,
     path: &str,
     setup: &DriveSetup,
-    band_hz: Option<(f64, f64)>,
+    options: flexible::FitOptions,
 ) -> Result<(FlexibleFit, usize, f64), CliError> {
     let flexible = |reason| CliError::Flexible {
         path: path.to_owned(),
         reason,
     };
     let record = Record::of_trace(trace).map_err(flexible)?;
-    let fit = flexible::identify_in(&record, setup, band_hz).map_err(flexible)?;
+    let fit = flexible::identify_with(&record, setup, options).map_err(flexible)?;
     Ok((fit, record.current_a.len(), record.sample_time_s))
 }
 
@@ -107,7 +119,7 @@ pub(in crate::cli) fn identify_file(
         ))
     })?;
     let trace = measured::parse(&text, &mapping).map_err(measured)?;
-    identify_trace(&trace, &name, setup, None).map(|(fit, _, _)| fit)
+    identify_trace(&trace, &name, setup, flexible::FitOptions::default()).map(|(fit, _, _)| fit)
 }
 
 /// The fit as a table, one figure per line.
@@ -115,7 +127,12 @@ fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSet
     let motor = &fit.responses[0].frf;
     let mut lines = vec![
         format!(
-            "flexible two-mass model from {} samples at {} s, {}",
+            "flexible {} from {} samples at {} s, {}",
+            if fit.modes > 1 {
+                format!("{}-mode chain", fit.modes)
+            } else {
+                "two-mass model".to_owned()
+            },
             samples,
             sample_time_s,
             if fit.from_excitation {
@@ -138,18 +155,44 @@ fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSet
         String::new(),
         format!("{:<28}value ± 95 % bound", "figure"),
     ];
-    lines.extend(
-        fit.rows()
-            .into_iter()
-            .map(|(name, value)| format!("{name:<28}{value}")),
-    );
-    lines.push(format!(
-        "{:<28}{:.4} (log of model over measurement), {} responses, {} iterations",
-        "fit residual (RMS)",
-        fit.residual_rms,
-        fit.responses.len(),
-        fit.iterations
-    ));
+    match fit.chosen_chain() {
+        Some(chain) => {
+            lines.extend(
+                chain
+                    .rows()
+                    .into_iter()
+                    .map(|(name, value)| format!("{name:<28}{value}")),
+            );
+            lines.extend(
+                fit.rows()
+                    .into_iter()
+                    .filter(|(name, _)| name.starts_with("viscous"))
+                    .map(|(name, value)| format!("{name:<28}{value}")),
+            );
+            lines.push(format!(
+                "{:<28}{:.4} (log of model over measurement), {} responses, {} iterations",
+                "fit residual (RMS)",
+                chain.residual_rms,
+                fit.responses.len(),
+                chain.iterations
+            ));
+        }
+        None => {
+            lines.extend(
+                fit.rows()
+                    .into_iter()
+                    .map(|(name, value)| format!("{name:<28}{value}")),
+            );
+            lines.push(format!(
+                "{:<28}{:.4} (log of model over measurement), {} responses, {} iterations",
+                "fit residual (RMS)",
+                fit.residual_rms,
+                fit.responses.len(),
+                fit.iterations
+            ));
+        }
+    }
+    lines.push(format!("{:<28}{}", "model order", fit.order_note));
     let hz = |f: &[f64]| {
         if f.is_empty() {
             "none".to_owned()
@@ -197,6 +240,25 @@ fn json(fit: &FlexibleFit) -> String {
         "measured_anti_resonances_hz": fit.measured_anti_resonances_hz,
         "iterations": fit.iterations,
         "warnings": fit.warnings,
+        "modes": fit.modes,
+        "order_note": fit.order_note,
+        "two_mass_information": fit.two_mass_information,
+        "chain": fit.chain.as_ref().map(|c| {
+            let each = |v: &[flexible::Estimate]| v.iter().map(estimate).collect::<Vec<_>>();
+            serde_json::json!({
+                "modes": c.modes(),
+                "masses_kg": each(&c.masses_kg),
+                "stiffness_n_per_m": each(&c.stiffness_n_per_m),
+                "dampers_n_s_per_m": each(&c.dampers_n_s_per_m),
+                "resonances_hz": each(&c.resonances_hz),
+                "anti_resonances_hz": each(&c.anti_resonances_hz),
+                "anti_resonance_damping": c.anti_resonance_damping,
+                "residual_rms": c.residual_rms,
+                "information": c.information,
+                "iterations": c.iterations,
+                "converged": c.converged,
+            })
+        }),
     });
     serde_json::to_string_pretty(&value).unwrap_or_default()
 }

@@ -36,6 +36,7 @@ use nalgebra::Matrix3;
 use realfft::num_complex::Complex64;
 use thiserror::Error;
 
+use super::chain::{self, ChainFit, MAX_MODES};
 use super::frf::{self, Frf, FrfError, OutputKind};
 use super::least_squares::{self, Options};
 use super::measured::MeasuredTrace;
@@ -283,11 +284,8 @@ impl TwoMass {
         sample_time_s: f64,
         frequency_hz: &[f64],
     ) -> Vec<Complex64> {
-        let sampled = self.sampled(output, setup, sample_time_s);
-        frequency_hz
-            .iter()
-            .map(|f| sampled.at(Complex64::from_polar(1.0, TAU * f * sample_time_s)))
-            .collect()
+        self.sampled(output, setup, sample_time_s)
+            .at_lines(sample_time_s, frequency_hz)
     }
 
     /// The sampled response of `output` (see [`Sampled`]).
@@ -468,6 +466,14 @@ pub(super) struct Sampled {
 }
 
 impl Sampled {
+    /// The response at each of `frequency_hz`, sampled every `te` \[s].
+    pub(super) fn at_lines(&self, te: f64, frequency_hz: &[f64]) -> Vec<Complex64> {
+        frequency_hz
+            .iter()
+            .map(|f| self.at(Complex64::from_polar(1.0, TAU * f * te)))
+            .collect()
+    }
+
     /// The response at `z`.
     pub(super) fn at(&self, z: Complex64) -> Complex64 {
         let modal: Complex64 = self
@@ -594,6 +600,16 @@ pub struct FlexibleFit {
     pub measured_anti_resonances_hz: Vec<f64>,
     /// What the engineer should know about the record (each a sentence).
     pub warnings: Vec<String>,
+    /// The fit with more modes, when the response asked for one (it shows more than one
+    /// resonance or anti-resonance, the two-mass model misfits) or one was asked for.
+    pub chain: Option<ChainFit>,
+    /// The modes of the model the fit gives: 1 (the two-mass model above) or the chain's, the
+    /// one of lower Akaike criterion unless an order was asked for.
+    pub modes: usize,
+    /// The two-mass fit's Akaike criterion, over the same residuals as the chain's.
+    pub two_mass_information: f64,
+    /// How the order was chosen, a sentence.
+    pub order_note: String,
 }
 
 impl FlexibleFit {
@@ -641,17 +657,40 @@ impl FlexibleFit {
         ]
     }
 
-    /// The jerk time that cancels the fitted load mode, its period `1/f` of the anti-resonance
-    /// \[s] (as [`PlantConfig::figures`] gives the plant's).
+    /// The jerk time that cancels the fitted load mode, its period `1/f` of the (first)
+    /// anti-resonance \[s] (as [`PlantConfig::figures`] gives the plant's).
     #[must_use]
     pub fn cancelling_jerk_time_s(&self) -> f64 {
+        if let Some(first) = self
+            .chosen_chain()
+            .and_then(|c| c.anti_resonances_hz.first())
+        {
+            return 1.0 / first.value;
+        }
         1.0 / self.anti_resonance_hz.value
     }
 
-    /// `plant` with the fitted mechanics: `m1`, `m2` (less the extra load when it is on), `k`,
-    /// `ζ` (of the unloaded `m2`, as the scenario defines it) and `fv`.
+    /// The chain fit when it is the model the fit gives ([`Self::modes`] above one).
+    #[must_use]
+    pub fn chosen_chain(&self) -> Option<&ChainFit> {
+        self.chain.as_ref().filter(|c| c.modes() == self.modes)
+    }
+
+    /// The moving mass of the model the fit gives: `m1 + m2`, or every mass of the chain \[kg].
+    #[must_use]
+    pub fn total_mass_kg(&self) -> f64 {
+        self.chosen_chain()
+            .map_or(self.total_mass_kg.value, |c| c.model.masses_kg.iter().sum())
+    }
+
+    /// `plant` with the mechanics of the model the fit gives: the chain's
+    /// ([`chain::Chain::applied_to`]), or the two-mass model's: `m1`, `m2` (less the extra load when it
+    /// is on), `k`, `ζ` (of the unloaded `m2`, as the scenario defines it) and `fv`, and no chain.
     #[must_use]
     pub fn applied_to(&self, plant: &PlantConfig) -> PlantConfig {
+        if let Some(chain) = self.chosen_chain() {
+            return chain.model.applied_to(plant);
+        }
         let extra = if plant.extra_load_on {
             plant.extra_load_kg
         } else {
@@ -665,6 +704,8 @@ impl FlexibleFit {
             damping_ratio: self.model.damper_n_s_per_m
                 / (2.0 * (self.model.stiffness_n_per_m * m2).sqrt()),
             viscous_friction_n_s_per_m: self.model.viscous_friction_n_s_per_m,
+            chain: Vec::new(),
+            end_effector_mass: None,
             ..plant.clone()
         }
     }
@@ -774,23 +815,59 @@ const EXCITED_SHARE: f64 = 1e-2;
 /// # Errors
 /// A record that cannot give a trustworthy fit, with what to change in the experiment.
 pub fn identify(record: &Record<'_>, setup: &DriveSetup) -> Result<FlexibleFit, FlexibleError> {
-    identify_in(record, setup, None)
+    identify_with(record, setup, FitOptions::default())
 }
 
-/// As [`identify`], over `band_hz` (lowest, highest) when given instead of the excited band.
-///
-/// Either band is cut to what the record resolves: from [`frf::RESOLVED_LINES`] lines of the
-/// estimate's resolution up. A record whose resolution keeps the band from reaching a third of
-/// the anti-resonance, which the fit needs below the mode, is refused with how long it must be.
+/// What a flexible fit may be told beyond the record and the drive.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitOptions {
+    /// The band to fit over (lowest, highest) \[Hz], instead of the excited band.
+    pub band_hz: Option<(f64, f64)>,
+    /// The model's number of modes, 1 (the two-mass model) to [`MAX_MODES`], instead of the one
+    /// the response asks for.
+    pub modes: Option<usize>,
+}
+
+/// As [`identify_with`], over `band_hz` (lowest, highest) when given instead of the excited band,
+/// the model's order the one the response asks for.
 ///
 /// # Errors
-/// As [`identify`]; a band whose ends are not positive and ordered.
+/// As [`identify_with`].
 pub fn identify_in(
     record: &Record<'_>,
     setup: &DriveSetup,
     band_hz: Option<(f64, f64)>,
 ) -> Result<FlexibleFit, FlexibleError> {
+    identify_with(
+        record,
+        setup,
+        FitOptions {
+            band_hz,
+            modes: None,
+        },
+    )
+}
+
+/// As [`identify`], with `options`: the band (cut to what the record resolves: from
+/// [`frf::RESOLVED_LINES`] lines of the estimate's resolution up) and the model's order.
+///
+/// A record whose resolution keeps the band from reaching a third of the anti-resonance, which
+/// the fit needs below the mode, is refused with how long it must be. The order is the number of
+/// resonances or anti-resonances the measured response shows (two where the two-mass model
+/// misfits), kept when it lowers Akaike's criterion below the two-mass model's; an order asked
+/// for is fitted as asked.
+///
+/// # Errors
+/// As [`identify`]; a band whose ends are not positive and ordered; a number of modes out of
+/// range.
+pub fn identify_with(
+    record: &Record<'_>,
+    setup: &DriveSetup,
+    options: FitOptions,
+) -> Result<FlexibleFit, FlexibleError> {
     check_setup(setup)?;
+    check_modes(options.modes)?;
+    let band_hz = options.band_hz;
     let te = record.sample_time_s;
     let n = record.current_a.len();
     let saturated = setup.current_limit_a.map_or(0, |limit| {
@@ -886,11 +963,22 @@ pub fn identify_in(
         responses,
         start,
         setup,
-        te,
-        band,
+        (te, band),
         saturated_share,
         record,
+        options.modes,
     ))
+}
+
+fn check_modes(modes: Option<usize>) -> Result<(), FlexibleError> {
+    match modes {
+        Some(n) if !(1..=MAX_MODES).contains(&n) => Err(FlexibleError::DriveSetup {
+            field: "modes",
+            value: n as f64,
+            allowed: "1 (the two-mass model) to 4 modes",
+        }),
+        _ => Ok(()),
+    }
 }
 
 fn check_setup(setup: &DriveSetup) -> Result<(), FlexibleError> {
@@ -1052,17 +1140,17 @@ fn weight(coherence: f64, averages: usize) -> f64 {
     (2.0 * averages as f64 * g / (1.0 - g)).sqrt()
 }
 
-/// The weighted complex-log residuals of `model` against every response.
-fn residuals(
+/// The weighted complex-log residuals of a model, whose sampled response of each output is
+/// `sampled(output)`, against every response.
+pub(super) fn residuals(
     responses: &[MeasuredResponse],
-    model: &TwoMass,
-    setup: &DriveSetup,
+    sampled: impl Fn(OutputSignal) -> Sampled,
     te: f64,
     out: &mut Vec<f64>,
 ) {
     out.clear();
     for m in responses {
-        let sampled = model.sampled(m.output, setup, te);
+        let sampled = sampled(m.output);
         for (k, f) in m.frf.frequency_hz.iter().enumerate() {
             if !m.used[k] {
                 continue;
@@ -1134,16 +1222,23 @@ fn modelled(
 /// response on either side to count as a resonance (an anti-resonance) \[dB].
 pub const PROMINENCE_DB: f64 = 6.0;
 
-/// The prominent maxima and minima of `motor`'s measured accelerance over its used lines
+/// The prominent maxima and minima of `response`'s measured accelerance over its used lines
 /// (smoothed over five lines): its resonances and anti-resonances \[Hz].
-fn measured_extremes(motor: &MeasuredResponse) -> (Vec<f64>, Vec<f64>) {
-    let frf = &motor.frf;
+fn measured_extremes(response: &MeasuredResponse) -> (Vec<f64>, Vec<f64>) {
+    let frf = &response.frf;
     let lines: Vec<usize> = (0..frf.frequency_hz.len())
-        .filter(|&k| motor.used[k])
+        .filter(|&k| response.used[k])
         .collect();
+    let per_acceleration = |f: f64| match response.output {
+        OutputSignal::LoadAcceleration => 1.0,
+        OutputSignal::MotorPosition | OutputSignal::LoadPosition => (TAU * f).powi(2),
+    };
     let level: Vec<f64> = lines
         .iter()
-        .map(|&k| 20.0 * (frf.response[k].norm() * (TAU * frf.frequency_hz[k]).powi(2)).log10())
+        .map(|&k| {
+            let f = frf.frequency_hz[k];
+            20.0 * (frf.response[k].norm() * per_acceleration(f)).log10()
+        })
         .collect();
     let smooth: Vec<f64> = (0..level.len())
         .map(|i| {
@@ -1235,6 +1330,20 @@ fn misfit_warning(
     )
 }
 
+/// A sentence when the chain fitted misses the measurement still (a residual beyond
+/// [`MISFIT_RESIDUAL`]).
+fn chain_misfit_warning(chain: &ChainFit) -> Option<String> {
+    (chain.residual_rms > MISFIT_RESIDUAL).then(|| {
+        format!(
+            "the {}-mode model does not fit this record either: its residual is {:.2}, beyond the \
+             {MISFIT_RESIDUAL} a well-fitted axis leaves; cut the band (--band) or ask for another \
+             order (--modes)",
+            chain.modes(),
+            chain.residual_rms
+        )
+    })
+}
+
 /// What the engineer should know about the record and the fit.
 fn warnings(
     record: &Record<'_>,
@@ -1280,21 +1389,140 @@ fn warnings(
     warnings
 }
 
-fn fit(
-    mut responses: Vec<MeasuredResponse>,
-    start: TwoMass,
+/// The warnings about the model the fit gives: the chain's convergence and misfit when it is a
+/// chain (the two-mass fit's convergence then not the model's), else the two-mass misfit.
+fn model_warnings(
+    warnings: &mut Vec<String>,
+    order: &Order,
+    motor: &MeasuredResponse,
+    residual_rms: f64,
+    resonances_hz: &[f64],
+) {
+    match order.chain.as_ref().filter(|c| c.modes() == order.modes) {
+        Some(c) => {
+            warnings.retain(|w| !w.starts_with("the fit stopped"));
+            if !c.converged {
+                warnings.push(format!(
+                    "the {}-mode fit stopped after {} iterations without converging",
+                    c.modes(),
+                    c.iterations
+                ));
+            }
+            warnings.extend(chain_misfit_warning(c));
+        }
+        None => warnings.extend(misfit_warning(motor, residual_rms, resonances_hz)),
+    }
+}
+
+/// The model order a fit gives, and the chain fitted for it.
+struct Order {
+    chain: Option<ChainFit>,
+    modes: usize,
+    note: String,
+}
+
+/// Fits the chain the response asks for (its resonances, a load signal's too, or its
+/// anti-resonances, counted; two where the two-mass model's residual is beyond
+/// [`MISFIT_RESIDUAL`]), or `modes_asked`, beside the two-mass `model` (its residual and
+/// criterion `two_mass`), and keeps the one of lower Akaike criterion unless an order was asked
+/// for; the responses then show the chain's model.
+fn choose_order(
+    responses: &mut [MeasuredResponse],
+    model: &TwoMass,
+    (residual_rms, two_mass_information): (f64, f64),
+    (measured_resonances_hz, measured_anti_resonances_hz): (&[f64], &[f64]),
     setup: &DriveSetup,
     te: f64,
-    band: (f64, f64),
-    saturated_share: f64,
-    record: &Record<'_>,
-) -> FlexibleFit {
-    let fixed_fv = setup.viscous_friction_n_s_per_m.unwrap_or(0.0).max(0.0);
+    modes_asked: Option<usize>,
+) -> Order {
+    // A load signal shows every resonance, also a mode that hardly moves the motor.
+    let load_resonances_hz = responses
+        .get(1)
+        .map_or_else(Vec::new, |load| measured_extremes(load).0);
+    let resonances_for_order = if load_resonances_hz.len() > measured_resonances_hz.len() {
+        &load_resonances_hz[..]
+    } else {
+        measured_resonances_hz
+    };
+    let shown = resonances_for_order
+        .len()
+        .max(measured_anti_resonances_hz.len());
+    let wanted = modes_asked.unwrap_or(if shown >= 2 || residual_rms > MISFIT_RESIDUAL {
+        shown.clamp(2, MAX_MODES)
+    } else {
+        1
+    });
+    let chain = (wanted >= 2).then(|| {
+        chain::fit(
+            responses,
+            wanted,
+            model,
+            (resonances_for_order, measured_anti_resonances_hz),
+            setup,
+            te,
+        )
+    });
+    let (modes, note) = match &chain {
+        Some(c) if modes_asked.is_some() || c.information < two_mass_information => (
+            c.modes(),
+            format!(
+                "{} modes{}: residual {:.3} against the two-mass model's {residual_rms:.3}, Akaike's criterion {:.0} against {two_mass_information:.0}",
+                c.modes(),
+                if modes_asked.is_some() {
+                    " as asked".to_owned()
+                } else {
+                    format!(
+                        " (the response shows {} resonances and {} anti-resonances)",
+                        resonances_for_order.len(),
+                        measured_anti_resonances_hz.len()
+                    )
+                },
+                c.residual_rms,
+                c.information
+            ),
+        ),
+        Some(c) => (
+            1,
+            format!(
+                "the two-mass model: a {}-mode fit does not lower Akaike's criterion ({:.0} against {two_mass_information:.0})",
+                c.modes(),
+                c.information
+            ),
+        ),
+        None => (
+            1,
+            "the two-mass model: the response shows one resonance and one anti-resonance"
+                .to_owned(),
+        ),
+    };
+    if let Some(c) = chain.as_ref().filter(|c| c.modes() == modes) {
+        // The responses show the model the fit gives.
+        for (m, modelled) in responses.iter_mut().zip(&c.model_responses) {
+            m.model.clone_from(modelled);
+        }
+    }
+    Order { chain, modes, note }
+}
+
+/// The two-mass model's minimum over `responses` from `start`, its parameters' covariance (5×5,
+/// `fv`'s row and column zero when held) and whether `fv` was held at `fixed_fv`.
+fn fit_two_mass(
+    responses: &[MeasuredResponse],
+    start: &TwoMass,
+    setup: &DriveSetup,
+    te: f64,
+    fixed_fv: f64,
+) -> (least_squares::Minimum, Option<nalgebra::DMatrix<f64>>, bool) {
     let run = |start: &[f64]| {
         least_squares::minimise(
             |theta, out| {
                 let model = TwoMass::from_logarithms(theta, fixed_fv);
-                residuals(&responses, &model, setup, te, out);
+                residuals(
+                    responses,
+                    |output| model.sampled(output, setup, te),
+                    te,
+                    out,
+                );
             },
             start,
             Options::default(),
@@ -1316,6 +1544,20 @@ fn fit(
             padded
         });
     }
+    (minimum, covariance, fv_fixed)
+}
+
+fn fit(
+    mut responses: Vec<MeasuredResponse>,
+    start: TwoMass,
+    setup: &DriveSetup,
+    (te, band): (f64, (f64, f64)),
+    saturated_share: f64,
+    record: &Record<'_>,
+    modes_asked: Option<usize>,
+) -> FlexibleFit {
+    let fixed_fv = setup.viscous_friction_n_s_per_m.unwrap_or(0.0).max(0.0);
+    let (minimum, covariance, fv_fixed) = fit_two_mass(&responses, &start, setup, te, fixed_fv);
     let model = TwoMass::from_logarithms(&minimum.parameters, fixed_fv);
     // The 95 % bound of a figure whose logarithm has `gradient` in the parameters' logarithms.
     let bound = |gradient: [f64; 5]| {
@@ -1346,11 +1588,23 @@ fn fit(
         &minimum,
     );
     let (measured_resonances_hz, measured_anti_resonances_hz) = measured_extremes(&responses[0]);
-    warnings.extend(misfit_warning(
+    let two_mass_information = chain::information(&minimum);
+    let order = choose_order(
+        &mut responses,
+        &model,
+        (residual_rms, two_mass_information),
+        (&measured_resonances_hz, &measured_anti_resonances_hz),
+        setup,
+        te,
+        modes_asked,
+    );
+    model_warnings(
+        &mut warnings,
+        &order,
         &responses[0],
         residual_rms,
         &measured_resonances_hz,
-    ));
+    );
     let mean_coherence = mean_coherence(&responses[0].frf, band);
     FlexibleFit {
         m1_kg: estimate(m1, unit(0)),
@@ -1383,6 +1637,10 @@ fn fit(
         measured_anti_resonances_hz,
         warnings,
         model,
+        chain: order.chain,
+        modes: order.modes,
+        two_mass_information,
+        order_note: order.note,
     }
 }
 

@@ -5,6 +5,7 @@
 //! and damping read from the ringing of a load signal after a move. It writes nothing for a
 //! drive: that is [`export`](super::export).
 
+pub mod chain;
 pub mod excitation;
 pub mod flexible;
 pub mod frf;

@@ -356,12 +356,14 @@ pub(crate) fn clamped_matrix(structure: &Structure) -> DMatrix<f64> {
     mechanical_matrix(structure, 0.0, &|j| j.checked_sub(1).map(|i| 2 * i), 2 * n)
 }
 
-/// The oscillating modes of `a` (its eigenvalues with a positive imaginary part), lowest first.
+/// The oscillating modes of `a` (its eigenvalues with a positive imaginary part), lowest first;
+/// the rigid body's double zero, which rounding may split into a tiny pair, is none.
 fn modes_of(a: &DMatrix<f64>) -> Vec<Mode> {
-    let mut modes: Vec<Mode> = a
-        .complex_eigenvalues()
+    let eigenvalues = a.complex_eigenvalues();
+    let largest = eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let mut modes: Vec<Mode> = eigenvalues
         .iter()
-        .filter(|l| l.im > 1e-9 * l.norm())
+        .filter(|l| l.im > 1e-9 * l.norm() && l.norm() > 1e-6 * largest)
         .map(|l| Mode {
             frequency_hz: l.norm() / TAU,
             damping_ratio: -l.re / l.norm(),
@@ -757,7 +759,7 @@ impl Plant {
             .collect()
     }
 
-    /// The force of its springs and dampers on the end effector [N].
+    /// The force of its springs and dampers on the end effector \[N].
     #[must_use]
     pub fn end_effector_force_n(&self, state: &PlantState) -> f64 {
         let x = &state.x;

@@ -1,0 +1,723 @@
+//! The flexible model with more than one mode: a chain of masses `m1 – m2 – … – mN` on springs
+//! and dampers, fitted to the frequency response as the two-mass model is ([`super::flexible`]).
+//!
+//! **The model** is the chain's exact sampled response. Its impedance is tridiagonal,
+//! `Z(s) = M s² + C s + K` with `fv·s` on the motor's diagonal, so `D(s) = det Z` and the
+//! numerators are continuants: the motor's `X1/I = kf·det Z₂..N/det Z`, the last mass's
+//! `XN/I = kf·Π(cⱼ s + kⱼ)/det Z`. `D(s) = s·D̃(s)`: the roots of `D̃` are the eigenvalues of
+//! the chain written in its springs' deflections and the masses' speeds (`2N − 1` states, the
+//! rigid body's translation left out), held over a sample as [`super::flexible`] holds the
+//! two-mass model's.
+//!
+//! **The start** comes from the spectra the measured response shows: a chain is fixed by its
+//! resonances (the free modes `ω²`), its anti-resonances (the modes with the motor held) and its
+//! total mass (Gladwell's inverse problem). The first components of the free modes' shapes follow
+//! from the two spectra, `u₀ᵢ² = Πⱼ(μⱼ − λᵢ)/Πₖ≠ᵢ(λₖ − λᵢ)`; Lanczos on `diag(λ)` from `u₀`
+//! rebuilds the Jacobi matrix `M^-½·K·M^-½`, whose rigid mode gives the masses (`√mⱼ`) and whose
+//! off-diagonal the springs.
+//!
+//! **The fit** is Levenberg–Marquardt on the logarithms of the masses, stiffnesses and dampers,
+//! the residual and weights the two-mass fit's; `fv` is held at the two-mass fit's (the rigid
+//! body's lines decide it, not the modes). The order is chosen by Akaike's criterion over the
+//! same residuals, `L·ln(RSS/L) + 2p` for `L` residuals and `p` parameters.
+
+use std::f64::consts::TAU;
+
+use nalgebra::{DMatrix, DVector};
+use realfft::num_complex::Complex64;
+
+use super::flexible::{
+    DriveSetup, Estimate, MeasuredResponse, OutputSignal, Sampled, TwoMass, residuals,
+    sampled_response,
+};
+use super::least_squares::{self, Minimum, Options};
+use crate::engine::model::plant::{ChainMass, MAX_CHAIN, Mode, PlantConfig};
+
+/// A chain of masses on springs and dampers, from the motor on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chain {
+    /// The masses from the motor along the chain \[kg].
+    pub masses_kg: Vec<f64>,
+    /// The springs between neighbours, `springs[j]` between masses `j` and `j + 1`: stiffness
+    /// [N/m] and damper [N·s/m].
+    pub springs: Vec<(f64, f64)>,
+    /// Viscous friction on the motor [N·s/m].
+    pub viscous_friction_n_s_per_m: f64,
+}
+
+impl Chain {
+    /// The chain of `plant`, as carried (the extra load on `m2` when it is on).
+    #[must_use]
+    pub fn of(plant: &PlantConfig) -> Self {
+        let structure = plant.structure(true);
+        Self {
+            masses_kg: structure.masses,
+            springs: structure.springs,
+            viscous_friction_n_s_per_m: plant.viscous_friction_n_s_per_m,
+        }
+    }
+
+    /// The number of modes: one per spring.
+    #[must_use]
+    pub fn modes(&self) -> usize {
+        self.springs.len()
+    }
+
+    /// `plant` with this chain's mechanics: the masses (`m2` less the extra load when it is on),
+    /// the springs, each damper as the damping ratio the scenario defines, and `fv`. The end
+    /// effector becomes the last mass.
+    #[must_use]
+    pub fn applied_to(&self, plant: &PlantConfig) -> PlantConfig {
+        let extra = if plant.extra_load_on {
+            plant.extra_load_kg
+        } else {
+            0.0
+        };
+        let m2 = (self.masses_kg[1] - extra).max(1e-3);
+        let zeta = |(k, c): (f64, f64), m: f64| c / (2.0 * (k * m).sqrt());
+        PlantConfig {
+            m1_kg: self.masses_kg[0],
+            m2_kg: m2,
+            stiffness_n_per_m: self.springs[0].0,
+            damping_ratio: zeta(self.springs[0], m2),
+            viscous_friction_n_s_per_m: self.viscous_friction_n_s_per_m,
+            chain: self.springs[1..]
+                .iter()
+                .zip(&self.masses_kg[2..])
+                .map(|(&spring, &m)| ChainMass {
+                    mass_kg: m,
+                    stiffness_n_per_m: spring.0,
+                    damping_ratio: zeta(spring, m),
+                })
+                .collect(),
+            end_effector_mass: None,
+            ..plant.clone()
+        }
+    }
+
+    /// The free modes (the resonances) and the modes with the motor held (the anti-resonances).
+    #[must_use]
+    pub fn spectra(&self) -> (Vec<Mode>, Vec<Mode>) {
+        let plant = self.applied_to(&PlantConfig::default());
+        (plant.free_modes(), plant.clamped_modes(false))
+    }
+
+    /// The logarithms of the fitted parameters: masses, stiffnesses, dampers.
+    fn logarithms(&self) -> Vec<f64> {
+        self.masses_kg
+            .iter()
+            .copied()
+            .chain(self.springs.iter().map(|s| s.0))
+            .chain(self.springs.iter().map(|s| s.1))
+            .map(f64::ln)
+            .collect()
+    }
+
+    /// The chain of `theta` ([`Self::logarithms`]) for `masses` masses, `fv` held at `fv`.
+    fn from_logarithms(theta: &[f64], masses: usize, fv: f64) -> Self {
+        let n = masses - 1;
+        Self {
+            masses_kg: theta[..masses].iter().map(|t| t.exp()).collect(),
+            springs: (0..n)
+                .map(|j| (theta[masses + j].exp(), theta[masses + n + j].exp()))
+                .collect(),
+            viscous_friction_n_s_per_m: fv,
+        }
+    }
+
+    /// The roots of `D̃(s) = D(s)/s`: the eigenvalues of the chain in its deflections and speeds.
+    /// The slow real one (the friction's), then the others.
+    fn roots(&self) -> (f64, Vec<Complex64>) {
+        let n = self.masses_kg.len();
+        // States: the speeds v0..v(n−1), then the deflections u_j = x(j+1) − x(j).
+        let dim = 2 * n - 1;
+        let mut a = DMatrix::zeros(dim, dim);
+        for (j, &(k, c)) in self.springs.iter().enumerate() {
+            let u = n + j;
+            a[(u, j + 1)] = 1.0;
+            a[(u, j)] = -1.0;
+            // The spring pulls mass j forward and mass j + 1 back.
+            for (mass, sign) in [(j, 1.0), (j + 1, -1.0)] {
+                let m = self.masses_kg[mass];
+                a[(mass, u)] += sign * k / m;
+                a[(mass, j + 1)] += sign * c / m;
+                a[(mass, j)] -= sign * c / m;
+            }
+        }
+        a[(0, 0)] -= self.viscous_friction_n_s_per_m / self.masses_kg[0];
+        let mut roots: Vec<Complex64> = a
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| Complex64::new(l.re, l.im))
+            .collect();
+        let real = |r: &Complex64| r.im.abs() <= 1e-9 * r.norm().max(1e-300);
+        roots.sort_by(|a, b| real(b).cmp(&real(a)).then(a.norm().total_cmp(&b.norm())));
+        let slow = roots.remove(0).re;
+        (slow, roots)
+    }
+
+    /// The sampled response of `output` (the last mass's for a load signal) at each of
+    /// `frequency_hz`, for the drive `setup` holding the current over `sample_time_s`.
+    #[must_use]
+    pub fn response(
+        &self,
+        output: OutputSignal,
+        setup: &DriveSetup,
+        sample_time_s: f64,
+        frequency_hz: &[f64],
+    ) -> Vec<Complex64> {
+        self.sampled(output, setup, sample_time_s)
+            .at_lines(sample_time_s, frequency_hz)
+    }
+
+    /// The sampled response of `output` (see [`super::flexible`]).
+    fn sampled(&self, output: OutputSignal, setup: &DriveSetup, te: f64) -> Sampled {
+        let (slow, fast) = self.roots();
+        sampled_response(
+            &self.numerator(output),
+            (slow, &fast),
+            self.masses_kg.iter().product(),
+            output,
+            setup,
+            te,
+        )
+    }
+
+    /// The numerator of `output`'s response, without `kf`: the continuant `det Z₂..N` for the
+    /// motor, `Π(cⱼ s + kⱼ)` for the last mass (times `s` for its acceleration over `D̃`).
+    fn numerator(&self, output: OutputSignal) -> Vec<f64> {
+        let n = self.masses_kg.len();
+        match output {
+            OutputSignal::MotorPosition => {
+                // T_j = z_j·T_(j+1) − b_j²·T_(j+2) from the last mass back to the second.
+                let diagonal = |j: usize| {
+                    let before = j.checked_sub(1).map_or((0.0, 0.0), |i| self.springs[i]);
+                    let after = self.springs.get(j).copied().unwrap_or((0.0, 0.0));
+                    vec![before.0 + after.0, before.1 + after.1, self.masses_kg[j]]
+                };
+                let (mut next, mut current) = (vec![1.0], diagonal(n - 1));
+                for j in (1..n - 1).rev() {
+                    let (k, c) = self.springs[j];
+                    let coupling = multiply(&[k, c], &[k, c]);
+                    let t = subtract(
+                        &multiply(&diagonal(j), &current),
+                        &multiply(&coupling, &next),
+                    );
+                    next = current;
+                    current = t;
+                }
+                current
+            }
+            OutputSignal::LoadPosition | OutputSignal::LoadAcceleration => {
+                let product = self
+                    .springs
+                    .iter()
+                    .fold(vec![1.0], |p, &(k, c)| multiply(&p, &[k, c]));
+                if output == OutputSignal::LoadAcceleration {
+                    multiply(&product, &[0.0, 1.0])
+                } else {
+                    product
+                }
+            }
+        }
+    }
+}
+
+fn multiply(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; a.len() + b.len() - 1];
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
+    }
+    out
+}
+
+fn subtract(a: &[f64], b: &[f64]) -> Vec<f64> {
+    (0..a.len().max(b.len()))
+        .map(|i| a.get(i).unwrap_or(&0.0) - b.get(i).unwrap_or(&0.0))
+        .collect()
+}
+
+/// The chain whose free modes are `resonances_hz` and whose modes with the motor held are
+/// `anti_resonances_hz` (as many, interlaced: `a₁ < r₁ < a₂ < r₂ < …`), of `total_mass_kg`:
+/// its masses and stiffnesses (see the module's notes). `None` when the spectra do not interlace.
+#[must_use]
+pub fn from_spectra(
+    total_mass_kg: f64,
+    resonances_hz: &[f64],
+    anti_resonances_hz: &[f64],
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let square = |f: &f64| (TAU * f).powi(2);
+    let lambda: Vec<f64> = std::iter::once(0.0)
+        .chain(resonances_hz.iter().map(square))
+        .collect();
+    let mu: Vec<f64> = anti_resonances_hz.iter().map(square).collect();
+    let n = lambda.len();
+    if mu.len() + 1 != n || (0..mu.len()).any(|j| !(lambda[j] < mu[j] && mu[j] < lambda[j + 1])) {
+        return None;
+    }
+    // The squared first components of the free modes' unit shapes.
+    let first: Vec<f64> = (0..n)
+        .map(|i| {
+            let up: f64 = mu.iter().map(|m| m - lambda[i]).product();
+            let down: f64 = (0..n)
+                .filter(|&k| k != i)
+                .map(|k| lambda[k] - lambda[i])
+                .product();
+            up / down
+        })
+        .collect();
+    if first.iter().any(|u| !u.is_finite() || *u <= 0.0) {
+        return None;
+    }
+    let norm: f64 = first.iter().sum();
+    // Lanczos on diag(λ) from u₀: the Jacobi matrix's off-diagonal β (its diagonal α, the
+    // springs' sums over the masses, follows).
+    let mut q = DVector::from_iterator(n, first.iter().map(|u| (u / norm).sqrt()));
+    let mut previous = DVector::zeros(n);
+    let mut beta = Vec::new();
+    let mut basis = Vec::new();
+    for j in 0..n {
+        let lq = DVector::from_iterator(n, q.iter().zip(&lambda).map(|(x, l)| x * l));
+        let a = q.dot(&lq);
+        basis.push(q.clone());
+        if j + 1 == n {
+            break;
+        }
+        let b_previous = beta.last().copied().unwrap_or(0.0);
+        let r = lq - &q * a - &previous * b_previous;
+        let b = r.norm();
+        if !b.is_finite() || b <= 0.0 {
+            return None;
+        }
+        beta.push(b);
+        previous = q;
+        q = r / b;
+    }
+    // The rigid mode (λ = 0, the first) in the Lanczos basis: its components are the basis
+    // vectors' first entries, proportional to √m.
+    let root: Vec<f64> = basis.iter().map(|v| v[0].abs()).collect();
+    let sum: f64 = root.iter().map(|r| r * r).sum();
+    let masses: Vec<f64> = root.iter().map(|r| total_mass_kg * r * r / sum).collect();
+    let stiffness: Vec<f64> = beta
+        .iter()
+        .enumerate()
+        .map(|(j, b)| b * (masses[j] * masses[j + 1]).sqrt())
+        .collect();
+    masses
+        .iter()
+        .chain(&stiffness)
+        .all(|v| v.is_finite() && *v > 0.0)
+        .then_some((masses, stiffness))
+}
+
+/// The most modes a fitted chain has: four, the plant's.
+pub const MAX_MODES: usize = MAX_CHAIN + 1;
+
+/// A chain fitted to a measured response, its figures with their 95 % bounds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainFit {
+    /// The fitted chain (`fv` held at the two-mass fit's).
+    pub model: Chain,
+    /// The masses from the motor along the chain \[kg].
+    pub masses_kg: Vec<Estimate>,
+    /// The springs' stiffnesses [N/m].
+    pub stiffness_n_per_m: Vec<Estimate>,
+    /// The springs' dampers [N·s/m].
+    pub dampers_n_s_per_m: Vec<Estimate>,
+    /// The resonances, the free modes \[Hz], lowest first.
+    pub resonances_hz: Vec<Estimate>,
+    /// The anti-resonances, the modes with the motor held \[Hz], lowest first.
+    pub anti_resonances_hz: Vec<Estimate>,
+    /// Each anti-resonance's damping ratio [-].
+    pub anti_resonance_damping: Vec<f64>,
+    /// RMS over the used lines of `|ln(model/measured)|` [-], as the two-mass fit's.
+    pub residual_rms: f64,
+    /// Akaike's criterion of the fit, `L·ln(RSS/L) + 2p` over its `L` weighted residuals: the
+    /// lower, the better the order.
+    pub information: f64,
+    /// Iterations of the fit.
+    pub iterations: usize,
+    /// Whether the fit converged.
+    pub converged: bool,
+    /// The model's response at each measured response's lines.
+    pub model_responses: Vec<Vec<Complex64>>,
+}
+
+impl ChainFit {
+    /// The number of modes.
+    #[must_use]
+    pub fn modes(&self) -> usize {
+        self.model.modes()
+    }
+
+    /// The fitted figures as rows: name, and value with unit and 95 % bound.
+    #[must_use]
+    pub fn rows(&self) -> Vec<(String, String)> {
+        let mut rows = Vec::new();
+        for (j, m) in self.masses_kg.iter().enumerate() {
+            rows.push((format!("mass m{}", j + 1), m.text(3, "kg")));
+        }
+        for (j, (k, c)) in self
+            .stiffness_n_per_m
+            .iter()
+            .zip(&self.dampers_n_s_per_m)
+            .enumerate()
+        {
+            rows.push((
+                format!("stiffness k{} (m{} – m{})", j + 1, j + 1, j + 2),
+                k.text(0, "N/m"),
+            ));
+            rows.push((format!("damper c{}", j + 1), c.text(3, "N·s/m")));
+        }
+        for (j, r) in self.resonances_hz.iter().enumerate() {
+            rows.push((format!("resonance {}", j + 1), r.text(4, "Hz")));
+        }
+        for (j, (a, z)) in self
+            .anti_resonances_hz
+            .iter()
+            .zip(&self.anti_resonance_damping)
+            .enumerate()
+        {
+            rows.push((
+                format!("anti-resonance {}", j + 1),
+                format!("{}, ζ {z:.4} (a mode with the motor held)", a.text(4, "Hz")),
+            ));
+        }
+        rows
+    }
+}
+
+/// Akaike's criterion `L·ln(RSS/L) + 2p` of a minimum over its `L` residuals and `p` parameters.
+pub(super) fn information(minimum: &Minimum) -> f64 {
+    let l = minimum.residuals.len().max(1) as f64;
+    let p = minimum.parameters.len() as f64;
+    l * (minimum.sum_of_squares() / l).ln() + 2.0 * p
+}
+
+/// The interlaced spectra of a chain of `modes` modes from the measured `resonances_hz` and
+/// `anti_resonances_hz` (each sorted): `a₁ < r₁ < a₂ < r₂ < …`, an event of the kind expected
+/// next taken. One the response does not show is a mode that hardly moves the motor, whose
+/// anti-resonance and resonance nearly cancel: a missing anti-resonance is put half a per cent
+/// below the resonance that follows it, a missing resonance half a per cent above the
+/// anti-resonance before it; beyond the measurement an anti-resonance a third above the last
+/// resonance.
+fn interlaced(
+    modes: usize,
+    resonances_hz: &[f64],
+    anti_resonances_hz: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    let mut events: Vec<(f64, bool)> = resonances_hz
+        .iter()
+        .map(|&f| (f, true))
+        .chain(anti_resonances_hz.iter().map(|&f| (f, false)))
+        .collect();
+    events.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (mut resonances, mut anti) = (Vec::new(), Vec::new());
+    let mut last = None;
+    let mut events = events.into_iter().peekable();
+    while resonances.len() < modes {
+        let want_resonance = anti.len() > resonances.len();
+        let f = match (events.peek(), want_resonance) {
+            (Some(&(f, is_resonance)), _) if is_resonance == want_resonance => {
+                events.next();
+                f
+            }
+            (_, true) => last.map_or(10.0, |l: f64| 1.005 * l),
+            (Some(&(f, _)), false) => 0.995 * f,
+            (None, false) => last.map_or(10.0, |l| 1.33 * l),
+        };
+        if want_resonance {
+            resonances.push(f);
+        } else {
+            anti.push(f);
+        }
+        last = Some(f);
+    }
+    (resonances, anti)
+}
+
+/// A chain of `modes` modes to start a fit from: the measured spectra and the two-mass fit's
+/// total mass through [`from_spectra`], its dampers at 3 % and `fv` the two-mass fit's. Where the
+/// spectra give no chain, the two-mass model with light masses behind it on the further
+/// anti-resonances.
+fn start(
+    modes: usize,
+    two_mass: &TwoMass,
+    resonances_hz: &[f64],
+    anti_resonances_hz: &[f64],
+) -> Chain {
+    let (r, a) = interlaced(modes, resonances_hz, anti_resonances_hz);
+    let total = two_mass.m1_kg + two_mass.m2_kg;
+    let (masses_kg, stiffness) = from_spectra(total, &r, &a).unwrap_or_else(|| {
+        let mut masses = vec![two_mass.m1_kg, two_mass.m2_kg];
+        let mut stiffness = vec![two_mass.stiffness_n_per_m];
+        for f in &a[1..] {
+            let m = 0.1 * two_mass.m2_kg;
+            masses.push(m);
+            stiffness.push(m * (TAU * f).powi(2));
+        }
+        (masses, stiffness)
+    });
+    let springs = stiffness
+        .iter()
+        .zip(&masses_kg[1..])
+        .map(|(&k, &m)| (k, 2.0 * 0.03 * (k * m).sqrt()))
+        .collect();
+    Chain {
+        masses_kg,
+        springs,
+        viscous_friction_n_s_per_m: two_mass.viscous_friction_n_s_per_m,
+    }
+}
+
+/// The gradient of each mode's log-frequency in the parameters' logarithms `theta` (of a chain of
+/// `masses` masses, `fv` held), by forward differences: the free modes', then the held modes'.
+fn mode_slopes(theta: &[f64], masses: usize, fv: f64) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let step = 1e-6;
+    let (free, held) = Chain::from_logarithms(theta, masses, fv).spectra();
+    let mut slopes = (
+        vec![vec![0.0; theta.len()]; free.len()],
+        vec![vec![0.0; theta.len()]; held.len()],
+    );
+    for i in 0..theta.len() {
+        let mut shifted = theta.to_vec();
+        shifted[i] += step;
+        let (f, h) = Chain::from_logarithms(&shifted, masses, fv).spectra();
+        for (out, (moved, at)) in [(&mut slopes.0, (&f, &free)), (&mut slopes.1, (&h, &held))] {
+            for (row, (s, a)) in out.iter_mut().zip(moved.iter().zip(at.iter())) {
+                row[i] = (s.frequency_hz / a.frequency_hz).ln() / step;
+            }
+        }
+    }
+    slopes
+}
+
+/// RMS over the used lines of `|ln(model/measured)|` [-], `modelled` each response's model.
+fn residual_rms(responses: &[MeasuredResponse], modelled: &[Vec<Complex64>]) -> f64 {
+    let (mut lines, mut squares) = (0usize, 0.0);
+    for (m, model) in responses.iter().zip(modelled) {
+        for (k, _) in m.used.iter().enumerate().filter(|(_, used)| **used) {
+            lines += 1;
+            squares += (model[k] / m.frf.response[k]).ln().norm_sqr();
+        }
+    }
+    (squares / lines.max(1) as f64).sqrt()
+}
+
+/// Fits a chain of `modes` modes to `responses`, from the measured spectra and the two-mass fit
+/// `two_mass` (whose `fv` it holds).
+#[must_use]
+pub fn fit(
+    responses: &[MeasuredResponse],
+    modes: usize,
+    two_mass: &TwoMass,
+    measured: (&[f64], &[f64]),
+    setup: &DriveSetup,
+    te: f64,
+) -> ChainFit {
+    let start = start(modes, two_mass, measured.0, measured.1);
+    let masses = start.masses_kg.len();
+    let fv = start.viscous_friction_n_s_per_m;
+    let minimum = least_squares::minimise(
+        |theta, out| {
+            let model = Chain::from_logarithms(theta, masses, fv);
+            residuals(
+                responses,
+                |output| model.sampled(output, setup, te),
+                te,
+                out,
+            );
+        },
+        &start.logarithms(),
+        Options::default(),
+    );
+    let model = Chain::from_logarithms(&minimum.parameters, masses, fv);
+    let covariance = minimum.covariance();
+    let bound = |gradient: &[f64]| {
+        covariance.as_ref().map_or(f64::NAN, |cov| {
+            let g = DVector::from_column_slice(gradient);
+            1.96 * (g.transpose() * cov * &g)[(0, 0)].max(0.0).sqrt()
+        })
+    };
+    let count = minimum.parameters.len();
+    let direct = |i: usize, value: f64| {
+        let mut g = vec![0.0; count];
+        g[i] = 1.0;
+        Estimate {
+            value,
+            relative_95: bound(&g),
+        }
+    };
+    let n = masses - 1;
+    let masses_kg = (0..masses).map(|i| direct(i, model.masses_kg[i])).collect();
+    let stiffness_n_per_m = (0..n)
+        .map(|j| direct(masses + j, model.springs[j].0))
+        .collect();
+    let dampers_n_s_per_m = (0..n)
+        .map(|j| direct(masses + n + j, model.springs[j].1))
+        .collect();
+    let (free, held) = model.spectra();
+    let (free_slopes, held_slopes) = mode_slopes(&minimum.parameters, masses, fv);
+    let estimates = |modes: &[Mode], slopes: &[Vec<f64>]| -> Vec<Estimate> {
+        modes
+            .iter()
+            .zip(slopes)
+            .map(|(mode, g)| Estimate {
+                value: mode.frequency_hz,
+                relative_95: bound(g),
+            })
+            .collect()
+    };
+    let resonances_hz = estimates(&free, &free_slopes);
+    let anti_resonances_hz = estimates(&held, &held_slopes);
+    let model_responses: Vec<Vec<Complex64>> = responses
+        .iter()
+        .map(|m| model.response(m.output, setup, te, &m.frf.frequency_hz))
+        .collect();
+    ChainFit {
+        masses_kg,
+        stiffness_n_per_m,
+        dampers_n_s_per_m,
+        resonances_hz,
+        anti_resonance_damping: held.iter().map(|m| m.damping_ratio).collect(),
+        anti_resonances_hz,
+        residual_rms: residual_rms(responses, &model_responses),
+        information: information(&minimum),
+        iterations: minimum.iterations,
+        converged: minimum.converged,
+        model_responses,
+        model,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::identification::flexible::TwoMass;
+    use crate::engine::linear::plant_model;
+
+    const TE: f64 = 5e-4;
+
+    fn setup(plant: &PlantConfig) -> DriveSetup {
+        DriveSetup {
+            force_constant_n_per_a: plant.force_constant_n_per_a,
+            current_loop_bandwidth_hz: plant.current_loop_bandwidth_hz,
+            current_limit_a: None,
+            viscous_friction_n_s_per_m: None,
+        }
+    }
+
+    fn frequencies() -> Vec<f64> {
+        (1..300).map(|i| 0.5 * f64::from(i)).collect()
+    }
+
+    fn largest_gap(a: &[Complex64], b: &[Complex64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).norm() / y.norm())
+            .fold(0.0, f64::max)
+    }
+
+    fn three_masses() -> PlantConfig {
+        PlantConfig {
+            chain: vec![ChainMass {
+                mass_kg: 5.0,
+                stiffness_n_per_m: 2.5e5,
+                damping_ratio: 0.02,
+            }],
+            current_loop_bandwidth_hz: Some(800.0),
+            ..PlantConfig::default()
+        }
+    }
+
+    #[test]
+    fn a_chain_of_two_masses_responds_as_the_two_mass_model() {
+        let plant = PlantConfig::default();
+        let f = frequencies();
+        for output in [
+            OutputSignal::MotorPosition,
+            OutputSignal::LoadPosition,
+            OutputSignal::LoadAcceleration,
+        ] {
+            let chain = Chain::of(&plant).response(output, &setup(&plant), TE, &f);
+            let two = TwoMass::of(&plant).response(output, &setup(&plant), TE, &f);
+            let gap = largest_gap(&chain, &two);
+            assert!(gap < 1e-9, "{output:?}: {gap:e}");
+        }
+    }
+
+    #[test]
+    fn a_chain_responds_as_the_plants_sampled_model() {
+        for plant in [three_masses(), {
+            let mut p = three_masses();
+            p.chain.push(ChainMass {
+                mass_kg: 1.0,
+                stiffness_n_per_m: 6e5,
+                damping_ratio: 0.05,
+            });
+            p.current_loop_bandwidth_hz = None;
+            p
+        }] {
+            let f = frequencies();
+            let model = plant_model(&plant, TE);
+            let exact: Vec<Complex64> = f
+                .iter()
+                .map(|&f| {
+                    let h = model.frequency_response(f).expect("regular")[(0, 0)];
+                    Complex64::new(h.re, h.im)
+                })
+                .collect();
+            let chain =
+                Chain::of(&plant).response(OutputSignal::MotorPosition, &setup(&plant), TE, &f);
+            let gap = largest_gap(&chain, &exact);
+            assert!(gap < 1e-8, "{} masses: {gap:e}", plant.masses());
+        }
+    }
+
+    #[test]
+    fn the_spectra_and_the_total_mass_give_the_chain_back() {
+        let chains: [&[(f64, f64)]; 3] = [
+            &[(5.0, 2.5e5)],
+            &[(5.0, 2.5e5), (2.0, 4e5)],
+            &[(5.0, 2.5e5), (2.0, 4e5), (1.0, 6e5)],
+        ];
+        for tail in chains {
+            let plant = PlantConfig {
+                damping_ratio: 0.0,
+                chain: tail
+                    .iter()
+                    .map(|&(mass_kg, stiffness_n_per_m)| ChainMass {
+                        mass_kg,
+                        stiffness_n_per_m,
+                        damping_ratio: 0.0,
+                    })
+                    .collect(),
+                ..PlantConfig::default()
+            };
+            let hz = |modes: Vec<Mode>| modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>();
+            let (masses, stiffness) = from_spectra(
+                plant.rigid_mass_kg(),
+                &hz(plant.free_modes()),
+                &hz(plant.clamped_modes(true)),
+            )
+            .expect("interlaced spectra");
+            let chain = Chain::of(&plant);
+            for (got, want) in masses.iter().zip(&chain.masses_kg) {
+                assert!((got / want - 1.0).abs() < 1e-6, "mass {got} against {want}");
+            }
+            for (got, want) in stiffness.iter().zip(&chain.springs) {
+                assert!(
+                    (got / want.0 - 1.0).abs() < 1e-6,
+                    "spring {got} against {}",
+                    want.0
+                );
+            }
+        }
+        assert!(
+            from_spectra(50.0, &[10.0, 30.0], &[12.0, 20.0]).is_none(),
+            "not interlaced"
+        );
+    }
+}
