@@ -4,6 +4,7 @@
 
 pub mod discrete;
 pub mod disturbance;
+pub mod filter;
 pub mod ideal;
 pub mod plant;
 pub mod shaper;
