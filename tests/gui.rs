@@ -1140,6 +1140,9 @@ fn a_mass_added_behind_the_load_is_edited_shown_with_its_modes_and_undone_in_one
         .collect();
     harness.get_by_label_contains(&format!("modes with the motor held {}", held.join(", ")));
     harness.get_by_label_contains("end effector m3");
+    // The load plot follows the end effector, and says which.
+    harness.get_by_label("End effector m3");
+    harness.get_by_label("position x3");
     harness.get_by_label("remove").click_accesskit();
     settle(&mut harness);
     assert!(harness.state().scenario().plant.chain.is_empty(), "removed");

@@ -118,13 +118,15 @@ impl PlotsState {
         }
         let link = Id::unique("time-axis");
         let mut new_range = None;
+        // The load the traces follow: m2, or the chain's end effector.
+        let load = runs.scenario.get().plant.end_effector() + 1;
         ui.columns(3, |columns| {
             for (i, (kind, ui)) in [Kind::Motor, Kind::Load, Kind::Current]
                 .into_iter()
                 .zip(columns.iter_mut())
                 .enumerate()
             {
-                header_ui(ui, kind, view);
+                header_ui(ui, kind, view, load);
                 let width = ui.available_width().max(50.0);
                 let key = cache_key(kind, runs, pinned, measured, view, self.x_range, width);
                 let prepared = &mut self.prepared[i];
@@ -158,7 +160,7 @@ impl PlotsState {
                     }
                     None => Fit::Keep,
                 };
-                let bounds = plot_ui(ui, kind, view, prepared, link, self.bounds[i], fit);
+                let bounds = plot_ui(ui, (kind, load), view, prepared, link, self.bounds[i], fit);
                 self.bounds[i] = Some(bounds);
                 if i == 0 {
                     new_range = Some([bounds.min()[0], bounds.max()[0]]);
@@ -427,7 +429,9 @@ fn legend_ui(ui: &mut Ui, entries: &[Entry]) {
     });
 }
 
-fn header_ui(ui: &mut Ui, kind: Kind, view: &mut ViewState) {
+/// The plot's header; `load` is the number of the mass the load traces follow (2, or a chain's
+/// end effector).
+fn header_ui(ui: &mut Ui, kind: Kind, view: &mut ViewState, load: usize) {
     ui.horizontal(|ui| match kind {
         Kind::Motor => {
             ui.label(RichText::new("Motor").strong());
@@ -435,10 +439,27 @@ fn header_ui(ui: &mut Ui, kind: Kind, view: &mut ViewState) {
             ui.selectable_value(&mut view.motor, MotorView::Error, "error ref − x1");
         }
         Kind::Load => {
-            ui.label(RichText::new("Load").strong());
-            ui.selectable_value(&mut view.load, LoadView::Position, "position x2");
-            ui.selectable_value(&mut view.load, LoadView::ToTarget, "x2 − target");
-            ui.selectable_value(&mut view.load, LoadView::Deflection, "x2 − x1");
+            let name = if load == 2 {
+                "Load".to_owned()
+            } else {
+                format!("End effector m{load}")
+            };
+            ui.label(RichText::new(name).strong());
+            ui.selectable_value(
+                &mut view.load,
+                LoadView::Position,
+                format!("position x{load}"),
+            );
+            ui.selectable_value(
+                &mut view.load,
+                LoadView::ToTarget,
+                format!("x{load} − target"),
+            );
+            ui.selectable_value(
+                &mut view.load,
+                LoadView::Deflection,
+                format!("x{load} − x1"),
+            );
         }
         Kind::Current => {
             ui.label(RichText::new("Current").strong());
@@ -471,15 +492,15 @@ fn cache_key(
     h.finish().max(1)
 }
 
-/// The axis label and unit of a plot's y.
-fn y_axis(kind: Kind, view: &ViewState) -> (&'static str, &'static str) {
+/// The axis label and unit of a plot's y; `load` as [`header_ui`]'s.
+fn y_axis(kind: Kind, view: &ViewState, load: usize) -> (String, &'static str) {
     match (kind, view.motor, view.load) {
-        (Kind::Motor, MotorView::Position, _) => ("motor position x1", "mm"),
-        (Kind::Motor, MotorView::Error, _) => ("tracking error ref − x1", "mm"),
-        (Kind::Load, _, LoadView::Position) => ("load position x2", "mm"),
-        (Kind::Load, _, LoadView::ToTarget) => ("load x2 − target", "mm"),
-        (Kind::Load, _, LoadView::Deflection) => ("deflection x2 − x1", "mm"),
-        (Kind::Current, _, _) => ("current", "A"),
+        (Kind::Motor, MotorView::Position, _) => ("motor position x1".to_owned(), "mm"),
+        (Kind::Motor, MotorView::Error, _) => ("tracking error ref − x1".to_owned(), "mm"),
+        (Kind::Load, _, LoadView::Position) => (format!("load position x{load}"), "mm"),
+        (Kind::Load, _, LoadView::ToTarget) => (format!("load x{load} − target"), "mm"),
+        (Kind::Load, _, LoadView::Deflection) => (format!("deflection x{load} − x1"), "mm"),
+        (Kind::Current, _, _) => ("current".to_owned(), "A"),
     }
 }
 
@@ -753,14 +774,14 @@ fn reading(v: f64, span: f64) -> String {
 /// label's precision follows them).
 fn plot_ui(
     ui: &mut Ui,
-    kind: Kind,
+    (kind, load): (Kind, usize),
     view: &ViewState,
     p: &Prepared,
     link: Id,
     last: Option<PlotBounds>,
     fit: Fit,
 ) -> PlotBounds {
-    let (y_name, y_unit) = y_axis(kind, view);
+    let (y_name, y_unit) = y_axis(kind, view, load);
     let height = ui.available_height().max(120.0);
     let (x_span, y_span) = last.map_or((1.0, 1.0), |b| (b.width(), b.height()));
     let ink = ui.visuals().strong_text_color();
