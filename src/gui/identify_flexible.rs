@@ -156,7 +156,7 @@ impl FlexibleWindow {
         let mut candidate = scenario.clone();
         candidate.plant = fit.applied_to(&scenario.plant);
         if self.apply_model {
-            candidate.model.mass_kg = fit.total_mass_kg();
+            candidate.model.mass_kg = fit.moving_mass_kg();
             candidate.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.value;
         }
         if self.apply_jerk_time {
@@ -357,57 +357,31 @@ fn is_experiment(trace: &crate::engine::identification::measured::MeasuredTrace)
     trace.current_a.is_some()
 }
 
-/// The fitted figures beside the scenario's.
+/// The fitted two-mass figures beside the scenario's.
 fn results_ui(ui: &mut Ui, fit: &FlexibleFit, scenario: &Scenario) {
     let plant = &scenario.plant;
     let figures = plant.figures();
     let now = flexible::TwoMass::of(plant);
-    Grid::new("flexible-results")
-        .num_columns(3)
-        .spacing([16.0, 3.0])
-        .striped(true)
-        .show(ui, |ui| {
-            ui.strong("figure");
-            ui.strong("fitted ± 95 % bound");
-            ui.strong("scenario's plant now");
-            ui.end_row();
-            let mut row = |name: &str, fitted: String, scenario: String| {
-                ui.label(name);
-                ui.label(fitted);
-                ui.label(scenario);
-                ui.end_row();
-            };
-            // The engine's rows, each beside the scenario's figure.
-            let scenario_figures = [
-                format!("{:.3} kg", plant.m1_kg),
-                format!("{:.3} kg", figures.load_mass_kg),
-                format!("{:.3} kg", figures.total_mass_kg),
-                format!("{:.0} N/m", plant.stiffness_n_per_m),
-                format!("{:.3} N·s/m", figures.damping_n_s_per_m),
-                format!("{:.3} N·s/m", plant.viscous_friction_n_s_per_m),
-                hz(now.resonance_hz()),
-                format!("{:.4}", now.resonance_damping()),
-                hz(now.anti_resonance_hz()),
-                format!("{:.4}", now.anti_resonance_damping()),
-                format!("{:.5} s (jerk time now)", scenario.trajectory.jerk_time_s),
-            ];
-            for ((name, fitted), now) in fit.rows().into_iter().zip(scenario_figures) {
-                row(name, fitted, now);
-            }
-            row(
-                "record",
-                format!(
-                    "band {} to {}, mean coherence {:.3}",
-                    hz(fit.band_hz.0),
-                    hz(fit.band_hz.1),
-                    fit.mean_coherence
-                ),
-                format!(
-                    "fit residual {:.4} (RMS of ln model/measured)",
-                    fit.residual_rms
-                ),
-            );
-        });
+    // The engine's rows, each beside the scenario's figure.
+    let scenario_figures = [
+        format!("{:.3} kg", plant.m1_kg),
+        format!("{:.3} kg", figures.load_mass_kg),
+        format!("{:.3} kg", figures.total_mass_kg),
+        format!("{:.0} N/m", plant.stiffness_n_per_m),
+        format!("{:.3} N·s/m", figures.damping_n_s_per_m),
+        format!("{:.3} N·s/m", plant.viscous_friction_n_s_per_m),
+        hz(now.resonance_hz()),
+        format!("{:.4}", now.resonance_damping()),
+        hz(now.anti_resonance_hz()),
+        format!("{:.4}", now.anti_resonance_damping()),
+        format!("{:.5} s (jerk time now)", scenario.trajectory.jerk_time_s),
+    ];
+    let rows = fit
+        .rows()
+        .into_iter()
+        .map(|(name, fitted)| (name.to_owned(), fitted))
+        .zip(scenario_figures);
+    figures_grid(ui, "flexible-results", rows, fit, fit.residual_rms);
 }
 
 /// The fitted chain's figures beside the scenario's (a dash where its plant has no such mass).
@@ -435,7 +409,20 @@ fn chain_results_ui(ui: &mut Ui, fit: &FlexibleFit, chain: &ChainFit, scenario: 
             format!("{}, ζ {:.4}", hz(m.frequency_hz), m.damping_ratio)
         }));
     }
-    Grid::new("flexible-chain-results")
+    let rows = chain.rows().into_iter().zip(scenario_figures);
+    figures_grid(ui, "flexible-chain-results", rows, fit, chain.residual_rms);
+}
+
+/// A grid of `rows` (figure, fitted ± bound, the scenario's now), then the record's band,
+/// coherence and the model's `residual_rms`.
+fn figures_grid(
+    ui: &mut Ui,
+    id: &str,
+    rows: impl Iterator<Item = ((String, String), String)>,
+    fit: &FlexibleFit,
+    residual_rms: f64,
+) {
+    Grid::new(id)
         .num_columns(3)
         .spacing([16.0, 3.0])
         .striped(true)
@@ -444,24 +431,24 @@ fn chain_results_ui(ui: &mut Ui, fit: &FlexibleFit, chain: &ChainFit, scenario: 
             ui.strong("fitted ± 95 % bound");
             ui.strong("scenario's plant now");
             ui.end_row();
-            for ((name, fitted), now) in chain.rows().into_iter().zip(scenario_figures) {
+            let record = (
+                (
+                    "record".to_owned(),
+                    format!(
+                        "band {} to {}, mean coherence {:.3}",
+                        hz(fit.band_hz.0),
+                        hz(fit.band_hz.1),
+                        fit.mean_coherence
+                    ),
+                ),
+                format!("fit residual {residual_rms:.4} (RMS of ln model/measured)"),
+            );
+            for ((name, fitted), now) in rows.chain(std::iter::once(record)) {
                 ui.label(name);
                 ui.label(fitted);
                 ui.label(now);
                 ui.end_row();
             }
-            ui.label("record");
-            ui.label(format!(
-                "band {} to {}, mean coherence {:.3}",
-                hz(fit.band_hz.0),
-                hz(fit.band_hz.1),
-                fit.mean_coherence
-            ));
-            ui.label(format!(
-                "fit residual {:.4} (RMS of ln model/measured)",
-                chain.residual_rms
-            ));
-            ui.end_row();
         });
 }
 

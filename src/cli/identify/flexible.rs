@@ -155,43 +155,41 @@ fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSet
         String::new(),
         format!("{:<28}value ± 95 % bound", "figure"),
     ];
-    match fit.chosen_chain() {
-        Some(chain) => {
-            lines.extend(
+    // The chain's rows and fv (the two-mass fit's, held in the chain's), or the two-mass rows.
+    let (rows, residual_rms, iterations): (Vec<(String, String)>, f64, usize) =
+        match fit.chosen_chain() {
+            Some(chain) => (
                 chain
                     .rows()
                     .into_iter()
-                    .map(|(name, value)| format!("{name:<28}{value}")),
-            );
-            lines.extend(
-                fit.rows()
-                    .into_iter()
-                    .filter(|(name, _)| name.starts_with("viscous"))
-                    .map(|(name, value)| format!("{name:<28}{value}")),
-            );
-            lines.push(format!(
-                "{:<28}{:.4} (log of model over measurement), {} responses, {} iterations",
-                "fit residual (RMS)",
+                    .chain(
+                        fit.rows()
+                            .into_iter()
+                            .filter(|(name, _)| name.starts_with("viscous"))
+                            .map(|(name, value)| (name.to_owned(), value)),
+                    )
+                    .collect(),
                 chain.residual_rms,
-                fit.responses.len(),
-                chain.iterations
-            ));
-        }
-        None => {
-            lines.extend(
+                chain.iterations,
+            ),
+            None => (
                 fit.rows()
                     .into_iter()
-                    .map(|(name, value)| format!("{name:<28}{value}")),
-            );
-            lines.push(format!(
-                "{:<28}{:.4} (log of model over measurement), {} responses, {} iterations",
-                "fit residual (RMS)",
+                    .map(|(name, value)| (name.to_owned(), value))
+                    .collect(),
                 fit.residual_rms,
-                fit.responses.len(),
-                fit.iterations
-            ));
-        }
-    }
+                fit.iterations,
+            ),
+        };
+    lines.extend(
+        rows.iter()
+            .map(|(name, value)| format!("{name:<28}{value}")),
+    );
+    lines.push(format!(
+        "{:<28}{residual_rms:.4} (log of model over measurement), {} responses, {iterations} iterations",
+        "fit residual (RMS)",
+        fit.responses.len(),
+    ));
     lines.push(format!("{:<28}{}", "model order", fit.order_note));
     let hz = |f: &[f64]| {
         if f.is_empty() {

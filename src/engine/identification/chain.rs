@@ -31,7 +31,7 @@ use super::flexible::{
     sampled_response,
 };
 use super::least_squares::{self, Minimum, Options};
-use crate::engine::model::plant::{ChainMass, MAX_CHAIN, Mode, PlantConfig};
+use crate::engine::model::plant::{ChainMass, MAX_CHAIN, Mode, PlantConfig, Structure};
 
 /// A chain of masses on springs and dampers, from the motor on.
 #[derive(Clone, Debug, PartialEq)]
@@ -98,8 +98,12 @@ impl Chain {
     /// The free modes (the resonances) and the modes with the motor held (the anti-resonances).
     #[must_use]
     pub fn spectra(&self) -> (Vec<Mode>, Vec<Mode>) {
-        let plant = self.applied_to(&PlantConfig::default());
-        (plant.free_modes(), plant.clamped_modes(false))
+        let structure = Structure {
+            masses: self.masses_kg.clone(),
+            springs: self.springs.clone(),
+            end_effector: self.masses_kg.len() - 1,
+        };
+        (structure.free_modes(), structure.clamped_modes())
     }
 
     /// The logarithms of the fitted parameters: masses, stiffnesses, dampers.

@@ -678,7 +678,7 @@ impl FlexibleFit {
 
     /// The moving mass of the model the fit gives: `m1 + m2`, or every mass of the chain \[kg].
     #[must_use]
-    pub fn total_mass_kg(&self) -> f64 {
+    pub fn moving_mass_kg(&self) -> f64 {
         self.chosen_chain()
             .map_or(self.total_mass_kg.value, |c| c.model.masses_kg.iter().sum())
     }

@@ -252,9 +252,7 @@ impl PlantConfig {
     /// frequency response shows as resonances.
     #[must_use]
     pub fn free_modes(&self) -> Vec<Mode> {
-        let structure = self.structure(true);
-        let n = structure.masses.len();
-        modes_of(&mechanical_matrix(&structure, 0.0, &|j| Some(2 * j), 2 * n))
+        self.structure(true).free_modes()
     }
 
     /// The modes of the axis with the motor held (`x1` fixed), lowest first, as carried
@@ -263,8 +261,7 @@ impl PlantConfig {
     /// anti-resonances.
     #[must_use]
     pub fn clamped_modes(&self, carried: bool) -> Vec<Mode> {
-        let structure = self.structure(carried);
-        modes_of(&clamped_matrix(&structure))
+        self.structure(carried).clamped_modes()
     }
 
     /// The periods of the modes with the motor held above the lowest, as carried \[s], 0 for the
@@ -404,6 +401,17 @@ impl Structure {
     /// The number of states of this axis: two per mass and the current.
     pub(crate) fn states(&self) -> usize {
         2 * self.masses.len() + 1
+    }
+
+    /// The modes of these masses and springs free (no friction): [`PlantConfig::free_modes`].
+    pub(crate) fn free_modes(&self) -> Vec<Mode> {
+        let n = self.masses.len();
+        modes_of(&mechanical_matrix(self, 0.0, &|j| Some(2 * j), 2 * n))
+    }
+
+    /// Their modes with the first mass held: [`PlantConfig::clamped_modes`].
+    pub(crate) fn clamped_modes(&self) -> Vec<Mode> {
+        modes_of(&clamped_matrix(self))
     }
 }
 
