@@ -1,5 +1,5 @@
 //! Engine benchmarks: one 2-s run through the public path (check, design, run, metrics), with a
-//! force step on the load, the same run of each strategy, the GUI's re-simulation of four strategies, the paper's
+//! force step on the load, with four drive filters, the same run of each strategy, the GUI's re-simulation of four strategies, the paper's
 //! comparison (16 runs), a 200-case robustness envelope, the loop analysis of the stability view,
 //! one auto-tune, and the flexible model's identification from a frequency-response record.
 
@@ -12,6 +12,7 @@ use pfc_workbench::engine::identification::excitation::{self, Experiment};
 use pfc_workbench::engine::identification::flexible::{self, DriveSetup, Record};
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
+use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::model::plant::{ChainMass, PlantConfig};
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};
@@ -24,6 +25,45 @@ use pfc_workbench::engine::studies::suppression::{self, Suppressor};
 /// The binary's allocator (`src/main.rs`), so that a run costs here what it costs there.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+/// Four sections: a low-pass and a biquad on the speed feedback, a notch and a low-pass on the
+/// current set-point.
+fn four_filters() -> Vec<DriveFilter> {
+    let on = |place, filter| DriveFilter { place, filter };
+    vec![
+        on(
+            FilterPlace::SpeedFeedback,
+            FilterConfig::LowPass {
+                frequency_hz: 300.0,
+                damping_ratio: 0.7,
+            },
+        ),
+        on(
+            FilterPlace::SpeedFeedback,
+            FilterConfig::Biquad {
+                numerator_hz: 90.0,
+                numerator_damping: 0.1,
+                denominator_hz: 120.0,
+                denominator_damping: 0.5,
+            },
+        ),
+        on(
+            FilterPlace::CurrentSetpoint,
+            FilterConfig::Notch {
+                frequency_hz: 40.0,
+                depth: 0.1,
+                width_hz: 25.0,
+            },
+        ),
+        on(
+            FilterPlace::CurrentSetpoint,
+            FilterConfig::LowPass {
+                frequency_hz: 400.0,
+                damping_ratio: 0.7,
+            },
+        ),
+    ]
+}
 
 fn engine(c: &mut Criterion) {
     let raw = presets::default_scenario();
@@ -53,6 +93,13 @@ fn engine(c: &mut Criterion) {
         .clone();
     c.bench_function("public_run__gantry_two_modes", |b| {
         b.iter(|| black_box(&gantry).check().and_then(|c| simulate(&c)))
+    });
+    // The default run with four drive filters in its speed loop (two on the speed feedback,
+    // two on the current set-point), against the same run without (the first bench above).
+    let mut filtered = raw.clone();
+    filtered.tuning.filters.cascaded = four_filters();
+    c.bench_function("public_run__four_drive_filters", |b| {
+        b.iter(|| black_box(&filtered).check().and_then(|c| simulate(&c)))
     });
     c.bench_function("public_run__force_step_on_the_load", |b| {
         b.iter(|| black_box(&disturbed).check().and_then(|c| simulate(&c)))

@@ -1472,3 +1472,55 @@ fn identify_band_is_low_to_high_in_hz() {
     let o = run(&["identify", "no.csv", "--band", "2..150"]);
     assert_eq!(o.status.code(), Some(2), "--band needs --flexible");
 }
+
+#[test]
+fn stability_places_notches_and_writes_a_scenario_that_passes_its_check() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("notched.ron");
+    let out_arg = out.to_string_lossy().into_owned();
+    let o = run(&[
+        "stability",
+        "gantry_two_modes",
+        "--strategies",
+        "industrial",
+        "--set",
+        "tuning.industrial.kv_a_per_m_per_s=200",
+        "--place-notches",
+        "--out",
+        &out_arg,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("mode 40.26 Hz") && text.contains("→ 6.0 dB; notch at 40.26 Hz"),
+        "{text}"
+    );
+    let written = std::fs::read_to_string(&out).expect("written");
+    assert!(written.contains("Notch(frequency_hz: 40.257"), "{written}");
+    let check = run(&["check", &out_arg]);
+    assert!(check.status.success(), "{}", stdout(&check));
+    let json = run(&[
+        "stability",
+        &out_arg,
+        "--strategies",
+        "industrial",
+        "--place-notches",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&json)).expect("JSON");
+    // Placing again on the written scenario replaces its notch by the same one.
+    let mode = &v[0]["modes"][0];
+    assert!(
+        (mode["margin_without_db"].as_f64().expect("a margin") - 3.49).abs() < 0.01
+            && mode["margin_with_db"].as_f64().expect("a margin") >= 6.0 - 1e-6,
+        "{mode}"
+    );
+    assert!(
+        written.contains(&format!(
+            "width_hz: {}",
+            mode["notch"]["Notch"]["width_hz"].as_f64().expect("a width")
+        )),
+        "the same notch: {mode}"
+    );
+    assert!(run(&["stability", "pfc", "--target-db", "3"]).status.code() == Some(2));
+}

@@ -537,6 +537,78 @@ fn integral_action_clipping_polynomial_set_points_and_a_disturbance_are_the_engi
     }
 }
 
+#[test]
+fn drive_filters_in_every_loop_are_the_engines_in_c_clipped_or_not() {
+    use pfc_workbench::engine::control::pfc::ModelAlignment;
+    use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
+    // Four sections in each speed loop (two on the speed feedback, two on the current
+    // set-point), the global PFC's realigned speed filtered too, a limit the moves reach.
+    let four = vec![
+        DriveFilter {
+            place: FilterPlace::SpeedFeedback,
+            filter: FilterConfig::LowPass {
+                frequency_hz: 250.0,
+                damping_ratio: 0.6,
+            },
+        },
+        DriveFilter {
+            place: FilterPlace::CurrentSetpoint,
+            filter: FilterConfig::Notch {
+                frequency_hz: 40.0,
+                depth: 0.1,
+                width_hz: 25.0,
+            },
+        },
+        DriveFilter {
+            place: FilterPlace::SpeedFeedback,
+            filter: FilterConfig::Biquad {
+                numerator_hz: 90.0,
+                numerator_damping: 0.1,
+                denominator_hz: 120.0,
+                denominator_damping: 0.5,
+            },
+        },
+        DriveFilter {
+            place: FilterPlace::CurrentSetpoint,
+            filter: FilterConfig::LowPass {
+                frequency_hz: 400.0,
+                damping_ratio: 0.7,
+            },
+        },
+    ];
+    for limit_a in [1e3, 9.0] {
+        let mut s = presets::default_scenario();
+        s.plant.current_limit_a = limit_a;
+        s.plant.encoder_resolution_m = Some(1e-6);
+        s.tuning.pfc.model = ModelAlignment::VelocityRealigned;
+        for &strategy in Strategy::ALL {
+            *s.tuning.filters.of_mut(strategy) = four.clone();
+        }
+        let checked = s.check().expect("checks");
+        let modules: Vec<_> = Strategy::ALL
+            .iter()
+            .flat_map(|&s| Precision::ALL.map(|p| (s, p)))
+            .collect();
+        let compiled = Compiled::new(&checked, &modules);
+        for &strategy in Strategy::ALL {
+            let proof = prove(&compiled, &checked, strategy, true).expect("it runs");
+            assert_eq!(
+                proof.run.metrics.time_at_current_limit_s > 0.0,
+                limit_a < 100.0,
+                "{strategy:?}: the clip acts at {limit_a} A only"
+            );
+            assert_proven(&proof, &format!("{strategy:?}, limit {limit_a} A"));
+            let (engine, commands) = recorded(&checked, strategy);
+            let m = compiled.module(strategy, Precision::Single);
+            let error = gap(&replayed(&compiled, m, &commands), &engine.traces.current_a);
+            assert!(
+                error <= SINGLE_PRECISION_BOUND,
+                "{strategy:?}, limit {limit_a} A: single precision {error:e}"
+            );
+        }
+    }
+}
+
 /// The single-precision module's largest current difference from the engine's, relative to the
 /// run's peak current, over the presets (`docs/controller-code.md` states it: measured 0.13 % for
 /// cascaded PFC, 0.093 % industrial, 0.035 % composite, 0.003 % global PFC; 1.69 % for the

@@ -342,3 +342,127 @@ fn linear_closed_loop_reproduces_the_simulation_on_axes_with_more_than_one_mode(
     five.plant.end_effector_mass = None;
     assert_reproduces(&five, "five masses");
 }
+
+#[test]
+fn linear_closed_loop_reproduces_the_simulation_with_four_drive_filters_in_every_loop() {
+    use pfc_workbench::engine::control::pfc::ModelAlignment;
+    use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
+    use pfc_workbench::engine::model::plant::ChainMass;
+    let on = |place, filter| DriveFilter { place, filter };
+    let notch = FilterConfig::Notch {
+        frequency_hz: 40.0,
+        depth: 0.1,
+        width_hz: 25.0,
+    };
+    let low_pass = FilterConfig::LowPass {
+        frequency_hz: 300.0,
+        damping_ratio: 0.6,
+    };
+    let biquad = FilterConfig::Biquad {
+        numerator_hz: 90.0,
+        numerator_damping: 0.1,
+        denominator_hz: 120.0,
+        denominator_damping: 0.5,
+    };
+    let four = vec![
+        on(FilterPlace::SpeedFeedback, low_pass.clone()),
+        on(FilterPlace::CurrentSetpoint, notch.clone()),
+        on(FilterPlace::SpeedFeedback, biquad.clone()),
+        on(FilterPlace::CurrentSetpoint, low_pass.clone()),
+    ];
+    let mut s = linear_scenario();
+    s.plant.chain = vec![ChainMass {
+        mass_kg: 5.0,
+        stiffness_n_per_m: 2.5e5,
+        damping_ratio: 0.02,
+    }];
+    s.model.mass_kg = s.plant.rigid_mass_kg();
+    s.plant.current_loop_bandwidth_hz = Some(800.0);
+    s.tuning.filters.industrial = four.clone();
+    s.tuning.filters.cascaded = four.clone();
+    s.tuning.filters.composite = four.clone();
+    s.tuning.filters.pfc = vec![
+        on(FilterPlace::CurrentSetpoint, notch),
+        on(FilterPlace::CurrentSetpoint, biquad),
+    ];
+    assert_reproduces(
+        &s,
+        "four filters in every speed loop, two after the global PFC",
+    );
+    let mut realigned = s.clone();
+    realigned.tuning.pfc.model = ModelAlignment::VelocityRealigned;
+    realigned.tuning.filters.pfc = four;
+    assert_reproduces(
+        &realigned,
+        "the realigned global PFC's measured speed filtered",
+    );
+}
+
+#[test]
+fn a_filter_multiplies_the_controllers_feedback_where_it_sits() {
+    use pfc_workbench::engine::linear::LinearController;
+    use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
+    let notch = FilterConfig::Notch {
+        frequency_hz: 40.0,
+        depth: 0.1,
+        width_hz: 25.0,
+    };
+    let te = default_scenario().simulation.sample_time_s;
+    let n = notch.discretise(te);
+    let feedback = |s: &Scenario, strategy, f: f64| -> Complex<f64> {
+        let k = LinearController::new(&check(s), strategy).expect("a controller");
+        k.feedback()
+            .frequency_response(f)
+            .expect("no pole on the circle")[(0, 0)]
+    };
+    for strategy in [Strategy::Industrial, Strategy::CompositePfc] {
+        let plain = linear_scenario();
+        let (mut on_current, mut on_speed) = (plain.clone(), plain.clone());
+        let filter = |place| {
+            vec![DriveFilter {
+                place,
+                filter: notch.clone(),
+            }]
+        };
+        *on_current.tuning.filters.of_mut(strategy) = filter(FilterPlace::CurrentSetpoint);
+        *on_speed.tuning.filters.of_mut(strategy) = filter(FilterPlace::SpeedFeedback);
+        let kp = match strategy {
+            Strategy::Industrial => plain.tuning.industrial.kp_per_s,
+            _ => plain.tuning.composite.kp_per_s,
+        };
+        for f in [3.0, 21.0, 40.0, 77.0, 350.0] {
+            let k = feedback(&plain, strategy, f);
+            // On the current set-point: u = N·u_raw for the PI loop (a PFC's model reads the
+            // current the drive applies, the filtered one, so its loop is not simply N·K).
+            if strategy == Strategy::Industrial {
+                let expected = k * n.response(f, te);
+                let got = feedback(&on_current, strategy, f);
+                assert!(
+                    (got - expected).norm() <= 1e-9 * expected.norm(),
+                    "{strategy:?} at {f} Hz, current set-point: {got} vs {expected}"
+                );
+            }
+            // On the speed feedback: the loop's error kp·(c − y) − D·y becomes kp·(c − y) − N·D·y,
+            // D the speed estimate's (1 − z⁻¹)/Te.
+            let z = unit_circle_point(f, te);
+            let d = (1.0 - 1.0 / z) / te;
+            let expected = k * (kp + n.response(f, te) * d) / (kp + d);
+            let got = feedback(&on_speed, strategy, f);
+            assert!(
+                (got - expected).norm() <= 1e-9 * expected.norm(),
+                "{strategy:?} at {f} Hz, speed feedback: {got} vs {expected}"
+            );
+        }
+    }
+    let at_notch = |s: &Scenario| feedback(s, Strategy::Industrial, 40.0).norm();
+    let mut notched = linear_scenario();
+    notched.tuning.filters.industrial = vec![DriveFilter {
+        place: FilterPlace::CurrentSetpoint,
+        filter: notch,
+    }];
+    let ratio = at_notch(&notched) / at_notch(&linear_scenario());
+    assert!(
+        (ratio - 0.1).abs() < 1e-9,
+        "the notch's depth at its frequency: {ratio}"
+    );
+}

@@ -428,3 +428,52 @@ fn a_former_path_sets_the_field_it_names_now() {
         .expect("the former path is taken");
     assert_eq!(s.spec.motor_window_m, 1e-3, "it set the motor's window");
 }
+
+#[test]
+fn drive_filters_are_set_saved_and_refused_naming_the_section_and_its_field() {
+    let mut s = presets::default_scenario();
+    s.set(
+        "tuning.filters.industrial=[(place: SpeedFeedback, filter: LowPass(frequency_hz: 300, \
+         damping_ratio: 0.7)), (filter: Notch(frequency_hz: 40, depth: 0.1, width_hz: 20))]",
+    )
+    .expect("RON");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("filtered.ron");
+    s.save(&path).expect("saves");
+    let back = Scenario::load(&path).expect("a pair of filters loads and checks");
+    assert_eq!(back.get(), &s, "saved and read back");
+    let refused = |set: &str| {
+        let mut t = s.clone();
+        t.set(set).expect("a value of the field's type");
+        t.check().expect_err("refused").to_string()
+    };
+    // Nyquist is 1 kHz at Te = 0.5 ms; 0.9 of it is allowed.
+    let msg = refused(
+        "tuning.filters.industrial=[(filter: Notch(frequency_hz: 950, depth: 0.1, width_hz: 20))]",
+    );
+    assert!(
+        msg.starts_with("tuning.filters.industrial[0].frequency_hz = 950"),
+        "{msg}"
+    );
+    let msg = refused(
+        "tuning.filters.composite=[(filter: Notch(frequency_hz: 40, depth: 1.5, width_hz: 20))]",
+    );
+    assert!(
+        msg.starts_with("tuning.filters.composite[0].depth = 1.5"),
+        "{msg}"
+    );
+    let five = format!(
+        "tuning.filters.cascaded=[{}]",
+        ["(filter: LowPass(frequency_hz: 300, damping_ratio: 0.7))"; 5].join(", ")
+    );
+    let msg = refused(&five);
+    assert!(msg.starts_with("tuning.filters.cascaded = 5"), "{msg}");
+    let msg = refused(
+        "tuning.filters.pfc=[(place: SpeedFeedback, filter: LowPass(frequency_hz: 300, \
+         damping_ratio: 0.7))]",
+    );
+    assert!(
+        msg.starts_with("tuning.filters.pfc") && msg.contains("current set-point"),
+        "the literal global PFC reads no speed: {msg}"
+    );
+}

@@ -432,6 +432,20 @@ pub struct StabilityArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Place notches on each strategy's current set-point: every resonance above its loop's
+    /// crossover kept at least `--target-db` below |L| = 1 on every plant of the uncertainty set.
+    #[arg(long)]
+    pub place_notches: bool,
+    /// The margin the placed notches give every mode [dB].
+    #[arg(long, default_value_t = crate::engine::linear::DEFAULT_TARGET_DB, requires = "place_notches")]
+    pub target_db: f64,
+    /// Write the scenario with the placed notches to this file.
+    #[arg(long, requires = "place_notches")]
+    pub out: Option<PathBuf>,
+    /// Remove the written scenario's expected metrics when it no longer meets them, instead of
+    /// re-blessing them from it.
+    #[arg(long, requires = "out")]
+    pub drop_expected: bool,
 }
 
 /// The arguments of `check`.

@@ -3,12 +3,17 @@
 //! load-force responses) as CSV.
 
 use super::scenario::or_all;
-use super::{CliError, Outcome, StabilityArgs};
-use crate::engine::linear;
+use super::{CliError, Outcome, StabilityArgs, stale_expectations};
+use crate::engine::linear::{self, NotchPlacement};
+use crate::engine::model::filter::FilterConfig;
 use crate::engine::scenario::write_atomically;
+use crate::engine::studies::regression;
 
 /// Analyses the strategies asked for and prints their margins.
 pub(super) fn run(args: &StabilityArgs) -> Result<Outcome, CliError> {
+    if args.place_notches {
+        return place(args);
+    }
     let checked = args.scenario.load()?;
     let analyses = or_all(&args.strategies)
         .iter()
@@ -131,4 +136,73 @@ fn bode_csv(analyses: &[linear::LoopAnalysis]) -> String {
     }
     lines.push(String::new());
     lines.join("\n")
+}
+
+/// `stability --place-notches`: the notches placed for each strategy asked for, as a table or
+/// JSON; with `--out`, the scenario with them written (and checked).
+fn place(args: &StabilityArgs) -> Result<Outcome, CliError> {
+    let checked = args.scenario.load()?;
+    let placements = or_all(&args.strategies)
+        .iter()
+        .map(|&s| linear::place_notches(&checked, s, args.target_db))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut text = if args.json {
+        serde_json::to_string_pretty(&placements).unwrap_or_default()
+    } else {
+        placement_text(&placements)
+    };
+    if let Some(path) = &args.out {
+        let mut s = checked.get().clone();
+        for p in &placements {
+            *s.tuning.filters.of_mut(p.strategy) = p.filters.clone();
+        }
+        regression::write(
+            path,
+            &s,
+            Some("notches placed"),
+            stale_expectations(args.drop_expected),
+        )?;
+        if !args.json {
+            text.push_str(&format!("\nwrote {}\n", path.display()));
+        }
+    }
+    Ok(text.into())
+}
+
+/// The placements as text: for each strategy its crossover, each mode's margin without and with
+/// the notches, the notches and what they cost.
+fn placement_text(placements: &[NotchPlacement]) -> String {
+    let mut out = String::new();
+    for p in placements {
+        let deg = |v: Option<f64>| v.map_or_else(|| "none".to_owned(), |v| format!("{v:.1}°"));
+        out.push_str(&format!(
+            "{}: crossover {}, phase margin {} → {} ({:.1}° lost at the crossover); margin \
+             asked {:.1} dB on {} plants\n",
+            p.strategy.label(),
+            p.crossover_hz
+                .map_or_else(|| "none".to_owned(), |f| format!("{f:.2} Hz")),
+            deg(p.phase_margin_deg.0),
+            deg(p.phase_margin_deg.1),
+            p.phase_lost_deg,
+            p.target_db,
+            p.plants,
+        ));
+        if p.modes.is_empty() {
+            out.push_str("  no resonance above the crossover\n");
+        }
+        for m in &p.modes {
+            let notch = m
+                .notch
+                .as_ref()
+                .map_or_else(|| "no notch needed".to_owned(), FilterConfig::describe);
+            out.push_str(&format!(
+                "  mode {:.2} Hz (band {:.2}-{:.2} Hz): margin {:.1} dB → {:.1} dB; {notch}\n",
+                m.frequency_hz, m.band_hz.0, m.band_hz.1, m.margin_without_db, m.margin_with_db,
+            ));
+        }
+        for w in &p.warnings {
+            out.push_str(&format!("  warning: {w}\n"));
+        }
+    }
+    out
 }

@@ -30,6 +30,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::engine::error::ScenarioError;
+use crate::engine::model::filter::{Sections, SectionsState};
 use crate::engine::model::trajectory::{SampledReference, Setpoints};
 
 /// One reference signal a controller reads at sample `n`, taken from the planner.
@@ -147,6 +148,8 @@ enum Var {
     Reference(usize),
     /// Intermediate signal `k`, computed before the state updates.
     Signal(usize),
+    /// The speed estimate through the speed-feedback filters.
+    FilteredSpeed,
     /// The current the drive applies: the command clipped to the limit.
     Applied,
 }
@@ -219,6 +222,27 @@ pub struct LawBuilder {
     references: Vec<ReferenceSignal>,
     integrators: Vec<Integrator>,
     previous_position: Vec<usize>,
+    filters: LawFilters,
+    /// Whether an equation reads the filtered speed.
+    speed_read: bool,
+}
+
+/// A law's drive filters: on the speed estimate its speed loop reads, and on the current
+/// set-point it sends (before the clip).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LawFilters {
+    /// On the speed estimate `(y(n) − y(n−1))/Te`.
+    pub speed: Sections,
+    /// On the current command, the drive clipping their output.
+    pub current: Sections,
+}
+
+impl LawFilters {
+    /// Whether there is none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.speed.is_empty() && self.current.is_empty()
+    }
 }
 
 impl LawBuilder {
@@ -234,7 +258,24 @@ impl LawBuilder {
             references: Vec::new(),
             integrators: Vec::new(),
             previous_position: Vec::new(),
+            filters: LawFilters::default(),
+            speed_read: false,
         }
+    }
+
+    /// Whether the law has speed-feedback filters that none of its equations reads (it asked
+    /// for no [`Self::speed_estimate`]).
+    #[must_use]
+    pub fn filters_unread_speed(&self) -> bool {
+        !self.filters.speed.is_empty() && !self.speed_read
+    }
+
+    /// The same builder with the drive's `filters`: [`Self::speed_estimate`] then reads the
+    /// filtered speed, and the law's command passes the current filters before the clip.
+    #[must_use]
+    pub fn with_filters(mut self, filters: LawFilters) -> Self {
+        self.filters = filters;
+        self
     }
 
     /// The sample time `Te` \[s].
@@ -285,8 +326,13 @@ impl LawBuilder {
     }
 
     /// The speed from the last two measured positions, `(y(n) − y(n−1))/Te` [m/s]; at the first
-    /// sample `y(−1) = y(0)`, so it starts at 0.
+    /// sample `y(−1) = y(0)`, so it starts at 0. With speed-feedback filters
+    /// ([`Self::with_filters`]), that speed through them.
     pub fn speed_estimate(&mut self) -> Expr {
+        if !self.filters.speed.is_empty() {
+            self.speed_read = true;
+            return Expr(vec![(Var::FilteredSpeed, 1.0)]);
+        }
         let previous = self.add_state("previous position [m]", 0.0);
         self.set_next(previous, Expr::measured());
         self.previous_position.push(previous);
@@ -315,8 +361,7 @@ impl LawBuilder {
             });
         }
         let inputs = 1 + self.references.len();
-        let width = n + inputs;
-        // Every equation over [xc; y; w; applied], its signals substituted.
+        // Every equation over [xc; y; w; filtered speed; applied], its signals substituted.
         let mut expanded: Vec<Vec<f64>> = Vec::with_capacity(self.signals.len());
         for (_, value) in &self.signals {
             let row = expand(value, &expanded, n, inputs);
@@ -332,49 +377,178 @@ impl LawBuilder {
             .chain(next.iter().map(Vec::as_slice))
             .collect();
         let program = Program::new(&equations, n, inputs).hold_while_clipped(&self.integrators);
-        // The linear part: the applied current is the command.
-        let mut a = DMatrix::zeros(n, n);
-        let mut b = DMatrix::zeros(n, inputs);
-        for (i, row) in next.iter().enumerate() {
-            let applied = row[width];
-            for j in 0..width {
-                let coef = row[j] + applied * u[j];
-                if j < n {
-                    a[(i, j)] = coef;
-                } else {
-                    b[(i, j - n)] = coef;
+        let linear = LinearPart::new(&u, &next, n, inputs, &self.filters, self.te_s);
+        let mut state_names = self.names;
+        let mut initial = self.initial;
+        let mut previous_position_states = self.previous_position;
+        if !self.filters.speed.is_empty() {
+            previous_position_states.push(state_names.len());
+            state_names.push("speed filter: previous position [m]".to_owned());
+        }
+        for (place, sections, unit) in [
+            ("speed", &self.filters.speed, "m/s"),
+            ("current", &self.filters.current, "A"),
+        ] {
+            for k in 0..sections.as_slice().len() {
+                for j in 1..=2 {
+                    state_names.push(format!(
+                        "{place} filter {}: delayed value {j} [{unit}]",
+                        k + 1
+                    ));
                 }
             }
         }
+        initial.resize(state_names.len(), 0.0);
         Ok(ControlLaw {
             sample_time_s: self.te_s,
-            c: DMatrix::from_row_slice(1, n, &u[..n]),
-            d: DMatrix::from_row_slice(1, inputs, &u[n..width]),
-            a,
-            b,
+            a: linear.a,
+            b: linear.b,
+            c: linear.c,
+            d: linear.d,
             references: self.references,
-            state_names: self.names,
+            state_names,
             signal_names: self.signals.into_iter().map(|(name, _)| name).collect(),
-            initial_state: DVector::from_vec(self.initial),
-            previous_position_states: self.previous_position,
+            initial_state: DVector::from_vec(initial),
+            previous_position_states,
             integrators: self.integrators,
             current_limit_a,
+            filters: self.filters,
             program,
         })
     }
 }
 
-/// `expr` as coefficients over `[xc; y; w; applied]` (`states` states, `inputs` inputs, then
-/// the applied current), with the signals' own expansions substituted.
+/// A law's linear part, the applied current being the command: `(A, B, C, D)` over the states
+/// `[xc; speed filter; current filter]`, the speed filter's states its previous position and
+/// its sections' (see [`Sections::state_space`]).
+struct LinearPart {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    c: DMatrix<f64>,
+    d: DMatrix<f64>,
+}
+
+impl LinearPart {
+    /// From the expanded command `u` and updates `next` over `[xc; y; w; vf; applied]`
+    /// (`states` states, `inputs` inputs), and the `filters` at sample time `te_s`.
+    fn new(
+        u: &[f64],
+        next: &[Vec<f64>],
+        states: usize,
+        inputs: usize,
+        filters: &LawFilters,
+        te_s: f64,
+    ) -> Self {
+        let (speed_sections, current_sections) = (
+            filters.speed.as_slice().len(),
+            filters.current.as_slice().len(),
+        );
+        let nq = if speed_sections == 0 {
+            0
+        } else {
+            1 + 2 * speed_sections
+        };
+        let nr = 2 * current_sections;
+        let order = states + nq + nr;
+        // Rows over [X; y; w], X the whole state.
+        let width = order + inputs;
+        let (q0, r0) = (states, states + nq);
+        let (vf_col, applied_col) = (states + inputs, states + inputs + 1);
+        // A core row over [xc; y; w] placed in the whole state's columns.
+        let place = |row: &[f64]| -> Vec<f64> {
+            let mut out = vec![0.0; width];
+            out[..states].copy_from_slice(&row[..states]);
+            out[order..].copy_from_slice(&row[states..states + inputs]);
+            out
+        };
+        let add = |out: &mut [f64], k: f64, row: &[f64]| {
+            if k != 0.0 {
+                for (o, r) in out.iter_mut().zip(row) {
+                    *o += k * r;
+                }
+            }
+        };
+        // The filtered speed: its sections on (y − p)/Te, p the previous position.
+        let mut vf = vec![0.0; width];
+        let mut speed_rows: Vec<Vec<f64>> = Vec::with_capacity(nq);
+        if nq > 0 {
+            let (sa, sb, sc, sd) = filters.speed.state_space();
+            vf[q0] = -sd / te_s;
+            vf[order] = sd / te_s;
+            let mut previous = vec![0.0; width];
+            previous[order] = 1.0;
+            speed_rows.push(previous);
+            for i in 0..2 * speed_sections {
+                vf[q0 + 1 + i] = sc[i];
+                let mut row = vec![0.0; width];
+                row[q0] = -sb[i] / te_s;
+                row[order] = sb[i] / te_s;
+                for j in 0..2 * speed_sections {
+                    row[q0 + 1 + j] = sa[(i, j)];
+                }
+                speed_rows.push(row);
+            }
+        }
+        let mut raw = place(u);
+        add(&mut raw, u[vf_col], &vf);
+        // The command through the current filters.
+        let mut command = raw.clone();
+        let mut current_rows: Vec<Vec<f64>> = Vec::with_capacity(nr);
+        if nr > 0 {
+            let (ca, cb, cc, cd) = filters.current.state_space();
+            command = raw.iter().map(|v| cd * v).collect();
+            for i in 0..nr {
+                command[r0 + i] += cc[i];
+                let mut row: Vec<f64> = raw.iter().map(|v| cb[i] * v).collect();
+                for j in 0..nr {
+                    row[r0 + j] += ca[(i, j)];
+                }
+                current_rows.push(row);
+            }
+        }
+        let mut rows: Vec<Vec<f64>> = next
+            .iter()
+            .map(|row| {
+                let mut out = place(row);
+                add(&mut out, row[vf_col], &vf);
+                add(&mut out, row[applied_col], &command);
+                out
+            })
+            .collect();
+        rows.extend(speed_rows);
+        rows.extend(current_rows);
+        let mut a = DMatrix::zeros(order, order);
+        let mut b = DMatrix::zeros(order, inputs);
+        for (i, row) in rows.iter().enumerate() {
+            for (j, &coef) in row.iter().enumerate() {
+                if j < order {
+                    a[(i, j)] = coef;
+                } else {
+                    b[(i, j - order)] = coef;
+                }
+            }
+        }
+        Self {
+            a,
+            b,
+            c: DMatrix::from_row_slice(1, order, &command[..order]),
+            d: DMatrix::from_row_slice(1, inputs, &command[order..]),
+        }
+    }
+}
+
+/// `expr` as coefficients over `[xc; y; w; vf; applied]` (`states` states, `inputs` inputs,
+/// the filtered speed, then the applied current), with the signals' own expansions substituted.
 fn expand(expr: &Expr, signals: &[Vec<f64>], states: usize, inputs: usize) -> Vec<f64> {
     let width = states + inputs;
-    let mut row = vec![0.0; width + 1];
+    let mut row = vec![0.0; width + 2];
     for &(var, coef) in &expr.0 {
         match var {
             Var::State(i) => row[i] += coef,
             Var::Measured => row[states] += coef,
             Var::Reference(k) => row[states + 1 + k] += coef,
-            Var::Applied => row[width] += coef,
+            Var::FilteredSpeed => row[width] += coef,
+            Var::Applied => row[width + 1] += coef,
             Var::Signal(k) => {
                 for (slot, c) in row.iter_mut().zip(&signals[k]) {
                     *slot += coef * c;
@@ -389,22 +563,21 @@ fn expand(expr: &Expr, signals: &[Vec<f64>], states: usize, inputs: usize) -> Ve
 /// are this wide, plus two, in the per-sample loop; a wider law needs a larger constant.)
 pub const MAX_LAW_STATES: usize = 6;
 
-/// The width of a feedback row `[xc; y; applied]` of the widest law.
-const WIDTH: usize = MAX_LAW_STATES + 2;
+/// The width of a feedback row `[xc; y; applied; vf]` of the widest law (`vf` the filtered
+/// speed).
+const WIDTH: usize = MAX_LAW_STATES + 3;
 
 /// The equations of the widest law: its command and one update per state.
 const EQUATIONS: usize = MAX_LAW_STATES + 1;
 
 /// The equations compiled for the per-sample loop: the command (equation 0) and each state
 /// update (equation `1 + i`) split into their feedback part, a row over the values
-/// `[xc; y; applied]` padded to [`WIDTH`], and their planner terms over the reference signals
-/// (signals substituted, zeros dropped).
+/// `[xc; y; applied; vf]` padded to [`WIDTH`] (`vf` the filtered speed, last: a law without
+/// speed filters never reads it), and their planner terms over the reference signals (signals
+/// substituted, zeros dropped).
 #[derive(Clone, Debug, PartialEq)]
 struct Program {
     states: usize,
-    /// Where `y` sits in the values; the applied current follows it.
-    measured: usize,
-    applied: usize,
     /// Every equation's feedback row.
     feedback: Vec<[f64; WIDTH]>,
     /// The state updates' feedback rows by column: `next_columns[k][i]` is the coefficient of
@@ -427,7 +600,7 @@ struct Term {
 }
 
 impl Program {
-    /// From the expanded equations over `[xc; y; w; applied]`, for at most
+    /// From the expanded equations over `[xc; y; w; vf; applied]`, for at most
     /// [`MAX_LAW_STATES`] states.
     fn new(equations: &[&[f64]], states: usize, inputs: usize) -> Self {
         let mut feedback = Vec::with_capacity(equations.len());
@@ -443,6 +616,8 @@ impl Program {
                         value: j - states - 1,
                         coef,
                     });
+                } else if j == states + inputs {
+                    own[states + 2] = coef;
                 } else {
                     own[states + 1] = coef;
                 }
@@ -458,8 +633,6 @@ impl Program {
         }
         Self {
             states,
-            measured: states,
-            applied: states + 1,
             feedback,
             next_columns,
             planner,
@@ -537,6 +710,9 @@ pub struct ControlLaw {
     pub integrators: Vec<Integrator>,
     /// The drive's limit \[A]: the command is clipped to `±current_limit_a`.
     pub current_limit_a: f64,
+    /// The drive filters: on the speed estimate and on the command before the clip. The
+    /// matrices hold their states after the law's own (`[xc; speed filter; current filter]`).
+    pub filters: LawFilters,
     program: Program,
 }
 
@@ -544,13 +720,18 @@ pub struct ControlLaw {
 /// current) and the next states.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LawState {
-    /// `[xc; y; applied]`, padded.
+    /// `[xc; y; applied; vf]`, padded.
     values: [f64; WIDTH],
     states: usize,
+    /// The speed filters' previous measured position \[m] and their sections' states.
+    previous_m: f64,
+    speed: SectionsState,
+    /// The current filters' sections' states.
+    current: SectionsState,
 }
 
 impl LawState {
-    /// The states `xc(n)`.
+    /// The states `xc(n)` of the law's own equations (the filters' states apart).
     #[must_use]
     pub fn states(&self) -> &[f64] {
         self.values.get(..self.states).unwrap_or_default()
@@ -558,10 +739,25 @@ impl LawState {
 }
 
 impl ControlLaw {
-    /// Number of states.
+    /// Number of states, the filters' included.
     #[must_use]
     pub fn order(&self) -> usize {
         self.a.nrows()
+    }
+
+    /// Every state of `state` in the matrices' order: the law's own, then the speed filters'
+    /// previous position and sections', then the current filters'.
+    #[must_use]
+    pub fn linear_state(&self, state: &LawState) -> Vec<f64> {
+        let mut all = state.states().to_vec();
+        let speed = self.filters.speed.as_slice().len();
+        if speed > 0 {
+            all.push(state.previous_m);
+            all.extend(state.speed.iter().take(speed).flatten());
+        }
+        let current = self.filters.current.as_slice().len();
+        all.extend(state.current.iter().take(current).flatten());
+        all
     }
 
     /// How many samples of future set-points the law reads.
@@ -593,6 +789,9 @@ impl ControlLaw {
         LawState {
             values,
             states: p.states,
+            previous_m: y0_m,
+            speed: self.filters.speed.rest(0.0),
+            current: self.filters.current.rest(0.0),
         }
     }
 
@@ -719,7 +918,8 @@ impl ControlLaw {
     }
 
     /// [`Self::feedback_step`] for `N` states, over rows `N + 2` wide (the states, `y` and the
-    /// applied current). Inlined into the loop a [`Planned`] step is compiled for.
+    /// applied current), and the filtered speed after them when the law has speed filters.
+    /// Inlined into the loop a [`Planned`] step is compiled for.
     #[inline(always)]
     fn feedback<const N: usize>(
         &self,
@@ -728,14 +928,26 @@ impl ControlLaw {
         plan: &[f64; EQUATIONS],
     ) -> f64 {
         let p = &self.program;
+        let filters = &self.filters;
+        let speed_filtered = !filters.speed.is_empty();
         let values = &mut state.values;
         values[N] = measured_m;
         let row = p.feedback.first().unwrap_or(&[0.0; WIDTH]);
+        // The command reads the states and `y` (never the applied current).
         let mut command = 0.0;
-        for k in 0..N + 2 {
+        for k in 0..N + 1 {
             command += row[k] * values[k];
         }
-        let command = command + plan[0];
+        if speed_filtered {
+            let speed = (measured_m - state.previous_m) / self.sample_time_s;
+            state.previous_m = measured_m;
+            values[N + 2] = filters.speed.step(&mut state.speed, speed);
+            command += row[N + 2] * values[N + 2];
+        }
+        let mut command = command + plan[0];
+        if !filters.current.is_empty() {
+            command = filters.current.step(&mut state.current, command);
+        }
         // A command that is no longer a number (the law's states overflowed) is not clipped to
         // a plausible current: it stays non-finite, for the simulation to report.
         let applied = if command.is_finite() {
@@ -747,6 +959,12 @@ impl ControlLaw {
         // Every update summed over the values in the order of its row, all updates at once.
         let mut next = [0.0; N];
         for (column, &value) in p.next_columns.iter().zip(values.iter()).take(N + 2) {
+            for i in 0..N {
+                next[i] += column[i] * value;
+            }
+        }
+        if speed_filtered {
+            let (column, value) = (&p.next_columns[N + 2], values[N + 2]);
             for i in 0..N {
                 next[i] += column[i] * value;
             }

@@ -15,9 +15,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::industrial::{IndustrialTuning, speed_pi};
-use super::law::{ControlLaw, Expr, LawBuilder, ReferenceSignal};
+use super::law::{ControlLaw, Expr, LawBuilder, LawFilters, ReferenceSignal};
 use super::pfc::{Coincidence, Future, LinearModel, LoopOutput, PfcDesign, PfcTuning};
 use crate::engine::error::ScenarioError;
+use crate::engine::model::filter::{Biquad, DriveFilter, FilterPlace, MAX_SECTIONS, Sections};
 use crate::engine::model::plant::PlantConfig;
 
 /// Which controller drives the axis.
@@ -181,6 +182,92 @@ pub struct TuningConfig {
     pub cascaded: CascadedTuning,
     /// Composite PFC.
     pub composite: CompositeTuning,
+    /// Each strategy's drive filters. Default none.
+    #[serde(skip_serializing_if = "FiltersConfig::is_empty")]
+    pub filters: FiltersConfig,
+}
+
+/// Each strategy's drive filters, in the order the signal passes them: at most
+/// [`MAX_SECTIONS`] second-order sections per strategy, on its speed loop's feedback and its
+/// current set-point together.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FiltersConfig {
+    /// The industrial cascade's speed loop.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub industrial: Vec<DriveFilter>,
+    /// The global PFC (its speed feedback only with the velocity-realigned model).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub pfc: Vec<DriveFilter>,
+    /// Cascaded PFC's speed loop.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cascaded: Vec<DriveFilter>,
+    /// Composite PFC's speed loop.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub composite: Vec<DriveFilter>,
+}
+
+impl FiltersConfig {
+    /// Whether no strategy has a filter.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        Strategy::ALL.iter().all(|&s| self.of(s).is_empty())
+    }
+
+    /// `strategy`'s filters.
+    #[must_use]
+    pub fn of(&self, strategy: Strategy) -> &[DriveFilter] {
+        match strategy {
+            Strategy::Industrial => &self.industrial,
+            Strategy::Pfc => &self.pfc,
+            Strategy::CascadedPfc => &self.cascaded,
+            Strategy::CompositePfc => &self.composite,
+        }
+    }
+
+    /// `strategy`'s filters, to edit.
+    pub fn of_mut(&mut self, strategy: Strategy) -> &mut Vec<DriveFilter> {
+        match strategy {
+            Strategy::Industrial => &mut self.industrial,
+            Strategy::Pfc => &mut self.pfc,
+            Strategy::CascadedPfc => &mut self.cascaded,
+            Strategy::CompositePfc => &mut self.composite,
+        }
+    }
+
+    /// The scenario path of `strategy`'s filters, `tuning.filters.industrial`.
+    #[must_use]
+    pub const fn path(strategy: Strategy) -> &'static str {
+        match strategy {
+            Strategy::Industrial => "tuning.filters.industrial",
+            Strategy::Pfc => "tuning.filters.pfc",
+            Strategy::CascadedPfc => "tuning.filters.cascaded",
+            Strategy::CompositePfc => "tuning.filters.composite",
+        }
+    }
+}
+
+/// Why a speed-feedback filter is refused where no speed is read.
+pub const UNREAD_SPEED: &str = "this controller reads no measured speed (the global PFC reads one \
+                                only with the velocity-realigned model): put its filters on the \
+                                current set-point";
+
+/// `filters` discretised at `te_s` \[s] as a law runs them: the speed feedback's and the current
+/// set-point's sections, each in their order (the scenario's check keeps them at most
+/// [`MAX_SECTIONS`] and below the Nyquist frequency).
+#[must_use]
+pub fn law_filters(filters: &[DriveFilter], te_s: f64) -> LawFilters {
+    let at = |place: FilterPlace| -> Vec<Biquad> {
+        filters
+            .iter()
+            .filter(|f| f.place == place)
+            .map(|f| f.filter.discretise(te_s))
+            .collect()
+    };
+    LawFilters {
+        speed: Sections::new(&at(FilterPlace::SpeedFeedback)),
+        current: Sections::new(&at(FilterPlace::CurrentSetpoint)),
+    }
 }
 
 /// The PFC designs a strategy uses, for display (gains, alpha, points).
@@ -223,7 +310,15 @@ impl Controller {
             viscous_n_s_per_m: model.viscous_friction_n_s_per_m,
             force_constant_n_per_a: plant.force_constant_n_per_a,
         };
-        let mut law = LawBuilder::new(te_s);
+        let filters = tuning.filters.of(strategy);
+        if filters.len() > MAX_SECTIONS {
+            return Err(ScenarioError::OutOfRange {
+                field: FiltersConfig::path(strategy).to_owned(),
+                value: format!("{} filters", filters.len()),
+                allowed: format!("at most {MAX_SECTIONS} sections"),
+            });
+        }
+        let mut law = LawBuilder::new(te_s).with_filters(law_filters(filters, te_s));
         let (current, designs) = match strategy {
             Strategy::Industrial => (
                 industrial(&mut law, &tuning.industrial, &rigid),
@@ -233,6 +328,12 @@ impl Controller {
             Strategy::CompositePfc => composite_pfc(&mut law, &tuning.composite, &rigid)?,
             Strategy::CascadedPfc => cascaded_pfc(&mut law, &tuning.cascaded, &rigid, start_m)?,
         };
+        if law.filters_unread_speed() {
+            return Err(ScenarioError::Inconsistent {
+                field: FiltersConfig::path(strategy).to_owned(),
+                message: UNREAD_SPEED.to_owned(),
+            });
+        }
         Ok(Self {
             strategy,
             law: law.finish(current, plant.current_limit_a)?,

@@ -72,13 +72,21 @@ pub fn analyse_with(
         .map(|p| p.norm())
         .fold(0.0, f64::max);
     let figures = s.plant.figures();
-    let freqs = grid.frequencies_hz(
-        te,
-        &[
-            figures.resonance_rad_per_s / TAU,
-            figures.load_mode_rad_per_s / TAU,
-        ],
-    )?;
+    // The grid refined at every resonance and anti-resonance (the two-mass figures, and a
+    // chain's modes free and with the motor held).
+    let mut marks = vec![
+        figures.resonance_rad_per_s / TAU,
+        figures.load_mode_rad_per_s / TAU,
+    ];
+    if !s.plant.chain.is_empty() {
+        let modes = s
+            .plant
+            .free_modes()
+            .into_iter()
+            .chain(s.plant.clamped_modes(true));
+        marks.extend(modes.map(|m| m.frequency_hz));
+    }
+    let freqs = grid.frequencies_hz(te, &marks)?;
     let feedback = minimal.feedback();
     let nan = Complex::new(f64::NAN, f64::NAN);
     let at = |system: &DiscreteSystem, f: f64| {

@@ -89,7 +89,7 @@ impl LinearController {
                 d: law.d.clone(),
                 sample_time_s: law.sample_time_s,
             },
-            initial_state: DVector::from_column_slice(law.rest_state(start).states()),
+            initial_state: DVector::from_vec(law.linear_state(&law.rest_state(start))),
             references: law.references,
             state_names: law.state_names,
         })

@@ -29,6 +29,7 @@ mod closed_loop;
 mod controller;
 mod disturbance;
 mod margins;
+mod notch;
 mod system;
 
 pub use crate::engine::control::law::ReferenceSignal;
@@ -43,6 +44,9 @@ pub use disturbance::{
     plant_model_with_forces,
 };
 pub use margins::{BodePoint, FrequencyGrid, GainMargin, Margins, PhaseMargin, bode, loop_margins};
+pub use notch::{
+    AxisResponse, DEFAULT_TARGET_DB, ModeNotch, NotchPlacement, place_notches, place_notches_on,
+};
 pub use system::{
     DiscreteSystem, NamedSignal, StateSpaceExport, TransferFunction, unit_circle_point,
 };

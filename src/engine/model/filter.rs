@@ -19,7 +19,7 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// A drive filter as a scenario stores it (SI units). The allowed ranges are checked with the
@@ -112,6 +112,34 @@ impl FilterConfig {
         }
     }
 
+    /// The filter in a few words: `notch at 40.26 Hz, depth 0.100 (-20.0 dB), width 20.00 Hz`.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        match *self {
+            Self::Notch {
+                frequency_hz,
+                depth,
+                width_hz,
+            } => format!(
+                "notch at {frequency_hz:.2} Hz, depth {depth:.3} ({:.1} dB), width {width_hz:.2} Hz",
+                20.0 * depth.log10()
+            ),
+            Self::LowPass {
+                frequency_hz,
+                damping_ratio,
+            } => format!("low-pass at {frequency_hz:.2} Hz, damping {damping_ratio:.3}"),
+            Self::Biquad {
+                numerator_hz,
+                numerator_damping,
+                denominator_hz,
+                denominator_damping,
+            } => format!(
+                "biquad: numerator {numerator_hz:.2} Hz (damping {numerator_damping:.3}), \
+                 denominator {denominator_hz:.2} Hz (damping {denominator_damping:.3})"
+            ),
+        }
+    }
+
     /// The continuous response at `frequency_hz` \[Hz].
     #[must_use]
     pub fn continuous_response(&self, frequency_hz: f64) -> Complex<f64> {
@@ -183,6 +211,164 @@ impl Biquad {
             let root = discriminant.sqrt();
             (0.5 * (-a1 - root)).abs().max((0.5 * (-a1 + root)).abs())
         }
+    }
+}
+
+/// Most second-order sections a strategy's drive filters have, on its speed feedback and its
+/// current set-point together.
+pub const MAX_SECTIONS: usize = 4;
+
+/// Where a drive filter sits in a speed loop.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FilterPlace {
+    /// On the measured speed the speed loop compares with its reference (the speed estimated
+    /// from the encoder).
+    SpeedFeedback,
+    /// On the current set-point the speed loop sends to the current loop; the drive clips the
+    /// filtered set-point to its limit.
+    #[default]
+    CurrentSetpoint,
+}
+
+impl FilterPlace {
+    /// Both, in the order a front end offers them.
+    pub const ALL: [Self; 2] = [Self::SpeedFeedback, Self::CurrentSetpoint];
+
+    /// A short human name.
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::SpeedFeedback => "speed feedback",
+            Self::CurrentSetpoint => "current set-point",
+        }
+    }
+}
+
+/// One drive filter of a strategy: the section and where it sits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveFilter {
+    /// Where it sits. Default: the current set-point.
+    #[serde(default)]
+    pub place: FilterPlace,
+    /// The section.
+    pub filter: FilterConfig,
+}
+
+/// Sections in series (at most [`MAX_SECTIONS`]), compiled for the per-sample loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sections {
+    biquads: [Biquad; MAX_SECTIONS],
+    count: usize,
+}
+
+/// The delayed values of every section of a [`Sections`].
+pub type SectionsState = [BiquadState; MAX_SECTIONS];
+
+impl Default for Sections {
+    fn default() -> Self {
+        Self::none()
+    }
+}
+
+impl Sections {
+    /// No section: the signal passes unchanged.
+    #[must_use]
+    pub fn none() -> Self {
+        Self {
+            biquads: [Biquad {
+                b: [1.0, 0.0, 0.0],
+                a: [0.0, 0.0],
+            }; MAX_SECTIONS],
+            count: 0,
+        }
+    }
+
+    /// `biquads` in series, the first applied first; beyond [`MAX_SECTIONS`] they are dropped
+    /// (the scenario's check refuses more).
+    #[must_use]
+    pub fn new(biquads: &[Biquad]) -> Self {
+        let mut sections = Self::none();
+        for (slot, b) in sections.biquads.iter_mut().zip(biquads) {
+            *slot = *b;
+        }
+        sections.count = biquads.len().min(MAX_SECTIONS);
+        sections
+    }
+
+    /// The sections, in their order.
+    #[must_use]
+    pub fn as_slice(&self) -> &[Biquad] {
+        self.biquads.get(..self.count).unwrap_or_default()
+    }
+
+    /// Whether there is none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The output for the input `x`, every section's state advanced.
+    #[inline]
+    pub fn step(&self, state: &mut SectionsState, x: f64) -> f64 {
+        let mut v = x;
+        for (biquad, s) in self.as_slice().iter().zip(state.iter_mut()) {
+            v = biquad.step(s, v);
+        }
+        v
+    }
+
+    /// The state that holds a constant input `x0`: each section (of unit DC gain) passes it,
+    /// `s₀ = (b₁ + b₂ − a₁ − a₂)·x0`, `s₁ = (b₂ − a₂)·x0`.
+    #[must_use]
+    pub fn rest(&self, x0: f64) -> SectionsState {
+        let mut state = [[0.0; 2]; MAX_SECTIONS];
+        for (s, b) in state.iter_mut().zip(self.as_slice()) {
+            *s = [
+                (b.b[1] + b.b[2] - b.a[0] - b.a[1]) * x0,
+                (b.b[2] - b.a[1]) * x0,
+            ];
+        }
+        state
+    }
+
+    /// The response of the series at `frequency_hz` \[Hz] sampled every `sample_time_s` \[s].
+    #[must_use]
+    pub fn response(&self, frequency_hz: f64, sample_time_s: f64) -> Complex<f64> {
+        self.as_slice()
+            .iter()
+            .map(|b| b.response(frequency_hz, sample_time_s))
+            .product()
+    }
+
+    /// The series as a state-space system `s(n+1) = A·s(n) + B·x(n)`, `y(n) = C·s(n) + D·x(n)`
+    /// whose states are each section's two delayed values in turn (as [`Self::step`] holds
+    /// them): `(A, B, C, D)`.
+    #[must_use]
+    pub fn state_space(&self) -> (DMatrix<f64>, DVector<f64>, DVector<f64>, f64) {
+        let n = 2 * self.count;
+        let mut a = DMatrix::zeros(n, n);
+        let mut b = DVector::zeros(n);
+        // The signal between sections, `cv·s + dv·x`.
+        let mut cv = DVector::zeros(n);
+        let mut dv = 1.0;
+        for (k, q) in self.as_slice().iter().enumerate() {
+            let (i, j) = (2 * k, 2 * k + 1);
+            let (g0, g1) = (q.b[1] - q.a[0] * q.b[0], q.b[2] - q.a[1] * q.b[0]);
+            for c in 0..n {
+                a[(i, c)] += g0 * cv[c];
+                a[(j, c)] += g1 * cv[c];
+            }
+            a[(i, i)] -= q.a[0];
+            a[(i, j)] += 1.0;
+            a[(j, i)] -= q.a[1];
+            b[i] = g0 * dv;
+            b[j] = g1 * dv;
+            cv *= q.b[0];
+            cv[i] += 1.0;
+            dv *= q.b[0];
+        }
+        (a, b, cv, dv)
     }
 }
 
@@ -313,5 +499,61 @@ mod tests {
         let high = warped_hz(800.0, 40.0, TE);
         assert!(high < 800.0 && high < nyquist_hz(TE), "{high}");
         assert!((warped_hz(1e9, 40.0, TE) - nyquist_hz(TE)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn sections_in_series_step_rest_and_realise_their_product() {
+        let configs = [
+            notch(),
+            FilterConfig::LowPass {
+                frequency_hz: 150.0,
+                damping_ratio: 0.5,
+            },
+            FilterConfig::Biquad {
+                numerator_hz: 70.0,
+                numerator_damping: 0.05,
+                denominator_hz: 90.0,
+                denominator_damping: 0.4,
+            },
+        ];
+        let biquads: Vec<Biquad> = configs.iter().map(|c| c.discretise(TE)).collect();
+        let sections = Sections::new(&biquads);
+        // At rest on a constant, every sample gives the constant back.
+        let mut state = sections.rest(0.37);
+        for _ in 0..5 {
+            assert!((sections.step(&mut state, 0.37) - 0.37).abs() < 1e-14);
+        }
+        // The realisation's response is the product of the sections'.
+        let (a, b, c, d) = sections.state_space();
+        assert_eq!(a.nrows(), 6);
+        for f in [1.0, 33.0, 40.0, 88.0, 400.0] {
+            let z = Complex::from_polar(1.0, TAU * f * TE);
+            let resolvent = (DMatrix::<Complex<f64>>::identity(6, 6) * z - a.map(Complex::from))
+                .try_inverse()
+                .expect("no pole on the circle");
+            let realised =
+                (c.map(Complex::from).transpose() * resolvent * b.map(Complex::from))[(0, 0)] + d;
+            let product = sections.response(f, TE);
+            assert!(
+                (realised - product).norm() < 1e-10 * product.norm().max(1e-3),
+                "{f} Hz: {realised} vs {product}"
+            );
+        }
+        // The step follows the realisation sample by sample.
+        let mut stepped = [[0.0; 2]; MAX_SECTIONS];
+        let mut x = DVector::zeros(6);
+        for n in 0..200 {
+            let u = (0.3 * n as f64).sin() + 0.1;
+            let y = sections.step(&mut stepped, u);
+            let realised = c.dot(&x) + d * u;
+            assert!((y - realised).abs() < 1e-12, "sample {n}");
+            x = &a * &x + &b * u;
+        }
+        assert!(Sections::none().is_empty());
+        assert_eq!(
+            Sections::none().step(&mut stepped, 2.5),
+            2.5,
+            "no section passes"
+        );
     }
 }

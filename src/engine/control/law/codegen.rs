@@ -16,6 +16,7 @@
 use std::fmt::Write as _;
 
 use super::{ControlLaw, ReferenceSignal, Windup};
+use crate::engine::model::filter::{FilterPlace, Sections};
 use crate::engine::model::trajectory::Trajectory;
 
 /// A generated C module: its header and its source.
@@ -233,6 +234,28 @@ impl Writer<'_> {
         self.law.program.states
     }
 
+    /// The law's filters that have sections: where each is (its label) and its sections.
+    fn filters(&self) -> impl Iterator<Item = (&'static str, &Sections)> {
+        let f = &self.law.filters;
+        [
+            (FilterPlace::SpeedFeedback.label(), &f.speed),
+            (FilterPlace::CurrentSetpoint.label(), &f.current),
+        ]
+        .into_iter()
+        .filter(|(_, sections)| !sections.is_empty())
+    }
+
+    /// The values `v[]`: the states, `y`, the applied current and, with speed filters, the
+    /// filtered speed (as the compiled rows hold them).
+    fn width(&self) -> usize {
+        self.states() + 2 + usize::from(!self.law.filters.speed.is_empty())
+    }
+
+    /// Where the applied current sits in `v[]`.
+    fn applied_slot(&self) -> usize {
+        self.states() + 1
+    }
+
     /// Reference signals.
     fn references(&self) -> usize {
         self.law.references.len()
@@ -289,8 +312,15 @@ impl Writer<'_> {
             );
         }
         h.push_str(" *\n * States:\n");
-        for (i, n) in law.state_names.iter().enumerate() {
+        for (i, n) in law.state_names.iter().take(self.states()).enumerate() {
             let _ = writeln!(h, " *   x[{i}]: {n}");
+        }
+        for (place, sections) in self.filters() {
+            let _ = writeln!(
+                h,
+                " *\n * {} second-order section(s) on the {place}, in series, each\n                  *   y = b0*x + z0; z0 = b1*x - a1*y + z1; z1 = b2*x - a2*y;",
+                sections.as_slice().len()
+            );
         }
         let _ = write!(
             h,
@@ -315,15 +345,37 @@ impl Writer<'_> {
                 self.number(t.duration_s()),
             );
         }
+        let mut filter_states = String::new();
+        if !law.filters.speed.is_empty() {
+            let _ = write!(
+                filter_states,
+                "    /* The speed filters: the previous measured position [m], each section's \
+                 z0, z1. */\n    {real} previous_m;\n    {real} speed[{}][2];\n",
+                law.filters.speed.as_slice().len()
+            );
+        }
+        if !law.filters.current.is_empty() {
+            let _ = write!(
+                filter_states,
+                "    /* The current filters: each section's z0, z1. */\n    {real} current[{}][2];\n",
+                law.filters.current.as_slice().len()
+            );
+        }
         let _ = write!(
             h,
             "\n/* The law's running state: the states, the measured position and the last applied\n   \
-             current. */\ntypedef struct {{\n    {real} v[{width}];\n}} {name}_state;\n\n\
+             current{}. */\ntypedef struct {{\n    {real} v[{width}];\n\
+             {filter_states}}} {name}_state;\n\n\
              /* From rest, the first measured position being y0_m [m]. */\n\
              void {name}_init({name}_state *s, {real} y0_m);\n\n\
              /* One control period: the current to apply [A]. */\n\
              {real} {name}_step({name}_state *s, {real} y_m, const {real} w[{nwa}]);\n",
-            width = self.states() + 2,
+            if law.filters.speed.is_empty() {
+                ""
+            } else {
+                ", then the filtered speed"
+            },
+            width = self.width(),
             nwa = self.w_size(),
         );
         if self.planner.is_some() {
@@ -346,10 +398,18 @@ impl Writer<'_> {
              #include <math.h>\n#include \"{name}.h\"\n\n",
             comment_lines(comment),
         );
-        // The feedback rows over [x; y; applied], equation 0 the command, 1 + i state i.
-        let _ = writeln!(c, "static const {real} FEEDBACK[{}][{}] = {{", n + 1, n + 2);
+        // The feedback rows over v[], equation 0 the command, 1 + i state i.
+        let _ = writeln!(
+            c,
+            "static const {real} FEEDBACK[{}][{}] = {{",
+            n + 1,
+            self.width()
+        );
         for row in &p.feedback {
-            let cells: Vec<String> = row[..n + 2].iter().map(|&v| self.number(v)).collect();
+            let cells: Vec<String> = row[..self.width()]
+                .iter()
+                .map(|&v| self.number(v))
+                .collect();
             let _ = writeln!(c, "    {{{}}},", cells.join(", "));
         }
         c.push_str("};\n\n");
@@ -369,6 +429,24 @@ impl Writer<'_> {
             let _ = writeln!(c, "    {{{}}},", cells.join(", "));
         }
         c.push_str("};\n\n");
+        for (place, sections) in self.filters() {
+            let table = if place == FilterPlace::SpeedFeedback.label() {
+                "SPEED_FILTER"
+            } else {
+                "CURRENT_FILTER"
+            };
+            let _ = writeln!(
+                c,
+                "/* The {place} filters: b0, b1, b2, a1, a2 of each section. */\n\
+                 static const {real} {table}[{}][5] = {{",
+                sections.as_slice().len()
+            );
+            for q in sections.as_slice() {
+                let cells: Vec<String> = q.b.iter().chain(&q.a).map(|&v| self.number(v)).collect();
+                let _ = writeln!(c, "    {{{}}},", cells.join(", "));
+            }
+            c.push_str("};\n\n");
+        }
         self.functions(&mut c);
         if let Some(trajectory) = self.planner {
             self.planner_functions(&mut c, trajectory);
@@ -378,7 +456,7 @@ impl Writer<'_> {
 
     fn functions(&self, c: &mut String) {
         let real = self.real();
-        let (n, nw, nwa) = (self.states(), self.references(), self.w_size());
+        let (nw, nwa) = (self.references(), self.w_size());
         let zero = self.number(0.0);
         let _ = write!(
             c,
@@ -388,8 +466,20 @@ impl Writer<'_> {
              for (k = 0; k < {w}; ++k) {{\n        sum += FEEDBACK[e][k] * v[k];\n    }}\n    \
              for (k = 0; k < {nw}; ++k) {{\n        plan += PLANNER[e][k] * w[k];\n    }}\n    \
              return sum + plan;\n}}\n\n",
-            w = n + 2,
+            w = self.width(),
         );
+        if self.filters().next().is_some() {
+            let _ = write!(
+                c,
+                "/* x through `count` second-order sections in series (transposed direct form \
+                 II). */\n\
+                 static {real} sections(const {real} f[][5], int count, {real} z[][2], {real} x) {{\n    \
+                 int k;\n    for (k = 0; k < count; ++k) {{\n        \
+                 {real} y = f[k][0] * x + z[k][0];\n        \
+                 z[k][0] = f[k][1] * x - f[k][3] * y + z[k][1];\n        \
+                 z[k][1] = f[k][2] * x - f[k][4] * y;\n        x = y;\n    }}\n    return x;\n}}\n\n"
+            );
+        }
         self.init(c);
         self.step(c);
     }
@@ -403,7 +493,7 @@ impl Writer<'_> {
         if law.previous_position_states.is_empty() {
             c.push_str("    (void)y0_m;\n");
         }
-        for (i, x0) in law.initial_state.iter().enumerate() {
+        for (i, x0) in law.initial_state.iter().take(n).enumerate() {
             let value = if law.previous_position_states.contains(&i) {
                 "y0_m".to_owned()
             } else {
@@ -411,11 +501,24 @@ impl Writer<'_> {
             };
             let _ = writeln!(c, "    s->v[{i}] = {value};");
         }
-        let _ = write!(
-            c,
-            "    s->v[{n}] = {zero};\n    s->v[{}] = {zero};\n}}\n\n",
-            n + 1
-        );
+        for i in n..self.width() {
+            let _ = writeln!(c, "    s->v[{i}] = {zero};");
+        }
+        if !law.filters.speed.is_empty() {
+            let _ = writeln!(c, "    s->previous_m = y0_m;");
+        }
+        for (place, sections) in [
+            ("speed", &law.filters.speed),
+            ("current", &law.filters.current),
+        ] {
+            for k in 0..sections.as_slice().len() {
+                let _ = writeln!(
+                    c,
+                    "    s->{place}[{k}][0] = {zero};\n    s->{place}[{k}][1] = {zero};"
+                );
+            }
+        }
+        c.push_str("}\n\n");
     }
 
     /// `<name>_step`: one control period, as [`ControlLaw::step_with`] computes it.
@@ -464,8 +567,8 @@ impl Writer<'_> {
                  for (i = 0; i < {n}; ++i) {{\n        rel[i] = s->v[i] - STATE_SHIFT[i] * y_m;\n    }}\n    \
                  rel[{n}] = {zero};\n    rel[{applied}] = s->v[{applied}];\n    wr[0] = {zero};\n    \
                  for (i = 0; i < {nw}; ++i) {{\n        wr[i] = w[i] - REFERENCE_SHIFT[i] * y_m;\n    }}\n",
-                w = n + 2,
-                applied = n + 1,
+                w = self.width(),
+                applied = self.applied_slot(),
             );
         }
         let moved_back = if shift.is_some() {
@@ -473,17 +576,39 @@ impl Writer<'_> {
         } else {
             ""
         };
+        let _ = writeln!(c, "    s->v[{n}] = y_m;");
+        if !law.filters.speed.is_empty() {
+            let _ = write!(
+                c,
+                "    s->v[{vf}] = sections(SPEED_FILTER, {count}, s->speed, (y_m - s->previous_m) / {te});\n    \
+                 s->previous_m = y_m;\n",
+                vf = n + 2,
+                count = law.filters.speed.as_slice().len(),
+                te = self.number(law.sample_time_s),
+            );
+            if shift.is_some() {
+                let _ = writeln!(c, "    rel[{vf}] = s->v[{vf}];", vf = n + 2);
+            }
+        }
+        let _ = writeln!(c, "    command = equation(0, {values}, {signals});");
+        if !law.filters.current.is_empty() {
+            let _ = writeln!(
+                c,
+                "    command = sections(CURRENT_FILTER, {}, s->current, command);",
+                law.filters.current.as_slice().len()
+            );
+        }
         let _ = write!(
             c,
-            "    s->v[{n}] = y_m;\n    command = equation(0, {values}, {signals});\n    \
+            "    \
              /* A command that is no longer a number is not clipped to a plausible current. */\n    \
              if (!isfinite(command)) {{\n        applied = NAN;\n    }} else if (command > {limit}) {{\n        \
              applied = {limit};\n    }} else if (command < -{limit}) {{\n        applied = -{limit};\n    \
              }} else {{\n        applied = command;\n    }}\n    s->v[{}] = applied;\n",
-            n + 1,
+            self.applied_slot(),
         );
         if shift.is_some() {
-            let _ = writeln!(c, "    rel[{}] = applied;", n + 1);
+            let _ = writeln!(c, "    rel[{}] = applied;", self.applied_slot());
         }
         let _ = write!(
             c,

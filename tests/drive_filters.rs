@@ -1,0 +1,113 @@
+//! Drive filters placed from the axis (issue 28): notches on the current set-point that keep
+//! every resonance above the loop's bandwidth at least 6 dB below |L| = 1 on every plant of the
+//! uncertainty set, on the two-mode gantry.
+
+use pfc_workbench::engine::control::strategy::Strategy;
+use pfc_workbench::engine::linear::{analyse, place_notches};
+use pfc_workbench::engine::model::filter::FilterConfig;
+use pfc_workbench::engine::scenario::{Scenario, presets, simulate_strategy};
+
+/// The gantry preset with the industrial speed loop's gain `kv` [A·s/m].
+fn gantry(kv: f64) -> Scenario {
+    let mut s = presets::builtin("gantry_two_modes")
+        .expect("the preset")
+        .get()
+        .clone();
+    s.tuning.industrial.kv_a_per_m_per_s = kv;
+    s
+}
+
+/// The second mode's margin the placement reports: (without, with, its notch).
+fn second_mode(kv: f64) -> (f64, f64, Option<FilterConfig>, Scenario) {
+    let s = gantry(kv);
+    let placed = place_notches(
+        &s.clone().check().expect("checks"),
+        Strategy::Industrial,
+        6.0,
+    )
+    .expect("placed");
+    assert_eq!(
+        placed.plants, 17,
+        "the nominal plant and the uncertainty set's 16"
+    );
+    let mode = placed
+        .modes
+        .iter()
+        .find(|m| (m.frequency_hz - 40.26).abs() < 0.05)
+        .expect("the tool's mode above the bandwidth");
+    let mut filtered = s;
+    filtered.tuning.filters.industrial = placed.filters.clone();
+    (
+        mode.margin_without_db,
+        mode.margin_with_db,
+        mode.notch.clone(),
+        filtered,
+    )
+}
+
+#[test]
+fn a_stiffer_cascade_gets_a_notch_that_gives_the_second_mode_six_db_on_every_plant() {
+    let (without, with, notch, filtered) = second_mode(200.0);
+    assert!(
+        (3.0..4.0).contains(&without),
+        "kv 200: the tool's mode leaves {without:.2} dB"
+    );
+    assert!(with >= 6.0 - 1e-9, "with the notch: {with:.2} dB");
+    let Some(FilterConfig::Notch { frequency_hz, .. }) = notch else {
+        panic!("a notch is placed: {notch:?}");
+    };
+    assert!((frequency_hz - 40.26).abs() < 0.05, "at the mode");
+    // Read back independently: the analysis of the filtered scenario on the nominal plant keeps
+    // |L| at least 6 dB below 1 around the mode, stays stable and its gain margin is 6 dB too.
+    let checked = filtered.check().expect("the written filters check");
+    let analysis = analyse(&checked, Strategy::Industrial).expect("analysed");
+    let peak_db = analysis
+        .open_loop
+        .iter()
+        .filter(|p| (35.0..45.0).contains(&p.frequency_hz))
+        .map(|p| p.magnitude_db)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        peak_db <= -6.0,
+        "nominal |L| around the mode: {peak_db:.2} dB"
+    );
+    assert!(analysis.stable, "stable with the notch");
+    let upward = analysis
+        .margins
+        .upward_gain_margin
+        .expect("a phase crossover limits the gain");
+    assert!(upward.margin_db >= 6.0, "gain margin {upward:?}");
+    let run = simulate_strategy(&checked, Strategy::Industrial).expect("runs");
+    assert!(run.metrics.diverged_at_s.is_none() && run.metrics.cycle_time_s.is_some());
+}
+
+#[test]
+fn the_shipped_cascade_needs_no_notch_and_the_margin_is_the_gain_the_loop_may_gain() {
+    let (without, with, notch, filtered) = second_mode(100.0);
+    assert!(notch.is_none(), "no notch needed: {notch:?}");
+    assert!((9.0..10.0).contains(&without), "{without:.2} dB");
+    assert_eq!(without, with);
+    assert!(filtered.tuning.filters.industrial.is_empty());
+    // The margin means its name: the speed loop's gain raised by (margin − 3 dB) leaves 3 dB.
+    let kv = 100.0 * 10f64.powf((without - 3.0) / 20.0);
+    let (raised, _, _, _) = second_mode(kv);
+    assert!((raised - 3.0).abs() < 0.02, "kv {kv:.1}: {raised:.3} dB");
+}
+
+#[test]
+fn a_mode_inside_the_loops_bandwidth_gets_no_notch_but_a_warning() {
+    // The global PFC's loop reaches |L| = 1 at the load's mode (15.2 Hz) on the lightly damped
+    // plants of the set: a notch there would take the loop's own phase.
+    let checked = gantry(100.0).check().expect("checks");
+    let placed = place_notches(&checked, Strategy::Pfc, 6.0).expect("placed");
+    assert!(placed.modes.iter().all(|m| m.frequency_hz > 30.0));
+    assert!(
+        placed
+            .warnings
+            .iter()
+            .any(|w| w.contains("15.18 Hz") && w.contains("bandwidth")),
+        "{:?}",
+        placed.warnings
+    );
+    assert!(placed.filters.is_empty());
+}
