@@ -221,6 +221,8 @@ pub struct StudyTabs {
     pub autotune: TabStudy<AutoTuneTab, TuneOutcome>,
     /// The move map, run when asked.
     pub map: TabStudy<MapTab, MapOutcome>,
+    /// The Stability tab's drive-filters panel.
+    pub filters: super::filters::FiltersPanel,
 }
 
 impl StudyTabs {

@@ -31,6 +31,7 @@ pub mod autotune;
 pub mod command;
 pub mod envelope;
 pub mod files;
+pub mod filters;
 pub mod identify;
 pub mod identify_flexible;
 pub mod job;

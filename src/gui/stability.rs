@@ -15,6 +15,8 @@ use egui_plot::{
     Corner, HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Text,
 };
 
+use super::command::Command;
+use super::filters::{FiltersPanel, filters_response, filters_ui};
 use super::job::fmt_elapsed;
 use super::persisted::{StabilityView, ViewState};
 use super::simulator::{LoopAnalyses, RunSet};
@@ -24,17 +26,25 @@ use super::widgets::{
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::{BodePoint, LoopAnalysis, Peak};
+use crate::engine::scenario::Scenario;
 
 /// One strategy's analysis, as the tab lists it.
 type Row<'a> = (Strategy, &'a Result<LoopAnalysis, ScenarioError>);
 
 /// Draws the tab: the analyses of the `visible` strategies in the last runs; `pending` while
-/// newer runs are being computed.
-pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, view: &mut ViewState, pending: bool) {
+/// newer runs are being computed; the drive filters of the `scenario` in their `panel`. The
+/// filters' edit, if one was made.
+pub fn stability_ui(
+    ui: &mut Ui,
+    runs: Option<&RunSet>,
+    view: &mut ViewState,
+    pending: bool,
+    (scenario, panel): (&Scenario, &mut FiltersPanel),
+) -> Option<Command> {
     let visible = &view.visible;
     let Some(runs) = runs else {
         ui.centered_and_justified(|ui| ui.label("Analysing the loops…"));
-        return;
+        return None;
     };
     let analyses: &LoopAnalyses = &runs.stability;
     let rows: Vec<Row<'_>> = visible
@@ -43,7 +53,7 @@ pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, view: &mut ViewState, pe
         .collect();
     if rows.is_empty() {
         ui.label("No strategy is shown: switch one on in the toolbar.");
-        return;
+        return None;
     }
     ui.horizontal(|ui| {
         ui.selectable_value(&mut view.stability, StabilityView::OpenLoop, "Open loop");
@@ -72,11 +82,20 @@ pub fn stability_ui(ui: &mut Ui, runs: Option<&RunSet>, view: &mut ViewState, pe
     match view.stability {
         StabilityView::OpenLoop => {
             margins_ui(ui, &rows);
-            bode_ui(ui, &rows);
+            let choices: Vec<Strategy> = rows.iter().map(|(s, _)| *s).collect();
+            let edit = egui::CollapsingHeader::new("Drive filters")
+                .default_open(true)
+                .show(ui, |ui| filters_ui(ui, scenario, &choices, panel))
+                .body_returned
+                .flatten();
+            let edited = panel.strategy(scenario);
+            bode_ui(ui, &rows, (scenario, edited));
+            edit
         }
         StabilityView::Sensitivities => {
             peaks_ui(ui, &rows);
             sensitivities_ui(ui, &rows);
+            None
         }
     }
 }
@@ -382,7 +401,9 @@ fn bode_line(
     .width(1.8)
 }
 
-fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
+/// The Bode plots of the loops, and the filters of the strategy `edited` on `scenario` dashed in
+/// its colour.
+fn bode_ui(ui: &mut Ui, rows: &[Row<'_>], (scenario, edited): (&Scenario, Strategy)) {
     let link = egui::Id::unique("stability-frequency-axis");
     let height = ((ui.available_height() - 40.0) / 2.0).max(120.0);
     let plot = |name, y_label, y_unit| frequency_plot(name, y_label, y_unit, link, height);
@@ -391,6 +412,18 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
         .filter_map(|(s, a)| a.as_ref().ok().map(|a| (*s, a)))
         .collect();
     let marker = Color32::from_gray(90);
+    let frequencies: Vec<f64> = ok
+        .first()
+        .map(|(_, a)| a.open_loop.iter().map(|p| p.frequency_hz).collect())
+        .unwrap_or_default();
+    let (filter_db, filter_deg) = filters_response(scenario, edited, &frequencies);
+    let filter_name = format!("{} filters (dashed)", edited.label());
+    let filter_line = |points: Vec<[f64; 2]>| {
+        Line::new(filter_name.clone(), PlotPoints::from(points))
+            .color(strategy_color(edited))
+            .style(LineStyle::dashed_loose())
+            .width(1.5)
+    };
     // One legend, on the magnitude plot (its upper right is empty: |L| falls with frequency);
     // the phase plot uses the same colours.
     let legend = Legend::default()
@@ -407,6 +440,9 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                     .style(LineStyle::dashed_dense())
                     .width(1.0),
             );
+            if !filter_db.is_empty() {
+                plot.line(filter_line(filter_db));
+            }
             for (s, a) in &ok {
                 plot.line(bode_line(*s, a, |p| p.magnitude_db));
                 if let Some(pm) = a.margins.phase_margin {
@@ -450,6 +486,9 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>]) {
                 )
                 .anchor(egui::Align2::LEFT_TOP),
             );
+        }
+        if !filter_deg.is_empty() {
+            plot.line(filter_line(filter_deg));
         }
         for (s, a) in &ok {
             plot.line(bode_line(*s, a, |p| p.phase_deg));

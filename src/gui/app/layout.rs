@@ -192,15 +192,13 @@ impl WorkbenchApp {
                 let t = &mut tabs.map;
                 t.settings.ui(ui, scenario, &t.worker)
             }
-            MainTab::Stability => {
-                stability_ui(
-                    ui,
-                    work.runs.as_deref(),
-                    &mut state.view,
-                    work.simulator.runs_pending(),
-                );
-                None
-            }
+            MainTab::Stability => stability_ui(
+                ui,
+                work.runs.as_deref(),
+                &mut state.view,
+                work.simulator.runs_pending(),
+                (scenario, &mut tabs.filters),
+            ),
         }
     }
 

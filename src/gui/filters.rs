@@ -1,0 +1,334 @@
+//! The Stability tab's drive filters: one strategy's sections (where each sits, its kind, its
+//! frequency, depth or damping and width), added, edited and removed as undoable edits;
+//! **Place notches**, the engine's placement (`linear::place_notches`) applied as one edit, with
+//! each mode's margin before and after shown while the scenario is the one it wrote; and the
+//! filters' own response, which the Bode view draws beside the loops. Whether a value is allowed
+//! is the engine's check, run when the edit executes.
+
+use std::f64::consts::FRAC_1_SQRT_2;
+
+use egui::{ComboBox, DragValue, Grid, Id, RichText, Ui};
+
+use super::command::Command;
+use super::widgets::BAD;
+use crate::engine::control::strategy::{Strategy, law_filters};
+use crate::engine::linear::{DEFAULT_TARGET_DB, NotchPlacement, place_notches};
+use crate::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
+use crate::engine::scenario::Scenario;
+use crate::engine::scenario::schema::filter_numbers;
+
+/// The panel's state: whose filters it edits, the margin a placement asks, and the last
+/// placement with the scenario it wrote.
+#[derive(Debug)]
+pub struct FiltersPanel {
+    /// The strategy edited; `None` follows the scenario's.
+    pub strategy: Option<Strategy>,
+    /// The margin a placement gives every mode \[dB].
+    pub target_db: f64,
+    /// The last placement: the scenario it wrote and what it found (or why it failed).
+    placement: Option<(Scenario, Result<NotchPlacement, String>)>,
+}
+
+impl Default for FiltersPanel {
+    fn default() -> Self {
+        Self {
+            strategy: None,
+            target_db: DEFAULT_TARGET_DB,
+            placement: None,
+        }
+    }
+}
+
+impl FiltersPanel {
+    /// The strategy edited on `scenario`.
+    #[must_use]
+    pub fn strategy(&self, scenario: &Scenario) -> Strategy {
+        self.strategy.unwrap_or(scenario.strategy)
+    }
+}
+
+/// The kinds of filter the panel offers, with a new one of each at `frequency_hz`.
+const KINDS: [&str; 3] = ["notch", "low-pass", "biquad"];
+
+fn kind(filter: &FilterConfig) -> &'static str {
+    match filter {
+        FilterConfig::Notch { .. } => KINDS[0],
+        FilterConfig::LowPass { .. } => KINDS[1],
+        FilterConfig::Biquad { .. } => KINDS[2],
+    }
+}
+
+/// The main frequency of `filter` \[Hz].
+fn frequency_of(filter: &FilterConfig) -> f64 {
+    match *filter {
+        FilterConfig::Notch { frequency_hz, .. } | FilterConfig::LowPass { frequency_hz, .. } => {
+            frequency_hz
+        }
+        FilterConfig::Biquad { denominator_hz, .. } => denominator_hz,
+    }
+}
+
+/// A new filter of `kind` at `frequency_hz`.
+fn new_filter(kind: &str, frequency_hz: f64) -> FilterConfig {
+    match kind {
+        "low-pass" => FilterConfig::LowPass {
+            frequency_hz,
+            damping_ratio: FRAC_1_SQRT_2,
+        },
+        "biquad" => FilterConfig::Biquad {
+            numerator_hz: frequency_hz,
+            numerator_damping: 0.1,
+            denominator_hz: frequency_hz,
+            denominator_damping: 0.5,
+        },
+        _ => FilterConfig::Notch {
+            frequency_hz,
+            depth: 0.1,
+            width_hz: 0.5 * frequency_hz,
+        },
+    }
+}
+
+/// The numbers of `filter`, editable within the ranges the check allows at sample time `te_s`
+/// \[s]; the id of the one changed.
+fn numbers_ui(ui: &mut Ui, filter: &mut FilterConfig, te_s: f64) -> Option<Id> {
+    let mut changed = None;
+    for n in filter_numbers(filter, te_s) {
+        let speed = (n.value.abs() * 0.005).max(1e-3);
+        let unit = if n.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", n.unit)
+        };
+        let response = ui
+            .add(
+                DragValue::new(n.value)
+                    .range(n.range.0..=n.range.1)
+                    .speed(speed)
+                    .max_decimals(3)
+                    .prefix(format!("{} ", n.name))
+                    .suffix(unit),
+            )
+            .on_hover_text(n.doc);
+        if response.changed() {
+            changed = Some(response.id);
+        }
+    }
+    changed
+}
+
+/// The filters' own response of `strategy` on `scenario` at `frequencies_hz`, as Bode points
+/// `(log10 f, dB)` and `(log10 f, deg)`; empty without filters.
+#[must_use]
+pub fn filters_response(
+    scenario: &Scenario,
+    strategy: Strategy,
+    frequencies_hz: &[f64],
+) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let te = scenario.simulation.sample_time_s;
+    let filters = law_filters(scenario.tuning.filters.of(strategy), te);
+    if filters.is_empty() {
+        return (Vec::new(), Vec::new());
+    }
+    frequencies_hz
+        .iter()
+        .map(|&f| {
+            let h = filters.speed.response(f, te) * filters.current.response(f, te);
+            let x = f.log10();
+            ([x, 20.0 * h.norm().log10()], [x, h.arg().to_degrees()])
+        })
+        .unzip()
+}
+
+/// Draws the panel for `scenario`, the strategies that may be chosen `choices`; the edit, if one
+/// was made.
+pub fn filters_ui(
+    ui: &mut Ui,
+    scenario: &Scenario,
+    choices: &[Strategy],
+    panel: &mut FiltersPanel,
+) -> Option<Command> {
+    let strategy = panel.strategy(scenario);
+    let te = scenario.simulation.sample_time_s;
+    let mut draft = scenario.clone();
+    ui.horizontal(|ui| {
+        ComboBox::from_id_salt("filters-strategy")
+            .selected_text(strategy.label())
+            .show_ui(ui, |ui| {
+                for &s in choices {
+                    ui.selectable_value(&mut panel.strategy, Some(s), s.label());
+                }
+            })
+            .response
+            .on_hover_text("whose drive filters are edited")
+            .accessible_name("filters of");
+        let filters = draft.tuning.filters.of(strategy);
+        ui.label(format!(
+            "{} of {MAX_SECTIONS} sections, in the order the signal passes them",
+            filters.len()
+        ));
+    });
+    let filters = draft.tuning.filters.of_mut(strategy);
+    let group = rows_ui(ui, filters, te);
+    let full = filters.len() >= MAX_SECTIONS;
+    let mut placed = None;
+    ui.horizontal(|ui| {
+        for (label, k) in [("add a notch", KINDS[0]), ("add a low-pass", KINDS[1])] {
+            if ui.add_enabled(!full, egui::Button::new(label)).clicked() {
+                let f = scenario
+                    .plant
+                    .free_modes()
+                    .last()
+                    .map_or(100.0, |m| m.frequency_hz);
+                filters.push(DriveFilter {
+                    place: FilterPlace::CurrentSetpoint,
+                    filter: new_filter(k, if k == KINDS[1] { 0.1 / te } else { f }),
+                });
+            }
+        }
+        ui.separator();
+        ui.label("margin at every mode");
+        ui.add(
+            DragValue::new(&mut panel.target_db)
+                .range(1.0..=20.0)
+                .speed(0.1)
+                .suffix(" dB"),
+        );
+        let button = ui.button("Place notches").on_hover_text(
+            "a notch on the current set-point at each resonance above the loop's bandwidth that \
+             is short of the margin on every plant of the uncertainty set (one undoable edit)",
+        );
+        if button.clicked() {
+            placed = Some(
+                scenario
+                    .clone()
+                    .check()
+                    .and_then(|c| place_notches(&c, strategy, panel.target_db))
+                    .map_err(|e| e.to_string()),
+            );
+        }
+    });
+    if let Some(result) = placed {
+        let mut written = scenario.clone();
+        if let Ok(p) = &result {
+            *written.tuning.filters.of_mut(strategy) = p.filters.clone();
+        }
+        panel.placement = Some((written.clone(), result));
+        if written != *scenario {
+            return Some(Command::Edit {
+                scenario: Box::new(written),
+                group: None,
+            });
+        }
+    }
+    placement_ui(ui, scenario, panel);
+    (draft != *scenario).then(|| Command::Edit {
+        scenario: Box::new(draft),
+        group,
+    })
+}
+
+/// One row per filter: its place, kind and numbers, its gain at its frequency and a button that
+/// removes it; the id of the number being dragged, if one changed.
+fn rows_ui(ui: &mut Ui, filters: &mut Vec<DriveFilter>, te: f64) -> Option<Id> {
+    let mut remove = None;
+    let mut group = None;
+    if !filters.is_empty() {
+        Grid::new("filters-grid").striped(true).show(ui, |ui| {
+            for (i, f) in filters.iter_mut().enumerate() {
+                ui.push_id(("filter", i), |ui| {
+                    ui.label(format!("{}", i + 1));
+                    ComboBox::from_id_salt("place")
+                        .selected_text(f.place.label())
+                        .show_ui(ui, |ui| {
+                            for place in FilterPlace::ALL {
+                                ui.selectable_value(&mut f.place, place, place.label());
+                            }
+                        })
+                        .response
+                        .accessible_name(format!("filter {} place", i + 1));
+                    let mut chosen = kind(&f.filter);
+                    ComboBox::from_id_salt("kind")
+                        .selected_text(chosen)
+                        .show_ui(ui, |ui| {
+                            for k in KINDS {
+                                ui.selectable_value(&mut chosen, k, k);
+                            }
+                        })
+                        .response
+                        .accessible_name(format!("filter {} kind", i + 1));
+                    if chosen != kind(&f.filter) {
+                        f.filter = new_filter(chosen, frequency_of(&f.filter));
+                    }
+                    ui.horizontal(|ui| {
+                        if let Some(id) = numbers_ui(ui, &mut f.filter, te) {
+                            group = Some(id);
+                        }
+                    });
+                    let at = f
+                        .filter
+                        .discretise(te)
+                        .response(frequency_of(&f.filter), te);
+                    ui.weak(format!(
+                        "{:.1} dB at its frequency",
+                        20.0 * at.norm().log10()
+                    ));
+                    if ui.small_button("remove").clicked() {
+                        remove = Some(i);
+                    }
+                });
+                ui.end_row();
+            }
+        });
+    }
+    if let Some(i) = remove {
+        filters.remove(i);
+    }
+    group
+}
+
+/// The last placement's modes, while the scenario is the one it wrote.
+fn placement_ui(ui: &mut Ui, scenario: &Scenario, panel: &FiltersPanel) {
+    let Some((written, result)) = &panel.placement else {
+        return;
+    };
+    if written != scenario {
+        return;
+    }
+    match result {
+        Err(e) => {
+            ui.colored_label(BAD, format!("Place notches: {e}"));
+        }
+        Ok(p) => {
+            let deg = |v: Option<f64>| v.map_or_else(|| "none".to_owned(), |v| format!("{v:.1}°"));
+            ui.label(
+                RichText::new(format!(
+                    "{}: phase margin {} before, {} after ({:.1}° lost at the crossover), on {} \
+                     plants",
+                    p.strategy.label(),
+                    deg(p.phase_margin_deg.0),
+                    deg(p.phase_margin_deg.1),
+                    p.phase_lost_deg,
+                    p.plants
+                ))
+                .strong(),
+            );
+            if p.modes.is_empty() {
+                ui.label("no resonance above the loop's bandwidth");
+            }
+            for m in &p.modes {
+                let what = m
+                    .notch
+                    .as_ref()
+                    .map_or_else(|| "no notch needed".to_owned(), FilterConfig::describe);
+                ui.label(format!(
+                    "mode {:.2} Hz: margin {:.1} dB before, {:.1} dB after; {what}",
+                    m.frequency_hz, m.margin_without_db, m.margin_with_db
+                ));
+            }
+            for w in &p.warnings {
+                ui.colored_label(BAD, w);
+            }
+        }
+    }
+}
