@@ -1518,7 +1518,9 @@ fn stability_places_notches_and_writes_a_scenario_that_passes_its_check() {
     assert!(
         written.contains(&format!(
             "width_hz: {}",
-            mode["notch"]["Notch"]["width_hz"].as_f64().expect("a width")
+            mode["notch"]["Notch"]["width_hz"]
+                .as_f64()
+                .expect("a width")
         )),
         "the same notch: {mode}"
     );
