@@ -436,7 +436,7 @@ pub struct StabilityArgs {
     /// crossover kept at least `--target-db` below |L| = 1 on every plant of the uncertainty set.
     #[arg(long)]
     pub place_notches: bool,
-    /// The margin the placed notches give every mode [dB].
+    /// The margin the placed notches give every mode, in dB.
     #[arg(long, default_value_t = crate::engine::linear::DEFAULT_TARGET_DB, requires = "place_notches")]
     pub target_db: f64,
     /// Write the scenario with the placed notches to this file.
