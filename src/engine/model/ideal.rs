@@ -8,10 +8,12 @@
 //! `M·ë + C·ė + K·e = −M·1·ẍ1` with the motor held ([`crate::engine::model::plant::PlantConfig::
 //! clamped_modes`]); the load error is the end effector's.
 
+use std::f64::consts::TAU;
+
 use nalgebra::{DMatrix, DVector};
 
 use super::discrete::zero_order_hold;
-use super::plant::{PlantConfig, clamped_matrix};
+use super::plant::{Mode, PlantConfig, clamped_matrix};
 use super::trajectory::Trajectory;
 
 /// Largest |x2 − x1| after the move ends, with the motor following `trajectory` exactly, over
@@ -70,6 +72,49 @@ pub fn residual_amplitude_m(plant: &PlantConfig, trajectory: &Trajectory) -> f64
     let sigma = plant.damping_n_s_per_m() / (2.0 * m2);
     let wd = (plant.stiffness_n_per_m / m2 - sigma * sigma).sqrt();
     z[0].hypot((z[1] + sigma * z[0]) / wd)
+}
+
+/// The amplitude the end effector's deflection keeps in each mode with the motor held after the
+/// move, the motor following `trajectory` exactly, lowest mode first \[m]: the free response
+/// after the move is exactly `Σₖ e^{−σₖ·t}·(aₖ·cos ωdₖt + bₖ·sin ωdₖt)` over those modes (distinct
+/// eigenvalues), fitted by least squares over two periods of the lowest; each mode's amplitude is
+/// `√(aₖ² + bₖ²)`, the envelope it decays from. What a suppressor leaves on each mode.
+#[must_use]
+pub fn modal_residuals_m(plant: &PlantConfig, trajectory: &Trajectory) -> Vec<(Mode, f64)> {
+    let modes = plant.clamped_modes(true);
+    let Some(lowest) = modes.first() else {
+        return Vec::new();
+    };
+    let highest = modes.last().map_or(lowest.frequency_hz, |m| m.frequency_hz);
+    let step_s = (1.0 / (200.0 * lowest.frequency_hz)).min(1.0 / (20.0 * highest));
+    let samples = (2.0 / (lowest.frequency_hz * step_s)).ceil() as usize;
+    let (mut z, free) = end_state(plant, trajectory, step_s);
+    let mut basis = DMatrix::zeros(samples, 2 * modes.len());
+    let mut response = DVector::zeros(samples);
+    for n in 0..samples {
+        let t = n as f64 * step_s;
+        for (k, m) in modes.iter().enumerate() {
+            let w = TAU * m.frequency_hz;
+            let (sigma, wd) = (
+                m.damping_ratio * w,
+                w * (1.0 - m.damping_ratio * m.damping_ratio).sqrt(),
+            );
+            let decay = (-sigma * t).exp();
+            basis[(n, 2 * k)] = decay * (wd * t).cos();
+            basis[(n, 2 * k + 1)] = decay * (wd * t).sin();
+        }
+        response[n] = z[0];
+        z = &free * &z;
+    }
+    let fit = basis
+        .svd(true, true)
+        .solve(&response, 1e-14)
+        .unwrap_or_else(|_| DVector::zeros(2 * modes.len()));
+    modes
+        .iter()
+        .enumerate()
+        .map(|(k, m)| (*m, fit[2 * k].hypot(fit[2 * k + 1])))
+        .collect()
 }
 
 /// The state `[e, ė, ẍ1]` at the move's end and the free propagator over `step_s`; with a chain,

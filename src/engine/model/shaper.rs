@@ -110,6 +110,38 @@ impl Shaper {
         }
     }
 
+    /// This shaper convolved with `other`: an impulse at every `tᵢ + τⱼ` of amplitude `Aᵢ·Bⱼ`
+    /// (impulses that coincide merged), so that its vibration on any mode is the product of the
+    /// two (the transform of a convolution is the product of the transforms): a two-mode shaper,
+    /// each factor designed for its mode. It lasts the sum of their durations.
+    #[must_use]
+    pub fn convolved(&self, other: &Self) -> Self {
+        let mut impulses: Vec<(f64, f64)> = self
+            .times_s
+            .iter()
+            .zip(&self.amplitudes)
+            .flat_map(|(t, a)| {
+                other
+                    .times_s
+                    .iter()
+                    .zip(&other.amplitudes)
+                    .map(move |(u, b)| (t + u, a * b))
+            })
+            .collect();
+        impulses.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut merged: Vec<(f64, f64)> = Vec::with_capacity(impulses.len());
+        for (t, a) in impulses {
+            match merged.last_mut() {
+                Some(last) if (t - last.0).abs() <= 1e-12 => last.1 += a,
+                _ => merged.push((t, a)),
+            }
+        }
+        Self {
+            times_s: merged.iter().map(|m| m.0).collect(),
+            amplitudes: merged.iter().map(|m| m.1).collect(),
+        }
+    }
+
     /// How much the shaper lengthens a move: its last impulse's time \[s].
     #[must_use]
     pub fn duration_s(&self) -> f64 {
@@ -249,5 +281,35 @@ mod tests {
             "{zvd:?} against {expected}"
         );
         assert!((zvd.0 + expected).abs() < 2e-4, "symmetric: {zvd:?}");
+    }
+
+    #[test]
+    fn a_convolved_shaper_leaves_the_product_of_its_factors_vibrations() {
+        let low = Shaper::design(ShaperKind::Zv, F, 0.03, 0.05);
+        let high = Shaper::design(ShaperKind::Ei, 40.2, 0.02, 0.05);
+        let both = low.convolved(&high);
+        assert_eq!(both.amplitudes.len(), 6, "2 × 3 impulses, none coincide");
+        assert!((both.amplitudes.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+        assert!((both.duration_s() - low.duration_s() - high.duration_s()).abs() < 1e-15);
+        for (f, zeta) in [
+            (F, 0.03),
+            (40.2, 0.02),
+            (7.0, 0.0),
+            (25.0, 0.1),
+            (90.0, 0.05),
+        ] {
+            let product = low.vibration(f, zeta) * high.vibration(f, zeta);
+            let v = both.vibration(f, zeta);
+            assert!((v - product).abs() < 1e-13, "{f} Hz: {v} vs {product}");
+        }
+        assert!(both.vibration(F, 0.03) < 1e-13, "ZV still cancels its mode");
+        // Two ZV at one frequency: the ZVD (its middle impulses coincide and merge).
+        let zv = Shaper::design(ShaperKind::Zv, F, 0.0, 0.05);
+        let zvd = Shaper::design(ShaperKind::Zvd, F, 0.0, 0.05);
+        let twice = zv.convolved(&zv);
+        assert_eq!(twice.times_s.len(), 3);
+        for (a, b) in twice.amplitudes.iter().zip(&zvd.amplitudes) {
+            assert!((a - b).abs() < 1e-15);
+        }
     }
 }

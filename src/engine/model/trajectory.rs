@@ -79,19 +79,50 @@ pub struct TrajectoryConfig {
     /// less (EI: 4.5 % at ζ 0.03, 3.6 % at ζ 0.1, for 0.05; 2-hump EI: none at the mode, its two
     /// humps reach the tolerance on either side). Default 0.05 (Klipper's); range 0.001 to 0.3.
     pub shaper_vibration_tolerance: f64,
+    /// A second shaper, for a second mode, convolved with the first (or alone, or after the jerk
+    /// time of the bang-bang-jerk profile): a two-mode shaper. Its EI forms take
+    /// `shaper_vibration_tolerance`. Default `None`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_shaper: Option<ModeShaper>,
+}
+
+/// A shaper for one mode, designed where it says: its kind, the mode's frequency \[Hz] and
+/// damping ratio [-].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeShaper {
+    /// The shaper's kind.
+    pub kind: ShaperKind,
+    /// The mode's frequency \[Hz], 0.1 to 1000.
+    pub frequency_hz: f64,
+    /// The mode's damping ratio [-], 0 to 0.9.
+    pub damping_ratio: f64,
 }
 
 impl TrajectoryConfig {
-    /// The shaper of this configuration, designed, when there is one and the profile is a move.
+    /// The shaper of this configuration, designed, when there is one and the profile is a move:
+    /// the first shaper, convolved with the second when there is one.
     #[must_use]
     pub fn designed_shaper(&self) -> Option<Shaper> {
-        let kind = self.shaper.filter(|_| self.profile != Profile::Step)?;
-        Some(Shaper::design(
-            kind,
-            self.shaper_frequency_hz,
-            self.shaper_damping_ratio,
-            self.shaper_vibration_tolerance,
-        ))
+        if self.profile == Profile::Step {
+            return None;
+        }
+        let tolerance = self.shaper_vibration_tolerance;
+        let first = self.shaper.map(|kind| {
+            Shaper::design(
+                kind,
+                self.shaper_frequency_hz,
+                self.shaper_damping_ratio,
+                tolerance,
+            )
+        });
+        let second = self
+            .second_shaper
+            .map(|m| Shaper::design(m.kind, m.frequency_hz, m.damping_ratio, tolerance));
+        match (first, second) {
+            (Some(a), Some(b)) => Some(a.convolved(&b)),
+            (a, b) => a.or(b),
+        }
     }
 }
 
@@ -109,6 +140,7 @@ impl Default for TrajectoryConfig {
             shaper_follows_load_mode: false,
             shaper_damping_ratio: 0.03,
             shaper_vibration_tolerance: 0.05,
+            second_shaper: None,
         }
     }
 }

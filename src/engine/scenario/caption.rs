@@ -120,6 +120,16 @@ pub fn caption(scenario: &Scenario, shown: &[Strategy]) -> Caption {
         ),
         None => String::new(),
     };
+    let second = match tr.designed_shaper().and(tr.second_shaper) {
+        Some(m) => format!(
+            ", {} shaper at {} Hz (ζ {})",
+            m.kind.label(),
+            significant(m.frequency_hz, 3),
+            significant(m.damping_ratio, 2)
+        ),
+        None => String::new(),
+    };
+    let shaper = format!("{shaper}{second}");
     let setup = format!(
         "{} {} mm, Tj {}{shaper} · m1 {} kg, m2 {} kg{extra}, k {} kN/m{drive} · Te {}",
         s.trajectory.profile.label(),

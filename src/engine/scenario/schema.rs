@@ -978,6 +978,44 @@ pub const SHAPER_VIBRATION_TOLERANCE: Real<Scenario> = Real {
     get_mut: |s| &mut s.trajectory.shaper_vibration_tolerance,
 };
 
+/// `trajectory.second_shaper`.
+pub const SECOND_SHAPER: Value<Scenario> = Value {
+    path: "trajectory.second_shaper",
+    unit: "-",
+    doc: "a second shaper for a second mode, convolved with the first (or after the jerk time): \
+          `Some((kind: Zv, frequency_hz: 40.22, damping_ratio: 0.02))`; its EI forms take \
+          `trajectory.shaper_vibration_tolerance`",
+    allowed: || {
+        format!(
+            "None, or Some((kind, frequency_hz, damping_ratio)) with kind one of {}, \
+             frequency_hz 0.1 to 1000 Hz, damping_ratio 0 to 0.9",
+            names(&ShaperKind::ALL)
+        )
+    },
+    text: |s| ron_text(&s.trajectory.second_shaper),
+    assign: |s, v| parse_into(&mut s.trajectory.second_shaper, v),
+    check: |s, _, path| match s.trajectory.second_shaper {
+        Some(m) => {
+            check_range(
+                &format!("{path}.frequency_hz"),
+                m.frequency_hz,
+                0.1,
+                1000.0,
+                "Hz",
+            )?;
+            check_range(
+                &format!("{path}.damping_ratio"),
+                m.damping_ratio,
+                0.0,
+                0.9,
+                "",
+            )?;
+            Ok(())
+        }
+        None => Ok(()),
+    },
+};
+
 // ---------------------------------------------------------------------------------------------
 // disturbance
 
@@ -1382,6 +1420,7 @@ pub const TABLE: &[Group] = &[
         Field::Flag(&SHAPER_FOLLOWS_LOAD_MODE),
         Field::Real(&SHAPER_DAMPING_RATIO),
         Field::Real(&SHAPER_VIBRATION_TOLERANCE),
+        Field::Value(&SECOND_SHAPER),
         Field::Real(&INDUSTRIAL_KP_PER_S),
         Field::Real(&INDUSTRIAL_KV_A_PER_M_PER_S),
         Field::Real(&INDUSTRIAL_INTEGRAL_TIME_S),
@@ -1429,7 +1468,13 @@ mod tests {
         };
         match value {
             serde_json::Value::Object(map)
-                if path != "expected" && path != "plant.end_effector_mass" && !variant(map) =>
+                if ![
+                    "expected",
+                    "plant.end_effector_mass",
+                    "trajectory.second_shaper",
+                ]
+                .contains(&path)
+                    && !variant(map) =>
             {
                 for (k, v) in map {
                     leaves(&join(path, k), v, out);
@@ -1446,6 +1491,11 @@ mod tests {
             .chain
             .push(crate::engine::model::plant::ChainMass::default());
         s.plant.end_effector_mass = Some(3);
+        s.trajectory.second_shaper = Some(crate::engine::model::trajectory::ModeShaper {
+            kind: ShaperKind::Zv,
+            frequency_hz: 40.0,
+            damping_ratio: 0.02,
+        });
         for &strategy in Strategy::ALL {
             s.tuning.filters.of_mut(strategy).push(DriveFilter {
                 place: crate::engine::model::filter::FilterPlace::CurrentSetpoint,
