@@ -17,8 +17,9 @@ fn gantry(kv: f64) -> Scenario {
     s
 }
 
-/// The second mode's margin the placement reports: (without, with, its notch).
-fn second_mode(kv: f64) -> (f64, f64, Option<FilterConfig>, Scenario) {
+/// The second mode's margin the placement reports: (without, with, its notch), the scenario
+/// with the placed filters, and the band the margin is read over.
+fn second_mode(kv: f64) -> (f64, f64, Option<FilterConfig>, Scenario, (f64, f64)) {
     let s = gantry(kv);
     let placed = place_notches(
         &s.clone().check().expect("checks"),
@@ -42,12 +43,13 @@ fn second_mode(kv: f64) -> (f64, f64, Option<FilterConfig>, Scenario) {
         mode.margin_with_db,
         mode.notch.clone(),
         filtered,
+        mode.band_hz,
     )
 }
 
 #[test]
 fn a_stiffer_cascade_gets_a_notch_that_gives_the_second_mode_six_db_on_every_plant() {
-    let (without, with, notch, filtered) = second_mode(200.0);
+    let (without, with, notch, filtered, band) = second_mode(200.0);
     assert!(
         (3.0..4.0).contains(&without),
         "kv 200: the tool's mode leaves {without:.2} dB"
@@ -64,7 +66,7 @@ fn a_stiffer_cascade_gets_a_notch_that_gives_the_second_mode_six_db_on_every_pla
     let peak_db = analysis
         .open_loop
         .iter()
-        .filter(|p| (35.0..45.0).contains(&p.frequency_hz))
+        .filter(|p| (band.0..=band.1).contains(&p.frequency_hz))
         .map(|p| p.magnitude_db)
         .fold(f64::NEG_INFINITY, f64::max);
     assert!(
@@ -83,31 +85,42 @@ fn a_stiffer_cascade_gets_a_notch_that_gives_the_second_mode_six_db_on_every_pla
 
 #[test]
 fn the_shipped_cascade_needs_no_notch_and_the_margin_is_the_gain_the_loop_may_gain() {
-    let (without, with, notch, filtered) = second_mode(100.0);
+    let (without, with, notch, filtered, _) = second_mode(100.0);
     assert!(notch.is_none(), "no notch needed: {notch:?}");
     assert!((9.0..10.0).contains(&without), "{without:.2} dB");
     assert_eq!(without, with);
     assert!(filtered.tuning.filters.industrial.is_empty());
     // The margin means its name: the speed loop's gain raised by (margin − 3 dB) leaves 3 dB.
     let kv = 100.0 * 10f64.powf((without - 3.0) / 20.0);
-    let (raised, _, _, _) = second_mode(kv);
+    let (raised, ..) = second_mode(kv);
     assert!((raised - 3.0).abs() < 0.02, "kv {kv:.1}: {raised:.3} dB");
 }
 
 #[test]
-fn a_mode_inside_the_loops_bandwidth_gets_no_notch_but_a_warning() {
-    // The global PFC's loop reaches |L| = 1 at the load's mode (15.2 Hz) on the lightly damped
-    // plants of the set: a notch there would take the loop's own phase.
-    let checked = gantry(100.0).check().expect("checks");
-    let placed = place_notches(&checked, Strategy::Pfc, 6.0).expect("placed");
-    assert!(placed.modes.iter().all(|m| m.frequency_hz > 30.0));
-    assert!(
-        placed
-            .warnings
-            .iter()
-            .any(|w| w.contains("15.18 Hz") && w.contains("bandwidth")),
-        "{:?}",
-        placed.warnings
-    );
-    assert!(placed.filters.is_empty());
+fn the_load_mode_near_the_cascades_crossover_gets_no_notch_but_a_warning() {
+    // The stiffer cascade's crossover (8.6 Hz) lies within half the load's mode (15.2 Hz): the
+    // mode is the loop's own. The shipped one's (6.5 Hz) lies below half of it, but
+    // gain-stabilising the mode would cost more than 15° at the crossover.
+    for (kv, says) in [
+        (200.0, "within 2 times the crossover"),
+        (100.0, "at most 15°"),
+    ] {
+        let checked = gantry(kv).check().expect("checks");
+        let placed = place_notches(&checked, Strategy::Industrial, 6.0).expect("placed");
+        assert!(
+            placed
+                .warnings
+                .iter()
+                .any(|w| w.contains("15.18 Hz") && w.contains(says)),
+            "kv {kv}: {:?}",
+            placed.warnings
+        );
+        assert!(
+            placed
+                .modes
+                .iter()
+                .all(|m| m.frequency_hz > 30.0 || m.notch.is_none()),
+            "no notch at the load's mode"
+        );
+    }
 }

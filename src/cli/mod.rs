@@ -432,7 +432,7 @@ pub struct StabilityArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Place notches on each strategy's current set-point: every resonance above its loop's
+    /// Place notches on each strategy's current set-point: every resonance above twice its loop's
     /// crossover kept at least `--target-db` below |L| = 1 on every plant of the uncertainty set.
     #[arg(long)]
     pub place_notches: bool,

@@ -188,13 +188,13 @@ fn placement_text(placements: &[NotchPlacement]) -> String {
             p.plants,
         ));
         if p.modes.is_empty() {
-            out.push_str("  no resonance above the crossover\n");
+            out.push_str("  no resonance above twice the crossover\n");
         }
         for m in &p.modes {
             let notch = m
                 .notch
                 .as_ref()
-                .map_or_else(|| "no notch needed".to_owned(), FilterConfig::describe);
+                .map_or_else(|| m.without_notch().to_owned(), FilterConfig::describe);
             out.push_str(&format!(
                 "  mode {:.2} Hz (band {:.2}-{:.2} Hz): margin {:.1} dB → {:.1} dB; {notch}\n",
                 m.frequency_hz, m.band_hz.0, m.band_hz.1, m.margin_without_db, m.margin_with_db,

@@ -195,7 +195,7 @@ pub fn filters_ui(
                 .suffix(" dB"),
         );
         let button = ui.button("Place notches").on_hover_text(
-            "a notch on the current set-point at each resonance above the loop's bandwidth that \
+            "a notch on the current set-point at each resonance above twice the loop's crossover that \
              is short of the margin on every plant of the uncertainty set (one undoable edit)",
         );
         if button.clicked() {
@@ -314,13 +314,13 @@ fn placement_ui(ui: &mut Ui, scenario: &Scenario, panel: &FiltersPanel) {
                 .strong(),
             );
             if p.modes.is_empty() {
-                ui.label("no resonance above the loop's bandwidth");
+                ui.label("no resonance above twice the loop's crossover");
             }
             for m in &p.modes {
                 let what = m
                     .notch
                     .as_ref()
-                    .map_or_else(|| "no notch needed".to_owned(), FilterConfig::describe);
+                    .map_or_else(|| m.without_notch().to_owned(), FilterConfig::describe);
                 ui.label(format!(
                     "mode {:.2} Hz: margin {:.1} dB before, {:.1} dB after; {what}",
                     m.frequency_hz, m.margin_without_db, m.margin_with_db

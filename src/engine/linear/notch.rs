@@ -1,7 +1,12 @@
-//! Notches placed from the axis, as a drive's auto-tuning places them: for each resonance above
-//! the loop's crossover that leaves too little margin, a notch on the current set-point whose
-//! depth and width are the shallowest and narrowest that give the margin on every plant of the
-//! scenario's uncertainty set, with the least phase lost at the crossover.
+//! Notches placed from the axis, as a drive's auto-tuning places them: for each resonance well
+//! above the loop's crossover that leaves too little margin, a notch on the current set-point
+//! whose depth and width are the shallowest that give the margin on every plant of the scenario's
+//! uncertainty set, with the least phase lost at the crossover.
+//!
+//! **Which modes.** The loop's crossover is its lowest gain crossover on the nominal plant (its
+//! bandwidth: a resonance's peak may lift `|L|` above 1 again higher up). Modes within
+//! [`JUDGED_ABOVE_CROSSOVER`] times it are the loop's own dynamics, phase-stabilised with the
+//! motor's encoder (the load's mode of a two-mass axis): they get no notch, and a warning says so.
 //!
 //! **The margin at a mode** is `−20·log10 max|L(f)|` over the mode's band: how far the loop's
 //! gain may rise before `|L|` reaches 1 anywhere around the mode, whatever its phase (the mode
@@ -13,7 +18,8 @@
 //! width on a geometric grid from 1 % to twice the mode's frequency, the largest depth (by
 //! bisection: the notch's gain rises with its depth at every frequency) that keeps
 //! `|L·N| ≤ 10^(−target/20)` over the band on every plant, `N` the discretised notch as the run
-//! steps it; of those, the one whose phase lag at the crossover is least. For a PI speed loop a
+//! steps it; of those, the one whose phase lag at the crossover is least, at most
+//! [`MAX_PHASE_COST_DEG`] (a mode that needs more keeps its margin, with a warning). For a PI speed loop a
 //! notch on the current set-point multiplies the loop (`L·N` is the loop); a PFC's model reads
 //! the filtered current, so its loop is rebuilt with the notches and a mode still short of the
 //! target has its notch deepened.
@@ -34,6 +40,15 @@ use crate::engine::scenario::{CheckedScenario, Scenario};
 /// The margin a placement gives every mode above the crossover by default \[dB].
 pub const DEFAULT_TARGET_DB: f64 = 6.0;
 
+/// How far above the crossover a mode must lie to be notched: nearer, it is part of the loop's
+/// own dynamics (phase-stabilised with the motor's encoder), and a notch there takes the loop's
+/// phase.
+pub const JUDGED_ABOVE_CROSSOVER: f64 = 2.0;
+
+/// The most phase a notch may cost at the crossover \[deg]; a mode that needs more keeps its
+/// margin and a warning.
+pub const MAX_PHASE_COST_DEG: f64 = 15.0;
+
 /// Points of a mode's band.
 const BAND_POINTS: usize = 240;
 
@@ -51,8 +66,24 @@ pub struct ModeNotch {
     pub margin_without_db: f64,
     /// Its margin with the placed notches \[dB].
     pub margin_with_db: f64,
-    /// The notch placed for it; `None` when its margin was already the target's.
+    /// The notch placed for it; `None` when its margin was already the target's, or no notch
+    /// could give it (a warning says why).
     pub notch: Option<FilterConfig>,
+    /// The margin asked \[dB].
+    pub target_db: f64,
+}
+
+impl ModeNotch {
+    /// What a mode without a notch is: `no notch needed` when its margin is the target's, else
+    /// `no notch placed` (a warning says why).
+    #[must_use]
+    pub fn without_notch(&self) -> &'static str {
+        if self.margin_without_db >= self.target_db - 1e-9 {
+            "no notch needed"
+        } else {
+            "no notch placed"
+        }
+    }
 }
 
 /// Notches placed for a strategy.
@@ -64,10 +95,12 @@ pub struct NotchPlacement {
     pub target_db: f64,
     /// How many axes it holds on: the nominal plant and the uncertainty set's cases.
     pub plants: usize,
-    /// The loop's highest gain crossover on the nominal plant before the placement \[Hz].
+    /// The loop's crossover on the nominal plant before the placement, its lowest gain
+    /// crossover (its bandwidth; a resonance's peak may cross again above it) \[Hz].
     pub crossover_hz: Option<f64>,
-    /// Its highest gain crossover on any plant \[Hz]: the modes above it are judged.
-    pub bandwidth_hz: Option<f64>,
+    /// The modes above this frequency are judged: [`JUDGED_ABOVE_CROSSOVER`] times the
+    /// crossover \[Hz].
+    pub judged_above_hz: Option<f64>,
     /// The nominal loop's phase margin before and after \[deg].
     pub phase_margin_deg: (Option<f64>, Option<f64>),
     /// The phase the placed notches cost at the crossover \[deg] (a lag counts positive).
@@ -225,21 +258,13 @@ pub fn place_notches_on(
     let grid = FrequencyGrid::default().frequencies_hz(te, &[])?;
     let nominal = |loops: &Loops<'_>| loop_margins(&|f| loops.at(nominal_axis, f), &grid);
     let before = nominal(&loops);
-    let highest = |margins: &super::margins::Margins| {
-        margins
-            .phase_margins
-            .iter()
-            .map(|c| c.frequency_hz)
-            .fold(None, |a: Option<f64>, f| Some(a.map_or(f, |a| a.max(f))))
-    };
-    let crossover_hz = highest(&before);
-    // The loop's bandwidth on every axis: a mode the loop crosses |L| = 1 at on some axis is
-    // inside it.
-    let bandwidth_hz = axes
+    let crossover_hz = before
+        .phase_margins
         .iter()
-        .filter_map(|a| highest(&loop_margins(&|f| loops.at(a, f), &grid)))
-        .fold(crossover_hz, |a, f| Some(a.map_or(f, |a| a.max(f))));
-    let mut judgement = placer.judge(&loops, crossover_hz, bandwidth_hz);
+        .map(|c| c.frequency_hz)
+        .fold(None, |a: Option<f64>, f| Some(a.map_or(f, |a| a.min(f))));
+    let judged_above_hz = crossover_hz.map(|c| JUDGED_ABOVE_CROSSOVER * c);
+    let mut judgement = placer.judge(&loops, crossover_hz, judged_above_hz);
     let (after_loops, margins_with) = placer.verified(&judgement.modes, &mut judgement.placed)?;
     let placed = &judgement.placed;
     let after = nominal(&after_loops);
@@ -259,14 +284,15 @@ pub fn place_notches_on(
             margin_without_db: m.margin_without_db,
             margin_with_db: with,
             notch: m.notch.map(|k| placed[k].clone()),
+            target_db,
         })
         .collect();
     let mut warnings = judgement.warnings;
-    for f in judgement.inside_hz {
+    for f in judgement.near_hz {
         warnings.push(format!(
-            "the mode at {f:.2} Hz lies inside the loop's bandwidth on some plant (|L| crosses 1 \
-             up to {:.2} Hz): no notch is placed for it",
-            bandwidth_hz.unwrap_or(f)
+            "the mode at {f:.2} Hz lies within {JUDGED_ABOVE_CROSSOVER} times the crossover \
+             ({:.2} Hz): part of the loop's own dynamics, no notch is placed for it",
+            crossover_hz.unwrap_or(f)
         ));
     }
     for m in &modes {
@@ -282,7 +308,7 @@ pub fn place_notches_on(
         target_db,
         plants: axes.len(),
         crossover_hz,
-        bandwidth_hz,
+        judged_above_hz,
         phase_margin_deg: (
             before.phase_margin.map(|p| p.margin_deg),
             after.phase_margin.map(|p| p.margin_deg),
@@ -310,8 +336,8 @@ struct Judgement {
     modes: Vec<Judged>,
     placed: Vec<FilterConfig>,
     warnings: Vec<String>,
-    /// Resonances above the nominal crossover but inside the bandwidth on some axis \[Hz].
-    inside_hz: Vec<f64>,
+    /// Resonances above the crossover but within [`JUDGED_ABOVE_CROSSOVER`] times it \[Hz].
+    near_hz: Vec<f64>,
 }
 
 impl Placer<'_> {
@@ -336,13 +362,13 @@ impl Placer<'_> {
         })
     }
 
-    /// Each resonance of the nominal axis above the `bandwidth_hz`, lowest first: its band, its
+    /// Each resonance of the nominal axis above `judged_above_hz`, lowest first: its band, its
     /// margin on `loops`, and the notch searched for it when it is short of the target.
     fn judge(
         &self,
         loops: &Loops<'_>,
         crossover_hz: Option<f64>,
-        bandwidth_hz: Option<f64>,
+        judged_above_hz: Option<f64>,
     ) -> Judgement {
         let te = self.te_s;
         let target = 10f64.powf(-self.target_db / 20.0);
@@ -351,16 +377,16 @@ impl Placer<'_> {
             modes: Vec::new(),
             placed: Vec::new(),
             warnings: Vec::new(),
-            inside_hz: Vec::new(),
+            near_hz: Vec::new(),
         };
         let nominal_modes = self.axes.first().map_or(&[][..], |a| &a.modes);
         for (j, mode) in nominal_modes.iter().enumerate() {
             if mode.frequency_hz >= top_hz {
                 continue;
             }
-            if bandwidth_hz.is_some_and(|c| mode.frequency_hz <= c) {
+            if judged_above_hz.is_some_and(|c| mode.frequency_hz <= c) {
                 if crossover_hz.is_some_and(|c| mode.frequency_hz > c) {
-                    out.inside_hz.push(mode.frequency_hz);
+                    out.near_hz.push(mode.frequency_hz);
                 }
                 continue;
             }
@@ -409,7 +435,8 @@ impl Placer<'_> {
                     out.placed.push(n);
                 } else {
                     out.warnings.push(format!(
-                        "no notch gives the mode at {:.2} Hz {} dB on every plant",
+                        "no notch gives the mode at {:.2} Hz {} dB on every plant for at most \
+                         {MAX_PHASE_COST_DEG}° of phase at the crossover: it keeps {short_db:.1} dB",
                         mode.frequency_hz, self.target_db
                     ));
                 }
@@ -524,7 +551,7 @@ fn search(
         }
         let candidate = notch(width_hz, lo);
         let cost = lag(&candidate);
-        if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+        if cost <= MAX_PHASE_COST_DEG && best.as_ref().is_none_or(|(c, _)| cost < *c) {
             best = Some((cost, candidate));
         }
     }
