@@ -178,3 +178,42 @@ fn a_shaper_that_follows_the_load_mode_moves_with_the_stiffness() {
     );
     harness.get_by_label_contains("designed for 13.95 Hz");
 }
+
+#[test]
+fn on_an_axis_with_two_modes_a_second_shaper_is_designed_for_the_second_and_undone_in_one_step() {
+    use pfc_workbench::engine::scenario::presets;
+    let mut harness = harness();
+    assert!(
+        harness.query_by_label("second shaper").is_none(),
+        "one mode, no second shaper"
+    );
+    let gantry = presets::builtin("gantry_two_modes")
+        .expect("the preset")
+        .get()
+        .clone();
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(gantry.clone()),
+        group: None,
+    });
+    settle(&mut harness);
+    harness
+        .get_by_role_and_label(Role::ComboBox, "second shaper")
+        .click();
+    harness.run();
+    // The second combo's ZV (the first shaper's list is closed).
+    harness.get_by_label("ZV").click();
+    settle(&mut harness);
+    let shaped = harness.state().scenario().clone();
+    let second = shaped.trajectory.second_shaper.expect("a second shaper");
+    let mode = gantry.plant.clamped_modes(true)[1];
+    assert_eq!(second.kind, ShaperKind::Zv);
+    assert!(
+        (second.frequency_hz - mode.frequency_hz).abs() < 1e-12,
+        "{second:?}"
+    );
+    assert!((second.damping_ratio - mode.damping_ratio).abs() < 1e-12);
+    harness.get_by_label_contains("second mode 40.22 Hz");
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(harness.state().scenario().trajectory.second_shaper, None);
+}

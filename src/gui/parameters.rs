@@ -25,7 +25,7 @@ use crate::engine::linear::LoopAnalysis;
 use crate::engine::model::disturbance::{DisturbanceKind, ForcePoint};
 use crate::engine::model::plant::{ChainMass, MAX_CHAIN, Mode};
 use crate::engine::model::shaper::ShaperKind;
-use crate::engine::model::trajectory::Profile;
+use crate::engine::model::trajectory::{ModeShaper, Profile};
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::schema::{self, Flag, Number};
 use crate::engine::scenario::strategies::{PfcPart, ShownChoice, ShownNumber, TuningPart};
@@ -454,6 +454,80 @@ fn shaper_ui(ui: &mut Ui, ed: &mut Editor<'_>, draft: &mut Scenario, accepted: &
     }
 }
 
+/// The second shaper, for a second mode (shown on an axis with more than one mode, or when the
+/// scenario has one): its type, the mode it is designed for, and a button that designs it for the
+/// plant's second mode with the motor held.
+fn second_shaper_ui(ui: &mut Ui, draft: &mut Scenario, accepted: &Scenario) {
+    let modes = accepted.plant.clamped_modes(true);
+    if modes.len() < 2 && draft.trajectory.second_shaper.is_none() {
+        return;
+    }
+    let doc = field_tooltip(schema::SECOND_SHAPER.doc, schema::SECOND_SHAPER.path);
+    let second = &mut draft.trajectory.second_shaper;
+    let mode = modes.get(1).or(modes.first()).copied();
+    let design = |kind| {
+        mode.map(|m| ModeShaper {
+            kind,
+            frequency_hz: m.frequency_hz,
+            damping_ratio: m.damping_ratio,
+        })
+    };
+    ComboBox::from_label("second shaper")
+        .selected_text(second.map_or("none", |m| m.kind.label()))
+        .show_ui(ui, |ui| {
+            if ui.selectable_label(second.is_none(), "none").clicked() {
+                *second = None;
+            }
+            for k in ShaperKind::ALL {
+                let chosen = second.is_some_and(|m| m.kind == k);
+                if ui.selectable_label(chosen, k.label()).clicked() {
+                    *second = second.map(|m| ModeShaper { kind: k, ..m }).or(design(k));
+                }
+            }
+        })
+        .response
+        .on_hover_text(doc);
+    let Some(m) = second.as_mut() else {
+        return;
+    };
+    ui.horizontal(|ui| {
+        let speed = 0.01 * m.frequency_hz;
+        ui.add(
+            egui::DragValue::new(&mut m.frequency_hz)
+                .range(0.1..=1000.0)
+                .speed(speed)
+                .max_decimals(3)
+                .prefix("at ")
+                .suffix(" Hz"),
+        )
+        .on_hover_text("the second mode's frequency the shaper is designed for");
+        ui.add(
+            egui::DragValue::new(&mut m.damping_ratio)
+                .range(0.0..=0.9)
+                .speed(0.001)
+                .max_decimals(4)
+                .prefix("ζ "),
+        )
+        .on_hover_text("the second mode's damping ratio the shaper assumes");
+    });
+    if let Some(mode) = modes.get(1) {
+        ui.horizontal(|ui| {
+            if ui
+                .button("design for the second mode")
+                .on_hover_text("its frequency and damping ratio with the motor held, as carried")
+                .clicked()
+            {
+                m.frequency_hz = mode.frequency_hz;
+                m.damping_ratio = mode.damping_ratio;
+            }
+            figure_ui(
+                ui,
+                format!("second mode {}", fmt_si(mode.frequency_hz, 4, "Hz")),
+            );
+        });
+    }
+}
+
 fn trajectory_ui(
     ui: &mut Ui,
     ed: &mut Editor<'_>,
@@ -498,6 +572,7 @@ fn trajectory_ui(
         figure_ui(ui, "Tj is used by the bang-bang jerk profile only");
     }
     shaper_ui(ui, ed, draft, accepted);
+    second_shaper_ui(ui, draft, accepted);
     if let Some(run) = runs.and_then(|r| r.results.first()) {
         figure_ui(
             ui,
