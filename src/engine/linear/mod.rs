@@ -45,7 +45,8 @@ pub use disturbance::{
 };
 pub use margins::{BodePoint, FrequencyGrid, GainMargin, Margins, PhaseMargin, bode, loop_margins};
 pub use notch::{
-    AxisResponse, DEFAULT_TARGET_DB, ModeNotch, NotchPlacement, place_notches, place_notches_on,
+    AxisResponse, DEFAULT_TARGET_DB, JUDGED_ABOVE_CROSSOVER, MAX_PHASE_COST_DEG, ModeNotch,
+    NotchPlacement, place_notches, place_notches_on,
 };
 pub use system::{
     DiscreteSystem, NamedSignal, StateSpaceExport, TransferFunction, unit_circle_point,
