@@ -124,3 +124,97 @@ fn the_load_mode_near_the_cascades_crossover_gets_no_notch_but_a_warning() {
         );
     }
 }
+
+#[test]
+fn a_notch_placed_on_the_identified_response_sits_where_the_models_does() {
+    use pfc_workbench::engine::identification::excitation::{self, Experiment};
+    use pfc_workbench::engine::identification::flexible::{self, DriveSetup, Record};
+    use pfc_workbench::engine::linear::{AxisResponse, place_notches_on};
+    use pfc_workbench::engine::model::plant::ChainMass;
+    // A drive-train resonance the motor sees: a light motor on a stiff coupling to the carriage,
+    // the load behind it (137 Hz above a 16 Hz load mode).
+    let mut s = presets::default_scenario();
+    s.plant.m1_kg = 3.0;
+    s.plant.m2_kg = 27.0;
+    s.plant.stiffness_n_per_m = 2e6;
+    s.plant.damping_ratio = 0.02;
+    s.plant.chain = vec![ChainMass {
+        mass_kg: 20.0,
+        stiffness_n_per_m: 1.27e5,
+        damping_ratio: 0.03,
+    }];
+    s.model.mass_kg = s.plant.rigid_mass_kg();
+    let te = s.simulation.sample_time_s;
+    let checked = s.clone().check().expect("checks");
+    let mut experiment = Experiment::for_plant(&s.plant, te);
+    experiment.excitation.duration_s = 10.0;
+    experiment.excitation.f_max_hz = 300.0;
+    let record = excitation::simulate(&s.plant, &experiment).expect("the experiment");
+    let fit = flexible::identify(
+        &Record {
+            sample_time_s: te,
+            excitation_a: Some(&record.excitation_a),
+            current_a: &record.current_a,
+            motor_pos_m: &record.motor_pos_m,
+            load: None,
+        },
+        &DriveSetup::of(&s.plant),
+    )
+    .expect("identified");
+    let measured = fit.measured_axis().expect("a motor response");
+    assert!(
+        measured
+            .modes
+            .iter()
+            .any(|m| (m.frequency_hz - 137.0).abs() < 3.0),
+        "the coupling's resonance shows: {:?}",
+        measured.modes
+    );
+    let strategy = Strategy::CompositePfc;
+    let on_model = place_notches_on(
+        &checked,
+        strategy,
+        6.0,
+        &[AxisResponse::of_plant(&s.plant, te)],
+    )
+    .expect("placed on the model");
+    let on_record = place_notches_on(&checked, strategy, 6.0, &[measured]).expect("placed");
+    let notch_at = |p: &pfc_workbench::engine::linear::NotchPlacement| {
+        p.modes
+            .iter()
+            .filter(|m| m.frequency_hz > 100.0)
+            .find_map(|m| match m.notch {
+                Some(FilterConfig::Notch { frequency_hz, .. }) => Some(frequency_hz),
+                _ => None,
+            })
+    };
+    let (model_hz, record_hz) = (
+        notch_at(&on_model).expect("a notch on the model"),
+        notch_at(&on_record).expect("a notch on the record"),
+    );
+    assert!(
+        (record_hz - model_hz).abs() < 0.02 * model_hz,
+        "{record_hz:.2} Hz on the record, {model_hz:.2} Hz on the model"
+    );
+    // The record's notches, on the model plant, give the coupling's mode its margin within a dB.
+    let band = on_model
+        .modes
+        .iter()
+        .find(|m| m.frequency_hz > 100.0)
+        .expect("the coupling's mode")
+        .band_hz;
+    let mut notched = s.clone();
+    notched.tuning.filters.composite = on_record.filters.clone();
+    let analysis = analyse(&notched.check().expect("checks"), strategy).expect("analysed");
+    let peak_db = analysis
+        .open_loop
+        .iter()
+        .filter(|p| (band.0..=band.1).contains(&p.frequency_hz))
+        .map(|p| p.magnitude_db)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        peak_db <= -5.0,
+        "|L| peaks at {peak_db:.2} dB over {band:?}"
+    );
+    assert!(analysis.stable);
+}

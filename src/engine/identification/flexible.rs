@@ -40,7 +40,8 @@ use super::chain::{self, ChainFit, MAX_MODES};
 use super::frf::{self, Frf, FrfError, OutputKind};
 use super::least_squares::{self, Options};
 use super::measured::MeasuredTrace;
-use crate::engine::model::plant::PlantConfig;
+use crate::engine::linear::AxisResponse;
+use crate::engine::model::plant::{Mode, PlantConfig};
 
 /// What the drive tells about itself, known to the fit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -613,6 +614,48 @@ pub struct FlexibleFit {
 }
 
 impl FlexibleFit {
+    /// The measured motor response as a notch placement judges an axis
+    /// ([`crate::engine::linear::place_notches_on`]): the estimate from the current to the motor
+    /// position at the lines the fit used, interpolated linearly between neighbouring lines and
+    /// unknown outside them, with the resonances it shows, each at the fitted resonance's damping
+    /// ratio. `None` without a motor response or with fewer than two lines used.
+    #[must_use]
+    pub fn measured_axis(&self) -> Option<AxisResponse<'_>> {
+        let motor = self
+            .responses
+            .iter()
+            .find(|r| r.output == OutputSignal::MotorPosition)?;
+        let lines: Vec<(f64, Complex64)> = motor
+            .frf
+            .frequency_hz
+            .iter()
+            .zip(&motor.frf.response)
+            .zip(&motor.used)
+            .filter(|(_, used)| **used)
+            .map(|((f, h), _)| (*f, *h))
+            .collect();
+        if lines.len() < 2 {
+            return None;
+        }
+        let modes = self
+            .measured_resonances_hz
+            .iter()
+            .map(|&frequency_hz| Mode {
+                frequency_hz,
+                damping_ratio: self.resonance_damping,
+            })
+            .collect();
+        Some(AxisResponse {
+            response: Box::new(move |f| {
+                let k = lines.partition_point(|(line, _)| *line < f);
+                let (lo, hi) = (lines.get(k.checked_sub(1)?)?, lines.get(k)?);
+                let share = (f - lo.0) / (hi.0 - lo.0);
+                Some(lo.1 + (hi.1 - lo.1) * share)
+            }),
+            modes,
+        })
+    }
+
     /// The fitted figures as a table lists them: name, and value with unit and 95 % bound
     /// (`fv` held says so); the same rows in the command line, the window and the report.
     #[must_use]
