@@ -1526,3 +1526,66 @@ fn stability_places_notches_and_writes_a_scenario_that_passes_its_check() {
     );
     assert!(run(&["stability", "pfc", "--target-db", "3"]).status.code() == Some(2));
 }
+
+#[test]
+fn identify_places_notches_from_the_measured_response_and_writes_them_with_the_plant() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenario = dir.path().join("drive_train.ron");
+    let record = dir.path().join("record.csv");
+    let (scenario_arg, record_arg) = (
+        scenario.to_string_lossy().into_owned(),
+        record.to_string_lossy().into_owned(),
+    );
+    // The scenario the plant and notches are written into: the default one, composite PFC.
+    let preset = stdout(&run(&["preset", "default"]));
+    assert!(preset.contains("strategy: CascadedPfc"), "{preset}");
+    std::fs::write(
+        &scenario,
+        preset.replace("strategy: CascadedPfc", "strategy: CompositePfc"),
+    )
+    .expect("written");
+    // The record of an axis with a 3 kg motor on a 2 MN/m coupling to a 27 kg carriage, the
+    // 20 kg load behind it: a 137 Hz resonance the motor sees.
+    let mut excite = vec!["excite", scenario_arg.as_str()];
+    for set in [
+        "plant.m1_kg=3",
+        "plant.m2_kg=27",
+        "plant.stiffness_n_per_m=2e6",
+        "plant.damping_ratio=0.02",
+        "plant.chain=[(mass_kg: 20, stiffness_n_per_m: 1.27e5, damping_ratio: 0.03)]",
+    ] {
+        excite.extend(["--set", set]);
+    }
+    excite.extend([
+        "--simulate",
+        "--duration-s",
+        "10",
+        "--f-max-hz",
+        "300",
+        "--out",
+        &record_arg,
+    ]);
+    let o = run(&excite);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&[
+        "identify",
+        &record_arg,
+        "--flexible",
+        "--apply",
+        &scenario_arg,
+        "--place-notches",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("notches placed from the measured response") && out.contains("; notch at 13"),
+        "{out}"
+    );
+    let written = std::fs::read_to_string(&scenario).expect("written");
+    assert!(
+        written.contains("(place: CurrentSetpoint, filter: Notch(frequency_hz: 13"),
+        "{written}"
+    );
+    let check = run(&["check", &scenario_arg]);
+    assert!(check.status.success(), "{}", stdout(&check));
+}

@@ -170,6 +170,19 @@ fn a_notch_placed_on_the_identified_response_sits_where_the_models_does() {
         "the coupling's resonance shows: {:?}",
         measured.modes
     );
+    // Its damping ratio read from its own half-power width, near the axis's.
+    let truth = s.plant.free_modes()[1];
+    let seen = measured
+        .modes
+        .iter()
+        .find(|m| (m.frequency_hz - 137.0).abs() < 3.0)
+        .expect("the coupling's resonance");
+    assert!(
+        (seen.damping_ratio / truth.damping_ratio - 1.0).abs() < 0.3,
+        "ζ {:.4} measured, {:.4} the axis's",
+        seen.damping_ratio,
+        truth.damping_ratio
+    );
     let strategy = Strategy::CompositePfc;
     let on_model = place_notches_on(
         &checked,

@@ -656,6 +656,11 @@ pub struct IdentifyArgs {
     /// per frequency line to this CSV file.
     #[arg(long, requires = "flexible")]
     pub bode: Option<PathBuf>,
+    /// With `--flexible --apply`: also place notches on the scenario's tuned strategy from the
+    /// measured motor response (6 dB at every resonance above twice its loop's crossover) and
+    /// write them with the plant.
+    #[arg(long, requires_all = ["flexible", "apply"])]
+    pub place_notches: bool,
     /// With `--flexible`: print the fit as JSON.
     #[arg(long, requires = "flexible")]
     pub json: bool,

@@ -171,7 +171,7 @@ fn place(args: &StabilityArgs) -> Result<Outcome, CliError> {
 
 /// The placements as text: for each strategy its crossover, each mode's margin without and with
 /// the notches, the notches and what they cost.
-fn placement_text(placements: &[NotchPlacement]) -> String {
+pub(super) fn placement_text(placements: &[NotchPlacement]) -> String {
     let mut out = String::new();
     for p in placements {
         let deg = |v: Option<f64>| v.map_or_else(|| "none".to_owned(), |v| format!("{v:.1}°"));

@@ -10,6 +10,7 @@ use super::{
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::flexible::{self, DriveSetup, FlexibleFit, Record};
 use crate::engine::identification::measured::{self, ColumnMapping, MeasuredError, MeasuredTrace};
+use crate::engine::linear;
 use crate::engine::scenario::{Scenario, write_atomically};
 use crate::engine::studies::regression;
 
@@ -55,6 +56,29 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     };
     if let (Some(target), Some(mut scenario)) = (&args.apply, scenario) {
         scenario.plant = fit.applied_to(&scenario.plant);
+        if args.place_notches {
+            let axis = fit
+                .measured_axis()
+                .ok_or_else(|| ScenarioError::Inconsistent {
+                    field: path.clone(),
+                    message: "the record's fit used no motor response to place notches on"
+                        .to_owned(),
+                })?;
+            let placement = linear::place_notches_on(
+                &scenario.clone().check()?,
+                scenario.strategy,
+                linear::DEFAULT_TARGET_DB,
+                &[axis],
+            )?;
+            *scenario.tuning.filters.of_mut(scenario.strategy) = placement.filters.clone();
+            if !args.json {
+                let _ = write!(
+                    text,
+                    "\nnotches placed from the measured response:\n{}",
+                    super::super::stability::placement_text(&[placement])
+                );
+            }
+        }
         regression::write(
             target,
             &scenario,

@@ -613,12 +613,44 @@ pub struct FlexibleFit {
     pub order_note: String,
 }
 
+/// The damping ratio of the resonance at `resonance_hz` in the motor response `lines`
+/// (frequency, position per current): the half-power width of the accelerance `ω²·|H|` about its
+/// peak there, `ζ = (f₊ − f₋)/(2·f)`, each side interpolated between lines; `None` when a side does
+/// not fall to half power within 30 % of the resonance (a neighbouring mode or the band's edge).
+fn half_power_damping(lines: &[(f64, Complex64)], resonance_hz: f64) -> Option<f64> {
+    let accelerance = |k: usize| {
+        let (f, h) = lines[k];
+        (TAU * f).powi(2) * h.norm()
+    };
+    let peak = (0..lines.len())
+        .filter(|&k| (lines[k].0 / resonance_hz - 1.0).abs() < 0.05)
+        .max_by(|&a, &b| accelerance(a).total_cmp(&accelerance(b)))?;
+    let half = accelerance(peak) / std::f64::consts::SQRT_2;
+    let crossing = |step: isize| -> Option<f64> {
+        let mut k = peak;
+        loop {
+            let next = k.checked_add_signed(step).filter(|&n| n < lines.len())?;
+            if (lines[next].0 / resonance_hz - 1.0).abs() > 0.3 {
+                return None;
+            }
+            if accelerance(next) <= half {
+                let share = (accelerance(k) - half) / (accelerance(k) - accelerance(next));
+                return Some(lines[k].0 + share * (lines[next].0 - lines[k].0));
+            }
+            k = next;
+        }
+    };
+    let (below, above) = (crossing(-1)?, crossing(1)?);
+    Some(((above - below) / (2.0 * lines[peak].0)).clamp(1e-3, 0.3))
+}
+
 impl FlexibleFit {
     /// The measured motor response as a notch placement judges an axis
     /// ([`crate::engine::linear::place_notches_on`]): the estimate from the current to the motor
     /// position at the lines the fit used, interpolated linearly between neighbouring lines and
-    /// unknown outside them, with the resonances it shows, each at the fitted resonance's damping
-    /// ratio. `None` without a motor response or with fewer than two lines used.
+    /// unknown outside them, with the resonances it shows, each with the damping ratio of its own
+    /// half-power width in the measured accelerance (the fitted resonance's where the width cannot
+    /// be read). `None` without a motor response or with fewer than two lines used.
     #[must_use]
     pub fn measured_axis(&self) -> Option<AxisResponse<'_>> {
         let motor = self
@@ -642,7 +674,8 @@ impl FlexibleFit {
             .iter()
             .map(|&frequency_hz| Mode {
                 frequency_hz,
-                damping_ratio: self.resonance_damping,
+                damping_ratio: half_power_damping(&lines, frequency_hz)
+                    .unwrap_or(self.resonance_damping),
             })
             .collect();
         Some(AxisResponse {
