@@ -1,7 +1,7 @@
 //! Engine benchmarks: one 2-s run through the public path (check, design, run, metrics), with a
 //! force step on the load, with four drive filters, the same run of each strategy, the GUI's re-simulation of four strategies, the paper's
 //! comparison (16 runs), a 200-case robustness envelope, the loop analysis of the stability view,
-//! one auto-tune, and the flexible model's identification from a frequency-response record.
+//! the notch placement, one auto-tune, and the flexible model's identification from a frequency-response record.
 
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
@@ -131,7 +131,16 @@ fn engine(c: &mut Criterion) {
                 .iter()
                 .copied()
                 .map(|strategy| linear::analyse(black_box(&scenario), strategy).is_ok())
+                .collect::<Vec<bool>>()
         })
+    });
+    // The notch placement of the window's Place notches: the gantry's stiffer cascade over the
+    // uncertainty set's 17 plants.
+    let mut stiff = gantry.clone();
+    stiff.tuning.industrial.kv_a_per_m_per_s = 200.0;
+    let stiff = stiff.check().expect("the stiffer gantry checks");
+    c.bench_function("place_notches__gantry_industrial_17_plants", |b| {
+        b.iter(|| linear::place_notches(black_box(&stiff), Strategy::Industrial, 6.0))
     });
 }
 
