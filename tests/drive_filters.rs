@@ -3,7 +3,7 @@
 //! uncertainty set, on the two-mode gantry.
 
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::linear::{analyse, place_notches};
+use pfc_workbench::engine::linear::{LoopAnalysis, analyse, place_notches};
 use pfc_workbench::engine::model::filter::FilterConfig;
 use pfc_workbench::engine::scenario::{Scenario, presets, simulate_strategy};
 
@@ -15,6 +15,16 @@ fn gantry(kv: f64) -> Scenario {
         .clone();
     s.tuning.industrial.kv_a_per_m_per_s = kv;
     s
+}
+
+/// The analysed open loop's largest `|L|` over `band` \[dB].
+fn peak_db_over(analysis: &LoopAnalysis, band: (f64, f64)) -> f64 {
+    analysis
+        .open_loop
+        .iter()
+        .filter(|p| (band.0..=band.1).contains(&p.frequency_hz))
+        .map(|p| p.magnitude_db)
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// The second mode's margin the placement reports: (without, with, its notch), the scenario
@@ -63,12 +73,7 @@ fn a_stiffer_cascade_gets_a_notch_that_gives_the_second_mode_six_db_on_every_pla
     // |L| at least 6 dB below 1 around the mode, stays stable and its gain margin is 6 dB too.
     let checked = filtered.check().expect("the written filters check");
     let analysis = analyse(&checked, Strategy::Industrial).expect("analysed");
-    let peak_db = analysis
-        .open_loop
-        .iter()
-        .filter(|p| (band.0..=band.1).contains(&p.frequency_hz))
-        .map(|p| p.magnitude_db)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let peak_db = peak_db_over(&analysis, band);
     assert!(
         peak_db <= -6.0,
         "nominal |L| around the mode: {peak_db:.2} dB"
@@ -219,12 +224,7 @@ fn a_notch_placed_on_the_identified_response_sits_where_the_models_does() {
     let mut notched = s.clone();
     notched.tuning.filters.composite = on_record.filters.clone();
     let analysis = analyse(&notched.check().expect("checks"), strategy).expect("analysed");
-    let peak_db = analysis
-        .open_loop
-        .iter()
-        .filter(|p| (band.0..=band.1).contains(&p.frequency_hz))
-        .map(|p| p.magnitude_db)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let peak_db = peak_db_over(&analysis, band);
     assert!(
         peak_db <= -5.0,
         "|L| peaks at {peak_db:.2} dB over {band:?}"

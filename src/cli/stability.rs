@@ -5,7 +5,6 @@
 use super::scenario::or_all;
 use super::{CliError, Outcome, StabilityArgs, stale_expectations};
 use crate::engine::linear::{self, NotchPlacement};
-use crate::engine::model::filter::FilterConfig;
 use crate::engine::scenario::write_atomically;
 use crate::engine::studies::regression;
 
@@ -191,10 +190,7 @@ pub(super) fn placement_text(placements: &[NotchPlacement]) -> String {
             out.push_str("  no resonance above twice the crossover\n");
         }
         for m in &p.modes {
-            let notch = m
-                .notch
-                .as_ref()
-                .map_or_else(|| m.without_notch().to_owned(), FilterConfig::describe);
+            let notch = p.notch_text(m);
             out.push_str(&format!(
                 "  mode {:.2} Hz (band {:.2}-{:.2} Hz): margin {:.1} dB → {:.1} dB; {notch}\n",
                 m.frequency_hz, m.band_hz.0, m.band_hz.1, m.margin_without_db, m.margin_with_db,

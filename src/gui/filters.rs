@@ -317,10 +317,7 @@ fn placement_ui(ui: &mut Ui, scenario: &Scenario, panel: &FiltersPanel) {
                 ui.label("no resonance above twice the loop's crossover");
             }
             for m in &p.modes {
-                let what = m
-                    .notch
-                    .as_ref()
-                    .map_or_else(|| m.without_notch().to_owned(), FilterConfig::describe);
+                let what = p.notch_text(m);
                 ui.label(format!(
                     "mode {:.2} Hz: margin {:.1} dB before, {:.1} dB after; {what}",
                     m.frequency_hz, m.margin_without_db, m.margin_with_db

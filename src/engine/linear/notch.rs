@@ -69,21 +69,6 @@ pub struct ModeNotch {
     /// The notch placed for it; `None` when its margin was already the target's, or no notch
     /// could give it (a warning says why).
     pub notch: Option<FilterConfig>,
-    /// The margin asked \[dB].
-    pub target_db: f64,
-}
-
-impl ModeNotch {
-    /// What a mode without a notch is: `no notch needed` when its margin is the target's, else
-    /// `no notch placed` (a warning says why).
-    #[must_use]
-    pub fn without_notch(&self) -> &'static str {
-        if self.margin_without_db >= self.target_db - 1e-9 {
-            "no notch needed"
-        } else {
-            "no notch placed"
-        }
-    }
 }
 
 /// Notches placed for a strategy.
@@ -141,6 +126,19 @@ fn response_at(system: &DiscreteSystem, frequency_hz: f64) -> Option<Complex<f64
         .and_then(|m| m.get((0, 0)).copied())
 }
 
+impl NotchPlacement {
+    /// What `mode`'s notch is, in a few words: the notch, or `no notch needed` when its margin is
+    /// the target's, else `no notch placed` (a warning says why).
+    #[must_use]
+    pub fn notch_text(&self, mode: &ModeNotch) -> String {
+        match &mode.notch {
+            Some(notch) => notch.describe(),
+            None if mode.margin_without_db >= self.target_db - 1e-9 => "no notch needed".to_owned(),
+            None => "no notch placed".to_owned(),
+        }
+    }
+}
+
 /// The open loop `L = −K·P` of a controller on each axis, sampled on frequencies.
 struct Loops<'a> {
     feedback: DiscreteSystem,
@@ -155,11 +153,23 @@ impl Loops<'_> {
         -(k * (axis.response)(frequency_hz).unwrap_or(nan))
     }
 
-    /// `L` on every axis at each of `frequencies_hz`: `[axis][frequency]`.
+    /// `L` on every axis at each of `frequencies_hz`: `[axis][frequency]`, the controller's
+    /// response computed once per frequency.
     fn sampled(&self, frequencies_hz: &[f64]) -> Vec<Vec<Complex<f64>>> {
+        let nan = Complex::new(f64::NAN, f64::NAN);
+        let k: Vec<Complex<f64>> = frequencies_hz
+            .iter()
+            .map(|&f| response_at(&self.feedback, f).unwrap_or(nan))
+            .collect();
         self.axes
             .iter()
-            .map(|a| frequencies_hz.iter().map(|&f| self.at(a, f)).collect())
+            .map(|a| {
+                frequencies_hz
+                    .iter()
+                    .zip(&k)
+                    .map(|(&f, k)| -(k * (a.response)(f).unwrap_or(nan)))
+                    .collect()
+            })
             .collect()
     }
 }
@@ -284,7 +294,6 @@ pub fn place_notches_on(
             margin_without_db: m.margin_without_db,
             margin_with_db: with,
             notch: m.notch.map(|k| placed[k].clone()),
-            target_db,
         })
         .collect();
     let mut warnings = judgement.warnings;

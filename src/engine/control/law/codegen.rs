@@ -234,12 +234,12 @@ impl Writer<'_> {
         self.law.program.states
     }
 
-    /// The law's filters that have sections: where each is (its label) and its sections.
-    fn filters(&self) -> impl Iterator<Item = (&'static str, &Sections)> {
+    /// The law's filters that have sections: where each is and its sections.
+    fn filters(&self) -> impl Iterator<Item = (FilterPlace, &Sections)> {
         let f = &self.law.filters;
         [
-            (FilterPlace::SpeedFeedback.label(), &f.speed),
-            (FilterPlace::CurrentSetpoint.label(), &f.current),
+            (FilterPlace::SpeedFeedback, &f.speed),
+            (FilterPlace::CurrentSetpoint, &f.current),
         ]
         .into_iter()
         .filter(|(_, sections)| !sections.is_empty())
@@ -316,6 +316,7 @@ impl Writer<'_> {
             let _ = writeln!(h, " *   x[{i}]: {n}");
         }
         for (place, sections) in self.filters() {
+            let place = place.label();
             let _ = writeln!(
                 h,
                 " *\n * {} second-order section(s) on the {place}, in series, each\n                  *   y = b0*x + z0; z0 = b1*x - a1*y + z1; z1 = b2*x - a2*y;",
@@ -430,11 +431,11 @@ impl Writer<'_> {
         }
         c.push_str("};\n\n");
         for (place, sections) in self.filters() {
-            let table = if place == FilterPlace::SpeedFeedback.label() {
-                "SPEED_FILTER"
-            } else {
-                "CURRENT_FILTER"
+            let table = match place {
+                FilterPlace::SpeedFeedback => "SPEED_FILTER",
+                FilterPlace::CurrentSetpoint => "CURRENT_FILTER",
             };
+            let place = place.label();
             let _ = writeln!(
                 c,
                 "/* The {place} filters: b0, b1, b2, a1, a2 of each section. */\n\
