@@ -8,13 +8,29 @@ mod tabs;
 
 use common::{harness, settle};
 use egui::accesskit::Role;
+use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::model::shaper::ShaperKind;
 use pfc_workbench::engine::model::trajectory::{Profile, Trajectory};
-use pfc_workbench::gui::Command;
+use pfc_workbench::engine::studies::suppression::SuppressionStudy;
 use pfc_workbench::gui::persisted::MainTab;
 use pfc_workbench::gui::widgets::fmt_si;
+use pfc_workbench::gui::{Command, WorkbenchApp};
 use tabs::{open_tab, settle_all};
+
+/// The suppression study the tab last received.
+fn suppression_study(harness: &Harness<'static, WorkbenchApp>) -> SuppressionStudy {
+    harness
+        .state()
+        .tabs()
+        .suppression
+        .worker
+        .result
+        .as_ref()
+        .and_then(|o| o.suppression.as_ref().ok())
+        .cloned()
+        .expect("the study arrived")
+}
 
 #[test]
 fn choosing_a_shaper_shapes_the_move_and_says_how_much_longer_it_lasts() {
@@ -55,16 +71,7 @@ fn the_suppression_tab_tabulates_every_suppressor_and_use_is_undoable() {
     let mut harness = harness();
     let before = harness.state().scenario().clone();
     open_tab(&mut harness, MainTab::VibrationSuppression);
-    let study = harness
-        .state()
-        .tabs()
-        .suppression
-        .worker
-        .result
-        .as_ref()
-        .and_then(|o| o.suppression.as_ref().ok())
-        .cloned()
-        .expect("the study arrived");
+    let study = suppression_study(&harness);
     assert_eq!(study.rows.len(), 7, "none, the jerk time and five shapers");
     let zvd = &study.rows[4];
     let band = zvd.band_5pct.expect("ZVD cancels its design mode");
@@ -216,4 +223,35 @@ fn on_an_axis_with_two_modes_a_second_shaper_is_designed_for_the_second_and_undo
     harness.state_mut().queue(Command::Undo);
     settle(&mut harness);
     assert_eq!(harness.state().scenario().trajectory.second_shaper, None);
+}
+
+#[test]
+fn on_an_axis_with_two_modes_the_suppression_tab_reads_each_modes_robustness() {
+    use pfc_workbench::engine::model::trajectory::ModeShaper;
+    use pfc_workbench::engine::scenario::presets;
+    let mut harness = harness();
+    let mut gantry = presets::builtin("gantry_two_modes")
+        .expect("the preset")
+        .get()
+        .clone();
+    let mode = gantry.plant.clamped_modes(true)[1];
+    gantry.trajectory.second_shaper = Some(ModeShaper {
+        kind: ShaperKind::Zvd,
+        frequency_hz: mode.frequency_hz,
+        damping_ratio: mode.damping_ratio,
+    });
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(gantry),
+        group: None,
+    });
+    settle(&mut harness);
+    open_tab(&mut harness, MainTab::VibrationSuppression);
+    let study = suppression_study(&harness);
+    assert!(study.second_mode.is_some());
+    harness.get_by_label_contains("every move below also carries the ZVD shaper at 40.2 Hz");
+    harness.get_by_label("mode 2 band ≤ 5 %");
+    // The ZV row's band on the second mode, as the engine reads it.
+    let zv = &study.rows[2];
+    harness.get_by_label(&zv.second_band_5pct.expect("ZVD on the second mode").text());
+    harness.get_by_label_contains("Vibration left at the second mode (40.22 Hz)");
 }

@@ -3,11 +3,13 @@
 //! the unshaped move's residual under ideal tracking; the modal residual they are read by is the
 //! two-mass closed form on one mode.
 
+use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::model::ideal::{modal_residuals_m, residual_amplitude_m};
 use pfc_workbench::engine::model::plant::{Mode, PlantConfig};
 use pfc_workbench::engine::model::shaper::ShaperKind;
 use pfc_workbench::engine::model::trajectory::{ModeShaper, Profile, Trajectory, TrajectoryConfig};
 use pfc_workbench::engine::scenario::presets;
+use pfc_workbench::engine::studies::suppression::{self, SuppressionConfig, Suppressor};
 
 fn gantry() -> (PlantConfig, TrajectoryConfig) {
     let s = presets::builtin("gantry_two_modes")
@@ -114,5 +116,98 @@ fn two_mode_suppressors_leave_each_mode_under_a_tenth_of_the_unshaped_move() {
         left[1].1 / reference[1].1 > 0.5,
         "the second mode keeps {:.2} of its residual",
         left[1].1 / reference[1].1
+    );
+}
+
+#[test]
+fn the_designer_reads_each_modes_robustness_as_the_ratio_of_its_modal_residuals() {
+    let mut scenario = presets::builtin("gantry_two_modes")
+        .expect("the preset")
+        .get()
+        .clone();
+    let modes = scenario.plant.clamped_modes(true);
+    let (low, high) = (modes[0], modes[1]);
+    // Both limits reached (3 m at 2 m/s and 4 m/s²), so that the jerk move is the acceleration
+    // move convolved with the jerk pulse, as the shapers' moves are with their shapers.
+    scenario.trajectory.stroke_m = 3.0;
+    scenario.trajectory.shaper_frequency_hz = low.frequency_hz;
+    scenario.trajectory.shaper_damping_ratio = low.damping_ratio;
+    scenario.trajectory.second_shaper = Some(ModeShaper {
+        kind: ShaperKind::Zv,
+        frequency_hz: high.frequency_hz,
+        damping_ratio: high.damping_ratio,
+    });
+    let checked = scenario.check().expect("checks");
+    let study = suppression::study(
+        &checked,
+        Strategy::CascadedPfc,
+        &SuppressionConfig {
+            strategy_steps: 3,
+            ..SuppressionConfig::default()
+        },
+    )
+    .expect("runs");
+    let second = study.second_mode.expect("the gantry has a second mode");
+    assert!((second.frequency_hz - high.frequency_hz).abs() < 1e-12);
+    assert_eq!(second.shaper, scenario.trajectory.second_shaper);
+    // The reference: the bang-bang-acceleration move with no shaper at all.
+    let bare = TrajectoryConfig {
+        profile: Profile::BangBangAcceleration,
+        shaper: None,
+        second_shaper: None,
+        ..scenario.trajectory.clone()
+    };
+    let reference = residuals(&scenario.plant, &bare);
+    let zero = study
+        .ideal_errors_pct
+        .iter()
+        .position(|e| e.abs() < 1e-12)
+        .expect("0 % is on the grid");
+    for row in &study.rows {
+        let moved = row.suppressor.applied_to(&scenario.trajectory);
+        assert_eq!(moved.second_shaper, scenario.trajectory.second_shaper);
+        let left = residuals(&scenario.plant, &moved);
+        for (k, (curve, name)) in [
+            (&row.relative_vibration, "first"),
+            (&row.second_mode_vibration, "second"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let ratio = left[k].1 / reference[k].1;
+            assert!(
+                (curve[zero] - ratio).abs() < 1e-6,
+                "{:?} on the {name} mode: {} against the residuals' {ratio}",
+                row.suppressor,
+                curve[zero]
+            );
+        }
+    }
+    // The second shaper cancels its mode on every row, and keeps it cancelled within ±5 % of
+    // error only with the first mode's own suppressor beside it; a ZV ⊗ ZV's second-mode band is
+    // the ZV's own.
+    let zv = study
+        .rows
+        .iter()
+        .find(|r| r.suppressor == Suppressor::Shaper(ShaperKind::Zv))
+        .expect("a ZV row");
+    assert!(zv.second_mode_vibration[zero] < 1e-9);
+    let band = zv.second_band_5pct.expect("within at the mode");
+    assert!(band.below_pct < -1.0 && band.above_pct > 1.0, "{band:?}");
+    assert!(
+        zv.relative_vibration[zero] < 1e-9,
+        "ZV on the first mode too"
+    );
+    let none = &study.rows[0];
+    assert!(
+        none.relative_vibration[zero] > 0.5,
+        "the second shaper alone leaves the first mode ringing"
+    );
+    assert!(none.second_mode_vibration[zero] < 1e-9);
+    let csv = study.to_csv();
+    assert!(
+        csv.lines()
+            .next()
+            .is_some_and(|h| h.ends_with(",second_mode_relative_vibration"))
     );
 }

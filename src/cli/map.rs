@@ -6,6 +6,7 @@ use super::studies::progress_bar;
 use super::{CliError, MapArgs, Outcome};
 use crate::engine::scenario::write_atomically;
 use crate::engine::studies::map::{self, MapConfig};
+use crate::engine::studies::suppression::second_shaper_note;
 
 /// `MIN..MAX:N` as its three numbers, `N` at least 1.
 pub(super) fn parse_range(text: &str) -> Result<(f64, f64, usize), String> {
@@ -74,7 +75,9 @@ pub(super) fn run(args: &MapArgs) -> Result<Outcome, CliError> {
                     checked.get().uncertainty.describe()
                 },
                 path.display()
-            )
+            ) + &second_shaper_note(&checked.get().trajectory)
+                .map(|note| format!("; {note}"))
+                .unwrap_or_default()
         }
         None => csv,
     }

@@ -4,6 +4,7 @@
 use super::{CliError, Outcome, ShapersArgs};
 use crate::engine::model::shaper::{Shaper, ShaperKind};
 use crate::engine::run::metrics::Metric;
+use crate::engine::scenario::caption::mode_shaper_text;
 use crate::engine::scenario::write_atomically;
 use crate::engine::studies::suppression::{self, SuppressionConfig, SuppressionStudy};
 
@@ -43,25 +44,29 @@ fn table(study: &SuppressionStudy, scenario: &crate::engine::scenario::Scenario)
         )
         .vibration(t.shaper_frequency_hz, t.shaper_damping_ratio)
     };
-    let mut lines = vec![
-        format!(
-            "Load mode {:.3} Hz; jerk time {:.2} ms; shapers designed for {:.3} Hz{}, ζ {}, EI \
+    let mut lines = vec![format!(
+        "Load mode {:.3} Hz; jerk time {:.2} ms; shapers designed for {:.3} Hz{}, ζ {}, EI \
              tolerance {} % (EI leaves {:.1} % at this damped design mode, 2-hump EI {:.1} %); \
              strategy {}",
-            study.load_mode_hz,
-            t.jerk_time_s * 1e3,
-            t.shaper_frequency_hz,
-            if t.shaper_follows_load_mode {
-                " (following the load mode)"
-            } else {
-                ""
-            },
-            t.shaper_damping_ratio,
-            t.shaper_vibration_tolerance * 100.0,
-            at_design(ShaperKind::Ei) * 100.0,
-            at_design(ShaperKind::TwoHumpEi) * 100.0,
-            study.strategy.label()
-        ),
+        study.load_mode_hz,
+        t.jerk_time_s * 1e3,
+        t.shaper_frequency_hz,
+        if t.shaper_follows_load_mode {
+            " (following the load mode)"
+        } else {
+            ""
+        },
+        t.shaper_damping_ratio,
+        t.shaper_vibration_tolerance * 100.0,
+        at_design(ShaperKind::Ei) * 100.0,
+        at_design(ShaperKind::TwoHumpEi) * 100.0,
+        study.strategy.label()
+    )];
+    if let Some(second) = &study.second_mode {
+        lines.push(second_mode_text(second));
+    }
+    let second = study.second_mode.is_some();
+    lines.push(
         format!(
             "{:<30} {:>9} {:>9} {:>13} {:>14} {:>16} {:>21} {:>21}",
             "suppressor",
@@ -72,12 +77,16 @@ fn table(study: &SuppressionStudy, scenario: &crate::engine::scenario::Scenario)
             format!("worst ±{within:.0} %"),
             "band ≤ 5 %",
             "band ≤ 10 %"
-        ),
-    ];
+        ) + if second {
+            "       mode 2 band ≤ 5 %      mode 2 band ≤ 10 %"
+        } else {
+            ""
+        },
+    );
     for row in &study.rows {
         let band =
             |b: Option<suppression::ToleranceBand>| b.map_or_else(|| "-".to_owned(), |b| b.text());
-        lines.push(format!(
+        let mut line = format!(
             "{:<30} {:>6.1} ms {:>6.1} ms {:>13} {:>14} {:>16} {:>21} {:>21}",
             row.suppressor.label(),
             row.move_duration_s * 1e3,
@@ -87,7 +96,15 @@ fn table(study: &SuppressionStudy, scenario: &crate::engine::scenario::Scenario)
             um(row.worst_ringing_within_m(within)),
             band(row.band_5pct),
             band(row.band_10pct),
-        ));
+        );
+        if second {
+            line.push_str(&format!(
+                " {:>23} {:>23}",
+                band(row.second_band_5pct),
+                band(row.second_band_10pct)
+            ));
+        }
+        lines.push(line);
     }
     lines.push(
         "ready time and load ringing: the strategy on the nominal plant; worst: its largest load \
@@ -99,6 +116,19 @@ fn table(study: &SuppressionStudy, scenario: &crate::engine::scenario::Scenario)
     lines.push(String::new());
     lines.extend(klipper_table());
     lines.join("\n")
+}
+
+/// What the study's second mode is and what every row carries for it.
+fn second_mode_text(second: &suppression::SecondMode) -> String {
+    let carried = second.shaper.map_or_else(
+        || "no shaper for it (the rows leave it as their first-mode suppressor does)".to_owned(),
+        |m| format!("every row's move also carries the {}", mode_shaper_text(&m)),
+    );
+    format!(
+        "Second mode {:.3} Hz (ζ {:.3}): {carried}; mode 2 bands: the errors of that mode's \
+         frequency over which its vibration left stays at or below 5 % and 10 %.",
+        second.frequency_hz, second.damping_ratio
+    )
 }
 
 /// The shapers on Klipper's basis beside the bands its documentation publishes.

@@ -16,7 +16,7 @@ use crate::engine::studies::autotune::{
 use crate::engine::studies::envelope::{self, MismatchRanges, Sampling};
 use crate::engine::studies::jerk::{self as designer, FrequencyPoint, JerkDesignConfig, JerkSweep};
 use crate::engine::studies::regression;
-use crate::engine::studies::suppression::Suppressor;
+use crate::engine::studies::suppression::{Suppressor, second_shaper_note};
 
 /// A progress bar on standard error with `template` (hidden when standard error is not a
 /// terminal, as indicatif does).
@@ -241,37 +241,38 @@ fn fastest_text(
     let evaluations: usize = results.iter().map(|r| r.evaluations).sum();
     let restarts: usize = results.iter().map(|r| r.restarts).sum();
     let improved: usize = results.iter().map(|r| r.restarts_improved).sum();
-    let mut lines = vec![
-        format!(
-            "Fastest move of {:.0} mm: speed ≤ {} m/s, acceleration ≤ {:.2} m/s²{}, {} at the current \
+    let mut lines = vec![format!(
+        "Fastest move of {:.0} mm: speed ≤ {} m/s, acceleration ≤ {:.2} m/s²{}, {} at the current \
              limit; overshoot ≤ {:.3} mm, load ringing ≤ {:.3} mm{}",
-            scenario.trajectory.stroke_m * 1e3,
-            moves.max_velocity_m_per_s,
-            moves.acceleration_bound(&scenario.plant),
-            if moves.max_acceleration_m_per_s2.is_none() {
-                " (kf·Imax/(m1 + m2))"
-            } else {
-                ""
-            },
-            if moves.max_time_at_current_limit_s > 0.0 {
-                format!("at most {} s", moves.max_time_at_current_limit_s)
-            } else {
-                "no time".to_owned()
-            },
-            scenario.spec.overshoot_limit_m * 1e3,
-            config.ringing_bound(scenario) * 1e3,
-            format!(
-                "{}{}",
-                moves
-                    .rms_current_bound_a
-                    .map_or_else(String::new, |b| format!(", RMS current ≤ {b} A")),
-                config
-                    .peak_current_bound(scenario)
-                    .map_or_else(String::new, |b| format!(", peak current ≤ {b} A"))
-            )
-        ),
-        header(robust),
-    ];
+        scenario.trajectory.stroke_m * 1e3,
+        moves.max_velocity_m_per_s,
+        moves.acceleration_bound(&scenario.plant),
+        if moves.max_acceleration_m_per_s2.is_none() {
+            " (kf·Imax/(m1 + m2))"
+        } else {
+            ""
+        },
+        if moves.max_time_at_current_limit_s > 0.0 {
+            format!("at most {} s", moves.max_time_at_current_limit_s)
+        } else {
+            "no time".to_owned()
+        },
+        scenario.spec.overshoot_limit_m * 1e3,
+        config.ringing_bound(scenario) * 1e3,
+        format!(
+            "{}{}",
+            moves
+                .rms_current_bound_a
+                .map_or_else(String::new, |b| format!(", RMS current ≤ {b} A")),
+            config
+                .peak_current_bound(scenario)
+                .map_or_else(String::new, |b| format!(", peak current ≤ {b} A"))
+        )
+    )];
+    if let Some(note) = second_shaper_note(&scenario.trajectory) {
+        lines.push(format!("({note})"));
+    }
+    lines.push(header(robust));
     for r in results {
         let t = &r.tuned.trajectory;
         let m = r.margins(config);

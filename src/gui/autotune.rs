@@ -27,7 +27,7 @@ use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::autotune::{
     self, AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, MoveSearch, Objective, Score,
 };
-use crate::engine::studies::suppression::Suppressor;
+use crate::engine::studies::suppression::{Suppressor, second_shaper_note};
 
 /// One finished search.
 #[derive(Debug)]
@@ -294,6 +294,14 @@ impl AutoTuneTab {
              searched with the tuning, within the bounds below and the current limit",
         );
         ui.end_row();
+        if let Some(note) = on
+            .then(|| second_shaper_note(&scenario.trajectory))
+            .flatten()
+        {
+            ui.label("");
+            ui.label(note);
+            ui.end_row();
+        }
         match (on, self.moves.is_some()) {
             (true, false) => self.moves = Some(MoveSearch::default()),
             (false, true) => self.moves = None,

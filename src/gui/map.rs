@@ -22,7 +22,7 @@ use super::widgets::{BAD, strategy_color, tick};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::map::{self, MapCell, MapConfig, MapLayer, MapQuantity};
-use crate::engine::studies::suppression::Suppressor;
+use crate::engine::studies::suppression::{Suppressor, second_shaper_note};
 use crate::report::map::{MASKED_RGB, Tiles, diverging_rgb, sequential_rgb};
 
 /// Most strokes or payloads the tab maps along an axis.
@@ -328,6 +328,9 @@ impl MapTab {
                 String::new()
             }
         );
+        if let Some(note) = second_shaper_note(&outcome.scenario.trajectory) {
+            summary.push_str(&format!(" · {note}"));
+        }
         if let MapView::Difference(a, b) = self.view {
             let (wins_a, wins_b, ties) = layer.wins();
             let masked = layer.values.iter().filter(|v| v.is_none()).count();

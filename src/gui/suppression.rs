@@ -22,10 +22,11 @@ use super::widgets::{BAD, fmt_si, nice_axes, strategy_choice_ui, strategy_color}
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::run::metrics::Metric;
+use crate::engine::scenario::caption::mode_shaper_text;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::jerk::{self, JerkDesignConfig, JerkSweep};
 use crate::engine::studies::suppression::{
-    self, SuppressionConfig, SuppressionStudy, Suppressor, ToleranceBand,
+    self, SuppressionConfig, SuppressionStudy, Suppressor, SuppressorRow, ToleranceBand,
 };
 
 /// One finished sweep.
@@ -252,11 +253,37 @@ fn plots_ui(
     });
     if let Some(study) = study {
         let error_link = egui::Id::unique("suppression-error-axis");
-        ui.columns(2, |cols| {
-            let [a, b] = cols else { return };
-            relative_plot_ui(a, study, &look, error_link);
-            loop_plot_ui(b, study, &look, error_link);
-        });
+        let first = RelativeCurve {
+            id: "suppression-relative",
+            title:
+                "Vibration left vs mode-frequency error (ideal tracking; colours as in the table)"
+                    .to_owned(),
+            axis: "error of the load-mode frequency [%]".to_owned(),
+            curve: |row| &row.relative_vibration,
+        };
+        if let Some(second) = &study.second_mode {
+            let second = RelativeCurve {
+                id: "suppression-relative-second",
+                title: format!(
+                    "Vibration left at the second mode ({}) vs its error (ideal tracking)",
+                    fmt_si(second.frequency_hz, 4, "Hz")
+                ),
+                axis: "error of the second mode's frequency [%]".to_owned(),
+                curve: |row| &row.second_mode_vibration,
+            };
+            ui.columns(3, |cols| {
+                let [a, b, c] = cols else { return };
+                relative_plot_ui(a, study, &first, &look, error_link);
+                relative_plot_ui(b, study, &second, &look, error_link);
+                loop_plot_ui(c, study, &look, error_link);
+            });
+        } else {
+            ui.columns(2, |cols| {
+                let [a, b] = cols else { return };
+                relative_plot_ui(a, study, &first, &look, error_link);
+                loop_plot_ui(b, study, &look, error_link);
+            });
+        }
     }
 }
 
@@ -296,15 +323,27 @@ fn table_ui(ui: &mut Ui, scenario: &Scenario, study: &SuppressionStudy) -> Optio
         fmt_si(study.load_mode_hz, 4, "Hz"),
         study.strategy.label()
     ));
+    let second = study.second_mode.is_some();
+    if let Some(mode) = &study.second_mode {
+        ui.label(format!(
+            "Second mode {} (ζ {:.3}): {}",
+            fmt_si(mode.frequency_hz, 4, "Hz"),
+            mode.damping_ratio,
+            mode.shaper.map_or_else(
+                || "no shaper for it; set one under the trajectory's second shaper".to_owned(),
+                |m| format!("every move below also carries the {}", mode_shaper_text(&m)),
+            )
+        ));
+    }
     let ready = Metric::EndEffectorReadyTime.descriptor();
     let ringing = Metric::LoadRinging.descriptor();
     let band = |b: Option<ToleranceBand>| b.map_or_else(|| "—".to_owned(), |b| b.text());
     let mut command = None;
     Grid::new("suppression-table")
         .striped(true)
-        .num_columns(9)
+        .num_columns(if second { 11 } else { 9 })
         .show(ui, |ui| {
-            for head in [
+            let mut heads = vec![
                 "suppressor",
                 "move",
                 "added",
@@ -313,8 +352,12 @@ fn table_ui(ui: &mut Ui, scenario: &Scenario, study: &SuppressionStudy) -> Optio
                 "worst ±20 %",
                 "band ≤ 5 %",
                 "band ≤ 10 %",
-                "",
-            ] {
+            ];
+            if second {
+                heads.extend(["mode 2 band ≤ 5 %", "mode 2 band ≤ 10 %"]);
+            }
+            heads.push("");
+            for head in heads {
                 ui.label(RichText::new(head).strong());
             }
             ui.end_row();
@@ -330,6 +373,10 @@ fn table_ui(ui: &mut Ui, scenario: &Scenario, study: &SuppressionStudy) -> Optio
                 ui.label(ringing.format(row.worst_ringing_within_m(WITHIN_PCT)));
                 ui.label(band(row.band_5pct));
                 ui.label(band(row.band_10pct));
+                if second {
+                    ui.label(band(row.second_band_5pct));
+                    ui.label(band(row.second_band_10pct));
+                }
                 let target = Scenario {
                     trajectory: row.suppressor.applied_to(t),
                     ..scenario.clone()
@@ -356,30 +403,48 @@ fn table_ui(ui: &mut Ui, scenario: &Scenario, study: &SuppressionStudy) -> Optio
          vibration left with ideal tracking, relative to the move the suppressor filters, stays \
          at or below 5 % and 10 %",
     );
+    if second {
+        ui.weak(
+            "mode 2 bands: the errors of the second mode's frequency over which the vibration \
+             left on it stays at or below 5 % and 10 %",
+        );
+    }
     command
 }
 
-/// Each suppressor's relative vibration against the mode error, ideal tracking, in %.
-fn relative_plot_ui(ui: &mut Ui, study: &SuppressionStudy, look: &Look, link: egui::Id) {
-    ui.label(
-        RichText::new(
-            "Vibration left vs mode-frequency error (ideal tracking; colours as in the table)",
-        )
-        .strong(),
-    );
-    nice_axes(Plot::new("suppression-relative"), "%")
+/// A robustness plot: which mode's relative vibration, under which title and axis.
+struct RelativeCurve {
+    id: &'static str,
+    title: String,
+    axis: String,
+    curve: fn(&SuppressorRow) -> &[f64],
+}
+
+/// Each suppressor's relative vibration against a mode's error, ideal tracking, in %.
+fn relative_plot_ui(
+    ui: &mut Ui,
+    study: &SuppressionStudy,
+    relative: &RelativeCurve,
+    look: &Look,
+    link: egui::Id,
+) {
+    ui.label(RichText::new(&relative.title).strong());
+    // The unsuppressed move leaves all of its vibration (a flat 100 %) unless a second shaper
+    // rides on every move.
+    let skip = usize::from(study.second_mode.and_then(|m| m.shaper).is_none());
+    nice_axes(Plot::new(relative.id), "%")
         .height(look.height - 24.0)
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])
-        .x_axis_label("error of the load-mode frequency [%]")
+        .x_axis_label(relative.axis.as_str())
         .y_axis_label("vibration left [%]")
         .default_y_bounds(0.0, 40.0)
         .show(ui, |plot| {
-            for (index, row) in study.rows.iter().enumerate().skip(1) {
+            for (index, row) in study.rows.iter().enumerate().skip(skip) {
                 let points: Vec<[f64; 2]> = study
                     .ideal_errors_pct
                     .iter()
-                    .zip(&row.relative_vibration)
+                    .zip((relative.curve)(row))
                     .map(|(&e, &v)| [e, 100.0 * v])
                     .collect();
                 plot.line(

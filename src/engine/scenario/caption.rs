@@ -11,6 +11,7 @@ use std::fmt;
 use super::Scenario;
 use super::strategies::CaptionFormat;
 use crate::engine::control::strategy::Strategy;
+use crate::engine::model::trajectory::ModeShaper;
 
 /// A scenario's caption in three lines: what is shown, the set-up, the tuning.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -57,6 +58,17 @@ pub fn significant(value: f64, digits: usize) -> String {
     };
     let decimals = (digits as i64 - 1 - magnitude).clamp(0, 9) as usize;
     format!("{value:.decimals$}")
+}
+
+/// A shaper designed for one mode, in words: `ZV shaper at 40.3 Hz (ζ 0.02)`.
+#[must_use]
+pub fn mode_shaper_text(shaper: &ModeShaper) -> String {
+    format!(
+        "{} shaper at {} Hz (ζ {})",
+        shaper.kind.label(),
+        significant(shaper.frequency_hz, 3),
+        significant(shaper.damping_ratio, 2)
+    )
 }
 
 /// A duration in s, written in ms with three significant digits.
@@ -121,12 +133,7 @@ pub fn caption(scenario: &Scenario, shown: &[Strategy]) -> Caption {
         None => String::new(),
     };
     let second = match tr.designed_shaper().and(tr.second_shaper) {
-        Some(m) => format!(
-            ", {} shaper at {} Hz (ζ {})",
-            m.kind.label(),
-            significant(m.frequency_hz, 3),
-            significant(m.damping_ratio, 2)
-        ),
+        Some(m) => format!(", {}", mode_shaper_text(&m)),
         None => String::new(),
     };
     let shaper = format!("{shaper}{second}");

@@ -534,6 +534,27 @@ mod tests {
     }
 
     #[test]
+    fn a_cell_keeps_the_second_shaper_beside_its_suppressor() {
+        use crate::engine::model::shaper::ShaperKind;
+        use crate::engine::model::trajectory::ModeShaper;
+        let mut base = crate::engine::scenario::presets::default_scenario();
+        let second = ModeShaper {
+            kind: ShaperKind::Zvd,
+            frequency_hz: 40.0,
+            damping_ratio: 0.02,
+        };
+        base.trajectory.second_shaper = Some(second);
+        for suppressor in Suppressor::all() {
+            let cell = cell_scenario(&base, 0.1, 5.0, suppressor);
+            assert_eq!(
+                cell.trajectory.second_shaper,
+                Some(second),
+                "{suppressor:?}"
+            );
+        }
+    }
+
+    #[test]
     fn the_grids_span_their_ends() {
         let s = logarithmic(1e-3, 0.9, 40);
         assert_eq!(s.len(), 40);

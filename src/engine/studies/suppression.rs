@@ -18,6 +18,13 @@
 //!   relative figure does not show);
 //! - with the scenario's strategy in the loop, the scorecard's load ringing, the end-effector
 //!   ready time and the peak current.
+//!
+//! On an axis with a second mode (a chain's second mode with the motor held) or a move with a
+//! second shaper (`trajectory.second_shaper`), every suppressor's move also carries the scenario's
+//! second shaper, so each row is a two-mode suppressor (none, the jerk time or a shaper on the
+//! first mode, convolved with the second shaper); each row's relative vibration is then the
+//! product of the two (convolution multiplies the residuals), and a second robustness curve reads
+//! it at the second mode with that mode's frequency off by the same errors ([`SecondMode`]).
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -27,7 +34,8 @@ use crate::engine::error::ScenarioError;
 use crate::engine::model::ideal::residual_amplitude_m;
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::model::shaper::{Shaper, ShaperKind, jerk_pulse_vibration};
-use crate::engine::model::trajectory::{Profile, Trajectory, TrajectoryConfig};
+use crate::engine::model::trajectory::{ModeShaper, Profile, Trajectory, TrajectoryConfig};
+use crate::engine::scenario::caption::mode_shaper_text;
 use crate::engine::scenario::{CheckedScenario, Scenario, simulate_strategy};
 
 /// A way to leave the load mode still after the move.
@@ -76,11 +84,30 @@ impl Suppressor {
         }
     }
 
-    /// The vibration this suppressor, as `trajectory` designs it, leaves on a mode of
-    /// `frequency_hz` and `damping_ratio`, relative to the move it filters [-] (see the module's
-    /// notes).
+    /// The vibration this suppressor, as `trajectory` designs it and with `trajectory`'s second
+    /// shaper when there is one, leaves on a mode of `frequency_hz` and `damping_ratio`, relative
+    /// to the bang-bang-acceleration move it filters [-] (see the module's notes).
     #[must_use]
     pub fn relative_vibration(
+        self,
+        trajectory: &TrajectoryConfig,
+        frequency_hz: f64,
+        damping_ratio: f64,
+    ) -> f64 {
+        let second = trajectory.second_shaper.map_or(1.0, |m| {
+            Shaper::design(
+                m.kind,
+                m.frequency_hz,
+                m.damping_ratio,
+                trajectory.shaper_vibration_tolerance,
+            )
+            .vibration(frequency_hz, damping_ratio)
+        });
+        second * self.own_vibration(trajectory, frequency_hz, damping_ratio)
+    }
+
+    /// The vibration of this suppressor alone, without the second shaper [-].
+    fn own_vibration(
         self,
         trajectory: &TrajectoryConfig,
         frequency_hz: f64,
@@ -112,7 +139,8 @@ impl Suppressor {
         }
     }
 
-    /// The move of `trajectory` with this suppressor and nothing else.
+    /// The move of `trajectory` with this suppressor on its first mode, and its second shaper
+    /// (when it has one) on the second.
     #[must_use]
     pub fn applied_to(self, trajectory: &TrajectoryConfig) -> TrajectoryConfig {
         let (profile, shaper) = match self {
@@ -126,6 +154,51 @@ impl Suppressor {
             ..trajectory.clone()
         }
     }
+}
+
+/// The second mode a study reads each suppressor's robustness on.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SecondMode {
+    /// Its frequency \[Hz]: the plant's second mode with the motor held (as carried), or where
+    /// the plant has one mode, the frequency the second shaper is designed for.
+    pub frequency_hz: f64,
+    /// Its damping ratio [-], from the same source.
+    pub damping_ratio: f64,
+    /// The second shaper every move of the study carries (`trajectory.second_shaper`), if any.
+    pub shaper: Option<ModeShaper>,
+}
+
+impl SecondMode {
+    /// The second mode of `scenario`, `None` when its plant has one mode and its move no second
+    /// shaper.
+    #[must_use]
+    pub fn of(scenario: &Scenario) -> Option<Self> {
+        let shaper = scenario.trajectory.second_shaper;
+        let held = scenario.plant.clamped_modes(true);
+        let (frequency_hz, damping_ratio) = match (held.get(1), shaper) {
+            (Some(m), _) => (m.frequency_hz, m.damping_ratio),
+            (None, Some(m)) => (m.frequency_hz, m.damping_ratio),
+            (None, None) => return None,
+        };
+        Some(Self {
+            frequency_hz,
+            damping_ratio,
+            shaper,
+        })
+    }
+}
+
+/// What every suppressed move of `trajectory` carries for its second mode, in words, for the
+/// studies that apply suppressors to it (the designer, the move maps, the co-design), which keep
+/// the second shaper on every suppressor they try: `None` without one.
+#[must_use]
+pub fn second_shaper_note(trajectory: &TrajectoryConfig) -> Option<String> {
+    trajectory.second_shaper.map(|m| {
+        format!(
+            "every move also carries the {} for the second mode",
+            mode_shaper_text(&m)
+        )
+    })
 }
 
 /// How finely the designer computes its curves.
@@ -327,6 +400,13 @@ pub struct SuppressorRow {
     pub band_5pct: Option<ToleranceBand>,
     /// The band where it stays at or below 10 %.
     pub band_10pct: Option<ToleranceBand>,
+    /// With a [`SecondMode`], the relative vibration at that mode with its frequency off by each
+    /// of the study's `ideal_errors_pct` (ideal tracking) [-]; empty without.
+    pub second_mode_vibration: Vec<f64>,
+    /// The band where the second mode's relative vibration stays at or below 5 %.
+    pub second_band_5pct: Option<ToleranceBand>,
+    /// The same at 10 %.
+    pub second_band_10pct: Option<ToleranceBand>,
     /// The runs with the strategy at each of the study's `loop_errors_pct`.
     pub in_loop: Vec<LoopPoint>,
     /// The run with the strategy on the nominal plant.
@@ -353,6 +433,9 @@ pub struct SuppressionStudy {
     pub strategy: Strategy,
     /// The nominal plant's load mode `√(k/m2)/2π` \[Hz].
     pub load_mode_hz: f64,
+    /// The second mode, when the axis or the move has one; every row's move then carries its
+    /// shaper.
+    pub second_mode: Option<SecondMode>,
     /// The errors of the ideal-tracking curves [%].
     pub ideal_errors_pct: Vec<f64>,
     /// The errors of the runs with the strategy [%].
@@ -365,19 +448,25 @@ impl SuppressionStudy {
     /// The curves in long form, one row per suppressor and error: `suppressor, error_pct,
     /// relative_vibration, ideal_residual_m`, and where the strategy ran at that error
     /// `load_ringing_m, end_effector_ready_time_s, peak_current_a` (empty cells elsewhere, and
-    /// where a metric has no value).
+    /// where a metric has no value); with a second mode, a last column
+    /// `second_mode_relative_vibration` (that mode off by the error).
     #[must_use]
     pub fn to_csv(&self) -> String {
         let mut out = String::from(
             "suppressor,error_pct,relative_vibration,ideal_residual_m,load_ringing_m,\
-             end_effector_ready_time_s,peak_current_a\n",
+             end_effector_ready_time_s,peak_current_a",
         );
+        out.push_str(if self.second_mode.is_some() {
+            ",second_mode_relative_vibration\n"
+        } else {
+            "\n"
+        });
         let cell = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:e}"));
         for row in &self.rows {
             for (k, &e) in self.ideal_errors_pct.iter().enumerate() {
                 let run = row.in_loop.iter().find(|p| (p.error_pct - e).abs() < 1e-9);
                 out.push_str(&format!(
-                    "{},{e},{:e},{:e},{},{},{}\n",
+                    "{},{e},{:e},{:e},{},{},{}",
                     row.suppressor.label(),
                     row.relative_vibration[k],
                     row.ideal_residual_m[k],
@@ -385,6 +474,10 @@ impl SuppressionStudy {
                     cell(run.and_then(|p| p.end_effector_ready_time_s)),
                     cell(run.map(|p| p.peak_current_a)),
                 ));
+                if let Some(v) = row.second_mode_vibration.get(k) {
+                    out.push_str(&format!(",{v:e}"));
+                }
+                out.push('\n');
             }
         }
         out
@@ -468,6 +561,21 @@ pub fn study(
         .map(|&(i, e)| run(suppressors[i], e))
         .collect::<Result<Vec<_>, _>>()?;
     let per_row = loop_errors_pct.len() + 1;
+    let second_mode = SecondMode::of(base);
+    let second_curve = |suppressor: Suppressor| -> Vec<f64> {
+        second_mode.map_or_else(Vec::new, |m| {
+            ideal_errors_pct
+                .iter()
+                .map(|e| {
+                    suppressor.relative_vibration(
+                        &base.trajectory,
+                        m.frequency_hz * (1.0 + e / 100.0),
+                        m.damping_ratio,
+                    )
+                })
+                .collect()
+        })
+    };
     let durations: Vec<f64> = suppressors
         .iter()
         .map(|s| Trajectory::new(&s.applied_to(&base.trajectory)).duration_s())
@@ -479,6 +587,7 @@ pub fn study(
         .zip(&durations)
         .map(
             |(((&suppressor, (relative_vibration, ideal_residual_m)), runs), &duration)| {
+                let second_mode_vibration = second_curve(suppressor);
                 SuppressorRow {
                     suppressor,
                     move_duration_s: duration,
@@ -487,6 +596,17 @@ pub fn study(
                     band_10pct: ToleranceBand::of(&ideal_errors_pct, &relative_vibration, 0.10),
                     relative_vibration,
                     ideal_residual_m,
+                    second_band_5pct: ToleranceBand::of(
+                        &ideal_errors_pct,
+                        &second_mode_vibration,
+                        0.05,
+                    ),
+                    second_band_10pct: ToleranceBand::of(
+                        &ideal_errors_pct,
+                        &second_mode_vibration,
+                        0.10,
+                    ),
+                    second_mode_vibration,
                     nominal: runs[0],
                     in_loop: runs[1..].to_vec(),
                 }
@@ -496,6 +616,7 @@ pub fn study(
     Ok(SuppressionStudy {
         strategy,
         load_mode_hz: base.plant.load_mode().0,
+        second_mode,
         ideal_errors_pct,
         loop_errors_pct,
         rows,

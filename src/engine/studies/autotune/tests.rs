@@ -255,3 +255,35 @@ fn a_peak_current_bound_keeps_headroom_below_the_limit() {
     assert!(margins.peak_current_of_bound.is_some_and(|m| m <= 1.0));
     assert!(margins.peak_current_of_limit <= 0.8 + 1e-12);
 }
+
+#[test]
+fn a_co_design_keeps_the_second_shaper_on_every_suppressor_it_tries() {
+    use crate::engine::model::shaper::ShaperKind;
+    use crate::engine::model::trajectory::ModeShaper;
+    let mut s = presets::builtin("gantry_two_modes")
+        .expect("the preset")
+        .get()
+        .clone();
+    let second = ModeShaper {
+        kind: ShaperKind::Zv,
+        frequency_hz: 40.2,
+        damping_ratio: 0.02,
+    };
+    s.trajectory.second_shaper = Some(second);
+    let config = AutoTuneConfig {
+        moves: Some(MoveSearch::default()),
+        ..nominal()
+    };
+    let plans = plans(&s, Strategy::CascadedPfc, &config);
+    assert_eq!(plans.len(), Suppressor::all().len());
+    for plan in &plans {
+        assert_eq!(plan.base.trajectory.second_shaper, Some(second));
+        assert_eq!(
+            plan.base.trajectory.shaper,
+            plan.suppressor.and_then(|p| match p {
+                Suppressor::Shaper(kind) => Some(kind),
+                _ => None,
+            })
+        );
+    }
+}
