@@ -233,6 +233,7 @@ impl StudyTabs {
             &mut self.envelope.worker,
             &mut self.autotune.worker,
             &mut self.map.worker,
+            &mut self.filters.placing,
         ]
     }
 }

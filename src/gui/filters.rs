@@ -1,7 +1,8 @@
 //! The Stability tab's drive filters: one strategy's sections (where each sits, its kind, its
 //! frequency, depth or damping and width), added, edited and removed as undoable edits;
-//! **Place notches**, the engine's placement (`linear::place_notches`) applied as one edit, with
-//! each mode's margin before and after shown while the scenario is the one it wrote; and the
+//! **Place notches**, the engine's placement (`linear::place_notches`) run on a worker and applied
+//! as one edit when it arrives (unless the scenario changed meanwhile), with each mode's margin
+//! before and after shown while the scenario is the one it wrote; and the
 //! filters' own response, which the Bode view draws beside the loops. Whether a value is allowed
 //! is the engine's check, run when the edit executes.
 
@@ -10,6 +11,7 @@ use std::f64::consts::FRAC_1_SQRT_2;
 use egui::{ComboBox, DragValue, Grid, Id, RichText, Ui};
 
 use super::command::Command;
+use super::job::Worker;
 use super::widgets::BAD;
 use crate::engine::control::strategy::{Strategy, law_filters};
 use crate::engine::linear::{DEFAULT_TARGET_DB, NotchPlacement, place_notches};
@@ -17,16 +19,21 @@ use crate::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_S
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::schema::filter_numbers;
 
-/// The panel's state: whose filters it edits, the margin a placement asks, and the last
-/// placement with the scenario it wrote.
+/// The panel's state: whose filters it edits, the margin a placement asks, the placement
+/// running, and the last placement with the scenario it wrote.
 #[derive(Debug)]
 pub struct FiltersPanel {
     /// The strategy edited; `None` follows the scenario's.
     pub strategy: Option<Strategy>,
     /// The margin a placement gives every mode \[dB].
     pub target_db: f64,
+    /// The placement asked for, on its worker (the workbench polls it with the tabs' studies).
+    pub placing: Worker<Placed>,
     /// The last placement: the scenario it wrote and what it found (or why it failed).
     placement: Option<(Scenario, Result<NotchPlacement, String>)>,
+    /// The scenario a placement arrived into after it had changed meanwhile (so it was not
+    /// applied): said while the scenario stays that one.
+    discarded: Option<Scenario>,
 }
 
 impl Default for FiltersPanel {
@@ -34,9 +41,19 @@ impl Default for FiltersPanel {
         Self {
             strategy: None,
             target_db: DEFAULT_TARGET_DB,
+            placing: Worker::default(),
             placement: None,
+            discarded: None,
         }
     }
+}
+
+/// A placement that finished on the worker: the scenario it was placed on and its result.
+#[derive(Debug)]
+pub struct Placed {
+    from: Scenario,
+    strategy: Strategy,
+    result: Result<NotchPlacement, String>,
 }
 
 impl FiltersPanel {
@@ -171,7 +188,6 @@ pub fn filters_ui(
     let filters = draft.tuning.filters.of_mut(strategy);
     let group = rows_ui(ui, filters, te);
     let full = filters.len() >= MAX_SECTIONS;
-    let mut placed = None;
     ui.horizontal(|ui| {
         for (label, k) in [("add a notch", KINDS[0]), ("add a low-pass", KINDS[1])] {
             if ui.add_enabled(!full, egui::Button::new(label)).clicked() {
@@ -194,37 +210,71 @@ pub fn filters_ui(
                 .speed(0.1)
                 .suffix(" dB"),
         );
-        let button = ui.button("Place notches").on_hover_text(
-            "a notch on the current set-point at each resonance above twice the loop's crossover that \
-             is short of the margin on every plant of the uncertainty set (one undoable edit)",
-        );
+        let running = panel.placing.job.is_running();
+        let button = ui
+            .add_enabled(!running, egui::Button::new("Place notches"))
+            .on_hover_text(
+                "a notch on the current set-point at each resonance above twice the loop's \
+                 crossover that is short of the margin on every plant of the uncertainty set (one \
+                 undoable edit)",
+            );
+        if running {
+            ui.spinner();
+            ui.label(format!(
+                "placing on {} plants",
+                scenario.uncertainty.cases()
+            ));
+        }
         if button.clicked() {
-            placed = Some(
-                scenario
+            let (from, target_db) = (scenario.clone(), panel.target_db);
+            panel.discarded = None;
+            panel.placing.start(ui.ctx(), move |_| Placed {
+                result: from
                     .clone()
                     .check()
-                    .and_then(|c| place_notches(&c, strategy, panel.target_db))
+                    .and_then(|c| place_notches(&c, strategy, target_db))
                     .map_err(|e| e.to_string()),
-            );
-        }
-    });
-    if let Some(result) = placed {
-        let mut written = scenario.clone();
-        if let Ok(p) = &result {
-            *written.tuning.filters.of_mut(strategy) = p.filters.clone();
-        }
-        panel.placement = Some((written.clone(), result));
-        if written != *scenario {
-            return Some(Command::Edit {
-                scenario: Box::new(written),
-                group: None,
+                from,
+                strategy,
             });
         }
+    });
+    if let Some(error) = &panel.placing.error {
+        ui.colored_label(BAD, format!("Place notches: {error}"));
+    }
+    if let Some(edit) = arrived(panel, scenario) {
+        return Some(edit);
+    }
+    if panel.discarded.as_ref() == Some(scenario) {
+        ui.colored_label(
+            BAD,
+            "the scenario changed while the notches were placed: nothing applied; place them again",
+        );
     }
     placement_ui(ui, scenario, panel);
     (draft != *scenario).then(|| Command::Edit {
         scenario: Box::new(draft),
         group,
+    })
+}
+
+/// Takes the placement that arrived, if one did: the edit that applies it to `scenario` when it
+/// was placed on it (none when it changes nothing); when the scenario changed meanwhile, nothing,
+/// and the panel remembers that it discarded it.
+fn arrived(panel: &mut FiltersPanel, scenario: &Scenario) -> Option<Command> {
+    let placed = panel.placing.result.take()?;
+    if placed.from != *scenario {
+        panel.discarded = Some(scenario.clone());
+        return None;
+    }
+    let mut written = scenario.clone();
+    if let Ok(p) = &placed.result {
+        *written.tuning.filters.of_mut(placed.strategy) = p.filters.clone();
+    }
+    panel.placement = Some((written.clone(), placed.result));
+    (written != *scenario).then(|| Command::Edit {
+        scenario: Box::new(written),
+        group: None,
     })
 }
 
@@ -327,5 +377,53 @@ fn placement_ui(ui: &mut Ui, scenario: &Scenario, panel: &FiltersPanel) {
                 ui.colored_label(BAD, w);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::scenario::presets;
+
+    fn stiff_gantry() -> Scenario {
+        let mut s = presets::builtin("gantry_two_modes")
+            .expect("the preset")
+            .get()
+            .clone();
+        s.tuning.industrial.kv_a_per_m_per_s = 200.0;
+        s
+    }
+
+    fn placed_on(from: &Scenario) -> Placed {
+        let checked = from.clone().check().expect("checks");
+        Placed {
+            from: from.clone(),
+            strategy: Strategy::Industrial,
+            result: place_notches(&checked, Strategy::Industrial, DEFAULT_TARGET_DB)
+                .map_err(|e| e.to_string()),
+        }
+    }
+
+    #[test]
+    fn a_placement_is_applied_to_the_scenario_it_was_placed_on_and_to_no_other() {
+        let lighter = stiff_gantry();
+        let mut heavier = lighter.clone();
+        heavier.plant.m2_kg = 24.0;
+        let mut panel = FiltersPanel::default();
+        assert!(arrived(&mut panel, &lighter).is_none(), "nothing arrived");
+        panel.placing.result = Some(placed_on(&lighter));
+        assert!(
+            arrived(&mut panel, &heavier).is_none(),
+            "placed for the lighter load, arriving on the heavier"
+        );
+        assert_eq!(panel.discarded.as_ref(), Some(&heavier));
+        assert!(panel.placement.is_none());
+        panel.placing.result = Some(placed_on(&lighter));
+        let Some(Command::Edit { scenario, .. }) = arrived(&mut panel, &lighter) else {
+            panic!("the placement applies as an edit");
+        };
+        let notches = &scenario.tuning.filters.industrial;
+        assert_eq!(notches.len(), 1, "{notches:?}");
+        assert_eq!(panel.placement.as_ref().map(|p| &p.0), Some(&*scenario));
     }
 }
