@@ -166,7 +166,7 @@ fn a_notch_placed_on_the_identified_response_sits_where_the_models_does() {
         &DriveSetup::of(&s.plant),
     )
     .expect("identified");
-    let measured = fit.measured_axis().expect("a motor response");
+    let measured = fit.measured_axis(&s.plant, te).expect("a motor response");
     assert!(
         measured
             .modes

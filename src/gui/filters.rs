@@ -349,34 +349,37 @@ fn placement_ui(ui: &mut Ui, scenario: &Scenario, panel: &FiltersPanel) {
         Err(e) => {
             ui.colored_label(BAD, format!("Place notches: {e}"));
         }
-        Ok(p) => {
-            let deg = |v: Option<f64>| v.map_or_else(|| "none".to_owned(), |v| format!("{v:.1}°"));
-            ui.label(
-                RichText::new(format!(
-                    "{}: phase margin {} before, {} after ({:.1}° lost at the crossover), on {} \
-                     plants",
-                    p.strategy.label(),
-                    deg(p.phase_margin_deg.0),
-                    deg(p.phase_margin_deg.1),
-                    p.phase_lost_deg,
-                    p.plants
-                ))
-                .strong(),
-            );
-            if p.modes.is_empty() {
-                ui.label("no resonance above twice the loop's crossover");
-            }
-            for m in &p.modes {
-                let what = p.notch_text(m);
-                ui.label(format!(
-                    "mode {:.2} Hz: margin {:.1} dB before, {:.1} dB after; {what}",
-                    m.frequency_hz, m.margin_without_db, m.margin_with_db
-                ));
-            }
-            for w in &p.warnings {
-                ui.colored_label(BAD, w);
-            }
-        }
+        Ok(p) => placement_summary_ui(ui, p),
+    }
+}
+
+/// What a placement found: the phase margin before and after, each mode's margin before and
+/// after with its notch, the warnings.
+pub fn placement_summary_ui(ui: &mut Ui, p: &NotchPlacement) {
+    let deg = |v: Option<f64>| v.map_or_else(|| "none".to_owned(), |v| format!("{v:.1}°"));
+    let on = p.judged_on_text();
+    ui.label(
+        RichText::new(format!(
+            "{}: phase margin {} before, {} after ({:.1}° lost at the crossover), {on}",
+            p.strategy.label(),
+            deg(p.phase_margin_deg.0),
+            deg(p.phase_margin_deg.1),
+            p.phase_lost_deg,
+        ))
+        .strong(),
+    );
+    if p.modes.is_empty() {
+        ui.label("no resonance above twice the loop's crossover");
+    }
+    for m in &p.modes {
+        let what = p.notch_text(m);
+        ui.label(format!(
+            "mode {:.2} Hz: margin {:.1} dB before, {:.1} dB after; {what}",
+            m.frequency_hz, m.margin_without_db, m.margin_with_db
+        ));
+    }
+    for w in &p.warnings {
+        ui.colored_label(BAD, w);
     }
 }
 

@@ -13,6 +13,7 @@ use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 use realfft::num_complex::Complex64;
 
 use super::command::Command;
+use super::filters::placement_summary_ui;
 use super::measured::Measured;
 use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
 use crate::engine::identification::chain::{Chain, ChainFit};
@@ -21,6 +22,7 @@ use crate::engine::identification::flexible::{
     self, FlexibleFit, LoadSignal, MeasuredResponse as Response,
 };
 use crate::engine::identification::flexible::{DriveSetup, Record};
+use crate::engine::linear::{DEFAULT_TARGET_DB, NotchPlacement, place_notches_on};
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::scenario::Scenario;
 
@@ -61,6 +63,9 @@ pub struct FlexibleWindow {
     /// power in (either cut to what the record resolves).
     pub band_hz: Option<(f64, f64)>,
     fitted: Option<(Key, Result<FlexibleFit, String>)>,
+    /// The last notch placement from the record: the scenario it wrote and what it found (or
+    /// why it failed), shown while the scenario is that one.
+    placed: Option<(Scenario, Result<NotchPlacement, String>)>,
 }
 
 impl FlexibleWindow {
@@ -80,6 +85,7 @@ impl FlexibleWindow {
             apply_jerk_time: true,
             band_hz: None,
             fitted: None,
+            placed: None,
         }
     }
 
@@ -316,7 +322,9 @@ impl FlexibleWindow {
         for warning in &fit.warnings {
             ui.label(RichText::new(format!("Note: {warning}.")).color(WARNING));
         }
-        let command = self.apply_ui(ui, scenario);
+        let command = self
+            .apply_ui(ui, scenario)
+            .or_else(|| self.notches_ui(ui, scenario));
         if let Some(fit) = self.fit() {
             response_plots_ui(ui, fit);
         }
@@ -349,6 +357,65 @@ impl FlexibleWindow {
             scenario: Box::new(candidate),
             group: None,
         })
+    }
+}
+
+impl FlexibleWindow {
+    /// "Place notches from this record": the engine's placement for the tuned strategy, judged
+    /// on the record's measured motor response instead of the model (one undoable edit of its
+    /// filters), and what it found while the scenario is the one it wrote.
+    fn notches_ui(&mut self, ui: &mut Ui, scenario: &Scenario) -> Option<Command> {
+        let te = scenario.simulation.sample_time_s;
+        let axis = self
+            .fit()
+            .and_then(|fit| fit.measured_axis(&scenario.plant, te));
+        let strategy = scenario.strategy;
+        let place = ui
+            .add_enabled(
+                axis.is_some(),
+                egui::Button::new("Place notches from this record"),
+            )
+            .on_hover_text(format!(
+                "{}: a notch on the current set-point at each measured resonance above twice the \
+                 loop's crossover that is short of {DEFAULT_TARGET_DB} dB of margin on the \
+                 record's own response (one undoable edit; edit them in the Stability tab)",
+                strategy.label()
+            ));
+        let placed = match (place.clicked(), axis) {
+            (true, Some(axis)) => {
+                let result = scenario
+                    .clone()
+                    .check()
+                    .and_then(|c| place_notches_on(&c, strategy, DEFAULT_TARGET_DB, &[axis]))
+                    .map_err(|e| e.to_string());
+                let mut written = scenario.clone();
+                if let Ok(p) = &result {
+                    *written.tuning.filters.of_mut(strategy) = p.filters.clone();
+                }
+                Some((written, result))
+            }
+            _ => None,
+        };
+        let mut command = None;
+        if let Some((written, result)) = placed {
+            if written != *scenario {
+                command = Some(Command::Edit {
+                    scenario: Box::new(written.clone()),
+                    group: None,
+                });
+            }
+            self.placed = Some((written, result));
+        }
+        match &self.placed {
+            Some((written, result)) if written == scenario || command.is_some() => match result {
+                Ok(p) => placement_summary_ui(ui, p),
+                Err(e) => {
+                    ui.label(RichText::new(format!("Place notches: {e}")).color(BAD));
+                }
+            },
+            _ => {}
+        }
+        command
     }
 }
 

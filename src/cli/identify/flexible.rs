@@ -58,7 +58,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
         scenario.plant = fit.applied_to(&scenario.plant);
         if args.place_notches {
             let axis = fit
-                .measured_axis()
+                .measured_axis(&scenario.plant, scenario.simulation.sample_time_s)
                 .ok_or_else(|| ScenarioError::Inconsistent {
                     field: path.clone(),
                     message: "the record's fit used no motor response to place notches on"

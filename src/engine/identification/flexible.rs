@@ -647,12 +647,19 @@ fn half_power_damping(lines: &[(f64, Complex64)], resonance_hz: f64) -> Option<f
 impl FlexibleFit {
     /// The measured motor response as a notch placement judges an axis
     /// ([`crate::engine::linear::place_notches_on`]): the estimate from the current to the motor
-    /// position at the lines the fit used, interpolated linearly between neighbouring lines and
-    /// unknown outside them, with the resonances it shows, each with the damping ratio of its own
-    /// half-power width in the measured accelerance (the fitted resonance's where the width cannot
-    /// be read). `None` without a motor response or with fewer than two lines used.
+    /// position at the lines the fit used, interpolated linearly between neighbouring lines, and
+    /// outside them the fitted model's (`plant`, the drive the record was taken on, with the fit
+    /// applied, sampled at `sample_time_s`): a loop usually crosses over below the lowest line a
+    /// record resolves, where the fitted rigid-body line is what the axis does. With the
+    /// resonances the measured response shows, each with the damping ratio of its own half-power
+    /// width in the measured accelerance (the fitted resonance's where the width cannot be read).
+    /// `None` without a motor response or with fewer than two lines used.
     #[must_use]
-    pub fn measured_axis(&self) -> Option<AxisResponse<'_>> {
+    pub fn measured_axis(
+        &self,
+        plant: &PlantConfig,
+        sample_time_s: f64,
+    ) -> Option<AxisResponse<'_>> {
         let motor = self
             .responses
             .iter()
@@ -678,12 +685,17 @@ impl FlexibleFit {
                     .unwrap_or(self.resonance_damping),
             })
             .collect();
+        let model = AxisResponse::of_plant(&self.applied_to(plant), sample_time_s).response;
         Some(AxisResponse {
             response: Box::new(move |f| {
                 let k = lines.partition_point(|(line, _)| *line < f);
-                let (lo, hi) = (lines.get(k.checked_sub(1)?)?, lines.get(k)?);
-                let share = (f - lo.0) / (hi.0 - lo.0);
-                Some(lo.1 + (hi.1 - lo.1) * share)
+                match (k.checked_sub(1).and_then(|k| lines.get(k)), lines.get(k)) {
+                    (Some(lo), Some(hi)) => {
+                        let share = (f - lo.0) / (hi.0 - lo.0);
+                        Some(lo.1 + (hi.1 - lo.1) * share)
+                    }
+                    _ => model(f),
+                }
             }),
             modes,
         })

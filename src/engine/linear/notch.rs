@@ -127,6 +127,16 @@ fn response_at(system: &DiscreteSystem, frequency_hz: f64) -> Option<Complex<f64
 }
 
 impl NotchPlacement {
+    /// What the placement was judged on, in words: `on 17 plants`, or `on one axis` (the
+    /// nominal plant alone, or a record's measured response).
+    #[must_use]
+    pub fn judged_on_text(&self) -> String {
+        match self.plants {
+            1 => "on one axis".to_owned(),
+            n => format!("on {n} plants"),
+        }
+    }
+
     /// What `mode`'s notch is, in a few words: the notch, or `no notch needed` when its margin is
     /// the target's, else `no notch placed` (a warning says why).
     #[must_use]
