@@ -87,7 +87,12 @@ struct History {
 }
 
 impl History {
-    fn record(&mut self, before: Scenario, what: String, group: Option<Id>) {
+    /// Records the step from `before` to `after`; a step that changes nothing is not recorded
+    /// (an undo must always undo something).
+    fn record(&mut self, before: Scenario, after: &Scenario, what: String, group: Option<Id>) {
+        if before == *after {
+            return;
+        }
         if group.is_none() || group != self.group {
             self.undo.push(Step {
                 scenario: before,

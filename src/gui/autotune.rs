@@ -454,7 +454,10 @@ fn result_ui(ui: &mut Ui, scenario: &Scenario, outcome: &TuneOutcome) -> Option<
     }
     ui.horizontal(|ui| {
         if ui
-            .add_enabled(!stale && !unchanged, egui::Button::new("Accept"))
+            .add_enabled(
+                !stale && !unchanged && !applied,
+                egui::Button::new("Accept"),
+            )
             .on_hover_text(
                 "apply the tuned values to the scenario (undoable); the runs before are pinned",
             )

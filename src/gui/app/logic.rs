@@ -176,14 +176,20 @@ impl WorkbenchApp {
 
     /// Replaces the scenario by `scenario` if the engine accepts it (undoable, as `what` or the
     /// fields it changes); otherwise keeps it and shows the refusal with the value kept. An
-    /// accepted edit retires the confirmation shown, which spoke of the scenario before it.
-    /// Whether it was accepted.
+    /// accepted edit retires the confirmation shown, which spoke of the scenario before it; an
+    /// edit that changes nothing is accepted without an undo step. Whether it was accepted.
     fn edit(&mut self, scenario: Scenario, group: Option<egui::Id>, what: Option<String>) -> bool {
+        if scenario == self.state.scenario {
+            // Nothing changes: no undo step, and the confirmation shown still holds.
+            self.window.rejection = None;
+            return true;
+        }
         match scenario.check() {
             Ok(_) => {
                 let what = what.unwrap_or_else(|| edit_words(&self.state.scenario, &scenario));
                 let before = std::mem::replace(&mut self.state.scenario, scenario);
-                self.window.history.record(before, what, group);
+                let after = &self.state.scenario;
+                self.window.history.record(before, after, what, group);
                 self.window.rejection = None;
                 if self
                     .window
@@ -221,9 +227,9 @@ impl WorkbenchApp {
     /// Replaces the scenario by a loaded one (undoable, as `what`).
     fn replace(&mut self, scenario: Scenario, path: Option<PathBuf>, what: String) {
         let before = std::mem::replace(&mut self.state.scenario, scenario);
-        if before != self.state.scenario {
-            self.window.history.record(before, what, None);
-        }
+        self.window
+            .history
+            .record(before, &self.state.scenario, what, None);
         self.state.path = path;
         self.window.saved = Some(self.state.scenario.clone());
         self.window.rejection = None;
@@ -336,7 +342,8 @@ impl WorkbenchApp {
         if scenario != self.state.scenario {
             let before = std::mem::replace(&mut self.state.scenario, scenario);
             let what = format!("{} on saving", changes.join(" and "));
-            self.window.history.record(before, what, None);
+            let after = &self.state.scenario;
+            self.window.history.record(before, after, what, None);
         }
         let mut text = format!("Saved {}", path.display());
         if let Some(name) = &renamed {
@@ -413,6 +420,10 @@ impl WorkbenchApp {
     /// Applies a tuned scenario; only when the engine accepts it are the runs before it pinned
     /// and "Accepted" said. The search's result stays shown until the next search. A refusal shows as any refused edit.
     fn accept_tuning(&mut self, scenario: Scenario) {
+        if scenario == self.state.scenario {
+            self.info("The scenario already holds the tuned values: nothing to accept.".to_owned());
+            return;
+        }
         let before = self.work.runs.clone();
         let what = "accepting the auto-tuner's tuning".to_owned();
         if !self.edit(scenario, None, Some(what)) {
