@@ -11,8 +11,8 @@ use common::{harness, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
-use pfc_workbench::gui::persisted::MainTab;
-use pfc_workbench::gui::{Command, WorkbenchApp};
+use pfc_workbench::gui::persisted::{MainTab, MotorView, ViewState};
+use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
 use tabs::{open_tab, settle_all};
 
 fn message(harness: &Harness<'static, WorkbenchApp>) -> String {
@@ -82,5 +82,62 @@ fn accept_is_disabled_once_applied_and_one_undo_reverts_the_tuning() {
         harness.state().scenario(),
         &before,
         "one Ctrl+Z reverts the tuning"
+    );
+}
+
+/// The value after "`name`: " in the read-out `text`, in its unit.
+fn read_value(text: &str, name: &str) -> Option<f64> {
+    text.lines()
+        .find_map(|l| l.strip_prefix(&format!("{name}: ")))
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|v| v.replace('\u{2212}', "-").parse().ok())
+}
+
+#[test]
+fn the_hover_read_out_shows_each_traces_value_at_the_pointers_time_not_its_height() {
+    let mut harness = common::harness_with(PersistedState {
+        view: ViewState {
+            motor: MotorView::Error,
+            ..ViewState::default()
+        },
+        ..PersistedState::default()
+    });
+    let frame = harness.state().plots().frames()[0].expect("the motor plot is drawn");
+    let [t0, t1] = harness.state().plots().time_ranges()[0].expect("drawn");
+    let runs = harness.state().runs().expect("the runs arrived");
+    let strategy = runs.scenario.get().strategy;
+    let move_end = runs.results[0].metrics.trajectory_duration_s;
+    let traces = runs
+        .result(strategy)
+        .expect("the tuned strategy ran")
+        .traces
+        .clone();
+    // Half-way through the move, near the top of the plot: far above the error trace.
+    let t = 0.5 * move_end;
+    let x = frame.left() + ((t - t0) / (t1 - t0)) as f32 * frame.width();
+    harness.hover_at(egui::pos2(x, frame.top() + 4.0));
+    harness.run();
+    let text = harness
+        .query_all_by_label_contains(" at t = ")
+        .find_map(|n| n.value())
+        .expect("the read-out is shown");
+    let shown_t: f64 = text
+        .split(" at t = ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .expect("the read-out names its time");
+    assert!(
+        (shown_t - t).abs() < 0.02 * move_end,
+        "the read-out is at the pointer's time {t} s: {text}"
+    );
+    let n = traces.t_s.partition_point(|&x| x < shown_t);
+    let expected = traces.tracking_error_m(n) * 1e3;
+    let shown = read_value(&text, strategy.label()).expect("the tuned strategy's value is shown");
+    let [y0, y1] = harness.state().plots().value_ranges()[0].expect("drawn");
+    assert!(
+        (shown - expected).abs() < 0.01 * (y1 - y0),
+        "the read-out shows the trace's {expected} mm at {shown_t} s, not the pointer's \
+         height near {y1} mm: {text}"
     );
 }

@@ -8,7 +8,9 @@
 //! x2 − x1) are the engine's [`Traces`] methods, in mm. A measured trace, when imported, is drawn as a
 //! dashed line in the text colour, labelled "measured", in each plot whose signal it holds.
 //!
-//! The legend stands above the plots, outside them, in one order for all three. Pinned runs are
+//! Hovering a plot reads each shown trace at the pointer's time, interpolated between its two
+//! samples around it (never the pointer's height). The legend stands above the plots, outside
+//! them, in one order for all three. Pinned runs are
 //! drawn only for the strategies whose run has changed since they were pinned. The "settling"
 //! window shows the end of the move and what follows it, each y axis fitted to the traces there.
 
@@ -82,6 +84,8 @@ pub struct PlotsState {
     prepared: [Prepared; 3],
     /// Each plot's bounds as last drawn.
     bounds: [Option<PlotBounds>; 3],
+    /// Each plot's area on the screen as last drawn (inside its axes).
+    frames: [Option<egui::Rect>; 3],
     /// Each plot's settling bounds last applied (their hash; 0: none).
     fitted: [u64; 3],
     /// Clicks on "settling", so that a click fits the axes again.
@@ -120,6 +124,7 @@ impl PlotsState {
         let mut new_range = None;
         // The load the traces follow: m2, or the chain's end effector.
         let load = runs.scenario.get().plant.end_effector() + 1;
+        let planner = Trajectory::new(&runs.scenario.get().trajectory);
         ui.columns(3, |columns| {
             for (i, (kind, ui)) in [Kind::Motor, Kind::Load, Kind::Current]
                 .into_iter()
@@ -160,8 +165,18 @@ impl PlotsState {
                     }
                     None => Fit::Keep,
                 };
-                let bounds = plot_ui(ui, (kind, load), view, prepared, link, self.bounds[i], fit);
+                let shown = readings(kind, runs, pinned, measured, view, &planner);
+                let (bounds, frame) = plot_ui(
+                    ui,
+                    (kind, load),
+                    view,
+                    (prepared, &shown),
+                    link,
+                    self.bounds[i],
+                    fit,
+                );
                 self.bounds[i] = Some(bounds);
+                self.frames[i] = Some(frame);
                 if i == 0 {
                     new_range = Some([bounds.min()[0], bounds.max()[0]]);
                 }
@@ -176,6 +191,12 @@ impl PlotsState {
     #[must_use]
     pub fn time_ranges(&self) -> [Option<[f64; 2]>; 3] {
         self.bounds.map(|b| b.map(|b| [b.min()[0], b.max()[0]]))
+    }
+
+    /// Each plot's area on the screen as last drawn, inside its axes (motor, load, current).
+    #[must_use]
+    pub fn frames(&self) -> [Option<egui::Rect>; 3] {
+        self.frames
     }
 
     /// Each plot's value range as last drawn, in its unit (motor, load, current).
@@ -658,9 +679,41 @@ fn settling_bounds(
     ))
 }
 
-/// The measured trace in the plot's view and unit, or `None` when it lacks the signal. The
-/// error views subtract the planner's reference (evaluated exactly at the measured times) and
-/// target, as for the simulated runs.
+/// The measured trace's value at sample `n` in the plot's view and unit, or `None` when it
+/// lacks the signal. The error views subtract the planner's reference (evaluated exactly at the
+/// measured times) and target, as for the simulated runs.
+fn measured_value<'a>(
+    kind: Kind,
+    view: &ViewState,
+    m: &'a MeasuredTrace,
+    planner: &'a Trajectory,
+) -> Option<SampleFn<'a>> {
+    let target_m = planner.target_m();
+    let motor = &m.motor_pos_m;
+    let t = &m.t_s;
+    let value: SampleFn<'a> = match (kind, view.motor, view.load) {
+        (Kind::Motor, MotorView::Position, _) => Box::new(move |n| motor[n] * 1e3),
+        (Kind::Motor, MotorView::Error, _) => {
+            Box::new(move |n| (planner.sample(t[n]).position_m - motor[n]) * 1e3)
+        }
+        (Kind::Load, _, view) => {
+            let load = m.load_pos_m.as_ref()?;
+            match view {
+                LoadView::Position => Box::new(move |n| load[n] * 1e3),
+                LoadView::ToTarget => Box::new(move |n| (load[n] - target_m) * 1e3),
+                LoadView::Deflection => Box::new(move |n| (load[n] - motor[n]) * 1e3),
+            }
+        }
+        (Kind::Current, _, _) => {
+            let current = m.current_a.as_ref()?;
+            Box::new(move |n| current[n])
+        }
+    };
+    Some(value)
+}
+
+/// The measured trace in the plot's view and unit, decimated, or `None` when it lacks the
+/// signal.
 fn measured_points(
     kind: Kind,
     view: &ViewState,
@@ -669,34 +722,118 @@ fn measured_points(
     range: Option<[f64; 2]>,
     buckets: usize,
 ) -> Option<Vec<PlotPoint>> {
-    let reference = |n: usize| planner.sample(m.t_s[n]).position_m;
-    let target_m = planner.target_m();
-    let motor = &m.motor_pos_m;
-    let points = match (kind, view.motor, view.load) {
-        (Kind::Motor, MotorView::Position, _) => {
-            decimate(&m.t_s, range, buckets, |n| motor[n] * 1e3)
+    let value = measured_value(kind, view, m, planner)?;
+    Some(decimate(&m.t_s, range, buckets, value))
+}
+
+/// A trace's value at a sample index, in the plot's unit.
+type SampleFn<'a> = Box<dyn Fn(usize) -> f64 + 'a>;
+
+/// One shown trace, to read its value at any time of its samples.
+struct Reading<'a> {
+    name: String,
+    t_s: &'a [f64],
+    value: SampleFn<'a>,
+}
+
+impl Reading<'_> {
+    /// The trace's value at `t` \[s], interpolated linearly between its two samples around `t`;
+    /// `None` outside its samples.
+    fn at(&self, t: f64) -> Option<f64> {
+        let (first, last) = (*self.t_s.first()?, *self.t_s.last()?);
+        if !(first..=last).contains(&t) {
+            return None;
         }
-        (Kind::Motor, MotorView::Error, _) => {
-            decimate(&m.t_s, range, buckets, |n| (reference(n) - motor[n]) * 1e3)
-        }
-        (Kind::Load, _, view) => {
-            let load = m.load_pos_m.as_ref()?;
-            match view {
-                LoadView::Position => decimate(&m.t_s, range, buckets, |n| load[n] * 1e3),
-                LoadView::ToTarget => {
-                    decimate(&m.t_s, range, buckets, |n| (load[n] - target_m) * 1e3)
-                }
-                LoadView::Deflection => {
-                    decimate(&m.t_s, range, buckets, |n| (load[n] - motor[n]) * 1e3)
-                }
-            }
-        }
-        (Kind::Current, _, _) => {
-            let current = m.current_a.as_ref()?;
-            decimate(&m.t_s, range, buckets, |n| current[n])
-        }
+        let after = self.t_s.partition_point(|&x| x <= t);
+        let Some(&t1) = self.t_s.get(after) else {
+            return Some((self.value)(self.t_s.len() - 1));
+        };
+        let before = after.saturating_sub(1);
+        let t0 = self.t_s[before];
+        let (v0, v1) = ((self.value)(before), (self.value)(after));
+        let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
+        Some(v0 + w * (v1 - v0))
+    }
+}
+
+/// The traces a plot shows, as the hover read-out reads them: the visible strategies' runs,
+/// their pinned runs that are drawn, the reference in the position views, the measured trace.
+fn readings<'a>(
+    kind: Kind,
+    runs: &'a RunSet,
+    pinned: Pinned<'a>,
+    measured: Option<&'a Measured>,
+    view: &'a ViewState,
+    planner: &'a Trajectory,
+) -> Vec<Reading<'a>> {
+    let run = |r: &'a SimResult, name: String| Reading {
+        name,
+        t_s: &r.traces.t_s,
+        value: Box::new(move |n| value(kind, view, &r.traces, r.target_m, n)),
     };
-    Some(points)
+    let mut out: Vec<Reading<'a>> = view
+        .visible
+        .iter()
+        .filter_map(|&s| runs.result(s).map(|r| run(r, s.label().to_owned())))
+        .collect();
+    if let Some((pinned, changed)) = pinned {
+        out.extend(
+            view.visible
+                .iter()
+                .filter(|s| changed.contains(s))
+                .filter_map(|&s| {
+                    let r = pinned.result(s)?;
+                    Some(run(r, format!("{} (pinned)", s.label())))
+                }),
+        );
+    }
+    let shows_reference = matches!(
+        (kind, view.motor, view.load),
+        (Kind::Motor, MotorView::Position, _) | (Kind::Load, _, LoadView::Position)
+    );
+    if let (Some(r), true) = (runs.results.first(), shows_reference) {
+        let t = &r.traces;
+        out.push(Reading {
+            name: "reference".to_owned(),
+            t_s: &t.t_s,
+            value: Box::new(move |n| t.ref_pos_m[n] * 1e3),
+        });
+    }
+    if let Some(m) = measured
+        && let Some(value) = measured_value(kind, view, &m.trace, planner)
+    {
+        out.push(Reading {
+            name: "measured".to_owned(),
+            t_s: &m.trace.t_s,
+            value,
+        });
+    }
+    out
+}
+
+/// The hover read-out at time `t`: each shown trace's value there, or `None` when no trace has
+/// samples at `t`.
+fn readout(
+    shown: &[Reading<'_>],
+    t: f64,
+    (x_span, y_span): (f64, f64),
+    (y_name, y_unit): (&str, &str),
+) -> Option<String> {
+    let lines: Vec<String> = shown
+        .iter()
+        .filter_map(|r| {
+            let v = r.at(t)?;
+            Some(format!("{}: {} {y_unit}", r.name, reading(v, y_span)))
+        })
+        .collect();
+    if lines.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "{y_name} at t = {} s\n{}",
+        reading(t, x_span),
+        lines.join("\n")
+    ))
 }
 
 /// Min/max decimation: at most two points per bucket, `buckets` over the visible range and
@@ -770,17 +907,18 @@ fn reading(v: f64, span: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-/// Draws one plot; returns its bounds. `last` is its bounds in the previous frame (the hover
-/// label's precision follows them).
+/// Draws one plot with the read-out of its `shown` traces; returns its bounds and its area on
+/// the screen. `last` is its bounds in the previous frame (the read-out's precision follows
+/// them).
 fn plot_ui(
     ui: &mut Ui,
     (kind, load): (Kind, usize),
     view: &ViewState,
-    p: &Prepared,
+    (p, shown): (&Prepared, &[Reading<'_>]),
     link: Id,
     last: Option<PlotBounds>,
     fit: Fit,
-) -> PlotBounds {
+) -> (PlotBounds, egui::Rect) {
     let (y_name, y_unit) = y_axis(kind, view, load);
     let height = ui.available_height().max(120.0);
     let (x_span, y_span) = last.map_or((1.0, 1.0), |b| (b.width(), b.height()));
@@ -798,20 +936,11 @@ fn plot_ui(
         .x_axis_formatter(|mark: GridMark, _range| format!("{} s", tick(mark)))
         .y_axis_formatter(|mark: GridMark, _range| tick(mark))
         .y_axis_min_width(36.0)
-        .label_formatter(move |pos| {
-            let (name, position) = match pos {
-                egui_plot::HoverPosition::NearDataPoint {
-                    plot_name,
-                    position,
-                    ..
-                } => (format!("{plot_name}\n"), *position),
-                egui_plot::HoverPosition::Elsewhere { position } => (String::new(), *position),
-            };
-            Some(format!(
-                "{name}t = {} s\n{y_name} = {} {y_unit}",
-                reading(position.x, x_span),
-                reading(position.y, y_span)
-            ))
+        // Each trace's value at the pointer's time, never the pointer's height.
+        .label_formatter(|pos| {
+            let (egui_plot::HoverPosition::NearDataPoint { position, .. }
+            | egui_plot::HoverPosition::Elsewhere { position }) = pos;
+            readout(shown, position.x, (x_span, y_span), (&y_name, y_unit))
         })
         .show(ui, |plot| {
             match fit {
@@ -821,7 +950,7 @@ fn plot_ui(
             }
             items_ui(plot, p, y_unit, ink);
         });
-    *response.transform.bounds()
+    (*response.transform.bounds(), *response.transform.frame())
 }
 
 /// The lines and marks of one plot, the faint and wide ones first.
