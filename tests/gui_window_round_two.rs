@@ -141,3 +141,115 @@ fn the_hover_read_out_shows_each_traces_value_at_the_pointers_time_not_its_heigh
          height near {y1} mm: {text}"
     );
 }
+
+/// The window at `size` on the default state, its first runs shown.
+fn harness_at(size: [f32; 2]) -> Harness<'static, WorkbenchApp> {
+    let app = WorkbenchApp::new(PersistedState::default(), None);
+    let mut harness = Harness::builder()
+        .with_size(size)
+        .with_max_steps(12)
+        .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
+    settle(&mut harness);
+    harness
+}
+
+/// The plots' headers: their titles and view switches, whose rects must not overlap.
+const HEADERS: [&str; 8] = [
+    "Motor",
+    "position x1",
+    "error ref − x1",
+    "Load",
+    "position x2",
+    "x2 − target",
+    "x2 − x1",
+    "Current",
+];
+
+fn rect_of(harness: &Harness<'static, WorkbenchApp>, label: &str) -> egui::Rect {
+    harness.get_by_label(label).rect()
+}
+
+/// Checks the traces tab's layout at `size`: plots and headers apart and not cut at the sides;
+/// the flexible identification window inside the central area.
+fn lays_out_at(size: [f32; 2]) {
+    let mut harness = harness_at(size);
+    let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, size.into());
+    let frames = harness
+        .state()
+        .plots()
+        .frames()
+        .map(|f| f.expect("each plot is drawn"));
+    for (i, a) in frames.iter().enumerate() {
+        assert!(
+            a.left() >= 0.0 && a.right() <= screen.right(),
+            "plot {i} lies inside the window's width at {size:?}: {a:?}"
+        );
+        for b in &frames[i + 1..] {
+            assert!(
+                !a.intersects(*b),
+                "the plots do not overlap at {size:?}: {a:?} and {b:?}"
+            );
+        }
+    }
+    let headers: Vec<(&str, egui::Rect)> =
+        HEADERS.iter().map(|&l| (l, rect_of(&harness, l))).collect();
+    for (i, (la, a)) in headers.iter().enumerate() {
+        assert!(
+            screen.contains_rect(*a),
+            "“{la}” lies inside the window at {size:?}: {a:?}"
+        );
+        for (lb, b) in &headers[i + 1..] {
+            assert!(
+                !a.intersects(*b),
+                "“{la}” and “{lb}” do not overlap at {size:?}: {a:?} and {b:?}"
+            );
+        }
+    }
+    let central_left = rect_of(&harness, "Traces").left();
+    harness.state_mut().queue(Command::ShowIdentifyFlexible);
+    settle(&mut harness);
+    harness.run();
+    let window = harness
+        .get_by_role_and_label(Role::Window, "Identify flexible model")
+        .rect();
+    assert!(
+        window.left() >= central_left - 1.0 && window.right() <= screen.right() + 1.0,
+        "the window lies in the central area (from x = {central_left}) at {size:?}: {window:?}"
+    );
+}
+
+#[test]
+fn at_the_minimum_size_the_plots_stack_and_nothing_overlaps_or_is_cut() {
+    let min = pfc_workbench::gui::viewport()
+        .min_inner_size
+        .expect("the window enforces a minimum size");
+    assert_eq!(
+        <[f32; 2]>::from(min),
+        pfc_workbench::gui::MIN_INNER_SIZE,
+        "the window enforces the stated minimum"
+    );
+    lays_out_at(pfc_workbench::gui::MIN_INNER_SIZE);
+}
+
+#[test]
+fn at_a_large_size_the_plots_stand_side_by_side_inside_the_window() {
+    let size = [2560.0, 1440.0];
+    lays_out_at(size);
+    let harness = harness_at(size);
+    let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, size.into());
+    let frames = harness.state().plots().frames().map(|f| f.expect("drawn"));
+    assert!(
+        frames.iter().all(|f| screen.contains_rect(*f)),
+        "every plot is inside the window: {frames:?}"
+    );
+    assert!(
+        frames[0].top() == frames[1].top() && frames[1].right() < frames[2].left(),
+        "side by side: {frames:?}"
+    );
+    // Room under each plot for its time axis, above the scorecard.
+    let scorecard = rect_of(&harness, "Scorecard").top();
+    assert!(
+        frames.iter().all(|f| f.bottom() + 24.0 <= scorecard),
+        "the time axes stand above the scorecard (at y = {scorecard}): {frames:?}"
+    );
+}

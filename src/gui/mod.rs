@@ -54,6 +54,21 @@ pub use persisted::PersistedState;
 /// The window's title.
 pub const TITLE: &str = "PFC Workbench";
 
+/// The smallest inner size the window can be given \[points]: the plots stack below three
+/// [`plots::MIN_PLOT_WIDTH`] columns, and at this size every panel still lays out inside it
+/// (the plots' stack and the tables scroll).
+pub const MIN_INNER_SIZE: [f32; 2] = [960.0, 640.0];
+
+/// The window as it opens: 1600×1000 points, never smaller than [`MIN_INNER_SIZE`].
+#[must_use]
+pub fn viewport() -> egui::ViewportBuilder {
+    egui::ViewportBuilder::default()
+        .with_title(TITLE)
+        .with_app_id("pfc-workbench")
+        .with_inner_size([1600.0, 1000.0])
+        .with_min_inner_size(MIN_INNER_SIZE)
+}
+
 /// The rendering backend asked for: `PFC_WORKBENCH_RENDERER=wgpu` or `glow`; `None` lets the
 /// workbench choose.
 fn requested_renderer() -> Option<eframe::Renderer> {
@@ -87,11 +102,7 @@ pub fn run() -> eframe::Result {
 
 fn open_window(renderer: eframe::Renderer) -> eframe::Result {
     let options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_title(TITLE)
-            .with_app_id("pfc-workbench")
-            .with_inner_size([1600.0, 1000.0])
-            .with_min_inner_size([960.0, 640.0]),
+        viewport: viewport(),
         renderer,
         ..eframe::NativeOptions::default()
     };

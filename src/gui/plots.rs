@@ -93,6 +93,23 @@ pub struct PlotsState {
     changed: Changed,
 }
 
+/// The narrowest plot drawn beside the others \[points]; below three of these the plots stack.
+pub const MIN_PLOT_WIDTH: f32 = 300.0;
+
+/// The lowest plot drawn when the plots stack \[points]; below it the stack scrolls.
+const MIN_PLOT_HEIGHT: f32 = 180.0;
+
+/// What the three plots draw from, this frame.
+struct Inputs<'a> {
+    runs: &'a RunSet,
+    pinned: Pinned<'a>,
+    measured: Option<&'a Measured>,
+    /// The number of the mass the load traces follow (2, or a chain's end effector).
+    load: usize,
+    planner: Trajectory,
+    link: Id,
+}
+
 /// Extra samples kept outside the visible range so that resetting the view still sees all data.
 const OUTSIDE_BUCKETS: usize = 100;
 
@@ -120,71 +137,111 @@ impl PlotsState {
         if view.visible.is_empty() {
             ui.label("No strategy is shown: switch one on in the toolbar.");
         }
-        let link = Id::unique("time-axis");
+        let inputs = Inputs {
+            runs,
+            pinned,
+            measured,
+            // The load the traces follow: m2, or the chain's end effector.
+            load: runs.scenario.get().plant.end_effector() + 1,
+            planner: Trajectory::new(&runs.scenario.get().trajectory),
+            link: Id::unique("time-axis"),
+        };
+        let kinds = [Kind::Motor, Kind::Load, Kind::Current];
         let mut new_range = None;
-        // The load the traces follow: m2, or the chain's end effector.
-        let load = runs.scenario.get().plant.end_effector() + 1;
-        let planner = Trajectory::new(&runs.scenario.get().trajectory);
-        ui.columns(3, |columns| {
-            for (i, (kind, ui)) in [Kind::Motor, Kind::Load, Kind::Current]
-                .into_iter()
-                .zip(columns.iter_mut())
-                .enumerate()
-            {
-                header_ui(ui, kind, view, load);
-                let width = ui.available_width().max(50.0);
-                let key = cache_key(kind, runs, pinned, measured, view, self.x_range, width);
-                let prepared = &mut self.prepared[i];
-                if prepared.key != key {
-                    *prepared = prepare(
-                        kind,
-                        runs,
-                        pinned,
-                        measured,
-                        view,
-                        self.x_range,
-                        width as usize,
-                    );
-                    prepared.key = key;
+        if ui.available_width() >= 3.0 * MIN_PLOT_WIDTH {
+            ui.columns(3, |columns| {
+                for (i, (kind, ui)) in kinds.into_iter().zip(columns.iter_mut()).enumerate() {
+                    let bounds = self.one_plot_ui(ui, i, kind, &inputs, view, None);
+                    new_range = new_range.or(Some(bounds));
                 }
-                let fit = prepared.settling.map(|b| {
-                    let mut h = DefaultHasher::new();
-                    (key, self.refits).hash(&mut h);
-                    bounds_bits(&b).hash(&mut h);
-                    (b, h.finish().max(1))
+            });
+        } else {
+            // Too narrow for three columns: one above the other, scrolled when too short.
+            let gaps = 3.0 * ui.spacing().item_spacing.y;
+            let header = ui.spacing().interact_size.y;
+            let height = ((ui.available_height() - gaps) / 3.0 - header).max(MIN_PLOT_HEIGHT);
+            egui::ScrollArea::vertical()
+                .auto_shrink([false, false])
+                .show(ui, |ui| {
+                    for (i, kind) in kinds.into_iter().enumerate() {
+                        let bounds = self.one_plot_ui(ui, i, kind, &inputs, view, Some(height));
+                        new_range = new_range.or(Some(bounds));
+                    }
                 });
-                let fit = match fit {
-                    Some((b, hash)) if self.fitted[i] != hash => {
-                        self.fitted[i] = hash;
-                        Fit::To(b)
-                    }
-                    Some(_) => Fit::Keep,
-                    None if self.fitted[i] != 0 => {
-                        self.fitted[i] = 0;
-                        Fit::Auto
-                    }
-                    None => Fit::Keep,
-                };
-                let shown = readings(kind, runs, pinned, measured, view, &planner);
-                let (bounds, frame) = plot_ui(
-                    ui,
-                    (kind, load),
-                    view,
-                    (prepared, &shown),
-                    link,
-                    self.bounds[i],
-                    fit,
-                );
-                self.bounds[i] = Some(bounds);
-                self.frames[i] = Some(frame);
-                if i == 0 {
-                    new_range = Some([bounds.min()[0], bounds.max()[0]]);
-                }
-            }
-        });
+        }
+        let new_range = new_range.map(|b| [b.min()[0], b.max()[0]]);
         if let Some(range) = new_range {
             self.x_range = Some(range);
         }
+    }
+
+    /// Draws plot `i` (of `kind`) with its header, the plot `height` high (or as high as the
+    /// space under the header); returns its bounds.
+    fn one_plot_ui(
+        &mut self,
+        ui: &mut Ui,
+        i: usize,
+        kind: Kind,
+        inputs: &Inputs<'_>,
+        view: &mut ViewState,
+        height: Option<f32>,
+    ) -> PlotBounds {
+        let Inputs {
+            runs,
+            pinned,
+            measured,
+            load,
+            ref planner,
+            link,
+        } = *inputs;
+        header_ui(ui, kind, view, load);
+        let height = height.unwrap_or_else(|| ui.available_height());
+        let width = ui.available_width().max(50.0);
+        let key = cache_key(kind, runs, pinned, measured, view, self.x_range, width);
+        let prepared = &mut self.prepared[i];
+        if prepared.key != key {
+            *prepared = prepare(
+                kind,
+                runs,
+                pinned,
+                measured,
+                view,
+                self.x_range,
+                width as usize,
+            );
+            prepared.key = key;
+        }
+        let fit = prepared.settling.map(|b| {
+            let mut h = DefaultHasher::new();
+            (key, self.refits).hash(&mut h);
+            bounds_bits(&b).hash(&mut h);
+            (b, h.finish().max(1))
+        });
+        let fit = match fit {
+            Some((b, hash)) if self.fitted[i] != hash => {
+                self.fitted[i] = hash;
+                Fit::To(b)
+            }
+            Some(_) => Fit::Keep,
+            None if self.fitted[i] != 0 => {
+                self.fitted[i] = 0;
+                Fit::Auto
+            }
+            None => Fit::Keep,
+        };
+        let shown = readings(kind, runs, pinned, measured, view, planner);
+        let (bounds, frame) = plot_ui(
+            ui,
+            (kind, load, height),
+            view,
+            (prepared, &shown),
+            link,
+            self.bounds[i],
+            fit,
+        );
+        self.bounds[i] = Some(bounds);
+        self.frames[i] = Some(frame);
+        bounds
     }
 
     /// Each plot's time range as last drawn \[s] (motor, load, current).
@@ -453,7 +510,7 @@ fn legend_ui(ui: &mut Ui, entries: &[Entry]) {
 /// The plot's header; `load` is the number of the mass the load traces follow (2, or a chain's
 /// end effector).
 fn header_ui(ui: &mut Ui, kind: Kind, view: &mut ViewState, load: usize) {
-    ui.horizontal(|ui| match kind {
+    ui.horizontal_wrapped(|ui| match kind {
         Kind::Motor => {
             ui.label(RichText::new("Motor").strong());
             ui.selectable_value(&mut view.motor, MotorView::Position, "position x1");
@@ -912,7 +969,7 @@ fn reading(v: f64, span: f64) -> String {
 /// them).
 fn plot_ui(
     ui: &mut Ui,
-    (kind, load): (Kind, usize),
+    (kind, load, height): (Kind, usize, f32),
     view: &ViewState,
     (p, shown): (&Prepared, &[Reading<'_>]),
     link: Id,
@@ -920,13 +977,15 @@ fn plot_ui(
     fit: Fit,
 ) -> (PlotBounds, egui::Rect) {
     let (y_name, y_unit) = y_axis(kind, view, load);
-    let height = ui.available_height().max(120.0);
+    let height = height.max(120.0);
     let (x_span, y_span) = last.map_or((1.0, 1.0), |b| (b.width(), b.height()));
     let ink = ui.visuals().strong_text_color();
     let response = Plot::new(("plot", kind as u8))
         .height(height)
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])
+        // The wheel scrolls the window; Ctrl+wheel zooms, a drag pans.
+        .allow_scroll(false)
         .include_x(p.span_s[0])
         .include_x(p.span_s[1])
         .x_axis_label("time t [s]")

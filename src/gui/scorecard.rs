@@ -55,7 +55,7 @@ pub fn scorecard_ui(
     comparison_pending: bool,
     view: &mut ViewState,
 ) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.selectable_value(&mut view.score_tab, ScoreTab::Metrics, "Scorecard");
         ui.selectable_value(
             &mut view.score_tab,
@@ -69,8 +69,10 @@ pub fn scorecard_ui(
     });
     ui.separator();
     let text_width = ui.available_width() - 16.0;
+    // The bars stay shown: a table wider than a small window says that it goes on.
     ScrollArea::both()
         .auto_shrink([false, false])
+        .scroll_bar_visibility(egui::scroll_area::ScrollBarVisibility::AlwaysVisible)
         .show(ui, |ui| match view.score_tab {
             ScoreTab::Metrics => {
                 if let Some(runs) = runs {

@@ -544,8 +544,9 @@ pub fn log_125_label(mark: egui_plot::GridMark) -> String {
     }
 }
 
-/// A tool window at the right of `area` (the central area under the tab strip), `width` wide,
-/// as tall as the area and scrolling inside it, so that the plots' axes stay visible.
+/// A tool window at the right of `area` (the central area under the tab strip), `width` wide
+/// (at most the area's width), as tall as the area and scrolling inside it both ways, so that it
+/// never covers the parameters panel and the plots' axes stay visible.
 pub fn side_window<'open>(
     title: &'static str,
     area: egui::Rect,
@@ -554,12 +555,14 @@ pub fn side_window<'open>(
 ) -> egui::Window<'open> {
     egui::Window::new(title)
         .open(open)
-        .default_width(width)
+        .default_width(width.min(area.width() - 16.0))
+        .max_width(area.width())
         .pivot(egui::Align2::RIGHT_TOP)
         .default_pos(area.right_top() + egui::vec2(-8.0, 8.0))
         .constrain_to(area)
         .default_height(area.height() - 16.0)
         .max_height(area.height())
-        .vscroll(true)
+        // Content wider than a small window scrolls inside it rather than widening it.
+        .scroll([true, true])
         .resizable(true)
 }

@@ -59,10 +59,13 @@ impl WorkbenchApp {
             window,
         } = self;
         let mut command = None;
+        // A small window leaves the plots most of its width and height.
+        let screen = ui.ctx().content_rect().size();
         egui::Panel::left("parameters")
             .resizable(true)
-            .default_size(380.0)
+            .default_size((0.3 * screen.x).clamp(280.0, 380.0))
             .min_size(280.0)
+            .max_size((0.35 * screen.x).max(280.0))
             .show(ui, |ui| {
                 egui::ScrollArea::vertical()
                     .auto_shrink([false, false])
@@ -76,8 +79,9 @@ impl WorkbenchApp {
             });
         egui::Panel::bottom("scorecard")
             .resizable(true)
-            .default_size(210.0)
+            .default_size((0.25 * screen.y).clamp(120.0, 210.0))
             .min_size(120.0)
+            .max_size((0.4 * screen.y).max(120.0))
             .show(ui, |ui| {
                 scorecard_ui(
                     ui,
