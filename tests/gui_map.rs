@@ -67,7 +67,7 @@ fn a_map_runs_and_shows_the_engines_difference_and_a_cell_opens_as_its_scenario(
     assert_eq!(tab.layer(outcome, cells), difference, "the layer drawn");
 
     // A cell opens as the scenario the map ran there: its run gives the cell's numbers.
-    let Command::Edit {
+    let Command::Apply {
         scenario: opened, ..
     } = tab.open_cell(outcome, &difference, (2, 1))
     else {

@@ -253,3 +253,74 @@ fn at_a_large_size_the_plots_stand_side_by_side_inside_the_window() {
         "the time axes stand above the scorecard (at y = {scorecard}): {frames:?}"
     );
 }
+
+#[test]
+fn a_map_cell_shows_its_stroke_payload_and_value_and_a_click_says_what_it_set() {
+    use pfc_workbench::engine::control::strategy::Strategy;
+    use pfc_workbench::engine::studies::map::{self, MapConfig};
+    use pfc_workbench::gui::map::MapView;
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    open_tab(&mut harness, MainTab::Maps);
+    let config = MapConfig {
+        strokes_m: map::logarithmic(2e-3, 0.9, 4),
+        payloads_kg: map::linear(0.0, 20.0, 3),
+        ..MapConfig::of(&before)
+    };
+    harness.state_mut().queue(Command::RunMap(config.clone()));
+    harness.state_mut().tabs_mut().map.settings.view = MapView::Strategy(Strategy::CascadedPfc);
+    settle_all(&mut harness);
+    let plants = before.uncertainty.cases();
+    harness.get_by_label_contains(&format!(
+        "12 cells × 4 strategies × 2 profiles = {} runs, each the worst of {plants} plants",
+        config.cells()
+    ));
+    let map = harness
+        .get_by_role_and_label(Role::Image, "move map")
+        .rect();
+    harness.hover_at(map.center());
+    harness.run();
+    let readout = harness
+        .query_all_by_label_contains("click to open this cell")
+        .find_map(|n| n.value())
+        .expect("hovering a cell shows its read-out");
+    assert!(
+        readout.contains("stroke ") && readout.contains("payload ") && readout.contains(" s"),
+        "the read-out names the cell's stroke, payload and value: {readout}"
+    );
+    harness
+        .get_by_role_and_label(Role::Image, "move map")
+        .click();
+    settle_all(&mut harness);
+    let opened = harness.state().scenario().clone();
+    assert_ne!(opened, before, "the click opened the cell");
+    assert!(
+        message(&harness).starts_with("Opened the map's cell: stroke "),
+        "the click says what it set: {}",
+        message(&harness)
+    );
+    assert_eq!(
+        harness
+            .query_all_by_label_contains("has changed since this map ran")
+            .count(),
+        0,
+        "a cell of the map does not make the map stale"
+    );
+    harness
+        .get_by_role_and_label(Role::Image, "move map")
+        .click();
+    settle_all(&mut harness);
+    assert_eq!(harness.state().scenario(), &opened, "the same cell again");
+    assert!(
+        message(&harness).starts_with("Nothing changed"),
+        "a click that sets what is set says so: {}",
+        message(&harness)
+    );
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "one undo goes back from the cell"
+    );
+}

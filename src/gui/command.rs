@@ -202,6 +202,16 @@ pub enum Command {
     Redo,
     /// Keep the current runs as a faint reference.
     Pin,
+    /// Apply `scenario` as one undoable edit named `what` ("opening the map's cell …"), then
+    /// confirm `done` in the status line; when it changes nothing, say so and add no step.
+    Apply {
+        /// The scenario to apply.
+        scenario: Box<Scenario>,
+        /// The step in words, for Undo and Redo.
+        what: String,
+        /// The confirmation once applied.
+        done: String,
+    },
     /// Accept a tuned scenario: apply it as one undoable edit and, if the engine accepts it, pin
     /// the runs before it (the "before") and forget the search's result. A refused scenario
     /// changes nothing but shows the refusal.

@@ -5,11 +5,12 @@
 //! ([`map::run`]) on a worker, and the tab shows a progress bar of the cells done and a Cancel
 //! button ([`Command::CancelStudy`]; the cells not yet started are skipped and the map shows the
 //! others). The heat map draws `log10(stroke)` across and the payload up, a colour scale with the
-//! quantity's unit beside it, the cell under the pointer with its value, and a click on a cell
-//! opens its scenario ([`map::cell_scenario`], one undoable edit). Cells without a value (not
-//! settled, not run) and, in a difference, cells where either strategy misses the overshoot
-//! specification are grey; the colour scales are the report's (`report::map`). Nothing here
-//! simulates.
+//! quantity's unit beside it, the cell under the pointer with its stroke, payload and value, and
+//! a click on a cell opens its scenario ([`map::cell_scenario`], one undoable edit, confirmed in
+//! the status line; the map does not turn stale for a scenario that is one of its cells). Cells
+//! without a value (not settled, not run) and, in a difference, cells where either strategy
+//! misses the overshoot specification are grey; the colour scales are the report's
+//! (`report::map`). Nothing here simulates.
 
 use std::time::{Duration, Instant};
 
@@ -178,7 +179,7 @@ impl MapTab {
         self.view_ui(ui, outcome);
         let layer = self.layer(outcome, cells);
         self.summary_ui(ui, outcome, cells.len(), &layer);
-        if outcome.scenario != *scenario {
+        if outcome.scenario != *scenario && self.cell_of(outcome, &layer, scenario).is_none() {
             ui.label(
                 RichText::new("The scenario has changed since this map ran: run it again.")
                     .color(Color32::from_rgb(200, 120, 0)),
@@ -192,12 +193,12 @@ impl MapTab {
 
     /// The scenario of the cell (column, row) of `layer`, with the shown strategy (a
     /// difference's first) tuned.
-    pub fn open_cell(
+    fn cell_scenario(
         &self,
         outcome: &MapOutcome,
         layer: &MapLayer,
         (column, row): (usize, usize),
-    ) -> Command {
+    ) -> Scenario {
         let mut s = map::cell_scenario(
             &outcome.scenario,
             layer.strokes_m[column],
@@ -207,10 +208,45 @@ impl MapTab {
         s.strategy = match self.view {
             MapView::Strategy(st) | MapView::Difference(st, _) => st,
         };
-        Command::Edit {
+        s
+    }
+
+    /// Opening the cell (column, row) of `layer`: its scenario as one undoable edit, confirmed
+    /// with what it set.
+    pub fn open_cell(
+        &self,
+        outcome: &MapOutcome,
+        layer: &MapLayer,
+        (column, row): (usize, usize),
+    ) -> Command {
+        let s = self.cell_scenario(outcome, layer, (column, row));
+        let cell = format!(
+            "stroke {:.1} mm, payload {:.2} kg, {} tuned, {}",
+            layer.strokes_m[column] * 1e3,
+            layer.payloads_kg[row],
+            s.strategy.label(),
+            self.suppressor.label()
+        );
+        Command::Apply {
             scenario: Box::new(s),
-            group: None,
+            what: format!("opening the map's cell ({cell})"),
+            done: format!("Opened the map's cell: {cell} (Edit > Undo goes back)."),
         }
+    }
+
+    /// The cell of `layer` whose scenario `scenario` is (as a click on it sets), if any: the map
+    /// still holds for it.
+    fn cell_of(
+        &self,
+        outcome: &MapOutcome,
+        layer: &MapLayer,
+        scenario: &Scenario,
+    ) -> Option<(usize, usize)> {
+        let stroke = scenario.trajectory.stroke_m.abs();
+        let column = layer.strokes_m.iter().position(|&s| s == stroke)?;
+        (0..layer.payloads_kg.len())
+            .map(|row| (column, row))
+            .find(|&cell| self.cell_scenario(outcome, layer, cell) == *scenario)
     }
 
     /// The grid's size, and Run (or the progress and Cancel).
@@ -240,11 +276,7 @@ impl MapTab {
                 ));
             let config = self.config(scenario);
             let cases = config.plants_per_cell(scenario);
-            ui.weak(format!(
-                "= {} cells ({} strategies, bang-bang acceleration and jerk) × {cases} plants",
-                config.cells(),
-                config.strategies.len(),
-            ));
+            ui.weak(format!("= {}", runs_words(&config, cases)));
             ui.separator();
             if worker.job.is_running() {
                 ui.spinner();
@@ -254,7 +286,7 @@ impl MapTab {
                     egui::ProgressBar::new(fraction)
                         .desired_width(200.0)
                         .text(format!(
-                            "{done} of {} cells, {}",
+                            "{done} of {} runs, {}",
                             config.cells(),
                             fmt_elapsed(elapsed)
                         )),
@@ -312,18 +344,18 @@ impl MapTab {
         });
     }
 
-    /// The cells run, and for a difference how many each strategy wins, of `layer` (drawn).
+    /// The cells and runs made, and for a difference how many cells each strategy wins, of
+    /// `layer` (drawn).
     fn summary_ui(&self, ui: &mut Ui, outcome: &MapOutcome, run: usize, layer: &MapLayer) {
-        let ran = outcome.config.cells();
-        let cases = match outcome.config.plants_per_cell(&outcome.scenario) {
-            1 => "on its nominal plant".to_owned(),
-            n => format!("the worst of {n} plants"),
-        };
+        let config = &outcome.config;
+        let ran = config.cells();
+        let cases = config.plants_per_cell(&outcome.scenario);
         let mut summary = format!(
-            "{run} cells run ({cases} each) in {}{}",
+            "{} in {}{}",
+            runs_words(config, cases),
             fmt_elapsed(outcome.elapsed),
             if outcome.cancelled || run < ran {
-                format!(" (cancelled: {run} of {ran})")
+                format!(" (cancelled: {run} of {ran} runs made)")
             } else {
                 String::new()
             }
@@ -339,6 +371,29 @@ impl MapTab {
             ));
         }
         ui.label(RichText::new(summary).strong());
+    }
+
+    /// The read-out of the cell of `layer` under `p`: its stroke, payload and value.
+    fn cell_readout(&self, layer: &MapLayer, tiles: &Tiles, p: &PlotPoint) -> String {
+        let descriptor = self.quantity.metric().descriptor();
+        let (per_si, unit) = (descriptor.unit.per_si(), descriptor.unit.symbol());
+        tiles.cell_at(p.x, p.y).map_or_else(String::new, |(c, r)| {
+            let value = layer.at(c, r).map_or_else(
+                || "no value".to_owned(),
+                |v| format!("{:.4} {unit}", v * per_si),
+            );
+            let quantity = match self.view {
+                MapView::Strategy(s) => format!("{} of {}", descriptor.label, s.label()),
+                MapView::Difference(a, b) => {
+                    format!("{} of {} minus {}", descriptor.label, a.label(), b.label())
+                }
+            };
+            format!(
+                "stroke {:.1} mm, payload {:.2} kg\n{quantity}: {value}\nclick to open this cell",
+                layer.strokes_m[c] * 1e3,
+                layer.payloads_kg[r],
+            )
+        })
     }
 
     /// The heat map and its colour scale; the cell clicked, if any.
@@ -377,20 +432,7 @@ impl MapTab {
         let bar_width = 150.0;
         let mut clicked = None;
         ui.horizontal(|ui| {
-            let readout = |p: &PlotPoint| -> String {
-                tiles.cell_at(p.x, p.y).map_or_else(String::new, |(c, r)| {
-                    let value = layer.at(c, r).map_or_else(
-                        || "no value".to_owned(),
-                        |v| format!("{:.4} {unit}", v * per_si),
-                    );
-                    format!(
-                        "stroke {:.1} mm, payload {:.2} kg\n{}: {value}\nclick to open this cell",
-                        layer.strokes_m[c] * 1e3,
-                        layer.payloads_kg[r],
-                        descriptor.label
-                    )
-                })
-            };
+            let readout = |p: &PlotPoint| self.cell_readout(layer, &tiles, p);
             let response = Plot::new("move-map")
                 .width((ui.available_width() - bar_width - 10.0).max(200.0))
                 .height(height)
@@ -405,13 +447,6 @@ impl MapTab {
                 .y_axis_formatter(|mark, _| tick(mark))
                 .allow_drag(false)
                 .allow_scroll(false)
-                .label_formatter(move |pos| {
-                    let p = match pos {
-                        egui_plot::HoverPosition::NearDataPoint { position, .. }
-                        | egui_plot::HoverPosition::Elsewhere { position } => *position,
-                    };
-                    Some(readout(&p))
-                })
                 .show(ui, |plot| {
                     plot.heatmap(
                         Heatmap::new(values.clone(), tiles.count[0].max(1))
@@ -423,7 +458,23 @@ impl MapTab {
                     );
                     plot.pointer_coordinate()
                 });
-            if response.response.clicked() {
+            let map = response.response.clone();
+            map.widget_info(|| {
+                egui::WidgetInfo::labeled(egui::accesskit::Role::Image, true, "move map")
+            });
+            // The heat map's own hover shows no label: the cell's read-out, as a tooltip.
+            let pointed = response.inner.filter(|_| map.hovered());
+            if let Some(p) = pointed.filter(|p| tiles.cell_at(p.x, p.y).is_some()) {
+                egui::Tooltip::always_open(
+                    ui.ctx().clone(),
+                    map.layer_id,
+                    map.id,
+                    egui::PopupAnchor::Pointer,
+                )
+                .gap(12.0)
+                .show(|ui| ui.label(readout(&p)));
+            }
+            if map.clicked() {
                 clicked = response.inner.and_then(|p| tiles.cell_at(p.x, p.y));
             }
             colour_bar_ui(
@@ -437,6 +488,22 @@ impl MapTab {
         });
         clicked
     }
+}
+
+/// What a map of `config` runs, in words: its cells (stroke × payload squares), the runs in
+/// each (strategies × profiles) and the plants of each run ("60 cells × 4 strategies × 2
+/// profiles = 480 runs, each the worst of 9 plants").
+fn runs_words(config: &MapConfig, cases: usize) -> String {
+    let cells = config.strokes_m.len() * config.payloads_kg.len();
+    let (strategies, profiles) = (config.strategies.len(), config.suppressors.len());
+    let plants = match cases {
+        1 => "each on its nominal plant".to_owned(),
+        n => format!("each the worst of {n} plants"),
+    };
+    format!(
+        "{cells} cells × {strategies} strategies × {profiles} profiles = {} runs, {plants}",
+        config.cells()
+    )
 }
 
 /// A strategy combo box labelled `label`, its entries in their colours.

@@ -153,6 +153,11 @@ impl WorkbenchApp {
             Command::Undo => self.undo(),
             Command::Redo => self.redo(),
             Command::Pin => self.pin(),
+            Command::Apply {
+                scenario,
+                what,
+                done,
+            } => self.apply(*scenario, what, done),
             Command::AcceptTuning(scenario) => self.accept_tuning(*scenario),
             Command::Unpin => self.window.pinned = None,
             Command::DismissMessage => {
@@ -414,6 +419,15 @@ impl WorkbenchApp {
         self.window.pinned.clone_from(&self.work.runs);
         if self.window.pinned.is_some() {
             self.info("Pinned the current runs as a faint reference.".to_owned());
+        }
+    }
+
+    /// Applies `scenario` as the step `what` and confirms `done`; says so when it changes nothing.
+    fn apply(&mut self, scenario: Scenario, what: String, done: String) {
+        if scenario == self.state.scenario {
+            self.info("Nothing changed: the scenario already holds these values.".to_owned());
+        } else if self.edit(scenario, None, Some(what)) {
+            self.info(done);
         }
     }
 
