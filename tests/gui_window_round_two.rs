@@ -324,3 +324,35 @@ fn a_map_cell_shows_its_stroke_payload_and_value_and_a_click_says_what_it_set() 
         "one undo goes back from the cell"
     );
 }
+
+#[test]
+fn apply_to_plant_confirms_and_the_flexible_window_does_not_invite_applying_again() {
+    let mut harness = harness();
+    harness.state_mut().queue(Command::ShowIdentifyFlexible);
+    settle(&mut harness);
+    harness
+        .get_by_role_and_label(Role::Button, "Apply to plant")
+        .click();
+    settle(&mut harness);
+    settle(&mut harness);
+    assert!(
+        message(&harness).starts_with("Applied the identified flexible model to the plant"),
+        "Apply to plant confirms in the status line: {}",
+        message(&harness)
+    );
+    let applied = harness.state().scenario().clone();
+    assert!(
+        harness
+            .get_by_role_and_label(Role::Button, "Apply to plant")
+            .accesskit_node()
+            .is_disabled(),
+        "the window keeps the fit it applied: nothing more to apply"
+    );
+    harness.get_by_label_contains("Applied: the plant holds this fit");
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &applied,
+        "the plant stays as applied"
+    );
+}

@@ -284,9 +284,12 @@ impl IdentifyWindow {
                      model (undoable; dry friction is not part of the model)",
                 );
             if apply.clicked() {
-                command = Some(Command::Edit {
+                command = Some(Command::Apply {
                     scenario: Box::new(candidate.clone()),
-                    group: None,
+                    what: "applying the identified rigid model".to_owned(),
+                    done: "Applied the identified mass and viscous friction as the controllers' \
+                           model (Edit > Undo reverts it)."
+                        .to_owned(),
                 });
             }
             if fit.viscous_friction_n_s_per_m < 0.0 {
@@ -361,6 +364,8 @@ fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
     let link = egui::Id::unique("identify-time-axis");
     nice_axes(Plot::new("identify-fit"), "s")
         .height(200.0)
+        // The wheel scrolls the window; Ctrl+wheel zooms, a drag pans.
+        .allow_scroll(false)
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])
         .legend(
@@ -387,10 +392,11 @@ fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
         });
     nice_axes(Plot::new("identify-residual"), "s")
         .height(110.0)
+        .allow_scroll(false)
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])
         .x_axis_label("time t [s]")
-        .y_axis_label("residual [N·s²]")
+        .y_axis_label("residual kf·∫∫i − fit [N·s²]")
         .y_axis_min_width(48.0)
         .show(ui, |plot| {
             plot.line(

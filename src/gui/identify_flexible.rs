@@ -61,6 +61,9 @@ pub struct FlexibleWindow {
     /// power in (either cut to what the record resolves).
     pub band_hz: Option<(f64, f64)>,
     fitted: Option<(Key, Result<FlexibleFit, String>)>,
+    /// The plant "Apply to plant" last wrote: while the scenario holds it, the fit stays the one
+    /// applied (the experiment is not simulated again on the plant it wrote).
+    applied: Option<PlantConfig>,
 }
 
 impl FlexibleWindow {
@@ -80,6 +83,7 @@ impl FlexibleWindow {
             apply_jerk_time: true,
             band_hz: None,
             fitted: None,
+            applied: None,
         }
     }
 
@@ -111,6 +115,18 @@ impl FlexibleWindow {
             band_hz: self.band_hz,
         };
         if self.fitted.as_ref().is_some_and(|(k, _)| *k == key) {
+            return false;
+        }
+        // The plant this window wrote: keep the fit it came from rather than fit again on it
+        // (a fit of the fitted plant differs by the experiment's noise, and invites applying
+        // again).
+        if self.applied.as_ref() == Some(&scenario.plant)
+            && let Some((k, _)) = &self.fitted
+            && (Key {
+                plant: k.plant.clone(),
+                ..key.clone()
+            }) == *k
+        {
             return false;
         }
         let outcome = self.identify(scenario, measured);
@@ -345,9 +361,32 @@ impl FlexibleWindow {
                  more modes every mass behind the load on its spring and damping ratio (one \
                  undoable edit; the extra load, when on, comes off m2)",
             );
-        apply.clicked().then(|| Command::Edit {
+        if self.applied.as_ref() == Some(&scenario.plant) && candidate == *scenario {
+            ui.label(
+                RichText::new(
+                    "Applied: the plant holds this fit (Edit > Undo reverts it); the experiment \
+                     is not simulated again on the plant it wrote.",
+                )
+                .color(super::widgets::GOOD),
+            );
+        }
+        if !apply.clicked() {
+            return None;
+        }
+        self.applied = Some(candidate.plant.clone());
+        let also = match (self.apply_model, self.apply_jerk_time) {
+            (true, true) => ", the controllers' model and the cancelling jerk time",
+            (true, false) => " and the controllers' model",
+            (false, true) => " and the cancelling jerk time",
+            (false, false) => "",
+        };
+        Some(Command::Apply {
             scenario: Box::new(candidate),
-            group: None,
+            what: "applying the identified flexible model".to_owned(),
+            done: format!(
+                "Applied the identified flexible model to the plant{also} (Edit > Undo reverts \
+                 it)."
+            ),
         })
     }
 }
@@ -538,6 +577,8 @@ fn response_plots_ui(ui: &mut Ui, fit: &FlexibleFit) {
     let plot = |name: &'static str, y_label: String, height: f32| {
         Plot::new(name)
             .height(height)
+            // The wheel scrolls the window; Ctrl+wheel zooms, a drag pans.
+            .allow_scroll(false)
             .link_axis(link, [true, false])
             .link_cursor(link, [true, false])
             .x_axis_label("frequency f [Hz] (logarithmic)")
