@@ -356,3 +356,69 @@ fn apply_to_plant_confirms_and_the_flexible_window_does_not_invite_applying_agai
         "the plant stays as applied"
     );
 }
+
+#[test]
+fn undid_does_not_linger_through_a_later_run() {
+    let mut harness = harness();
+    harness
+        .get_by_role_and_label(Role::Slider, "m2")
+        .set_value_accesskit(40.0);
+    settle(&mut harness);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    assert!(
+        message(&harness).starts_with("Undid"),
+        "{}",
+        message(&harness)
+    );
+    open_tab(&mut harness, MainTab::Envelope);
+    harness.get_by_label("Run envelope").click();
+    settle_all(&mut harness);
+    assert!(
+        !message(&harness).starts_with("Undid"),
+        "the undo's confirmation is retired by the next action: {}",
+        message(&harness)
+    );
+}
+
+#[test]
+fn typed_garbage_says_it_is_not_a_number_and_which_value_stays() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    harness
+        .get_by_role_and_label(Role::SpinButton, "m2")
+        .click();
+    harness.run();
+    harness
+        .get_by_role_and_label(Role::SpinButton, "m2")
+        .type_text("abc");
+    harness.run();
+    harness.key_press(egui::Key::Enter);
+    settle(&mut harness);
+    assert_eq!(harness.state().scenario(), &before, "nothing changes");
+    harness.get_by_label("“abc” is not a number: m2 stays at 20 kg");
+}
+
+#[test]
+fn escape_closes_the_column_mapping_window() {
+    let mut harness = harness();
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("scope.csv");
+    let csv = {
+        let runs = harness.state().runs().expect("the runs arrived");
+        runs.results[0].traces.to_csv()
+    };
+    std::fs::write(&path, csv).expect("write the scope CSV");
+    harness.state_mut().queue(Command::ImportMeasured(path));
+    settle(&mut harness);
+    harness.get_by_role_and_label(Role::Window, "Measured trace columns");
+    harness.key_press(egui::Key::Escape);
+    settle(&mut harness);
+    assert_eq!(
+        harness
+            .query_all_by_role_and_label(Role::Window, "Measured trace columns")
+            .count(),
+        0,
+        "Escape closes it"
+    );
+}

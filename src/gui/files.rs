@@ -363,7 +363,8 @@ impl Dialogs {
         }
         let typed = self.typed.as_mut()?;
         let mut command = None;
-        let mut close = false;
+        // Escape closes it as Cancel does.
+        let mut close = ui.input(|i| i.key_pressed(Key::Escape));
         egui::Window::new(typed.action.title())
             .collapsible(false)
             .resizable(false)

@@ -190,8 +190,12 @@ impl MappingWindow {
         })
     }
 
-    /// Draws the window; returns the load command on OK. `close` is set on Cancel.
+    /// Draws the window; returns the load command on OK. `close` is set on Cancel or Escape.
     pub fn ui(&mut self, ui: &Ui, close: &mut bool) -> Option<Command> {
+        if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+            *close = true;
+            return None;
+        }
         let mut command = None;
         let file = self.path.file_name().map_or_else(
             || self.path.display().to_string(),

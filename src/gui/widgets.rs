@@ -193,22 +193,49 @@ impl<S> Quantity<S> {
         };
         let slider = self.field.slider();
         let range = slider.min_si * self.scale..=slider.max_si * self.scale;
+        // A typed text that is no number changes nothing; say so, and what stays.
+        let not_a_number = std::cell::RefCell::new(None);
+        let parser = |text: &str| {
+            let parsed = parse_number(text);
+            if parsed.is_none() {
+                *not_a_number.borrow_mut() = Some(text.to_owned());
+            }
+            parsed
+        };
         let response = ui
             .add(
                 Slider::new(&mut shown, range)
                     .text(self.label)
-                    .suffix(suffix)
+                    .suffix(suffix.clone())
                     .logarithmic(slider.scale == Scale::Log)
                     .clamping(SliderClamping::Never)
                     .max_decimals(self.decimals)
                     .smallest_positive(1e-6)
                     // A typed value applies on Enter or when the box loses focus, not on every
                     // keystroke (typing 1e9 would apply 1 first); dragging stays live.
-                    .update_while_editing(false),
+                    .update_while_editing(false)
+                    .custom_parser(parser),
             )
             .on_hover_text(self.tooltip());
+        let notice = egui::Id::unique(("not a number", self.path()));
+        if let Some(text) = not_a_number.into_inner() {
+            let kept = format!(
+                "{}{suffix}",
+                egui::emath::format_with_decimals_in_range(before, 0..=self.decimals,)
+            );
+            let words = format!(
+                "“{}” is not a number: {} stays at {kept}",
+                text.trim(),
+                self.label
+            );
+            ui.data_mut(|d| d.insert_temp(notice, words));
+        }
         if shown != before {
             *value_si = shown / self.scale;
+            ui.data_mut(|d| d.remove::<String>(notice));
+        }
+        if let Some(words) = ui.data(|d| d.get_temp::<String>(notice)) {
+            ui.label(RichText::new(words).color(BAD).small());
         }
         rejection_ui(ui, rejection, &self.path());
         Some(response)
@@ -234,6 +261,17 @@ impl<S> Quantity<S> {
             }
         )
     }
+}
+
+/// A typed number as egui reads one: spaces ignored, the minus sign (U+2212) as `-`; `None`
+/// when it is no number.
+fn parse_number(text: &str) -> Option<f64> {
+    let text: String = text
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .map(|c| if c == '\u{2212}' { '-' } else { c })
+        .collect();
+    text.parse().ok()
 }
 
 /// The tooltip of a control that is not a slider: the schema's doc and the field's path.

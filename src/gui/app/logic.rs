@@ -110,8 +110,22 @@ impl WorkbenchApp {
         }
     }
 
-    /// Executes one command.
+    /// Executes one command. A confirmation shown ("Undid …", "Pinned …") speaks of the action
+    /// before: any later action but a question's answer retires it, and may say its own.
     pub fn execute(&mut self, command: Command, ctx: &egui::Context) {
+        let keeps_message = matches!(
+            command,
+            Command::DismissQuestion | Command::Ask(_) | Command::Screenshot(_)
+        );
+        if !keeps_message
+            && self
+                .window
+                .message
+                .as_ref()
+                .is_some_and(|m| m.level == Level::Info)
+        {
+            self.window.message = None;
+        }
         match command {
             Command::Edit { scenario, group } => {
                 self.edit(*scenario, group, None);
