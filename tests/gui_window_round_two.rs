@@ -422,3 +422,23 @@ fn escape_closes_the_column_mapping_window() {
         "Escape closes it"
     );
 }
+
+#[test]
+fn an_edit_of_two_fields_is_named_in_the_singular_for_the_second() {
+    let mut harness = harness();
+    let mut edited = harness.state().scenario().clone();
+    edited.plant.m1_kg += 1.0;
+    edited.plant.m2_kg += 1.0;
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(edited),
+        group: None,
+    });
+    settle(&mut harness);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    let text = message(&harness);
+    assert!(
+        text.contains("and 1 more field (") && !text.contains("1 more fields"),
+        "one more field, singular: {text}"
+    );
+}

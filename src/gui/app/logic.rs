@@ -844,6 +844,7 @@ fn edit_words(before: &Scenario, after: &Scenario) -> String {
     match schema::changed(before, after).as_slice() {
         [] => "an edit".to_owned(),
         [one] => format!("the change of {one}"),
+        [first, second] => format!("the change of {first} and 1 more field ({second})"),
         [first, rest @ ..] => format!("the change of {first} and {} more fields", rest.len()),
     }
 }
