@@ -125,10 +125,13 @@ fn draw<DB: DrawingBackend>(
             .x_label_area_size(56)
             .y_label_area_size(86)
             .build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad))?;
+        // As many decimals as a tenth of the span needs, and no "−0.0" for a tick at zero.
+        let decimals = (-((hi - lo + 2.0 * pad) / 10.0).log10().floor()).max(0.0) as usize;
         chart
             .configure_mesh()
             .x_desc("time [s]")
             .y_desc(panel.y_label)
+            .y_label_formatter(&|v| tick_label(*v, decimals))
             .label_style((FAMILY, 19))
             .axis_desc_style((FAMILY, 21))
             .light_line_style(RGBColor(235, 235, 235))
@@ -299,8 +302,25 @@ pub fn write(
     Ok(files)
 }
 
+/// A tick's value with `decimals` decimals, without the sign of a value that rounds to zero.
+fn tick_label(value: f64, decimals: usize) -> String {
+    let text = format!("{value:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_owned(),
+        _ => text,
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_tick_at_zero_has_no_sign() {
+        assert_eq!(super::tick_label(-1e-17, 1), "0.0");
+        assert_eq!(super::tick_label(-0.04, 1), "0.0");
+        assert_eq!(super::tick_label(-0.25, 1), "-0.2");
+        assert_eq!(super::tick_label(3.0, 0), "3");
+    }
+
     use super::*;
     use crate::engine::scenario::presets;
 

@@ -272,10 +272,27 @@ fn arrived(panel: &mut FiltersPanel, scenario: &Scenario) -> Option<Command> {
         *written.tuning.filters.of_mut(placed.strategy) = p.filters.clone();
     }
     panel.placement = Some((written.clone(), placed.result));
-    (written != *scenario).then(|| Command::Edit {
+    (written != *scenario).then(|| Command::Apply {
+        done: format!(
+            "Placed {} (Edit > Undo reverts it).",
+            placed_words(&written, placed.strategy)
+        ),
         scenario: Box::new(written),
-        group: None,
+        what: "placing notches".to_owned(),
     })
+}
+
+/// The filters a placement wrote for `strategy` into `written`, in words: "2 filters for
+/// Industrial P/PI", or "no filters for …" when it removed them.
+#[must_use]
+pub fn placed_words(written: &Scenario, strategy: Strategy) -> String {
+    let n = written.tuning.filters.of(strategy).len();
+    let filters = match n {
+        0 => "no filters".to_owned(),
+        1 => "1 filter".to_owned(),
+        n => format!("{n} filters"),
+    };
+    format!("{filters} for {}", strategy.label())
 }
 
 /// One row per filter: its place, kind and numbers, its gain at its frequency and a button that
@@ -422,7 +439,7 @@ mod tests {
         assert_eq!(panel.discarded.as_ref(), Some(&heavier));
         assert!(panel.placement.is_none());
         panel.placing.result = Some(placed_on(&lighter));
-        let Some(Command::Edit { scenario, .. }) = arrived(&mut panel, &lighter) else {
+        let Some(Command::Apply { scenario, .. }) = arrived(&mut panel, &lighter) else {
             panic!("the placement applies as an edit");
         };
         let notches = &scenario.tuning.filters.industrial;

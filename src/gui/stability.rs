@@ -401,6 +401,55 @@ fn bode_line(
     .width(1.8)
 }
 
+/// Where the −180° line's name goes on the phase plot of `traces` (log10 of the frequency, and
+/// whether it hangs under the line or stands on it): the first stretch of the frequency axis from
+/// its middle leftwards and then rightwards, a third of it wide, that no trace enters within a
+/// label's height (a tenth of the phase range) under the line, or failing that above it; `None`
+/// without traces or without a free stretch.
+fn minus_180_label_place(traces: &[&[BodePoint]]) -> Option<(f64, egui::Align2)> {
+    let points = || {
+        traces
+            .iter()
+            .flat_map(|t| t.iter())
+            .filter(|p| p.frequency_hz > 0.0 && p.phase_deg.is_finite())
+    };
+    let (lo, hi, low, high) = points().fold(
+        (f64::INFINITY, f64::NEG_INFINITY, -180.0_f64, -180.0_f64),
+        |(lo, hi, low, high), p| {
+            let f = p.frequency_hz.log10();
+            (
+                lo.min(f),
+                hi.max(f),
+                low.min(p.phase_deg),
+                high.max(p.phase_deg),
+            )
+        },
+    );
+    if hi <= lo {
+        return None;
+    }
+    let (width, height) = ((hi - lo) / 3.0, 0.1 * (high - low).max(90.0));
+    let free = |start: f64, band: (f64, f64)| {
+        !points().any(|p| {
+            let f = p.frequency_hz.log10();
+            (start..=start + width).contains(&f) && (band.0..=band.1).contains(&p.phase_deg)
+        })
+    };
+    let starts = [0.35, 0.25, 0.15, 0.05, 0.45, 0.55, 0.65].map(|k| lo + k * (hi - lo));
+    let under = (-180.0 - height, -180.0 + 0.02 * height);
+    let over = (-180.0 - 0.02 * height, -180.0 + height);
+    starts
+        .iter()
+        .find(|&&x| free(x, under))
+        .map(|&x| (x, egui::Align2::LEFT_TOP))
+        .or_else(|| {
+            starts
+                .iter()
+                .find(|&&x| free(x, over))
+                .map(|&x| (x, egui::Align2::LEFT_BOTTOM))
+        })
+}
+
 /// The Bode plots of the loops, and the filters of the strategy `edited` on `scenario` dashed in
 /// its colour.
 fn bode_ui(ui: &mut Ui, rows: &[Row<'_>], (scenario, edited): (&Scenario, Strategy)) {
@@ -456,17 +505,8 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>], (scenario, edited): (&Scenario, Strate
                 }
             }
         });
-    // Where the −180° line's name goes: under the line, a little past the middle of the
-    // frequency axis (the traces' phase lies above −180° there until near the end).
-    let (lo, hi) = ok
-        .iter()
-        .flat_map(|(_, a)| &a.open_loop)
-        .filter(|p| p.frequency_hz > 0.0)
-        .map(|p| p.frequency_hz.log10())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), f| {
-            (lo.min(f), hi.max(f))
-        });
-    let label_at = lo + 0.6 * (hi - lo);
+    let traces: Vec<&[BodePoint]> = ok.iter().map(|(_, a)| a.open_loop.as_slice()).collect();
+    let label = minus_180_label_place(&traces);
     plot("bode-phase", "open-loop phase arg L [deg]", "deg").show(ui, |plot| {
         plot.hline(
             HLine::new("−180°", -180.0)
@@ -474,7 +514,7 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>], (scenario, edited): (&Scenario, Strate
                 .style(LineStyle::dashed_dense())
                 .width(1.0),
         );
-        if label_at.is_finite() {
+        if let Some((label_at, anchor)) = label {
             // The line's name on the plot itself (the phase plot has no legend).
             plot.text(
                 Text::new(
@@ -484,7 +524,7 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>], (scenario, edited): (&Scenario, Strate
                         .small()
                         .color(marker),
                 )
-                .anchor(egui::Align2::LEFT_TOP),
+                .anchor(anchor),
             );
         }
         if !filter_deg.is_empty() {
@@ -494,4 +534,51 @@ fn bode_ui(ui: &mut Ui, rows: &[Row<'_>], (scenario, edited): (&Scenario, Strate
             plot.line(bode_line(*s, a, |p| p.phase_deg));
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace(phase: impl Fn(f64) -> f64) -> Vec<BodePoint> {
+        (0..=400)
+            .map(|k| {
+                let log_f = -1.0 + 4.0 * f64::from(k) / 400.0;
+                BodePoint {
+                    frequency_hz: 10f64.powf(log_f),
+                    magnitude_db: 0.0,
+                    phase_deg: phase(log_f),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_minus_180_label_stands_where_no_phase_curve_passes() {
+        // One curve falls through −180° at log f = 1.2 and keeps falling; another sits just under
+        // −180° from the middle of the axis on (as a PFC loop's can).
+        let falling = trace(|x| -90.0 - 60.0 * (x + 1.0));
+        let hugging = trace(|x| if x > 0.8 { -185.0 } else { -120.0 });
+        let (x, anchor) =
+            minus_180_label_place(&[&falling, &hugging]).expect("a place for the label");
+        let width = 4.0 / 3.0;
+        for t in [&falling, &hugging] {
+            for p in t.iter() {
+                let f = p.frequency_hz.log10();
+                if (x..=x + width).contains(&f) {
+                    let (below, above) = if anchor == egui::Align2::LEFT_TOP {
+                        (-180.0 - 24.0, -180.0)
+                    } else {
+                        (-180.0, -180.0 + 24.0)
+                    };
+                    assert!(
+                        !(below..=above).contains(&p.phase_deg),
+                        "a curve at {} deg under the label at log f {f}",
+                        p.phase_deg
+                    );
+                }
+            }
+        }
+        assert!(minus_180_label_place(&[]).is_none());
+    }
 }

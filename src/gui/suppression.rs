@@ -173,9 +173,13 @@ fn header_ui(ui: &mut Ui, scenario: &Scenario, sweep: &JerkSweep) -> Option<Comm
                  with the bang-bang-jerk profile; undoable"
             ));
         if button.clicked() {
-            command = Some(Command::Edit {
+            command = Some(Command::Apply {
                 scenario: Box::new(target),
-                group: None,
+                what: "using the cancelling jerk time".to_owned(),
+                done: format!(
+                    "The jerk time is {period_ms:.2} ms, one load-mode period (Edit > Undo \
+                     reverts it)."
+                ),
             });
         }
     });
@@ -389,9 +393,11 @@ fn table_ui(ui: &mut Ui, scenario: &Scenario, study: &SuppressionStudy) -> Optio
                         target.trajectory.profile.label()
                     ));
                 if use_it.clicked() {
-                    command = Some(Command::Edit {
+                    let name = suppressor_name(row.suppressor, scenario);
+                    command = Some(Command::Apply {
                         scenario: Box::new(target),
-                        group: None,
+                        what: format!("moving with {name}"),
+                        done: format!("The move uses {name} (Edit > Undo reverts it)."),
                     });
                 }
                 ui.end_row();
