@@ -442,3 +442,33 @@ fn an_edit_of_two_fields_is_named_in_the_singular_for_the_second() {
         "one more field, singular: {text}"
     );
 }
+
+#[test]
+fn the_plain_mouse_wheel_over_a_trace_plot_leaves_it_as_it_was() {
+    let mut harness = common::harness();
+    let frame = harness.state().plots().frames()[0].expect("the motor plot is drawn");
+    let before = (
+        harness.state().plots().time_ranges()[0],
+        harness.state().plots().value_ranges()[0],
+    );
+    harness.hover_at(frame.center());
+    harness.run();
+    for _ in 0..5 {
+        harness.event(egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: egui::vec2(0.0, -60.0),
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Unknown,
+            modifiers: egui::Modifiers::NONE,
+        });
+        harness.run();
+    }
+    let after = (
+        harness.state().plots().time_ranges()[0],
+        harness.state().plots().value_ranges()[0],
+    );
+    assert_eq!(
+        after, before,
+        "the plain wheel neither pans nor zooms the plot"
+    );
+}
