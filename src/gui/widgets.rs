@@ -582,9 +582,12 @@ pub fn log_125_label(mark: egui_plot::GridMark) -> String {
     }
 }
 
+/// The width of the central area below which a side window scrolls sideways \[points].
+const NARROW_AREA: f32 = 1000.0;
+
 /// A tool window at the right of `area` (the central area under the tab strip), `width` wide
-/// (at most the area's width), as tall as the area and scrolling inside it both ways, so that it
-/// never covers the parameters panel and the plots' axes stay visible.
+/// (at most the area's width), as tall as the area and scrolling inside it (sideways too in a
+/// narrow area), so that it never covers the parameters panel and the plots' axes stay visible.
 pub fn side_window<'open>(
     title: &'static str,
     area: egui::Rect,
@@ -600,7 +603,9 @@ pub fn side_window<'open>(
         .constrain_to(area)
         .default_height(area.height() - 16.0)
         .max_height(area.height())
-        // Content wider than a small window scrolls inside it rather than widening it.
-        .scroll([true, true])
+        // What is taller than the area scrolls inside it. In a wide area text wraps at the
+        // window's width and a wide table widens the window; in a narrow one the content scrolls
+        // sideways too rather than widening the window past the area.
+        .scroll([area.width() < NARROW_AREA, true])
         .resizable(true)
 }
