@@ -424,6 +424,29 @@ fn escape_closes_the_column_mapping_window() {
 }
 
 #[test]
+fn escape_closes_the_identification_windows_the_one_in_front_first() {
+    let mut harness = harness();
+    harness.state_mut().queue(Command::ShowIdentify);
+    harness.state_mut().queue(Command::ShowIdentifyFlexible);
+    settle(&mut harness);
+    assert!(harness.state().identify_window().is_some());
+    assert!(harness.state().flexible_window().is_some());
+    harness.key_press(egui::Key::Escape);
+    settle(&mut harness);
+    assert!(
+        harness.state().flexible_window().is_none(),
+        "Escape closes the flexible window"
+    );
+    assert!(
+        harness.state().identify_window().is_some(),
+        "one window per Escape"
+    );
+    harness.key_press(egui::Key::Escape);
+    settle(&mut harness);
+    assert!(harness.state().identify_window().is_none());
+}
+
+#[test]
 fn an_edit_of_two_fields_is_named_in_the_singular_for_the_second() {
     let mut harness = harness();
     let mut edited = harness.state().scenario().clone();

@@ -102,7 +102,22 @@ impl WorkbenchApp {
             tabs: _,
             window,
         } = self;
+        // Escape closes the identification window in front (the flexible one over the rigid
+        // one) when nothing else takes it: no file dialog, question or column mapping open, and
+        // no field being edited (where Escape cancels the edit).
+        let escape = ui.input(|i| i.key_pressed(egui::Key::Escape))
+            && ui.ctx().memory(|m| m.focused().is_none())
+            && !window.dialogs.is_open()
+            && window.question.is_none()
+            && window.floating.mapping.is_none();
         let mut commands: Vec<Command> = window.dialogs.ui(ui).into_iter().collect();
+        if escape {
+            if window.floating.identify_flexible.is_some() {
+                window.floating.identify_flexible = None;
+            } else {
+                window.floating.identify = None;
+            }
+        }
         if let Some(identify) = window.floating.identify.as_mut() {
             let mut open = true;
             let area = window.below_tabs.unwrap_or_else(|| ui.ctx().content_rect());
