@@ -206,6 +206,14 @@ fn lays_out_at(size: [f32; 2]) {
         }
     }
     let central_left = rect_of(&harness, "Traces").left();
+    // The parameters panel's longest line wraps inside the panel rather than running under the
+    // plots.
+    let figure = harness.get_by_label_contains("Tj / (2π/ω) =").rect();
+    assert!(
+        figure.right() <= central_left,
+        "the jerk time's figure stays in the panel (up to x = {central_left}) at {size:?}: \
+         {figure:?}"
+    );
     harness.state_mut().queue(Command::ShowIdentifyFlexible);
     settle(&mut harness);
     harness.run();

@@ -551,7 +551,8 @@ fn trajectory_ui(
     ed.quantity(ui, &JERK_TIME, draft);
     let t = &mut draft.trajectory;
     let cancelling = accepted.plant.figures().cancelling_jerk_time_s;
-    ui.horizontal(|ui| {
+    // Wrapped: in a narrow panel the figure goes under the button instead of past the edge.
+    ui.horizontal_wrapped(|ui| {
         if ui
             .button("cancel the load mode")
             .on_hover_text("Tj = 2π/√(k/m2), the period of the load mode (eq. 3)")
