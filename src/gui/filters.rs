@@ -30,7 +30,7 @@ pub struct FiltersPanel {
     /// The placement asked for, on its worker (the workbench polls it with the tabs' studies).
     pub placing: Worker<Placed>,
     /// The last placement: the scenario it wrote and what it found (or why it failed).
-    placement: Option<(Scenario, Result<NotchPlacement, String>)>,
+    placement: Option<PlacementOutcome>,
     /// The scenario a placement arrived into after it had changed meanwhile (so it was not
     /// applied): said while the scenario stays that one.
     discarded: Option<Scenario>,
@@ -251,7 +251,7 @@ pub fn filters_ui(
             "the scenario changed while the notches were placed: nothing applied; place them again",
         );
     }
-    placement_ui(ui, scenario, panel);
+    placement_ui(ui, scenario, panel.placement.as_ref());
     (draft != *scenario).then(|| Command::Edit {
         scenario: Box::new(draft),
         group,
@@ -267,32 +267,53 @@ fn arrived(panel: &mut FiltersPanel, scenario: &Scenario) -> Option<Command> {
         panel.discarded = Some(scenario.clone());
         return None;
     }
-    let mut written = scenario.clone();
-    if let Ok(p) = &placed.result {
-        *written.tuning.filters.of_mut(placed.strategy) = p.filters.clone();
-    }
-    panel.placement = Some((written.clone(), placed.result));
-    (written != *scenario).then(|| Command::Apply {
-        done: format!(
-            "Placed {} (Edit > Undo reverts it).",
-            placed_words(&written, placed.strategy)
-        ),
-        scenario: Box::new(written),
-        what: "placing notches".to_owned(),
-    })
+    let outcome = placement_outcome(scenario, placed.strategy, placed.result);
+    let edit = placement_edit(&outcome, scenario, placed.strategy, "");
+    panel.placement = Some(outcome);
+    edit
 }
 
-/// The filters a placement wrote for `strategy` into `written`, in words: "2 filters for
-/// Industrial P/PI", or "no filters for …" when it removed them.
+/// A placement's outcome as a window keeps it: the scenario it writes and what it found (or why
+/// it failed).
+pub type PlacementOutcome = (Scenario, Result<NotchPlacement, String>);
+
+/// The outcome of `result`, a placement for `strategy` on `scenario`: the scenario with the
+/// placed filters (unchanged when it failed).
+pub fn placement_outcome(
+    scenario: &Scenario,
+    strategy: Strategy,
+    result: Result<NotchPlacement, String>,
+) -> PlacementOutcome {
+    let mut written = scenario.clone();
+    if let Ok(p) = &result {
+        *written.tuning.filters.of_mut(strategy) = p.filters.clone();
+    }
+    (written, result)
+}
+
+/// The edit that applies `outcome` to `scenario` (one undoable step, confirmed as placed
+/// `source`, e.g. " from the record"); none when it changes nothing.
 #[must_use]
-pub fn placed_words(written: &Scenario, strategy: Strategy) -> String {
-    let n = written.tuning.filters.of(strategy).len();
-    let filters = match n {
+pub fn placement_edit(
+    outcome: &PlacementOutcome,
+    scenario: &Scenario,
+    strategy: Strategy,
+    source: &str,
+) -> Option<Command> {
+    let written = &outcome.0;
+    let filters = match written.tuning.filters.of(strategy).len() {
         0 => "no filters".to_owned(),
         1 => "1 filter".to_owned(),
         n => format!("{n} filters"),
     };
-    format!("{filters} for {}", strategy.label())
+    (written != scenario).then(|| Command::Apply {
+        scenario: Box::new(written.clone()),
+        what: format!("placing notches{source}"),
+        done: format!(
+            "Placed {filters} for {}{source} (Edit > Undo reverts it).",
+            strategy.label()
+        ),
+    })
 }
 
 /// One row per filter: its place, kind and numbers, its gain at its frequency and a button that
@@ -354,9 +375,9 @@ fn rows_ui(ui: &mut Ui, filters: &mut Vec<DriveFilter>, te: f64) -> Option<Id> {
     group
 }
 
-/// The last placement's modes, while the scenario is the one it wrote.
-fn placement_ui(ui: &mut Ui, scenario: &Scenario, panel: &FiltersPanel) {
-    let Some((written, result)) = &panel.placement else {
+/// What the placement `outcome` found, while the scenario is the one it wrote.
+pub fn placement_ui(ui: &mut Ui, scenario: &Scenario, outcome: Option<&PlacementOutcome>) {
+    let Some((written, result)) = outcome else {
         return;
     };
     if written != scenario {
@@ -372,7 +393,7 @@ fn placement_ui(ui: &mut Ui, scenario: &Scenario, panel: &FiltersPanel) {
 
 /// What a placement found: the phase margin before and after, each mode's margin before and
 /// after with its notch, the warnings.
-pub fn placement_summary_ui(ui: &mut Ui, p: &NotchPlacement) {
+fn placement_summary_ui(ui: &mut Ui, p: &NotchPlacement) {
     let deg = |v: Option<f64>| v.map_or_else(|| "none".to_owned(), |v| format!("{v:.1}°"));
     let on = p.judged_on_text();
     ui.label(

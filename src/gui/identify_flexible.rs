@@ -13,7 +13,7 @@ use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 use realfft::num_complex::Complex64;
 
 use super::command::Command;
-use super::filters::{placed_words, placement_summary_ui};
+use super::filters::{PlacementOutcome, placement_edit, placement_outcome, placement_ui};
 use super::measured::Measured;
 use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
 use crate::engine::identification::chain::{Chain, ChainFit};
@@ -22,7 +22,7 @@ use crate::engine::identification::flexible::{
     self, FlexibleFit, LoadSignal, MeasuredResponse as Response,
 };
 use crate::engine::identification::flexible::{DriveSetup, Record};
-use crate::engine::linear::{DEFAULT_TARGET_DB, NotchPlacement, place_notches_on};
+use crate::engine::linear::{DEFAULT_TARGET_DB, place_notches_on};
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::scenario::Scenario;
 
@@ -65,7 +65,7 @@ pub struct FlexibleWindow {
     fitted: Option<(Key, Result<FlexibleFit, String>)>,
     /// The last notch placement from the record: the scenario it wrote and what it found (or
     /// why it failed), shown while the scenario is that one.
-    placed: Option<(Scenario, Result<NotchPlacement, String>)>,
+    placed: Option<PlacementOutcome>,
     /// The plant "Apply to plant" last wrote: while the scenario holds it, the fit stays the one
     /// applied (the experiment is not simulated again on the plant it wrote).
     applied: Option<PlantConfig>,
@@ -427,37 +427,16 @@ impl FlexibleWindow {
                     .check()
                     .and_then(|c| place_notches_on(&c, strategy, DEFAULT_TARGET_DB, &[axis]))
                     .map_err(|e| e.to_string());
-                let mut written = scenario.clone();
-                if let Ok(p) = &result {
-                    *written.tuning.filters.of_mut(strategy) = p.filters.clone();
-                }
-                Some((written, result))
+                Some(placement_outcome(scenario, strategy, result))
             }
             _ => None,
         };
-        let mut command = None;
-        if let Some((written, result)) = placed {
-            if written != *scenario {
-                command = Some(Command::Apply {
-                    scenario: Box::new(written.clone()),
-                    what: "placing notches from the record".to_owned(),
-                    done: format!(
-                        "Placed {} from the record (Edit > Undo reverts it).",
-                        placed_words(&written, strategy)
-                    ),
-                });
-            }
-            self.placed = Some((written, result));
-        }
-        match &self.placed {
-            Some((written, result)) if written == scenario || command.is_some() => match result {
-                Ok(p) => placement_summary_ui(ui, p),
-                Err(e) => {
-                    ui.label(RichText::new(format!("Place notches: {e}")).color(BAD));
-                }
-            },
-            _ => {}
-        }
+        let command = placed.and_then(|outcome| {
+            let edit = placement_edit(&outcome, scenario, strategy, " from the record");
+            self.placed = Some(outcome);
+            edit
+        });
+        placement_ui(ui, scenario, self.placed.as_ref());
         command
     }
 }
