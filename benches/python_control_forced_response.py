@@ -2,8 +2,8 @@
 `forced_response` of a discrete linear loop the size of the default scenario's closed loop
 (9 states, 5 inputs, 4 outputs, 4063 samples at Te = 0.5 ms).
 
-    pip install control    # 0.10.2 when measured
-    python3 benches/python_control_forced_response.py
+    python3 -m venv ~/.venvs/pfc && ~/.venvs/pfc/bin/pip install control    # 0.10.2 when measured
+    ~/.venvs/pfc/bin/python benches/python_control_forced_response.py
 
 Prints the best and the median wall time of 30 calls. The loop is a fixed, stable, seeded random
 system: the cost of `forced_response` depends on the sizes and the number of samples, not on the
