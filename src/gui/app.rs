@@ -9,7 +9,8 @@
 //! - [`logic`](WorkbenchApp::logic) (in `app/logic.rs`): takes what the workers finished, runs
 //!   the queued [`Command`]s, and starts the work the state asks for (a re-simulation when the
 //!   scenario changed, the jerk sweep while its tab is shown). [`run`](WorkbenchApp::run) is the
-//!   one place that executes commands and starts workers.
+//!   one place that executes commands (each by [`execute`](WorkbenchApp::execute), in
+//!   `app/execute.rs`) and starts workers.
 //! - [`ui`](WorkbenchApp::ui) (in `app/layout.rs`): lays out the panels and tabs, which only
 //!   return commands; `run` executes them at the end of the frame.
 //!
@@ -44,6 +45,7 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::presets;
 
+mod execute;
 mod layout;
 mod logic;
 
