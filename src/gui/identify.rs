@@ -12,6 +12,7 @@ use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints};
 
 use super::command::Command;
 use super::measured::Measured;
+use super::record_choice::{self, MeasuredChoice, record_row_ui};
 use super::simulator::RunSet;
 use super::widgets::{BAD, fmt_si, nice_axes, side_window, strategy_color};
 use crate::engine::control::strategy::Strategy;
@@ -63,13 +64,12 @@ impl IdentifyWindow {
     /// `kf` and the encoder count start from the scenario's plant.
     #[must_use]
     pub fn new(scenario: &Scenario, measured: Option<&Measured>) -> Self {
-        let source = if measured.is_some_and(|m| m.trace.current_a.is_some()) {
-            Source::Measured
-        } else {
-            Source::Simulated(scenario.strategy)
-        };
         Self {
-            source,
+            source: record_choice::initial(
+                measured,
+                Source::Measured,
+                Source::Simulated(scenario.strategy),
+            ),
             dry_friction: true,
             force_constant_n_per_a: scenario.plant.force_constant_n_per_a,
             count_m: scenario.plant.encoder_resolution_m.unwrap_or(0.0),
@@ -115,8 +115,7 @@ impl IdentifyWindow {
     ) -> Result<(RigidFit, Vec<f64>), String> {
         let (t, x, i) = match self.source {
             Source::Measured => {
-                let m = measured
-                    .ok_or("no measured trace is loaded (File › Import measured trace…)")?;
+                let m = record_choice::loaded(measured)?;
                 let current =
                     m.trace.current_a.as_deref().ok_or(
                         "the measured trace has no current column: map one when importing it",
@@ -168,32 +167,20 @@ impl IdentifyWindow {
 
     /// The record, `kf`, the encoder count and whether `fc` is fitted.
     fn options_ui(&mut self, ui: &mut Ui, measured: Option<&Measured>) {
-        let has_current = measured.is_some_and(|m| m.trace.current_a.is_some());
+        let choice = MeasuredChoice {
+            on_measured: Source::Measured,
+            noun: "trace",
+            hover: "the imported trace; it needs a current column",
+        };
         Grid::new("identify-options")
             .num_columns(2)
             .spacing([12.0, 4.0])
             .show(ui, |ui| {
-                ui.label("record");
-                ui.vertical(|ui| {
-                    let text = measured.map_or_else(
-                        || "measured trace (none imported)".to_owned(),
-                        |m| {
-                            let name = m.file_name();
-                            if has_current {
-                                format!("measured trace {name}")
-                            } else {
-                                format!("measured trace {name} (no current column)")
-                            }
-                        },
-                    );
-                    ui.add_enabled_ui(has_current, |ui| {
-                        ui.radio_value(&mut self.source, Source::Measured, text)
-                            .on_hover_text("the imported trace; it needs a current column");
-                    });
+                record_row_ui(ui, &mut self.source, (measured, choice), |ui, source| {
                     ui.horizontal_wrapped(|ui| {
                         for &s in Strategy::ALL {
                             ui.radio_value(
-                                &mut self.source,
+                                source,
                                 Source::Simulated(s),
                                 RichText::new(format!("simulated {}", s.label()))
                                     .color(strategy_color(s)),
@@ -201,7 +188,6 @@ impl IdentifyWindow {
                         }
                     });
                 });
-                ui.end_row();
 
                 let label = ui.label("force constant kf");
                 ui.add(

@@ -15,6 +15,7 @@ use realfft::num_complex::Complex64;
 use super::command::Command;
 use super::filters::{PlacementOutcome, placement_edit, placement_outcome, placement_ui};
 use super::measured::Measured;
+use super::record_choice::{self, MeasuredChoice, record_row_ui};
 use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
 use crate::engine::identification::chain::{Chain, ChainFit};
 use crate::engine::identification::excitation::{self, Experiment};
@@ -76,13 +77,12 @@ impl FlexibleWindow {
     /// simulated experiment with 0.05 A RMS of current noise.
     #[must_use]
     pub fn new(measured: Option<&Measured>) -> Self {
-        let has_record = measured.is_some_and(|m| is_experiment(&m.trace));
         Self {
-            source: if has_record {
-                FlexibleSource::Measured
-            } else {
-                FlexibleSource::Simulated
-            },
+            source: record_choice::initial(
+                measured,
+                FlexibleSource::Measured,
+                FlexibleSource::Simulated,
+            ),
             noise_a_rms: 0.05,
             apply_model: true,
             apply_jerk_time: true,
@@ -148,8 +148,7 @@ impl FlexibleWindow {
         let setup = DriveSetup::of(&scenario.plant);
         match self.source {
             FlexibleSource::Measured => {
-                let m = measured
-                    .ok_or("no measured trace is loaded (File › Import measured trace…)")?;
+                let m = record_choice::loaded(measured)?;
                 let record = Record::of_trace(&m.trace).map_err(|e| e.to_string())?;
                 flexible::identify_in(&record, &setup, self.band_hz).map_err(|e| e.to_string())
             }
@@ -205,33 +204,19 @@ impl FlexibleWindow {
     }
 
     fn options_ui(&mut self, ui: &mut Ui, measured: Option<&Measured>) {
-        let has_record = measured.is_some_and(|m| is_experiment(&m.trace));
+        let choice = MeasuredChoice {
+            on_measured: FlexibleSource::Measured,
+            noun: "experiment",
+            hover: "the imported trace: time, current, motor position, and the excitation \
+                    column of a closed-loop experiment",
+        };
         Grid::new("flexible-options")
             .num_columns(2)
             .spacing([12.0, 4.0])
             .show(ui, |ui| {
-                ui.label("record");
-                ui.vertical(|ui| {
-                    let text = measured.map_or_else(
-                        || "measured experiment (none imported)".to_owned(),
-                        |m| {
-                            let name = m.file_name();
-                            if has_record {
-                                format!("measured experiment {name}")
-                            } else {
-                                format!("measured trace {name} (no current column)")
-                            }
-                        },
-                    );
-                    ui.add_enabled_ui(has_record, |ui| {
-                        ui.radio_value(&mut self.source, FlexibleSource::Measured, text)
-                            .on_hover_text(
-                                "the imported trace: time, current, motor position, and the \
-                                 excitation column of a closed-loop experiment",
-                            );
-                    });
+                record_row_ui(ui, &mut self.source, (measured, choice), |ui, source| {
                     ui.radio_value(
-                        &mut self.source,
+                        source,
                         FlexibleSource::Simulated,
                         "experiment simulated on this scenario's plant",
                     )
@@ -240,7 +225,6 @@ impl FlexibleWindow {
                          limit, added to a low-gain PD loop (the command line's excite --simulate)",
                     );
                 });
-                ui.end_row();
                 if self.source == FlexibleSource::Simulated {
                     let label = ui.label("current noise");
                     ui.add(
@@ -441,11 +425,6 @@ impl FlexibleWindow {
     }
 }
 
-/// Whether a measured trace can be identified: it needs a current.
-fn is_experiment(trace: &crate::engine::identification::measured::MeasuredTrace) -> bool {
-    trace.current_a.is_some()
-}
-
 /// The fitted two-mass figures beside the scenario's.
 fn results_ui(ui: &mut Ui, fit: &FlexibleFit, scenario: &Scenario) {
     let plant = &scenario.plant;
@@ -567,57 +546,42 @@ fn series(r: &Response, band: (f64, f64), value: impl Fn(usize) -> f64) -> Vec<[
 
 /// The resonances and the anti-resonances of the fitted model as named vertical lines.
 fn mode_marks(plot: &mut egui_plot::PlotUi<'_>, fit: &FlexibleFit) {
+    const RESONANCE: Color32 = Color32::from_rgb(200, 60, 60);
+    const ANTI_RESONANCE: Color32 = Color32::from_rgb(140, 60, 200);
+    let mark = |name: String, f_hz: f64, color: Color32| {
+        VLine::new(name, f_hz.log10())
+            .color(color)
+            .style(LineStyle::dashed_dense())
+            .width(1.0)
+    };
     if let Some(chain) = fit.chosen_chain() {
         let marks = [
-            (
-                "resonance",
-                &chain.resonances_hz,
-                Color32::from_rgb(200, 60, 60),
-            ),
-            (
-                "anti-resonance",
-                &chain.anti_resonances_hz,
-                Color32::from_rgb(140, 60, 200),
-            ),
+            ("resonance", &chain.resonances_hz, RESONANCE),
+            ("anti-resonance", &chain.anti_resonances_hz, ANTI_RESONANCE),
         ];
         for (name, modes, color) in marks {
             for (j, f) in modes.iter().enumerate() {
-                plot.vline(
-                    VLine::new(
-                        format!(
-                            "{name} {} {} ± {:.2} %",
-                            j + 1,
-                            hz(f.value),
-                            100.0 * f.relative_95
-                        ),
-                        f.value.log10(),
-                    )
-                    .color(color)
-                    .style(LineStyle::dashed_dense())
-                    .width(1.0),
+                let label = format!(
+                    "{name} {} {} ± {:.2} %",
+                    j + 1,
+                    hz(f.value),
+                    100.0 * f.relative_95
                 );
+                plot.vline(mark(label, f.value, color));
             }
         }
         return;
     }
-    plot.vline(
-        VLine::new(
-            format!("resonance {}", hz(fit.resonance_hz.value)),
-            fit.resonance_hz.value.log10(),
-        )
-        .color(Color32::from_rgb(200, 60, 60))
-        .style(LineStyle::dashed_dense())
-        .width(1.0),
-    );
-    plot.vline(
-        VLine::new(
-            format!("anti-resonance {}", hz(fit.anti_resonance_hz.value)),
-            fit.anti_resonance_hz.value.log10(),
-        )
-        .color(Color32::from_rgb(140, 60, 200))
-        .style(LineStyle::dashed_dense())
-        .width(1.0),
-    );
+    for (name, f_hz, color) in [
+        ("resonance", fit.resonance_hz.value, RESONANCE),
+        (
+            "anti-resonance",
+            fit.anti_resonance_hz.value,
+            ANTI_RESONANCE,
+        ),
+    ] {
+        plot.vline(mark(format!("{name} {}", hz(f_hz)), f_hz, color));
+    }
 }
 
 /// Magnitude, phase and coherence against frequency (logarithmic), measured and fitted, with the

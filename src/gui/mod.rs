@@ -41,6 +41,7 @@ pub mod parameters;
 pub mod persisted;
 pub mod plots;
 pub mod questions;
+mod record_choice;
 pub mod scorecard;
 pub mod simulator;
 pub mod stability;

@@ -118,34 +118,15 @@ impl WorkbenchApp {
                 window.floating.identify = None;
             }
         }
-        if let Some(identify) = window.floating.identify.as_mut() {
-            let mut open = true;
-            let area = window.below_tabs.unwrap_or_else(|| ui.ctx().content_rect());
-            commands.extend(identify.ui(
-                ui,
-                area,
-                &mut open,
-                &state.scenario,
-                window.measured.trace.as_deref(),
-            ));
-            if !open {
-                window.floating.identify = None;
-            }
-        }
-        if let Some(flexible) = window.floating.identify_flexible.as_mut() {
-            let mut open = true;
-            let area = window.below_tabs.unwrap_or_else(|| ui.ctx().content_rect());
-            commands.extend(flexible.ui(
-                ui,
-                area,
-                &mut open,
-                &state.scenario,
-                window.measured.trace.as_deref(),
-            ));
-            if !open {
-                window.floating.identify_flexible = None;
-            }
-        }
+        let area = window.below_tabs.unwrap_or_else(|| ui.ctx().content_rect());
+        let (scenario, measured) = (&state.scenario, window.measured.trace.as_deref());
+        commands.extend(closable_ui(&mut window.floating.identify, |w, open| {
+            w.ui(ui, area, open, scenario, measured)
+        }));
+        commands.extend(closable_ui(
+            &mut window.floating.identify_flexible,
+            |w, open| w.ui(ui, area, open, scenario, measured),
+        ));
         if let Some(question) = window.question.as_ref() {
             commands.extend(question.ui(ui));
         }
@@ -544,4 +525,19 @@ fn theme_ui(ui: &mut Ui) {
     if preference != before {
         ui.ctx().set_theme(preference);
     }
+}
+
+/// Draws the window held in `slot` with `window_ui` (given the window and its `open` flag) and
+/// drops it when closed; what it returned.
+fn closable_ui<W>(
+    slot: &mut Option<W>,
+    window_ui: impl FnOnce(&mut W, &mut bool) -> Option<Command>,
+) -> Option<Command> {
+    let w = slot.as_mut()?;
+    let mut open = true;
+    let command = window_ui(w, &mut open);
+    if !open {
+        *slot = None;
+    }
+    command
 }
