@@ -111,41 +111,55 @@ fn peak_text(peak: Peak, scale: f64, unit: &str, decimals: usize) -> String {
 }
 
 fn peaks_ui(ui: &mut Ui, rows: &[Row<'_>]) {
-    Grid::new("stability-peaks")
-        .num_columns(6)
+    let headers = [
+        "strategy",
+        "Ms = max|S|",
+        "Mt = max|T|",
+        "max|KS| (noise to current)",
+        "max|x2/F| (load compliance)",
+        "max|x1/F| (motor)",
+    ];
+    analyses_grid(ui, "stability-peaks", &headers, rows, |ui, a| {
+        let m = &a.margins;
+        let p = &a.sensitivities.peaks;
+        ui.label(format!(
+            "{:.2} @ {}",
+            m.sensitivity_peak,
+            hz(m.sensitivity_peak_hz)
+        ));
+        ui.label(peak_text(p.complementary, 1.0, "", 2));
+        ui.label(peak_text(p.control_effort_a_per_m, 1e-3, "A/mm", 1));
+        ui.label(peak_text(p.load_compliance_m_per_n, 1e6, "µm/N", 2));
+        ui.label(peak_text(p.motor_compliance_m_per_n, 1e6, "µm/N", 2));
+    });
+}
+
+/// A table of the strategies' loop analyses: `headers` over one row a strategy, its name in its
+/// colour and then its cells by `cells`, or the reason its loop could not be analysed and
+/// blanks.
+fn analyses_grid(
+    ui: &mut Ui,
+    id: &str,
+    headers: &[&str],
+    rows: &[Row<'_>],
+    cells: impl Fn(&mut Ui, &LoopAnalysis),
+) {
+    Grid::new(id)
+        .num_columns(headers.len())
         .striped(true)
         .spacing([24.0, 2.0])
         .show(ui, |ui| {
-            for h in [
-                "strategy",
-                "Ms = max|S|",
-                "Mt = max|T|",
-                "max|KS| (noise to current)",
-                "max|x2/F| (load compliance)",
-                "max|x1/F| (motor)",
-            ] {
-                ui.strong(h);
+            for h in headers {
+                ui.strong(*h);
             }
             ui.end_row();
             for (s, analysis) in rows {
                 ui.label(RichText::new(s.label()).color(strategy_color(*s)).strong());
                 match analysis {
-                    Ok(a) => {
-                        let m = &a.margins;
-                        let p = &a.sensitivities.peaks;
-                        ui.label(format!(
-                            "{:.2} @ {}",
-                            m.sensitivity_peak,
-                            hz(m.sensitivity_peak_hz)
-                        ));
-                        ui.label(peak_text(p.complementary, 1.0, "", 2));
-                        ui.label(peak_text(p.control_effort_a_per_m, 1e-3, "A/mm", 1));
-                        ui.label(peak_text(p.load_compliance_m_per_n, 1e6, "µm/N", 2));
-                        ui.label(peak_text(p.motor_compliance_m_per_n, 1e6, "µm/N", 2));
-                    }
+                    Ok(a) => cells(ui, a),
                     Err(e) => {
                         ui.label(RichText::new(format!("cannot analyse: {e}")).color(BAD));
-                        for _ in 0..4 {
+                        for _ in 2..headers.len() {
                             ui.label("");
                         }
                     }
@@ -155,9 +169,6 @@ fn peaks_ui(ui: &mut Ui, rows: &[Row<'_>]) {
         });
 }
 
-/// The four sensitivity plots in a 2 × 2 grid sharing the frequency axis: `|S|` and `|T|`
-/// (dashed) in dB, `|KS|` in dB re 1 A/mm, the load-force responses in dB re 1 µm/N (the
-/// motor's dashed).
 /// A plot `height` high against `log10(f)`, its frequency axis and cursor shared through `link`,
 /// its hover read-out in Hz and `y_unit`.
 fn frequency_plot(
@@ -187,24 +198,78 @@ fn frequency_plot(
         })
 }
 
-/// A sensitivity plot `width` × `height`, with its legend of the strategies in `corner`.
-fn sensitivity_plot(
+/// One curve of a sensitivity plot: a loop's response, `offset_db` added (a change of unit),
+/// solid or dashed.
+struct Curve {
+    response: fn(&LoopAnalysis) -> &[BodePoint],
+    offset_db: f64,
+    dashed: bool,
+}
+
+/// One sensitivity plot: its id, its value axis's label and read-out unit, the corner of its
+/// legend of the strategies, and its curves (each in every strategy's colour).
+struct SensitivityPlot {
     name: &'static str,
     y_label: &'static str,
     y_unit: &'static str,
-    link: egui::Id,
-    ([width, height], corner): ([f32; 2], Corner),
-) -> Plot<'static> {
-    frequency_plot(name, y_label, y_unit, link, height)
-        .width(width)
-        .legend(
-            Legend::default()
-                .position(corner)
-                .follow_insertion_order(true)
-                .background_alpha(0.85)
-                .text_style(egui::TextStyle::Small),
-        )
+    corner: Corner,
+    curves: &'static [Curve],
 }
+
+/// The five sensitivity curves on three plots sharing the frequency axis: `|S|` and `|T|`
+/// (dashed) in dB, `|KS|` in dB re 1 A/mm, the load-force responses in dB re 1 µm/N (the
+/// motor's dashed).
+const SENSITIVITY_PLOTS: [SensitivityPlot; 3] = [
+    SensitivityPlot {
+        name: "sensitivity-s-t",
+        y_label: "|S| solid, |T| dashed [dB]",
+        y_unit: "dB",
+        corner: Corner::RightBottom,
+        curves: &[
+            Curve {
+                response: |a| &a.sensitivity,
+                offset_db: 0.0,
+                dashed: false,
+            },
+            Curve {
+                response: |a| &a.sensitivities.complementary,
+                offset_db: 0.0,
+                dashed: true,
+            },
+        ],
+    },
+    SensitivityPlot {
+        name: "sensitivity-ks",
+        y_label: "|KS| noise to current [dB re 1 A/mm]",
+        y_unit: "dB re 1 A/mm",
+        corner: Corner::RightBottom,
+        // dB of A/m to dB of A/mm: −60 dB.
+        curves: &[Curve {
+            response: |a| &a.sensitivities.control_effort,
+            offset_db: -60.0,
+            dashed: false,
+        }],
+    },
+    SensitivityPlot {
+        name: "sensitivity-load-force",
+        y_label: "|x2/F| load, |x1/F| motor dashed [dB re 1 µm/N]",
+        y_unit: "dB re 1 µm/N",
+        corner: Corner::RightTop,
+        // dB of m/N to dB of µm/N: +120 dB.
+        curves: &[
+            Curve {
+                response: |a| &a.sensitivities.load_force_to_load,
+                offset_db: 120.0,
+                dashed: false,
+            },
+            Curve {
+                response: |a| &a.sensitivities.load_force_to_motor,
+                offset_db: 120.0,
+                dashed: true,
+            },
+        ],
+    },
+];
 
 /// A magnitude curve in its strategy's colour, `offset_db` added (a change of unit).
 fn magnitude_curve(
@@ -239,86 +304,54 @@ const SENSITIVITY_NOTE: &str = "S: how much of a disturbance at the plant's outp
      how far the load gives under a force on it, closed loop; a curve that keeps rising to the \
      left has no integral action against a force (global PFC's independent model).";
 
+/// The sensitivity plots in a 2 × 2 grid, the note in the fourth place.
 fn sensitivities_ui(ui: &mut Ui, rows: &[Row<'_>]) {
     let ok: Vec<(Strategy, &LoopAnalysis)> = rows
         .iter()
         .filter_map(|(s, a)| a.as_ref().ok().map(|a| (*s, a)))
         .collect();
-    let link = egui::Id::unique("sensitivity-frequency-axis");
-    let width = ((ui.available_width() - 12.0) / 2.0).max(200.0);
-    let size = [width, ((ui.available_height() - 40.0) / 2.0).max(120.0)];
-    let plot = |name, y_label, y_unit, corner| {
-        sensitivity_plot(name, y_label, y_unit, link, (size, corner))
-    };
-    let curve = magnitude_curve;
     // A legend in a lower corner lists its entries from the bottom up: the strategies are drawn
-    // in reverse there, so that it reads in the paper's order. Both curves of a strategy share
+    // in reverse there, so that it reads in the paper's order. The curves of a strategy share
     // its name, hence one legend entry.
     let bottom_up: Vec<(Strategy, &LoopAnalysis)> = ok.iter().rev().copied().collect();
+    let link = egui::Id::unique("sensitivity-frequency-axis");
+    let width = ((ui.available_width() - 12.0) / 2.0).max(200.0);
+    let height = ((ui.available_height() - 40.0) / 2.0).max(120.0);
+    let plot_ui = |ui: &mut Ui, p: &SensitivityPlot| {
+        let order = match p.corner {
+            Corner::LeftBottom | Corner::RightBottom => &bottom_up,
+            Corner::LeftTop | Corner::RightTop => &ok,
+        };
+        frequency_plot(p.name, p.y_label, p.y_unit, link, height)
+            .width(width)
+            .legend(
+                Legend::default()
+                    .position(p.corner)
+                    .follow_insertion_order(true)
+                    .background_alpha(0.85)
+                    .text_style(egui::TextStyle::Small),
+            )
+            .show(ui, |plot| {
+                for (s, a) in order {
+                    for c in p.curves {
+                        plot.line(magnitude_curve(
+                            s.label().to_owned(),
+                            *s,
+                            (c.response)(a),
+                            c.offset_db,
+                            c.dashed,
+                        ));
+                    }
+                }
+            });
+    };
+    let [s_t, ks, load_force] = &SENSITIVITY_PLOTS;
     ui.horizontal(|ui| {
-        plot(
-            "sensitivity-s-t",
-            "|S| solid, |T| dashed [dB]",
-            "dB",
-            Corner::RightBottom,
-        )
-        .show(ui, |plot| {
-            for (s, a) in &bottom_up {
-                plot.line(curve(s.label().to_owned(), *s, &a.sensitivity, 0.0, false));
-                plot.line(curve(
-                    s.label().to_owned(),
-                    *s,
-                    &a.sensitivities.complementary,
-                    0.0,
-                    true,
-                ));
-            }
-        });
-        plot(
-            "sensitivity-ks",
-            "|KS| noise to current [dB re 1 A/mm]",
-            "dB re 1 A/mm",
-            Corner::RightBottom,
-        )
-        .show(ui, |plot| {
-            for (s, a) in &bottom_up {
-                // dB of A/m to dB of A/mm: −60 dB.
-                plot.line(curve(
-                    s.label().to_owned(),
-                    *s,
-                    &a.sensitivities.control_effort,
-                    -60.0,
-                    false,
-                ));
-            }
-        });
+        plot_ui(ui, s_t);
+        plot_ui(ui, ks);
     });
     ui.horizontal(|ui| {
-        plot(
-            "sensitivity-load-force",
-            "|x2/F| load, |x1/F| motor dashed [dB re 1 µm/N]",
-            "dB re 1 µm/N",
-            Corner::RightTop,
-        )
-        .show(ui, |plot| {
-            for (s, a) in &ok {
-                // dB of m/N to dB of µm/N: +120 dB.
-                plot.line(curve(
-                    s.label().to_owned(),
-                    *s,
-                    &a.sensitivities.load_force_to_load,
-                    120.0,
-                    false,
-                ));
-                plot.line(curve(
-                    s.label().to_owned(),
-                    *s,
-                    &a.sensitivities.load_force_to_motor,
-                    120.0,
-                    true,
-                ));
-            }
-        });
+        plot_ui(ui, load_force);
         ui.vertical(|ui| {
             ui.set_width(width);
             ui.add(egui::Label::new(RichText::new(SENSITIVITY_NOTE).weak()).wrap());
@@ -327,56 +360,35 @@ fn sensitivities_ui(ui: &mut Ui, rows: &[Row<'_>]) {
 }
 
 fn margins_ui(ui: &mut Ui, rows: &[Row<'_>]) {
-    Grid::new("stability-margins")
-        .num_columns(5)
-        .striped(true)
-        .spacing([24.0, 2.0])
-        .show(ui, |ui| {
-            for h in [
-                "strategy",
-                "gain margin (up, down)",
-                "phase margin",
-                "sensitivity peak Ms",
-                "closed loop",
-            ] {
-                ui.strong(h);
-            }
-            ui.end_row();
-            for (s, analysis) in rows {
-                ui.label(RichText::new(s.label()).color(strategy_color(*s)).strong());
-                match analysis {
-                    Ok(a) => {
-                        let m = &a.margins;
-                        ui.label(m.gain_margin_summary());
-                        ui.label(m.phase_margin_summary());
-                        ui.label(format!(
-                            "{:.2} ({:+.1} dB) @ {}",
-                            m.sensitivity_peak,
-                            20.0 * m.sensitivity_peak.log10(),
-                            hz(m.sensitivity_peak_hz)
-                        ));
-                        if a.stable {
-                            ui.label(
-                                RichText::new(format!(
-                                    "stable (largest pole |z| = {:.4})",
-                                    a.spectral_radius
-                                ))
-                                .color(GOOD),
-                            );
-                        } else {
-                            unstable_ui(ui, a.spectral_radius);
-                        }
-                    }
-                    Err(e) => {
-                        ui.label(RichText::new(format!("cannot analyse: {e}")).color(BAD));
-                        ui.label("");
-                        ui.label("");
-                        ui.label("");
-                    }
-                }
-                ui.end_row();
-            }
-        });
+    let headers = [
+        "strategy",
+        "gain margin (up, down)",
+        "phase margin",
+        "sensitivity peak Ms",
+        "closed loop",
+    ];
+    analyses_grid(ui, "stability-margins", &headers, rows, |ui, a| {
+        let m = &a.margins;
+        ui.label(m.gain_margin_summary());
+        ui.label(m.phase_margin_summary());
+        ui.label(format!(
+            "{:.2} ({:+.1} dB) @ {}",
+            m.sensitivity_peak,
+            20.0 * m.sensitivity_peak.log10(),
+            hz(m.sensitivity_peak_hz)
+        ));
+        if a.stable {
+            ui.label(
+                RichText::new(format!(
+                    "stable (largest pole |z| = {:.4})",
+                    a.spectral_radius
+                ))
+                .color(GOOD),
+            );
+        } else {
+            unstable_ui(ui, a.spectral_radius);
+        }
+    });
 }
 
 fn bode_series(points: &[BodePoint], value: fn(&BodePoint) -> f64) -> Vec<[f64; 2]> {
