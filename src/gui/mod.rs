@@ -10,42 +10,46 @@
 //!
 //! | module | what it is |
 //! |---|---|
-//! | [`app`] | [`WorkbenchApp`], the `eframe::App`: its state in three groups, `logic` (workers, commands) and `ui` (layout) |
+//! | `app` | [`WorkbenchApp`], the `eframe::App`: its state in four groups; `logic` (what a frame polls, the work it starts), `execute` (what each command does) and `layout` (the `ui`) |
 //! | [`command`] | [`Command`], what panels ask for, run in one place |
 //! | [`persisted`] | [`PersistedState`], what survives a restart |
-//! | [`parameters`] | the left panel of grouped sliders with units |
-//! | [`plots`] | motor, load and current plots with a shared time axis |
-//! | [`scorecard`] | the engine's metrics and the paper's tables |
-//! | [`simulator`] | the background worker around the engine: runs and loop analyses |
-//! | [`measured`] | the measured-trace column mapping and overlay |
-//! | [`identify`] | the rigid-model identification window |
-//! | [`identify_flexible`] | the flexible-model (frequency-response) identification window |
-//! | [`suppression`], [`envelope`], [`autotune`], [`stability`] | the tabs beside the traces |
-//! | [`job`] | one background engine call at a time, for a tab's study |
+//! | `parameters` | the left panel of grouped sliders with units, a file per group of them |
+//! | `plots` | motor, load and current plots with a shared time axis, decimated to the plot's pixel width |
+//! | `scorecard` | the engine's metrics and the paper's tables |
+//! | `simulator` | the background worker around the engine: runs and loop analyses |
+//! | `measured` | the measured-trace column mapping and overlay |
+//! | `identify`, `identify_flexible` | the rigid- and flexible-model identification windows |
+//! | `record_choice` | the identification windows' one choice of record: the measured trace or a simulated one |
+//! | `suppression`, `envelope`, `autotune`, `stability`, [`map`] | the tabs beside the traces (`suppression` is the Vibration suppression tab) |
+//! | `filters` | the Stability tab's drive filters and its notch placement |
+//! | `job` | one background engine call at a time, for a tab's study |
 //! | [`questions`] | what the window asks before replacing unsaved edits or writing stale expectations |
 //! | [`files`] | dialogs, typed paths, presets folders, CSV and PNG |
 //! | [`widgets`] | quantity sliders, colours, refusals |
+//!
+//! The linked modules are public because the GUI tests (`tests/gui*.rs`) use them; the others
+//! are the window's own.
 
-pub mod app;
-pub mod autotune;
+mod app;
+mod autotune;
 pub mod command;
-pub mod envelope;
+mod envelope;
 pub mod files;
-pub mod filters;
-pub mod identify;
-pub mod identify_flexible;
-pub mod job;
+mod filters;
+mod identify;
+mod identify_flexible;
+mod job;
 pub mod map;
-pub mod measured;
-pub mod parameters;
+mod measured;
+mod parameters;
 pub mod persisted;
-pub mod plots;
+mod plots;
 pub mod questions;
 mod record_choice;
-pub mod scorecard;
-pub mod simulator;
-pub mod stability;
-pub mod suppression;
+mod scorecard;
+mod simulator;
+mod stability;
+mod suppression;
 pub mod widgets;
 
 pub use app::WorkbenchApp;
@@ -56,8 +60,8 @@ pub use persisted::PersistedState;
 pub const TITLE: &str = "PFC Workbench";
 
 /// The smallest inner size the window can be given \[points]: the plots stack below three
-/// [`plots::MIN_PLOT_WIDTH`] columns, and at this size every panel still lays out inside it
-/// (the plots' stack and the tables scroll).
+/// columns of `plots::MIN_PLOT_WIDTH` (300 points), and at this size every panel still lays out
+/// inside it (the plots' stack and the tables scroll).
 pub const MIN_INNER_SIZE: [f32; 2] = [960.0, 640.0];
 
 /// The window as it opens: 1600×1000 points, never smaller than [`MIN_INNER_SIZE`].

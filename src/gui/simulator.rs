@@ -71,12 +71,6 @@ impl LoopAnalyses {
         self.by_strategy.len()
     }
 
-    /// Whether none was.
-    #[must_use]
-    pub fn is_empty(&self) -> bool {
-        self.by_strategy.is_empty()
-    }
-
     /// The analysis of `strategy`, or why it could not be made.
     #[must_use]
     pub fn of(&self, strategy: Strategy) -> Option<&Result<LoopAnalysis, ScenarioError>> {

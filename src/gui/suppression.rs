@@ -34,8 +34,6 @@ use crate::engine::studies::suppression::{
 pub struct SuppressionOutcome {
     /// The scenario swept.
     pub scenario: Scenario,
-    /// The strategy simulated.
-    pub strategy: Strategy,
     /// How far and how finely it was swept.
     pub config: JerkDesignConfig,
     /// The engine's sweep, or why it failed.
@@ -60,7 +58,6 @@ pub fn sweep_work(
             .map_err(|e| e.to_string());
         SuppressionOutcome {
             scenario: scenario.get().clone(),
-            strategy,
             config,
             sweep,
             suppression,
