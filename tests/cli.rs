@@ -4,7 +4,7 @@ use std::process::{Command, Output, Stdio};
 
 use nalgebra::{Complex, DMatrix};
 
-#[path = "support/strict_cc.rs"]
+#[path = "common/strict_cc.rs"]
 mod strict_cc;
 
 use strict_cc::strict_cc;

@@ -30,9 +30,9 @@ use proptest::strategy::{Strategy as _, ValueTree as _};
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use rayon::prelude::*;
 
-#[path = "support/allowed.rs"]
+#[path = "common/allowed.rs"]
 mod allowed;
-#[path = "support/strict_cc.rs"]
+#[path = "common/strict_cc.rs"]
 mod strict_cc;
 
 use strict_cc::strict_cc;

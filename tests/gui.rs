@@ -674,6 +674,44 @@ fn identifying_the_flexible_model_from_the_simulated_experiment_shows_it_and_app
 /// The window fits over the excited band unless a band is ticked and typed; the engine cuts it
 /// to what the record resolves, and a new band refits.
 #[test]
+fn apply_to_plant_confirms_and_the_flexible_window_does_not_invite_applying_again() {
+    let message = |h: &Harness<'static, WorkbenchApp>| {
+        h.state()
+            .message()
+            .map(|m| m.text.clone())
+            .unwrap_or_default()
+    };
+    let mut harness = harness();
+    harness.state_mut().queue(Command::ShowIdentifyFlexible);
+    settle(&mut harness);
+    harness
+        .get_by_role_and_label(Role::Button, "Apply to plant")
+        .click();
+    settle(&mut harness);
+    settle(&mut harness);
+    assert!(
+        message(&harness).starts_with("Applied the identified flexible model to the plant"),
+        "Apply to plant confirms in the status line: {}",
+        message(&harness)
+    );
+    let applied = harness.state().scenario().clone();
+    assert!(
+        harness
+            .get_by_role_and_label(Role::Button, "Apply to plant")
+            .accesskit_node()
+            .is_disabled(),
+        "the window keeps the fit it applied: nothing more to apply"
+    );
+    harness.get_by_label_contains("Applied: the plant holds this fit");
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &applied,
+        "the plant stays as applied"
+    );
+}
+
+#[test]
 fn the_flexible_window_fits_over_a_band_of_ones_choosing() {
     let mut harness = harness();
     harness.state_mut().queue(Command::ShowIdentifyFlexible);

@@ -1,20 +1,23 @@
 //! The "Move maps" tab (issue 13 §1), headless: a map runs on a worker with progress and
-//! cancel, the tab shows the engine's cells, and a cell opens as its own scenario.
+//! cancel, the tab shows the engine's cells, and a cell opens as its own scenario; hovering a cell
+//! says what it holds and a click what it set.
 
 mod common;
 #[path = "common/tabs.rs"]
 mod tabs;
 
-use common::harness;
+use common::{harness, settle};
+use egui::accesskit::Role;
+use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::scenario::simulate_strategy;
 use pfc_workbench::engine::studies::map::{self, MapConfig, MapLayer, MapQuantity};
 use pfc_workbench::engine::studies::suppression::Suppressor;
-use pfc_workbench::gui::Command;
 use pfc_workbench::gui::command::Study;
 use pfc_workbench::gui::map::{MapTab, MapView};
 use pfc_workbench::gui::persisted::MainTab;
+use pfc_workbench::gui::{Command, WorkbenchApp};
 use tabs::{open_tab, settle_all};
 
 fn small_map(scenario: &pfc_workbench::engine::scenario::Scenario) -> MapConfig {
@@ -140,4 +143,78 @@ fn a_cancelled_map_keeps_the_cells_it_ran() {
     assert!(outcome.cancelled, "marked cancelled");
     assert!(ran < config.cells(), "{ran} of {} cells", config.cells());
     harness.get_by_label_contains("(cancelled:");
+}
+
+#[test]
+fn a_map_cell_shows_its_stroke_payload_and_value_and_a_click_says_what_it_set() {
+    let message = |h: &Harness<'static, WorkbenchApp>| {
+        h.state()
+            .message()
+            .map(|m| m.text.clone())
+            .unwrap_or_default()
+    };
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    open_tab(&mut harness, MainTab::Maps);
+    let config = MapConfig {
+        strokes_m: map::logarithmic(2e-3, 0.9, 4),
+        payloads_kg: map::linear(0.0, 20.0, 3),
+        ..MapConfig::of(&before)
+    };
+    harness.state_mut().queue(Command::RunMap(config.clone()));
+    harness.state_mut().tabs_mut().map.settings.view = MapView::Strategy(Strategy::CascadedPfc);
+    settle_all(&mut harness);
+    let plants = before.uncertainty.cases();
+    harness.get_by_label_contains(&format!(
+        "12 cells × 4 strategies × 2 profiles = {} runs, each the worst of {plants} plants",
+        config.cells()
+    ));
+    let map = harness
+        .get_by_role_and_label(Role::Image, "move map")
+        .rect();
+    harness.hover_at(map.center());
+    harness.run();
+    let readout = harness
+        .query_all_by_label_contains("click to open this cell")
+        .find_map(|n| n.value())
+        .expect("hovering a cell shows its read-out");
+    assert!(
+        readout.contains("stroke ") && readout.contains("payload ") && readout.contains(" s"),
+        "the read-out names the cell's stroke, payload and value: {readout}"
+    );
+    harness
+        .get_by_role_and_label(Role::Image, "move map")
+        .click();
+    settle_all(&mut harness);
+    let opened = harness.state().scenario().clone();
+    assert_ne!(opened, before, "the click opened the cell");
+    assert!(
+        message(&harness).starts_with("Opened the map's cell: stroke "),
+        "the click says what it set: {}",
+        message(&harness)
+    );
+    assert_eq!(
+        harness
+            .query_all_by_label_contains("has changed since this map ran")
+            .count(),
+        0,
+        "a cell of the map does not make the map stale"
+    );
+    harness
+        .get_by_role_and_label(Role::Image, "move map")
+        .click();
+    settle_all(&mut harness);
+    assert_eq!(harness.state().scenario(), &opened, "the same cell again");
+    assert!(
+        message(&harness).starts_with("Nothing changed"),
+        "a click that sets what is set says so: {}",
+        message(&harness)
+    );
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "one undo goes back from the cell"
+    );
 }

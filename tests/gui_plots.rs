@@ -1,6 +1,7 @@
 //! Behaviour tests of the time plots, the scorecard's notes and the study tabs' results,
 //! headless and without GPU (egui_kittest): the settling window, the shared legend and the pinned
-//! runs, the empty view, the envelope's limits and cancel, the auto-tuner's wording.
+//! runs, the empty view, the hover read-out at the pointer's time and the plain wheel that leaves
+//! a plot as it was, the envelope's limits and cancel, the auto-tuner's wording and its Accept.
 
 mod common;
 #[path = "common/tabs.rs"]
@@ -9,12 +10,12 @@ mod tabs;
 use common::{harness, harness_with, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable as _;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::studies::autotune::COST_EXPLAINED;
 use pfc_workbench::engine::studies::envelope::Sampling;
 use pfc_workbench::gui::command::Study;
-use pfc_workbench::gui::persisted::{LoadView, MainTab, TimeWindow, ViewState};
+use pfc_workbench::gui::persisted::{LoadView, MainTab, MotorView, TimeWindow, ViewState};
 use pfc_workbench::gui::{Command, PersistedState, WorkbenchApp};
 use tabs::{open_tab, settle_all};
 
@@ -278,4 +279,135 @@ fn auto_tune_results_speak_as_the_sliders_and_stay_after_accept() {
     harness.get_by_label("before, worst case");
     harness.get_by_label("after, nominal");
     harness.get_by_label_contains("Accepted: the scenario holds the tuned values");
+}
+
+/// The value after "`name`: " in the read-out `text`, in its unit.
+fn read_value(text: &str, name: &str) -> Option<f64> {
+    text.lines()
+        .find_map(|l| l.strip_prefix(&format!("{name}: ")))
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|v| v.replace('\u{2212}', "-").parse().ok())
+}
+
+#[test]
+fn the_hover_read_out_shows_each_traces_value_at_the_pointers_time_not_its_height() {
+    let mut harness = common::harness_with(PersistedState {
+        view: ViewState {
+            motor: MotorView::Error,
+            ..ViewState::default()
+        },
+        ..PersistedState::default()
+    });
+    let frame = harness.state().plots().frames()[0].expect("the motor plot is drawn");
+    let [t0, t1] = harness.state().plots().time_ranges()[0].expect("drawn");
+    let runs = harness.state().runs().expect("the runs arrived");
+    let strategy = runs.scenario.get().strategy;
+    let move_end = runs.results[0].metrics.trajectory_duration_s;
+    let traces = runs
+        .result(strategy)
+        .expect("the tuned strategy ran")
+        .traces
+        .clone();
+    // Half-way through the move, near the top of the plot: far above the error trace.
+    let t = 0.5 * move_end;
+    let x = frame.left() + ((t - t0) / (t1 - t0)) as f32 * frame.width();
+    harness.hover_at(egui::pos2(x, frame.top() + 4.0));
+    harness.run();
+    let text = harness
+        .query_all_by_label_contains(" at t = ")
+        .find_map(|n| n.value())
+        .expect("the read-out is shown");
+    let shown_t: f64 = text
+        .split(" at t = ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .expect("the read-out names its time");
+    assert!(
+        (shown_t - t).abs() < 0.02 * move_end,
+        "the read-out is at the pointer's time {t} s: {text}"
+    );
+    let n = traces.t_s.partition_point(|&x| x < shown_t);
+    let expected = traces.tracking_error_m(n) * 1e3;
+    let shown = read_value(&text, strategy.label()).expect("the tuned strategy's value is shown");
+    let [y0, y1] = harness.state().plots().value_ranges()[0].expect("drawn");
+    assert!(
+        (shown - expected).abs() < 0.01 * (y1 - y0),
+        "the read-out shows the trace's {expected} mm at {shown_t} s, not the pointer's \
+         height near {y1} mm: {text}"
+    );
+}
+
+#[test]
+fn the_plain_mouse_wheel_over_a_trace_plot_leaves_it_as_it_was() {
+    let mut harness = common::harness();
+    let frame = harness.state().plots().frames()[0].expect("the motor plot is drawn");
+    let before = (
+        harness.state().plots().time_ranges()[0],
+        harness.state().plots().value_ranges()[0],
+    );
+    harness.hover_at(frame.center());
+    harness.run();
+    for _ in 0..5 {
+        harness.event(egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: egui::vec2(0.0, -60.0),
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Unknown,
+            modifiers: egui::Modifiers::NONE,
+        });
+        harness.run();
+    }
+    let after = (
+        harness.state().plots().time_ranges()[0],
+        harness.state().plots().value_ranges()[0],
+    );
+    assert_eq!(
+        after, before,
+        "the plain wheel neither pans nor zooms the plot"
+    );
+}
+
+#[test]
+fn accept_is_disabled_once_applied_and_one_undo_reverts_the_tuning() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    open_tab(&mut harness, MainTab::AutoTune);
+    harness
+        .state_mut()
+        .tabs_mut()
+        .autotune
+        .settings
+        .ringing_bound_m = Some(1.5e-4);
+    harness.get_by_label("Run auto-tune").click();
+    settle_all(&mut harness);
+    harness
+        .get_by_role_and_label(Role::Button, "Accept")
+        .click();
+    settle(&mut harness);
+    assert_ne!(
+        harness.state().scenario().tuning,
+        before.tuning,
+        "Accept applies the tuned values"
+    );
+    assert!(
+        harness
+            .get_by_role_and_label(Role::Button, "Accept")
+            .accesskit_node()
+            .is_disabled(),
+        "Accept is disabled once its result is applied"
+    );
+    // A second Accept (a queued click) changes nothing and adds no step.
+    let tuned = harness.state().scenario().clone();
+    harness
+        .state_mut()
+        .queue(Command::AcceptTuning(Box::new(tuned)));
+    settle(&mut harness);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &before,
+        "one Ctrl+Z reverts the tuning"
+    );
 }

@@ -1,9 +1,13 @@
 //! Behaviour tests of what the window applies, writes and says (issue 10): typed values apply on
 //! Enter and a refused one keeps the old value; saved files pass `check` or say why; loads over
 //! unsaved edits ask first; the Presets menu names the folders it looks in; typed paths and
-//! messages are absolute; undo and redo say what they did. Headless, without GPU (egui_kittest).
+//! messages are absolute; undo and redo say what they did, an edit that changes nothing is no
+//! step, and a confirmation is retired by the next action; typed text that is no number says so.
+//! Headless, without GPU (egui_kittest).
 
 mod common;
+#[path = "common/tabs.rs"]
+mod tabs;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -17,8 +21,10 @@ use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::studies::regression;
 use pfc_workbench::gui::command::FileAction;
 use pfc_workbench::gui::files::{DialogFuture, DialogSupport, Dialogs};
+use pfc_workbench::gui::persisted::MainTab;
 use pfc_workbench::gui::questions::Question;
 use pfc_workbench::gui::{Command, WorkbenchApp};
+use tabs::{open_tab, settle_all};
 
 fn message(harness: &Harness<'static, WorkbenchApp>) -> String {
     harness
@@ -464,4 +470,84 @@ fn undo_and_redo_say_what_they_did_and_no_stale_message_stays() {
         0,
         "the frame captured does not show the export's message"
     );
+}
+
+#[test]
+fn an_edit_that_changes_nothing_adds_no_undo_step() {
+    let mut harness = harness();
+    let same = harness.state().scenario().clone();
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(same),
+        group: None,
+    });
+    settle(&mut harness);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    assert_eq!(
+        message(&harness),
+        "Nothing to undo.",
+        "an edit to the same values is no step to undo"
+    );
+}
+
+#[test]
+fn an_edit_of_two_fields_is_named_in_the_singular_for_the_second() {
+    let mut harness = harness();
+    let mut edited = harness.state().scenario().clone();
+    edited.plant.m1_kg += 1.0;
+    edited.plant.m2_kg += 1.0;
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(edited),
+        group: None,
+    });
+    settle(&mut harness);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    let text = message(&harness);
+    assert!(
+        text.contains("and 1 more field (") && !text.contains("1 more fields"),
+        "one more field, singular: {text}"
+    );
+}
+
+#[test]
+fn undid_does_not_linger_through_a_later_run() {
+    let mut harness = harness();
+    harness
+        .get_by_role_and_label(Role::Slider, "m2")
+        .set_value_accesskit(40.0);
+    settle(&mut harness);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    settle(&mut harness);
+    assert!(
+        message(&harness).starts_with("Undid"),
+        "{}",
+        message(&harness)
+    );
+    open_tab(&mut harness, MainTab::Envelope);
+    harness.get_by_label("Run envelope").click();
+    settle_all(&mut harness);
+    assert!(
+        !message(&harness).starts_with("Undid"),
+        "the undo's confirmation is retired by the next action: {}",
+        message(&harness)
+    );
+}
+
+#[test]
+fn typed_garbage_says_it_is_not_a_number_and_which_value_stays() {
+    let mut harness = harness();
+    let before = harness.state().scenario().clone();
+    harness
+        .get_by_role_and_label(Role::SpinButton, "m2")
+        .click();
+    harness.run();
+    harness
+        .get_by_role_and_label(Role::SpinButton, "m2")
+        .type_text("abc");
+    harness.run();
+    harness.key_press(egui::Key::Enter);
+    settle(&mut harness);
+    assert_eq!(harness.state().scenario(), &before, "nothing changes");
+    harness.get_by_label("“abc” is not a number: m2 stays at 20 kg");
 }

@@ -16,7 +16,7 @@ use pfc_workbench::engine::scenario::{CheckedScenario, presets, simulate_strateg
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
-#[path = "support/allowed.rs"]
+#[path = "common/allowed.rs"]
 mod allowed;
 
 use allowed::{Pick, case, numeric_entries, place, scenario};

@@ -1,14 +1,24 @@
 //! The window under test, shared by the GUI test files: a headless harness at the window size
-//! the manual measures (`docs/speed.md`), and the wait for the engine's background runs.
+//! the manual measures (`docs/speed.md`) or at another, and the wait for the engine's background
+//! runs.
+//!
+//! The folder also holds what test files include by path (`#[path = "common/…"]`), each only
+//! where it is used: `tabs.rs` (the study tabs, for the GUI tests that open them), `allowed.rs`
+//! (allowed scenarios drawn from the schema) and `strict_cc.rs` (the C compiler at its strictest).
 
 use egui_kittest::Harness;
 use pfc_workbench::gui::{PersistedState, WorkbenchApp};
 
 /// The window on `state`, its first runs shown.
 pub fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
+    harness_at([1600.0, 1000.0], state)
+}
+
+/// The window at `size` on `state`, its first runs shown.
+pub fn harness_at(size: [f32; 2], state: PersistedState) -> Harness<'static, WorkbenchApp> {
     let app = WorkbenchApp::new(state, None);
     let mut harness = Harness::builder()
-        .with_size([1600.0, 1000.0])
+        .with_size(size)
         .with_max_steps(12)
         .build_ui_state(|ui, app: &mut WorkbenchApp| app.frame(ui), app);
     settle(&mut harness);
