@@ -675,12 +675,6 @@ fn identifying_the_flexible_model_from_the_simulated_experiment_shows_it_and_app
 /// to what the record resolves, and a new band refits.
 #[test]
 fn apply_to_plant_confirms_and_the_flexible_window_does_not_invite_applying_again() {
-    let message = |h: &Harness<'static, WorkbenchApp>| {
-        h.state()
-            .message()
-            .map(|m| m.text.clone())
-            .unwrap_or_default()
-    };
     let mut harness = harness();
     harness.state_mut().queue(Command::ShowIdentifyFlexible);
     settle(&mut harness);
@@ -690,9 +684,11 @@ fn apply_to_plant_confirms_and_the_flexible_window_does_not_invite_applying_agai
     settle(&mut harness);
     settle(&mut harness);
     assert!(
-        message(&harness).starts_with("Applied the identified flexible model to the plant"),
-        "Apply to plant confirms in the status line: {}",
-        message(&harness)
+        harness.state().message().is_some_and(|m| m
+            .text
+            .starts_with("Applied the identified flexible model to the plant")),
+        "Apply to plant confirms in the status line: {:?}",
+        harness.state().message()
     );
     let applied = harness.state().scenario().clone();
     assert!(

@@ -8,16 +8,15 @@ mod tabs;
 
 use common::{harness, settle};
 use egui::accesskit::Role;
-use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::scenario::simulate_strategy;
 use pfc_workbench::engine::studies::map::{self, MapConfig, MapLayer, MapQuantity};
 use pfc_workbench::engine::studies::suppression::Suppressor;
+use pfc_workbench::gui::Command;
 use pfc_workbench::gui::command::Study;
 use pfc_workbench::gui::map::{MapTab, MapView};
 use pfc_workbench::gui::persisted::MainTab;
-use pfc_workbench::gui::{Command, WorkbenchApp};
 use tabs::{open_tab, settle_all};
 
 fn small_map(scenario: &pfc_workbench::engine::scenario::Scenario) -> MapConfig {
@@ -147,12 +146,6 @@ fn a_cancelled_map_keeps_the_cells_it_ran() {
 
 #[test]
 fn a_map_cell_shows_its_stroke_payload_and_value_and_a_click_says_what_it_set() {
-    let message = |h: &Harness<'static, WorkbenchApp>| {
-        h.state()
-            .message()
-            .map(|m| m.text.clone())
-            .unwrap_or_default()
-    };
     let mut harness = harness();
     let before = harness.state().scenario().clone();
     open_tab(&mut harness, MainTab::Maps);
@@ -189,9 +182,12 @@ fn a_map_cell_shows_its_stroke_payload_and_value_and_a_click_says_what_it_set() 
     let opened = harness.state().scenario().clone();
     assert_ne!(opened, before, "the click opened the cell");
     assert!(
-        message(&harness).starts_with("Opened the map's cell: stroke "),
-        "the click says what it set: {}",
-        message(&harness)
+        harness
+            .state()
+            .message()
+            .is_some_and(|m| m.text.starts_with("Opened the map's cell: stroke ")),
+        "the click says what it set: {:?}",
+        harness.state().message()
     );
     assert_eq!(
         harness
@@ -206,9 +202,12 @@ fn a_map_cell_shows_its_stroke_payload_and_value_and_a_click_says_what_it_set() 
     settle_all(&mut harness);
     assert_eq!(harness.state().scenario(), &opened, "the same cell again");
     assert!(
-        message(&harness).starts_with("Nothing changed"),
-        "a click that sets what is set says so: {}",
-        message(&harness)
+        harness
+            .state()
+            .message()
+            .is_some_and(|m| m.text.starts_with("Nothing changed")),
+        "a click that sets what is set says so: {:?}",
+        harness.state().message()
     );
     harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     settle(&mut harness);

@@ -43,13 +43,7 @@ pub(super) fn readings<'a>(
     inputs: &'a Inputs<'a>,
     view: &'a ViewState,
 ) -> Vec<Reading<'a>> {
-    let Inputs {
-        runs,
-        pinned,
-        measured,
-        ref planner,
-        ..
-    } = *inputs;
+    let runs = inputs.runs;
     let run = |r: &'a SimResult, name: String| Reading {
         name,
         t_s: &r.traces.t_s,
@@ -60,7 +54,7 @@ pub(super) fn readings<'a>(
         .iter()
         .filter_map(|&s| runs.result(s).map(|r| run(r, s.label().to_owned())))
         .collect();
-    if let Some((pinned, changed)) = pinned {
+    if let Some((pinned, changed)) = inputs.pinned {
         out.extend(
             view.visible
                 .iter()
@@ -79,8 +73,8 @@ pub(super) fn readings<'a>(
             value: Box::new(move |n| t.ref_pos_m[n] * 1e3),
         });
     }
-    if let Some(m) = measured
-        && let Some(value) = measured_value(kind, view, &m.trace, planner)
+    if let Some(m) = inputs.measured
+        && let Some(value) = measured_value(kind, view, &m.trace, &inputs.planner)
     {
         out.push(Reading {
             name: "measured".to_owned(),
