@@ -16,10 +16,9 @@ use super::command::Command;
 use super::filters::{PlacementOutcome, placement_edit, placement_outcome, placement_ui};
 use super::measured::Measured;
 use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
-use crate::engine::identification::chain::{Chain, ChainFit};
 use crate::engine::identification::excitation::{self, Experiment};
 use crate::engine::identification::flexible::{
-    self, FlexibleFit, LoadSignal, MeasuredResponse as Response,
+    self, Chain, ChainFit, FlexibleFit, LoadSignal, MeasuredResponse as Response,
 };
 use crate::engine::identification::flexible::{DriveSetup, Record};
 use crate::engine::linear::{DEFAULT_TARGET_DB, place_notches_on};

@@ -1,13 +1,15 @@
 //! The flexible model with more than one mode: a chain of masses `m1 – m2 – … – mN` on springs
-//! and dampers, fitted to the frequency response as the two-mass model is ([`super::flexible`]).
+//! and dampers, fitted to the frequency response as the two-mass model is ([`super::TwoMass`]),
+//! from the same residuals (the folder's `response`) and starting from the two-mass fit. It does
+//! not choose how many modes a record asks for.
 //!
 //! **The model** is the chain's exact sampled response. Its impedance is tridiagonal,
 //! `Z(s) = M s² + C s + K` with `fv·s` on the motor's diagonal, so `D(s) = det Z` and the
 //! numerators are continuants: the motor's `X1/I = kf·det Z₂..N/det Z`, the last mass's
 //! `XN/I = kf·Π(cⱼ s + kⱼ)/det Z`. `D(s) = s·D̃(s)`: the roots of `D̃` are the eigenvalues of
 //! the chain written in its springs' deflections and the masses' speeds (`2N − 1` states, the
-//! rigid body's translation left out), held over a sample as [`super::flexible`] holds the
-//! two-mass model's.
+//! rigid body's translation left out), held over a sample as the two-mass model's (the folder's
+//! `sampled`).
 //!
 //! **The start** comes from the spectra the measured response shows: a chain is fixed by its
 //! resonances (the free modes `ω²`), its anti-resonances (the modes with the motor held) and its
@@ -18,19 +20,20 @@
 //!
 //! **The fit** is Levenberg–Marquardt on the logarithms of the masses, stiffnesses and dampers,
 //! the residual and weights the two-mass fit's; `fv` is held at the two-mass fit's (the rigid
-//! body's lines decide it, not the modes). The order is chosen by Akaike's criterion over the
-//! same residuals, `L·ln(RSS/L) + 2p` for `L` residuals and `p` parameters.
+//! body's lines decide it, not the modes). Its Akaike criterion over the same residuals,
+//! `L·ln(RSS/L) + 2p` for `L` residuals and `p` parameters, compares it with the two-mass fit.
 
 use std::f64::consts::TAU;
 
 use nalgebra::{DMatrix, DVector};
 use realfft::num_complex::Complex64;
 
-use super::flexible::{
-    DriveSetup, Estimate, MeasuredResponse, OutputSignal, Sampled, TwoMass, residuals,
-    sampled_response,
+use super::record::{DriveSetup, OutputSignal};
+use super::response::{
+    Estimate, MeasuredResponse, SampledModel, fit_logarithms, information, residual_rms,
 };
-use super::least_squares::{self, Minimum, Options};
+use super::sampled::{Sampled, multiply, sampled_response};
+use super::two_mass::TwoMass;
 use crate::engine::model::plant::{ChainMass, MAX_CHAIN, Mode, PlantConfig, Structure};
 
 /// A chain of masses on springs and dampers, from the motor on.
@@ -170,21 +173,7 @@ impl Chain {
         sample_time_s: f64,
         frequency_hz: &[f64],
     ) -> Vec<Complex64> {
-        self.sampled(output, setup, sample_time_s)
-            .at_lines(sample_time_s, frequency_hz)
-    }
-
-    /// The sampled response of `output` (see [`super::flexible`]).
-    fn sampled(&self, output: OutputSignal, setup: &DriveSetup, te: f64) -> Sampled {
-        let (slow, fast) = self.roots();
-        sampled_response(
-            &self.numerator(output),
-            (slow, &fast),
-            self.masses_kg.iter().product(),
-            output,
-            setup,
-            te,
-        )
+        self.at_lines(output, setup, sample_time_s, frequency_hz)
     }
 
     /// The numerator of `output`'s response, without `kf`: the continuant `det Z₂..N` for the
@@ -227,16 +216,22 @@ impl Chain {
     }
 }
 
-fn multiply(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let mut out = vec![0.0; a.len() + b.len() - 1];
-    for (i, x) in a.iter().enumerate() {
-        for (j, y) in b.iter().enumerate() {
-            out[i + j] += x * y;
-        }
+impl SampledModel for Chain {
+    /// The sampled response of `output` (see [`super::sampled`]).
+    fn sampled(&self, output: OutputSignal, setup: &DriveSetup, te: f64) -> Sampled {
+        let (slow, fast) = self.roots();
+        sampled_response(
+            &self.numerator(output),
+            (slow, &fast),
+            self.masses_kg.iter().product(),
+            output,
+            setup,
+            te,
+        )
     }
-    out
 }
 
+/// The difference of two polynomials, coefficients from the constant term up.
 fn subtract(a: &[f64], b: &[f64]) -> Vec<f64> {
     (0..a.len().max(b.len()))
         .map(|i| a.get(i).unwrap_or(&0.0) - b.get(i).unwrap_or(&0.0))
@@ -393,13 +388,6 @@ impl ChainFit {
     }
 }
 
-/// Akaike's criterion `L·ln(RSS/L) + 2p` of a minimum over its `L` residuals and `p` parameters.
-pub(super) fn information(minimum: &Minimum) -> f64 {
-    let l = minimum.residuals.len().max(1) as f64;
-    let p = minimum.parameters.len() as f64;
-    l * (minimum.sum_of_squares() / l).ln() + 2.0 * p
-}
-
 /// The interlaced spectra of a chain of `modes` modes from the measured `resonances_hz` and
 /// `anti_resonances_hz` (each sorted): `a₁ < r₁ < a₂ < r₂ < …`, an event of the kind expected
 /// next taken. One the response does not show is a mode that hardly moves the motor, whose
@@ -498,18 +486,6 @@ fn mode_slopes(theta: &[f64], masses: usize, fv: f64) -> (Vec<Vec<f64>>, Vec<Vec
     slopes
 }
 
-/// RMS over the used lines of `|ln(model/measured)|` [-], `modelled` each response's model.
-fn residual_rms(responses: &[MeasuredResponse], modelled: &[Vec<Complex64>]) -> f64 {
-    let (mut lines, mut squares) = (0usize, 0.0);
-    for (m, model) in responses.iter().zip(modelled) {
-        for (k, _) in m.used.iter().enumerate().filter(|(_, used)| **used) {
-            lines += 1;
-            squares += (model[k] / m.frf.response[k]).ln().norm_sqr();
-        }
-    }
-    (squares / lines.max(1) as f64).sqrt()
-}
-
 /// Fits a chain of `modes` modes to `responses`, from the measured spectra and the two-mass fit
 /// `two_mass` (whose `fv` it holds).
 #[must_use]
@@ -524,35 +500,16 @@ pub fn fit(
     let start = start(modes, two_mass, measured.0, measured.1);
     let masses = start.masses_kg.len();
     let fv = start.viscous_friction_n_s_per_m;
-    let minimum = least_squares::minimise(
-        |theta, out| {
-            let model = Chain::from_logarithms(theta, masses, fv);
-            residuals(
-                responses,
-                |output| model.sampled(output, setup, te),
-                te,
-                out,
-            );
-        },
-        &start.logarithms(),
-        Options::default(),
-    );
+    let minimum = fit_logarithms(responses, setup, te, &start.logarithms(), |theta| {
+        Chain::from_logarithms(theta, masses, fv)
+    });
     let model = Chain::from_logarithms(&minimum.parameters, masses, fv);
     let covariance = minimum.covariance();
-    let bound = |gradient: &[f64]| {
-        covariance.as_ref().map_or(f64::NAN, |cov| {
-            let g = DVector::from_column_slice(gradient);
-            1.96 * (g.transpose() * cov * &g)[(0, 0)].max(0.0).sqrt()
-        })
-    };
     let count = minimum.parameters.len();
     let direct = |i: usize, value: f64| {
         let mut g = vec![0.0; count];
         g[i] = 1.0;
-        Estimate {
-            value,
-            relative_95: bound(&g),
-        }
+        Estimate::from_covariance(value, covariance.as_ref(), &g)
     };
     let n = masses - 1;
     let masses_kg = (0..masses).map(|i| direct(i, model.masses_kg[i])).collect();
@@ -568,18 +525,12 @@ pub fn fit(
         modes
             .iter()
             .zip(slopes)
-            .map(|(mode, g)| Estimate {
-                value: mode.frequency_hz,
-                relative_95: bound(g),
-            })
+            .map(|(mode, g)| Estimate::from_covariance(mode.frequency_hz, covariance.as_ref(), g))
             .collect()
     };
     let resonances_hz = estimates(&free, &free_slopes);
     let anti_resonances_hz = estimates(&held, &held_slopes);
-    let model_responses: Vec<Vec<Complex64>> = responses
-        .iter()
-        .map(|m| model.response(m.output, setup, te, &m.frf.frequency_hz))
-        .collect();
+    let model_responses = model.model_responses(responses, setup, te);
     ChainFit {
         masses_kg,
         stiffness_n_per_m,
@@ -599,7 +550,6 @@ pub fn fit(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::identification::flexible::TwoMass;
     use crate::engine::linear::plant_model;
 
     const TE: f64 = 5e-4;

@@ -1,0 +1,272 @@
+//! The identified flexible model ([`FlexibleFit`]): the two-mass fit's figures with their bounds,
+//! the chain when the record asks for more modes, the measured responses and what the engineer
+//! should know; and what is read from it: its rows, the measured axis a notch placement judges,
+//! the plant with its mechanics. It is what the fit gives, not how it is made
+//! ([`identify_with`](super::identify_with)).
+
+use std::f64::consts::TAU;
+
+use realfft::num_complex::Complex64;
+
+use super::chain::ChainFit;
+use super::record::OutputSignal;
+use super::response::{Estimate, MeasuredResponse};
+use super::two_mass::TwoMass;
+use crate::engine::linear::AxisResponse;
+use crate::engine::model::plant::{Mode, PlantConfig};
+
+/// The identified flexible model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlexibleFit {
+    /// The fitted parameters.
+    pub model: TwoMass,
+    /// `m1` \[kg].
+    pub m1_kg: Estimate,
+    /// `m2` \[kg].
+    pub m2_kg: Estimate,
+    /// `m1 + m2` \[kg].
+    pub total_mass_kg: Estimate,
+    /// `k` [N/m].
+    pub stiffness_n_per_m: Estimate,
+    /// `c` [N·s/m].
+    pub damper_n_s_per_m: Estimate,
+    /// `fv` [N·s/m].
+    pub viscous_friction_n_s_per_m: Estimate,
+    /// The free resonance `√(k·(1/m1 + 1/m2))` \[Hz].
+    pub resonance_hz: Estimate,
+    /// The resonance's damping ratio [-].
+    pub resonance_damping: f64,
+    /// The anti-resonance `√(k/m2)`, the load's mode \[Hz].
+    pub anti_resonance_hz: Estimate,
+    /// The anti-resonance's damping ratio `c/(2√(k·m2))` [-].
+    pub anti_resonance_damping: Estimate,
+    /// RMS over the used lines of `|ln(model/measured)|`: the fit's typical relative error [-].
+    pub residual_rms: f64,
+    /// The excited band the fit used \[Hz].
+    pub band_hz: (f64, f64),
+    /// Mean coherence over the band [-].
+    pub mean_coherence: f64,
+    /// Share of the samples at which the current was at its limit [-].
+    pub saturated_share: f64,
+    /// Whether the response was estimated from an excitation column (a closed-loop record).
+    pub from_excitation: bool,
+    /// The motor's response, then the load's when recorded.
+    pub responses: Vec<MeasuredResponse>,
+    /// Iterations of the fit.
+    pub iterations: usize,
+    /// Whether `fv` was held (at
+    /// [`DriveSetup::viscous_friction_n_s_per_m`](super::DriveSetup::viscous_friction_n_s_per_m))
+    /// because the band does not determine it; its bound is then 0.
+    pub viscous_friction_fixed: bool,
+    /// How many times the motor reversed during the record (beyond a dead band of four encoder
+    /// counts): where it did, dry friction's equivalent damping is in the fitted `fv`.
+    pub reversals: usize,
+    /// Whether the fitted `fv` is biased by dry friction: it was fitted (not held) from a record
+    /// in which the axis reversed. Its statistical bound then does not hold.
+    pub viscous_friction_biased: bool,
+    /// The resonances the measured motor response shows: the accelerance's maxima standing at
+    /// least [`PROMINENCE_DB`](super::PROMINENCE_DB) above the response on either side \[Hz],
+    /// lowest first. A two-mass axis shows one; each further mode adds one.
+    pub measured_resonances_hz: Vec<f64>,
+    /// The anti-resonances it shows, its minima as deep \[Hz].
+    pub measured_anti_resonances_hz: Vec<f64>,
+    /// What the engineer should know about the record (each a sentence).
+    pub warnings: Vec<String>,
+    /// The fit with more modes, when the response asked for one (it shows more than one
+    /// resonance or anti-resonance, the two-mass model misfits) or one was asked for.
+    pub chain: Option<ChainFit>,
+    /// The modes of the model the fit gives: 1 (the two-mass model above) or the chain's, the
+    /// one of lower Akaike criterion unless an order was asked for.
+    pub modes: usize,
+    /// The two-mass fit's Akaike criterion, over the same residuals as the chain's.
+    pub two_mass_information: f64,
+    /// How the order was chosen, a sentence.
+    pub order_note: String,
+}
+
+/// The damping ratio of the resonance at `resonance_hz` in the motor response `lines`
+/// (frequency, position per current): the half-power width of the accelerance `ω²·|H|` about its
+/// peak there, `ζ = (f₊ − f₋)/(2·f)`, each side interpolated between lines; `None` when a side does
+/// not fall to half power within 30 % of the resonance (a neighbouring mode or the band's edge).
+fn half_power_damping(lines: &[(f64, Complex64)], resonance_hz: f64) -> Option<f64> {
+    let accelerance = |k: usize| {
+        let (f, h) = lines[k];
+        (TAU * f).powi(2) * h.norm()
+    };
+    let peak = (0..lines.len())
+        .filter(|&k| (lines[k].0 / resonance_hz - 1.0).abs() < 0.05)
+        .max_by(|&a, &b| accelerance(a).total_cmp(&accelerance(b)))?;
+    let half = accelerance(peak) / std::f64::consts::SQRT_2;
+    let crossing = |step: isize| -> Option<f64> {
+        let mut k = peak;
+        loop {
+            let next = k.checked_add_signed(step).filter(|&n| n < lines.len())?;
+            if (lines[next].0 / resonance_hz - 1.0).abs() > 0.3 {
+                return None;
+            }
+            if accelerance(next) <= half {
+                let share = (accelerance(k) - half) / (accelerance(k) - accelerance(next));
+                return Some(lines[k].0 + share * (lines[next].0 - lines[k].0));
+            }
+            k = next;
+        }
+    };
+    let (below, above) = (crossing(-1)?, crossing(1)?);
+    Some(((above - below) / (2.0 * lines[peak].0)).clamp(1e-3, 0.3))
+}
+
+impl FlexibleFit {
+    /// The measured motor response as a notch placement judges an axis
+    /// ([`crate::engine::linear::place_notches_on`]): the estimate from the current to the motor
+    /// position at the lines the fit used, interpolated linearly between neighbouring lines, and
+    /// outside them the fitted model's (`plant`, the drive the record was taken on, with the fit
+    /// applied, sampled at `sample_time_s`): a loop usually crosses over below the lowest line a
+    /// record resolves, where the fitted rigid-body line is what the axis does. With the
+    /// resonances the measured response shows, each with the damping ratio of its own half-power
+    /// width in the measured accelerance (the fitted resonance's where the width cannot be read).
+    /// `None` without a motor response or with fewer than two lines used.
+    #[must_use]
+    pub fn measured_axis(
+        &self,
+        plant: &PlantConfig,
+        sample_time_s: f64,
+    ) -> Option<AxisResponse<'_>> {
+        let motor = self
+            .responses
+            .iter()
+            .find(|r| r.output == OutputSignal::MotorPosition)?;
+        let lines: Vec<(f64, Complex64)> = motor
+            .frf
+            .frequency_hz
+            .iter()
+            .zip(&motor.frf.response)
+            .zip(&motor.used)
+            .filter(|(_, used)| **used)
+            .map(|((f, h), _)| (*f, *h))
+            .collect();
+        if lines.len() < 2 {
+            return None;
+        }
+        let modes = self
+            .measured_resonances_hz
+            .iter()
+            .map(|&frequency_hz| Mode {
+                frequency_hz,
+                damping_ratio: half_power_damping(&lines, frequency_hz)
+                    .unwrap_or(self.resonance_damping),
+            })
+            .collect();
+        let model = AxisResponse::of_plant(&self.applied_to(plant), sample_time_s).response;
+        Some(AxisResponse {
+            response: Box::new(move |f| {
+                let k = lines.partition_point(|(line, _)| *line < f);
+                match (k.checked_sub(1).and_then(|k| lines.get(k)), lines.get(k)) {
+                    (Some(lo), Some(hi)) => {
+                        let share = (f - lo.0) / (hi.0 - lo.0);
+                        Some(lo.1 + (hi.1 - lo.1) * share)
+                    }
+                    _ => model(f),
+                }
+            }),
+            modes,
+        })
+    }
+
+    /// The fitted figures as a table lists them: name, and value with unit and 95 % bound
+    /// (`fv` held says so); the same rows in the command line, the window and the report.
+    #[must_use]
+    pub fn rows(&self) -> Vec<(&'static str, String)> {
+        let fv = if self.viscous_friction_fixed {
+            format!(
+                "{:.3} N·s/m (held: not determined by the band)",
+                self.viscous_friction_n_s_per_m.value
+            )
+        } else if self.viscous_friction_biased {
+            format!(
+                "{:.3} N·s/m (biased high by dry friction: the axis reversed {} times; no bound)",
+                self.viscous_friction_n_s_per_m.value, self.reversals
+            )
+        } else {
+            self.viscous_friction_n_s_per_m.text(3, "N·s/m")
+        };
+        vec![
+            ("motor mass m1", self.m1_kg.text(3, "kg")),
+            ("load mass m2", self.m2_kg.text(3, "kg")),
+            ("total mass m1 + m2", self.total_mass_kg.text(3, "kg")),
+            ("stiffness k", self.stiffness_n_per_m.text(0, "N/m")),
+            ("damper c", self.damper_n_s_per_m.text(3, "N·s/m")),
+            ("viscous friction fv", fv),
+            ("resonance", self.resonance_hz.text(4, "Hz")),
+            (
+                "resonance damping ratio",
+                format!("{:.4}", self.resonance_damping),
+            ),
+            (
+                "anti-resonance (load mode)",
+                self.anti_resonance_hz.text(4, "Hz"),
+            ),
+            (
+                "load-mode damping ratio ζ",
+                self.anti_resonance_damping.text(4, ""),
+            ),
+            (
+                "cancelling jerk time",
+                format!("{:.5} s", self.cancelling_jerk_time_s()),
+            ),
+        ]
+    }
+
+    /// The jerk time that cancels the fitted load mode, its period `1/f` of the (first)
+    /// anti-resonance \[s] (as [`PlantConfig::figures`] gives the plant's).
+    #[must_use]
+    pub fn cancelling_jerk_time_s(&self) -> f64 {
+        if let Some(first) = self
+            .chosen_chain()
+            .and_then(|c| c.anti_resonances_hz.first())
+        {
+            return 1.0 / first.value;
+        }
+        1.0 / self.anti_resonance_hz.value
+    }
+
+    /// The chain fit when it is the model the fit gives ([`Self::modes`] above one).
+    #[must_use]
+    pub fn chosen_chain(&self) -> Option<&ChainFit> {
+        self.chain.as_ref().filter(|c| c.modes() == self.modes)
+    }
+
+    /// The moving mass of the model the fit gives: `m1 + m2`, or every mass of the chain \[kg].
+    #[must_use]
+    pub fn moving_mass_kg(&self) -> f64 {
+        self.chosen_chain()
+            .map_or(self.total_mass_kg.value, |c| c.model.masses_kg.iter().sum())
+    }
+
+    /// `plant` with the mechanics of the model the fit gives: the chain's
+    /// ([`Chain::applied_to`](super::Chain::applied_to)), or the two-mass model's: `m1`, `m2`
+    /// (less the extra load when it is on), `k`, `ζ` (of the unloaded `m2`, as the scenario
+    /// defines it) and `fv`, and no chain.
+    #[must_use]
+    pub fn applied_to(&self, plant: &PlantConfig) -> PlantConfig {
+        if let Some(chain) = self.chosen_chain() {
+            return chain.model.applied_to(plant);
+        }
+        let extra = if plant.extra_load_on {
+            plant.extra_load_kg
+        } else {
+            0.0
+        };
+        let m2 = (self.model.m2_kg - extra).max(1e-3);
+        PlantConfig {
+            m1_kg: self.model.m1_kg,
+            m2_kg: m2,
+            stiffness_n_per_m: self.model.stiffness_n_per_m,
+            damping_ratio: self.model.damper_n_s_per_m
+                / (2.0 * (self.model.stiffness_n_per_m * m2).sqrt()),
+            viscous_friction_n_s_per_m: self.model.viscous_friction_n_s_per_m,
+            chain: Vec::new(),
+            end_effector_mass: None,
+            ..plant.clone()
+        }
+    }
+}

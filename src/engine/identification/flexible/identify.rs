@@ -1,0 +1,446 @@
+//! The flexible fit's entry points: [`identify`], [`identify_in`] and [`identify_with`] (with
+//! its [`FitOptions`]) check the drive and the record, estimate the responses over the band the
+//! record resolves, start and fit the two-mass model, let the response choose the order
+//! ([`super::order`]) and gather the [`FlexibleFit`] with what the engineer should know about the
+//! record. The roof of the flexible models: nothing in them names it.
+
+use std::f64::consts::TAU;
+
+use super::chain::MAX_MODES;
+use super::error::FlexibleError;
+use super::fit::FlexibleFit;
+use super::order::{choose_order, model_warnings};
+use super::record::{DriveSetup, LoadSignal, OutputSignal, Record};
+use super::response::{
+    Estimate, MeasuredResponse, SampledModel, information, measured_extremes, residual_rms,
+};
+use super::two_mass::{TwoMass, fit_two_mass, start_from_peaks};
+use crate::engine::identification::frf::{self, Frf, OutputKind};
+use crate::engine::identification::least_squares;
+
+/// Lowest coherence of a line the fit uses [-].
+const MIN_LINE_COHERENCE: f64 = 0.2;
+/// Lowest mean coherence over the band [-].
+const MIN_MEAN_COHERENCE: f64 = 0.5;
+/// Largest share of clipped samples [-].
+const MAX_SATURATED_SHARE: f64 = 0.01;
+/// A line is excited when the reference puts at least this share of its largest line's power
+/// on it [-].
+const EXCITED_SHARE: f64 = 1e-2;
+
+/// Identifies the two-mass model from `record`, with the drive's `setup`, over the band the
+/// record resolves of the one its excitation put power in ([`identify_in`] with no band asked).
+///
+/// # Errors
+/// A record that cannot give a trustworthy fit, with what to change in the experiment.
+pub fn identify(record: &Record<'_>, setup: &DriveSetup) -> Result<FlexibleFit, FlexibleError> {
+    identify_with(record, setup, FitOptions::default())
+}
+
+/// What a flexible fit may be told beyond the record and the drive.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitOptions {
+    /// The band to fit over (lowest, highest) \[Hz], instead of the excited band.
+    pub band_hz: Option<(f64, f64)>,
+    /// The model's number of modes, 1 (the two-mass model) to [`MAX_MODES`], instead of the one
+    /// the response asks for.
+    pub modes: Option<usize>,
+}
+
+/// As [`identify_with`], over `band_hz` (lowest, highest) when given instead of the excited band,
+/// the model's order the one the response asks for.
+///
+/// # Errors
+/// As [`identify_with`].
+pub fn identify_in(
+    record: &Record<'_>,
+    setup: &DriveSetup,
+    band_hz: Option<(f64, f64)>,
+) -> Result<FlexibleFit, FlexibleError> {
+    identify_with(
+        record,
+        setup,
+        FitOptions {
+            band_hz,
+            modes: None,
+        },
+    )
+}
+
+/// As [`identify`], with `options`: the band (cut to what the record resolves: from
+/// [`frf::RESOLVED_LINES`] lines of the estimate's resolution up) and the model's order.
+///
+/// A record whose resolution keeps the band from reaching a third of the anti-resonance, which
+/// the fit needs below the mode, is refused with how long it must be. The order is the number of
+/// resonances or anti-resonances the measured response shows (two where the two-mass model
+/// misfits), kept when it lowers Akaike's criterion below the two-mass model's; an order asked
+/// for is fitted as asked.
+///
+/// # Errors
+/// As [`identify`]; a band whose ends are not positive and ordered; a number of modes out of
+/// range.
+pub fn identify_with(
+    record: &Record<'_>,
+    setup: &DriveSetup,
+    options: FitOptions,
+) -> Result<FlexibleFit, FlexibleError> {
+    check_setup(setup)?;
+    check_modes(options.modes)?;
+    let band_hz = options.band_hz;
+    let te = record.sample_time_s;
+    let n = record.current_a.len();
+    let saturated = setup.current_limit_a.map_or(0, |limit| {
+        record
+            .current_a
+            .iter()
+            .filter(|i| i.abs() >= 0.99 * limit)
+            .count()
+    });
+    let saturated_share = saturated as f64 / n.max(1) as f64;
+    if saturated_share > MAX_SATURATED_SHARE {
+        return Err(FlexibleError::Saturated {
+            limit_a: setup.current_limit_a.unwrap_or(f64::INFINITY),
+            samples: saturated,
+            percent: 100.0 * saturated_share,
+        });
+    }
+    let (reference, reference_name) = match record.excitation_a {
+        Some(e) => (e, "excitation column"),
+        None => (record.current_a, "current column"),
+    };
+    let segment = frf::longest_segment(n);
+    let estimate = |output: &[f64], kind| {
+        frf::closed_loop_with(
+            reference,
+            record.current_a,
+            (output, kind),
+            te,
+            0.0,
+            segment,
+        )
+    };
+    let motor = estimate(record.motor_pos_m, OutputKind::Position)?;
+    let excited = excited_band(&motor).ok_or(FlexibleError::NotExcited {
+        reference: reference_name,
+    })?;
+    let chosen = match band_hz {
+        Some((lo, hi)) if lo > 0.0 && hi > lo && hi.is_finite() => (lo, hi),
+        Some((lo, hi)) => {
+            return Err(FlexibleError::DriveSetup {
+                field: "band_hz",
+                value: if lo > 0.0 { hi } else { lo },
+                allowed: "a band LOW..HIGH in Hz, 0 < LOW < HIGH",
+            });
+        }
+        None => excited,
+    };
+    // What the record resolves: a line a leaking excitation (an untapered chirp) put power on
+    // below that is not part of the band.
+    let resolved_hz = frf::resolved_from_hz(segment, te);
+    let band = (chosen.0.max(resolved_hz), chosen.1);
+    let too_short = |f_min_hz: f64| FlexibleError::from(frf::too_short(n, te, f_min_hz));
+    if band.1 <= band.0 {
+        return Err(too_short(chosen.0));
+    }
+    let mut responses = vec![measured(OutputSignal::MotorPosition, motor, band)];
+    let mean_coherence = mean_coherence(&responses[0].frf, band);
+    if mean_coherence < MIN_MEAN_COHERENCE {
+        return Err(FlexibleError::LowCoherence {
+            from_hz: band.0,
+            to_hz: band.1,
+            mean: mean_coherence,
+        });
+    }
+    let start = match start_from_peaks(&responses[0], setup, band) {
+        Ok(start) => start,
+        // The mode's shape lost to a band the record's resolution cut: say so.
+        Err(FlexibleError::NoMode { .. }) if resolved_hz > chosen.0 => {
+            return Err(too_short(chosen.0.max(resolved_hz / 3.0)));
+        }
+        Err(e) => return Err(e),
+    };
+    // The fit needs the band to reach a third of the anti-resonance below it; where only the
+    // resolution keeps it from there, the record is too short.
+    let anti_resonance_hz = (start.stiffness_n_per_m / start.m2_kg).sqrt() / TAU;
+    if band.0 > anti_resonance_hz / 3.0 && resolved_hz > anti_resonance_hz / 3.0 {
+        return Err(too_short(anti_resonance_hz / 3.0));
+    }
+    match record.load {
+        Some(LoadSignal::Position(x2)) => responses.push(measured(
+            OutputSignal::LoadPosition,
+            estimate(x2, OutputKind::Position)?,
+            band,
+        )),
+        Some(LoadSignal::Acceleration(a2)) => responses.push(measured(
+            OutputSignal::LoadAcceleration,
+            estimate(a2, OutputKind::Direct)?,
+            band,
+        )),
+        None => {}
+    }
+    Ok(fit(
+        responses,
+        start,
+        setup,
+        (te, band),
+        saturated_share,
+        record,
+        options.modes,
+    ))
+}
+
+fn check_modes(modes: Option<usize>) -> Result<(), FlexibleError> {
+    match modes {
+        Some(n) if !(1..=MAX_MODES).contains(&n) => Err(FlexibleError::DriveSetup {
+            field: "modes",
+            value: n as f64,
+            allowed: "1 (the two-mass model) to 4 modes",
+        }),
+        _ => Ok(()),
+    }
+}
+
+fn check_setup(setup: &DriveSetup) -> Result<(), FlexibleError> {
+    let kf = setup.force_constant_n_per_a;
+    if !(kf.is_finite() && kf > 0.0) {
+        return Err(FlexibleError::DriveSetup {
+            field: "force_constant_n_per_a",
+            value: kf,
+            allowed: "a positive force constant in N/A",
+        });
+    }
+    if let Some(f) = setup.current_loop_bandwidth_hz
+        && !(f.is_finite() && f > 0.0)
+    {
+        return Err(FlexibleError::DriveSetup {
+            field: "current_loop_bandwidth_hz",
+            value: f,
+            allowed: "a positive bandwidth in Hz, or none for an ideal current loop",
+        });
+    }
+    Ok(())
+}
+
+/// The band where the reference put its power: from the first to the last line carrying
+/// [`EXCITED_SHARE`] of the largest line's.
+fn excited_band(frf: &Frf) -> Option<(f64, f64)> {
+    let peak = frf.reference_power.iter().copied().fold(0.0, f64::max);
+    if !(peak > 0.0 && peak.is_finite()) {
+        return None;
+    }
+    let excited = |k: &usize| frf.reference_power[*k] >= EXCITED_SHARE * peak;
+    let first = (0..frf.reference_power.len()).find(excited)?;
+    let last = (0..frf.reference_power.len()).rev().find(excited)?;
+    (last > first).then(|| (frf.frequency_hz[first], frf.frequency_hz[last]))
+}
+
+fn measured(output: OutputSignal, frf: Frf, band: (f64, f64)) -> MeasuredResponse {
+    let used = frf
+        .frequency_hz
+        .iter()
+        .zip(&frf.coherence)
+        .map(|(f, g)| (band.0..=band.1).contains(f) && *g >= MIN_LINE_COHERENCE)
+        .collect();
+    MeasuredResponse {
+        output,
+        model: Vec::new(),
+        used,
+        frf,
+    }
+}
+
+/// The mean coherence over the lines of `band`.
+fn mean_coherence(frf: &Frf, band: (f64, f64)) -> f64 {
+    let (sum, count) = frf
+        .coherence
+        .iter()
+        .zip(&frf.frequency_hz)
+        .filter(|(_, f)| (band.0..=band.1).contains(*f))
+        .fold((0.0, 0usize), |(s, c), (g, _)| (s + g, c + 1));
+    sum / count.max(1) as f64
+}
+
+/// How many times `position` turns back by more than a dead band of four of its smallest steps
+/// (its encoder's count, for a quantised record; at least 1 nm): the reversals of the axis, at
+/// each of which dry friction changes sign, not its encoder's flicker.
+fn reversals(position: &[f64]) -> usize {
+    let step = position
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .filter(|d| *d > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let dead_band = if step.is_finite() { 4.0 * step } else { 0.0 }.max(1e-9);
+    let Some(&first) = position.first() else {
+        return 0;
+    };
+    // The direction of travel (0 until the axis has left the dead band about its start) and the
+    // furthest point reached in it.
+    let (mut direction, mut extreme, mut turns) = (0.0_f64, first, 0);
+    for &x in position {
+        let beyond = (x - extreme) * direction;
+        if direction == 0.0 {
+            if (x - first).abs() > dead_band {
+                direction = (x - first).signum();
+                extreme = x;
+            }
+        } else if beyond > 0.0 {
+            extreme = x;
+        } else if -beyond > dead_band {
+            turns += 1;
+            direction = -direction;
+            extreme = x;
+        }
+    }
+    turns
+}
+
+/// Fills each response's `model` with `model`'s, and returns the RMS over the used lines of
+/// `|ln(model/measured)|` [-].
+fn modelled(
+    responses: &mut [MeasuredResponse],
+    model: &TwoMass,
+    setup: &DriveSetup,
+    te: f64,
+) -> f64 {
+    let modelled = model.model_responses(responses, setup, te);
+    let rms = residual_rms(responses, &modelled);
+    for (m, lines) in responses.iter_mut().zip(modelled) {
+        m.model = lines;
+    }
+    rms
+}
+
+/// What the engineer should know about the record and the fit.
+fn warnings(
+    record: &Record<'_>,
+    saturated_share: f64,
+    held_fv: Option<f64>,
+    biased_by_reversals: Option<usize>,
+    minimum: &least_squares::Minimum,
+) -> Vec<String> {
+    let mut warnings = Vec::new();
+    if record.excitation_a.is_none() {
+        warnings.push(
+            "the record has no excitation column: the response was estimated from the current, \
+             which a closed loop biases toward the inverse of its controller"
+                .to_owned(),
+        );
+    }
+    if saturated_share > 0.0 {
+        warnings.push(format!(
+            "the current was at its limit in {:.2} % of the record",
+            100.0 * saturated_share
+        ));
+    }
+    if let Some(fixed_fv) = held_fv {
+        warnings.push(format!(
+            "the band does not determine fv (its pole fv/(m1 + m2) lies far below the lowest \
+             frequency): it is held at {fixed_fv} N·s/m; fit it with the rigid model from a move"
+        ));
+    }
+    if let Some(reversals) = biased_by_reversals {
+        warnings.push(format!(
+            "the axis reversed {reversals} times during the record: dry friction's equivalent \
+             damping is in the fitted fv, which comes out high and whose bound does not hold; \
+             excite with a speed offset (excite --speed-offset-m-per-s) so that the axis does \
+             not reverse, where the stroke allows"
+        ));
+    }
+    if !minimum.converged {
+        warnings.push(format!(
+            "the fit stopped after {} iterations without converging",
+            minimum.iterations
+        ));
+    }
+    warnings
+}
+
+fn fit(
+    mut responses: Vec<MeasuredResponse>,
+    start: TwoMass,
+    setup: &DriveSetup,
+    (te, band): (f64, (f64, f64)),
+    saturated_share: f64,
+    record: &Record<'_>,
+    modes_asked: Option<usize>,
+) -> FlexibleFit {
+    let fixed_fv = setup.viscous_friction_n_s_per_m.unwrap_or(0.0).max(0.0);
+    let (minimum, covariance, fv_fixed) = fit_two_mass(&responses, &start, setup, te, fixed_fv);
+    let model = TwoMass::from_logarithms(&minimum.parameters, fixed_fv);
+    // A figure whose logarithm has `gradient` in the parameters' logarithms, with its bound.
+    let estimate = |value: f64, gradient: [f64; 5]| {
+        Estimate::from_covariance(value, covariance.as_ref(), &gradient)
+    };
+    let unit = |i: usize| {
+        let mut g = [0.0; 5];
+        g[i] = 1.0;
+        g
+    };
+    let (m1, m2) = (model.m1_kg, model.m2_kg);
+    let total = m1 + m2;
+    let residual_rms = modelled(&mut responses, &model, setup, te);
+    let reversals = reversals(record.motor_pos_m);
+    let viscous_friction_biased = reversals > 0 && !fv_fixed;
+    let mut warnings = warnings(
+        record,
+        saturated_share,
+        fv_fixed.then_some(fixed_fv),
+        viscous_friction_biased.then_some(reversals),
+        &minimum,
+    );
+    let (measured_resonances_hz, measured_anti_resonances_hz) = measured_extremes(&responses[0]);
+    let two_mass_information = information(&minimum);
+    let order = choose_order(
+        &mut responses,
+        &model,
+        (residual_rms, two_mass_information),
+        (&measured_resonances_hz, &measured_anti_resonances_hz),
+        setup,
+        te,
+        modes_asked,
+    );
+    model_warnings(
+        &mut warnings,
+        &order,
+        &responses[0],
+        residual_rms,
+        &measured_resonances_hz,
+    );
+    let mean_coherence = mean_coherence(&responses[0].frf, band);
+    FlexibleFit {
+        m1_kg: estimate(m1, unit(0)),
+        m2_kg: estimate(m2, unit(1)),
+        total_mass_kg: estimate(total, [m1 / total, m2 / total, 0.0, 0.0, 0.0]),
+        stiffness_n_per_m: estimate(model.stiffness_n_per_m, unit(2)),
+        damper_n_s_per_m: estimate(model.damper_n_s_per_m, unit(3)),
+        viscous_friction_n_s_per_m: estimate(model.viscous_friction_n_s_per_m, unit(4)),
+        resonance_hz: estimate(
+            model.resonance_hz(),
+            [-0.5 * m2 / total, -0.5 * m1 / total, 0.5, 0.0, 0.0],
+        ),
+        resonance_damping: model.resonance_damping(),
+        anti_resonance_hz: estimate(model.anti_resonance_hz(), [0.0, -0.5, 0.5, 0.0, 0.0]),
+        anti_resonance_damping: estimate(
+            model.anti_resonance_damping(),
+            [0.0, -0.5, -0.5, 1.0, 0.0],
+        ),
+        residual_rms,
+        band_hz: band,
+        mean_coherence,
+        saturated_share,
+        from_excitation: record.excitation_a.is_some(),
+        responses,
+        iterations: minimum.iterations,
+        viscous_friction_fixed: fv_fixed,
+        reversals,
+        viscous_friction_biased,
+        measured_resonances_hz,
+        measured_anti_resonances_hz,
+        warnings,
+        model,
+        chain: order.chain,
+        modes: order.modes,
+        two_mass_information,
+        order_note: order.note,
+    }
+}

@@ -1,0 +1,269 @@
+//! What a flexible model is fitted to and how: the measured response and the lines the fit uses
+//! ([`MeasuredResponse`], the resonances and anti-resonances it shows), a fitted figure with its
+//! bound ([`Estimate`]), and a model with a sampled response ([`SampledModel`]): its residuals
+//! against the measured lines, its fit by Levenberg–Marquardt
+//! ([`least_squares`](crate::engine::identification::least_squares)) on the logarithms of its
+//! parameters, and the RMS and Akaike's criterion of a fit. Both models (the two-mass model and
+//! the chain) stand on it; it names neither.
+//!
+//! **The residual** of a line is the complex logarithm of model over measurement, its real part
+//! the log of the magnitude ratio and its imaginary part the phase difference, weighted by the
+//! inverse of the estimate's standard deviation, `√(2·n·γ²/(1 − γ²))` for `n` averages and the
+//! coherence `γ²` (capped at 0.999). A resonance and a notch then weigh as much as the mass
+//! lines between them, and a noisy line less. The parameters' 95 % bounds are `1.96` standard
+//! errors from the fit's covariance (in logarithms, hence relative), the derived figures' by the
+//! same covariance through their gradients. Akaike's criterion over the same residuals,
+//! `L·ln(RSS/L) + 2p` for `L` residuals and `p` parameters, compares fits of different orders.
+
+use std::f64::consts::TAU;
+
+use nalgebra::{DMatrix, DVector};
+use realfft::num_complex::Complex64;
+
+use super::record::{DriveSetup, OutputSignal};
+use super::sampled::Sampled;
+use crate::engine::identification::frf::Frf;
+use crate::engine::identification::least_squares::{self, Minimum, Options};
+
+/// The phase of `response` at each line \[deg], unwrapped: continuous from the first line, each
+/// step the shortest turn (for plots that would otherwise jump at ±180°).
+#[must_use]
+pub fn unwrapped_phase_deg(response: &[Complex64]) -> Vec<f64> {
+    let mut previous: Option<f64> = None;
+    response
+        .iter()
+        .map(|h| {
+            let raw = h.arg().to_degrees();
+            let value = previous.map_or(raw, |p| p + (raw - p + 180.0).rem_euclid(360.0) - 180.0);
+            previous = Some(value);
+            value
+        })
+        .collect()
+}
+
+/// A fitted figure and its 95 % bound.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// The value, in the figure's unit.
+    pub value: f64,
+    /// Half-width of its 95 % confidence interval, relative to the value [-].
+    pub relative_95: f64,
+}
+
+impl Estimate {
+    /// `value unit ± x %`, the value with `decimals` decimals.
+    #[must_use]
+    pub fn text(&self, decimals: usize, unit: &str) -> String {
+        let percent = 100.0 * self.relative_95;
+        // A bound below a hundredth of a per cent keeps two significant digits.
+        let bound = if percent < 0.01 {
+            format!("{percent:.1e}")
+        } else {
+            format!("{percent:.2}")
+        };
+        format!(
+            "{:.decimals$}{}{unit} ± {bound} %",
+            self.value,
+            if unit.is_empty() { "" } else { " " },
+        )
+    }
+
+    /// The figure `value` whose logarithm has `gradient` in the logarithms of a fit's parameters,
+    /// its bound `1.96·√(gᵀ·C·g)` by the fit's `covariance` `C` (NaN without one).
+    pub(super) fn from_covariance(
+        value: f64,
+        covariance: Option<&DMatrix<f64>>,
+        gradient: &[f64],
+    ) -> Self {
+        let relative_95 = covariance.map_or(f64::NAN, |cov| {
+            let g = DVector::from_column_slice(gradient);
+            1.96 * (g.transpose() * cov * &g)[(0, 0)].max(0.0).sqrt()
+        });
+        Self { value, relative_95 }
+    }
+}
+
+/// A measured response and the lines the fit used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeasuredResponse {
+    /// What it measures.
+    pub output: OutputSignal,
+    /// The estimate at every line.
+    pub frf: Frf,
+    /// The fitted model at the same lines.
+    pub model: Vec<Complex64>,
+    /// Which lines the fit used.
+    pub used: Vec<bool>,
+}
+
+/// How far a maximum (a minimum) of the measured accelerance must stand above (below) the
+/// response on either side to count as a resonance (an anti-resonance) \[dB].
+pub const PROMINENCE_DB: f64 = 6.0;
+
+/// The prominent maxima and minima of `response`'s measured accelerance over its used lines
+/// (smoothed over five lines): its resonances and anti-resonances \[Hz].
+pub(super) fn measured_extremes(response: &MeasuredResponse) -> (Vec<f64>, Vec<f64>) {
+    let frf = &response.frf;
+    let lines: Vec<usize> = (0..frf.frequency_hz.len())
+        .filter(|&k| response.used[k])
+        .collect();
+    let per_acceleration = |f: f64| match response.output {
+        OutputSignal::LoadAcceleration => 1.0,
+        OutputSignal::MotorPosition | OutputSignal::LoadPosition => (TAU * f).powi(2),
+    };
+    let level: Vec<f64> = lines
+        .iter()
+        .map(|&k| {
+            let f = frf.frequency_hz[k];
+            20.0 * (frf.response[k].norm() * per_acceleration(f)).log10()
+        })
+        .collect();
+    let smooth: Vec<f64> = (0..level.len())
+        .map(|i| {
+            let window = &level[i.saturating_sub(2)..(i + 3).min(level.len())];
+            window.iter().sum::<f64>() / window.len() as f64
+        })
+        .collect();
+    let prominent = |curve: &[f64]| -> Vec<f64> {
+        (1..curve.len().saturating_sub(1))
+            .filter(|&i| curve[i] > curve[i - 1] && curve[i] >= curve[i + 1])
+            .filter(|&i| {
+                // The lowest point between this maximum and a higher one (or the end), each side.
+                let side = |range: &mut dyn Iterator<Item = usize>| {
+                    let mut low = curve[i];
+                    for j in range {
+                        if curve[j] > curve[i] {
+                            break;
+                        }
+                        low = low.min(curve[j]);
+                    }
+                    low
+                };
+                let left = side(&mut (0..i).rev());
+                let right = side(&mut (i + 1..curve.len()));
+                curve[i] - left.max(right) >= PROMINENCE_DB
+            })
+            .map(|i| frf.frequency_hz[lines[i]])
+            .collect()
+    };
+    let inverted: Vec<f64> = smooth.iter().map(|v| -v).collect();
+    (prominent(&smooth), prominent(&inverted))
+}
+
+/// Each used line's weight, `√(2·n·γ²/(1 − γ²))`.
+fn weight(coherence: f64, averages: usize) -> f64 {
+    let g = coherence.min(0.999);
+    (2.0 * averages as f64 * g / (1.0 - g)).sqrt()
+}
+
+/// A model of the axis with an exact sampled response (see [`super::sampled`]): what fitting
+/// and evaluating a flexible model needs of it, written once for the two-mass model and the
+/// chain.
+pub(super) trait SampledModel {
+    /// The sampled response of `output`, for the drive `setup` holding the current over `te`
+    /// \[s].
+    fn sampled(&self, output: OutputSignal, setup: &DriveSetup, te: f64) -> Sampled;
+
+    /// The sampled response of `output` at each of `frequency_hz`.
+    fn at_lines(
+        &self,
+        output: OutputSignal,
+        setup: &DriveSetup,
+        te: f64,
+        frequency_hz: &[f64],
+    ) -> Vec<Complex64> {
+        self.sampled(output, setup, te).at_lines(te, frequency_hz)
+    }
+
+    /// The model's response at each measured response's lines.
+    fn model_responses(
+        &self,
+        responses: &[MeasuredResponse],
+        setup: &DriveSetup,
+        te: f64,
+    ) -> Vec<Vec<Complex64>> {
+        responses
+            .iter()
+            .map(|m| self.at_lines(m.output, setup, te, &m.frf.frequency_hz))
+            .collect()
+    }
+
+    /// The model's weighted complex-log residuals against every response, into `out`.
+    fn residuals(
+        &self,
+        responses: &[MeasuredResponse],
+        setup: &DriveSetup,
+        te: f64,
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
+        for m in responses {
+            let sampled = self.sampled(m.output, setup, te);
+            for (k, f) in m.frf.frequency_hz.iter().enumerate() {
+                if !m.used[k] {
+                    continue;
+                }
+                let z = Complex64::from_polar(1.0, TAU * f * te);
+                let h = sampled.at(z);
+                let ratio = (h / m.frf.response[k]).ln();
+                let w = weight(m.frf.coherence[k], m.frf.averages);
+                out.push(w * ratio.re);
+                out.push(w * ratio.im);
+            }
+        }
+    }
+}
+
+/// The minimum over `responses` of the residuals of the model `model_of(θ)` of the parameters'
+/// logarithms `θ`, from `start`.
+pub(super) fn fit_logarithms<M: SampledModel>(
+    responses: &[MeasuredResponse],
+    setup: &DriveSetup,
+    te: f64,
+    start: &[f64],
+    model_of: impl Fn(&[f64]) -> M,
+) -> Minimum {
+    least_squares::minimise(
+        |theta, out| model_of(theta).residuals(responses, setup, te, out),
+        start,
+        Options::default(),
+    )
+}
+
+/// RMS over the used lines of `|ln(model/measured)|` [-], `modelled` each response's model.
+pub(super) fn residual_rms(responses: &[MeasuredResponse], modelled: &[Vec<Complex64>]) -> f64 {
+    let (mut lines, mut squares) = (0usize, 0.0);
+    for (m, model) in responses.iter().zip(modelled) {
+        for (k, _) in m.used.iter().enumerate().filter(|(_, used)| **used) {
+            lines += 1;
+            squares += (model[k] / m.frf.response[k]).ln().norm_sqr();
+        }
+    }
+    (squares / lines.max(1) as f64).sqrt()
+}
+
+/// Akaike's criterion `L·ln(RSS/L) + 2p` of a minimum over its `L` residuals and `p` parameters.
+pub(super) fn information(minimum: &Minimum) -> f64 {
+    let l = minimum.residuals.len().max(1) as f64;
+    let p = minimum.parameters.len() as f64;
+    l * (minimum.sum_of_squares() / l).ln() + 2.0 * p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_unwrapped_phase_turns_continuously_through_minus_180_degrees() {
+        let degrees = [-170.0_f64, -179.0, 179.0, 170.0, 100.0, 30.0];
+        let response: Vec<Complex64> = degrees
+            .iter()
+            .map(|d| Complex64::from_polar(1.0, d.to_radians()))
+            .collect();
+        let unwrapped = unwrapped_phase_deg(&response);
+        let expected = [-170.0, -179.0, -181.0, -190.0, -260.0, -330.0];
+        for (u, e) in unwrapped.iter().zip(expected) {
+            assert!((u - e).abs() < 1e-9, "{unwrapped:?}");
+        }
+    }
+}
