@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::{AutoTuneConfig, Objective, Score};
+use super::config::{AutoTuneConfig, Objective, Score};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::run::metrics::Metrics;

@@ -1,0 +1,280 @@
+//! What an auto-tune is asked and what it answers: the configuration ([`AutoTuneConfig`], with
+//! the move's part of a co-design, [`MoveSearch`], and the [`Objective`]), the [`Score`] of one
+//! tuning over the plants of the search, and the outcome ([`AutoTuneResult`] with its
+//! [`SpecMargins`]). The floor of the auto-tuner: it names neither the search nor the problem it
+//! solves.
+
+use serde::Serialize;
+
+use crate::engine::control::strategy::Strategy;
+use crate::engine::model::plant::PlantConfig;
+use crate::engine::scenario::Scenario;
+use crate::engine::studies::suppression::Suppressor;
+
+/// The move's part of a co-design: its bounds and the constraints a faster move meets.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MoveSearch {
+    /// Highest speed limit the move may have (the axis's mechanical limit) [m/s]. Default 2 (the
+    /// paper's 120 m/min).
+    pub max_velocity_m_per_s: f64,
+    /// Highest acceleration limit [m/s²]; `None` is what the current limit allows the whole mass,
+    /// `kf·Imax/(m1 + m2)` ([`MoveSearch::acceleration_bound`]). Default `None`.
+    pub max_acceleration_m_per_s2: Option<f64>,
+    /// The vibration suppressors to try, each searched on its own. Default: all of
+    /// [`Suppressor::all`].
+    pub suppressors: Vec<Suppressor>,
+    /// Time the current may spend clipped at its limit \[s]. Default 0.
+    pub max_time_at_current_limit_s: f64,
+    /// Largest RMS current over the run (motor heating) \[A]; `None` for no bound. Default `None`.
+    pub rms_current_bound_a: Option<f64>,
+    /// Largest peak current \[A], below the drive's limit to keep headroom for a payload or a
+    /// friction the plan does not know; `None` for the limit itself. Default `None`.
+    pub peak_current_bound_a: Option<f64>,
+}
+
+impl Default for MoveSearch {
+    fn default() -> Self {
+        Self {
+            max_velocity_m_per_s: 2.0,
+            max_acceleration_m_per_s2: None,
+            suppressors: Suppressor::all(),
+            max_time_at_current_limit_s: 0.0,
+            rms_current_bound_a: None,
+            peak_current_bound_a: None,
+        }
+    }
+}
+
+impl MoveSearch {
+    /// The acceleration bound on `plant`: the configured one, else
+    /// [`Self::current_limited_acceleration`] [m/s²].
+    #[must_use]
+    pub fn acceleration_bound(&self, plant: &PlantConfig) -> f64 {
+        self.max_acceleration_m_per_s2
+            .unwrap_or_else(|| Self::current_limited_acceleration(plant))
+    }
+
+    /// What the current limit allows the whole mass, `kf·Imax/(m1 + m2)` [m/s²].
+    #[must_use]
+    pub fn current_limited_acceleration(plant: &PlantConfig) -> f64 {
+        plant.force_constant_n_per_a * plant.current_limit_a / plant.figures().total_mass_kg
+    }
+}
+
+/// What to tune and against what.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AutoTuneConfig {
+    /// Also tune the jerk time (the profile becomes bang-bang jerk); a co-design ignores it.
+    pub tune_jerk_time: bool,
+    /// Largest load ringing allowed ([`crate::engine::run::metrics::Metrics::load_ringing_m`])
+    /// \[m]. Default `None`: the scenario's `spec.ringing_bound_m`.
+    pub ringing_bound_m: Option<f64>,
+    /// Search on the nominal plant alone instead of over the scenario's uncertainty set
+    /// ([`crate::engine::scenario::uncertainty`]). Default `false`: the worst case over the set.
+    pub nominal: bool,
+    /// What the search minimises. Default [`Objective::ReadyTime`].
+    pub objective: Objective,
+    /// Most Nelder-Mead iterations of each search. Default 120.
+    pub max_iterations: u64,
+    /// Searches restarted from the best point after the first. Default 2.
+    pub restarts: usize,
+    /// Search the move too (co-design). Default `None`.
+    pub moves: Option<MoveSearch>,
+}
+
+impl Default for AutoTuneConfig {
+    fn default() -> Self {
+        Self {
+            tune_jerk_time: false,
+            ringing_bound_m: None,
+            nominal: false,
+            objective: Objective::ReadyTime,
+            max_iterations: 120,
+            restarts: 2,
+            moves: None,
+        }
+    }
+}
+
+/// What a search minimises.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub enum Objective {
+    /// The end-effector ready time: the move has ended and motor and load are in position.
+    #[default]
+    ReadyTime,
+    /// The motor's cycle time (the paper's, read in the motor's window alone).
+    CycleTime,
+}
+
+impl Objective {
+    /// Both, in the order menus list them.
+    pub const ALL: [Self; 2] = [Self::ReadyTime, Self::CycleTime];
+
+    /// Its key on the command line: `ready-time`, `cycle-time`.
+    #[must_use]
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::ReadyTime => "ready-time",
+            Self::CycleTime => "cycle-time",
+        }
+    }
+
+    /// Its value in `score`, `None` when a run does not settle.
+    #[must_use]
+    pub fn of(self, score: &Score) -> Option<f64> {
+        match self {
+            Self::ReadyTime => score.end_effector_ready_time_s,
+            Self::CycleTime => score.cycle_time_s,
+        }
+    }
+
+    /// Its name in tables: "ready time" or "cycle time".
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::ReadyTime => "ready time",
+            Self::CycleTime => "cycle time",
+        }
+    }
+}
+
+impl AutoTuneConfig {
+    /// The ringing bound a search of `scenario` holds: the configured one, else the scenario's
+    /// `spec.ringing_bound_m` \[m].
+    #[must_use]
+    pub fn ringing_bound(&self, scenario: &Scenario) -> f64 {
+        self.ringing_bound_m
+            .unwrap_or(scenario.spec.ringing_bound_m)
+    }
+
+    /// The peak-current bound a search of `scenario` holds, if any: the co-design's configured
+    /// one, else what the scenario's `spec.peak_current_headroom` leaves of the current limit \[A].
+    #[must_use]
+    pub fn peak_current_bound(&self, scenario: &Scenario) -> Option<f64> {
+        self.moves
+            .as_ref()
+            .and_then(|m| m.peak_current_bound_a)
+            .or_else(|| {
+                scenario
+                    .spec
+                    .peak_current_bound_a(scenario.plant.current_limit_a)
+            })
+    }
+
+    /// The plants a search of `scenario` scores on: the nominal plant alone when asked (or when
+    /// the uncertainty set is a point), else the scenario's uncertainty set, the nominal first.
+    #[must_use]
+    pub fn plants(&self, scenario: &Scenario) -> Vec<PlantConfig> {
+        scenario.plants(self.nominal)
+    }
+}
+
+/// The score of one tuning (the worst case over the plants of the search).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Score {
+    /// Cycle time \[s]; `None` when a run does not settle.
+    pub cycle_time_s: Option<f64>,
+    /// End-effector ready time \[s]; `None` when a run's motor or load does not settle.
+    pub end_effector_ready_time_s: Option<f64>,
+    /// Motor overshoot \[m].
+    pub motor_overshoot_m: f64,
+    /// Load ringing (infinite when a run is too short after the move to read it) \[m].
+    pub load_ringing_m: f64,
+    /// Peak current \[A].
+    pub peak_current_a: f64,
+    /// RMS current over the run \[A].
+    pub rms_current_a: f64,
+    /// Time with the current clipped at its limit \[s].
+    pub time_at_current_limit_s: f64,
+    /// Whether every constraint holds and every run settles.
+    pub feasible: bool,
+    /// The penalised cost the search minimises \[s].
+    pub cost: f64,
+}
+
+/// The outcome: the scenario before and after, with their scores.
+#[derive(Clone, Debug)]
+pub struct AutoTuneResult {
+    /// The strategy tuned.
+    pub strategy: Strategy,
+    /// The tuned quantities' paths and their values before and after.
+    pub changes: Vec<(String, f64, f64)>,
+    /// The tuned scenario (the start itself when nothing better was found).
+    pub tuned: Scenario,
+    /// Score of the start: its worst case over the plants of the search.
+    pub before: Score,
+    /// Score of the result: its worst case over the plants of the search.
+    pub after: Score,
+    /// Score of the start on the nominal plant alone (`before` for a nominal search).
+    pub before_nominal: Score,
+    /// Score of the result on the nominal plant alone (`after` for a nominal search).
+    pub after_nominal: Score,
+    /// The plants each candidate was scored on: 1 for a nominal search, the uncertainty set's
+    /// cases otherwise.
+    pub cases: usize,
+    /// For a co-design, the suppressor of the move found (`None` when the start was kept or
+    /// without a co-design).
+    pub suppressor: Option<Suppressor>,
+    /// Simulations run.
+    pub evaluations: usize,
+    /// Restarts run, over all searches.
+    pub restarts: usize,
+    /// Restarts that found a lower cost than the search before them.
+    pub restarts_improved: usize,
+    /// Whether the search was cancelled.
+    pub cancelled: bool,
+}
+
+/// How close a result comes to each constraint, as shares of its limit [-] (1 is on the limit).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SpecMargins {
+    /// Motor overshoot over the specification.
+    pub overshoot_of_spec: f64,
+    /// Load ringing over its bound.
+    pub ringing_of_bound: f64,
+    /// Peak current over the current limit.
+    pub peak_current_of_limit: f64,
+    /// RMS current over its bound, when there is one.
+    pub rms_current_of_bound: Option<f64>,
+    /// Peak current over its bound, when there is one.
+    pub peak_current_of_bound: Option<f64>,
+}
+
+impl AutoTuneResult {
+    /// The tuned result's margins under `config` (the configuration it was searched with).
+    #[must_use]
+    pub fn margins(&self, config: &AutoTuneConfig) -> SpecMargins {
+        let s = &self.after;
+        SpecMargins {
+            overshoot_of_spec: s.motor_overshoot_m / self.tuned.spec.overshoot_limit_m.max(1e-12),
+            ringing_of_bound: s.load_ringing_m / config.ringing_bound(&self.tuned),
+            peak_current_of_limit: s.peak_current_a / self.tuned.plant.current_limit_a,
+            rms_current_of_bound: config
+                .moves
+                .as_ref()
+                .and_then(|m| m.rms_current_bound_a)
+                .map(|b| s.rms_current_a / b),
+            peak_current_of_bound: config
+                .peak_current_bound(&self.tuned)
+                .map(|b| s.peak_current_a / b),
+        }
+    }
+
+    /// How much shorter the objective is after than before, relative to before [-]; `None` when
+    /// either does not settle.
+    #[must_use]
+    pub fn gain(&self, objective: Objective) -> Option<f64> {
+        Some(1.0 - objective.of(&self.after)? / objective.of(&self.before)?)
+    }
+}
+
+/// The cost [`Score::cost`] in words, for the tables that show it (the formula is in the search's
+/// scoring, beside which this stands).
+pub const COST_EXPLAINED: &str = "The cost is what the search minimises, in seconds: the \
+    end-effector ready time (or the cycle time when asked), in the worst case over the \
+    uncertainty set unless the search is nominal (a run that does not settle or never comes into \
+    position counts as the whole simulated time plus 1001 s, more than any settled run), plus \
+    10 s per unit of relative excess over the overshoot limit, the ringing bound or the RMS- or \
+    peak-current bound (+10 s for an overshoot 100 % over it) and per ten samples at the current \
+    limit beyond the time allowed, plus a tie-break of at most a few milliseconds inside the \
+    constraints.";
