@@ -7,12 +7,12 @@ use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::identification::excitation::{self, Experiment};
 use pfc_workbench::engine::identification::flexible::{self, DriveSetup, Record};
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
-use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::model::plant::{ChainMass, PlantConfig};
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};

@@ -539,8 +539,8 @@ fn integral_action_clipping_polynomial_set_points_and_a_disturbance_are_the_engi
 
 #[test]
 fn drive_filters_in_every_loop_are_the_engines_in_c_clipped_or_not() {
+    use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
     use pfc_workbench::engine::control::pfc::ModelAlignment;
-    use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
     // Four sections in each speed loop (two on the speed feedback, two on the current
     // set-point), the global PFC's realigned speed filtered too, a limit the moves reach.
     let four = vec![

@@ -2,9 +2,9 @@
 //! every resonance above the loop's bandwidth at least 6 dB below |L| = 1 on every plant of the
 //! uncertainty set, on the two-mode gantry.
 
+use pfc_workbench::engine::control::filter::FilterConfig;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::{LoopAnalysis, analyse, place_notches};
-use pfc_workbench::engine::model::filter::FilterConfig;
 use pfc_workbench::engine::scenario::{Scenario, presets, simulate_strategy};
 
 /// The gantry preset with the industrial speed loop's gain `kv` [A·s/m].

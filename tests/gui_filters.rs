@@ -8,9 +8,9 @@ mod tabs;
 
 use common::harness;
 use egui_kittest::kittest::Queryable as _;
+use pfc_workbench::engine::control::filter::{FilterConfig, FilterPlace};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::place_notches;
-use pfc_workbench::engine::model::filter::{FilterConfig, FilterPlace};
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::gui::Command;
 use pfc_workbench::gui::persisted::MainTab;

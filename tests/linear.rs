@@ -345,8 +345,8 @@ fn linear_closed_loop_reproduces_the_simulation_on_axes_with_more_than_one_mode(
 
 #[test]
 fn linear_closed_loop_reproduces_the_simulation_with_four_drive_filters_in_every_loop() {
+    use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
     use pfc_workbench::engine::control::pfc::ModelAlignment;
-    use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
     use pfc_workbench::engine::model::plant::ChainMass;
     let on = |place, filter| DriveFilter { place, filter };
     let notch = FilterConfig::Notch {
@@ -400,8 +400,8 @@ fn linear_closed_loop_reproduces_the_simulation_with_four_drive_filters_in_every
 
 #[test]
 fn a_filter_multiplies_the_controllers_feedback_where_it_sits() {
+    use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
     use pfc_workbench::engine::linear::LinearController;
-    use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
     let notch = FilterConfig::Notch {
         frequency_hz: 40.0,
         depth: 0.1,

@@ -13,9 +13,9 @@ use egui::{ComboBox, DragValue, Grid, Id, RichText, Ui};
 use super::command::Command;
 use super::job::Worker;
 use super::widgets::BAD;
+use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 use crate::engine::control::strategy::{Strategy, law_filters};
 use crate::engine::linear::{DEFAULT_TARGET_DB, NotchPlacement, place_notches};
-use crate::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::schema::filter_numbers;
 

@@ -29,8 +29,8 @@ pub use codegen::{CModule, CodegenOptions, Precision};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+use crate::engine::control::filter::{Sections, SectionsState};
 use crate::engine::error::ScenarioError;
-use crate::engine::model::filter::{Sections, SectionsState};
 use crate::engine::model::trajectory::{SampledReference, Setpoints};
 
 /// One reference signal a controller reads at sample `n`, taken from the planner.

@@ -1,5 +1,6 @@
-//! Controllers: the PFC building block, the industrial P/PI cascade and the strategies composed
-//! of them, each written once as a control law ([`law`]).
+//! Controllers: the PFC building block, the industrial P/PI cascade, the drives' filters
+//! ([`filter`]: notch, low-pass and biquad sections on a speed loop's feedback and its current
+//! set-point) and the strategies composed of them, each written once as a control law ([`law`]).
 //!
 //! Every controller reads the measured motor position (and a speed derived from it), the
 //! planner's reference, and returns the current command for the next sample. None of them sees
@@ -7,6 +8,7 @@
 //! [`strategy::Controller`] is its law built from them, whose running state is rebuilt for every
 //! simulation.
 
+pub mod filter;
 pub mod industrial;
 pub mod law;
 pub mod pfc;

@@ -14,11 +14,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::filter::{Biquad, DriveFilter, FilterPlace, MAX_SECTIONS, Sections};
 use super::industrial::{IndustrialTuning, speed_pi};
 use super::law::{ControlLaw, Expr, LawBuilder, LawFilters, ReferenceSignal};
 use super::pfc::{Coincidence, Future, LinearModel, LoopOutput, PfcDesign, PfcTuning};
 use crate::engine::error::ScenarioError;
-use crate::engine::model::filter::{Biquad, DriveFilter, FilterPlace, MAX_SECTIONS, Sections};
 use crate::engine::model::plant::PlantConfig;
 
 /// Which controller drives the axis.

@@ -31,9 +31,9 @@ use super::closed_loop::plant_model;
 use super::controller::LinearController;
 use super::margins::{FrequencyGrid, loop_margins};
 use super::system::{DiscreteSystem, unit_circle_point};
+use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 use crate::engine::control::strategy::{FiltersConfig, Strategy};
 use crate::engine::error::ScenarioError;
-use crate::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 use crate::engine::model::plant::{Mode, PlantConfig};
 use crate::engine::scenario::{CheckedScenario, Scenario};
 

@@ -4,7 +4,6 @@
 
 pub mod discrete;
 pub mod disturbance;
-pub mod filter;
 pub mod ideal;
 pub mod plant;
 pub mod shaper;

@@ -16,7 +16,7 @@
 use std::fmt::Write as _;
 
 use super::{ControlLaw, ReferenceSignal, Windup};
-use crate::engine::model::filter::{FilterPlace, Sections};
+use crate::engine::control::filter::{FilterPlace, Sections};
 use crate::engine::model::trajectory::Trajectory;
 
 /// A generated C module: its header and its source.

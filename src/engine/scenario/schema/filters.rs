@@ -1,12 +1,12 @@
 //! The schema's rows of the drive filters (`tuning.filters.<strategy>`), and what a filter's
 //! numbers are and allow ([`filter_numbers`]), which the check and the window's filter editor
-//! share. Rows and checks only; the filters themselves are `engine::model::filter`'s.
+//! share. Rows and checks only; the filters themselves are `engine::control::filter`'s.
 
 use super::{Scenario, Value, parse_into, ron_text};
+use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 use crate::engine::control::pfc::ModelAlignment;
 use crate::engine::control::strategy::{FiltersConfig, Strategy, UNREAD_SPEED};
 use crate::engine::error::{ScenarioError, check_count, check_range};
-use crate::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 
 /// A strategy's `tuning.filters.<key>` row.
 macro_rules! filters_row {

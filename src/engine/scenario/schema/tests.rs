@@ -2,8 +2,8 @@
 //! pass the checks and lie within their sliders, and bounds and messages read as documented.
 
 use super::*;
+use crate::engine::control::filter::{DriveFilter, FilterConfig};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::model::filter::{DriveFilter, FilterConfig};
 use crate::engine::model::shaper::ShaperKind;
 use crate::engine::scenario::expected;
 
@@ -45,7 +45,7 @@ fn every_scenario_field_is_in_the_schema() {
     });
     for &strategy in Strategy::ALL {
         s.tuning.filters.of_mut(strategy).push(DriveFilter {
-            place: crate::engine::model::filter::FilterPlace::CurrentSetpoint,
+            place: crate::engine::control::filter::FilterPlace::CurrentSetpoint,
             filter: FilterConfig::LowPass {
                 frequency_hz: 300.0,
                 damping_ratio: 0.7,

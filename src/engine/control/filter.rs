@@ -1,6 +1,10 @@
 //! The second-order filters a servo drive puts in its loops: notch, low-pass and a general
 //! biquad, each designed in continuous time and discretised as drives discretise them, by the
-//! bilinear transform pre-warped at the filter's own frequency.
+//! bilinear transform pre-warped at the filter's own frequency. They are a block of the control
+//! laws, beside the PFC and the PI: a strategy's law runs its filters on its speed loop's
+//! feedback and its current set-point ([`law_filters`](super::strategy::law_filters)), so the
+//! simulation, the linear analysis and the generated C see them as part of the controller. This
+//! module designs and steps sections; which strategy carries which is the scenario's.
 //!
 //! **Continuous forms** (`ω₀ = 2π·f₀`):
 //!
