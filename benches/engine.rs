@@ -97,7 +97,7 @@ fn engine(c: &mut Criterion) {
     // The default run with four drive filters in its speed loop (two on the speed feedback,
     // two on the current set-point), against the same run without (the first bench above).
     let mut filtered = raw.clone();
-    filtered.tuning.filters.cascaded = four_filters();
+    *filtered.tuning.filters.of_mut(Strategy::CascadedPfc) = four_filters();
     c.bench_function("public_run__four_drive_filters", |b| {
         b.iter(|| black_box(&filtered).check().and_then(|c| simulate(&c)))
     });

@@ -47,7 +47,7 @@ fn second_mode(kv: f64) -> (f64, f64, Option<FilterConfig>, Scenario, (f64, f64)
         .find(|m| (m.frequency_hz - 40.26).abs() < 0.05)
         .expect("the tool's mode above the bandwidth");
     let mut filtered = s;
-    filtered.tuning.filters.industrial = placed.filters.clone();
+    *filtered.tuning.filters.of_mut(Strategy::Industrial) = placed.filters.clone();
     (
         mode.margin_without_db,
         mode.margin_with_db,
@@ -94,7 +94,7 @@ fn the_shipped_cascade_needs_no_notch_and_the_margin_is_the_gain_the_loop_may_ga
     assert!(notch.is_none(), "no notch needed: {notch:?}");
     assert!((9.0..10.0).contains(&without), "{without:.2} dB");
     assert_eq!(without, with);
-    assert!(filtered.tuning.filters.industrial.is_empty());
+    assert!(filtered.tuning.filters.of(Strategy::Industrial).is_empty());
     // The margin means its name: the speed loop's gain raised by (margin − 3 dB) leaves 3 dB.
     let kv = 100.0 * 10f64.powf((without - 3.0) / 20.0);
     let (raised, ..) = second_mode(kv);
@@ -222,7 +222,7 @@ fn a_notch_placed_on_the_identified_response_sits_where_the_models_does() {
         .expect("the coupling's mode")
         .band_hz;
     let mut notched = s.clone();
-    notched.tuning.filters.composite = on_record.filters.clone();
+    *notched.tuning.filters.of_mut(Strategy::CompositePfc) = on_record.filters.clone();
     let analysis = analyse(&notched.check().expect("checks"), strategy).expect("analysed");
     let peak_db = peak_db_over(&analysis, band);
     assert!(

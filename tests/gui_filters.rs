@@ -95,7 +95,8 @@ fn place_notches_applies_the_engines_placement_and_shows_the_margins_before_and_
     .expect("placed");
     let scenario = harness.state().scenario().clone();
     assert_eq!(
-        scenario.tuning.filters.industrial, expected.filters,
+        scenario.tuning.filters.of(Strategy::Industrial),
+        expected.filters,
         "the engine's placement, applied"
     );
     let mode = &expected.modes[0];
@@ -111,7 +112,7 @@ fn place_notches_applies_the_engines_placement_and_shows_the_margins_before_and_
             .scenario()
             .tuning
             .filters
-            .industrial
+            .of(Strategy::Industrial)
             .is_empty()
     );
 }

@@ -75,7 +75,10 @@ fn notches_placed_from_the_record_are_the_engines_on_its_measured_response_and_u
         .click_accesskit();
     settle(&mut harness);
     let placed = harness.state().scenario().clone();
-    assert_eq!(placed.tuning.filters.industrial, expected.filters);
+    assert_eq!(
+        placed.tuning.filters.of(Strategy::Industrial),
+        expected.filters
+    );
     assert_eq!(placed.plant, scenario.plant, "the plant stays as it was");
     harness.get_by_label_contains("on one axis");
     let mode = &expected.modes[0];

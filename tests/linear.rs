@@ -378,10 +378,10 @@ fn linear_closed_loop_reproduces_the_simulation_with_four_drive_filters_in_every
     }];
     s.model.mass_kg = s.plant.rigid_mass_kg();
     s.plant.current_loop_bandwidth_hz = Some(800.0);
-    s.tuning.filters.industrial = four.clone();
-    s.tuning.filters.cascaded = four.clone();
-    s.tuning.filters.composite = four.clone();
-    s.tuning.filters.pfc = vec![
+    *s.tuning.filters.of_mut(Strategy::Industrial) = four.clone();
+    *s.tuning.filters.of_mut(Strategy::CascadedPfc) = four.clone();
+    *s.tuning.filters.of_mut(Strategy::CompositePfc) = four.clone();
+    *s.tuning.filters.of_mut(Strategy::Pfc) = vec![
         on(FilterPlace::CurrentSetpoint, notch),
         on(FilterPlace::CurrentSetpoint, biquad),
     ];
@@ -391,7 +391,7 @@ fn linear_closed_loop_reproduces_the_simulation_with_four_drive_filters_in_every
     );
     let mut realigned = s.clone();
     realigned.tuning.pfc.model = ModelAlignment::VelocityRealigned;
-    realigned.tuning.filters.pfc = four;
+    *realigned.tuning.filters.of_mut(Strategy::Pfc) = four;
     assert_reproduces(
         &realigned,
         "the realigned global PFC's measured speed filtered",
@@ -456,7 +456,7 @@ fn a_filter_multiplies_the_controllers_feedback_where_it_sits() {
     }
     let at_notch = |s: &Scenario| feedback(s, Strategy::Industrial, 40.0).norm();
     let mut notched = linear_scenario();
-    notched.tuning.filters.industrial = vec![DriveFilter {
+    *notched.tuning.filters.of_mut(Strategy::Industrial) = vec![DriveFilter {
         place: FilterPlace::CurrentSetpoint,
         filter: notch,
     }];

@@ -430,6 +430,38 @@ fn a_former_path_sets_the_field_it_names_now() {
 }
 
 #[test]
+fn a_file_with_the_former_filters_keys_reads_as_the_same_scenario() {
+    let list = "[(place: CurrentSetpoint, filter: Notch(frequency_hz: 40, depth: 0.1, width_hz: \
+                20)), (place: SpeedFeedback, filter: LowPass(frequency_hz: 300, damping_ratio: 0.7))]";
+    let file = |cascaded: &str, composite: &str| {
+        format!("(tuning: (filters: ({cascaded}: {list}, {composite}: {list})))")
+    };
+    let former = Scenario::from_ron(&file("cascaded", "composite")).expect("the former keys read");
+    let now = Scenario::from_ron(&file("cascaded_pfc", "composite_pfc")).expect("the keys read");
+    assert_eq!(former.get(), now.get(), "the same scenario");
+    for strategy in [Strategy::CascadedPfc, Strategy::CompositePfc] {
+        assert_eq!(
+            now.get().tuning.filters.of(strategy).len(),
+            2,
+            "{} carries its two filters",
+            strategy.key()
+        );
+    }
+    let written = former.get().to_ron();
+    assert!(
+        written.contains("cascaded_pfc: [") && written.contains("composite_pfc: ["),
+        "written with the keys: {written}"
+    );
+    let unknown = Scenario::from_ron("(tuning: (filters: (cascade: [])))")
+        .expect_err("an unknown key")
+        .to_string();
+    assert!(
+        unknown.contains("`cascade`") && unknown.contains("`cascaded_pfc`"),
+        "refused naming the key and the keys allowed: {unknown}"
+    );
+}
+
+#[test]
 fn drive_filters_are_set_saved_and_refused_naming_the_section_and_its_field() {
     let mut s = presets::default_scenario();
     s.set(
@@ -456,18 +488,20 @@ fn drive_filters_are_set_saved_and_refused_naming_the_section_and_its_field() {
         "{msg}"
     );
     let msg = refused(
-        "tuning.filters.composite=[(filter: Notch(frequency_hz: 40, depth: 1.5, width_hz: 20))]",
+        "tuning.filters.composite_pfc=[(filter: Notch(frequency_hz: 40, depth: 1.5, width_hz: \
+         20))]",
     );
     assert!(
-        msg.starts_with("tuning.filters.composite[0].depth = 1.5"),
+        msg.starts_with("tuning.filters.composite_pfc[0].depth = 1.5"),
         "{msg}"
     );
+    // The former name of cascaded PFC's filters is taken, and the error names them now.
     let five = format!(
         "tuning.filters.cascaded=[{}]",
         ["(filter: LowPass(frequency_hz: 300, damping_ratio: 0.7))"; 5].join(", ")
     );
     let msg = refused(&five);
-    assert!(msg.starts_with("tuning.filters.cascaded = 5"), "{msg}");
+    assert!(msg.starts_with("tuning.filters.cascaded_pfc = 5"), "{msg}");
     let msg = refused(
         "tuning.filters.pfc=[(place: SpeedFeedback, filter: LowPass(frequency_hz: 300, \
          damping_ratio: 0.7))]",

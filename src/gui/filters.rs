@@ -463,7 +463,7 @@ mod tests {
         let Some(Command::Apply { scenario, .. }) = arrived(&mut panel, &lighter) else {
             panic!("the placement applies as an edit");
         };
-        let notches = &scenario.tuning.filters.industrial;
+        let notches = scenario.tuning.filters.of(Strategy::Industrial);
         assert_eq!(notches.len(), 1, "{notches:?}");
         assert_eq!(panel.placement.as_ref().map(|p| &p.0), Some(&*scenario));
     }

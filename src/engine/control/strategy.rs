@@ -187,63 +187,52 @@ pub struct TuningConfig {
     pub filters: FiltersConfig,
 }
 
+/// The scenario section of the drive filters, `tuning.filters`: each strategy's list lies there
+/// under its key (`tuning.filters.cascaded_pfc`). The keys are the strategies' descriptors'
+/// (`engine::scenario::strategies`), and so is the file form of [`FiltersConfig`]
+/// (`engine::scenario::filters`); a law names this section for a list it refuses.
+pub const FILTERS_SECTION: &str = "tuning.filters";
+
 /// Each strategy's drive filters, in the order the signal passes them: at most
 /// [`MAX_SECTIONS`] second-order sections per strategy, on its speed loop's feedback and its
-/// current set-point together.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// current set-point together. One list per strategy of [`Strategy::ALL`], read and edited by
+/// strategy ([`of`](Self::of), [`of_mut`](Self::of_mut)); in a file, a struct whose fields are
+/// the strategies' keys, each written only when it holds a filter (`engine::scenario::filters`).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct FiltersConfig {
-    /// The industrial cascade's speed loop.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub industrial: Vec<DriveFilter>,
-    /// The global PFC (its speed feedback only with the velocity-realigned model).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub pfc: Vec<DriveFilter>,
-    /// Cascaded PFC's speed loop.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub cascaded: Vec<DriveFilter>,
-    /// Composite PFC's speed loop.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub composite: Vec<DriveFilter>,
+    /// The lists, at the strategies' places in [`Strategy::ALL`].
+    by_strategy: [Vec<DriveFilter>; Strategy::ALL.len()],
 }
+
+/// [`Strategy::ALL`] is in the order of declaration, so a strategy's discriminant is its place
+/// there: the build fails otherwise.
+const _: () = {
+    let mut i = 0;
+    while i < Strategy::ALL.len() {
+        assert!(
+            Strategy::ALL[i] as usize == i,
+            "Strategy::ALL lists the strategies in the order they are declared"
+        );
+        i += 1;
+    }
+};
 
 impl FiltersConfig {
     /// Whether no strategy has a filter.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        Strategy::ALL.iter().all(|&s| self.of(s).is_empty())
+        self.by_strategy.iter().all(Vec::is_empty)
     }
 
     /// `strategy`'s filters.
     #[must_use]
     pub fn of(&self, strategy: Strategy) -> &[DriveFilter] {
-        match strategy {
-            Strategy::Industrial => &self.industrial,
-            Strategy::Pfc => &self.pfc,
-            Strategy::CascadedPfc => &self.cascaded,
-            Strategy::CompositePfc => &self.composite,
-        }
+        &self.by_strategy[strategy as usize]
     }
 
     /// `strategy`'s filters, to edit.
     pub fn of_mut(&mut self, strategy: Strategy) -> &mut Vec<DriveFilter> {
-        match strategy {
-            Strategy::Industrial => &mut self.industrial,
-            Strategy::Pfc => &mut self.pfc,
-            Strategy::CascadedPfc => &mut self.cascaded,
-            Strategy::CompositePfc => &mut self.composite,
-        }
-    }
-
-    /// The scenario path of `strategy`'s filters, `tuning.filters.industrial`.
-    #[must_use]
-    pub const fn path(strategy: Strategy) -> &'static str {
-        match strategy {
-            Strategy::Industrial => "tuning.filters.industrial",
-            Strategy::Pfc => "tuning.filters.pfc",
-            Strategy::CascadedPfc => "tuning.filters.cascaded",
-            Strategy::CompositePfc => "tuning.filters.composite",
-        }
+        &mut self.by_strategy[strategy as usize]
     }
 }
 
@@ -296,7 +285,9 @@ impl Controller {
     /// tunings and the rigid model, then the strategy's equations.
     ///
     /// # Errors
-    /// A PFC whose tuning cannot be designed, naming the tuning field.
+    /// A PFC whose tuning cannot be designed, naming the tuning field; more than
+    /// [`MAX_SECTIONS`] filters, or a filter on a speed the law does not read, naming
+    /// [`FILTERS_SECTION`] (a checked scenario names the strategy's own list first).
     pub fn new(
         strategy: Strategy,
         tuning: &TuningConfig,
@@ -313,7 +304,7 @@ impl Controller {
         let filters = tuning.filters.of(strategy);
         if filters.len() > MAX_SECTIONS {
             return Err(ScenarioError::OutOfRange {
-                field: FiltersConfig::path(strategy).to_owned(),
+                field: FILTERS_SECTION.to_owned(),
                 value: format!("{} filters", filters.len()),
                 allowed: format!("at most {MAX_SECTIONS} sections"),
             });
@@ -330,7 +321,7 @@ impl Controller {
         };
         if law.filters_unread_speed() {
             return Err(ScenarioError::Inconsistent {
-                field: FiltersConfig::path(strategy).to_owned(),
+                field: FILTERS_SECTION.to_owned(),
                 message: UNREAD_SPEED.to_owned(),
             });
         }

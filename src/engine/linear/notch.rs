@@ -32,9 +32,10 @@ use super::controller::LinearController;
 use super::margins::{FrequencyGrid, loop_margins};
 use super::system::{DiscreteSystem, unit_circle_point};
 use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
-use crate::engine::control::strategy::{FiltersConfig, Strategy};
+use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::{Mode, PlantConfig};
+use crate::engine::scenario::filters::filters_path;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 
 /// The margin a placement gives every mode above the crossover by default \[dB].
@@ -255,7 +256,7 @@ pub fn place_notches_on(
     let te = s.simulation.sample_time_s;
     let Some(nominal_axis) = axes.first() else {
         return Err(ScenarioError::Inconsistent {
-            field: FiltersConfig::path(strategy).to_owned(),
+            field: filters_path(strategy),
             message: "a placement needs the response of at least one axis".to_owned(),
         });
     };

@@ -6,6 +6,7 @@
 //! `#[serde(deny_unknown_fields)]` and a format [`FORMAT_VERSION`], and written atomically
 //! ([`mod@file`]); [`schema`] is the table of every field (unit, default, range, doc) that the check,
 //! the overrides, the GUI's sliders and the manual read; [`overrides`] sets any field by its path;
+//! [`filters`] keeps each strategy's drive filters under its key;
 //! [`mod@simulate`] turns a checked scenario into the parts of a run and runs it.
 
 use serde::{Deserialize, Serialize};
@@ -21,6 +22,7 @@ use uncertainty::UncertaintyConfig;
 pub mod caption;
 pub mod expected;
 pub mod file;
+pub mod filters;
 pub mod overrides;
 pub mod presets;
 pub mod schema;

@@ -4,10 +4,13 @@
 use super::{Scenario, schema};
 use crate::engine::error::ScenarioError;
 
-/// Paths that older versions took, with the field each names now.
+/// Paths that older versions took, with the field each names now (files read the former
+/// filters' keys too, `engine::scenario::filters`).
 pub const FORMER_PATHS: &[(&str, &str)] = &[
     ("simulation.position_tolerance_m", "spec.motor_window_m"),
     ("simulation.overshoot_spec_m", "spec.overshoot_limit_m"),
+    ("tuning.filters.cascaded", "tuning.filters.cascaded_pfc"),
+    ("tuning.filters.composite", "tuning.filters.composite_pfc"),
 ];
 
 impl Scenario {

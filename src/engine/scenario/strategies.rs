@@ -1,6 +1,7 @@
 //! What each strategy is, in one place: its key and label, its colour, its tuning as schema rows
 //! (in the order the window shows them), what the auto-tuner searches, how captions name its
-//! tuning, its drive terms and the name of its generated C module.
+//! tuning, its drive terms, what the row of its drive filters says (their key is its key,
+//! `tuning.filters.<key>`) and the name of its generated C module.
 //!
 //! A strategy is three things: its control law (built by
 //! [`Controller::new`](crate::engine::control::strategy::Controller::new) from the blocks of
@@ -11,7 +12,7 @@
 //! [`Strategy::descriptor`] is an exhaustive `match`: a strategy without a descriptor does not
 //! build.
 
-use crate::engine::control::pfc::PfcDesign;
+use crate::engine::control::pfc::{ModelAlignment, PfcDesign};
 use crate::engine::control::strategy::{Designs, Strategy};
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::schema::{self, Bound, Entry, Field, Flag, PfcLoop, Real, Value};
@@ -38,9 +39,21 @@ pub struct StrategyDescriptor {
     pub caption: &'static [CaptionTerm],
     /// What a drive needs of it, in the drive-terms export.
     pub drive_terms: &'static [DriveTerm],
+    /// What the schema's row of its drive filters, `tuning.filters.<key>`, says of it.
+    pub filters: FiltersRow,
     /// The C identifier of its generated module (double precision; `_f32` is appended in
     /// single precision).
     pub codegen_name: &'static str,
+}
+
+/// What the schema's row of a strategy's drive filters (`tuning.filters.<key>`, one row per
+/// strategy of [`Strategy::ALL`]) says of it.
+pub struct FiltersRow {
+    /// Whose filters they are, in the row's doc: `the industrial cascade's speed loop`.
+    pub whose: &'static str,
+    /// Whether its law reads a measured speed in the scenario; where it does not, the check
+    /// refuses a filter on the speed feedback.
+    pub reads_speed: fn(&Scenario) -> bool,
 }
 
 /// One part of a strategy's tuning in the window's panel.
@@ -226,7 +239,7 @@ impl std::fmt::Debug for StrategyDescriptor {
 impl Strategy {
     /// Its descriptor.
     #[must_use]
-    pub fn descriptor(self) -> &'static StrategyDescriptor {
+    pub const fn descriptor(self) -> &'static StrategyDescriptor {
         match self {
             Self::Industrial => &INDUSTRIAL,
             Self::Pfc => &GLOBAL_PFC,
@@ -241,9 +254,10 @@ impl Strategy {
         self.descriptor().label
     }
 
-    /// A machine name, as used for preset files, command-line arguments and table columns.
+    /// A machine name, as used for preset files, command-line arguments, table columns and the
+    /// key of its drive filters (`tuning.filters.<key>`).
     #[must_use]
-    pub fn key(self) -> &'static str {
+    pub const fn key(self) -> &'static str {
         self.descriptor().key
     }
 
@@ -396,6 +410,10 @@ pub const INDUSTRIAL: StrategyDescriptor = StrategyDescriptor {
             meaning: "adds (m a + fv v)/kf",
         },
     ],
+    filters: FiltersRow {
+        whose: "the industrial cascade's speed loop",
+        reads_speed: |_| true,
+    },
     codegen_name: "pfcwb_industrial",
 };
 
@@ -424,6 +442,10 @@ pub const GLOBAL_PFC: StrategyDescriptor = StrategyDescriptor {
         design: DesignSlot::Inner,
         units: ("A", "m"),
     }],
+    filters: FiltersRow {
+        whose: "the global PFC (on its speed feedback with the velocity-realigned model only)",
+        reads_speed: |s| s.tuning.pfc.model == ModelAlignment::VelocityRealigned,
+    },
     codegen_name: "pfcwb_pfc",
 };
 
@@ -494,6 +516,10 @@ pub const CASCADED_PFC: StrategyDescriptor = StrategyDescriptor {
             units: ("A", "m/s"),
         },
     ],
+    filters: FiltersRow {
+        whose: "cascaded PFC's speed loop",
+        reads_speed: |_| true,
+    },
     codegen_name: "pfcwb_cascaded_pfc",
 };
 
@@ -567,6 +593,10 @@ pub const COMPOSITE_PFC: StrategyDescriptor = StrategyDescriptor {
             units: ("A", "m/s"),
         },
     ],
+    filters: FiltersRow {
+        whose: "composite PFC's speed loop",
+        reads_speed: |_| true,
+    },
     codegen_name: "pfcwb_composite_pfc",
 };
 
@@ -628,121 +658,4 @@ impl Knob {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::engine::scenario::presets;
-
-    #[test]
-    fn every_strategy_has_its_own_descriptor_and_key() {
-        for &s in Strategy::ALL {
-            let d = s.descriptor();
-            assert_eq!(d.strategy, s, "{}'s descriptor is its own", d.label);
-            assert_eq!(Strategy::from_key(d.key), Some(s), "{} by its key", d.label);
-        }
-        let mut keys: Vec<&str> = Strategy::ALL.iter().map(|s| s.key()).collect();
-        keys.sort_unstable();
-        keys.dedup();
-        assert_eq!(keys.len(), Strategy::ALL.len(), "keys are unique");
-    }
-
-    #[test]
-    fn every_strategy_has_a_preset_of_its_own_key_and_strategy() {
-        for &s in Strategy::ALL {
-            let preset = presets::builtin(s.key()).expect("a preset of the strategy's key");
-            assert_eq!(preset.get().strategy, s, "the preset {} runs it", s.key());
-        }
-    }
-
-    #[test]
-    fn a_descriptors_tuning_shows_every_field_of_its_schema_group_once() {
-        for &s in Strategy::ALL {
-            let d = s.descriptor();
-            let mut shown: Vec<String> = d.tuning.iter().flat_map(TuningPart::paths).collect();
-            shown.sort();
-            let mut group: Vec<String> = schema::entries()
-                .iter()
-                .map(Entry::path)
-                .filter(|p| p.starts_with(&format!("{}.", d.schema_group)))
-                .collect();
-            group.sort();
-            assert_eq!(shown, group, "{}'s panel shows its schema group", d.label);
-        }
-    }
-
-    #[test]
-    fn knobs_captions_and_drive_terms_read_rows_of_the_strategys_own_group() {
-        for &s in Strategy::ALL {
-            let d = s.descriptor();
-            let prefix = format!("{}.", d.schema_group);
-            let rows = d
-                .knobs
-                .iter()
-                .map(|k| k.row)
-                .chain(d.caption.iter().map(|c| c.row))
-                .chain(d.drive_terms.iter().filter_map(|t| match t {
-                    DriveTerm::Value { row, .. } => Some(*row),
-                    DriveTerm::Pfc { .. } => None,
-                }));
-            for row in rows {
-                assert!(
-                    row.path().starts_with(&prefix),
-                    "{}: {} is outside {}",
-                    d.label,
-                    row.path(),
-                    d.schema_group
-                );
-                assert!(
-                    schema::find(&row.path()).is_some(),
-                    "{} is a schema row",
-                    row.path()
-                );
-            }
-            let defaults = Scenario::default();
-            for k in d.knobs {
-                let (min, max) = k.range(defaults.simulation.sample_time_s);
-                let value = k.row.number(&defaults).expect("a knob is a number");
-                assert!(
-                    0.0 < min && min < max,
-                    "{}: {} searched over a range",
-                    d.label,
-                    k.row.path()
-                );
-                assert!(value.is_finite(), "{} has a default", k.row.path());
-            }
-        }
-    }
-
-    #[test]
-    fn a_choices_options_are_values_its_row_accepts() {
-        for &s in Strategy::ALL {
-            for part in s.descriptor().tuning {
-                let TuningPart::Choice(c) = part else {
-                    continue;
-                };
-                for (value, text) in c.options {
-                    let mut scenario = Scenario::default();
-                    (c.row.assign)(&mut scenario, value).expect("the row takes the option");
-                    assert_eq!(&c.selected_text(&scenario), text, "{value} reads back");
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn the_generated_module_names_are_distinct_c_identifiers() {
-        let mut names: Vec<&str> = Strategy::ALL
-            .iter()
-            .map(|s| s.descriptor().codegen_name)
-            .collect();
-        for n in &names {
-            assert!(
-                n.starts_with(|c: char| c.is_ascii_alphabetic())
-                    && n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
-                "{n} is a C identifier"
-            );
-        }
-        names.sort_unstable();
-        names.dedup();
-        assert_eq!(names.len(), Strategy::ALL.len(), "one module name each");
-    }
-}
+mod tests;

@@ -1,79 +1,65 @@
-//! The schema's rows of the drive filters (`tuning.filters.<strategy>`), and what a filter's
-//! numbers are and allow ([`filter_numbers`]), which the check and the window's filter editor
-//! share. Rows and checks only; the filters themselves are `engine::control::filter`'s.
+//! The schema's rows of the drive filters: one per strategy of [`Strategy::ALL`],
+//! `tuning.filters.<key>` ([`Entry::Filters`](super::Entry::Filters)), whose doc and speed check
+//! come from the strategy's descriptor ([`FiltersRow`]); and what a filter's numbers are and
+//! allow ([`filter_numbers`]), which the check and the window's filter editor share. Rows and
+//! checks only; the filters themselves are `engine::control::filter`'s, their file form
+//! `engine::scenario::filters`'.
 
-use super::{Scenario, Value, parse_into, ron_text};
+use super::{parse_into, ron_text};
 use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
-use crate::engine::control::pfc::ModelAlignment;
-use crate::engine::control::strategy::{FiltersConfig, Strategy, UNREAD_SPEED};
+use crate::engine::control::strategy::{Strategy, UNREAD_SPEED};
 use crate::engine::error::{ScenarioError, check_count, check_range};
+use crate::engine::scenario::Scenario;
+use crate::engine::scenario::strategies::FiltersRow;
 
-/// A strategy's `tuning.filters.<key>` row.
-macro_rules! filters_row {
-    ($name:ident, $strategy:expr, $field:ident, $whose:literal, $reads_speed:expr) => {
-        #[doc = concat!("`tuning.filters.", stringify!($field), "`.")]
-        pub const $name: Value<Scenario> = Value {
-            path: FiltersConfig::path($strategy),
-            unit: "list",
-            doc: concat!(
-                "the drive filters of ",
-                $whose,
-                ", in the order the signal passes them: `[(place: CurrentSetpoint, filter: \
-                 Notch(frequency_hz: 40, depth: 0.1, width_hz: 20))]`; `place` SpeedFeedback or \
-                 CurrentSetpoint, `filter` Notch, LowPass(frequency_hz, damping_ratio) or \
-                 Biquad(numerator_hz, numerator_damping, denominator_hz, denominator_damping), \
-                 discretised by the bilinear transform pre-warped at its frequency"
-            ),
-            allowed: filters_allowed,
-            text: |s| ron_text(&s.tuning.filters.$field),
-            assign: |s, v| parse_into(&mut s.tuning.filters.$field, v),
-            check: |s, _, path| {
-                let reads_speed: fn(&Scenario) -> bool = $reads_speed;
-                check_filters(
-                    &s.tuning.filters.$field,
-                    s.simulation.sample_time_s,
-                    reads_speed(s),
-                    path,
-                )
-            },
-        };
-    };
+/// The doc of `strategy`'s filters' row, naming whose they are ([`FiltersRow::whose`]).
+pub(super) fn doc(strategy: Strategy) -> String {
+    format!(
+        "the drive filters of {}, in the order the signal passes them: `[(place: CurrentSetpoint, \
+         filter: Notch(frequency_hz: 40, depth: 0.1, width_hz: 20))]`; `place` SpeedFeedback or \
+         CurrentSetpoint, `filter` Notch, LowPass(frequency_hz, damping_ratio) or \
+         Biquad(numerator_hz, numerator_damping, denominator_hz, denominator_damping), \
+         discretised by the bilinear transform pre-warped at its frequency",
+        strategy.descriptor().filters.whose
+    )
 }
-filters_row!(
-    FILTERS_INDUSTRIAL,
-    Strategy::Industrial,
-    industrial,
-    "the industrial cascade's speed loop",
-    |_| true
-);
-filters_row!(
-    FILTERS_PFC,
-    Strategy::Pfc,
-    pfc,
-    "the global PFC (on its speed feedback with the velocity-realigned model only)",
-    |s| s.tuning.pfc.model == ModelAlignment::VelocityRealigned
-);
-filters_row!(
-    FILTERS_CASCADED,
-    Strategy::CascadedPfc,
-    cascaded,
-    "cascaded PFC's speed loop",
-    |_| true
-);
-filters_row!(
-    FILTERS_COMPOSITE,
-    Strategy::CompositePfc,
-    composite,
-    "composite PFC's speed loop",
-    |_| true
-);
+
+/// `strategy`'s filters in `scenario`, as RON text.
+pub(super) fn text(scenario: &Scenario, strategy: Strategy) -> String {
+    ron_text(&scenario.tuning.filters.of(strategy))
+}
+
+/// Sets `strategy`'s filters in `scenario` from `text` (JSON or RON), unchecked.
+pub(super) fn assign(
+    scenario: &mut Scenario,
+    strategy: Strategy,
+    text: &str,
+) -> Result<(), String> {
+    parse_into(scenario.tuning.filters.of_mut(strategy), text)
+}
+
+/// Judges `strategy`'s filters in `scenario` (at its sample time, a speed filter only where its
+/// law reads a speed: [`FiltersRow::reads_speed`]), naming `path[i].field` for a wrong one.
+pub(super) fn check(
+    scenario: &Scenario,
+    strategy: Strategy,
+    path: &str,
+) -> Result<(), ScenarioError> {
+    let FiltersRow { reads_speed, .. } = strategy.descriptor().filters;
+    check_filters(
+        scenario.tuning.filters.of(strategy),
+        scenario.simulation.sample_time_s,
+        reads_speed(scenario),
+        path,
+    )
+}
 
 /// The highest filter frequency as a fraction of the sampling frequency `1/Te` (0.9 of the
 /// Nyquist frequency, where the pre-warping's tangent stays finite).
 pub const FILTER_MAX_FREQUENCY_PER_SAMPLING: f64 = 0.45;
 
 /// What a strategy's filters allow, in words.
-fn filters_allowed() -> String {
+pub(super) fn allowed() -> String {
     format!(
         "at most {MAX_SECTIONS} sections; every frequency 0.1 Hz to \
          {FILTER_MAX_FREQUENCY_PER_SAMPLING}/Te (0.9 × Nyquist); a notch's depth 0 to 1 and \

@@ -14,9 +14,11 @@
 //!
 //! The rows live in one file per section of the scenario (`settings`: the scenario's own fields,
 //! `simulation`, `spec` and `uncertainty`; `plant` with the `model`; `trajectory`;
-//! `disturbance`; `tuning`; `pfc`, the fields every PFC tuning shares; `filters`), the kinds of
-//! field and [`Entry`] in `field`; this file holds the [`TABLE`] that orders them and what reads
-//! it. Every row is re-exported here, so a row's path is `schema::M1_KG` whatever its file.
+//! `disturbance`; `tuning`; `pfc`, the fields every PFC tuning shares; `filters`, one row per
+//! strategy's drive filters, made from the strategies' descriptors), the kinds of field in
+//! `field`, a row with its place ([`Entry`]) in `entry`; this file holds the [`TABLE`] that
+//! orders them and what reads it. Every row is re-exported here, so a row's path is
+//! `schema::M1_KG` whatever its file.
 
 use std::fmt::Write as _;
 
@@ -24,9 +26,11 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use super::Scenario;
+use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 
 mod disturbance;
+mod entry;
 mod field;
 mod filters;
 mod pfc;
@@ -41,14 +45,12 @@ pub use disturbance::{
     DISTURBANCE_ACTS_ON, DISTURBANCE_DELAY_AFTER_MOVE_S, DISTURBANCE_FORCE_N, DISTURBANCE_KIND,
     DISTURBANCE_PULSE_DURATION_S, ENCODER_NOISE_M, NOISE_SEED,
 };
+pub use entry::{Entry, Group, PfcLoop};
 pub use field::{
-    Bound, Context, Count, Entry, Field, Flag, Group, Number, Optional, PfcLoop, Range, Real,
-    Scale, Slider, Value, join, number,
+    Bound, Context, Count, Field, Flag, Number, Optional, Range, Real, Scale, Slider, Value, join,
+    number,
 };
-pub use filters::{
-    FILTER_MAX_FREQUENCY_PER_SAMPLING, FILTERS_CASCADED, FILTERS_COMPOSITE, FILTERS_INDUSTRIAL,
-    FILTERS_PFC, FilterNumber, filter_numbers,
-};
+pub use filters::{FILTER_MAX_FREQUENCY_PER_SAMPLING, FilterNumber, filter_numbers};
 pub use pfc::{
     BASE_FUNCTIONS, CASCADED_POSITION, CASCADED_SPEED, CLRT_S, COINCIDENCE, COMPOSITE_SPEED,
     INTEGRAL_GAIN, MAX_POINT_SAMPLES, MAX_SETPOINT_DEGREE, MODEL, PFC_FIELDS, SETPOINT, TUNING_PFC,
@@ -85,19 +87,15 @@ pub fn entries() -> Vec<Entry> {
 
 /// The rows of [`entries`], one after the other.
 fn each_entry() -> impl Iterator<Item = Entry> {
-    TABLE.iter().flat_map(|group| {
-        let (fields, tuning) = match group {
-            Group::Fields(fields) => (*fields, None),
-            Group::Pfc(l) => (&[][..], Some(l)),
-        };
-        let tuning_fields = tuning
-            .into_iter()
-            .flat_map(|l| PFC_FIELDS.iter().map(move |&f| Entry::Pfc(l, f)));
-        fields
-            .iter()
-            .map(|&f| Entry::Scenario(f))
-            .chain(tuning_fields)
-    })
+    TABLE
+        .iter()
+        .flat_map(|group| -> Box<dyn Iterator<Item = Entry>> {
+            match group {
+                Group::Fields(fields) => Box::new(fields.iter().map(|&f| Entry::Scenario(f))),
+                Group::Pfc(l) => Box::new(PFC_FIELDS.iter().map(move |&f| Entry::Pfc(l, f))),
+                Group::Filters => Box::new(Strategy::ALL.iter().map(|&s| Entry::Filters(s))),
+            }
+        })
 }
 
 /// The row of `path`, if the schema has one.
@@ -165,7 +163,7 @@ pub fn markdown() -> String {
             cell(e.unit()),
             cell(&e.default_text()),
             cell(&e.allowed()),
-            cell(e.doc())
+            cell(&e.doc())
         );
     }
     out
@@ -277,11 +275,8 @@ pub const TABLE: &[Group] = &[
         Field::Value(&COMPOSITE_SPEED_LOOP),
     ]),
     Group::Pfc(&COMPOSITE_SPEED),
+    Group::Filters,
     Group::Fields(&[
-        Field::Value(&FILTERS_INDUSTRIAL),
-        Field::Value(&FILTERS_PFC),
-        Field::Value(&FILTERS_CASCADED),
-        Field::Value(&FILTERS_COMPOSITE),
         Field::Value(&DISTURBANCE_KIND),
         Field::Value(&DISTURBANCE_ACTS_ON),
         Field::Real(&DISTURBANCE_FORCE_N),
