@@ -12,6 +12,7 @@ mod compare;
 mod error;
 mod excite;
 mod export;
+mod help;
 mod identify;
 mod map;
 mod scenario;
@@ -52,9 +53,8 @@ pub struct Cli {
 /// The scenario to start from and the overrides to apply to it.
 #[derive(Debug, Args)]
 pub struct ScenarioArgs {
-    /// A scenario file (.ron) or a built-in preset: default (the embedded default scenario, the
-    /// cascaded-PFC preset), industrial, pfc, cascaded_pfc, composite_pfc,
-    /// cascaded_pfc_following_speed_loop, gantry_two_modes.
+    /// A scenario file (.ron) or a built-in preset (`--help` lists them).
+    #[arg(help = help::scenario())]
     pub scenario: String,
     /// Override a field by its path, e.g. `--set plant.m2_kg=32` (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -199,8 +199,13 @@ pub struct ReportArgs {
     /// re-blessing them from it.
     #[arg(long)]
     pub drop_expected: bool,
-    /// Strategies to show, comma separated (default: every strategy).
-    #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
+    /// Strategies to show, comma separated (default: every strategy); `--help` lists the keys.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_parser = parse_strategy,
+        help = help::strategies("Strategies to show, comma separated", "default: every strategy")
+    )]
     pub strategies: Vec<Strategy>,
     /// A frequency-response record (as `excite --simulate` writes it; columns guessed from its
     /// header) whose flexible-model identification the report includes, with the scenario's
@@ -253,8 +258,8 @@ pub struct ShapersArgs {
     #[command(flatten)]
     /// Scenario and overrides.
     pub scenario: ScenarioArgs,
-    /// The strategy in the loop (default: the scenario's).
-    #[arg(long, value_parser = parse_strategy)]
+    /// The strategy in the loop (default: the scenario's); `--help` lists the keys.
+    #[arg(long, value_parser = parse_strategy, help = help::strategy("The strategy in the loop", "default: the scenario's"))]
     pub strategy: Option<Strategy>,
     /// The mode-frequency error runs from −this to +this, in %, 1 to 90 (default: the engine's,
     /// 50).
@@ -280,12 +285,17 @@ pub struct MapArgs {
     /// Payloads on the load MIN..MAX:N in kg, spaced linearly (default 0 to m2, 20).
     #[arg(long, value_parser = map::parse_range)]
     pub payloads: Option<(f64, f64, usize)>,
-    /// The strategies, comma-separated (default: every strategy).
-    #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
+    /// The strategies, comma-separated (default: every strategy); `--help` lists the keys.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_parser = parse_strategy,
+        help = help::strategies("The strategies, comma-separated", "default: every strategy")
+    )]
     pub strategies: Vec<Strategy>,
-    /// The profiles, comma-separated: none (bang-bang acceleration), jerk (bang-bang jerk), zv,
-    /// mzv, zvd, ei, 2hump-ei (default: none,jerk).
-    #[arg(long, value_delimiter = ',', value_parser = parse_suppressor)]
+    /// The profiles, comma-separated, by their suppressors' keys (default: none,jerk; `--help`
+    /// lists them).
+    #[arg(long, value_delimiter = ',', value_parser = parse_suppressor, help = help::profiles())]
     pub profiles: Vec<Suppressor>,
     /// Run each cell on its nominal plant alone (default: the worst case over the scenario's
     /// uncertainty set around each cell).
@@ -355,8 +365,8 @@ pub struct AutotuneArgs {
     #[command(flatten)]
     /// Scenario and overrides.
     pub scenario: ScenarioArgs,
-    /// The strategy to tune (default: the scenario's).
-    #[arg(long, value_parser = parse_strategy)]
+    /// The strategy to tune (default: the scenario's); `--help` lists the keys.
+    #[arg(long, value_parser = parse_strategy, help = help::strategy("The strategy to tune", "default: the scenario's"))]
     pub strategy: Option<Strategy>,
     /// Also tune the jerk time.
     #[arg(long)]
@@ -408,9 +418,9 @@ pub struct AutotuneArgs {
     /// (default: what the scenario's `spec.peak_current_headroom` leaves, when it is on).
     #[arg(long)]
     pub peak_current_bound_a: Option<f64>,
-    /// With `--move`: the suppressors to try, comma-separated: none, jerk, zv, mzv, zvd, ei,
-    /// 2hump-ei (default: all).
-    #[arg(long, value_delimiter = ',', value_parser = parse_suppressor)]
+    /// With `--move`: the suppressors to try, comma-separated, by their keys (default: all;
+    /// `--help` lists them).
+    #[arg(long, value_delimiter = ',', value_parser = parse_suppressor, help = help::suppressors())]
     pub suppressors: Vec<Suppressor>,
     /// Searches restarted from the best point after the first.
     #[arg(long, default_value_t = 2)]
@@ -423,8 +433,13 @@ pub struct StabilityArgs {
     #[command(flatten)]
     /// Scenario and overrides.
     pub scenario: ScenarioArgs,
-    /// Strategies to analyse, comma separated (default: every strategy).
-    #[arg(long, value_delimiter = ',', value_parser = parse_strategy)]
+    /// Strategies to analyse, comma separated (default: every strategy); `--help` lists the keys.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_parser = parse_strategy,
+        help = help::strategies("Strategies to analyse, comma separated", "default: every strategy")
+    )]
     pub strategies: Vec<Strategy>,
     /// Write the open-loop and sensitivity Bode data as CSV to this file.
     #[arg(long)]
@@ -464,8 +479,8 @@ pub struct CodegenArgs {
     #[command(flatten)]
     /// Scenario and overrides.
     pub scenario: ScenarioArgs,
-    /// The strategy (default: the scenario's).
-    #[arg(long, value_parser = parse_strategy)]
+    /// The strategy (default: the scenario's); `--help` lists the keys.
+    #[arg(long, value_parser = parse_strategy, help = help::strategy("The strategy", "default: the scenario's"))]
     pub strategy: Option<Strategy>,
     /// The folder to write `pfcwb_<strategy>.h` and `.c` into (created if needed).
     #[arg(long)]
@@ -686,8 +701,8 @@ pub enum SchemaFormat {
 /// The arguments of `preset`.
 #[derive(Debug, Args)]
 pub struct PresetArgs {
-    /// A built-in preset: default (the cascaded-PFC preset), industrial, pfc, cascaded_pfc,
-    /// composite_pfc, cascaded_pfc_following_speed_loop or gantry_two_modes.
+    /// A built-in preset (`--help` lists them).
+    #[arg(help = help::preset())]
     pub name: String,
 }
 

@@ -31,7 +31,7 @@ pub fn load_with_overrides(
     scenario.check()
 }
 
-/// A strategy by its key (`industrial`, `pfc`, `cascaded_pfc`, `composite_pfc`).
+/// A strategy by its key ([`Strategy::key`]); an unknown key is refused naming the known ones.
 pub(super) fn parse_strategy(key: &str) -> Result<Strategy, String> {
     Strategy::from_key(key).ok_or_else(|| {
         let known: Vec<&str> = Strategy::ALL.iter().map(|s| s.key()).collect();

@@ -36,7 +36,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
 pub const DEFAULT: &str = "default";
 
 /// The preset [`DEFAULT`] names: the cascaded-PFC preset with the paper's tuning.
-const DEFAULT_PRESET: &str = "cascaded_pfc";
+pub const DEFAULT_PRESET: &str = "cascaded_pfc";
 
 /// The built-in presets' keys, in [`BUILTIN`]'s order.
 #[must_use]
