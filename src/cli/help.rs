@@ -41,16 +41,20 @@ pub(super) fn preset() -> String {
     format!("A built-in preset: {}", presets_listed("", " or "))
 }
 
+/// The strategies' keys, in [`Strategy::ALL`]'s order (`last` before the last).
+fn strategies_listed(last: &str) -> String {
+    let keys: Vec<String> = Strategy::ALL.iter().map(|s| s.key().to_owned()).collect();
+    listed(&keys, last)
+}
+
 /// A strategies argument's help: `what`, the strategies' keys, and `default` in brackets.
 pub(super) fn strategies(what: &str, default: &str) -> String {
-    let keys: Vec<String> = Strategy::ALL.iter().map(|s| s.key().to_owned()).collect();
-    format!("{what}: {} ({default})", listed(&keys, ", "))
+    format!("{what}: {} ({default})", strategies_listed(", "))
 }
 
 /// A strategy argument's help: `what`, the strategies' keys, and `default` in brackets.
 pub(super) fn strategy(what: &str, default: &str) -> String {
-    let keys: Vec<String> = Strategy::ALL.iter().map(|s| s.key().to_owned()).collect();
-    format!("{what}: {} ({default})", listed(&keys, " or "))
+    format!("{what}: {} ({default})", strategies_listed(" or "))
 }
 
 /// The suppressors' keys, comma-separated; with `glossed`, the two moves without a shaper say
