@@ -35,7 +35,7 @@ use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::{Mode, PlantConfig};
-use crate::engine::scenario::filters::filters_path;
+use crate::engine::scenario::schema::filters_path;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 
 /// The margin a placement gives every mode above the crossover by default \[dB].

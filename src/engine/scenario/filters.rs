@@ -1,5 +1,5 @@
 //! The drive filters in a scenario: each strategy's list lies under its descriptor's key in
-//! `tuning.filters` ([`filters_path`]), and this is how [`FiltersConfig`] reads and writes itself
+//! `tuning.filters` ([`filters_path`](super::schema::filters_path)), and this is how [`FiltersConfig`] reads and writes itself
 //! there: a struct whose fields are the strategies' keys (`(cascaded_pfc: [...])`), each written
 //! only when it holds a filter. Reading refuses an unknown key, naming it and the keys allowed,
 //! as `deny_unknown_fields` does, and takes the former names of [`FORMER_PATHS`] under
@@ -16,12 +16,6 @@ use serde::{Deserialize, Serialize};
 use super::overrides::FORMER_PATHS;
 use super::schema::join;
 use crate::engine::control::strategy::{FILTERS_SECTION, FiltersConfig, Strategy};
-
-/// The path of `strategy`'s drive filters, `tuning.filters.<key>` (its descriptor's key).
-#[must_use]
-pub fn filters_path(strategy: Strategy) -> String {
-    join(FILTERS_SECTION, strategy.key())
-}
 
 /// The name of the filters' struct, as a RON file may write it and its errors name it.
 const STRUCT_NAME: &str = "FiltersConfig";

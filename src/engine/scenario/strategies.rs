@@ -15,7 +15,9 @@
 use crate::engine::control::pfc::{ModelAlignment, PfcDesign};
 use crate::engine::control::strategy::{Designs, Strategy};
 use crate::engine::scenario::Scenario;
-use crate::engine::scenario::schema::{self, Bound, Entry, Field, Flag, PfcLoop, Real, Value};
+use crate::engine::scenario::schema::{
+    self, Bound, Entry, Field, FiltersRow, Flag, PfcLoop, Real, Value,
+};
 
 /// Everything the workbench knows about a strategy besides its control law.
 pub struct StrategyDescriptor {
@@ -44,16 +46,6 @@ pub struct StrategyDescriptor {
     /// The C identifier of its generated module (double precision; `_f32` is appended in
     /// single precision).
     pub codegen_name: &'static str,
-}
-
-/// What the schema's row of a strategy's drive filters (`tuning.filters.<key>`, one row per
-/// strategy of [`Strategy::ALL`]) says of it.
-pub struct FiltersRow {
-    /// Whose filters they are, in the row's doc: `the industrial cascade's speed loop`.
-    pub whose: &'static str,
-    /// Whether its law reads a measured speed in the scenario; where it does not, the check
-    /// refuses a filter on the speed feedback.
-    pub reads_speed: fn(&Scenario) -> bool,
 }
 
 /// One part of a strategy's tuning in the window's panel.

@@ -4,12 +4,11 @@
 //! `field`'s; the rows themselves are the schema's table.
 
 use super::field::{Context, Field, Number, Range, Slider, join};
-use super::filters;
+use super::filters::{self, filters_path};
 use crate::engine::control::pfc::PfcTuning;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::Scenario;
-use crate::engine::scenario::filters::filters_path;
 
 /// Where one PFC tuning sits in the scenario; its fields are [`PFC_FIELDS`](super::PFC_FIELDS).
 pub struct PfcLoop {

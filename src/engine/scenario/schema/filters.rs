@@ -1,16 +1,31 @@
 //! The schema's rows of the drive filters: one per strategy of [`Strategy::ALL`],
-//! `tuning.filters.<key>` ([`Entry::Filters`](super::Entry::Filters)), whose doc and speed check
-//! come from the strategy's descriptor ([`FiltersRow`]); and what a filter's numbers are and
-//! allow ([`filter_numbers`]), which the check and the window's filter editor share. Rows and
-//! checks only; the filters themselves are `engine::control::filter`'s, their file form
-//! `engine::scenario::filters`'.
+//! `tuning.filters.<key>` ([`filters_path`], [`Entry::Filters`](super::Entry::Filters)), whose
+//! doc and speed check are what the strategy's descriptor says of them ([`FiltersRow`]); and what
+//! a filter's numbers are and allow ([`filter_numbers`]), which the check and the window's filter
+//! editor share. Rows and checks only; the filters themselves are `engine::control::filter`'s,
+//! their file form `engine::scenario::filters`'.
 
-use super::{parse_into, ron_text};
+use super::{join, parse_into, ron_text};
 use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
-use crate::engine::control::strategy::{Strategy, UNREAD_SPEED};
+use crate::engine::control::strategy::{FILTERS_SECTION, Strategy, UNREAD_SPEED};
 use crate::engine::error::{ScenarioError, check_count, check_range};
 use crate::engine::scenario::Scenario;
-use crate::engine::scenario::strategies::FiltersRow;
+
+/// What the row of a strategy's drive filters (`tuning.filters.<key>`, one row per strategy of
+/// [`Strategy::ALL`]) says of it: its descriptor's `filters`.
+pub struct FiltersRow {
+    /// Whose filters they are, in the row's doc: `the industrial cascade's speed loop`.
+    pub whose: &'static str,
+    /// Whether its law reads a measured speed in the scenario; where it does not, the check
+    /// refuses a filter on the speed feedback.
+    pub reads_speed: fn(&Scenario) -> bool,
+}
+
+/// The path of `strategy`'s drive filters, `tuning.filters.<key>` (its descriptor's key).
+#[must_use]
+pub fn filters_path(strategy: Strategy) -> String {
+    join(FILTERS_SECTION, strategy.key())
+}
 
 /// The doc of `strategy`'s filters' row, naming whose they are ([`FiltersRow::whose`]).
 pub(super) fn doc(strategy: Strategy) -> String {

@@ -50,7 +50,9 @@ pub use field::{
     Bound, Context, Count, Field, Flag, Number, Optional, Range, Real, Scale, Slider, Value, join,
     number,
 };
-pub use filters::{FILTER_MAX_FREQUENCY_PER_SAMPLING, FilterNumber, filter_numbers};
+pub use filters::{
+    FILTER_MAX_FREQUENCY_PER_SAMPLING, FilterNumber, FiltersRow, filter_numbers, filters_path,
+};
 pub use pfc::{
     BASE_FUNCTIONS, CASCADED_POSITION, CASCADED_SPEED, CLRT_S, COINCIDENCE, COMPOSITE_SPEED,
     INTEGRAL_GAIN, MAX_POINT_SAMPLES, MAX_SETPOINT_DEGREE, MODEL, PFC_FIELDS, SETPOINT, TUNING_PFC,
