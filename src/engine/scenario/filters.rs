@@ -1,11 +1,11 @@
 //! The drive filters in a scenario: each strategy's list lies under its descriptor's key in
-//! `tuning.filters` ([`filters_path`](super::schema::filters_path)), and this is how [`FiltersConfig`] reads and writes itself
-//! there: a struct whose fields are the strategies' keys (`(cascaded_pfc: [...])`), each written
-//! only when it holds a filter. Reading refuses an unknown key, naming it and the keys allowed,
-//! as `deny_unknown_fields` does, and takes the former names of [`FORMER_PATHS`] under
-//! `tuning.filters` (`cascaded`, `composite`) as the keys they name now. The filters themselves,
-//! and the law that runs them, are `engine::control`'s; their rows and checks are the
-//! [schema](super::schema)'s.
+//! `tuning.filters` ([`filters_path`](super::schema::filters_path)), and this is how
+//! [`FiltersConfig`] reads and writes itself there: a struct whose fields are the strategies'
+//! keys (`(cascaded_pfc: [...])`), each written only when it holds a filter. Reading refuses an
+//! unknown key, naming it and the keys allowed, as `deny_unknown_fields` does, and takes the
+//! former names of [`FORMER_PATHS`] under `tuning.filters` (`cascaded`, `composite`) as the keys
+//! they name now. The filters themselves, and the law that runs them, are `engine::control`'s;
+//! their rows and checks are the [schema](super::schema)'s.
 
 use std::fmt;
 
