@@ -7,12 +7,12 @@ use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::identification::excitation::{self, Experiment};
 use pfc_workbench::engine::identification::flexible::{self, DriveSetup, Record};
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
-use pfc_workbench::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::model::plant::{ChainMass, PlantConfig};
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};
@@ -97,7 +97,7 @@ fn engine(c: &mut Criterion) {
     // The default run with four drive filters in its speed loop (two on the speed feedback,
     // two on the current set-point), against the same run without (the first bench above).
     let mut filtered = raw.clone();
-    filtered.tuning.filters.cascaded = four_filters();
+    *filtered.tuning.filters.of_mut(Strategy::CascadedPfc) = four_filters();
     c.bench_function("public_run__four_drive_filters", |b| {
         b.iter(|| black_box(&filtered).check().and_then(|c| simulate(&c)))
     });

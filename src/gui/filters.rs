@@ -13,9 +13,9 @@ use egui::{ComboBox, DragValue, Grid, Id, RichText, Ui};
 use super::command::Command;
 use super::job::Worker;
 use super::widgets::BAD;
+use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 use crate::engine::control::strategy::{Strategy, law_filters};
 use crate::engine::linear::{DEFAULT_TARGET_DB, NotchPlacement, place_notches};
-use crate::engine::model::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::schema::filter_numbers;
 
@@ -463,7 +463,7 @@ mod tests {
         let Some(Command::Apply { scenario, .. }) = arrived(&mut panel, &lighter) else {
             panic!("the placement applies as an edit");
         };
-        let notches = &scenario.tuning.filters.industrial;
+        let notches = scenario.tuning.filters.of(Strategy::Industrial);
         assert_eq!(notches.len(), 1, "{notches:?}");
         assert_eq!(panel.placement.as_ref().map(|p| &p.0), Some(&*scenario));
     }

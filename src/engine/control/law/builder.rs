@@ -11,8 +11,8 @@ use serde::Serialize;
 
 use super::compiled::{ControlLaw, MAX_LAW_STATES, Program};
 use super::matrices::LinearPart;
+use crate::engine::control::filter::Sections;
 use crate::engine::error::ScenarioError;
-use crate::engine::model::filter::Sections;
 use crate::engine::model::trajectory::Setpoints;
 
 /// One reference signal a controller reads at sample `n`, taken from the planner.

@@ -7,7 +7,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::builder::{Integrator, LawFilters, ReferenceSignal, Windup};
-use crate::engine::model::filter::SectionsState;
+use crate::engine::control::filter::SectionsState;
 use crate::engine::model::trajectory::Setpoints;
 
 /// Most states a control law has: the cascade with both integrals has 6. (The feedback rows

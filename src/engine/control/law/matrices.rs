@@ -10,7 +10,7 @@ use super::builder::LawFilters;
 /// A law's linear part, the applied current being the command: `(A, B, C, D)` over the states
 /// `[xc; speed filter; current filter]`, the speed filter's states its previous position and
 /// its sections' (see
-/// [`Sections::state_space`](crate::engine::model::filter::Sections::state_space)).
+/// [`Sections::state_space`](crate::engine::control::filter::Sections::state_space)).
 pub(super) struct LinearPart {
     pub(super) a: DMatrix<f64>,
     pub(super) b: DMatrix<f64>,
