@@ -37,8 +37,8 @@ use crate::engine::studies::regression::StaleExpectations;
 use crate::engine::studies::suppression::Suppressor;
 
 pub use error::CliError;
-pub use scenario::load_with_overrides;
 use scenario::parse_strategy;
+pub use scenario::{ScenarioArgs, load_with_overrides};
 pub use simulate::{figures_text, metrics_text};
 
 /// PFC Workbench: tune and compare PFC strategies on a flexible axis.
@@ -48,17 +48,6 @@ pub struct Cli {
     /// What to do; without a command the workbench window opens.
     #[command(subcommand)]
     pub command: Option<Command>,
-}
-
-/// The scenario to start from and the overrides to apply to it.
-#[derive(Debug, Args)]
-pub struct ScenarioArgs {
-    /// A scenario file (.ron) or a built-in preset (`--help` lists them).
-    #[arg(help = help::scenario())]
-    pub scenario: String,
-    /// Override a field by its path, e.g. `--set plant.m2_kg=32` (repeatable).
-    #[arg(long = "set", value_name = "PATH=VALUE")]
-    pub overrides: Vec<String>,
 }
 
 /// The commands.

@@ -1,10 +1,23 @@
 //! The arguments every scenario command shares: the scenario's name or file, its `--set`
 //! overrides, and strategies named by key.
 
-use super::ScenarioArgs;
+use clap::Args;
+
+use super::help;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::{CheckedScenario, presets};
+
+/// The scenario to start from and the overrides to apply to it.
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// A scenario file (.ron) or a built-in preset (`--help` lists them).
+    #[arg(help = help::scenario())]
+    pub scenario: String,
+    /// Override a field by its path, e.g. `--set plant.m2_kg=32` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub overrides: Vec<String>,
+}
 
 impl ScenarioArgs {
     /// The scenario these arguments name, with their overrides applied and checked.
