@@ -6,7 +6,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::builder::{Integrator, LawFilters, ReferenceSignal, Windup};
+use super::elements::{Integrator, LawFilters, Windup};
+use super::expr::ReferenceSignal;
 use crate::engine::model::filter::SectionsState;
 use crate::engine::model::trajectory::Setpoints;
 

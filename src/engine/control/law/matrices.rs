@@ -5,7 +5,7 @@
 
 use nalgebra::DMatrix;
 
-use super::builder::LawFilters;
+use super::elements::LawFilters;
 
 /// A law's linear part, the applied current being the command: `(A, B, C, D)` over the states
 /// `[xc; speed filter; current filter]`, the speed filter's states its previous position and

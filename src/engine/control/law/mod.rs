@@ -20,23 +20,36 @@
 //! same law at a fraction of the cost.
 //!
 //! # Where it is
-//! `builder` holds what a strategy writes ([`LawBuilder`], [`Expr`], [`ReferenceSignal`],
-//! [`Windup`]) and turns it into a law; `matrices` the law's linear part `(A, B, C, D)`; `compiled`
-//! the [`ControlLaw`] itself, its equations compiled for the per-sample loop and its step;
-//! `planned` the planner's part computed for a whole run beforehand (`Feedforward`) and the step
-//! compiled for the law's number of states (`Planned`, `ControlLaw::with_planned`); `c_module`
-//! and `c_benchmark` write the law as C99 ([`ControlLaw::c_module`], [`ControlLaw::c_benchmark`]).
+//! Its files, from the floor up; a file uses only the ones before it here:
+//!
+//! - `expr`: what the equations are written in: their variables, the reference signals among
+//!   them ([`ReferenceSignal`]) and their linear combinations ([`Expr`]).
+//! - `elements`: what a strategy declares beside them: the integrals' anti-windup rules
+//!   ([`Windup`], [`Integrator`]) and the drive filters ([`LawFilters`]).
+//! - `matrices`: the law's linear part `(A, B, C, D)`, over its states and its filters'.
+//! - `compiled`: the [`ControlLaw`] itself, its equations compiled for the per-sample loop and
+//!   its step ([`ControlLaw::step`], [`LawState`]).
+//! - `planned`: the planner's part computed for a whole run beforehand (`Feedforward`) and the
+//!   step compiled for the law's number of states (`Planned`, `ControlLaw::with_planned`).
+//! - `builder`: the [`LawBuilder`] a strategy writes its law with, which turns the equations
+//!   into the matrices and the compiled law.
+//! - `c_module`: the law written as a C99 module ([`ControlLaw::c_module`], [`CModule`]).
+//! - `c_benchmark`: the C program that times that module ([`ControlLaw::c_benchmark`]).
 
 mod builder;
 mod c_benchmark;
 mod c_module;
 mod compiled;
+mod elements;
+mod expr;
 mod matrices;
 mod planned;
 #[cfg(test)]
 mod tests;
 
-pub use builder::{Expr, Integrator, LawBuilder, LawFilters, ReferenceSignal, Windup};
+pub use builder::LawBuilder;
 pub use c_module::{CModule, CodegenOptions, Precision};
 pub use compiled::{ControlLaw, LawState, MAX_LAW_STATES};
+pub use elements::{Integrator, LawFilters, Windup};
+pub use expr::{Expr, ReferenceSignal};
 pub(crate) use planned::{Feedforward, Planned, WithPlanned};

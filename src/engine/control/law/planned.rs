@@ -7,8 +7,8 @@
 
 use std::borrow::Cow;
 
-use super::builder::ReferenceSignal;
 use super::compiled::{ControlLaw, EQUATIONS, LawState};
+use super::expr::ReferenceSignal;
 use crate::engine::model::trajectory::SampledReference;
 
 /// Adds the `(coefficient, signal)` terms to every sample of `row`, in their order:
