@@ -1,14 +1,14 @@
 //! The axis as a scenario stores it: the masses, spring, damper, friction, force constant,
 //! current loop and encoder of [`PlantConfig`], a chain's further masses ([`ChainMass`]), and
 //! what is read from them without a simulation: its figures ([`PlantFigures`]), its modes free
-//! and held ([`Mode`]), the periods the scorer averages over. Checked by the scenario's schema;
-//! discretised by [`super::Plant`].
-
+//! and held ([`Mode`]), the periods the scorer averages over, the names of its states. Above
+//! `structure`: it builds the axis's [`Structure`] and reads the modes and the state's layout
+//! from it. Checked by the scenario's schema; discretised by [`super::Plant`].
 use std::f64::consts::TAU;
 
 use serde::{Deserialize, Serialize};
 
-use super::structure::Structure;
+use super::structure::{CURRENT, MAX_CHAIN, Mode, Structure};
 
 /// Physical parameters of the axis, as stored in a scenario (SI units). The allowed ranges are the
 /// scenario schema's (`engine::scenario::schema`), which checks them.
@@ -87,20 +87,6 @@ impl ChainMass {
     pub fn damping_n_s_per_m(&self) -> f64 {
         2.0 * self.damping_ratio * (self.stiffness_n_per_m * self.mass_kg).sqrt()
     }
-}
-
-/// The most masses behind the load: four modes in all.
-pub const MAX_CHAIN: usize = 3;
-/// The most masses of an axis, the motor's included.
-pub const MAX_MASSES: usize = MAX_CHAIN + 2;
-
-/// A mode of the axis: its undamped natural frequency \[Hz] and damping ratio [-].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Mode {
-    /// `|λ|/2π` of the mode's eigenvalue `λ` \[Hz].
-    pub frequency_hz: f64,
-    /// `−Re λ/|λ|` [-].
-    pub damping_ratio: f64,
 }
 
 impl Default for PlantConfig {
@@ -286,5 +272,29 @@ impl PlantConfig {
             springs,
             end_effector: self.end_effector(),
         }
+    }
+
+    /// The name of each state of the axis, with its unit, in the order of
+    /// [`PlantState::x`](super::PlantState::x): `motor position x1 [m]`, …, `load position x2
+    /// [m]` on a two-mass axis, `end effector position x3 [m]` and `mass 2 position x2 [m]` on a
+    /// chain whose end effector is `m3`.
+    #[must_use]
+    pub fn state_names(&self) -> Vec<String> {
+        let structure = self.structure(false);
+        let mut names = vec![String::new(); structure.states()];
+        for j in 0..structure.masses.len() {
+            let n = j + 1;
+            let what = match j {
+                0 => "motor".to_owned(),
+                _ if j == structure.end_effector && self.chain.is_empty() => "load".to_owned(),
+                _ if j == structure.end_effector => "end effector".to_owned(),
+                _ => format!("mass {n}"),
+            };
+            let slot = structure.slot(j);
+            names[slot] = format!("{what} position x{n} [m]");
+            names[slot + 1] = format!("{what} speed v{n} [m/s]");
+        }
+        names[CURRENT] = "current i [A]".to_owned();
+        names
     }
 }

@@ -13,19 +13,23 @@
 //! module knows nothing of controllers: it is driven by an applied current.
 //!
 //! # Where it is
-//! `config` holds the axis as a scenario stores it ([`PlantConfig`], [`ChainMass`]) and what is
-//! read from it (its [`PlantFigures`] and [`Mode`]s); `structure` the masses and springs as
-//! matrices, their modes and the layout of the state ([`STATES`], [`X1`], ...); `propagators` the
-//! exact zero-order-hold propagators of each mode at every bisection level, sized for the axis;
-//! `step` the checked, discretised [`Plant`], its [`PlantState`] and its step, the dry friction's
-//! events bisected.
+//! Its files, from the floor up; a file uses only the ones before it here:
+//!
+//! - `structure`: the masses and springs as matrices ([`MAX_MASSES`] at most), their [`Mode`]s
+//!   and the layout of the state ([`STATES`], [`X1`], ...).
+//! - `config`: the axis as a scenario stores it ([`PlantConfig`], [`ChainMass`]) and what is
+//!   read from it (its [`PlantFigures`], its modes, the names of its states).
+//! - `propagators`: the exact zero-order-hold propagators of each mode at every bisection level,
+//!   sized for the axis.
+//! - `step`: the checked, discretised [`Plant`], its [`PlantState`] and its step, the dry
+//!   friction's events bisected.
 
 mod config;
 mod propagators;
 mod step;
 mod structure;
 
-pub use config::{ChainMass, MAX_CHAIN, MAX_MASSES, Mode, PlantConfig, PlantFigures};
+pub use config::{ChainMass, PlantConfig, PlantFigures};
 pub use step::{Plant, PlantState};
-pub use structure::{CURRENT, STATES, V1, V2, X1, X2};
+pub use structure::{CURRENT, MAX_CHAIN, MAX_MASSES, Mode, STATES, V1, V2, X1, X2};
 pub(crate) use structure::{Structure, clamped_matrix};

@@ -1,14 +1,12 @@
-//! The mechanics of an axis as matrices: its masses and springs ([`Structure`]), the continuous
-//! model `ẋ = a·x` of them, free or with the motor held, their oscillating modes, and the layout
-//! of the state that the run steps (the indices [`X1`], [`V1`], [`X2`], [`V2`], [`CURRENT`] and
-//! the other masses after them) with the names of its states. No sampling here: the propagators
-//! discretise these matrices.
-
+//! The mechanics of an axis as matrices: its masses and springs ([`Structure`], at most
+//! [`MAX_MASSES`]), the continuous model `ẋ = a·x` of them, free or with the motor held, their
+//! oscillating modes ([`Mode`]), and the layout of the state that the run steps (the indices
+//! [`X1`], [`V1`], [`X2`], [`V2`], [`CURRENT`] and the other masses after them). The floor of
+//! `plant`: it names no other file of it (the configuration builds a [`Structure`]). No sampling
+//! here: the propagators discretise these matrices.
 use std::f64::consts::TAU;
 
 use nalgebra::DMatrix;
-
-use super::config::{MAX_MASSES, Mode, PlantConfig};
 
 /// The mechanics of an axis: its masses from the motor along the chain \[kg], the springs between
 /// neighbours (`springs[j]` joins masses `j` and `j + 1`: stiffness [N/m], damper [N·s/m]) and
@@ -63,6 +61,15 @@ pub(crate) fn clamped_matrix(structure: &Structure) -> DMatrix<f64> {
     mechanical_matrix(structure, 0.0, &|j| j.checked_sub(1).map(|i| 2 * i), 2 * n)
 }
 
+/// A mode of the axis: its undamped natural frequency \[Hz] and damping ratio [-].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mode {
+    /// `|λ|/2π` of the mode's eigenvalue `λ` \[Hz].
+    pub frequency_hz: f64,
+    /// `−Re λ/|λ|` [-].
+    pub damping_ratio: f64,
+}
+
 /// The oscillating modes of `a` (its eigenvalues with a positive imaginary part), lowest first;
 /// the rigid body's double zero, which rounding may split into a tiny pair, is none.
 fn modes_of(a: &DMatrix<f64>) -> Vec<Mode> {
@@ -79,6 +86,11 @@ fn modes_of(a: &DMatrix<f64>) -> Vec<Mode> {
     modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     modes
 }
+
+/// The most masses behind the load: four modes in all.
+pub const MAX_CHAIN: usize = 3;
+/// The most masses of an axis, the motor's included.
+pub const MAX_MASSES: usize = MAX_CHAIN + 2;
 
 /// Number of state variables of the largest axis: motor position and speed, end-effector position
 /// and speed, actual current, then the position and speed of each other mass.
@@ -123,31 +135,5 @@ impl Structure {
     /// Their modes with the first mass held: [`PlantConfig::clamped_modes`].
     pub(crate) fn clamped_modes(&self) -> Vec<Mode> {
         modes_of(&clamped_matrix(self))
-    }
-}
-
-impl PlantConfig {
-    /// The name of each state of the axis, with its unit, in the order of
-    /// [`PlantState::x`](super::PlantState::x): `motor position x1 [m]`, …, `load position x2
-    /// [m]` on a two-mass axis, `end effector position x3 [m]` and `mass 2 position x2 [m]` on a
-    /// chain whose end effector is `m3`.
-    #[must_use]
-    pub fn state_names(&self) -> Vec<String> {
-        let structure = self.structure(false);
-        let mut names = vec![String::new(); structure.states()];
-        for j in 0..structure.masses.len() {
-            let n = j + 1;
-            let what = match j {
-                0 => "motor".to_owned(),
-                _ if j == structure.end_effector && self.chain.is_empty() => "load".to_owned(),
-                _ if j == structure.end_effector => "end effector".to_owned(),
-                _ => format!("mass {n}"),
-            };
-            let slot = structure.slot(j);
-            names[slot] = format!("{what} position x{n} [m]");
-            names[slot + 1] = format!("{what} speed v{n} [m/s]");
-        }
-        names[CURRENT] = "current i [A]".to_owned();
-        names
     }
 }
