@@ -10,11 +10,15 @@
 //! module plans; it does not control.
 //!
 //! # Where it is
-//! `config` holds the move as a scenario stores it ([`TrajectoryConfig`], [`Profile`],
-//! [`ModeShaper`]); `profile` plans it ([`Trajectory`]: its pieces of constant jerk, unshaped or
-//! shaped, their [`Timing`], a [`Setpoint`] at any time, the move sampled every `Te`);
-//! `setpoints` holds the planner's set-points by sample as the controllers read them
-//! ([`Setpoints`]: a [`SampledReference`] kept in memory, or computed [`OnDemand`]).
+//! Its files, from the floor up; a file uses only the ones before it here:
+//!
+//! - `config`: the move as a scenario stores it ([`TrajectoryConfig`], [`Profile`],
+//!   [`ModeShaper`]).
+//! - `setpoints`: the planner's set-points by sample as the controllers read them
+//!   ([`Setpoints`]), a move sampled and kept ([`SampledReference`]), the sample times.
+//! - `profile`: the move planned ([`Trajectory`]: its pieces of constant jerk, unshaped or
+//!   shaped, their [`Timing`], a [`Setpoint`] at any time) and sampled every `Te`, kept or
+//!   computed [`OnDemand`].
 
 mod config;
 mod profile;
@@ -23,5 +27,5 @@ mod setpoints;
 mod tests;
 
 pub use config::{ModeShaper, Profile, TrajectoryConfig};
-pub use profile::{Piece, Setpoint, Timing, Trajectory};
-pub use setpoints::{OnDemand, SampledReference, Series, Setpoints, sample_times};
+pub use profile::{OnDemand, Piece, Setpoint, Timing, Trajectory};
+pub use setpoints::{SampledReference, Series, Setpoints, sample_times};

@@ -1,12 +1,13 @@
 //! The planned move, exact: [`Trajectory`] as pieces of constant jerk, the bang-bang profiles
 //! planned from their limits ([`Timing`]), a position step, or either move convolved with its
 //! input shapers; its [`Setpoint`] at any time, its pieces as the generated C planner evaluates
-//! them ([`Piece`]), and the move sampled every `Te` into a [`SampledReference`].
-
+//! them ([`Piece`]), and the move sampled every `Te`: kept in a [`SampledReference`], or read
+//! sample by sample keeping nothing ([`OnDemand`]). Above `setpoints`, whose [`Setpoints`] it
+//! fills and implements.
 use std::ops::Range;
 
 use super::config::{Profile, TrajectoryConfig};
-use super::setpoints::{SampledReference, Series, sample_times};
+use super::setpoints::{SampledReference, Series, Setpoints, sample_times};
 use crate::engine::model::shaper::Shaper;
 
 /// One piece of constant jerk.
@@ -443,5 +444,39 @@ impl Trajectory {
             segment.sample_over(later.get(..count).unwrap_or_default(), &mut r, range);
         }
         r
+    }
+}
+
+/// A planned move sampled every `te_s` when asked, keeping nothing: the same values as
+/// [`Trajectory::sampled`] at every sample.
+#[derive(Clone, Copy, Debug)]
+pub struct OnDemand<'a> {
+    /// The move.
+    pub trajectory: &'a Trajectory,
+    /// The sample time `Te` \[s].
+    pub te_s: f64,
+}
+
+impl OnDemand<'_> {
+    fn at(&self, n: usize) -> Setpoint {
+        self.trajectory.sample(n as f64 * self.te_s)
+    }
+}
+
+impl Setpoints for OnDemand<'_> {
+    fn position_m(&self, n: usize) -> f64 {
+        self.at(n).position_m
+    }
+
+    fn velocity_m_per_s(&self, n: usize) -> f64 {
+        self.at(n).velocity_m_per_s
+    }
+
+    fn acceleration_m_per_s2(&self, n: usize) -> f64 {
+        self.at(n).acceleration_m_per_s2
+    }
+
+    fn jerk_m_per_s3(&self, n: usize) -> f64 {
+        self.at(n).jerk_m_per_s3
     }
 }

@@ -1,9 +1,8 @@
 //! The planner's set-points by sample index, as the controllers read them ([`Setpoints`]): a
-//! move sampled every `Te` and kept ([`SampledReference`], with the [`Series`] asked for), or
-//! sampled when asked, keeping nothing ([`OnDemand`]); and the sample times themselves
-//! ([`sample_times`]). How a move is planned is [`super::Trajectory`]'s.
-
-use super::profile::{Setpoint, Trajectory};
+//! move sampled every `Te` and kept ([`SampledReference`], with the [`Series`] asked for), and
+//! the sample times themselves ([`sample_times`]). The floor of `trajectory`: it names no other
+//! file of it; how a move is planned, and read sample by sample without keeping it
+//! ([`OnDemand`](super::OnDemand)), is [`super::Trajectory`]'s.
 
 /// A trajectory sampled every `Te`: index `n` is time `n·Te`.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -19,8 +18,8 @@ pub struct SampledReference {
 }
 
 /// The planner's set-point by sample index `n` (time `n·Te`), as the controllers read it: from
-/// a [`SampledReference`] kept in memory, or computed on demand ([`OnDemand`]) for runs too long
-/// to keep.
+/// a [`SampledReference`] kept in memory, or computed on demand
+/// ([`OnDemand`](super::OnDemand)) for runs too long to keep.
 pub trait Setpoints {
     /// Position at sample `n` \[m].
     fn position_m(&self, n: usize) -> f64;
@@ -79,40 +78,6 @@ impl Setpoints for SampledReference {
             Some(kept) => kept.to_vec(),
             None => (0..samples).map(|n| self.velocity_m_per_s(n)).collect(),
         }
-    }
-}
-
-/// A planned move sampled every `te_s` when asked, keeping nothing: the same values as
-/// [`Trajectory::sampled`] at every sample.
-#[derive(Clone, Copy, Debug)]
-pub struct OnDemand<'a> {
-    /// The move.
-    pub trajectory: &'a Trajectory,
-    /// The sample time `Te` \[s].
-    pub te_s: f64,
-}
-
-impl OnDemand<'_> {
-    fn at(&self, n: usize) -> Setpoint {
-        self.trajectory.sample(n as f64 * self.te_s)
-    }
-}
-
-impl Setpoints for OnDemand<'_> {
-    fn position_m(&self, n: usize) -> f64 {
-        self.at(n).position_m
-    }
-
-    fn velocity_m_per_s(&self, n: usize) -> f64 {
-        self.at(n).velocity_m_per_s
-    }
-
-    fn acceleration_m_per_s2(&self, n: usize) -> f64 {
-        self.at(n).acceleration_m_per_s2
-    }
-
-    fn jerk_m_per_s3(&self, n: usize) -> f64 {
-        self.at(n).jerk_m_per_s3
     }
 }
 
