@@ -32,12 +32,18 @@
 //! and cancels.
 //!
 //! # Where it is
-//! `catalogue` says what the scores are ([`Metrics`], every [`Metric`] with a number and its one
-//! [`Descriptor`] in [`METRICS`]); `scorer` computes them ([`Scoring`] and the crate's `Scorer`),
-//! in blocks of samples or over whole traces; `ringing` is the load ringing's moving average,
-//! which the scorer feeds the deflections after the move.
+//! Its files, from the floor up; a file uses only the ones before it here:
+//!
+//! - `catalogue`: what the scores are ([`Metrics`], every [`Metric`] with a number and its one
+//!   [`Descriptor`] in [`METRICS`]).
+//! - `maxima`: the running maxima the scores are made of, a value at a time or over a block.
+//! - `ringing`: the load ringing's moving average, which the scorer feeds the deflections after
+//!   the move.
+//! - `scorer`: what computes them ([`Scoring`] and the crate's `Scorer`), in blocks of samples
+//!   or over whole traces.
 
 mod catalogue;
+mod maxima;
 mod ringing;
 mod scorer;
 #[cfg(test)]

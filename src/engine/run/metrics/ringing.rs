@@ -4,7 +4,7 @@
 //! windows of every period in series ([`Cascade`]). The parent module's documentation defines
 //! the reading; which deflections it reads is the scorer's.
 
-use super::scorer::raise;
+use super::maxima::raise;
 
 /// The load ringing read as the samples come (see [the module's documentation](super)): the
 /// deflection minus its centred average over one load-mode period, largest over the windows after
