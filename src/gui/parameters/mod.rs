@@ -9,30 +9,35 @@
 //! figures (frequencies, α, PFC gains) are the engine's, read from `PlantConfig::figures` and the
 //! designs of the last run; the panel computes no physics.
 //!
-//! This file holds the panel's frame (the groups in order, the edit tracker shared by them) and
-//! [`shown_field`]; each group is its own file:
+//! This file holds the panel's frame (the groups in order) and [`shown_field`]; each group is its
+//! own file, and the edit tracker they all draw through is the folder's floor:
 //!
-//! | part | groups |
+//! | part | holds |
 //! |---|---|
+//! | `editor` | the edit tracker (the last refusal shown, the gesture noted) |
 //! | `plant` | Plant (with the masses behind the load), Controller model |
 //! | `trajectory` | Trajectory (profile, limits, jerk time, input shapers) |
 //! | `tuning` | Strategy tuning (the descriptor's controls, each PFC loop) |
 //! | `specification` | Specification, Uncertainty, Simulation, Disturbance |
+//!
+//! The order of the files, each using only those before it: `editor`; then the four groups, which
+//! use `editor` and not each other; then this file, which uses them all.
 
-use egui::{CollapsingHeader, Id, Response, Ui};
+use egui::{CollapsingHeader, Ui};
 
 use super::command::Command;
 use super::simulator::RunSet;
-use super::widgets::{Quantity, Rejection, Shown, field_tooltip};
+use super::widgets::{Rejection, Shown};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::scenario::Scenario;
-use crate::engine::scenario::schema::{Flag, Number};
 use crate::engine::scenario::strategies::TuningPart;
+use editor::Editor;
 use plant::{model_ui, plant_ui};
 use specification::{disturbance_ui, simulation_ui, spec_ui, uncertainty_ui};
 use trajectory::{AMAX, JERK_TIME, SHAPER_FREQUENCY, VMAX, trajectory_ui};
 use tuning::{clrt_quantity, integral_quantity, shown_quantity, tuning_ui};
 
+mod editor;
 mod plant;
 mod specification;
 mod trajectory;
@@ -45,56 +50,6 @@ pub struct ParamsContext<'a> {
     pub runs: Option<&'a RunSet>,
     /// The value the engine refused last, shown beside its slider.
     pub rejection: Option<&'a Rejection>,
-}
-
-/// Tracks edits and the gesture they belong to.
-struct Editor<'a> {
-    rejection: Option<&'a Rejection>,
-    gesture: Option<Id>,
-}
-
-impl Editor<'_> {
-    fn track(&mut self, response: &Response) {
-        if response.changed() && (response.dragged() || response.has_focus()) {
-            self.gesture = Some(response.id);
-        }
-    }
-
-    fn quantity<S>(&mut self, ui: &mut Ui, quantity: &Quantity<S>, section: &mut S) {
-        if let Some(response) = quantity.ui(ui, section, self.rejection) {
-            self.track(&response);
-        }
-    }
-
-    /// A checkbox for a switch of the scenario, with the schema's doc as its tooltip.
-    fn flag(&mut self, ui: &mut Ui, flag: &Flag<Scenario>, label: &str, draft: &mut Scenario) {
-        let response = ui
-            .checkbox((flag.get_mut)(draft), label)
-            .on_hover_text(field_tooltip(flag.doc, flag.path));
-        self.track(&response);
-    }
-
-    /// The switch of an optional field (on: the schema's value when switched on) and its
-    /// slider while it is on.
-    fn optional(
-        &mut self,
-        ui: &mut Ui,
-        quantity: &Quantity<Scenario>,
-        switch: &str,
-        draft: &mut Scenario,
-    ) {
-        if let Number::Optional(field) = quantity.field {
-            let mut on = (field.get)(draft).is_some();
-            if ui
-                .checkbox(&mut on, switch)
-                .on_hover_text(field_tooltip(field.doc, field.path))
-                .changed()
-            {
-                *(field.get_mut)(draft) = on.then_some(field.when_on);
-            }
-        }
-        self.quantity(ui, quantity, draft);
-    }
 }
 
 /// The whole panel. Returns an edit command when the user changed a value.

@@ -5,7 +5,7 @@
 
 use egui::{ComboBox, RichText, Ui};
 
-use super::Editor;
+use super::editor::Editor;
 use crate::engine::control::strategy::ModelConfig;
 use crate::engine::model::plant::{ChainMass, MAX_CHAIN, Mode};
 use crate::engine::scenario::Scenario;

@@ -6,7 +6,7 @@
 
 use egui::{ComboBox, Ui};
 
-use super::Editor;
+use super::editor::Editor;
 use crate::engine::model::disturbance::{DisturbanceKind, ForcePoint};
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::schema;

@@ -4,7 +4,7 @@
 
 use egui::{ComboBox, Ui};
 
-use super::Editor;
+use super::editor::Editor;
 use crate::engine::model::shaper::ShaperKind;
 use crate::engine::model::trajectory::{ModeShaper, Profile};
 use crate::engine::scenario::Scenario;

@@ -5,7 +5,7 @@
 
 use egui::{ComboBox, RichText, Ui};
 
-use super::Editor;
+use super::editor::Editor;
 use crate::engine::control::pfc::{
     Coincidence, MAX_POINTS, ModelAlignment, PfcDesign, PfcTuning, SetpointHandling,
 };
