@@ -1,7 +1,8 @@
 //! Behaviour tests of the time plots, the scorecard's notes and the study tabs' results,
-//! headless and without GPU (egui_kittest): the settling window, the shared legend and the pinned
-//! runs, the empty view, the hover read-out at the pointer's time and the plain wheel that leaves
-//! a plot as it was, the envelope's limits and cancel, the auto-tuner's wording and its Accept.
+//! headless and without GPU (egui_kittest): the settling window, the shared legend (a strategy
+//! toggled or a measured trace imported adds its row) and the pinned runs, the empty view, the
+//! hover read-out at the pointer's time and the plain wheel that leaves a plot as it was, the
+//! envelope's limits and cancel, the auto-tuner's wording and its Accept.
 
 mod common;
 #[path = "common/tabs.rs"]
@@ -159,6 +160,100 @@ fn pinning_draws_only_the_strategies_that_changed_under_one_legend() {
     assert!(
         x.windows(2).all(|w| w[0] < w[1]),
         "the legend lists the strategies in the toolbar's order: {x:?}"
+    );
+}
+
+#[test]
+fn toggling_a_strategy_adds_its_legend_row() {
+    let view = ViewState {
+        visible: vec![Strategy::CascadedPfc],
+        ..ViewState::default()
+    };
+    let mut harness = harness_with(PersistedState {
+        view,
+        ..PersistedState::default()
+    });
+    assert_eq!(legend_entries(&harness, "PFC"), 0, "PFC is hidden at first");
+    assert_eq!(
+        legend_entries(&harness, "Cascaded PFC"),
+        1,
+        "one legend row above the three plots"
+    );
+    harness.get_by_role_and_label(Role::Button, "PFC").click();
+    harness.run();
+    assert_eq!(
+        legend_entries(&harness, "PFC"),
+        1,
+        "PFC now has a legend row"
+    );
+    harness.get_by_role_and_label(Role::Button, "PFC").click();
+    harness.run();
+    assert_eq!(
+        legend_entries(&harness, "PFC"),
+        0,
+        "and hiding it removes them"
+    );
+}
+
+/// Writes the tuned strategy's simulated traces as a scope CSV (the engine's own column names).
+fn simulated_scope_csv(harness: &Harness<'static, WorkbenchApp>, path: &std::path::Path) {
+    let runs = harness.state().runs().expect("the runs arrived");
+    let strategy = harness.state().scenario().strategy;
+    let csv = runs
+        .result(strategy)
+        .expect("the tuned strategy ran")
+        .traces
+        .to_csv();
+    std::fs::write(path, csv).expect("write the scope CSV");
+}
+
+#[test]
+fn an_imported_trace_is_overlaid_in_the_three_plots_and_its_mapping_remembered() {
+    let mut harness = harness();
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let path = dir.path().join("scope.csv");
+    simulated_scope_csv(&harness, &path);
+    harness
+        .state_mut()
+        .queue(Command::ImportMeasured(path.clone()));
+    harness.run();
+    assert_eq!(legend_entries(&harness, "measured"), 0, "not overlaid yet");
+    harness.get_by_label("Overlay measured trace").click();
+    harness.run();
+    assert_eq!(
+        legend_entries(&harness, "measured"),
+        1,
+        "the measured trace has a legend row"
+    );
+    let persisted = harness.state().persisted();
+    assert_eq!(
+        persisted.measured_mappings.len(),
+        1,
+        "the mapping is remembered for this header"
+    );
+
+    // A bad cell: the engine's line and column are shown, the overlay is left as it was.
+    let before = harness.state().measured().map(|m| m.id);
+    let bad = dir.path().join("bad.csv");
+    let text = std::fs::read_to_string(&path).expect("read back");
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    lines[2] = lines[2].replacen(|c: char| c.is_ascii_digit(), "x", 1);
+    std::fs::write(&bad, lines.join("\n")).expect("write the bad CSV");
+    harness.state_mut().queue(Command::ImportMeasured(bad));
+    harness.run();
+    harness.get_by_label("Overlay measured trace").click();
+    harness.run();
+    assert!(
+        harness
+            .query_all_by_label_contains("line 3, column")
+            .count()
+            >= 1,
+        "the engine's line and column are shown"
+    );
+    assert_eq!(
+        harness.state().measured().map(|m| m.id),
+        before,
+        "the overlay is unchanged"
     );
 }
 

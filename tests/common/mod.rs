@@ -3,9 +3,10 @@
 //! runs.
 //!
 //! The folder also holds what test files include by path (`#[path = "common/…"]`), each only
-//! where it is used: `tabs.rs` (the study tabs, for the GUI tests that open them), `cli.rs` (the
-//! command line run as a user would) with `refused.rs` (its bad input), `allowed.rs` (allowed
-//! scenarios drawn from the schema) and `strict_cc.rs` (the C compiler at its strictest).
+//! where it is used: `tabs.rs` (the study tabs, for the GUI tests that open them), `headline.rs`
+//! (the scorecard's headline), `cli.rs` (the command line run as a user would) with `refused.rs`
+//! (its bad input), `allowed.rs` (allowed scenarios drawn from the schema) and `strict_cc.rs`
+//! (the C compiler at its strictest).
 
 use egui_kittest::Harness;
 use pfc_workbench::gui::{PersistedState, WorkbenchApp};
