@@ -5,8 +5,8 @@
 //! The folder also holds what test files include by path (`#[path = "common/…"]`), each only
 //! where it is used: `tabs.rs` (the study tabs, for the GUI tests that open them), `headline.rs`
 //! (the scorecard's headline), `cli.rs` (the command line run as a user would) with `refused.rs`
-//! (its bad input), `allowed.rs` (allowed scenarios drawn from the schema) and `strict_cc.rs`
-//! (the C compiler at its strictest).
+//! (its bad input), `allowed.rs` (allowed scenarios drawn from the schema), `strict_cc.rs` (the C
+//! compiler at its strictest) and `c_proof.rs` (a generated C module proved against the engine).
 
 use egui_kittest::Harness;
 use pfc_workbench::gui::{PersistedState, WorkbenchApp};
