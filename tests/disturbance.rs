@@ -1,6 +1,6 @@
-//! Disturbance rejection (issue 13 §2, §3): a disturbed run against the same run without the
-//! disturbance, the linear loop with the disturbances as inputs, and the sensitivity functions
-//! against the textbook loop algebra and closed forms.
+//! Disturbance rejection: a disturbed run against the same run without the disturbance, the linear
+//! loop with the disturbances as inputs, and the sensitivity functions against the textbook loop
+//! algebra and closed forms.
 
 use std::f64::consts::TAU;
 

@@ -1,6 +1,6 @@
-//! Drive filters placed from the axis (issue 28): notches on the current set-point that keep
-//! every resonance above the loop's bandwidth at least 6 dB below |L| = 1 on every plant of the
-//! uncertainty set, on the two-mode gantry.
+//! Drive filters placed from the axis: notches on the current set-point that keep every resonance
+//! above the loop's bandwidth at least 6 dB below |L| = 1 on every plant of the uncertainty set, on
+//! the two-mode gantry.
 
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::{LoopAnalysis, analyse, place_notches};

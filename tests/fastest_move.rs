@@ -1,8 +1,8 @@
-//! The co-design of the move and the tuning (issue 12 §3): on the default axis, with the speed
-//! kept at most 2 m/s and the acceleration bounded only by what the 30 A current limit allows,
-//! the fastest cascaded PFC move beats the paper-tuned one in end-effector ready time by at
-//! least 20 %, within every constraint, checked by simulating the result again; searched over the
-//! uncertainty set, the fastest move meets the constraints on every plant of the set.
+//! The co-design of the move and the tuning: on the default axis, with the speed kept at most 2 m/s
+//! and the acceleration bounded only by what the 30 A current limit allows, the fastest cascaded
+//! PFC move beats the paper-tuned one in end-effector ready time by at least 20 %, within every
+//! constraint, checked by simulating the result again; searched over the uncertainty set, the
+//! fastest move meets the constraints on every plant of the set.
 
 use std::sync::atomic::AtomicBool;
 

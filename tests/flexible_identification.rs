@@ -1,6 +1,6 @@
 //! The flexible model identified from the engine's own simulated closed-loop experiments: the
-//! issue's acceptance figures on three plants, with the extra load, and from a load
-//! accelerometer; and the records that must be refused with what to change.
+//! acceptance figures on three plants, with the extra load, and from a load accelerometer; and the
+//! records that must be refused with what to change.
 
 use pfc_workbench::engine::identification::excitation::{self, Experiment, ExperimentRecord};
 use pfc_workbench::engine::identification::flexible::{
@@ -57,7 +57,7 @@ fn relative(measured: f64, truth: f64) -> f64 {
     (measured - truth).abs() / truth
 }
 
-/// The bounds: resonance and anti-resonance within 1 %, k and m2 within 3 %, m1 + m2
+/// The acceptance bounds: resonance and anti-resonance within 1 %, k and m2 within 3 %, m1 + m2
 /// within 2 %, ζ within 30 %; and each true value inside the fit's own 95 % bound widened by
 /// its bias allowance.
 fn assert_acceptance(what: &str, fit: &FlexibleFit, plant: &PlantConfig) {
@@ -523,7 +523,7 @@ fn chain_axis(m3_kg: f64, mode_hz: f64) -> PlantConfig {
     }
 }
 
-/// The acceptance on three-mass axes simulated by the engine: 3 kg or 8 kg on an 8 Hz
+/// The acceptance on three-mass axes simulated by the engine: 3 kg or 8 kg on an 8 Hz
 /// spring behind the load (the motor's response shows both modes: residual 0.05 and 0.07 where
 /// the two-mass model leaves 0.35 and 0.64), and the gantry's 5 kg tool at 45 Hz, which hardly
 /// moves the motor (its anti-resonance and resonance 0.03 Hz apart) and is seen by an

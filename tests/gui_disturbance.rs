@@ -1,7 +1,6 @@
-//! The window's disturbance and sensitivity views (issue 13 §2, §3), headless: the parameters
-//! panel's "Disturbance" section sets the scenario's disturbance, the scorecard then shows the
-//! engine's disturbance scores, and the Stability tab's "Sensitivities" view shows the engine's
-//! peaks.
+//! The window's disturbance and sensitivity views, headless: the parameters panel's "Disturbance"
+//! section sets the scenario's disturbance, the scorecard then shows the engine's disturbance
+//! scores, and the Stability tab's "Sensitivities" view shows the engine's peaks.
 
 mod common;
 #[path = "common/tabs.rs"]

@@ -1,6 +1,6 @@
-//! The Stability tab's drive filters (issue 28), headless: a filter added there is in the
-//! scenario and undone in one step; "Place notches" applies the engine's placement as one edit
-//! and shows each mode's margin before and after it; the loop analysed is the filtered one.
+//! The Stability tab's drive filters, headless: a filter added there is in the scenario and undone
+//! in one step; "Place notches" applies the engine's placement as one edit and shows each mode's
+//! margin before and after it; the loop analysed is the filtered one.
 
 mod common;
 #[path = "common/tabs.rs"]

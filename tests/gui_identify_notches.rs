@@ -1,6 +1,6 @@
-//! Notches placed from an identified record in the window (issue 28): the flexible
-//! identification window's "Place notches from this record" applies the engine's placement on
-//! the record's measured response (not the model) as one undoable edit, and says what it found.
+//! Notches placed from an identified record in the window: the flexible identification window's
+//! "Place notches from this record" applies the engine's placement on the record's measured
+//! response (not the model) as one undoable edit, and says what it found.
 
 mod common;
 

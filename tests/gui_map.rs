@@ -1,6 +1,6 @@
-//! The "Move maps" tab (issue 13 §1), headless: a map runs on a worker with progress and
-//! cancel, the tab shows the engine's cells, and a cell opens as its own scenario; hovering a cell
-//! says what it holds and a click what it set.
+//! The "Move maps" tab, headless: a map runs on a worker with progress and cancel, the tab shows
+//! the engine's cells, and a cell opens as its own scenario; hovering a cell says what it holds and
+//! a click what it set.
 
 mod common;
 #[path = "common/tabs.rs"]

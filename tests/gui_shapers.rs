@@ -1,6 +1,6 @@
-//! The input shapers in the window (issue 12): the trajectory panel's shaper choice shapes the
-//! move, and the "Vibration suppression" tab shows the engine's study of the jerk time and every
-//! shaper, whose "Use" is an undoable edit. Headless, without GPU (egui_kittest).
+//! The input shapers in the window: the trajectory panel's shaper choice shapes the move, and the
+//! "Vibration suppression" tab shows the engine's study of the jerk time and every shaper, whose
+//! "Use" is an undoable edit. Headless, without GPU (egui_kittest).
 
 mod common;
 #[path = "common/tabs.rs"]

@@ -1,9 +1,9 @@
-//! Behaviour tests of what the window applies, writes and says (issue 10): typed values apply on
-//! Enter and a refused one keeps the old value; saved files pass `check` or say why; loads over
-//! unsaved edits ask first; the Presets menu names the folders it looks in; typed paths and
-//! messages are absolute; undo and redo say what they did, an edit that changes nothing is no
-//! step, and a confirmation is retired by the next action; typed text that is no number says so.
-//! Headless, without GPU (egui_kittest).
+//! Behaviour tests of what the window applies, writes and says: typed values apply on Enter and a
+//! refused one keeps the old value; saved files pass `check` or say why; loads over unsaved edits
+//! ask first; the Presets menu names the folders it looks in; typed paths and messages are
+//! absolute; undo and redo say what they did, an edit that changes nothing is no step, and a
+//! confirmation is retired by the next action; typed text that is no number says so. Headless,
+//! without GPU (egui_kittest).
 
 mod common;
 #[path = "common/tabs.rs"]

@@ -1,7 +1,6 @@
-//! The strategies as linear systems (issue 5.4): the equivalent discrete controllers reproduce
-//! the time-domain simulation when friction, saturation and quantisation are inactive, the
-//! margins of textbook loops match their closed forms, and the stability verdict agrees with the
-//! simulation.
+//! The strategies as linear systems: the equivalent discrete controllers reproduce the time-domain
+//! simulation when friction, saturation and quantisation are inactive, the margins of textbook
+//! loops match their closed forms, and the stability verdict agrees with the simulation.
 
 use std::f64::consts::TAU;
 

@@ -1,6 +1,6 @@
-//! Move maps (issue 13 §1): a cell is the single run of its scenario (or its worst case over the
-//! uncertainty set around it), a short stroke plans the move that reaches neither limit, and the
-//! payload rides on the load in the plant only.
+//! Move maps: a cell is the single run of its scenario (or its worst case over the uncertainty set
+//! around it), a short stroke plans the move that reaches neither limit, and the payload rides on
+//! the load in the plant only.
 
 use std::sync::atomic::AtomicBool;
 

@@ -1,7 +1,7 @@
-//! Every mode suppressed in the move (issue 28 §3): two shapers convolved, or the jerk time on the
-//! dominant mode with a shaper on the other, leave each of the gantry's two modes under 10 % of
-//! the unshaped move's residual under ideal tracking; the modal residual they are read by is the
-//! two-mass closed form on one mode.
+//! Every mode suppressed in the move: two shapers convolved, or the jerk time on the dominant mode
+//! with a shaper on the other, leave each of the gantry's two modes under 10 % of the unshaped
+//! move's residual under ideal tracking; the modal residual they are read by is the two-mass closed
+//! form on one mode.
 
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::model::ideal::{modal_residuals_m, residual_amplitude_m};
