@@ -19,7 +19,7 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::export::codegen::{self, CodeOptions};
 use crate::engine::identification::flexible::FlexibleFit;
-use crate::engine::run::sim::SimResult;
+use crate::engine::run::SimResult;
 use crate::engine::scenario::caption::caption;
 use crate::engine::scenario::simulate_all;
 use crate::engine::scenario::{CheckedScenario, write_atomically};

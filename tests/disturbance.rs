@@ -11,7 +11,7 @@ use pfc_workbench::engine::linear::{
     analyse, plant_model, plant_model_with_forces, unit_circle_point,
 };
 use pfc_workbench::engine::model::disturbance::{DisturbanceKind, ForcePoint};
-use pfc_workbench::engine::run::sim::SimResult;
+use pfc_workbench::engine::run::SimResult;
 use pfc_workbench::engine::scenario::presets::default_scenario;
 use pfc_workbench::engine::scenario::{CheckedScenario, Scenario, simulate_strategy};
 

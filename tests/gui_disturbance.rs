@@ -10,7 +10,7 @@ use common::harness;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
-use pfc_workbench::engine::run::metrics::Metric;
+use pfc_workbench::engine::run::Metric;
 use pfc_workbench::gui::Command;
 use pfc_workbench::gui::persisted::MainTab;
 use tabs::{open_tab, settle_all};

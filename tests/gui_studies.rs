@@ -90,7 +90,7 @@ fn envelope_shows_the_worst_case_table() {
     harness.get_by_label("worst case");
     harness.get_by_label_contains("over 12 mismatched plants");
     harness.get_by_label(
-        &pfc_workbench::engine::run::metrics::Metric::PeakCurrent
+        &pfc_workbench::engine::run::Metric::PeakCurrent
             .descriptor()
             .format(Some(worst.1)),
     );

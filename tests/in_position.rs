@@ -8,8 +8,7 @@
 use std::f64::consts::TAU;
 
 use pfc_workbench::engine::model::trajectory::{Trajectory, TrajectoryConfig};
-use pfc_workbench::engine::run::metrics::{Metrics, Scoring};
-use pfc_workbench::engine::run::traces::Traces;
+use pfc_workbench::engine::run::{Metrics, Scoring, Traces};
 use pfc_workbench::engine::scenario::SpecConfig;
 
 const TE_S: f64 = 5e-4;

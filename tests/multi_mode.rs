@@ -13,8 +13,7 @@ use pfc_workbench::engine::linear::plant_model;
 use pfc_workbench::engine::model::ideal;
 use pfc_workbench::engine::model::plant::{ChainMass, Plant, PlantConfig, X1, X2};
 use pfc_workbench::engine::model::trajectory::{Profile, Trajectory, TrajectoryConfig};
-use pfc_workbench::engine::run::metrics::{Metrics, Scoring};
-use pfc_workbench::engine::run::traces::Traces;
+use pfc_workbench::engine::run::{Metrics, Scoring, Traces};
 use pfc_workbench::engine::scenario::presets::builtin;
 use pfc_workbench::engine::scenario::{Scenario, SpecConfig};
 

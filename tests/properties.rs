@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::error::ScenarioError;
 use pfc_workbench::engine::linear;
-use pfc_workbench::engine::run::metrics::METRICS;
+use pfc_workbench::engine::run::METRICS;
 use pfc_workbench::engine::scenario::schema;
 use pfc_workbench::engine::scenario::simulate::MAX_TRACED_SAMPLES;
 use pfc_workbench::engine::scenario::{CheckedScenario, presets, simulate_strategy};

@@ -9,8 +9,7 @@ use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::model::ideal;
 use pfc_workbench::engine::model::plant::PlantConfig;
 use pfc_workbench::engine::model::trajectory::{Profile, Trajectory, TrajectoryConfig};
-use pfc_workbench::engine::run::metrics::{Metrics, Scoring};
-use pfc_workbench::engine::run::traces::Traces;
+use pfc_workbench::engine::run::{Metrics, Scoring, Traces};
 use pfc_workbench::engine::scenario::{presets, simulate_strategy};
 
 const TE_S: f64 = 5e-4;

@@ -18,7 +18,7 @@ use pfc_workbench::engine::identification::ringing::{
 };
 use pfc_workbench::engine::linear::{ClosedLoop, LinearController, plant_model};
 use pfc_workbench::engine::model::trajectory::Profile;
-use pfc_workbench::engine::run::sim::SimResult;
+use pfc_workbench::engine::run::SimResult;
 use pfc_workbench::engine::scenario::{CheckedScenario, Scenario, presets, simulate};
 
 /// The window starts this long after the plan's end [s]: the loop's fast modes (a pair at

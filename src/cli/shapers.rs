@@ -3,7 +3,7 @@
 
 use super::{CliError, Outcome, ShapersArgs};
 use crate::engine::model::shaper::{Shaper, ShaperKind};
-use crate::engine::run::metrics::Metric;
+use crate::engine::run::Metric;
 use crate::engine::scenario::caption::mode_shaper_text;
 use crate::engine::scenario::write_atomically;
 use crate::engine::studies::suppression::{self, SuppressionConfig, SuppressionStudy};

@@ -5,7 +5,7 @@ use std::time::Instant;
 use super::{CliError, Outcome, SimulateArgs};
 use crate::engine::control::strategy::{Designs, Strategy};
 use crate::engine::model::plant::Mode;
-use crate::engine::run::metrics::{METRICS, Metric, Metrics};
+use crate::engine::run::{METRICS, Metric, Metrics};
 use crate::engine::scenario::simulate::{MAX_TRACED_SAMPLES, score_strategy};
 use crate::engine::scenario::{Scenario, simulate, write_atomically};
 

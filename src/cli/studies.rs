@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{AutotuneArgs, CliError, EnvelopeArgs, JerkArgs, Outcome, stale_expectations};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::run::metrics::Metric;
+use crate::engine::run::Metric;
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::autotune::{
     AutoTuneConfig, AutoTuneResult, MoveSearch, Objective, Score, autotune as tune, fastest_moves,

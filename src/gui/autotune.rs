@@ -22,7 +22,7 @@ use super::job::{Progress, Worker, fmt_elapsed};
 use super::parameters::shown_field;
 use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::run::metrics::Metric;
+use crate::engine::run::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::autotune::{
     self, AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, MoveSearch, Objective, Score,

@@ -19,7 +19,7 @@ use super::job::{Progress, Worker, fmt_elapsed};
 use super::plots::decimate;
 use super::widgets::{BAD, GOOD, nice_axes, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::run::metrics::Metric;
+use crate::engine::run::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::envelope::{self, Envelope, MismatchRanges, Sampling, TraceBand};
 

@@ -11,7 +11,7 @@ use super::simulator::{ComparisonSet, RunSet};
 use super::widgets::{BAD, GOOD, fmt_si, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::{DISTURBANCE_METRICS, Metric, Metrics};
+use crate::engine::run::{DISTURBANCE_METRICS, Metric, Metrics};
 use crate::engine::studies::compare::Comparison;
 use crate::engine::studies::fidelity::{Figure, paper_cell};
 

@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::linear::{self, LoopAnalysis};
-use crate::engine::run::sim::SimResult;
+use crate::engine::run::SimResult;
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
 use crate::engine::studies::compare::{Comparison, ScoreRow, scorecard};

@@ -21,7 +21,7 @@ use super::job::{Progress, Worker, fmt_elapsed};
 use super::widgets::{BAD, fmt_si, nice_axes, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::Metric;
+use crate::engine::run::Metric;
 use crate::engine::scenario::caption::mode_shaper_text;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 use crate::engine::studies::jerk::{self, JerkDesignConfig, JerkSweep};

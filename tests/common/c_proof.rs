@@ -15,8 +15,7 @@ use pfc_workbench::engine::control::law::{ControlLaw, LawState, Precision};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::export::codegen::{CodeOptions, controller_module, write_module};
 use pfc_workbench::engine::model::trajectory::SampledReference;
-use pfc_workbench::engine::run::metrics::{METRICS, Metrics};
-use pfc_workbench::engine::run::sim::{ExternalLaw, Loop, SimResult};
+use pfc_workbench::engine::run::{ExternalLaw, Loop, METRICS, Metrics, SimResult};
 use pfc_workbench::engine::scenario::simulate::simulate_strategy_external;
 use pfc_workbench::engine::scenario::{CheckedScenario, simulate_strategy};
 

@@ -5,7 +5,7 @@
 //! A force acts on the plant as the current does: held over each sample, at its mean over the
 //! sample's interval `[n·Te, (n+1)·Te)` (so that a pulse's impulse is exact whatever its
 //! alignment with the samples). The disturbance's effect is scored against the same run without
-//! it ([`crate::engine::run::sim`] runs both in lockstep): the deviation of the disturbed motor and
+//! it ([`crate::engine::run`] runs both in lockstep): the deviation of the disturbed motor and
 //! load from the undisturbed ones isolates the disturbance from the move's own tracking error.
 //! For [`DisturbanceKind::DryFriction`] the undisturbed run is the same axis without dry friction:
 //! the deviation is what the friction, which no strategy models, costs.

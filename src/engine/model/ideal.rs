@@ -36,7 +36,7 @@ pub fn residual_vibration_m(
 }
 
 /// The load ringing with the motor following `trajectory` exactly, read as the scorecard reads
-/// it ([`crate::engine::run::metrics::Metrics::load_ringing_m`]): the largest |x2 − x1| from half
+/// it ([`crate::engine::run::Metrics::load_ringing_m`]): the largest |x2 − x1| from half
 /// a load-mode period after the move's end over `window_s`, sampled every `step_s` \[m]. The motor
 /// is at rest then, so the deflection is the free oscillation alone, with no stretch to remove.
 #[must_use]

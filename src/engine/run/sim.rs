@@ -4,7 +4,7 @@
 //! speed from the last two readings, its clip to the drive's limit and its anti-windup rules
 //! included), and the plant is integrated exactly over `Te` with that current held. A run that
 //! keeps its traces (`run_traced`) is scored from them at once when it ends; a run too long to
-//! keep (`run`) is scored as its samples come (`Scorer`, the same scores either way). A
+//! keep (`run_streamed`) is scored as its samples come (`Scorer`, the same scores either way). A
 //! disturbed run steps the undisturbed one alongside (`Disturbed`).
 //! A run that leaves its `DivergenceBounds`, or whose controller's command
 //! is no longer a finite number, is stopped and reported as diverged, with its time; no NaN
@@ -44,7 +44,7 @@ pub(crate) struct DivergenceBounds {
 
 /// The plant's signals of one sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct Sample {
+struct Sample {
     /// Motor position `x1` \[m].
     pub motor_pos_m: f64,
     /// Motor speed `v1` [m/s].
@@ -58,8 +58,8 @@ pub(crate) struct Sample {
 }
 
 /// Where the samples of a run go: kept, to be scored from the traces they make
-/// ([`run_traced`]), or scored as they come and dropped ([`run`]).
-pub(crate) trait Recorder {
+/// ([`run_traced`]), or scored as they come and dropped ([`run_streamed`]).
+trait Recorder {
     /// Takes the plant's signals of sample `n` at `t_s` \[s], whose set-point is `reference_m`
     /// \[m]: keeps them, or has `scorer` score them.
     fn record(
@@ -75,7 +75,7 @@ pub(crate) trait Recorder {
 /// Keeps every sample in its signals, and makes them [`Traces`] with their times and the
 /// reference when the traces are taken ([`Keep::into_traces`]).
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Keep {
+struct Keep {
     /// The signals of every sample a run can have, written in place: motor position and
     /// speed, load position and speed, current.
     signals: [Vec<f64>; 5],
@@ -86,7 +86,7 @@ pub(crate) struct Keep {
 impl Keep {
     /// Zeroed signals for a run of `samples` samples.
     #[must_use]
-    pub fn for_samples(samples: usize) -> Self {
+    fn for_samples(samples: usize) -> Self {
         Self {
             signals: std::array::from_fn(|_| vec![0.0; samples]),
             kept: 0,
@@ -97,7 +97,7 @@ impl Keep {
     /// from the `reference` it ran on (moved, not copied: cut to the run's length; a reference
     /// shorter than the run is read beyond its end as [`Setpoints`] reads it).
     #[must_use]
-    pub fn into_traces(self, reference: SampledReference, te_s: f64) -> Traces {
+    fn into_traces(self, reference: SampledReference, te_s: f64) -> Traces {
         let len = self.kept;
         let beyond = |series: &[f64], value: fn(&SampledReference, usize) -> f64| -> Vec<f64> {
             (series.len().min(len)..len)
@@ -159,7 +159,7 @@ impl Recorder for Keep {
 
 /// Keeps no sample: each is scored as it comes.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Discard;
+struct Discard;
 
 impl Recorder for Discard {
     #[inline(always)]
@@ -365,12 +365,12 @@ impl Companion for Lockstep<'_> {
 ///
 /// A disturbed run steps the undisturbed one in lockstep (same law, same set-points, its own
 /// axis at rest), for the scorer to measure the disturbance's effect alone.
-pub(crate) fn run<S: Setpoints + ?Sized>(setup: &RunSetup<'_>, setpoints: &S) -> Metrics {
+pub(crate) fn run_streamed<S: Setpoints + ?Sized>(setup: &RunSetup<'_>, setpoints: &S) -> Metrics {
     let (scorer, diverged_at_s) = with_own(setup, setpoints, &mut Discard);
     scorer.finish(diverged_at_s)
 }
 
-/// [`run`] of the planner's sampled move `reference`, keeping every sample: the run's traces
+/// [`run_streamed`] of the planner's sampled move `reference`, keeping every sample: the run's traces
 /// ([`Keep::into_traces`]) and its metrics, scored from them at once. `external`, if given,
 /// computes every current instead of the setup's controller (whose horizon and start still
 /// shape the run): the same plant, encoder, disturbances, bounds and scoring; it is told each

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::engine::error::{ScenarioError, check_range};
-use crate::engine::run::metrics::{Metric, metric_keys};
+use crate::engine::run::{Metric, metric_keys};
 /// One expected metric.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -9,9 +9,9 @@ use crate::engine::error::ScenarioError;
 use crate::engine::model::disturbance::Disturbance;
 use crate::engine::model::plant::Plant;
 use crate::engine::model::trajectory::{OnDemand, Series, Trajectory};
-use crate::engine::run::metrics::{Metrics, Scoring};
-use crate::engine::run::sim::{
-    self, Disturbed, DivergenceBounds, ExternalLaw, RunSetup, SimResult,
+use crate::engine::run::{
+    Disturbed, DivergenceBounds, ExternalLaw, Metrics, RunSetup, Scoring, SimResult, run_streamed,
+    run_traced,
 };
 
 /// Most samples of a run whose traces are kept (about 100 bytes each with the sampled move:
@@ -194,7 +194,7 @@ pub fn simulate_strategy(
 }
 
 /// [`simulate_strategy`] with `law` computing the currents in place of the strategy's own law
-/// (`sim::run_traced`): the same plant, set-points, disturbances and scoring, so a law
+/// (`run_traced`): the same plant, set-points, disturbances and scoring, so a law
 /// outside the engine that computes the same currents gets the same traces and metrics.
 ///
 /// # Errors
@@ -232,7 +232,7 @@ fn traced(
         disturbed: disturbed(disturbance.as_ref(), reference_plant.as_ref()),
         ..checked.setup(&plant, &controller, &trajectory, samples)
     };
-    let (traces, metrics) = sim::run_traced(&setup, reference, external);
+    let (traces, metrics) = run_traced(&setup, reference, external);
     Ok(SimResult {
         strategy,
         traces,
@@ -279,7 +279,7 @@ pub fn score_strategy(
         disturbed: disturbed(disturbance.as_ref(), reference_plant.as_ref()),
         ..checked.setup(&plant, &controller, &trajectory, samples)
     };
-    let metrics = sim::run(&setup, &setpoints);
+    let metrics = run_streamed(&setup, &setpoints);
     Ok(Scored {
         strategy,
         metrics,
@@ -306,7 +306,7 @@ mod tests {
     use crate::engine::control::law::{Expr, LawBuilder};
     use crate::engine::control::strategy::{Controller, Designs, Strategy};
     use crate::engine::model::plant::Plant;
-    use crate::engine::run::sim;
+    use crate::engine::run::run_streamed;
     use crate::engine::scenario::presets::default_scenario;
 
     /// A controller whose own states overflow while the drive's clip still holds the axis is
@@ -331,7 +331,7 @@ mod tests {
         let plant = Plant::new(&checked.get().plant, te);
         let samples = checked.samples(&trajectory);
         let reference = trajectory.sampled(te, samples + 1);
-        let metrics = sim::run(
+        let metrics = run_streamed(
             &checked.setup(&plant, &controller, &trajectory, samples),
             &reference,
         );

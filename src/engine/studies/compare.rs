@@ -9,8 +9,7 @@ use serde::Serialize;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::{DISTURBANCE_METRICS, METRICS, Metric, Metrics};
-use crate::engine::run::sim::SimResult;
+use crate::engine::run::{DISTURBANCE_METRICS, METRICS, Metric, Metrics, SimResult};
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
 

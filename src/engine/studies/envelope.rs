@@ -15,9 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::{ScenarioError, check_range};
 use crate::engine::model::plant::PlantConfig;
-use crate::engine::run::metrics::Metrics;
-use crate::engine::run::sim::SimResult;
-use crate::engine::run::traces::Traces;
+use crate::engine::run::{Metrics, SimResult, Traces};
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
 

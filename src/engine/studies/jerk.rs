@@ -68,7 +68,7 @@ pub struct JerkPoint {
     pub trajectory_duration_s: f64,
     /// The strategy's cycle time \[s]; `None` when it does not settle.
     pub cycle_time_s: Option<f64>,
-    /// The strategy's load ringing ([`crate::engine::run::metrics::Metrics::load_ringing_m`]) \[m].
+    /// The strategy's load ringing ([`crate::engine::run::Metrics::load_ringing_m`]) \[m].
     pub load_ringing_m: Option<f64>,
     /// The ringing with the motor following the profile exactly, read over the same window
     /// (from half a load period after the move's end) \[m].

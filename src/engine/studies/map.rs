@@ -17,7 +17,7 @@ use serde::Serialize;
 use super::suppression::Suppressor;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::{ScenarioError, check_range};
-use crate::engine::run::metrics::{Metric, Metrics};
+use crate::engine::run::{Metric, Metrics};
 use crate::engine::scenario::{CheckedScenario, Scenario, simulate_strategy};
 
 /// The grid of a map.

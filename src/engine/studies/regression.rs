@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use crate::engine::error::ScenarioError;
-use crate::engine::run::metrics::Metric;
+use crate::engine::run::Metric;
 use crate::engine::scenario::expected::{Expectations, Expected};
 use crate::engine::scenario::simulate;
 use crate::engine::scenario::{CheckedScenario, Scenario, write_atomically};

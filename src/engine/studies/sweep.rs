@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::engine::error::ScenarioError;
-use crate::engine::run::metrics::{METRICS, Metrics, metric_keys};
+use crate::engine::run::{METRICS, Metrics, metric_keys};
 use crate::engine::scenario::simulate;
 use crate::engine::scenario::{Scenario, schema};
 

@@ -5,7 +5,7 @@
 //! (min/max per pixel column over the visible time range, coarser outside it) and cached until
 //! the runs, the view or the visible range change; drawing passes the cached points borrowed.
 //! Besides that decimation, nothing is computed here: the error views (ref − x1, x2 − target,
-//! x2 − x1) are the engine's [`Traces`](crate::engine::run::traces::Traces) methods, in mm. A
+//! x2 − x1) are the engine's [`Traces`](crate::engine::run::Traces) methods, in mm. A
 //! measured trace, when imported, is drawn as a dashed line in the text colour, labelled
 //! "measured", in each plot whose signal it holds.
 //!

@@ -5,7 +5,7 @@
 
 use super::series::{SampleFn, measured_value, shows_reference, value};
 use super::{Inputs, Kind};
-use crate::engine::run::sim::SimResult;
+use crate::engine::run::SimResult;
 use crate::gui::persisted::ViewState;
 use crate::gui::widgets::decimals_for;
 

@@ -370,7 +370,7 @@ pub const DISTURBANCE_METRICS: [Metric; 4] = [
 ];
 
 /// The key [`Metric::LoadPeakDeflectionAfterMove`] had when it was called a vibration.
-pub const FORMER_DEFLECTION_KEY: &str = "load_residual_vibration_m";
+const FORMER_DEFLECTION_KEY: &str = "load_residual_vibration_m";
 
 impl Metric {
     /// Its description.

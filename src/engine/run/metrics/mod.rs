@@ -50,8 +50,7 @@ mod scorer;
 mod tests;
 
 pub use catalogue::{
-    DISTURBANCE_METRICS, Descriptor, FORMER_DEFLECTION_KEY, METRICS, Metric, Metrics, ShownUnit,
-    metric_keys,
+    DISTURBANCE_METRICS, Descriptor, METRICS, Metric, Metrics, ShownUnit, metric_keys,
 };
-pub(crate) use scorer::Scorer;
+pub(super) use scorer::Scorer;
 pub use scorer::Scoring;

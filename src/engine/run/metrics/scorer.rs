@@ -9,7 +9,7 @@ use super::catalogue::Metrics;
 use super::maxima::{raise, raise_over, raise_over_pairs};
 use super::ringing::Ringing;
 use crate::engine::model::plant::MAX_CHAIN;
-use crate::engine::run::traces::Traces;
+use crate::engine::run::Traces;
 
 /// What the scores are measured against: the move's target and direction, the in-position
 /// windows and dwell, the overshoot limit and the drive's limit.
@@ -145,7 +145,7 @@ struct DisturbanceScore {
 impl Scorer {
     /// Nothing scored yet.
     #[must_use]
-    pub fn new(scoring: &Scoring) -> Self {
+    pub(crate) fn new(scoring: &Scoring) -> Self {
         let scores = Scores {
             scoring: *scoring,
             samples: 0,
@@ -191,7 +191,7 @@ impl Scorer {
     /// motor and load from the undisturbed run's \[m], the disturbed run's current \[A]. Samples
     /// before the disturbance's start, and every sample of an undisturbed run, are ignored.
     #[inline]
-    pub fn add_deviation(&mut self, t_s: f64, motor_m: f64, load_m: f64, current_a: f64) {
+    pub(crate) fn add_deviation(&mut self, t_s: f64, motor_m: f64, load_m: f64, current_a: f64) {
         let (motor_window, load_window) = (
             self.scores.scoring.motor_window_m,
             self.scores.scoring.load_window_m,
@@ -212,7 +212,14 @@ impl Scorer {
     /// Scores one sample: time \[s], reference, motor and load positions \[m], current \[A]. The
     /// times increase from one sample to the next.
     #[inline]
-    pub fn add(&mut self, t_s: f64, reference_m: f64, motor_m: f64, load_m: f64, current_a: f64) {
+    pub(crate) fn add(
+        &mut self,
+        t_s: f64,
+        reference_m: f64,
+        motor_m: f64,
+        load_m: f64,
+        current_a: f64,
+    ) {
         let b = &mut *self.block;
         let (Some(t), Some(r), Some(m), Some(l), Some(c)) = (
             b.t_s.get_mut(b.len),
@@ -231,7 +238,7 @@ impl Scorer {
     }
 
     /// Scores every sample of `traces`, after the samples scored before.
-    pub fn add_traces(&mut self, traces: &Traces) {
+    pub(crate) fn add_traces(&mut self, traces: &Traces) {
         self.score_block();
         self.scores.score(Stretch {
             t_s: &traces.t_s,
@@ -251,7 +258,7 @@ impl Scorer {
 
     /// The metrics of the samples scored; `diverged_at_s` is when the run was stopped, if it was.
     #[must_use]
-    pub fn finish(mut self, diverged_at_s: Option<f64>) -> Metrics {
+    pub(crate) fn finish(mut self, diverged_at_s: Option<f64>) -> Metrics {
         self.score_block();
         self.scores.metrics(diverged_at_s)
     }

@@ -4,7 +4,7 @@
 
 use super::*;
 use crate::engine::model::plant::MAX_CHAIN;
-use crate::engine::run::traces::Traces;
+use crate::engine::run::Traces;
 
 fn scoring() -> Scoring {
     Scoring {

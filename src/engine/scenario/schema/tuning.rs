@@ -5,7 +5,7 @@
 
 use super::{Flag, Range, Real, Scenario, Slider, Value, names, no_check, parse_into, ron_text};
 use crate::engine::control::strategy::{SpeedLoopReading, SpeedLoopTimeConstant};
-use crate::engine::run::metrics::metric_keys;
+use crate::engine::run::metric_keys;
 use crate::engine::scenario::expected;
 
 /// `tuning.industrial.kp_per_s`.

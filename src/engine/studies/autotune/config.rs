@@ -66,7 +66,7 @@ impl MoveSearch {
 pub struct AutoTuneConfig {
     /// Also tune the jerk time (the profile becomes bang-bang jerk); a co-design ignores it.
     pub tune_jerk_time: bool,
-    /// Largest load ringing allowed ([`crate::engine::run::metrics::Metrics::load_ringing_m`])
+    /// Largest load ringing allowed ([`crate::engine::run::Metrics::load_ringing_m`])
     /// \[m]. Default `None`: the scenario's `spec.ringing_bound_m`.
     pub ringing_bound_m: Option<f64>,
     /// Search on the nominal plant alone instead of over the scenario's uncertainty set

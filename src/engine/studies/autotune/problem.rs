@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::config::{AutoTuneConfig, Objective, Score};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::plant::PlantConfig;
-use crate::engine::run::metrics::Metrics;
+use crate::engine::run::Metrics;
 use crate::engine::scenario::schema::{self, Entry, Field, Real};
 use crate::engine::scenario::strategies::Knob;
 use crate::engine::scenario::{Scenario, simulate_strategy};
