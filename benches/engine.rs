@@ -9,8 +9,9 @@ use std::sync::atomic::AtomicBool;
 use criterion::{Criterion, criterion_group, criterion_main};
 use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::identification::excitation::{self, Experiment};
-use pfc_workbench::engine::identification::flexible::{self, DriveSetup, Record};
+use pfc_workbench::engine::identification::{
+    DriveSetup, Experiment, Record, identify_flexible, simulate_experiment,
+};
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
 use pfc_workbench::engine::model::plant::{ChainMass, PlantConfig};
@@ -259,7 +260,7 @@ fn identification(c: &mut Criterion) {
     let mut experiment = Experiment::for_plant(&plant, 5e-4);
     experiment.excitation.duration_s = 10.0;
     experiment.current_noise_a_rms = 0.05;
-    let record = excitation::simulate(&plant, &experiment).expect("the default experiment");
+    let record = simulate_experiment(&plant, &experiment).expect("the default experiment");
     let setup = DriveSetup::of(&plant);
     c.bench_function("identify_flexible__10_s_at_2_khz", |b| {
         b.iter(|| {
@@ -270,7 +271,7 @@ fn identification(c: &mut Criterion) {
                 motor_pos_m: &record.motor_pos_m,
                 load: None,
             };
-            black_box(flexible::identify(&measured, &setup).expect("a fit"))
+            black_box(identify_flexible(&measured, &setup).expect("a fit"))
         });
     });
     // A third mass, 3 kg on an 8 Hz spring behind the load: the two-mass fit, then the 2-mode
@@ -283,7 +284,7 @@ fn identification(c: &mut Criterion) {
         }],
         ..plant
     };
-    let record = excitation::simulate(&three, &experiment).expect("the experiment");
+    let record = simulate_experiment(&three, &experiment).expect("the experiment");
     c.bench_function("identify_flexible__three_masses_10_s_at_2_khz", |b| {
         b.iter(|| {
             let measured = Record {
@@ -293,7 +294,7 @@ fn identification(c: &mut Criterion) {
                 motor_pos_m: &record.motor_pos_m,
                 load: None,
             };
-            let fit = flexible::identify(&measured, &setup).expect("a fit");
+            let fit = identify_flexible(&measured, &setup).expect("a fit");
             assert_eq!(fit.modes, 2, "the chain is fitted");
             black_box(fit)
         });

@@ -18,7 +18,7 @@ pub mod map;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::export::codegen::{self, CodeOptions};
-use crate::engine::identification::flexible::FlexibleFit;
+use crate::engine::identification::FlexibleFit;
 use crate::engine::run::SimResult;
 use crate::engine::scenario::caption::caption;
 use crate::engine::scenario::simulate_all;

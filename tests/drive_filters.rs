@@ -132,8 +132,9 @@ fn the_load_mode_near_the_cascades_crossover_gets_no_notch_but_a_warning() {
 
 #[test]
 fn a_notch_placed_on_the_identified_response_sits_where_the_models_does() {
-    use pfc_workbench::engine::identification::excitation::{self, Experiment};
-    use pfc_workbench::engine::identification::flexible::{self, DriveSetup, Record};
+    use pfc_workbench::engine::identification::{
+        DriveSetup, Experiment, Record, identify_flexible, simulate_experiment,
+    };
     use pfc_workbench::engine::linear::{AxisResponse, place_notches_on};
     use pfc_workbench::engine::model::plant::ChainMass;
     // A drive-train resonance the motor sees: a light motor on a stiff coupling to the carriage,
@@ -154,8 +155,8 @@ fn a_notch_placed_on_the_identified_response_sits_where_the_models_does() {
     let mut experiment = Experiment::for_plant(&s.plant, te);
     experiment.excitation.duration_s = 10.0;
     experiment.excitation.f_max_hz = 300.0;
-    let record = excitation::simulate(&s.plant, &experiment).expect("the experiment");
-    let fit = flexible::identify(
+    let record = simulate_experiment(&s.plant, &experiment).expect("the experiment");
+    let fit = identify_flexible(
         &Record {
             sample_time_s: te,
             excitation_a: Some(&record.excitation_a),

@@ -2,9 +2,10 @@
 //! acceptance figures on three plants, with the extra load, and from a load accelerometer; and the
 //! records that must be refused with what to change.
 
-use pfc_workbench::engine::identification::excitation::{self, Experiment, ExperimentRecord};
-use pfc_workbench::engine::identification::flexible::{
-    self, DriveSetup, FlexibleError, FlexibleFit, LoadSignal, Record,
+use pfc_workbench::engine::identification::{
+    DriveSetup, Experiment, ExperimentRecord, FitOptions, FlexibleError, FlexibleFit, LoadSignal,
+    MISFIT_RESIDUAL, Record, identify_flexible, identify_flexible_in, identify_flexible_with,
+    simulate_experiment,
 };
 use pfc_workbench::engine::model::plant::PlantConfig;
 use pfc_workbench::engine::scenario::presets;
@@ -26,7 +27,7 @@ fn experiment(plant: &PlantConfig) -> ExperimentRecord {
     let mut experiment = Experiment::for_plant(plant, TE);
     experiment.excitation.duration_s = 10.0;
     experiment.current_noise_a_rms = 0.05;
-    let record = excitation::simulate(plant, &experiment).expect("the default experiment");
+    let record = simulate_experiment(plant, &experiment).expect("the default experiment");
     assert_eq!(
         record.saturated_samples, 0,
         "the default experiment clips nothing"
@@ -125,7 +126,7 @@ fn assert_acceptance(what: &str, fit: &FlexibleFit, plant: &PlantConfig) {
 fn the_default_axis_is_identified_within_the_acceptance_bounds() {
     let plant = measured_axis();
     let record = experiment(&plant);
-    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    let fit = identify_flexible(&record_of(&record, None), &setup(&plant)).expect("a fit");
     assert_acceptance("default axis", &fit, &plant);
     // The fitted model follows the measurement to a few per cent over the band.
     assert!(fit.residual_rms < 0.1, "residual {}", fit.residual_rms);
@@ -139,7 +140,7 @@ fn a_stiffer_axis_with_a_heavier_load_is_identified_within_the_bounds() {
         ..measured_axis()
     };
     let record = experiment(&plant);
-    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    let fit = identify_flexible(&record_of(&record, None), &setup(&plant)).expect("a fit");
     assert_acceptance("stiff axis, 40 kg load", &fit, &plant);
 }
 
@@ -151,7 +152,7 @@ fn a_soft_axis_near_5_hz_is_identified_within_the_bounds() {
         ..measured_axis()
     };
     let record = experiment(&plant);
-    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    let fit = identify_flexible(&record_of(&record, None), &setup(&plant)).expect("a fit");
     assert_acceptance("soft axis, 5 Hz", &fit, &plant);
 }
 
@@ -162,7 +163,7 @@ fn the_extra_load_is_identified_and_applied_back_as_the_scenario_defines_it() {
         ..measured_axis()
     };
     let record = experiment(&plant);
-    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    let fit = identify_flexible(&record_of(&record, None), &setup(&plant)).expect("a fit");
     assert_acceptance("extra load on", &fit, &plant);
     // Applied to the scenario's plant, the extra load comes off m2 again and ζ is of the
     // unloaded m2.
@@ -185,7 +186,7 @@ fn a_load_position_or_accelerometer_gives_the_same_figures() {
         LoadSignal::Position(&record.load_pos_m),
         LoadSignal::Acceleration(&record.load_acc_m_per_s2),
     ] {
-        let fit = flexible::identify(&record_of(&record, Some(load)), &setup).expect("a fit");
+        let fit = identify_flexible(&record_of(&record, Some(load)), &setup).expect("a fit");
         assert_eq!(fit.responses.len(), 2, "motor and load responses");
         let name = match load {
             LoadSignal::Position(_) => "with load position",
@@ -208,14 +209,14 @@ fn a_10_s_chirp_from_1_hz_is_accepted_and_gives_k_and_m2_within_1_percent() {
     experiment.excitation.duration_s = 10.0;
     experiment.loop_bandwidth_hz = 0.1;
     experiment.current_noise_a_rms = 0.05;
-    let record = excitation::simulate(&plant, &experiment).expect("an experiment");
+    let record = simulate_experiment(&plant, &experiment).expect("an experiment");
     let figures = plant.figures();
     for excitation_column in [true, false] {
         let r = Record {
             excitation_a: excitation_column.then_some(&record.excitation_a[..]),
             ..record_of(&record, None)
         };
-        let fit = flexible::identify(&r, &setup(&plant))
+        let fit = identify_flexible(&r, &setup(&plant))
             .unwrap_or_else(|e| panic!("excitation column {excitation_column}: {e}"));
         let k = relative(fit.stiffness_n_per_m.value, plant.stiffness_n_per_m);
         let m2 = relative(fit.m2_kg.value, figures.load_mass_kg);
@@ -238,7 +239,7 @@ fn a_10_s_chirp_from_1_hz_is_accepted_and_gives_k_and_m2_within_1_percent() {
 fn a_band_asked_for_is_fitted_within_what_the_record_resolves() {
     let plant = measured_axis();
     let record = experiment(&plant);
-    let fit = flexible::identify_in(
+    let fit = identify_flexible_in(
         &record_of(&record, None),
         &setup(&plant),
         Some((0.01, 60.0)),
@@ -247,7 +248,7 @@ fn a_band_asked_for_is_fitted_within_what_the_record_resolves() {
     assert!((fit.band_hz.0 - 1.0).abs() < 1e-9, "{:?}", fit.band_hz);
     assert!(fit.band_hz.1 <= 60.0, "{:?}", fit.band_hz);
     assert_acceptance("band 1 to 60 Hz", &fit, &plant);
-    let error = flexible::identify_in(&record_of(&record, None), &setup(&plant), Some((60.0, 6.0)))
+    let error = identify_flexible_in(&record_of(&record, None), &setup(&plant), Some((60.0, 6.0)))
         .expect_err("an upside-down band");
     assert!(error.to_string().contains("band_hz"), "{error}");
 }
@@ -264,7 +265,7 @@ fn a_record_too_short_for_the_lowest_frequency_says_how_long_it_must_be() {
         motor_pos_m: &record.motor_pos_m[..cut],
         load: None,
     };
-    let error = flexible::identify(&short, &setup(&plant)).expect_err("too short");
+    let error = identify_flexible(&short, &setup(&plant)).expect_err("too short");
     let text = error.to_string();
     assert!(
         text.contains("record longer or raise the lowest frequency"),
@@ -280,8 +281,8 @@ fn an_excitation_that_misses_the_mode_is_refused_with_the_band_to_excite() {
     experiment.excitation.f_min_hz = 30.0;
     experiment.excitation.f_max_hz = 80.0;
     experiment.loop_bandwidth_hz = 1.0;
-    let record = excitation::simulate(&plant, &experiment).expect("an experiment");
-    let error = flexible::identify(&record_of(&record, None), &setup(&plant)).expect_err("no mode");
+    let record = simulate_experiment(&plant, &experiment).expect("an experiment");
+    let error = identify_flexible(&record_of(&record, None), &setup(&plant)).expect_err("no mode");
     assert!(matches!(error, FlexibleError::NoMode { .. }), "{error}");
     assert!(
         error
@@ -296,12 +297,12 @@ fn a_saturated_current_is_refused_with_its_share() {
     let plant = measured_axis();
     let mut experiment = Experiment::for_plant(&plant, TE);
     experiment.excitation.amplitude_a = plant.current_limit_a;
-    let record = excitation::simulate(&plant, &experiment).expect("an experiment");
+    let record = simulate_experiment(&plant, &experiment).expect("an experiment");
     assert!(
         record.saturated_samples > 0,
         "the loop adds to a full excitation"
     );
-    let error = flexible::identify(&record_of(&record, None), &setup(&plant)).expect_err("clipped");
+    let error = identify_flexible(&record_of(&record, None), &setup(&plant)).expect_err("clipped");
     let FlexibleError::Saturated { percent, .. } = error else {
         panic!("expected saturated, got {error}");
     };
@@ -323,8 +324,8 @@ fn a_record_drowned_in_noise_is_refused_for_its_coherence() {
     let mut experiment = Experiment::for_plant(&plant, TE);
     experiment.excitation.amplitude_a = 0.5;
     experiment.current_noise_a_rms = 5.0;
-    let record = excitation::simulate(&plant, &experiment).expect("an experiment");
-    let error = flexible::identify(&record_of(&record, None), &setup(&plant)).expect_err("noisy");
+    let record = simulate_experiment(&plant, &experiment).expect("an experiment");
+    let error = identify_flexible(&record_of(&record, None), &setup(&plant)).expect_err("noisy");
     assert!(
         matches!(error, FlexibleError::LowCoherence { .. }),
         "{error}"
@@ -408,13 +409,13 @@ fn three_mass_record(m3_kg: f64, mode_hz: f64) -> ExperimentRecord {
 #[test]
 fn a_two_mass_fit_of_a_three_mass_axis_warns_and_names_where_it_misses() {
     let plant = presets::default_scenario().plant;
-    let two_masses = flexible::FitOptions {
+    let two_masses = FitOptions {
         modes: Some(1),
-        ..flexible::FitOptions::default()
+        ..FitOptions::default()
     };
     for m3 in [3.0, 8.0] {
         let record = three_mass_record(m3, 8.0);
-        let fit = flexible::identify_with(&record_of(&record, None), &setup(&plant), two_masses)
+        let fit = identify_flexible_with(&record_of(&record, None), &setup(&plant), two_masses)
             .expect("a fit");
         let warning = fit
             .warnings
@@ -426,7 +427,7 @@ fn a_two_mass_fit_of_a_three_mass_axis_warns_and_names_where_it_misses() {
                     fit.residual_rms, fit.warnings
                 )
             });
-        assert!(fit.residual_rms > flexible::MISFIT_RESIDUAL, "{warning}");
+        assert!(fit.residual_rms > MISFIT_RESIDUAL, "{warning}");
         // The measured response shows the order: two resonances and two anti-resonances, the
         // lower pair the third mass's, the upper the main mode's.
         assert_eq!(fit.measured_resonances_hz.len(), 2, "{warning}");
@@ -443,7 +444,7 @@ fn a_two_mass_fit_of_a_three_mass_axis_warns_and_names_where_it_misses() {
         );
     }
     let two_mass = three_mass_record(1e-9, 40.0);
-    let fit = flexible::identify(&record_of(&two_mass, None), &setup(&plant)).expect("a fit");
+    let fit = identify_flexible(&record_of(&two_mass, None), &setup(&plant)).expect("a fit");
     assert_eq!(
         (
             fit.measured_resonances_hz.len(),
@@ -455,7 +456,7 @@ fn a_two_mass_fit_of_a_three_mass_axis_warns_and_names_where_it_misses() {
         fit.measured_anti_resonances_hz
     );
     assert!(
-        fit.residual_rms < flexible::MISFIT_RESIDUAL
+        fit.residual_rms < MISFIT_RESIDUAL
             && fit.warnings.iter().all(|w| !w.contains("does not fit")),
         "residual {}: {:?}",
         fit.residual_rms,
@@ -472,7 +473,7 @@ fn a_two_mass_fit_of_a_three_mass_axis_warns_and_names_where_it_misses() {
 fn viscous_friction_from_an_axis_that_reverses_is_flagged_as_biased_by_dry_friction() {
     let plant = measured_axis();
     let fit =
-        flexible::identify(&record_of(&experiment(&plant), None), &setup(&plant)).expect("a fit");
+        identify_flexible(&record_of(&experiment(&plant), None), &setup(&plant)).expect("a fit");
     assert!(fit.reversals > 100, "{}", fit.reversals);
     assert!(fit.viscous_friction_biased && !fit.viscous_friction_fixed);
     let fv = &fit.viscous_friction_n_s_per_m;
@@ -496,8 +497,8 @@ fn viscous_friction_from_an_axis_that_reverses_is_flagged_as_biased_by_dry_frict
     offset.excitation.duration_s = 10.0;
     offset.excitation.speed_offset_m_per_s = 0.2;
     offset.current_noise_a_rms = 0.05;
-    let record = excitation::simulate(&plant, &offset).expect("an experiment");
-    let fit = flexible::identify(&record_of(&record, None), &setup(&plant)).expect("a fit");
+    let record = simulate_experiment(&plant, &offset).expect("an experiment");
+    let fit = identify_flexible(&record_of(&record, None), &setup(&plant)).expect("a fit");
     assert_eq!(
         fit.reversals, 0,
         "a speed offset keeps the axis from reversing"
@@ -541,11 +542,11 @@ fn a_three_mass_axis_is_identified_with_both_modes_and_its_masses() {
         if mode_hz > 20.0 {
             experiment.excitation.speed_offset_m_per_s = 0.05;
         }
-        let record = excitation::simulate(&plant, &experiment).expect("the experiment");
+        let record = simulate_experiment(&plant, &experiment).expect("the experiment");
         // A light tool behind a stiff spring hardly moves the motor (its anti-resonance and
         // resonance 0.04 Hz apart): an accelerometer on it shows its mode.
         let load = (mode_hz > 20.0).then_some(LoadSignal::Acceleration(&record.load_acc_m_per_s2));
-        let fit = flexible::identify(&record_of(&record, load), &setup(&plant)).expect("a fit");
+        let fit = identify_flexible(&record_of(&record, load), &setup(&plant)).expect("a fit");
         let what = format!("m3 {m3} kg at {mode_hz} Hz");
         let chain = fit
             .chosen_chain()
@@ -594,12 +595,12 @@ fn a_three_mass_axis_is_identified_with_both_modes_and_its_masses() {
             fit.warnings
         );
         // Forced to two masses, the fit warns.
-        let forced = flexible::identify_with(
+        let forced = identify_flexible_with(
             &record_of(&record, None),
             &setup(&plant),
-            flexible::FitOptions {
+            FitOptions {
                 modes: Some(1),
-                ..flexible::FitOptions::default()
+                ..FitOptions::default()
             },
         )
         .expect("a two-mass fit");

@@ -4,11 +4,10 @@
 
 use std::f64::consts::{PI, TAU};
 
-use pfc_workbench::engine::identification::excitation::{
-    self, Excitation, ExcitationKind, Experiment,
+use pfc_workbench::engine::identification::{
+    DriveSetup, Excitation, ExcitationKind, Experiment, Frf, OutputSignal, TwoMass,
+    closed_loop_frf, simulate_experiment,
 };
-use pfc_workbench::engine::identification::flexible::{DriveSetup, OutputSignal, TwoMass};
-use pfc_workbench::engine::identification::frf::{self, Frf};
 use pfc_workbench::engine::model::plant::PlantConfig;
 use pfc_workbench::engine::scenario::presets;
 use realfft::num_complex::Complex64;
@@ -173,10 +172,10 @@ fn line(frf: &Frf, f_hz: f64) -> usize {
 fn a_simulated_closed_loop_chirp_gives_the_two_mass_response() {
     let plant = linear_plant();
     let experiment = Experiment::for_plant(&plant, TE);
-    let record = excitation::simulate(&plant, &experiment).expect("the default experiment");
+    let record = simulate_experiment(&plant, &experiment).expect("the default experiment");
     assert_eq!(record.saturated_samples, 0);
     let ex = &experiment.excitation;
-    let frf = frf::closed_loop(
+    let frf = closed_loop_frf(
         &record.excitation_a,
         &record.current_a,
         &record.motor_pos_m,
@@ -251,18 +250,18 @@ fn an_excitation_out_of_range_names_its_field() {
     let plant = linear_plant();
     let mut experiment = Experiment::for_plant(&plant, TE);
     experiment.excitation.amplitude_a = 2.0 * plant.current_limit_a;
-    let error = excitation::simulate(&plant, &experiment).expect_err("above the limit");
+    let error = simulate_experiment(&plant, &experiment).expect_err("above the limit");
     assert!(error.to_string().starts_with("amplitude_a = "), "{error}");
     experiment = Experiment::for_plant(&plant, TE);
     experiment.excitation.duration_s = 1.0;
-    let error = excitation::simulate(&plant, &experiment).expect_err("too short");
+    let error = simulate_experiment(&plant, &experiment).expect_err("too short");
     assert!(
         error.to_string().contains("ten periods of f_min_hz"),
         "{error}"
     );
     experiment = Experiment::for_plant(&plant, TE);
     experiment.loop_bandwidth_hz = experiment.excitation.f_min_hz;
-    let error = excitation::simulate(&plant, &experiment).expect_err("a loop too fast");
+    let error = simulate_experiment(&plant, &experiment).expect_err("a loop too fast");
     assert!(
         error.to_string().starts_with("loop_bandwidth_hz"),
         "{error}"

@@ -1,7 +1,7 @@
 //! Identification of the rigid model from one simulated experiment with known parameters.
 
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::identification::rigid::{IdentifyError, fit_rigid_model};
+use pfc_workbench::engine::identification::{IdentifyError, fit_rigid_model};
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::simulate_strategy;
 

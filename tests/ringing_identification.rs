@@ -13,9 +13,7 @@ use std::f64::consts::TAU;
 
 use nalgebra::Complex;
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::identification::ringing::{
-    RingingError, RingingFit, load_mode_from_ringing,
-};
+use pfc_workbench::engine::identification::{RingingError, RingingFit, load_mode_from_ringing};
 use pfc_workbench::engine::linear::{ClosedLoop, LinearController, plant_model};
 use pfc_workbench::engine::model::trajectory::Profile;
 use pfc_workbench::engine::run::SimResult;

@@ -5,11 +5,9 @@
 use thiserror::Error;
 
 use crate::engine::error::ScenarioError;
-use crate::engine::identification::excitation::ExcitationError;
-use crate::engine::identification::flexible::FlexibleError;
-use crate::engine::identification::measured::{MeasuredError, UnknownUnit};
-use crate::engine::identification::rigid::IdentifyError;
-use crate::engine::identification::ringing::RingingError;
+use crate::engine::identification::{
+    ExcitationError, FlexibleError, IdentifyError, MeasuredError, RingingError, UnknownUnit,
+};
 use crate::engine::studies::sweep::{AxisError, ShardError};
 
 /// Why a command failed.

@@ -2,7 +2,7 @@
 //! `--simulate` that experiment run on the plant, written as CSV.
 
 use super::{CliError, ExciteArgs, Outcome};
-use crate::engine::identification::excitation::{self, Excitation, Experiment};
+use crate::engine::identification::{Excitation, Experiment, simulate_experiment};
 use crate::engine::scenario::write_atomically;
 
 /// Builds the excitation from the scenario's defaults and the flags, writes it (or the
@@ -35,7 +35,7 @@ pub(super) fn run(args: &ExciteArgs) -> Result<Outcome, CliError> {
     ex.check(plant.current_limit_a)?;
     let mut lines = vec![description(&ex, plant.current_limit_a)];
     if args.simulate {
-        let record = excitation::simulate(plant, &experiment)?;
+        let record = simulate_experiment(plant, &experiment)?;
         write_atomically(&args.out, record.to_csv().as_bytes())?;
         lines.push(format!(
             "simulated on the plant of {} under a {:.3} Hz PD loop, {} A RMS of current noise; \

@@ -9,7 +9,7 @@ use super::{
 };
 use crate::engine::export::codegen::{CodeOptions, controller_code, write_code};
 use crate::engine::export::drive_terms::DriveTable;
-use crate::engine::identification::flexible::DriveSetup;
+use crate::engine::identification::DriveSetup;
 use crate::engine::scenario::presets;
 use crate::engine::studies::regression;
 use crate::report;

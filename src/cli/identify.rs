@@ -7,9 +7,10 @@ pub(super) mod flexible;
 
 use super::{CliError, IdentifyArgs, Outcome, stale_expectations};
 use crate::engine::error::ScenarioError;
-use crate::engine::identification::measured::{self, Column, ColumnMapping, MeasuredTrace, Unit};
-use crate::engine::identification::rigid::{RigidFit, fit_rigid_model};
-use crate::engine::identification::ringing::load_mode_from_ringing;
+use crate::engine::identification::{
+    Column, ColumnMapping, MeasuredTrace, RigidFit, Unit, fit_rigid_model, load_mode_from_ringing,
+    measured_header, parse_measured,
+};
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::regression::{self, StaleExpectations};
 
@@ -114,7 +115,7 @@ fn read_trace(args: &IdentifyArgs) -> Result<MeasuredTrace, CliError> {
         path: path.clone(),
         reason,
     };
-    let (names, _) = measured::header(&text).map_err(measured)?;
+    let (names, _) = measured_header(&text).map_err(measured)?;
     let mut mapping = ColumnMapping::guess(&names).unwrap_or(ColumnMapping {
         time: Column::si("t_s"),
         motor_position: Column::si("motor_pos_m"),
@@ -141,7 +142,7 @@ fn read_trace(args: &IdentifyArgs) -> Result<MeasuredTrace, CliError> {
     if let Some(spec) = &args.load_acceleration {
         mapping.load_acceleration = Some(column("load-acceleration", spec)?);
     }
-    measured::parse(&text, &mapping).map_err(measured)
+    parse_measured(&text, &mapping).map_err(measured)
 }
 
 /// Reads the `NAME[:UNIT]` given to `--flag` (SI without a unit).

@@ -31,7 +31,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::export::drive_terms::ExportFormat;
-use crate::engine::identification::excitation::ExcitationKind;
+use crate::engine::identification::ExcitationKind;
 use crate::engine::studies::autotune::Objective;
 use crate::engine::studies::regression::StaleExpectations;
 use crate::engine::studies::suppression::Suppressor;

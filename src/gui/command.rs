@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
-use crate::engine::identification::measured::ColumnMapping;
+use crate::engine::identification::ColumnMapping;
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::autotune::AutoTuneConfig;
 use crate::engine::studies::envelope::Sampling;

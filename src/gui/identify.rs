@@ -16,7 +16,7 @@ use super::record_choice::{self, MeasuredChoice, record_row_ui};
 use super::simulator::RunSet;
 use super::widgets::{BAD, fmt_si, nice_axes, side_window, strategy_color};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::identification::rigid::{RigidFit, fit_rigid_model};
+use crate::engine::identification::{RigidFit, fit_rigid_model};
 use crate::engine::scenario::Scenario;
 
 /// Which record is fitted.

@@ -2,7 +2,7 @@
 //! two-mass model (eq. 1-2) from a measured experiment or from the experiment simulated on the
 //! scenario's plant, and "Apply to plant" through the normal, undoable scenario edit.
 //!
-//! The experiment is [`excitation::simulate`], the estimate and the fit [`flexible::identify_in`]
+//! The experiment is [`simulate_experiment`], the estimate and the fit [`identify_flexible_in`]
 //! (the command line's `excite --simulate` and `identify --flexible [--band]`); the window
 //! chooses the record, the noise and the band, caches the fit until they change ([`FlexibleWindow::refresh`], run by
 //! the workbench after the layout) and draws the engine's measured and fitted responses, their
@@ -17,11 +17,10 @@ use super::filters::{PlacementOutcome, placement_edit, placement_outcome, placem
 use super::measured::Measured;
 use super::record_choice::{self, MeasuredChoice, record_row_ui};
 use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
-use crate::engine::identification::excitation::{self, Experiment};
-use crate::engine::identification::flexible::{
-    self, Chain, ChainFit, FlexibleFit, LoadSignal, MeasuredResponse as Response,
+use crate::engine::identification::{
+    Chain, ChainFit, DriveSetup, Experiment, FlexibleFit, LoadSignal, MeasuredResponse as Response,
+    Record, TwoMass, identify_flexible_in, simulate_experiment, unwrapped_phase_deg,
 };
-use crate::engine::identification::flexible::{DriveSetup, Record};
 use crate::engine::linear::{DEFAULT_TARGET_DB, place_notches_on};
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::scenario::Scenario;
@@ -149,13 +148,13 @@ impl FlexibleWindow {
             FlexibleSource::Measured => {
                 let m = record_choice::loaded(measured)?;
                 let record = Record::of_trace(&m.trace).map_err(|e| e.to_string())?;
-                flexible::identify_in(&record, &setup, self.band_hz).map_err(|e| e.to_string())
+                identify_flexible_in(&record, &setup, self.band_hz).map_err(|e| e.to_string())
             }
             FlexibleSource::Simulated => {
                 let mut experiment =
                     Experiment::for_plant(&scenario.plant, scenario.simulation.sample_time_s);
                 experiment.current_noise_a_rms = self.noise_a_rms;
-                let r = excitation::simulate(&scenario.plant, &experiment)
+                let r = simulate_experiment(&scenario.plant, &experiment)
                     .map_err(|e| format!("the experiment is refused: {e}"))?;
                 let record = Record {
                     sample_time_s: experiment.excitation.sample_time_s,
@@ -164,7 +163,7 @@ impl FlexibleWindow {
                     motor_pos_m: &r.motor_pos_m,
                     load: Some(LoadSignal::Position(&r.load_pos_m)),
                 };
-                flexible::identify_in(&record, &setup, self.band_hz).map_err(|e| e.to_string())
+                identify_flexible_in(&record, &setup, self.band_hz).map_err(|e| e.to_string())
             }
         }
     }
@@ -428,7 +427,7 @@ impl FlexibleWindow {
 fn results_ui(ui: &mut Ui, fit: &FlexibleFit, scenario: &Scenario) {
     let plant = &scenario.plant;
     let figures = plant.figures();
-    let now = flexible::TwoMass::of(plant);
+    let now = TwoMass::of(plant);
     // The engine's rows, each beside the scenario's figure.
     let scenario_figures = [
         format!("{:.3} kg", plant.m1_kg),
@@ -667,7 +666,7 @@ fn curve(r: &Response, band: (f64, f64), response: &[Complex64], value: Value) -
     let shown: Vec<Complex64> = points.iter().map(|p| response[p[1] as usize]).collect();
     let values: Vec<f64> = match value {
         Value::Magnitude => shown.iter().map(|h| 20.0 * h.norm().log10()).collect(),
-        Value::Phase => flexible::unwrapped_phase_deg(&shown),
+        Value::Phase => unwrapped_phase_deg(&shown),
     };
     points.iter().zip(values).map(|(p, v)| [p[0], v]).collect()
 }

@@ -2,9 +2,10 @@
 //! plots (as the paper's Fig. 7 compares simulation and experiment).
 //!
 //! The window only chooses columns and units; reading the file is the engine's
-//! [`measured::parse`], whose errors name the line and the column. A mapping is remembered per
-//! file header in the persisted state ([`header_key`]); a header never seen before is pre-filled
-//! by the engine's [`ColumnMapping::guess`]. Nothing here converts or computes the signals.
+//! [`parse_measured`](crate::engine::identification::parse_measured), whose errors name the line
+//! and the column. A mapping is remembered per file header in the persisted state ([`header_key`]);
+//! a header never seen before is pre-filled by the engine's [`ColumnMapping::guess`]. Nothing here
+//! converts or computes the signals.
 
 use std::path::PathBuf;
 
@@ -12,7 +13,7 @@ use egui::{Align2, ComboBox, Grid, RichText, Ui};
 
 use super::command::Command;
 use super::widgets::BAD;
-use crate::engine::identification::measured::{self, Column, ColumnMapping, MeasuredTrace, Unit};
+use crate::engine::identification::{Column, ColumnMapping, MeasuredTrace, Unit, measured_header};
 
 /// A measured trace as overlaid on the plots.
 #[derive(Debug)]
@@ -274,12 +275,12 @@ impl MappingWindow {
     }
 }
 
-/// Reads the header of `text` (the engine's [`measured::header`]).
+/// Reads the header of `text` (the engine's [`measured_header`]).
 ///
 /// # Errors
 /// The engine's message for an empty file, or a header of fewer than two columns.
 pub fn read_header(text: &str) -> Result<Vec<String>, String> {
-    let (names, _) = measured::header(text).map_err(|e| e.to_string())?;
+    let (names, _) = measured_header(text).map_err(|e| e.to_string())?;
     if names.len() < 2 {
         return Err(format!(
             "line 1: the header has {} column, at least time and motor position are needed",

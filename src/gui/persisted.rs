@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::engine::control::strategy::Strategy;
-use crate::engine::identification::measured::ColumnMapping;
+use crate::engine::identification::ColumnMapping;
 use crate::engine::scenario::Scenario;
 use crate::engine::scenario::presets;
 

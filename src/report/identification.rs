@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use super::{DrawResult, FAMILY, write_svg_and_png};
 use crate::engine::error::ScenarioError;
-use crate::engine::identification::flexible::{FlexibleFit, unwrapped_phase_deg};
+use crate::engine::identification::{FlexibleFit, unwrapped_phase_deg};
 use crate::engine::scenario::write_atomically;
 
 /// The identification figure's size in pixels: three panels side by side.

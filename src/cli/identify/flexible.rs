@@ -8,8 +8,10 @@ use super::{
     CliError, DEFAULT_FORCE_CONSTANT_N_PER_A, IdentifyArgs, Outcome, read_trace, stale_expectations,
 };
 use crate::engine::error::ScenarioError;
-use crate::engine::identification::flexible::{self, DriveSetup, FlexibleFit, Record};
-use crate::engine::identification::measured::{self, ColumnMapping, MeasuredError, MeasuredTrace};
+use crate::engine::identification::{
+    ColumnMapping, DriveSetup, Estimate, FitOptions, FlexibleFit, MeasuredError, MeasuredTrace,
+    OutputSignal, Record, identify_flexible_with, measured_header, parse_measured,
+};
 use crate::engine::linear;
 use crate::engine::scenario::{Scenario, write_atomically};
 use crate::engine::studies::regression;
@@ -41,7 +43,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     if let Some(bandwidth) = args.current_loop_bandwidth_hz {
         setup.current_loop_bandwidth_hz = Some(bandwidth);
     }
-    let options = flexible::FitOptions {
+    let options = FitOptions {
         band_hz: args.band,
         modes: args.modes,
     };
@@ -110,14 +112,14 @@ fn identify_trace(
     trace: &MeasuredTrace,
     path: &str,
     setup: &DriveSetup,
-    options: flexible::FitOptions,
+    options: FitOptions,
 ) -> Result<(FlexibleFit, usize, f64), CliError> {
     let flexible = |reason| CliError::Flexible {
         path: path.to_owned(),
         reason,
     };
     let record = Record::of_trace(trace).map_err(flexible)?;
-    let fit = flexible::identify_with(&record, setup, options).map_err(flexible)?;
+    let fit = identify_flexible_with(&record, setup, options).map_err(flexible)?;
     Ok((fit, record.current_a.len(), record.sample_time_s))
 }
 
@@ -136,14 +138,14 @@ pub(in crate::cli) fn identify_file(
         path: name.clone(),
         reason,
     };
-    let (header, _) = measured::header(&text).map_err(measured)?;
+    let (header, _) = measured_header(&text).map_err(measured)?;
     let mapping = ColumnMapping::guess(&header).ok_or_else(|| {
         measured(MeasuredError::Format(
             "the header names no time and motor position columns (t_s, motor_pos_m)".to_owned(),
         ))
     })?;
-    let trace = measured::parse(&text, &mapping).map_err(measured)?;
-    identify_trace(&trace, &name, setup, flexible::FitOptions::default()).map(|(fit, _, _)| fit)
+    let trace = parse_measured(&text, &mapping).map_err(measured)?;
+    identify_trace(&trace, &name, setup, FitOptions::default()).map(|(fit, _, _)| fit)
 }
 
 /// The fit as a table, one figure per line.
@@ -238,7 +240,8 @@ fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSet
 
 /// The fit as JSON: every figure with its 95 % bound, the band and the record's quality.
 fn json(fit: &FlexibleFit) -> String {
-    let estimate = |e: &flexible::Estimate| serde_json::json!({ "value": e.value, "relative_95": e.relative_95 });
+    let estimate =
+        |e: &Estimate| serde_json::json!({ "value": e.value, "relative_95": e.relative_95 });
     let value = serde_json::json!({
         "m1_kg": estimate(&fit.m1_kg),
         "m2_kg": estimate(&fit.m2_kg),
@@ -266,7 +269,7 @@ fn json(fit: &FlexibleFit) -> String {
         "order_note": fit.order_note,
         "two_mass_information": fit.two_mass_information,
         "chain": fit.chain.as_ref().map(|c| {
-            let each = |v: &[flexible::Estimate]| v.iter().map(estimate).collect::<Vec<_>>();
+            let each = |v: &[Estimate]| v.iter().map(estimate).collect::<Vec<_>>();
             serde_json::json!({
                 "modes": c.modes(),
                 "masses_kg": each(&c.masses_kg),
@@ -293,9 +296,9 @@ fn bode_csv(fit: &FlexibleFit) -> String {
     );
     for m in &fit.responses {
         let name = match m.output {
-            flexible::OutputSignal::MotorPosition => "motor_position_m_per_a",
-            flexible::OutputSignal::LoadPosition => "load_position_m_per_a",
-            flexible::OutputSignal::LoadAcceleration => "load_acceleration_m_s2_per_a",
+            OutputSignal::MotorPosition => "motor_position_m_per_a",
+            OutputSignal::LoadPosition => "load_position_m_per_a",
+            OutputSignal::LoadAcceleration => "load_acceleration_m_s2_per_a",
         };
         for (k, f) in m.frf.frequency_hz.iter().enumerate() {
             let (h, model) = (m.frf.response[k], m.model[k]);

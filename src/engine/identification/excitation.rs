@@ -336,7 +336,7 @@ pub struct ExperimentRecord {
 ///
 /// # Errors
 /// An excitation or loop field out of its range.
-pub fn simulate(
+pub fn simulate_experiment(
     plant: &PlantConfig,
     experiment: &Experiment,
 ) -> Result<ExperimentRecord, ExcitationError> {

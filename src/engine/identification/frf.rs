@@ -28,7 +28,7 @@ use realfft::num_complex::Complex64;
 use thiserror::Error;
 
 /// Fewest segments averaged.
-pub const MIN_AVERAGES: usize = 4;
+const MIN_AVERAGES: usize = 4;
 
 /// Why a response cannot be estimated.
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -81,14 +81,14 @@ pub const RESOLVED_LINES: f64 = 4.0;
 /// The lowest frequency a segment of `segment` samples every `sample_time_s` resolves,
 /// [`RESOLVED_LINES`] lines of `1/(L·Te)` \[Hz].
 #[must_use]
-pub fn resolved_from_hz(segment: usize, sample_time_s: f64) -> f64 {
+pub(super) fn resolved_from_hz(segment: usize, sample_time_s: f64) -> f64 {
     RESOLVED_LINES / (segment.max(1) as f64 * sample_time_s)
 }
 
 /// The longest even segment that still gives [`MIN_AVERAGES`] half-overlapping ones in a
 /// record of `samples`: the finest resolution the record allows.
 #[must_use]
-pub fn longest_segment(samples: usize) -> usize {
+pub(super) fn longest_segment(samples: usize) -> usize {
     (2 * samples / (MIN_AVERAGES + 1)) & !1
 }
 
@@ -98,7 +98,7 @@ pub fn longest_segment(samples: usize) -> usize {
 /// # Errors
 /// [`FrfError::TooShort`] when the record does not hold [`MIN_AVERAGES`] half-overlapping
 /// segments.
-pub fn segment_for(samples: usize, sample_time_s: f64, f_min_hz: f64) -> Result<usize, FrfError> {
+fn segment_for(samples: usize, sample_time_s: f64, f_min_hz: f64) -> Result<usize, FrfError> {
     if !(sample_time_s > 0.0 && f_min_hz > 0.0) {
         return Err(FrfError::Malformed(format!(
             "sample time {sample_time_s} s and lowest frequency {f_min_hz} Hz must be positive"
@@ -119,7 +119,7 @@ fn shortest_segment(sample_time_s: f64, f_min_hz: f64) -> usize {
 /// [`FrfError::TooShort`] for a record of `samples` that must resolve `f_min_hz`: the segment
 /// that takes and the record's length that gives [`MIN_AVERAGES`] of them.
 #[must_use]
-pub fn too_short(samples: usize, sample_time_s: f64, f_min_hz: f64) -> FrfError {
+pub(super) fn too_short(samples: usize, sample_time_s: f64, f_min_hz: f64) -> FrfError {
     let shortest = shortest_segment(sample_time_s, f_min_hz);
     let needed = shortest * (MIN_AVERAGES + 1) / 2;
     FrfError::TooShort {
@@ -236,12 +236,8 @@ fn lines(segment: usize, sample_time_s: f64, f_min_hz: f64) -> (std::ops::Range<
 ///
 /// # Errors
 /// Columns of different lengths, or a record too short for `f_min_hz`.
-pub fn h1(
-    input: &[f64],
-    output: &[f64],
-    sample_time_s: f64,
-    f_min_hz: f64,
-) -> Result<Frf, FrfError> {
+#[cfg(test)]
+fn h1(input: &[f64], output: &[f64], sample_time_s: f64, f_min_hz: f64) -> Result<Frf, FrfError> {
     let n = check_lengths(&[input, output], sample_time_s)?;
     let segment = segment_for(n, sample_time_s, f_min_hz)?;
     h1_with(input, output, sample_time_s, f_min_hz, segment)
@@ -251,7 +247,8 @@ pub fn h1(
 ///
 /// # Errors
 /// Columns of different lengths, or a segment outside its range.
-pub fn h1_with(
+#[cfg(test)]
+fn h1_with(
     input: &[f64],
     output: &[f64],
     sample_time_s: f64,
@@ -281,7 +278,7 @@ pub fn h1_with(
 
 /// What an output column measures, hence how its spectra are taken.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum OutputKind {
+pub(super) enum OutputKind {
     /// A position, which drifts: differenced twice before its spectra, and the response divided
     /// by the difference's own, `(1 − e^{−jωTe})²`.
     Position,
@@ -295,7 +292,7 @@ pub enum OutputKind {
 ///
 /// # Errors
 /// Columns of different lengths, or a record too short for `f_min_hz`.
-pub fn closed_loop(
+pub fn closed_loop_frf(
     excitation: &[f64],
     current: &[f64],
     output: &[f64],
@@ -304,7 +301,7 @@ pub fn closed_loop(
 ) -> Result<Frf, FrfError> {
     let n = check_lengths(&[excitation, current, output], sample_time_s)?;
     let segment = segment_for(n, sample_time_s, f_min_hz)?;
-    closed_loop_with(
+    closed_loop_frf_with(
         excitation,
         current,
         (output, OutputKind::Position),
@@ -314,12 +311,12 @@ pub fn closed_loop(
     )
 }
 
-/// As [`closed_loop`] with segments of `segment` samples (even, at least 8, at most the
+/// As [`closed_loop_frf`] with segments of `segment` samples (even, at least 8, at most the
 /// record's length): shorter ones average more and resolve less.
 ///
 /// # Errors
 /// Columns of different lengths, or a segment outside its range.
-pub fn closed_loop_with(
+pub(super) fn closed_loop_frf_with(
     excitation: &[f64],
     current: &[f64],
     (output, kind): (&[f64], OutputKind),
@@ -473,7 +470,7 @@ mod tests {
             y.push(yn);
             previous_u = un;
         }
-        let fair = closed_loop_with(&r, &u, (&y, OutputKind::Direct), te, 4.0, 1024)
+        let fair = closed_loop_frf_with(&r, &u, (&y, OutputKind::Direct), te, 4.0, 1024)
             .expect("a long record");
         let naive = h1_with(&u, &y, te, 4.0, 1024).expect("a long record");
         for (k, f) in fair.frequency_hz.iter().enumerate().step_by(29) {

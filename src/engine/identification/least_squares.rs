@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, DVector};
 
 /// How a minimisation stops.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Options {
+pub(super) struct Options {
     /// Most iterations (steps tried, taken or refused).
     pub max_iterations: usize,
     /// Stop when a taken step lowers the cost by less than this share of it.
@@ -34,7 +34,7 @@ impl Default for Options {
 
 /// A minimisation's end.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Minimum {
+pub(super) struct Minimum {
     /// The parameters at the minimum.
     pub parameters: Vec<f64>,
     /// The residuals there.
@@ -50,7 +50,7 @@ pub struct Minimum {
 impl Minimum {
     /// `Σ rᵢ²`.
     #[must_use]
-    pub fn sum_of_squares(&self) -> f64 {
+    pub(super) fn sum_of_squares(&self) -> f64 {
         self.residuals.iter().map(|r| r * r).sum()
     }
 
@@ -58,7 +58,7 @@ impl Minimum {
     /// parameters: their standard errors are the roots of its diagonal. `None` when the
     /// residuals do not outnumber the parameters or `JᵀJ` is singular.
     #[must_use]
-    pub fn covariance(&self) -> Option<DMatrix<f64>> {
+    pub(super) fn covariance(&self) -> Option<DMatrix<f64>> {
         let (m, n) = self.jacobian.shape();
         if m <= n {
             return None;
@@ -98,7 +98,7 @@ fn sum_of_squares(r: &[f64]) -> f64 {
 /// Minimises the sum of squares of `residuals` from `start`. `residuals(θ, r)` fills `r` (always
 /// with as many values); a non-finite residual makes a step refused.
 #[must_use]
-pub fn minimise<F>(residuals: F, start: &[f64], options: Options) -> Minimum
+pub(super) fn minimise<F>(residuals: F, start: &[f64], options: Options) -> Minimum
 where
     F: Fn(&[f64], &mut Vec<f64>),
 {

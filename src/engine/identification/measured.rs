@@ -193,7 +193,7 @@ pub enum MeasuredError {
 ///
 /// # Errors
 /// [`MeasuredError::Format`] for an empty file.
-pub fn header(text: &str) -> Result<(Vec<String>, u8), MeasuredError> {
+pub fn measured_header(text: &str) -> Result<(Vec<String>, u8), MeasuredError> {
     let first = text
         .lines()
         .next()
@@ -213,8 +213,8 @@ pub fn header(text: &str) -> Result<(Vec<String>, u8), MeasuredError> {
 ///
 /// # Errors
 /// [`MeasuredError`] naming the line and column of the first bad cell, or the missing column.
-pub fn parse(text: &str, mapping: &ColumnMapping) -> Result<MeasuredTrace, MeasuredError> {
-    let (names, delimiter) = header(text)?;
+pub fn parse_measured(text: &str, mapping: &ColumnMapping) -> Result<MeasuredTrace, MeasuredError> {
+    let (names, delimiter) = measured_header(text)?;
     let index = |c: &Column| {
         names
             .iter()
@@ -327,7 +327,7 @@ mod tests {
     #[test]
     fn reads_semicolon_csv_with_units() {
         let text = "time;pos;iq;acc\n10;0.0;1.5;0\n10.5;0.25;1.4;0.1\n";
-        let t = parse(text, &mapping()).expect("parses");
+        let t = parse_measured(text, &mapping()).expect("parses");
         assert!(
             t.t_s[0] == 0.0 && (t.t_s[1] - 0.0005).abs() < 1e-15,
             "ms to s, from 0: {:?}",
@@ -347,19 +347,20 @@ mod tests {
 
     #[test]
     fn bad_cell_names_line_and_column() {
-        let err = parse("time,pos,iq,acc\n0,0,0,0\n1,abc,0,0\n", &mapping()).expect_err("bad cell");
+        let err = parse_measured("time,pos,iq,acc\n0,0,0,0\n1,abc,0,0\n", &mapping())
+            .expect_err("bad cell");
         assert_eq!(
             err.to_string(),
             "line 3, column `pos`: `abc` is not a number",
             "line and column"
         );
-        let err = parse("time,pos,acc\n0,0,0\n", &mapping()).expect_err("no iq");
+        let err = parse_measured("time,pos,acc\n0,0,0\n", &mapping()).expect_err("no iq");
         assert_eq!(
             err,
             MeasuredError::MissingColumn("iq".into()),
             "missing column named"
         );
-        let err = parse("time,pos,iq,acc\n0,0,0,0\n0,0,0,0\n", &mapping())
+        let err = parse_measured("time,pos,iq,acc\n0,0,0,0\n0,0,0,0\n", &mapping())
             .expect_err("time stands still");
         assert!(
             err.to_string().starts_with("line 3, column `time`"),

@@ -21,7 +21,7 @@ use super::{Level, Message, WorkbenchApp};
 use crate::engine::control::law::Precision;
 use crate::engine::export::codegen::{self, CodeOptions};
 use crate::engine::export::drive_terms::{DriveTable, ExportFormat};
-use crate::engine::identification::measured;
+use crate::engine::identification::{ColumnMapping, parse_measured};
 use crate::engine::scenario::presets;
 use crate::engine::scenario::{Scenario, schema, write_atomically};
 use crate::engine::studies::regression::{self, StaleExpectations};
@@ -447,12 +447,12 @@ impl WorkbenchApp {
     }
 
     /// Reads a measured CSV with `mapping` (the engine's parser) and overlays it.
-    fn load_measured(&mut self, path: PathBuf, mapping: &measured::ColumnMapping) {
+    fn load_measured(&mut self, path: PathBuf, mapping: &ColumnMapping) {
         let parsed = std::fs::read_to_string(&path)
             .map_err(|e| e.to_string())
             .and_then(|text| {
                 let header = read_header(&text)?;
-                let trace = measured::parse(&text, mapping).map_err(|e| e.to_string())?;
+                let trace = parse_measured(&text, mapping).map_err(|e| e.to_string())?;
                 Ok((header, trace))
             });
         match parsed {

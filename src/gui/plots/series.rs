@@ -9,7 +9,7 @@ use egui::Color32;
 use egui_plot::{PlotBounds, PlotPoint};
 
 use super::{Inputs, Kind, Prepared, Series};
-use crate::engine::identification::measured::MeasuredTrace;
+use crate::engine::identification::MeasuredTrace;
 use crate::engine::model::trajectory::Trajectory;
 use crate::engine::run::{SimResult, Traces};
 use crate::gui::persisted::{LoadView, MotorView, TimeWindow, ViewState};

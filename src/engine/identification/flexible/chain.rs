@@ -242,7 +242,7 @@ fn subtract(a: &[f64], b: &[f64]) -> Vec<f64> {
 /// `anti_resonances_hz` (as many, interlaced: `a₁ < r₁ < a₂ < r₂ < …`), of `total_mass_kg`:
 /// its masses and stiffnesses (see the module's notes). `None` when the spectra do not interlace.
 #[must_use]
-pub fn from_spectra(
+fn from_spectra(
     total_mass_kg: f64,
     resonances_hz: &[f64],
     anti_resonances_hz: &[f64],
@@ -489,7 +489,7 @@ fn mode_slopes(theta: &[f64], masses: usize, fv: f64) -> (Vec<Vec<f64>>, Vec<Vec
 /// Fits a chain of `modes` modes to `responses`, from the measured spectra and the two-mass fit
 /// `two_mass` (whose `fv` it holds).
 #[must_use]
-pub fn fit(
+pub(super) fn fit(
     responses: &[MeasuredResponse],
     modes: usize,
     two_mass: &TwoMass,

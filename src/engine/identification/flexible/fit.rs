@@ -2,7 +2,7 @@
 //! the chain when the record asks for more modes, the measured responses and what the engineer
 //! should know; and what is read from it: its rows, the measured axis a notch placement judges,
 //! the plant with its mechanics. It is what the fit gives, not how it is made
-//! ([`identify_with`](super::identify_with)).
+//! ([`identify_flexible_with`](super::identify_flexible_with)).
 
 use std::f64::consts::TAU;
 

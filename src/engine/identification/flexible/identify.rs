@@ -1,8 +1,9 @@
-//! The flexible fit's entry points: [`identify`], [`identify_in`] and [`identify_with`] (with
-//! its [`FitOptions`]) check the drive and the record, estimate the responses over the band the
-//! record resolves, start and fit the two-mass model, let the response choose the order
-//! ([`super::order`]) and gather the [`FlexibleFit`] with what the engineer should know about the
-//! record. The roof of the flexible models: nothing in them names it.
+//! The flexible fit's entry points: [`identify_flexible`], [`identify_flexible_in`] and
+//! [`identify_flexible_with`] (with its [`FitOptions`]) check the drive and the record, estimate
+//! the responses over the band the record resolves, start and fit the two-mass model, let the
+//! response choose the order ([`super::order`]) and gather the [`FlexibleFit`] with what the
+//! engineer should know about the record. The roof of the flexible models: nothing in them names
+//! it.
 
 use std::f64::consts::TAU;
 
@@ -28,13 +29,16 @@ const MAX_SATURATED_SHARE: f64 = 0.01;
 /// on it [-].
 const EXCITED_SHARE: f64 = 1e-2;
 
-/// Identifies the two-mass model from `record`, with the drive's `setup`, over the band the
-/// record resolves of the one its excitation put power in ([`identify_in`] with no band asked).
+/// Identifies the two-mass model from `record`, with the drive's `setup`, over the band the record
+/// resolves of the one its excitation put power in ([`identify_flexible_in`] with no band asked).
 ///
 /// # Errors
 /// A record that cannot give a trustworthy fit, with what to change in the experiment.
-pub fn identify(record: &Record<'_>, setup: &DriveSetup) -> Result<FlexibleFit, FlexibleError> {
-    identify_with(record, setup, FitOptions::default())
+pub fn identify_flexible(
+    record: &Record<'_>,
+    setup: &DriveSetup,
+) -> Result<FlexibleFit, FlexibleError> {
+    identify_flexible_with(record, setup, FitOptions::default())
 }
 
 /// What a flexible fit may be told beyond the record and the drive.
@@ -47,17 +51,17 @@ pub struct FitOptions {
     pub modes: Option<usize>,
 }
 
-/// As [`identify_with`], over `band_hz` (lowest, highest) when given instead of the excited band,
-/// the model's order the one the response asks for.
+/// As [`identify_flexible_with`], over `band_hz` (lowest, highest) when given instead of the
+/// excited band, the model's order the one the response asks for.
 ///
 /// # Errors
-/// As [`identify_with`].
-pub fn identify_in(
+/// As [`identify_flexible_with`].
+pub fn identify_flexible_in(
     record: &Record<'_>,
     setup: &DriveSetup,
     band_hz: Option<(f64, f64)>,
 ) -> Result<FlexibleFit, FlexibleError> {
-    identify_with(
+    identify_flexible_with(
         record,
         setup,
         FitOptions {
@@ -67,8 +71,9 @@ pub fn identify_in(
     )
 }
 
-/// As [`identify`], with `options`: the band (cut to what the record resolves: from
-/// [`frf::RESOLVED_LINES`] lines of the estimate's resolution up) and the model's order.
+/// As [`identify_flexible`], with `options`: the band (cut to what the record resolves: from
+/// [`RESOLVED_LINES`](crate::engine::identification::RESOLVED_LINES) lines of the estimate's
+/// resolution up) and the model's order.
 ///
 /// A record whose resolution keeps the band from reaching a third of the anti-resonance, which
 /// the fit needs below the mode, is refused with how long it must be. The order is the number of
@@ -77,9 +82,9 @@ pub fn identify_in(
 /// for is fitted as asked.
 ///
 /// # Errors
-/// As [`identify`]; a band whose ends are not positive and ordered; a number of modes out of
-/// range.
-pub fn identify_with(
+/// As [`identify_flexible`]; a band whose ends are not positive and ordered; a number of modes out
+/// of range.
+pub fn identify_flexible_with(
     record: &Record<'_>,
     setup: &DriveSetup,
     options: FitOptions,
@@ -110,7 +115,7 @@ pub fn identify_with(
     };
     let segment = frf::longest_segment(n);
     let estimate = |output: &[f64], kind| {
-        frf::closed_loop_with(
+        frf::closed_loop_frf_with(
             reference,
             record.current_a,
             (output, kind),

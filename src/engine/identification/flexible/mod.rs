@@ -21,12 +21,13 @@
 //!   response: its residuals, its fit, its RMS and Akaike's criterion.
 //! - `two_mass`: the two-mass model ([`TwoMass`]), its start from the accelerance's peaks, its
 //!   fit.
-//! - [`chain`]: the chain of masses ([`Chain`]), its start from the measured spectra, its fit.
+//! - `chain`: the chain of masses ([`Chain`]), its start from the measured spectra, its fit.
 //! - `fit`: the identified model ([`FlexibleFit`]) and what is read from it.
 //! - `order`: the order the response asks for, and the warnings about the model the fit gives.
-//! - `identify`: the entry points ([`identify`], [`identify_in`], [`identify_with`]).
+//! - `identify`: the entry points ([`identify_flexible`], [`identify_flexible_in`],
+//!   [`identify_flexible_with`]).
 
-pub mod chain;
+mod chain;
 mod error;
 mod fit;
 mod identify;
@@ -39,7 +40,7 @@ mod two_mass;
 pub use chain::{Chain, ChainFit, MAX_MODES};
 pub use error::FlexibleError;
 pub use fit::FlexibleFit;
-pub use identify::{FitOptions, identify, identify_in, identify_with};
+pub use identify::{FitOptions, identify_flexible, identify_flexible_in, identify_flexible_with};
 pub use order::MISFIT_RESIDUAL;
 pub use record::{DriveSetup, LoadSignal, OutputSignal, Record};
 pub use response::{Estimate, MeasuredResponse, PROMINENCE_DB, unwrapped_phase_deg};
