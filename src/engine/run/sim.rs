@@ -370,11 +370,11 @@ pub(crate) fn run_streamed<S: Setpoints + ?Sized>(setup: &RunSetup<'_>, setpoint
     scorer.finish(diverged_at_s)
 }
 
-/// [`run_streamed`] of the planner's sampled move `reference`, keeping every sample: the run's traces
-/// ([`Keep::into_traces`]) and its metrics, scored from them at once. `external`, if given,
-/// computes every current instead of the setup's controller (whose horizon and start still
-/// shape the run): the same plant, encoder, disturbances, bounds and scoring; it is told each
-/// loop's rest reading before the first sample.
+/// [`run_streamed`] of the planner's sampled move `reference`, keeping every sample: the run's
+/// traces ([`Keep::into_traces`]) and its metrics, scored from them at once. `external`, if given,
+/// computes every current instead of the setup's controller (whose horizon and start still shape
+/// the run): the same plant, encoder, disturbances, bounds and scoring; it is told each loop's rest
+/// reading before the first sample.
 pub(crate) fn run_traced(
     setup: &RunSetup<'_>,
     reference: SampledReference,

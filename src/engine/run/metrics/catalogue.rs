@@ -16,9 +16,10 @@ pub struct Metrics {
     /// When the motor first enters its window, whether or not it stays (the paper's literal
     /// reading of the cycle time) \[s]; `None` when it never enters.
     pub cycle_time_first_entry_s: Option<f64>,
-    /// When the axis is in position (see [the module's documentation](super)): the move has
-    /// ended and the motor and the load have been inside their windows for the dwell, the moment
-    /// a gripper may act \[s]; `None` when that does not happen within the run.
+    /// When the axis is in position (see [the run's
+    /// documentation](crate::engine::run#in-position)): the move has ended and the motor and the
+    /// load have been inside their windows for the dwell, the moment a gripper may act \[s]; `None`
+    /// when that does not happen within the run.
     pub end_effector_ready_time_s: Option<f64>,
     /// Largest motor excursion beyond the target, in the direction of the move \[m] (≥ 0).
     pub motor_overshoot_m: f64,
@@ -32,8 +33,8 @@ pub struct Metrics {
     /// Largest load excursion beyond the target, in the direction of the move \[m] (≥ 0).
     pub load_overshoot_m: f64,
     /// Amplitude of the load's oscillation about its quasi-static position after the move's end
-    /// (see [the module's documentation](super)) \[m]; `None` when the run ends less than one
-    /// load-mode period after the move.
+    /// (see [the run's documentation](crate::engine::run#load-ringing)) \[m]; `None` when the run
+    /// ends less than one load-mode period after the move.
     pub load_ringing_m: Option<f64>,
     /// Largest |x2 − x1| after the planned move has ended \[m]: mostly spring stretch when the
     /// motor is still braking then, the ringing included.

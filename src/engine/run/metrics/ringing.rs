@@ -6,9 +6,9 @@
 
 use super::maxima::raise;
 
-/// The load ringing read as the samples come (see [the module's documentation](super)): the
-/// deflection minus its centred average over one load-mode period, largest over the windows after
-/// the move.
+/// The load ringing read as the samples come (see [the run's
+/// documentation](crate::engine::run#load-ringing)): the deflection minus its centred average over
+/// one load-mode period, largest over the windows after the move.
 ///
 /// The window's weights are `w(k) = clamp(h + 1/2 − |k|, 0, 1)` over the samples `k` around the
 /// centre, `h = T/(2·Te)`: full weight up to `h − 1/2`, one edge sample a side weighted by the

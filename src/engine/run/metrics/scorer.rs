@@ -37,8 +37,8 @@ pub struct Scoring {
     /// window (with a chain, its lowest mode's).
     pub load_mode_period_s: f64,
     /// The periods of a chain's further modes with the motor held \[s], 0 where there is none:
-    /// each adds its own averaging window in series with the first (see [the module's
-    /// documentation](super)).
+    /// each adds its own averaging window in series with the first (see [the run's
+    /// documentation](crate::engine::run#load-ringing)).
     pub further_mode_periods_s: [f64; MAX_CHAIN],
     /// From when a disturbance is scored \[s]; `None` for an undisturbed run.
     pub disturbance_from_s: Option<f64>,
