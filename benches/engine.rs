@@ -17,11 +17,10 @@ use pfc_workbench::engine::model::disturbance::DisturbanceKind;
 use pfc_workbench::engine::model::plant::{ChainMass, PlantConfig};
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};
-use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, MoveSearch, autotune};
-use pfc_workbench::engine::studies::compare::Comparison;
-use pfc_workbench::engine::studies::envelope::{self, MismatchRanges, Sampling};
-use pfc_workbench::engine::studies::map::{self, MapConfig};
-use pfc_workbench::engine::studies::suppression::{self, Suppressor};
+use pfc_workbench::engine::studies::{
+    AutoTuneConfig, Comparison, MapConfig, MismatchRanges, MoveSearch, Sampling, Suppressor,
+    autotune, ideal_curves, run_envelope, run_map,
+};
 
 /// The binary's allocator (`src/main.rs`), so that a run costs here what it costs there.
 #[global_allocator]
@@ -118,7 +117,7 @@ fn engine(c: &mut Criterion) {
     };
     c.bench_function("envelope__cascaded_pfc_200_cases", |b| {
         b.iter(|| {
-            envelope::run(
+            run_envelope(
                 black_box(&scenario),
                 Strategy::CascadedPfc,
                 &ranges,
@@ -217,7 +216,7 @@ fn tuning(c: &mut Criterion) {
     // The robustness curves of the jerk time and every shaper with ideal tracking (201 errors).
     let errors: Vec<f64> = (0..=200).map(|k| -50.0 + 0.5 * f64::from(k)).collect();
     c.bench_function("suppression__ideal_curves_all_shapers", |b| {
-        b.iter(|| suppression::ideal_curves(black_box(scenario.get()), &errors))
+        b.iter(|| ideal_curves(black_box(scenario.get()), &errors))
     });
 }
 
@@ -235,7 +234,7 @@ fn maps(c: &mut Criterion) {
     let mut group = c.benchmark_group("map");
     group.sample_size(10);
     group.bench_function("40_strokes_x_20_payloads_x_4_strategies", |b| {
-        b.iter(|| map::run(black_box(&scenario), &config, &|_| {}, &cancel))
+        b.iter(|| run_map(black_box(&scenario), &config, &|_| {}, &cancel))
     });
     // The map as it runs by default: each cell the worst case over the uncertainty set (17 plants).
     let robust = MapConfig {
@@ -244,7 +243,7 @@ fn maps(c: &mut Criterion) {
     };
     group.bench_function(
         "40_strokes_x_20_payloads_x_4_strategies_uncertainty_17",
-        |b| b.iter(|| map::run(black_box(&scenario), &robust, &|_| {}, &cancel)),
+        |b| b.iter(|| run_map(black_box(&scenario), &robust, &|_| {}, &cancel)),
     );
     group.finish();
 }

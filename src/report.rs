@@ -23,7 +23,7 @@ use crate::engine::run::SimResult;
 use crate::engine::scenario::caption::caption;
 use crate::engine::scenario::simulate_all;
 use crate::engine::scenario::{CheckedScenario, write_atomically};
-use crate::engine::studies::compare::{Comparison, scorecard, scorecard_csv, scorecard_markdown};
+use crate::engine::studies::{Comparison, scorecard, scorecard_csv, scorecard_markdown};
 
 /// The font every figure uses (DejaVu Sans, free licence, see `assets/fonts/LICENSE`).
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");

@@ -8,7 +8,7 @@ use std::sync::atomic::AtomicBool;
 
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::scenario::{presets, simulate_strategy};
-use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, MoveSearch, fastest_moves};
+use pfc_workbench::engine::studies::{AutoTuneConfig, MoveSearch, fastest_moves};
 
 #[test]
 fn the_co_designed_cascaded_pfc_move_is_at_least_20_percent_faster_within_every_constraint() {

@@ -11,8 +11,9 @@ use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::scenario::simulate_strategy;
-use pfc_workbench::engine::studies::map::{self, MapConfig, MapLayer, MapQuantity};
-use pfc_workbench::engine::studies::suppression::Suppressor;
+use pfc_workbench::engine::studies::{
+    MapConfig, MapLayer, MapQuantity, Suppressor, linear_steps, logarithmic_steps,
+};
 use pfc_workbench::gui::Command;
 use pfc_workbench::gui::command::Study;
 use pfc_workbench::gui::map::{MapTab, MapView};
@@ -21,8 +22,8 @@ use tabs::{open_tab, settle_all};
 
 fn small_map(scenario: &pfc_workbench::engine::scenario::Scenario) -> MapConfig {
     MapConfig {
-        strokes_m: map::logarithmic(2e-3, 0.9, 4),
-        payloads_kg: map::linear(0.0, 20.0, 3),
+        strokes_m: logarithmic_steps(2e-3, 0.9, 4),
+        payloads_kg: linear_steps(0.0, 20.0, 3),
         ..MapConfig::of(scenario)
     }
 }
@@ -121,8 +122,8 @@ fn a_cancelled_map_keeps_the_cells_it_ran() {
     let scenario = harness.state().scenario().clone();
     // 80 000 runs: minutes, so that the cancel lands while it runs.
     let config = MapConfig {
-        strokes_m: map::logarithmic(1e-3, 0.9, 100),
-        payloads_kg: map::linear(0.0, 20.0, 100),
+        strokes_m: logarithmic_steps(1e-3, 0.9, 100),
+        payloads_kg: linear_steps(0.0, 20.0, 100),
         ..MapConfig::of(&scenario)
     };
     harness.state_mut().queue(Command::RunMap(config.clone()));
@@ -150,8 +151,8 @@ fn a_map_cell_shows_its_stroke_payload_and_value_and_a_click_says_what_it_set() 
     let before = harness.state().scenario().clone();
     open_tab(&mut harness, MainTab::Maps);
     let config = MapConfig {
-        strokes_m: map::logarithmic(2e-3, 0.9, 4),
-        payloads_kg: map::linear(0.0, 20.0, 3),
+        strokes_m: logarithmic_steps(2e-3, 0.9, 4),
+        payloads_kg: linear_steps(0.0, 20.0, 3),
         ..MapConfig::of(&before)
     };
     harness.state_mut().queue(Command::RunMap(config.clone()));

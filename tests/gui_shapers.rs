@@ -12,7 +12,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::model::shaper::ShaperKind;
 use pfc_workbench::engine::model::trajectory::{Profile, Trajectory};
-use pfc_workbench::engine::studies::suppression::SuppressionStudy;
+use pfc_workbench::engine::studies::SuppressionStudy;
 use pfc_workbench::gui::persisted::MainTab;
 use pfc_workbench::gui::widgets::fmt_si;
 use pfc_workbench::gui::{Command, WorkbenchApp};

@@ -14,7 +14,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::{LoopAnalysis, analyse};
-use pfc_workbench::engine::studies::jerk::JerkDesignConfig;
+use pfc_workbench::engine::studies::JerkDesignConfig;
 use pfc_workbench::gui::persisted::MainTab;
 use pfc_workbench::gui::{Command, WorkbenchApp};
 use tabs::{open_tab, settle_all};

@@ -18,7 +18,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use pfc_workbench::engine::scenario::Scenario;
 use pfc_workbench::engine::scenario::presets;
-use pfc_workbench::engine::studies::regression;
+use pfc_workbench::engine::studies::verify_expected;
 use pfc_workbench::gui::command::FileAction;
 use pfc_workbench::gui::files::{DialogFuture, DialogSupport, Dialogs};
 use pfc_workbench::gui::persisted::MainTab;
@@ -136,7 +136,7 @@ fn saving_an_edited_preset_asks_about_its_expected_metrics_and_a_reblessed_file_
     settle(&mut harness);
     let saved = Scenario::load(&path).expect("the saved file loads");
     assert_eq!(
-        regression::verify(&saved).expect("the file simulates"),
+        verify_expected(&saved).expect("the file simulates"),
         Vec::new(),
         "`check` passes on the file the workbench wrote"
     );
@@ -169,7 +169,7 @@ fn dropped_or_kept_expectations_are_said_and_the_report_asks_too() {
     settle(&mut harness);
     let file = Scenario::load(&kept).expect("the kept file loads");
     assert!(
-        !regression::verify(&file).expect("simulates").is_empty(),
+        !verify_expected(&file).expect("simulates").is_empty(),
         "the kept expectations fail `check`"
     );
     harness.get_by_label_contains("`pfc-workbench check` will fail on it");

@@ -193,7 +193,7 @@ fn a_shaper_that_follows_the_load_mode_is_designed_for_the_plant_it_is_checked_w
 /// within three points: Klipper's "approx. from 0.05 to 0.2" is nearer 0.15.
 #[test]
 fn on_klippers_basis_the_bands_are_klippers_published_ones() {
-    use pfc_workbench::engine::studies::suppression::{
+    use pfc_workbench::engine::studies::{
         KlipperRow, ToleranceBand, klipper_basis, klipper_basis_over,
     };
 

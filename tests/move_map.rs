@@ -7,12 +7,11 @@ use std::sync::atomic::AtomicBool;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::model::trajectory::{Profile, Trajectory};
 use pfc_workbench::engine::scenario::{presets, simulate_strategy};
-use pfc_workbench::engine::studies::map::{self, MapConfig, cell_scenario};
-use pfc_workbench::engine::studies::suppression::Suppressor;
+use pfc_workbench::engine::studies::{MapCell, MapConfig, Suppressor, map_cell_scenario, run_map};
 
-fn run(config: &MapConfig) -> Vec<map::MapCell> {
+fn run(config: &MapConfig) -> Vec<MapCell> {
     let checked = presets::default_scenario().check().expect("checks");
-    map::run(&checked, config, &|_| {}, &AtomicBool::new(false)).expect("maps")
+    run_map(&checked, config, &|_| {}, &AtomicBool::new(false)).expect("maps")
 }
 
 #[test]
@@ -63,7 +62,8 @@ fn a_stroke_too_short_to_reach_amax_lasts_four_jerk_times() {
         "{}",
         jerk.move_duration_s
     );
-    let plan = Trajectory::new(&cell_scenario(&base, short, 0.0, Suppressor::JerkTime).trajectory);
+    let plan =
+        Trajectory::new(&map_cell_scenario(&base, short, 0.0, Suppressor::JerkTime).trajectory);
     let timing = plan.timing().expect("a move");
     assert!(
         timing.peak_acceleration_m_per_s2 < 0.51 * amax,
@@ -79,7 +79,7 @@ fn a_stroke_too_short_to_reach_amax_lasts_four_jerk_times() {
 fn a_payload_rides_on_the_load_in_the_plant_only() {
     let base = presets::default_scenario();
     let payload = base.plant.m2_kg;
-    let s = cell_scenario(&base, 0.3, payload, Suppressor::None);
+    let s = map_cell_scenario(&base, 0.3, payload, Suppressor::None);
     assert!(s.plant.extra_load_on && (s.plant.extra_load_kg - payload).abs() < 1e-12);
     assert_eq!(s.model, base.model, "the controllers keep their model");
     assert_eq!(s.trajectory.profile, Profile::BangBangAcceleration);
@@ -92,7 +92,7 @@ fn a_payload_rides_on_the_load_in_the_plant_only() {
         nominal: true,
     });
     let loaded = simulate_strategy(
-        &cell_scenario(&base, 0.3, payload, Suppressor::JerkTime)
+        &map_cell_scenario(&base, 0.3, payload, Suppressor::JerkTime)
             .check()
             .expect("checks"),
         Strategy::Industrial,
@@ -119,7 +119,7 @@ fn a_bad_grid_is_refused_with_its_field() {
         ..MapConfig::of(checked.get())
     };
     let err =
-        map::run(&checked, &config, &|_| {}, &AtomicBool::new(false)).expect_err("a zero stroke");
+        run_map(&checked, &config, &|_| {}, &AtomicBool::new(false)).expect_err("a zero stroke");
     assert!(err.to_string().contains("map.strokes_m"), "{err}");
     assert_eq!(MapConfig::of(checked.get()).cells(), 40 * 20 * 4 * 2);
 }
@@ -138,7 +138,7 @@ fn a_robust_cell_is_the_worst_of_its_uncertainty_sets_runs() {
         suppressors: vec![Suppressor::None],
         nominal: false,
     });
-    let cell_base = cell_scenario(&base, 0.3, payload, Suppressor::None);
+    let cell_base = map_cell_scenario(&base, 0.3, payload, Suppressor::None);
     let plants = cell_base.uncertainty.plants(&cell_base.plant);
     assert_eq!(cells[0].cases, plants.len());
     assert_eq!(cells[0].cases, 17);

@@ -7,7 +7,7 @@ use pfc_workbench::engine::model::trajectory::Profile;
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::simulate_strategy;
 use pfc_workbench::engine::scenario::{CheckedScenario, Scenario};
-use pfc_workbench::engine::studies::compare::{Case, Comparison};
+use pfc_workbench::engine::studies::{Case, Comparison};
 
 fn comparison() -> Comparison {
     Comparison::run(&presets::default_scenario().check().expect("default checks"))
@@ -403,9 +403,9 @@ fn composite_pfc_overshoots_because_its_position_loop_closes_on_a_speed_loop_as_
 /// of `Tj` it falls steadily, with no dip at the load period, where ideal tracking has its minimum.
 #[test]
 fn the_industrial_loop_shows_no_dip_at_the_cancelling_jerk_time() {
-    use pfc_workbench::engine::studies::jerk;
+    use pfc_workbench::engine::studies::{JerkPoint, sweep_jerk_time};
     let checked = scenario(|s| s.strategy = Strategy::Industrial);
-    let sweep = jerk::sweep(&checked, Strategy::Industrial, 2.0, 21).expect("sweeps");
+    let sweep = sweep_jerk_time(&checked, Strategy::Industrial, 2.0, 21).expect("sweeps");
     let at = |ratio: f64| {
         sweep
             .points
@@ -419,7 +419,7 @@ fn the_industrial_loop_shows_no_dip_at_the_cancelling_jerk_time() {
             && at_period.ideal_ringing_m < after.ideal_ringing_m,
         "ideal tracking has its minimum at one period"
     );
-    let ringing = |p: &jerk::JerkPoint| p.load_ringing_m.expect("read");
+    let ringing = |p: &JerkPoint| p.load_ringing_m.expect("read");
     assert!(
         ringing(before) > ringing(at_period) && ringing(at_period) > ringing(after),
         "the loop's ringing falls through the period: {} {} {} m",

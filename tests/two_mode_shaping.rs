@@ -9,7 +9,7 @@ use pfc_workbench::engine::model::plant::{Mode, PlantConfig};
 use pfc_workbench::engine::model::shaper::ShaperKind;
 use pfc_workbench::engine::model::trajectory::{ModeShaper, Profile, Trajectory, TrajectoryConfig};
 use pfc_workbench::engine::scenario::presets;
-use pfc_workbench::engine::studies::suppression::{self, SuppressionConfig, Suppressor};
+use pfc_workbench::engine::studies::{SuppressionConfig, Suppressor, suppression_study};
 
 fn gantry() -> (PlantConfig, TrajectoryConfig) {
     let s = presets::builtin("gantry_two_modes")
@@ -138,7 +138,7 @@ fn the_designer_reads_each_modes_robustness_as_the_ratio_of_its_modal_residuals(
         damping_ratio: high.damping_ratio,
     });
     let checked = scenario.check().expect("checks");
-    let study = suppression::study(
+    let study = suppression_study(
         &checked,
         Strategy::CascadedPfc,
         &SuppressionConfig {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use super::{CheckArgs, CliError, Outcome};
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::Scenario;
-use crate::engine::studies::regression;
+use crate::engine::studies::{bless_expected, verify_expected};
 
 /// Checks (or blesses) each file; the exit code is 1 when a metric moved.
 pub(super) fn run(args: &CheckArgs) -> Result<Outcome, CliError> {
@@ -15,7 +15,7 @@ pub(super) fn run(args: &CheckArgs) -> Result<Outcome, CliError> {
         let scenario = Scenario::load(&file)?;
         if args.bless {
             let mut blessed = scenario.get().clone();
-            blessed.expected = regression::bless(&scenario)?;
+            blessed.expected = bless_expected(&scenario)?;
             blessed.save(&file)?;
             lines.push(format!(
                 "{}: blessed {} metrics",
@@ -24,7 +24,7 @@ pub(super) fn run(args: &CheckArgs) -> Result<Outcome, CliError> {
             ));
             continue;
         }
-        let deviations = regression::verify(&scenario)?;
+        let deviations = verify_expected(&scenario)?;
         let count = scenario.get().expected.len();
         if count == 0 {
             lines.push(format!("{}: no expected metrics", file.display()));

@@ -2,15 +2,14 @@
 //! with `--paper`, the paper's cells beside ours.
 
 use super::{CliError, CompareArgs, Outcome, TableFormat};
-use crate::engine::studies::compare::Comparison;
-use crate::engine::studies::fidelity::{self, Fidelity, best_reading_markdown};
+use crate::engine::studies::{Comparison, Fidelity, best_reading_markdown, under_readings};
 
 /// Runs the comparison and prints it in the one format asked for.
 pub(super) fn run(args: &CompareArgs) -> Result<Outcome, CliError> {
     let checked = args.scenario.load()?;
     let comparison = Comparison::run(&checked)?;
     if args.paper {
-        let fidelities = fidelity::under_readings(&checked, &comparison)?;
+        let fidelities = under_readings(&checked, &comparison)?;
         return Ok(match args.format.choice() {
             TableFormat::Json => serde_json::to_string_pretty(&fidelities).unwrap_or_default(),
             TableFormat::Csv => {

@@ -8,7 +8,7 @@ use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
     ExcitationError, FlexibleError, IdentifyError, MeasuredError, RingingError, UnknownUnit,
 };
-use crate::engine::studies::sweep::{AxisError, ShardError};
+use crate::engine::studies::{ShardError, SweepAxisError};
 
 /// Why a command failed.
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -22,7 +22,7 @@ pub enum CliError {
         /// The axis as given.
         spec: String,
         /// What is wrong with it.
-        reason: AxisError,
+        reason: SweepAxisError,
     },
     /// `--shard` is not `I/N` with `0 ≤ I < N`.
     #[error("--shard {spec}: {reason}")]

@@ -11,7 +11,7 @@ use crate::engine::export::codegen::{CodeOptions, controller_code, write_code};
 use crate::engine::export::drive_terms::DriveTable;
 use crate::engine::identification::DriveSetup;
 use crate::engine::scenario::presets;
-use crate::engine::studies::regression;
+use crate::engine::studies::scenario_to_write;
 use crate::report;
 
 /// Prints every strategy's tuning in drive terms, in the format asked for.
@@ -51,7 +51,7 @@ pub(super) fn report(args: &ReportArgs) -> Result<Outcome, CliError> {
     // expected metrics settled, so that `check` passes on it.
     let change = (!args.scenario.overrides.is_empty())
         .then(|| format!("set {}", args.scenario.overrides.join(", ")));
-    let checked = regression::settled(
+    let checked = scenario_to_write(
         loaded.get(),
         change.as_deref(),
         stale_expectations(args.drop_expected),

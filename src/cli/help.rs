@@ -7,7 +7,7 @@
 
 use crate::engine::control::strategy::Strategy;
 use crate::engine::scenario::presets;
-use crate::engine::studies::suppression::Suppressor;
+use crate::engine::studies::Suppressor;
 
 /// `items` in a sentence: `a, b or c` (`a, b, c` with `last` a comma).
 fn listed(items: &[String], last: &str) -> String {

@@ -12,7 +12,7 @@ use crate::engine::identification::{
     measured_header, parse_measured,
 };
 use crate::engine::scenario::Scenario;
-use crate::engine::studies::regression::{self, StaleExpectations};
+use crate::engine::studies::{StaleExpectations, write_scenario};
 
 /// Fits the rigid model (or with `--flexible` the two-mass model) to the trace, prints it, and
 /// applies it when asked.
@@ -188,5 +188,5 @@ fn apply(fit: &RigidFit, path: &Path, stale: StaleExpectations) -> Result<(), Sc
     let mut scenario = Scenario::load(path)?.get().clone();
     scenario.model.mass_kg = fit.mass_kg;
     scenario.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.max(0.0);
-    regression::write(path, &scenario, Some("rigid model identified"), stale).map(|_| ())
+    write_scenario(path, &scenario, Some("rigid model identified"), stale).map(|_| ())
 }

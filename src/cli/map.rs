@@ -5,8 +5,9 @@ use std::sync::atomic::AtomicBool;
 use super::studies::progress_bar;
 use super::{CliError, MapArgs, Outcome};
 use crate::engine::scenario::write_atomically;
-use crate::engine::studies::map::{self, MapConfig};
-use crate::engine::studies::suppression::second_shaper_note;
+use crate::engine::studies::{
+    MapConfig, linear_steps, logarithmic_steps, map_csv, run_map, second_shaper_note,
+};
 
 /// `MIN..MAX:N` as its three numbers, `N` at least 1.
 pub(super) fn parse_range(text: &str) -> Result<(f64, f64, usize), String> {
@@ -31,10 +32,10 @@ pub(super) fn run(args: &MapArgs) -> Result<Outcome, CliError> {
     let config = MapConfig {
         strokes_m: args
             .strokes
-            .map_or(defaults.strokes_m, |(a, b, n)| map::logarithmic(a, b, n)),
+            .map_or(defaults.strokes_m, |(a, b, n)| logarithmic_steps(a, b, n)),
         payloads_kg: args
             .payloads
-            .map_or(defaults.payloads_kg, |(a, b, n)| map::linear(a, b, n)),
+            .map_or(defaults.payloads_kg, |(a, b, n)| linear_steps(a, b, n)),
         strategies: if args.strategies.is_empty() {
             defaults.strategies
         } else {
@@ -49,14 +50,14 @@ pub(super) fn run(args: &MapArgs) -> Result<Outcome, CliError> {
     };
     let bar = progress_bar("{bar:40} {pos}/{len} cells, {elapsed} elapsed, eta {eta}");
     bar.set_length(config.cells() as u64);
-    let cells = map::run(
+    let cells = run_map(
         &checked,
         &config,
         &|done| bar.set_position(done as u64),
         &AtomicBool::new(false),
     )?;
     bar.finish_and_clear();
-    let csv = map::to_csv(&cells);
+    let csv = map_csv(&cells);
     let refused = cells.iter().filter(|c| c.error.is_some()).count();
     Ok(match &args.out {
         Some(path) => {

@@ -32,9 +32,7 @@ use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::export::drive_terms::ExportFormat;
 use crate::engine::identification::ExcitationKind;
-use crate::engine::studies::autotune::Objective;
-use crate::engine::studies::regression::StaleExpectations;
-use crate::engine::studies::suppression::Suppressor;
+use crate::engine::studies::{Objective, StaleExpectations, Suppressor};
 
 pub use error::CliError;
 use scenario::parse_strategy;

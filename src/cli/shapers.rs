@@ -6,7 +6,10 @@ use crate::engine::model::shaper::{Shaper, ShaperKind};
 use crate::engine::run::Metric;
 use crate::engine::scenario::caption::mode_shaper_text;
 use crate::engine::scenario::write_atomically;
-use crate::engine::studies::suppression::{self, SuppressionConfig, SuppressionStudy};
+use crate::engine::studies::{
+    KLIPPER_DAMPINGS, KLIPPER_DESIGN_DAMPING, SecondMode, SuppressionConfig, SuppressionStudy,
+    ToleranceBand, klipper_basis, suppression_study,
+};
 
 /// Runs the study on the scenario and prints its table (or JSON).
 pub(super) fn run(args: &ShapersArgs) -> Result<Outcome, CliError> {
@@ -17,7 +20,7 @@ pub(super) fn run(args: &ShapersArgs) -> Result<Outcome, CliError> {
         max_error_pct: args.max_error_pct.unwrap_or(defaults.max_error_pct),
         ..defaults
     };
-    let study = suppression::study(&checked, strategy, &config)?;
+    let study = suppression_study(&checked, strategy, &config)?;
     if let Some(path) = &args.csv {
         write_atomically(path, study.to_csv().as_bytes())?;
     }
@@ -84,8 +87,7 @@ fn table(study: &SuppressionStudy, scenario: &crate::engine::scenario::Scenario)
         },
     );
     for row in &study.rows {
-        let band =
-            |b: Option<suppression::ToleranceBand>| b.map_or_else(|| "-".to_owned(), |b| b.text());
+        let band = |b: Option<ToleranceBand>| b.map_or_else(|| "-".to_owned(), |b| b.text());
         let mut line = format!(
             "{:<30} {:>6.1} ms {:>6.1} ms {:>13} {:>14} {:>16} {:>21} {:>21}",
             row.suppressor.label(),
@@ -119,7 +121,7 @@ fn table(study: &SuppressionStudy, scenario: &crate::engine::scenario::Scenario)
 }
 
 /// What the study's second mode is and what every row carries for it.
-fn second_mode_text(second: &suppression::SecondMode) -> String {
+fn second_mode_text(second: &SecondMode) -> String {
     let carried = second.shaper.map_or_else(
         || "no shaper for it (the rows leave it as their first-mode suppressor does)".to_owned(),
         |m| format!("every row's move also carries the {}", mode_shaper_text(&m)),
@@ -133,8 +135,7 @@ fn second_mode_text(second: &suppression::SecondMode) -> String {
 
 /// The shapers on Klipper's basis beside the bands its documentation publishes.
 fn klipper_table() -> Vec<String> {
-    let band =
-        |b: Option<suppression::ToleranceBand>| b.map_or_else(|| "-".to_owned(), |b| b.text());
+    let band = |b: Option<ToleranceBand>| b.map_or_else(|| "-".to_owned(), |b| b.text());
     let published = |p: Option<(f64, f64)>| {
         p.map_or_else(
             || "-".to_owned(),
@@ -145,9 +146,9 @@ fn klipper_table() -> Vec<String> {
         format!(
             "On Klipper's basis: designed for ζ {} (EI tolerance 5 %), bands held for every ζ \
              from {} to {}",
-            suppression::KLIPPER_DESIGN_DAMPING,
-            suppression::KLIPPER_DAMPINGS[0],
-            suppression::KLIPPER_DAMPINGS[suppression::KLIPPER_DAMPINGS.len() - 1],
+            KLIPPER_DESIGN_DAMPING,
+            KLIPPER_DAMPINGS[0],
+            KLIPPER_DAMPINGS[KLIPPER_DAMPINGS.len() - 1],
         ),
         format!(
             "{:<12} {:>10} {:>12} {:>21} {:>21} {:>17} {:>17}",
@@ -160,7 +161,7 @@ fn klipper_table() -> Vec<String> {
             "Klipper's 10 %"
         ),
     ];
-    let rows = suppression::klipper_basis();
+    let rows = klipper_basis();
     for row in &rows {
         lines.push(format!(
             "{:<12} {:>8.1} % {:>10.1} % {:>21} {:>21} {:>17} {:>17}",

@@ -6,7 +6,7 @@ use super::scenario::or_all;
 use super::{CliError, Outcome, StabilityArgs, stale_expectations};
 use crate::engine::linear::{self, NotchPlacement};
 use crate::engine::scenario::write_atomically;
-use crate::engine::studies::regression;
+use crate::engine::studies::write_scenario;
 
 /// Analyses the strategies asked for and prints their margins.
 pub(super) fn run(args: &StabilityArgs) -> Result<Outcome, CliError> {
@@ -155,7 +155,7 @@ fn place(args: &StabilityArgs) -> Result<Outcome, CliError> {
         for p in &placements {
             *s.tuning.filters.of_mut(p.strategy) = p.filters.clone();
         }
-        regression::write(
+        write_scenario(
             path,
             &s,
             Some("notches placed"),

@@ -10,13 +10,12 @@ use super::{AutotuneArgs, CliError, EnvelopeArgs, JerkArgs, Outcome, stale_expec
 use crate::engine::control::strategy::Strategy;
 use crate::engine::run::Metric;
 use crate::engine::scenario::Scenario;
-use crate::engine::studies::autotune::{
-    AutoTuneConfig, AutoTuneResult, MoveSearch, Objective, Score, autotune as tune, fastest_moves,
+use crate::engine::studies::{
+    AutoTuneConfig, AutoTuneResult, Envelope, FrequencyPoint, JerkDesignConfig, JerkSweep,
+    MismatchRanges, MoveSearch, Objective, Sampling, Score, Suppressor, autotune as tune,
+    fastest_moves, frequency_robustness, run_envelope_with_progress, second_shaper_note,
+    sweep_jerk_time, write_scenario,
 };
-use crate::engine::studies::envelope::{self, MismatchRanges, Sampling};
-use crate::engine::studies::jerk::{self as designer, FrequencyPoint, JerkDesignConfig, JerkSweep};
-use crate::engine::studies::regression;
-use crate::engine::studies::suppression::{Suppressor, second_shaper_note};
 
 /// A progress bar on standard error with `template` (hidden when standard error is not a
 /// terminal, as indicatif does).
@@ -30,17 +29,14 @@ pub(super) fn progress_bar(template: &str) -> ProgressBar {
 pub(super) fn jerk(args: &JerkArgs) -> Result<Outcome, CliError> {
     let checked = args.scenario.load()?;
     let defaults = JerkDesignConfig::default();
-    let sweep = designer::sweep(
+    let sweep = sweep_jerk_time(
         &checked,
         checked.get().strategy,
         args.periods.unwrap_or(defaults.max_periods),
         args.steps.unwrap_or(defaults.steps),
     )?;
-    let robustness = designer::frequency_robustness(
-        &checked,
-        defaults.robustness_pct,
-        defaults.robustness_steps,
-    );
+    let robustness =
+        frequency_robustness(&checked, defaults.robustness_pct, defaults.robustness_steps);
     Ok(if args.json {
         serde_json::json!({ "tj_sweep": sweep, "frequency_robustness": robustness }).to_string()
     } else {
@@ -61,7 +57,7 @@ pub(super) fn envelope(args: &EnvelopeArgs) -> Result<Outcome, CliError> {
     );
     let started = Instant::now();
     let bar = progress_bar("{bar:40} {pos}/{len} cases, {elapsed} elapsed, eta {eta}");
-    let e = envelope::run_with_progress(
+    let e = run_envelope_with_progress(
         &checked,
         checked.get().strategy,
         &MismatchRanges::default(),
@@ -115,7 +111,7 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
                 .filter(|r| r.after.feasible)
                 .min_by(|a, b| a.after.cost.total_cmp(&b.after.cost))
                 .unwrap_or(&results[0]);
-            regression::write(
+            write_scenario(
                 path,
                 &fastest.tuned,
                 Some("fastest move"),
@@ -136,7 +132,7 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
     let r = tune(&checked, strategy, &config, &progress, &cancel)?;
     spinner.finish_and_clear();
     if let Some(path) = &args.out {
-        regression::write(
+        write_scenario(
             path,
             &r.tuned,
             Some("auto-tuned"),
@@ -464,7 +460,7 @@ fn plants_text(r: &AutoTuneResult, config: &AutoTuneConfig) -> String {
 }
 
 /// The envelope's worst case against the nominal run, as the metric descriptors show them.
-fn envelope_text(e: &envelope::Envelope, wall_s: f64) -> String {
+fn envelope_text(e: &Envelope, wall_s: f64) -> String {
     let n = &e.nominal.metrics;
     let w = &e.worst;
     let rows = [

@@ -3,7 +3,9 @@
 use super::studies::progress_bar;
 use super::{CliError, Outcome, SweepArgs};
 use crate::engine::scenario::write_atomically;
-use crate::engine::studies::sweep::{self, Shard, SweepAxis};
+use crate::engine::studies::{
+    Shard, SweepAxis, run_sweep, shard_range, sweep_csv, sweep_grid_len, validate_sweep_axis,
+};
 
 /// Runs the grid (or the shard asked for) and prints or writes its CSV.
 pub(super) fn run(args: &SweepArgs) -> Result<Outcome, CliError> {
@@ -17,7 +19,7 @@ pub(super) fn run(args: &SweepArgs) -> Result<Outcome, CliError> {
                 reason,
             };
             let axis: SweepAxis = spec.parse().map_err(vary)?;
-            sweep::validate_axis(&base, &axis).map_err(vary)?;
+            validate_sweep_axis(&base, &axis).map_err(vary)?;
             Ok(axis)
         })
         .collect::<Result<Vec<_>, CliError>>()?;
@@ -28,12 +30,12 @@ pub(super) fn run(args: &SweepArgs) -> Result<Outcome, CliError> {
         })?,
         None => Shard::default(),
     };
-    let total = sweep::shard_range(sweep::grid_len(&axes), shard).len();
+    let total = shard_range(sweep_grid_len(&axes), shard).len();
     let bar = progress_bar("{bar:40} {pos}/{len} points, {elapsed} elapsed, eta {eta}");
     bar.set_length(total as u64);
-    let rows = sweep::run(&base, &axes, shard, &|done| bar.set_position(done as u64));
+    let rows = run_sweep(&base, &axes, shard, &|done| bar.set_position(done as u64));
     bar.finish_and_clear();
-    let csv = sweep::to_csv(&axes, &rows);
+    let csv = sweep_csv(&axes, &rows);
     let failed = rows.iter().filter(|r| r.outcome.is_err()).count();
     Ok(match &args.out {
         Some(path) => {

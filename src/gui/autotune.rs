@@ -24,10 +24,10 @@ use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::run::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
-use crate::engine::studies::autotune::{
-    self, AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, MoveSearch, Objective, Score,
+use crate::engine::studies::{
+    AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, MoveSearch, Objective, Score, Suppressor,
+    autotune, fastest_moves, second_shaper_note,
 };
-use crate::engine::studies::suppression::{Suppressor, second_shaper_note};
 
 /// One finished search.
 #[derive(Debug)]
@@ -114,12 +114,12 @@ pub fn search_work(
             let order: Vec<Strategy> = std::iter::once(strategy)
                 .chain(Strategy::ALL.iter().copied().filter(|&s| s != strategy))
                 .collect();
-            match autotune::fastest_moves(&checked, &order, &config, &report, &progress.cancel) {
+            match fastest_moves(&checked, &order, &config, &report, &progress.cancel) {
                 Ok(all) => (Ok(all[0].clone()), all),
                 Err(e) => (Err(e.to_string()), Vec::new()),
             }
         } else {
-            let one = autotune::autotune(&checked, strategy, &config, &report, &progress.cancel)
+            let one = autotune(&checked, strategy, &config, &report, &progress.cancel)
                 .map_err(|e| e.to_string());
             (one, Vec::new())
         };

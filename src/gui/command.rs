@@ -11,10 +11,7 @@ use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::identification::ColumnMapping;
 use crate::engine::scenario::Scenario;
-use crate::engine::studies::autotune::AutoTuneConfig;
-use crate::engine::studies::envelope::Sampling;
-use crate::engine::studies::map::MapConfig;
-use crate::engine::studies::regression::StaleExpectations;
+use crate::engine::studies::{AutoTuneConfig, MapConfig, Sampling, StaleExpectations};
 
 /// A background study that a tab runs when asked (the jerk sweep follows the scenario by
 /// itself).

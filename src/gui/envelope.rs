@@ -4,7 +4,7 @@
 //! metric.
 //!
 //! "Run envelope" returns [`Command::RunEnvelope`]; the workbench then runs [`envelope_work`]
-//! ([`envelope::run_with_progress`]) on a worker, and the tab shows a progress bar of the cases
+//! ([`run_envelope_with_progress`]) on a worker, and the tab shows a progress bar of the cases
 //! done and a Cancel button ([`Command::CancelStudy`], which stops the cases not yet started).
 //! The bands are thinned to the plot's resolution (min of the minima and max of the maxima per
 //! pixel column) once, on the worker, when the result is ready. Nothing here simulates.
@@ -21,7 +21,9 @@ use super::widgets::{BAD, GOOD, nice_axes, strategy_choice_ui, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::run::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
-use crate::engine::studies::envelope::{self, Envelope, MismatchRanges, Sampling, TraceBand};
+use crate::engine::studies::{
+    Envelope, MismatchRanges, Sampling, TraceBand, run_envelope_with_progress,
+};
 
 /// Pixel columns the bands are thinned to.
 const BUCKETS: usize = 1200;
@@ -120,7 +122,7 @@ pub fn envelope_work(
 ) -> impl FnOnce(&Progress) -> EnvelopeOutcome + Send + 'static {
     move |progress| {
         let start = Instant::now();
-        let envelope = envelope::run_with_progress(
+        let envelope = run_envelope_with_progress(
             &scenario,
             strategy,
             &MismatchRanges::default(),

@@ -2,11 +2,11 @@
 //! payloads) as a heat map of one quantity, for one strategy or as the difference of two.
 //!
 //! "Run map" returns [`Command::RunMap`]; the workbench then runs [`map_work`]
-//! ([`map::run`]) on a worker, and the tab shows a progress bar of the cells done and a Cancel
+//! ([`run_map`]) on a worker, and the tab shows a progress bar of the cells done and a Cancel
 //! button ([`Command::CancelStudy`]; the cells not yet started are skipped and the map shows the
 //! others). The heat map draws `log10(stroke)` across and the payload up, a colour scale with the
 //! quantity's unit beside it, the cell under the pointer with its stroke, payload and value, and
-//! a click on a cell opens its scenario ([`map::cell_scenario`], one undoable edit, confirmed in
+//! a click on a cell opens its scenario ([`map_cell_scenario`], one undoable edit, confirmed in
 //! the status line; the map does not turn stale for a scenario that is one of its cells). Cells
 //! without a value (not settled, not run) and, in a difference, cells where either strategy
 //! misses the overshoot specification are grey; the colour scales are the report's
@@ -22,8 +22,10 @@ use super::job::{Progress, Worker, fmt_elapsed};
 use super::widgets::{BAD, strategy_color, tick};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::scenario::{CheckedScenario, Scenario};
-use crate::engine::studies::map::{self, MapCell, MapConfig, MapLayer, MapQuantity};
-use crate::engine::studies::suppression::{Suppressor, second_shaper_note};
+use crate::engine::studies::{
+    MapCell, MapConfig, MapLayer, MapQuantity, Suppressor, linear_steps, logarithmic_steps,
+    map_cell_scenario, run_map, second_shaper_note,
+};
 use crate::report::map::{MASKED_RGB, Tiles, diverging_rgb, sequential_rgb};
 
 /// Most strokes or payloads the tab maps along an axis.
@@ -91,7 +93,7 @@ pub fn map_work(
     move |progress| {
         let start = Instant::now();
         let total = config.cells();
-        let cells = map::run(
+        let cells = run_map(
             &scenario,
             &config,
             &|done| progress.set_of(done, total),
@@ -130,8 +132,8 @@ impl MapTab {
     pub fn config(&self, scenario: &Scenario) -> MapConfig {
         let full = scenario.trajectory.stroke_m.abs().max(2e-3);
         MapConfig {
-            strokes_m: map::logarithmic(1e-3, full, self.strokes.clamp(1, MAX_PER_AXIS)),
-            payloads_kg: map::linear(
+            strokes_m: logarithmic_steps(1e-3, full, self.strokes.clamp(1, MAX_PER_AXIS)),
+            payloads_kg: linear_steps(
                 0.0,
                 scenario.plant.m2_kg,
                 self.payloads.clamp(1, MAX_PER_AXIS),
@@ -199,7 +201,7 @@ impl MapTab {
         layer: &MapLayer,
         (column, row): (usize, usize),
     ) -> Scenario {
-        let mut s = map::cell_scenario(
+        let mut s = map_cell_scenario(
             &outcome.scenario,
             layer.strokes_m[column],
             layer.payloads_kg[row],
@@ -572,8 +574,8 @@ mod tests {
     #[test]
     fn tiles_put_each_grid_point_at_its_cells_centre() {
         let layer = MapLayer {
-            strokes_m: map::logarithmic(1e-3, 0.9, 40),
-            payloads_kg: map::linear(0.0, 20.0, 20),
+            strokes_m: logarithmic_steps(1e-3, 0.9, 40),
+            payloads_kg: linear_steps(0.0, 20.0, 20),
             values: vec![None; 800],
             within_spec: vec![false; 800],
         };

@@ -4,12 +4,12 @@
 //!
 //! A [`Question`] is shown as a modal window; its buttons return the command that acts
 //! ([`Command::Discard`], [`Command::Write`]) or [`Command::DismissQuestion`]. It decides nothing
-//! itself: the deviations it lists are the engine's (`regression::verify`).
+//! itself: the deviations it lists are the engine's (`verify_expected`).
 
 use egui::{Id, RichText, Ui};
 
 use super::command::{Command, Load, Target};
-use crate::engine::studies::regression::{Deviation, StaleExpectations};
+use crate::engine::studies::{Deviation, StaleExpectations};
 
 /// A question waiting for the user's answer.
 #[derive(Clone, Debug, PartialEq)]

@@ -2,7 +2,8 @@
 //! with the paper's Tables 1 and 2 as the engine's comparison computes them for this plant.
 //!
 //! Every figure is the engine's: [`Metrics`], the percentages of its scorecard
-//! ([`ScoreRow`](crate::engine::studies::compare::ScoreRow)) and its [`Comparison`]; this module only formats them.
+//! ([`ScoreRow`](crate::engine::studies::ScoreRow)) and its [`Comparison`]; this module only
+//! formats them.
 
 use egui::{Grid, Label, RichText, ScrollArea, Ui};
 
@@ -12,8 +13,7 @@ use super::widgets::{BAD, GOOD, fmt_si, strategy_color};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::trajectory::Profile;
 use crate::engine::run::{DISTURBANCE_METRICS, Metric, Metrics};
-use crate::engine::studies::compare::Comparison;
-use crate::engine::studies::fidelity::{Figure, paper_cell};
+use crate::engine::studies::{Comparison, Figure, paper_cell};
 
 fn pct_text(p: Option<f64>) -> String {
     p.map_or_else(|| "—".to_owned(), |p| format!("{p:+.0} %"))

@@ -19,7 +19,7 @@ use crate::engine::linear::{self, LoopAnalysis};
 use crate::engine::run::SimResult;
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
-use crate::engine::studies::compare::{Comparison, ScoreRow, scorecard};
+use crate::engine::studies::{Comparison, ScoreRow, scorecard};
 
 /// The runs of every strategy on one scenario, and the engine's scorecard of them.
 #[derive(Debug)]

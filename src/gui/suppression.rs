@@ -5,8 +5,8 @@
 //! suppressor's robustness to an error in the mode frequency, with ideal tracking and with the
 //! strategy in the loop.
 //!
-//! The numbers are [`jerk::sweep`] over the engine's [`JerkDesignConfig::fine`] and
-//! [`suppression::study`] with its default configuration (the command line's `shapers`). The
+//! The numbers are [`sweep_jerk_time`] over the engine's [`JerkDesignConfig::fine`] and
+//! [`suppression_study`] with its default configuration (the command line's `shapers`). The
 //! workbench runs [`sweep_work`] on a worker whenever the scenario changes while the tab is shown
 //! (one at a time; the newest scenario wins), so dragging a slider never waits for it; the tab
 //! only draws the last result. "Use this Tj" and "Use" are ordinary undoable edits.
@@ -24,9 +24,9 @@ use crate::engine::model::trajectory::Profile;
 use crate::engine::run::Metric;
 use crate::engine::scenario::caption::mode_shaper_text;
 use crate::engine::scenario::{CheckedScenario, Scenario};
-use crate::engine::studies::jerk::{self, JerkDesignConfig, JerkSweep};
-use crate::engine::studies::suppression::{
-    self, SuppressionConfig, SuppressionStudy, Suppressor, SuppressorRow, ToleranceBand,
+use crate::engine::studies::{
+    JerkDesignConfig, JerkPoint, JerkSweep, SuppressionConfig, SuppressionStudy, Suppressor,
+    SuppressorRow, ToleranceBand, suppression_study, sweep_jerk_time,
 };
 
 /// One finished sweep.
@@ -52,9 +52,9 @@ pub fn sweep_work(
 ) -> impl FnOnce(&Progress) -> SuppressionOutcome + Send + 'static {
     move |_| {
         let start = Instant::now();
-        let sweep = jerk::sweep(&scenario, strategy, config.max_periods, config.steps)
+        let sweep = sweep_jerk_time(&scenario, strategy, config.max_periods, config.steps)
             .map_err(|e| e.to_string());
-        let suppression = suppression::study(&scenario, strategy, &SuppressionConfig::default())
+        let suppression = suppression_study(&scenario, strategy, &SuppressionConfig::default())
             .map_err(|e| e.to_string());
         SuppressionOutcome {
             scenario: scenario.get().clone(),
@@ -222,7 +222,7 @@ fn legend() -> Legend {
 }
 
 /// `f` of every point of the sweep against `Tj` [ms].
-fn points(sweep: &JerkSweep, f: impl Fn(&jerk::JerkPoint) -> Option<f64>) -> Vec<[f64; 2]> {
+fn points(sweep: &JerkSweep, f: impl Fn(&JerkPoint) -> Option<f64>) -> Vec<[f64; 2]> {
     sweep
         .points
         .iter()

@@ -15,8 +15,9 @@ use super::{DrawResult, FAMILY, write_svg_and_png};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::scenario::{CheckedScenario, write_atomically};
-use crate::engine::studies::map::{self, MapCell, MapConfig, MapLayer, MapQuantity};
-use crate::engine::studies::suppression::Suppressor;
+use crate::engine::studies::{
+    MapCell, MapConfig, MapLayer, MapQuantity, Suppressor, map_csv, run_map,
+};
 
 /// Viridis-like scale from dark blue (low, better) to yellow (high).
 const SEQUENTIAL: [(u8, u8, u8); 5] = [
@@ -269,7 +270,7 @@ pub fn write(
     scenario: &CheckedScenario,
 ) -> Result<Vec<PathBuf>, ScenarioError> {
     let config = MapConfig::of(scenario.get());
-    let cells = map::run(scenario, &config, &|_| {}, &AtomicBool::new(false))?;
+    let cells = run_map(scenario, &config, &|_| {}, &AtomicBool::new(false))?;
     let suppressor = Suppressor::JerkTime;
     let layer = |s| MapLayer::of(&cells, &config, s, suppressor, MapQuantity::ReadyTime);
     let layers: Vec<(Strategy, MapLayer)> =
@@ -333,7 +334,7 @@ pub fn write(
         scenario.get().uncertainty.describe(),
         wins_markdown(&cells, &config)
     );
-    for (name, text) in [("map.md", page), ("map.csv", map::to_csv(&cells))] {
+    for (name, text) in [("map.md", page), ("map.csv", map_csv(&cells))] {
         let path = dir.join(name);
         write_atomically(&path, text.as_bytes())?;
         files.push(path);

@@ -14,7 +14,7 @@ use crate::engine::identification::{
 };
 use crate::engine::linear;
 use crate::engine::scenario::{Scenario, write_atomically};
-use crate::engine::studies::regression;
+use crate::engine::studies::write_scenario;
 
 /// Identifies the record, prints the fit, writes the responses and applies it when asked.
 pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
@@ -81,7 +81,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
                 );
             }
         }
-        regression::write(
+        write_scenario(
             target,
             &scenario,
             Some("flexible model identified"),

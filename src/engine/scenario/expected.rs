@@ -1,5 +1,5 @@
 //! Expected metrics with tolerances, carried by a scenario: the data of a regression check
-//! (the check itself is [`crate::engine::studies::regression`]).
+//! (the check itself is [`crate::engine::studies::verify_expected`]).
 //!
 //! A scenario may list metrics it expects (by their JSON key, e.g. `cycle_time_s`) with an
 //! absolute tolerance in the metric's unit.

@@ -62,7 +62,7 @@ pub struct Comparison {
 
 /// `100·(value − reference)/reference`, `None` when either is missing or the reference is 0.
 #[must_use]
-pub fn relative_pct(value: Option<f64>, reference: Option<f64>) -> Option<f64> {
+fn relative_pct(value: Option<f64>, reference: Option<f64>) -> Option<f64> {
     match (value, reference) {
         (Some(v), Some(r)) if r.abs() > 0.0 => Some(100.0 * (v - r) / r),
         _ => None,

@@ -274,25 +274,25 @@ pub struct Envelope {
 ///
 /// # Errors
 /// Ranges out of bounds, or a tuning that cannot be designed.
-pub fn run(
+pub fn run_envelope(
     scenario: &CheckedScenario,
     strategy: Strategy,
     ranges: &MismatchRanges,
     sampling: Sampling,
 ) -> Result<Envelope, ScenarioError> {
     let never = AtomicBool::new(false);
-    run_with_progress(scenario, strategy, ranges, sampling, &|_, _| {}, &never)
+    run_envelope_with_progress(scenario, strategy, ranges, sampling, &|_, _| {}, &never)
 }
 
-/// As [`run`], calling `progress(done, total)` from the worker threads after each case, and
-/// stopping soon after `cancel` is set: the cases not yet started are skipped, and the envelope
-/// of the nominal run and of the cases that finished is returned, marked `cancelled`. The
-/// cases run in parallel (rayon) and are folded into the bands as they finish, so memory stays
-/// one trace per thread however large the grid; the result does not depend on the order.
+/// As [`run_envelope`], calling `progress(done, total)` from the worker threads after each case,
+/// and stopping soon after `cancel` is set: the cases not yet started are skipped, and the envelope
+/// of the nominal run and of the cases that finished is returned, marked `cancelled`. The cases run
+/// in parallel (rayon) and are folded into the bands as they finish, so memory stays one trace per
+/// thread however large the grid; the result does not depend on the order.
 ///
 /// # Errors
-/// As [`run`].
-pub fn run_with_progress(
+/// As [`run_envelope`].
+pub fn run_envelope_with_progress(
     scenario: &CheckedScenario,
     strategy: Strategy,
     ranges: &MismatchRanges,
@@ -422,7 +422,7 @@ mod tests {
     #[test]
     fn bands_contain_the_nominal_run_and_worst_case_dominates_it() {
         let checked = presets::default_scenario().check().expect("checks");
-        let e = run(
+        let e = run_envelope(
             &checked,
             Strategy::CascadedPfc,
             &MismatchRanges::default(),
@@ -457,7 +457,7 @@ mod tests {
         let sampling = Sampling::Random { cases: 12, seed: 5 };
         let calls = AtomicUsize::new(0);
         let last = AtomicUsize::new(0);
-        let e = run_with_progress(
+        let e = run_envelope_with_progress(
             &checked,
             Strategy::Industrial,
             &ranges,
@@ -498,7 +498,7 @@ mod tests {
         let checked = presets::default_scenario().check().expect("checks");
         let cancel = AtomicBool::new(false);
         let started = AtomicUsize::new(0);
-        let e = run_with_progress(
+        let e = run_envelope_with_progress(
             &checked,
             Strategy::Industrial,
             &MismatchRanges::default(),

@@ -274,7 +274,7 @@ impl Fidelity {
     /// The mean |difference| over the numeric cells of `figure` that have a reading, in points,
     /// with their count; the baseline's own cells (0 by definition) left out.
     #[must_use]
-    pub fn mean_abs_difference(&self, figure: Figure) -> (Option<f64>, usize) {
+    fn mean_abs_difference(&self, figure: Figure) -> (Option<f64>, usize) {
         let differences: Vec<f64> = self
             .cells
             .iter()

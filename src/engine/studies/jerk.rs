@@ -90,7 +90,7 @@ pub struct JerkSweep {
 ///
 /// # Errors
 /// A tuning that cannot be designed.
-pub fn sweep(
+pub fn sweep_jerk_time(
     scenario: &CheckedScenario,
     strategy: Strategy,
     max_periods: f64,
@@ -181,7 +181,7 @@ mod tests {
         let mut s = presets::default_scenario();
         s.plant.damping_ratio = 0.0;
         let checked = s.check().expect("checks");
-        let sweep = sweep(&checked, Strategy::CascadedPfc, 3.0, 61).expect("sweeps");
+        let sweep = sweep_jerk_time(&checked, Strategy::CascadedPfc, 3.0, 61).expect("sweeps");
         let r: Vec<f64> = sweep.points.iter().map(|p| p.ideal_ringing_m).collect();
         // Over the first one and a half periods the minimum lies at one period …
         let first = (0..=30)

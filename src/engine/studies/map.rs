@@ -4,7 +4,7 @@
 //! A cell is the scenario with its stroke replaced (the scenario's sign kept), a payload added to
 //! the load in the plant only (the controllers keep their model, the jerk time and the shapers
 //! keep their design: the point of the map) and the move's vibration suppressor applied
-//! ([`Suppressor::applied_to`]); it is simulated as `simulate` would ([`cell_scenario`] is that
+//! ([`Suppressor::applied_to`]); it is simulated as `simulate` would ([`map_cell_scenario`] is that
 //! scenario, so a cell can be opened as it is). Only each run's scores are kept, so memory grows
 //! with the number of cells, not with their traces; the cells run in parallel (rayon), with
 //! progress and a cancel flag.
@@ -45,8 +45,8 @@ impl MapConfig {
     pub fn of(scenario: &Scenario) -> Self {
         let full = scenario.trajectory.stroke_m.abs().max(2e-3);
         Self {
-            strokes_m: logarithmic(1e-3, full, 40),
-            payloads_kg: linear(0.0, scenario.plant.m2_kg, 20),
+            strokes_m: logarithmic_steps(1e-3, full, 40),
+            payloads_kg: linear_steps(0.0, scenario.plant.m2_kg, 20),
             strategies: Strategy::ALL.to_vec(),
             suppressors: vec![Suppressor::None, Suppressor::JerkTime],
             nominal: false,
@@ -93,7 +93,7 @@ impl MapConfig {
 
 /// `n` values from `min` to `max` (both > 0), equally spaced on a logarithmic scale.
 #[must_use]
-pub fn logarithmic(min: f64, max: f64, n: usize) -> Vec<f64> {
+pub fn logarithmic_steps(min: f64, max: f64, n: usize) -> Vec<f64> {
     if n < 2 {
         return vec![min];
     }
@@ -105,7 +105,7 @@ pub fn logarithmic(min: f64, max: f64, n: usize) -> Vec<f64> {
 
 /// `n` values from `min` to `max`, equally spaced.
 #[must_use]
-pub fn linear(min: f64, max: f64, n: usize) -> Vec<f64> {
+pub fn linear_steps(min: f64, max: f64, n: usize) -> Vec<f64> {
     if n < 2 {
         return vec![min];
     }
@@ -117,7 +117,7 @@ pub fn linear(min: f64, max: f64, n: usize) -> Vec<f64> {
 /// The scenario of one cell: `base` with the stroke `stroke_m` (its sign kept), `payload_kg` on
 /// the load in the plant and the move of `suppressor`.
 #[must_use]
-pub fn cell_scenario(
+pub fn map_cell_scenario(
     base: &Scenario,
     stroke_m: f64,
     payload_kg: f64,
@@ -182,7 +182,7 @@ pub struct MapCell {
 ///
 /// # Errors
 /// A stroke or payload out of range, or an empty grid.
-pub fn run(
+pub fn run_map(
     scenario: &CheckedScenario,
     config: &MapConfig,
     progress: &(dyn Fn(usize) + Sync),
@@ -207,7 +207,7 @@ pub fn run(
             let payload_kg = config.payloads_kg[(index / ns) % np];
             let strategy = config.strategies[(index / (ns * np)) % nt];
             let suppressor = config.suppressors[index / (ns * np * nt)];
-            let s = cell_scenario(base, stroke_m, payload_kg, suppressor);
+            let s = map_cell_scenario(base, stroke_m, payload_kg, suppressor);
             let plants = s.plants(config.nominal);
             let cell = MapCell {
                 stroke_m,
@@ -274,7 +274,7 @@ fn worst_of(metrics: &[Metrics], cell: MapCell) -> MapCell {
 /// overshoot_within_spec, nominal_ready_time_s, cases, error` (the worst case over the `cases`
 /// plants, the nominal plant's ready time beside it; an empty cell where a number has no value).
 #[must_use]
-pub fn to_csv(cells: &[MapCell]) -> String {
+pub fn map_csv(cells: &[MapCell]) -> String {
     let mut out = String::from(
         "strategy,profile,stroke_m,payload_kg,move_duration_s,end_effector_ready_time_s,\
          cycle_time_s,load_ringing_m,peak_current_a,motor_overshoot_m,overshoot_within_spec,\
@@ -545,7 +545,7 @@ mod tests {
         };
         base.trajectory.second_shaper = Some(second);
         for suppressor in Suppressor::all() {
-            let cell = cell_scenario(&base, 0.1, 5.0, suppressor);
+            let cell = map_cell_scenario(&base, 0.1, 5.0, suppressor);
             assert_eq!(
                 cell.trajectory.second_shaper,
                 Some(second),
@@ -556,11 +556,11 @@ mod tests {
 
     #[test]
     fn the_grids_span_their_ends() {
-        let s = logarithmic(1e-3, 0.9, 40);
+        let s = logarithmic_steps(1e-3, 0.9, 40);
         assert_eq!(s.len(), 40);
         assert!((s[0] - 1e-3).abs() < 1e-15 && (s[39] - 0.9).abs() < 1e-12);
         assert!((s[1] / s[0] - s[39] / s[38]).abs() < 1e-12, "equal ratios");
-        let p = linear(0.0, 20.0, 20);
+        let p = linear_steps(0.0, 20.0, 20);
         assert!((p[19] - 20.0).abs() < 1e-12 && p[0] == 0.0);
     }
 }

@@ -1,10 +1,11 @@
-//! Tuned sets as regression checks: [`verify`] re-simulates a scenario and reports every expected
-//! metric that left its band; [`bless`] rewrites the expected values from a fresh run;
-//! [`for_saving`] applies the choice a user makes for stale expectations before a file is written.
+//! Tuned sets as regression checks: [`verify_expected`] re-simulates a scenario and reports every
+//! expected metric that left its band; [`bless_expected`] rewrites the expected values from a fresh
+//! run; [`for_saving`] applies the choice a user makes for stale expectations before a file is
+//! written.
 //!
-//! [`settled`] and [`write()`] are the one writer of a scenario that a command or the window
-//! changed (a tuning, an identification, an override): its name says what changed, and its
-//! expected metrics, when the changed scenario no longer meets them, are re-blessed from it (or
+//! [`scenario_to_write`] and [`write_scenario`] are the one writer of a scenario that a command or
+//! the window changed (a tuning, an identification, an override): its name says what changed, and
+//! its expected metrics, when the changed scenario no longer meets them, are re-blessed from it (or
 //! dropped, or kept as asked), so that what the workbench writes passes its own `check`.
 
 use std::path::Path;
@@ -43,7 +44,7 @@ impl std::fmt::Display for Deviation {
 ///
 /// # Errors
 /// A tuning that cannot be designed.
-pub fn verify(scenario: &CheckedScenario) -> Result<Vec<Deviation>, ScenarioError> {
+pub fn verify_expected(scenario: &CheckedScenario) -> Result<Vec<Deviation>, ScenarioError> {
     let metrics = simulate(scenario)?.metrics;
     Ok(scenario
         .get()
@@ -67,7 +68,7 @@ pub fn verify(scenario: &CheckedScenario) -> Result<Vec<Deviation>, ScenarioErro
 ///
 /// # Errors
 /// A tuning that cannot be designed.
-pub fn bless(scenario: &CheckedScenario) -> Result<Expectations, ScenarioError> {
+pub fn bless_expected(scenario: &CheckedScenario) -> Result<Expectations, ScenarioError> {
     let metrics = simulate(scenario)?.metrics;
     let current = &scenario.get().expected;
     let keys: Vec<String> = if current.is_empty() {
@@ -102,7 +103,7 @@ pub fn bless(scenario: &CheckedScenario) -> Result<Expectations, ScenarioError> 
 /// What becomes of expected metrics that a run no longer meets when a scenario is written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StaleExpectations {
-    /// Rewrite them from a fresh run ([`bless`]): `check` passes on the file.
+    /// Rewrite them from a fresh run ([`bless_expected`]): `check` passes on the file.
     Rebless,
     /// Remove them: `check` says the file has no expected metrics.
     Drop,
@@ -113,14 +114,14 @@ pub enum StaleExpectations {
 /// The scenario to write, its expected metrics re-blessed, dropped or kept.
 ///
 /// # Errors
-/// As [`bless`].
-pub fn for_saving(
+/// As [`bless_expected`].
+fn for_saving(
     scenario: &CheckedScenario,
     stale: StaleExpectations,
 ) -> Result<Scenario, ScenarioError> {
     let mut out = scenario.get().clone();
     match stale {
-        StaleExpectations::Rebless => out.expected = bless(scenario)?,
+        StaleExpectations::Rebless => out.expected = bless_expected(scenario)?,
         StaleExpectations::Drop => out.expected.clear(),
         StaleExpectations::Keep => {}
     }
@@ -130,7 +131,7 @@ pub fn for_saving(
 /// `name` saying that `change` was made to it: `"name (change)"`, once (a name that already ends
 /// so is kept).
 #[must_use]
-pub fn named_for(name: &str, change: &str) -> String {
+fn named_for(name: &str, change: &str) -> String {
     let suffix = format!("({change})");
     if name.ends_with(&suffix) {
         name.to_owned()
@@ -147,7 +148,7 @@ pub fn named_for(name: &str, change: &str) -> String {
 ///
 /// # Errors
 /// The scenario's check error, or a tuning that cannot be designed.
-pub fn settled(
+pub fn scenario_to_write(
     scenario: &Scenario,
     change: Option<&str>,
     stale: StaleExpectations,
@@ -157,24 +158,24 @@ pub fn settled(
         out.name = named_for(&out.name, change);
     }
     let checked = out.check()?;
-    if checked.get().expected.is_empty() || verify(&checked)?.is_empty() {
+    if checked.get().expected.is_empty() || verify_expected(&checked)?.is_empty() {
         return Ok(checked.get().clone());
     }
     for_saving(&checked, stale)
 }
 
-/// [`settled`], written atomically to `path` (a failed write leaves the old file intact); returns
-/// what was written.
+/// [`scenario_to_write`], written atomically to `path` (a failed write leaves the old file intact);
+/// returns what was written.
 ///
 /// # Errors
-/// As [`settled`]; [`ScenarioError::Io`] when the file cannot be written.
-pub fn write(
+/// As [`scenario_to_write`]; [`ScenarioError::Io`] when the file cannot be written.
+pub fn write_scenario(
     path: &Path,
     scenario: &Scenario,
     change: Option<&str>,
     stale: StaleExpectations,
 ) -> Result<Scenario, ScenarioError> {
-    let out = settled(scenario, change, stale)?;
+    let out = scenario_to_write(scenario, change, stale)?;
     write_atomically(path, out.to_ron().as_bytes())?;
     Ok(out)
 }

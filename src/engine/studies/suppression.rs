@@ -302,7 +302,7 @@ pub const KLIPPER_DAMPINGS: [f64; 16] = [
 ];
 
 /// A band of frequency errors as `(below, above)` [%].
-pub type Band = (f64, f64);
+type Band = (f64, f64);
 
 /// One shaper on Klipper's basis, beside the band its documentation publishes.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -528,7 +528,7 @@ pub fn ideal_curves(scenario: &Scenario, errors_pct: &[f64]) -> Vec<(Vec<f64>, V
 ///
 /// # Errors
 /// A tuning that cannot be designed, or a suppressed move that the scenario's checks refuse.
-pub fn study(
+pub fn suppression_study(
     scenario: &CheckedScenario,
     strategy: Strategy,
     config: &SuppressionConfig,
@@ -670,7 +670,7 @@ mod tests {
     #[test]
     fn the_study_prices_each_suppressor_and_finds_the_textbook_bands() {
         let checked = presets::default_scenario().check().expect("checks");
-        let study = study(
+        let study = suppression_study(
             &checked,
             Strategy::CascadedPfc,
             &SuppressionConfig {

@@ -39,11 +39,11 @@ impl SweepAxis {
 }
 
 /// The most values an axis may have.
-pub const MAX_STEPS: usize = 100_000;
+pub const MAX_SWEEP_STEPS: usize = 100_000;
 
 /// Why a `path=start..end:steps` axis was refused.
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
-pub enum AxisError {
+pub enum SweepAxisError {
     /// A separator is missing.
     #[error("expected {expected}")]
     Syntax {
@@ -63,7 +63,7 @@ pub enum AxisError {
     Steps {
         /// The text given.
         text: String,
-        /// The most steps allowed ([`MAX_STEPS`]).
+        /// The most steps allowed ([`MAX_SWEEP_STEPS`]).
         max: usize,
     },
     /// The path names no field that takes a number.
@@ -77,10 +77,10 @@ pub enum AxisError {
 }
 
 impl FromStr for SweepAxis {
-    type Err = AxisError;
+    type Err = SweepAxisError;
 
     fn from_str(spec: &str) -> Result<Self, Self::Err> {
-        let syntax = |expected| AxisError::Syntax { expected };
+        let syntax = |expected| SweepAxisError::Syntax { expected };
         let (path, range) = spec
             .split_once('=')
             .ok_or_else(|| syntax("path=start..end:steps"))?;
@@ -93,7 +93,7 @@ impl FromStr for SweepAxis {
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| AxisError::NotANumber {
+                .ok_or_else(|| SweepAxisError::NotANumber {
                     bound,
                     text: s.to_owned(),
                 })
@@ -106,10 +106,10 @@ impl FromStr for SweepAxis {
                 .trim()
                 .parse()
                 .ok()
-                .filter(|n| (1..=MAX_STEPS).contains(n))
-                .ok_or_else(|| AxisError::Steps {
+                .filter(|n| (1..=MAX_SWEEP_STEPS).contains(n))
+                .ok_or_else(|| SweepAxisError::Steps {
                     text: steps.to_owned(),
-                    max: MAX_STEPS,
+                    max: MAX_SWEEP_STEPS,
                 })?,
         })
     }
@@ -164,7 +164,7 @@ impl FromStr for Shard {
 
 /// One grid point's outcome.
 #[derive(Clone, Debug)]
-pub struct Row {
+pub struct SweepRow {
     /// Index in the whole grid (row-major, last axis fastest).
     pub index: usize,
     /// The axes' values at this point.
@@ -175,7 +175,7 @@ pub struct Row {
 
 /// Number of points of the grid.
 #[must_use]
-pub fn grid_len(axes: &[SweepAxis]) -> usize {
+pub fn sweep_grid_len(axes: &[SweepAxis]) -> usize {
     axes.iter().map(|a| a.steps).product()
 }
 
@@ -197,11 +197,11 @@ fn values_at(axes: &[SweepAxis], mut index: usize) -> Vec<f64> {
 /// Checks that `axis` names a numeric field of `base`.
 ///
 /// # Errors
-/// [`AxisError::Field`] when its path is not a field or does not take its start value.
-pub fn validate_axis(base: &Scenario, axis: &SweepAxis) -> Result<(), AxisError> {
+/// [`SweepAxisError::Field`] when its path is not a field or does not take its start value.
+pub fn validate_sweep_axis(base: &Scenario, axis: &SweepAxis) -> Result<(), SweepAxisError> {
     let mut s = base.clone();
     s.set(&format!("{}={}", axis.path, axis.start))
-        .map_err(|e| AxisError::Field {
+        .map_err(|e| SweepAxisError::Field {
             path: axis.path.clone(),
             reason: match e {
                 ScenarioError::Override { message, .. } => message,
@@ -217,14 +217,14 @@ pub fn validate_axis(base: &Scenario, axis: &SweepAxis) -> Result<(), AxisError>
 /// Runs `shard` of the grid over `base` in parallel; `progress` is called with the number of
 /// points done so far (from any thread).
 #[must_use]
-pub fn run(
+pub fn run_sweep(
     base: &Scenario,
     axes: &[SweepAxis],
     shard: Shard,
     progress: &(dyn Fn(usize) + Sync),
-) -> Vec<Row> {
+) -> Vec<SweepRow> {
     let done = AtomicUsize::new(0);
-    shard_range(grid_len(axes), shard)
+    shard_range(sweep_grid_len(axes), shard)
         .into_par_iter()
         .map(|index| {
             let values = values_at(axes, index);
@@ -237,7 +237,7 @@ pub fn run(
                 .and_then(|checked| simulate(&checked))
                 .map(|r| r.metrics);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-            Row {
+            SweepRow {
                 index,
                 values,
                 outcome,
@@ -249,7 +249,7 @@ pub fn run(
 /// The rows as CSV: the axes' paths, then the metrics (empty where a point failed, with the
 /// reason in `error`).
 #[must_use]
-pub fn to_csv(axes: &[SweepAxis], rows: &[Row]) -> String {
+pub fn sweep_csv(axes: &[SweepAxis], rows: &[SweepRow]) -> String {
     use std::fmt::Write as _;
     let mut out = String::from("index,");
     for a in axes {
@@ -321,7 +321,7 @@ mod tests {
     fn each_bad_spec_is_refused_with_its_own_kind() {
         assert_eq!(
             "plant.m2_kg=20..x:5".parse::<SweepAxis>(),
-            Err(AxisError::NotANumber {
+            Err(SweepAxisError::NotANumber {
                 bound: "end",
                 text: "x".to_owned()
             }),
@@ -329,16 +329,16 @@ mod tests {
         );
         assert_eq!(
             "plant.m2_kg=20..40".parse::<SweepAxis>(),
-            Err(AxisError::Syntax {
+            Err(SweepAxisError::Syntax {
                 expected: ":steps after the range"
             }),
             "a missing part says which"
         );
         assert_eq!(
             "plant.m2_kg=20..40:0".parse::<SweepAxis>(),
-            Err(AxisError::Steps {
+            Err(SweepAxisError::Steps {
                 text: "0".to_owned(),
-                max: MAX_STEPS
+                max: MAX_SWEEP_STEPS
             }),
             "zero steps"
         );
@@ -356,8 +356,8 @@ mod tests {
         let axis: SweepAxis = "plant.nothing=1..2:2".parse().expect("parses");
         assert!(
             matches!(
-                validate_axis(&Scenario::default(), &axis),
-                Err(AxisError::Field { path, .. }) if path == "plant.nothing"
+                validate_sweep_axis(&Scenario::default(), &axis),
+                Err(SweepAxisError::Field { path, .. }) if path == "plant.nothing"
             ),
             "an unknown path is a field error naming the path"
         );

@@ -24,7 +24,7 @@ use crate::engine::export::drive_terms::{DriveTable, ExportFormat};
 use crate::engine::identification::{ColumnMapping, parse_measured};
 use crate::engine::scenario::presets;
 use crate::engine::scenario::{Scenario, schema, write_atomically};
-use crate::engine::studies::regression::{self, StaleExpectations};
+use crate::engine::studies::{StaleExpectations, scenario_to_write, verify_expected};
 use crate::report;
 
 impl WorkbenchApp {
@@ -214,7 +214,7 @@ impl WorkbenchApp {
         let stale = match stale {
             Some(stale) => Some(stale),
             None if checked.get().expected.is_empty() => None,
-            None => match regression::verify(&checked) {
+            None => match verify_expected(&checked) {
                 Ok(deviations) if deviations.is_empty() => None,
                 Ok(deviations) => {
                     self.window.question = Some(Question::Expectations {
@@ -231,7 +231,7 @@ impl WorkbenchApp {
                 }
             },
         };
-        let written = match regression::settled(
+        let written = match scenario_to_write(
             checked.get(),
             None,
             stale.unwrap_or(StaleExpectations::Keep),

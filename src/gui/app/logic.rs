@@ -20,10 +20,7 @@ use super::super::simulator::Arrivals;
 use super::super::suppression::sweep_work;
 use super::{Work, WorkbenchApp};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::studies::autotune::AutoTuneConfig;
-use crate::engine::studies::envelope::Sampling;
-use crate::engine::studies::jerk::JerkDesignConfig;
-use crate::engine::studies::map::MapConfig;
+use crate::engine::studies::{AutoTuneConfig, JerkDesignConfig, MapConfig, Sampling};
 
 impl Work {
     /// Keeps what arrived from the simulator.

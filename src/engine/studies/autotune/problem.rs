@@ -44,7 +44,7 @@ impl Searched {
     }
 
     /// Its value in `scenario` (every searched row is a number).
-    pub fn value(&self, scenario: &Scenario) -> f64 {
+    pub(super) fn value(&self, scenario: &Scenario) -> f64 {
         self.row.number(scenario).unwrap_or(f64::NAN)
     }
 }
@@ -117,7 +117,7 @@ pub(super) struct Problem<'a> {
 
 impl Problem<'_> {
     /// The base scenario with the knobs at `logs` (clamped to their bounds).
-    pub fn scenario(&self, logs: &[f64]) -> Scenario {
+    pub(super) fn scenario(&self, logs: &[f64]) -> Scenario {
         let mut s = self.base.clone();
         for (knob, log) in self.knobs.iter().zip(logs) {
             knob.row
@@ -127,7 +127,7 @@ impl Problem<'_> {
     }
 
     /// The knobs' values in `scenario`, as the search's log-parameters.
-    pub fn logs_of(&self, scenario: &Scenario) -> Vec<f64> {
+    pub(super) fn logs_of(&self, scenario: &Scenario) -> Vec<f64> {
         self.knobs
             .iter()
             .map(|k| k.value(scenario).clamp(k.min, k.max).ln())
@@ -135,7 +135,7 @@ impl Problem<'_> {
     }
 
     /// The worst case of `s` over the search's plants, and its penalised cost.
-    pub fn score(&self, s: &Scenario) -> Score {
+    pub(super) fn score(&self, s: &Scenario) -> Score {
         let run = |plant: &PlantConfig| -> Option<Metrics> {
             let checked = s.with_plant(plant.clone()).check().ok()?;
             simulate_strategy(&checked, self.strategy)
