@@ -17,7 +17,7 @@
 //! **Discretisation**: `s = K·(z − 1)/(z + 1)` with `K = ω₀/tan(ω₀·Te/2)` (for the general biquad
 //! `ω₀` is the denominator's `ωd`): the discrete filter's response at `f₀` is the continuous one's
 //! there exactly (the notch's depth sits where it is designed), and the frequency axis is warped
-//! elsewhere: a continuous `ω` lands on `(2/Te)·atan(ω/K)` ([`warped_hz`]). The section is
+//! elsewhere: a continuous `ω` lands on `(2/Te)·atan(ω/K)`. The section is
 //! `y(n) = b₀·x(n) + b₁·x(n−1) + b₂·x(n−2) − a₁·y(n−1) − a₂·y(n−2)`, stepped in the transposed
 //! direct form II.
 
@@ -145,8 +145,9 @@ impl FilterConfig {
     }
 
     /// The continuous response at `frequency_hz` \[Hz].
+    #[cfg(test)]
     #[must_use]
-    pub fn continuous_response(&self, frequency_hz: f64) -> Complex<f64> {
+    fn continuous_response(&self, frequency_hz: f64) -> Complex<f64> {
         let c = self.continuous();
         let s = Complex::new(0.0, TAU * frequency_hz);
         let eval = |p: &[f64; 3]| s * s * p[2] + s * p[1] + p[0];
@@ -204,8 +205,9 @@ impl Biquad {
     }
 
     /// The largest magnitude of its poles: below 1 for a stable section.
+    #[cfg(test)]
     #[must_use]
-    pub fn pole_radius(&self) -> f64 {
+    fn pole_radius(&self) -> f64 {
         // z² + a₁z + a₂: complex poles have |z|² = a₂; real ones are the roots.
         let (a1, a2) = (self.a[0], self.a[1]);
         let discriminant = a1 * a1 - 4.0 * a2;
@@ -382,15 +384,6 @@ pub fn nyquist_hz(sample_time_s: f64) -> f64 {
     0.5 / sample_time_s
 }
 
-/// The bilinear transform's map of a continuous frequency `frequency_hz` to the discrete one it
-/// lands on, pre-warped at `warp_hz` (both \[Hz]), sampled every `sample_time_s` \[s].
-#[must_use]
-pub fn warped_hz(frequency_hz: f64, warp_hz: f64, sample_time_s: f64) -> f64 {
-    let w0 = TAU * warp_hz;
-    let k = w0 / (0.5 * w0 * sample_time_s).tan();
-    (2.0 / sample_time_s) * (TAU * frequency_hz / k).atan() / TAU
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -494,15 +487,6 @@ mod tests {
             })
             .fold(0.0, f64::max);
         assert!(worst < 1e-9, "{worst:e}");
-    }
-
-    #[test]
-    fn the_warp_maps_the_design_frequency_onto_itself() {
-        assert!((warped_hz(40.0, 40.0, TE) - 40.0).abs() < 1e-9);
-        // Above it the bilinear transform compresses toward Nyquist.
-        let high = warped_hz(800.0, 40.0, TE);
-        assert!(high < 800.0 && high < nyquist_hz(TE), "{high}");
-        assert!((warped_hz(1e9, 40.0, TE) - nyquist_hz(TE)).abs() < 1e-3);
     }
 
     #[test]

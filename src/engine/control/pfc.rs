@@ -118,7 +118,7 @@ impl PfcTuning {
 
 /// Eq. 14: `[CLRT/3, CLRT/2, CLRT] / Te` in whole samples (at least 1, duplicates removed).
 #[must_use]
-pub fn rule_of_thumb_points(clrt_s: f64, te_s: f64) -> Vec<u32> {
+fn rule_of_thumb_points(clrt_s: f64, te_s: f64) -> Vec<u32> {
     let mut points: Vec<u32> = [3.0, 2.0, 1.0]
         .iter()
         .map(|d| {

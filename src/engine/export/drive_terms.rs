@@ -63,13 +63,14 @@ impl ExportFormat {
     /// The format a file name ending in `.extension` asks for (`md`, `csv` or `h`, in any
     /// case), or `None` for any other extension.
     #[must_use]
-    pub fn from_extension(extension: &str) -> Option<Self> {
+    fn from_extension(extension: &str) -> Option<Self> {
         Self::ALL
             .into_iter()
             .find(|f| f.extension().eq_ignore_ascii_case(extension))
     }
 
-    /// The format of the file `path` by its extension, as [`ExportFormat::from_extension`].
+    /// The format of the file `path` by its extension (`md`, `csv` or `h`, in any case), or `None`
+    /// for any other extension or none.
     #[must_use]
     pub fn from_path(path: &std::path::Path) -> Option<Self> {
         path.extension()
@@ -300,7 +301,7 @@ impl DriveTable {
     /// The parameters as C constants (`static const double PFCWB_<STRATEGY>_<LOOP>_<NAME>`),
     /// a header that compiles as C99 and C++.
     #[must_use]
-    pub fn to_c_header(&self) -> String {
+    fn to_c_header(&self) -> String {
         let mut out = String::from(
             "/* Drive parameters exported by pfc-workbench. SI units; see each comment. */\n#ifndef PFCWB_PARAMETERS_H\n#define PFCWB_PARAMETERS_H\n\n",
         );

@@ -75,7 +75,7 @@ impl Unit {
 
     /// The factor that turns a value in this unit into SI.
     #[must_use]
-    pub fn to_si(self) -> f64 {
+    fn to_si(self) -> f64 {
         match self {
             Self::Si => 1.0,
             Self::Milli => 1e-3,

@@ -208,7 +208,7 @@ pub fn loop_margins(open_loop: &dyn Fn(f64) -> Complex<f64>, frequencies_hz: &[f
 /// local maximum of the samples refined by golden-section search between its neighbours;
 /// `(frequency [Hz], value)`, `(NaN, 0)` when no sample is finite.
 #[must_use]
-pub fn refined_maximum(freqs: &[f64], values: &[f64], g: &dyn Fn(f64) -> f64) -> (f64, f64) {
+pub(super) fn refined_maximum(freqs: &[f64], values: &[f64], g: &dyn Fn(f64) -> f64) -> (f64, f64) {
     let mut peak = (f64::NAN, 0.0);
     for (i, (&f, &v)) in freqs.iter().zip(values).enumerate() {
         if v.is_finite() && (peak.0.is_nan() || v > peak.1) {

@@ -169,8 +169,9 @@ impl Shaper {
     /// The band of mode frequencies around `design_hz` over which the vibration stays at or
     /// below `level`, as relative errors `(below, above)` of the design frequency (negative,
     /// positive) [-], searched to ±90 % in steps of 0.01 %.
+    #[cfg(test)]
     #[must_use]
-    pub fn tolerance_band(&self, design_hz: f64, damping_ratio: f64, level: f64) -> (f64, f64) {
+    fn tolerance_band(&self, design_hz: f64, damping_ratio: f64, level: f64) -> (f64, f64) {
         let within = |e: f64| self.vibration(design_hz * (1.0 + e), damping_ratio) <= level;
         let step = 1e-4;
         let reach = |sign: f64| {

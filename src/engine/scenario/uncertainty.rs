@@ -75,7 +75,7 @@ impl UncertaintyConfig {
     /// Whether the set is the nominal plant alone (every range a single value, no samples that
     /// could differ).
     #[must_use]
-    pub fn is_nominal(&self) -> bool {
+    fn is_nominal(&self) -> bool {
         self.axes().iter().all(|(lo, hi)| lo == hi)
     }
 

@@ -162,7 +162,7 @@ pub(crate) struct Planned<'a, const N: usize> {
 impl<const N: usize> Planned<'_, N> {
     /// [`ControlLaw::step_with`] at sample `n`: the same current, bit for bit.
     #[inline(always)]
-    pub fn step(&self, state: &mut LawState, measured_m: f64, n: usize) -> f64 {
+    pub(crate) fn step(&self, state: &mut LawState, measured_m: f64, n: usize) -> f64 {
         // Only the equations the law has: the others' parts are empty.
         let plan = self.feedforward.plan(n, N + 1);
         self.law.feedback::<N>(state, measured_m, &plan)

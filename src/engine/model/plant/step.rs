@@ -148,7 +148,7 @@ impl Plant {
 
     /// The force of its springs and dampers on the end effector \[N].
     #[must_use]
-    pub fn end_effector_force_n(&self, state: &PlantState) -> f64 {
+    fn end_effector_force_n(&self, state: &PlantState) -> f64 {
         let x = &state.x;
         self.end_effector_springs
             .iter()

@@ -168,7 +168,7 @@ impl Descriptor {
 
     /// The value in the shown unit without the unit, e.g. `0.100`.
     #[must_use]
-    pub fn format_number(&self, value_si: f64) -> String {
+    fn format_number(&self, value_si: f64) -> String {
         format!("{:.*}", self.decimals, value_si * self.unit.per_si())
     }
 
