@@ -189,7 +189,7 @@ pub type BiquadState = [f64; 2];
 impl Biquad {
     /// The output for the input `x`, the state advanced.
     #[inline]
-    pub fn step(&self, state: &mut BiquadState, x: f64) -> f64 {
+    fn step(&self, state: &mut BiquadState, x: f64) -> f64 {
         let y = self.b[0] * x + state[0];
         state[0] = self.b[1] * x - self.a[0] * y + state[1];
         state[1] = self.b[2] * x - self.a[1] * y;
@@ -280,7 +280,7 @@ impl Default for Sections {
 impl Sections {
     /// No section: the signal passes unchanged.
     #[must_use]
-    pub fn none() -> Self {
+    fn none() -> Self {
         Self {
             biquads: [Biquad {
                 b: [1.0, 0.0, 0.0],
@@ -379,8 +379,9 @@ impl Sections {
 }
 
 /// The Nyquist frequency of `sample_time_s` \[Hz].
+#[cfg(test)]
 #[must_use]
-pub fn nyquist_hz(sample_time_s: f64) -> f64 {
+fn nyquist_hz(sample_time_s: f64) -> f64 {
     0.5 / sample_time_s
 }
 

@@ -177,8 +177,9 @@ impl LinearModel {
     }
 
     /// A first-order lag `gain / (1 + τ s)`.
+    #[cfg(test)]
     #[must_use]
-    pub fn first_order(gain: f64, tau_s: f64) -> Self {
+    fn first_order(gain: f64, tau_s: f64) -> Self {
         Self {
             a: DMatrix::from_element(1, 1, -1.0 / tau_s),
             b: DVector::from_element(1, gain / tau_s),
@@ -188,7 +189,7 @@ impl LinearModel {
 
     /// Number of states.
     #[must_use]
-    pub fn order(&self) -> usize {
+    fn order(&self) -> usize {
         self.a.nrows()
     }
 }
@@ -344,12 +345,6 @@ impl PfcDesign {
     pub fn first_order_closed_loop_time_constant_s(&self) -> f64 {
         let pole = self.f[(0, 0)] - self.g[0] * (self.k0 + self.vx[0]);
         -self.te_s / pole.ln()
-    }
-
-    /// The largest coincidence point \[samples]: how far ahead the set-point must be known.
-    #[must_use]
-    pub fn horizon(&self) -> usize {
-        self.points.last().map_or(1, |&h| h as usize)
     }
 }
 

@@ -119,7 +119,7 @@ pub enum SpeedLoopReading {
 impl SpeedLoopReading {
     /// The speed PFC's tuning under this reading.
     #[must_use]
-    pub fn tuning(self, speed: &PfcTuning) -> PfcTuning {
+    fn tuning(self, speed: &PfcTuning) -> PfcTuning {
         match self {
             Self::Literal => speed.clone(),
             Self::FollowsReference => PfcTuning {
@@ -220,7 +220,7 @@ const _: () = {
 impl FiltersConfig {
     /// Whether no strategy has a filter.
     #[must_use]
-    pub fn is_empty(&self) -> bool {
+    fn is_empty(&self) -> bool {
         self.by_strategy.iter().all(Vec::is_empty)
     }
 

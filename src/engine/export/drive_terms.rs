@@ -258,7 +258,7 @@ impl DriveTable {
 
     /// The table as Markdown.
     #[must_use]
-    pub fn to_markdown(&self) -> String {
+    fn to_markdown(&self) -> String {
         let mut out = format!(
             "Drive parameters at Te = {} s. PFC law per sample: u(n) = k0 (c(n) - yP(n)) + sum_j v_j (c(n+h_j) - c(n)) - vx . xM(n); model xM(n+1) = F xM(n) + G u(n).\n\n",
             self.sample_time_s
@@ -281,7 +281,7 @@ impl DriveTable {
 
     /// The table as CSV with a header.
     #[must_use]
-    pub fn to_csv(&self) -> String {
+    fn to_csv(&self) -> String {
         let mut out = String::from("strategy,loop,parameter,value,unit,meaning\n");
         for p in &self.parameters {
             let _ = writeln!(

@@ -69,7 +69,7 @@ impl Unit {
     }
 
     /// Every accepted unit name, in [`UNIT_NAMES`]'s order.
-    pub fn names() -> impl Iterator<Item = &'static str> {
+    fn names() -> impl Iterator<Item = &'static str> {
         UNIT_NAMES.iter().map(|(n, _)| *n)
     }
 

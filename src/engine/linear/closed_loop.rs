@@ -147,7 +147,7 @@ impl ClosedLoop {
     /// Runs `samples` samples from `initial_state` with the reference signals read from
     /// `reference`.
     #[must_use]
-    pub fn run(
+    fn run(
         &self,
         initial_state: &DVector<f64>,
         reference: &SampledReference,

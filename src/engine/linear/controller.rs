@@ -109,7 +109,7 @@ impl LinearController {
 
     /// The feed-forward part: from the reference inputs `w` to the current.
     #[must_use]
-    pub fn feedforward(&self) -> DiscreteSystem {
+    fn feedforward(&self) -> DiscreteSystem {
         self.system.with_inputs(1..self.system.inputs())
     }
 

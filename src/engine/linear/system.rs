@@ -118,7 +118,7 @@ impl DiscreteSystem {
 
     /// Number of outputs.
     #[must_use]
-    pub fn outputs(&self) -> usize {
+    fn outputs(&self) -> usize {
         self.c.nrows()
     }
 

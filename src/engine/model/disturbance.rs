@@ -166,12 +166,6 @@ impl Disturbance {
         })
     }
 
-    /// The kind of disturbance.
-    #[must_use]
-    pub fn kind(&self) -> DisturbanceKind {
-        self.kind
-    }
-
     /// From when its effect is scored \[s]: the force's start; the run's start for the friction
     /// case and for noise alone.
     #[must_use]

@@ -23,21 +23,6 @@ pub struct Traces {
 }
 
 impl Traces {
-    /// Empty traces with room for `n` samples.
-    #[must_use]
-    pub fn with_capacity(n: usize) -> Self {
-        Self {
-            t_s: Vec::with_capacity(n),
-            ref_pos_m: Vec::with_capacity(n),
-            ref_vel_m_s: Vec::with_capacity(n),
-            motor_pos_m: Vec::with_capacity(n),
-            motor_vel_m_s: Vec::with_capacity(n),
-            load_pos_m: Vec::with_capacity(n),
-            load_vel_m_s: Vec::with_capacity(n),
-            current_a: Vec::with_capacity(n),
-        }
-    }
-
     /// Number of samples.
     #[must_use]
     pub fn len(&self) -> usize {

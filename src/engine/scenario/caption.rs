@@ -47,7 +47,7 @@ impl fmt::Display for Caption {
 
 /// `value` with `digits` significant digits (none dropped before the decimal point).
 #[must_use]
-pub fn significant(value: f64, digits: usize) -> String {
+fn significant(value: f64, digits: usize) -> String {
     if !value.is_finite() {
         return "—".to_owned();
     }

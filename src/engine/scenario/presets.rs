@@ -46,7 +46,7 @@ pub fn keys() -> Vec<String> {
 
 /// The names a preset is accepted by: [`DEFAULT`], then the keys.
 #[must_use]
-pub fn names() -> Vec<String> {
+fn names() -> Vec<String> {
     std::iter::once(DEFAULT.to_owned()).chain(keys()).collect()
 }
 

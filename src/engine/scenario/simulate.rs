@@ -60,7 +60,7 @@ impl CheckedScenario {
     /// The axis the undisturbed run of `disturbance` uses: the scenario's, or without its dry
     /// friction for the friction case.
     #[must_use]
-    pub fn reference_plant(&self, disturbance: &Disturbance) -> Plant {
+    fn reference_plant(&self, disturbance: &Disturbance) -> Plant {
         let s = self.get();
         let mut config = s.plant.clone();
         if disturbance.without_friction_as_reference() {
@@ -125,7 +125,7 @@ impl CheckedScenario {
 
     /// What the runs of `trajectory` are scored against.
     #[must_use]
-    pub fn scoring(&self, trajectory: &Trajectory) -> Scoring {
+    fn scoring(&self, trajectory: &Trajectory) -> Scoring {
         let s = self.get();
         Scoring {
             target_m: trajectory.target_m(),

@@ -594,8 +594,9 @@ pub const COMPOSITE_PFC: StrategyDescriptor = StrategyDescriptor {
 
 impl TuningPart {
     /// The schema rows it edits, by path (a PFC loop's every field).
+    #[cfg(test)]
     #[must_use]
-    pub fn paths(&self) -> Vec<String> {
+    fn paths(&self) -> Vec<String> {
         match self {
             Self::Number(n) => vec![n.row.path.to_owned()],
             Self::Switch(s) => vec![s.row.path.to_owned()],

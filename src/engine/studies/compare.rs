@@ -43,7 +43,7 @@ pub struct Relative {
 impl Relative {
     /// `metrics` against `reference`.
     #[must_use]
-    pub fn between(metrics: &Metrics, reference: &Metrics) -> Self {
+    fn between(metrics: &Metrics, reference: &Metrics) -> Self {
         let pct = |m: Metric| relative_pct(m.value(metrics), m.value(reference));
         Self {
             cycle_time_pct: pct(Metric::CycleTime),

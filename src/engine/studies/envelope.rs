@@ -88,7 +88,7 @@ impl MismatchRanges {
     ///
     /// # Errors
     /// The first range out of order or out of bounds.
-    pub fn validate(&self) -> Result<(), ScenarioError> {
+    fn validate(&self) -> Result<(), ScenarioError> {
         let names = [
             "extra_load_fraction",
             "stiffness_factor",
@@ -131,7 +131,7 @@ impl MismatchRanges {
 
     /// The mismatched plants of a sampling, in a fixed order.
     #[must_use]
-    pub fn plants(&self, nominal: &PlantConfig, sampling: Sampling) -> Vec<PlantConfig> {
+    fn plants(&self, nominal: &PlantConfig, sampling: Sampling) -> Vec<PlantConfig> {
         match sampling {
             Sampling::Grid { per_axis } => {
                 let n = per_axis.max(1);

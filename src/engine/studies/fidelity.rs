@@ -30,7 +30,7 @@ pub enum Figure {
 impl Figure {
     /// As the paper's tables name it.
     #[must_use]
-    pub fn label(self) -> &'static str {
+    fn label(self) -> &'static str {
         match self {
             Self::CycleTime => "cycle time",
             Self::LoadOscillation => "load peak oscillation",
@@ -234,7 +234,7 @@ pub struct Fidelity {
 impl Fidelity {
     /// The paper's cells against `comparison`, run under `reading`.
     #[must_use]
-    pub fn new(comparison: &Comparison, reading: &str) -> Self {
+    fn new(comparison: &Comparison, reading: &str) -> Self {
         let cells = PAPER_CELLS
             .iter()
             .map(|&cell| {

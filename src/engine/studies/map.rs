@@ -347,7 +347,7 @@ impl MapQuantity {
 
     /// Its value in `cell` \[SI]; `None` where the cell has none (never settled, not run).
     #[must_use]
-    pub fn value(self, cell: &MapCell) -> Option<f64> {
+    fn value(self, cell: &MapCell) -> Option<f64> {
         match self {
             Self::ReadyTime => cell.end_effector_ready_time_s,
             Self::CycleTime => cell.cycle_time_s,

@@ -88,7 +88,7 @@ impl Suppressor {
     /// shaper when there is one, leaves on a mode of `frequency_hz` and `damping_ratio`, relative
     /// to the bang-bang-acceleration move it filters [-] (see the module's notes).
     #[must_use]
-    pub fn relative_vibration(
+    fn relative_vibration(
         self,
         trajectory: &TrajectoryConfig,
         frequency_hz: f64,
@@ -172,7 +172,7 @@ impl SecondMode {
     /// The second mode of `scenario`, `None` when its plant has one mode and its move no second
     /// shaper.
     #[must_use]
-    pub fn of(scenario: &Scenario) -> Option<Self> {
+    fn of(scenario: &Scenario) -> Option<Self> {
         let shaper = scenario.trajectory.second_shaper;
         let held = scenario.plant.clamped_modes(true);
         let (frequency_hz, damping_ratio) = match (held.get(1), shaper) {
@@ -247,7 +247,7 @@ impl ToleranceBand {
     /// The band of `curve` (relative vibration at each of `errors_pct`) at `level`; `None` when
     /// the vibration at 0 error is above the level.
     #[must_use]
-    pub fn of(errors_pct: &[f64], curve: &[f64], level: f64) -> Option<Self> {
+    fn of(errors_pct: &[f64], curve: &[f64], level: f64) -> Option<Self> {
         let zero = errors_pct
             .iter()
             .enumerate()

@@ -29,7 +29,7 @@ pub struct SweepAxis {
 impl SweepAxis {
     /// The `k`-th value of the axis.
     #[must_use]
-    pub fn value(&self, k: usize) -> f64 {
+    fn value(&self, k: usize) -> f64 {
         if self.steps <= 1 {
             self.start
         } else {

@@ -62,7 +62,7 @@ impl Chain {
 
     /// The number of modes: one per spring.
     #[must_use]
-    pub fn modes(&self) -> usize {
+    fn modes(&self) -> usize {
         self.springs.len()
     }
 
@@ -165,8 +165,9 @@ impl Chain {
 
     /// The sampled response of `output` (the last mass's for a load signal) at each of
     /// `frequency_hz`, for the drive `setup` holding the current over `sample_time_s`.
+    #[cfg(test)]
     #[must_use]
-    pub fn response(
+    fn response(
         &self,
         output: OutputSignal,
         setup: &DriveSetup,

@@ -120,8 +120,9 @@ pub struct RingingFit {
 
 impl RingingFit {
     /// The fitted model at `t_s` \[s], in the signal's unit.
+    #[cfg(test)]
     #[must_use]
-    pub fn model_at(&self, t_s: f64) -> f64 {
+    fn model_at(&self, t_s: f64) -> f64 {
         let tau = t_s - self.from_s;
         let wn = TAU * self.frequency_hz.value;
         let wd = TAU * self.damped_frequency_hz.value;

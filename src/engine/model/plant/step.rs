@@ -110,18 +110,12 @@ impl Plant {
         }
     }
 
-    /// The number of states of this axis, the first ones of [`PlantState::x`]: two per mass and
-    /// the current.
-    #[must_use]
-    pub fn states(&self) -> usize {
-        self.states
-    }
-
     /// The one-sample zero-order-hold propagator of the slipping axis, `x(n+1) = F x(n) + G u(n)`
-    /// over its [`Self::states`] (`[x1, v1, x2, v2, i]` for two masses, then the other masses'
-    /// positions and speeds), the inputs `u` the commanded current \[A], a force on the motor
-    /// and a force on the end effector \[N]: the very matrices [`Self::step_forced`] applies when
-    /// there is no dry friction, for the linear analysis to reproduce the simulation to rounding.
+    /// over its states, the first ones of [`PlantState::x`] (`[x1, v1, x2, v2, i]` for two masses,
+    /// then the other masses' positions and speeds), the inputs `u` the commanded current \[A], a
+    /// force on the motor and a force on the end effector \[N]: the very matrices
+    /// [`Self::step_forced`] applies when there is no dry friction, for the linear analysis to
+    /// reproduce the simulation to rounding.
     #[must_use]
     pub fn slip_propagator(&self) -> (DMatrix<f64>, DMatrix<f64>) {
         let (f, g) = match &self.body {

@@ -103,7 +103,7 @@ pub struct Timing {
 impl Timing {
     /// Total duration of the move `4Tj + 2Ta + Tv` \[s].
     #[must_use]
-    pub fn duration_s(&self) -> f64 {
+    fn duration_s(&self) -> f64 {
         4.0 * self.jerk_s + 2.0 * self.acceleration_s + self.velocity_s
     }
 
@@ -113,7 +113,7 @@ impl Timing {
     /// each limit is reached when the distance allows it: the four cases are `amax` and `vmax`
     /// both reached, only `vmax` (the pulses are too long to reach `amax`), only `amax`, neither.
     #[must_use]
-    pub fn fastest(distance_m: f64, vmax: f64, amax: f64, jerk_s: f64) -> Self {
+    fn fastest(distance_m: f64, vmax: f64, amax: f64, jerk_s: f64) -> Self {
         let d = distance_m;
         // Acceleration phase to vmax: A·(Tj + Ta) = vmax with A = amax, or Ta = 0 and A = vmax/Tj.
         let (a_v, ta_v) = if vmax / amax >= jerk_s {

@@ -121,7 +121,7 @@ impl Objective {
 
     /// Its value in `score`, `None` when a run does not settle.
     #[must_use]
-    pub fn of(self, score: &Score) -> Option<f64> {
+    fn of(self, score: &Score) -> Option<f64> {
         match self {
             Self::ReadyTime => score.end_effector_ready_time_s,
             Self::CycleTime => score.cycle_time_s,
