@@ -9,18 +9,18 @@ use std::sync::atomic::AtomicBool;
 use criterion::{Criterion, criterion_group, criterion_main};
 use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::identification::excitation::{self, Experiment};
-use pfc_workbench::engine::identification::flexible::{self, DriveSetup, Record};
+use pfc_workbench::engine::identification::{
+    DriveSetup, Experiment, Record, identify_flexible, simulate_experiment,
+};
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
 use pfc_workbench::engine::model::plant::{ChainMass, PlantConfig};
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::{simulate, simulate_all};
-use pfc_workbench::engine::studies::autotune::{AutoTuneConfig, MoveSearch, autotune};
-use pfc_workbench::engine::studies::compare::Comparison;
-use pfc_workbench::engine::studies::envelope::{self, MismatchRanges, Sampling};
-use pfc_workbench::engine::studies::map::{self, MapConfig};
-use pfc_workbench::engine::studies::suppression::{self, Suppressor};
+use pfc_workbench::engine::studies::{
+    AutoTuneConfig, Comparison, MapConfig, MismatchRanges, MoveSearch, Sampling, Suppressor,
+    autotune, ideal_curves, run_envelope, run_map,
+};
 
 /// The binary's allocator (`src/main.rs`), so that a run costs here what it costs there.
 #[global_allocator]
@@ -117,7 +117,7 @@ fn engine(c: &mut Criterion) {
     };
     c.bench_function("envelope__cascaded_pfc_200_cases", |b| {
         b.iter(|| {
-            envelope::run(
+            run_envelope(
                 black_box(&scenario),
                 Strategy::CascadedPfc,
                 &ranges,
@@ -216,7 +216,7 @@ fn tuning(c: &mut Criterion) {
     // The robustness curves of the jerk time and every shaper with ideal tracking (201 errors).
     let errors: Vec<f64> = (0..=200).map(|k| -50.0 + 0.5 * f64::from(k)).collect();
     c.bench_function("suppression__ideal_curves_all_shapers", |b| {
-        b.iter(|| suppression::ideal_curves(black_box(scenario.get()), &errors))
+        b.iter(|| ideal_curves(black_box(scenario.get()), &errors))
     });
 }
 
@@ -234,7 +234,7 @@ fn maps(c: &mut Criterion) {
     let mut group = c.benchmark_group("map");
     group.sample_size(10);
     group.bench_function("40_strokes_x_20_payloads_x_4_strategies", |b| {
-        b.iter(|| map::run(black_box(&scenario), &config, &|_| {}, &cancel))
+        b.iter(|| run_map(black_box(&scenario), &config, &|_| {}, &cancel))
     });
     // The map as it runs by default: each cell the worst case over the uncertainty set (17 plants).
     let robust = MapConfig {
@@ -243,7 +243,7 @@ fn maps(c: &mut Criterion) {
     };
     group.bench_function(
         "40_strokes_x_20_payloads_x_4_strategies_uncertainty_17",
-        |b| b.iter(|| map::run(black_box(&scenario), &robust, &|_| {}, &cancel)),
+        |b| b.iter(|| run_map(black_box(&scenario), &robust, &|_| {}, &cancel)),
     );
     group.finish();
 }
@@ -259,7 +259,7 @@ fn identification(c: &mut Criterion) {
     let mut experiment = Experiment::for_plant(&plant, 5e-4);
     experiment.excitation.duration_s = 10.0;
     experiment.current_noise_a_rms = 0.05;
-    let record = excitation::simulate(&plant, &experiment).expect("the default experiment");
+    let record = simulate_experiment(&plant, &experiment).expect("the default experiment");
     let setup = DriveSetup::of(&plant);
     c.bench_function("identify_flexible__10_s_at_2_khz", |b| {
         b.iter(|| {
@@ -270,7 +270,7 @@ fn identification(c: &mut Criterion) {
                 motor_pos_m: &record.motor_pos_m,
                 load: None,
             };
-            black_box(flexible::identify(&measured, &setup).expect("a fit"))
+            black_box(identify_flexible(&measured, &setup).expect("a fit"))
         });
     });
     // A third mass, 3 kg on an 8 Hz spring behind the load: the two-mass fit, then the 2-mode
@@ -283,7 +283,7 @@ fn identification(c: &mut Criterion) {
         }],
         ..plant
     };
-    let record = excitation::simulate(&three, &experiment).expect("the experiment");
+    let record = simulate_experiment(&three, &experiment).expect("the experiment");
     c.bench_function("identify_flexible__three_masses_10_s_at_2_khz", |b| {
         b.iter(|| {
             let measured = Record {
@@ -293,7 +293,7 @@ fn identification(c: &mut Criterion) {
                 motor_pos_m: &record.motor_pos_m,
                 load: None,
             };
-            let fit = flexible::identify(&measured, &setup).expect("a fit");
+            let fit = identify_flexible(&measured, &setup).expect("a fit");
             assert_eq!(fit.modes, 2, "the chain is fitted");
             black_box(fit)
         });

@@ -18,12 +18,12 @@ pub mod map;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::export::codegen::{self, CodeOptions};
-use crate::engine::identification::flexible::FlexibleFit;
-use crate::engine::run::sim::SimResult;
+use crate::engine::identification::FlexibleFit;
+use crate::engine::run::SimResult;
 use crate::engine::scenario::caption::caption;
 use crate::engine::scenario::simulate_all;
 use crate::engine::scenario::{CheckedScenario, write_atomically};
-use crate::engine::studies::compare::{Comparison, scorecard, scorecard_csv, scorecard_markdown};
+use crate::engine::studies::{Comparison, scorecard, scorecard_csv, scorecard_markdown};
 
 /// The font every figure uses (DejaVu Sans, free licence, see `assets/fonts/LICENSE`).
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");

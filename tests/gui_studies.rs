@@ -14,7 +14,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::{LoopAnalysis, analyse};
-use pfc_workbench::engine::studies::jerk::JerkDesignConfig;
+use pfc_workbench::engine::studies::JerkDesignConfig;
 use pfc_workbench::gui::persisted::MainTab;
 use pfc_workbench::gui::{Command, WorkbenchApp};
 use tabs::{open_tab, settle_all};
@@ -90,7 +90,7 @@ fn envelope_shows_the_worst_case_table() {
     harness.get_by_label("worst case");
     harness.get_by_label_contains("over 12 mismatched plants");
     harness.get_by_label(
-        &pfc_workbench::engine::run::metrics::Metric::PeakCurrent
+        &pfc_workbench::engine::run::Metric::PeakCurrent
             .descriptor()
             .format(Some(worst.1)),
     );

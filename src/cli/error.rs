@@ -5,12 +5,10 @@
 use thiserror::Error;
 
 use crate::engine::error::ScenarioError;
-use crate::engine::identification::excitation::ExcitationError;
-use crate::engine::identification::flexible::FlexibleError;
-use crate::engine::identification::measured::{MeasuredError, UnknownUnit};
-use crate::engine::identification::rigid::IdentifyError;
-use crate::engine::identification::ringing::RingingError;
-use crate::engine::studies::sweep::{AxisError, ShardError};
+use crate::engine::identification::{
+    ExcitationError, FlexibleError, IdentifyError, MeasuredError, RingingError, UnknownUnit,
+};
+use crate::engine::studies::{ShardError, SweepAxisError};
 
 /// Why a command failed.
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -24,7 +22,7 @@ pub enum CliError {
         /// The axis as given.
         spec: String,
         /// What is wrong with it.
-        reason: AxisError,
+        reason: SweepAxisError,
     },
     /// `--shard` is not `I/N` with `0 ≤ I < N`.
     #[error("--shard {spec}: {reason}")]

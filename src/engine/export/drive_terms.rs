@@ -63,13 +63,14 @@ impl ExportFormat {
     /// The format a file name ending in `.extension` asks for (`md`, `csv` or `h`, in any
     /// case), or `None` for any other extension.
     #[must_use]
-    pub fn from_extension(extension: &str) -> Option<Self> {
+    fn from_extension(extension: &str) -> Option<Self> {
         Self::ALL
             .into_iter()
             .find(|f| f.extension().eq_ignore_ascii_case(extension))
     }
 
-    /// The format of the file `path` by its extension, as [`ExportFormat::from_extension`].
+    /// The format of the file `path` by its extension (`md`, `csv` or `h`, in any case), or `None`
+    /// for any other extension or none.
     #[must_use]
     pub fn from_path(path: &std::path::Path) -> Option<Self> {
         path.extension()
@@ -257,7 +258,7 @@ impl DriveTable {
 
     /// The table as Markdown.
     #[must_use]
-    pub fn to_markdown(&self) -> String {
+    fn to_markdown(&self) -> String {
         let mut out = format!(
             "Drive parameters at Te = {} s. PFC law per sample: u(n) = k0 (c(n) - yP(n)) + sum_j v_j (c(n+h_j) - c(n)) - vx . xM(n); model xM(n+1) = F xM(n) + G u(n).\n\n",
             self.sample_time_s
@@ -280,7 +281,7 @@ impl DriveTable {
 
     /// The table as CSV with a header.
     #[must_use]
-    pub fn to_csv(&self) -> String {
+    fn to_csv(&self) -> String {
         let mut out = String::from("strategy,loop,parameter,value,unit,meaning\n");
         for p in &self.parameters {
             let _ = writeln!(
@@ -300,7 +301,7 @@ impl DriveTable {
     /// The parameters as C constants (`static const double PFCWB_<STRATEGY>_<LOOP>_<NAME>`),
     /// a header that compiles as C99 and C++.
     #[must_use]
-    pub fn to_c_header(&self) -> String {
+    fn to_c_header(&self) -> String {
         let mut out = String::from(
             "/* Drive parameters exported by pfc-workbench. SI units; see each comment. */\n#ifndef PFCWB_PARAMETERS_H\n#define PFCWB_PARAMETERS_H\n\n",
         );

@@ -1,5 +1,5 @@
 //! Expected metrics with tolerances, carried by a scenario: the data of a regression check
-//! (the check itself is [`crate::engine::studies::regression`]).
+//! (the check itself is [`crate::engine::studies::verify_expected`]).
 //!
 //! A scenario may list metrics it expects (by their JSON key, e.g. `cycle_time_s`) with an
 //! absolute tolerance in the metric's unit.
@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::engine::error::{ScenarioError, check_range};
-use crate::engine::run::metrics::{Metric, metric_keys};
+use crate::engine::run::{Metric, metric_keys};
 /// One expected metric.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

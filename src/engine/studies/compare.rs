@@ -9,8 +9,7 @@ use serde::Serialize;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
 use crate::engine::model::trajectory::Profile;
-use crate::engine::run::metrics::{DISTURBANCE_METRICS, METRICS, Metric, Metrics};
-use crate::engine::run::sim::SimResult;
+use crate::engine::run::{DISTURBANCE_METRICS, METRICS, Metric, Metrics, SimResult};
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
 
@@ -44,7 +43,7 @@ pub struct Relative {
 impl Relative {
     /// `metrics` against `reference`.
     #[must_use]
-    pub fn between(metrics: &Metrics, reference: &Metrics) -> Self {
+    fn between(metrics: &Metrics, reference: &Metrics) -> Self {
         let pct = |m: Metric| relative_pct(m.value(metrics), m.value(reference));
         Self {
             cycle_time_pct: pct(Metric::CycleTime),
@@ -63,7 +62,7 @@ pub struct Comparison {
 
 /// `100·(value − reference)/reference`, `None` when either is missing or the reference is 0.
 #[must_use]
-pub fn relative_pct(value: Option<f64>, reference: Option<f64>) -> Option<f64> {
+fn relative_pct(value: Option<f64>, reference: Option<f64>) -> Option<f64> {
     match (value, reference) {
         (Some(v), Some(r)) if r.abs() > 0.0 => Some(100.0 * (v - r) / r),
         _ => None,

@@ -15,9 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::{ScenarioError, check_range};
 use crate::engine::model::plant::PlantConfig;
-use crate::engine::run::metrics::Metrics;
-use crate::engine::run::sim::SimResult;
-use crate::engine::run::traces::Traces;
+use crate::engine::run::{Metrics, SimResult, Traces};
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::simulate_strategy;
 
@@ -90,7 +88,7 @@ impl MismatchRanges {
     ///
     /// # Errors
     /// The first range out of order or out of bounds.
-    pub fn validate(&self) -> Result<(), ScenarioError> {
+    fn validate(&self) -> Result<(), ScenarioError> {
         let names = [
             "extra_load_fraction",
             "stiffness_factor",
@@ -133,7 +131,7 @@ impl MismatchRanges {
 
     /// The mismatched plants of a sampling, in a fixed order.
     #[must_use]
-    pub fn plants(&self, nominal: &PlantConfig, sampling: Sampling) -> Vec<PlantConfig> {
+    fn plants(&self, nominal: &PlantConfig, sampling: Sampling) -> Vec<PlantConfig> {
         match sampling {
             Sampling::Grid { per_axis } => {
                 let n = per_axis.max(1);
@@ -276,25 +274,25 @@ pub struct Envelope {
 ///
 /// # Errors
 /// Ranges out of bounds, or a tuning that cannot be designed.
-pub fn run(
+pub fn run_envelope(
     scenario: &CheckedScenario,
     strategy: Strategy,
     ranges: &MismatchRanges,
     sampling: Sampling,
 ) -> Result<Envelope, ScenarioError> {
     let never = AtomicBool::new(false);
-    run_with_progress(scenario, strategy, ranges, sampling, &|_, _| {}, &never)
+    run_envelope_with_progress(scenario, strategy, ranges, sampling, &|_, _| {}, &never)
 }
 
-/// As [`run`], calling `progress(done, total)` from the worker threads after each case, and
-/// stopping soon after `cancel` is set: the cases not yet started are skipped, and the envelope
-/// of the nominal run and of the cases that finished is returned, marked `cancelled`. The
-/// cases run in parallel (rayon) and are folded into the bands as they finish, so memory stays
-/// one trace per thread however large the grid; the result does not depend on the order.
+/// As [`run_envelope`], calling `progress(done, total)` from the worker threads after each case,
+/// and stopping soon after `cancel` is set: the cases not yet started are skipped, and the envelope
+/// of the nominal run and of the cases that finished is returned, marked `cancelled`. The cases run
+/// in parallel (rayon) and are folded into the bands as they finish, so memory stays one trace per
+/// thread however large the grid; the result does not depend on the order.
 ///
 /// # Errors
-/// As [`run`].
-pub fn run_with_progress(
+/// As [`run_envelope`].
+pub fn run_envelope_with_progress(
     scenario: &CheckedScenario,
     strategy: Strategy,
     ranges: &MismatchRanges,
@@ -424,7 +422,7 @@ mod tests {
     #[test]
     fn bands_contain_the_nominal_run_and_worst_case_dominates_it() {
         let checked = presets::default_scenario().check().expect("checks");
-        let e = run(
+        let e = run_envelope(
             &checked,
             Strategy::CascadedPfc,
             &MismatchRanges::default(),
@@ -459,7 +457,7 @@ mod tests {
         let sampling = Sampling::Random { cases: 12, seed: 5 };
         let calls = AtomicUsize::new(0);
         let last = AtomicUsize::new(0);
-        let e = run_with_progress(
+        let e = run_envelope_with_progress(
             &checked,
             Strategy::Industrial,
             &ranges,
@@ -500,7 +498,7 @@ mod tests {
         let checked = presets::default_scenario().check().expect("checks");
         let cancel = AtomicBool::new(false);
         let started = AtomicUsize::new(0);
-        let e = run_with_progress(
+        let e = run_envelope_with_progress(
             &checked,
             Strategy::Industrial,
             &MismatchRanges::default(),

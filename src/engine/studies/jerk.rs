@@ -68,7 +68,7 @@ pub struct JerkPoint {
     pub trajectory_duration_s: f64,
     /// The strategy's cycle time \[s]; `None` when it does not settle.
     pub cycle_time_s: Option<f64>,
-    /// The strategy's load ringing ([`crate::engine::run::metrics::Metrics::load_ringing_m`]) \[m].
+    /// The strategy's load ringing ([`crate::engine::run::Metrics::load_ringing_m`]) \[m].
     pub load_ringing_m: Option<f64>,
     /// The ringing with the motor following the profile exactly, read over the same window
     /// (from half a load period after the move's end) \[m].
@@ -90,7 +90,7 @@ pub struct JerkSweep {
 ///
 /// # Errors
 /// A tuning that cannot be designed.
-pub fn sweep(
+pub fn sweep_jerk_time(
     scenario: &CheckedScenario,
     strategy: Strategy,
     max_periods: f64,
@@ -181,7 +181,7 @@ mod tests {
         let mut s = presets::default_scenario();
         s.plant.damping_ratio = 0.0;
         let checked = s.check().expect("checks");
-        let sweep = sweep(&checked, Strategy::CascadedPfc, 3.0, 61).expect("sweeps");
+        let sweep = sweep_jerk_time(&checked, Strategy::CascadedPfc, 3.0, 61).expect("sweeps");
         let r: Vec<f64> = sweep.points.iter().map(|p| p.ideal_ringing_m).collect();
         // Over the first one and a half periods the minimum lies at one period …
         let first = (0..=30)

@@ -88,7 +88,7 @@ impl Suppressor {
     /// shaper when there is one, leaves on a mode of `frequency_hz` and `damping_ratio`, relative
     /// to the bang-bang-acceleration move it filters [-] (see the module's notes).
     #[must_use]
-    pub fn relative_vibration(
+    fn relative_vibration(
         self,
         trajectory: &TrajectoryConfig,
         frequency_hz: f64,
@@ -172,7 +172,7 @@ impl SecondMode {
     /// The second mode of `scenario`, `None` when its plant has one mode and its move no second
     /// shaper.
     #[must_use]
-    pub fn of(scenario: &Scenario) -> Option<Self> {
+    fn of(scenario: &Scenario) -> Option<Self> {
         let shaper = scenario.trajectory.second_shaper;
         let held = scenario.plant.clamped_modes(true);
         let (frequency_hz, damping_ratio) = match (held.get(1), shaper) {
@@ -247,7 +247,7 @@ impl ToleranceBand {
     /// The band of `curve` (relative vibration at each of `errors_pct`) at `level`; `None` when
     /// the vibration at 0 error is above the level.
     #[must_use]
-    pub fn of(errors_pct: &[f64], curve: &[f64], level: f64) -> Option<Self> {
+    fn of(errors_pct: &[f64], curve: &[f64], level: f64) -> Option<Self> {
         let zero = errors_pct
             .iter()
             .enumerate()
@@ -302,7 +302,7 @@ pub const KLIPPER_DAMPINGS: [f64; 16] = [
 ];
 
 /// A band of frequency errors as `(below, above)` [%].
-pub type Band = (f64, f64);
+type Band = (f64, f64);
 
 /// One shaper on Klipper's basis, beside the band its documentation publishes.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -528,7 +528,7 @@ pub fn ideal_curves(scenario: &Scenario, errors_pct: &[f64]) -> Vec<(Vec<f64>, V
 ///
 /// # Errors
 /// A tuning that cannot be designed, or a suppressed move that the scenario's checks refuse.
-pub fn study(
+pub fn suppression_study(
     scenario: &CheckedScenario,
     strategy: Strategy,
     config: &SuppressionConfig,
@@ -670,7 +670,7 @@ mod tests {
     #[test]
     fn the_study_prices_each_suppressor_and_finds_the_textbook_bands() {
         let checked = presets::default_scenario().check().expect("checks");
-        let study = study(
+        let study = suppression_study(
             &checked,
             Strategy::CascadedPfc,
             &SuppressionConfig {

@@ -62,7 +62,7 @@ impl Chain {
 
     /// The number of modes: one per spring.
     #[must_use]
-    pub fn modes(&self) -> usize {
+    fn modes(&self) -> usize {
         self.springs.len()
     }
 
@@ -165,8 +165,9 @@ impl Chain {
 
     /// The sampled response of `output` (the last mass's for a load signal) at each of
     /// `frequency_hz`, for the drive `setup` holding the current over `sample_time_s`.
+    #[cfg(test)]
     #[must_use]
-    pub fn response(
+    fn response(
         &self,
         output: OutputSignal,
         setup: &DriveSetup,
@@ -242,7 +243,7 @@ fn subtract(a: &[f64], b: &[f64]) -> Vec<f64> {
 /// `anti_resonances_hz` (as many, interlaced: `a₁ < r₁ < a₂ < r₂ < …`), of `total_mass_kg`:
 /// its masses and stiffnesses (see the module's notes). `None` when the spectra do not interlace.
 #[must_use]
-pub fn from_spectra(
+fn from_spectra(
     total_mass_kg: f64,
     resonances_hz: &[f64],
     anti_resonances_hz: &[f64],
@@ -489,7 +490,7 @@ fn mode_slopes(theta: &[f64], masses: usize, fv: f64) -> (Vec<Vec<f64>>, Vec<Vec
 /// Fits a chain of `modes` modes to `responses`, from the measured spectra and the two-mass fit
 /// `two_mass` (whose `fv` it holds).
 #[must_use]
-pub fn fit(
+pub(super) fn fit(
     responses: &[MeasuredResponse],
     modes: usize,
     two_mass: &TwoMass,
