@@ -267,7 +267,7 @@ struct MeasuredOverlay {
 
 /// The engine's computations off the UI thread, and what they last returned; never persisted.
 #[derive(Debug)]
-pub struct Work {
+pub(super) struct Work {
     /// Every strategy's run (and the paper's tables when asked) of each new scenario.
     simulator: Simulator,
     /// The last runs that arrived.
@@ -282,7 +282,7 @@ pub struct Work {
 
 /// Everything else the window keeps between frames; never persisted.
 #[derive(Debug)]
-pub struct WindowState {
+pub(super) struct WindowState {
     /// The scenario as in its file or preset; `None` when there is none to compare with.
     saved: Option<Scenario>,
     /// Undo and redo.

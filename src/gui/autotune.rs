@@ -99,7 +99,7 @@ fn length_mm_ui(ui: &mut Ui, label: egui::Id, value_m: f64, hover: &str) -> Opti
 
 /// The engine call of one search from `scenario` (its overshoot specification possibly
 /// replaced: `checked`), to run on a worker.
-pub fn search_work(
+pub(super) fn search_work(
     checked: CheckedScenario,
     scenario: Scenario,
     strategy: Strategy,

@@ -29,10 +29,10 @@ use crate::engine::studies::{
 const BUCKETS: usize = 1200;
 
 /// Most random cases the tab runs (a few minutes on two cores).
-pub const MAX_CASES: usize = 5000;
+pub(super) const MAX_CASES: usize = 5000;
 
 /// Most grid values per range (5⁵ = 3125 cases).
-pub const MAX_PER_AXIS: usize = 5;
+pub(super) const MAX_PER_AXIS: usize = 5;
 
 /// A band thinned for drawing, in the plot's unit.
 #[derive(Debug, Default)]
@@ -115,7 +115,7 @@ fn thin(t: &[f64], band: &TraceBand, nominal: &dyn Fn(usize) -> f64, scale: f64)
 
 /// The engine call of one envelope of `scenario`, to run on a worker; the bands are thinned
 /// there too.
-pub fn envelope_work(
+pub(super) fn envelope_work(
     scenario: CheckedScenario,
     strategy: Strategy,
     sampling: Sampling,

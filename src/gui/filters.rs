@@ -137,7 +137,7 @@ fn numbers_ui(ui: &mut Ui, filter: &mut FilterConfig, te_s: f64) -> Option<Id> {
 /// The filters' own response of `strategy` on `scenario` at `frequencies_hz`, as Bode points
 /// `(log10 f, dB)` and `(log10 f, deg)`; empty without filters.
 #[must_use]
-pub fn filters_response(
+pub(super) fn filters_response(
     scenario: &Scenario,
     strategy: Strategy,
     frequencies_hz: &[f64],
@@ -159,7 +159,7 @@ pub fn filters_response(
 
 /// Draws the panel for `scenario`, the strategies that may be chosen `choices`; the edit, if one
 /// was made.
-pub fn filters_ui(
+pub(super) fn filters_ui(
     ui: &mut Ui,
     scenario: &Scenario,
     choices: &[Strategy],
@@ -275,11 +275,11 @@ fn arrived(panel: &mut FiltersPanel, scenario: &Scenario) -> Option<Command> {
 
 /// A placement's outcome as a window keeps it: the scenario it writes and what it found (or why
 /// it failed).
-pub type PlacementOutcome = (Scenario, Result<NotchPlacement, String>);
+pub(super) type PlacementOutcome = (Scenario, Result<NotchPlacement, String>);
 
 /// The outcome of `result`, a placement for `strategy` on `scenario`: the scenario with the
 /// placed filters (unchanged when it failed).
-pub fn placement_outcome(
+pub(super) fn placement_outcome(
     scenario: &Scenario,
     strategy: Strategy,
     result: Result<NotchPlacement, String>,
@@ -294,7 +294,7 @@ pub fn placement_outcome(
 /// The edit that applies `outcome` to `scenario` (one undoable step, confirmed as placed
 /// `source`, e.g. " from the record"); none when it changes nothing.
 #[must_use]
-pub fn placement_edit(
+pub(super) fn placement_edit(
     outcome: &PlacementOutcome,
     scenario: &Scenario,
     strategy: Strategy,
@@ -376,7 +376,7 @@ fn rows_ui(ui: &mut Ui, filters: &mut Vec<DriveFilter>, te: f64) -> Option<Id> {
 }
 
 /// What the placement `outcome` found, while the scenario is the one it wrote.
-pub fn placement_ui(ui: &mut Ui, scenario: &Scenario, outcome: Option<&PlacementOutcome>) {
+pub(super) fn placement_ui(ui: &mut Ui, scenario: &Scenario, outcome: Option<&PlacementOutcome>) {
     let Some((written, result)) = outcome else {
         return;
     };

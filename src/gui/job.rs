@@ -242,7 +242,7 @@ impl<T: Send + 'static> Worker<T> {
 
 /// What the workbench does with each of its background computations every frame, whatever
 /// their result: take a finished one, or wait for it (tests and headless use).
-pub trait Background {
+pub(super) trait Background {
     /// Takes a finished result, without waiting.
     fn poll(&mut self);
 
@@ -272,7 +272,7 @@ impl<T> Drop for Job<T> {
 
 /// "3.2 s" or "450 ms", for progress lines.
 #[must_use]
-pub fn fmt_elapsed(d: Duration) -> String {
+pub(super) fn fmt_elapsed(d: Duration) -> String {
     let s = d.as_secs_f64();
     if s < 1.0 {
         format!("{:.0} ms", s * 1e3)

@@ -39,7 +39,7 @@ impl Measured {
 
 /// The key under which a mapping is remembered: the header's column names.
 #[must_use]
-pub fn header_key(header: &[String]) -> String {
+pub(super) fn header_key(header: &[String]) -> String {
     header.join(",")
 }
 
@@ -112,7 +112,7 @@ struct Choice {
 
 /// The column-mapping window of one file.
 #[derive(Debug)]
-pub struct MappingWindow {
+pub(super) struct MappingWindow {
     path: PathBuf,
     header: Vec<String>,
     choices: [Choice; 6],
@@ -123,7 +123,11 @@ pub struct MappingWindow {
 impl MappingWindow {
     /// A window for `path` with `header`, pre-filled from `remembered` or the engine's guess.
     #[must_use]
-    pub fn new(path: PathBuf, header: Vec<String>, remembered: Option<&ColumnMapping>) -> Self {
+    pub(super) fn new(
+        path: PathBuf,
+        header: Vec<String>,
+        remembered: Option<&ColumnMapping>,
+    ) -> Self {
         let guessed = ColumnMapping::guess(&header);
         let mapping = remembered.or(guessed.as_ref());
         let find = |c: Option<&Column>| {
@@ -165,13 +169,13 @@ impl MappingWindow {
 
     /// The file being mapped.
     #[must_use]
-    pub fn path(&self) -> &std::path::Path {
+    pub(super) fn path(&self) -> &std::path::Path {
         &self.path
     }
 
     /// The mapping chosen, if time and motor position have a column.
     #[must_use]
-    pub fn mapping(&self) -> Option<ColumnMapping> {
+    pub(super) fn mapping(&self) -> Option<ColumnMapping> {
         let column = |c: &Choice| {
             c.column
                 .and_then(|i| self.header.get(i))
@@ -192,7 +196,7 @@ impl MappingWindow {
     }
 
     /// Draws the window; returns the load command on OK. `close` is set on Cancel or Escape.
-    pub fn ui(&mut self, ui: &Ui, close: &mut bool) -> Option<Command> {
+    pub(super) fn ui(&mut self, ui: &Ui, close: &mut bool) -> Option<Command> {
         if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
             *close = true;
             return None;
@@ -279,7 +283,7 @@ impl MappingWindow {
 ///
 /// # Errors
 /// The engine's message for an empty file, or a header of fewer than two columns.
-pub fn read_header(text: &str) -> Result<Vec<String>, String> {
+pub(super) fn read_header(text: &str) -> Result<Vec<String>, String> {
     let (names, _) = measured_header(text).map_err(|e| e.to_string())?;
     if names.len() < 2 {
         return Err(format!(

@@ -25,7 +25,7 @@ fn cycle_text(m: &Metrics) -> String {
 
 /// The one-line summary of the tuned strategy, as shown above the table.
 #[must_use]
-pub fn headline(runs: &RunSet) -> String {
+pub(super) fn headline(runs: &RunSet) -> String {
     let strategy = runs.scenario.get().strategy;
     match runs.outcome(strategy) {
         Some(Ok(r)) => {
@@ -48,7 +48,7 @@ pub fn headline(runs: &RunSet) -> String {
 }
 
 /// The scorecard with its two tabs.
-pub fn scorecard_ui(
+pub(super) fn scorecard_ui(
     ui: &mut Ui,
     runs: Option<&RunSet>,
     comparison: Option<&ComparisonSet>,
@@ -220,7 +220,7 @@ fn metrics_note(runs: &RunSet, disturbed: bool) -> String {
 
 /// "1 run", "3 runs".
 #[must_use]
-pub fn runs_text(count: usize) -> String {
+pub(super) fn runs_text(count: usize) -> String {
     if count == 1 {
         "1 run".to_owned()
     } else {

@@ -108,7 +108,7 @@ impl RunSet {
 
 /// The paper's tables for one scenario.
 #[derive(Debug)]
-pub struct ComparisonSet {
+pub(super) struct ComparisonSet {
     /// The request this answers.
     pub id: u64,
     /// The tables, or why they could not be computed.
@@ -131,7 +131,7 @@ enum Outcome {
 type SharedContext = Arc<Mutex<Option<egui::Context>>>;
 
 /// Handle on the worker thread. Dropping it stops the worker.
-pub struct Simulator {
+pub(super) struct Simulator {
     requests: Option<Sender<Request>>,
     outcomes: Receiver<Outcome>,
     ctx: SharedContext,
@@ -156,7 +156,7 @@ impl std::fmt::Debug for Simulator {
 
 /// What arrived since the last poll.
 #[derive(Debug, Default)]
-pub struct Arrivals {
+pub(super) struct Arrivals {
     /// The newest runs, if any arrived.
     pub runs: Option<RunSet>,
     /// The newest tables, if any arrived.
@@ -166,7 +166,7 @@ pub struct Arrivals {
 impl Simulator {
     /// Starts the worker thread.
     #[must_use]
-    pub fn start() -> Self {
+    pub(super) fn start() -> Self {
         let (request_tx, request_rx) = mpsc::channel::<Request>();
         let (outcome_tx, outcome_rx) = mpsc::channel::<Outcome>();
         let ctx: SharedContext = Arc::new(Mutex::new(None));
@@ -190,7 +190,7 @@ impl Simulator {
     }
 
     /// Tells the worker which context to wake when a result is ready.
-    pub fn set_context(&self, ctx: &egui::Context) {
+    pub(super) fn set_context(&self, ctx: &egui::Context) {
         let mut slot = self.ctx.lock().unwrap_or_else(PoisonError::into_inner);
         if slot.is_none() {
             *slot = Some(ctx.clone());
@@ -198,7 +198,7 @@ impl Simulator {
     }
 
     /// Asks for every strategy's run of `scenario`, and the paper's tables too if `compare`.
-    pub fn request(&mut self, scenario: CheckedScenario, compare: bool) {
+    pub(super) fn request(&mut self, scenario: CheckedScenario, compare: bool) {
         self.next_id += 1;
         let id = self.next_id;
         self.runs_sent = id;
@@ -239,18 +239,18 @@ impl Simulator {
 
     /// Whether a requested run has not arrived yet.
     #[must_use]
-    pub fn runs_pending(&self) -> bool {
+    pub(super) fn runs_pending(&self) -> bool {
         self.runs_received < self.runs_sent
     }
 
     /// Whether requested tables have not arrived yet.
     #[must_use]
-    pub fn comparison_pending(&self) -> bool {
+    pub(super) fn comparison_pending(&self) -> bool {
         self.comparison_received < self.comparison_sent
     }
 
     /// Takes what has arrived, without waiting; only the newest of each kind is kept.
-    pub fn poll(&mut self) -> Arrivals {
+    pub(super) fn poll(&mut self) -> Arrivals {
         let mut arrivals = Arrivals::default();
         let inline = std::mem::take(&mut self.inline);
         let received: Vec<Outcome> = inline.into_iter().chain(self.outcomes.try_iter()).collect();
@@ -263,7 +263,7 @@ impl Simulator {
 
     /// Waits up to `timeout` until every request sent so far has been answered, and returns what
     /// arrived (for tests and headless use; the window itself never waits).
-    pub fn wait(&mut self, timeout: Duration) -> Arrivals {
+    pub(super) fn wait(&mut self, timeout: Duration) -> Arrivals {
         let deadline = Instant::now() + timeout;
         let mut arrivals = self.poll();
         while self.runs_pending() || self.comparison_pending() {

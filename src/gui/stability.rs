@@ -34,7 +34,7 @@ type Row<'a> = (Strategy, &'a Result<LoopAnalysis, ScenarioError>);
 /// Draws the tab: the analyses of the `visible` strategies in the last runs; `pending` while
 /// newer runs are being computed; the drive filters of the `scenario` in their `panel`. The
 /// filters' edit, if one was made.
-pub fn stability_ui(
+pub(super) fn stability_ui(
     ui: &mut Ui,
     runs: Option<&RunSet>,
     view: &mut ViewState,

@@ -45,7 +45,7 @@ pub struct SuppressionOutcome {
 }
 
 /// The engine calls of one sweep of `scenario` for `strategy`, to run on a worker.
-pub fn sweep_work(
+pub(super) fn sweep_work(
     scenario: CheckedScenario,
     strategy: Strategy,
     config: JerkDesignConfig,

@@ -14,7 +14,7 @@ use proptest::strategy::Strategy as Generator;
 
 /// Where a numeric field is put.
 #[derive(Clone, Copy, Debug)]
-pub enum Pick {
+pub(crate) enum Pick {
     /// Its allowed minimum.
     Min,
     /// Its allowed maximum.
@@ -27,7 +27,7 @@ pub enum Pick {
     Off,
 }
 
-pub fn pick() -> impl Generator<Value = Pick> {
+pub(crate) fn pick() -> impl Generator<Value = Pick> {
     prop_oneof![
         1 => Just(Pick::Min),
         1 => Just(Pick::Max),
@@ -37,14 +37,14 @@ pub fn pick() -> impl Generator<Value = Pick> {
     ]
 }
 
-pub fn numeric_entries() -> Vec<Entry> {
+pub(crate) fn numeric_entries() -> Vec<Entry> {
     schema::entries()
         .into_iter()
         .filter(|e| e.range().is_some())
         .collect()
 }
 
-pub fn flag_entries() -> Vec<Entry> {
+pub(crate) fn flag_entries() -> Vec<Entry> {
     let mut probe = Scenario::default();
     schema::entries()
         .into_iter()
@@ -52,7 +52,7 @@ pub fn flag_entries() -> Vec<Entry> {
         .collect()
 }
 
-pub fn between(lo: f64, hi: f64, u: f64, log: bool) -> f64 {
+pub(crate) fn between(lo: f64, hi: f64, u: f64, log: bool) -> f64 {
     if log && lo > 0.0 {
         lo * (hi / lo).powf(u)
     } else {
@@ -61,7 +61,7 @@ pub fn between(lo: f64, hi: f64, u: f64, log: bool) -> f64 {
 }
 
 /// Puts `entry` where `pick` says, within its limits in `s` (a bound on Te read from `s`).
-pub fn place(entry: &Entry, pick: Pick, s: &mut Scenario) {
+pub(crate) fn place(entry: &Entry, pick: Pick, s: &mut Scenario) {
     let (Some((min, max)), Some(range), Some(slider)) =
         (entry.limits(s), entry.range(), entry.slider())
     else {
@@ -87,9 +87,9 @@ pub fn place(entry: &Entry, pick: Pick, s: &mut Scenario) {
 }
 
 /// One PFC tuning's options: explicit points (else eq. 14), base functions, set-point degree.
-pub type PfcOptions = (Option<Vec<u32>>, u8, Option<u8>);
+pub(crate) type PfcOptions = (Option<Vec<u32>>, u8, Option<u8>);
 
-pub fn point() -> impl Generator<Value = u32> {
+pub(crate) fn point() -> impl Generator<Value = u32> {
     prop_oneof![
         Just(1_u32),
         Just(schema::MAX_POINT_SAMPLES),
@@ -97,7 +97,7 @@ pub fn point() -> impl Generator<Value = u32> {
     ]
 }
 
-pub fn pfc_options() -> impl Generator<Value = PfcOptions> {
+pub(crate) fn pfc_options() -> impl Generator<Value = PfcOptions> {
     (
         prop::option::weighted(
             0.4,
@@ -114,7 +114,7 @@ pub fn pfc_options() -> impl Generator<Value = PfcOptions> {
 
 /// Everything one case varies.
 #[derive(Clone, Debug)]
-pub struct Case {
+pub(crate) struct Case {
     /// The strategy the scenario selects.
     pub strategy: Strategy,
     /// The move's profile.
@@ -129,7 +129,7 @@ pub struct Case {
     pub tau_from_design: bool,
 }
 
-pub fn case() -> impl Generator<Value = Case> {
+pub(crate) fn case() -> impl Generator<Value = Case> {
     (
         prop::sample::select(Strategy::ALL.to_vec()),
         prop::sample::select(Profile::ALL.to_vec()),
@@ -151,7 +151,7 @@ pub fn case() -> impl Generator<Value = Case> {
 }
 
 /// The scenario of `case`: the default with every field where the case puts it.
-pub fn scenario(case: &Case) -> Scenario {
+pub(crate) fn scenario(case: &Case) -> Scenario {
     let mut s = presets::default_scenario();
     s.strategy = case.strategy;
     s.trajectory.profile = case.profile;

@@ -84,7 +84,7 @@ fn driver(modules: &[String]) -> String {
 }
 
 /// A scenario's generated modules compiled with their driver, in a folder of their own.
-pub struct Compiled {
+pub(crate) struct Compiled {
     _dir: tempfile::TempDir,
     exe: PathBuf,
     /// The modules' strategies and precisions, in the driver's order.
@@ -93,7 +93,7 @@ pub struct Compiled {
 
 impl Compiled {
     /// Generates the modules of `checked` for `modules` (with the planner) and compiles them.
-    pub fn new(checked: &CheckedScenario, modules: &[(Strategy, Precision)]) -> Self {
+    pub(crate) fn new(checked: &CheckedScenario, modules: &[(Strategy, Precision)]) -> Self {
         let dir = tempfile::tempdir().expect("a temporary directory");
         let mut names = Vec::new();
         let mut sources = Vec::new();
@@ -130,7 +130,7 @@ impl Compiled {
         }
     }
 
-    pub fn module(&self, strategy: Strategy, precision: Precision) -> usize {
+    pub(crate) fn module(&self, strategy: Strategy, precision: Precision) -> usize {
         self.modules
             .iter()
             .position(|&m| m == (strategy, precision))
@@ -250,7 +250,7 @@ impl ExternalLaw for Recording<'_> {
 
 /// `strategy` on `checked` with the engine's law watched: the run and the driver's commands that
 /// replay its inputs.
-pub fn recorded(checked: &CheckedScenario, strategy: Strategy) -> (SimResult, String) {
+pub(crate) fn recorded(checked: &CheckedScenario, strategy: Strategy) -> (SimResult, String) {
     let controller = checked.controller(strategy).expect("the law builds");
     let law = &controller.law;
     let trajectory = checked.trajectory();
@@ -272,7 +272,7 @@ fn peak(values: &[f64]) -> f64 {
 }
 
 /// The largest difference of `a` and `b` sample by sample, relative to `b`'s peak.
-pub fn gap(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn gap(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
@@ -303,7 +303,7 @@ fn same_metrics(a: &Metrics, b: &Metrics, tolerance: f64) -> Result<(), String> 
 
 /// What the C modules of one strategy on one scenario did against the engine.
 #[derive(Debug)]
-pub struct Proof {
+pub(crate) struct Proof {
     /// Planner signals' largest difference from the engine's, relative to each signal's peak.
     pub planner: f64,
     /// Currents replayed on the engine's inputs, largest difference relative to the peak.
@@ -320,7 +320,7 @@ pub struct Proof {
 /// Proves `strategy`'s double-precision module of `compiled` against the engine on `checked`,
 /// the C law closing the loop too if `closing`; `None` when the engine refuses the strategy's
 /// tuning.
-pub fn prove(
+pub(crate) fn prove(
     compiled: &Compiled,
     checked: &CheckedScenario,
     strategy: Strategy,
@@ -361,7 +361,7 @@ pub fn prove(
 
 /// Module `m` of `compiled` replaying the engine's inputs `commands`: the currents of the run's
 /// own loop (a disturbed run steps the undisturbed loop beside it, whose answers are left out).
-pub fn replayed(compiled: &Compiled, m: usize, commands: &str) -> Vec<f64> {
+pub(crate) fn replayed(compiled: &Compiled, m: usize, commands: &str) -> Vec<f64> {
     let answers = compiled.batch(&commands.replace("{m}", &m.to_string()));
     commands
         .lines()
@@ -399,7 +399,7 @@ fn planner_gap(compiled: &Compiled, checked: &CheckedScenario, strategy: Strateg
 }
 
 /// Every strategy in double precision.
-pub fn all_modules() -> Vec<(Strategy, Precision)> {
+pub(crate) fn all_modules() -> Vec<(Strategy, Precision)> {
     Strategy::ALL
         .iter()
         .map(|&s| (s, Precision::Double))
@@ -407,7 +407,7 @@ pub fn all_modules() -> Vec<(Strategy, Precision)> {
 }
 
 /// Asserts `proof` within the double-precision bounds.
-pub fn assert_proven(proof: &Proof, what: &str) {
+pub(crate) fn assert_proven(proof: &Proof, what: &str) {
     assert!(
         proof.planner <= 1e-12,
         "{what}: planner {:e}",

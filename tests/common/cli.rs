@@ -4,7 +4,7 @@
 use std::process::{Command, Output};
 
 /// Runs the workbench with `args` and waits for it to end.
-pub fn run(args: &[&str]) -> Output {
+pub(crate) fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pfc-workbench"))
         .args(args)
         .output()
@@ -12,11 +12,11 @@ pub fn run(args: &[&str]) -> Output {
 }
 
 /// What `o` wrote on standard output.
-pub fn stdout(o: &Output) -> String {
+pub(crate) fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 /// What `o` wrote on standard error.
-pub fn stderr(o: &Output) -> String {
+pub(crate) fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }

@@ -13,12 +13,12 @@ use egui_kittest::Harness;
 use pfc_workbench::gui::{PersistedState, WorkbenchApp};
 
 /// The window on `state`, its first runs shown.
-pub fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
+pub(crate) fn harness_with(state: PersistedState) -> Harness<'static, WorkbenchApp> {
     harness_at([1600.0, 1000.0], state)
 }
 
 /// The window at `size` on `state`, its first runs shown.
-pub fn harness_at(size: [f32; 2], state: PersistedState) -> Harness<'static, WorkbenchApp> {
+pub(crate) fn harness_at(size: [f32; 2], state: PersistedState) -> Harness<'static, WorkbenchApp> {
     let app = WorkbenchApp::new(state, None);
     let mut harness = Harness::builder()
         .with_size(size)
@@ -29,12 +29,12 @@ pub fn harness_at(size: [f32; 2], state: PersistedState) -> Harness<'static, Wor
 }
 
 /// The window on the default state (the embedded default scenario).
-pub fn harness() -> Harness<'static, WorkbenchApp> {
+pub(crate) fn harness() -> Harness<'static, WorkbenchApp> {
     harness_with(PersistedState::default())
 }
 
 /// Runs frames, waits for the background simulation, and runs again to show its result.
-pub fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
+pub(crate) fn settle(harness: &mut Harness<'static, WorkbenchApp>) {
     harness.run_ok();
     harness.state_mut().wait_for_simulation();
     harness.run();

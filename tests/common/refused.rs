@@ -4,7 +4,7 @@
 use crate::cli::{run, stderr};
 
 /// Runs `args`, expects bad input (exit code 2, one line on standard error) and returns the line.
-pub fn refused(args: &[&str]) -> String {
+pub(crate) fn refused(args: &[&str]) -> String {
     let o = run(args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{args:?} is bad input: {err}");

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 /// Every `.rs` file under `dir`, at any depth, appended to `out` in no particular order.
-pub fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+pub(crate) fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let entries = std::fs::read_dir(dir).expect("a source folder is readable");
     for entry in entries.flatten() {
         let path = entry.path();

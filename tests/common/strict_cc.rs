@@ -4,7 +4,7 @@
 use std::process::Command;
 
 /// `cc -std=c99 -Wall -Wextra -pedantic -Werror -O2`: every warning an error.
-pub fn strict_cc() -> Command {
+pub(crate) fn strict_cc() -> Command {
     let mut cc = Command::new("cc");
     cc.args([
         "-std=c99",

@@ -6,7 +6,7 @@ use pfc_workbench::gui::WorkbenchApp;
 use pfc_workbench::gui::persisted::MainTab;
 
 /// As [`crate::common::settle`], waiting for the tabs' background computations too.
-pub fn settle_all(harness: &mut Harness<'static, WorkbenchApp>) {
+pub(crate) fn settle_all(harness: &mut Harness<'static, WorkbenchApp>) {
     harness.run_ok();
     harness.state_mut().wait_for_background();
     harness.run_ok();
@@ -15,7 +15,7 @@ pub fn settle_all(harness: &mut Harness<'static, WorkbenchApp>) {
 }
 
 /// Shows `tab` and waits for what it computes.
-pub fn open_tab(harness: &mut Harness<'static, WorkbenchApp>, tab: MainTab) {
+pub(crate) fn open_tab(harness: &mut Harness<'static, WorkbenchApp>, tab: MainTab) {
     harness.state_mut().view_mut().tab = tab;
     settle_all(harness);
 }

@@ -45,7 +45,7 @@ mod tuning;
 
 /// What the panel shows besides the scenario.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct ParamsContext<'a> {
+pub(super) struct ParamsContext<'a> {
     /// The last runs, for the engine's derived figures (PFC designs, move duration).
     pub runs: Option<&'a RunSet>,
     /// The value the engine refused last, shown beside its slider.
@@ -53,7 +53,11 @@ pub struct ParamsContext<'a> {
 }
 
 /// The whole panel. Returns an edit command when the user changed a value.
-pub fn parameters_ui(ui: &mut Ui, scenario: &Scenario, ctx: &ParamsContext<'_>) -> Option<Command> {
+pub(super) fn parameters_ui(
+    ui: &mut Ui,
+    scenario: &Scenario,
+    ctx: &ParamsContext<'_>,
+) -> Option<Command> {
     let mut draft = scenario.clone();
     let mut ed = Editor {
         rejection: ctx.rejection,
@@ -104,7 +108,7 @@ const LABEL_AND_VALUE_WIDTH: f32 = 240.0;
 /// decimals, with its loop for a speed loop's), so that other panels (the auto-tuner's results)
 /// say it as the sliders do; `None` for a field this panel has no slider for.
 #[must_use]
-pub fn shown_field(path: &str) -> Option<Shown> {
+pub(super) fn shown_field(path: &str) -> Option<Shown> {
     let moves = [&JERK_TIME, &VMAX, &AMAX, &SHAPER_FREQUENCY]
         .into_iter()
         .find(|q| q.path() == path)

@@ -102,7 +102,7 @@ struct Changed {
 }
 
 /// The narrowest plot drawn beside the others \[points]; below three of these the plots stack.
-pub const MIN_PLOT_WIDTH: f32 = 300.0;
+pub(super) const MIN_PLOT_WIDTH: f32 = 300.0;
 
 /// The lowest plot drawn when the plots stack \[points]; below it the stack scrolls.
 const MIN_PLOT_HEIGHT: f32 = 180.0;
