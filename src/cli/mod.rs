@@ -32,6 +32,7 @@ use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::export::drive_terms::ExportFormat;
 use crate::engine::identification::ExcitationKind;
+use crate::engine::scenario::presets;
 use crate::engine::studies::{Objective, StaleExpectations, Suppressor};
 
 pub use error::CliError;
@@ -54,7 +55,7 @@ pub enum Command {
     /// Simulate one scenario and print its metrics.
     Simulate(SimulateArgs),
     /// Run the paper's comparison (Tables 1 and 2) on a scenario (default: cascaded_pfc).
-    #[command(mut_arg("scenario", |a| a.required(false).default_value("cascaded_pfc")))]
+    #[command(mut_arg("scenario", |a| a.required(false).default_value(presets::DEFAULT_PRESET)))]
     Compare(CompareArgs),
     /// Write a report without a window: figures (SVG, PNG), scorecard and tables (Markdown,
     /// CSV) and the scenario used.
