@@ -6,7 +6,7 @@ use thiserror::Error;
 
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    ExcitationError, FlexibleError, IdentifyError, MeasuredError, RingingError, UnknownUnit,
+    ExcitationError, FlexibleError, IdentifyError, ReadError, RingingError, UnitError,
 };
 use crate::engine::studies::{ShardError, SweepAxisError};
 
@@ -32,23 +32,23 @@ pub enum CliError {
         /// What is wrong with it.
         reason: ShardError,
     },
-    /// A column's `NAME:UNIT` names an unknown unit.
+    /// A column's `NAME:UNIT` names an unknown unit, or one of another quantity.
     #[error("--{flag} {spec}: {reason}")]
     ColumnUnit {
         /// The flag, e.g. `time`.
         flag: &'static str,
         /// The column as given.
         spec: String,
-        /// The unit that is not known.
-        reason: UnknownUnit,
+        /// What is wrong with the unit.
+        reason: UnitError,
     },
-    /// A measured trace cannot be read (header, a cell, a missing column).
+    /// A record cannot be read (header, a column, a cell) or put in the axis's terms.
     #[error("{path}: {reason}")]
     Measured {
-        /// The trace file.
+        /// The record file.
         path: String,
-        /// The reader's message, with line and column.
-        reason: MeasuredError,
+        /// The reader's message, with line, column or field.
+        reason: ReadError,
     },
     /// The trace has no current column to identify from.
     #[error("{path}: no current column: name it with --current")]

@@ -60,7 +60,7 @@ pub(super) fn report(args: &ReportArgs) -> Result<Outcome, CliError> {
     let identified = args
         .identify
         .as_deref()
-        .map(|record| identify_file(record, &DriveSetup::of(&checked.get().plant)))
+        .map(|record| identify_file(record, &args.record, &DriveSetup::of(&checked.get().plant)))
         .transpose()?;
     let files = report::write(
         &checked,

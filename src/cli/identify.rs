@@ -1,15 +1,16 @@
-//! `identify`: fit the rigid model to a recorded move, from a CSV trace whose columns are guessed
-//! from the header or named with their units, and optionally write it into a scenario file.
+//! `identify`: fit the rigid model to a recorded move, from a record whose columns are guessed
+//! from the header or named with their units (the engine's one reader, in the axis's terms),
+//! and optionally write it into a scenario file.
 
 use std::path::Path;
 
 pub(super) mod flexible;
 
+use super::record::{read, stated};
 use super::{CliError, IdentifyArgs, Outcome, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    Column, ColumnMapping, MeasuredTrace, RigidFit, Unit, fit_rigid_model, load_mode_from_ringing,
-    measured_header, parse_measured,
+    AxisUnits, MeasuredTrace, RigidFit, Signal, fit_rigid_model, load_mode_from_ringing,
 };
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::{StaleExpectations, write_scenario};
@@ -24,23 +25,34 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
         return ringing(args, from_s);
     }
     let path = args.trace.display().to_string();
-    let record = read_trace(args)?;
-    let current = record
-        .current_a
-        .as_ref()
+    let record = read_trace(args, args.force_constant_n_per_a, &[Signal::Command])?;
+    let force = record
+        .force()
         .ok_or_else(|| CliError::NoCurrent { path: path.clone() })?;
+    // A bridge until the rigid fit takes the force: the axis's force [N or N·m] as its
+    // "current" with kf = 1, so that an ampere record's numbers are those of kf·i.
     let fit = fit_rigid_model(
         &record.t_s,
         &record.motor_pos_m,
-        current,
-        args.force_constant_n_per_a
-            .unwrap_or(DEFAULT_FORCE_CONSTANT_N_PER_A),
-        args.count_m,
+        &force,
+        1.0,
+        record.count.unwrap_or(args.count_m),
         !args.no_dry_friction,
     )
     .map_err(|reason| CliError::Identify { path, reason })?;
-    let mut lines = fit_lines(&fit);
+    let mut lines = record.notes.clone();
+    lines.extend(fit_lines(&fit, record.units));
     if let Some(path) = &args.apply {
+        if record.units == AxisUnits::Rotary {
+            return Err(ScenarioError::Inconsistent {
+                field: path.display().to_string(),
+                message: "the fit is rotary (kg·m²): a scenario's axis is linear; give the \
+                          transmission (--lead-m-per-rev, or --gear-ratio with \
+                          --pinion-radius-m)"
+                    .to_owned(),
+            }
+            .into());
+        }
         apply(&fit, path, stale_expectations(args.drop_expected))?;
         lines.push(format!(
             "applied to the controller model of {}",
@@ -53,7 +65,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
 /// Fits the load mode to the ringing of the trace's load signal from `from_s`, and prints it.
 fn ringing(args: &IdentifyArgs, from_s: f64) -> Result<Outcome, CliError> {
     let path = args.trace.display().to_string();
-    let trace = read_trace(args)?;
+    let trace = read_trace(args, args.force_constant_n_per_a, &[])?;
     let (signal, name): (Vec<f64>, &str) = if let Some(a) = &trace.load_acc_m_s2 {
         (a.clone(), "load acceleration")
     } else if let Some(x2) = &trace.load_pos_m {
@@ -73,7 +85,11 @@ fn ringing(args: &IdentifyArgs, from_s: f64) -> Result<Outcome, CliError> {
     };
     let fit = load_mode_from_ringing(&trace.t_s, &signal, from_s)
         .map_err(|reason| CliError::Ringing { path, reason })?;
-    Ok([
+    Ok(trace
+        .notes
+        .iter()
+        .cloned()
+        .chain([
         format!(
             "load mode from the ringing of the {name} from {from_s} s ({:.1} periods, {} samples)",
             fit.periods, fit.samples
@@ -96,89 +112,62 @@ fn ringing(args: &IdentifyArgs, from_s: f64) -> Result<Outcome, CliError> {
             "residual (RMS)          {:.3e} of the amplitude",
             fit.relative_residual_rms
         ),
-    ]
+    ])
+    .collect::<Vec<_>>()
     .join("\n")
     .into())
 }
 
-/// The force constant when neither the command line nor a scenario gives one [N/A].
-const DEFAULT_FORCE_CONSTANT_N_PER_A: f64 = 20.0;
-
-/// The trace in SI units, with the columns named on the command line or guessed.
-fn read_trace(args: &IdentifyArgs) -> Result<MeasuredTrace, CliError> {
-    let path = args.trace.display().to_string();
-    let text = std::fs::read_to_string(&args.trace).map_err(|e| ScenarioError::Io {
-        path: path.clone(),
-        message: e.to_string(),
-    })?;
-    let measured = |reason| CliError::Measured {
-        path: path.clone(),
-        reason,
-    };
-    let (names, _) = measured_header(&text).map_err(measured)?;
-    let mut mapping = ColumnMapping::guess(&names).unwrap_or(ColumnMapping {
-        time: Column::si("t_s"),
-        motor_position: Column::si("motor_pos_m"),
-        current: Some(Column::si("current_a")),
-        load_position: None,
-        load_acceleration: None,
-        excitation: None,
-    });
-    if let Some(spec) = &args.time {
-        mapping.time = column("time", spec)?;
+/// The record in the axis's terms, with the columns named on the command line or guessed,
+/// the force constant `kf` [N/A] when given (by the command line or a scenario), and the
+/// signals in `needed` required.
+fn read_trace(
+    args: &IdentifyArgs,
+    kf: Option<f64>,
+    needed: &[Signal],
+) -> Result<MeasuredTrace, CliError> {
+    let mut columns = Vec::new();
+    for (signal, spec) in [
+        (Signal::Time, &args.time),
+        (Signal::MotorPosition, &args.position),
+        (Signal::Command, &args.current),
+        (Signal::LoadPosition, &args.load),
+        (Signal::LoadAcceleration, &args.load_acceleration),
+        (Signal::Excitation, &args.excitation),
+    ] {
+        if let Some(spec) = spec {
+            columns.push(stated(signal, spec)?);
+        }
     }
-    if let Some(spec) = &args.position {
-        mapping.motor_position = column("position", spec)?;
-    }
-    if let Some(spec) = &args.current {
-        mapping.current = Some(column("current", spec)?);
-    }
-    if let Some(spec) = &args.excitation {
-        mapping.excitation = Some(column("excitation", spec)?);
-    }
-    if let Some(spec) = &args.load {
-        mapping.load_position = Some(column("load", spec)?);
-    }
-    if let Some(spec) = &args.load_acceleration {
-        mapping.load_acceleration = Some(column("load-acceleration", spec)?);
-    }
-    parse_measured(&text, &mapping).map_err(measured)
+    let count_m = (args.count_m > 0.0).then_some(args.count_m);
+    read(
+        &args.trace,
+        &columns,
+        needed,
+        args.record.options(),
+        &args.record.axis(kf, count_m),
+    )
 }
 
-/// Reads the `NAME[:UNIT]` given to `--flag` (SI without a unit).
-fn column(flag: &'static str, spec: &str) -> Result<Column, CliError> {
-    let (name, unit) = match spec.split_once(':') {
-        Some((name, unit)) => (
-            name,
-            Unit::from_name(unit).map_err(|reason| CliError::ColumnUnit {
-                flag,
-                spec: spec.to_owned(),
-                reason,
-            })?,
-        ),
-        None => (spec, Unit::Si),
-    };
-    Ok(Column {
-        name: name.to_owned(),
-        unit,
-    })
-}
-
-/// The fitted parameters and the fit's residual, one per line.
-fn fit_lines(fit: &RigidFit) -> Vec<String> {
+/// The fitted parameters and the fit's residual, one per line, in the axis's `units`.
+fn fit_lines(fit: &RigidFit, units: AxisUnits) -> Vec<String> {
     let mut lines = vec![
-        format!("mass                {:.4} kg", fit.mass_kg),
+        format!("mass                {:.4} {}", fit.mass_kg, units.mass()),
         format!(
-            "viscous friction    {:.4} N·s/m",
-            fit.viscous_friction_n_s_per_m
+            "viscous friction    {:.4} {}",
+            fit.viscous_friction_n_s_per_m,
+            units.viscous()
         ),
     ];
     if let Some(fc) = fit.dry_friction_n {
-        lines.push(format!("dry friction        {fc:.4} N"));
+        lines.push(format!("dry friction        {fc:.4} {}", units.force()));
     }
     lines.push(format!(
-        "residual (RMS)      {:.3e} N·s², {:.3e} of kf·∬i over {} samples",
-        fit.residual_rms_n_s2, fit.relative_residual, fit.samples_used
+        "residual (RMS)      {:.3e} {}·s², {:.3e} of kf·∬i over {} samples",
+        fit.residual_rms_n_s2,
+        units.force(),
+        fit.relative_residual,
+        fit.samples_used
     ));
     lines
 }

@@ -15,6 +15,7 @@ mod export;
 mod help;
 mod identify;
 mod map;
+mod record;
 mod scenario;
 mod schema;
 mod shapers;
@@ -36,6 +37,7 @@ use crate::engine::scenario::presets;
 use crate::engine::studies::{Objective, StaleExpectations, Suppressor};
 
 pub use error::CliError;
+pub use record::RecordArgs;
 use scenario::parse_strategy;
 pub use scenario::{ScenarioArgs, load_with_overrides};
 pub use simulate::{figures_text, metrics_text};
@@ -200,6 +202,9 @@ pub struct ReportArgs {
     /// drive figures.
     #[arg(long, value_name = "RECORD.csv")]
     pub identify: Option<PathBuf>,
+    /// What the `--identify` record's header cannot say.
+    #[command(flatten)]
+    pub record: RecordArgs,
     /// Add the move map's pages: heat maps of the ready time per strategy on bang-bang jerk and
     /// cascaded PFC − industrial, where each strategy wins, every cell as CSV.
     #[arg(long)]
@@ -594,6 +599,10 @@ pub struct IdentifyArgs {
     /// scenario's).
     #[arg(long)]
     pub force_constant_n_per_a: Option<f64>,
+    /// What the record's header cannot say: sample rate, encoder scale, transmission, the
+    /// motor's constants, the decimal mark.
+    #[command(flatten)]
+    pub record: RecordArgs,
     /// With `--flexible`: the drive's current limit in A, to find clipped samples (default: the
     /// `--apply` scenario's, else unchecked).
     #[arg(long, requires = "flexible")]
@@ -602,19 +611,21 @@ pub struct IdentifyArgs {
     /// else an ideal current loop).
     #[arg(long, requires = "flexible")]
     pub current_loop_bandwidth_hz: Option<f64>,
-    /// The encoder count in m (0 for exact positions), for the direction's dead band.
+    /// A linear encoder's count in m (0 for exact positions): the scale of a position in
+    /// counts, and the direction's dead band.
     #[arg(long, default_value_t = 0.0)]
     pub count_m: f64,
     /// Do not fit dry friction.
     #[arg(long)]
     pub no_dry_friction: bool,
-    /// Time column as `NAME[:UNIT]` (UNIT: s, ms, us); guessed from the header by default.
+    /// Time column as `NAME[:UNIT]` (UNIT: s, ms, us, or sample for an index); guessed from
+    /// the header by default.
     #[arg(long)]
     pub time: Option<String>,
-    /// Motor position column as `NAME[:UNIT]` (m, mm, um).
+    /// Motor position column as `NAME[:UNIT]` (m, mm, um, nm, rad, mrad, deg, rev, counts).
     #[arg(long)]
     pub position: Option<String>,
-    /// Current column as `NAME[:UNIT]` (A, mA).
+    /// The drive's command column as `NAME[:UNIT]` (A, mA, V, %, ‰ of the rated current).
     #[arg(long)]
     pub current: Option<String>,
     /// Write the fitted mass and viscous friction into this scenario file's controller model;
@@ -632,10 +643,12 @@ pub struct IdentifyArgs {
     /// --simulate` writes it.
     #[arg(long)]
     pub flexible: bool,
-    /// Load position column as `NAME[:UNIT]` (m, mm, um); guessed from the header by default.
+    /// Load position column as `NAME[:UNIT]` (m, mm, um, or rad on a rotary axis); guessed
+    /// from the header by default.
     #[arg(long)]
     pub load: Option<String>,
-    /// Load acceleration column as `NAME[:UNIT]` (m/s2, mm/s2, g); guessed by default.
+    /// Load acceleration column as `NAME[:UNIT]` (m/s2, mm/s2, g, or rad/s2); guessed by
+    /// default.
     #[arg(long)]
     pub load_acceleration: Option<String>,
     /// Fit the load mode (frequency, damping) to the ringing of the load signal from this time
@@ -643,7 +656,7 @@ pub struct IdentifyArgs {
     /// load − motor position.
     #[arg(long, value_name = "T_S", conflicts_with = "flexible")]
     pub ringing_from_s: Option<f64>,
-    /// With `--flexible`: the excitation column as `NAME[:UNIT]` (A, mA).
+    /// With `--flexible`: the excitation column as `NAME[:UNIT]` (A, mA, V, %, ‰).
     #[arg(long, requires = "flexible")]
     pub excitation: Option<String>,
     /// With `--flexible`: fit over the band LOW..HIGH in Hz instead of the one the excitation

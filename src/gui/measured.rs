@@ -1,11 +1,14 @@
 //! Measured traces from a drive scope: the column-mapping window and the trace overlaid on the
 //! plots (as the paper's Fig. 7 compares simulation and experiment).
 //!
-//! The window only chooses columns and units; reading the file is the engine's
-//! [`parse_measured`](crate::engine::identification::parse_measured), whose errors name the line
-//! and the column. A mapping is remembered per file header in the persisted state ([`header_key`]);
-//! a header never seen before is pre-filled by the engine's [`ColumnMapping::guess`]. Nothing here
-//! converts or computes the signals.
+//! The window only chooses columns and units; reading the file is the engine's one reader
+//! ([`RecordFile`], whose errors name the line and the column). A mapping is remembered per
+//! file header in the persisted state ([`header_key`]); a header never seen before is
+//! pre-filled by the engine's guess ([`Header::column`]), and the reader's notes (a unit read as
+//! SI for want of one, metadata lines skipped, decimal commas, a guess refused) are shown. The
+//! units offered are the engine's for each signal that need no axis set-up (the window has no
+//! transmission or drive constants: rotary, counts, voltage and rated-share records are read by
+//! `identify`). Nothing here converts or computes the signals.
 
 use std::path::PathBuf;
 
@@ -13,7 +16,7 @@ use egui::{Align2, ComboBox, Grid, RichText, Ui};
 
 use super::command::Command;
 use super::widgets::BAD;
-use crate::engine::identification::{Column, ColumnMapping, MeasuredTrace, Unit, measured_header};
+use crate::engine::identification::{Column, ColumnMapping, Header, MeasuredTrace, Signal, Unit};
 
 /// A measured trace as overlaid on the plots.
 #[derive(Debug)]
@@ -43,66 +46,6 @@ pub(super) fn header_key(header: &[String]) -> String {
     header.join(",")
 }
 
-/// The signals a scope file may hold, in the window's order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Signal {
-    Time,
-    MotorPosition,
-    Current,
-    LoadPosition,
-    LoadAcceleration,
-    Excitation,
-}
-
-impl Signal {
-    const ALL: [Self; 6] = [
-        Self::Time,
-        Self::MotorPosition,
-        Self::Current,
-        Self::LoadPosition,
-        Self::LoadAcceleration,
-        Self::Excitation,
-    ];
-
-    fn label(self) -> &'static str {
-        match self {
-            Self::Time => "time",
-            Self::MotorPosition => "motor position",
-            Self::Current => "current",
-            Self::LoadPosition => "load position",
-            Self::LoadAcceleration => "load acceleration",
-            Self::Excitation => "excitation (frequency response)",
-        }
-    }
-
-    fn required(self) -> bool {
-        matches!(self, Self::Time | Self::MotorPosition)
-    }
-
-    /// The units offered, with their names for this signal.
-    fn units(self) -> &'static [(Unit, &'static str)] {
-        match self {
-            Self::Time => &[(Unit::Si, "s"), (Unit::Milli, "ms"), (Unit::Micro, "µs")],
-            Self::MotorPosition | Self::LoadPosition => {
-                &[(Unit::Si, "m"), (Unit::Milli, "mm"), (Unit::Micro, "µm")]
-            }
-            Self::Current | Self::Excitation => &[(Unit::Si, "A"), (Unit::Milli, "mA")],
-            Self::LoadAcceleration => &[
-                (Unit::Si, "m/s²"),
-                (Unit::Milli, "mm/s²"),
-                (Unit::Gravity, "g"),
-            ],
-        }
-    }
-
-    fn unit_name(self, unit: Unit) -> &'static str {
-        self.units()
-            .iter()
-            .find(|(u, _)| *u == unit)
-            .map_or("?", |(_, n)| n)
-    }
-}
-
 /// One signal's choice: a column of the header (or none) and its unit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Choice {
@@ -116,6 +59,8 @@ pub(super) struct MappingWindow {
     path: PathBuf,
     header: Vec<String>,
     choices: [Choice; 6],
+    /// The reader's notes on the header and its guess.
+    notes: Vec<String>,
     /// Why the last attempt failed (the engine's message).
     pub error: Option<String>,
 }
@@ -123,46 +68,40 @@ pub(super) struct MappingWindow {
 impl MappingWindow {
     /// A window for `path` with `header`, pre-filled from `remembered` or the engine's guess.
     #[must_use]
-    pub(super) fn new(
-        path: PathBuf,
-        header: Vec<String>,
-        remembered: Option<&ColumnMapping>,
-    ) -> Self {
-        let guessed = ColumnMapping::guess(&header);
-        let mapping = remembered.or(guessed.as_ref());
-        let find = |c: Option<&Column>| {
+    pub(super) fn new(path: PathBuf, header: &Header, remembered: Option<&ColumnMapping>) -> Self {
+        let names = header.names();
+        let mut notes = header.notes.clone();
+        let find = |c: Option<&Column>, signal: Signal| {
             c.map_or(
                 Choice {
                     column: None,
-                    unit: Unit::Si,
+                    unit: signal.si(),
                 },
                 |c| Choice {
-                    column: header.iter().position(|h| *h == c.name),
+                    column: names.iter().position(|h| *h == c.name),
                     unit: c.unit,
                 },
             )
         };
-        let mut choices = match mapping {
-            Some(m) => [
-                find(Some(&m.time)),
-                find(Some(&m.motor_position)),
-                find(m.current.as_ref()),
-                find(m.load_position.as_ref()),
-                find(m.load_acceleration.as_ref()),
-                find(m.excitation.as_ref()),
-            ],
-            None => [find(None); 6],
-        };
-        // Nothing known: the first two columns are the usual time and position.
-        for (k, c) in choices.iter_mut().take(2).enumerate() {
-            if c.column.is_none() && k < header.len() {
-                c.column = Some(k);
-            }
-        }
+        let choices = Signal::ALL.map(|signal| match remembered {
+            Some(m) => find(m.column(signal), signal),
+            None => match header.column(signal, None) {
+                Ok(Some((column, note))) => {
+                    notes.extend(note);
+                    find(Some(&column), signal)
+                }
+                Ok(None) => find(None, signal),
+                Err(e) => {
+                    notes.push(e.to_string());
+                    find(None, signal)
+                }
+            },
+        });
         Self {
             path,
-            header,
+            header: names,
             choices,
+            notes,
             error: None,
         }
     }
@@ -241,10 +180,10 @@ impl MappingWindow {
                                 .response
                                 .labelled_by(label.id);
                             ComboBox::from_id_salt(("measured-unit", signal.label()))
-                                .selected_text(signal.unit_name(choice.unit))
+                                .selected_text(choice.unit.name())
                                 .show_ui(ui, |ui| {
-                                    for (unit, name) in signal.units() {
-                                        ui.selectable_value(&mut choice.unit, *unit, *name);
+                                    for unit in signal.linear_units() {
+                                        ui.selectable_value(&mut choice.unit, unit, unit.name());
                                     }
                                 })
                                 .response
@@ -253,6 +192,9 @@ impl MappingWindow {
                             ui.end_row();
                         }
                     });
+                for note in &self.notes {
+                    ui.label(RichText::new(note).weak());
+                }
                 if let Some(e) = &self.error {
                     ui.label(RichText::new(e).color(BAD));
                 }
@@ -277,19 +219,4 @@ impl MappingWindow {
             });
         command
     }
-}
-
-/// Reads the header of `text` (the engine's [`measured_header`]).
-///
-/// # Errors
-/// The engine's message for an empty file, or a header of fewer than two columns.
-pub(super) fn read_header(text: &str) -> Result<Vec<String>, String> {
-    let (names, _) = measured_header(text).map_err(|e| e.to_string())?;
-    if names.len() < 2 {
-        return Err(format!(
-            "line 1: the header has {} column, at least time and motor position are needed",
-            names.len()
-        ));
-    }
-    Ok(names)
 }

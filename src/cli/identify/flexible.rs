@@ -4,13 +4,13 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{
-    CliError, DEFAULT_FORCE_CONSTANT_N_PER_A, IdentifyArgs, Outcome, read_trace, stale_expectations,
-};
+use super::super::RecordArgs;
+use super::super::record::read;
+use super::{CliError, IdentifyArgs, Outcome, read_trace, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    ColumnMapping, DriveSetup, Estimate, FitOptions, FlexibleFit, MeasuredError, MeasuredTrace,
-    OutputSignal, Record, identify_flexible_with, measured_header, parse_measured,
+    CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate, FitOptions, FlexibleFit,
+    MeasuredTrace, OutputSignal, Record, Signal, identify_flexible_with,
 };
 use crate::engine::linear;
 use crate::engine::scenario::{Scenario, write_atomically};
@@ -19,7 +19,6 @@ use crate::engine::studies::write_scenario;
 /// Identifies the record, prints the fit, writes the responses and applies it when asked.
 pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     let path = args.trace.display().to_string();
-    let trace = read_trace(args)?;
     let scenario = args
         .apply
         .as_deref()
@@ -34,9 +33,10 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
         },
         |s| DriveSetup::of(&s.plant),
     );
-    if let Some(kf) = args.force_constant_n_per_a {
-        setup.force_constant_n_per_a = kf;
-    }
+    let kf = args
+        .force_constant_n_per_a
+        .or(scenario.as_ref().map(|s| s.plant.force_constant_n_per_a));
+    let trace = read_trace(args, kf, &[Signal::Command])?;
     if let Some(limit) = args.current_limit_a {
         setup.current_limit_a = Some(limit);
     }
@@ -47,14 +47,19 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
         band_hz: args.band,
         modes: args.modes,
     };
+    let notes = drive_of(&trace, &mut setup);
     let (fit, record_len, sample_time_s) = identify_trace(&trace, &path, &setup, options)?;
     if let Some(bode) = &args.bode {
         write_atomically(bode, bode_csv(&fit).as_bytes())?;
     }
     let mut text = if args.json {
-        json(&fit)
+        json(&fit, &notes)
     } else {
-        table(&fit, record_len, sample_time_s, &setup)
+        notes
+            .iter()
+            .map(|n| format!("{n}\n"))
+            .chain([table(&fit, record_len, sample_time_s, &setup, &trace)])
+            .collect()
     };
     if let (Some(target), Some(mut scenario)) = (&args.apply, scenario) {
         scenario.plant = fit.applied_to(&scenario.plant);
@@ -106,6 +111,20 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     Ok(text.into())
 }
 
+/// Takes the record's command into the drive's set-up: its factor to force as the force
+/// constant (N/A, or N/V for a voltage, whose current limit is then not checked). Returns the
+/// notes to print before the fit: the reader's, and what was not checked.
+fn drive_of(trace: &MeasuredTrace, setup: &mut DriveSetup) -> Vec<String> {
+    let mut notes = trace.notes.clone();
+    if let Some(command) = trace.command {
+        setup.force_constant_n_per_a = command.force_per_unit;
+        if command.kind == CommandKind::Voltage && setup.current_limit_a.take().is_some() {
+            notes.push("the command is a voltage: the current limit is not checked".to_owned());
+        }
+    }
+    notes
+}
+
 /// Identifies `trace` (read from `path`) with `setup` and `options` (by default over the excited
 /// band, the order the response asks for): the fit, the record's samples and its sample time [s].
 fn identify_trace(
@@ -123,33 +142,34 @@ fn identify_trace(
     Ok((fit, record.current_a.len(), record.sample_time_s))
 }
 
-/// Reads the record at `path`, its columns guessed from its header, and identifies it with
-/// `setup` (the report's `--identify`).
+/// Reads the record at `path`, its columns guessed from its header and what it cannot say from
+/// `record`, and identifies it with `setup` (the report's `--identify`).
 pub(in crate::cli) fn identify_file(
     path: &Path,
+    record: &RecordArgs,
     setup: &DriveSetup,
 ) -> Result<FlexibleFit, CliError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-        path: name.clone(),
-        message: e.to_string(),
-    })?;
-    let measured = |reason| CliError::Measured {
-        path: name.clone(),
-        reason,
-    };
-    let (header, _) = measured_header(&text).map_err(measured)?;
-    let mapping = ColumnMapping::guess(&header).ok_or_else(|| {
-        measured(MeasuredError::Format(
-            "the header names no time and motor position columns (t_s, motor_pos_m)".to_owned(),
-        ))
-    })?;
-    let trace = parse_measured(&text, &mapping).map_err(measured)?;
-    identify_trace(&trace, &name, setup, FitOptions::default()).map(|(fit, _, _)| fit)
+    let axis = record.axis(Some(setup.force_constant_n_per_a), None);
+    let trace = read(path, &[], &[Signal::Command], record.options(), &axis)?;
+    let mut setup = *setup;
+    drive_of(&trace, &mut setup);
+    identify_trace(
+        &trace,
+        &path.display().to_string(),
+        &setup,
+        FitOptions::default(),
+    )
+    .map(|(fit, _, _)| fit)
 }
 
 /// The fit as a table, one figure per line.
-fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSetup) -> String {
+fn table(
+    fit: &FlexibleFit,
+    samples: usize,
+    sample_time_s: f64,
+    setup: &DriveSetup,
+    trace: &MeasuredTrace,
+) -> String {
     let motor = &fit.responses[0].frf;
     let mut lines = vec![
         format!(
@@ -169,14 +189,16 @@ fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSet
         ),
         format!(
             "band {:.3} to {:.3} Hz, {} averages of {} samples (lines every {:.4} Hz), mean \
-             coherence {:.3}, kf {} N/A",
+             coherence {:.3}, kf {} {}/{}",
             fit.band_hz.0,
             fit.band_hz.1,
             motor.averages,
             motor.segment_samples,
             1.0 / (motor.segment_samples as f64 * sample_time_s),
             fit.mean_coherence,
-            setup.force_constant_n_per_a
+            setup.force_constant_n_per_a,
+            trace.units.force(),
+            trace.command.map_or("A", |c| c.kind.unit())
         ),
         String::new(),
         format!("{:<28}value ± 95 % bound", "figure"),
@@ -238,8 +260,9 @@ fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSet
     lines.join("\n")
 }
 
-/// The fit as JSON: every figure with its 95 % bound, the band and the record's quality.
-fn json(fit: &FlexibleFit) -> String {
+/// The fit as JSON: every figure with its 95 % bound, the band, the record's quality and the
+/// reader's notes.
+fn json(fit: &FlexibleFit, notes: &[String]) -> String {
     let estimate =
         |e: &Estimate| serde_json::json!({ "value": e.value, "relative_95": e.relative_95 });
     let value = serde_json::json!({
@@ -265,6 +288,7 @@ fn json(fit: &FlexibleFit) -> String {
         "measured_anti_resonances_hz": fit.measured_anti_resonances_hz,
         "iterations": fit.iterations,
         "warnings": fit.warnings,
+        "notes": notes,
         "modes": fit.modes,
         "order_note": fit.order_note,
         "two_mass_information": fit.two_mass_information,

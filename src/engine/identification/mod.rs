@@ -4,8 +4,9 @@
 //! Its files, from the floor up; a file uses only the ones before it here:
 //!
 //! - `least_squares`: the Levenberg–Marquardt solver the fits share.
-//! - `measured`: measured drive-scope traces ([`MeasuredTrace`]), their columns mapped
-//!   ([`ColumnMapping`]) and their units.
+//! - `record/`: the one reader of records: a drive scope's export (or the workbench's own) in
+//!   its dialect, its columns guessed or named ([`ColumnMapping`]) with their units ([`Unit`]),
+//!   and turned into the axis's terms ([`MeasuredTrace`], [`read_record`]).
 //! - `rigid`: the rigid model fitted to one move by least squares ([`fit_rigid_model`]).
 //! - `excitation`: the frequency-response experiment's excitation (chirp, multisine, PRBS:
 //!   [`Excitation`]) and its simulation on the workbench's plant under a stabilising loop
@@ -22,7 +23,7 @@ mod excitation;
 mod flexible;
 mod frf;
 mod least_squares;
-mod measured;
+mod record;
 mod rigid;
 mod ringing;
 
@@ -36,9 +37,11 @@ pub use flexible::{
     identify_flexible, identify_flexible_in, identify_flexible_with, unwrapped_phase_deg,
 };
 pub use frf::{Frf, FrfError, RESOLVED_LINES, closed_loop_frf};
-pub use measured::{
-    Column, ColumnMapping, MeasuredError, MeasuredTrace, UNIT_NAMES, Unit, UnknownUnit,
-    measured_header, parse_measured,
+pub use record::{
+    AxisError, AxisSetup, AxisUnits, Channel, Column, ColumnMapping, CommandKind, CommandScale,
+    DEFAULT_FORCE_CONSTANT_N_PER_A, Dialect, Header, HeaderColumn, MeasuredRecord, MeasuredTrace,
+    Quantity, ReadError, ReadOptions, RecordError, RecordFile, Signal, StatedColumn, UNIT_NAMES,
+    Unit, UnitError, axis_trace, read_record,
 };
 pub use rigid::{IdentifyError, RigidFit, fit_rigid_model};
 pub use ringing::{Decrement, RingingError, RingingFit, load_mode_from_ringing};

@@ -14,14 +14,16 @@ use super::super::command::{Command, FileAction, Load, Target};
 use super::super::files;
 use super::super::identify::IdentifyWindow;
 use super::super::identify_flexible::FlexibleWindow;
-use super::super::measured::{MappingWindow, Measured, header_key, read_header};
+use super::super::measured::{MappingWindow, Measured, header_key};
 use super::super::questions::Question;
 use super::super::widgets::Rejection;
 use super::{Level, Message, WorkbenchApp};
 use crate::engine::control::law::Precision;
 use crate::engine::export::codegen::{self, CodeOptions};
 use crate::engine::export::drive_terms::{DriveTable, ExportFormat};
-use crate::engine::identification::{ColumnMapping, parse_measured};
+use crate::engine::identification::{
+    AxisSetup, ColumnMapping, ReadOptions, RecordFile, axis_trace,
+};
 use crate::engine::scenario::presets;
 use crate::engine::scenario::{Scenario, schema, write_atomically};
 use crate::engine::studies::{StaleExpectations, scenario_to_write, verify_expected};
@@ -431,12 +433,13 @@ impl WorkbenchApp {
     /// Reads the header of a measured CSV and opens the mapping window, pre-filled from the
     /// mapping remembered for that header or the engine's guess.
     fn import_measured(&mut self, path: PathBuf) {
-        let header = std::fs::read_to_string(&path)
-            .map_err(|e| e.to_string())
-            .and_then(|text| read_header(&text));
-        match header {
-            Ok(header) => {
-                let remembered = self.state.measured_mappings.get(&header_key(&header));
+        match RecordFile::open(&path, ReadOptions::default()) {
+            Ok(file) => {
+                let header = file.header();
+                let remembered = self
+                    .state
+                    .measured_mappings
+                    .get(&header_key(&header.names()));
                 self.window.floating.mapping = Some(MappingWindow::new(path, header, remembered));
             }
             Err(e) => self.error(format!(
@@ -446,13 +449,14 @@ impl WorkbenchApp {
         }
     }
 
-    /// Reads a measured CSV with `mapping` (the engine's parser) and overlays it.
+    /// Reads a measured CSV with `mapping` (the engine's reader, on a linear axis) and overlays
+    /// it.
     fn load_measured(&mut self, path: PathBuf, mapping: &ColumnMapping) {
-        let parsed = std::fs::read_to_string(&path)
+        let parsed = RecordFile::open(&path, ReadOptions::default())
+            .and_then(|file| Ok((file.header().names(), file.read(mapping)?)))
             .map_err(|e| e.to_string())
-            .and_then(|text| {
-                let header = read_header(&text)?;
-                let trace = parse_measured(&text, mapping).map_err(|e| e.to_string())?;
+            .and_then(|(header, record)| {
+                let trace = axis_trace(record, &AxisSetup::default()).map_err(|e| e.to_string())?;
                 Ok((header, trace))
             });
         match parsed {

@@ -3,7 +3,7 @@
 //! ([`OutputSignal`]). The floor of the flexible models: it names no model and no fit.
 
 use super::error::FlexibleError;
-use crate::engine::identification::measured::MeasuredTrace;
+use crate::engine::identification::record::MeasuredTrace;
 use crate::engine::model::plant::PlantConfig;
 
 /// What the drive tells about itself, known to the fit.

@@ -1,0 +1,42 @@
+//! The one reader of records from real axes: a drive scope's or a data logger's export, or the
+//! workbench's own (`simulate --csv`, `excite --simulate`), read in its dialect, its columns
+//! guessed from the header or named, its units read, and turned into the axis's terms for the
+//! fits. Every front end that reads a record calls it.
+//!
+//! Its files, from the floor up; a file uses only the ones before it here:
+//!
+//! - `units`: the units a column may be in ([`Unit`]), each with its [`Quantity`] and its
+//!   factor to SI.
+//! - `error`: why a record cannot be read ([`RecordError`]).
+//! - `signal`: the signals a record holds ([`Signal`]) and a mapping of columns to them
+//!   ([`ColumnMapping`]).
+//! - `dialect`: the text's dialect ([`Dialect`]): byte-order mark, separator, decimal comma,
+//!   metadata lines, units row.
+//! - `header`: the header read as signals ([`Header`]): the usual names, the units in them, the
+//!   guess or its refusal.
+//! - `rows`: the file opened ([`RecordFile`]) and its rows streamed into the mapped columns
+//!   ([`MeasuredRecord`]).
+//! - `axis`: the record in the axis's terms ([`axis_trace`], [`MeasuredTrace`]) with what the
+//!   file cannot say ([`AxisSetup`]).
+//! - `read`: the one entry from a file to the axis's terms ([`read_record`]).
+
+mod axis;
+mod dialect;
+mod error;
+mod header;
+mod read;
+mod rows;
+mod signal;
+mod units;
+
+pub use axis::{
+    AxisError, AxisSetup, AxisUnits, CommandKind, CommandScale, DEFAULT_FORCE_CONSTANT_N_PER_A,
+    MeasuredTrace, axis_trace,
+};
+pub use dialect::Dialect;
+pub use error::RecordError;
+pub use header::{Header, HeaderColumn};
+pub use read::{ReadError, read_record};
+pub use rows::{Channel, MeasuredRecord, ReadOptions, RecordFile};
+pub use signal::{Column, ColumnMapping, Signal, StatedColumn};
+pub use units::{Quantity, UNIT_NAMES, Unit, UnitError};
