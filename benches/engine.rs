@@ -1,7 +1,8 @@
 //! Engine benchmarks: one 2-s run through the public path (check, design, run, metrics), with a
 //! force step on the load, with four drive filters, the same run of each strategy, the GUI's re-simulation of four strategies, the paper's
 //! comparison (16 runs), a 200-case robustness envelope, the loop analysis of the stability view,
-//! the notch placement, one auto-tune, and the flexible model's identification from a frequency-response record.
+//! the notch placement, one auto-tune, the flexible model's identification from a frequency-response record,
+//! and the reading of a 10-minute record at 4 kHz.
 
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
@@ -10,7 +11,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::identification::{
-    DriveSetup, Experiment, Record, identify_flexible, simulate_experiment,
+    AxisSetup, DriveSetup, Experiment, ReadOptions, Record, identify_flexible, read_record,
+    simulate_experiment,
 };
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
@@ -300,5 +302,47 @@ fn identification(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, engine, tuning, maps, identification);
+/// A scope export of 10 minutes at 4 kHz (2.4 million rows, 6 columns, units in the header),
+/// written once to a temporary file and read by the one reader into the axis's terms.
+fn records(c: &mut Criterion) {
+    use std::io::Write as _;
+    const ROWS: usize = 2_400_000;
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("scope.csv");
+    {
+        let file = std::fs::File::create(&path).expect("create the record");
+        let mut out = std::io::BufWriter::new(file);
+        writeln!(
+            out,
+            "Time [s],Position [mm],Current [A],Load position [mm],Load acceleration [m/s2],\
+             Excitation [A]"
+        )
+        .expect("write");
+        for n in 0..ROWS {
+            let t = n as f64 / 4000.0;
+            let (s, c) = (t * 7.0).sin_cos();
+            writeln!(
+                out,
+                "{t:.6},{:.6},{:.5},{:.6},{:.5},{:.5}",
+                120.0 * s,
+                2.5 * c,
+                119.9 * s,
+                -3.1 * s,
+                0.5 * c
+            )
+            .expect("write");
+        }
+    }
+    let axis = AxisSetup::default();
+    c.bench_function("read_record__10_min_at_4_khz", |b| {
+        b.iter(|| {
+            let trace = read_record(&path, &[], &[], ReadOptions::default(), &axis)
+                .expect("the record reads");
+            assert_eq!(trace.t_s.len(), ROWS, "every row");
+            black_box(trace)
+        });
+    });
+}
+
+criterion_group!(benches, engine, tuning, maps, identification, records);
 criterion_main!(benches);
