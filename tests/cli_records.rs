@@ -1,0 +1,133 @@
+//! `identify` on records from real axes, on the command line: the workbench's own simulated move
+//! rewritten as a scope writes it (a header with units in mm, a reference column; a rotary
+//! encoder in rad behind a 10 mm lead with a torque constant; a sample index) gives the same
+//! rigid fit as the record it came from, and the reader's notes print before the fit. It is not
+//! the fit's test (`tests/identify.rs`, `tests/cli_identify.rs`).
+
+#[path = "common/cli.rs"]
+mod cli;
+
+use std::f64::consts::TAU;
+use std::path::Path;
+
+use cli::{run, stderr, stdout};
+
+/// The columns of `simulate --csv`'s record: time [s], motor position [m], current [A].
+fn simulated(dir: &Path) -> (String, Vec<[f64; 3]>) {
+    let csv = dir.join("move.csv");
+    let path = csv.to_str().expect("utf-8").to_owned();
+    let o = run(&["simulate", "cascaded_pfc", "--csv", &path]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).expect("read the record");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let at = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("`{name}` in {header:?}"))
+    };
+    let (t, x, i) = (at("t_s"), at("motor_pos_m"), at("current_a"));
+    let rows = lines
+        .map(|l| {
+            let cells: Vec<f64> = l.split(',').map(|c| c.parse().expect("a number")).collect();
+            [cells[t], cells[x], cells[i]]
+        })
+        .collect();
+    (path, rows)
+}
+
+/// The fit's figures (mass, viscous and dry friction) in `identify`'s output.
+fn figures(output: &str) -> Vec<&str> {
+    output
+        .lines()
+        .filter(|l| {
+            l.starts_with("mass") || l.starts_with("viscous") || l.starts_with("dry friction")
+        })
+        .collect()
+}
+
+fn identify(args: &[&str]) -> String {
+    let o = run(&[&["identify"], args].concat());
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    stdout(&o)
+}
+
+#[test]
+fn a_scope_header_in_mm_with_a_reference_gives_the_fit_of_the_record_in_m() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let (own, rows) = simulated(dir.path());
+    let linear = identify(&[&own]);
+    let mut text = String::from("\u{feff}Time [s];Reference [mm];Position [mm];Current [A]\n");
+    for [t, x, i] in &rows {
+        let row = format!("{t:e};{:e};{:e};{i:e}\n", 1e3 * x + 0.5, 1e3 * x);
+        text.push_str(&row);
+    }
+    let scope = dir.path().join("scope.csv");
+    std::fs::write(&scope, text).expect("write");
+    let read = identify(&[scope.to_str().expect("utf-8")]);
+    let (a, b) = (figures(&linear), figures(&read));
+    assert_eq!(a.len(), 3, "mass, viscous and dry friction: {linear}");
+    assert_eq!(a, b, "the same fit in mm as in m: {read}");
+}
+
+#[test]
+fn a_rotary_record_behind_a_10_mm_lead_gives_the_fit_of_its_linear_twin() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let (own, rows) = simulated(dir.path());
+    let lead = 0.010;
+    let linear = identify(&[&own, "--force-constant-n-per-a", "20"]);
+    let mut text = String::from("n,theta [rad],iq [mA]\n");
+    for (k, [_, x, i]) in rows.iter().enumerate() {
+        text.push_str(&format!("{k},{:e},{:e}\n", x * TAU / lead, 1e3 * i));
+    }
+    let rotary = dir.path().join("rotary.csv");
+    std::fs::write(&rotary, text).expect("write");
+    let path = rotary.to_str().expect("utf-8");
+    let rate = format!("{}", 1.0 / (rows[1][0] - rows[0][0]));
+    let kt = format!("{:e}", 20.0 * lead / TAU);
+    let read = identify(&[
+        path,
+        "--sample-rate-hz",
+        &rate,
+        "--lead-m-per-rev",
+        "0.01",
+        "--torque-constant-nm-per-a",
+        &kt,
+    ]);
+    assert_eq!(figures(&linear), figures(&read), "the twin's fit: {read}");
+    let note = read
+        .lines()
+        .position(|l| {
+            l == "the motor position `theta [rad]` is read in the axis's m through the lead of \
+                  0.01 m/rev"
+        })
+        .unwrap_or_else(|| panic!("the transmission said: {read}"));
+    let mass = read
+        .lines()
+        .position(|l| l.starts_with("mass"))
+        .expect("a mass");
+    assert!(note < mass, "the notes print before the fit: {read}");
+
+    // Without the lead the fit is rotary, in kg·m²; without the torque constant it is refused.
+    let rotary_fit = identify(&[
+        path,
+        "--sample-rate-hz",
+        &rate,
+        "--torque-constant-nm-per-a",
+        &kt,
+    ]);
+    assert!(
+        rotary_fit
+            .lines()
+            .any(|l| l.starts_with("mass") && l.ends_with(" kg·m²")),
+        "{rotary_fit}"
+    );
+    let o = run(&["identify", path, "--sample-rate-hz", &rate]);
+    assert!(!o.status.success(), "no torque constant");
+    assert!(
+        stderr(&o).contains("give torque_constant_nm_per_a (--torque-constant-nm-per-a)"),
+        "{}",
+        stderr(&o)
+    );
+}
