@@ -98,7 +98,7 @@ pub(super) fn sniff(
     let mut saw_data = false;
     for delimiter in SEPARATORS {
         match table(&candidates, delimiter) {
-            Found::Table(t) => {
+            TableFound::Table(t) => {
                 if best
                     .as_ref()
                     .is_none_or(|(b, _)| t.names.len() > b.names.len())
@@ -106,8 +106,8 @@ pub(super) fn sniff(
                     best = Some((t, delimiter));
                 }
             }
-            Found::NoHeader => saw_data = true,
-            Found::Nothing => {}
+            TableFound::NoHeader => saw_data = true,
+            TableFound::Nothing => {}
         }
     }
     let Some((table, delimiter)) = best else {
@@ -229,7 +229,7 @@ struct Table {
 }
 
 /// What one separator finds.
-enum Found {
+enum TableFound {
     Table(Table),
     /// Data, but no line before it to name the columns.
     NoHeader,
@@ -237,7 +237,7 @@ enum Found {
 }
 
 /// The table the lines make with `delimiter` between cells.
-fn table(lines: &[&Line], delimiter: u8) -> Found {
+fn table(lines: &[&Line], delimiter: u8) -> TableFound {
     let split: Vec<Vec<String>> = lines.iter().map(|l| cells(&l.text, delimiter)).collect();
     let wide = |c: &Vec<String>| {
         c.iter()
@@ -245,17 +245,17 @@ fn table(lines: &[&Line], delimiter: u8) -> Found {
             .is_some_and(|k| k >= 1)
     };
     let Some(last) = split.iter().rposition(wide) else {
-        return Found::Nothing;
+        return TableFound::Nothing;
     };
     let block = split[..=last]
         .iter()
         .rposition(|c| !wide(c))
         .map_or(0, |k| k + 1);
     let Some(data) = (block..=last).find(|&k| looks_like_data(&split[k])) else {
-        return Found::Nothing;
+        return TableFound::Nothing;
     };
     if data == block {
-        return Found::NoHeader;
+        return TableFound::NoHeader;
     }
     let above = data - 1;
     let (header, units) = if above > block && is_units_row(&split[above]) {
@@ -263,7 +263,7 @@ fn table(lines: &[&Line], delimiter: u8) -> Found {
     } else {
         (above, None)
     };
-    Found::Table(Table {
+    TableFound::Table(Table {
         header,
         units,
         data,
