@@ -53,6 +53,10 @@ pub struct Cli {
 
 /// The commands.
 #[derive(Debug, Subcommand)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "parsed once per process: a boxed variant would save nothing worth the indirection"
+)]
 pub enum Command {
     /// Simulate one scenario and print its metrics.
     Simulate(SimulateArgs),

@@ -310,6 +310,60 @@ impl AxisSetup {
         Ok((values, kind, Some(count)))
     }
 
+    /// The time column in s from its first sample: as read, or a sample index over the rate.
+    fn time_s(&self, time: Channel, notes: &mut Vec<String>) -> Result<Vec<f64>, AxisError> {
+        match (time.unit, self.sample_rate_hz) {
+            (Unit::Sample, Some(rate)) => Ok(time.values.iter().map(|n| n / rate).collect()),
+            (Unit::Sample, None) => Err(AxisError::Missing {
+                column: time.column,
+                why: "is a sample index: its time needs the sample rate",
+                field: "sample_rate_hz",
+            }),
+            (_, rate) => {
+                if rate.is_some() {
+                    notes.push(format!(
+                        "sample_rate_hz is not used: the record's time is `{}`",
+                        time.column
+                    ));
+                }
+                Ok(time.values)
+            }
+        }
+    }
+
+    /// A load signal (a position when `linear` is a length, else an acceleration) in the
+    /// axis's `units`; refused when it is on the other side (linear on a rotary axis, or
+    /// rotary on a linear one).
+    fn load(
+        &self,
+        channel: Channel,
+        linear: Quantity,
+        units: AxisUnits,
+    ) -> Result<Vec<f64>, AxisError> {
+        let quantity = channel.unit.quantity();
+        let (column, counts) = (channel.column.clone(), channel.unit == Unit::Count);
+        let (values, side) = if linear == Quantity::Length {
+            let (v, side, _) = self.position(channel)?;
+            (v, side)
+        } else {
+            let side = if quantity == linear {
+                AxisUnits::Linear
+            } else {
+                AxisUnits::Rotary
+            };
+            (channel.values, side)
+        };
+        if side == units {
+            Ok(values)
+        } else {
+            Err(AxisError::Mixed {
+                column,
+                quantity: if counts { Quantity::Counts } else { quantity },
+                axis: units,
+            })
+        }
+    }
+
     /// A command or excitation channel in its drive unit (A or V), and its kind.
     fn drive_unit(&self, channel: Channel) -> Result<(Vec<f64>, CommandKind), AxisError> {
         match channel.unit.quantity() {
@@ -339,26 +393,7 @@ impl AxisSetup {
 pub fn axis_trace(record: MeasuredRecord, setup: &AxisSetup) -> Result<MeasuredTrace, AxisError> {
     setup.check()?;
     let mut notes = Vec::new();
-    let time = record.time;
-    let t_s = match (time.unit, setup.sample_rate_hz) {
-        (Unit::Sample, Some(rate)) => time.values.iter().map(|n| n / rate).collect(),
-        (Unit::Sample, None) => {
-            return Err(AxisError::Missing {
-                column: time.column,
-                why: "is a sample index: its time needs the sample rate",
-                field: "sample_rate_hz",
-            });
-        }
-        (_, rate) => {
-            if rate.is_some() {
-                notes.push(format!(
-                    "sample_rate_hz is not used: the record's time is `{}`",
-                    time.column
-                ));
-            }
-            time.values
-        }
-    };
+    let t_s = setup.time_s(record.time, &mut notes)?;
     let motor_column = record.motor_position.column.clone();
     let (mut position, kind, mut count) = setup.position(record.motor_position)?;
     let transmission = setup.transmission()?;
@@ -398,36 +433,14 @@ pub fn axis_trace(record: MeasuredRecord, setup: &AxisSetup) -> Result<MeasuredT
         }
         (None, false) => (AxisUnits::Linear, None),
     };
-    let load = |channel: Option<Channel>, linear: Quantity| -> Result<_, AxisError> {
-        channel
-            .map(|c| {
-                let quantity = c.unit.quantity();
-                let (column, counts) = (c.column.clone(), c.unit == Unit::Count);
-                let (values, side) = if linear == Quantity::Length {
-                    let (v, side, _) = setup.position(c)?;
-                    (v, side)
-                } else {
-                    let side = if quantity == linear {
-                        AxisUnits::Linear
-                    } else {
-                        AxisUnits::Rotary
-                    };
-                    (c.values, side)
-                };
-                if side == units {
-                    Ok(values)
-                } else {
-                    Err(AxisError::Mixed {
-                        column,
-                        quantity: if counts { Quantity::Counts } else { quantity },
-                        axis: units,
-                    })
-                }
-            })
-            .transpose()
-    };
-    let load_pos_m = load(record.load_position, Quantity::Length)?;
-    let load_acc_m_s2 = load(record.load_acceleration, Quantity::Acceleration)?;
+    let load_pos_m = record
+        .load_position
+        .map(|c| setup.load(c, Quantity::Length, units))
+        .transpose()?;
+    let load_acc_m_s2 = record
+        .load_acceleration
+        .map(|c| setup.load(c, Quantity::Acceleration, units))
+        .transpose()?;
     let excitation_a = record
         .excitation
         .map(|c| setup.drive_unit(c).map(|(v, _)| v))
