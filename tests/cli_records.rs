@@ -1,8 +1,10 @@
 //! `identify` on records from real axes, on the command line: the workbench's own simulated move
 //! rewritten as a scope writes it (a header with units in mm, a reference column; a rotary
 //! encoder in rad behind a 10 mm lead with a torque constant; a sample index) gives the same
-//! rigid fit as the record it came from, and the reader's notes print before the fit. It is not
-//! the fit's test (`tests/identify.rs`, `tests/cli_identify.rs`).
+//! rigid fit as the record it came from, and the reader's notes print before the fit; an
+//! `excite --simulate` experiment rewritten with its positions in mm gives the same flexible fit
+//! (k in the hundred thousands of N/m, not a thousandth of it). It is not the fits' test
+//! (`tests/identify.rs`, `tests/cli_identify.rs`, `tests/flexible_identification.rs`).
 
 #[path = "common/cli.rs"]
 mod cli;
@@ -130,4 +132,81 @@ fn a_rotary_record_behind_a_10_mm_lead_gives_the_fit_of_its_linear_twin() {
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn an_experiment_rewritten_with_a_header_in_mm_gives_the_flexible_fit_of_its_record_in_m() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let own = dir.path().join("record.csv");
+    let o = run(&[
+        "excite",
+        "cascaded_pfc",
+        "--simulate",
+        "--noise-a-rms",
+        "0.05",
+        "--set",
+        "plant.encoder_resolution_m=1e-6",
+        "--out",
+        own.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&own).expect("read the record");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let at = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("`{name}` in {header:?}"))
+    };
+    let columns = [
+        at("t_s"),
+        at("motor_pos_m"),
+        at("load_pos_m"),
+        at("current_a"),
+        at("excitation_a"),
+    ];
+    let mut scope = String::from(
+        "Time [s],Reference [mm],Position [mm],Load position [mm],Current [A],Excitation [A]\n",
+    );
+    for line in lines {
+        let cells: Vec<f64> = line
+            .split(',')
+            .map(|c| c.parse().expect("a number"))
+            .collect();
+        let [t, x1, x2, i, e] = columns.map(|k| cells[k]);
+        scope.push_str(&format!(
+            "{t:e},{:e},{:e},{:e},{i:e},{e:e}\n",
+            1e3 * x1 + 1.0,
+            1e3 * x1,
+            1e3 * x2
+        ));
+    }
+    let rewritten = dir.path().join("scope.csv");
+    std::fs::write(&rewritten, scope).expect("write");
+    let fit = |path: &Path| identify(&["--flexible", path.to_str().expect("utf-8")]);
+    let (a, b) = (fit(&own), fit(&rewritten));
+    assert!(
+        a.contains("\nstiffness k                 127"),
+        "a fit: {a}"
+    );
+    // Every figure alike; the solver's iterations may differ, the positions' last bits
+    // differing after ×1000 and back.
+    let figures = |out: &str| -> Vec<String> {
+        out.lines()
+            .filter(|l| !l.starts_with("fit residual"))
+            .map(str::to_owned)
+            .collect()
+    };
+    assert_eq!(
+        figures(&a),
+        figures(&b),
+        "the same flexible fit read in mm as in m"
+    );
+    let residual = |out: &str| {
+        out.lines()
+            .find(|l| l.starts_with("fit residual"))
+            .and_then(|l| l.split(" (").next().map(str::to_owned))
+    };
+    assert_eq!(residual(&a), residual(&b), "the same residual");
 }

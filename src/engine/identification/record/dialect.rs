@@ -421,6 +421,22 @@ mod tests {
     }
 
     #[test]
+    fn a_header_that_is_not_utf8_is_read_as_latin1_with_a_note() {
+        let s = sniff(
+            b"t [s];Pos [\xB5m];Winkel [\xB0]\n0;1;2\n1;2;3\n",
+            true,
+            None,
+        )
+        .expect("sniffs");
+        assert_eq!(s.names, ["t [s]", "Pos [µm]", "Winkel [°]"], "µ and ° read");
+        assert_eq!(
+            s.notes,
+            ["the file is not UTF-8: its header is read as Latin-1"],
+            "said"
+        );
+    }
+
+    #[test]
     fn a_cut_last_line_is_left_out_of_the_sniff() {
         let s = sniff(b"t,x\n0,0\n1,1\n2,", false, None).expect("sniffs");
         assert_eq!(s.names, ["t", "x"], "header");
