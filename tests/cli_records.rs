@@ -125,6 +125,24 @@ fn a_rotary_record_behind_a_10_mm_lead_gives_the_fit_of_its_linear_twin() {
             .any(|l| l.starts_with("mass") && l.ends_with(" kg·m²")),
         "{rotary_fit}"
     );
+    let o = run(&[
+        "identify",
+        "--flexible",
+        path,
+        "--sample-rate-hz",
+        &rate,
+        "--torque-constant-nm-per-a",
+        &kt,
+    ]);
+    assert!(!o.status.success(), "the flexible model is a linear axis's");
+    assert!(
+        stderr(&o).contains(
+            "the record's motor position is rotary and the flexible model is a linear axis's: \
+             give the transmission (--lead-m-per-rev, or --gear-ratio with --pinion-radius-m)"
+        ),
+        "{}",
+        stderr(&o)
+    );
     let o = run(&["identify", path, "--sample-rate-hz", &rate]);
     assert!(!o.status.success(), "no torque constant");
     assert!(

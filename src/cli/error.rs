@@ -83,6 +83,16 @@ pub enum CliError {
         /// Why, with what to change.
         reason: RingingError,
     },
+    /// A rotary record (no transmission to a linear axis) given to the flexible model, whose
+    /// masses, stiffness and damper are a linear axis's.
+    #[error(
+        "{path}: the record's motor position is rotary and the flexible model is a linear axis's: \
+         give the transmission (--lead-m-per-rev, or --gear-ratio with --pinion-radius-m)"
+    )]
+    RotaryFlexible {
+        /// The record file.
+        path: String,
+    },
     /// A record has no column for a signal the command needs.
     #[error("{path}: no {signal} column: name it with --{flag}")]
     NoColumn {

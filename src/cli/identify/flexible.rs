@@ -9,8 +9,8 @@ use super::super::record::read;
 use super::{CliError, IdentifyArgs, Outcome, read_trace, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate, FitOptions, FlexibleFit,
-    MeasuredTrace, OutputSignal, Record, Signal, identify_flexible_with,
+    AxisUnits, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate, FitOptions,
+    FlexibleFit, MeasuredTrace, OutputSignal, Record, Signal, identify_flexible_with,
 };
 use crate::engine::linear;
 use crate::engine::scenario::{Scenario, write_atomically};
@@ -47,7 +47,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
         band_hz: args.band,
         modes: args.modes,
     };
-    let notes = drive_of(&trace, &mut setup);
+    let notes = drive_of(&trace, &mut setup, &args.trace)?;
     let (fit, record_len, sample_time_s) = identify_trace(&trace, &path, &setup, options)?;
     if let Some(bode) = &args.bode {
         write_atomically(bode, bode_csv(&fit).as_bytes())?;
@@ -114,7 +114,19 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
 /// Takes the record's command into the drive's set-up: its factor to force as the force
 /// constant (N/A, or N/V for a voltage, whose current limit is then not checked). Returns the
 /// notes to print before the fit: the reader's, and what was not checked.
-fn drive_of(trace: &MeasuredTrace, setup: &mut DriveSetup) -> Vec<String> {
+///
+/// # Errors
+/// [`CliError::RotaryFlexible`] for a rotary record (`path`): the model is a linear axis's.
+fn drive_of(
+    trace: &MeasuredTrace,
+    setup: &mut DriveSetup,
+    path: &Path,
+) -> Result<Vec<String>, CliError> {
+    if trace.units == AxisUnits::Rotary {
+        return Err(CliError::RotaryFlexible {
+            path: path.display().to_string(),
+        });
+    }
     let mut notes = trace.notes.clone();
     if let Some(command) = trace.command {
         setup.force_constant_n_per_a = command.force_per_unit;
@@ -122,7 +134,7 @@ fn drive_of(trace: &MeasuredTrace, setup: &mut DriveSetup) -> Vec<String> {
             notes.push("the command is a voltage: the current limit is not checked".to_owned());
         }
     }
-    notes
+    Ok(notes)
 }
 
 /// Identifies `trace` (read from `path`) with `setup` and `options` (by default over the excited
@@ -152,7 +164,7 @@ pub(in crate::cli) fn identify_file(
     let axis = record.axis(Some(setup.force_constant_n_per_a), None);
     let trace = read(path, &[], &[Signal::Command], record.options(), &axis)?;
     let mut setup = *setup;
-    drive_of(&trace, &mut setup);
+    drive_of(&trace, &mut setup, path)?;
     identify_trace(
         &trace,
         &path.display().to_string(),
