@@ -161,7 +161,7 @@ fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSet
             },
             samples,
             sample_time_s,
-            if fit.from_excitation {
+            if fit.source.from_excitation() {
                 "estimated from the excitation column"
             } else {
                 "estimated from the current (no excitation column)"
@@ -257,7 +257,7 @@ fn json(fit: &FlexibleFit) -> String {
         "band_hz": [fit.band_hz.0, fit.band_hz.1],
         "mean_coherence": fit.mean_coherence,
         "saturated_share": fit.saturated_share,
-        "from_excitation": fit.from_excitation,
+        "from_excitation": fit.source.from_excitation(),
         "viscous_friction_fixed": fit.viscous_friction_fixed,
         "viscous_friction_biased": fit.viscous_friction_biased,
         "reversals": fit.reversals,

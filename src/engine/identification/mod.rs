@@ -31,9 +31,10 @@ pub use excitation::{
     ExperimentRecord, FADE_SHARE, simulate_experiment,
 };
 pub use flexible::{
-    Chain, ChainFit, DriveSetup, Estimate, FitOptions, FlexibleError, FlexibleFit, LoadSignal,
-    MAX_MODES, MISFIT_RESIDUAL, MeasuredResponse, OutputSignal, PROMINENCE_DB, Record, TwoMass,
-    identify_flexible, identify_flexible_in, identify_flexible_with, unwrapped_phase_deg,
+    Chain, ChainFit, DriveSetup, Estimate, FitOptions, FlexibleError, FlexibleFit, GivenFrf,
+    GivenOutput, LoadSignal, MAX_MODES, MIN_GIVEN_LINES, MISFIT_RESIDUAL, MeasuredResponse,
+    OutputSignal, PROMINENCE_DB, Record, ResponseSource, TwoMass, identify_flexible,
+    identify_flexible_from_frf, identify_flexible_in, identify_flexible_with, unwrapped_phase_deg,
 };
 pub use frf::{Frf, FrfError, RESOLVED_LINES, closed_loop_frf};
 pub use measured::{

@@ -37,6 +37,29 @@ pub enum FlexibleError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// A line of a given frequency response out of range.
+    #[error("line {line} of the measured response: {field} = {value}; {allowed}")]
+    GivenLine {
+        /// The line, 1-based in the response's order.
+        line: usize,
+        /// The field: `frequency_hz`, `response` or `coherence`.
+        field: &'static str,
+        /// Its value (for a count mismatch, the count).
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// A given frequency response with too few lines to fit.
+    #[error(
+        "the measured response holds {lines} lines; the fit needs at least {needed}: measure \
+         more lines over the band"
+    )]
+    TooFewLines {
+        /// Its lines.
+        lines: usize,
+        /// The fewest the fit takes.
+        needed: usize,
+    },
     /// The reference signal has no power.
     #[error(
         "the {reference} carries no signal: record the excitation added to the current reference"

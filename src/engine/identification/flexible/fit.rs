@@ -15,6 +15,26 @@ use super::two_mass::TwoMass;
 use crate::engine::linear::AxisResponse;
 use crate::engine::model::plant::{Mode, PlantConfig};
 
+/// Where a flexible fit's measured response comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ResponseSource {
+    /// Estimated from a record's excitation column (unbiased in closed loop).
+    Excitation,
+    /// Estimated from a record's current (no excitation column: biased in closed loop toward
+    /// the inverse of its controller).
+    Current,
+    /// Given, measured elsewhere ([`GivenFrf`](super::GivenFrf)).
+    Given,
+}
+
+impl ResponseSource {
+    /// Whether the response was estimated from an excitation column.
+    #[must_use]
+    pub fn from_excitation(self) -> bool {
+        self == Self::Excitation
+    }
+}
+
 /// The identified flexible model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlexibleFit {
@@ -48,8 +68,8 @@ pub struct FlexibleFit {
     pub mean_coherence: f64,
     /// Share of the samples at which the current was at its limit [-].
     pub saturated_share: f64,
-    /// Whether the response was estimated from an excitation column (a closed-loop record).
-    pub from_excitation: bool,
+    /// Where the measured response comes from.
+    pub source: ResponseSource,
     /// The motor's response, then the load's when recorded.
     pub responses: Vec<MeasuredResponse>,
     /// Iterations of the fit.

@@ -9,7 +9,8 @@ use std::f64::consts::TAU;
 
 use super::chain::MAX_MODES;
 use super::error::FlexibleError;
-use super::fit::FlexibleFit;
+use super::fit::{FlexibleFit, ResponseSource};
+use super::given::{GivenFrf, MIN_GIVEN_LINES};
 use super::order::{choose_order, model_warnings};
 use super::record::{DriveSetup, LoadSignal, OutputSignal, Record};
 use super::response::{
@@ -128,17 +129,7 @@ pub fn identify_flexible_with(
     let excited = excited_band(&motor).ok_or(FlexibleError::NotExcited {
         reference: reference_name,
     })?;
-    let chosen = match band_hz {
-        Some((lo, hi)) if lo > 0.0 && hi > lo && hi.is_finite() => (lo, hi),
-        Some((lo, hi)) => {
-            return Err(FlexibleError::DriveSetup {
-                field: "band_hz",
-                value: if lo > 0.0 { hi } else { lo },
-                allowed: "a band LOW..HIGH in Hz, 0 < LOW < HIGH",
-            });
-        }
-        None => excited,
-    };
+    let chosen = asked_band(band_hz)?.unwrap_or(excited);
     // What the record resolves: a line a leaking excitation (an untapered chirp) put power on
     // below that is not part of the band.
     let resolved_hz = frf::resolved_from_hz(segment, te);
@@ -183,15 +174,104 @@ pub fn identify_flexible_with(
         )),
         None => {}
     }
+    let provenance = Provenance {
+        source: if record.excitation_a.is_some() {
+            ResponseSource::Excitation
+        } else {
+            ResponseSource::Current
+        },
+        saturated_share,
+        reversals: reversals(record.motor_pos_m),
+    };
     Ok(fit(
         responses,
         start,
         setup,
         (te, band),
-        saturated_share,
-        record,
+        provenance,
         options.modes,
     ))
+}
+
+/// Identifies the flexible model from a frequency response measured elsewhere (`given`: a
+/// drive tool's or an analyser's export), with the drive's `setup` and `options` as
+/// [`identify_flexible_with`]: over the band asked for or the response's lines, the order the
+/// response asks for unless one is asked. The same models and the same fit as from a time
+/// record; no record, hence no saturation or reversal known, and `fv` held where the band
+/// does not determine it.
+///
+/// # Errors
+/// A line out of range ([`FlexibleError::GivenLine`]), too few lines, a drive figure or an
+/// option out of range, a coherence too low, a band that does not hold the two-mass shape.
+pub fn identify_flexible_from_frf(
+    given: &GivenFrf,
+    setup: &DriveSetup,
+    options: FitOptions,
+) -> Result<FlexibleFit, FlexibleError> {
+    check_setup(setup)?;
+    check_modes(options.modes)?;
+    let frf = given.position_frf()?;
+    let lines = (
+        frf.frequency_hz[0],
+        frf.frequency_hz[frf.frequency_hz.len() - 1],
+    );
+    let band =
+        asked_band(options.band_hz)?.map_or(lines, |(lo, hi)| (lo.max(lines.0), hi.min(lines.1)));
+    let responses = vec![measured(OutputSignal::MotorPosition, frf, band)];
+    if responses[0].used.iter().filter(|u| **u).count() < MIN_GIVEN_LINES {
+        return Err(FlexibleError::TooFewLines {
+            lines: responses[0].used.iter().filter(|u| **u).count(),
+            needed: MIN_GIVEN_LINES,
+        });
+    }
+    if given.coherence.is_some() {
+        let mean = mean_coherence(&responses[0].frf, band);
+        if mean < MIN_MEAN_COHERENCE {
+            return Err(FlexibleError::LowCoherence {
+                from_hz: band.0,
+                to_hz: band.1,
+                mean,
+            });
+        }
+    }
+    let start = start_from_peaks(&responses[0], setup, band)?;
+    let provenance = Provenance {
+        source: ResponseSource::Given,
+        saturated_share: 0.0,
+        reversals: 0,
+    };
+    Ok(fit(
+        responses,
+        start,
+        setup,
+        (given.sample_time_s, band),
+        provenance,
+        options.modes,
+    ))
+}
+
+/// What the fit knows of where its responses come from, beyond the responses.
+struct Provenance {
+    /// The response's source.
+    source: ResponseSource,
+    /// Share of the record's samples at the current limit [-].
+    saturated_share: f64,
+    /// The motor's reversals during the record.
+    reversals: usize,
+}
+
+/// The band asked for, checked.
+fn asked_band(band_hz: Option<(f64, f64)>) -> Result<Option<(f64, f64)>, FlexibleError> {
+    match band_hz {
+        Some((lo, hi)) if !(lo > 0.0 && hi > lo && hi.is_finite()) => {
+            Err(FlexibleError::DriveSetup {
+                field: "band_hz",
+                value: if lo > 0.0 { hi } else { lo },
+                allowed: "a band LOW..HIGH in Hz, 0 < LOW < HIGH",
+            })
+        }
+        asked => Ok(asked),
+    }
 }
 
 fn check_modes(modes: Option<usize>) -> Result<(), FlexibleError> {
@@ -317,14 +397,14 @@ fn modelled(
 
 /// What the engineer should know about the record and the fit.
 fn warnings(
-    record: &Record<'_>,
-    saturated_share: f64,
+    provenance: &Provenance,
     held_fv: Option<f64>,
     biased_by_reversals: Option<usize>,
     minimum: &least_squares::Minimum,
 ) -> Vec<String> {
     let mut warnings = Vec::new();
-    if record.excitation_a.is_none() {
+    let saturated_share = provenance.saturated_share;
+    if provenance.source == ResponseSource::Current {
         warnings.push(
             "the record has no excitation column: the response was estimated from the current, \
              which a closed loop biases toward the inverse of its controller"
@@ -365,8 +445,7 @@ fn fit(
     start: TwoMass,
     setup: &DriveSetup,
     (te, band): (f64, (f64, f64)),
-    saturated_share: f64,
-    record: &Record<'_>,
+    provenance: Provenance,
     modes_asked: Option<usize>,
 ) -> FlexibleFit {
     let fixed_fv = setup.viscous_friction_n_s_per_m.unwrap_or(0.0).max(0.0);
@@ -384,15 +463,27 @@ fn fit(
     let (m1, m2) = (model.m1_kg, model.m2_kg);
     let total = m1 + m2;
     let residual_rms = modelled(&mut responses, &model, setup, te);
-    let reversals = reversals(record.motor_pos_m);
+    let reversals = provenance.reversals;
     let viscous_friction_biased = reversals > 0 && !fv_fixed;
     let mut warnings = warnings(
-        record,
-        saturated_share,
+        &provenance,
         fv_fixed.then_some(fixed_fv),
         viscous_friction_biased.then_some(reversals),
         &minimum,
     );
+    // A record too short to reach below the mode is refused before the fit; a given response
+    // is what it is, and said.
+    let anti_resonance_hz = model.anti_resonance_hz();
+    if provenance.source == ResponseSource::Given && band.0 > anti_resonance_hz / 3.0 {
+        warnings.push(format!(
+            "the response starts at {:.4} Hz, above a third of the anti-resonance ({:.4} Hz): \
+             the total mass, hence the split between m1 and m2, rests on the few lines below \
+             the mode; measure from {:.4} Hz",
+            band.0,
+            anti_resonance_hz,
+            anti_resonance_hz / 3.0
+        ));
+    }
     let (measured_resonances_hz, measured_anti_resonances_hz) = measured_extremes(&responses[0]);
     let two_mass_information = information(&minimum);
     let order = choose_order(
@@ -432,8 +523,8 @@ fn fit(
         residual_rms,
         band_hz: band,
         mean_coherence,
-        saturated_share,
-        from_excitation: record.excitation_a.is_some(),
+        saturated_share: provenance.saturated_share,
+        source: provenance.source,
         responses,
         iterations: minimum.iterations,
         viscous_friction_fixed: fv_fixed,

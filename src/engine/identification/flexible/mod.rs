@@ -16,6 +16,8 @@
 //! - `error`: why a record cannot be identified ([`FlexibleError`]).
 //! - `record`: what the fit is given: the drive's set-up, the record, its load and output
 //!   signals.
+//! - `given`: a frequency response measured elsewhere ([`GivenFrf`]), checked and turned into
+//!   the motor position's.
 //! - `sampled`: the exact sampled response of a model written as modes.
 //! - `response`: the measured response, a figure with its bound, and a model with a sampled
 //!   response: its residuals, its fit, its RMS and Akaike's criterion.
@@ -25,11 +27,12 @@
 //! - `fit`: the identified model ([`FlexibleFit`]) and what is read from it.
 //! - `order`: the order the response asks for, and the warnings about the model the fit gives.
 //! - `identify`: the entry points ([`identify_flexible`], [`identify_flexible_in`],
-//!   [`identify_flexible_with`]).
+//!   [`identify_flexible_with`], and from a given response [`identify_flexible_from_frf`]).
 
 mod chain;
 mod error;
 mod fit;
+mod given;
 mod identify;
 mod order;
 mod record;
@@ -39,8 +42,12 @@ mod two_mass;
 
 pub use chain::{Chain, ChainFit, MAX_MODES};
 pub use error::FlexibleError;
-pub use fit::FlexibleFit;
-pub use identify::{FitOptions, identify_flexible, identify_flexible_in, identify_flexible_with};
+pub use fit::{FlexibleFit, ResponseSource};
+pub use given::{GivenFrf, GivenOutput, MIN_GIVEN_LINES};
+pub use identify::{
+    FitOptions, identify_flexible, identify_flexible_from_frf, identify_flexible_in,
+    identify_flexible_with,
+};
 pub use order::MISFIT_RESIDUAL;
 pub use record::{DriveSetup, LoadSignal, OutputSignal, Record};
 pub use response::{Estimate, MeasuredResponse, PROMINENCE_DB, unwrapped_phase_deg};
