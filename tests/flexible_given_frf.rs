@@ -106,15 +106,13 @@ fn the_exact_sampled_response_of_a_known_axis_with_noise_gives_its_masses_and_sp
         ("m2", fit.m2_kg, m2),
         ("k", fit.stiffness_n_per_m, k),
     ] {
+        let bound = estimate.relative_95.expect("the bound is computed");
+        assert!(bound > 0.0, "{name}'s bound is positive: {estimate:?}");
         assert!(
-            estimate.relative_95.is_finite() && estimate.relative_95 > 0.0,
-            "{name}'s bound is computed: {estimate:?}"
-        );
-        assert!(
-            relative(estimate.value, truth) <= 2.0 * estimate.relative_95 + 1e-3,
+            relative(estimate.value, truth) <= 2.0 * bound + 1e-3,
             "{name} {} ± {} % against {truth}: the bound holds the truth",
             estimate.value,
-            100.0 * estimate.relative_95
+            100.0 * bound
         );
     }
     // fv/(m1 + m2) = 1.5 rad/s, 0.24 Hz: far below the lowest line, held and said, the only

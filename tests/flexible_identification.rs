@@ -477,11 +477,12 @@ fn viscous_friction_from_an_axis_that_reverses_is_flagged_as_biased_by_dry_frict
     assert!(fit.reversals > 100, "{}", fit.reversals);
     assert!(fit.viscous_friction_biased && !fit.viscous_friction_fixed);
     let fv = &fit.viscous_friction_n_s_per_m;
+    let bound = fv.relative_95.expect("fv's bound");
     assert!(
-        relative(fv.value, plant.viscous_friction_n_s_per_m) > fv.relative_95,
+        relative(fv.value, plant.viscous_friction_n_s_per_m) > bound,
         "the bound does not hold: {} ± {} %",
         fv.value,
-        100.0 * fv.relative_95
+        100.0 * bound
     );
     let row = fit
         .rows()
@@ -576,8 +577,9 @@ fn a_three_mass_axis_is_identified_with_both_modes_and_its_masses() {
         for (j, (f, t)) in chain.masses_kg.iter().zip(masses).enumerate() {
             // The tool behind the stiff spring barely shows even to its accelerometer: its
             // mass is known to its bound (15 %), not to 5 %.
+            let bound = f.relative_95.expect("the chain's bounds");
             let allowed = if mode_hz > 20.0 && j == 2 {
-                f.relative_95
+                bound
             } else {
                 0.05
             };
@@ -586,7 +588,7 @@ fn a_three_mass_axis_is_identified_with_both_modes_and_its_masses() {
                 "{what}: m{} {} kg against {t} kg (± {:.1} %)",
                 j + 1,
                 f.value,
-                100.0 * f.relative_95
+                100.0 * bound
             );
         }
         assert!(

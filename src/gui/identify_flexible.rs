@@ -19,7 +19,7 @@ use super::record_choice::{self, MeasuredChoice, record_row_ui};
 use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
 use crate::engine::identification::{
     Chain, ChainFit, DriveSetup, Experiment, FlexibleFit, LoadSignal, MeasuredResponse as Response,
-    Record, TwoMass, identify_flexible_in, simulate_experiment, unwrapped_phase_deg,
+    Record, TwoMass, figure_text, identify_flexible_in, simulate_experiment, unwrapped_phase_deg,
 };
 use crate::engine::linear::{DEFAULT_TARGET_DB, place_notches_on};
 use crate::engine::model::plant::PlantConfig;
@@ -430,12 +430,12 @@ fn results_ui(ui: &mut Ui, fit: &FlexibleFit, scenario: &Scenario) {
     let now = TwoMass::of(plant);
     // The engine's rows, each beside the scenario's figure.
     let scenario_figures = [
-        format!("{:.3} kg", plant.m1_kg),
-        format!("{:.3} kg", figures.load_mass_kg),
-        format!("{:.3} kg", figures.total_mass_kg),
-        format!("{:.0} N/m", plant.stiffness_n_per_m),
-        format!("{:.3} N·s/m", figures.damping_n_s_per_m),
-        format!("{:.3} N·s/m", plant.viscous_friction_n_s_per_m),
+        format!("{} kg", figure_text(plant.m1_kg, 3)),
+        format!("{} kg", figure_text(figures.load_mass_kg, 3)),
+        format!("{} kg", figure_text(figures.total_mass_kg, 3)),
+        format!("{} N/m", figure_text(plant.stiffness_n_per_m, 0)),
+        format!("{} N·s/m", figure_text(figures.damping_n_s_per_m, 3)),
+        format!("{} N·s/m", figure_text(plant.viscous_friction_n_s_per_m, 3)),
         hz(now.resonance_hz()),
         format!("{:.4}", now.resonance_damping()),
         hz(now.anti_resonance_hz()),
@@ -459,13 +459,14 @@ fn chain_results_ui(ui: &mut Ui, fit: &FlexibleFit, chain: &ChainFit, scenario: 
         .map(|j| {
             now.masses_kg
                 .get(j)
-                .map_or_else(dash, |m| format!("{m:.3} kg"))
+                .map_or_else(dash, |m| format!("{} kg", figure_text(*m, 3)))
         })
         .collect();
     for j in 0..chain.stiffness_n_per_m.len() {
         let spring = now.springs.get(j);
-        scenario_figures.push(spring.map_or_else(dash, |s| format!("{:.0} N/m", s.0)));
-        scenario_figures.push(spring.map_or_else(dash, |s| format!("{:.3} N·s/m", s.1)));
+        scenario_figures.push(spring.map_or_else(dash, |s| format!("{} N/m", figure_text(s.0, 0))));
+        scenario_figures
+            .push(spring.map_or_else(dash, |s| format!("{} N·s/m", figure_text(s.1, 3))));
     }
     for j in 0..chain.resonances_hz.len() {
         scenario_figures.push(free.get(j).map_or_else(dash, |m| hz(m.frequency_hz)));
@@ -559,12 +560,7 @@ fn mode_marks(plot: &mut egui_plot::PlotUi<'_>, fit: &FlexibleFit) {
         ];
         for (name, modes, color) in marks {
             for (j, f) in modes.iter().enumerate() {
-                let label = format!(
-                    "{name} {} {} ± {:.2} %",
-                    j + 1,
-                    hz(f.value),
-                    100.0 * f.relative_95
-                );
+                let label = format!("{name} {} {} {}", j + 1, hz(f.value), f.bound_text());
                 plot.vline(mark(label, f.value, color));
             }
         }

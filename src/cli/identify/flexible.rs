@@ -240,8 +240,14 @@ fn table(fit: &FlexibleFit, samples: usize, sample_time_s: f64, setup: &DriveSet
 
 /// The fit as JSON: every figure with its 95 % bound, the band and the record's quality.
 fn json(fit: &FlexibleFit) -> String {
-    let estimate =
-        |e: &Estimate| serde_json::json!({ "value": e.value, "relative_95": e.relative_95 });
+    let estimate = |e: &Estimate| match e.relative_95 {
+        Some(bound) => serde_json::json!({ "value": e.value, "relative_95": bound }),
+        None => serde_json::json!({
+            "value": e.value,
+            "relative_95": null,
+            "bound_undetermined": Estimate::UNDETERMINED,
+        }),
+    };
     let value = serde_json::json!({
         "m1_kg": estimate(&fit.m1_kg),
         "m2_kg": estimate(&fit.m2_kg),

@@ -4,6 +4,8 @@
 //! Its files, from the floor up; a file uses only the ones before it here:
 //!
 //! - `least_squares`: the Levenberg–Marquardt solver the fits share.
+//! - `digits`: the figures as text, with four significant digits at least
+//!   ([`figure_text`]).
 //! - `measured`: measured drive-scope traces ([`MeasuredTrace`]), their columns mapped
 //!   ([`ColumnMapping`]) and their units.
 //! - `rigid`: the rigid model fitted to one move by least squares ([`fit_rigid_model`]).
@@ -18,6 +20,7 @@
 //! - `ringing/`: the load mode's frequency and damping read from the ringing of a load signal
 //!   after a move ([`load_mode_from_ringing`]).
 
+mod digits;
 mod excitation;
 mod flexible;
 mod frf;
@@ -26,6 +29,7 @@ mod measured;
 mod rigid;
 mod ringing;
 
+pub use digits::{SIGNIFICANT_DIGITS, figure_text, percent_text};
 pub use excitation::{
     DEFAULT_AMPLITUDE_SHARE, Excitation, ExcitationError, ExcitationKind, Experiment,
     ExperimentRecord, FADE_SHARE, simulate_experiment,

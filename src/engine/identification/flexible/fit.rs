@@ -12,6 +12,7 @@ use super::chain::ChainFit;
 use super::record::OutputSignal;
 use super::response::{Estimate, MeasuredResponse};
 use super::two_mass::TwoMass;
+use crate::engine::identification::digits::figure_text;
 use crate::engine::linear::AxisResponse;
 use crate::engine::model::plant::{Mode, PlantConfig};
 
@@ -198,13 +199,14 @@ impl FlexibleFit {
     pub fn rows(&self) -> Vec<(&'static str, String)> {
         let fv = if self.viscous_friction_fixed {
             format!(
-                "{:.3} N·s/m (held: not determined by the band)",
-                self.viscous_friction_n_s_per_m.value
+                "{} N·s/m (held: not determined by the band)",
+                figure_text(self.viscous_friction_n_s_per_m.value, 3)
             )
         } else if self.viscous_friction_biased {
             format!(
-                "{:.3} N·s/m (biased high by dry friction: the axis reversed {} times; no bound)",
-                self.viscous_friction_n_s_per_m.value, self.reversals
+                "{} N·s/m (biased high by dry friction: the axis reversed {} times; no bound)",
+                figure_text(self.viscous_friction_n_s_per_m.value, 3),
+                self.reversals
             )
         } else {
             self.viscous_friction_n_s_per_m.text(3, "N·s/m")

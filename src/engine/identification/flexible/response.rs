@@ -22,6 +22,7 @@ use realfft::num_complex::Complex64;
 
 use super::record::{DriveSetup, OutputSignal};
 use super::sampled::Sampled;
+use crate::engine::identification::digits::{figure_text, percent_text};
 use crate::engine::identification::frf::Frf;
 use crate::engine::identification::least_squares::{self, Minimum, Options};
 
@@ -46,39 +47,54 @@ pub fn unwrapped_phase_deg(response: &[Complex64]) -> Vec<f64> {
 pub struct Estimate {
     /// The value, in the figure's unit.
     pub value: f64,
-    /// Half-width of its 95 % confidence interval, relative to the value [-].
-    pub relative_95: f64,
+    /// Half-width of its 95 % confidence interval, relative to the value [-]; `None` where the
+    /// fit cannot compute one ([`Estimate::UNDETERMINED`]).
+    pub relative_95: Option<f64>,
 }
 
 impl Estimate {
-    /// `value unit ± x %`, the value with `decimals` decimals.
+    /// Why a bound is undetermined: the fit's information matrix `JᵀJ` is singular, so the
+    /// record does not pin the parameters down apart.
+    pub const UNDETERMINED: &'static str =
+        "undetermined: the record does not tell this figure's parameters apart";
+
+    /// `value unit ± x %`, the value with `decimals` decimals and at least four significant
+    /// digits ([`figure_text`]); `value unit, bound undetermined: …` without a bound.
     #[must_use]
     pub fn text(&self, decimals: usize, unit: &str) -> String {
-        let percent = 100.0 * self.relative_95;
-        // A bound below a hundredth of a per cent keeps two significant digits.
-        let bound = if percent < 0.01 {
-            format!("{percent:.1e}")
-        } else {
-            format!("{percent:.2}")
-        };
-        format!(
-            "{:.decimals$}{}{unit} ± {bound} %",
-            self.value,
-            if unit.is_empty() { "" } else { " " },
+        let value = figure_text(self.value, decimals);
+        let space = if unit.is_empty() { "" } else { " " };
+        match self.relative_95 {
+            Some(bound) => format!("{value}{space}{unit} ± {} %", percent_text(bound)),
+            None => format!("{value}{space}{unit}, bound {}", Self::UNDETERMINED),
+        }
+    }
+
+    /// The bound alone: `± x %`, or `bound undetermined`.
+    #[must_use]
+    pub fn bound_text(&self) -> String {
+        self.relative_95.map_or_else(
+            || "bound undetermined".to_owned(),
+            |bound| format!("± {} %", percent_text(bound)),
         )
     }
 
     /// The figure `value` whose logarithm has `gradient` in the logarithms of a fit's parameters,
-    /// its bound `1.96·√(gᵀ·C·g)` by the fit's `covariance` `C` (NaN without one).
-    pub(super) fn from_covariance(
+    /// its bound `1.96·√(gᵀ·C·g)` by the fit's `covariance` `C` (`None` without one or where
+    /// it is not finite).
+    pub(crate) fn from_covariance(
         value: f64,
         covariance: Option<&DMatrix<f64>>,
         gradient: &[f64],
     ) -> Self {
-        let relative_95 = covariance.map_or(f64::NAN, |cov| {
-            let g = DVector::from_column_slice(gradient);
-            1.96 * (g.transpose() * cov * &g)[(0, 0)].max(0.0).sqrt()
-        });
+        // A variance that is not finite is no bound (`NaN.max(0.0)` would read as a certain one).
+        let relative_95 = covariance
+            .map(|cov| {
+                let g = DVector::from_column_slice(gradient);
+                (g.transpose() * cov * &g)[(0, 0)]
+            })
+            .filter(|variance| variance.is_finite())
+            .map(|variance| 1.96 * variance.max(0.0).sqrt());
         Self { value, relative_95 }
     }
 }
@@ -252,6 +268,26 @@ pub(super) fn information(minimum: &Minimum) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_figure_without_a_bound_says_undetermined_and_never_nan() {
+        let singular = DMatrix::from_element(2, 2, 1.0) * f64::NAN;
+        for covariance in [None, Some(&singular)] {
+            let e = Estimate::from_covariance(0.030_12, covariance, &[1.0, 0.0]);
+            assert_eq!(e.relative_95, None, "no bound from {covariance:?}");
+            let text = e.text(3, "kg");
+            assert!(
+                text.starts_with("0.03012 kg, bound undetermined") && !text.contains("NaN"),
+                "{text}"
+            );
+            assert_eq!(e.bound_text(), "bound undetermined");
+        }
+        let bounded = Estimate {
+            value: 127.04,
+            relative_95: Some(0.0123),
+        };
+        assert_eq!(bounded.text(0, "N/m"), "127.0 N/m ± 1.23 %");
+    }
 
     #[test]
     fn the_unwrapped_phase_turns_continuously_through_minus_180_degrees() {

@@ -39,7 +39,7 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix4, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use thiserror::Error;
 
 use super::flexible::Estimate;
@@ -630,34 +630,25 @@ fn refine(w: &FitSamples, d: &Decrement, start: [f64; 4]) -> Result<RingingFit, 
         });
     }
     let covariance = minimum.covariance();
-    // The 95 % bound of a figure whose logarithm has `gradient` in the parameters.
-    let bound = |gradient: [f64; 6]| {
-        covariance.as_ref().map_or(f64::NAN, |cov: &DMatrix<f64>| {
-            let g = DVector::from_column_slice(&gradient);
-            1.96 * (g.transpose() * cov * &g)[(0, 0)].max(0.0).sqrt()
-        })
+    // A figure whose logarithm has `gradient` in the parameters, with its 95 % bound.
+    let estimate = |value: f64, gradient: [f64; 6]| {
+        Estimate::from_covariance(value, covariance.as_ref(), &gradient)
     };
     // d ln ωd / d ln ζ.
     let squeeze = -zeta * zeta / (1.0 - zeta * zeta);
     let a2 = amplitude * amplitude;
     let rms = (minimum.sum_of_squares() / w.tau.len() as f64).sqrt();
     Ok(RingingFit {
-        frequency_hz: Estimate {
-            value: wn / TAU,
-            relative_95: bound([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
-        },
-        damped_frequency_hz: Estimate {
-            value: wn * (1.0 - zeta * zeta).sqrt() / TAU,
-            relative_95: bound([0.0, 0.0, 1.0, squeeze, 0.0, 0.0]),
-        },
-        damping_ratio: Estimate {
-            value: zeta,
-            relative_95: bound([0.0, 0.0, 0.0, 1.0, 0.0, 0.0]),
-        },
-        amplitude: Estimate {
-            value: amplitude * scale,
-            relative_95: bound([0.0, 0.0, 0.0, 0.0, p[4] / a2, p[5] / a2]),
-        },
+        frequency_hz: estimate(wn / TAU, [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
+        damped_frequency_hz: estimate(
+            wn * (1.0 - zeta * zeta).sqrt() / TAU,
+            [0.0, 0.0, 1.0, squeeze, 0.0, 0.0],
+        ),
+        damping_ratio: estimate(zeta, [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]),
+        amplitude: estimate(
+            amplitude * scale,
+            [0.0, 0.0, 0.0, 0.0, p[4] / a2, p[5] / a2],
+        ),
         // `c·cos ωd·τ + s·sin ωd·τ = A·cos(ωd·τ + φ)` with `φ = atan2(−s, c)`.
         phase_rad: (-p[5]).atan2(p[4]),
         offset: start[0] + p[0] * scale,

@@ -162,13 +162,14 @@ fn a_noisy_ringing_is_recovered_within_its_bounds() {
             ("amplitude", fit.amplitude, TRUTH.amplitude, 0.03),
         ] {
             let error = relative(e.value, truth);
+            let bound = e.relative_95.expect("a noisy ringing's bound");
             assert!(
-                error < few_percent && error < 2.0 * e.relative_95,
+                error < few_percent && error < 2.0 * bound,
                 "seed {seed}, {name}: {} against {truth}, bound {}",
                 e.value,
-                e.relative_95
+                bound
             );
-            all_inside &= error < e.relative_95;
+            all_inside &= error < bound;
         }
         inside += u64::from(all_inside);
         // The decrement's peaks are parabolas fitted to many samples, not the largest
