@@ -193,7 +193,7 @@ fn table(
             },
             samples,
             sample_time_s,
-            if fit.from_excitation {
+            if fit.source.from_excitation() {
                 "estimated from the excitation column"
             } else {
                 "estimated from the current (no excitation column)"
@@ -275,8 +275,14 @@ fn table(
 /// The fit as JSON: every figure with its 95 % bound, the band, the record's quality and the
 /// reader's notes.
 fn json(fit: &FlexibleFit, notes: &[String]) -> String {
-    let estimate =
-        |e: &Estimate| serde_json::json!({ "value": e.value, "relative_95": e.relative_95 });
+    let estimate = |e: &Estimate| match e.relative_95 {
+        Some(bound) => serde_json::json!({ "value": e.value, "relative_95": bound }),
+        None => serde_json::json!({
+            "value": e.value,
+            "relative_95": null,
+            "bound_undetermined": Estimate::UNDETERMINED,
+        }),
+    };
     let value = serde_json::json!({
         "m1_kg": estimate(&fit.m1_kg),
         "m2_kg": estimate(&fit.m2_kg),
@@ -292,7 +298,7 @@ fn json(fit: &FlexibleFit, notes: &[String]) -> String {
         "band_hz": [fit.band_hz.0, fit.band_hz.1],
         "mean_coherence": fit.mean_coherence,
         "saturated_share": fit.saturated_share,
-        "from_excitation": fit.from_excitation,
+        "from_excitation": fit.source.from_excitation(),
         "viscous_friction_fixed": fit.viscous_friction_fixed,
         "viscous_friction_biased": fit.viscous_friction_biased,
         "reversals": fit.reversals,

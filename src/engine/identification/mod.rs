@@ -4,6 +4,8 @@
 //! Its files, from the floor up; a file uses only the ones before it here:
 //!
 //! - `least_squares`: the Levenberg–Marquardt solver the fits share.
+//! - `digits`: the figures as text, with four significant digits at least
+//!   ([`figure_text`]).
 //! - `record/`: the one reader of records: a drive scope's export (or the workbench's own) in
 //!   its dialect, its columns guessed or named ([`ColumnMapping`]) with their units ([`Unit`]),
 //!   and turned into the axis's terms ([`MeasuredTrace`], [`read_record`]).
@@ -19,6 +21,7 @@
 //! - `ringing/`: the load mode's frequency and damping read from the ringing of a load signal
 //!   after a move ([`load_mode_from_ringing`]).
 
+mod digits;
 mod excitation;
 mod flexible;
 mod frf;
@@ -27,14 +30,16 @@ mod record;
 mod rigid;
 mod ringing;
 
+pub use digits::{SIGNIFICANT_DIGITS, figure_text, percent_text};
 pub use excitation::{
     DEFAULT_AMPLITUDE_SHARE, Excitation, ExcitationError, ExcitationKind, Experiment,
     ExperimentRecord, FADE_SHARE, simulate_experiment,
 };
 pub use flexible::{
-    Chain, ChainFit, DriveSetup, Estimate, FitOptions, FlexibleError, FlexibleFit, LoadSignal,
-    MAX_MODES, MISFIT_RESIDUAL, MeasuredResponse, OutputSignal, PROMINENCE_DB, Record, TwoMass,
-    identify_flexible, identify_flexible_in, identify_flexible_with, unwrapped_phase_deg,
+    Chain, ChainFit, DriveSetup, Estimate, FitOptions, FlexibleError, FlexibleFit, GivenFrf,
+    GivenOutput, LoadSignal, MAX_MODES, MIN_GIVEN_LINES, MISFIT_RESIDUAL, MeasuredResponse,
+    OutputSignal, PROMINENCE_DB, Record, ResponseSource, TwoMass, identify_flexible,
+    identify_flexible_from_frf, identify_flexible_in, identify_flexible_with, unwrapped_phase_deg,
 };
 pub use frf::{Frf, FrfError, RESOLVED_LINES, closed_loop_frf};
 pub use record::{

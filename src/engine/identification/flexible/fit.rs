@@ -12,8 +12,29 @@ use super::chain::ChainFit;
 use super::record::OutputSignal;
 use super::response::{Estimate, MeasuredResponse};
 use super::two_mass::TwoMass;
+use crate::engine::identification::digits::figure_text;
 use crate::engine::linear::AxisResponse;
 use crate::engine::model::plant::{Mode, PlantConfig};
+
+/// Where a flexible fit's measured response comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ResponseSource {
+    /// Estimated from a record's excitation column (unbiased in closed loop).
+    Excitation,
+    /// Estimated from a record's current (no excitation column: biased in closed loop toward
+    /// the inverse of its controller).
+    Current,
+    /// Given, measured elsewhere ([`GivenFrf`](super::GivenFrf)).
+    Given,
+}
+
+impl ResponseSource {
+    /// Whether the response was estimated from an excitation column.
+    #[must_use]
+    pub fn from_excitation(self) -> bool {
+        self == Self::Excitation
+    }
+}
 
 /// The identified flexible model.
 #[derive(Clone, Debug, PartialEq)]
@@ -48,8 +69,8 @@ pub struct FlexibleFit {
     pub mean_coherence: f64,
     /// Share of the samples at which the current was at its limit [-].
     pub saturated_share: f64,
-    /// Whether the response was estimated from an excitation column (a closed-loop record).
-    pub from_excitation: bool,
+    /// Where the measured response comes from.
+    pub source: ResponseSource,
     /// The motor's response, then the load's when recorded.
     pub responses: Vec<MeasuredResponse>,
     /// Iterations of the fit.
@@ -178,13 +199,14 @@ impl FlexibleFit {
     pub fn rows(&self) -> Vec<(&'static str, String)> {
         let fv = if self.viscous_friction_fixed {
             format!(
-                "{:.3} N·s/m (held: not determined by the band)",
-                self.viscous_friction_n_s_per_m.value
+                "{} N·s/m (held: not determined by the band)",
+                figure_text(self.viscous_friction_n_s_per_m.value, 3)
             )
         } else if self.viscous_friction_biased {
             format!(
-                "{:.3} N·s/m (biased high by dry friction: the axis reversed {} times; no bound)",
-                self.viscous_friction_n_s_per_m.value, self.reversals
+                "{} N·s/m (biased high by dry friction: the axis reversed {} times; no bound)",
+                figure_text(self.viscous_friction_n_s_per_m.value, 3),
+                self.reversals
             )
         } else {
             self.viscous_friction_n_s_per_m.text(3, "N·s/m")
