@@ -64,6 +64,16 @@ pub enum CliError {
         /// Why the fit failed.
         reason: IdentifyError,
     },
+    /// `identify --apply` refused a rigid fit with warnings (`--accept-warnings` applies it).
+    #[error(
+        "{path}: the fit has warnings, so it is not applied (--accept-warnings applies it anyway): {warnings}"
+    )]
+    RigidWarnings {
+        /// The trace file.
+        path: String,
+        /// The warnings, each with its likely cause, separated by `; `.
+        warnings: String,
+    },
     /// An excitation or experiment field out of its range.
     #[error("excitation: {0}")]
     Excitation(#[from] ExcitationError),

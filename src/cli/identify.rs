@@ -1,18 +1,16 @@
-//! `identify`: fit the rigid model to a recorded move, from a CSV trace whose columns are guessed
-//! from the header or named with their units, and optionally write it into a scenario file.
-
-use std::path::Path;
+//! `identify`: fit the rigid model to a recorded move (`rigid`), the flexible model to a
+//! frequency-response experiment (`flexible`) or the load mode to the ringing after a move, from
+//! a CSV trace whose columns are guessed from the header or named with their units.
 
 pub(super) mod flexible;
+mod rigid;
 
 use super::{CliError, IdentifyArgs, Outcome, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    Column, ColumnMapping, MeasuredTrace, RigidFit, Unit, fit_rigid_model, load_mode_from_ringing,
-    measured_header, parse_measured,
+    Column, ColumnMapping, MeasuredTrace, Unit, load_mode_from_ringing, measured_header,
+    parse_measured,
 };
-use crate::engine::scenario::Scenario;
-use crate::engine::studies::{StaleExpectations, write_scenario};
 
 /// Fits the rigid model (or with `--flexible` the two-mass model) to the trace, prints it, and
 /// applies it when asked.
@@ -23,31 +21,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     if let Some(from_s) = args.ringing_from_s {
         return ringing(args, from_s);
     }
-    let path = args.trace.display().to_string();
-    let record = read_trace(args)?;
-    let current = record
-        .current_a
-        .as_ref()
-        .ok_or_else(|| CliError::NoCurrent { path: path.clone() })?;
-    let fit = fit_rigid_model(
-        &record.t_s,
-        &record.motor_pos_m,
-        current,
-        args.force_constant_n_per_a
-            .unwrap_or(DEFAULT_FORCE_CONSTANT_N_PER_A),
-        args.count_m,
-        !args.no_dry_friction,
-    )
-    .map_err(|reason| CliError::Identify { path, reason })?;
-    let mut lines = fit_lines(&fit);
-    if let Some(path) = &args.apply {
-        apply(&fit, path, stale_expectations(args.drop_expected))?;
-        lines.push(format!(
-            "applied to the controller model of {}",
-            path.display()
-        ));
-    }
-    Ok(lines.join("\n").into())
+    rigid::run(args)
 }
 
 /// Fits the load mode to the ringing of the trace's load signal from `from_s`, and prints it.
@@ -162,31 +136,4 @@ fn column(flag: &'static str, spec: &str) -> Result<Column, CliError> {
         name: name.to_owned(),
         unit,
     })
-}
-
-/// The fitted parameters and the fit's residual, one per line.
-fn fit_lines(fit: &RigidFit) -> Vec<String> {
-    let mut lines = vec![
-        format!("mass                {:.4} kg", fit.mass_kg),
-        format!(
-            "viscous friction    {:.4} N·s/m",
-            fit.viscous_friction_n_s_per_m
-        ),
-    ];
-    if let Some(fc) = fit.dry_friction_n {
-        lines.push(format!("dry friction        {fc:.4} N"));
-    }
-    lines.push(format!(
-        "residual (RMS)      {:.3e} N·s², {:.3e} of kf·∬i over {} samples",
-        fit.residual_rms_n_s2, fit.relative_residual, fit.samples_used
-    ));
-    lines
-}
-
-/// Writes the fitted mass and viscous friction into the controller model of the scenario file.
-fn apply(fit: &RigidFit, path: &Path, stale: StaleExpectations) -> Result<(), ScenarioError> {
-    let mut scenario = Scenario::load(path)?.get().clone();
-    scenario.model.mass_kg = fit.mass_kg;
-    scenario.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.max(0.0);
-    write_scenario(path, &scenario, Some("rigid model identified"), stale).map(|_| ())
 }

@@ -31,7 +31,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::export::drive_terms::ExportFormat;
-use crate::engine::identification::ExcitationKind;
+use crate::engine::identification::{ExcitationKind, RigidMethod};
 use crate::engine::scenario::presets;
 use crate::engine::studies::{Objective, StaleExpectations, Suppressor};
 
@@ -305,6 +305,17 @@ fn parse_band(text: &str) -> Result<(f64, f64), String> {
     } else {
         Err(format!("`{text}`: the band needs 0 < LOW < HIGH"))
     }
+}
+
+/// A rigid fit's method by its command-line key.
+fn parse_rigid_method(text: &str) -> Result<RigidMethod, String> {
+    RigidMethod::ALL
+        .into_iter()
+        .find(|m| m.key() == text)
+        .ok_or_else(|| {
+            let keys: Vec<&str> = RigidMethod::ALL.into_iter().map(RigidMethod::key).collect();
+            format!("`{text}` is none of {}", keys.join(", "))
+        })
 }
 
 /// A suppressor by its command-line name.
@@ -608,6 +619,19 @@ pub struct IdentifyArgs {
     /// Do not fit dry friction.
     #[arg(long)]
     pub no_dry_friction: bool,
+    /// Do not fit the constant force f0 (a record that holds one then warns).
+    #[arg(long, conflicts_with = "flexible")]
+    pub no_constant_force: bool,
+    /// The rigid fit's method: auto (chosen from the record), integrated (double integration
+    /// of a move from rest) or inverse-dynamics (filtered derivatives, any record).
+    #[arg(long, value_parser = parse_rigid_method, default_value = "auto", value_name = "METHOD", conflicts_with = "flexible")]
+    pub method: RigidMethod,
+    /// The inverse-dynamics method's low-pass cut-off in Hz (default: chosen from the record).
+    #[arg(long, value_name = "HZ", conflicts_with = "flexible")]
+    pub cutoff_hz: Option<f64>,
+    /// Apply a rigid fit that has warnings (without it `--apply` refuses one).
+    #[arg(long, requires = "apply", conflicts_with = "flexible")]
+    pub accept_warnings: bool,
     /// Time column as `NAME[:UNIT]` (UNIT: s, ms, us); guessed from the header by default.
     #[arg(long)]
     pub time: Option<String>,
@@ -664,8 +688,8 @@ pub struct IdentifyArgs {
     /// write them with the plant.
     #[arg(long, requires_all = ["flexible", "apply"])]
     pub place_notches: bool,
-    /// With `--flexible`: print the fit as JSON.
-    #[arg(long, requires = "flexible")]
+    /// Print the fit as JSON.
+    #[arg(long, conflicts_with = "ringing_from_s")]
     pub json: bool,
 }
 

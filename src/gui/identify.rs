@@ -1,22 +1,26 @@
 //! The "Identify rigid model" window: the engine's least-squares fit of total mass, viscous and
-//! (optionally) dry friction to one move, from the measured trace or from a simulated run, and
-//! "Apply as controllers' model" through the normal, undoable scenario edit.
+//! (optionally) dry friction and a constant force to a record, from the measured trace or from a
+//! simulated run, each figure with its 95 % bound, the method and the warnings, and "Apply as
+//! controllers' model" through the normal, undoable scenario edit: disabled while the fit has
+//! warnings, until "apply anyway" confirms it.
 //!
 //! The fit is [`fit_rigid_model`] (the command line's `identify`); the window only chooses the
 //! record and the options, caches the fit until they change ([`IdentifyWindow::refresh`], run by
-//! the workbench after the layout, where it starts work), and draws the engine's measured and fitted
-//! `kf·∫∫i` against time. Nothing here fits or integrates.
+//! the workbench after the layout, where it starts work), and draws the engine's two sides of the
+//! fitted equation against time. Nothing here fits, filters or integrates.
 
-use egui::{Color32, DragValue, Grid, RichText, Ui};
+use egui::{Color32, ComboBox, DragValue, Grid, RichText, Ui};
 use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints};
 
 use super::command::Command;
 use super::measured::Measured;
 use super::record_choice::{self, MeasuredChoice, record_row_ui};
 use super::simulator::RunSet;
-use super::widgets::{BAD, fmt_si, nice_axes, side_window, strategy_color};
+use super::widgets::{BAD, WARNING, fmt_si, nice_axes, side_window, strategy_color};
 use crate::engine::control::strategy::Strategy;
-use crate::engine::identification::{RigidFit, fit_rigid_model};
+use crate::engine::identification::{
+    RigidFit, RigidMethod, RigidOptions, RigidUnits, fit_rigid_model, force_from_current,
+};
 use crate::engine::scenario::Scenario;
 
 /// Which record is fitted.
@@ -36,6 +40,8 @@ struct Key {
     force_constant_n_per_a: f64,
     count_m: f64,
     dry_friction: bool,
+    constant_force: bool,
+    method: RigidMethod,
 }
 
 /// A fit and the record's time base, for the plot.
@@ -52,6 +58,12 @@ pub struct IdentifyWindow {
     pub source: Source,
     /// Fit the dry friction `fc` too.
     pub dry_friction: bool,
+    /// Fit the constant force `f0` too.
+    pub constant_force: bool,
+    /// The regression (chosen from the record by default).
+    pub method: RigidMethod,
+    /// The user confirmed applying a fit that has warnings.
+    pub apply_anyway: bool,
     /// Force constant `kf` used to turn current into force [N/A].
     pub force_constant_n_per_a: f64,
     /// Encoder count for the direction's dead band \[m] (0: exact positions).
@@ -71,6 +83,9 @@ impl IdentifyWindow {
                 Source::Simulated(scenario.strategy),
             ),
             dry_friction: true,
+            constant_force: true,
+            method: RigidMethod::Auto,
+            apply_anyway: false,
             force_constant_n_per_a: scenario.plant.force_constant_n_per_a,
             count_m: scenario.plant.encoder_resolution_m.unwrap_or(0.0),
             fitted: None,
@@ -99,12 +114,16 @@ impl IdentifyWindow {
             force_constant_n_per_a: self.force_constant_n_per_a,
             count_m: self.count_m,
             dry_friction: self.dry_friction,
+            constant_force: self.constant_force,
+            method: self.method,
         };
         if self.fitted.as_ref().is_some_and(|f| f.key == key) {
             return false;
         }
         let outcome = self.run_fit(runs, measured);
         self.fitted = Some(Fitted { key, outcome });
+        // A new fit needs its own confirmation.
+        self.apply_anyway = false;
         true
     }
 
@@ -134,16 +153,18 @@ impl IdentifyWindow {
                 )
             }
         };
-        let fit = fit_rigid_model(
-            t,
-            x,
-            i,
-            self.force_constant_n_per_a,
-            self.count_m,
-            self.dry_friction,
-        )
-        .map_err(|e| format!("the fit failed: {e}"))?;
-        let time = t.iter().take(fit.samples_used).copied().collect();
+        let failed = |e| format!("the fit failed: {e}");
+        let force = force_from_current(i, self.force_constant_n_per_a).map_err(failed)?;
+        let options = RigidOptions {
+            dry_friction: self.dry_friction,
+            constant_force: self.constant_force,
+            count: self.count_m,
+            method: self.method,
+            cutoff_hz: None,
+            units: RigidUnits::Linear,
+        };
+        let fit = fit_rigid_model(t, x, &force, &options).map_err(failed)?;
+        let time = fit.sides.time_s.clone();
         Ok((fit, time))
     }
 
@@ -223,6 +244,30 @@ impl IdentifyWindow {
                 ui.checkbox(&mut self.dry_friction, "fit fc")
                     .on_hover_text("fit the dry (Coulomb) friction fc too");
                 ui.end_row();
+
+                ui.label("constant force");
+                ui.checkbox(&mut self.constant_force, "fit f0")
+                    .on_hover_text(
+                        "fit a constant force f0 too (gravity on an inclined axis, an amplifier's \
+                     offset, a cable chain)",
+                    );
+                ui.end_row();
+
+                let label = ui.label("method");
+                ComboBox::from_id_salt("identify-method")
+                    .selected_text(self.method.label())
+                    .show_ui(ui, |ui| {
+                        for m in RigidMethod::ALL {
+                            ui.selectable_value(&mut self.method, m, m.label());
+                        }
+                    })
+                    .response
+                    .labelled_by(label.id)
+                    .on_hover_text(
+                        "double integration for one move from rest, filtered derivatives for any \
+                         other record; chosen from the record by default",
+                    );
+                ui.end_row();
             });
     }
 
@@ -233,8 +278,9 @@ impl IdentifyWindow {
         measured: Option<&Measured>,
     ) -> Option<Command> {
         ui.label(
-            "Least-squares fit of m·a + fv·v + fc·sgn(v) = kf·i (a, v: motor acceleration and speed) to one move that starts at rest, \
-             integrated twice (no signal is differentiated).",
+            "Least-squares fit of m·a + fv·v + fc·sgn(v) + f0 = kf·i (a, v: motor acceleration and \
+             speed): integrated twice for one move from rest, or with filtered derivatives for any \
+             other record.",
         );
         self.options_ui(ui, measured);
         ui.separator();
@@ -250,6 +296,17 @@ impl IdentifyWindow {
             }
         };
         results_ui(ui, fit, scenario);
+        let warned = !fit.applicable();
+        for w in &fit.warnings {
+            ui.label(
+                RichText::new(format!(
+                    "warning: {}: likely {}",
+                    w.text(fit.units),
+                    w.cause()
+                ))
+                .color(WARNING),
+            );
+        }
 
         let mut candidate = scenario.clone();
         candidate.model.mass_kg = fit.mass_kg;
@@ -259,10 +316,17 @@ impl IdentifyWindow {
             ui.label(RichText::new(format!("Cannot apply: {e}")).color(BAD));
         }
         let mut command = None;
+        if warned {
+            ui.checkbox(
+                &mut self.apply_anyway,
+                "apply anyway: I have read the warnings",
+            )
+            .on_hover_text("the fit has warnings; confirm to apply it all the same");
+        }
         ui.horizontal(|ui| {
             let apply = ui
                 .add_enabled(
-                    refusal.is_none() && candidate != *scenario,
+                    refusal.is_none() && candidate != *scenario && (!warned || self.apply_anyway),
                     egui::Button::new("Apply as controllers' model"),
                 )
                 .on_hover_text(
@@ -289,64 +353,85 @@ impl IdentifyWindow {
     }
 }
 
-/// The fitted values beside the controllers' model, and the residual.
+/// The method, the fitted values with their bounds beside the controllers' model, and the
+/// residual.
 fn results_ui(ui: &mut Ui, fit: &RigidFit, scenario: &Scenario) {
+    ui.label(format!(
+        "Fitted by {} ({}){}.",
+        fit.method.label(),
+        fit.method_reason,
+        match (fit.method, fit.cutoff) {
+            (RigidMethod::InverseDynamics, Some(c)) => {
+                format!("; low-pass {c}, a row every {} samples", fit.decimation)
+            }
+            _ => String::new(),
+        }
+    ));
+    let rows = fit.rows();
+    let now = [
+        format!("{:.4} kg", scenario.model.mass_kg),
+        format!("{:.4} N·s/m", scenario.model.viscous_friction_n_s_per_m),
+        "(not in the model)".to_owned(),
+        "(not in the model)".to_owned(),
+    ];
     Grid::new("identify-results")
-        .num_columns(3)
+        .num_columns(4)
         .spacing([16.0, 4.0])
         .striped(true)
         .show(ui, |ui| {
             ui.strong("fitted");
             ui.strong("value");
+            ui.strong("95 % bound");
             ui.strong("controllers' model now");
             ui.end_row();
-            ui.label("total mass m");
-            ui.label(format!("{:.4} kg", fit.mass_kg));
-            ui.label(format!("{:.4} kg", scenario.model.mass_kg));
-            ui.end_row();
-            ui.label("viscous friction fv");
-            ui.label(format!("{:.4} N·s/m", fit.viscous_friction_n_s_per_m));
-            ui.label(format!(
-                "{:.4} N·s/m",
-                scenario.model.viscous_friction_n_s_per_m
-            ));
-            ui.end_row();
-            ui.label("dry friction fc");
-            ui.label(
-                fit.dry_friction_n
-                    .map_or_else(|| "not fitted".to_owned(), |fc| format!("{fc:.4} N")),
-            );
-            ui.label("(not in the model)");
-            ui.end_row();
+            for (row, now) in rows.iter().zip(&now) {
+                ui.label(format!("{} {}", row.name, row.symbol));
+                ui.label(&row.value);
+                ui.label(&row.bound);
+                ui.label(now);
+                ui.end_row();
+            }
             ui.label("residual (RMS)");
             ui.label(format!(
-                "{} N·s² ({:.3e} of the RMS of kf·∫∫i)",
-                fmt_si(fit.residual_rms_n_s2, 3, ""),
-                fit.relative_residual
+                "{} {} ({:.3e} of the RMS of {})",
+                fmt_si(fit.residual_rms, 3, ""),
+                fit.sides_unit(),
+                fit.relative_residual,
+                fit.measured_side()
             ));
+            ui.label("");
             ui.label(format!("over {} samples", fit.samples_used));
             ui.end_row();
         });
 }
 
-/// The engine's two sides of the integrated equation against time.
+/// The engine's two sides of the fitted equation against time.
 fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
     let measured: Vec<[f64; 2]> = time
         .iter()
-        .zip(&fit.measured_n_s2)
+        .zip(&fit.sides.measured)
         .map(|(t, y)| [*t, *y])
         .collect();
     let fitted: Vec<[f64; 2]> = time
         .iter()
-        .zip(&fit.fitted_n_s2)
+        .zip(&fit.sides.fitted)
         .map(|(t, y)| [*t, *y])
         .collect();
     let residual: Vec<[f64; 2]> = time
         .iter()
-        .zip(fit.measured_n_s2.iter().zip(&fit.fitted_n_s2))
+        .zip(fit.sides.measured.iter().zip(&fit.sides.fitted))
         .map(|(t, (m, f))| [*t, m - f])
         .collect();
     let ink = ui.visuals().strong_text_color();
+    let unit = fit.sides_unit();
+    let (measured_name, fitted_name) = match fit.method {
+        RigidMethod::InverseDynamics => {
+            ("measured filtered force", "fit m·a + fv·v + fc·sgn(v) + f0")
+        }
+        RigidMethod::DoubleIntegration | RigidMethod::Auto => {
+            ("measured ∫∫F", "fit m·Δx + fv·∫Δx + fc·∫∫sgn(v) + f0·t²/2")
+        }
+    };
     let link = egui::Id::unique("identify-time-axis");
     nice_axes(Plot::new("identify-fit"), "s")
         .height(200.0)
@@ -361,16 +446,16 @@ fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
                 .text_style(egui::TextStyle::Small),
         )
         .x_axis_label("time t [s]")
-        .y_axis_label("kf·∫∫i [N·s²]")
+        .y_axis_label(format!("{measured_name} [{unit}]"))
         .y_axis_min_width(48.0)
         .show(ui, |plot| {
             plot.line(
-                Line::new("measured kf·∫∫i", PlotPoints::from(measured))
+                Line::new(measured_name, PlotPoints::from(measured))
                     .color(ink)
                     .width(2.0),
             );
             plot.line(
-                Line::new("fit m·Δx + fv·∫Δx + fc·∫∫sgn(v)", PlotPoints::from(fitted))
+                Line::new(fitted_name, PlotPoints::from(fitted))
                     .color(Color32::from_rgb(220, 100, 20))
                     .style(LineStyle::dashed_loose())
                     .width(1.6),
@@ -382,7 +467,7 @@ fn fit_plot_ui(ui: &mut Ui, fit: &RigidFit, time: &[f64]) {
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])
         .x_axis_label("time t [s]")
-        .y_axis_label("residual kf·∫∫i − fit [N·s²]")
+        .y_axis_label(format!("residual [{unit}]"))
         .y_axis_min_width(48.0)
         .show(ui, |plot| {
             plot.line(

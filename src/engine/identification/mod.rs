@@ -6,7 +6,8 @@
 //! - `least_squares`: the Levenberg–Marquardt solver the fits share.
 //! - `measured`: measured drive-scope traces ([`MeasuredTrace`]), their columns mapped
 //!   ([`ColumnMapping`]) and their units.
-//! - `rigid`: the rigid model fitted to one move by least squares ([`fit_rigid_model`]).
+//! - `rigid/`: the rigid model fitted to one record by least squares, by double integration or
+//!   by the inverse-dynamics method, with its bounds and warnings ([`fit_rigid_model`]).
 //! - `excitation`: the frequency-response experiment's excitation (chirp, multisine, PRBS:
 //!   [`Excitation`]) and its simulation on the workbench's plant under a stabilising loop
 //!   ([`simulate_experiment`]).
@@ -40,5 +41,12 @@ pub use measured::{
     Column, ColumnMapping, MeasuredError, MeasuredTrace, UNIT_NAMES, Unit, UnknownUnit,
     measured_header, parse_measured,
 };
-pub use rigid::{IdentifyError, RigidFit, fit_rigid_model};
+pub use rigid::{
+    CONSTANT_FORCE_SHARE, Cutoff, CutoffReason, HIGHEST_CUTOFF_SHARE, IdentifyError,
+    MAX_LINEAR_ACCELERATION_M_PER_S2, MAX_LINEAR_SPEED_M_PER_S, MAX_ROTARY_ACCELERATION_RAD_PER_S2,
+    MAX_ROTARY_SPEED_RAD_PER_S, MethodReason, Omitted, POOR_MASS_BOUND, Peaks, RESIDUAL_LIMIT,
+    RigidBound, RigidBounds, RigidFit, RigidMethod, RigidOptions, RigidRow, RigidUnits,
+    RigidWarning, Sides, TWO_WAY_SHARE, Undetermined, ZERO_SPEED_SHARE, fit_rigid_model,
+    force_from_current,
+};
 pub use ringing::{Decrement, RingingError, RingingFit, load_mode_from_ringing};
