@@ -100,11 +100,12 @@ fn choose(
     }
 }
 
-/// `1.96·σ` of each of the first `parameters` from `solution`'s covariance.
+/// `1.96·σ` of each of the first `parameters` from `solution`'s covariance, plus its shift for
+/// half a sample of the force's timing.
 fn bounds(solution: &Solution, parameters: usize) -> Vec<RigidBound> {
     (0..parameters)
         .map(|j| match &solution.covariance {
-            Ok(c) => RigidBound::Half95(1.96 * c[(j, j)].max(0.0).sqrt()),
+            Ok(c) => RigidBound::Half95(1.96 * c[(j, j)].max(0.0).sqrt() + solution.timing[j]),
             Err(u) => RigidBound::Undetermined(*u),
         })
         .collect()

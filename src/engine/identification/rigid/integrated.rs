@@ -20,7 +20,7 @@ use nalgebra::DMatrix;
 
 use super::options::{IdentifyError, Undetermined};
 use super::record::{BandLimited, Regressors, RigidRecord, Solution, each_way};
-use super::regression::{correlation_lag, newey_west, solve};
+use super::regression::{correlation_lag, newey_west, sensitivity, solve};
 
 /// The integrated columns of one record, from its start to its last motion.
 #[derive(Clone, Debug)]
@@ -40,6 +40,8 @@ pub(super) struct Integrated<'a> {
     p3: Vec<f64>,
     p4: Vec<f64>,
     y: Vec<f64>,
+    /// `∬` of half a sample's change of the force.
+    half: Vec<f64>,
 }
 
 /// The running trapezoidal integral of `f` over `t`, from 0.
@@ -106,6 +108,11 @@ impl<'a> Integrated<'a> {
         let x0 = x[0];
         let force = integrate(t, &record.f[..used]);
         let y = integrate(t, &force);
+        let f = &record.f[..used];
+        let change: Vec<f64> = (0..used)
+            .map(|k| 0.25 * (f[(k + 1).min(used - 1)] - f[k.saturating_sub(1)]))
+            .collect();
+        let half = integrate(t, &integrate(t, &change));
         let p1: Vec<f64> = x.iter().map(|x| x - x0).collect();
         let p2 = integrate(t, &p1);
         let p3 = integrate(t, &integrate(t, &direction[..used]));
@@ -123,6 +130,7 @@ impl<'a> Integrated<'a> {
             p3,
             p4,
             y,
+            half,
         })
     }
 
@@ -142,8 +150,16 @@ impl<'a> Integrated<'a> {
         });
         let solved = solve(&phi, &self.y).ok_or(IdentifyError::NotExcited)?;
         let covariance = self.covariance(&phi, &solved.theta, &solved.inverse_normal, columns);
+        let timing = sensitivity(&solved.inverse_normal, &phi, &self.half);
         let time_s = self.record.t[..self.used].to_vec();
-        Ok(Solution::of(solved, p, covariance, time_s, self.y.clone()))
+        Ok(Solution::of(
+            solved,
+            p,
+            covariance,
+            timing,
+            time_s,
+            self.y.clone(),
+        ))
     }
 
     /// The parameters' covariance (see the module's notes).

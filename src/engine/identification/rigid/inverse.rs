@@ -17,7 +17,7 @@ use nalgebra::DMatrix;
 
 use super::options::{IdentifyError, Undetermined};
 use super::record::{BandLimited, Regressors, RigidRecord, Solution, each_way};
-use super::regression::{correlation_lag, newey_west, solve};
+use super::regression::{correlation_lag, newey_west, sensitivity, solve};
 
 /// The rows the regression may use: the samples kept and their filtered direction.
 #[derive(Clone, Debug)]
@@ -82,7 +82,16 @@ impl<'a> Inverse<'a> {
             lag.min(self.rows.len() / 3),
         )
         .ok_or(Undetermined::TooFewSamples);
+        // Half a sample of the force: the rows lie within the record, away from its ends.
+        let half: Vec<f64> = self
+            .rows
+            .iter()
+            .map(|&k| {
+                0.25 * (b.force[(k + 1).min(b.force.len() - 1)] - b.force[k.saturating_sub(1)])
+            })
+            .collect();
+        let timing = sensitivity(&solved.inverse_normal, &phi, &half);
         let time_s = self.rows.iter().map(|&k| self.record.t[k]).collect();
-        Ok(Solution::of(solved, p, covariance, time_s, y))
+        Ok(Solution::of(solved, p, covariance, timing, time_s, y))
     }
 }

@@ -155,6 +155,8 @@ pub(super) fn each_way(direction: &[f64]) -> (usize, usize) {
 pub(super) struct Solution {
     pub(super) theta: Vec<f64>,
     pub(super) covariance: Result<DMatrix<f64>, Undetermined>,
+    /// How far each parameter moves when the force moves by half a sample.
+    pub(super) timing: Vec<f64>,
     pub(super) time_s: Vec<f64>,
     pub(super) measured: Vec<f64>,
     pub(super) fitted: Vec<f64>,
@@ -162,18 +164,22 @@ pub(super) struct Solution {
 
 impl Solution {
     /// The solution of `solved` with `covariance`, on the rows at `time_s` whose measured side is
-    /// `measured`; only the first `parameters` of `θ` are kept (the rest are nuisances).
+    /// `measured`, the parameters' shift `timing` for half a sample of the force; only the first
+    /// `parameters` of `θ` are kept (the rest are nuisances).
     pub(super) fn of(
         solved: Solved,
         parameters: usize,
         covariance: Result<DMatrix<f64>, Undetermined>,
+        mut timing: Vec<f64>,
         time_s: Vec<f64>,
         measured: Vec<f64>,
     ) -> Self {
         let mut theta = solved.theta;
         theta.truncate(parameters);
+        timing.truncate(parameters);
         Self {
             theta,
+            timing,
             covariance: covariance.map(|c| c.view((0, 0), (parameters, parameters)).into_owned()),
             time_s,
             measured,

@@ -14,6 +14,11 @@
 //! `κ_ℓ = 1 − |ℓ|/(L + 1)`) does not, with `L` five times the lag where the errors'
 //! autocorrelation first falls below 0.05 (at most a third of the samples). The covariance is
 //! `n/(n − p)·P·S·P`.
+//!
+//! **The timing**: a record does not say whether the force written at a sample acts from it
+//! (a drive's command held over the next period) or up to it (a current averaged over the last
+//! one): half a sample either way. The parameters' shift when the force moves by half a sample
+//! (`P·Φᵀ·d`, [`sensitivity`]) is added to the 95 % bound, which holds either way.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -64,6 +69,16 @@ pub(super) fn solve(phi: &DMatrix<f64>, y: &[f64]) -> Option<Solved> {
         fitted,
         inverse_normal,
     })
+}
+
+/// `|P·Φᵀ·d|`: how far each parameter moves when the measured side `y` moves by `d`.
+pub(super) fn sensitivity(
+    inverse_normal: &DMatrix<f64>,
+    phi: &DMatrix<f64>,
+    d: &[f64],
+) -> Vec<f64> {
+    let shift = inverse_normal * phi.tr_mul(&DMatrix::from_column_slice(d.len(), 1, d));
+    shift.iter().map(|v| v.abs()).collect()
 }
 
 /// The first lag where the autocorrelation of `w` falls below 0.05 (at least 1).

@@ -1,0 +1,384 @@
+//! The rigid fit on records like a real axis's: a rigid axis simulated by the test itself (fine
+//! RK4 integration between 1 kHz samples) in closed loop under a PD position loop tracking a sum
+//! of sines, with viscous and Coulomb friction, a constant force, encoder quantisation and noise
+//! on the recorded force. Each parameter is known, so each test says how close the fit comes:
+//! a constant force of 5 % of the peak force, an inclined axis's gravity, a reversed encoder, a
+//! record like a ball-screw axis's (1 kHz, 25 s), its defects named by warnings, and the 95 %
+//! bounds holding the true values on noisy records.
+
+use pfc_workbench::engine::identification::{
+    RigidFit, RigidMethod, RigidOptions, RigidWarning, fit_rigid_model,
+};
+use rand::SeedableRng as _;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution as _, Normal};
+use std::f64::consts::TAU;
+
+/// A rigid axis `m·ẍ = F − fv·ẋ − fc·sgn(ẋ) − f0` and how it is recorded.
+#[derive(Clone, Copy, Debug)]
+struct Axis {
+    mass_kg: f64,
+    viscous_n_s_per_m: f64,
+    dry_n: f64,
+    constant_n: f64,
+    /// The position loop's bandwidth \[Hz].
+    bandwidth_hz: f64,
+    /// The reference's amplitude \[m] (a sum of three sines of that amplitude each).
+    amplitude_m: f64,
+    /// The reference's lowest frequency \[Hz].
+    lowest_hz: f64,
+    /// The record's length \[s] at 1 kHz.
+    duration_s: f64,
+    /// The encoder count \[m].
+    count_m: f64,
+    /// The white noise on the recorded force (1 σ) \[N].
+    force_noise_n: f64,
+    /// Samples by which the recorded force leads the force that acts.
+    delay_samples: usize,
+    seed: u64,
+}
+
+impl Axis {
+    fn new(mass_kg: f64, viscous_n_s_per_m: f64, dry_n: f64, constant_n: f64) -> Self {
+        Self {
+            mass_kg,
+            viscous_n_s_per_m,
+            dry_n,
+            constant_n,
+            bandwidth_hz: 10.0,
+            amplitude_m: 0.02,
+            lowest_hz: 0.4,
+            duration_s: 10.0,
+            count_m: 1e-6,
+            force_noise_n: 0.0,
+            delay_samples: 0,
+            seed: 1,
+        }
+    }
+
+    /// The acceleration at speed `v` under the force `f`; Coulomb friction smoothed over
+    /// 0.1 mm/s, far below the speeds the fit uses.
+    fn acceleration(&self, v: f64, f: f64) -> f64 {
+        (f - self.viscous_n_s_per_m * v - self.dry_n * (v / 1e-4).tanh() - self.constant_n)
+            / self.mass_kg
+    }
+
+    /// The reference and its speed at `t`.
+    fn reference(&self, t: f64) -> (f64, f64) {
+        [1.0, 2.3, 5.7].iter().fold((0.0, 0.0), |(x, v), k| {
+            let w = TAU * self.lowest_hz * k;
+            (
+                x + self.amplitude_m * (w * t).sin(),
+                v + self.amplitude_m * w * (w * t).cos(),
+            )
+        })
+    }
+
+    /// The record: time \[s], the encoder's position \[m] and the recorded force \[N].
+    fn record(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let dt = 1e-3;
+        let n = (self.duration_s / dt) as usize;
+        let w = TAU * self.bandwidth_hz;
+        let (kp, kd) = (self.mass_kg * w * w, 2.0 * 0.7 * w * self.mass_kg);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let noise = Normal::new(0.0, self.force_noise_n.max(1e-300)).expect("a normal");
+        let quantise = |x: f64| {
+            if self.count_m > 0.0 {
+                (x / self.count_m).round() * self.count_m
+            } else {
+                x
+            }
+        };
+        let (mut x, mut v) = (0.0_f64, 0.0_f64);
+        let mut last = quantise(x);
+        let (mut t_s, mut position, mut commanded) = (vec![], vec![], vec![]);
+        for k in 0..n {
+            let t = k as f64 * dt;
+            let measured = quantise(x);
+            let speed = (measured - last) / dt;
+            last = measured;
+            let (xr, vr) = self.reference(t);
+            // The loop holds the constant force by its integral in a real drive; here the
+            // reference's feedforward and a known offset compensation keep it simple.
+            let f = kp * (xr - measured) + kd * (vr - speed) + self.constant_n;
+            t_s.push(t);
+            position.push(measured);
+            commanded.push(f);
+            // The force that acts is the one commanded `delay_samples` before.
+            let acting = commanded[k.saturating_sub(self.delay_samples)];
+            let steps = 20;
+            let h = dt / f64::from(steps);
+            for _ in 0..steps {
+                let a1 = self.acceleration(v, acting);
+                let a2 = self.acceleration(v + 0.5 * h * a1, acting);
+                let a3 = self.acceleration(v + 0.5 * h * a2, acting);
+                let a4 = self.acceleration(v + h * a3, acting);
+                x += h * (v + h / 6.0 * (a1 + a2 + a3));
+                v += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+            }
+        }
+        // The force recorded at sample k is the one acting over the following step.
+        let recorded: Vec<f64> = (0..n)
+            .map(|k| {
+                commanded[k.saturating_sub(self.delay_samples)]
+                    + if self.force_noise_n > 0.0 {
+                        noise.sample(&mut rng)
+                    } else {
+                        0.0
+                    }
+            })
+            .collect();
+        (t_s, position, recorded)
+    }
+
+    fn options(&self) -> RigidOptions {
+        RigidOptions {
+            count: self.count_m,
+            ..RigidOptions::default()
+        }
+    }
+}
+
+/// Asserts `value` within `share` of `truth`.
+fn within(name: &str, value: f64, truth: f64, share: f64, fit: &RigidFit) {
+    assert!(
+        (value / truth - 1.0).abs() <= share,
+        "{name} = {value}, true {truth}: beyond {} %; fit {:?} {:?} warnings {:?}",
+        100.0 * share,
+        fit.method,
+        fit.method_reason,
+        fit.warnings
+    );
+}
+
+/// M within 3 %, fv, fc and f0 within 10 %.
+fn recovers(fit: &RigidFit, axis: &Axis) {
+    within("m", fit.mass_kg, axis.mass_kg, 0.03, fit);
+    within(
+        "fv",
+        fit.viscous_friction_n_s_per_m,
+        axis.viscous_n_s_per_m,
+        0.10,
+        fit,
+    );
+    within(
+        "fc",
+        fit.dry_friction_n.expect("fitted"),
+        axis.dry_n,
+        0.10,
+        fit,
+    );
+    within(
+        "f0",
+        fit.constant_force_n.expect("fitted"),
+        axis.constant_n,
+        0.10,
+        fit,
+    );
+}
+
+fn peak_force(force: &[f64]) -> f64 {
+    force.iter().fold(0.0_f64, |m, f| m.max(f.abs()))
+}
+
+#[test]
+fn a_constant_force_of_5_pct_of_the_peak_is_fitted_with_the_rest() {
+    let mut axis = Axis::new(10.0, 30.0, 5.0, 0.0);
+    axis.force_noise_n = 0.2;
+    let (_, _, force) = axis.record();
+    axis.constant_n = 0.05 * peak_force(&force);
+    let (t, x, f) = axis.record();
+    let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+    assert_eq!(
+        fit.method,
+        RigidMethod::InverseDynamics,
+        "a closed-loop record"
+    );
+    recovers(&fit, &axis);
+    assert!(fit.warnings.is_empty(), "no warning: {:?}", fit.warnings);
+}
+
+#[test]
+fn an_inclined_axis_gravity_is_the_constant_force() {
+    let mass = 12.0;
+    let axis = Axis::new(mass, 40.0, 6.0, mass * 9.81 * 20_f64.to_radians().sin());
+    let (t, x, f) = axis.record();
+    let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+    recovers(&fit, &axis);
+    assert!(fit.warnings.is_empty(), "no warning: {:?}", fit.warnings);
+}
+
+#[test]
+fn a_reversed_encoder_is_found_said_and_fitted_on_the_corrected_sign() {
+    let axis = Axis::new(10.0, 30.0, 5.0, 4.0);
+    let (t, x, f) = axis.record();
+    let reversed: Vec<f64> = x.iter().map(|x| -x).collect();
+    let fit = fit_rigid_model(&t, &reversed, &f, &axis.options()).expect("fits");
+    assert!(fit.position_reversed, "found reversed");
+    assert_eq!(
+        fit.warnings,
+        vec![RigidWarning::ReversedPosition],
+        "said, and nothing else"
+    );
+    assert_eq!(
+        RigidWarning::ReversedPosition.text(fit.units),
+        "the position counts against the command: fitted with its sign reversed"
+    );
+    recovers(&fit, &axis);
+}
+
+#[test]
+fn quantisation_noise_and_a_delay_of_two_samples_keep_the_tolerances() {
+    let mut axis = Axis::new(10.0, 30.0, 5.0, 3.0);
+    axis.count_m = 5e-6;
+    axis.force_noise_n = 1.0;
+    axis.delay_samples = 2;
+    let (t, x, f) = axis.record();
+    let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+    recovers(&fit, &axis);
+}
+
+/// A record like a real ball-screw axis's: 1 kHz, 25 s, closed loop, M 95.1 kg, fv 203.5 N·s/m,
+/// fc 20.4 N, f0 −3.16 N, the force a voltage command × 35.15 N/V (here the force itself, with
+/// the noise of a command quantised to 1 mV).
+fn ball_screw() -> Axis {
+    let mut axis = Axis::new(95.1, 203.5, 20.4, -3.16);
+    axis.duration_s = 25.0;
+    axis.amplitude_m = 0.03;
+    axis.lowest_hz = 0.2;
+    axis.bandwidth_hz = 8.0;
+    axis.count_m = 1e-6;
+    axis.force_noise_n = 35.15 * 1e-3;
+    axis
+}
+
+#[test]
+fn a_ball_screw_like_record_is_recovered_with_no_warning() {
+    let axis = ball_screw();
+    let (t, x, f) = axis.record();
+    let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+    recovers(&fit, &axis);
+    assert!(fit.warnings.is_empty(), "no warning: {:?}", fit.warnings);
+    assert!(fit.applicable(), "applicable without confirmation");
+}
+
+#[test]
+fn the_ball_screw_record_without_f0_warns_that_a_constant_force_is_missing() {
+    let axis = ball_screw();
+    let (t, x, f) = axis.record();
+    let options = RigidOptions {
+        constant_force: false,
+        ..axis.options()
+    };
+    let fit = fit_rigid_model(&t, &x, &f, &options).expect("fits");
+    let missing = fit
+        .warnings
+        .iter()
+        .find_map(|w| match w {
+            RigidWarning::MissingConstantForce { force, .. } => Some((*w, *force)),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("warns of the missing f0: {:?}", fit.warnings));
+    assert!(
+        (missing.1 / axis.constant_n - 1.0).abs() < 0.1,
+        "and says how large it is: {}",
+        missing.1
+    );
+    assert!(missing.0.cause().contains("offset"), "names the cause");
+    assert!(!fit.applicable(), "not applicable unconfirmed");
+}
+
+#[test]
+fn the_ball_screw_record_with_its_sign_flipped_says_so() {
+    let axis = ball_screw();
+    let (t, x, f) = axis.record();
+    let flipped: Vec<f64> = f.iter().map(|f| -f).collect();
+    let fit = fit_rigid_model(&t, &x, &flipped, &axis.options()).expect("fits");
+    assert!(
+        fit.warnings.contains(&RigidWarning::ReversedPosition),
+        "the sign: {:?}",
+        fit.warnings
+    );
+    assert!(
+        RigidWarning::ReversedPosition
+            .cause()
+            .contains("against the command"),
+        "names the cause"
+    );
+    within("m", fit.mass_kg, axis.mass_kg, 0.03, &fit);
+}
+
+#[test]
+fn the_ball_screw_record_in_mm_read_as_m_says_it_is_a_unit() {
+    let axis = ball_screw();
+    let (t, x, f) = axis.record();
+    let millimetres: Vec<f64> = x.iter().map(|x| 1e3 * x).collect();
+    let options = RigidOptions {
+        count: 1e-3,
+        ..axis.options()
+    };
+    let fit = fit_rigid_model(&t, &millimetres, &f, &options).expect("fits");
+    let unit = fit
+        .warnings
+        .iter()
+        .find(|w| matches!(w, RigidWarning::ImplausibleMotion { .. }))
+        .unwrap_or_else(|| panic!("warns of the unit: {:?}", fit.warnings));
+    assert!(
+        unit.cause().contains("mm"),
+        "names the cause: {}",
+        unit.cause()
+    );
+}
+
+#[test]
+fn the_95_pct_bounds_hold_the_true_values_on_noisy_records() {
+    // Twenty records with their own noise: each bound holds the true value in most of them
+    // (a 95 % bound misses about one in twenty; at most three misses of twenty for each). The
+    // simulated force acts over the step after its sample, half a sample ahead of the position,
+    // as a drive's held command does: the bound's timing part covers it.
+    let runs = 20;
+    let mut misses = [0; 4];
+    let mut ratios = [0.0; 4];
+    for seed in 0..runs {
+        let mut axis = Axis::new(10.0, 30.0, 5.0, 3.0);
+        axis.force_noise_n = 3.0;
+        axis.count_m = 2e-6;
+        axis.seed = seed;
+        let (t, x, f) = axis.record();
+        let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+        let b = &fit.bounds;
+        let pairs = [
+            (fit.mass_kg, b.mass_kg, axis.mass_kg),
+            (
+                fit.viscous_friction_n_s_per_m,
+                b.viscous_friction_n_s_per_m,
+                axis.viscous_n_s_per_m,
+            ),
+            (
+                fit.dry_friction_n.expect("fitted"),
+                b.dry_friction_n.expect("bounded"),
+                axis.dry_n,
+            ),
+            (
+                fit.constant_force_n.expect("fitted"),
+                b.constant_force_n.expect("bounded"),
+                axis.constant_n,
+            ),
+        ];
+        for ((miss, ratio), (value, bound, truth)) in misses.iter_mut().zip(&mut ratios).zip(pairs)
+        {
+            let half = bound.half_width().expect("a bound");
+            *miss += usize::from((value - truth).abs() > half);
+            *ratio += (value - truth).abs() / half / runs as f64;
+        }
+    }
+    assert!(
+        misses.iter().all(|m| *m <= 3),
+        "misses of m, fv, fc, f0 in {runs}: {misses:?}"
+    );
+    // And no wider than it needs: for a normal error the mean of |error|/bound is 0.41.
+    assert!(
+        ratios.iter().all(|r| *r > 0.2),
+        "mean |error|/bound of m, fv, fc, f0: {ratios:?}"
+    );
+}
