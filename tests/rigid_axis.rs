@@ -14,6 +14,14 @@ use pfc_workbench::engine::identification::{
 };
 use rigid_axis::{Axis, ball_screw};
 
+/// The fit's options for `axis`'s record: its encoder count, the rest by default.
+fn options(axis: &Axis) -> RigidOptions {
+    RigidOptions {
+        count: axis.count_m,
+        ..RigidOptions::default()
+    }
+}
+
 /// Asserts `value` within `share` of `truth`.
 fn within(name: &str, value: f64, truth: f64, share: f64, fit: &RigidFit) {
     assert!(
@@ -63,7 +71,7 @@ fn a_constant_force_of_5_pct_of_the_peak_is_fitted_with_the_rest() {
     let (_, _, force) = axis.record();
     axis.constant_n = 0.05 * peak_force(&force);
     let (t, x, f) = axis.record();
-    let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+    let fit = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
     assert_eq!(
         fit.method,
         RigidMethod::InverseDynamics,
@@ -78,7 +86,7 @@ fn an_inclined_axis_gravity_is_the_constant_force() {
     let mass = 12.0;
     let axis = Axis::new(mass, 40.0, 6.0, mass * 9.81 * 20_f64.to_radians().sin());
     let (t, x, f) = axis.record();
-    let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+    let fit = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
     recovers(&fit, &axis);
     assert!(fit.warnings.is_empty(), "no warning: {:?}", fit.warnings);
 }
@@ -88,7 +96,7 @@ fn a_reversed_encoder_is_found_said_and_fitted_on_the_corrected_sign() {
     let axis = Axis::new(10.0, 30.0, 5.0, 4.0);
     let (t, x, f) = axis.record();
     let reversed: Vec<f64> = x.iter().map(|x| -x).collect();
-    let fit = fit_rigid_model(&t, &reversed, &f, &axis.options()).expect("fits");
+    let fit = fit_rigid_model(&t, &reversed, &f, &options(&axis)).expect("fits");
     assert!(fit.position_reversed, "found reversed");
     assert_eq!(
         fit.warnings,
@@ -109,7 +117,7 @@ fn quantisation_noise_and_a_delay_of_two_samples_keep_the_tolerances() {
     axis.force_noise_n = 1.0;
     axis.delay_samples = 2;
     let (t, x, f) = axis.record();
-    let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+    let fit = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
     recovers(&fit, &axis);
 }
 
@@ -117,7 +125,7 @@ fn quantisation_noise_and_a_delay_of_two_samples_keep_the_tolerances() {
 fn a_ball_screw_like_record_is_recovered_with_no_warning() {
     let axis = ball_screw();
     let (t, x, f) = axis.record();
-    let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+    let fit = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
     recovers(&fit, &axis);
     assert!(fit.warnings.is_empty(), "no warning: {:?}", fit.warnings);
     assert!(fit.applicable(), "applicable without confirmation");
@@ -129,7 +137,7 @@ fn the_ball_screw_record_without_f0_warns_that_a_constant_force_is_missing() {
     let (t, x, f) = axis.record();
     let options = RigidOptions {
         constant_force: false,
-        ..axis.options()
+        ..options(&axis)
     };
     let fit = fit_rigid_model(&t, &x, &f, &options).expect("fits");
     let missing = fit
@@ -154,7 +162,7 @@ fn the_ball_screw_record_with_its_sign_flipped_says_so() {
     let axis = ball_screw();
     let (t, x, f) = axis.record();
     let flipped: Vec<f64> = f.iter().map(|f| -f).collect();
-    let fit = fit_rigid_model(&t, &x, &flipped, &axis.options()).expect("fits");
+    let fit = fit_rigid_model(&t, &x, &flipped, &options(&axis)).expect("fits");
     assert!(
         fit.warnings.contains(&RigidWarning::ReversedPosition),
         "the sign: {:?}",
@@ -176,7 +184,7 @@ fn the_ball_screw_record_in_mm_read_as_m_says_it_is_a_unit() {
     let millimetres: Vec<f64> = x.iter().map(|x| 1e3 * x).collect();
     let options = RigidOptions {
         count: 1e-3,
-        ..axis.options()
+        ..options(&axis)
     };
     let fit = fit_rigid_model(&t, &millimetres, &f, &options).expect("fits");
     let unit = fit
@@ -206,7 +214,7 @@ fn the_95_pct_bounds_hold_the_true_values_on_noisy_records() {
         axis.count_m = 2e-6;
         axis.seed = seed;
         let (t, x, f) = axis.record();
-        let fit = fit_rigid_model(&t, &x, &f, &axis.options()).expect("fits");
+        let fit = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
         let b = &fit.bounds;
         let pairs = [
             (fit.mass_kg, b.mass_kg, axis.mass_kg),

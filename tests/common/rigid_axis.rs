@@ -4,7 +4,6 @@
 //! the encoder's quantised position and the commanded force (held over the next sample, so half
 //! a sample ahead of the position), with noise and a delay if asked.
 
-use pfc_workbench::engine::identification::RigidOptions;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution as _, Normal};
@@ -126,18 +125,11 @@ impl Axis {
             .collect();
         (t_s, position, recorded)
     }
-
-    pub(crate) fn options(&self) -> RigidOptions {
-        RigidOptions {
-            count: self.count_m,
-            ..RigidOptions::default()
-        }
-    }
 }
 
 /// A record like a real ball-screw axis's: 1 kHz, 25 s, closed loop, M 95.1 kg, fv 203.5 N·s/m,
 /// fc 20.4 N, f0 −3.16 N, the force a voltage command × 35.15 N/V (here the force itself, with
-/// the noise of a command quantised to 1 mV).
+/// white noise of 1 mV of command on it).
 pub(crate) fn ball_screw() -> Axis {
     let mut axis = Axis::new(95.1, 203.5, 20.4, -3.16);
     axis.duration_s = 25.0;
