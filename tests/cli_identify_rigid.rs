@@ -75,6 +75,12 @@ fn identify_fits_the_constant_force_and_prints_every_figure_with_its_bound() {
     assert!(text.contains("low-pass"), "the cut-off is stated: {text}");
     assert!(!text.contains("warning"), "no warning: {text}");
     assert!(!text.contains("NaN"), "no NaN: {text}");
+    // The manual shows this very output.
+    let manual = std::fs::read_to_string("docs/identification.md").expect("read the manual");
+    assert!(
+        manual.contains(&format!("```text\n{}```", text)),
+        "docs/identification.md's rigid model shows the output as it is:\n{text}"
+    );
 }
 
 #[test]
