@@ -27,18 +27,26 @@ fn write_record(path: &std::path::Path, sign: f64) {
     std::fs::write(path, text).expect("write");
 }
 
-fn identify(csv: &std::path::Path, extra: &[&str]) -> std::process::Output {
-    let kf = KF.to_string();
-    let mut args = vec![
+/// `identify CSV` with the record's force constant and encoder count, then `extra`.
+fn identify_args(csv: &std::path::Path, extra: &[&str]) -> Vec<String> {
+    let mut args: Vec<String> = [
         "identify",
         csv.to_str().expect("utf-8"),
         "--force-constant-n-per-a",
-        &kf,
+        &KF.to_string(),
         "--count-m",
         "1e-6",
-    ];
-    args.extend_from_slice(extra);
-    run(&args)
+    ]
+    .iter()
+    .map(|a| (*a).to_owned())
+    .collect();
+    args.extend(extra.iter().map(|a| (*a).to_owned()));
+    args
+}
+
+fn identify(csv: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let args = identify_args(csv, extra);
+    run(&args.iter().map(String::as_str).collect::<Vec<_>>())
 }
 
 #[test]
@@ -129,18 +137,8 @@ fn apply_refuses_a_fit_with_warnings_unless_they_are_accepted() {
     let before = std::fs::read_to_string(&scenario).expect("read");
     let target = scenario.to_str().expect("utf-8");
     // Without f0 the record warns of the constant force it holds: not applied.
-    let kf = KF.to_string();
-    let err = refused(&[
-        "identify",
-        csv.to_str().expect("utf-8"),
-        "--force-constant-n-per-a",
-        &kf,
-        "--count-m",
-        "1e-6",
-        "--no-constant-force",
-        "--apply",
-        target,
-    ]);
+    let args = identify_args(&csv, &["--no-constant-force", "--apply", target]);
+    let err = refused(&args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(
         err.contains(
             "the fit has warnings, so it is not applied (--accept-warnings applies it anyway)"
