@@ -2,7 +2,7 @@
 
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::identification::{
-    IdentifyError, RigidOptions, fit_rigid_model, force_from_current,
+    IdentifyError, RigidMethod, RigidOptions, fit_rigid_model, force_from_current,
 };
 use pfc_workbench::engine::scenario::presets;
 use pfc_workbench::engine::scenario::simulate_strategy;
@@ -38,6 +38,12 @@ fn fit_recovers_mass_and_viscous_friction_within_2_pct_with_encoder_quantisation
         ..RigidOptions::default()
     };
     let fit = fit_rigid_model(&t, &x, &force, &options).expect("fits");
+    assert_eq!(
+        fit.method,
+        RigidMethod::DoubleIntegration,
+        "one move from rest: {:?}",
+        fit.method_reason
+    );
     let (m, fv) = (50.0, 50.0);
     assert!(
         (fit.mass_kg / m - 1.0).abs() < 0.02,

@@ -3,8 +3,9 @@
 //! of sines, with viscous and Coulomb friction, a constant force, encoder quantisation and noise
 //! on the recorded force. Each parameter is known, so each test says how close the fit comes:
 //! a constant force of 5 % of the peak force, an inclined axis's gravity, a reversed encoder, a
-//! record like a ball-screw axis's (1 kHz, 25 s), its defects named by warnings, and the 95 %
-//! bounds holding the true values on noisy records.
+//! record like a ball-screw axis's (1 kHz, 25 s), its defects named by warnings, a coarse
+//! encoder, noise and a late force each and together, the method the rule takes and why, and
+//! the 95 % bounds holding the true values on noisy records.
 
 #[path = "common/rigid_axis.rs"]
 mod rigid_axis;
@@ -110,15 +111,37 @@ fn a_reversed_encoder_is_found_said_and_fitted_on_the_corrected_sign() {
     recovers(&fit, &axis);
 }
 
-#[test]
-fn quantisation_noise_and_a_delay_of_two_samples_keep_the_tolerances() {
+/// The axis with a constant force, changed by `defect`, fitted within the tolerances.
+fn recovers_with(defect: impl FnOnce(&mut Axis)) {
     let mut axis = Axis::new(10.0, 30.0, 5.0, 3.0);
-    axis.count_m = 5e-6;
-    axis.force_noise_n = 1.0;
-    axis.delay_samples = 2;
+    defect(&mut axis);
     let (t, x, f) = axis.record();
     let fit = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
     recovers(&fit, &axis);
+}
+
+#[test]
+fn a_coarse_encoder_of_5_um_keeps_the_tolerances() {
+    recovers_with(|a| a.count_m = 5e-6);
+}
+
+#[test]
+fn noise_of_1_n_on_the_force_keeps_the_tolerances() {
+    recovers_with(|a| a.force_noise_n = 1.0);
+}
+
+#[test]
+fn a_force_two_samples_late_keeps_the_tolerances() {
+    recovers_with(|a| a.delay_samples = 2);
+}
+
+#[test]
+fn all_three_at_once_keep_the_tolerances() {
+    recovers_with(|a| {
+        a.count_m = 5e-6;
+        a.force_noise_n = 1.0;
+        a.delay_samples = 2;
+    });
 }
 
 #[test]
@@ -129,6 +152,53 @@ fn a_ball_screw_like_record_is_recovered_with_no_warning() {
     recovers(&fit, &axis);
     assert!(fit.warnings.is_empty(), "no warning: {:?}", fit.warnings);
     assert!(fit.applicable(), "applicable without confirmation");
+}
+
+/// The evidence for the rule: on a closed-loop record both methods hold the true values, but the
+/// inverse-dynamics bounds are several times narrower, so `auto` takes it.
+#[test]
+fn on_a_closed_loop_record_auto_takes_inverse_dynamics_whose_bounds_are_narrower() {
+    let axis = ball_screw();
+    let (t, x, f) = axis.record();
+    let auto = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
+    assert_eq!(
+        auto.method,
+        RigidMethod::InverseDynamics,
+        "{:?}",
+        auto.method_reason
+    );
+    let integrated = fit_rigid_model(
+        &t,
+        &x,
+        &f,
+        &RigidOptions {
+            method: RigidMethod::DoubleIntegration,
+            ..options(&axis)
+        },
+    )
+    .expect("fits");
+    within("m", integrated.mass_kg, axis.mass_kg, 0.03, &integrated);
+    let half = |b: Option<f64>| b.expect("a bound");
+    for (name, narrow, wide) in [
+        (
+            "fv",
+            auto.bounds.viscous_friction_n_s_per_m.half_width(),
+            integrated.bounds.viscous_friction_n_s_per_m.half_width(),
+        ),
+        (
+            "fc",
+            auto.bounds.dry_friction_n.and_then(|b| b.half_width()),
+            integrated
+                .bounds
+                .dry_friction_n
+                .and_then(|b| b.half_width()),
+        ),
+    ] {
+        assert!(
+            3.0 * half(narrow) < half(wide),
+            "{name}: inverse dynamics ± {narrow:?}, double integration ± {wide:?}"
+        );
+    }
 }
 
 #[test]
