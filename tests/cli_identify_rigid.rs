@@ -177,3 +177,28 @@ fn apply_refuses_a_fit_with_warnings_unless_they_are_accepted() {
     let o = identify(&csv, &["--apply", target]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn a_bad_cutoff_or_method_is_refused_by_name() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("axis.csv");
+    write_record(&csv, 1.0);
+    for bad in ["0", "-3", "500"] {
+        let flag = format!("--cutoff-hz={bad}");
+        let args = identify_args(&csv, &[&flag]);
+        let err = refused(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(
+            err.contains(&format!(
+                "cut-off {bad} Hz: it must be above 0 and at most 100 Hz"
+            )),
+            "{err}"
+        );
+    }
+    let o = identify(&csv, &["--method", "guess"]);
+    assert_eq!(o.status.code(), Some(2), "bad input");
+    assert!(
+        stderr(&o).contains("`guess` is none of auto, integrated, inverse-dynamics"),
+        "{}",
+        stderr(&o)
+    );
+}
