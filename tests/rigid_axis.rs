@@ -11,7 +11,7 @@
 mod rigid_axis;
 
 use pfc_workbench::engine::identification::{
-    RigidFit, RigidMethod, RigidOptions, RigidWarning, fit_rigid_model,
+    MethodReason, RigidFit, RigidMethod, RigidOptions, RigidUnits, RigidWarning, fit_rigid_model,
 };
 use rigid_axis::{Axis, ball_screw};
 
@@ -320,4 +320,60 @@ fn the_95_pct_bounds_hold_the_true_values_on_noisy_records() {
         ratios.iter().all(|r| *r > 0.2),
         "mean |error|/bound of m, fv, fc, f0: {ratios:?}"
     );
+}
+
+#[test]
+fn an_unevenly_sampled_record_is_integrated_and_its_bounds_say_why_they_are_undetermined() {
+    let axis = Axis::new(10.0, 30.0, 5.0, 3.0);
+    let (t, x, f) = axis.record();
+    // Every seventh sample lost, as a scope that drops samples does.
+    let keep = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .enumerate()
+            .filter(|(k, _)| k % 7 != 3)
+            .map(|(_, x)| *x)
+            .collect()
+    };
+    let fit = fit_rigid_model(&keep(&t), &keep(&x), &keep(&f), &options(&axis)).expect("fits");
+    assert_eq!(fit.method, RigidMethod::DoubleIntegration);
+    assert_eq!(fit.method_reason, MethodReason::Uneven);
+    within("m", fit.mass_kg, axis.mass_kg, 0.03, &fit);
+    let mass = &fit.rows()[0];
+    assert_eq!(
+        mass.bound, "undetermined (the record's time steps are uneven)",
+        "said, never NaN"
+    );
+    assert!(
+        fit.rows()
+            .iter()
+            .all(|r| !r.value.contains("NaN") && !r.bound.contains("NaN")),
+        "no NaN: {:?}",
+        fit.rows()
+    );
+}
+
+#[test]
+fn a_rotary_record_is_the_same_fit_in_its_own_units() {
+    // The linear record read as rad and N·m: the same numbers, labelled kg·m², N·m·s/rad, N·m.
+    let axis = Axis::new(10.0, 30.0, 5.0, 3.0);
+    let (t, x, f) = axis.record();
+    let linear = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
+    let rotary = fit_rigid_model(
+        &t,
+        &x,
+        &f,
+        &RigidOptions {
+            units: RigidUnits::Rotary,
+            ..options(&axis)
+        },
+    )
+    .expect("fits");
+    assert!(
+        (rotary.mass_kg - linear.mass_kg).abs() < 1e-12,
+        "the same fit"
+    );
+    let rows = rotary.rows();
+    assert!(rows[0].value.ends_with(" kg·m²"), "{:?}", rows[0]);
+    assert!(rows[1].value.ends_with(" N·m·s/rad"), "{:?}", rows[1]);
+    assert!(rows[3].value.ends_with(" N·m"), "{:?}", rows[3]);
 }
