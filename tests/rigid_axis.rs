@@ -271,6 +271,16 @@ fn the_ball_screw_record_in_mm_read_as_m_says_it_is_a_unit() {
 
 #[test]
 fn the_95_pct_bounds_hold_the_true_values_on_noisy_records() {
+    bounds_hold(RigidMethod::Auto);
+}
+
+#[test]
+fn the_double_integration_bounds_hold_the_true_values_on_noisy_records() {
+    bounds_hold(RigidMethod::DoubleIntegration);
+}
+
+/// The bounds of `method`'s fit on twenty noisy records.
+fn bounds_hold(method: RigidMethod) {
     // Twenty records with their own noise: each bound holds the true value in most of them
     // (a 95 % bound misses about one in twenty; at most three misses of twenty for each). The
     // simulated force acts over the step after its sample, half a sample ahead of the position,
@@ -284,7 +294,11 @@ fn the_95_pct_bounds_hold_the_true_values_on_noisy_records() {
         axis.count_m = 2e-6;
         axis.seed = seed;
         let (t, x, f) = axis.record();
-        let fit = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
+        let asked = RigidOptions {
+            method,
+            ..options(&axis)
+        };
+        let fit = fit_rigid_model(&t, &x, &f, &asked).expect("fits");
         let b = &fit.bounds;
         let pairs = [
             (fit.mass_kg, b.mass_kg, axis.mass_kg),
@@ -313,12 +327,20 @@ fn the_95_pct_bounds_hold_the_true_values_on_noisy_records() {
     }
     assert!(
         misses.iter().all(|m| *m <= 3),
-        "misses of m, fv, fc, f0 in {runs}: {misses:?}"
+        "{method:?}: misses of m, fv, fc, f0 in {runs}: {misses:?}"
     );
-    // And no wider than it needs: for a normal error the mean of |error|/bound is 0.41.
+    // And, for the inverse-dynamics method, no wider than it needs: for a normal error the mean
+    // of |error|/bound is 0.41. The double integration's bound is conservative (about 0.1 here:
+    // its errors reach the parameters through the record twice integrated, and Newey–West's
+    // window on those scores errs wide); it only has to hold.
+    let tightest = if method == RigidMethod::DoubleIntegration {
+        0.03
+    } else {
+        0.2
+    };
     assert!(
-        ratios.iter().all(|r| *r > 0.2),
-        "mean |error|/bound of m, fv, fc, f0: {ratios:?}"
+        ratios.iter().all(|r| *r > tightest),
+        "{method:?}: mean |error|/bound of m, fv, fc, f0: {ratios:?}"
     );
 }
 
