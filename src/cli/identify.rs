@@ -1,19 +1,14 @@
-//! `identify`: fit the rigid model to a recorded move, from a record whose columns are guessed
-//! from the header or named with their units (the engine's one reader, in the axis's terms),
-//! and optionally write it into a scenario file.
-
-use std::path::Path;
+//! `identify`: fit the rigid model to a recorded move (`rigid`), the flexible model to a
+//! frequency-response experiment (`flexible`) or the load mode to the ringing after a move, from
+//! a record whose columns are guessed from the header or named with their units (the engine's
+//! one reader, in the axis's terms).
 
 pub(super) mod flexible;
+mod rigid;
 
 use super::record::{read, stated};
 use super::{CliError, IdentifyArgs, Outcome, stale_expectations};
-use crate::engine::error::ScenarioError;
-use crate::engine::identification::{
-    AxisUnits, MeasuredTrace, RigidFit, Signal, fit_rigid_model, load_mode_from_ringing,
-};
-use crate::engine::scenario::Scenario;
-use crate::engine::studies::{StaleExpectations, write_scenario};
+use crate::engine::identification::{MeasuredTrace, Signal, load_mode_from_ringing};
 
 /// Fits the rigid model (or with `--flexible` the two-mass model) to the trace, prints it, and
 /// applies it when asked.
@@ -24,42 +19,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
     if let Some(from_s) = args.ringing_from_s {
         return ringing(args, from_s);
     }
-    let path = args.trace.display().to_string();
-    let record = read_trace(args, args.force_constant_n_per_a, &[Signal::Command])?;
-    let force = record
-        .force()
-        .ok_or_else(|| CliError::NoCurrent { path: path.clone() })?;
-    // A bridge until the rigid fit takes the force: the axis's force [N or N·m] as its
-    // "current" with kf = 1, so that an ampere record's numbers are those of kf·i.
-    let fit = fit_rigid_model(
-        &record.t_s,
-        &record.motor_pos_m,
-        &force,
-        1.0,
-        record.count.unwrap_or(args.count_m),
-        !args.no_dry_friction,
-    )
-    .map_err(|reason| CliError::Identify { path, reason })?;
-    let mut lines = record.notes.clone();
-    lines.extend(fit_lines(&fit, record.units));
-    if let Some(path) = &args.apply {
-        if record.units == AxisUnits::Rotary {
-            return Err(ScenarioError::Inconsistent {
-                field: path.display().to_string(),
-                message: "the fit is rotary (kg·m²): a scenario's axis is linear; give the \
-                          transmission (--lead-m-per-rev, or --gear-ratio with \
-                          --pinion-radius-m)"
-                    .to_owned(),
-            }
-            .into());
-        }
-        apply(&fit, path, stale_expectations(args.drop_expected))?;
-        lines.push(format!(
-            "applied to the controller model of {}",
-            path.display()
-        ));
-    }
-    Ok(lines.join("\n").into())
+    rigid::run(args)
 }
 
 /// Fits the load mode to the ringing of the trace's load signal from `from_s`, and prints it.
@@ -147,35 +107,4 @@ fn read_trace(
         args.record.options(),
         &args.record.axis(kf, count_m),
     )
-}
-
-/// The fitted parameters and the fit's residual, one per line, in the axis's `units`.
-fn fit_lines(fit: &RigidFit, units: AxisUnits) -> Vec<String> {
-    let mut lines = vec![
-        format!("mass                {:.4} {}", fit.mass_kg, units.mass()),
-        format!(
-            "viscous friction    {:.4} {}",
-            fit.viscous_friction_n_s_per_m,
-            units.viscous()
-        ),
-    ];
-    if let Some(fc) = fit.dry_friction_n {
-        lines.push(format!("dry friction        {fc:.4} {}", units.force()));
-    }
-    lines.push(format!(
-        "residual (RMS)      {:.3e} {}·s², {:.3e} of kf·∬i over {} samples",
-        fit.residual_rms_n_s2,
-        units.force(),
-        fit.relative_residual,
-        fit.samples_used
-    ));
-    lines
-}
-
-/// Writes the fitted mass and viscous friction into the controller model of the scenario file.
-fn apply(fit: &RigidFit, path: &Path, stale: StaleExpectations) -> Result<(), ScenarioError> {
-    let mut scenario = Scenario::load(path)?.get().clone();
-    scenario.model.mass_kg = fit.mass_kg;
-    scenario.model.viscous_friction_n_s_per_m = fit.viscous_friction_n_s_per_m.max(0.0);
-    write_scenario(path, &scenario, Some("rigid model identified"), stale).map(|_| ())
 }

@@ -95,6 +95,12 @@ impl AxisUnits {
         self.pick("N/m", "N·m/rad")
     }
 
+    /// The speed's unit: m/s or rad/s.
+    #[must_use]
+    pub fn speed(self) -> &'static str {
+        self.pick("m/s", "rad/s")
+    }
+
     /// The acceleration's unit: m/s² or rad/s².
     #[must_use]
     pub fn acceleration(self) -> &'static str {
