@@ -39,14 +39,34 @@ fn simulated(dir: &Path) -> (String, Vec<[f64; 3]>) {
     (path, rows)
 }
 
-/// The fit's figures (mass, viscous and dry friction) in `identify`'s output.
-fn figures(output: &str) -> Vec<&str> {
-    output
-        .lines()
-        .filter(|l| {
-            l.starts_with("mass") || l.starts_with("viscous") || l.starts_with("dry friction")
-        })
-        .collect()
+/// The fit's figures (mass, viscous and dry friction, constant force) from `identify --json`
+/// with `args`.
+fn figures(args: &[&str]) -> Vec<f64> {
+    let json: serde_json::Value =
+        serde_json::from_str(&identify(&[args, &["--json"]].concat())).expect("identify's JSON");
+    [
+        "mass_kg",
+        "viscous_friction_n_s_per_m",
+        "dry_friction_n",
+        "constant_force_n",
+    ]
+    .iter()
+    .map(|key| {
+        json[key]["value"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key} in {json}"))
+    })
+    .collect()
+}
+
+/// Whether two fits agree to the rounding of a record rewritten in other units.
+fn assert_same_fit(a: &[f64], b: &[f64], what: &str) {
+    for (x, y) in a.iter().zip(b) {
+        assert!(
+            (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+            "{what}: {a:?} against {b:?}"
+        );
+    }
 }
 
 fn identify(args: &[&str]) -> String {
@@ -59,7 +79,7 @@ fn identify(args: &[&str]) -> String {
 fn a_scope_header_in_mm_with_a_reference_gives_the_fit_of_the_record_in_m() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let (own, rows) = simulated(dir.path());
-    let linear = identify(&[&own]);
+    let linear = figures(&[&own]);
     let mut text = String::from("\u{feff}Time [s];Reference [mm];Position [mm];Current [A]\n");
     for [t, x, i] in &rows {
         let row = format!("{t:e};{:e};{:e};{i:e}\n", 1e3 * x + 0.5, 1e3 * x);
@@ -67,10 +87,8 @@ fn a_scope_header_in_mm_with_a_reference_gives_the_fit_of_the_record_in_m() {
     }
     let scope = dir.path().join("scope.csv");
     std::fs::write(&scope, text).expect("write");
-    let read = identify(&[scope.to_str().expect("utf-8")]);
-    let (a, b) = (figures(&linear), figures(&read));
-    assert_eq!(a.len(), 3, "mass, viscous and dry friction: {linear}");
-    assert_eq!(a, b, "the same fit in mm as in m: {read}");
+    let read = figures(&[scope.to_str().expect("utf-8")]);
+    assert_same_fit(&linear, &read, "the same fit in mm as in m");
 }
 
 #[test]
@@ -78,7 +96,7 @@ fn a_rotary_record_behind_a_10_mm_lead_gives_the_fit_of_its_linear_twin() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let (own, rows) = simulated(dir.path());
     let lead = 0.010;
-    let linear = identify(&[&own, "--force-constant-n-per-a", "20"]);
+    let linear = figures(&[&own, "--force-constant-n-per-a", "20"]);
     let mut text = String::from("n,theta [rad],iq [mA]\n");
     for (k, [_, x, i]) in rows.iter().enumerate() {
         text.push_str(&format!("{k},{:e},{:e}\n", x * TAU / lead, 1e3 * i));
@@ -88,7 +106,7 @@ fn a_rotary_record_behind_a_10_mm_lead_gives_the_fit_of_its_linear_twin() {
     let path = rotary.to_str().expect("utf-8");
     let rate = format!("{}", 1.0 / (rows[1][0] - rows[0][0]));
     let kt = format!("{:e}", 20.0 * lead / TAU);
-    let read = identify(&[
+    let twin = [
         path,
         "--sample-rate-hz",
         &rate,
@@ -96,8 +114,9 @@ fn a_rotary_record_behind_a_10_mm_lead_gives_the_fit_of_its_linear_twin() {
         "0.01",
         "--torque-constant-nm-per-a",
         &kt,
-    ]);
-    assert_eq!(figures(&linear), figures(&read), "the twin's fit: {read}");
+    ];
+    assert_same_fit(&linear, &figures(&twin), "the twin's fit");
+    let read = identify(&twin);
     let note = read
         .lines()
         .position(|l| {
@@ -122,7 +141,7 @@ fn a_rotary_record_behind_a_10_mm_lead_gives_the_fit_of_its_linear_twin() {
     assert!(
         rotary_fit
             .lines()
-            .any(|l| l.starts_with("mass") && l.ends_with(" kg·m²")),
+            .any(|l| l.starts_with("mass") && l.contains(" kg·m² ± ")),
         "{rotary_fit}"
     );
     let o = run(&[

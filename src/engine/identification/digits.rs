@@ -23,6 +23,34 @@ pub fn figure_text(value: f64, decimals: usize) -> String {
     format!("{value:.decimals$}")
 }
 
+/// `value unit`, the value as [`figure_text`] writes it with `decimals`; the value alone for
+/// an empty `unit`.
+#[must_use]
+pub fn quantity_text(value: f64, decimals: usize, unit: &str) -> String {
+    let number = figure_text(value, decimals);
+    if unit.is_empty() {
+        number
+    } else {
+        format!("{number} {unit}")
+    }
+}
+
+/// `value` with `digits` significant digits (none dropped before the decimal point: 12345 with
+/// 2 is `12345`); `—` for a value that is not finite. For a bound or a level, which needs few.
+#[must_use]
+pub fn significant_text(value: f64, digits: usize) -> String {
+    if !value.is_finite() {
+        return "—".to_owned();
+    }
+    let magnitude = if value == 0.0 {
+        0
+    } else {
+        value.abs().log10().floor() as i64
+    };
+    let decimals = (digits as i64 - 1 - magnitude).clamp(0, 15) as usize;
+    format!("{value:.decimals$}")
+}
+
 /// A relative 95 % bound as a percentage: two decimals, two significant digits below a
 /// hundredth of a per cent; `—` for one that is not finite.
 #[must_use]
@@ -60,6 +88,21 @@ mod tests {
         assert_eq!(figure_text(0.0, 2), "0.000");
         assert_eq!(figure_text(f64::NAN, 2), "—", "never NaN");
         assert_eq!(figure_text(f64::INFINITY, 2), "—", "never inf");
+    }
+
+    #[test]
+    fn a_quantity_and_a_level_keep_their_digits() {
+        assert_eq!(quantity_text(0.000_123_456, 4, "kg"), "0.0001235 kg");
+        assert_eq!(quantity_text(0.095_108_9, 4, "kg"), "0.09511 kg");
+        assert_eq!(quantity_text(95.108_9, 4, "kg"), "95.1089 kg");
+        assert_eq!(quantity_text(-3.164_8, 4, "N"), "-3.1648 N");
+        assert_eq!(quantity_text(0.0, 4, "N"), "0.0000 N");
+        assert_eq!(quantity_text(f64::NAN, 4, "N"), "— N");
+        assert_eq!(quantity_text(2.5, 1, ""), "2.500");
+        assert_eq!(significant_text(20.39, 3), "20.4");
+        assert_eq!(significant_text(0.004_37, 2), "0.0044");
+        assert_eq!(significant_text(12_345.0, 2), "12345");
+        assert_eq!(significant_text(f64::INFINITY, 2), "—");
     }
 
     #[test]

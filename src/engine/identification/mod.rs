@@ -31,7 +31,7 @@ mod record;
 mod rigid;
 mod ringing;
 
-pub use digits::{SIGNIFICANT_DIGITS, figure_text, percent_text};
+pub use digits::{SIGNIFICANT_DIGITS, figure_text, percent_text, quantity_text, significant_text};
 pub use excitation::{
     DEFAULT_AMPLITUDE_SHARE, Excitation, ExcitationError, ExcitationKind, Experiment,
     ExperimentRecord, FADE_SHARE, simulate_experiment,

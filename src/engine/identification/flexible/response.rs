@@ -22,7 +22,7 @@ use realfft::num_complex::Complex64;
 
 use super::record::{DriveSetup, OutputSignal};
 use super::sampled::Sampled;
-use crate::engine::identification::digits::{figure_text, percent_text};
+use crate::engine::identification::digits::{percent_text, quantity_text};
 use crate::engine::identification::frf::Frf;
 use crate::engine::identification::least_squares::{self, Minimum, Options};
 
@@ -62,11 +62,10 @@ impl Estimate {
     /// digits ([`figure_text`]); `value unit, bound undetermined: …` without a bound.
     #[must_use]
     pub fn text(&self, decimals: usize, unit: &str) -> String {
-        let value = figure_text(self.value, decimals);
-        let space = if unit.is_empty() { "" } else { " " };
+        let value = quantity_text(self.value, decimals, unit);
         match self.relative_95 {
-            Some(bound) => format!("{value}{space}{unit} ± {} %", percent_text(bound)),
-            None => format!("{value}{space}{unit}, bound {}", Self::UNDETERMINED),
+            Some(bound) => format!("{value} ± {} %", percent_text(bound)),
+            None => format!("{value}, bound {}", Self::UNDETERMINED),
         }
     }
 

@@ -55,7 +55,11 @@ impl std::fmt::Display for Cutoff {
             CutoffReason::NoiseFloor => "where the position's spectrum meets its noise floor",
             CutoffReason::Highest => "the highest, a twentieth of the sample rate",
         };
-        write!(f, "{} Hz ({why})", super::text::significant(self.hz, 3))
+        write!(
+            f,
+            "{} Hz ({why})",
+            crate::engine::identification::digits::significant_text(self.hz, 3)
+        )
     }
 }
 

@@ -15,7 +15,12 @@ use super::options::{
     plausible_limits,
 };
 use super::record::Peaks;
-use super::text::{significant, value_text};
+use crate::engine::identification::digits::{quantity_text, significant_text as significant};
+
+/// `value unit` with four decimals and four significant digits at least.
+fn value_text(value: f64, unit: &str) -> String {
+    quantity_text(value, 4, unit)
+}
 use crate::engine::identification::record::AxisUnits;
 
 /// A parameter's 95 % bound.

@@ -6,7 +6,6 @@
 //!
 //! Its files, from the floor up; a file uses only the ones before it here:
 //!
-//! - `text`: the figures' digits.
 //! - `options`: what the fit is asked ([`RigidOptions`]), its levels and its errors.
 //! - `filter`: the zero-phase Butterworth, central differences and the cut-off from the record.
 //! - `regression`: the least squares and Newey–West's covariance.
@@ -24,7 +23,6 @@ mod inverse;
 mod options;
 mod record;
 mod regression;
-mod text;
 
 pub use entry::{fit_rigid_model, force_from_current};
 pub use filter::{Cutoff, CutoffReason};
