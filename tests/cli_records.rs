@@ -39,11 +39,12 @@ fn simulated(dir: &Path) -> (String, Vec<[f64; 3]>) {
     (path, rows)
 }
 
-/// The fit's figures (mass, viscous and dry friction, constant force) from `identify --json`
-/// with `args`.
-fn figures(args: &[&str]) -> Vec<f64> {
+/// The fit's figures (mass, viscous and dry friction, constant force: `None` when not fitted)
+/// from `identify --json` with `args`.
+fn figures(args: &[&str]) -> Vec<Option<f64>> {
     let json: serde_json::Value =
         serde_json::from_str(&identify(&[args, &["--json"]].concat())).expect("identify's JSON");
+    assert!(json["mass_kg"]["value"].is_f64(), "a mass in {json}");
     [
         "mass_kg",
         "viscous_friction_n_s_per_m",
@@ -51,21 +52,19 @@ fn figures(args: &[&str]) -> Vec<f64> {
         "constant_force_n",
     ]
     .iter()
-    .map(|key| {
-        json[key]["value"]
-            .as_f64()
-            .unwrap_or_else(|| panic!("{key} in {json}"))
-    })
+    .map(|key| json[key]["value"].as_f64())
     .collect()
 }
 
 /// Whether two fits agree to the rounding of a record rewritten in other units.
-fn assert_same_fit(a: &[f64], b: &[f64], what: &str) {
+fn assert_same_fit(a: &[Option<f64>], b: &[Option<f64>], what: &str) {
     for (x, y) in a.iter().zip(b) {
-        assert!(
-            (x - y).abs() <= 1e-9 * x.abs().max(1.0),
-            "{what}: {a:?} against {b:?}"
-        );
+        let same = match (x, y) {
+            (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+            (None, None) => true,
+            _ => false,
+        };
+        assert!(same, "{what}: {a:?} against {b:?}");
     }
 }
 

@@ -11,7 +11,8 @@
 mod rigid_axis;
 
 use pfc_workbench::engine::identification::{
-    AxisUnits, MethodReason, RigidFit, RigidMethod, RigidOptions, RigidWarning, fit_rigid_model,
+    AxisUnits, MethodReason, Omitted, RigidFit, RigidMethod, RigidOptions, RigidWarning,
+    fit_rigid_model,
 };
 use rigid_axis::{Axis, ball_screw};
 
@@ -80,6 +81,47 @@ fn a_constant_force_of_5_pct_of_the_peak_is_fitted_with_the_rest() {
     );
     recovers(&fit, &axis);
     assert!(fit.warnings.is_empty(), "no warning: {:?}", fit.warnings);
+}
+
+#[test]
+fn a_constant_force_the_record_does_not_show_is_left_out_said_and_the_fit_made_without_it() {
+    // The same axis with no constant force: fitted, f0's 95 % interval holds 0.
+    let mut axis = Axis::new(10.0, 30.0, 5.0, 0.0);
+    axis.force_noise_n = 0.2;
+    let (t, x, f) = axis.record();
+    let fit = fit_rigid_model(&t, &x, &f, &options(&axis)).expect("fits");
+    assert!(
+        matches!(
+            fit.constant_force_omitted,
+            Some(Omitted::NotSignificant { force, bound }) if force.abs() <= bound
+        ),
+        "f0 left out as not significant: {:?}",
+        fit.constant_force_omitted
+    );
+    assert_eq!(fit.constant_force_n, None, "f0 is not reported as fitted");
+    let without = RigidOptions {
+        constant_force: false,
+        ..options(&axis)
+    };
+    let refit = fit_rigid_model(&t, &x, &f, &without).expect("fits");
+    assert_eq!(
+        (
+            fit.mass_kg,
+            fit.viscous_friction_n_s_per_m,
+            fit.dry_friction_n
+        ),
+        (
+            refit.mass_kg,
+            refit.viscous_friction_n_s_per_m,
+            refit.dry_friction_n
+        ),
+        "the fit is the one without f0"
+    );
+    assert!(fit.warnings.is_empty(), "no warning: {:?}", fit.warnings);
+    within("m", fit.mass_kg, axis.mass_kg, 0.03, &fit);
+    let (fv, fc) = (fit.viscous_friction_n_s_per_m, fit.dry_friction_n);
+    within("fv", fv, axis.viscous_n_s_per_m, 0.1, &fit);
+    within("fc", fc.expect("fc fitted"), axis.dry_n, 0.1, &fit);
 }
 
 #[test]

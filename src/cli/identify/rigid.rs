@@ -148,7 +148,7 @@ fn json(fit: &RigidFit, notes: &[String]) -> String {
             figure(fit.viscous_friction_n_s_per_m, &fit.bounds.viscous_friction_n_s_per_m),
         "dry_friction_n": optional(fit.dry_friction_n, &fit.bounds.dry_friction_n),
         "constant_force_n": optional(fit.constant_force_n, &fit.bounds.constant_force_n),
-        "constant_force_omitted": fit.constant_force_omitted.map(|o| o.to_string()),
+        "constant_force_omitted": fit.constant_force_omitted.map(|o| o.text(fit.units)),
         "cutoff_hz": fit.cutoff.map(|c| c.hz),
         "cutoff_reason": fit.cutoff.map(|c| match c.reason {
             CutoffReason::Given => "given",

@@ -206,6 +206,35 @@ fn cutoff(given_hz: Option<f64>, record: &RigidRecord<'_>) -> Result<Cutoff, Ide
     }
 }
 
+/// The solution of `prepared` with `columns`, its bounds and the columns it was made with: a
+/// constant force the record does not show (its 95 % interval holds 0) is left out and the fit
+/// made again without it, and said, since fitted it would take from `fc` the model's errors it
+/// absorbs.
+fn solve_significant(
+    prepared: &Method<'_>,
+    mut columns: Regressors,
+) -> Result<(Solution, Vec<RigidBound>, Regressors, Option<Omitted>), IdentifyError> {
+    let solution = prepared.fit(columns)?;
+    let bound = bounds(&solution, columns.count());
+    let j = 2 + usize::from(columns.dry);
+    let Some(half) = columns
+        .constant
+        .then(|| bound[j].half_width())
+        .flatten()
+        .filter(|half| solution.theta[j].abs() <= *half)
+    else {
+        return Ok((solution, bound, columns, None));
+    };
+    let omitted = Omitted::NotSignificant {
+        force: solution.theta[j],
+        bound: half,
+    };
+    columns.constant = false;
+    let solution = prepared.fit(columns)?;
+    let bound = bounds(&solution, columns.count());
+    Ok((solution, bound, columns, Some(omitted)))
+}
+
 /// Fits the rigid model `m·a + fv·v + fc·sgn(v) + f0 = F` to a record of time `t_s` \[s],
 /// `position` (m, or rad for a rotary axis) and `force` (N, or N·m): see the module's notes and
 /// [`RigidOptions`].
@@ -252,10 +281,13 @@ pub fn fit_rigid_model(
         dry: options.dry_friction,
         constant: options.constant_force && separable,
     };
-    let solution = prepared.fit(columns)?;
-    let p = columns.count();
+    let (solution, bound, columns, significance) = solve_significant(&prepared, columns)?;
+    let omitted = if options.constant_force && !separable {
+        Some(Omitted::OneWay)
+    } else {
+        significance
+    };
     let mut theta = solution.theta.clone();
-    let bound = bounds(&solution, p);
     let reversed = theta[0] < 0.0 && bound[0].half_width().is_some_and(|b| -theta[0] > b);
     if reversed {
         for value in theta.iter_mut().take(2 + usize::from(columns.dry)) {
@@ -283,7 +315,7 @@ pub fn fit_rigid_model(
         viscous_friction_n_s_per_m: theta[1],
         dry_friction_n,
         constant_force_n,
-        constant_force_omitted: (options.constant_force && !separable).then_some(Omitted::OneWay),
+        constant_force_omitted: omitted,
         bounds: RigidBounds {
             mass_kg: bound[0],
             viscous_friction_n_s_per_m: bound[1],

@@ -82,19 +82,37 @@ pub struct RigidBounds {
 }
 
 /// Why the constant force was asked for but not fitted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Omitted {
     /// The record moves one way only: a constant force cannot be told from the dry friction.
     OneWay,
+    /// Fitted, it was not significant: its 95 % interval held 0. It was left out and the fit
+    /// made again without it, so that a term the record does not show takes nothing from the
+    /// others.
+    NotSignificant {
+        /// The constant force fitted \[N or N·m].
+        force: f64,
+        /// Its 95 % half-width, at least `|force|` \[N or N·m].
+        bound: f64,
+    },
 }
 
-impl fmt::Display for Omitted {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::OneWay => {
-                "not separable from the dry friction: the record moves one way only (fc holds fc + f0)"
-            }
-        })
+impl Omitted {
+    /// Why, in a sentence, with the force in the axis's `units`.
+    #[must_use]
+    pub fn text(&self, units: AxisUnits) -> String {
+        match self {
+            Self::OneWay => "not separable from the dry friction: the record moves one way only \
+                             (fc holds fc + f0)"
+                .to_owned(),
+            Self::NotSignificant { force, bound } => format!(
+                "not significant: fitted {} ± {} {}, its 95 % interval holds 0; left out and \
+                 fitted again without it",
+                significant(*force, 2),
+                significant(*bound, 2),
+                units.force()
+            ),
+        }
     }
 }
 
@@ -429,7 +447,7 @@ impl RigidFit {
                     "constant force",
                     "f0",
                     self.constant_force_omitted
-                        .map_or_else(|| "not fitted".to_owned(), |o| o.to_string()),
+                        .map_or_else(|| "not fitted".to_owned(), |o| o.text(self.units)),
                 ),
             },
         ]
