@@ -59,7 +59,8 @@ impl Estimate {
         "undetermined: the record does not tell this figure's parameters apart";
 
     /// `value unit ± x %`, the value with `decimals` decimals and at least four significant
-    /// digits ([`figure_text`]); `value unit, bound undetermined: …` without a bound.
+    /// digits ([`figure_text`](crate::engine::identification::figure_text)); `value unit,
+    /// bound undetermined: …` without a bound.
     #[must_use]
     pub fn text(&self, decimals: usize, unit: &str) -> String {
         let value = quantity_text(self.value, decimals, unit);
