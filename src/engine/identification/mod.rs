@@ -38,16 +38,17 @@ pub use excitation::{
 };
 pub use flexible::{
     Chain, ChainFit, DriveSetup, Estimate, FitOptions, FlexibleError, FlexibleFit, GivenFrf,
-    GivenOutput, LoadSignal, MAX_MODES, MIN_GIVEN_LINES, MISFIT_RESIDUAL, MeasuredResponse,
-    OutputSignal, PROMINENCE_DB, Record, ResponseSource, TwoMass, identify_flexible,
-    identify_flexible_from_frf, identify_flexible_in, identify_flexible_with, unwrapped_phase_deg,
+    LoadSignal, MAX_MODES, MIN_GIVEN_LINES, MISFIT_RESIDUAL, MeasuredResponse, OutputSignal,
+    PROMINENCE_DB, Record, ResponseSource, TwoMass, identify_flexible, identify_flexible_from_frf,
+    identify_flexible_in, identify_flexible_with, unwrapped_phase_deg,
 };
 pub use frf::{Frf, FrfError, RESOLVED_LINES, closed_loop_frf};
 pub use record::{
-    AxisError, AxisSetup, AxisUnits, Channel, Column, ColumnMapping, CommandKind, CommandScale,
-    DEFAULT_FORCE_CONSTANT_N_PER_A, Dialect, Header, HeaderColumn, MeasuredRecord, MeasuredTrace,
-    Quantity, ReadError, ReadOptions, RecordError, RecordFile, Signal, StatedColumn, UNIT_NAMES,
-    Unit, UnitError, axis_trace, read_record,
+    AxisError, AxisResponse, AxisSetup, AxisUnits, Channel, Column, ColumnMapping, CommandKind,
+    CommandScale, DEFAULT_FORCE_CONSTANT_N_PER_A, Dialect, GivenOutput, Header, HeaderColumn,
+    MeasuredRecord, MeasuredTrace, Quantity, ReadError, ReadOptions, ReadResponse, RecordError,
+    RecordFile, ResponseColumn, ResponseError, ResponseUnit, Signal, StatedColumn, UNIT_NAMES,
+    Unit, UnitError, axis_response, axis_trace, read_record, read_response,
 };
 pub use rigid::{
     CONSTANT_FORCE_SHARE, Cutoff, CutoffReason, HIGHEST_CUTOFF_SHARE, IdentifyError,

@@ -8,53 +8,11 @@ use realfft::num_complex::Complex64;
 
 use super::error::FlexibleError;
 use crate::engine::identification::frf::Frf;
+use crate::engine::identification::record::{AxisResponse, GivenOutput};
 
 /// Fewest lines a given response must hold: the two-mass model has five parameters, each line
 /// gives two residuals, and the shape of a resonance and an anti-resonance takes more.
 pub const MIN_GIVEN_LINES: usize = 16;
-
-/// The motor signal a given response ends at, per ampere of the current command.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum GivenOutput {
-    /// The motor position [m/A] (a compliance).
-    #[default]
-    Position,
-    /// The motor speed [m/s/A] (a mobility): divided by `jω` to the position.
-    Speed,
-    /// The motor acceleration [m/s²/A] (an accelerance): divided by `−ω²` to the position.
-    Acceleration,
-}
-
-impl GivenOutput {
-    /// Every output, in the order a front end offers them.
-    pub const ALL: [Self; 3] = [Self::Position, Self::Speed, Self::Acceleration];
-
-    /// The key the command line takes (`--frf-output KEY`).
-    #[must_use]
-    pub fn key(self) -> &'static str {
-        match self {
-            Self::Position => "position",
-            Self::Speed => "speed",
-            Self::Acceleration => "acceleration",
-        }
-    }
-
-    /// The unit of the response, in the axis's linear terms.
-    #[must_use]
-    pub fn unit(self) -> &'static str {
-        match self {
-            Self::Position => "m/A",
-            Self::Speed => "m/s/A",
-            Self::Acceleration => "m/s²/A",
-        }
-    }
-
-    /// The output whose key is `key`, when one is.
-    #[must_use]
-    pub fn from_key(key: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|o| o.key() == key)
-    }
-}
 
 /// A frequency response from the current command to the motor, measured elsewhere.
 ///
@@ -81,6 +39,20 @@ pub struct GivenFrf {
 }
 
 impl GivenFrf {
+    /// The response a file held, read in the axis's linear terms (its lines, output, coherence
+    /// and the drive's sample time): per unit of the drive's command, whose force per unit the
+    /// drive's set-up takes as its force constant.
+    #[must_use]
+    pub fn of_axis(response: &AxisResponse) -> Self {
+        Self {
+            frequency_hz: response.frequency_hz.clone(),
+            response: response.response.clone(),
+            output: response.output,
+            coherence: response.coherence.clone(),
+            sample_time_s: response.sample_time_s,
+        }
+    }
+
     /// The response to the motor position at the given lines, as the fit's estimate (one
     /// average, the coherence given or 1, every line carrying the same reference power).
     ///

@@ -43,7 +43,7 @@ mod two_mass;
 pub use chain::{Chain, ChainFit, MAX_MODES};
 pub use error::FlexibleError;
 pub use fit::{FlexibleFit, ResponseSource};
-pub use given::{GivenFrf, GivenOutput, MIN_GIVEN_LINES};
+pub use given::{GivenFrf, MIN_GIVEN_LINES};
 pub use identify::{
     FitOptions, identify_flexible, identify_flexible_from_frf, identify_flexible_in,
     identify_flexible_with,

@@ -252,7 +252,7 @@ impl AxisSetup {
 
     /// The transmission's scale `s` (axis units per motor radian) and the axis it leads to, for
     /// a rotary motor position; `None` without a transmission.
-    fn transmission(&self) -> Result<Option<(f64, AxisUnits, String)>, AxisError> {
+    pub(super) fn transmission(&self) -> Result<Option<(f64, AxisUnits, String)>, AxisError> {
         match (self.lead_m_per_rev, self.gear_ratio, self.pinion_radius_m) {
             (Some(_), Some(_), _) | (Some(_), _, Some(_)) => Err(AxisError::Conflict {
                 message: "lead_m_per_rev and gear_ratio or pinion_radius_m are two \
@@ -489,7 +489,7 @@ pub fn axis_trace(record: MeasuredRecord, setup: &AxisSetup) -> Result<MeasuredT
 /// The axis's force (torque) per unit of command: N/V as given for a voltage; for a current
 /// the force constant on a linear axis, or the torque constant through the transmission
 /// (`per_radian`: axis units per motor radian).
-fn force_per_unit(
+pub(super) fn force_per_unit(
     setup: &AxisSetup,
     kind: CommandKind,
     units: AxisUnits,

@@ -161,8 +161,8 @@ impl HeaderColumn {
         }
     }
 
-    /// Whether its name is one of `names`.
-    fn is(&self, names: &[&str]) -> bool {
+    /// Whether its name is one of `names` (compared as its words without filler, joined).
+    pub(super) fn is(&self, names: &[&str]) -> bool {
         names.contains(&self.key.as_str())
     }
 
@@ -358,7 +358,7 @@ impl Header {
     }
 
     /// The column named `name`: exactly, else the one whose name without its unit is `name`.
-    fn named(&self, name: &str) -> Result<usize, RecordError> {
+    pub(super) fn named(&self, name: &str) -> Result<usize, RecordError> {
         self.columns
             .iter()
             .position(|c| c.name == name)

@@ -19,12 +19,18 @@
 //! - `axis`: the record in the axis's terms ([`axis_trace`], [`MeasuredTrace`]) with what the
 //!   file cannot say ([`AxisSetup`]).
 //! - `read`: the one entry from a file to the axis's terms ([`read_record`]).
+//! - `response_unit`: the unit of a measured frequency response ([`ResponseUnit`]) and the
+//!   motor signal it ends at ([`GivenOutput`]).
+//! - `response`: a measured frequency response read from a file ([`read_response`]) and put in
+//!   the axis's linear terms ([`axis_response`]).
 
 mod axis;
 mod dialect;
 mod error;
 mod header;
 mod read;
+mod response;
+mod response_unit;
 mod rows;
 mod signal;
 mod units;
@@ -37,6 +43,10 @@ pub use dialect::Dialect;
 pub use error::RecordError;
 pub use header::{Header, HeaderColumn};
 pub use read::{ReadError, read_record};
+pub use response::{
+    AxisResponse, ReadResponse, ResponseColumn, ResponseError, axis_response, read_response,
+};
+pub use response_unit::{GivenOutput, ResponseUnit};
 pub use rows::{Channel, MeasuredRecord, ReadOptions, RecordFile};
 pub use signal::{Column, ColumnMapping, Signal, StatedColumn};
 pub use units::{Quantity, UNIT_NAMES, Unit, UnitError};

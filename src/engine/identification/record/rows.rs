@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use super::dialect::{Dialect, SNIFF_BYTES, sniff};
 use super::error::RecordError;
 use super::header::Header;
-use super::signal::{Column, ColumnMapping, Signal};
+use super::signal::{ColumnMapping, Signal};
 use super::units::Unit;
 
 /// How a record's text is read where the file cannot say.
@@ -144,33 +144,20 @@ impl RecordFile {
                 wanted.push((signal, column.clone(), index));
             }
         }
-        let sniffed = &self.header.sniffed;
-        let rows = self.length.saturating_sub(sniffed.data_offset as u64) as f64
-            / sniffed.bytes_per_row.max(1.0);
-        let capacity = (rows * 1.02) as usize + 16;
-        let columns = match &self.source {
-            Source::File(path) => {
-                let io = |e: std::io::Error| RecordError::Io {
-                    message: e.to_string(),
-                };
-                let mut file = File::open(path).map_err(io)?;
-                file.seek(SeekFrom::Start(sniffed.data_offset as u64))
-                    .map_err(io)?;
-                read_rows(
-                    BufReader::with_capacity(1 << 20, file),
-                    self.header.dialect,
-                    &wanted,
-                    capacity,
-                )
-            }
-            Source::Text(bytes) => read_rows(
-                &bytes[sniffed.data_offset.min(bytes.len())..],
-                self.header.dialect,
-                &wanted,
-                capacity,
-            ),
+        let raw: Vec<RawColumn> = wanted
+            .iter()
+            .map(|(signal, column, index)| RawColumn {
+                name: column.name.clone(),
+                index: *index,
+                factor: column.unit.factor().unwrap_or(1.0),
+                increasing: (*signal == Signal::Time).then_some("time must increase"),
+            })
+            .collect();
+        let mut columns = self.read_columns(&raw)?;
+        if let Some(k) = wanted.iter().position(|(s, _, _)| *s == Signal::Time) {
+            let t0 = columns[k][0];
+            columns[k].iter_mut().for_each(|t| *t -= t0);
         }
-        .map_err(|e| e.at(|byte| self.line_at(sniffed.data_offset + byte)))?;
         let mut channels: Vec<(Signal, Option<Channel>)> = wanted
             .into_iter()
             .zip(columns)
@@ -205,6 +192,44 @@ impl RecordFile {
         })
     }
 
+    /// Streams the columns `raw` names (by index) from the data, each value times its factor:
+    /// one vector per column, at least two rows. The raw read under [`RecordFile::read`] and
+    /// the frequency-response reader.
+    ///
+    /// # Errors
+    /// [`RecordError::Cell`] naming the line and column of a cell that is no finite number, a
+    /// short row or a value that does not increase where it must, [`RecordError::Io`],
+    /// [`RecordError::TooFewRows`].
+    pub(super) fn read_columns(&self, raw: &[RawColumn]) -> Result<Vec<Vec<f64>>, RecordError> {
+        let sniffed = &self.header.sniffed;
+        let rows = self.length.saturating_sub(sniffed.data_offset as u64) as f64
+            / sniffed.bytes_per_row.max(1.0);
+        let capacity = (rows * 1.02) as usize + 16;
+        match &self.source {
+            Source::File(path) => {
+                let io = |e: std::io::Error| RecordError::Io {
+                    message: e.to_string(),
+                };
+                let mut file = File::open(path).map_err(io)?;
+                file.seek(SeekFrom::Start(sniffed.data_offset as u64))
+                    .map_err(io)?;
+                read_rows(
+                    BufReader::with_capacity(1 << 20, file),
+                    self.header.dialect,
+                    raw,
+                    capacity,
+                )
+            }
+            Source::Text(bytes) => read_rows(
+                &bytes[sniffed.data_offset.min(bytes.len())..],
+                self.header.dialect,
+                raw,
+                capacity,
+            ),
+        }
+        .map_err(|e| e.at(|byte| self.line_at(sniffed.data_offset + byte)))
+    }
+
     /// The 1-based line of the file on which the row that the reader places at byte `offset`
     /// is: the line of that byte, past the blank and `#` comment lines the reader skipped
     /// before the row (its position is where it started looking).
@@ -231,6 +256,15 @@ impl RecordFile {
             }),
         }
     }
+}
+
+/// A column the raw read streams: its name (for errors), its index in the row, the factor each
+/// value is multiplied by, and, when its values must increase, the message if one does not.
+pub(super) struct RawColumn {
+    pub(super) name: String,
+    pub(super) index: usize,
+    pub(super) factor: f64,
+    pub(super) increasing: Option<&'static str>,
 }
 
 /// A cell's problem, at a byte of the data, before its line is known.
@@ -263,11 +297,11 @@ impl RowsError {
 }
 
 /// Streams the rows of `input` (the data, from its first row) into one vector per wanted
-/// column, each value times its unit's factor; the time from 0.
+/// column, each value times its factor.
 fn read_rows<R: Read>(
     input: R,
     dialect: Dialect,
-    wanted: &[(Signal, Column, usize)],
+    wanted: &[RawColumn],
     capacity: usize,
 ) -> Result<Vec<Vec<f64>>, RowsError> {
     let mut reader = csv::ReaderBuilder::new()
@@ -276,15 +310,10 @@ fn read_rows<R: Read>(
         .delimiter(dialect.delimiter)
         .comment(Some(b'#'))
         .from_reader(input);
-    let factors: Vec<f64> = wanted
-        .iter()
-        .map(|(_, c, _)| c.unit.factor().unwrap_or(1.0))
-        .collect();
     let mut columns: Vec<Vec<f64>> = wanted
         .iter()
         .map(|_| Vec::with_capacity(capacity))
         .collect();
-    let time = wanted.iter().position(|(s, _, _)| *s == Signal::Time);
     let mut row = csv::ByteRecord::new();
     let mut scratch = Vec::new();
     loop {
@@ -297,9 +326,7 @@ fn read_rows<R: Read>(
                     csv::ErrorKind::Io(e) => RowsError::Io(e.to_string()),
                     _ => RowsError::Cell(CellError {
                         byte,
-                        column: wanted
-                            .first()
-                            .map_or_else(String::new, |w| w.1.name.clone()),
+                        column: wanted.first().map_or_else(String::new, |w| w.name.clone()),
                         message: "the row cannot be read as CSV".to_owned(),
                     }),
                 });
@@ -309,25 +336,25 @@ fn read_rows<R: Read>(
             continue;
         }
         let byte = row.position().map_or(0, |p| p.byte() as usize);
-        let fail = |column: &Column, message: String| {
+        let fail = |column: &RawColumn, message: String| {
             RowsError::Cell(CellError {
                 byte,
                 column: column.name.clone(),
                 message,
             })
         };
-        for (k, (_, column, index)) in wanted.iter().enumerate() {
-            let Some(raw) = row.get(*index) else {
+        for (k, column) in wanted.iter().enumerate() {
+            let Some(raw) = row.get(column.index) else {
                 return Err(fail(column, "the row is too short".to_owned()));
             };
             let value = number(raw, dialect.decimal_comma, &mut scratch)
                 .map_err(|message| fail(column, message))?
-                * factors[k];
-            if Some(k) == time
+                * column.factor;
+            if let Some(message) = column.increasing
                 && let Some(&previous) = columns[k].last()
                 && value <= previous
             {
-                return Err(fail(column, "time must increase".to_owned()));
+                return Err(fail(column, message.to_owned()));
             }
             columns[k].push(value);
         }
@@ -335,10 +362,6 @@ fn read_rows<R: Read>(
     let rows = columns.first().map_or(0, Vec::len);
     if rows < 2 {
         return Err(RowsError::TooFew(rows));
-    }
-    if let Some(k) = time {
-        let t0 = columns[k][0];
-        columns[k].iter_mut().for_each(|t| *t -= t0);
     }
     Ok(columns)
 }
@@ -366,6 +389,7 @@ fn number(raw: &[u8], comma: bool, scratch: &mut Vec<u8>) -> Result<f64, String>
 
 #[cfg(test)]
 mod tests {
+    use super::super::signal::Column;
     use super::*;
 
     fn mapping() -> ColumnMapping {
