@@ -6,7 +6,8 @@ use thiserror::Error;
 
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    ExcitationError, FlexibleError, IdentifyError, ReadError, RingingError, UnitError,
+    ExcitationError, FlexibleError, IdentifyError, ReadError, ResponseError, RingingError,
+    UnitError,
 };
 use crate::engine::studies::{ShardError, SweepAxisError};
 
@@ -92,6 +93,14 @@ pub enum CliError {
         path: String,
         /// Why, with what to change.
         reason: RingingError,
+    },
+    /// A frequency-response file that cannot be read or put in the axis's terms.
+    #[error("{path}: {reason}")]
+    Response {
+        /// The file.
+        path: String,
+        /// Why, naming the line, the column or the flag.
+        reason: ResponseError,
     },
     /// A rotary record (no transmission to a linear axis) given to the flexible model, whose
     /// masses, stiffness and damper are a linear axis's.

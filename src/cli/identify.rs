@@ -13,6 +13,9 @@ use crate::engine::identification::{MeasuredTrace, Signal, load_mode_from_ringin
 /// Fits the rigid model (or with `--flexible` the two-mass model) to the trace, prints it, and
 /// applies it when asked.
 pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
+    if let Some(path) = &args.frf {
+        return flexible::run_frf(args, path);
+    }
     if args.flexible {
         return flexible::run(args);
     }
@@ -24,7 +27,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
 
 /// Fits the load mode to the ringing of the trace's load signal from `from_s`, and prints it.
 fn ringing(args: &IdentifyArgs, from_s: f64) -> Result<Outcome, CliError> {
-    let path = args.trace.display().to_string();
+    let path = args.record_path().display().to_string();
     let trace = read_trace(args, args.force_constant_n_per_a, &[])?;
     let (signal, name): (Vec<f64>, &str) = if let Some(a) = &trace.load_acc_m_s2 {
         (a.clone(), "load acceleration")
@@ -101,7 +104,7 @@ fn read_trace(
     }
     let count_m = (args.count_m > 0.0).then_some(args.count_m);
     read(
-        &args.trace,
+        args.record_path(),
         &columns,
         needed,
         args.record.options(),

@@ -24,7 +24,7 @@ mod stability;
 mod studies;
 mod sweep;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::builder::PossibleValue;
 use clap::{Args, Parser, Subcommand};
@@ -32,7 +32,7 @@ use clap::{Args, Parser, Subcommand};
 use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::export::drive_terms::ExportFormat;
-use crate::engine::identification::{ExcitationKind, RigidMethod};
+use crate::engine::identification::{ExcitationKind, ResponseColumn, ResponseUnit, RigidMethod};
 use crate::engine::scenario::presets;
 use crate::engine::studies::{Objective, StaleExpectations, Suppressor};
 
@@ -606,10 +606,12 @@ impl clap::ValueEnum for ExcitationKind {
 
 /// The arguments of `identify`.
 #[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("flexible_fit").args(["flexible", "frf"]))]
 pub struct IdentifyArgs {
     /// A CSV file with a header: time, motor position and current (a scope export, or
-    /// `simulate --csv`).
-    pub trace: PathBuf,
+    /// `simulate --csv`); none with `--frf`.
+    #[arg(required_unless_present = "frf")]
+    pub trace: Option<PathBuf>,
     /// The motor's force constant [N/A] (default 20, or with `--flexible --apply` the
     /// scenario's).
     #[arg(long)]
@@ -624,7 +626,7 @@ pub struct IdentifyArgs {
     pub current_limit_a: Option<f64>,
     /// With `--flexible`: the current loop's bandwidth in Hz (default: the `--apply` scenario's,
     /// else an ideal current loop).
-    #[arg(long, requires = "flexible")]
+    #[arg(long, requires = "flexible_fit")]
     pub current_loop_bandwidth_hz: Option<f64>,
     /// A linear encoder's count in m (0 for exact positions): the scale of a position in
     /// counts, and the direction's dead band.
@@ -689,25 +691,68 @@ pub struct IdentifyArgs {
     pub excitation: Option<String>,
     /// With `--flexible`: fit over the band LOW..HIGH in Hz instead of the one the excitation
     /// put its power in (either is cut to what the record resolves).
-    #[arg(long, requires = "flexible", value_parser = parse_band, value_name = "LOW..HIGH")]
+    #[arg(long, requires = "flexible_fit", value_parser = parse_band, value_name = "LOW..HIGH")]
     pub band: Option<(f64, f64)>,
     /// With `--flexible`: the model's number of modes, 1 (the two-mass model) to 4, instead of
     /// the one the measured response asks for (its resonances and anti-resonances, kept when it
     /// lowers Akaike's criterion).
-    #[arg(long, requires = "flexible", value_name = "N")]
+    #[arg(long, requires = "flexible_fit", value_name = "N")]
     pub modes: Option<usize>,
     /// With `--flexible`: write the measured responses, their coherence and the fitted model
     /// per frequency line to this CSV file.
-    #[arg(long, requires = "flexible")]
+    #[arg(long, requires = "flexible_fit")]
     pub bode: Option<PathBuf>,
     /// With `--flexible --apply`: also place notches on the scenario's tuned strategy from the
     /// measured motor response (6 dB at every resonance above twice its loop's crossover) and
     /// write them with the plant.
-    #[arg(long, requires_all = ["flexible", "apply"])]
+    #[arg(long, requires_all = ["flexible_fit", "apply"])]
     pub place_notches: bool,
+    /// Fit the flexible model to a measured frequency response in this CSV file instead of a
+    /// record: a line per frequency (Hz, kHz or rad/s) with real and imaginary parts, or
+    /// magnitude (dB or absolute) and phase (deg or rad), and optionally the coherence.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["trace", "ringing_from_s", "no_constant_force", "cutoff_hz", "accept_warnings", "time", "position", "current", "load", "load_acceleration", "excitation", "current_limit_a"])]
+    pub frf: Option<PathBuf>,
+    /// With `--frf`: the response's unit, over the header's (m, mm, um, rad, deg, …, then /s
+    /// for a speed or /s2 for an acceleration, per A, mA, V, % or ‰: `mm/A`, `m/s/A`, `rad/A`).
+    #[arg(long, requires = "frf", value_parser = parse_frf_unit, value_name = "UNIT")]
+    pub frf_unit: Option<ResponseUnit>,
+    /// With `--frf`: a column named instead of guessed, as `ROLE=NAME` (ROLE: frequency, real,
+    /// imaginary, magnitude, phase, coherence); repeatable.
+    #[arg(long, requires = "frf", value_parser = parse_frf_column, value_name = "ROLE=NAME")]
+    pub frf_column: Vec<(ResponseColumn, String)>,
     /// Print the fit as JSON.
     #[arg(long, conflicts_with = "ringing_from_s")]
     pub json: bool,
+}
+
+impl IdentifyArgs {
+    /// The record's path (empty with `--frf`, which reads no record).
+    #[must_use]
+    pub fn record_path(&self) -> &Path {
+        self.trace.as_deref().unwrap_or_else(|| Path::new(""))
+    }
+}
+
+/// Reads `--frf-unit UNIT`.
+fn parse_frf_unit(text: &str) -> Result<ResponseUnit, String> {
+    ResponseUnit::parse(text)
+}
+
+/// Reads `--frf-column ROLE=NAME`.
+fn parse_frf_column(text: &str) -> Result<(ResponseColumn, String), String> {
+    let roles = || {
+        ResponseColumn::ALL
+            .iter()
+            .map(|r| r.key())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let (role, name) = text
+        .split_once('=')
+        .ok_or_else(|| format!("`{text}` is not ROLE=NAME (ROLE: {})", roles()))?;
+    let role = ResponseColumn::from_key(role)
+        .ok_or_else(|| format!("`{role}` is no role (allowed: {})", roles()))?;
+    Ok((role, name.to_owned()))
 }
 
 /// The arguments of `schema`.

@@ -1,5 +1,6 @@
-//! `identify --flexible`: the two-mass model fitted to a frequency-response experiment, printed
-//! as a table or JSON, its responses written as CSV, and applied to a scenario's plant.
+//! `identify --flexible` and `identify --frf`: the two-mass model fitted to a frequency-response
+//! experiment's record or to a measured response read from a file, printed as a table or JSON,
+//! its responses written as CSV, and applied to a scenario's plant.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -9,8 +10,10 @@ use super::super::record::read;
 use super::{CliError, IdentifyArgs, Outcome, read_trace, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    AxisUnits, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate, FitOptions,
-    FlexibleFit, MeasuredTrace, OutputSignal, Record, Signal, identify_flexible_with,
+    AxisResponse, AxisUnits, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate,
+    FitOptions, FlexibleFit, GivenFrf, MeasuredTrace, OutputSignal, Record, RecordFile,
+    ResponseError, Signal, axis_response, identify_flexible_from_frf, identify_flexible_with,
+    read_response,
 };
 use crate::engine::linear;
 use crate::engine::scenario::{Scenario, write_atomically};
@@ -18,7 +21,55 @@ use crate::engine::studies::write_scenario;
 
 /// Identifies the record, prints the fit, writes the responses and applies it when asked.
 pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
-    let path = args.trace.display().to_string();
+    let path = args.record_path().display().to_string();
+    let (scenario, mut setup) = drive_setup(args)?;
+    let kf = args
+        .force_constant_n_per_a
+        .or(scenario.as_ref().map(|s| s.plant.force_constant_n_per_a));
+    let trace = read_trace(args, kf, &[Signal::Command])?;
+    if let Some(limit) = args.current_limit_a {
+        setup.current_limit_a = Some(limit);
+    }
+    let notes = drive_of(&trace, &mut setup, args.record_path())?;
+    let (fit, record_len, sample_time_s) = identify_trace(&trace, &path, &setup, options(args))?;
+    let heading = record_heading(&fit, record_len, sample_time_s, &setup, &trace);
+    finish(args, &path, scenario, &fit, &notes, None, &heading)
+}
+
+/// Identifies the measured frequency response in the file at `frf` (`--frf`), prints the fit
+/// as `run` does, writes the responses and applies it when asked.
+pub(super) fn run_frf(args: &IdentifyArgs, frf: &Path) -> Result<Outcome, CliError> {
+    let path = frf.display().to_string();
+    let (scenario, mut setup) = drive_setup(args)?;
+    let kf = args
+        .force_constant_n_per_a
+        .or(scenario.as_ref().map(|s| s.plant.force_constant_n_per_a));
+    let response_error = |reason| CliError::Response {
+        path: path.clone(),
+        reason,
+    };
+    let file = RecordFile::open(frf, args.record.options())
+        .map_err(|e| response_error(ResponseError::from(e)))?;
+    let read = read_response(&file, &args.frf_column, args.frf_unit).map_err(response_error)?;
+    let response = axis_response(read, &args.record.axis(kf, None)).map_err(response_error)?;
+    setup.force_constant_n_per_a = response.command.force_per_unit;
+    let mut notes = response.notes.clone();
+    if response.command.kind == CommandKind::Voltage && setup.current_limit_a.take().is_some() {
+        notes.push("the command is a voltage: the current limit is not checked".to_owned());
+    }
+    let fit = identify_flexible_from_frf(&GivenFrf::of_axis(&response), &setup, options(args))
+        .map_err(|reason| CliError::Flexible {
+            path: path.clone(),
+            reason,
+        })?;
+    let heading = frf_heading(&fit, &response, &setup);
+    finish(args, &path, scenario, &fit, &notes, Some("given"), &heading)
+}
+
+/// The `--apply` scenario, when given, and the drive's set-up: the scenario's (or the defaults:
+/// the default force constant, an ideal current loop, no current limit), with
+/// `--current-loop-bandwidth-hz` over it.
+fn drive_setup(args: &IdentifyArgs) -> Result<(Option<Scenario>, DriveSetup), CliError> {
     let scenario = args
         .apply
         .as_deref()
@@ -33,32 +84,42 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
         },
         |s| DriveSetup::of(&s.plant),
     );
-    let kf = args
-        .force_constant_n_per_a
-        .or(scenario.as_ref().map(|s| s.plant.force_constant_n_per_a));
-    let trace = read_trace(args, kf, &[Signal::Command])?;
-    if let Some(limit) = args.current_limit_a {
-        setup.current_limit_a = Some(limit);
-    }
     if let Some(bandwidth) = args.current_loop_bandwidth_hz {
         setup.current_loop_bandwidth_hz = Some(bandwidth);
     }
-    let options = FitOptions {
+    Ok((scenario, setup))
+}
+
+/// The fit's options from the flags: the band and the number of modes asked for.
+fn options(args: &IdentifyArgs) -> FitOptions {
+    FitOptions {
         band_hz: args.band,
         modes: args.modes,
-    };
-    let notes = drive_of(&trace, &mut setup, &args.trace)?;
-    let (fit, record_len, sample_time_s) = identify_trace(&trace, &path, &setup, options)?;
+    }
+}
+
+/// Writes the responses (`--bode`), prints the fit (its `heading` and figures, or JSON with the
+/// `source` key when given), and applies it to the `--apply` scenario, placing notches when
+/// asked.
+fn finish(
+    args: &IdentifyArgs,
+    path: &str,
+    scenario: Option<Scenario>,
+    fit: &FlexibleFit,
+    notes: &[String],
+    source: Option<&str>,
+    heading: &[String; 2],
+) -> Result<Outcome, CliError> {
     if let Some(bode) = &args.bode {
-        write_atomically(bode, bode_csv(&fit).as_bytes())?;
+        write_atomically(bode, bode_csv(fit).as_bytes())?;
     }
     let mut text = if args.json {
-        json(&fit, &notes)
+        json(fit, notes, source)
     } else {
         notes
             .iter()
             .map(|n| format!("{n}\n"))
-            .chain([table(&fit, record_len, sample_time_s, &setup, &trace)])
+            .chain([table(fit, heading)])
             .collect()
     };
     if let (Some(target), Some(mut scenario)) = (&args.apply, scenario) {
@@ -67,7 +128,7 @@ pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
             let axis = fit
                 .measured_axis(&scenario.plant, scenario.simulation.sample_time_s)
                 .ok_or_else(|| ScenarioError::Inconsistent {
-                    field: path.clone(),
+                    field: path.to_owned(),
                     message: "the record's fit used no motor response to place notches on"
                         .to_owned(),
                 })?;
@@ -174,23 +235,29 @@ pub(in crate::cli) fn identify_file(
     .map(|(fit, _, _)| fit)
 }
 
-/// The fit as a table, one figure per line.
-fn table(
+/// The model the fit chose, as its heading names it.
+fn model_name(fit: &FlexibleFit) -> String {
+    if fit.modes > 1 {
+        format!("{}-mode chain", fit.modes)
+    } else {
+        "two-mass model".to_owned()
+    }
+}
+
+/// The table's first two lines for a time record: its samples and sample time, the source of
+/// the reference, the band, the averages and lines, the coherence and the force constant.
+fn record_heading(
     fit: &FlexibleFit,
     samples: usize,
     sample_time_s: f64,
     setup: &DriveSetup,
     trace: &MeasuredTrace,
-) -> String {
+) -> [String; 2] {
     let motor = &fit.responses[0].frf;
-    let mut lines = vec![
+    [
         format!(
             "flexible {} from {} samples at {} s, {}",
-            if fit.modes > 1 {
-                format!("{}-mode chain", fit.modes)
-            } else {
-                "two-mass model".to_owned()
-            },
+            model_name(fit),
             samples,
             sample_time_s,
             if fit.source.from_excitation() {
@@ -212,6 +279,40 @@ fn table(
             trace.units.force(),
             trace.command.map_or("A", |c| c.kind.unit())
         ),
+    ]
+}
+
+/// The table's first two lines for a measured response: its lines and the drive's sample time,
+/// the band, the coherence (when the file holds one) and the force constant.
+fn frf_heading(fit: &FlexibleFit, response: &AxisResponse, setup: &DriveSetup) -> [String; 2] {
+    let coherence = if response.coherence.is_some() {
+        format!("mean coherence {:.3}", fit.mean_coherence)
+    } else {
+        "no coherence in the file".to_owned()
+    };
+    [
+        format!(
+            "flexible {} from a measured response of {} lines (the drive sampled at {} s), its {}",
+            model_name(fit),
+            response.frequency_hz.len(),
+            response.sample_time_s,
+            response.output.key()
+        ),
+        format!(
+            "band {:.3} to {:.3} Hz, {coherence}, kf {} N/{}",
+            fit.band_hz.0,
+            fit.band_hz.1,
+            setup.force_constant_n_per_a,
+            response.command.kind.unit()
+        ),
+    ]
+}
+
+/// The fit as a table under its `heading`, one figure per line.
+fn table(fit: &FlexibleFit, heading: &[String; 2]) -> String {
+    let mut lines = vec![
+        heading[0].clone(),
+        heading[1].clone(),
         String::new(),
         format!("{:<28}value ± 95 % bound", "figure"),
     ];
@@ -273,8 +374,8 @@ fn table(
 }
 
 /// The fit as JSON: every figure with its 95 % bound, the band, the record's quality and the
-/// reader's notes.
-fn json(fit: &FlexibleFit, notes: &[String]) -> String {
+/// reader's notes; with `source` (`"given"` for a measured response) its key.
+fn json(fit: &FlexibleFit, notes: &[String], source: Option<&str>) -> String {
     let estimate = |e: &Estimate| match e.relative_95 {
         Some(bound) => serde_json::json!({ "value": e.value, "relative_95": bound }),
         None => serde_json::json!({
@@ -283,7 +384,7 @@ fn json(fit: &FlexibleFit, notes: &[String]) -> String {
             "bound_undetermined": Estimate::UNDETERMINED,
         }),
     };
-    let value = serde_json::json!({
+    let mut value = serde_json::json!({
         "m1_kg": estimate(&fit.m1_kg),
         "m2_kg": estimate(&fit.m2_kg),
         "total_mass_kg": estimate(&fit.total_mass_kg),
@@ -327,6 +428,9 @@ fn json(fit: &FlexibleFit, notes: &[String]) -> String {
             })
         }),
     });
+    if let (Some(source), Some(map)) = (source, value.as_object_mut()) {
+        map.insert("source".to_owned(), source.into());
+    }
     serde_json::to_string_pretty(&value).unwrap_or_default()
 }
 

@@ -16,7 +16,7 @@ use crate::engine::studies::{StaleExpectations, write_scenario};
 
 /// Fits the rigid model to the trace, prints it, and applies it when asked and allowed.
 pub(super) fn run(args: &IdentifyArgs) -> Result<Outcome, CliError> {
-    let path = args.trace.display().to_string();
+    let path = args.record_path().display().to_string();
     let record = read_trace(args, args.force_constant_n_per_a, &[Signal::Command])?;
     let force = record
         .force()
