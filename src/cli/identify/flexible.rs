@@ -10,7 +10,7 @@ use super::super::record::read;
 use super::{CliError, IdentifyArgs, Outcome, read_trace, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    AxisResponse, AxisUnits, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate,
+    AxisFrf, AxisUnits, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate,
     FitOptions, FlexibleFit, GivenFrf, MeasuredTrace, OutputSignal, Record, RecordFile,
     ResponseError, Signal, axis_response, identify_flexible_from_frf, identify_flexible_with,
     read_response,
@@ -284,7 +284,7 @@ fn record_heading(
 
 /// The table's first two lines for a measured response: its lines and the drive's sample time,
 /// the band, the coherence (when the file holds one) and the force constant.
-fn frf_heading(fit: &FlexibleFit, response: &AxisResponse, setup: &DriveSetup) -> [String; 2] {
+fn frf_heading(fit: &FlexibleFit, response: &AxisFrf, setup: &DriveSetup) -> [String; 2] {
     let coherence = if response.coherence.is_some() {
         format!("mean coherence {:.3}", fit.mean_coherence)
     } else {

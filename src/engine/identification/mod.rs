@@ -44,7 +44,7 @@ pub use flexible::{
 };
 pub use frf::{Frf, FrfError, RESOLVED_LINES, closed_loop_frf};
 pub use record::{
-    AxisError, AxisResponse, AxisSetup, AxisUnits, Channel, Column, ColumnMapping, CommandKind,
+    AxisError, AxisFrf, AxisSetup, AxisUnits, Channel, Column, ColumnMapping, CommandKind,
     CommandScale, DEFAULT_FORCE_CONSTANT_N_PER_A, Dialect, GivenOutput, Header, HeaderColumn,
     MeasuredRecord, MeasuredTrace, Quantity, ReadError, ReadOptions, ReadResponse, RecordError,
     RecordFile, ResponseColumn, ResponseError, ResponseUnit, Signal, StatedColumn, UNIT_NAMES,

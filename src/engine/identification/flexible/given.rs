@@ -8,7 +8,7 @@ use realfft::num_complex::Complex64;
 
 use super::error::FlexibleError;
 use crate::engine::identification::frf::Frf;
-use crate::engine::identification::record::{AxisResponse, GivenOutput};
+use crate::engine::identification::record::{AxisFrf, GivenOutput};
 
 /// Fewest lines a given response must hold: the two-mass model has five parameters, each line
 /// gives two residuals, and the shape of a resonance and an anti-resonance takes more.
@@ -43,7 +43,7 @@ impl GivenFrf {
     /// and the drive's sample time): per unit of the drive's command, whose force per unit the
     /// drive's set-up takes as its force constant.
     #[must_use]
-    pub fn of_axis(response: &AxisResponse) -> Self {
+    pub fn of_axis(response: &AxisFrf) -> Self {
         Self {
             frequency_hz: response.frequency_hz.clone(),
             response: response.response.clone(),

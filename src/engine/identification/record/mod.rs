@@ -44,7 +44,7 @@ pub use error::RecordError;
 pub use header::{Header, HeaderColumn};
 pub use read::{ReadError, read_record};
 pub use response::{
-    AxisResponse, ReadResponse, ResponseColumn, ResponseError, axis_response, read_response,
+    AxisFrf, ReadResponse, ResponseColumn, ResponseError, axis_response, read_response,
 };
 pub use response_unit::{GivenOutput, ResponseUnit};
 pub use rows::{Channel, MeasuredRecord, ReadOptions, RecordFile};

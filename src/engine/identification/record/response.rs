@@ -493,7 +493,7 @@ pub fn read_response(
 /// A frequency response in the axis's linear terms: per ampere (or per volt) of the command, in
 /// m, m/s or m/s², with the drive's sample time and the command's factor to force.
 #[derive(Clone, Debug, PartialEq)]
-pub struct AxisResponse {
+pub struct AxisFrf {
     /// Each line's frequency \[Hz], increasing, below the Nyquist frequency.
     pub frequency_hz: Vec<f64>,
     /// The response at each line in m, m/s or m/s² per A (per V for a voltage command).
@@ -518,7 +518,7 @@ pub struct AxisResponse {
 /// # Errors
 /// [`ResponseError::NoSampleRate`], [`ResponseError::AboveNyquist`], [`ResponseError::Rotary`]
 /// without a transmission to a linear axis, and the set-up's errors naming the field.
-pub fn axis_response(read: ReadResponse, setup: &AxisSetup) -> Result<AxisResponse, ResponseError> {
+pub fn axis_response(read: ReadResponse, setup: &AxisSetup) -> Result<AxisFrf, ResponseError> {
     setup.check()?;
     let rate = setup.sample_rate_hz.ok_or(ResponseError::NoSampleRate)?;
     let last_hz = read.frequency_hz.last().copied().unwrap_or(0.0);
@@ -572,7 +572,7 @@ pub fn axis_response(read: ReadResponse, setup: &AxisSetup) -> Result<AxisRespon
         }
     };
     let force_per_unit = force_per_unit(setup, kind, AxisUnits::Linear, per_radian, &column)?;
-    Ok(AxisResponse {
+    Ok(AxisFrf {
         frequency_hz: read.frequency_hz,
         response: read
             .response
