@@ -83,14 +83,24 @@ fn speed_file(lines: &[Line]) -> String {
     text
 }
 
-/// `identify --frf` on `file` with `extra` flags, as JSON.
-fn frf_json(file: &Path, extra: &[&str]) -> serde_json::Value {
-    let mut args = vec!["identify", "--frf", file.to_str().expect("utf-8"), "--json"];
+/// `identify --frf` on `file` with `extra` flags, successful: its output.
+fn frf_run(file: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["identify", "--frf", file.to_str().expect("utf-8")];
     args.extend(extra);
     let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_str(&stdout(&o)).expect("json")
+    stdout(&o)
 }
+
+/// `identify --frf` on `file` with `extra` flags, as JSON.
+fn frf_json(file: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["--json"];
+    args.extend(extra);
+    serde_json::from_str(&frf_run(file, &args)).expect("json")
+}
+
+/// The decibel file's flags: in mm/A, sampled at 2 kHz.
+const DB_FLAGS: [&str; 4] = ["--frf-unit", "mm/A", "--sample-rate-hz", "2000"];
 
 /// The acceptance: a measured-FRF file of a simulated two-mass axis gives the time-record fit's
 /// k, m1, m2 within 1 %, from dB/deg in mm/A with decimal commas and from re/im of the speed.
@@ -113,16 +123,7 @@ fn a_measured_response_file_gives_the_time_record_fit_within_one_percent() {
             );
         }
     }
-    let o = run(&[
-        "identify",
-        "--frf",
-        db.to_str().expect("utf-8"),
-        "--frf-unit",
-        "mm/A",
-        "--sample-rate-hz",
-        "2000",
-    ]);
-    let out = stdout(&o);
+    let out = frf_run(&db, &DB_FLAGS);
     assert!(
         out.contains(&format!(
             "flexible two-mass model from a measured response of {} lines",
@@ -197,19 +198,36 @@ fn bad_files_are_refused_naming_the_flag_the_line_or_the_column() {
         rows += &format!("{k},{},-1\n", 1.0 / f64::from(k));
     }
     let good = file("good.csv", &rows);
-    let refused = |args: &[&str], says: &str| {
+    let refused = |args: &[&str], says: &[&str]| {
         let o = run(args);
         assert!(!o.status.success(), "{args:?} refused");
-        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        for said in says {
+            assert!(stderr(&o).contains(said), "{args:?}: {}", stderr(&o));
+        }
         assert!(!stderr(&o).contains("panicked"), "no panic");
+    };
+    // A file read in m/A at 1 kHz.
+    let in_m_per_a = |path: &str, says: &[&str]| {
+        refused(
+            &[
+                "identify",
+                "--frf",
+                path,
+                "--frf-unit",
+                "m/A",
+                "--sample-rate-hz",
+                "1000",
+            ],
+            says,
+        );
     };
     refused(
         &["identify", "--frf", &good, "--sample-rate-hz", "1000"],
-        "give it with --frf-unit UNIT",
+        &["give it with --frf-unit UNIT"],
     );
     refused(
         &["identify", "--frf", &good, "--frf-unit", "m/A"],
-        "give its sample rate with --sample-rate-hz HZ",
+        &["give its sample rate with --sample-rate-hz HZ"],
     );
     refused(
         &[
@@ -221,48 +239,23 @@ fn bad_files_are_refused_naming_the_flag_the_line_or_the_column() {
             "--sample-rate-hz",
             "30",
         ],
-        "is not below the Nyquist frequency 15 Hz",
+        &["is not below the Nyquist frequency 15 Hz"],
     );
     let decreasing = file("decreasing.csv", &rows.replacen("\n3,", "\n1.5,", 1));
-    refused(
-        &[
-            "identify",
-            "--frf",
-            &decreasing,
-            "--frf-unit",
-            "m/A",
-            "--sample-rate-hz",
-            "1000",
-        ],
-        "line 4, column `f [Hz]`: the frequency must increase",
+    in_m_per_a(
+        &decreasing,
+        &["line 4, column `f [Hz]`: the frequency must increase"],
     );
     let missing = file(
         "missing.csv",
         &rows.replacen("f [Hz],re,im", "f [Hz],re,imag part", 1),
     );
-    refused(
+    in_m_per_a(
+        &missing,
         &[
-            "identify",
-            "--frf",
-            &missing,
-            "--frf-unit",
-            "m/A",
-            "--sample-rate-hz",
-            "1000",
+            "no column is the imaginary part",
+            "the columns seen: `f [Hz]`, `re`, `imag part`",
         ],
-        "no column is the imaginary part",
-    );
-    refused(
-        &[
-            "identify",
-            "--frf",
-            &missing,
-            "--frf-unit",
-            "m/A",
-            "--sample-rate-hz",
-            "1000",
-        ],
-        "the columns seen: `f [Hz]`, `re`, `imag part`",
     );
     refused(
         &[
@@ -274,15 +267,15 @@ fn bad_files_are_refused_naming_the_flag_the_line_or_the_column() {
             "--sample-rate-hz",
             "1000",
         ],
-        "the flexible model is a linear axis's",
+        &["the flexible model is a linear axis's"],
     );
     refused(
         &["identify", "--frf", &good, "--frf-unit", "mm"],
-        "is no response per command unit",
+        &["is no response per command unit"],
     );
     refused(
         &["identify", "--frf", &good, "trace.csv"],
-        "cannot be used with",
+        &["cannot be used with"],
     );
 }
 
@@ -297,20 +290,9 @@ fn a_response_file_places_notches_into_a_scenario_that_checks() {
     let scenario = dir.path().join("s.ron");
     std::fs::write(&scenario, stdout(&run(&["preset", "default"]))).expect("written");
     let scenario_arg = scenario.to_str().expect("utf-8");
-    let o = run(&[
-        "identify",
-        "--frf",
-        db.to_str().expect("utf-8"),
-        "--frf-unit",
-        "mm/A",
-        "--sample-rate-hz",
-        "2000",
-        "--apply",
-        scenario_arg,
-        "--place-notches",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = stdout(&o);
+    let mut flags = DB_FLAGS.to_vec();
+    flags.extend(["--apply", scenario_arg, "--place-notches"]);
+    let out = frf_run(&db, &flags);
     assert!(
         out.contains("notches placed from the measured response")
             && out.contains("applied m1, m2, k, ζ and fv"),
