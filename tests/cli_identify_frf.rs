@@ -134,9 +134,9 @@ fn a_measured_response_file_gives_the_time_record_fit_within_one_percent() {
     );
 }
 
-/// The format rules from the command line: absolute magnitudes in rad and kHz, and real and
-/// imaginary parts of the speed, give one fit;
-/// a unit in the header needs no flag, and an acceleration per % of the rated current is read.
+/// The format rules from the command line give one fit: real and imaginary parts of the speed,
+/// absolute magnitudes in rad and kHz (a unit in the header needs no flag), an acceleration per
+/// % of the rated current, and a rotary response through a lead with its columns named.
 #[test]
 fn every_format_gives_the_same_fit() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -159,6 +159,40 @@ fn every_format_gives_the_same_fit() {
     }
     let acceleration = dir.path().join("acceleration.csv");
     std::fs::write(&acceleration, text).expect("written");
+    // A rotary response in rad/A behind a 10 mm lead (s = 0.01/2π m/rad), the torque constant
+    // 20·s N·m/A giving the same 20 N/A; its columns named, not guessed.
+    let s = 0.01 / TAU;
+    let mut text = String::from("Hz,X,Y\n");
+    for (f, m, p, _) in &lines {
+        let h = m / s;
+        text += &format!(
+            "{f},{},{}\n",
+            h * p.to_radians().cos(),
+            h * p.to_radians().sin()
+        );
+    }
+    let rotary = dir.path().join("rotary.csv");
+    std::fs::write(&rotary, text).expect("written");
+    let kt = format!("{}", 20.0 * s);
+    let from_rotary = frf_json(
+        &rotary,
+        &[
+            "--sample-rate-hz",
+            "2000",
+            "--frf-unit",
+            "rad/A",
+            "--lead-m-per-rev",
+            "0.01",
+            "--torque-constant-nm-per-a",
+            &kt,
+            "--frf-column",
+            "frequency=Hz",
+            "--frf-column",
+            "real=X",
+            "--frf-column",
+            "imaginary=Y",
+        ],
+    );
     // The speed's real and imaginary parts, without coherence as the others.
     let speed = dir.path().join("speed.csv");
     std::fs::write(&speed, speed_file(&lines)).expect("written");
@@ -173,6 +207,7 @@ fn every_format_gives_the_same_fit() {
         for (what, json) in [
             ("um/A, rad, kHz", &from_absolute),
             ("mm/s2/%", &from_acceleration),
+            ("rad/A through a lead, named columns", &from_rotary),
         ] {
             let got = value(json, key);
             assert!(

@@ -1,13 +1,10 @@
 //! A measured frequency response read from a drive tool's or an analyser's export
 //! ([`read_response`]): a line per frequency with real and imaginary parts, or magnitude (dB or
-//! absolute) and phase (deg or rad), and optionally the coherence; its columns guessed from the
-//! header's usual names or named, its unit ([`ResponseUnit`]: `mm/A`, `m/s/A`, `rad/A`, …) read
-//! from the header or given, and put in the axis's linear terms through the transmission
+//! absolute) and phase (deg or rad; none is read in degrees, with a note), and optionally the
+//! coherence; its columns guessed from the header's usual names or named, its unit
+//! ([`ResponseUnit`]) from the header or given (else refused), and put in the axis's linear terms
 //! ([`axis_response`]). It reads on the record reader's dialect, header and rows; it fits
 //! nothing (that is the flexible fit's `GivenFrf`).
-//!
-//! A phase without a unit is read in degrees, with a note (drive tools write degrees); a
-//! response without a unit anywhere is refused, naming `--frf-unit`.
 
 use std::f64::consts::TAU;
 
@@ -149,13 +146,11 @@ pub enum ResponseError {
     },
     /// More than one column could be the role's.
     #[error(
-        "columns {} could each be the {what}: name one with --frf-column {key}=NAME",
+        "columns {} could each be the {key}: name one with --frf-column {key}=NAME",
         quoted(candidates)
     )]
     Ambiguous {
-        /// The role.
-        what: &'static str,
-        /// The key of `--frf-column` that names it.
+        /// The role: the key of `--frf-column` that names it.
         key: &'static str,
         /// The columns that match.
         candidates: Vec<String>,
@@ -223,7 +218,6 @@ fn column_of(
         [] => Ok(None),
         [one] => Ok(Some(*one)),
         many => Err(ResponseError::Ambiguous {
-            what: role.key(),
             key: role.key(),
             candidates: many
                 .iter()
@@ -719,6 +713,35 @@ mod tests {
         );
         let err = read("f [s],re,im\n1,1,1\n2,1,1\n", Some("m/A")).expect_err("seconds");
         assert!(err.to_string().contains("allowed: Hz, kHz, rad/s"), "{err}");
+    }
+
+    #[test]
+    fn stated_columns_are_read_and_two_candidates_are_refused() {
+        let text = "Hz,X,Y,coherence\n1,1,0,0.9\n2,0,1,0.8\n";
+        let file = RecordFile::from_text(text, ReadOptions::default()).expect("header");
+        let err = read_response(&file, &[], None).expect_err("no frequency column");
+        assert!(
+            err.to_string().contains("--frf-column frequency=NAME"),
+            "{err}"
+        );
+        let stated = [
+            (ResponseColumn::Frequency, "Hz".to_owned()),
+            (ResponseColumn::Real, "X".to_owned()),
+            (ResponseColumn::Imaginary, "Y".to_owned()),
+        ];
+        let unit = ResponseUnit::parse("m/A").ok();
+        let r = read_response(&file, &stated, unit).expect("named");
+        assert_eq!(
+            r.response,
+            [Complex64::new(1.0, 0.0), Complex64::new(0.0, 1.0)],
+            "X and Y as real and imaginary parts"
+        );
+        assert_eq!(r.coherence, Some(vec![0.9, 0.8]), "the coherence guessed");
+        let err = read("f,re,real,im\n1,1,1,1\n2,1,1,1\n", Some("m/A")).expect_err("two");
+        assert!(
+            err.to_string().contains("`re`, `real`") && err.to_string().contains("real=NAME"),
+            "{err}"
+        );
     }
 
     #[test]
