@@ -292,11 +292,11 @@ fn frf_heading(fit: &FlexibleFit, response: &AxisFrf, setup: &DriveSetup) -> [St
     };
     [
         format!(
-            "flexible {} from a measured response of {} lines (the drive sampled at {} s), its {}",
+            "flexible {} from a measured response of {} lines to the motor's {} (the drive sampled at {} s)",
             model_name(fit),
             response.frequency_hz.len(),
-            response.sample_time_s,
-            response.output.key()
+            response.output.key(),
+            response.sample_time_s
         ),
         format!(
             "band {:.3} to {:.3} Hz, {coherence}, kf {} N/{}",
@@ -346,10 +346,13 @@ fn table(fit: &FlexibleFit, heading: &[String; 2]) -> String {
         rows.iter()
             .map(|(name, value)| format!("{name:<28}{value}")),
     );
+    let responses = match fit.responses.len() {
+        1 => "1 response".to_owned(),
+        n => format!("{n} responses"),
+    };
     lines.push(format!(
-        "{:<28}{residual_rms:.4} (log of model over measurement), {} responses, {iterations} iterations",
+        "{:<28}{residual_rms:.4} (log of model over measurement), {responses}, {iterations} iterations",
         "fit residual (RMS)",
-        fit.responses.len(),
     ));
     lines.push(format!("{:<28}{}", "model order", fit.order_note));
     let hz = |f: &[f64]| {
