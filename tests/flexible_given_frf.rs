@@ -196,6 +196,15 @@ fn the_response_a_time_record_gave_fits_to_the_same_axis_as_a_compliance_a_mobil
                 .expect("the exported response fits");
             let what = format!("{} with coherence {with_coherence}", output.key());
             assert_eq!(fit.modes, time_fit.modes, "{what}: the same order");
+            assert!(
+                fit.viscous_friction_fixed
+                    || fit
+                        .warnings
+                        .iter()
+                        .any(|w| w.contains("cannot say whether the axis reversed")),
+                "{what}: a fitted fv says what the file cannot tell: {:?}",
+                fit.warnings
+            );
             for (name, got, truth) in [
                 ("m1", fit.m1_kg.value, time_fit.m1_kg.value),
                 ("m2", fit.m2_kg.value, time_fit.m2_kg.value),

@@ -411,6 +411,14 @@ fn warnings(
                 .to_owned(),
         );
     }
+    if provenance.source == ResponseSource::Given && held_fv.is_none() {
+        warnings.push(
+            "a measured response cannot say whether the axis reversed while it was measured: if \
+             it did, dry friction's equivalent damping is in the fitted fv, which then comes out \
+             high; measure with a speed offset, or fit fv with the rigid model from a move"
+                .to_owned(),
+        );
+    }
     if saturated_share > 0.0 {
         warnings.push(format!(
             "the current was at its limit in {:.2} % of the record",
