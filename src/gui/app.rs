@@ -35,6 +35,7 @@ use super::identify_flexible::FlexibleWindow;
 use super::job::{Background, Worker};
 use super::map::{MapOutcome, MapTab};
 use super::measured::{MappingWindow, Measured};
+use super::measured_response::{MeasuredFrf, ResponseWindow};
 use super::persisted::{PersistedState, STORAGE_KEY, ViewState};
 use super::plots::PlotsState;
 use super::questions::Question;
@@ -250,6 +251,8 @@ impl StudyTabs {
 struct FloatingWindows {
     /// The column mapping of a measured CSV being imported.
     mapping: Option<MappingWindow>,
+    /// The unit and sample rate of a measured frequency response the engine refused.
+    response: Option<ResponseWindow>,
     /// The rigid-model identification.
     identify: Option<IdentifyWindow>,
     /// The flexible-model identification.
@@ -261,6 +264,8 @@ struct FloatingWindows {
 struct MeasuredOverlay {
     /// The trace, if one is loaded.
     trace: Option<Arc<Measured>>,
+    /// The measured frequency response, if one is loaded.
+    response: Option<Arc<MeasuredFrf>>,
     /// Traces loaded so far (the next one's id).
     loaded: u64,
 }
@@ -502,6 +507,12 @@ impl WorkbenchApp {
     /// The identification window, to change its options (tests).
     pub fn identify_window_mut(&mut self) -> Option<&mut IdentifyWindow> {
         self.window.floating.identify.as_mut()
+    }
+
+    /// The measured frequency response loaded, if any.
+    #[must_use]
+    pub fn measured_response(&self) -> Option<&MeasuredFrf> {
+        self.window.measured.response.as_deref()
     }
 
     /// The flexible-model identification window, when it is open.

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use crate::engine::control::law::Precision;
 use crate::engine::control::strategy::Strategy;
-use crate::engine::identification::ColumnMapping;
+use crate::engine::identification::{ColumnMapping, ResponseUnit};
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::{AutoTuneConfig, MapConfig, Sampling, StaleExpectations};
 
@@ -45,6 +45,8 @@ pub enum FileAction {
     ExportController(Precision),
     /// Read a measured trace from a drive scope (CSV).
     ImportMeasured,
+    /// Read a measured frequency response from a drive tool (CSV).
+    ImportResponse,
 }
 
 impl FileAction {
@@ -63,6 +65,7 @@ impl FileAction {
                 "Export single-precision controller code into a folder"
             }
             Self::ImportMeasured => "Import measured trace",
+            Self::ImportResponse => "Import measured frequency response",
         }
     }
 
@@ -78,7 +81,7 @@ impl FileAction {
     pub fn extensions(self) -> &'static [&'static str] {
         match self {
             Self::Open | Self::SaveAs => &["ron"],
-            Self::ExportCsv | Self::ImportMeasured => &["csv"],
+            Self::ExportCsv | Self::ImportMeasured | Self::ImportResponse => &["csv"],
             Self::Screenshot => &["png"],
             Self::ExportReport | Self::ExportController(_) => &[],
             Self::ExportDrive => &["md", "csv", "h"],
@@ -105,6 +108,7 @@ impl FileAction {
                 precision,
             },
             Self::ImportMeasured => Command::ImportMeasured(path),
+            Self::ImportResponse => Command::ImportResponse(path),
         }
     }
 }
@@ -187,6 +191,22 @@ pub enum Command {
     },
     /// Remove the measured overlay.
     ClearMeasured,
+    /// Read this measured frequency response (CSV) in its header's unit at the scenario's
+    /// sample rate, for the flexible identification; a refusal opens the window that asks for
+    /// the unit and the rate.
+    ImportResponse(PathBuf),
+    /// Read this measured frequency response in `unit` (the header's when `None`) at
+    /// `sample_rate_hz` \[Hz] ("Read again").
+    LoadResponse {
+        /// The CSV file.
+        path: PathBuf,
+        /// The response's unit, over the header's.
+        unit: Option<ResponseUnit>,
+        /// The drive's sample rate \[Hz], above 0.
+        sample_rate_hz: f64,
+    },
+    /// Forget the measured frequency response.
+    ClearResponse,
     /// Open the rigid-model identification window.
     ShowIdentify,
     /// Open the flexible-model (frequency-response) identification window.

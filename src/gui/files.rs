@@ -120,7 +120,9 @@ fn rfd_dialog(action: FileAction, suggested: Option<&Path>) -> DialogFuture {
         dialog = dialog.set_directory(dir);
     }
     let answer: Pin<Box<dyn Future<Output = Option<rfd::FileHandle>> + Send>> = match action {
-        FileAction::Open | FileAction::ImportMeasured => Box::pin(dialog.pick_file()),
+        FileAction::Open | FileAction::ImportMeasured | FileAction::ImportResponse => {
+            Box::pin(dialog.pick_file())
+        }
         FileAction::ExportReport | FileAction::ExportController(_) => {
             Box::pin(dialog.pick_folder())
         }
@@ -262,7 +264,7 @@ impl Dialogs {
     ) {
         self.pending = None;
         let default = match action {
-            FileAction::Open | FileAction::ImportMeasured => "",
+            FileAction::Open | FileAction::ImportMeasured | FileAction::ImportResponse => "",
             FileAction::ExportReport => "report",
             FileAction::ExportDrive => "drive-parameters.md",
             FileAction::ExportController(_) => "controller",
@@ -271,7 +273,7 @@ impl Dialogs {
             FileAction::Screenshot => "screenshot.png",
         };
         let text = match action {
-            FileAction::Open | FileAction::ImportMeasured => {
+            FileAction::Open | FileAction::ImportMeasured | FileAction::ImportResponse => {
                 let folder = suggested
                     .and_then(Path::parent)
                     .map_or_else(PathBuf::new, Path::to_path_buf);

@@ -1,9 +1,11 @@
 //! The "Identify flexible model" window: the engine's frequency-response identification of the
-//! two-mass model (eq. 1-2) from a measured experiment or from the experiment simulated on the
-//! scenario's plant, and "Apply to plant" through the normal, undoable scenario edit.
+//! two-mass model (eq. 1-2) from a measured experiment, a measured frequency response or the
+//! experiment simulated on the scenario's plant, and "Apply to plant" through the normal,
+//! undoable scenario edit.
 //!
 //! The experiment is [`simulate_experiment`], the estimate and the fit [`identify_flexible_in`]
-//! (the command line's `excite --simulate` and `identify --flexible [--band]`); the window
+//! (the command line's `excite --simulate` and `identify --flexible [--band]`), a measured
+//! response's fit [`identify_flexible_from_frf`] (`identify --frf`); the window
 //! chooses the record, the noise and the band, caches the fit until they change ([`FlexibleWindow::refresh`], run by
 //! the workbench after the layout) and draws the engine's measured and fitted responses, their
 //! coherence, and the resonance and anti-resonance. Nothing here estimates or fits.
@@ -15,11 +17,13 @@ use realfft::num_complex::Complex64;
 use super::command::Command;
 use super::filters::{PlacementOutcome, placement_edit, placement_outcome, placement_ui};
 use super::measured::Measured;
+use super::measured_response::MeasuredFrf;
 use super::record_choice::{self, MeasuredChoice, record_row_ui};
 use super::widgets::{BAD, WARNING, hz, log_125_label, log_spacer, nice_grid, side_window, tick};
 use crate::engine::identification::{
-    Chain, ChainFit, DriveSetup, Experiment, FlexibleFit, LoadSignal, MeasuredResponse as Response,
-    Record, TwoMass, figure_text, identify_flexible_in, simulate_experiment, unwrapped_phase_deg,
+    AxisFrf, Chain, ChainFit, DriveSetup, Experiment, FitOptions, FlexibleFit, GivenFrf,
+    LoadSignal, MeasuredResponse as Response, Record, TwoMass, figure_text,
+    identify_flexible_from_frf, identify_flexible_in, simulate_experiment, unwrapped_phase_deg,
 };
 use crate::engine::linear::{DEFAULT_TARGET_DB, place_notches_on};
 use crate::engine::model::plant::PlantConfig;
@@ -30,16 +34,26 @@ use crate::engine::scenario::Scenario;
 pub enum FlexibleSource {
     /// The imported measured trace (it needs current and excitation columns).
     Measured,
+    /// The imported measured frequency response.
+    Response,
     /// The default experiment simulated on the scenario's plant (its encoder, dry friction and
     /// current limit), with the window's current noise.
     Simulated,
 }
+
+/// The records imported: the measured trace and the measured frequency response, each if any.
+pub(super) type Records<'a> = (Option<&'a Measured>, Option<&'a MeasuredFrf>);
+
+/// Why a window on the measured response has nothing to fit: none is loaded.
+const NO_RESPONSE: &str =
+    "no measured frequency response is loaded (File › Import measured frequency response…)";
 
 /// What a fit depends on; the fit is redone when it changes.
 #[derive(Clone, Debug, PartialEq)]
 struct Key {
     source: FlexibleSource,
     record_id: u64,
+    response_id: u64,
     plant: PlantConfig,
     sample_time_s: f64,
     noise_a_rms: f64,
@@ -72,15 +86,17 @@ pub struct FlexibleWindow {
 
 impl FlexibleWindow {
     /// A window on the measured trace if it holds an excitation and a current, else on the
-    /// simulated experiment with 0.05 A RMS of current noise.
+    /// measured response if one is loaded, else on the simulated experiment with 0.05 A RMS of
+    /// current noise.
     #[must_use]
-    pub fn new(measured: Option<&Measured>) -> Self {
+    pub fn new(measured: Option<&Measured>, response: Option<&MeasuredFrf>) -> Self {
+        let otherwise = if response.is_some() {
+            FlexibleSource::Response
+        } else {
+            FlexibleSource::Simulated
+        };
         Self {
-            source: record_choice::initial(
-                measured,
-                FlexibleSource::Measured,
-                FlexibleSource::Simulated,
-            ),
+            source: record_choice::initial(measured, FlexibleSource::Measured, otherwise),
             noise_a_rms: 0.05,
             apply_model: true,
             apply_jerk_time: true,
@@ -109,10 +125,11 @@ impl FlexibleWindow {
     /// Re-identifies when the record, the plant or the noise changed (the engine takes tens of
     /// milliseconds); the workbench calls it where it starts work, after the layout. Whether it
     /// re-identified.
-    pub fn refresh(&mut self, scenario: &Scenario, measured: Option<&Measured>) -> bool {
+    pub fn refresh(&mut self, scenario: &Scenario, records: Records<'_>) -> bool {
         let key = Key {
             source: self.source,
-            record_id: measured.map_or(0, |m| m.id),
+            record_id: records.0.map_or(0, |m| m.id),
+            response_id: records.1.map_or(0, |r| r.id),
             plant: scenario.plant.clone(),
             sample_time_s: scenario.simulation.sample_time_s,
             noise_a_rms: self.noise_a_rms,
@@ -133,20 +150,25 @@ impl FlexibleWindow {
         {
             return false;
         }
-        let outcome = self.identify(scenario, measured);
+        let outcome = self.identify(scenario, records);
         self.fitted = Some((key, outcome));
         true
     }
 
-    fn identify(
-        &self,
-        scenario: &Scenario,
-        measured: Option<&Measured>,
-    ) -> Result<FlexibleFit, String> {
+    fn identify(&self, scenario: &Scenario, records: Records<'_>) -> Result<FlexibleFit, String> {
         let setup = DriveSetup::of(&scenario.plant);
         match self.source {
+            FlexibleSource::Response => {
+                let r = records.1.ok_or(NO_RESPONSE)?;
+                let options = FitOptions {
+                    band_hz: self.band_hz,
+                    modes: None,
+                };
+                identify_flexible_from_frf(&GivenFrf::of_axis(&r.frf), &setup, options)
+                    .map_err(|e| e.to_string())
+            }
             FlexibleSource::Measured => {
-                let m = record_choice::loaded(measured)?;
+                let m = record_choice::loaded(records.0)?;
                 let record = Record::of_trace(&m.trace).map_err(|e| e.to_string())?;
                 identify_flexible_in(&record, &setup, self.band_hz).map_err(|e| e.to_string())
             }
@@ -192,16 +214,16 @@ impl FlexibleWindow {
         area: egui::Rect,
         open: &mut bool,
         scenario: &Scenario,
-        measured: Option<&Measured>,
+        records: Records<'_>,
     ) -> Option<Command> {
         let mut command = None;
         side_window("Identify flexible model", area, 620.0, open).show(ui.ctx(), |ui| {
-            command = self.contents_ui(ui, scenario, measured);
+            command = self.contents_ui(ui, scenario, records);
         });
         command
     }
 
-    fn options_ui(&mut self, ui: &mut Ui, measured: Option<&Measured>) {
+    fn options_ui(&mut self, ui: &mut Ui, (measured, response): Records<'_>) {
         let choice = MeasuredChoice {
             on_measured: FlexibleSource::Measured,
             noun: "experiment",
@@ -213,6 +235,23 @@ impl FlexibleWindow {
             .spacing([12.0, 4.0])
             .show(ui, |ui| {
                 record_row_ui(ui, &mut self.source, (measured, choice), |ui, source| {
+                    let text = response.map_or_else(
+                        || "measured response (none imported)".to_owned(),
+                        |r| {
+                            format!(
+                                "measured response {} ({} lines)",
+                                r.file_name(),
+                                r.frf.frequency_hz.len()
+                            )
+                        },
+                    );
+                    ui.add_enabled_ui(response.is_some(), |ui| {
+                        ui.radio_value(source, FlexibleSource::Response, text)
+                            .on_hover_text(
+                                "the frequency response imported by File › Import measured \
+                                 frequency response…, fitted over its lines",
+                            );
+                    });
                     ui.radio_value(
                         source,
                         FlexibleSource::Simulated,
@@ -285,20 +324,27 @@ impl FlexibleWindow {
         &mut self,
         ui: &mut Ui,
         scenario: &Scenario,
-        measured: Option<&Measured>,
+        records: Records<'_>,
     ) -> Option<Command> {
         ui.label(
             "The response from the current to the motor position (and to the load, when \
              recorded), estimated from the excitation (Welch H1), with m1, m2, k, c and fv of \
              eq. 1-2 fitted to it (Levenberg–Marquardt, weighted by coherence).",
         );
-        self.options_ui(ui, measured);
+        self.options_ui(ui, records);
         ui.separator();
         if let Some(reason) = self.refusal() {
             ui.label(RichText::new(format!("No fit: {reason}")).color(BAD));
             return None;
         }
         let fit = self.fit()?;
+        // The fitted response, when it is the measured one's: its lines and coherence.
+        let given = records
+            .1
+            .filter(|_| self.source == FlexibleSource::Response);
+        if let Some(r) = given {
+            ui.label(response_heading(fit, &r.frf));
+        }
         match fit.chosen_chain() {
             Some(chain) => chain_results_ui(ui, fit, chain, scenario),
             None => results_ui(ui, fit, scenario),
@@ -324,7 +370,8 @@ impl FlexibleWindow {
             .apply_ui(ui, scenario)
             .or_else(|| self.notches_ui(ui, scenario));
         if let Some(fit) = self.fit() {
-            response_plots_ui(ui, fit);
+            let coherence = given.is_none_or(|r| r.frf.coherence.is_some());
+            response_plots_ui(ui, fit, coherence);
         }
         command
     }
@@ -421,6 +468,29 @@ impl FlexibleWindow {
         placement_ui(ui, scenario, self.placed.as_ref());
         command
     }
+}
+
+/// The heading of a measured response's fit, as `identify --frf` prints it: the model, the
+/// response's lines, the drive's sample time and the signal it ends at, and the coherence when
+/// the file holds one.
+fn response_heading(fit: &FlexibleFit, frf: &AxisFrf) -> String {
+    let model = if fit.modes > 1 {
+        format!("{}-mode chain", fit.modes)
+    } else {
+        "two-mass model".to_owned()
+    };
+    let coherence = if frf.coherence.is_some() {
+        format!("mean coherence {:.3}", fit.mean_coherence)
+    } else {
+        "no coherence in the file".to_owned()
+    };
+    format!(
+        "Flexible {model} from a measured response of {} lines (the drive sampled at {} s), its \
+         {}; {coherence}.",
+        frf.frequency_hz.len(),
+        frf.sample_time_s,
+        frf.output.key()
+    )
 }
 
 /// The fitted two-mass figures beside the scenario's.
@@ -578,9 +648,9 @@ fn mode_marks(plot: &mut egui_plot::PlotUi<'_>, fit: &FlexibleFit) {
     }
 }
 
-/// Magnitude, phase and coherence against frequency (logarithmic), measured and fitted, with the
-/// resonance and anti-resonance marked.
-fn response_plots_ui(ui: &mut Ui, fit: &FlexibleFit) {
+/// Magnitude, phase and (when measured) coherence against frequency (logarithmic), measured and
+/// fitted, with the resonance and anti-resonance marked.
+fn response_plots_ui(ui: &mut Ui, fit: &FlexibleFit, coherence: bool) {
     let link = egui::Id::unique("flexible-frequency-axis");
     let plot = |name: &'static str, y_label: String, height: f32| {
         Plot::new(name)
@@ -627,6 +697,9 @@ fn response_plots_ui(ui: &mut Ui, fit: &FlexibleFit) {
     .show(ui, |plot| {
         measured_and_model(plot, fit, 0, "measured", Value::Phase);
     });
+    if !coherence {
+        return;
+    }
     plot("flexible-coherence", "coherence γ² [-]".to_owned(), 120.0)
         .include_y(0.0)
         .include_y(1.0)

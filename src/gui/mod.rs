@@ -18,6 +18,7 @@
 //! | `scorecard` | the engine's metrics and the paper's tables |
 //! | `simulator` | the background worker around the engine: runs and loop analyses |
 //! | `measured` | the measured-trace column mapping and overlay |
+//! | `measured_response` | the measured frequency response read for the flexible identification, and the window asking its unit and rate |
 //! | `identify`, `identify_flexible` | the rigid- and flexible-model identification windows |
 //! | `record_choice` | the identification windows' one choice of record: the measured trace or a simulated one |
 //! | `suppression`, `envelope`, `autotune`, `stability`, [`map`] | the tabs beside the traces (`suppression` is the Vibration suppression tab) |
@@ -41,6 +42,7 @@ mod identify_flexible;
 mod job;
 pub mod map;
 mod measured;
+mod measured_response;
 mod parameters;
 pub mod persisted;
 mod plots;

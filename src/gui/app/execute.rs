@@ -15,6 +15,7 @@ use super::super::files;
 use super::super::identify::IdentifyWindow;
 use super::super::identify_flexible::FlexibleWindow;
 use super::super::measured::{MappingWindow, Measured, header_key};
+use super::super::measured_response::{self, MeasuredFrf, ResponseWindow};
 use super::super::questions::Question;
 use super::super::widgets::Rejection;
 use super::{Level, Message, WorkbenchApp};
@@ -22,7 +23,7 @@ use crate::engine::control::law::Precision;
 use crate::engine::export::codegen::{self, CodeOptions};
 use crate::engine::export::drive_terms::{DriveTable, ExportFormat};
 use crate::engine::identification::{
-    AxisSetup, ColumnMapping, ReadOptions, RecordFile, axis_trace,
+    AxisSetup, ColumnMapping, ReadOptions, RecordFile, ResponseUnit, axis_trace,
 };
 use crate::engine::scenario::presets;
 use crate::engine::scenario::{Scenario, schema, write_atomically};
@@ -75,11 +76,23 @@ impl WorkbenchApp {
             Command::ImportMeasured(path) => self.import_measured(files::absolute(path)),
             Command::LoadMeasured { path, mapping } => self.load_measured(path, &mapping),
             Command::ClearMeasured => self.window.measured.trace = None,
+            Command::ImportResponse(path) => {
+                let rate_hz = 1.0 / self.state.scenario.simulation.sample_time_s;
+                self.load_response(files::absolute(path), None, rate_hz);
+            }
+            Command::LoadResponse {
+                path,
+                unit,
+                sample_rate_hz,
+            } => self.load_response(path, unit, sample_rate_hz),
+            Command::ClearResponse => self.window.measured.response = None,
             Command::ShowIdentify => self.show_identify(),
             Command::ShowIdentifyFlexible => {
                 if self.window.floating.identify_flexible.is_none() {
-                    self.window.floating.identify_flexible =
-                        Some(FlexibleWindow::new(self.window.measured.trace.as_deref()));
+                    self.window.floating.identify_flexible = Some(FlexibleWindow::new(
+                        self.window.measured.trace.as_deref(),
+                        self.window.measured.response.as_deref(),
+                    ));
                 }
             }
             Command::Screenshot(path) => self.screenshot(files::absolute(path), ctx),
@@ -496,6 +509,50 @@ impl WorkbenchApp {
         }
     }
 
+    /// Reads a measured frequency response with the engine (in `unit`, else the header's, at
+    /// `sample_rate_hz`) and keeps it for the flexible identification; a refusal opens (or
+    /// updates) the window asking for the unit and the rate, with the engine's message.
+    fn load_response(&mut self, path: PathBuf, unit: Option<ResponseUnit>, sample_rate_hz: f64) {
+        match measured_response::read(&path, unit, sample_rate_hz) {
+            Ok(frf) => {
+                self.window.measured.loaded += 1;
+                let lines = frf.frequency_hz.len();
+                self.window.measured.response = Some(Arc::new(MeasuredFrf {
+                    id: self.window.measured.loaded,
+                    path: path.clone(),
+                    frf,
+                }));
+                self.window.floating.response = None;
+                self.info(format!(
+                    "Read a measured response of {lines} lines from {} (Identify flexible model \
+                     fits it).",
+                    path.display()
+                ));
+            }
+            Err(e) => {
+                let text = e.to_string();
+                match self
+                    .window
+                    .floating
+                    .response
+                    .as_mut()
+                    .filter(|w| w.path() == path)
+                {
+                    Some(w) => w.error = text.clone(),
+                    None => {
+                        let window =
+                            ResponseWindow::new(path.clone(), sample_rate_hz, text.clone());
+                        self.window.floating.response = Some(window);
+                    }
+                }
+                self.error(format!(
+                    "Could not read the measured response {}: {text}. Nothing was changed.",
+                    path.display()
+                ));
+            }
+        }
+    }
+
     fn undo(&mut self) {
         match self.window.history.undo(&self.state.scenario) {
             Some((s, what)) => {
@@ -581,7 +638,9 @@ impl WorkbenchApp {
     /// Asks for a file name for `action`, starting from a name suggested by the scenario's file.
     fn ask(&mut self, action: FileAction, ctx: &egui::Context) {
         let suggested = match action {
-            FileAction::Open | FileAction::ImportMeasured => self.state.path.clone(),
+            FileAction::Open | FileAction::ImportMeasured | FileAction::ImportResponse => {
+                self.state.path.clone()
+            }
             FileAction::SaveAs => Some(
                 self.state
                     .path

@@ -109,7 +109,8 @@ impl WorkbenchApp {
             && ui.ctx().memory(|m| m.focused().is_none())
             && !window.dialogs.is_open()
             && window.question.is_none()
-            && window.floating.mapping.is_none();
+            && window.floating.mapping.is_none()
+            && window.floating.response.is_none();
         let mut commands: Vec<Command> = window.dialogs.ui(ui).into_iter().collect();
         if escape {
             if window.floating.identify_flexible.is_some() {
@@ -120,12 +121,13 @@ impl WorkbenchApp {
         }
         let area = window.below_tabs.unwrap_or_else(|| ui.ctx().content_rect());
         let (scenario, measured) = (&state.scenario, window.measured.trace.as_deref());
+        let response = window.measured.response.as_deref();
         commands.extend(closable_ui(&mut window.floating.identify, |w, open| {
             w.ui(ui, area, open, scenario, measured)
         }));
         commands.extend(closable_ui(
             &mut window.floating.identify_flexible,
-            |w, open| w.ui(ui, area, open, scenario, measured),
+            |w, open| w.ui(ui, area, open, scenario, (measured, response)),
         ));
         if let Some(question) = window.question.as_ref() {
             commands.extend(question.ui(ui));
@@ -135,6 +137,13 @@ impl WorkbenchApp {
             commands.extend(mapping.ui(ui, &mut close));
             if close {
                 window.floating.mapping = None;
+            }
+        }
+        if let Some(asking) = window.floating.response.as_mut() {
+            let mut close = false;
+            commands.extend(asking.ui(ui, &mut close));
+            if close {
+                window.floating.response = None;
             }
         }
         commands
@@ -281,6 +290,12 @@ impl WorkbenchApp {
         item(ui, "Import measured trace…", "", measured);
         if self.window.measured.trace.is_some() {
             item(ui, "Remove measured trace", "", Command::ClearMeasured);
+        }
+        let response = ask(FileAction::ImportResponse);
+        item(ui, "Import measured frequency response…", "", response);
+        if self.window.measured.response.is_some() {
+            let clear = Command::ClearResponse;
+            item(ui, "Remove measured frequency response", "", clear);
         }
         item(ui, "Identify rigid model…", "", Command::ShowIdentify);
         item(

@@ -88,7 +88,11 @@ impl WorkbenchApp {
         let Some(w) = self.window.floating.identify_flexible.as_mut() else {
             return;
         };
-        if w.refresh(&self.state.scenario, self.window.measured.trace.as_deref()) {
+        let records = (
+            self.window.measured.trace.as_deref(),
+            self.window.measured.response.as_deref(),
+        );
+        if w.refresh(&self.state.scenario, records) {
             ctx.request_repaint();
         }
     }
