@@ -12,11 +12,12 @@ use std::path::Path;
 use common::{harness, settle};
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable as _;
-use pfc_workbench::gui::Command;
+use pfc_workbench::engine::identification::FlexibleFit;
+use pfc_workbench::gui::{Command, WorkbenchApp};
 
 /// The fitted band's lines of `fit`'s motor response as a drive tool's export: frequency in Hz,
 /// real and imaginary parts in mm/A (`unit` in the header, or none), and the coherence.
-fn export(fit: &pfc_workbench::engine::identification::FlexibleFit, unit: bool) -> String {
+fn export(fit: &FlexibleFit, unit: bool) -> String {
     let motor = &fit.responses[0];
     let named = |part: &str| {
         if unit {
@@ -36,33 +37,37 @@ fn export(fit: &pfc_workbench::engine::identification::FlexibleFit, unit: bool) 
     text
 }
 
-/// The lines of a written export (its header aside).
-fn lines(path: &Path) -> usize {
-    std::fs::read_to_string(path)
-        .expect("read back")
-        .lines()
-        .count()
-        - 1
+/// Opens the flexible window on the simulated experiment (the time record), writes its fit's
+/// response to `path` (the unit in the header when `unit`) and imports it: the time record's
+/// fit and the lines written.
+fn import_the_time_fit(
+    harness: &mut egui_kittest::Harness<'static, WorkbenchApp>,
+    path: &Path,
+    unit: bool,
+) -> (FlexibleFit, usize) {
+    harness.state_mut().queue(Command::ShowIdentifyFlexible);
+    settle(harness);
+    let time_fit = harness
+        .state()
+        .flexible_window()
+        .and_then(|w| w.fit().cloned())
+        .expect("the simulated experiment is identified");
+    let text = export(&time_fit, unit);
+    std::fs::write(path, &text).expect("written");
+    harness
+        .state_mut()
+        .queue(Command::ImportResponse(path.to_owned()));
+    settle(harness);
+    (time_fit, text.lines().count() - 1)
 }
 
 #[test]
 fn a_measured_response_is_imported_chosen_fitted_to_the_time_records_fit_and_applied_undoably() {
     let mut harness = harness();
     let before = harness.state().scenario().clone();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
-    let time_fit = harness
-        .state()
-        .flexible_window()
-        .and_then(|w| w.fit().cloned())
-        .expect("the simulated experiment is identified");
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let path = dir.path().join("drive-frf.csv");
-    std::fs::write(&path, export(&time_fit, true)).expect("written");
-    let n = lines(&path);
+    let (time_fit, n) = import_the_time_fit(&mut harness, &dir.path().join("drive-frf.csv"), true);
     assert!(n > 100, "the band's lines: {n}");
-    harness.state_mut().queue(Command::ImportResponse(path));
-    settle(&mut harness);
     let read = harness.state().measured_response().expect("read");
     assert_eq!(read.frf.frequency_hz.len(), n, "every line read");
     assert!(
@@ -128,18 +133,8 @@ fn a_measured_response_is_imported_chosen_fitted_to_the_time_records_fit_and_app
 #[test]
 fn a_response_without_a_unit_shows_the_engines_refusal_and_no_fit_until_the_unit_is_typed() {
     let mut harness = harness();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
-    let time_fit = harness
-        .state()
-        .flexible_window()
-        .and_then(|w| w.fit().cloned())
-        .expect("the simulated experiment is identified");
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let path = dir.path().join("no-unit.csv");
-    std::fs::write(&path, export(&time_fit, false)).expect("written");
-    harness.state_mut().queue(Command::ImportResponse(path));
-    settle(&mut harness);
+    let (time_fit, _) = import_the_time_fit(&mut harness, &dir.path().join("no-unit.csv"), false);
     assert!(
         harness.state().measured_response().is_none(),
         "nothing is read without a unit"
@@ -189,4 +184,51 @@ fn a_response_without_a_unit_shows_the_engines_refusal_and_no_fit_until_the_unit
         (given - measured).norm() < 1e-9 * measured.norm(),
         "the typed mm/A is read in m/A: {given} against {measured}"
     );
+}
+
+/// Without a coherence column every line weighs alike: the window says so in the fit's heading
+/// and still finds the time record's stiffness.
+#[test]
+fn a_response_without_coherence_is_fitted_and_says_it_has_none() {
+    let mut harness = harness();
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let with = dir.path().join("with.csv");
+    let (time_fit, n) = import_the_time_fit(&mut harness, &with, true);
+    let text: String = std::fs::read_to_string(&with)
+        .expect("read back")
+        .lines()
+        .map(|l| format!("{}\n", l.rsplit_once(',').expect("four columns").0))
+        .collect();
+    let path = dir.path().join("without.csv");
+    std::fs::write(&path, text).expect("written");
+    harness.state_mut().queue(Command::ImportResponse(path));
+    settle(&mut harness);
+    assert!(
+        harness
+            .state()
+            .measured_response()
+            .is_some_and(|r| r.frf.coherence.is_none()),
+        "read without a coherence"
+    );
+    harness
+        .get_by_label(&format!("measured response without.csv ({n} lines)"))
+        .click();
+    settle(&mut harness);
+    let window = harness.state().flexible_window().expect("open");
+    let fit = window
+        .fit()
+        .cloned()
+        .unwrap_or_else(|| panic!("not fitted: {:?}", window.refusal()));
+    let (k, k_time) = (
+        fit.stiffness_n_per_m.value,
+        time_fit.stiffness_n_per_m.value,
+    );
+    assert!(
+        (k / k_time - 1.0).abs() < 0.01,
+        "k {k} is the time record's {k_time} within 1 %"
+    );
+    harness.get_by_label_contains(&format!(
+        "from a measured response of {n} lines (the drive sampled at"
+    ));
+    harness.get_by_label_contains("; no coherence in the file.");
 }
