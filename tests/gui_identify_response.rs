@@ -2,8 +2,9 @@
 //! (egui_kittest): a response exported as a drive tool writes it (the engine's own estimate of
 //! the simulated default axis, in mm/A with its coherence) is read through File › Import
 //! measured frequency response…, chosen and fitted to the time record's m1, m2 and k; Apply
-//! writes them in one undoable edit. A file without a unit shows the engine's refusal and no
-//! fit, and reads once the unit is typed.
+//! writes them in one undoable edit, and notches are placed on it as on a record. A file
+//! without a unit shows the engine's refusal and no fit, and reads once the unit is typed; one
+//! without coherence is fitted and says so.
 
 mod common;
 
@@ -12,7 +13,9 @@ use std::path::Path;
 use common::{harness, settle};
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable as _;
+use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::identification::FlexibleFit;
+use pfc_workbench::engine::linear::{DEFAULT_TARGET_DB, place_notches_on};
 use pfc_workbench::gui::{Command, WorkbenchApp};
 
 /// The fitted band's lines of `fit`'s motor response as a drive tool's export: frequency in Hz,
@@ -231,4 +234,68 @@ fn a_response_without_coherence_is_fitted_and_says_it_has_none() {
         "from a measured response of {n} lines (the drive sampled at"
     ));
     harness.get_by_label_contains("; no coherence in the file.");
+}
+
+/// "Place notches from this record" on the measured response: the engine's placement judged on
+/// the response's motor line (a 140 Hz resonance far above the cascade's crossover, as in
+/// `gui_identify_notches`), one undoable edit of the filters.
+#[test]
+fn notches_placed_from_a_measured_response_are_the_engines_on_it_and_undone_in_one_step() {
+    let mut harness = harness();
+    let mut scenario = harness.state().scenario().clone();
+    scenario.strategy = Strategy::Industrial;
+    scenario.plant.m1_kg = 10.0;
+    scenario.plant.m2_kg = 20.0;
+    scenario.plant.stiffness_n_per_m = 5.2e6;
+    scenario.plant.damping_ratio = 0.02;
+    harness.state_mut().queue(Command::Edit {
+        scenario: Box::new(scenario.clone()),
+        group: None,
+    });
+    settle(&mut harness);
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let (_, n) = import_the_time_fit(&mut harness, &dir.path().join("stiff.csv"), true);
+    harness
+        .get_by_label(&format!("measured response stiff.csv ({n} lines)"))
+        .click();
+    settle(&mut harness);
+    let window = harness.state().flexible_window().expect("open");
+    let fit = window
+        .fit()
+        .cloned()
+        .unwrap_or_else(|| panic!("not fitted: {:?}", window.refusal()));
+    assert_eq!(
+        fit.responses.len(),
+        1,
+        "the response's fit, not the record's"
+    );
+    let axis = fit
+        .measured_axis(&scenario.plant, scenario.simulation.sample_time_s)
+        .expect("a measured motor response");
+    let expected = place_notches_on(
+        &scenario.clone().check().expect("checks"),
+        Strategy::Industrial,
+        DEFAULT_TARGET_DB,
+        &[axis],
+    )
+    .expect("placed");
+    assert!(!expected.filters.is_empty(), "{expected:?}");
+    harness
+        .get_by_label("Place notches from this record")
+        .click_accesskit();
+    settle(&mut harness);
+    let placed = harness.state().scenario().clone();
+    assert_eq!(
+        placed.tuning.filters.of(Strategy::Industrial),
+        expected.filters,
+        "the engine's placement on the response"
+    );
+    assert_eq!(placed.plant, scenario.plant, "the plant stays as it was");
+    harness.state_mut().queue(Command::Undo);
+    settle(&mut harness);
+    assert_eq!(
+        harness.state().scenario(),
+        &scenario,
+        "one undo removes them"
+    );
 }
