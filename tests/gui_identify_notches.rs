@@ -3,30 +3,21 @@
 //! response (not the model) as one undoable edit, and says what it found.
 
 mod common;
+#[path = "common/stiff_axis.rs"]
+mod stiff_axis;
 
 use common::{harness, settle};
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::{AxisResponse, DEFAULT_TARGET_DB, place_notches_on};
 use pfc_workbench::gui::Command;
+use stiff_axis::stiff_industrial_axis;
 
 #[test]
 fn notches_placed_from_the_record_are_the_engines_on_its_measured_response_and_undone_in_one_step()
 {
     let mut harness = harness();
-    // A 10 kg motor on a 5.2 MN/m coupling to a 20 kg carriage: a 140 Hz resonance the motor
-    // sees, far above the cascade's crossover.
-    let mut scenario = harness.state().scenario().clone();
-    scenario.strategy = Strategy::Industrial;
-    scenario.plant.m1_kg = 10.0;
-    scenario.plant.m2_kg = 20.0;
-    scenario.plant.stiffness_n_per_m = 5.2e6;
-    scenario.plant.damping_ratio = 0.02;
-    harness.state_mut().queue(Command::Edit {
-        scenario: Box::new(scenario.clone()),
-        group: None,
-    });
-    settle(&mut harness);
+    let scenario = stiff_industrial_axis(&mut harness);
     harness.state_mut().queue(Command::ShowIdentifyFlexible);
     settle(&mut harness);
     let window = harness.state().flexible_window().expect("open");

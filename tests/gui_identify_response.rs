@@ -7,6 +7,8 @@
 //! without coherence is fitted and says so.
 
 mod common;
+#[path = "common/stiff_axis.rs"]
+mod stiff_axis;
 
 use std::path::Path;
 
@@ -17,6 +19,7 @@ use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::identification::FlexibleFit;
 use pfc_workbench::engine::linear::{DEFAULT_TARGET_DB, place_notches_on};
 use pfc_workbench::gui::{Command, WorkbenchApp};
+use stiff_axis::stiff_industrial_axis;
 
 /// The fitted band's lines of `fit`'s motor response as a drive tool's export: frequency in Hz,
 /// real and imaginary parts in mm/A (`unit` in the header, or none), and the coherence.
@@ -64,6 +67,23 @@ fn import_the_time_fit(
     (time_fit, text.lines().count() - 1)
 }
 
+/// Chooses the measured response `file` of `n` lines in the flexible window: its fit.
+fn choose(
+    harness: &mut egui_kittest::Harness<'static, WorkbenchApp>,
+    file: &str,
+    n: usize,
+) -> FlexibleFit {
+    harness
+        .get_by_label(&format!("measured response {file} ({n} lines)"))
+        .click();
+    settle(harness);
+    let window = harness.state().flexible_window().expect("open");
+    window
+        .fit()
+        .cloned()
+        .unwrap_or_else(|| panic!("not fitted: {:?}", window.refusal()))
+}
+
 #[test]
 fn a_measured_response_is_imported_chosen_fitted_to_the_time_records_fit_and_applied_undoably() {
     let mut harness = harness();
@@ -78,15 +98,7 @@ fn a_measured_response_is_imported_chosen_fitted_to_the_time_records_fit_and_app
         "at the scenario's sample rate: {} s",
         read.frf.sample_time_s
     );
-    harness
-        .get_by_label(&format!("measured response drive-frf.csv ({n} lines)"))
-        .click();
-    settle(&mut harness);
-    let window = harness.state().flexible_window().expect("open");
-    let fit = window
-        .fit()
-        .cloned()
-        .unwrap_or_else(|| panic!("not fitted: {:?}", window.refusal()));
+    let fit = choose(&mut harness, "drive-frf.csv", n);
     assert_eq!(fit.responses.len(), 1, "the file's one motor response");
     for (name, given, time) in [
         ("m1", fit.m1_kg.value, time_fit.m1_kg.value),
@@ -213,15 +225,7 @@ fn a_response_without_coherence_is_fitted_and_says_it_has_none() {
             .is_some_and(|r| r.frf.coherence.is_none()),
         "read without a coherence"
     );
-    harness
-        .get_by_label(&format!("measured response without.csv ({n} lines)"))
-        .click();
-    settle(&mut harness);
-    let window = harness.state().flexible_window().expect("open");
-    let fit = window
-        .fit()
-        .cloned()
-        .unwrap_or_else(|| panic!("not fitted: {:?}", window.refusal()));
+    let fit = choose(&mut harness, "without.csv", n);
     let (k, k_time) = (
         fit.stiffness_n_per_m.value,
         time_fit.stiffness_n_per_m.value,
@@ -242,28 +246,10 @@ fn a_response_without_coherence_is_fitted_and_says_it_has_none() {
 #[test]
 fn notches_placed_from_a_measured_response_are_the_engines_on_it_and_undone_in_one_step() {
     let mut harness = harness();
-    let mut scenario = harness.state().scenario().clone();
-    scenario.strategy = Strategy::Industrial;
-    scenario.plant.m1_kg = 10.0;
-    scenario.plant.m2_kg = 20.0;
-    scenario.plant.stiffness_n_per_m = 5.2e6;
-    scenario.plant.damping_ratio = 0.02;
-    harness.state_mut().queue(Command::Edit {
-        scenario: Box::new(scenario.clone()),
-        group: None,
-    });
-    settle(&mut harness);
+    let scenario = stiff_industrial_axis(&mut harness);
     let dir = tempfile::tempdir().expect("a temporary folder");
     let (_, n) = import_the_time_fit(&mut harness, &dir.path().join("stiff.csv"), true);
-    harness
-        .get_by_label(&format!("measured response stiff.csv ({n} lines)"))
-        .click();
-    settle(&mut harness);
-    let window = harness.state().flexible_window().expect("open");
-    let fit = window
-        .fit()
-        .cloned()
-        .unwrap_or_else(|| panic!("not fitted: {:?}", window.refusal()));
+    let fit = choose(&mut harness, "stiff.csv", n);
     assert_eq!(
         fit.responses.len(),
         1,
