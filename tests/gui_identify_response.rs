@@ -235,7 +235,7 @@ fn a_response_without_coherence_is_fitted_and_says_it_has_none() {
         "k {k} is the time record's {k_time} within 1 %"
     );
     harness.get_by_label_contains(&format!(
-        "from a measured response of {n} lines (the drive sampled at"
+        "from a measured response of {n} lines to the motor's position (the drive sampled at"
     ));
     harness.get_by_label_contains("; no coherence in the file.");
 }

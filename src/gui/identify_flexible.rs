@@ -485,11 +485,11 @@ fn response_heading(fit: &FlexibleFit, frf: &AxisFrf) -> String {
         "no coherence in the file".to_owned()
     };
     format!(
-        "Flexible {model} from a measured response of {} lines (the drive sampled at {} s), its \
-         {}; {coherence}.",
+        "Flexible {model} from a measured response of {} lines to the motor's {} (the drive \
+         sampled at {} s); {coherence}.",
         frf.frequency_hz.len(),
-        frf.sample_time_s,
-        frf.output.key()
+        frf.output.key(),
+        frf.sample_time_s
     )
 }
 
