@@ -237,7 +237,7 @@ fn a_response_without_coherence_is_fitted_and_says_it_has_none() {
     harness.get_by_label_contains(&format!(
         "from a measured response of {n} lines to the motor's position (the drive sampled at"
     ));
-    harness.get_by_label_contains("; no coherence in the file.");
+    harness.get_by_label_contains("; no coherence in the measured response.");
 }
 
 /// "Place notches from this record" on the measured response: the engine's placement judged on

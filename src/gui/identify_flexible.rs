@@ -479,11 +479,7 @@ fn response_heading(fit: &FlexibleFit, frf: &AxisFrf) -> String {
     } else {
         "two-mass model".to_owned()
     };
-    let coherence = if frf.coherence.is_some() {
-        format!("mean coherence {:.3}", fit.mean_coherence)
-    } else {
-        "no coherence in the file".to_owned()
-    };
+    let coherence = fit.coherence_text();
     format!(
         "Flexible {model} from a measured response of {} lines to the motor's {} (the drive \
          sampled at {} s); {coherence}.",
@@ -572,10 +568,10 @@ fn figures_grid(
                 (
                     "record".to_owned(),
                     format!(
-                        "band {} to {}, mean coherence {:.3}",
+                        "band {} to {}, {}",
                         hz(fit.band_hz.0),
                         hz(fit.band_hz.1),
-                        fit.mean_coherence
+                        fit.coherence_text()
                     ),
                 ),
                 format!("fit residual {residual_rms:.4} (RMS of ln model/measured)"),

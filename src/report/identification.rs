@@ -42,11 +42,11 @@ pub fn write(dir: &Path, caption: &str, fit: &FlexibleFit) -> Result<Vec<PathBuf
 pub fn markdown(caption: &str, fit: &FlexibleFit) -> String {
     let mut out = format!(
         "# Flexible model identified from a frequency-response record\n\n{caption}\n\n\
-         Band {:.3} to {:.3} Hz, mean coherence {:.3}, fit residual {:.4} (RMS of ln \
+         Band {:.3} to {:.3} Hz, {}, fit residual {:.4} (RMS of ln \
          model/measured), {} response(s).\n\n| figure | fitted ± 95 % bound |\n|---|---|\n",
         fit.band_hz.0,
         fit.band_hz.1,
-        fit.mean_coherence,
+        fit.coherence_text(),
         fit.residual_rms,
         fit.responses.len()
     );

@@ -267,14 +267,14 @@ fn record_heading(
             }
         ),
         format!(
-            "band {:.3} to {:.3} Hz, {} averages of {} samples (lines every {:.4} Hz), mean \
-             coherence {:.3}, kf {} {}/{}",
+            "band {:.3} to {:.3} Hz, {} averages of {} samples (lines every {:.4} Hz), {}, kf \
+             {} {}/{}",
             fit.band_hz.0,
             fit.band_hz.1,
             motor.averages,
             motor.segment_samples,
             1.0 / (motor.segment_samples as f64 * sample_time_s),
-            fit.mean_coherence,
+            fit.coherence_text(),
             setup.force_constant_n_per_a,
             trace.units.force(),
             trace.command.map_or("A", |c| c.kind.unit())
@@ -285,11 +285,7 @@ fn record_heading(
 /// The table's first two lines for a measured response: its lines and the drive's sample time,
 /// the band, the coherence (when the file holds one) and the force constant.
 fn frf_heading(fit: &FlexibleFit, response: &AxisFrf, setup: &DriveSetup) -> [String; 2] {
-    let coherence = if response.coherence.is_some() {
-        format!("mean coherence {:.3}", fit.mean_coherence)
-    } else {
-        "no coherence in the file".to_owned()
-    };
+    let coherence = fit.coherence_text();
     [
         format!(
             "flexible {} from a measured response of {} lines to the motor's {} (the drive sampled at {} s)",

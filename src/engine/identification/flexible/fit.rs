@@ -65,8 +65,8 @@ pub struct FlexibleFit {
     pub residual_rms: f64,
     /// The excited band the fit used \[Hz].
     pub band_hz: (f64, f64),
-    /// Mean coherence over the band [-].
-    pub mean_coherence: f64,
+    /// Mean coherence over the band [-]; `None` for a measured response given without one.
+    pub mean_coherence: Option<f64>,
     /// Share of the samples at which the current was at its limit [-].
     pub saturated_share: f64,
     /// Where the measured response comes from.
@@ -191,6 +191,16 @@ impl FlexibleFit {
             }),
             modes,
         })
+    }
+
+    /// The coherence in words: `mean coherence 0.997`, or that the measured response holds
+    /// none; the same in the command line, the window and the report.
+    #[must_use]
+    pub fn coherence_text(&self) -> String {
+        self.mean_coherence.map_or_else(
+            || "no coherence in the measured response".to_owned(),
+            |c| format!("mean coherence {c:.3}"),
+        )
     }
 
     /// The fitted figures as a table lists them: name, and value with unit and 95 % bound

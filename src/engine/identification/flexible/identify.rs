@@ -182,6 +182,7 @@ pub fn identify_flexible_with(
         },
         saturated_share,
         reversals: reversals(record.motor_pos_m),
+        has_coherence: true,
     };
     Ok(fit(
         responses,
@@ -239,6 +240,7 @@ pub fn identify_flexible_from_frf(
         source: ResponseSource::Given,
         saturated_share: 0.0,
         reversals: 0,
+        has_coherence: given.coherence.is_some(),
     };
     Ok(fit(
         responses,
@@ -258,6 +260,8 @@ struct Provenance {
     saturated_share: f64,
     /// The motor's reversals during the record.
     reversals: usize,
+    /// Whether the response has a coherence (a given one may not).
+    has_coherence: bool,
 }
 
 /// The band asked for, checked.
@@ -510,7 +514,9 @@ fn fit(
         residual_rms,
         &measured_resonances_hz,
     );
-    let mean_coherence = mean_coherence(&responses[0].frf, band);
+    let mean_coherence = provenance
+        .has_coherence
+        .then(|| mean_coherence(&responses[0].frf, band));
     FlexibleFit {
         m1_kg: estimate(m1, unit(0)),
         m2_kg: estimate(m2, unit(1)),
