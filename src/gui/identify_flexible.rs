@@ -474,18 +474,11 @@ impl FlexibleWindow {
 /// response's lines, the drive's sample time and the signal it ends at, and the coherence when
 /// the file holds one.
 fn response_heading(fit: &FlexibleFit, frf: &AxisFrf) -> String {
-    let model = if fit.modes > 1 {
-        format!("{}-mode chain", fit.modes)
-    } else {
-        "two-mass model".to_owned()
-    };
-    let coherence = fit.coherence_text();
     format!(
-        "Flexible {model} from a measured response of {} lines to the motor's {} (the drive \
-         sampled at {} s); {coherence}.",
-        frf.frequency_hz.len(),
-        frf.output.key(),
-        frf.sample_time_s
+        "Flexible {} from {}; {}.",
+        fit.model_name(),
+        frf.description(),
+        fit.coherence_text()
     )
 }
 

@@ -17,8 +17,7 @@ use egui::{Align2, DragValue, Grid, RichText, Ui};
 use super::command::Command;
 use super::widgets::BAD;
 use crate::engine::identification::{
-    AxisFrf, AxisSetup, ReadOptions, RecordFile, ResponseError, ResponseUnit, axis_response,
-    read_response,
+    AxisFrf, AxisSetup, ReadOptions, ResponseError, ResponseUnit, read_response_file,
 };
 
 /// A measured frequency response as the flexible identification window fits it.
@@ -58,10 +57,11 @@ pub(super) fn read(
     unit: Option<ResponseUnit>,
     sample_rate_hz: f64,
 ) -> Result<AxisFrf, ResponseError> {
-    let file = RecordFile::open(path, ReadOptions::default())?;
-    let read = read_response(&file, &[], unit)?;
-    axis_response(
-        read,
+    read_response_file(
+        path,
+        &[],
+        unit,
+        ReadOptions::default(),
         &AxisSetup {
             sample_rate_hz: Some(sample_rate_hz),
             ..AxisSetup::default()

@@ -11,9 +11,8 @@ use super::{CliError, IdentifyArgs, Outcome, read_trace, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
     AxisFrf, AxisUnits, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate,
-    FitOptions, FlexibleFit, GivenFrf, MeasuredTrace, OutputSignal, Record, RecordFile,
-    ResponseError, Signal, axis_response, identify_flexible_from_frf, identify_flexible_with,
-    read_response,
+    FitOptions, FlexibleFit, GivenFrf, MeasuredTrace, OutputSignal, Record, Signal,
+    identify_flexible_from_frf, identify_flexible_with, read_response_file,
 };
 use crate::engine::linear;
 use crate::engine::scenario::{Scenario, write_atomically};
@@ -48,10 +47,14 @@ pub(super) fn run_frf(args: &IdentifyArgs, frf: &Path) -> Result<Outcome, CliErr
         path: path.clone(),
         reason,
     };
-    let file = RecordFile::open(frf, args.record.options())
-        .map_err(|e| response_error(ResponseError::from(e)))?;
-    let read = read_response(&file, &args.frf_column, args.frf_unit).map_err(response_error)?;
-    let response = axis_response(read, &args.record.axis(kf, None)).map_err(response_error)?;
+    let response = read_response_file(
+        frf,
+        &args.frf_column,
+        args.frf_unit,
+        args.record.options(),
+        &args.record.axis(kf, None),
+    )
+    .map_err(response_error)?;
     setup.force_constant_n_per_a = response.command.force_per_unit;
     let mut notes = response.notes.clone();
     if response.command.kind == CommandKind::Voltage && setup.current_limit_a.take().is_some() {
@@ -235,15 +238,6 @@ pub(in crate::cli) fn identify_file(
     .map(|(fit, _, _)| fit)
 }
 
-/// The model the fit chose, as its heading names it.
-fn model_name(fit: &FlexibleFit) -> String {
-    if fit.modes > 1 {
-        format!("{}-mode chain", fit.modes)
-    } else {
-        "two-mass model".to_owned()
-    }
-}
-
 /// The table's first two lines for a time record: its samples and sample time, the source of
 /// the reference, the band, the averages and lines, the coherence and the force constant.
 fn record_heading(
@@ -257,7 +251,7 @@ fn record_heading(
     [
         format!(
             "flexible {} from {} samples at {} s, {}",
-            model_name(fit),
+            fit.model_name(),
             samples,
             sample_time_s,
             if fit.source.from_excitation() {
@@ -288,11 +282,9 @@ fn frf_heading(fit: &FlexibleFit, response: &AxisFrf, setup: &DriveSetup) -> [St
     let coherence = fit.coherence_text();
     [
         format!(
-            "flexible {} from a measured response of {} lines to the motor's {} (the drive sampled at {} s)",
-            model_name(fit),
-            response.frequency_hz.len(),
-            response.output.key(),
-            response.sample_time_s
+            "flexible {} from {}",
+            fit.model_name(),
+            response.description()
         ),
         format!(
             "band {:.3} to {:.3} Hz, {coherence}, kf {} N/{}",

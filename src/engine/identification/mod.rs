@@ -48,7 +48,7 @@ pub use record::{
     CommandScale, DEFAULT_FORCE_CONSTANT_N_PER_A, Dialect, GivenOutput, Header, HeaderColumn,
     MeasuredRecord, MeasuredTrace, Quantity, ReadError, ReadOptions, ReadResponse, RecordError,
     RecordFile, ResponseColumn, ResponseError, ResponseUnit, Signal, StatedColumn, UNIT_NAMES,
-    Unit, UnitError, axis_response, axis_trace, read_record, read_response,
+    Unit, UnitError, axis_response, axis_trace, read_record, read_response, read_response_file,
 };
 pub use rigid::{
     CONSTANT_FORCE_SHARE, Cutoff, CutoffReason, HIGHEST_CUTOFF_SHARE, IdentifyError,

@@ -193,6 +193,16 @@ impl FlexibleFit {
         })
     }
 
+    /// The model the fit gives, in words: `two-mass model` or `3-mode chain`.
+    #[must_use]
+    pub fn model_name(&self) -> String {
+        if self.modes > 1 {
+            format!("{}-mode chain", self.modes)
+        } else {
+            "two-mass model".to_owned()
+        }
+    }
+
     /// The coherence in words: `mean coherence 0.997`, or that the measured response holds
     /// none; the same in the command line, the window and the report.
     #[must_use]

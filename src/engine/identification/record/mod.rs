@@ -18,11 +18,12 @@
 //!   ([`MeasuredRecord`]).
 //! - `axis`: the record in the axis's terms ([`axis_trace`], [`MeasuredTrace`]) with what the
 //!   file cannot say ([`AxisSetup`]).
-//! - `read`: the one entry from a file to the axis's terms ([`read_record`]).
 //! - `response_unit`: the unit of a measured frequency response ([`ResponseUnit`]) and the
 //!   motor signal it ends at ([`GivenOutput`]).
-//! - `response`: a measured frequency response read from a file ([`read_response`]) and put in
-//!   the axis's linear terms ([`axis_response`]).
+//! - `response/`: a measured frequency response read from a file ([`read_response`]) and put in
+//!   the axis's linear terms ([`axis_response`]); its unit tests in `tests.rs`.
+//! - `read`: the entries from a file to the axis's terms, a record's ([`read_record`]) and a
+//!   measured response's ([`read_response_file`]).
 
 mod axis;
 mod dialect;
@@ -42,7 +43,7 @@ pub use axis::{
 pub use dialect::Dialect;
 pub use error::RecordError;
 pub use header::{Header, HeaderColumn};
-pub use read::{ReadError, read_record};
+pub use read::{ReadError, read_record, read_response_file};
 pub use response::{
     AxisFrf, ReadResponse, ResponseColumn, ResponseError, axis_response, read_response,
 };

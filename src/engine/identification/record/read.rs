@@ -1,6 +1,7 @@
-//! The one entry that reads a record file in the axis's terms ([`read_record`]): the header,
+//! The entries that read a file in the axis's terms: a record ([`read_record`]: the header,
 //! the columns stated or guessed, the rows, the conversion, and every note in the order the
-//! user is to read them. It adds nothing to the steps it calls.
+//! user is to read them) and a measured frequency response ([`read_response_file`]). They add
+//! nothing to the steps they call.
 
 use std::path::Path;
 
@@ -8,6 +9,8 @@ use thiserror::Error;
 
 use super::axis::{AxisError, AxisSetup, MeasuredTrace, axis_trace};
 use super::error::RecordError;
+use super::response::{AxisFrf, ResponseColumn, ResponseError, axis_response, read_response};
+use super::response_unit::ResponseUnit;
 use super::rows::{ReadOptions, RecordFile};
 use super::signal::{Signal, StatedColumn};
 
@@ -42,4 +45,21 @@ pub fn read_record(
     notes.append(&mut trace.notes);
     trace.notes = notes;
     Ok(trace)
+}
+
+/// Reads the measured frequency response at `path` in the axis's linear terms: the columns
+/// `named` by role, the others guessed; its unit `unit` when given, else the header's; the text
+/// as `options` say, the axis as `axis` says (its sample rate required).
+///
+/// # Errors
+/// [`ResponseError`]: the file's, the columns', the unit's or the conversion's.
+pub fn read_response_file(
+    path: &Path,
+    named: &[(ResponseColumn, String)],
+    unit: Option<ResponseUnit>,
+    options: ReadOptions,
+    axis: &AxisSetup,
+) -> Result<AxisFrf, ResponseError> {
+    let file = RecordFile::open(path, options)?;
+    axis_response(read_response(&file, named, unit)?, axis)
 }
