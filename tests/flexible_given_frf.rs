@@ -246,7 +246,7 @@ fn a_response_that_cannot_be_fitted_is_refused_with_the_reason() {
     // A band above the mode: no anti-resonance in it.
     let above = FitOptions {
         band_hz: Some((100.0, 300.0)),
-        modes: None,
+        ..FitOptions::default()
     };
     let refused = identify_flexible_from_frf(&good, &setup(), above);
     assert!(
@@ -256,7 +256,7 @@ fn a_response_that_cannot_be_fitted_is_refused_with_the_reason() {
     // A band with fewer lines than the fit takes.
     let narrow = FitOptions {
         band_hz: Some((20.0, 21.0)),
-        modes: None,
+        ..FitOptions::default()
     };
     assert!(
         matches!(

@@ -616,3 +616,53 @@ fn a_three_mass_axis_is_identified_with_both_modes_and_its_masses() {
         }
     }
 }
+
+/// An encoder that counts the other way (the motor position negated, white position noise of
+/// 2 µm RMS on it): the fit ends at once (it had hung in an eigenvalue routine without an
+/// iteration limit), finds the reversed sign, says so, and gives the figures of the same record
+/// with its sign put right.
+#[test]
+fn a_reversed_encoder_is_found_said_and_fitted_on_the_corrected_sign() {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let plant = measured_axis();
+    let record = experiment(&plant);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(37);
+    let noise = Normal::new(0.0, 2e-6).expect("a noise");
+    let noisy: Vec<f64> = record
+        .motor_pos_m
+        .iter()
+        .map(|x| x + noise.sample(&mut rng))
+        .collect();
+    let reversed: Vec<f64> = noisy.iter().map(|x| -x).collect();
+    let fit_of = |position: &[f64]| {
+        let r = Record {
+            motor_pos_m: position,
+            ..record_of(&record, None)
+        };
+        identify_flexible(&r, &setup(&plant)).expect("a fit")
+    };
+    let (right, wrong) = (fit_of(&noisy), fit_of(&reversed));
+    assert!(
+        wrong.warnings[0].starts_with("the motor position counts against the current"),
+        "{:?}",
+        wrong.warnings
+    );
+    assert!(
+        right.warnings.iter().all(|w| !w.contains("counts against")),
+        "{:?}",
+        right.warnings
+    );
+    for (a, b, what) in [
+        (wrong.m1_kg.value, right.m1_kg.value, "m1"),
+        (wrong.m2_kg.value, right.m2_kg.value, "m2"),
+        (
+            wrong.stiffness_n_per_m.value,
+            right.stiffness_n_per_m.value,
+            "k",
+        ),
+    ] {
+        assert!(relative(a, b) < 1e-9, "{what}: {a} against {b}");
+    }
+    assert!(relative(right.stiffness_n_per_m.value, plant.stiffness_n_per_m) < 0.03);
+}

@@ -162,7 +162,7 @@ impl FlexibleWindow {
                 let r = records.1.ok_or(NO_RESPONSE)?;
                 let options = FitOptions {
                     band_hz: self.band_hz,
-                    modes: None,
+                    ..FitOptions::default()
                 };
                 identify_flexible_from_frf(&GivenFrf::of_axis(&r.frf), &setup, options)
                     .map_err(|e| e.to_string())

@@ -98,6 +98,7 @@ fn options(args: &IdentifyArgs) -> FitOptions {
     FitOptions {
         band_hz: args.band,
         modes: args.modes,
+        ..FitOptions::default()
     }
 }
 

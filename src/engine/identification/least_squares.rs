@@ -5,9 +5,17 @@
 //! the cost is taken and `λ` divided by three, one that does not is refused and `λ` doubled. The
 //! Jacobian is taken by central differences.
 //!
+//! **Bounded, always.** A minimisation takes at most [`Options::max_iterations`] steps; a step
+//! whose residuals are not finite, or that leaves the box of [`Options::max_distance`] about the
+//! start, is refused; a start or a Jacobian that is not finite ends it; and it stops at a
+//! [`Budget`]'s deadline or when its cancel flag is set. [`Minimum::stop`] says which.
+//!
 //! Why not a crate: `levenberg-marquardt` 0.15 is built on nalgebra 0.34 and argmin-math's
 //! nalgebra backend stops at 0.34 too (the workbench is on 0.35), and argmin's `Vec` backend
 //! has no matrix inverse, so its Gauss–Newton solvers cannot run on it.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
 
@@ -20,6 +28,9 @@ pub(super) struct Options {
     pub relative_tolerance: f64,
     /// Central-difference step, relative to `1 + |θᵢ|`.
     pub difference_step: f64,
+    /// The farthest a parameter may go from its start, `|θᵢ − startᵢ|` (for a fit on logarithms,
+    /// `ln` of the factor); a step beyond is refused. Infinite: no box.
+    pub max_distance: f64,
 }
 
 impl Default for Options {
@@ -28,8 +39,46 @@ impl Default for Options {
             max_iterations: 200,
             relative_tolerance: 1e-12,
             difference_step: 1e-6,
+            max_distance: f64::INFINITY,
         }
     }
+}
+
+/// What else may end a minimisation: a deadline and a flag the caller sets to cancel it.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Budget<'a> {
+    /// When to stop, whatever the iterations.
+    pub deadline: Option<Instant>,
+    /// Set (by another thread) to stop.
+    pub cancel: Option<&'a AtomicBool>,
+}
+
+impl Budget<'_> {
+    /// Why the budget ends the work now, if it does.
+    pub(super) fn spent(&self) -> Option<Stop> {
+        if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            Some(Stop::Cancelled)
+        } else if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            Some(Stop::OutOfTime)
+        } else {
+            None
+        }
+    }
+}
+
+/// Why a minimisation stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Stop {
+    /// The cost stopped falling: the minimum is reached.
+    Converged,
+    /// The iterations ran out.
+    Iterations,
+    /// The residuals or their Jacobian were not finite where the minimisation stood.
+    NotFinite,
+    /// The budget's deadline passed.
+    OutOfTime,
+    /// The budget's cancel flag was set.
+    Cancelled,
 }
 
 /// A minimisation's end.
@@ -45,6 +94,8 @@ pub(super) struct Minimum {
     pub iterations: usize,
     /// Whether the cost stopped falling (rather than the iterations running out).
     pub converged: bool,
+    /// Why it stopped.
+    pub stop: Stop,
 }
 
 impl Minimum {
@@ -95,10 +146,16 @@ fn sum_of_squares(r: &[f64]) -> f64 {
     r.iter().map(|x| x * x).sum()
 }
 
-/// Minimises the sum of squares of `residuals` from `start`. `residuals(θ, r)` fills `r` (always
-/// with as many values); a non-finite residual makes a step refused.
+/// Minimises the sum of squares of `residuals` from `start` within `options` and `budget` (see
+/// the module's notes). `residuals(θ, r)` fills `r` (always with as many values); a non-finite
+/// residual makes a step refused.
 #[must_use]
-pub(super) fn minimise<F>(residuals: F, start: &[f64], options: Options) -> Minimum
+pub(super) fn minimise<F>(
+    residuals: F,
+    start: &[f64],
+    options: Options,
+    budget: Budget<'_>,
+) -> Minimum
 where
     F: Fn(&[f64], &mut Vec<f64>),
 {
@@ -107,11 +164,20 @@ where
     residuals(&theta, &mut r);
     let mut cost = sum_of_squares(&r);
     let mut j = jacobian(&residuals, &theta, r.len(), options.difference_step);
+    let finite = |j: &DMatrix<f64>| j.iter().all(|v| v.is_finite());
     let mut lambda = None;
     let mut trial = Vec::with_capacity(r.len());
-    let mut converged = false;
+    let mut stop = if cost.is_finite() && finite(&j) {
+        Stop::Iterations
+    } else {
+        Stop::NotFinite
+    };
     let mut iterations = 0;
-    while iterations < options.max_iterations {
+    while stop == Stop::Iterations && iterations < options.max_iterations {
+        if let Some(spent) = budget.spent() {
+            stop = spent;
+            break;
+        }
         iterations += 1;
         let normal = j.tr_mul(&j);
         let gradient = j.tr_mul(&DVector::from_column_slice(&r));
@@ -128,8 +194,16 @@ where
             continue;
         };
         let candidate: Vec<f64> = theta.iter().zip(step.iter()).map(|(t, d)| t + d).collect();
-        residuals(&candidate, &mut trial);
-        let trial_cost = sum_of_squares(&trial);
+        let inside = candidate
+            .iter()
+            .zip(start)
+            .all(|(c, s)| (c - s).abs() <= options.max_distance);
+        let trial_cost = if inside {
+            residuals(&candidate, &mut trial);
+            sum_of_squares(&trial)
+        } else {
+            f64::INFINITY
+        };
         if trial_cost.is_finite() && trial_cost < cost {
             let gain = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
             theta = candidate;
@@ -137,9 +211,10 @@ where
             cost = trial_cost;
             j = jacobian(&residuals, &theta, r.len(), options.difference_step);
             lambda = Some(l / 3.0);
-            if gain < options.relative_tolerance {
-                converged = true;
-                break;
+            if !finite(&j) {
+                stop = Stop::NotFinite;
+            } else if gain < options.relative_tolerance {
+                stop = Stop::Converged;
             }
         } else {
             lambda = Some(l * 2.0);
@@ -149,8 +224,7 @@ where
                 .zip(&theta)
                 .all(|(d, t)| d.abs() <= 1e-15 * (1.0 + t.abs()))
             {
-                converged = true;
-                break;
+                stop = Stop::Converged;
             }
         }
     }
@@ -159,7 +233,8 @@ where
         residuals: r,
         jacobian: j,
         iterations,
-        converged,
+        converged: stop == Stop::Converged,
+        stop,
     }
 }
 
@@ -175,7 +250,12 @@ mod tests {
             r.clear();
             r.extend([10.0 * (t[1] - t[0] * t[0]), 1.0 - t[0]]);
         };
-        let minimum = minimise(residuals, &[-1.2, 1.0], Options::default());
+        let minimum = minimise(
+            residuals,
+            &[-1.2, 1.0],
+            Options::default(),
+            Budget::default(),
+        );
         assert!(minimum.converged);
         assert_relative_eq!(minimum.parameters[0], 1.0, epsilon = 1e-8);
         assert_relative_eq!(minimum.parameters[1], 1.0, epsilon = 1e-8);
@@ -196,7 +276,12 @@ mod tests {
             r.clear();
             r.extend(t.iter().zip(&y).map(|(t, y)| p[0] * (-p[1] * t).exp() - y));
         };
-        let minimum = minimise(residuals, &[1.0, 0.1], Options::default());
+        let minimum = minimise(
+            residuals,
+            &[1.0, 0.1],
+            Options::default(),
+            Budget::default(),
+        );
         assert!(minimum.converged);
         assert_relative_eq!(minimum.parameters[0], a, max_relative = 1e-2);
         assert_relative_eq!(minimum.parameters[1], b, max_relative = 1e-2);
@@ -216,5 +301,65 @@ mod tests {
         for (c, e) in covariance.iter().zip(expected.iter()) {
             assert_relative_eq!(*c, *e, max_relative = 1e-5);
         }
+    }
+    #[test]
+    fn a_step_into_non_finite_residuals_or_out_of_the_box_is_refused() {
+        // r = (x − 3): the minimum is 3; residuals are NaN beyond x = 2.5, so the fit stops short
+        // of it, at a finite cost, within its iterations.
+        let residuals = |t: &[f64], r: &mut Vec<f64>| {
+            r.clear();
+            r.push(if t[0] > 2.5 { f64::NAN } else { t[0] - 3.0 });
+        };
+        let minimum = minimise(residuals, &[0.0], Options::default(), Budget::default());
+        assert!(minimum.parameters[0] <= 2.5, "{:?}", minimum.parameters);
+        assert!(minimum.sum_of_squares().is_finite(), "a finite cost");
+        assert!(
+            minimum.iterations <= Options::default().max_iterations,
+            "bounded"
+        );
+        // A box of 1 about the start keeps the parameter within 1 of it.
+        let plain = |t: &[f64], r: &mut Vec<f64>| {
+            r.clear();
+            r.push(t[0] - 3.0);
+        };
+        let boxed = Options {
+            max_distance: 1.0,
+            ..Options::default()
+        };
+        let minimum = minimise(plain, &[0.0], boxed, Budget::default());
+        assert!(minimum.parameters[0] <= 1.0, "{:?}", minimum.parameters);
+        assert!(
+            minimum.parameters[0] > 0.9,
+            "it goes to the box's edge: {:?}",
+            minimum.parameters
+        );
+    }
+
+    #[test]
+    fn a_start_that_is_not_finite_or_a_cancelled_budget_stops_at_once() {
+        let nan = |_: &[f64], r: &mut Vec<f64>| {
+            r.clear();
+            r.push(f64::NAN);
+        };
+        let minimum = minimise(nan, &[1.0], Options::default(), Budget::default());
+        assert_eq!((minimum.stop, minimum.iterations), (Stop::NotFinite, 0));
+        let cancel = AtomicBool::new(true);
+        let plain = |t: &[f64], r: &mut Vec<f64>| {
+            r.clear();
+            r.push(t[0] - 3.0);
+        };
+        let budget = Budget {
+            deadline: None,
+            cancel: Some(&cancel),
+        };
+        let minimum = minimise(plain, &[0.0], Options::default(), budget);
+        assert_eq!((minimum.stop, minimum.iterations), (Stop::Cancelled, 0));
+        let past = Budget {
+            deadline: Some(Instant::now()),
+            cancel: None,
+        };
+        let minimum = minimise(plain, &[0.0], Options::default(), past);
+        assert_eq!(minimum.stop, Stop::OutOfTime);
+        assert!(!minimum.converged, "not converged");
     }
 }

@@ -3,12 +3,12 @@
 
 use std::f64::consts::{PI, TAU};
 
-use nalgebra::linalg::Schur;
 use nalgebra::linalg::balancing::balance_parlett_reinsch;
 use nalgebra::{Complex, DMatrix};
 use serde::Serialize;
 
 use crate::engine::error::ScenarioError;
+use crate::engine::model::eigen::eigenvalues_within;
 
 /// `z = e^{j·2π·f·Te}`, exactly `−1` at Nyquist so that responses there are exactly real.
 #[must_use]
@@ -234,20 +234,19 @@ impl TransferFunction {
     }
 }
 
-/// Eigenvalues of a real square matrix from a balanced real Schur form.
+/// Eigenvalues of a real square matrix from a balanced real Schur form
+/// ([`eigenvalues_within`], up to 100 000 QR iterations).
 pub(crate) fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ScenarioError> {
-    if a.nrows() == 0 {
-        return Ok(Vec::new());
-    }
     let mut balanced = a.clone();
-    let _scaling = balance_parlett_reinsch(&mut balanced);
-    let schur = Schur::try_new(balanced, f64::EPSILON, 100_000).ok_or_else(|| {
+    if a.is_square() && a.iter().all(|v| v.is_finite()) {
+        let _scaling = balance_parlett_reinsch(&mut balanced);
+    }
+    eigenvalues_within(&balanced, 100_000).ok_or_else(|| {
         inconsistent(
             "linear",
             "the eigenvalues of the closed loop did not converge".to_owned(),
         )
-    })?;
-    Ok(schur.complex_eigenvalues().iter().copied().collect())
+    })
 }
 
 /// The monic characteristic polynomial `det(zI − A)`, descending powers of `z`.

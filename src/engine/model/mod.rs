@@ -4,6 +4,7 @@
 
 pub mod discrete;
 pub mod disturbance;
+pub mod eigen;
 pub mod ideal;
 pub mod plant;
 pub mod shaper;

@@ -34,6 +34,8 @@ use super::response::{
 };
 use super::sampled::{Sampled, multiply, sampled_response};
 use super::two_mass::TwoMass;
+use crate::engine::identification::least_squares::Budget;
+use crate::engine::model::eigen::eigenvalues;
 use crate::engine::model::plant::{ChainMass, MAX_CHAIN, Mode, PlantConfig, Structure};
 
 /// A chain of masses on springs and dampers, from the motor on.
@@ -152,11 +154,10 @@ impl Chain {
             }
         }
         a[(0, 0)] -= self.viscous_friction_n_s_per_m / self.masses_kg[0];
-        let mut roots: Vec<Complex64> = a
-            .complex_eigenvalues()
-            .iter()
-            .map(|l| Complex64::new(l.re, l.im))
-            .collect();
+        // Not finite where they cannot be computed (a trial step's extreme parameters): the
+        // residuals are not either, and the step is refused.
+        let mut roots: Vec<Complex64> =
+            eigenvalues(&a).unwrap_or_else(|| vec![Complex64::new(f64::NAN, f64::NAN); dim]);
         let real = |r: &Complex64| r.im.abs() <= 1e-9 * r.norm().max(1e-300);
         roots.sort_by(|a, b| real(b).cmp(&real(a)).then(a.norm().total_cmp(&b.norm())));
         let slow = roots.remove(0).re;
@@ -488,7 +489,7 @@ fn mode_slopes(theta: &[f64], masses: usize, fv: f64) -> (Vec<Vec<f64>>, Vec<Vec
 }
 
 /// Fits a chain of `modes` modes to `responses`, from the measured spectra and the two-mass fit
-/// `two_mass` (whose `fv` it holds).
+/// `two_mass` (whose `fv` it holds), within `budget`.
 #[must_use]
 pub(super) fn fit(
     responses: &[MeasuredResponse],
@@ -497,13 +498,18 @@ pub(super) fn fit(
     measured: (&[f64], &[f64]),
     setup: &DriveSetup,
     te: f64,
+    budget: Budget<'_>,
 ) -> ChainFit {
     let start = start(modes, two_mass, measured.0, measured.1);
     let masses = start.masses_kg.len();
     let fv = start.viscous_friction_n_s_per_m;
-    let minimum = fit_logarithms(responses, setup, te, &start.logarithms(), |theta| {
-        Chain::from_logarithms(theta, masses, fv)
-    });
+    let minimum = fit_logarithms(
+        responses,
+        (setup, te),
+        &start.logarithms(),
+        |theta| Chain::from_logarithms(theta, masses, fv),
+        budget,
+    );
     let model = Chain::from_logarithms(&minimum.parameters, masses, fv);
     let covariance = minimum.covariance();
     let count = minimum.parameters.len();

@@ -114,4 +114,19 @@ pub enum FlexibleError {
         /// What is wrong with it.
         edge: &'static str,
     },
+    /// The fit did not end within its time limit.
+    #[error(
+        "the fit did not end within its time limit of {limit_s} s ({stage}); the record may be \
+         longer than it needs, or the response not what a flexible axis gives: cut the band \
+         (--band) or ask for fewer modes (--modes)"
+    )]
+    OutOfTime {
+        /// The limit \[s].
+        limit_s: f64,
+        /// The stage it was in.
+        stage: &'static str,
+    },
+    /// The fit was cancelled.
+    #[error("the fit was cancelled")]
+    Cancelled,
 }

@@ -6,19 +6,19 @@
 //! it.
 
 use std::f64::consts::TAU;
+use std::time::{Duration, Instant};
 
 use super::chain::MAX_MODES;
 use super::error::FlexibleError;
 use super::fit::{FlexibleFit, ResponseSource};
+use super::gather::{Provenance, fit, mean_coherence};
 use super::given::{GivenFrf, MIN_GIVEN_LINES};
-use super::order::{choose_order, model_warnings};
 use super::record::{DriveSetup, LoadSignal, OutputSignal, Record};
-use super::response::{
-    Estimate, MeasuredResponse, SampledModel, information, measured_extremes, residual_rms,
-};
-use super::two_mass::{TwoMass, fit_two_mass, start_from_peaks};
+use super::response::{MeasuredResponse, counts_against, measured_extremes};
+use super::two_mass::{TwoMass, start_from_peaks};
+use super::watch::{FitStage, FitWatch};
 use crate::engine::identification::frf::{self, Frf, OutputKind};
-use crate::engine::identification::least_squares;
+use crate::engine::identification::least_squares::Budget;
 
 /// Lowest coherence of a line the fit uses [-].
 const MIN_LINE_COHERENCE: f64 = 0.2;
@@ -50,6 +50,35 @@ pub struct FitOptions {
     /// The model's number of modes, 1 (the two-mass model) to [`MAX_MODES`], instead of the one
     /// the response asks for.
     pub modes: Option<usize>,
+    /// The longest the fit may take \[s], > 0; `None`: [`TIME_LIMIT_S`]. Beyond it the fit stops
+    /// and says so ([`FlexibleError::OutOfTime`]), or keeps the two-mass model when only the
+    /// chain's fit ran out, and says so.
+    pub time_limit_s: Option<f64>,
+}
+
+/// The time limit of a fit when none is asked for \[s]: a guard far above what a fit takes (its
+/// iterations are bounded; a 20 s record at 4 kHz is fitted in well under a second, see the
+/// speed chapter), so that no record keeps a caller waiting.
+pub const TIME_LIMIT_S: f64 = 10.0;
+
+/// The budget of a fit started now with `options` and `watch`, checked.
+fn budget<'a>(
+    options: &FitOptions,
+    watch: &FitWatch<'a>,
+) -> Result<(Budget<'a>, f64), FlexibleError> {
+    let limit_s = options.time_limit_s.unwrap_or(TIME_LIMIT_S);
+    if !(limit_s > 0.0 && limit_s.is_finite()) {
+        return Err(FlexibleError::DriveSetup {
+            field: "time_limit_s",
+            value: limit_s,
+            allowed: "a positive time in s",
+        });
+    }
+    let budget = Budget {
+        deadline: Some(Instant::now() + Duration::from_secs_f64(limit_s)),
+        cancel: Some(watch.cancel),
+    };
+    Ok((budget, limit_s))
 }
 
 /// As [`identify_flexible_with`], over `band_hz` (lowest, highest) when given instead of the
@@ -67,7 +96,7 @@ pub fn identify_flexible_in(
         setup,
         FitOptions {
             band_hz,
-            modes: None,
+            ..FitOptions::default()
         },
     )
 }
@@ -90,26 +119,29 @@ pub fn identify_flexible_with(
     setup: &DriveSetup,
     options: FitOptions,
 ) -> Result<FlexibleFit, FlexibleError> {
+    identify_flexible_watched(record, setup, options, &FitWatch::none())
+}
+
+/// As [`identify_flexible_with`], reporting each stage to `watch` and stopping when its cancel
+/// flag is set.
+///
+/// # Errors
+/// As [`identify_flexible_with`]; [`FlexibleError::Cancelled`] once cancelled,
+/// [`FlexibleError::OutOfTime`] beyond the time limit.
+pub fn identify_flexible_watched(
+    record: &Record<'_>,
+    setup: &DriveSetup,
+    options: FitOptions,
+    watch: &FitWatch<'_>,
+) -> Result<FlexibleFit, FlexibleError> {
     check_setup(setup)?;
     check_modes(options.modes)?;
+    let budget = budget(&options, watch)?;
+    (watch.progress)(FitStage::Estimating);
     let band_hz = options.band_hz;
     let te = record.sample_time_s;
     let n = record.current_a.len();
-    let saturated = setup.current_limit_a.map_or(0, |limit| {
-        record
-            .current_a
-            .iter()
-            .filter(|i| i.abs() >= 0.99 * limit)
-            .count()
-    });
-    let saturated_share = saturated as f64 / n.max(1) as f64;
-    if saturated_share > MAX_SATURATED_SHARE {
-        return Err(FlexibleError::Saturated {
-            limit_a: setup.current_limit_a.unwrap_or(f64::INFINITY),
-            samples: saturated,
-            percent: 100.0 * saturated_share,
-        });
-    }
+    let saturated_share = saturated_share(record, setup)?;
     let (reference, reference_name) = match record.excitation_a {
         Some(e) => (e, "excitation column"),
         None => (record.current_a, "current column"),
@@ -174,7 +206,15 @@ pub fn identify_flexible_with(
         )),
         None => {}
     }
+    let reversed = reverse_counting_against(&mut responses, setup, te, &start);
+    // The start's fv reads the motor response's phase: taken again on the corrected sign.
+    let start = if reversed.contains(&OutputSignal::MotorPosition) {
+        start_from_peaks(&responses[0], setup, band)?
+    } else {
+        start
+    };
     let provenance = Provenance {
+        reversed,
         source: if record.excitation_a.is_some() {
             ResponseSource::Excitation
         } else {
@@ -184,14 +224,15 @@ pub fn identify_flexible_with(
         reversals: reversals(record.motor_pos_m),
         has_coherence: true,
     };
-    Ok(fit(
+    fit(
         responses,
         start,
         setup,
         (te, band),
         provenance,
         options.modes,
-    ))
+        (budget, watch),
+    )
 }
 
 /// Identifies the flexible model from a frequency response measured elsewhere (`given`: a
@@ -209,8 +250,24 @@ pub fn identify_flexible_from_frf(
     setup: &DriveSetup,
     options: FitOptions,
 ) -> Result<FlexibleFit, FlexibleError> {
+    identify_flexible_from_frf_watched(given, setup, options, &FitWatch::none())
+}
+
+/// As [`identify_flexible_from_frf`], reporting each stage to `watch` and stopping when its
+/// cancel flag is set.
+///
+/// # Errors
+/// As [`identify_flexible_from_frf`]; [`FlexibleError::Cancelled`] once cancelled,
+/// [`FlexibleError::OutOfTime`] beyond the time limit.
+pub fn identify_flexible_from_frf_watched(
+    given: &GivenFrf,
+    setup: &DriveSetup,
+    options: FitOptions,
+    watch: &FitWatch<'_>,
+) -> Result<FlexibleFit, FlexibleError> {
     check_setup(setup)?;
     check_modes(options.modes)?;
+    let budget = budget(&options, watch)?;
     let frf = given.position_frf()?;
     let lines = (
         frf.frequency_hz[0],
@@ -236,32 +293,76 @@ pub fn identify_flexible_from_frf(
         }
     }
     let start = start_from_peaks(&responses[0], setup, band)?;
+    let mut responses = responses;
+    let reversed = reverse_counting_against(&mut responses, setup, given.sample_time_s, &start);
+    let start = if reversed.contains(&OutputSignal::MotorPosition) {
+        start_from_peaks(&responses[0], setup, band)?
+    } else {
+        start
+    };
     let provenance = Provenance {
+        reversed,
         source: ResponseSource::Given,
         saturated_share: 0.0,
         reversals: 0,
         has_coherence: given.coherence.is_some(),
     };
-    Ok(fit(
+    fit(
         responses,
         start,
         setup,
         (given.sample_time_s, band),
         provenance,
         options.modes,
-    ))
+        (budget, watch),
+    )
 }
 
-/// What the fit knows of where its responses come from, beyond the responses.
-struct Provenance {
-    /// The response's source.
-    source: ResponseSource,
-    /// Share of the record's samples at the current limit [-].
-    saturated_share: f64,
-    /// The motor's reversals during the record.
-    reversals: usize,
-    /// Whether the response has a coherence (a given one may not).
-    has_coherence: bool,
+/// Reverses each of `responses` that counts against the current below the lowest
+/// anti-resonance (the measured one or `start`'s; see [`counts_against`]), and names them.
+fn reverse_counting_against(
+    responses: &mut [MeasuredResponse],
+    setup: &DriveSetup,
+    te: f64,
+    start: &TwoMass,
+) -> Vec<OutputSignal> {
+    let lowest = measured_extremes(&responses[0])
+        .1
+        .first()
+        .copied()
+        .unwrap_or(f64::INFINITY)
+        .min(start.anti_resonance_hz());
+    let mut reversed = Vec::new();
+    for response in responses.iter_mut() {
+        if counts_against(response, setup, te, 0.7 * lowest) {
+            for h in &mut response.frf.response {
+                *h = -*h;
+            }
+            reversed.push(response.output);
+        }
+    }
+    reversed
+}
+
+/// The share of `record`'s samples at the drive's current limit [-], refused beyond
+/// [`MAX_SATURATED_SHARE`].
+fn saturated_share(record: &Record<'_>, setup: &DriveSetup) -> Result<f64, FlexibleError> {
+    let saturated = setup.current_limit_a.map_or(0, |limit| {
+        record
+            .current_a
+            .iter()
+            .filter(|i| i.abs() >= 0.99 * limit)
+            .count()
+    });
+    let share = saturated as f64 / record.current_a.len().max(1) as f64;
+    if share > MAX_SATURATED_SHARE {
+        return Err(FlexibleError::Saturated {
+            limit_a: setup.current_limit_a.unwrap_or(f64::INFINITY),
+            samples: saturated,
+            percent: 100.0 * share,
+        });
+    }
+    Ok(share)
 }
 
 /// The band asked for, checked.
@@ -338,17 +439,6 @@ fn measured(output: OutputSignal, frf: Frf, band: (f64, f64)) -> MeasuredRespons
     }
 }
 
-/// The mean coherence over the lines of `band`.
-fn mean_coherence(frf: &Frf, band: (f64, f64)) -> f64 {
-    let (sum, count) = frf
-        .coherence
-        .iter()
-        .zip(&frf.frequency_hz)
-        .filter(|(_, f)| (band.0..=band.1).contains(*f))
-        .fold((0.0, 0usize), |(s, c), (g, _)| (s + g, c + 1));
-    sum / count.max(1) as f64
-}
-
 /// How many times `position` turns back by more than a dead band of four of its smallest steps
 /// (its encoder's count, for a quantised record; at least 1 nm): the reversals of the axis, at
 /// each of which dry friction changes sign, not its encoder's flicker.
@@ -381,176 +471,4 @@ fn reversals(position: &[f64]) -> usize {
         }
     }
     turns
-}
-
-/// Fills each response's `model` with `model`'s, and returns the RMS over the used lines of
-/// `|ln(model/measured)|` [-].
-fn modelled(
-    responses: &mut [MeasuredResponse],
-    model: &TwoMass,
-    setup: &DriveSetup,
-    te: f64,
-) -> f64 {
-    let modelled = model.model_responses(responses, setup, te);
-    let rms = residual_rms(responses, &modelled);
-    for (m, lines) in responses.iter_mut().zip(modelled) {
-        m.model = lines;
-    }
-    rms
-}
-
-/// What the engineer should know about the record and the fit.
-fn warnings(
-    provenance: &Provenance,
-    held_fv: Option<f64>,
-    biased_by_reversals: Option<usize>,
-    minimum: &least_squares::Minimum,
-) -> Vec<String> {
-    let mut warnings = Vec::new();
-    let saturated_share = provenance.saturated_share;
-    if provenance.source == ResponseSource::Current {
-        warnings.push(
-            "the record has no excitation column: the response was estimated from the current, \
-             which a closed loop biases toward the inverse of its controller"
-                .to_owned(),
-        );
-    }
-    if provenance.source == ResponseSource::Given && held_fv.is_none() {
-        warnings.push(
-            "a measured response cannot say whether the axis reversed while it was measured: if \
-             it did, dry friction's equivalent damping is in the fitted fv, which then comes out \
-             high; measure with a speed offset, or fit fv with the rigid model from a move"
-                .to_owned(),
-        );
-    }
-    if saturated_share > 0.0 {
-        warnings.push(format!(
-            "the current was at its limit in {:.2} % of the record",
-            100.0 * saturated_share
-        ));
-    }
-    if let Some(fixed_fv) = held_fv {
-        warnings.push(format!(
-            "the band does not determine fv (its pole fv/(m1 + m2) lies far below the lowest \
-             frequency): it is held at {fixed_fv} N·s/m; fit it with the rigid model from a move"
-        ));
-    }
-    if let Some(reversals) = biased_by_reversals {
-        warnings.push(format!(
-            "the axis reversed {reversals} times during the record: dry friction's equivalent \
-             damping is in the fitted fv, which comes out high and whose bound does not hold; \
-             excite with a speed offset (excite --speed-offset-m-per-s) so that the axis does \
-             not reverse, where the stroke allows"
-        ));
-    }
-    if !minimum.converged {
-        warnings.push(format!(
-            "the fit stopped after {} iterations without converging",
-            minimum.iterations
-        ));
-    }
-    warnings
-}
-
-fn fit(
-    mut responses: Vec<MeasuredResponse>,
-    start: TwoMass,
-    setup: &DriveSetup,
-    (te, band): (f64, (f64, f64)),
-    provenance: Provenance,
-    modes_asked: Option<usize>,
-) -> FlexibleFit {
-    let fixed_fv = setup.viscous_friction_n_s_per_m.unwrap_or(0.0).max(0.0);
-    let (minimum, covariance, fv_fixed) = fit_two_mass(&responses, &start, setup, te, fixed_fv);
-    let model = TwoMass::from_logarithms(&minimum.parameters, fixed_fv);
-    // A figure whose logarithm has `gradient` in the parameters' logarithms, with its bound.
-    let estimate = |value: f64, gradient: [f64; 5]| {
-        Estimate::from_covariance(value, covariance.as_ref(), &gradient)
-    };
-    let unit = |i: usize| {
-        let mut g = [0.0; 5];
-        g[i] = 1.0;
-        g
-    };
-    let (m1, m2) = (model.m1_kg, model.m2_kg);
-    let total = m1 + m2;
-    let residual_rms = modelled(&mut responses, &model, setup, te);
-    let reversals = provenance.reversals;
-    let viscous_friction_biased = reversals > 0 && !fv_fixed;
-    let mut warnings = warnings(
-        &provenance,
-        fv_fixed.then_some(fixed_fv),
-        viscous_friction_biased.then_some(reversals),
-        &minimum,
-    );
-    // A record too short to reach below the mode is refused before the fit; a given response
-    // is what it is, and said.
-    let anti_resonance_hz = model.anti_resonance_hz();
-    if provenance.source == ResponseSource::Given && band.0 > anti_resonance_hz / 3.0 {
-        warnings.push(format!(
-            "the response starts at {:.4} Hz, above a third of the anti-resonance ({:.4} Hz): \
-             the total mass, hence the split between m1 and m2, rests on the few lines below \
-             the mode; measure from {:.4} Hz",
-            band.0,
-            anti_resonance_hz,
-            anti_resonance_hz / 3.0
-        ));
-    }
-    let (measured_resonances_hz, measured_anti_resonances_hz) = measured_extremes(&responses[0]);
-    let two_mass_information = information(&minimum);
-    let order = choose_order(
-        &mut responses,
-        &model,
-        (residual_rms, two_mass_information),
-        (&measured_resonances_hz, &measured_anti_resonances_hz),
-        setup,
-        te,
-        modes_asked,
-    );
-    model_warnings(
-        &mut warnings,
-        &order,
-        &responses[0],
-        residual_rms,
-        &measured_resonances_hz,
-    );
-    let mean_coherence = provenance
-        .has_coherence
-        .then(|| mean_coherence(&responses[0].frf, band));
-    FlexibleFit {
-        m1_kg: estimate(m1, unit(0)),
-        m2_kg: estimate(m2, unit(1)),
-        total_mass_kg: estimate(total, [m1 / total, m2 / total, 0.0, 0.0, 0.0]),
-        stiffness_n_per_m: estimate(model.stiffness_n_per_m, unit(2)),
-        damper_n_s_per_m: estimate(model.damper_n_s_per_m, unit(3)),
-        viscous_friction_n_s_per_m: estimate(model.viscous_friction_n_s_per_m, unit(4)),
-        resonance_hz: estimate(
-            model.resonance_hz(),
-            [-0.5 * m2 / total, -0.5 * m1 / total, 0.5, 0.0, 0.0],
-        ),
-        resonance_damping: model.resonance_damping(),
-        anti_resonance_hz: estimate(model.anti_resonance_hz(), [0.0, -0.5, 0.5, 0.0, 0.0]),
-        anti_resonance_damping: estimate(
-            model.anti_resonance_damping(),
-            [0.0, -0.5, -0.5, 1.0, 0.0],
-        ),
-        residual_rms,
-        band_hz: band,
-        mean_coherence,
-        saturated_share: provenance.saturated_share,
-        source: provenance.source,
-        responses,
-        iterations: minimum.iterations,
-        viscous_friction_fixed: fv_fixed,
-        reversals,
-        viscous_friction_biased,
-        measured_resonances_hz,
-        measured_anti_resonances_hz,
-        warnings,
-        model,
-        chain: order.chain,
-        modes: order.modes,
-        two_mass_information,
-        order_note: order.note,
-    }
 }

@@ -14,6 +14,7 @@
 //! Its files, from the floor up; a file uses only the ones before it here:
 //!
 //! - `error`: why a record cannot be identified ([`FlexibleError`]).
+//! - `watch`: what a caller watches a fit by and stops it with ([`FitWatch`], [`FitStage`]).
 //! - `record`: what the fit is given: the drive's set-up, the record, its load and output
 //!   signals.
 //! - `given`: a frequency response measured elsewhere ([`GivenFrf`]), checked and turned into
@@ -26,12 +27,17 @@
 //! - `chain`: the chain of masses ([`Chain`]), its start from the measured spectra, its fit.
 //! - `fit`: the identified model ([`FlexibleFit`]) and what is read from it.
 //! - `order`: the order the response asks for, and the warnings about the model the fit gives.
+//! - `gather`: the two-mass fit from its start, the order, and the [`FlexibleFit`] gathered with
+//!   its warnings.
 //! - `identify`: the entry points ([`identify_flexible`], [`identify_flexible_in`],
-//!   [`identify_flexible_with`], and from a given response [`identify_flexible_from_frf`]).
+//!   [`identify_flexible_with`], and from a given response [`identify_flexible_from_frf`]; each
+//!   watched and cancellable, [`identify_flexible_watched`],
+//!   [`identify_flexible_from_frf_watched`]), bounded by a time limit ([`TIME_LIMIT_S`]).
 
 mod chain;
 mod error;
 mod fit;
+mod gather;
 mod given;
 mod identify;
 mod order;
@@ -39,16 +45,19 @@ mod record;
 mod response;
 mod sampled;
 mod two_mass;
+mod watch;
 
 pub use chain::{Chain, ChainFit, MAX_MODES};
 pub use error::FlexibleError;
 pub use fit::{FlexibleFit, ResponseSource};
 pub use given::{GivenFrf, MIN_GIVEN_LINES};
 pub use identify::{
-    FitOptions, identify_flexible, identify_flexible_from_frf, identify_flexible_in,
+    FitOptions, TIME_LIMIT_S, identify_flexible, identify_flexible_from_frf,
+    identify_flexible_from_frf_watched, identify_flexible_in, identify_flexible_watched,
     identify_flexible_with,
 };
 pub use order::MISFIT_RESIDUAL;
 pub use record::{DriveSetup, LoadSignal, OutputSignal, Record};
 pub use response::{Estimate, MeasuredResponse, PROMINENCE_DB, unwrapped_phase_deg};
 pub use two_mass::TwoMass;
+pub use watch::{FitStage, FitWatch};

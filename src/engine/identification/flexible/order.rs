@@ -7,6 +7,8 @@ use super::chain::{self, ChainFit, MAX_MODES};
 use super::record::DriveSetup;
 use super::response::{MeasuredResponse, measured_extremes};
 use super::two_mass::TwoMass;
+use super::watch::{FitStage, FitWatch};
+use crate::engine::identification::least_squares::{Budget, Stop};
 
 /// The residual beyond which the two-mass model is said not to fit [-]: five times what a
 /// two-mass axis leaves under the acceptance's noise (about 0.02).
@@ -125,9 +127,9 @@ pub(super) fn choose_order(
     model: &TwoMass,
     (residual_rms, two_mass_information): (f64, f64),
     (measured_resonances_hz, measured_anti_resonances_hz): (&[f64], &[f64]),
-    setup: &DriveSetup,
-    te: f64,
+    (setup, te): (&DriveSetup, f64),
     modes_asked: Option<usize>,
+    (budget, watch): (Budget<'_>, &FitWatch<'_>),
 ) -> Order {
     // A load signal shows every resonance, also a mode that hardly moves the motor.
     let load_resonances_hz = responses
@@ -147,6 +149,7 @@ pub(super) fn choose_order(
         1
     });
     let chain = (wanted >= 2).then(|| {
+        (watch.progress)(FitStage::Chain(wanted));
         chain::fit(
             responses,
             wanted,
@@ -154,8 +157,18 @@ pub(super) fn choose_order(
             (resonances_for_order, measured_anti_resonances_hz),
             setup,
             te,
+            budget,
         )
     });
+    if chain.is_some() && modes_asked.is_none() && budget.spent() == Some(Stop::OutOfTime) {
+        return Order {
+            chain: None,
+            modes: 1,
+            note: format!(
+                "the two-mass model: the {wanted}-mode fit did not end within the fit's time limit"
+            ),
+        };
+    }
     let (modes, note) = match &chain {
         Some(c) if modes_asked.is_some() || c.information < two_mass_information => (
             c.modes(),

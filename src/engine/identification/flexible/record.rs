@@ -129,6 +129,16 @@ impl OutputSignal {
         }
     }
 
+    /// The signal in words: `motor position`, `load position`, `load acceleration`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MotorPosition => "motor position",
+            Self::LoadPosition => "load position",
+            Self::LoadAcceleration => "load acceleration",
+        }
+    }
+
     /// Its name in a table or a legend.
     #[must_use]
     pub fn label(self) -> &'static str {

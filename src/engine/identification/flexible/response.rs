@@ -24,7 +24,7 @@ use super::record::{DriveSetup, OutputSignal};
 use super::sampled::Sampled;
 use crate::engine::identification::digits::{percent_text, quantity_text};
 use crate::engine::identification::frf::Frf;
-use crate::engine::identification::least_squares::{self, Minimum, Options};
+use crate::engine::identification::least_squares::{self, Budget, Minimum, Options};
 
 /// The phase of `response` at each line \[deg], unwrapped: continuous from the first line, each
 /// step the shortest turn (for plots that would otherwise jump at ±180°).
@@ -166,6 +166,40 @@ pub(super) fn measured_extremes(response: &MeasuredResponse) -> (Vec<f64>, Vec<f
     (prominent(&smooth), prominent(&inverted))
 }
 
+/// Whether `response` counts against the current: below `below_hz` (under the first
+/// anti-resonance, where every mass moves together) a position lags the force by 180° and an
+/// acceleration follows it, each less the drive's hold (half a sample over `te`) and current
+/// loop; a response whose lines there mostly point the other way (its sign reversed: an encoder
+/// or an accelerometer mounted the other way round) does. `false` with fewer than three used
+/// lines below `below_hz`.
+pub(super) fn counts_against(
+    response: &MeasuredResponse,
+    setup: &DriveSetup,
+    te: f64,
+    below_hz: f64,
+) -> bool {
+    let frf = &response.frf;
+    let expected = |f: f64| {
+        let w = TAU * f;
+        let lag = setup
+            .current_loop_bandwidth_hz
+            .map_or(0.0, |fc| (f / fc).atan());
+        let sign = match response.output {
+            OutputSignal::MotorPosition | OutputSignal::LoadPosition => -1.0,
+            OutputSignal::LoadAcceleration => 1.0,
+        };
+        Complex64::from_polar(sign, -0.5 * w * te - lag)
+    };
+    let votes: Vec<f64> = (0..frf.frequency_hz.len())
+        .filter(|&k| response.used[k] && frf.frequency_hz[k] < below_hz)
+        .map(|k| {
+            let h = frf.response[k];
+            (h / expected(frf.frequency_hz[k])).re / h.norm().max(f64::MIN_POSITIVE)
+        })
+        .collect();
+    votes.len() >= 3 && votes.iter().filter(|v| **v < 0.0).count() * 4 > votes.len() * 3
+}
+
 /// Each used line's weight, `√(2·n·γ²/(1 − γ²))`.
 fn weight(coherence: f64, averages: usize) -> f64 {
     let g = coherence.min(0.999);
@@ -230,19 +264,28 @@ pub(super) trait SampledModel {
     }
 }
 
+/// How far a fitted parameter may move from its start: a factor of 10⁴ either way [-]. A fit
+/// that would go further (a spring collapsing to 10⁻⁶ N/m, a mass to 400 kg) is on a model the
+/// response does not support; its steps there are refused.
+pub(super) const MAX_FACTOR_FROM_START: f64 = 1e4;
+
 /// The minimum over `responses` of the residuals of the model `model_of(θ)` of the parameters'
-/// logarithms `θ`, from `start`.
+/// logarithms `θ`, from `start`, each within [`MAX_FACTOR_FROM_START`] of it, within `budget`.
 pub(super) fn fit_logarithms<M: SampledModel>(
     responses: &[MeasuredResponse],
-    setup: &DriveSetup,
-    te: f64,
+    (setup, te): (&DriveSetup, f64),
     start: &[f64],
     model_of: impl Fn(&[f64]) -> M,
+    budget: Budget<'_>,
 ) -> Minimum {
     least_squares::minimise(
         |theta, out| model_of(theta).residuals(responses, setup, te, out),
         start,
-        Options::default(),
+        Options {
+            max_distance: MAX_FACTOR_FROM_START.ln(),
+            ..Options::default()
+        },
+        budget,
     )
 }
 

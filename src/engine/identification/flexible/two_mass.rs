@@ -18,14 +18,15 @@
 
 use std::f64::consts::TAU;
 
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::DMatrix;
 use realfft::num_complex::Complex64;
 
 use super::error::FlexibleError;
 use super::record::{DriveSetup, OutputSignal};
 use super::response::{MeasuredResponse, SampledModel, fit_logarithms};
 use super::sampled::{Sampled, sampled_response};
-use crate::engine::identification::least_squares::Minimum;
+use crate::engine::identification::least_squares::{Budget, Minimum};
+use crate::engine::model::eigen::eigenvalues;
 use crate::engine::model::plant::PlantConfig;
 
 /// The two-mass model's physical parameters.
@@ -98,7 +99,9 @@ impl TwoMass {
         self.damper_n_s_per_m / (2.0 * (self.stiffness_n_per_m * self.m2_kg).sqrt())
     }
 
-    /// The roots of `D(s)`: the real one of the friction and the resonance's pair.
+    /// The roots of `D(s)`: the real one of the friction and the resonance's pair; not finite
+    /// where they cannot be computed (parameters a trial step drove out of range), so that the
+    /// residuals are not either and the step is refused.
     fn denominator_roots(&self) -> [Complex64; 3] {
         let (m1, m2, k, c, fv) = (
             self.m1_kg,
@@ -111,9 +114,12 @@ impl TwoMass {
         let b2 = ((m1 + m2) * c + fv * m2) / lead;
         let b1 = ((m1 + m2) * k + fv * c) / lead;
         let b0 = fv * k / lead;
-        let companion = Matrix3::new(-b2, -b1, -b0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
-        let roots = companion.complex_eigenvalues();
-        [roots[0], roots[1], roots[2]]
+        let companion =
+            DMatrix::from_row_slice(3, 3, &[-b2, -b1, -b0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        match eigenvalues(&companion).as_deref() {
+            Some(&[a, b, c]) => [a, b, c],
+            _ => [Complex64::new(f64::NAN, f64::NAN); 3],
+        }
     }
 
     /// The resonance's damping ratio, from the complex pair of `D(s)`'s roots [-].
@@ -262,19 +268,25 @@ pub(super) fn start_from_peaks(
     })
 }
 
-/// The two-mass model's minimum over `responses` from `start`, its parameters' covariance (5×5,
-/// `fv`'s row and column zero when held) and whether `fv` was held at `fixed_fv`.
+/// The two-mass model's minimum over `responses` from `start` within `budget`, its parameters'
+/// covariance (5×5, `fv`'s row and column zero when held) and whether `fv` was held at
+/// `fixed_fv`.
 pub(super) fn fit_two_mass(
     responses: &[MeasuredResponse],
     start: &TwoMass,
     setup: &DriveSetup,
     te: f64,
     fixed_fv: f64,
+    budget: Budget<'_>,
 ) -> (Minimum, Option<DMatrix<f64>>, bool) {
     let run = |start: &[f64]| {
-        fit_logarithms(responses, setup, te, start, |theta| {
-            TwoMass::from_logarithms(theta, fixed_fv)
-        })
+        fit_logarithms(
+            responses,
+            (setup, te),
+            start,
+            |theta| TwoMass::from_logarithms(theta, fixed_fv),
+            budget,
+        )
     };
     let mut minimum = run(&start.logarithms());
     let mut covariance = minimum.covariance();

@@ -43,7 +43,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use thiserror::Error;
 
 use super::flexible::Estimate;
-use super::least_squares::{self, Options};
+use super::least_squares::{self, Budget, Options};
 
 /// Fewest samples in the window.
 const MIN_SAMPLES: usize = 24;
@@ -619,6 +619,7 @@ fn refine(w: &FitSamples, d: &Decrement, start: [f64; 4]) -> Result<RingingFit, 
         },
         &theta,
         Options::default(),
+        Budget::default(),
     );
     let p = &minimum.parameters;
     let (wn, zeta) = (p[2].exp(), p[3].exp());

@@ -8,6 +8,8 @@ use std::f64::consts::TAU;
 
 use nalgebra::DMatrix;
 
+use crate::engine::model::eigen::eigenvalues;
+
 /// The mechanics of an axis: its masses from the motor along the chain \[kg], the springs between
 /// neighbours (`springs[j]` joins masses `j` and `j + 1`: stiffness [N/m], damper [N·s/m]) and
 /// which mass is the end effector.
@@ -71,9 +73,11 @@ pub struct Mode {
 }
 
 /// The oscillating modes of `a` (its eigenvalues with a positive imaginary part), lowest first;
-/// the rigid body's double zero, which rounding may split into a tiny pair, is none.
+/// the rigid body's double zero, which rounding may split into a tiny pair, is none. None at all
+/// when the eigenvalues cannot be computed ([`eigenvalues`]: an entry not finite, as from the
+/// extreme parameters of a fit's trial step).
 fn modes_of(a: &DMatrix<f64>) -> Vec<Mode> {
-    let eigenvalues = a.complex_eigenvalues();
+    let eigenvalues = eigenvalues(a).unwrap_or_default();
     let largest = eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
     let mut modes: Vec<Mode> = eigenvalues
         .iter()
