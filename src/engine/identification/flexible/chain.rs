@@ -323,6 +323,8 @@ pub struct ChainFit {
     pub model: Chain,
     /// The masses from the motor along the chain \[kg].
     pub masses_kg: Vec<Estimate>,
+    /// Their sum, the moving mass \[kg]: determined where the split between them may not be.
+    pub total_mass_kg: Estimate,
     /// The springs' stiffnesses [N/m].
     pub stiffness_n_per_m: Vec<Estimate>,
     /// The springs' dampers [N·s/m].
@@ -520,6 +522,12 @@ pub(super) fn fit(
     };
     let n = masses - 1;
     let masses_kg = (0..masses).map(|i| direct(i, model.masses_kg[i])).collect();
+    let total: f64 = model.masses_kg.iter().sum();
+    let mut share = vec![0.0; count];
+    for (g, m) in share.iter_mut().zip(&model.masses_kg) {
+        *g = m / total;
+    }
+    let total_mass_kg = Estimate::from_covariance(total, covariance.as_ref(), &share);
     let stiffness_n_per_m = (0..n)
         .map(|j| direct(masses + j, model.springs[j].0))
         .collect();
@@ -540,6 +548,7 @@ pub(super) fn fit(
     let model_responses = model.model_responses(responses, setup, te);
     ChainFit {
         masses_kg,
+        total_mass_kg,
         stiffness_n_per_m,
         dampers_n_s_per_m,
         resonances_hz,

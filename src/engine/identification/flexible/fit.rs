@@ -12,7 +12,7 @@ use super::chain::ChainFit;
 use super::record::OutputSignal;
 use super::response::{Estimate, MeasuredResponse};
 use super::two_mass::TwoMass;
-use crate::engine::identification::digits::figure_text;
+use crate::engine::identification::digits::{figure_text, quantity_text};
 use crate::engine::linear::AxisResponse;
 use crate::engine::model::plant::{Mode, PlantConfig};
 
@@ -73,8 +73,13 @@ pub struct FlexibleFit {
     pub source: ResponseSource,
     /// The motor's response, then the load's when recorded.
     pub responses: Vec<MeasuredResponse>,
-    /// Iterations of the fit.
+    /// Iterations of the two-mass fit.
     pub iterations: usize,
+    /// Whether the two-mass fit converged.
+    pub converged: bool,
+    /// Whether the model the fit gives misses the record beyond what its noise explains (said
+    /// in [`Self::warnings`]).
+    pub misfit: bool,
     /// Whether `fv` was held (at
     /// [`DriveSetup::viscous_friction_n_s_per_m`](super::DriveSetup::viscous_friction_n_s_per_m))
     /// because the band does not determine it; its bound is then 0.
@@ -284,12 +289,30 @@ impl FlexibleFit {
             .map_or(self.total_mass_kg.value, |c| c.model.masses_kg.iter().sum())
     }
 
+    /// The fitted `fv` when the fit determines it: not held, not biased by dry friction.
+    #[must_use]
+    pub fn trusted_viscous_friction(&self) -> Option<f64> {
+        (!self.viscous_friction_fixed && !self.viscous_friction_biased)
+            .then_some(self.viscous_friction_n_s_per_m.value)
+    }
+
     /// `plant` with the mechanics of the model the fit gives: the chain's
     /// ([`Chain::applied_to`](super::Chain::applied_to)), or the two-mass model's: `m1`, `m2`
     /// (less the extra load when it is on), `k`, `ζ` (of the unloaded `m2`, as the scenario
-    /// defines it) and `fv`, and no chain.
+    /// defines it), and no chain; `fv` where the fit determines it
+    /// ([`Self::trusted_viscous_friction`]), else the plant's kept.
     #[must_use]
     pub fn applied_to(&self, plant: &PlantConfig) -> PlantConfig {
+        let applied = self.mechanics_applied_to(plant);
+        PlantConfig {
+            viscous_friction_n_s_per_m: self
+                .trusted_viscous_friction()
+                .unwrap_or(plant.viscous_friction_n_s_per_m),
+            ..applied
+        }
+    }
+
+    fn mechanics_applied_to(&self, plant: &PlantConfig) -> PlantConfig {
         if let Some(chain) = self.chosen_chain() {
             return chain.model.applied_to(plant);
         }
@@ -310,5 +333,162 @@ impl FlexibleFit {
             end_effector_mass: None,
             ..plant.clone()
         }
+    }
+    /// The figures of the model the fit gives, as a table lists them: the chain's rows and `fv`,
+    /// or the two-mass rows ([`Self::rows`]); the same in the command line, the window and the
+    /// report.
+    #[must_use]
+    pub fn model_rows(&self) -> Vec<(String, String)> {
+        match self.chosen_chain() {
+            Some(chain) => chain
+                .rows()
+                .into_iter()
+                .chain(
+                    self.rows()
+                        .into_iter()
+                        .filter(|(name, _)| name.starts_with("viscous"))
+                        .map(|(name, value)| (name.to_owned(), value)),
+                )
+                .collect(),
+            None => self
+                .rows()
+                .into_iter()
+                .map(|(name, value)| (name.to_owned(), value))
+                .collect(),
+        }
+    }
+
+    /// The residual of the model the fit gives [-].
+    #[must_use]
+    pub fn model_residual_rms(&self) -> f64 {
+        self.chosen_chain()
+            .map_or(self.residual_rms, |c| c.residual_rms)
+    }
+
+    /// The iterations of the model the fit gives.
+    #[must_use]
+    pub fn model_iterations(&self) -> usize {
+        self.chosen_chain()
+            .map_or(self.iterations, |c| c.iterations)
+    }
+
+    /// Whether the fit of the model it gives converged.
+    #[must_use]
+    pub fn model_converged(&self) -> bool {
+        self.chosen_chain().map_or(self.converged, |c| c.converged)
+    }
+
+    /// The parameters of the model the fit gives that the record does not determine (their bound
+    /// missing or beyond [`DETERMINED_BOUND`](super::DETERMINED_BOUND)), by name: `m2`, `k2`,
+    /// `c1`. The dampers' bounds are wide on a lightly damped axis and are not counted.
+    #[must_use]
+    pub fn undetermined(&self) -> Vec<String> {
+        let named = |prefix: &str, estimates: &[Estimate]| -> Vec<String> {
+            estimates
+                .iter()
+                .enumerate()
+                .filter(|(_, e)| !e.determined())
+                .map(|(j, _)| format!("{prefix}{}", j + 1))
+                .collect()
+        };
+        match self.chosen_chain() {
+            Some(chain) => {
+                let mut names = named("m", &chain.masses_kg);
+                names.extend(named("k", &chain.stiffness_n_per_m));
+                names
+            }
+            None => {
+                let mut names = named("m", &[self.m1_kg, self.m2_kg]);
+                if !self.stiffness_n_per_m.determined() {
+                    names.push("k".to_owned());
+                }
+                names
+            }
+        }
+    }
+
+    /// A sentence on what the record does not determine and what it does (the total mass and the
+    /// modes' frequencies); `None` when it determines every parameter.
+    #[must_use]
+    pub fn undetermined_note(&self) -> Option<String> {
+        let names = self.undetermined();
+        if names.is_empty() {
+            return None;
+        }
+        let (total, resonances, anti) = match self.chosen_chain() {
+            Some(c) => (
+                c.total_mass_kg,
+                c.resonances_hz.clone(),
+                c.anti_resonances_hz.clone(),
+            ),
+            None => (
+                self.total_mass_kg,
+                vec![self.resonance_hz],
+                vec![self.anti_resonance_hz],
+            ),
+        };
+        let listed = |e: &[Estimate]| {
+            e.iter()
+                .map(|f| f.text(2, "Hz"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        Some(format!(
+            "the record does not determine {} (the response hardly changes between very \
+             different values of {}): what it determines is the total mass {}, the resonances \
+             {} and the anti-resonances {}; apply only with confirmation, or record the mass \
+             that moves (a load sensor on it) to tell them apart",
+            names.join(", "),
+            if names.len() > 1 { "them" } else { "it" },
+            total.text(3, "kg"),
+            listed(&resonances),
+            listed(&anti)
+        ))
+    }
+
+    /// What applying the fit to `plant` would do that the engineer must confirm, each a sentence
+    /// (none: it may be applied as is): a fit that did not converge, a model that misfits the
+    /// record, parameters the record does not determine, masses the plant has and the model
+    /// does not (which an Apply removes).
+    #[must_use]
+    pub fn apply_concerns(&self, plant: &PlantConfig) -> Vec<String> {
+        let mut concerns = Vec::new();
+        if !self.model_converged() {
+            concerns.push(format!(
+                "the {} fit did not converge (it stopped after {} iterations): its figures are \
+                 where it stopped",
+                self.model_name(),
+                self.model_iterations()
+            ));
+        }
+        if self.misfit {
+            concerns.push(format!(
+                "the {} does not fit the record (residual {:.3})",
+                self.model_name(),
+                self.model_residual_rms()
+            ));
+        }
+        let names = self.undetermined();
+        if !names.is_empty() {
+            concerns.push(format!(
+                "the record does not determine {}: applying writes the fitted values",
+                names.join(", ")
+            ));
+        }
+        let masses = self.chosen_chain().map_or(2, |c| c.model.masses_kg.len());
+        if plant.masses() > masses {
+            let removed: Vec<String> = (masses + 1..=plant.masses())
+                .map(|j| format!("m{j}"))
+                .collect();
+            concerns.push(format!(
+                "applying removes {} from the plant (the fitted model has {masses} masses, the \
+                 plant {}): the moving mass goes from {} to {}",
+                removed.join(", "),
+                plant.masses(),
+                quantity_text(plant.rigid_mass_kg(), 3, "kg"),
+                quantity_text(self.applied_to(plant).rigid_mass_kg(), 3, "kg"),
+            ));
+        }
+        concerns
     }
 }

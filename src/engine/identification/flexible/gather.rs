@@ -205,7 +205,7 @@ pub(super) fn fit(
             _ => {}
         }
     }
-    model_warnings(
+    let misfit = model_warnings(
         &mut warnings,
         &order,
         &responses[0],
@@ -239,6 +239,8 @@ pub(super) fn fit(
         source: provenance.source,
         responses,
         iterations: minimum.iterations,
+        converged: minimum.converged,
+        misfit,
         viscous_friction_fixed: fv_fixed,
         reversals,
         viscous_friction_biased,

@@ -58,6 +58,8 @@ pub use identify::{
 };
 pub use order::MISFIT_RESIDUAL;
 pub use record::{DriveSetup, LoadSignal, OutputSignal, Record};
-pub use response::{Estimate, MeasuredResponse, PROMINENCE_DB, unwrapped_phase_deg};
+pub use response::{
+    DETERMINED_BOUND, Estimate, MeasuredResponse, PROMINENCE_DB, unwrapped_phase_deg,
+};
 pub use two_mass::TwoMass;
 pub use watch::{FitStage, FitWatch};

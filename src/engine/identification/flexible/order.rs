@@ -83,15 +83,16 @@ fn chain_misfit_warning(chain: &ChainFit) -> Option<String> {
 }
 
 /// The warnings about the model the fit gives: the chain's convergence and misfit when it is a
-/// chain (the two-mass fit's convergence then not the model's), else the two-mass misfit.
+/// chain (the two-mass fit's convergence then not the model's), else the two-mass misfit; and
+/// whether the model misfits.
 pub(super) fn model_warnings(
     warnings: &mut Vec<String>,
     order: &Order,
     motor: &MeasuredResponse,
     residual_rms: f64,
     resonances_hz: &[f64],
-) {
-    match order.chain.as_ref().filter(|c| c.modes() == order.modes) {
+) -> bool {
+    let misfit = match order.chain.as_ref().filter(|c| c.modes() == order.modes) {
         Some(c) => {
             warnings.retain(|w| !w.starts_with("the fit stopped"));
             if !c.converged {
@@ -101,10 +102,13 @@ pub(super) fn model_warnings(
                     c.iterations
                 ));
             }
-            warnings.extend(chain_misfit_warning(c));
+            chain_misfit_warning(c)
         }
-        None => warnings.extend(misfit_warning(motor, residual_rms, resonances_hz)),
-    }
+        None => misfit_warning(motor, residual_rms, resonances_hz),
+    };
+    let misfits = misfit.is_some();
+    warnings.extend(misfit);
+    misfits
 }
 
 /// The model order a fit gives, and the chain fitted for it.

@@ -52,19 +52,36 @@ pub struct Estimate {
     pub relative_95: Option<f64>,
 }
 
+/// The widest 95 % bound of a figure the record determines, relative [-]: beyond it (or without
+/// a bound) the figure is shown as not determined and not applied without confirmation.
+pub const DETERMINED_BOUND: f64 = 0.5;
+
 impl Estimate {
     /// Why a bound is undetermined: the fit's information matrix `JᵀJ` is singular, so the
     /// record does not pin the parameters down apart.
     pub const UNDETERMINED: &'static str =
         "undetermined: the record does not tell this figure's parameters apart";
 
+    /// Whether the record determines the figure: its value finite and its bound within
+    /// [`DETERMINED_BOUND`].
+    #[must_use]
+    pub fn determined(&self) -> bool {
+        self.value.is_finite() && self.relative_95.is_some_and(|b| b <= DETERMINED_BOUND)
+    }
+
     /// `value unit ± x %`, the value with `decimals` decimals and at least four significant
-    /// digits ([`figure_text`](crate::engine::identification::figure_text)); `value unit,
-    /// bound undetermined: …` without a bound.
+    /// digits ([`figure_text`](crate::engine::identification::figure_text)), said not determined
+    /// beyond [`DETERMINED_BOUND`]; `value unit, bound undetermined: …` without a bound.
     #[must_use]
     pub fn text(&self, decimals: usize, unit: &str) -> String {
         let value = quantity_text(self.value, decimals, unit);
         match self.relative_95 {
+            Some(bound) if bound > DETERMINED_BOUND => {
+                format!(
+                    "{value} ± {} % (not determined by the record)",
+                    percent_text(bound)
+                )
+            }
             Some(bound) => format!("{value} ± {} %", percent_text(bound)),
             None => format!("{value}, bound {}", Self::UNDETERMINED),
         }
