@@ -115,7 +115,11 @@ fn excite_then_identify_flexible_finds_the_plant_and_applies_it() {
     let out = stdout(&o);
     assert!(out.contains("\nresonance                   16.3"), "{out}");
     assert!(out.contains("\nanti-resonance (load mode)  12.6"), "{out}");
-    assert!(out.contains("applied m1, m2, k, ζ and fv"), "{out}");
+    // The axis reversed: dry friction biases the fitted fv, which is not written.
+    assert!(
+        out.contains("applied m1, m2, k, ζ (fv kept: the fit does not determine it)"),
+        "{out}"
+    );
     let applied = std::fs::read_to_string(path("s.ron")).expect("read");
     assert!(applied.contains("stiffness_n_per_m: 127"), "{applied}");
     let bode = std::fs::read_to_string(path("bode.csv")).expect("read");
@@ -283,14 +287,26 @@ fn identify_places_notches_from_the_measured_response_and_writes_them_with_the_p
     ]);
     let o = run(&excite);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = run(&[
+    // The light motor's dry friction (the axis reverses about 1300 times) is in the fitted fv
+    // and spoils the fit (residual above 1): applied only with confirmation. The notches come
+    // from the measured response, not from the fit.
+    let identify = [
         "identify",
         &record_arg,
         "--flexible",
         "--apply",
         &scenario_arg,
         "--place-notches",
-    ]);
+    ];
+    let refused = run(&identify);
+    assert_eq!(refused.status.code(), Some(2), "{}", stdout(&refused));
+    assert!(
+        stderr(&refused).contains("not applied without confirmation (--accept-warnings")
+            && stderr(&refused).contains("does not fit the record"),
+        "{}",
+        stderr(&refused)
+    );
+    let o = run(&[&identify[..], &["--accept-warnings"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     assert!(
@@ -304,4 +320,63 @@ fn identify_places_notches_from_the_measured_response_and_writes_them_with_the_p
     );
     let check = run(&["check", &scenario_arg]);
     assert!(check.status.success(), "{}", stdout(&check));
+}
+
+/// A chain chosen is the model shown: the JSON's top level holds the three masses and two
+/// springs of the 2-mode chain (no two-mass stage beside them), the text's table the chain's
+/// rows; `--stages` adds the two-mass fit behind it, by name.
+#[test]
+fn the_model_shown_is_the_chain_chosen_and_its_stages_only_on_request() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let record = dir.path().join("record.csv");
+    let record_arg = record.to_string_lossy().into_owned();
+    // 8 kg behind the default load on a spring whose mode, held at its base, is at 8 Hz.
+    let k3 = 8.0 * (std::f64::consts::TAU * 8.0).powi(2);
+    let chain = format!("plant.chain=[(mass_kg: 8, stiffness_n_per_m: {k3}, damping_ratio: 0.02)]");
+    let o = run(&[
+        "excite",
+        "default",
+        "--set",
+        &chain,
+        "--simulate",
+        "--duration-s",
+        "10",
+        "--f-min-hz",
+        "2",
+        "--out",
+        &record_arg,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = |extra: &[&str]| -> serde_json::Value {
+        let o = run(&[&["identify", &record_arg, "--flexible", "--json"], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str(&stdout(&o)).expect("JSON")
+    };
+    let plain = json(&[]);
+    assert_eq!(plain["model"], "2-mode chain", "{plain}");
+    let masses = plain["masses_kg"].as_array().expect("masses");
+    assert_eq!(masses.len(), 3, "{plain}");
+    assert_eq!(plain["stiffness_n_per_m"].as_array().map(Vec::len), Some(2));
+    for (got, want) in masses.iter().zip([30.0, 20.0, 8.0]) {
+        let m = got["value"].as_f64().expect("a mass");
+        assert!((m / want - 1.0).abs() < 0.05, "{m} kg against {want} kg");
+    }
+    assert!(
+        plain.get("m1_kg").is_none() && plain.get("stages").is_none(),
+        "{plain}"
+    );
+    let staged = json(&["--stages"]);
+    assert!(
+        staged["stages"]["two_mass"]["m1_kg"]["value"].is_f64()
+            && staged["stages"]["chain"]["modes"] == 2,
+        "{staged}"
+    );
+    let o = run(&["identify", &record_arg, "--flexible"]);
+    let text = stdout(&o);
+    assert!(
+        text.starts_with("flexible 2-mode chain")
+            && text.contains("\nmass m3 ")
+            && !text.contains("load mass m2"),
+        "{text}"
+    );
 }

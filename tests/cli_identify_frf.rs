@@ -29,9 +29,16 @@ fn motor_lines(bode: &Path) -> Vec<Line> {
         .collect()
 }
 
-/// A JSON figure's value.
+/// A JSON figure's value: `m1_kg` and `m2_kg` the model's first and second masses,
+/// `stiffness_n_per_m` its first spring's.
 fn value(json: &serde_json::Value, key: &str) -> f64 {
-    json[key]["value"].as_f64().expect("a value")
+    let figure = match key {
+        "m1_kg" => &json["masses_kg"][0],
+        "m2_kg" => &json["masses_kg"][1],
+        "stiffness_n_per_m" => &json["stiffness_n_per_m"][0],
+        other => &json[other],
+    };
+    figure["value"].as_f64().expect("a value")
 }
 
 /// Simulates the default axis's experiment, fits it with `--flexible --json --bode`; returns the

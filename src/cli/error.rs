@@ -75,6 +75,16 @@ pub enum CliError {
         /// The warnings, each with its likely cause, separated by `; `.
         warnings: String,
     },
+    /// A flexible fit whose Apply needs confirmation, applied without `--accept-warnings`.
+    #[error(
+        "{path}: the fit is not applied without confirmation (--accept-warnings applies it anyway): {concerns}"
+    )]
+    FlexibleConcerns {
+        /// The record or response file.
+        path: String,
+        /// What the Apply would do that needs confirmation, separated by `; `.
+        concerns: String,
+    },
     /// An excitation or experiment field out of its range.
     #[error("excitation: {0}")]
     Excitation(#[from] ExcitationError),

@@ -62,8 +62,10 @@ pub struct IdentifyArgs {
     /// The inverse-dynamics method's low-pass cut-off in Hz (default: chosen from the record).
     #[arg(long, value_name = "HZ", conflicts_with = "flexible")]
     pub cutoff_hz: Option<f64>,
-    /// Apply a rigid fit that has warnings (without it `--apply` refuses one).
-    #[arg(long, requires = "apply", conflicts_with = "flexible")]
+    /// Apply a fit that needs confirmation: a rigid fit with warnings; a flexible fit that did
+    /// not converge, misfits, leaves parameters undetermined or would remove masses from the
+    /// plant (without it `--apply` refuses one).
+    #[arg(long, requires = "apply")]
     pub accept_warnings: bool,
     /// Time column as `NAME[:UNIT]` (UNIT: s, ms, us, or sample for an index); guessed from
     /// the header by default.
@@ -115,6 +117,10 @@ pub struct IdentifyArgs {
     /// lowers Akaike's criterion).
     #[arg(long, requires = "flexible_fit", value_name = "N")]
     pub modes: Option<usize>,
+    /// With `--flexible --json`: also the stages behind the model (the two-mass fit, and the
+    /// chain fitted beside it).
+    #[arg(long, requires_all = ["flexible_fit", "json"])]
+    pub stages: bool,
     /// With `--flexible`: write the measured responses, their coherence and the fitted model
     /// per frequency line to this CSV file.
     #[arg(long, requires = "flexible_fit")]
@@ -127,7 +133,7 @@ pub struct IdentifyArgs {
     /// Fit the flexible model to a measured frequency response in this CSV file instead of a
     /// record: a line per frequency (Hz, kHz or rad/s) with real and imaginary parts, or
     /// magnitude (dB or absolute) and phase (deg or rad), and optionally the coherence.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["trace", "ringing_from_s", "no_constant_force", "cutoff_hz", "accept_warnings", "time", "position", "current", "load", "load_acceleration", "excitation", "current_limit_a"])]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["trace", "ringing_from_s", "no_constant_force", "cutoff_hz", "time", "position", "current", "load", "load_acceleration", "excitation", "current_limit_a"])]
     pub frf: Option<PathBuf>,
     /// With `--frf`: the response's unit, over the header's (m, mm, um, rad, deg, …, then /s
     /// for a speed or /s2 for an acceleration, per A, mA, V, % or ‰: `mm/A`, `m/s/A`, `rad/A`).

@@ -42,16 +42,22 @@ pub fn write(dir: &Path, caption: &str, fit: &FlexibleFit) -> Result<Vec<PathBuf
 pub fn markdown(caption: &str, fit: &FlexibleFit) -> String {
     let mut out = format!(
         "# Flexible model identified from a frequency-response record\n\n{caption}\n\n\
-         Band {:.3} to {:.3} Hz, {}, fit residual {:.4} (RMS of ln \
-         model/measured), {} response(s).\n\n| figure | fitted ± 95 % bound |\n|---|---|\n",
+         The {}: band {:.3} to {:.3} Hz, {}, fit residual {:.4} (RMS of ln \
+         model/measured), {} response(s). Model order: {}.\n\n\
+         | figure | fitted ± 95 % bound |\n|---|---|\n",
+        fit.model_name(),
         fit.band_hz.0,
         fit.band_hz.1,
         fit.coherence_text(),
-        fit.residual_rms,
-        fit.responses.len()
+        fit.model_residual_rms(),
+        fit.responses.len(),
+        fit.order_note
     );
-    for (name, value) in fit.rows() {
+    for (name, value) in fit.model_rows() {
         out.push_str(&format!("| {name} | {value} |\n"));
+    }
+    if let Some(note) = fit.undetermined_note() {
+        out.push_str(&format!("\nNot determined: {note}.\n"));
     }
     for warning in &fit.warnings {
         out.push_str(&format!("\nNote: {warning}.\n"));

@@ -118,7 +118,7 @@ fn finish(
         write_atomically(bode, bode_csv(fit).as_bytes())?;
     }
     let mut text = if args.json {
-        json(fit, notes, source)
+        json(fit, notes, source, args.stages)
     } else {
         notes
             .iter()
@@ -127,6 +127,13 @@ fn finish(
             .collect()
     };
     if let (Some(target), Some(mut scenario)) = (&args.apply, scenario) {
+        let concerns = fit.apply_concerns(&scenario.plant);
+        if !concerns.is_empty() && !args.accept_warnings {
+            return Err(CliError::FlexibleConcerns {
+                path: path.to_owned(),
+                concerns: concerns.join("; "),
+            });
+        }
         scenario.plant = fit.applied_to(&scenario.plant);
         if args.place_notches {
             let axis = fit
@@ -158,13 +165,18 @@ fn finish(
             stale_expectations(args.drop_expected),
         )?;
         if !args.json {
+            let fv = if fit.trusted_viscous_friction().is_some() {
+                " and fv"
+            } else {
+                " (fv kept: the fit does not determine it)"
+            };
             let what = if fit.modes > 1 {
                 format!(
-                    "the {}-mode chain (every mass, spring and damping ratio) and fv",
+                    "the {}-mode chain (every mass, spring and damping ratio){fv}",
                     fit.modes
                 )
             } else {
-                "m1, m2, k, ζ and fv".to_owned()
+                format!("m1, m2, k, ζ{fv}")
             };
             let _ = write!(
                 text,
@@ -305,32 +317,8 @@ fn table(fit: &FlexibleFit, heading: &[String; 2]) -> String {
         String::new(),
         format!("{:<28}value ± 95 % bound", "figure"),
     ];
-    // The chain's rows and fv (the two-mass fit's, held in the chain's), or the two-mass rows.
-    let (rows, residual_rms, iterations): (Vec<(String, String)>, f64, usize) =
-        match fit.chosen_chain() {
-            Some(chain) => (
-                chain
-                    .rows()
-                    .into_iter()
-                    .chain(
-                        fit.rows()
-                            .into_iter()
-                            .filter(|(name, _)| name.starts_with("viscous"))
-                            .map(|(name, value)| (name.to_owned(), value)),
-                    )
-                    .collect(),
-                chain.residual_rms,
-                chain.iterations,
-            ),
-            None => (
-                fit.rows()
-                    .into_iter()
-                    .map(|(name, value)| (name.to_owned(), value))
-                    .collect(),
-                fit.residual_rms,
-                fit.iterations,
-            ),
-        };
+    let rows = fit.model_rows();
+    let (residual_rms, iterations) = (fit.model_residual_rms(), fit.model_iterations());
     lines.extend(
         rows.iter()
             .map(|(name, value)| format!("{name:<28}{value}")),
@@ -361,67 +349,145 @@ fn table(fit: &FlexibleFit, heading: &[String; 2]) -> String {
         hz(&fit.measured_resonances_hz),
         hz(&fit.measured_anti_resonances_hz)
     ));
+    lines.extend(
+        fit.undetermined_note()
+            .iter()
+            .map(|n| format!("not determined: {n}")),
+    );
     lines.extend(fit.warnings.iter().map(|w| format!("warning: {w}")));
     lines.join("\n")
 }
 
-/// The fit as JSON: every figure with its 95 % bound, the band, the record's quality and the
-/// reader's notes; with `source` (`"given"` for a measured response) its key.
-fn json(fit: &FlexibleFit, notes: &[String], source: Option<&str>) -> String {
-    let estimate = |e: &Estimate| match e.relative_95 {
-        Some(bound) => serde_json::json!({ "value": e.value, "relative_95": bound }),
+/// A figure and its bound as JSON: `value` and `relative_95`, or the reason it has none.
+fn estimate_json(e: &Estimate) -> serde_json::Value {
+    match e.relative_95 {
+        Some(bound) => serde_json::json!({
+            "value": e.value,
+            "relative_95": bound,
+            "determined": e.determined(),
+        }),
         None => serde_json::json!({
             "value": e.value,
             "relative_95": null,
+            "determined": false,
             "bound_undetermined": Estimate::UNDETERMINED,
         }),
-    };
-    let mut value = serde_json::json!({
-        "m1_kg": estimate(&fit.m1_kg),
-        "m2_kg": estimate(&fit.m2_kg),
-        "total_mass_kg": estimate(&fit.total_mass_kg),
-        "stiffness_n_per_m": estimate(&fit.stiffness_n_per_m),
-        "damper_n_s_per_m": estimate(&fit.damper_n_s_per_m),
-        "viscous_friction_n_s_per_m": estimate(&fit.viscous_friction_n_s_per_m),
-        "resonance_hz": estimate(&fit.resonance_hz),
-        "resonance_damping": fit.resonance_damping,
-        "anti_resonance_hz": estimate(&fit.anti_resonance_hz),
-        "anti_resonance_damping": estimate(&fit.anti_resonance_damping),
-        "residual_rms": fit.residual_rms,
-        "band_hz": [fit.band_hz.0, fit.band_hz.1],
-        "mean_coherence": fit.mean_coherence,
-        "saturated_share": fit.saturated_share,
-        "from_excitation": fit.source.from_excitation(),
-        "viscous_friction_fixed": fit.viscous_friction_fixed,
-        "viscous_friction_biased": fit.viscous_friction_biased,
-        "reversals": fit.reversals,
-        "measured_resonances_hz": fit.measured_resonances_hz,
-        "measured_anti_resonances_hz": fit.measured_anti_resonances_hz,
-        "iterations": fit.iterations,
-        "warnings": fit.warnings,
-        "notes": notes,
+    }
+}
+
+fn estimates_json(v: &[Estimate]) -> Vec<serde_json::Value> {
+    v.iter().map(estimate_json).collect()
+}
+
+/// The model the fit gives as JSON, the same keys for any order: its masses from the motor on,
+/// its springs and dampers between them, its resonances and anti-resonances.
+fn model_json(fit: &FlexibleFit) -> serde_json::Value {
+    let (masses, total, stiffness, dampers, resonances, anti, anti_damping) =
+        match fit.chosen_chain() {
+            Some(c) => (
+                estimates_json(&c.masses_kg),
+                estimate_json(&c.total_mass_kg),
+                estimates_json(&c.stiffness_n_per_m),
+                estimates_json(&c.dampers_n_s_per_m),
+                estimates_json(&c.resonances_hz),
+                estimates_json(&c.anti_resonances_hz),
+                c.anti_resonance_damping.clone(),
+            ),
+            None => (
+                estimates_json(&[fit.m1_kg, fit.m2_kg]),
+                estimate_json(&fit.total_mass_kg),
+                estimates_json(&[fit.stiffness_n_per_m]),
+                estimates_json(&[fit.damper_n_s_per_m]),
+                estimates_json(&[fit.resonance_hz]),
+                estimates_json(&[fit.anti_resonance_hz]),
+                vec![fit.anti_resonance_damping.value],
+            ),
+        };
+    serde_json::json!({
+        "model": fit.model_name(),
         "modes": fit.modes,
-        "order_note": fit.order_note,
-        "two_mass_information": fit.two_mass_information,
-        "chain": fit.chain.as_ref().map(|c| {
-            let each = |v: &[Estimate]| v.iter().map(estimate).collect::<Vec<_>>();
-            serde_json::json!({
-                "modes": c.modes(),
-                "masses_kg": each(&c.masses_kg),
-                "stiffness_n_per_m": each(&c.stiffness_n_per_m),
-                "dampers_n_s_per_m": each(&c.dampers_n_s_per_m),
-                "resonances_hz": each(&c.resonances_hz),
-                "anti_resonances_hz": each(&c.anti_resonances_hz),
-                "anti_resonance_damping": c.anti_resonance_damping,
-                "residual_rms": c.residual_rms,
-                "information": c.information,
-                "iterations": c.iterations,
-                "converged": c.converged,
-            })
-        }),
-    });
-    if let (Some(source), Some(map)) = (source, value.as_object_mut()) {
-        map.insert("source".to_owned(), source.into());
+        "masses_kg": masses,
+        "total_mass_kg": total,
+        "stiffness_n_per_m": stiffness,
+        "dampers_n_s_per_m": dampers,
+        "resonances_hz": resonances,
+        "anti_resonances_hz": anti,
+        "anti_resonance_damping": anti_damping,
+        "viscous_friction_n_s_per_m": estimate_json(&fit.viscous_friction_n_s_per_m),
+        "residual_rms": fit.model_residual_rms(),
+        "iterations": fit.model_iterations(),
+        "converged": fit.model_converged(),
+        "misfit": fit.misfit,
+        "undetermined": fit.undetermined(),
+        "undetermined_note": fit.undetermined_note(),
+    })
+}
+
+/// The stages behind the model (`--stages`): the two-mass fit, and the chain fitted beside it.
+fn stages_json(fit: &FlexibleFit) -> serde_json::Value {
+    serde_json::json!({
+        "two_mass": {
+            "m1_kg": estimate_json(&fit.m1_kg),
+            "m2_kg": estimate_json(&fit.m2_kg),
+            "total_mass_kg": estimate_json(&fit.total_mass_kg),
+            "stiffness_n_per_m": estimate_json(&fit.stiffness_n_per_m),
+            "damper_n_s_per_m": estimate_json(&fit.damper_n_s_per_m),
+            "viscous_friction_n_s_per_m": estimate_json(&fit.viscous_friction_n_s_per_m),
+            "resonance_hz": estimate_json(&fit.resonance_hz),
+            "resonance_damping": fit.resonance_damping,
+            "anti_resonance_hz": estimate_json(&fit.anti_resonance_hz),
+            "anti_resonance_damping": estimate_json(&fit.anti_resonance_damping),
+            "residual_rms": fit.residual_rms,
+            "iterations": fit.iterations,
+            "converged": fit.converged,
+            "information": fit.two_mass_information,
+        },
+        "chain": fit.chain.as_ref().map(|c| serde_json::json!({
+            "modes": c.modes(),
+            "masses_kg": estimates_json(&c.masses_kg),
+            "total_mass_kg": estimate_json(&c.total_mass_kg),
+            "stiffness_n_per_m": estimates_json(&c.stiffness_n_per_m),
+            "dampers_n_s_per_m": estimates_json(&c.dampers_n_s_per_m),
+            "resonances_hz": estimates_json(&c.resonances_hz),
+            "anti_resonances_hz": estimates_json(&c.anti_resonances_hz),
+            "anti_resonance_damping": c.anti_resonance_damping,
+            "residual_rms": c.residual_rms,
+            "information": c.information,
+            "iterations": c.iterations,
+            "converged": c.converged,
+        })),
+    })
+}
+
+/// The fit as JSON: the model it gives (every figure with its 95 % bound), the band, the
+/// record's quality and the reader's notes; with `source` (`"given"` for a measured response)
+/// its key; with `stages` the fits behind the model.
+fn json(fit: &FlexibleFit, notes: &[String], source: Option<&str>, stages: bool) -> String {
+    let mut value = model_json(fit);
+    if let Some(map) = value.as_object_mut() {
+        let record = serde_json::json!({
+            "viscous_friction_fixed": fit.viscous_friction_fixed,
+            "viscous_friction_biased": fit.viscous_friction_biased,
+            "band_hz": [fit.band_hz.0, fit.band_hz.1],
+            "mean_coherence": fit.mean_coherence,
+            "saturated_share": fit.saturated_share,
+            "from_excitation": fit.source.from_excitation(),
+            "reversals": fit.reversals,
+            "measured_resonances_hz": fit.measured_resonances_hz,
+            "measured_anti_resonances_hz": fit.measured_anti_resonances_hz,
+            "warnings": fit.warnings,
+            "notes": notes,
+            "order_note": fit.order_note,
+        });
+        if let Some(record) = record.as_object() {
+            map.extend(record.clone());
+        }
+        if let Some(source) = source {
+            map.insert("source".to_owned(), source.into());
+        }
+        if stages {
+            map.insert("stages".to_owned(), stages_json(fit));
+        }
     }
     serde_json::to_string_pretty(&value).unwrap_or_default()
 }
