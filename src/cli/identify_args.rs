@@ -114,7 +114,7 @@ pub struct IdentifyArgs {
     pub band: Option<(f64, f64)>,
     /// With `--flexible`: the model's number of modes, 1 (the two-mass model) to 4, instead of
     /// the one the measured response asks for (its resonances and anti-resonances, kept when it
-    /// lowers Akaike's criterion).
+    /// lowers the information criterion).
     #[arg(long, requires = "flexible_fit", value_name = "N")]
     pub modes: Option<usize>,
     /// With `--flexible --json`: also the stages behind the model (the two-mass fit, and the

@@ -106,17 +106,93 @@ impl Minimum {
     }
 
     /// The parameters' covariance `s²·(JᵀJ)⁻¹`, `s² = Σr²/(m − n)` with `m` residuals and `n`
-    /// parameters: their standard errors are the roots of its diagonal. `None` when the
-    /// residuals do not outnumber the parameters or `JᵀJ` is singular.
+    /// parameters ([`Covariance`]: over the directions the Jacobian determines, the others
+    /// undetermined). `None` when the residuals do not outnumber the parameters or the Jacobian is
+    /// not finite.
     #[must_use]
-    pub(super) fn covariance(&self) -> Option<DMatrix<f64>> {
+    pub(super) fn covariance(&self) -> Option<Covariance> {
         let (m, n) = self.jacobian.shape();
         if m <= n {
             return None;
         }
-        let variance = self.sum_of_squares() / (m - n) as f64;
-        let normal = self.jacobian.tr_mul(&self.jacobian);
-        normal.cholesky().map(|c| c.inverse() * variance)
+        Covariance::from_jacobian(&self.jacobian, self.sum_of_squares() / (m - n) as f64)
+    }
+}
+
+/// Singular values of the Jacobian below this share of its largest are directions the data do
+/// not determine [-].
+const NULL_SHARE: f64 = 1e-9;
+
+/// A fit's parameter covariance, by the singular value decomposition of its Jacobian
+/// `J = U·Σ·Vᵀ`: `s²·V·Σ⁻²·Vᵀ` over the directions whose singular value is above
+/// [`NULL_SHARE`] of the largest, and the others kept apart. A combination of the parameters
+/// with a component along one of those has no variance (the data do not determine it); one
+/// without (a total mass where the split is not determined) has its variance.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Covariance {
+    /// `s²·V·Σ⁻²·Vᵀ` over the determined directions.
+    determined: DMatrix<f64>,
+    /// The undetermined directions, unit columns.
+    null: DMatrix<f64>,
+}
+
+impl Covariance {
+    /// The covariance of a fit whose Jacobian is `jacobian`, its residuals' variance
+    /// `variance`; `None` when either is not finite.
+    pub(crate) fn from_jacobian(jacobian: &DMatrix<f64>, variance: f64) -> Option<Self> {
+        if !variance.is_finite() || jacobian.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let n = jacobian.ncols();
+        let svd = jacobian.clone().try_svd(false, true, f64::EPSILON, 1000)?;
+        let v_t = svd.v_t?;
+        let largest = svd.singular_values.iter().copied().fold(0.0, f64::max);
+        let mut determined = DMatrix::zeros(n, n);
+        let mut null = Vec::new();
+        for (i, &sigma) in svd.singular_values.iter().enumerate() {
+            let v = v_t.row(i).transpose();
+            if sigma > NULL_SHARE * largest && sigma > 0.0 {
+                determined += &v * v.transpose() * (variance / (sigma * sigma));
+            } else {
+                null.push(v);
+            }
+        }
+        let null = if null.is_empty() {
+            DMatrix::zeros(n, 0)
+        } else {
+            DMatrix::from_columns(&null)
+        };
+        Some(Self { determined, null })
+    }
+
+    /// The covariance with `extra` parameters after these, held (of no variance).
+    #[must_use]
+    pub(crate) fn padded(self, extra: usize) -> Self {
+        let n = self.determined.nrows();
+        let mut determined = DMatrix::zeros(n + extra, n + extra);
+        determined
+            .view_mut((0, 0), (n, n))
+            .copy_from(&self.determined);
+        let mut null = DMatrix::zeros(n + extra, self.null.ncols());
+        null.view_mut((0, 0), (n, self.null.ncols()))
+            .copy_from(&self.null);
+        Self { determined, null }
+    }
+
+    /// The variance `gᵀ·C·g` of the combination of the parameters of gradient `g`; `None` when
+    /// it has a component along a direction the data do not determine, or is not finite.
+    #[must_use]
+    pub(crate) fn variance(&self, gradient: &[f64]) -> Option<f64> {
+        let n = self.determined.nrows();
+        if gradient.len() != n || gradient.iter().any(|g| !g.is_finite()) {
+            return None;
+        }
+        let g = DVector::from_column_slice(gradient);
+        if self.null.ncols() > 0 && (self.null.transpose() * &g).norm() > 1e-6 * g.norm() {
+            return None;
+        }
+        let variance = (g.transpose() * &self.determined * &g)[(0, 0)];
+        variance.is_finite().then_some(variance.max(0.0))
     }
 }
 
@@ -298,9 +374,36 @@ mod tests {
         let covariance = minimum
             .covariance()
             .expect("more residuals than parameters");
-        for (c, e) in covariance.iter().zip(expected.iter()) {
-            assert_relative_eq!(*c, *e, max_relative = 1e-5);
+        for g in [[1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, -2.0]] {
+            let v = DVector::from_column_slice(&g);
+            let want = (v.transpose() * &expected * &v)[(0, 0)];
+            let got = covariance.variance(&g).expect("determined");
+            assert_relative_eq!(got, want, max_relative = 1e-5);
         }
+        // Two parameters the data cannot tell apart (r depends on a + b only): their sum has a
+        // variance, each alone none.
+        let residuals = |p: &[f64], r: &mut Vec<f64>| {
+            r.clear();
+            r.extend(
+                t.iter()
+                    .zip(&y)
+                    .map(|(t, y)| (p[0] + p[1]) * (-b * t).exp() - y),
+            );
+        };
+        let minimum = minimise(
+            residuals,
+            &[1.0, 1.0],
+            Options::default(),
+            Budget::default(),
+        );
+        let covariance = minimum.covariance().expect("a covariance");
+        assert_eq!(covariance.variance(&[1.0, 0.0]), None, "a alone");
+        assert!(
+            covariance
+                .variance(&[1.0, 1.0])
+                .is_some_and(|v| v > 0.0 && v.is_finite()),
+            "a + b"
+        );
     }
     #[test]
     fn a_step_into_non_finite_residuals_or_out_of_the_box_is_refused() {

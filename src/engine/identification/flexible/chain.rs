@@ -20,8 +20,8 @@
 //!
 //! **The fit** is Levenberg–Marquardt on the logarithms of the masses, stiffnesses and dampers,
 //! the residual and weights the two-mass fit's; `fv` is held at the two-mass fit's (the rigid
-//! body's lines decide it, not the modes). Its Akaike criterion over the same residuals,
-//! `L·ln(RSS/L) + 2p` for `L` residuals and `p` parameters, compares it with the two-mass fit.
+//! body's lines decide it, not the modes). Its information criterion over the same residuals,
+//! `L·ln(RSS/L) + p·ln(L)` for `L` residuals and `p` parameters, compares it with the two-mass fit.
 
 use std::f64::consts::TAU;
 
@@ -337,7 +337,7 @@ pub struct ChainFit {
     pub anti_resonance_damping: Vec<f64>,
     /// RMS over the used lines of `|ln(model/measured)|` [-], as the two-mass fit's.
     pub residual_rms: f64,
-    /// Akaike's criterion of the fit, `L·ln(RSS/L) + 2p` over its `L` weighted residuals: the
+    /// The Bayesian information criterion of the fit, `L·ln(RSS/L) + p·ln(L)` over its `L` weighted residuals: the
     /// lower, the better the order.
     pub information: f64,
     /// Iterations of the fit.

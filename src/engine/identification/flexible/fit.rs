@@ -102,9 +102,9 @@ pub struct FlexibleFit {
     /// resonance or anti-resonance, the two-mass model misfits) or one was asked for.
     pub chain: Option<ChainFit>,
     /// The modes of the model the fit gives: 1 (the two-mass model above) or the chain's, the
-    /// one of lower Akaike criterion unless an order was asked for.
+    /// one of lower information criterion unless an order was asked for.
     pub modes: usize,
-    /// The two-mass fit's Akaike criterion, over the same residuals as the chain's.
+    /// The two-mass fit's information criterion, over the same residuals as the chain's.
     pub two_mass_information: f64,
     /// How the order was chosen, a sentence.
     pub order_note: String,

@@ -208,7 +208,7 @@ pub(super) fn fit(
     let misfit = model_warnings(
         &mut warnings,
         &order,
-        &responses[0],
+        &responses,
         residual_rms,
         &measured_resonances_hz,
     );

@@ -108,7 +108,7 @@ pub fn identify_flexible_in(
 /// A record whose resolution keeps the band from reaching a third of the anti-resonance, which
 /// the fit needs below the mode, is refused with how long it must be. The order is the number of
 /// resonances or anti-resonances the measured response shows (two where the two-mass model
-/// misfits), kept when it lowers Akaike's criterion below the two-mass model's; an order asked
+/// misfits), kept when it lowers the information criterion below the two-mass model's; an order asked
 /// for is fitted as asked.
 ///
 /// # Errors
@@ -439,16 +439,36 @@ fn measured(output: OutputSignal, frf: Frf, band: (f64, f64)) -> MeasuredRespons
     }
 }
 
+/// The RMS of the white noise on `position` [m]: the median absolute second difference over
+/// `0.6745·√6` (white noise's second difference has six times its variance; the median ignores
+/// the motion's own, which is small between samples). 0 for a quantised record that holds still
+/// between its counts.
+fn position_noise_m(position: &[f64]) -> f64 {
+    let mut second: Vec<f64> = position
+        .windows(3)
+        .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+        .collect();
+    if second.is_empty() {
+        return 0.0;
+    }
+    let middle = second.len() / 2;
+    let (_, median, _) = second.select_nth_unstable_by(middle, f64::total_cmp);
+    *median / (0.6745 * 6.0_f64.sqrt())
+}
+
 /// How many times `position` turns back by more than a dead band of four of its smallest steps
-/// (its encoder's count, for a quantised record; at least 1 nm): the reversals of the axis, at
-/// each of which dry friction changes sign, not its encoder's flicker.
+/// (its encoder's count, for a quantised record), ten times its noise's RMS
+/// ([`position_noise_m`]) and 1 nm, whichever is largest: the reversals of the axis, at each of
+/// which dry friction changes sign, not its encoder's flicker or its noise.
 fn reversals(position: &[f64]) -> usize {
     let step = position
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
         .filter(|d| *d > 0.0)
         .fold(f64::INFINITY, f64::min);
-    let dead_band = if step.is_finite() { 4.0 * step } else { 0.0 }.max(1e-9);
+    let dead_band = if step.is_finite() { 4.0 * step } else { 0.0 }
+        .max(10.0 * position_noise_m(position))
+        .max(1e-9);
     let Some(&first) = position.first() else {
         return 0;
     };

@@ -21,7 +21,7 @@
 //!   the motor position's.
 //! - `sampled`: the exact sampled response of a model written as modes.
 //! - `response`: the measured response, a figure with its bound, and a model with a sampled
-//!   response: its residuals, its fit, its RMS and Akaike's criterion.
+//!   response: its residuals, its fit, its RMS and the information criterion.
 //! - `two_mass`: the two-mass model ([`TwoMass`]), its start from the accelerance's peaks, its
 //!   fit.
 //! - `chain`: the chain of masses ([`Chain`]), its start from the measured spectra, its fit.

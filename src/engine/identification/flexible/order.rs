@@ -1,17 +1,20 @@
 //! The model order a record asks for: the chain fitted beside the two-mass model when the
 //! measured response shows more than one resonance or anti-resonance (or the two-mass model
-//! misfits), kept when it lowers Akaike's criterion; and the warnings about the model the fit
+//! misfits), kept when it lowers the information criterion; and the warnings about the model the fit
 //! gives (its convergence, its misfit and where it misses). It stands on both models.
 
 use super::chain::{self, ChainFit, MAX_MODES};
 use super::record::DriveSetup;
-use super::response::{MeasuredResponse, measured_extremes};
+use super::response::{MeasuredResponse, measured_extremes, misfit_beyond_noise};
 use super::two_mass::TwoMass;
 use super::watch::{FitStage, FitWatch};
+use crate::engine::identification::digits::quantity_text;
 use crate::engine::identification::least_squares::{Budget, Stop};
 
-/// The residual beyond which the two-mass model is said not to fit [-]: five times what a
-/// two-mass axis leaves under the acceptance's noise (about 0.02).
+/// The misfit beyond the record's noise at which a model is said not to fit [-]: five times what
+/// a two-mass axis leaves under the acceptance's noise (about 0.02). The misfit is the residual
+/// line by line beyond what the estimate's noise gives the line (`misfit_beyond_noise`): a
+/// correct model on a noisy record leaves about 0.
 pub const MISFIT_RESIDUAL: f64 = 0.1;
 
 /// A sentence when the fitted model misses `motor`'s measurement (a residual beyond
@@ -19,18 +22,18 @@ pub const MISFIT_RESIDUAL: f64 = 0.1;
 /// own misfit is more than twice the residual, by its worst line (the four worst stretches).
 fn misfit_warning(
     motor: &MeasuredResponse,
-    residual_rms: f64,
+    (residual_rms, misfit): (f64, f64),
     resonances_hz: &[f64],
 ) -> Option<String> {
-    if residual_rms <= MISFIT_RESIDUAL {
+    if misfit <= MISFIT_RESIDUAL {
         return None;
     }
-    let misfit = |k: usize| (motor.model[k] / motor.frf.response[k]).ln().norm();
+    let off_at = |k: usize| (motor.model[k] / motor.frf.response[k]).ln().norm();
     // (the stretch's worst misfit, its frequency)
     let mut stretches: Vec<(f64, f64)> = Vec::new();
     let mut current: Option<(f64, f64)> = None;
     for (k, &f) in motor.frf.frequency_hz.iter().enumerate() {
-        let off = if motor.used[k] { misfit(k) } else { 0.0 };
+        let off = if motor.used[k] { off_at(k) } else { 0.0 };
         if off > 2.0 * residual_rms {
             current = Some(match current {
                 Some((worst, at)) if worst >= off => (worst, at),
@@ -47,9 +50,10 @@ fn misfit_warning(
     let named: Vec<String> = at.iter().map(|f| format!("{f:.1} Hz")).collect();
     Some(
         format!(
-            "the two-mass model does not fit this record: its residual is {residual_rms:.2}, beyond \
-         the {MISFIT_RESIDUAL} a two-mass axis leaves{}; the axis may have a further mode: cut \
-         the band below it (--band) or fit a model with more modes",
+            "the two-mass model does not fit this record: its residual is {residual_rms:.2}, \
+         {misfit:.2} beyond the record's noise where a two-mass axis leaves under \
+         {MISFIT_RESIDUAL}{}; the axis may have a further mode: cut the band below it (--band) or \
+         fit a model with more modes",
             if named.is_empty() {
                 String::new()
             } else {
@@ -68,14 +72,14 @@ fn misfit_warning(
     )
 }
 
-/// A sentence when the chain fitted misses the measurement still (a residual beyond
-/// [`MISFIT_RESIDUAL`]).
-fn chain_misfit_warning(chain: &ChainFit) -> Option<String> {
-    (chain.residual_rms > MISFIT_RESIDUAL).then(|| {
+/// A sentence when the chain fitted misses the measurement still (a `misfit` beyond the
+/// record's noise over [`MISFIT_RESIDUAL`]).
+fn chain_misfit_warning(chain: &ChainFit, misfit: f64) -> Option<String> {
+    (misfit > MISFIT_RESIDUAL).then(|| {
         format!(
-            "the {}-mode model does not fit this record either: its residual is {:.2}, beyond the \
-             {MISFIT_RESIDUAL} a well-fitted axis leaves; cut the band (--band) or ask for another \
-             order (--modes)",
+            "the {}-mode model does not fit this record either: its residual is {:.2}, {misfit:.2} \
+             beyond the record's noise where a well-fitted axis leaves under {MISFIT_RESIDUAL}; cut \
+             the band (--band) or ask for another order (--modes)",
             chain.modes(),
             chain.residual_rms
         )
@@ -88,11 +92,19 @@ fn chain_misfit_warning(chain: &ChainFit) -> Option<String> {
 pub(super) fn model_warnings(
     warnings: &mut Vec<String>,
     order: &Order,
-    motor: &MeasuredResponse,
+    responses: &[MeasuredResponse],
     residual_rms: f64,
     resonances_hz: &[f64],
 ) -> bool {
-    let misfit = match order.chain.as_ref().filter(|c| c.modes() == order.modes) {
+    let misfit = misfit_beyond_noise(responses);
+    let motor = &responses[0];
+    warnings.extend(
+        order
+            .undetermined
+            .iter()
+            .map(|r| format!("the data do not determine every mode asked for: {r}")),
+    );
+    let warning = match order.chain.as_ref().filter(|c| c.modes() == order.modes) {
         Some(c) => {
             warnings.retain(|w| !w.starts_with("the fit stopped"));
             if !c.converged {
@@ -102,12 +114,12 @@ pub(super) fn model_warnings(
                     c.iterations
                 ));
             }
-            chain_misfit_warning(c)
+            chain_misfit_warning(c, misfit)
         }
-        None => misfit_warning(motor, residual_rms, resonances_hz),
+        None => misfit_warning(motor, (residual_rms, misfit), resonances_hz),
     };
-    let misfits = misfit.is_some();
-    warnings.extend(misfit);
+    let misfits = warning.is_some();
+    warnings.extend(warning);
     misfits
 }
 
@@ -119,12 +131,14 @@ pub(super) struct Order {
     pub(super) modes: usize,
     /// How the order was chosen, a sentence.
     pub(super) note: String,
+    /// Why the data do not determine a mode of the chain asked for (each a sentence).
+    pub(super) undetermined: Vec<String>,
 }
 
 /// Fits the chain the response asks for (its resonances, a load signal's too, or its
 /// anti-resonances, counted; two where the two-mass model's residual is beyond
 /// [`MISFIT_RESIDUAL`]), or `modes_asked`, beside the two-mass `model` (its residual and
-/// criterion `two_mass`), and keeps the one of lower Akaike criterion unless an order was asked
+/// criterion `two_mass`), and keeps the one of lower information criterion unless an order was asked
 /// for; the responses then show the chain's model.
 pub(super) fn choose_order(
     responses: &mut [MeasuredResponse],
@@ -135,49 +149,62 @@ pub(super) fn choose_order(
     modes_asked: Option<usize>,
     (budget, watch): (Budget<'_>, &FitWatch<'_>),
 ) -> Order {
-    // A load signal shows every resonance, also a mode that hardly moves the motor.
-    let load_resonances_hz = responses
-        .get(1)
-        .map_or_else(Vec::new, |load| measured_extremes(load).0);
-    let resonances_for_order = if load_resonances_hz.len() > measured_resonances_hz.len() {
-        &load_resonances_hz[..]
-    } else {
-        measured_resonances_hz
-    };
+    let resonances_for_order = resonances_for_order(responses, measured_resonances_hz);
+    let resonances_for_order = &resonances_for_order[..];
     let shown = resonances_for_order
         .len()
         .max(measured_anti_resonances_hz.len());
-    let wanted = modes_asked.unwrap_or(if shown >= 2 || residual_rms > MISFIT_RESIDUAL {
-        shown.clamp(2, MAX_MODES)
-    } else {
-        1
-    });
-    let chain = (wanted >= 2).then(|| {
-        (watch.progress)(FitStage::Chain(wanted));
-        chain::fit(
+    let wanted = modes_asked.unwrap_or(
+        if shown >= 2 || misfit_beyond_noise(responses) > MISFIT_RESIDUAL {
+            shown.clamp(2, MAX_MODES)
+        } else {
+            1
+        },
+    );
+    // The chain asked for, or the highest order whose every mode the data determine.
+    let band = used_band(responses);
+    let (mut chain, mut rejected) = (None, Vec::new());
+    let mut modes = wanted;
+    while modes >= 2 && budget.spent().is_none() {
+        (watch.progress)(FitStage::Chain(modes));
+        let fitted = chain::fit(
             responses,
-            wanted,
+            modes,
             model,
             (resonances_for_order, measured_anti_resonances_hz),
             setup,
             te,
             budget,
-        )
-    });
-    if chain.is_some() && modes_asked.is_none() && budget.spent() == Some(Stop::OutOfTime) {
+        );
+        let reason = undetermined_mode(&fitted, band);
+        let keep = reason.is_none() || modes_asked.is_some();
+        rejected.extend(reason.map(|r| format!("a {modes}-mode chain {r}")));
+        if keep {
+            chain = Some(fitted);
+            break;
+        }
+        modes -= 1;
+    }
+    if modes_asked.is_none() && budget.spent() == Some(Stop::OutOfTime) {
         return Order {
             chain: None,
             modes: 1,
             note: format!(
                 "the two-mass model: the {wanted}-mode fit did not end within the fit's time limit"
             ),
+            undetermined: Vec::new(),
         };
     }
-    let (modes, note) = match &chain {
+    let dropped = if rejected.is_empty() || modes_asked.is_some() {
+        String::new()
+    } else {
+        format!(" ({})", rejected.join("; "))
+    };
+    let (modes, mut note) = match &chain {
         Some(c) if modes_asked.is_some() || c.information < two_mass_information => (
             c.modes(),
             format!(
-                "{} modes{}: residual {:.3} against the two-mass model's {residual_rms:.3}, Akaike's criterion {:.0} against {two_mass_information:.0}",
+                "{} modes{}: residual {:.3} against the two-mass model's {residual_rms:.3}, information criterion {:.0} against {two_mass_information:.0}",
                 c.modes(),
                 if modes_asked.is_some() {
                     " as asked".to_owned()
@@ -195,22 +222,107 @@ pub(super) fn choose_order(
         Some(c) => (
             1,
             format!(
-                "the two-mass model: a {}-mode fit does not lower Akaike's criterion ({:.0} against {two_mass_information:.0})",
+                "the two-mass model: a {}-mode fit does not lower the information criterion ({:.0} against {two_mass_information:.0})",
                 c.modes(),
                 c.information
             ),
         ),
+        None if !rejected.is_empty() => (1, "the two-mass model".to_owned()),
         None => (
             1,
             "the two-mass model: the response shows one resonance and one anti-resonance"
                 .to_owned(),
         ),
     };
+    note.push_str(&dropped);
     if let Some(c) = chain.as_ref().filter(|c| c.modes() == modes) {
         // The responses show the model the fit gives.
         for (m, modelled) in responses.iter_mut().zip(&c.model_responses) {
             m.model.clone_from(modelled);
         }
     }
-    Order { chain, modes, note }
+    Order {
+        chain,
+        modes,
+        note,
+        undetermined: if modes_asked.is_some() {
+            rejected
+        } else {
+            Vec::new()
+        },
+    }
+}
+
+/// The resonances the order counts: the motor response's `measured_resonances_hz`, or a load
+/// signal's when it shows more (it sees a mode that hardly moves the motor) \[Hz].
+fn resonances_for_order(
+    responses: &[MeasuredResponse],
+    measured_resonances_hz: &[f64],
+) -> Vec<f64> {
+    let load_resonances_hz = responses
+        .get(1)
+        .map_or_else(Vec::new, |load| measured_extremes(load).0);
+    if load_resonances_hz.len() > measured_resonances_hz.len() {
+        load_resonances_hz
+    } else {
+        measured_resonances_hz.to_vec()
+    }
+}
+
+/// The band of `responses`' used lines, lowest and highest \[Hz].
+fn used_band(responses: &[MeasuredResponse]) -> (f64, f64) {
+    responses
+        .iter()
+        .flat_map(|m| {
+            m.frf
+                .frequency_hz
+                .iter()
+                .zip(&m.used)
+                .filter(|(_, used)| **used)
+                .map(|(f, _)| *f)
+        })
+        .fold((f64::INFINITY, 0.0), |(lo, hi), f| (lo.min(f), hi.max(f)))
+}
+
+/// Why the data do not determine a mode of `chain` fitted over `band`: a mass or a spring not
+/// positive and finite, a mode missing, a resonance or an anti-resonance outside the band (by
+/// more than 2 %) or without a bound; `None` when they determine every mode.
+fn undetermined_mode(chain: &ChainFit, band: (f64, f64)) -> Option<String> {
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !(chain.model.masses_kg.iter().all(|m| positive(*m))
+        && chain
+            .model
+            .springs
+            .iter()
+            .all(|(k, c)| positive(*k) && c.is_finite()))
+    {
+        return Some("has a mass or a spring that is not positive and finite".to_owned());
+    }
+    let modes = chain.modes();
+    if chain.resonances_hz.len() != modes || chain.anti_resonances_hz.len() != modes {
+        return Some("loses a mode (a spring too soft or too stiff to oscillate)".to_owned());
+    }
+    let (lo, hi) = (band.0 / 1.02, band.1 * 1.02);
+    for (kind, estimates) in [
+        ("resonance", &chain.resonances_hz),
+        ("anti-resonance", &chain.anti_resonances_hz),
+    ] {
+        for f in estimates {
+            if !(lo..=hi).contains(&f.value) {
+                return Some(format!(
+                    "puts a {kind} at {}, outside the band {:.2} to {:.2} Hz the record holds",
+                    quantity_text(f.value, 2, "Hz"),
+                    band.0,
+                    band.1
+                ));
+            }
+            if f.relative_95.is_none() {
+                return Some(format!(
+                    "has a {kind} at {} the record does not determine (no bound)",
+                    quantity_text(f.value, 2, "Hz")
+                ));
+            }
+        }
+    }
+    None
 }

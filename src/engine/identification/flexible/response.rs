@@ -3,7 +3,7 @@
 //! bound ([`Estimate`]), and a model with a sampled response ([`SampledModel`]): its residuals
 //! against the measured lines, its fit by Levenberg–Marquardt
 //! ([`least_squares`](crate::engine::identification::least_squares)) on the logarithms of its
-//! parameters, and the RMS and Akaike's criterion of a fit. Both models (the two-mass model and
+//! parameters, and the RMS and the information criterion of a fit. Both models (the two-mass model and
 //! the chain) stand on it; it names neither.
 //!
 //! **The residual** of a line is the complex logarithm of model over measurement, its real part
@@ -12,19 +12,20 @@
 //! coherence `γ²` (capped at 0.999). A resonance and a notch then weigh as much as the mass
 //! lines between them, and a noisy line less. The parameters' 95 % bounds are `1.96` standard
 //! errors from the fit's covariance (in logarithms, hence relative), the derived figures' by the
-//! same covariance through their gradients. Akaike's criterion over the same residuals,
-//! `L·ln(RSS/L) + 2p` for `L` residuals and `p` parameters, compares fits of different orders.
+//! same covariance through their gradients. The Bayesian (Schwarz) information criterion over the
+//! same residuals, `L·ln(RSS/L) + p·ln(L)` for `L` residuals and `p` parameters, compares fits of
+//! different orders: its penalty, `ln L` a parameter where Akaike's is 2, keeps a mode fitted to
+//! noise out.
 
 use std::f64::consts::TAU;
 
-use nalgebra::{DMatrix, DVector};
 use realfft::num_complex::Complex64;
 
 use super::record::{DriveSetup, OutputSignal};
 use super::sampled::Sampled;
 use crate::engine::identification::digits::{percent_text, quantity_text};
 use crate::engine::identification::frf::Frf;
-use crate::engine::identification::least_squares::{self, Budget, Minimum, Options};
+use crate::engine::identification::least_squares::{self, Budget, Covariance, Minimum, Options};
 
 /// The phase of `response` at each line \[deg], unwrapped: continuous from the first line, each
 /// step the shortest turn (for plots that would otherwise jump at ±180°).
@@ -101,17 +102,13 @@ impl Estimate {
     /// it is not finite).
     pub(crate) fn from_covariance(
         value: f64,
-        covariance: Option<&DMatrix<f64>>,
+        covariance: Option<&Covariance>,
         gradient: &[f64],
     ) -> Self {
         // A variance that is not finite is no bound (`NaN.max(0.0)` would read as a certain one).
         let relative_95 = covariance
-            .map(|cov| {
-                let g = DVector::from_column_slice(gradient);
-                (g.transpose() * cov * &g)[(0, 0)]
-            })
-            .filter(|variance| variance.is_finite())
-            .map(|variance| 1.96 * variance.max(0.0).sqrt());
+            .and_then(|cov| cov.variance(gradient))
+            .map(|variance| 1.96 * variance.sqrt());
         Self { value, relative_95 }
     }
 }
@@ -134,7 +131,11 @@ pub struct MeasuredResponse {
 pub const PROMINENCE_DB: f64 = 6.0;
 
 /// The prominent maxima and minima of `response`'s measured accelerance over its used lines
-/// (smoothed over five lines): its resonances and anti-resonances \[Hz].
+/// (smoothed over five lines): its resonances and anti-resonances \[Hz]. Prominent: standing
+/// [`PROMINENCE_DB`] beyond the response on either side, and four standard deviations of the
+/// difference of two smoothed levels as noisy as the extreme's (from the coherence) where that
+/// is more: the largest of many lines of noise alone reaches about that, so that a noisy stretch
+/// of the response adds no mode.
 pub(super) fn measured_extremes(response: &MeasuredResponse) -> (Vec<f64>, Vec<f64>) {
     let frf = &response.frf;
     let lines: Vec<usize> = (0..frf.frequency_hz.len())
@@ -157,24 +158,40 @@ pub(super) fn measured_extremes(response: &MeasuredResponse) -> (Vec<f64>, Vec<f
             window.iter().sum::<f64>() / window.len() as f64
         })
         .collect();
+    // The smoothed level's standard deviation at each line [dB]: over the smoothing's five
+    // lines, each 20·log10(e)/w ([`noise_weight`]: the coherence corrected for its few averages),
+    // their mean's.
+    let noise_db: Vec<f64> = (0..lines.len())
+        .map(|i| {
+            let window = &lines[i.saturating_sub(2)..(i + 3).min(lines.len())];
+            let variance: f64 = window
+                .iter()
+                .map(|&k| (8.686 / noise_weight(frf.coherence[k], frf.averages)).powi(2))
+                .sum();
+            variance.sqrt() / window.len() as f64
+        })
+        .collect();
     let prominent = |curve: &[f64]| -> Vec<f64> {
         (1..curve.len().saturating_sub(1))
             .filter(|&i| curve[i] > curve[i - 1] && curve[i] >= curve[i + 1])
             .filter(|&i| {
                 // The lowest point between this maximum and a higher one (or the end), each side.
                 let side = |range: &mut dyn Iterator<Item = usize>| {
-                    let mut low = curve[i];
+                    let mut low = (curve[i], i);
                     for j in range {
                         if curve[j] > curve[i] {
                             break;
                         }
-                        low = low.min(curve[j]);
+                        if curve[j] < low.0 {
+                            low = (curve[j], j);
+                        }
                     }
                     low
                 };
                 let left = side(&mut (0..i).rev());
                 let right = side(&mut (i + 1..curve.len()));
-                curve[i] - left.max(right) >= PROMINENCE_DB
+                let base = left.0.max(right.0);
+                curve[i] - base >= PROMINENCE_DB.max(4.0 * std::f64::consts::SQRT_2 * noise_db[i])
             })
             .map(|i| frf.frequency_hz[lines[i]])
             .collect()
@@ -217,7 +234,77 @@ pub(super) fn counts_against(
     votes.len() >= 3 && votes.iter().filter(|v| **v < 0.0).count() * 4 > votes.len() * 3
 }
 
-/// Each used line's weight, `√(2·n·γ²/(1 − γ²))`.
+/// The misfit of `responses`' models (their `model` filled) beyond the estimate's noise [-]: the
+/// RMS over the used lines of `√max(0, |rₖ|² − nₖ²)`, `rₖ` a line's `ln(model/measured)` and
+/// `nₖ²` what noise alone gives it, the larger of the coherence's figure (`2/w²`, `w` its
+/// [`noise_weight`]) and the residual's own scatter from line to line about it (the median of
+/// `|rₖ − rₖ₊₂|²` over the 41 lines about it, over `2·ln 2`, that of white noise: noise differs from one line to the next
+/// but one, a model's misfit hardly does, and the median ignores the few lines of a sharp mode
+/// it misses). Over the lines the noise does not dominate ([`JUDGED_COHERENCE`]). A correct model on a noisy
+/// record leaves about 0; the coherence of few averages reads high, and the scatter reads the
+/// noise the record has.
+pub(super) fn misfit_beyond_noise(responses: &[MeasuredResponse]) -> f64 {
+    let (mut lines, mut squares) = (0usize, 0.0);
+    for m in responses {
+        if m.model.len() != m.frf.response.len() {
+            continue;
+        }
+        let used: Vec<usize> = (0..m.used.len()).filter(|&k| m.used[k]).collect();
+        let residual = |k: usize| (m.model[k] / m.frf.response[k]).ln();
+        // |rₖ − rₖ₊₂|² at each used line but the last two, then the local median of it.
+        let scatter: Vec<f64> = used
+            .windows(3)
+            .map(|pair| (residual(pair[2]) - residual(pair[0])).norm_sqr())
+            .collect();
+        for (i, &k) in used.iter().enumerate() {
+            if corrected_coherence(m.frf.coherence[k], m.frf.averages) < JUDGED_COHERENCE {
+                continue;
+            }
+            let near = &scatter[i.saturating_sub(SCATTER_LINES).min(scatter.len())
+                ..(i + SCATTER_LINES + 1).min(scatter.len())];
+            let floor = median(near) / (2.0 * std::f64::consts::LN_2);
+            let noise = (2.0 / noise_weight(m.frf.coherence[k], m.frf.averages).powi(2)).max(floor);
+            lines += 1;
+            squares += (residual(k).norm_sqr() - noise).max(0.0);
+        }
+    }
+    (squares / lines.max(1) as f64).sqrt()
+}
+
+/// The lowest corrected coherence of a line a misfit is judged on [-]: its signal four times its
+/// noise's power at least, where the logarithm's error is the coherence's.
+const JUDGED_COHERENCE: f64 = 0.8;
+
+/// Lines either side of a line over which the residual's scatter is read: a sharp mode's few
+/// lines do not move the median of 41.
+const SCATTER_LINES: usize = 20;
+
+/// The median of `values`, 0 for none.
+fn median(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let mut sorted = values.to_vec();
+    let middle = sorted.len() / 2;
+    *sorted.select_nth_unstable_by(middle, f64::total_cmp).1
+}
+
+/// The [`weight`] of a line as the noise figures take it: with the coherence estimated from `n`
+/// averages corrected for its bias, `(n·γ̂² − 1)/(n − 1)` (an estimate from few averages reads
+/// high where the true coherence is low).
+fn noise_weight(coherence: f64, averages: usize) -> f64 {
+    weight(corrected_coherence(coherence, averages), averages)
+}
+
+/// The coherence estimated from `averages` averages corrected for its bias,
+/// `(n·γ̂² − 1)/(n − 1)`, in `[10⁻³, 0.999]`.
+fn corrected_coherence(coherence: f64, averages: usize) -> f64 {
+    let n = averages.max(2) as f64;
+    ((n * coherence - 1.0) / (n - 1.0)).clamp(1e-3, 0.999)
+}
+
+/// Each used line's weight, `√(2·n·γ²/(1 − γ²))`: the inverse of the standard deviation of
+/// each part of the estimate's complex logarithm.
 fn weight(coherence: f64, averages: usize) -> f64 {
     let g = coherence.min(0.999);
     (2.0 * averages as f64 * g / (1.0 - g)).sqrt()
@@ -318,21 +405,30 @@ pub(super) fn residual_rms(responses: &[MeasuredResponse], modelled: &[Vec<Compl
     (squares / lines.max(1) as f64).sqrt()
 }
 
-/// Akaike's criterion `L·ln(RSS/L) + 2p` of a minimum over its `L` residuals and `p` parameters.
+/// The Bayesian information criterion `L·ln(RSS/L) + p·ln(L)` of a minimum over its `L`
+/// residuals and `p` parameters.
 pub(super) fn information(minimum: &Minimum) -> f64 {
     let l = minimum.residuals.len().max(1) as f64;
     let p = minimum.parameters.len() as f64;
-    l * (minimum.sum_of_squares() / l).ln() + 2.0 * p
+    l * (minimum.sum_of_squares() / l).ln() + p * l.ln()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DMatrix;
 
     #[test]
     fn a_figure_without_a_bound_says_undetermined_and_never_nan() {
-        let singular = DMatrix::from_element(2, 2, 1.0) * f64::NAN;
-        for covariance in [None, Some(&singular)] {
+        // A Jacobian whose two columns are one: neither parameter alone is determined.
+        let singular = Covariance::from_jacobian(&DMatrix::from_element(3, 2, 1.0), 1e-4);
+        assert!(singular.is_some(), "a finite Jacobian has a covariance");
+        let not_finite = Covariance::from_jacobian(&DMatrix::from_element(3, 2, f64::NAN), 1e-4);
+        assert!(
+            not_finite.is_none(),
+            "a Jacobian that is not finite has none"
+        );
+        for covariance in [None, singular.as_ref()] {
             let e = Estimate::from_covariance(0.030_12, covariance, &[1.0, 0.0]);
             assert_eq!(e.relative_95, None, "no bound from {covariance:?}");
             let text = e.text(3, "kg");

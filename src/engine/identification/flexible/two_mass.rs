@@ -25,7 +25,7 @@ use super::error::FlexibleError;
 use super::record::{DriveSetup, OutputSignal};
 use super::response::{MeasuredResponse, SampledModel, fit_logarithms};
 use super::sampled::{Sampled, sampled_response};
-use crate::engine::identification::least_squares::{Budget, Minimum};
+use crate::engine::identification::least_squares::{Budget, Covariance, Minimum};
 use crate::engine::model::eigen::eigenvalues;
 use crate::engine::model::plant::PlantConfig;
 
@@ -278,7 +278,7 @@ pub(super) fn fit_two_mass(
     te: f64,
     fixed_fv: f64,
     budget: Budget<'_>,
-) -> (Minimum, Option<DMatrix<f64>>, bool) {
+) -> (Minimum, Option<Covariance>, bool) {
     let run = |start: &[f64]| {
         fit_logarithms(
             responses,
@@ -293,16 +293,12 @@ pub(super) fn fit_two_mass(
     // fv shows only in the phase below the friction's pole `fv/(m1 + m2)`, often far below
     // the band: undetermined (a bound over 50 %, or driven toward 0), it is held instead.
     let fv_fixed = covariance.as_ref().is_none_or(|c| {
-        let bound = 1.96 * c[(4, 4)].sqrt();
-        bound.is_nan() || bound >= 0.5
+        c.variance(&[0.0, 0.0, 0.0, 0.0, 1.0])
+            .is_none_or(|v| 1.96 * v.sqrt() >= 0.5)
     });
     if fv_fixed {
         minimum = run(&start.logarithms()[..4]);
-        covariance = minimum.covariance().map(|c| {
-            let mut padded = DMatrix::zeros(5, 5);
-            padded.view_mut((0, 0), (4, 4)).copy_from(&c);
-            padded
-        });
+        covariance = minimum.covariance().map(|c| c.padded(1));
     }
     (minimum, covariance, fv_fixed)
 }
