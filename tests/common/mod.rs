@@ -7,8 +7,10 @@
 //! (the scorecard's headline), `cli.rs` (the command line run as a user would) with `refused.rs`
 //! (its bad input), `allowed.rs` (allowed scenarios drawn from the schema), `strict_cc.rs` (the C
 //! compiler at its strictest), `c_proof.rs` (a generated C module proved against the engine),
-//! `stiff_axis.rs` (the stiff axis the notch-placement tests identify) and `sources.rs` (the
-//! crate's source files, for the tests that read the code).
+//! `stiff_axis.rs` (the stiff axis the notch-placement tests identify), `flexible_records.rs`
+//! (simulated records of flexible axes with real records' defects, for the flexible fit's tests,
+//! on the chain simulator of `flexible_chain.rs`, which it includes) and `sources.rs` (the crate's
+//! source files, for the tests that read the code).
 
 use egui_kittest::Harness;
 use pfc_workbench::gui::{PersistedState, WorkbenchApp};
