@@ -11,8 +11,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use pfc_workbench::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace};
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::identification::{
-    AxisSetup, DriveSetup, Experiment, ReadOptions, Record, identify_flexible, read_record,
-    simulate_experiment,
+    AxisSetup, DriveSetup, Experiment, ExperimentRecord, ReadOptions, Record, identify_flexible,
+    read_record, simulate_experiment,
 };
 use pfc_workbench::engine::linear;
 use pfc_workbench::engine::model::disturbance::DisturbanceKind;
@@ -23,6 +23,9 @@ use pfc_workbench::engine::studies::{
     AutoTuneConfig, Comparison, MapConfig, MismatchRanges, MoveSearch, Sampling, Suppressor,
     autotune, ideal_curves, run_envelope, run_map,
 };
+use rand::SeedableRng as _;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution as _, Normal};
 
 /// The binary's allocator (`src/main.rs`), so that a run costs here what it costs there.
 #[global_allocator]
@@ -252,7 +255,8 @@ fn maps(c: &mut Criterion) {
 
 /// The flexible model identified from the issue's experiment: a 10 s closed-loop chirp at 2 kHz
 /// on the default axis (1 µm encoder, 1 N dry friction, 0.05 A RMS of current noise); the
-/// estimate (Welch H1 from the excitation) and the fit, not the simulated experiment.
+/// estimate (Welch H1 from the excitation) and the fit, not the simulated experiment; the same on
+/// three-mass axes, with position noise, and 20 s at 4 kHz.
 fn identification(c: &mut Criterion) {
     let plant = PlantConfig {
         encoder_resolution_m: Some(1e-6),
@@ -278,11 +282,7 @@ fn identification(c: &mut Criterion) {
     // A third mass, 3 kg on an 8 Hz spring behind the load: the two-mass fit, then the 2-mode
     // chain the response asks for.
     let three = PlantConfig {
-        chain: vec![ChainMass {
-            mass_kg: 3.0,
-            stiffness_n_per_m: 3.0 * (std::f64::consts::TAU * 8.0).powi(2),
-            damping_ratio: 0.02,
-        }],
+        chain: behind_the_load_at_8_hz(3.0),
         ..plant
     };
     let record = simulate_experiment(&three, &experiment).expect("the experiment");
@@ -298,6 +298,88 @@ fn identification(c: &mut Criterion) {
             let fit = identify_flexible(&measured, &setup).expect("a fit");
             assert_eq!(fit.modes, 2, "the chain is fitted");
             black_box(fit)
+        });
+    });
+    // Issue 37's speed: a three-mass 10 s record at 2 kHz (5 kg behind the load on a spring
+    // that holds it at 8 Hz), clean and with 2 µm RMS of white noise on the motor position (a
+    // noisy record no slower than a clean one); and a 20 s two-mass record at 4 kHz.
+    let three = PlantConfig {
+        chain: behind_the_load_at_8_hz(5.0),
+        ..three
+    };
+    let record = experiment_record(&three, 5e-4, 10.0);
+    let setup = DriveSetup::of(&three);
+    bench_flexible_fit(
+        c,
+        "identify_flexible__three_mass_10_s_at_2_khz",
+        5e-4,
+        &record,
+        &setup,
+    );
+    let noise = Normal::new(0.0, 2e-6).expect("a noise RMS");
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut noisy = record;
+    for x in &mut noisy.motor_pos_m {
+        *x += noise.sample(&mut rng);
+    }
+    bench_flexible_fit(
+        c,
+        "identify_flexible__three_mass_10_s_at_2_khz__noisy",
+        5e-4,
+        &noisy,
+        &setup,
+    );
+    let two = PlantConfig {
+        chain: Vec::new(),
+        ..three
+    };
+    let record = experiment_record(&two, 2.5e-4, 20.0);
+    bench_flexible_fit(
+        c,
+        "identify_flexible__two_mass_20_s_at_4_khz",
+        2.5e-4,
+        &record,
+        &DriveSetup::of(&two),
+    );
+}
+
+/// `mass_kg` behind the load on a spring that holds it at 8 Hz with the load held, ζ 0.02.
+fn behind_the_load_at_8_hz(mass_kg: f64) -> Vec<ChainMass> {
+    vec![ChainMass {
+        mass_kg,
+        stiffness_n_per_m: mass_kg * (std::f64::consts::TAU * 8.0).powi(2),
+        damping_ratio: 0.02,
+    }]
+}
+
+/// The default experiment on `plant` sampled every `sample_time_s` for `duration_s`, with 0.05 A
+/// RMS of current noise.
+fn experiment_record(plant: &PlantConfig, sample_time_s: f64, duration_s: f64) -> ExperimentRecord {
+    let mut experiment = Experiment::for_plant(plant, sample_time_s);
+    experiment.excitation.duration_s = duration_s;
+    experiment.current_noise_a_rms = 0.05;
+    simulate_experiment(plant, &experiment).expect("the experiment")
+}
+
+/// The flexible fit of the motor's response in `record` (built once, outside the timed loop),
+/// as bench `name`.
+fn bench_flexible_fit(
+    c: &mut Criterion,
+    name: &str,
+    sample_time_s: f64,
+    record: &ExperimentRecord,
+    setup: &DriveSetup,
+) {
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            let measured = Record {
+                sample_time_s,
+                excitation_a: Some(&record.excitation_a),
+                current_a: &record.current_a,
+                motor_pos_m: &record.motor_pos_m,
+                load: None,
+            };
+            black_box(identify_flexible(&measured, setup).expect("a fit"))
         });
     });
 }
