@@ -293,31 +293,36 @@ fn reversed_sensors_and_a_scale_change_only_their_columns() {
 }
 
 /// The open-loop record carries only the current, white noise of the 2 A RMS asked for (the weak
-/// loop adds under 1 %), and its weak loop keeps the axis within centimetres where the same
-/// noise without the loop lets it wander further.
+/// loop adds under 2 %), and stays within centimetres. Over 10 s the motor's viscous friction
+/// alone nearly does that (the speed forgets in `(m1 + m2)/fv` = 1 s; the position wanders as a
+/// random walk); over 200 s the walk has gone several times further than the weak loop lets it.
 #[test]
 fn the_open_loop_record_stays_bounded_and_carries_only_the_current() {
     let axis = two_mass_axis();
-    let record = open_loop_record(&axis, TE_4_KHZ, 2.0, 5);
+    let record = open_loop_record(&axis, TE_2_KHZ, 2.0, 5);
     assert!(record.excitation_a.is_none(), "no excitation column");
     let rms = rms_about_mean(&record.current_a);
     assert!((rms / 2.0 - 1.0).abs() < 0.02, "current RMS {rms} A");
     let reach = |x: &[f64]| x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let bounded = reach(&record.motor_pos_m);
-    assert!(bounded < 0.05, "within {bounded} m");
-    let free = ChainAxis::of(&PlantConfig {
-        dry_friction_n: 0.0,
-        ..PlantConfig::default()
-    });
-    let mut drive = chirp_drive(&free, TE_4_KHZ, 6.0);
-    drive.excitation_a = record.current_a.clone();
-    drive.loop_bandwidth_hz = 0.0;
+    let within = reach(&record.motor_pos_m);
+    assert!(within < 0.05, "within {within} m");
+    // 200 s of the same noise, with the weak loop and without.
+    let long: Vec<f64> = (0..20)
+        .flat_map(|seed| open_loop_record(&axis, TE_2_KHZ, 2.0, seed).current_a)
+        .collect();
+    let mut drive = chirp_drive(&axis, TE_2_KHZ, 6.0);
+    drive.excitation_a = long;
     drive.current_noise_a_rms = 0.0;
-    let drifting = reach(&free.simulate(&drive, TE_4_KHZ).motor_pos_m);
-    eprintln!("open loop: within {bounded} m with the weak loop, {drifting} m without");
+    drive.loop_bandwidth_hz = 0.05;
+    let held = reach(&axis.simulate(&drive, TE_2_KHZ).motor_pos_m);
+    drive.loop_bandwidth_hz = 0.0;
+    let drifting = reach(&axis.simulate(&drive, TE_2_KHZ).motor_pos_m);
+    eprintln!(
+        "open loop: 10 s within {within} m; 200 s within {held} m with the weak loop, {drifting} m without"
+    );
     assert!(
-        drifting > bounded,
-        "without the loop {drifting} m, with it {bounded} m"
+        drifting > 2.0 * held,
+        "over 200 s: {drifting} m without the loop, {held} m with it"
     );
 }
 

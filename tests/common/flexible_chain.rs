@@ -388,8 +388,8 @@ impl ChainAxis {
             record.current_a.push(applied);
             record.motor_pos_m.push(measured);
             record.load_pos_m.push(x[load]);
-            // The accelerometer sees the springs' forces on its mass (the motor's also the drive's
-            // force and friction, which a sensor on the motor would not separate).
+            // The accelerometer reads its mass's acceleration from the springs and dampers on it
+            // (no drive force acts on a mass behind the motor).
             let acceleration: f64 = (0..a.ncols()).map(|c| a[(load + 1, c)] * x[c]).sum();
             record.load_acc_m_per_s2.push(acceleration);
             let force_current = n

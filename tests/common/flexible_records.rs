@@ -111,9 +111,10 @@ pub(crate) fn chirp_record(axis: &ChainAxis, sample_time_s: f64) -> OwnedRecord 
 
 /// A drive's "open-loop" frequency-response measurement: 10 s of white noise of `rms_a` on the
 /// current command, and only the current recorded (no excitation column). Truly open, the axis
-/// would drift without bound (white force on a free mass: its speed a random walk that friction
-/// only slows); it is kept bounded as a real drive keeps it, by a weak position loop of 0.05 Hz,
-/// a tenth of the lowest line a 10 s record resolves, which barely acts in the band.
+/// would drift without bound (a white force on the free axis: viscous friction bounds its speed,
+/// but its position is a random walk); it is kept bounded as a real drive keeps it, by a weak
+/// position loop of 0.05 Hz, a twentieth of the lowest frequency the fit uses from a 10 s record
+/// (1 Hz), which barely acts in the band.
 pub(crate) fn open_loop_record(
     axis: &ChainAxis,
     sample_time_s: f64,
