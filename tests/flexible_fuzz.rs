@@ -2,9 +2,9 @@
 //! (`common/flexible_records.rs`), each case a random combination of axis, measurement, sample
 //! time, drive delay and lag, position noise, reversed sensor, unit scale, load column, band and
 //! number of modes, or a degenerate record. Each fit runs on its own thread and must return (a fit
-//! or an error) within 60 s, and no text it gives (its rows, its chain's rows, its warnings, its
-//! order note, the error) may hold a `NaN` or an infinity. Not a test of the figures: only that
-//! the fit is bounded and says nothing undefined.
+//! or an error) within 60 s, and no text it gives (its rows, its chain's and its model's rows, its
+//! warnings, its order note, what it does not determine, the error) may hold a `NaN` or an
+//! infinity. Not a test of the figures: only that the fit is bounded and says nothing undefined.
 
 #[path = "common/flexible_records.rs"]
 mod flexible_records;
@@ -16,14 +16,16 @@ use flexible_records::{
     Axis, Case, Degenerate, Load, Measurement, PositionNoise, Sign, Subject, TE_2_KHZ, TE_4_KHZ,
 };
 use pfc_workbench::engine::identification::{FitOptions, identify_flexible_with};
+use pfc_workbench::engine::model::plant::PlantConfig;
 use proptest::prelude::*;
 use proptest::test_runner::{RngAlgorithm, RngSeed, TestCaseError};
 
 /// How long a fit may take at the test profile's speed before it counts as hanging.
 const ANSWER_WITHIN: Duration = Duration::from_secs(60);
 
-/// Every text the fit's outcome gives: each row of the fit and of its chain, its warnings and
-/// its order note; or the error's message.
+/// Every text the fit's outcome gives: each row of the fit, of its chain and of the model it
+/// chose, its warnings, order note, model name, coherence, what it does not determine and what an
+/// Apply to the default plant would need confirmed; or the error's message.
 fn texts(subject: &Subject, options: FitOptions) -> Vec<String> {
     let (record, setup) = subject.build();
     match identify_flexible_with(&record.record(subject.load()), &setup, options) {
@@ -36,8 +38,18 @@ fn texts(subject: &Subject, options: FitOptions) -> Vec<String> {
             if let Some(chain) = &fit.chain {
                 texts.extend(chain.rows().into_iter().map(|(n, v)| format!("{n}: {v}")));
             }
+            texts.extend(
+                fit.model_rows()
+                    .into_iter()
+                    .map(|(name, value)| format!("{name}: {value}")),
+            );
             texts.extend(fit.warnings.iter().cloned());
             texts.push(fit.order_note.clone());
+            texts.push(fit.model_name());
+            texts.push(fit.coherence_text());
+            texts.extend(fit.undetermined());
+            texts.extend(fit.undetermined_note());
+            texts.extend(fit.apply_concerns(&PlantConfig::default()));
             texts
         }
         Err(error) => vec![format!("error: {error}")],
@@ -139,7 +151,11 @@ fn options() -> impl Strategy<Value = FitOptions> {
         ]),
         prop::sample::select(vec![None, None, Some(1), Some(2), Some(3), Some(4)]),
     )
-        .prop_map(|(band_hz, modes)| FitOptions { band_hz, modes })
+        .prop_map(|(band_hz, modes)| FitOptions {
+            band_hz,
+            modes,
+            ..FitOptions::default()
+        })
 }
 
 proptest! {
