@@ -434,19 +434,20 @@ fn interlaced(
     (resonances, anti)
 }
 
-/// A chain of `modes` modes to start a fit from: the measured spectra and the two-mass fit's
-/// total mass through [`from_spectra`], its dampers at 3 % and `fv` the two-mass fit's. Where the
-/// spectra give no chain, the two-mass model with light masses behind it on the further
-/// anti-resonances.
-fn start(
+/// The chains of `modes` modes to start a fit from: the measured spectra and the two-mass fit's
+/// total mass through [`from_spectra`] (when they give one), and the two-mass model with light
+/// masses behind it on the further anti-resonances; each with its dampers at 3 % and `fv` the
+/// two-mass fit's. Two starts, because a mode the motor hardly sees leaves the spectra's chain
+/// and its mirror image (the light mass and the heavy one swapped) nearly the same response.
+fn starts(
     modes: usize,
     two_mass: &TwoMass,
     resonances_hz: &[f64],
     anti_resonances_hz: &[f64],
-) -> Chain {
+) -> Vec<Chain> {
     let (r, a) = interlaced(modes, resonances_hz, anti_resonances_hz);
     let total = two_mass.m1_kg + two_mass.m2_kg;
-    let (masses_kg, stiffness) = from_spectra(total, &r, &a).unwrap_or_else(|| {
+    let behind = {
         let mut masses = vec![two_mass.m1_kg, two_mass.m2_kg];
         let mut stiffness = vec![two_mass.stiffness_n_per_m];
         for f in &a[1..] {
@@ -455,7 +456,16 @@ fn start(
             stiffness.push(m * (TAU * f).powi(2));
         }
         (masses, stiffness)
-    });
+    };
+    from_spectra(total, &r, &a)
+        .into_iter()
+        .chain([behind])
+        .map(|(masses_kg, stiffness)| chain_of(two_mass, masses_kg, &stiffness))
+        .collect()
+}
+
+/// The chain of `masses_kg` on `stiffness`, its dampers at 3 % and `fv` `two_mass`'s.
+fn chain_of(two_mass: &TwoMass, masses_kg: Vec<f64>, stiffness: &[f64]) -> Chain {
     let springs = stiffness
         .iter()
         .zip(&masses_kg[1..])
@@ -502,16 +512,23 @@ pub(super) fn fit(
     te: f64,
     budget: Budget<'_>,
 ) -> ChainFit {
-    let start = start(modes, two_mass, measured.0, measured.1);
-    let masses = start.masses_kg.len();
-    let fv = start.viscous_friction_n_s_per_m;
-    let minimum = fit_logarithms(
-        responses,
-        (setup, te),
-        &start.logarithms(),
-        |theta| Chain::from_logarithms(theta, masses, fv),
-        budget,
-    );
+    let starts = starts(modes, two_mass, measured.0, measured.1);
+    let masses = modes + 1;
+    let fv = two_mass.viscous_friction_n_s_per_m;
+    // The fit from each start; the lower cost kept.
+    let minimum = starts
+        .iter()
+        .map(|start| {
+            fit_logarithms(
+                responses,
+                (setup, te),
+                &start.logarithms(),
+                |theta| Chain::from_logarithms(theta, masses, fv),
+                budget,
+            )
+        })
+        .min_by(|a, b| a.sum_of_squares().total_cmp(&b.sum_of_squares()))
+        .expect("at least one start");
     let model = Chain::from_logarithms(&minimum.parameters, masses, fv);
     let covariance = minimum.covariance();
     let count = minimum.parameters.len();
