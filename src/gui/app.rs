@@ -471,11 +471,15 @@ impl WorkbenchApp {
         self.window.queue.push(command);
     }
 
-    /// Waits until the simulations asked for so far have arrived and takes them (for tests and
-    /// headless use; the window never waits).
+    /// Waits until the simulations asked for so far have arrived and takes them, and the flexible
+    /// identification window's experiment and fit when one runs (for tests and headless use;
+    /// the window never waits).
     pub fn wait_for_simulation(&mut self) {
         let arrivals = self.work.simulator.wait(Duration::from_secs(60));
         self.work.take(arrivals);
+        if let Some(w) = self.window.floating.identify_flexible.as_mut() {
+            w.wait(Duration::from_secs(60));
+        }
     }
 
     /// Waits until the simulations and every study asked for so far have finished, and takes

@@ -19,7 +19,7 @@
 //! | `simulator` | the background worker around the engine: runs and loop analyses |
 //! | `measured` | the measured-trace column mapping and overlay |
 //! | `measured_response` | the measured frequency response read for the flexible identification, and the window asking its unit and rate |
-//! | `identify`, `identify_flexible` | the rigid- and flexible-model identification windows |
+//! | `identify`, `identify_flexible` | the rigid- and flexible-model identification windows (the flexible fit on a worker, with its order and band) |
 //! | `record_choice` | the identification windows' one choice of record: the measured trace or a simulated one |
 //! | `suppression`, `envelope`, `autotune`, `stability`, [`map`] | the tabs beside the traces (`suppression` is the Vibration suppression tab) |
 //! | `filters` | the Stability tab's drive filters and its notch placement |

@@ -83,16 +83,17 @@ impl WorkbenchApp {
         }
     }
 
-    /// Re-identifies the flexible-model window when its record, the plant or its noise changed.
+    /// Takes the flexible-model window's finished fit, and starts one when its record, the plant,
+    /// its noise, band or order changed.
     fn reidentify(&mut self, ctx: &egui::Context) {
         let Some(w) = self.window.floating.identify_flexible.as_mut() else {
             return;
         };
         let records = (
-            self.window.measured.trace.as_deref(),
-            self.window.measured.response.as_deref(),
+            self.window.measured.trace.clone(),
+            self.window.measured.response.clone(),
         );
-        if w.refresh(&self.state.scenario, records) {
+        if w.refresh(ctx, &self.state.scenario, records) {
             ctx.request_repaint();
         }
     }
