@@ -28,18 +28,30 @@ pub(super) fn plant_edit_text(
         format!("m1 {}", kg(applied.m1_kg)),
         format!("m2 {}", kg(applied.m2_kg)),
     ];
+    // The springs named as the fitted table names them: k of the two-mass model, k1, k2, … of
+    // a chain.
+    let numbered = !applied.chain.is_empty();
+    let name = |j: usize| {
+        if numbered {
+            format!("{}", j + 1)
+        } else {
+            String::new()
+        }
+    };
     let mut springs = vec![format!(
-        "k {} N/m with ζ {:.4}",
+        "k{} {} N/m with ζ{} {:.4}",
+        name(0),
         figure_text(applied.stiffness_n_per_m, 0),
+        name(0),
         applied.damping_ratio
     )];
     for (j, c) in applied.chain.iter().enumerate() {
         masses.push(format!("m{} {}", j + 3, kg(c.mass_kg)));
         springs.push(format!(
             "k{} {} N/m with ζ{} {:.4}",
-            j + 3,
+            name(j + 1),
             figure_text(c.stiffness_n_per_m, 0),
-            j + 3,
+            name(j + 1),
             c.damping_ratio
         ));
     }
@@ -107,12 +119,6 @@ impl FlexibleWindow {
             )
         );
         let concerns = fit.apply_concerns(&scenario.plant);
-        ui.horizontal_wrapped(|ui| {
-            ui.checkbox(&mut self.apply_model, "also the controllers' model")
-                .on_hover_text(model_hover);
-            ui.checkbox(&mut self.apply_jerk_time, "also the cancelling jerk time")
-                .on_hover_text("Tj = 1/f of the (first) anti-resonance, the load's mode");
-        });
         let candidate = self.applied(scenario)?;
         let fit = self.fit()?;
         let hover = plant_edit_text(fit, &scenario.plant, &candidate.plant);
@@ -121,25 +127,36 @@ impl FlexibleWindow {
             for concern in &concerns {
                 ui.label(RichText::new(format!("• {concern}.")).color(WARNING));
             }
-            ui.checkbox(&mut self.apply_anyway, "apply anyway")
-                .on_hover_text("Apply to plant writes the fit despite the points above");
         }
         let refusal = candidate.clone().check().err();
         if let Some(e) = &refusal {
             ui.label(RichText::new(format!("Cannot apply: {e}")).color(BAD));
         }
-        let confirmed = concerns.is_empty() || self.apply_anyway;
-        let apply = ui
-            .add_enabled(
-                refusal.is_none() && confirmed && candidate != *scenario,
-                egui::Button::new("Apply to plant"),
-            )
-            .on_hover_text(&hover)
-            .on_disabled_hover_text(if confirmed {
-                hover
+        let mut apply = None;
+        ui.horizontal_wrapped(|ui| {
+            if !concerns.is_empty() {
+                ui.checkbox(&mut self.apply_anyway, "apply anyway")
+                    .on_hover_text("let Apply to plant write the fit despite the points above");
+            }
+            let confirmed = concerns.is_empty() || self.apply_anyway;
+            let disabled_hover = if confirmed {
+                hover.clone()
             } else {
-                format!("tick \"apply anyway\" first: it {hover}")
-            });
+                format!("tick \"apply anyway\" first; Apply {hover}")
+            };
+            apply = Some(
+                ui.add_enabled(
+                    refusal.is_none() && confirmed && candidate != *scenario,
+                    egui::Button::new("Apply to plant"),
+                )
+                .on_hover_text(hover)
+                .on_disabled_hover_text(disabled_hover),
+            );
+            ui.checkbox(&mut self.apply_model, "also the controllers' model")
+                .on_hover_text(model_hover);
+            ui.checkbox(&mut self.apply_jerk_time, "also the cancelling jerk time")
+                .on_hover_text("Tj = 1/f of the (first) anti-resonance, the load's mode");
+        });
         if self.applied_plant.as_ref() == Some(&scenario.plant) && candidate == *scenario {
             ui.label(
                 RichText::new(
@@ -149,7 +166,7 @@ impl FlexibleWindow {
                 .color(GOOD),
             );
         }
-        if !apply.clicked() {
+        if !apply.is_some_and(|a| a.clicked()) {
             return None;
         }
         self.applied_plant = Some(candidate.plant.clone());

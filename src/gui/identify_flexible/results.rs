@@ -5,7 +5,7 @@
 
 use egui::{CollapsingHeader, Grid, RichText, Ui};
 
-use super::super::widgets::{BAD, WARNING, hz};
+use super::super::widgets::{WARNING, hz};
 use crate::engine::identification::{AxisFrf, Chain, FlexibleFit, TwoMass, figure_text};
 use crate::engine::scenario::Scenario;
 
@@ -51,16 +51,6 @@ pub(super) fn results_ui(
     ui.label(
         heading.unwrap_or_else(|| format!("Flexible {}, fitted in {elapsed}.", fit.model_name())),
     );
-    if !fit.model_converged() {
-        ui.label(
-            RichText::new(format!(
-                "The {} fit did not converge: it stopped after {} iterations.",
-                fit.model_name(),
-                fit.model_iterations()
-            ))
-            .color(BAD),
-        );
-    }
     if let Some(note) = fit.undetermined_note() {
         ui.label(RichText::new(format!("Undetermined: {note}.")).color(WARNING));
     }
