@@ -9,7 +9,7 @@ use egui::{RichText, Ui};
 use super::super::command::Command;
 use super::super::filters::{placement_edit, placement_outcome, placement_ui};
 use super::super::widgets::{BAD, GOOD, WARNING};
-use super::FlexibleWindow;
+use super::window::FlexibleWindow;
 use crate::engine::identification::{FlexibleFit, figure_text};
 use crate::engine::linear::{DEFAULT_TARGET_DB, place_notches_on};
 use crate::engine::model::plant::PlantConfig;

@@ -1,23 +1,82 @@
-//! The flexible window's fit off the frame: what a fit depends on ([`Key`]), the engine calls run
+//! The flexible window's fit off the frame: what a fit depends on ([`Key`]: the record, the
+//! plant, the noise, the band checked as the engine checks it, the [`ModelOrder`]), the engine calls run
 //! on a worker ([`fit_work`]: the experiment simulated when it is the record, then
 //! [`identify_flexible_watched`] or [`identify_flexible_from_frf_watched`] with the window's
 //! [`FitOptions`]), the stage they report as the worker's progress, and the progress line with
 //! its Cancel button. It estimates and fits nothing itself.
 
+use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use egui::Ui;
 
 use super::super::job::{Progress, Worker, fmt_elapsed};
+use super::super::measured::Measured;
+use super::super::measured_response::MeasuredFrf;
 use super::super::record_choice;
-use super::{FlexibleSource, Shared};
 use crate::engine::identification::{
     DriveSetup, Experiment, FitOptions, FitStage, FitWatch, FlexibleError, FlexibleFit, GivenFrf,
     LoadSignal, Record, identify_flexible_from_frf_watched, identify_flexible_watched,
     simulate_experiment,
 };
 use crate::engine::model::plant::PlantConfig;
+
+/// Which record is identified.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FlexibleSource {
+    /// The imported measured trace (it needs current and excitation columns).
+    Measured,
+    /// The imported measured frequency response.
+    Response,
+    /// The default experiment simulated on the scenario's plant (its encoder, dry friction and
+    /// current limit), with the window's current noise.
+    Simulated,
+}
+
+/// The records imported: the measured trace and the measured frequency response, each if any.
+pub(super) type Records<'a> = (Option<&'a Measured>, Option<&'a MeasuredFrf>);
+
+/// The records a fit may read, shared with its worker: the measured trace and the measured
+/// frequency response, each if any.
+pub(super) type Shared = (Option<Arc<Measured>>, Option<Arc<MeasuredFrf>>);
+
+/// The model's order asked for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ModelOrder {
+    /// The order the response asks for (the engine's choice).
+    #[default]
+    Auto,
+    /// The two-mass model (eq. 1-2), one mode.
+    TwoMass,
+    /// A chain of this many modes, 2 to
+    /// [`MAX_MODES`](crate::engine::identification::MAX_MODES).
+    Modes(usize),
+}
+
+impl ModelOrder {
+    /// The engine's [`FitOptions::modes`] for this order.
+    #[must_use]
+    pub fn modes(self) -> Option<usize> {
+        match self {
+            Self::Auto => None,
+            Self::TwoMass => Some(1),
+            Self::Modes(n) => Some(n),
+        }
+    }
+}
+
+/// Why the engine would refuse `band_hz` (the check of `identify --band`: both ends above 0 and
+/// finite, the lowest below the highest), in words naming the fields; `None` for a band it fits.
+pub(super) fn band_refusal(band_hz: Option<(f64, f64)>) -> Option<String> {
+    let (lo, hi) = band_hz?;
+    (!(lo > 0.0 && hi > lo && hi.is_finite())).then(|| {
+        format!(
+            "the band from {lo} Hz to {hi} Hz cannot be fitted: \"from\" must be above 0 Hz and \
+             below \"to\""
+        )
+    })
+}
 
 /// Why a window on the measured response has nothing to fit: none is loaded.
 const NO_RESPONSE: &str =
@@ -189,6 +248,22 @@ pub(super) fn progress_ui(ui: &mut Ui, worker: &Worker<Fitted>, source: Flexible
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[test]
+    fn a_band_is_refused_as_the_engine_refuses_it() {
+        assert_eq!(band_refusal(None), None, "the excited band");
+        assert_eq!(band_refusal(Some((2.0, 150.0))), None, "an ordered band");
+        for bad in [(150.0, 2.0), (0.0, 50.0), (5.0, 5.0), (5.0, f64::INFINITY)] {
+            let text = band_refusal(Some(bad)).expect("refused");
+            assert!(text.contains("must be above 0 Hz"), "{bad:?}: {text}");
+        }
+    }
+
+    #[test]
+    fn each_order_asks_the_engine_for_its_modes() {
+        assert_eq!(ModelOrder::Auto.modes(), None, "the engine's choice");
+        assert_eq!(ModelOrder::TwoMass.modes(), Some(1), "one mode");
+        assert_eq!(ModelOrder::Modes(3).modes(), Some(3), "three modes");
+    }
 
     #[test]
     fn each_stage_reads_back_as_the_engines_words() {

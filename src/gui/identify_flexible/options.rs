@@ -7,55 +7,11 @@
 use egui::{DragValue, Grid, Ui};
 
 use super::super::record_choice::{MeasuredChoice, record_row_ui};
-use super::{FlexibleSource, FlexibleWindow, Records};
-use crate::engine::identification::{FitOptions, MAX_MODES};
-
-/// The model's order asked for.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum ModelOrder {
-    /// The order the response asks for (the engine's choice).
-    #[default]
-    Auto,
-    /// The two-mass model (eq. 1-2), one mode.
-    TwoMass,
-    /// A chain of this many modes, 2 to [`MAX_MODES`].
-    Modes(usize),
-}
-
-impl ModelOrder {
-    /// The engine's [`FitOptions::modes`] for this order.
-    #[must_use]
-    pub fn modes(self) -> Option<usize> {
-        match self {
-            Self::Auto => None,
-            Self::TwoMass => Some(1),
-            Self::Modes(n) => Some(n),
-        }
-    }
-}
-
-/// Why the engine would refuse `band_hz` (the check of `identify --band`: both ends above 0 and
-/// finite, the lowest below the highest), in words naming the fields; `None` for a band it fits.
-pub(super) fn band_refusal(band_hz: Option<(f64, f64)>) -> Option<String> {
-    let (lo, hi) = band_hz?;
-    (!(lo > 0.0 && hi > lo && hi.is_finite())).then(|| {
-        format!(
-            "the band from {lo} Hz to {hi} Hz cannot be fitted: \"from\" must be above 0 Hz and \
-             below \"to\""
-        )
-    })
-}
+use super::fitting::{FlexibleSource, ModelOrder, Records};
+use super::window::FlexibleWindow;
+use crate::engine::identification::MAX_MODES;
 
 impl FlexibleWindow {
-    /// The engine's options of the fit the window asks for.
-    pub(super) fn fit_options(&self) -> FitOptions {
-        FitOptions {
-            band_hz: self.band_hz,
-            modes: self.order.modes(),
-            ..FitOptions::default()
-        }
-    }
-
     pub(super) fn options_ui(&mut self, ui: &mut Ui, (measured, response): Records<'_>) {
         let choice = MeasuredChoice {
             on_measured: FlexibleSource::Measured,
@@ -165,27 +121,5 @@ impl FlexibleWindow {
             }
         });
         ui.end_row();
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_band_is_refused_as_the_engine_refuses_it() {
-        assert_eq!(band_refusal(None), None, "the excited band");
-        assert_eq!(band_refusal(Some((2.0, 150.0))), None, "an ordered band");
-        for bad in [(150.0, 2.0), (0.0, 50.0), (5.0, 5.0), (5.0, f64::INFINITY)] {
-            let text = band_refusal(Some(bad)).expect("refused");
-            assert!(text.contains("must be above 0 Hz"), "{bad:?}: {text}");
-        }
-    }
-
-    #[test]
-    fn each_order_asks_the_engine_for_its_modes() {
-        assert_eq!(ModelOrder::Auto.modes(), None, "the engine's choice");
-        assert_eq!(ModelOrder::TwoMass.modes(), Some(1), "one mode");
-        assert_eq!(ModelOrder::Modes(3).modes(), Some(3), "three modes");
     }
 }
