@@ -171,6 +171,9 @@ impl From<FlexibleError> for Refusal {
 /// The engine's fit of `key`'s record.
 fn fit(key: &Key, shared: &Shared, watch: &FitWatch<'_>) -> Result<FlexibleFit, Refusal> {
     let setup = DriveSetup::of(&key.plant);
+    let of_record = |record: &Record<'_>| {
+        identify_flexible_watched(record, &setup, key.options, watch).map_err(Refusal::Engine)
+    };
     match key.source {
         FlexibleSource::Response => {
             let r = shared
@@ -189,12 +192,7 @@ fn fit(key: &Key, shared: &Shared, watch: &FitWatch<'_>) -> Result<FlexibleFit, 
             let m = record_choice::loaded(shared.0.as_deref())
                 .map_err(|e| Refusal::Other(e.to_owned()))?;
             let record = Record::of_trace(&m.trace).map_err(Refusal::Engine)?;
-            Ok(identify_flexible_watched(
-                &record,
-                &setup,
-                key.options,
-                watch,
-            )?)
+            of_record(&record)
         }
         FlexibleSource::Simulated => {
             let mut experiment = Experiment::for_plant(&key.plant, key.sample_time_s);
@@ -212,12 +210,7 @@ fn fit(key: &Key, shared: &Shared, watch: &FitWatch<'_>) -> Result<FlexibleFit, 
                 motor_pos_m: &r.motor_pos_m,
                 load: Some(LoadSignal::Position(&r.load_pos_m)),
             };
-            Ok(identify_flexible_watched(
-                &record,
-                &setup,
-                key.options,
-                watch,
-            )?)
+            of_record(&record)
         }
     }
 }
