@@ -183,9 +183,9 @@ pub(super) fn choose_order(
                     " as asked".to_owned()
                 } else {
                     format!(
-                        " (the response shows {} resonances and {} anti-resonances)",
-                        resonances_for_order.len(),
-                        measured_anti_resonances_hz.len()
+                        " (the response shows {} and {})",
+                        counted(resonances_for_order.len(), "resonance"),
+                        counted(measured_anti_resonances_hz.len(), "anti-resonance")
                     )
                 },
                 c.residual_rms,
@@ -213,4 +213,21 @@ pub(super) fn choose_order(
         }
     }
     Order { chain, modes, note }
+}
+
+/// `n` of `noun`, in the plural unless one: `1 anti-resonance`, `2 resonances`.
+fn counted(n: usize, noun: &str) -> String {
+    format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::counted;
+
+    #[test]
+    fn a_count_of_one_is_singular_and_any_other_plural() {
+        assert_eq!(counted(1, "anti-resonance"), "1 anti-resonance", "one");
+        assert_eq!(counted(2, "resonance"), "2 resonances", "two");
+        assert_eq!(counted(0, "resonance"), "0 resonances", "none");
+    }
 }
