@@ -32,7 +32,7 @@ impl FitStage {
 pub struct FitWatch<'a> {
     /// Called as each stage starts.
     pub progress: &'a (dyn Fn(FitStage) + Sync),
-    /// Set to stop the fit: it ends with [`FlexibleError::Cancelled`].
+    /// Set to stop the fit: it ends with [`FlexibleError::Cancelled`](super::FlexibleError::Cancelled).
     pub cancel: &'a AtomicBool,
 }
 
