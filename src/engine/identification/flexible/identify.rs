@@ -26,6 +26,11 @@ const MIN_LINE_COHERENCE: f64 = 0.2;
 const MIN_MEAN_COHERENCE: f64 = 0.5;
 /// Largest share of clipped samples [-].
 const MAX_SATURATED_SHARE: f64 = 0.01;
+/// Lines the coherence is averaged over when the excited band is narrowed to where it
+/// supports the fit ([`supported_band`]).
+const SMOOTHED_LINES: usize = 5;
+/// Fewest lines of a band narrowed to where the coherence supports the fit.
+const MIN_SUPPORTED_LINES: usize = 20;
 /// A line is excited when the reference puts at least this share of its largest line's power
 /// on it [-].
 const EXCITED_SHARE: f64 = 1e-2;
@@ -170,15 +175,26 @@ pub fn identify_flexible_watched(
     if band.1 <= band.0 {
         return Err(too_short(chosen.0));
     }
-    let mut responses = vec![measured(OutputSignal::MotorPosition, motor, band)];
-    let mean_coherence = mean_coherence(&responses[0].frf, band);
-    if mean_coherence < MIN_MEAN_COHERENCE {
+    let mean_coherence = mean_coherence(&motor, band);
+    // A band asked for is fitted as asked; the excited band is narrowed to where the coherence
+    // supports the fit, and the narrowing said.
+    let (band, narrowed) = if mean_coherence >= MIN_MEAN_COHERENCE {
+        (band, None)
+    } else if let Some(supported) = supported_band(&motor, band).filter(|_| band_hz.is_none()) {
+        let warning = format!(
+            "band narrowed to {:.4}–{:.4} Hz where the coherence supports it; over the excited \
+             band {:.4}–{:.4} Hz it is {mean_coherence:.2}",
+            supported.0, supported.1, band.0, band.1
+        );
+        (supported, Some(warning))
+    } else {
         return Err(FlexibleError::LowCoherence {
             from_hz: band.0,
             to_hz: band.1,
             mean: mean_coherence,
         });
-    }
+    };
+    let mut responses = vec![measured(OutputSignal::MotorPosition, motor, band)];
     let start = match start_from_peaks(&responses[0], setup, band) {
         Ok(start) => start,
         // The mode's shape lost to a band the record's resolution cut: say so.
@@ -224,7 +240,7 @@ pub fn identify_flexible_watched(
         reversals: reversals(record.motor_pos_m),
         has_coherence: true,
     };
-    fit(
+    let mut fitted = fit(
         responses,
         start,
         setup,
@@ -232,7 +248,9 @@ pub fn identify_flexible_watched(
         provenance,
         options.modes,
         (budget, watch),
-    )
+    )?;
+    fitted.warnings.splice(0..0, narrowed);
+    Ok(fitted)
 }
 
 /// Identifies the flexible model from a frequency response measured elsewhere (`given`: a
@@ -422,6 +440,54 @@ fn excited_band(frf: &Frf) -> Option<(f64, f64)> {
     let first = (0..frf.reference_power.len()).find(excited)?;
     let last = (0..frf.reference_power.len()).rev().find(excited)?;
     (last > first).then(|| (frf.frequency_hz[first], frf.frequency_hz[last]))
+}
+
+/// The stretch of `band` where the coherence supports a fit: the lines whose coherence,
+/// averaged over [`SMOOTHED_LINES`] about each, is at least [`MIN_MEAN_COHERENCE`], contiguous
+/// and at least [`MIN_SUPPORTED_LINES`] long; of several, the one holding the accelerance's
+/// largest line (the resonance). `None` when no stretch is that long.
+fn supported_band(frf: &Frf, band: (f64, f64)) -> Option<(f64, f64)> {
+    let lines: Vec<usize> = (0..frf.frequency_hz.len())
+        .filter(|k| (band.0..=band.1).contains(&frf.frequency_hz[*k]))
+        .collect();
+    let half = SMOOTHED_LINES / 2;
+    let supported: Vec<bool> = (0..lines.len())
+        .map(|i| {
+            let near = &lines[i.saturating_sub(half)..(i + half + 1).min(lines.len())];
+            let mean = near.iter().map(|k| frf.coherence[*k]).sum::<f64>() / near.len() as f64;
+            mean >= MIN_MEAN_COHERENCE
+        })
+        .collect();
+    // The stretches (first, last index into `lines`), long enough.
+    let mut stretches = Vec::new();
+    let mut start = None;
+    for (i, s) in supported.iter().chain([&false]).enumerate() {
+        match (*s, start) {
+            (true, None) => start = Some(i),
+            (false, Some(first)) => {
+                if i - first >= MIN_SUPPORTED_LINES {
+                    stretches.push((first, i - 1));
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    let accelerance = |i: usize| {
+        let k = lines[i];
+        frf.frequency_hz[k].powi(2) * frf.response[k].norm()
+    };
+    let peak = stretches
+        .iter()
+        .flat_map(|(a, b)| *a..=*b)
+        .max_by(|i, j| accelerance(*i).total_cmp(&accelerance(*j)))?;
+    let (first, last) = stretches
+        .into_iter()
+        .find(|(a, b)| (*a..=*b).contains(&peak))?;
+    Some((
+        frf.frequency_hz[lines[first]],
+        frf.frequency_hz[lines[last]],
+    ))
 }
 
 fn measured(output: OutputSignal, frf: Frf, band: (f64, f64)) -> MeasuredResponse {
