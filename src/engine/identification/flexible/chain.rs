@@ -30,7 +30,8 @@ use realfft::num_complex::Complex64;
 
 use super::record::{DriveSetup, OutputSignal};
 use super::response::{
-    Estimate, MeasuredResponse, SampledModel, fit_logarithms, information, residual_rms,
+    Estimate, MeasuredResponse, SampledModel, bias_factor, fit_logarithms, information,
+    residual_rms,
 };
 use super::sampled::{Sampled, multiply, sampled_response};
 use super::two_mass::TwoMass;
@@ -514,11 +515,12 @@ pub(super) fn fit(
     );
     let model = Chain::from_logarithms(&minimum.parameters, masses, fv);
     let covariance = minimum.covariance();
+    let widening = bias_factor(&minimum.residuals);
     let count = minimum.parameters.len();
     let direct = |i: usize, value: f64| {
         let mut g = vec![0.0; count];
         g[i] = 1.0;
-        Estimate::from_covariance(value, covariance.as_ref(), &g)
+        Estimate::from_covariance(value, covariance.as_ref(), &g).widened(widening)
     };
     let n = masses - 1;
     let masses_kg = (0..masses).map(|i| direct(i, model.masses_kg[i])).collect();
@@ -527,7 +529,8 @@ pub(super) fn fit(
     for (g, m) in share.iter_mut().zip(&model.masses_kg) {
         *g = m / total;
     }
-    let total_mass_kg = Estimate::from_covariance(total, covariance.as_ref(), &share);
+    let total_mass_kg =
+        Estimate::from_covariance(total, covariance.as_ref(), &share).widened(widening);
     let stiffness_n_per_m = (0..n)
         .map(|j| direct(masses + j, model.springs[j].0))
         .collect();
@@ -540,7 +543,10 @@ pub(super) fn fit(
         modes
             .iter()
             .zip(slopes)
-            .map(|(mode, g)| Estimate::from_covariance(mode.frequency_hz, covariance.as_ref(), g))
+            .map(|(mode, g)| {
+                Estimate::from_covariance(mode.frequency_hz, covariance.as_ref(), g)
+                    .widened(widening)
+            })
             .collect()
     };
     let resonances_hz = estimates(&free, &free_slopes);

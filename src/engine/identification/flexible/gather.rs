@@ -8,7 +8,8 @@ use super::fit::{FlexibleFit, ResponseSource};
 use super::order::{choose_order, model_warnings};
 use super::record::{DriveSetup, OutputSignal};
 use super::response::{
-    Estimate, MeasuredResponse, SampledModel, information, measured_extremes, residual_rms,
+    Estimate, MeasuredResponse, SampledModel, bias_factor, information, measured_extremes,
+    residual_rms,
 };
 use super::two_mass::{TwoMass, fit_two_mass};
 use super::watch::{FitStage, FitWatch};
@@ -167,8 +168,9 @@ pub(super) fn fit(
     }
     let model = TwoMass::from_logarithms(&minimum.parameters, fixed_fv);
     // A figure whose logarithm has `gradient` in the parameters' logarithms, with its bound.
+    let widening = bias_factor(&minimum.residuals);
     let estimate = |value: f64, gradient: [f64; 5]| {
-        Estimate::from_covariance(value, covariance.as_ref(), &gradient)
+        Estimate::from_covariance(value, covariance.as_ref(), &gradient).widened(widening)
     };
     let unit = |i: usize| {
         let mut g = [0.0; 5];

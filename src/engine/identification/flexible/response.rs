@@ -113,6 +113,44 @@ impl Estimate {
     }
 }
 
+impl Estimate {
+    /// The estimate with its bound multiplied by `factor` (≥ 1): a bound that holds the
+    /// residuals' bias as well as their noise ([`bias_factor`]).
+    #[must_use]
+    pub(crate) fn widened(self, factor: f64) -> Self {
+        Self {
+            relative_95: self.relative_95.map(|b| b * factor),
+            ..self
+        }
+    }
+}
+
+/// Most a bound is widened for the correlation of the residuals between lines [-].
+const MAX_BIAS_FACTOR: f64 = 10.0;
+
+/// How much wider than the noise's alone a bound must be for the residuals' bias [-], ≥ 1:
+/// `√((1 + ρ)/(1 − ρ))` for `ρ` the correlation of each line's residual with the next line's
+/// (`residuals` as [`SampledModel::residuals`] gives them, real and imaginary part of each line
+/// in turn). Noise leaves the lines' residuals about independent (`ρ` near 0, the bound the
+/// covariance's); a misfit the model cannot follow (friction, a lag, a mode left out) runs over
+/// many lines, and the fewer independent lines it leaves are what the bound stands on, as for a
+/// first-order autoregressive error. At most [`MAX_BIAS_FACTOR`].
+pub(crate) fn bias_factor(residuals: &[f64]) -> f64 {
+    let power: f64 = residuals.iter().map(|r| r * r).sum();
+    let next: f64 = residuals
+        .iter()
+        .zip(residuals.iter().skip(2))
+        .map(|(a, b)| a * b)
+        .sum();
+    if !(power > 0.0 && next.is_finite()) {
+        return 1.0;
+    }
+    let rho = (next / power).clamp(0.0, 1.0);
+    ((1.0 + rho) / (1.0 - rho).max(1e-12))
+        .sqrt()
+        .min(MAX_BIAS_FACTOR)
+}
+
 /// A measured response and the lines the fit used.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeasuredResponse {
@@ -417,6 +455,30 @@ pub(super) fn information(minimum: &Minimum) -> f64 {
 mod tests {
     use super::*;
     use nalgebra::DMatrix;
+
+    #[test]
+    fn the_bias_factor_is_one_on_independent_lines_and_that_of_a_correlated_error() {
+        use rand::SeedableRng as _;
+        use rand_distr::{Distribution as _, Normal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let normal = Normal::new(0.0, 1.0).expect("a normal");
+        let white: Vec<f64> = (0..20_000).map(|_| normal.sample(&mut rng)).collect();
+        let independent = bias_factor(&white);
+        assert!((independent - 1.0).abs() < 0.03, "white: {independent}");
+        // Each line's error 0.8 of the previous line's and a new part (real and imaginary parts
+        // in turn): √((1 + 0.8)/(1 − 0.8)) = 3.
+        let mut correlated = vec![0.0; white.len()];
+        for i in 0..white.len() {
+            let previous = if i >= 2 { correlated[i - 2] } else { 0.0 };
+            correlated[i] = 0.8 * previous + white[i];
+        }
+        let factor = bias_factor(&correlated);
+        assert!((factor / 3.0 - 1.0).abs() < 0.05, "AR(1) at 0.8: {factor}");
+        assert!(
+            (bias_factor(&[]) - 1.0).abs() < 1e-12 && bias_factor(&[1.0, 1.0, 1.0]) <= 10.0,
+            "no residuals, or identical ones: bounded"
+        );
+    }
 
     #[test]
     fn a_figure_without_a_bound_says_undetermined_and_never_nan() {
