@@ -467,10 +467,10 @@ mod tests {
         assert!((independent - 1.0).abs() < 0.03, "white: {independent}");
         // Each line's error 0.8 of the previous line's and a new part (real and imaginary parts
         // in turn): √((1 + 0.8)/(1 − 0.8)) = 3.
-        let mut correlated = vec![0.0; white.len()];
-        for i in 0..white.len() {
-            let previous = if i >= 2 { correlated[i - 2] } else { 0.0 };
-            correlated[i] = 0.8 * previous + white[i];
+        let mut correlated: Vec<f64> = Vec::with_capacity(white.len());
+        for (i, w) in white.iter().enumerate() {
+            let previous = i.checked_sub(2).map_or(0.0, |j| correlated[j]);
+            correlated.push(0.8 * previous + w);
         }
         let factor = bias_factor(&correlated);
         assert!((factor / 3.0 - 1.0).abs() < 0.05, "AR(1) at 0.8: {factor}");
