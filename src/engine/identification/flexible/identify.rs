@@ -175,25 +175,7 @@ pub fn identify_flexible_watched(
     if band.1 <= band.0 {
         return Err(too_short(chosen.0));
     }
-    let mean_coherence = mean_coherence(&motor, band);
-    // A band asked for is fitted as asked; the excited band is narrowed to where the coherence
-    // supports the fit, and the narrowing said.
-    let (band, narrowed) = if mean_coherence >= MIN_MEAN_COHERENCE {
-        (band, None)
-    } else if let Some(supported) = supported_band(&motor, band).filter(|_| band_hz.is_none()) {
-        let warning = format!(
-            "band narrowed to {:.4}–{:.4} Hz where the coherence supports it; over the excited \
-             band {:.4}–{:.4} Hz it is {mean_coherence:.2}",
-            supported.0, supported.1, band.0, band.1
-        );
-        (supported, Some(warning))
-    } else {
-        return Err(FlexibleError::LowCoherence {
-            from_hz: band.0,
-            to_hz: band.1,
-            mean: mean_coherence,
-        });
-    };
+    let (band, narrowed) = coherent_band(&motor, band, band_hz.is_some())?;
     let mut responses = vec![measured(OutputSignal::MotorPosition, motor, band)];
     let start = match start_from_peaks(&responses[0], setup, band) {
         Ok(start) => start,
@@ -360,6 +342,40 @@ fn reverse_counting_against(
         }
     }
     reversed
+}
+
+/// The band to fit of `motor` over `band`: `band` where its mean coherence reaches
+/// [`MIN_MEAN_COHERENCE`]; else, unless it was `asked` for, the stretch the coherence supports
+/// ([`supported_band`]) and the sentence that says so.
+///
+/// # Errors
+/// [`FlexibleError::LowCoherence`] for a band asked for, or one without such a stretch.
+fn coherent_band(
+    motor: &Frf,
+    band: (f64, f64),
+    asked: bool,
+) -> Result<((f64, f64), Option<String>), FlexibleError> {
+    let mean_coherence = mean_coherence(motor, band);
+    // A band asked for is fitted as asked; the excited band is narrowed to where the coherence
+    // supports the fit, and the narrowing said.
+    if mean_coherence >= MIN_MEAN_COHERENCE {
+        return Ok((band, None));
+    }
+    match supported_band(motor, band).filter(|_| !asked) {
+        Some(supported) => {
+            let warning = format!(
+                "band narrowed to {:.4}–{:.4} Hz where the coherence supports it; over the \
+                 excited band {:.4}–{:.4} Hz it is {mean_coherence:.2}",
+                supported.0, supported.1, band.0, band.1
+            );
+            Ok((supported, Some(warning)))
+        }
+        None => Err(FlexibleError::LowCoherence {
+            from_hz: band.0,
+            to_hz: band.1,
+            mean: mean_coherence,
+        }),
+    }
 }
 
 /// The share of `record`'s samples at the drive's current limit [-], refused beyond
