@@ -117,6 +117,10 @@ pub struct IdentifyArgs {
     /// lowers the information criterion).
     #[arg(long, requires = "flexible_fit", value_name = "N")]
     pub modes: Option<usize>,
+    /// With `--flexible`: the mass the load column measures, 2 to the model's last (numbered from
+    /// the motor, 1), instead of the last (a load sensor on a middle mass of a chain).
+    #[arg(long, requires = "flexible", value_name = "N")]
+    pub load_mass: Option<usize>,
     /// With `--flexible --json`: also the stages behind the model (the two-mass fit, and the
     /// chain fitted beside it).
     #[arg(long, requires_all = ["flexible_fit", "json"])]

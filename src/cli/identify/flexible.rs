@@ -11,7 +11,7 @@ use super::{CliError, IdentifyArgs, Outcome, read_trace, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
     AxisFrf, AxisUnits, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate,
-    FitOptions, FlexibleFit, GivenFrf, MeasuredTrace, OutputSignal, Record, Signal,
+    FitOptions, FlexibleFit, GivenFrf, MeasuredTrace, OutputSignal, Record, Signal, figure_text,
     identify_flexible_from_frf, identify_flexible_with, read_response_file,
 };
 use crate::engine::linear;
@@ -98,6 +98,7 @@ fn options(args: &IdentifyArgs) -> FitOptions {
     FitOptions {
         band_hz: args.band,
         modes: args.modes,
+        load_mass: args.load_mass,
         ..FitOptions::default()
     }
 }
@@ -183,6 +184,13 @@ fn finish(
                 "\napplied {what} to the plant of {}",
                 target.display()
             );
+            if let Some(delay) = fit.model_delay_s() {
+                let _ = write!(
+                    text,
+                    " (the fitted delay of {} ms is not written: the plant has no delay)",
+                    figure_text(delay.value * 1e3, 4)
+                );
+            }
         }
     }
     Ok(text.into())
@@ -414,6 +422,8 @@ fn model_json(fit: &FlexibleFit) -> serde_json::Value {
         "anti_resonances_hz": anti,
         "anti_resonance_damping": anti_damping,
         "viscous_friction_n_s_per_m": estimate_json(&fit.viscous_friction_n_s_per_m),
+        "delay_s": fit.model_delay_s().as_ref().map(estimate_json),
+        "current_loop_bandwidth_hz": fit.current_loop_bandwidth_hz,
         "residual_rms": fit.model_residual_rms(),
         "iterations": fit.model_iterations(),
         "converged": fit.model_converged(),

@@ -30,7 +30,8 @@ use realfft::num_complex::Complex64;
 
 use super::record::{DriveSetup, OutputSignal};
 use super::response::{
-    Estimate, MeasuredResponse, SampledModel, fit_logarithms, information, residual_rms,
+    DelayFit, Estimate, MeasuredResponse, SampledModel, fit_delay, fit_logarithms, information,
+    residual_rms,
 };
 use super::sampled::{Sampled, multiply, sampled_response};
 use super::two_mass::TwoMass;
@@ -48,6 +49,9 @@ pub struct Chain {
     pub springs: Vec<(f64, f64)>,
     /// Viscous friction on the motor [N·s/m].
     pub viscous_friction_n_s_per_m: f64,
+    /// The mass a load signal measures, 1-based from the motor (2 to the last); `None`: the last
+    /// (as [`PlantConfig::end_effector_mass`]).
+    pub load_mass: Option<usize>,
 }
 
 impl Chain {
@@ -59,6 +63,7 @@ impl Chain {
             masses_kg: structure.masses,
             springs: structure.springs,
             viscous_friction_n_s_per_m: plant.viscous_friction_n_s_per_m,
+            load_mass: plant.end_effector_mass,
         }
     }
 
@@ -70,7 +75,8 @@ impl Chain {
 
     /// `plant` with this chain's mechanics: the masses (`m2` less the extra load when it is on),
     /// the springs, each damper as the damping ratio the scenario defines, and `fv`. The end
-    /// effector becomes the last mass.
+    /// effector becomes the mass the load signal measures ([`Self::load_mass`]; the last by
+    /// default).
     #[must_use]
     pub fn applied_to(&self, plant: &PlantConfig) -> PlantConfig {
         let extra = if plant.extra_load_on {
@@ -95,7 +101,7 @@ impl Chain {
                     damping_ratio: zeta(spring, m),
                 })
                 .collect(),
-            end_effector_mass: None,
+            end_effector_mass: self.load_mass.filter(|&m| m < self.masses_kg.len()),
             ..plant.clone()
         }
     }
@@ -122,7 +128,8 @@ impl Chain {
             .collect()
     }
 
-    /// The chain of `theta` ([`Self::logarithms`]) for `masses` masses, `fv` held at `fv`.
+    /// The chain of `theta` ([`Self::logarithms`]) for `masses` masses, `fv` held at `fv`, the load
+    /// signal on the last mass.
     fn from_logarithms(theta: &[f64], masses: usize, fv: f64) -> Self {
         let n = masses - 1;
         Self {
@@ -131,6 +138,7 @@ impl Chain {
                 .map(|j| (theta[masses + j].exp(), theta[masses + n + j].exp()))
                 .collect(),
             viscous_friction_n_s_per_m: fv,
+            load_mass: None,
         }
     }
 
@@ -179,42 +187,53 @@ impl Chain {
     }
 
     /// The numerator of `output`'s response, without `kf`: the continuant `det Z₂..N` for the
-    /// motor, `Π(cⱼ s + kⱼ)` for the last mass (times `s` for its acceleration over `D̃`).
+    /// motor; for the load signal's mass `j` ([`Self::load_mass`]) `Π_{i<j}(cᵢ s + kᵢ)` times the
+    /// continuant `det Z_{j+1..N}` of the masses behind it (1 for the last), times `s` for its
+    /// acceleration over `D̃`.
     fn numerator(&self, output: OutputSignal) -> Vec<f64> {
         let n = self.masses_kg.len();
         match output {
-            OutputSignal::MotorPosition => {
-                // T_j = z_j·T_(j+1) − b_j²·T_(j+2) from the last mass back to the second.
-                let diagonal = |j: usize| {
-                    let before = j.checked_sub(1).map_or((0.0, 0.0), |i| self.springs[i]);
-                    let after = self.springs.get(j).copied().unwrap_or((0.0, 0.0));
-                    vec![before.0 + after.0, before.1 + after.1, self.masses_kg[j]]
-                };
-                let (mut next, mut current) = (vec![1.0], diagonal(n - 1));
-                for j in (1..n - 1).rev() {
-                    let (k, c) = self.springs[j];
-                    let coupling = multiply(&[k, c], &[k, c]);
-                    let t = subtract(
-                        &multiply(&diagonal(j), &current),
-                        &multiply(&coupling, &next),
-                    );
-                    next = current;
-                    current = t;
-                }
-                current
-            }
+            OutputSignal::MotorPosition => self.continuant_from(1),
             OutputSignal::LoadPosition | OutputSignal::LoadAcceleration => {
-                let product = self
-                    .springs
+                let load = self.load_mass.map_or(n - 1, |m| m.clamp(2, n) - 1);
+                let product = self.springs[..load]
                     .iter()
                     .fold(vec![1.0], |p, &(k, c)| multiply(&p, &[k, c]));
+                let position = multiply(&product, &self.continuant_from(load + 1));
                 if output == OutputSignal::LoadAcceleration {
-                    multiply(&product, &[0.0, 1.0])
+                    multiply(&position, &[0.0, 1.0])
                 } else {
-                    product
+                    position
                 }
             }
         }
+    }
+
+    /// The continuant `det Z_{first..N}` of the masses from `first` (0-based) to the last, each
+    /// diagonal `mⱼ s² + (cⱼ₋₁ + cⱼ) s + kⱼ₋₁ + kⱼ`; 1 beyond the last mass.
+    fn continuant_from(&self, first: usize) -> Vec<f64> {
+        let n = self.masses_kg.len();
+        if first >= n {
+            return vec![1.0];
+        }
+        let diagonal = |j: usize| {
+            let before = j.checked_sub(1).map_or((0.0, 0.0), |i| self.springs[i]);
+            let after = self.springs.get(j).copied().unwrap_or((0.0, 0.0));
+            vec![before.0 + after.0, before.1 + after.1, self.masses_kg[j]]
+        };
+        // T_j = z_j·T_(j+1) − b_j²·T_(j+2) from the last mass back to `first`.
+        let (mut next, mut current) = (vec![1.0], diagonal(n - 1));
+        for j in (first..n - 1).rev() {
+            let (k, c) = self.springs[j];
+            let coupling = multiply(&[k, c], &[k, c]);
+            let t = subtract(
+                &multiply(&diagonal(j), &current),
+                &multiply(&coupling, &next),
+            );
+            next = current;
+            current = t;
+        }
+        current
     }
 }
 
@@ -346,6 +365,9 @@ pub struct ChainFit {
     pub converged: bool,
     /// The model's response at each measured response's lines.
     pub model_responses: Vec<Vec<Complex64>>,
+    /// The drive's pure delay fitted with the chain \[s], ≥ 0; `None` where the record shows
+    /// none (its 95 % interval holds 0: left out, the chain fitted without it).
+    pub delay_s: Option<Estimate>,
 }
 
 impl ChainFit {
@@ -465,6 +487,7 @@ fn start(
         masses_kg,
         springs,
         viscous_friction_n_s_per_m: two_mass.viscous_friction_n_s_per_m,
+        load_mass: None,
     }
 }
 
@@ -498,22 +521,36 @@ pub(super) fn fit(
     modes: usize,
     two_mass: &TwoMass,
     measured: (&[f64], &[f64]),
-    setup: &DriveSetup,
-    te: f64,
+    (setup, te, load_mass): (&DriveSetup, f64, Option<usize>),
     budget: Budget<'_>,
 ) -> ChainFit {
     let start = start(modes, two_mass, measured.0, measured.1);
     let masses = start.masses_kg.len();
     let fv = start.viscous_friction_n_s_per_m;
-    let minimum = fit_logarithms(
+    let model_of = |theta: &[f64]| Chain {
+        load_mass,
+        ..Chain::from_logarithms(theta, masses, fv)
+    };
+    let mut minimum = fit_logarithms(
         responses,
         (setup, te),
-        &start.logarithms(),
-        |theta| Chain::from_logarithms(theta, masses, fv),
+        (&start.logarithms(), false),
+        model_of,
         budget,
     );
-    let model = Chain::from_logarithms(&minimum.parameters, masses, fv);
-    let covariance = minimum.covariance();
+    let mut covariance = minimum.covariance();
+    let delay = fit_delay(responses, (setup, te), &minimum, model_of, budget);
+    if let DelayFit::Kept {
+        minimum: delayed,
+        covariance: delayed_covariance,
+        ..
+    } = &delay
+    {
+        // The delay is the last parameter: no figure of the chain's has a gradient in it.
+        minimum = (**delayed).clone();
+        covariance = delayed_covariance.clone();
+    }
+    let model = model_of(&minimum.parameters);
     let count = minimum.parameters.len();
     let direct = |i: usize, value: f64| {
         let mut g = vec![0.0; count];
@@ -545,7 +582,7 @@ pub(super) fn fit(
     };
     let resonances_hz = estimates(&free, &free_slopes);
     let anti_resonances_hz = estimates(&held, &held_slopes);
-    let model_responses = model.model_responses(responses, setup, te);
+    let model_responses = model.model_responses(responses, setup, te, delay.seconds());
     ChainFit {
         masses_kg,
         total_mass_kg,
@@ -560,6 +597,7 @@ pub(super) fn fit(
         converged: minimum.converged,
         model_responses,
         model,
+        delay_s: delay.estimate(),
     }
 }
 
@@ -643,6 +681,49 @@ mod tests {
                 Chain::of(&plant).response(OutputSignal::MotorPosition, &setup(&plant), TE, &f);
             let gap = largest_gap(&chain, &exact);
             assert!(gap < 1e-8, "{} masses: {gap:e}", plant.masses());
+        }
+    }
+
+    #[test]
+    fn the_load_signal_of_any_mass_is_the_plants_end_effector() {
+        // The plant's second output is its end effector's position: on each mass in turn.
+        let mut four = three_masses();
+        four.chain.push(ChainMass {
+            mass_kg: 1.0,
+            stiffness_n_per_m: 6e5,
+            damping_ratio: 0.05,
+        });
+        for plant in [three_masses(), four] {
+            for mass in 2..=plant.masses() {
+                let plant = PlantConfig {
+                    end_effector_mass: Some(mass),
+                    ..plant.clone()
+                };
+                let f = frequencies();
+                let model = crate::engine::linear::plant_model_with_forces(&plant, TE);
+                let exact: Vec<Complex64> = f
+                    .iter()
+                    .map(|&f| {
+                        let h = model.frequency_response(f).expect("regular")[(1, 0)];
+                        Complex64::new(h.re, h.im)
+                    })
+                    .collect();
+                let chain = Chain::of(&plant);
+                assert_eq!(chain.load_mass, Some(mass), "the chain's load mass");
+                let load = chain.response(OutputSignal::LoadPosition, &setup(&plant), TE, &f);
+                let gap = largest_gap(&load, &exact);
+                assert!(gap < 1e-8, "m{mass} of {}: {gap:e}", plant.masses());
+                let motor = chain.response(OutputSignal::MotorPosition, &setup(&plant), TE, &f);
+                let exact_motor: Vec<Complex64> = f
+                    .iter()
+                    .map(|&f| {
+                        let h = model.frequency_response(f).expect("regular")[(0, 0)];
+                        Complex64::new(h.re, h.im)
+                    })
+                    .collect();
+                let gap = largest_gap(&motor, &exact_motor);
+                assert!(gap < 1e-8, "motor, sensor on m{mass}: {gap:e}");
+            }
         }
     }
 

@@ -108,6 +108,34 @@ pub struct FlexibleFit {
     pub two_mass_information: f64,
     /// How the order was chosen, a sentence.
     pub order_note: String,
+    /// The drive's pure delay fitted with the two-mass model (its computation, the lag of a
+    /// current loop it was not told about) \[s], ≥ 0; `None` where the record shows none (its
+    /// 95 % interval holds 0, or it came out negative: left out and the model fitted without
+    /// it). The chain's is [`ChainFit::delay_s`]; the model the fit gives,
+    /// [`Self::model_delay_s`]. Not part of the plant: an Apply does not write it.
+    pub delay_s: Option<Estimate>,
+    /// The current loop's bandwidth the drive's set-up gave \[Hz]; `None`: ideal, its lag then
+    /// in the fitted delay.
+    pub current_loop_bandwidth_hz: Option<f64>,
+}
+
+/// The name of the fitted delay's row.
+const DELAY_ROW: &str = "delay (drive computation, current loop)";
+/// The name of the current loop's row.
+const CURRENT_LOOP_ROW: &str = "current loop";
+
+/// A fitted delay as its row shows it: `0.7512 ms ± 2.1 %`, or that the record shows none.
+fn delay_text(delay_s: Option<Estimate>) -> String {
+    delay_s.map_or_else(
+        || "none (the record shows none beyond its noise: left out)".to_owned(),
+        |d| {
+            Estimate {
+                value: d.value * 1e3,
+                ..d
+            }
+            .text(4, "ms")
+        },
+    )
 }
 
 /// The damping ratio of the resonance at `resonance_hz` in the motor response `lines`
@@ -260,7 +288,26 @@ impl FlexibleFit {
                 "cancelling jerk time",
                 format!("{:.5} s", self.cancelling_jerk_time_s()),
             ),
+            (DELAY_ROW, delay_text(self.delay_s)),
+            (CURRENT_LOOP_ROW, self.current_loop_text()),
         ]
+    }
+
+    /// The current loop in words: the bandwidth the drive's set-up gave, or ideal with its lag
+    /// in the fitted delay.
+    #[must_use]
+    pub fn current_loop_text(&self) -> String {
+        self.current_loop_bandwidth_hz.map_or_else(
+            || "ideal (none given): its lag is in the fitted delay".to_owned(),
+            |hz| format!("{} (given)", quantity_text(hz, 1, "Hz")),
+        )
+    }
+
+    /// The drive's delay of the model the fit gives \[s]: the chain's when it is the model, else
+    /// the two-mass fit's ([`Self::delay_s`]); `None` where the record shows none.
+    #[must_use]
+    pub fn model_delay_s(&self) -> Option<Estimate> {
+        self.chosen_chain().map_or(self.delay_s, |c| c.delay_s)
     }
 
     /// The jerk time that cancels the fitted load mode, its period `1/f` of the (first)
@@ -346,9 +393,12 @@ impl FlexibleFit {
                 .chain(
                     self.rows()
                         .into_iter()
-                        .filter(|(name, _)| name.starts_with("viscous"))
+                        .filter(|(name, _)| {
+                            name.starts_with("viscous") || *name == CURRENT_LOOP_ROW
+                        })
                         .map(|(name, value)| (name.to_owned(), value)),
                 )
+                .chain([(DELAY_ROW.to_owned(), delay_text(chain.delay_s))])
                 .collect(),
             None => self
                 .rows()

@@ -8,10 +8,12 @@ use super::fit::{FlexibleFit, ResponseSource};
 use super::order::{choose_order, model_warnings};
 use super::record::{DriveSetup, OutputSignal};
 use super::response::{
-    Estimate, MeasuredResponse, SampledModel, information, measured_extremes, residual_rms,
+    DelayFit, Estimate, MeasuredResponse, SampledModel, information, measured_extremes,
+    residual_rms,
 };
 use super::two_mass::{TwoMass, fit_two_mass};
 use super::watch::{FitStage, FitWatch};
+use crate::engine::identification::digits::figure_text;
 use crate::engine::identification::frf::Frf;
 use crate::engine::identification::least_squares::{self, Budget, Stop};
 
@@ -46,9 +48,9 @@ fn modelled(
     responses: &mut [MeasuredResponse],
     model: &TwoMass,
     setup: &DriveSetup,
-    te: f64,
+    (te, delay_s): (f64, f64),
 ) -> f64 {
-    let modelled = model.model_responses(responses, setup, te);
+    let modelled = model.model_responses(responses, setup, te, delay_s);
     let rms = residual_rms(responses, &modelled);
     for (m, lines) in responses.iter_mut().zip(modelled) {
         m.model = lines;
@@ -118,6 +120,20 @@ fn warnings(
     warnings
 }
 
+/// A delay the fit found negative beyond its noise: the response leads the model, which no drive
+/// does (a current column recorded late, a wrong sample time); left out and said.
+fn negative_delay_warning(delay: &DelayFit) -> Option<String> {
+    match delay {
+        DelayFit::Negative(lead_s) => Some(format!(
+            "the response leads the model by {} ms, a negative delay no drive has: left out of \
+             the fit; check that the current column is not recorded later than the positions and \
+             the sample time",
+            figure_text(lead_s * 1e3, 3)
+        )),
+        DelayFit::Kept { .. } | DelayFit::NotSignificant => None,
+    }
+}
+
 /// A record too short to reach below the mode is refused before the fit; a given response is
 /// what it is, and said when it starts above a third of the anti-resonance.
 fn given_band_warning(
@@ -155,20 +171,24 @@ pub(super) fn fit(
     setup: &DriveSetup,
     (te, band): (f64, (f64, f64)),
     provenance: Provenance,
-    modes_asked: Option<usize>,
+    (modes_asked, load_mass): (Option<usize>, Option<usize>),
     ((budget, limit_s), watch): ((Budget<'_>, f64), &FitWatch<'_>),
 ) -> Result<FlexibleFit, FlexibleError> {
     let fixed_fv = setup.viscous_friction_n_s_per_m.unwrap_or(0.0).max(0.0);
     (watch.progress)(FitStage::TwoMass);
-    let (minimum, covariance, fv_fixed) =
-        fit_two_mass(&responses, &start, setup, te, fixed_fv, budget);
+    let fitted = fit_two_mass(&responses, &start, setup, te, fixed_fv, budget);
+    let (minimum, fv_fixed) = (&fitted.minimum, fitted.fv_fixed);
     if let Some(error) = spent(minimum.stop, (limit_s, "fitting the two-mass model")) {
         return Err(error);
     }
-    let model = TwoMass::from_logarithms(&minimum.parameters, fixed_fv);
+    let model = TwoMass::from_logarithms(&fitted.parameters, fixed_fv);
     // A figure whose logarithm has `gradient` in the parameters' logarithms, with its bound.
     let estimate = |value: f64, gradient: [f64; 5]| {
-        Estimate::from_covariance(value, covariance.as_ref(), &gradient)
+        Estimate::from_covariance(
+            value,
+            fitted.covariance.as_ref(),
+            &fitted.gradient(gradient),
+        )
     };
     let unit = |i: usize| {
         let mut g = [0.0; 5];
@@ -177,25 +197,26 @@ pub(super) fn fit(
     };
     let (m1, m2) = (model.m1_kg, model.m2_kg);
     let total = m1 + m2;
-    let residual_rms = modelled(&mut responses, &model, setup, te);
+    let residual_rms = modelled(&mut responses, &model, setup, (te, fitted.delay.seconds()));
     let reversals = provenance.reversals;
     let viscous_friction_biased = reversals > 0 && !fv_fixed;
     let mut warnings = warnings(
         &provenance,
         fv_fixed.then_some(fixed_fv),
         viscous_friction_biased.then_some(reversals),
-        &minimum,
+        minimum,
     );
+    warnings.extend(negative_delay_warning(&fitted.delay));
     warnings.extend(given_band_warning(&provenance, band, &model));
     let (measured_resonances_hz, measured_anti_resonances_hz) = measured_extremes(&responses[0]);
-    let two_mass_information = information(&minimum);
+    let two_mass_information = information(minimum);
     let order = choose_order(
         &mut responses,
         &model,
         (residual_rms, two_mass_information),
         (&measured_resonances_hz, &measured_anti_resonances_hz),
         (setup, te),
-        modes_asked,
+        (modes_asked, load_mass),
         (budget, watch),
     );
     if let Some(stop) = budget.spent() {
@@ -252,5 +273,7 @@ pub(super) fn fit(
         modes: order.modes,
         two_mass_information,
         order_note: order.note,
+        delay_s: fitted.delay.estimate(),
+        current_loop_bandwidth_hz: setup.current_loop_bandwidth_hz,
     })
 }

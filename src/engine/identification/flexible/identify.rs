@@ -50,6 +50,12 @@ pub struct FitOptions {
     /// The model's number of modes, 1 (the two-mass model) to [`MAX_MODES`], instead of the one
     /// the response asks for.
     pub modes: Option<usize>,
+    /// The mass the load signal measures, 1-based from the motor: 2 (the two-mass model's load)
+    /// to the last mass of the model (at most [`MAX_MODES`] + 1, and the modes asked for plus
+    /// one); `None`: the model's last mass. A load sensor on a middle mass of a chain (`m2` of
+    /// three) reads that mass; a load mass beyond the model's masses is refused
+    /// ([`FlexibleError::DriveSetup`], field `load_mass`).
+    pub load_mass: Option<usize>,
     /// The longest the fit may take \[s], > 0; `None`: [`TIME_LIMIT_S`]. Beyond it the fit stops
     /// and says so ([`FlexibleError::OutOfTime`]), or keeps the two-mass model when only the
     /// chain's fit ran out, and says so.
@@ -135,7 +141,7 @@ pub fn identify_flexible_watched(
     watch: &FitWatch<'_>,
 ) -> Result<FlexibleFit, FlexibleError> {
     check_setup(setup)?;
-    check_modes(options.modes)?;
+    check_modes(options.modes, options.load_mass)?;
     let budget = budget(&options, watch)?;
     (watch.progress)(FitStage::Estimating);
     let band_hz = options.band_hz;
@@ -230,7 +236,7 @@ pub fn identify_flexible_watched(
         setup,
         (te, band),
         provenance,
-        options.modes,
+        (options.modes, options.load_mass),
         (budget, watch),
     )
 }
@@ -266,7 +272,7 @@ pub fn identify_flexible_from_frf_watched(
     watch: &FitWatch<'_>,
 ) -> Result<FlexibleFit, FlexibleError> {
     check_setup(setup)?;
-    check_modes(options.modes)?;
+    check_modes(options.modes, options.load_mass)?;
     let budget = budget(&options, watch)?;
     let frf = given.position_frf()?;
     let lines = (
@@ -313,7 +319,7 @@ pub fn identify_flexible_from_frf_watched(
         setup,
         (given.sample_time_s, band),
         provenance,
-        options.modes,
+        (options.modes, options.load_mass),
         (budget, watch),
     )
 }
@@ -379,12 +385,28 @@ fn asked_band(band_hz: Option<(f64, f64)>) -> Result<Option<(f64, f64)>, Flexibl
     }
 }
 
-fn check_modes(modes: Option<usize>) -> Result<(), FlexibleError> {
+fn check_modes(modes: Option<usize>, load_mass: Option<usize>) -> Result<(), FlexibleError> {
     match modes {
-        Some(n) if !(1..=MAX_MODES).contains(&n) => Err(FlexibleError::DriveSetup {
-            field: "modes",
-            value: n as f64,
-            allowed: "1 (the two-mass model) to 4 modes",
+        Some(n) if !(1..=MAX_MODES).contains(&n) => {
+            return Err(FlexibleError::DriveSetup {
+                field: "modes",
+                value: n as f64,
+                allowed: "1 (the two-mass model) to 4 modes",
+            });
+        }
+        _ => {}
+    }
+    // The load sensor's mass: 2 to the model's last (the modes asked for, plus one).
+    let last = modes.map_or(MAX_MODES + 1, |n| n + 1);
+    match load_mass {
+        Some(m) if !(2..=last).contains(&m) => Err(FlexibleError::DriveSetup {
+            field: "load_mass",
+            value: m as f64,
+            allowed: if modes.is_some() {
+                "a mass of the model asked for: 2 to its last (the modes asked for plus one)"
+            } else {
+                "a mass of a chain: 2 to 5"
+            },
         }),
         _ => Ok(()),
     }

@@ -146,7 +146,7 @@ pub(super) fn choose_order(
     (residual_rms, two_mass_information): (f64, f64),
     (measured_resonances_hz, measured_anti_resonances_hz): (&[f64], &[f64]),
     (setup, te): (&DriveSetup, f64),
-    modes_asked: Option<usize>,
+    (modes_asked, load_mass): (Option<usize>, Option<usize>),
     (budget, watch): (Budget<'_>, &FitWatch<'_>),
 ) -> Order {
     let resonances_for_order = resonances_for_order(responses, measured_resonances_hz);
@@ -154,6 +154,8 @@ pub(super) fn choose_order(
     let shown = resonances_for_order
         .len()
         .max(measured_anti_resonances_hz.len());
+    // The fewest modes of a chain the load signal's mass is on.
+    let fewest = load_mass.map_or(2, |m| (m - 1).max(2));
     let wanted = modes_asked.unwrap_or(
         if shown >= 2 || misfit_beyond_noise(responses) > MISFIT_RESIDUAL {
             shown.clamp(2, MAX_MODES)
@@ -165,15 +167,14 @@ pub(super) fn choose_order(
     let band = used_band(responses);
     let (mut chain, mut rejected) = (None, Vec::new());
     let mut modes = wanted;
-    while modes >= 2 && budget.spent().is_none() {
+    while modes >= fewest && budget.spent().is_none() {
         (watch.progress)(FitStage::Chain(modes));
         let fitted = chain::fit(
             responses,
             modes,
             model,
             (resonances_for_order, measured_anti_resonances_hz),
-            setup,
-            te,
+            (setup, te, load_mass),
             budget,
         );
         let reason = undetermined_mode(&fitted, band);

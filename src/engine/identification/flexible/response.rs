@@ -4,7 +4,10 @@
 //! against the measured lines, its fit by Levenberg–Marquardt
 //! ([`least_squares`](crate::engine::identification::least_squares)) on the logarithms of its
 //! parameters, and the RMS and the information criterion of a fit. Both models (the two-mass model and
-//! the chain) stand on it; it names neither.
+//! the chain) stand on it; it names neither. **The drive's delay** (its computation, a current
+//! loop it is not told about) is a pure delay `e^{−jωτ}` on the model, fitted with either model's
+//! parameters in samples (not on its logarithm: it may be 0) and kept only where its 95 %
+//! interval excludes 0 ([`fit_delay`]), so that a record without one keeps the fit without.
 //!
 //! **The residual** of a line is the complex logarithm of model over measurement, its real part
 //! the log of the magnitude ratio and its imaginary part the phase difference, weighted by the
@@ -329,25 +332,36 @@ pub(super) trait SampledModel {
         self.sampled(output, setup, te).at_lines(te, frequency_hz)
     }
 
-    /// The model's response at each measured response's lines.
+    /// The model's response at each measured response's lines, delayed by `delay_s` \[s]
+    /// (`e^{−jωτ}`; 0: none).
     fn model_responses(
         &self,
         responses: &[MeasuredResponse],
         setup: &DriveSetup,
         te: f64,
+        delay_s: f64,
     ) -> Vec<Vec<Complex64>> {
         responses
             .iter()
-            .map(|m| self.at_lines(m.output, setup, te, &m.frf.frequency_hz))
+            .map(|m| {
+                let lines = self.at_lines(m.output, setup, te, &m.frf.frequency_hz);
+                lines
+                    .into_iter()
+                    .zip(&m.frf.frequency_hz)
+                    .map(|(h, f)| h * delay_factor(*f, delay_s))
+                    .collect()
+            })
             .collect()
     }
 
-    /// The model's weighted complex-log residuals against every response, into `out`.
+    /// The model's weighted complex-log residuals against every response, the model delayed by
+    /// `delay_s` \[s], into `out`.
     fn residuals(
         &self,
         responses: &[MeasuredResponse],
         setup: &DriveSetup,
         te: f64,
+        delay_s: f64,
         out: &mut Vec<f64>,
     ) {
         out.clear();
@@ -358,7 +372,7 @@ pub(super) trait SampledModel {
                     continue;
                 }
                 let z = Complex64::from_polar(1.0, TAU * f * te);
-                let h = sampled.at(z);
+                let h = sampled.at(z) * delay_factor(*f, delay_s);
                 let ratio = (h / m.frf.response[k]).ln();
                 let w = weight(m.frf.coherence[k], m.frf.averages);
                 out.push(w * ratio.re);
@@ -373,17 +387,40 @@ pub(super) trait SampledModel {
 /// response does not support; its steps there are refused.
 pub(super) const MAX_FACTOR_FROM_START: f64 = 1e4;
 
+/// A pure delay of `delay_s` \[s] at `f` \[Hz]: `e^{−j·2πf·τ}` (1 for none).
+fn delay_factor(f: f64, delay_s: f64) -> Complex64 {
+    if delay_s == 0.0 {
+        Complex64::new(1.0, 0.0)
+    } else {
+        Complex64::from_polar(1.0, -TAU * f * delay_s)
+    }
+}
+
+/// The model's parameters and the delay \[s] of a fit's `theta`: with `delayed`, its last entry
+/// is the delay in samples of `te` (not a logarithm: it may be 0), the others the model's.
+pub(super) fn split_delay(theta: &[f64], delayed: bool, te: f64) -> (&[f64], f64) {
+    match theta.split_last() {
+        Some((samples, parameters)) if delayed => (parameters, samples * te),
+        _ => (theta, 0.0),
+    }
+}
+
 /// The minimum over `responses` of the residuals of the model `model_of(θ)` of the parameters'
 /// logarithms `θ`, from `start`, each within [`MAX_FACTOR_FROM_START`] of it, within `budget`.
+/// With `delayed`, `start`'s last entry is a pure delay in samples ([`split_delay`]) fitted with
+/// them, within `ln 10⁴ ≈ 9.2` samples of its start.
 pub(super) fn fit_logarithms<M: SampledModel>(
     responses: &[MeasuredResponse],
     (setup, te): (&DriveSetup, f64),
-    start: &[f64],
+    (start, delayed): (&[f64], bool),
     model_of: impl Fn(&[f64]) -> M,
     budget: Budget<'_>,
 ) -> Minimum {
     least_squares::minimise(
-        |theta, out| model_of(theta).residuals(responses, setup, te, out),
+        |theta, out| {
+            let (parameters, delay_s) = split_delay(theta, delayed, te);
+            model_of(parameters).residuals(responses, setup, te, delay_s, out);
+        },
         start,
         Options {
             max_distance: MAX_FACTOR_FROM_START.ln(),
@@ -391,6 +428,95 @@ pub(super) fn fit_logarithms<M: SampledModel>(
         },
         budget,
     )
+}
+
+/// What fitting a pure delay with a model gave: kept (its 95 % interval excludes 0), or left out.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum DelayFit {
+    /// The delay is significant and positive: the minimum with it (its last parameter the delay
+    /// in samples), its covariance and the delay \[s] with its bound.
+    Kept {
+        /// The minimum, the delay its last parameter.
+        minimum: Box<Minimum>,
+        /// Its covariance.
+        covariance: Option<Covariance>,
+        /// The delay \[s].
+        delay_s: Estimate,
+    },
+    /// Left out: not significant (its 95 % interval holds 0), or the fit stopped.
+    NotSignificant,
+    /// Left out: significant but negative (the response leads the model by this much \[s]), which
+    /// no drive does.
+    Negative(f64),
+}
+
+impl DelayFit {
+    /// The delay kept \[s], 0 when left out.
+    pub(super) fn seconds(&self) -> f64 {
+        match self {
+            Self::Kept { delay_s, .. } => delay_s.value,
+            Self::NotSignificant | Self::Negative(_) => 0.0,
+        }
+    }
+
+    /// The delay kept with its bound, `None` when left out.
+    pub(super) fn estimate(&self) -> Option<Estimate> {
+        match self {
+            Self::Kept { delay_s, .. } => Some(*delay_s),
+            Self::NotSignificant | Self::Negative(_) => None,
+        }
+    }
+}
+
+/// The model of `without` (a minimum of [`fit_logarithms`] without a delay) fitted again with a
+/// pure delay, from its parameters and no delay, within `budget`; the delay kept when its 95 %
+/// interval (`1.96` standard errors) excludes 0 and it is positive. A record without a delay
+/// keeps `without` as it is.
+pub(super) fn fit_delay<M: SampledModel>(
+    responses: &[MeasuredResponse],
+    (setup, te): (&DriveSetup, f64),
+    without: &Minimum,
+    model_of: impl Fn(&[f64]) -> M,
+    budget: Budget<'_>,
+) -> DelayFit {
+    let mut start = without.parameters.clone();
+    start.push(0.0);
+    let minimum = fit_logarithms(responses, (setup, te), (&start, true), model_of, budget);
+    if budget.spent().is_some() || minimum.sum_of_squares() >= without.sum_of_squares() {
+        return DelayFit::NotSignificant;
+    }
+    delay_of(minimum, te)
+}
+
+/// The delay of a `minimum` whose last parameter is a delay in samples of `te`: kept when its
+/// 95 % interval excludes 0 and it is positive.
+pub(super) fn delay_of(minimum: Minimum, te: f64) -> DelayFit {
+    let covariance = minimum.covariance();
+    let count = minimum.parameters.len();
+    let samples = minimum.parameters[count - 1];
+    let mut gradient = vec![0.0; count];
+    gradient[count - 1] = 1.0;
+    let Some(sigma) = covariance
+        .as_ref()
+        .and_then(|c| c.variance(&gradient))
+        .map(f64::sqrt)
+    else {
+        return DelayFit::NotSignificant;
+    };
+    if samples.abs() <= 1.96 * sigma || !samples.is_finite() {
+        return DelayFit::NotSignificant;
+    }
+    if samples < 0.0 {
+        return DelayFit::Negative(-samples * te);
+    }
+    // The bound relative to the delay: `1.96·σ/τ`, its gradient `1/τ` in samples.
+    gradient[count - 1] = 1.0 / samples;
+    let delay_s = Estimate::from_covariance(samples * te, covariance.as_ref(), &gradient);
+    DelayFit::Kept {
+        minimum: Box::new(minimum),
+        covariance,
+        delay_s,
+    }
 }
 
 /// RMS over the used lines of `|ln(model/measured)|` [-], `modelled` each response's model.

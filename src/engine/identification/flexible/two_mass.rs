@@ -23,7 +23,9 @@ use realfft::num_complex::Complex64;
 
 use super::error::FlexibleError;
 use super::record::{DriveSetup, OutputSignal};
-use super::response::{MeasuredResponse, SampledModel, fit_logarithms};
+use super::response::{
+    DelayFit, MeasuredResponse, SampledModel, delay_of, fit_delay, fit_logarithms, split_delay,
+};
 use super::sampled::{Sampled, sampled_response};
 use crate::engine::identification::least_squares::{Budget, Covariance, Minimum};
 use crate::engine::model::eigen::eigenvalues;
@@ -268,9 +270,39 @@ pub(super) fn start_from_peaks(
     })
 }
 
-/// The two-mass model's minimum over `responses` from `start` within `budget`, its parameters'
-/// covariance (5×5, `fv`'s row and column zero when held) and whether `fv` was held at
-/// `fixed_fv`.
+/// The two-mass model fitted to a record: its minimum, its parameters' covariance and whether
+/// `fv` was held, with the drive's delay when the record shows one.
+pub(super) struct TwoMassFit {
+    /// The minimum (the delay in samples its last parameter when kept).
+    pub(super) minimum: Minimum,
+    /// The parameters' logarithms `[m1, m2, k, c, (fv)]`, without the delay.
+    pub(super) parameters: Vec<f64>,
+    /// The covariance of the minimum's parameters.
+    pub(super) covariance: Option<Covariance>,
+    /// Whether `fv` was held.
+    pub(super) fv_fixed: bool,
+    /// The delay fitted with the model.
+    pub(super) delay: DelayFit,
+}
+
+impl TwoMassFit {
+    /// The gradient over the covariance's parameters of a figure whose logarithm has `gradient`
+    /// in `[m1, m2, k, c, fv]`: `[m1, m2, k, c, fv]`, `[m1, m2, k, c, fv, τ]`, or with `fv` held
+    /// `[m1, m2, k, c, τ, fv]` (the held `fv` padded after the delay).
+    pub(super) fn gradient(&self, gradient: [f64; 5]) -> Vec<f64> {
+        let mut g = gradient[..4].to_vec();
+        match (self.delay.estimate().is_some(), self.fv_fixed) {
+            (false, _) => g.push(gradient[4]),
+            (true, false) => g.extend([gradient[4], 0.0]),
+            (true, true) => g.extend([0.0, gradient[4]]),
+        }
+        g
+    }
+}
+
+/// The two-mass model's fit to `responses` from `start` within `budget` (its covariance 5×5
+/// without a delay, `fv`'s row and column zero when held at `fixed_fv`), then with the drive's
+/// delay from that minimum ([`fit_delay`]), kept when significant.
 pub(super) fn fit_two_mass(
     responses: &[MeasuredResponse],
     start: &TwoMass,
@@ -278,16 +310,10 @@ pub(super) fn fit_two_mass(
     te: f64,
     fixed_fv: f64,
     budget: Budget<'_>,
-) -> (Minimum, Option<Covariance>, bool) {
-    let run = |start: &[f64]| {
-        fit_logarithms(
-            responses,
-            (setup, te),
-            start,
-            |theta| TwoMass::from_logarithms(theta, fixed_fv),
-            budget,
-        )
-    };
+) -> TwoMassFit {
+    let model_of = |theta: &[f64]| TwoMass::from_logarithms(theta, fixed_fv);
+    let run =
+        |start: &[f64]| fit_logarithms(responses, (setup, te), (start, false), model_of, budget);
     let mut minimum = run(&start.logarithms());
     let mut covariance = minimum.covariance();
     // fv shows only in the phase below the friction's pole `fv/(m1 + m2)`, often far below
@@ -300,7 +326,53 @@ pub(super) fn fit_two_mass(
         minimum = run(&start.logarithms()[..4]);
         covariance = minimum.covariance().map(|c| c.padded(1));
     }
-    (minimum, covariance, fv_fixed)
+    let mut parameters = minimum.parameters.clone();
+    let mut delay = fit_delay(responses, (setup, te), &minimum, model_of, budget);
+    let mut fv_fixed = fv_fixed;
+    // A delay the fit without it could not tell from `fv`'s phase may have held `fv`: with the
+    // delay fitted, `fv` is fitted again and kept where the band determines it.
+    if let (
+        true,
+        DelayFit::Kept {
+            minimum: delayed, ..
+        },
+    ) = (fv_fixed, &delay)
+    {
+        let mut free = delayed.parameters[..4].to_vec();
+        free.extend([start.logarithms()[4], delayed.parameters[4]]);
+        let refit = fit_logarithms(responses, (setup, te), (&free, true), model_of, budget);
+        let determined = refit.covariance().is_some_and(|c| {
+            c.variance(&[0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
+                .is_some_and(|v| 1.96 * v.sqrt() < 0.5)
+        });
+        if determined && budget.spent().is_none() {
+            let refit_delay = delay_of(refit, te);
+            if refit_delay.estimate().is_some() {
+                delay = refit_delay;
+                fv_fixed = false;
+            }
+        }
+    }
+    if let DelayFit::Kept {
+        minimum: delayed,
+        covariance: delayed_covariance,
+        ..
+    } = &delay
+    {
+        minimum = (**delayed).clone();
+        parameters = split_delay(&minimum.parameters, true, te).0.to_vec();
+        covariance = delayed_covariance.clone();
+        if fv_fixed {
+            covariance = covariance.map(|c| c.padded(1));
+        }
+    }
+    TwoMassFit {
+        minimum,
+        parameters,
+        covariance,
+        fv_fixed,
+        delay,
+    }
 }
 
 #[cfg(test)]
