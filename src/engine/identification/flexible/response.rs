@@ -488,6 +488,9 @@ pub(super) fn fit_delay<M: SampledModel>(
     delay_of(minimum, te)
 }
 
+/// The shortest lead (a negative delay) said as a record's defect \[samples].
+const NEGATIVE_SAID_SAMPLES: f64 = 0.5;
+
 /// The delay of a `minimum` whose last parameter is a delay in samples of `te`: kept when its
 /// 95 % interval excludes 0 and it is positive.
 pub(super) fn delay_of(minimum: Minimum, te: f64) -> DelayFit {
@@ -507,7 +510,13 @@ pub(super) fn delay_of(minimum: Minimum, te: f64) -> DelayFit {
         return DelayFit::NotSignificant;
     }
     if samples < 0.0 {
-        return DelayFit::Negative(-samples * te);
+        // A lead of less than half a sample is the model's own small phase error (a
+        // friction held, dry friction's bias), not a record's defect (whole samples): left out unsaid.
+        return if samples < -NEGATIVE_SAID_SAMPLES {
+            DelayFit::Negative(-samples * te)
+        } else {
+            DelayFit::NotSignificant
+        };
     }
     // The bound relative to the delay: `1.96·σ/τ`, its gradient `1/τ` in samples.
     gradient[count - 1] = 1.0 / samples;
