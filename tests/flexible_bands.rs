@@ -6,7 +6,10 @@
 //! line is refused in `flexible_identification.rs`.)
 
 #[path = "common/flexible_records.rs"]
-#[expect(dead_code, reason = "the zoo serves several test files; this one uses some builders")]
+#[expect(
+    dead_code,
+    reason = "the zoo serves several test files; this one uses some builders"
+)]
 mod flexible_records;
 
 use flexible_records::{Axis, Case, Load, Measurement, TE_4_KHZ};

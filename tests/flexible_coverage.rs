@@ -8,7 +8,10 @@
 //! their bounds say how far they may be off.
 
 #[path = "common/flexible_records.rs"]
-#[expect(dead_code, reason = "the zoo serves several test files; this one uses some builders")]
+#[expect(
+    dead_code,
+    reason = "the zoo serves several test files; this one uses some builders"
+)]
 mod flexible_records;
 
 use std::collections::BTreeMap;

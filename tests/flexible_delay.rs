@@ -69,7 +69,7 @@ fn a_drive_delay_of_three_samples_is_fitted_with_the_two_mass_model() {
     let row = fit
         .model_rows()
         .into_iter()
-        .find(|(name, _)| name == "delay (drive computation, current loop)")
+        .find(|(name, _)| name == "drive delay")
         .expect("the delay's row");
     assert!(row.1.contains(" ms ± "), "{row:?}");
     assert!(!fit.misfit, "{:?}", fit.warnings);
@@ -116,7 +116,7 @@ fn a_record_without_a_delay_keeps_none() {
         let row = fit
             .model_rows()
             .into_iter()
-            .find(|(name, _)| name == "delay (drive computation, current loop)")
+            .find(|(name, _)| name == "drive delay")
             .expect("the delay's row");
         assert!(row.1.starts_with("none"), "{row:?}");
     }

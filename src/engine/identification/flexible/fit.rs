@@ -120,7 +120,7 @@ pub struct FlexibleFit {
 }
 
 /// The name of the fitted delay's row.
-const DELAY_ROW: &str = "delay (drive computation, current loop)";
+const DELAY_ROW: &str = "drive delay";
 /// The name of the current loop's row.
 const CURRENT_LOOP_ROW: &str = "current loop";
 
