@@ -172,3 +172,64 @@ fn a_stiff_tool_modes_mass_split_is_said_undetermined_or_holds_its_bound() {
         }
     }
 }
+
+/// The five-mass chain (modes at 8.3, 17.8, 30.0 and 60.1 Hz). Its load sensor on the end mass
+/// sees all four modes, the two upper ones hardly standing out of the position's steep roll-off
+/// (the count of its extremes finds two): the fit goes up in order while the model misses the
+/// record beyond its noise and gives the four modes, each within 3 % of the axis's; each mass
+/// within its bound or said not determined, the total mass within 3 %. The motor alone hardly
+/// sees the upper two (each nearly cancelled by its anti-resonance, 30.03 against 30.02 Hz): it
+/// gets the two modes it shows, the masses behind lumped, clean and under 2 µm of noise.
+#[test]
+fn a_five_mass_chain_gets_the_modes_its_sensors_see() {
+    let truth = Axis::FiveMass.chain();
+    let free = truth.modes(false, 5e-4);
+    let total: f64 = truth.masses_kg.iter().sum();
+    for (load, noise, modes) in [
+        (Load::Position, None, 4),
+        (Load::None, None, 2),
+        (Load::None, Some(PositionNoise::Absolute(2e-6)), 2),
+    ] {
+        let case = Case {
+            load,
+            noise,
+            ..Case::clean(Axis::FiveMass)
+        };
+        let fit = fit_of(&case);
+        let what = case.name();
+        let chain = fit
+            .chosen_chain()
+            .unwrap_or_else(|| panic!("{what}: {}", fit.order_note));
+        assert_eq!(chain.modes(), modes, "{what}: {}", fit.order_note);
+        for (got, want) in chain.resonances_hz.iter().zip(&free) {
+            assert!(
+                relative(got.value, want.0) < 0.03,
+                "{what}: {} Hz against {} Hz",
+                got.value,
+                want.0
+            );
+        }
+        assert!(
+            relative(chain.total_mass_kg.value, total) < 0.03,
+            "{what}: {} kg against {total} kg",
+            chain.total_mass_kg.value
+        );
+        let undetermined = fit.undetermined();
+        if modes == 4 {
+            for (j, (got, want)) in chain.masses_kg.iter().zip(&truth.masses_kg).enumerate() {
+                if undetermined.contains(&format!("m{}", j + 1)) {
+                    continue;
+                }
+                let bound = got.relative_95.expect("a determined mass has a bound");
+                assert!(
+                    relative(got.value, *want) < bound.max(0.05),
+                    "{what}: m{} {} kg ± {:.1} % against {want} kg",
+                    j + 1,
+                    got.value,
+                    100.0 * bound
+                );
+            }
+        }
+        assert!(!fit.misfit, "{what}: {:?}", fit.warnings);
+    }
+}

@@ -186,6 +186,20 @@ pub(super) fn choose_order(
         }
         modes -= 1;
     }
+    let mut added = String::new();
+    if modes_asked.is_none() {
+        if let Some(fitted) = chain.take() {
+            let (kept, sentence) = more_modes(
+                responses,
+                fitted,
+                (model, resonances_for_order, measured_anti_resonances_hz),
+                (setup, te, load_mass),
+                (budget, watch),
+            );
+            chain = Some(kept);
+            added = sentence;
+        }
+    }
     if modes_asked.is_none() && budget.spent() == Some(Stop::OutOfTime) {
         return Order {
             chain: None,
@@ -236,6 +250,7 @@ pub(super) fn choose_order(
         ),
     };
     note.push_str(&dropped);
+    note.push_str(&added);
     if let Some(c) = chain.as_ref().filter(|c| c.modes() == modes) {
         // The responses show the model the fit gives.
         for (m, modelled) in responses.iter_mut().zip(&c.model_responses) {
@@ -252,6 +267,67 @@ pub(super) fn choose_order(
             Vec::new()
         },
     }
+}
+
+/// How far `chain` misses `responses` beyond their noise ([`misfit_beyond_noise`] with the
+/// chain's model).
+fn chain_misfit(responses: &[MeasuredResponse], chain: &ChainFit) -> f64 {
+    let shown: Vec<MeasuredResponse> = responses
+        .iter()
+        .zip(&chain.model_responses)
+        .map(|(m, modelled)| MeasuredResponse {
+            model: modelled.clone(),
+            ..m.clone()
+        })
+        .collect();
+    misfit_beyond_noise(&shown)
+}
+
+/// `fitted`, or a chain of more modes (up to [`MAX_MODES`]) when `fitted` misses the record
+/// beyond its noise: a mode that hardly stands out of the response (a load signal's mode on its
+/// steep roll-off) is not counted among its extremes, yet a model without it misfits. Each order
+/// up is fitted while the one below misfits and kept when the data determine its every mode and
+/// it lowers the information criterion; with a sentence for the order's note when one is kept.
+fn more_modes(
+    responses: &[MeasuredResponse],
+    fitted: ChainFit,
+    (model, resonances_hz, anti_resonances_hz): (&TwoMass, &[f64], &[f64]),
+    (setup, te, load_mass): (&DriveSetup, f64, Option<usize>),
+    (budget, watch): (Budget<'_>, &FitWatch<'_>),
+) -> (ChainFit, String) {
+    let band = used_band(responses);
+    let first = (fitted.modes(), chain_misfit(responses, &fitted));
+    let mut best = (fitted, first.1);
+    let mut misfit = first.1;
+    for modes in first.0 + 1..=MAX_MODES {
+        if misfit <= MISFIT_RESIDUAL || budget.spent().is_some() {
+            break;
+        }
+        (watch.progress)(FitStage::Chain(modes));
+        let more = chain::fit(
+            responses,
+            modes,
+            model,
+            (resonances_hz, anti_resonances_hz),
+            (setup, te, load_mass),
+            budget,
+        );
+        misfit = chain_misfit(responses, &more);
+        if undetermined_mode(&more, band).is_none() && more.information < best.0.information {
+            best = (more, misfit);
+        }
+    }
+    if best.0.modes() == first.0 {
+        return (best.0, String::new());
+    }
+    let sentence = format!(
+        "; the {}-mode chain misses the record beyond its noise ({:.2}), the {}-mode one leaves {:.2}",
+        first.0,
+        first.1,
+        best.0.modes(),
+        best.1
+    );
+    (best.0, sentence)
 }
 
 /// The resonances the order counts: the motor response's `measured_resonances_hz`, or a load
