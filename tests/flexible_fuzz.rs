@@ -99,6 +99,7 @@ fn case() -> impl Strategy<Value = Case> {
             Measurement::OpenLoop,
             Measurement::Clipped,
             Measurement::EngineChirp,
+            Measurement::SetPoint,
         ]),
         prop::sample::select(vec![TE_2_KHZ, TE_4_KHZ]),
         prop::sample::select(vec![0_usize, 0, 3]),

@@ -105,7 +105,9 @@ pub struct IdentifyArgs {
     /// load − motor position.
     #[arg(long, value_name = "T_S", conflicts_with = "flexible")]
     pub ringing_from_s: Option<f64>,
-    /// With `--flexible`: the excitation column as `NAME[:UNIT]` (A, mA, V, %, ‰).
+    /// With `--flexible`: the estimate's reference column as `NAME[:UNIT]`: an excitation added
+    /// to the current (A, mA, V, %, ‰), or the position set-point a closed loop follows (a
+    /// length, an angle or counts; its unit cancels).
     #[arg(long, requires = "flexible")]
     pub excitation: Option<String>,
     /// With `--flexible`: fit over the band LOW..HIGH in Hz instead of the one the excitation

@@ -146,6 +146,11 @@ pub(crate) struct Drive {
     /// Whether the record carries the excitation column (a closed-loop measurement) or only the
     /// current (an open-loop one).
     pub(crate) records_excitation: bool,
+    /// Whether the excitation drives the loop's position set-point instead of adding to its
+    /// command: the set-point moves by `∫e dt / kd` (so that the loop's command carries about
+    /// `e` where the loop is weak) and the record's excitation column is that set-point \[m], the
+    /// reference of an indirect estimate. Needs a loop (a bandwidth > 0).
+    pub(crate) through_set_point: bool,
 }
 
 impl Drive {
@@ -158,6 +163,7 @@ impl Drive {
             current_noise_a_rms: experiment.current_noise_a_rms,
             seed: experiment.excitation.seed,
             records_excitation: true,
+            through_set_point: false,
         }
     }
 }
@@ -367,15 +373,23 @@ impl ChainAxis {
             sample_time_s,
             saturated_samples: 0,
         };
+        let mut set_point_m = 0.0;
         for (n, &e) in drive.excitation_a.iter().enumerate() {
             let t = n as f64 * te;
             let measured = self.encoder(x[0]);
             let speed = (measured - previous_m) / te;
             previous_m = measured;
-            let reference = drive.speed_offset_m_per_s * t;
+            // The set-point's excursion and speed, and the excitation added to the command.
+            let (excursion_m, excursion_speed, added_a, recorded) = if drive.through_set_point {
+                set_point_m += e * te / kd_a_s_per_m;
+                (set_point_m, e / kd_a_s_per_m, 0.0, set_point_m)
+            } else {
+                (0.0, 0.0, e, e)
+            };
+            let reference = drive.speed_offset_m_per_s * t + excursion_m;
             let command = kp_a_per_m * (reference - measured)
-                + kd_a_s_per_m * (drive.speed_offset_m_per_s - speed)
-                + e;
+                + kd_a_s_per_m * (drive.speed_offset_m_per_s + excursion_speed - speed)
+                + added_a;
             let clipped = command.clamp(-limit, limit);
             if clipped != command {
                 record.saturated_samples += 1;
@@ -383,7 +397,7 @@ impl ChainAxis {
             let applied = clipped + noise.sample(&mut rng);
             record.t_s.push(t);
             if let Some(excitation) = &mut record.excitation_a {
-                excitation.push(e);
+                excitation.push(recorded);
             }
             record.current_a.push(applied);
             record.motor_pos_m.push(measured);

@@ -109,6 +109,22 @@ pub(crate) fn chirp_record(axis: &ChainAxis, sample_time_s: f64) -> OwnedRecord 
     axis.simulate(&chirp_drive(axis, sample_time_s, 6.0), sample_time_s)
 }
 
+/// The default chirp on `axis` sent through the position loop's set-point instead of added to
+/// its command, under a loop of `loop_bandwidth_hz`: a closed-loop record whose excitation column
+/// is the position set-point \[m], the reference of an indirect estimate.
+pub(crate) fn set_point_record(
+    axis: &ChainAxis,
+    sample_time_s: f64,
+    loop_bandwidth_hz: f64,
+) -> OwnedRecord {
+    let drive = Drive {
+        loop_bandwidth_hz,
+        through_set_point: true,
+        ..chirp_drive(axis, sample_time_s, 6.0)
+    };
+    axis.simulate(&drive, sample_time_s)
+}
+
 /// A drive's "open-loop" frequency-response measurement: 10 s of white noise of `rms_a` on the
 /// current command, and only the current recorded (no excitation column). Truly open, the axis
 /// would drift without bound (a white force on the free axis: viscous friction bounds its speed,
@@ -131,6 +147,7 @@ pub(crate) fn open_loop_record(
         current_noise_a_rms: 0.0,
         seed,
         records_excitation: false,
+        through_set_point: false,
     };
     axis.simulate(&drive, sample_time_s)
 }
@@ -357,6 +374,8 @@ pub(crate) enum Measurement {
     Clipped,
     /// [`engine_chirp_record`]: the chirp on the engine's simulator, with dry friction.
     EngineChirp,
+    /// [`set_point_record`] under a position loop at half the axis's lowest anti-resonance.
+    SetPoint,
 }
 
 /// Which sensor counts the other way.
@@ -424,6 +443,10 @@ impl Case {
             Measurement::OpenLoop => open_loop_record(&axis, te, 2.0, 5),
             Measurement::Clipped => clipped_record(&axis, te, 1.0),
             Measurement::EngineChirp => engine_chirp_record(&axis, te),
+            Measurement::SetPoint => {
+                let lowest_hz = axis.modes(true, te).first().map_or(10.0, |m| m.0);
+                set_point_record(&axis, te, 0.5 * lowest_hz)
+            }
         };
         if let Some(noise) = self.noise {
             record = with_position_noise(record, noise, 11);
@@ -561,6 +584,10 @@ impl Subject {
                 ..two
             },
             Case { scale: 1e12, ..two },
+            Case {
+                measurement: Measurement::SetPoint,
+                ..two
+            },
         ];
         let engine = Case {
             measurement: Measurement::EngineChirp,

@@ -65,9 +65,11 @@ pub struct Frf {
     pub response: Vec<Complex64>,
     /// The coherence at each line, in `[0, 1]`.
     pub coherence: Vec<f64>,
-    /// The reference's auto-spectrum at each line, per segment [input unit² per line]: where
-    /// the excitation put its power.
-    pub reference_power: Vec<f64>,
+    /// The input's power at each line that the reference drives, per segment [input unit² per
+    /// line]: `|S_ru|²/S_rr` (the input's auto-spectrum when the input is the reference): where
+    /// the excitation put its power into the axis, whatever the reference's own unit (a
+    /// current added to the command, or a set-point the loop follows).
+    pub input_power: Vec<f64>,
     /// Samples per segment.
     pub segment_samples: usize,
     /// Segments averaged.
@@ -140,10 +142,20 @@ struct Spectra {
 }
 
 impl Spectra {
-    /// `S_rr` per segment at `lines`.
-    fn reference_power(&self, lines: std::ops::Range<usize>) -> Vec<f64> {
+    /// `|S_r,input|²/S_rr` per segment at `lines`, the input the output `input` of the
+    /// spectra (`S_rr` itself when the reference is the input).
+    fn input_power(&self, input: Option<usize>, lines: std::ops::Range<usize>) -> Vec<f64> {
         let averages = self.averages.max(1) as f64;
-        lines.map(|k| self.rr[k] / averages).collect()
+        lines
+            .map(|k| {
+                let power = match input {
+                    Some(i) if self.rr[k] > 0.0 => self.ry[i][k].norm_sqr() / self.rr[k],
+                    Some(_) => 0.0,
+                    None => self.rr[k],
+                };
+                power / averages
+            })
+            .collect()
     }
 }
 
@@ -270,7 +282,7 @@ fn h1_with(
             .clone()
             .map(|k| coherence(s.ry[0][k], s.rr[k], s.yy[0][k]))
             .collect(),
-        reference_power: s.reference_power(lines),
+        input_power: s.input_power(None, lines),
         segment_samples: segment,
         averages: s.averages,
     })
@@ -358,7 +370,7 @@ pub(super) fn closed_loop_frf_with(
                     .min(coherence(s.ry[1][k], s.rr[k], s.yy[1][k]))
             })
             .collect(),
-        reference_power: s.reference_power(lines),
+        input_power: s.input_power(Some(0), lines),
         segment_samples: segment,
         averages: s.averages,
     })

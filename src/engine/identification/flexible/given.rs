@@ -149,7 +149,7 @@ impl GivenFrf {
             frequency_hz: self.frequency_hz.clone(),
             response,
             coherence,
-            reference_power: vec![1.0; lines],
+            input_power: vec![1.0; lines],
             segment_samples: 0,
             averages: 1,
         })

@@ -31,8 +31,8 @@ const MAX_SATURATED_SHARE: f64 = 0.01;
 const SMOOTHED_LINES: usize = 5;
 /// Fewest lines of a band narrowed to where the coherence supports the fit.
 const MIN_SUPPORTED_LINES: usize = 20;
-/// A line is excited when the reference puts at least this share of its largest line's power
-/// on it [-].
+/// A line is excited when the reference drives at least this share of its largest line's input
+/// power into it [-].
 const EXCITED_SHARE: f64 = 1e-2;
 
 /// Identifies the two-mass model from `record`, with the drive's `setup`, over the band the record
@@ -467,16 +467,16 @@ fn check_setup(setup: &DriveSetup) -> Result<(), FlexibleError> {
     Ok(())
 }
 
-/// The band where the reference put its power: from the first to the last line carrying
-/// [`EXCITED_SHARE`] of the largest line's.
+/// The band where the reference drove the input (the drive's command): from the first to the
+/// last line carrying [`EXCITED_SHARE`] of the largest line's input power.
 fn excited_band(frf: &Frf) -> Option<(f64, f64)> {
-    let peak = frf.reference_power.iter().copied().fold(0.0, f64::max);
+    let peak = frf.input_power.iter().copied().fold(0.0, f64::max);
     if !(peak > 0.0 && peak.is_finite()) {
         return None;
     }
-    let excited = |k: &usize| frf.reference_power[*k] >= EXCITED_SHARE * peak;
-    let first = (0..frf.reference_power.len()).find(excited)?;
-    let last = (0..frf.reference_power.len()).rev().find(excited)?;
+    let excited = |k: &usize| frf.input_power[*k] >= EXCITED_SHARE * peak;
+    let first = (0..frf.input_power.len()).find(excited)?;
+    let last = (0..frf.input_power.len()).rev().find(excited)?;
     (last > first).then(|| (frf.frequency_hz[first], frf.frequency_hz[last]))
 }
 

@@ -187,18 +187,16 @@ pub(super) fn choose_order(
         modes -= 1;
     }
     let mut added = String::new();
-    if modes_asked.is_none() {
-        if let Some(fitted) = chain.take() {
-            let (kept, sentence) = more_modes(
-                responses,
-                fitted,
-                (model, resonances_for_order, measured_anti_resonances_hz),
-                (setup, te, load_mass),
-                (budget, watch),
-            );
-            chain = Some(kept);
-            added = sentence;
-        }
+    if let Some(fitted) = chain.take_if(|_| modes_asked.is_none()) {
+        let (kept, sentence) = more_modes(
+            responses,
+            fitted,
+            (model, resonances_for_order, measured_anti_resonances_hz),
+            (setup, te, load_mass),
+            (budget, watch),
+        );
+        added = sentence;
+        chain = Some(kept);
     }
     if modes_asked.is_none() && budget.spent() == Some(Stop::OutOfTime) {
         return Order {
@@ -215,40 +213,16 @@ pub(super) fn choose_order(
     } else {
         format!(" ({})", rejected.join("; "))
     };
-    let (modes, mut note) = match &chain {
-        Some(c) if modes_asked.is_some() || c.information < two_mass_information => (
-            c.modes(),
-            format!(
-                "{} modes{}: residual {:.3} against the two-mass model's {residual_rms:.3}, information criterion {:.0} against {two_mass_information:.0}",
-                c.modes(),
-                if modes_asked.is_some() {
-                    " as asked".to_owned()
-                } else {
-                    format!(
-                        " (the response shows {} and {})",
-                        counted(resonances_for_order.len(), "resonance"),
-                        counted(measured_anti_resonances_hz.len(), "anti-resonance")
-                    )
-                },
-                c.residual_rms,
-                c.information
-            ),
+    let (modes, mut note) = chosen_note(
+        chain.as_ref(),
+        (residual_rms, two_mass_information),
+        (
+            resonances_for_order.len(),
+            measured_anti_resonances_hz.len(),
         ),
-        Some(c) => (
-            1,
-            format!(
-                "the two-mass model: a {}-mode fit does not lower the information criterion ({:.0} against {two_mass_information:.0})",
-                c.modes(),
-                c.information
-            ),
-        ),
-        None if !rejected.is_empty() => (1, "the two-mass model".to_owned()),
-        None => (
-            1,
-            "the two-mass model: the response shows one resonance and one anti-resonance"
-                .to_owned(),
-        ),
-    };
+        modes_asked.is_some(),
+        !rejected.is_empty(),
+    );
     note.push_str(&dropped);
     note.push_str(&added);
     if let Some(c) = chain.as_ref().filter(|c| c.modes() == modes) {
@@ -266,6 +240,53 @@ pub(super) fn choose_order(
         } else {
             Vec::new()
         },
+    }
+}
+
+/// The modes of the model given and the order's note: `chain`'s when it was asked for
+/// (`asked`) or lowers the information criterion of the two-mass model (its residual and
+/// criterion `two_mass`), else the two-mass model's; `shown` the resonances and
+/// anti-resonances the response shows, `rejected` whether chains were rejected.
+fn chosen_note(
+    chain: Option<&ChainFit>,
+    (residual_rms, two_mass_information): (f64, f64),
+    shown: (usize, usize),
+    asked: bool,
+    rejected: bool,
+) -> (usize, String) {
+    match chain {
+        Some(c) if asked || c.information < two_mass_information => (
+            c.modes(),
+            format!(
+                "{} modes{}: residual {:.3} against the two-mass model's {residual_rms:.3}, information criterion {:.0} against {two_mass_information:.0}",
+                c.modes(),
+                if asked {
+                    " as asked".to_owned()
+                } else {
+                    format!(
+                        " (the response shows {} and {})",
+                        counted(shown.0, "resonance"),
+                        counted(shown.1, "anti-resonance")
+                    )
+                },
+                c.residual_rms,
+                c.information
+            ),
+        ),
+        Some(c) => (
+            1,
+            format!(
+                "the two-mass model: a {}-mode fit does not lower the information criterion ({:.0} against {two_mass_information:.0})",
+                c.modes(),
+                c.information
+            ),
+        ),
+        None if rejected => (1, "the two-mass model".to_owned()),
+        None => (
+            1,
+            "the two-mass model: the response shows one resonance and one anti-resonance"
+                .to_owned(),
+        ),
     }
 }
 

@@ -49,9 +49,10 @@ pub enum LoadSignal<'a> {
 pub struct Record<'a> {
     /// Sample time `Te` \[s].
     pub sample_time_s: f64,
-    /// The excitation added to the current reference \[A]: the estimate's reference signal.
-    /// Without it the response is estimated from the current itself, which is biased in closed
-    /// loop.
+    /// The estimate's reference signal (`S_ry/S_ru`): an excitation added to the current
+    /// reference \[A], or the position set-point a closed loop follows \[m] (an indirect
+    /// estimate; the unit cancels). Without it the response is estimated from the current
+    /// itself, which is biased in closed loop.
     pub excitation_a: Option<&'a [f64]>,
     /// The current the drive applied \[A].
     pub current_a: &'a [f64],

@@ -157,7 +157,8 @@ pub struct MeasuredTrace {
     pub load_pos_m: Option<Vec<f64>>,
     /// Load acceleration in the axis's units [m/s² or rad/s²], if mapped.
     pub load_acc_m_s2: Option<Vec<f64>>,
-    /// The experiment's excitation, if mapped, in its command's unit \[A or V].
+    /// The experiment's excitation, if mapped: in its command's unit \[A or V], or a position
+    /// set-point in the position's \[m or rad].
     pub excitation_a: Option<Vec<f64>>,
     /// The units the axis is in.
     pub units: AxisUnits,
@@ -370,6 +371,20 @@ impl AxisSetup {
         }
     }
 
+    /// An excitation channel: added to the drive's command, in its drive unit (A or V); or the
+    /// position set-point a closed loop follows, in m or rad. Either is only the reference of the
+    /// response's estimate (`S_ry/S_ru`), in which its unit cancels.
+    fn excitation(&self, channel: Channel) -> Result<Vec<f64>, AxisError> {
+        if matches!(
+            channel.unit.quantity(),
+            Quantity::Length | Quantity::Angle | Quantity::Counts
+        ) {
+            Ok(self.position(channel)?.0)
+        } else {
+            Ok(self.drive_unit(channel)?.0)
+        }
+    }
+
     /// A command or excitation channel in its drive unit (A or V), and its kind.
     fn drive_unit(&self, channel: Channel) -> Result<(Vec<f64>, CommandKind), AxisError> {
         match channel.unit.quantity() {
@@ -447,10 +462,7 @@ pub fn axis_trace(record: MeasuredRecord, setup: &AxisSetup) -> Result<MeasuredT
         .load_acceleration
         .map(|c| setup.load(c, Quantity::Acceleration, units))
         .transpose()?;
-    let excitation_a = record
-        .excitation
-        .map(|c| setup.drive_unit(c).map(|(v, _)| v))
-        .transpose()?;
+    let excitation_a = record.excitation.map(|c| setup.excitation(c)).transpose()?;
     let (current_a, command) = match record.command {
         Some(channel) => {
             let column = channel.column.clone();

@@ -95,9 +95,12 @@ impl Signal {
             Self::MotorPosition | Self::LoadPosition => {
                 matches!(quantity, Q::Length | Q::Angle | Q::Counts)
             }
-            Self::Command | Self::Excitation => {
-                matches!(quantity, Q::Current | Q::Voltage | Q::RatedShare)
-            }
+            Self::Command => matches!(quantity, Q::Current | Q::Voltage | Q::RatedShare),
+            // Added to the command, or the position set-point a closed loop follows.
+            Self::Excitation => matches!(
+                quantity,
+                Q::Current | Q::Voltage | Q::RatedShare | Q::Length | Q::Angle | Q::Counts
+            ),
             Self::LoadAcceleration => {
                 matches!(quantity, Q::Acceleration | Q::AngularAcceleration)
             }
