@@ -28,6 +28,10 @@ fn the_order_chosen_is_the_order_fitted_and_auto_is_the_responses() {
     settle(&mut harness);
     assert_eq!(modes(&harness), 1, "a two-mass axis asks for one mode");
     harness.get_by_label_contains("Flexible two-mass model, fitted in");
+    // The drive's rows too, each beside the plant's drive.
+    harness.get_by_label("drive delay");
+    harness.get_by_label("current loop");
+    harness.get_by_label("none (the plant has no delay)");
     harness
         .get_by_role_and_label(Role::RadioButton, "2 modes")
         .click_accesskit();
@@ -51,6 +55,8 @@ fn the_order_chosen_is_the_order_fitted_and_auto_is_the_responses() {
         "the two-mass stiffness is not shown as a result"
     );
     harness.get_by_label("Stages of the fit");
+    harness.get_by_label("drive delay");
+    harness.get_by_label("current loop");
     harness
         .get_by_role_and_label(Role::RadioButton, "Auto")
         .click_accesskit();

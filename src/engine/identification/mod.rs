@@ -37,11 +37,12 @@ pub use excitation::{
     ExperimentRecord, FADE_SHARE, simulate_experiment,
 };
 pub use flexible::{
-    Chain, ChainFit, DETERMINED_BOUND, DriveSetup, Estimate, FitOptions, FitStage, FitWatch,
-    FlexibleError, FlexibleFit, GivenFrf, LoadSignal, MAX_MODES, MIN_GIVEN_LINES, MISFIT_RESIDUAL,
-    MeasuredResponse, OutputSignal, PROMINENCE_DB, Record, ResponseSource, TIME_LIMIT_S, TwoMass,
-    identify_flexible, identify_flexible_from_frf, identify_flexible_from_frf_watched,
-    identify_flexible_in, identify_flexible_watched, identify_flexible_with, unwrapped_phase_deg,
+    CURRENT_LOOP_ROW, Chain, ChainFit, DELAY_ROW, DETERMINED_BOUND, DriveSetup, Estimate,
+    FitOptions, FitStage, FitWatch, FlexibleError, FlexibleFit, GivenFrf, LoadSignal, MAX_MODES,
+    MIN_GIVEN_LINES, MISFIT_RESIDUAL, MeasuredResponse, OutputSignal, PROMINENCE_DB, Record,
+    ResponseSource, TIME_LIMIT_S, TwoMass, identify_flexible, identify_flexible_from_frf,
+    identify_flexible_from_frf_watched, identify_flexible_in, identify_flexible_watched,
+    identify_flexible_with, unwrapped_phase_deg,
 };
 pub use frf::{Frf, FrfError, RESOLVED_LINES, closed_loop_frf};
 pub use record::{

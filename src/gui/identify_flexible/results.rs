@@ -6,7 +6,9 @@
 use egui::{CollapsingHeader, Grid, RichText, Ui};
 
 use super::super::widgets::{WARNING, hz};
-use crate::engine::identification::{AxisFrf, Chain, FlexibleFit, TwoMass, figure_text};
+use crate::engine::identification::{
+    AxisFrf, CURRENT_LOOP_ROW, Chain, DELAY_ROW, FlexibleFit, TwoMass, figure_text,
+};
 use crate::engine::scenario::Scenario;
 
 /// The heading of a measured response's fit, as `identify --frf` prints it: the model, the
@@ -54,11 +56,31 @@ pub(super) fn results_ui(
     if let Some(note) = fit.undetermined_note() {
         ui.label(RichText::new(format!("Undetermined: {note}.")).color(WARNING));
     }
-    let rows = fit
+    // The drive's rows beside the plant's drive, the others beside the plant's figures in turn.
+    let mut figures = scenario_figures(fit, scenario).into_iter();
+    let current_loop = scenario
+        .plant
+        .current_loop_bandwidth_hz
+        .map_or_else(|| "ideal".to_owned(), |f| format!("{} bandwidth", hz(f)));
+    let rows: Vec<_> = fit
         .model_rows()
         .into_iter()
-        .zip(scenario_figures(fit, scenario));
-    figures_grid(ui, "flexible-results", rows, fit, fit.model_residual_rms());
+        .map(|row| {
+            let now = match row.0.as_str() {
+                DELAY_ROW => "none (the plant has no delay)".to_owned(),
+                CURRENT_LOOP_ROW => current_loop.clone(),
+                _ => figures.next().unwrap_or_else(|| "—".to_owned()),
+            };
+            (row, now)
+        })
+        .collect();
+    figures_grid(
+        ui,
+        "flexible-results",
+        rows.into_iter(),
+        fit,
+        fit.model_residual_rms(),
+    );
 }
 
 /// The order the fit gives and why, what the measured response shows, and the engine's notes on

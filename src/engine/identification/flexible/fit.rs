@@ -119,10 +119,10 @@ pub struct FlexibleFit {
     pub current_loop_bandwidth_hz: Option<f64>,
 }
 
-/// The name of the fitted delay's row.
-const DELAY_ROW: &str = "drive delay";
-/// The name of the current loop's row.
-const CURRENT_LOOP_ROW: &str = "current loop";
+/// The name of the fitted delay's row in [`FlexibleFit::model_rows`].
+pub const DELAY_ROW: &str = "drive delay";
+/// The name of the current loop's row in [`FlexibleFit::model_rows`].
+pub const CURRENT_LOOP_ROW: &str = "current loop";
 
 /// A fitted delay as its row shows it: `0.7512 ms ± 2.1 %`, or that the record shows none.
 fn delay_text(delay_s: Option<Estimate>) -> String {

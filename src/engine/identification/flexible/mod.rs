@@ -49,7 +49,7 @@ mod watch;
 
 pub use chain::{Chain, ChainFit, MAX_MODES};
 pub use error::FlexibleError;
-pub use fit::{FlexibleFit, ResponseSource};
+pub use fit::{CURRENT_LOOP_ROW, DELAY_ROW, FlexibleFit, ResponseSource};
 pub use given::{GivenFrf, MIN_GIVEN_LINES};
 pub use identify::{
     FitOptions, TIME_LIMIT_S, identify_flexible, identify_flexible_from_frf,
