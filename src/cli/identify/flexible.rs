@@ -10,9 +10,9 @@ use super::super::record::read;
 use super::{CliError, IdentifyArgs, Outcome, read_trace, stale_expectations};
 use crate::engine::error::ScenarioError;
 use crate::engine::identification::{
-    AxisFrf, AxisUnits, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup, Estimate,
-    FitOptions, FlexibleFit, GivenFrf, MeasuredTrace, OutputSignal, Record, Signal, figure_text,
-    identify_flexible_from_frf, identify_flexible_with, read_response_file,
+    AxisFrf, AxisUnits, ChainFit, CommandKind, DEFAULT_FORCE_CONSTANT_N_PER_A, DriveSetup,
+    Estimate, FitOptions, FlexibleFit, GivenFrf, MeasuredTrace, OutputSignal, Record, Signal,
+    figure_text, identify_flexible_from_frf, identify_flexible_with, read_response_file,
 };
 use crate::engine::linear;
 use crate::engine::scenario::{Scenario, write_atomically};
@@ -387,50 +387,82 @@ fn estimates_json(v: &[Estimate]) -> Vec<serde_json::Value> {
     v.iter().map(estimate_json).collect()
 }
 
-/// The model the fit gives as JSON, the same keys for any order: its masses from the motor on,
-/// its springs and dampers between them, its resonances and anti-resonances.
+/// The figures of a model as JSON, under the keys of every order: its masses from the motor on,
+/// its total mass, its springs and dampers between them, its resonances and anti-resonances.
+fn figures_json(
+    (masses, total): (&[Estimate], &Estimate),
+    (stiffness, dampers): (&[Estimate], &[Estimate]),
+    (resonances, anti_resonances, anti_damping): (&[Estimate], &[Estimate], &[f64]),
+) -> serde_json::Map<String, serde_json::Value> {
+    [
+        ("masses_kg", estimates_json(masses).into()),
+        ("total_mass_kg", estimate_json(total)),
+        ("stiffness_n_per_m", estimates_json(stiffness).into()),
+        ("dampers_n_s_per_m", estimates_json(dampers).into()),
+        ("resonances_hz", estimates_json(resonances).into()),
+        ("anti_resonances_hz", estimates_json(anti_resonances).into()),
+        ("anti_resonance_damping", anti_damping.into()),
+    ]
+    .into_iter()
+    .map(|(key, value)| (key.to_owned(), value))
+    .collect()
+}
+
+/// A chain's figures ([`figures_json`]).
+fn chain_json(c: &ChainFit) -> serde_json::Map<String, serde_json::Value> {
+    figures_json(
+        (&c.masses_kg, &c.total_mass_kg),
+        (&c.stiffness_n_per_m, &c.dampers_n_s_per_m),
+        (
+            &c.resonances_hz,
+            &c.anti_resonances_hz,
+            &c.anti_resonance_damping,
+        ),
+    )
+}
+
+/// `map` with the entries of the JSON object `more`.
+fn with(
+    mut map: serde_json::Map<String, serde_json::Value>,
+    more: serde_json::Value,
+) -> serde_json::Value {
+    if let serde_json::Value::Object(more) = more {
+        map.extend(more);
+    }
+    serde_json::Value::Object(map)
+}
+
+/// The model the fit gives as JSON, the same keys for any order ([`figures_json`]), with its
+/// friction, delay, residual and what the record does not determine.
 fn model_json(fit: &FlexibleFit) -> serde_json::Value {
-    let (masses, total, stiffness, dampers, resonances, anti, anti_damping) =
-        match fit.chosen_chain() {
-            Some(c) => (
-                estimates_json(&c.masses_kg),
-                estimate_json(&c.total_mass_kg),
-                estimates_json(&c.stiffness_n_per_m),
-                estimates_json(&c.dampers_n_s_per_m),
-                estimates_json(&c.resonances_hz),
-                estimates_json(&c.anti_resonances_hz),
-                c.anti_resonance_damping.clone(),
+    let figures = match fit.chosen_chain() {
+        Some(c) => chain_json(c),
+        None => figures_json(
+            (&[fit.m1_kg, fit.m2_kg], &fit.total_mass_kg),
+            (&[fit.stiffness_n_per_m], &[fit.damper_n_s_per_m]),
+            (
+                &[fit.resonance_hz],
+                &[fit.anti_resonance_hz],
+                &[fit.anti_resonance_damping.value],
             ),
-            None => (
-                estimates_json(&[fit.m1_kg, fit.m2_kg]),
-                estimate_json(&fit.total_mass_kg),
-                estimates_json(&[fit.stiffness_n_per_m]),
-                estimates_json(&[fit.damper_n_s_per_m]),
-                estimates_json(&[fit.resonance_hz]),
-                estimates_json(&[fit.anti_resonance_hz]),
-                vec![fit.anti_resonance_damping.value],
-            ),
-        };
-    serde_json::json!({
-        "model": fit.model_name(),
-        "modes": fit.modes,
-        "masses_kg": masses,
-        "total_mass_kg": total,
-        "stiffness_n_per_m": stiffness,
-        "dampers_n_s_per_m": dampers,
-        "resonances_hz": resonances,
-        "anti_resonances_hz": anti,
-        "anti_resonance_damping": anti_damping,
-        "viscous_friction_n_s_per_m": estimate_json(&fit.viscous_friction_n_s_per_m),
-        "delay_s": fit.model_delay_s().as_ref().map(estimate_json),
-        "current_loop_bandwidth_hz": fit.current_loop_bandwidth_hz,
-        "residual_rms": fit.model_residual_rms(),
-        "iterations": fit.model_iterations(),
-        "converged": fit.model_converged(),
-        "misfit": fit.misfit,
-        "undetermined": fit.undetermined(),
-        "undetermined_note": fit.undetermined_note(),
-    })
+        ),
+    };
+    with(
+        figures,
+        serde_json::json!({
+            "model": fit.model_name(),
+            "modes": fit.modes,
+            "viscous_friction_n_s_per_m": estimate_json(&fit.viscous_friction_n_s_per_m),
+            "delay_s": fit.model_delay_s().as_ref().map(estimate_json),
+            "current_loop_bandwidth_hz": fit.current_loop_bandwidth_hz,
+            "residual_rms": fit.model_residual_rms(),
+            "iterations": fit.model_iterations(),
+            "converged": fit.model_converged(),
+            "misfit": fit.misfit,
+            "undetermined": fit.undetermined(),
+            "undetermined_note": fit.undetermined_note(),
+        }),
+    )
 }
 
 /// The stages behind the model (`--stages`): the two-mass fit, and the chain fitted beside it.
@@ -452,20 +484,13 @@ fn stages_json(fit: &FlexibleFit) -> serde_json::Value {
             "converged": fit.converged,
             "information": fit.two_mass_information,
         },
-        "chain": fit.chain.as_ref().map(|c| serde_json::json!({
+        "chain": fit.chain.as_ref().map(|c| with(chain_json(c), serde_json::json!({
             "modes": c.modes(),
-            "masses_kg": estimates_json(&c.masses_kg),
-            "total_mass_kg": estimate_json(&c.total_mass_kg),
-            "stiffness_n_per_m": estimates_json(&c.stiffness_n_per_m),
-            "dampers_n_s_per_m": estimates_json(&c.dampers_n_s_per_m),
-            "resonances_hz": estimates_json(&c.resonances_hz),
-            "anti_resonances_hz": estimates_json(&c.anti_resonances_hz),
-            "anti_resonance_damping": c.anti_resonance_damping,
             "residual_rms": c.residual_rms,
             "information": c.information,
             "iterations": c.iterations,
             "converged": c.converged,
-        })),
+        }))),
     })
 }
 

@@ -30,6 +30,7 @@ mod least_squares;
 mod record;
 mod rigid;
 mod ringing;
+mod statistics;
 
 pub use digits::{SIGNIFICANT_DIGITS, figure_text, percent_text, quantity_text, significant_text};
 pub use excitation::{

@@ -19,6 +19,7 @@ use super::two_mass::{TwoMass, start_from_peaks};
 use super::watch::{FitStage, FitWatch};
 use crate::engine::identification::frf::{self, Frf, OutputKind};
 use crate::engine::identification::least_squares::Budget;
+use crate::engine::identification::statistics::white_noise_rms;
 
 /// Lowest coherence of a line the fit uses [-].
 const MIN_LINE_COHERENCE: f64 = 0.2;
@@ -543,26 +544,9 @@ fn measured(output: OutputSignal, frf: Frf, band: (f64, f64)) -> MeasuredRespons
     }
 }
 
-/// The RMS of the white noise on `position` [m]: the median absolute second difference over
-/// `0.6745·√6` (white noise's second difference has six times its variance; the median ignores
-/// the motion's own, which is small between samples). 0 for a quantised record that holds still
-/// between its counts.
-fn position_noise_m(position: &[f64]) -> f64 {
-    let mut second: Vec<f64> = position
-        .windows(3)
-        .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
-        .collect();
-    if second.is_empty() {
-        return 0.0;
-    }
-    let middle = second.len() / 2;
-    let (_, median, _) = second.select_nth_unstable_by(middle, f64::total_cmp);
-    *median / (0.6745 * 6.0_f64.sqrt())
-}
-
 /// How many times `position` turns back by more than a dead band of four of its smallest steps
 /// (its encoder's count, for a quantised record), ten times its noise's RMS
-/// ([`position_noise_m`]) and 1 nm, whichever is largest: the reversals of the axis, at each of
+/// ([`white_noise_rms`]) and 1 nm, whichever is largest: the reversals of the axis, at each of
 /// which dry friction changes sign, not its encoder's flicker or its noise.
 fn reversals(position: &[f64]) -> usize {
     let step = position
@@ -571,7 +555,7 @@ fn reversals(position: &[f64]) -> usize {
         .filter(|d| *d > 0.0)
         .fold(f64::INFINITY, f64::min);
     let dead_band = if step.is_finite() { 4.0 * step } else { 0.0 }
-        .max(10.0 * position_noise_m(position))
+        .max(10.0 * white_noise_rms(position))
         .max(1e-9);
     let Some(&first) = position.first() else {
         return 0;

@@ -35,6 +35,7 @@
 //!   [`identify_flexible_from_frf_watched`]), bounded by a time limit ([`TIME_LIMIT_S`]).
 
 mod chain;
+mod chain_start;
 mod error;
 mod fit;
 mod gather;

@@ -29,6 +29,7 @@ use super::sampled::Sampled;
 use crate::engine::identification::digits::{percent_text, quantity_text};
 use crate::engine::identification::frf::Frf;
 use crate::engine::identification::least_squares::{self, Budget, Covariance, Minimum, Options};
+use crate::engine::identification::statistics::median;
 
 /// The phase of `response` at each line \[deg], unwrapped: continuous from the first line, each
 /// step the shortest turn (for plots that would otherwise jump at ±180°).
@@ -303,7 +304,7 @@ pub(super) fn misfit_beyond_noise(responses: &[MeasuredResponse]) -> f64 {
             }
             let near = &scatter[i.saturating_sub(SCATTER_LINES).min(scatter.len())
                 ..(i + SCATTER_LINES + 1).min(scatter.len())];
-            let floor = median(near) / (2.0 * std::f64::consts::LN_2);
+            let floor = median(&mut near.to_vec()) / (2.0 * std::f64::consts::LN_2);
             let noise = (2.0 / noise_weight(m.frf.coherence[k], m.frf.averages).powi(2)).max(floor);
             lines += 1;
             squares += (residual(k).norm_sqr() - noise).max(0.0);
@@ -319,16 +320,6 @@ const JUDGED_COHERENCE: f64 = 0.8;
 /// Lines either side of a line over which the residual's scatter is read: a sharp mode's few
 /// lines do not move the median of 41.
 const SCATTER_LINES: usize = 20;
-
-/// The median of `values`, 0 for none.
-fn median(values: &[f64]) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    let mut sorted = values.to_vec();
-    let middle = sorted.len() / 2;
-    *sorted.select_nth_unstable_by(middle, f64::total_cmp).1
-}
 
 /// The [`weight`] of a line as the noise figures take it: with the coherence estimated from `n`
 /// averages corrected for its bias, `(n·γ̂² − 1)/(n − 1)` (an estimate from few averages reads

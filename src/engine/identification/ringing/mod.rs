@@ -44,6 +44,7 @@ use thiserror::Error;
 
 use super::flexible::Estimate;
 use super::least_squares::{self, Budget, Options};
+use super::statistics::{median, white_noise_rms};
 
 /// Fewest samples in the window.
 const MIN_SAMPLES: usize = 24;
@@ -324,26 +325,12 @@ fn window(t_s: &[f64], signal: &[f64], from_s: f64) -> Result<FitSamples, Ringin
     })
 }
 
-/// The median of `values` (reordered); 0 when empty.
-fn median(values: &mut [f64]) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
-}
-
 /// The noise band's half-width: [`NOISE_BAND_SIGMAS`] standard deviations of the noise, from
 /// the median absolute second difference (`√6·σ` for white noise, little of a ringing sampled
 /// many times a period), at least the smallest step of a quantised signal, and at least a part
 /// in 10⁹ of the signal so that rounding makes no crossing.
 fn noise_band(y: &[f64]) -> f64 {
-    let mut second: Vec<f64> = y
-        .windows(3)
-        .map(|w| (w[0] - 2.0 * w[1] + w[2]).abs())
-        .collect();
-    // The median absolute deviation of a normal variable is 0.6745 of its standard deviation.
-    let sigma = median(&mut second) / (0.6745 * 6.0_f64.sqrt());
+    let sigma = white_noise_rms(y);
     let step = y
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
