@@ -62,6 +62,53 @@ impl Default for UncertaintyConfig {
 /// The largest damping ratio a case is given: the schema's bound of `plant.damping_ratio`.
 const MAX_DAMPING_RATIO: f64 = 2.0;
 
+/// Where a plant lies in the box: its factors on the nominal plant.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Factors {
+    /// Stiffness, as a factor of the nominal [-].
+    pub stiffness_factor: f64,
+    /// Load mass, as a fraction of the nominal load added to it [-].
+    pub load_mass_fraction: f64,
+    /// Load-mode damping ratio, as a factor of the nominal [-].
+    pub damping_factor: f64,
+}
+
+impl Factors {
+    /// The nominal plant's: ×1, +0, ×1.
+    pub const NOMINAL: Self = Self {
+        stiffness_factor: 1.0,
+        load_mass_fraction: 0.0,
+        damping_factor: 1.0,
+    };
+
+    fn of(f: [f64; 3]) -> Self {
+        Self {
+            stiffness_factor: f[0],
+            load_mass_fraction: f[1],
+            damping_factor: f[2],
+        }
+    }
+
+    fn array(self) -> [f64; 3] {
+        [
+            self.stiffness_factor,
+            self.load_mass_fraction,
+            self.damping_factor,
+        ]
+    }
+
+    /// In a few words: "stiffness ×0.92, load +20 %, damping ×0.5".
+    #[must_use]
+    pub fn describe(&self) -> String {
+        format!(
+            "stiffness ×{:.3}, load {:+.1} %, damping ×{:.3}",
+            self.stiffness_factor,
+            100.0 * self.load_mass_fraction,
+            self.damping_factor
+        )
+    }
+}
+
 impl UncertaintyConfig {
     /// The three ranges: stiffness factor, load-mass fraction, damping factor.
     fn axes(&self) -> [(f64, f64); 3] {
@@ -83,12 +130,87 @@ impl UncertaintyConfig {
     /// that is not a single value: 8 by default), then the random samples, in a fixed order.
     #[must_use]
     pub fn plants(&self, nominal: &PlantConfig) -> Vec<PlantConfig> {
+        self.factors()
+            .into_iter()
+            .map(|f| self.plant_at(nominal, f))
+            .collect()
+    }
+
+    /// The plant of the box at `factors` around `nominal` (each factor clamped into its range;
+    /// the nominal plant itself at [`Factors::NOMINAL`]).
+    #[must_use]
+    pub fn plant_at(&self, nominal: &PlantConfig, factors: Factors) -> PlantConfig {
+        if factors == Factors::NOMINAL {
+            return nominal.clone();
+        }
+        let [stiffness, load, damping] = factors.array();
+        apply(nominal, stiffness, load, damping)
+    }
+
+    /// The points of a grid of `points` values on each range that is not a single value (its
+    /// ends and evenly between; the nominal value on a closed one), `points` ≥ 2.
+    #[must_use]
+    pub fn grid(&self, points: usize) -> Vec<Factors> {
+        let points = points.max(2);
+        let values: Vec<Vec<f64>> = self
+            .axes()
+            .iter()
+            .zip(Factors::NOMINAL.array())
+            .map(|(&(lo, hi), nominal)| {
+                if lo < hi {
+                    (0..points)
+                        .map(|i| lo + (hi - lo) * i as f64 / (points - 1) as f64)
+                        .collect()
+                } else {
+                    vec![if (lo..=hi).contains(&nominal) {
+                        nominal
+                    } else {
+                        lo
+                    }]
+                }
+            })
+            .collect();
+        let mut grid = Vec::new();
+        for &k in &values[0] {
+            for &m in &values[1] {
+                for &z in &values[2] {
+                    grid.push(Factors::of([k, m, z]));
+                }
+            }
+        }
+        grid
+    }
+
+    /// The neighbours of `at` a `step` (a share of each range) up and down each range that is
+    /// not a single value, kept inside the box; those that would not move left out.
+    #[must_use]
+    pub fn neighbours(&self, at: Factors, step: f64) -> Vec<Factors> {
         let axes = self.axes();
-        let nominal_factors = [1.0, 0.0, 1.0];
+        let mut out = Vec::new();
+        for (i, &(lo, hi)) in axes.iter().enumerate() {
+            if lo >= hi {
+                continue;
+            }
+            for sign in [-1.0, 1.0] {
+                let mut f = at.array();
+                f[i] = (f[i] + sign * step * (hi - lo)).clamp(lo, hi);
+                if f[i] != at.array()[i] {
+                    out.push(Factors::of(f));
+                }
+            }
+        }
+        out
+    }
+
+    /// The factors of the set's cases ([`Self::plants`], in its order).
+    #[must_use]
+    pub fn factors(&self) -> Vec<Factors> {
+        let axes = self.axes();
+        let nominal_factors = Factors::NOMINAL.array();
         let mut factors: Vec<[f64; 3]> = vec![nominal_factors];
         let open: Vec<usize> = (0..3).filter(|&i| axes[i].0 < axes[i].1).collect();
         if open.is_empty() {
-            return vec![nominal.clone()];
+            return vec![Factors::NOMINAL];
         }
         for corner in 0..(1_usize << open.len()) {
             let mut f = nominal_factors;
@@ -102,10 +224,7 @@ impl UncertaintyConfig {
         for _ in 0..self.samples {
             factors.push(axes.map(|(lo, hi)| rng.random_range(lo..=hi)));
         }
-        factors
-            .into_iter()
-            .map(|[stiffness, load, damping]| apply(nominal, stiffness, load, damping))
-            .collect()
+        factors.into_iter().map(Factors::of).collect()
     }
 
     /// How many cases [`Self::plants`] gives.

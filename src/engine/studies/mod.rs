@@ -29,8 +29,8 @@ mod suppression;
 mod sweep;
 
 pub use autotune::{
-    AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, MoveSearch, Objective, Score, SpecMargins,
-    autotune, fastest_moves,
+    AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, Constraint, DEFAULT_MARGIN, MoveSearch,
+    Objective, Score, SpecMargins, Verification, WorstPlant, autotune, fastest_moves,
 };
 pub use compare::{
     Case, Comparison, Relative, ScoreRow, scorecard, scorecard_csv, scorecard_markdown,

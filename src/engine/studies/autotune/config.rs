@@ -8,7 +8,9 @@ use serde::Serialize;
 
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::plant::PlantConfig;
+use crate::engine::run::Metrics;
 use crate::engine::scenario::Scenario;
+use crate::engine::scenario::uncertainty::Factors;
 use crate::engine::studies::suppression::Suppressor;
 
 /// The move's part of a co-design: its bounds and the constraints a faster move meets.
@@ -80,7 +82,16 @@ pub struct AutoTuneConfig {
     pub restarts: usize,
     /// Search the move too (co-design). Default `None`.
     pub moves: Option<MoveSearch>,
+    /// The share of each bound on a size (the overshoot limit, the ringing bound, the RMS- and
+    /// peak-current bounds) the search keeps free, so that a verdict does not hang on a sample or
+    /// on a plant between those it scored [-]. Default [`DEFAULT_MARGIN`] (2 %), range 0 to 0.5.
+    pub margin: f64,
 }
+
+/// The share of each bound a search keeps free by default [-]: 2 %, above the ringing reading's
+/// change for a one-sample shift of the move's end and the spread between a box's verified
+/// plants.
+pub const DEFAULT_MARGIN: f64 = 0.02;
 
 impl Default for AutoTuneConfig {
     fn default() -> Self {
@@ -92,6 +103,7 @@ impl Default for AutoTuneConfig {
             max_iterations: 120,
             restarts: 2,
             moves: None,
+            margin: DEFAULT_MARGIN,
         }
     }
 }
@@ -125,6 +137,15 @@ impl Objective {
         match self {
             Self::ReadyTime => score.end_effector_ready_time_s,
             Self::CycleTime => score.cycle_time_s,
+        }
+    }
+
+    /// Its value in one run's `metrics`, `None` when it does not settle.
+    #[must_use]
+    pub(super) fn of_metrics(self, metrics: &crate::engine::run::Metrics) -> Option<f64> {
+        match self {
+            Self::ReadyTime => metrics.end_effector_ready_time_s,
+            Self::CycleTime => metrics.cycle_time_s,
         }
     }
 
@@ -223,6 +244,10 @@ pub struct AutoTuneResult {
     pub restarts_improved: usize,
     /// Whether the search was cancelled.
     pub cancelled: bool,
+    /// For a robust search, what its verification inside the whole set did and found (`None`
+    /// for a nominal search). `after` is the result's worst case over the set's cases and the
+    /// plants the verification added.
+    pub verification: Option<Verification>,
 }
 
 /// How close a result comes to each constraint, as shares of its limit [-] (1 is on the limit).
@@ -266,6 +291,122 @@ impl AutoTuneResult {
     pub fn gain(&self, objective: Objective) -> Option<f64> {
         Some(1.0 - objective.of(&self.after)? / objective.of(&self.before)?)
     }
+}
+
+/// A constraint a search holds, read on a run as a share of its bound (1 on the bound).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Constraint {
+    /// The motor's overshoot over the scenario's `spec.overshoot_limit_m`.
+    MotorOvershoot,
+    /// The load's ringing over the ringing bound.
+    LoadRinging,
+    /// A co-design's time at the current limit: 1 plus its excess over the time allowed, per
+    /// that time (or per ten samples when none is allowed).
+    TimeAtCurrentLimit,
+    /// A co-design's RMS current over its bound.
+    RmsCurrent,
+    /// The peak current over its bound (the co-design's, or what the spec's headroom leaves).
+    PeakCurrent,
+}
+
+impl Constraint {
+    /// The constraints `config` holds `s` to, in this order.
+    pub(super) fn of(config: &AutoTuneConfig, s: &Scenario) -> Vec<Self> {
+        let mut c = vec![Self::MotorOvershoot, Self::LoadRinging];
+        if let Some(moves) = &config.moves {
+            c.push(Self::TimeAtCurrentLimit);
+            if moves.rms_current_bound_a.is_some() {
+                c.push(Self::RmsCurrent);
+            }
+        }
+        if config.peak_current_bound(s).is_some() {
+            c.push(Self::PeakCurrent);
+        }
+        c
+    }
+
+    /// Its name in tables: "motor overshoot", "load ringing", ….
+    #[must_use]
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::MotorOvershoot => "motor overshoot",
+            Self::LoadRinging => "load ringing",
+            Self::TimeAtCurrentLimit => "time at the current limit",
+            Self::RmsCurrent => "RMS current",
+            Self::PeakCurrent => "peak current",
+        }
+    }
+
+    /// Its share of its bound on the run `m` of `s` under `config` [-]: infinite for a run that
+    /// could not be made, or whose ringing could not be read.
+    pub(super) fn share(self, m: Option<&Metrics>, s: &Scenario, config: &AutoTuneConfig) -> f64 {
+        let Some(m) = m else {
+            return f64::INFINITY;
+        };
+        match self {
+            Self::MotorOvershoot => m.motor_overshoot_m / s.spec.overshoot_limit_m.max(1e-9),
+            Self::LoadRinging => {
+                m.load_ringing_m.unwrap_or(f64::INFINITY) / config.ringing_bound(s).max(1e-12)
+            }
+            Self::TimeAtCurrentLimit => {
+                let allowed = config
+                    .moves
+                    .as_ref()
+                    .map_or(0.0, |mv| mv.max_time_at_current_limit_s);
+                let scale = allowed.max(10.0 * s.simulation.sample_time_s);
+                1.0 + (m.time_at_current_limit_s - allowed) / scale
+            }
+            Self::RmsCurrent => {
+                let bound = config.moves.as_ref().and_then(|mv| mv.rms_current_bound_a);
+                bound.map_or(0.0, |b| m.rms_current_a / b.max(1e-9))
+            }
+            Self::PeakCurrent => config
+                .peak_current_bound(s)
+                .map_or(0.0, |b| m.peak_current_a / b.max(1e-9)),
+        }
+    }
+
+    /// The largest share of its bound a search accepts [-]: `1 − config.margin` for a bound on a
+    /// size (overshoot, ringing, currents), 1 for the time at the current limit (its allowance
+    /// is a time, already exact).
+    pub(super) fn allowed_share(self, config: &AutoTuneConfig) -> f64 {
+        match self {
+            Self::TimeAtCurrentLimit => 1.0,
+            _ => 1.0 - config.margin,
+        }
+    }
+}
+
+/// The worst plant found for one constraint.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct WorstPlant {
+    /// The constraint.
+    pub constraint: Constraint,
+    /// Its largest share of its bound found (1 is on the bound; infinite for a run that could
+    /// not be read) [-].
+    pub share_of_bound: f64,
+    /// Where: the plant's factors in the box.
+    pub factors: Factors,
+}
+
+/// What the verification of a robust result did and found.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Verification {
+    /// Plants the verification simulated the result on, over every round (beyond the search's
+    /// own cases).
+    pub plants_simulated: usize,
+    /// Searches run again with the plants found added to their set (0: the first search held).
+    pub rounds: usize,
+    /// The plants added to the search's set, in the order found.
+    pub added: Vec<Factors>,
+    /// The worst plant found for each constraint the search holds, on the result.
+    pub worst: Vec<WorstPlant>,
+    /// The longest objective (ready or cycle time) found on the result and where; `None` when
+    /// a plant found does not come into position \[s].
+    pub worst_time_s: Option<(f64, Factors)>,
+    /// Whether every plant found meets every constraint (its share of the bound at most 1) and
+    /// comes into position.
+    pub holds: bool,
 }
 
 /// The cost [`Score::cost`] in words, for the tables that show it (the formula is in the search's

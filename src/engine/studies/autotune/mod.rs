@@ -24,22 +24,25 @@
 
 mod config;
 mod problem;
+mod rounds;
 mod search;
+mod verify;
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-
-use rayon::prelude::*;
 
 use super::suppression::Suppressor;
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::{ScenarioError, check_range};
 use crate::engine::model::trajectory::Profile;
+use crate::engine::scenario::uncertainty::Factors;
 use crate::engine::scenario::{CheckedScenario, Scenario};
 pub use config::{
-    AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, MoveSearch, Objective, Score, SpecMargins,
+    AutoTuneConfig, AutoTuneResult, COST_EXPLAINED, Constraint, DEFAULT_MARGIN, MoveSearch,
+    Objective, Score, SpecMargins, Verification, WorstPlant,
 };
 use problem::{Problem, Searched, move_knobs, tuning_knobs};
+use rounds::Rounds;
 
 /// One search of the co-design (or the only one): its base scenario and what it varies.
 struct Plan {
@@ -136,6 +139,11 @@ fn validate(config: &AutoTuneConfig) -> Result<(), ScenarioError> {
 /// `cancel` stops the search, which then returns the best tuning evaluated before it (or the
 /// start, when none was better), with `cancelled` set.
 ///
+/// A robust search (over an uncertainty set that is not a point) is verified inside the whole
+/// set (`verify`): the plants found beyond the margin are added to the set and the search run
+/// again from where it stood, up to three times (`rounds`); the result is scored on the set's
+/// cases and the plants added.
+///
 /// # Errors
 /// A bound out of range, a move search with no suppressor;
 /// [`ScenarioError::Solver`] if the optimiser cannot start.
@@ -151,6 +159,12 @@ pub fn autotune(
     start.strategy = strategy;
     let plants = config.plants(&start);
     let cases = plants.len();
+    let set = start.uncertainty.clone();
+    let case_factors = if cases > 1 {
+        set.factors()
+    } else {
+        vec![Factors::NOMINAL]
+    };
     let evaluations = AtomicUsize::new(0);
     let problem = |plan: Plan| Problem {
         base: plan.base,
@@ -165,33 +179,24 @@ pub fn autotune(
     };
     let plans = plans(&start, strategy, config);
     let suppressors: Vec<Option<Suppressor>> = plans.iter().map(|p| p.suppressor).collect();
-    let problems: Vec<Problem<'_>> = plans.into_iter().map(problem).collect();
-    // The start as it is, scored once (the first problem's plants and configuration).
-    let before = problems[0].score(&start);
-    let found = problems
-        .par_iter()
-        .map(|p| {
-            let logs = p.logs_of(&p.base);
-            let cost = p.score(&p.scenario(&logs)).cost;
-            search::search(p, &logs, cost, config.max_iterations, config.restarts)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let (restarts, restarts_improved) = found.iter().fold((0, 0), |(r, i), f| {
-        (r + f.restarts, i + f.restarts_improved)
+    let mut problems: Vec<Problem<'_>> = plans.into_iter().map(problem).collect();
+    let robust = (cases > 1).then_some((&set, &case_factors[..]));
+    let Rounds {
+        best,
+        found,
+        before,
+        restarts,
+        restarts_improved,
+        verification,
+    } = rounds::run(&mut problems, &start, robust, config)?;
+    let scored = best.map(|i| {
+        let tuned = problems[i].scenario(&found[i].logs);
+        (problems[i].score(&tuned), tuned, suppressors[i])
     });
-    let best = found
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
-        .map(|(i, _)| i)
-        .filter(|&i| found[i].cost < before.cost);
-    let (after, tuned, suppressor) = match best {
-        Some(i) => {
-            let tuned = problems[i].scenario(&found[i].logs);
-            (problems[i].score(&tuned), tuned, suppressors[i])
-        }
-        // Nothing better: the start itself, bit for bit.
-        None => (before.clone(), start.clone(), None),
+    let (after, tuned, suppressor) = match scored {
+        Some(s) if s.0.cost < before.cost => s,
+        // Nothing better (on the plants found too): the start itself, bit for bit.
+        _ => (before.clone(), start.clone(), None),
     };
     let (before_nominal, after_nominal) = if cases > 1 {
         let nominal = Problem {
@@ -228,6 +233,7 @@ pub fn autotune(
         restarts,
         restarts_improved,
         cancelled: cancel.load(Ordering::Relaxed),
+        verification,
     })
 }
 

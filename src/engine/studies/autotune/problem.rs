@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::config::{AutoTuneConfig, Objective, Score};
+use super::config::{AutoTuneConfig, Constraint, Objective, Score};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::model::plant::PlantConfig;
 use crate::engine::run::Metrics;
@@ -136,17 +136,23 @@ impl Problem<'_> {
 
     /// The worst case of `s` over the search's plants, and its penalised cost.
     pub(super) fn score(&self, s: &Scenario) -> Score {
-        let run = |plant: &PlantConfig| -> Option<Metrics> {
-            let checked = s.with_plant(plant.clone()).check().ok()?;
-            simulate_strategy(&checked, self.strategy)
-                .ok()
-                .map(|r| r.metrics)
-        };
-        let metrics: Vec<Option<Metrics>> = self.plants.par_iter().map(run).collect();
+        let metrics: Vec<Option<Metrics>> = self
+            .plants
+            .par_iter()
+            .map(|plant| run_on(s, self.strategy, plant))
+            .collect();
         let done = self.evaluations.fetch_add(metrics.len(), Ordering::Relaxed) + metrics.len();
         (self.progress)(done);
         score_of(s, &metrics, self.config)
     }
+}
+
+/// The run of `s` with `strategy` on `plant`; `None` when it cannot be made.
+pub(super) fn run_on(s: &Scenario, strategy: Strategy, plant: &PlantConfig) -> Option<Metrics> {
+    let checked = s.with_plant(plant.clone()).check().ok()?;
+    simulate_strategy(&checked, strategy)
+        .ok()
+        .map(|r| r.metrics)
 }
 
 /// What a run that does not settle (or never comes into position) adds to the cost \[s]: more
@@ -179,32 +185,22 @@ fn score_of(s: &Scenario, metrics: &[Option<Metrics>], config: &AutoTuneConfig) 
         .flatten()
         .map(|m| m.trajectory_duration_s + s.simulation.settling_window_s)
         .fold(s.simulation.settling_window_s, f64::max);
-    let excess = |v: f64, limit: f64| {
-        if v.is_finite() {
-            (v / limit - 1.0).max(0.0)
-        } else {
-            100.0
-        }
-    };
-    let spec = s.spec.overshoot_limit_m.max(1e-9);
-    let bound = config.ringing_bound(s).max(1e-12);
-    let mut penalty = excess(overshoot, spec) + excess(ringing, bound);
-    if let Some(moves) = &config.moves {
-        // Time at the limit is measured against ten samples when none is allowed.
-        let allowed = moves.max_time_at_current_limit_s;
-        let scale = allowed.max(10.0 * s.simulation.sample_time_s);
-        penalty += if at_limit.is_finite() {
-            ((at_limit - allowed) / scale).max(0.0)
+    // Each constraint's worst share over its allowed share, beyond 1; +100 for a run that
+    // could not be read.
+    let mut penalty = 0.0;
+    for c in Constraint::of(config, s) {
+        let share = metrics
+            .iter()
+            .map(|m| c.share(m.as_ref(), s, config))
+            .fold(0.0, f64::max);
+        penalty += if share.is_finite() {
+            (share / c.allowed_share(config) - 1.0).max(0.0)
         } else {
             100.0
         };
-        if let Some(limit) = moves.rms_current_bound_a {
-            penalty += excess(rms, limit.max(1e-9));
-        }
     }
-    if let Some(limit) = config.peak_current_bound(s) {
-        penalty += excess(worst(|m| m.peak_current_a), limit.max(1e-9));
-    }
+    let spec = s.spec.overshoot_limit_m.max(1e-9);
+    let bound = config.ringing_bound(s).max(1e-12);
     let penalty = 10.0 * penalty;
     let tie_break = if overshoot.is_finite() && ringing.is_finite() {
         1e-3 * (overshoot / spec + ringing / bound)
