@@ -7,7 +7,7 @@ use std::io::{self, Write as _};
 use std::process::ExitCode;
 
 use clap::Parser as _;
-use pfc_workbench::cli::{Cli, run};
+use pfc_workbench::cli::{Cli, EXIT_BAD_INPUT, run};
 
 /// mimalloc keeps the memory a run frees for the next one, where the system's allocator may give
 /// it back to the kernel after every run (see `Cargo.toml`).
@@ -38,10 +38,10 @@ fn print(text: &str) -> io::Result<()> {
 }
 
 /// Reports `message` as one `error:` line on standard error (if anyone still reads it) and
-/// returns exit code 2.
+/// returns the exit code of bad input, 2.
 fn fail(message: &str) -> ExitCode {
     let _ = writeln!(io::stderr(), "error: {message}");
-    ExitCode::from(2)
+    ExitCode::from(EXIT_BAD_INPUT)
 }
 
 #[cfg(feature = "gui")]

@@ -6,7 +6,7 @@ use crate::engine::studies::{Comparison, Fidelity, best_reading_markdown, under_
 
 /// Runs the comparison and prints it in the one format asked for.
 pub(super) fn run(args: &CompareArgs) -> Result<Outcome, CliError> {
-    let checked = args.scenario.load()?;
+    let checked = args.scenario.load_for_study()?;
     let comparison = Comparison::run(&checked)?;
     if args.paper {
         let fidelities = under_readings(&checked, &comparison)?;

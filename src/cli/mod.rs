@@ -4,8 +4,10 @@
 //! the same [`ScenarioArgs`], applies its `--set` overrides, calls the engine and prints. This
 //! file holds the clap types (`identify`'s in `identify_args`) and [`run`], which hands each
 //! command to its handler; the handlers live in one file per concern and only pick engine
-//! functions and format their results. Bad input ends with exit code 2 and one line naming what
-//! is wrong ([`CliError`]). It is not the engine: nothing here computes a number.
+//! functions and format their results. A result that meets what was asked ends with exit code 0,
+//! one that does not (a search with nothing within the constraints, a check whose metric moved)
+//! with 1 ([`Outcome`]), bad input with 2 and one line naming what is wrong ([`CliError`]). It is
+//! not the engine: nothing here computes a number.
 
 mod check;
 mod compare;
@@ -389,6 +391,10 @@ pub struct AutotuneArgs {
     /// re-blessing them from it.
     #[arg(long)]
     pub drop_expected: bool,
+    /// Write the `--out` scenario even when no tuning meets the constraints, named so
+    /// ("(auto-tuned, outside the constraints)"); the exit code is 1 all the same.
+    #[arg(long, requires = "out")]
+    pub write_anyway: bool,
 
     /// Search the move too (co-design): its speed and acceleration limits and the jerk time or
     /// a shaper's frequency, with the tuning, for the shortest end-effector ready time within the
@@ -635,13 +641,36 @@ fn stale_expectations(drop_expected: bool) -> StaleExpectations {
 pub struct Outcome {
     /// Standard output.
     pub text: String,
-    /// 0 for success, 1 for a failed check.
+    /// [`EXIT_MET`] when the result meets what was asked, [`EXIT_NOT_MET`] when the command ran
+    /// but its result does not (a search that found nothing within the constraints, a check whose
+    /// metric moved). Bad input is an error ([`CliError`], [`EXIT_BAD_INPUT`]), not an outcome.
     pub exit_code: u8,
+}
+
+/// The exit code of a command whose result meets what was asked.
+pub const EXIT_MET: u8 = 0;
+/// The exit code of a command that ran but whose result does not meet what was asked: a search
+/// with nothing within the constraints (nothing written without `--write-anyway`), a `check`
+/// whose metric left its band.
+pub const EXIT_NOT_MET: u8 = 1;
+/// The exit code of bad input ([`CliError`]): a file, a value, a flag, a record or a move the
+/// command cannot take, named on one line of standard error.
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+impl Outcome {
+    /// `text` with [`EXIT_MET`] when `met`, [`EXIT_NOT_MET`] otherwise.
+    #[must_use]
+    pub fn met(text: String, met: bool) -> Self {
+        Self {
+            text,
+            exit_code: if met { EXIT_MET } else { EXIT_NOT_MET },
+        }
+    }
 }
 
 impl From<String> for Outcome {
     fn from(text: String) -> Self {
-        Self { text, exit_code: 0 }
+        Self::met(text, true)
     }
 }
 

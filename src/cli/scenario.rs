@@ -27,6 +27,18 @@ impl ScenarioArgs {
     pub fn load(&self) -> Result<CheckedScenario, ScenarioError> {
         load_with_overrides(&self.scenario, &self.overrides)
     }
+
+    /// [`Self::load`] for a study, which runs the scenario's move as often as it has cases: a
+    /// move longer than a study can run is refused before the study starts
+    /// ([`CheckedScenario::study_run_length`]), with the message `simulate` gives for it.
+    ///
+    /// # Errors
+    /// As [`Self::load`]; [`ScenarioError::RunTooLong`].
+    pub fn load_for_study(&self) -> Result<CheckedScenario, ScenarioError> {
+        let checked = self.load()?;
+        checked.study_run_length()?;
+        Ok(checked)
+    }
 }
 
 /// Loads `name_or_path` and applies the overrides in order.

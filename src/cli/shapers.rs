@@ -13,7 +13,7 @@ use crate::engine::studies::{
 
 /// Runs the study on the scenario and prints its table (or JSON).
 pub(super) fn run(args: &ShapersArgs) -> Result<Outcome, CliError> {
-    let checked = args.scenario.load()?;
+    let checked = args.scenario.load_for_study()?;
     let strategy = args.strategy.unwrap_or(checked.get().strategy);
     let defaults = SuppressionConfig::default();
     let config = SuppressionConfig {

@@ -27,7 +27,7 @@ pub(super) fn progress_bar(template: &str) -> ProgressBar {
 
 /// The jerk designer: the Tj sweep and the robustness to the mode frequency.
 pub(super) fn jerk(args: &JerkArgs) -> Result<Outcome, CliError> {
-    let checked = args.scenario.load()?;
+    let checked = args.scenario.load_for_study()?;
     let defaults = JerkDesignConfig::default();
     let sweep = sweep_jerk_time(
         &checked,
@@ -47,7 +47,7 @@ pub(super) fn jerk(args: &JerkArgs) -> Result<Outcome, CliError> {
 
 /// The robustness envelope of the scenario's strategy, seeded random cases or a grid.
 pub(super) fn envelope(args: &EnvelopeArgs) -> Result<Outcome, CliError> {
-    let checked = args.scenario.load()?;
+    let checked = args.scenario.load_for_study()?;
     let sampling = args.grid.map_or(
         Sampling::Random {
             cases: args.cases,
@@ -73,9 +73,11 @@ pub(super) fn envelope(args: &EnvelopeArgs) -> Result<Outcome, CliError> {
 }
 
 /// The auto-tune of a strategy, optionally writing the tuned scenario; with `--move`, the
-/// co-design of the move and the tuning, for one strategy or every one.
+/// co-design of the move and the tuning, for one strategy or every one. A move longer than a
+/// study can run is refused before the search. The exit code is 1 when no result meets the
+/// constraints; the scenario is then written only with `--write-anyway`, named so.
 pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
-    let checked = args.scenario.load()?;
+    let checked = args.scenario.load_for_study()?;
     let strategy = args.strategy.unwrap_or(checked.get().strategy);
     let config = AutoTuneConfig {
         tune_jerk_time: args.jerk,
@@ -101,59 +103,95 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
     let started = Instant::now();
     let progress = |n: usize| spinner.set_message(format!("{n} simulations"));
     let cancel = AtomicBool::new(false);
-    if config.moves.is_some() {
+    let (results, change) = if config.moves.is_some() {
         let strategies = args.strategy.map_or(Strategy::ALL.to_vec(), |s| vec![s]);
         let results = fastest_moves(&checked, &strategies, &config, &progress, &cancel)?;
-        spinner.finish_and_clear();
-        if let Some(path) = &args.out {
-            let fastest = results
-                .iter()
-                .filter(|r| r.after.feasible)
-                .min_by(|a, b| a.after.cost.total_cmp(&b.after.cost))
-                .unwrap_or(&results[0]);
+        (results, "fastest move")
+    } else {
+        (
+            vec![tune(&checked, strategy, &config, &progress, &cancel)?],
+            "auto-tuned",
+        )
+    };
+    spinner.finish_and_clear();
+    // The one written: the fastest within the constraints, else (with --write-anyway) the one the
+    // search scored best, its violations in its cost.
+    let feasible = results
+        .iter()
+        .filter(|r| r.after.feasible)
+        .min_by(|a, b| a.after.cost.total_cmp(&b.after.cost));
+    let met = feasible.is_some();
+    let chosen = feasible.or_else(|| {
+        results
+            .iter()
+            .min_by(|a, b| a.after.cost.total_cmp(&b.after.cost))
+    });
+    let written = match (&args.out, chosen) {
+        (Some(path), Some(r)) if met || args.write_anyway => {
+            let change = if met {
+                change.to_owned()
+            } else {
+                format!("{change}, {OUTSIDE}")
+            };
             write_scenario(
                 path,
-                &fastest.tuned,
-                Some("fastest move"),
+                &r.tuned,
+                Some(&change),
                 stale_expectations(args.drop_expected),
             )?;
+            Some(path.as_path())
         }
-        if args.json {
-            return Ok(autotune_json(&results, &config, checked.get(), args.out.as_deref()).into());
+        _ => None,
+    };
+    let text = if args.json {
+        autotune_json(&results, &config, checked.get(), written, met)
+    } else {
+        let wall_s = started.elapsed().as_secs_f64();
+        let mut text = if config.moves.is_some() {
+            fastest_text(&results, &config, checked.get(), wall_s)
+        } else {
+            results
+                .first()
+                .map(|r| autotune_text(r, &config, wall_s))
+                .unwrap_or_default()
+        };
+        if let Some(path) = args.out.as_deref().filter(|_| !met) {
+            text.push('\n');
+            text.push_str(&not_met_text(path, written.is_some()));
         }
-        return Ok(fastest_text(
-            &results,
-            &config,
-            checked.get(),
-            started.elapsed().as_secs_f64(),
+        text
+    };
+    Ok(Outcome::met(text, met))
+}
+
+/// What the name of a scenario written outside the constraints says.
+const OUTSIDE: &str = "outside the constraints";
+
+/// The line that says what became of `path` when no result meets the constraints.
+fn not_met_text(path: &std::path::Path, written: bool) -> String {
+    if written {
+        format!(
+            "wrote {} (--write-anyway), named \"({OUTSIDE})\": no result meets the constraints",
+            path.display()
         )
-        .into());
+    } else {
+        format!(
+            "{} not written: no result meets the constraints (--write-anyway writes it, named so)",
+            path.display()
+        )
     }
-    let r = tune(&checked, strategy, &config, &progress, &cancel)?;
-    spinner.finish_and_clear();
-    if let Some(path) = &args.out {
-        write_scenario(
-            path,
-            &r.tuned,
-            Some("auto-tuned"),
-            stale_expectations(args.drop_expected),
-        )?;
-    }
-    if args.json {
-        return Ok(autotune_json(&[r], &config, checked.get(), args.out.as_deref()).into());
-    }
-    Ok(autotune_text(&r, &config, started.elapsed().as_secs_f64()).into())
 }
 
 /// The results of a search as JSON: per strategy, what was tuned, the scores of the start and of
 /// the result on the nominal plant and in the worst case over the uncertainty set (`null` for a
-/// nominal search), the margins to the constraints, the set searched over, and the path of the
-/// scenario written, if any.
+/// nominal search), the margins to the constraints, the set searched over, whether a result meets
+/// the constraints, and the path of the scenario written, if any.
 fn autotune_json(
     results: &[AutoTuneResult],
     config: &AutoTuneConfig,
     scenario: &Scenario,
     written: Option<&std::path::Path>,
+    met: bool,
 ) -> String {
     let cases = results.first().map_or(1, |r| r.cases);
     let scores = |nominal: &Score, worst: &Score| {
@@ -188,6 +226,7 @@ fn autotune_json(
         "uncertainty": (cases > 1).then_some(&scenario.uncertainty),
         "cases": cases,
         "strategies": strategies,
+        "meets_constraints": met,
         "written": written.map(|p| p.display().to_string()),
     });
     serde_json::to_string_pretty(&out).unwrap_or_default()

@@ -98,6 +98,20 @@ impl CheckedScenario {
         })
     }
 
+    /// The samples of a run of the scenario's own move, if a study can run it: every study
+    /// (auto-tune, map, comparison, envelope, jerk and shaper designers) runs its cases as
+    /// [`simulate_strategy`] does, with their traces, so none can run a move longer than
+    /// [`MAX_TRACED_SAMPLES`]. A front end calls this before a study starts, so that a move too
+    /// long is refused up front with the message `simulate` gives, not scored as if it never came
+    /// into position.
+    ///
+    /// # Errors
+    /// [`ScenarioError::RunTooLong`] with the limit [`MAX_TRACED_SAMPLES`], naming the fields that
+    /// set the run's length.
+    pub fn study_run_length(&self) -> Result<usize, ScenarioError> {
+        self.run_length(&self.trajectory(), MAX_TRACED_SAMPLES)
+    }
+
     /// The parts of a run of `controller` on `plant` over `samples` samples of `trajectory`.
     #[must_use]
     pub(crate) fn setup<'a>(
@@ -341,5 +355,41 @@ mod tests {
             "after about 1024 doublings at {te} s: {diverged} s"
         );
         assert!(metrics.peak_current_a.is_finite(), "finite scores");
+    }
+
+    /// A study refuses a move whose run is longer than the traced limit with the very error a
+    /// traced run gives (the message `simulate --csv` prints), and passes a move within it with
+    /// its samples: (move + settling window) / sample time, rounded up, plus the first sample.
+    #[test]
+    fn a_study_refuses_a_move_beyond_the_traced_limit_with_the_traced_runs_error() {
+        use crate::engine::error::ScenarioError;
+        use crate::engine::scenario::simulate::{MAX_TRACED_SAMPLES, simulate_strategy};
+
+        let checked = default_scenario().check().expect("checks");
+        let s = checked.get();
+        let expected = ((checked.trajectory().duration_s() + s.simulation.settling_window_s)
+            / s.simulation.sample_time_s)
+            .ceil() as usize
+            + 1;
+        assert_eq!(
+            checked.study_run_length(),
+            Ok(expected),
+            "the preset's move"
+        );
+        // 1.3 m at 5 mm/s: a 260 s move and 1 s of settling, 522 317 samples at 0.5 ms.
+        let mut long = default_scenario();
+        long.trajectory.stroke_m = 1.3;
+        long.trajectory.max_velocity_m_per_s = 0.005;
+        let checked = long.check().expect("within the streamed limit");
+        let refused = checked
+            .study_run_length()
+            .expect_err("beyond the traced limit");
+        assert!(
+            matches!(refused, ScenarioError::RunTooLong { samples, limit, .. }
+                if limit == MAX_TRACED_SAMPLES && samples > 520_000 && samples < 525_000),
+            "{refused}"
+        );
+        let traced = simulate_strategy(&checked, Strategy::CascadedPfc).expect_err("too long");
+        assert_eq!(refused, traced, "the same error as the traced run");
     }
 }

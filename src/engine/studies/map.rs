@@ -181,7 +181,8 @@ pub struct MapCell {
 /// stops the map (the cells not run are left out).
 ///
 /// # Errors
-/// A stroke or payload out of range, or an empty grid.
+/// A stroke or payload out of range, or an empty grid; a cell whose move is longer than a study
+/// can run ([`CheckedScenario::study_run_length`]), before any cell runs.
 pub fn run_map(
     scenario: &CheckedScenario,
     config: &MapConfig,
@@ -190,6 +191,7 @@ pub fn run_map(
 ) -> Result<Vec<MapCell>, ScenarioError> {
     config.validate()?;
     let base = scenario.get();
+    refuse_long_moves(base, config)?;
     let (ns, np, nt) = (
         config.strokes_m.len(),
         config.payloads_kg.len(),
@@ -245,6 +247,24 @@ pub fn run_map(
         })
         .collect();
     Ok(cells)
+}
+
+/// Refuses the map when one of its moves (a stroke, payload and profile; the strategy does not
+/// change a move's length) runs longer than a study can run, with the error `simulate` gives for
+/// it. A cell whose scenario does not check keeps its own error in its row.
+fn refuse_long_moves(base: &Scenario, config: &MapConfig) -> Result<(), ScenarioError> {
+    for &suppressor in &config.suppressors {
+        for &payload_kg in &config.payloads_kg {
+            for &stroke_m in &config.strokes_m {
+                if let Ok(checked) =
+                    map_cell_scenario(base, stroke_m, payload_kg, suppressor).check()
+                {
+                    checked.study_run_length()?;
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `cell` with the worst case of each score over `metrics` (the nominal plant's first).
@@ -562,5 +582,50 @@ mod tests {
         assert!((s[1] / s[0] - s[39] / s[38]).abs() < 1e-12, "equal ratios");
         let p = linear_steps(0.0, 20.0, 20);
         assert!((p[19] - 20.0).abs() < 1e-12 && p[0] == 0.0);
+    }
+
+    /// A map with one move beyond the traced limit (1.3 m at 5 mm/s) is refused before any cell
+    /// runs, with the error a traced run of that cell gives; without that stroke it runs.
+    #[test]
+    fn a_map_with_a_move_too_long_is_refused_before_any_cell_runs() {
+        use crate::engine::scenario::presets::default_scenario;
+
+        let mut base = default_scenario();
+        base.trajectory.stroke_m = 1.3;
+        base.trajectory.max_velocity_m_per_s = 0.005;
+        let checked = base.check().expect("within the streamed limit");
+        let config = MapConfig {
+            strokes_m: vec![0.01, 1.3],
+            payloads_kg: vec![0.0],
+            strategies: vec![Strategy::Industrial],
+            suppressors: vec![Suppressor::JerkTime],
+            nominal: true,
+        };
+        let ran = AtomicUsize::new(0);
+        let progress = |_: usize| {
+            ran.fetch_add(1, Ordering::Relaxed);
+        };
+        let refused = run_map(&checked, &config, &progress, &AtomicBool::new(false))
+            .expect_err("the 1.3 m cell is too long");
+        let cell = map_cell_scenario(&base, 1.3, 0.0, Suppressor::JerkTime)
+            .check()
+            .expect("checks");
+        assert_eq!(
+            Err(refused),
+            simulate_strategy(&cell, Strategy::Industrial).map(|_| ()),
+            "the traced run's error"
+        );
+        assert_eq!(ran.load(Ordering::Relaxed), 0, "no cell ran");
+        let short = MapConfig {
+            strokes_m: vec![0.01],
+            ..config
+        };
+        let cells =
+            run_map(&checked, &short, &progress, &AtomicBool::new(false)).expect("the short cell");
+        assert!(
+            cells.len() == 1 && cells[0].error.is_none(),
+            "runs: {:?}",
+            cells[0].error
+        );
     }
 }
