@@ -94,7 +94,9 @@ fn write_anyway_writes_the_tuning_named_outside_the_constraints_and_it_passes_ch
     );
     assert_eq!(o.status.code(), Some(1), "still outside: {}", stderr(&o));
     assert!(
-        stdout(&o).contains("(--write-anyway), named \"(outside the constraints)\""),
+        stdout(&o).contains(
+            "(--write-anyway), its name saying \"(auto-tuned, outside the constraints)\""
+        ),
         "{}",
         stdout(&o)
     );

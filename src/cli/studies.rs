@@ -126,13 +126,13 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
             .iter()
             .min_by(|a, b| a.after.cost.total_cmp(&b.after.cost))
     });
+    let change = if met {
+        change.to_owned()
+    } else {
+        format!("{change}, outside the constraints")
+    };
     let written = match (&args.out, chosen) {
         (Some(path), Some(r)) if met || args.write_anyway => {
-            let change = if met {
-                change.to_owned()
-            } else {
-                format!("{change}, {OUTSIDE}")
-            };
             write_scenario(
                 path,
                 &r.tuned,
@@ -157,21 +157,20 @@ pub(super) fn autotune(args: &AutotuneArgs) -> Result<Outcome, CliError> {
         };
         if let Some(path) = args.out.as_deref().filter(|_| !met) {
             text.push('\n');
-            text.push_str(&not_met_text(path, written.is_some()));
+            text.push_str(&not_met_text(path, written.is_some(), &change));
         }
         text
     };
     Ok(Outcome::met(text, met))
 }
 
-/// What the name of a scenario written outside the constraints says.
-const OUTSIDE: &str = "outside the constraints";
-
-/// The line that says what became of `path` when no result meets the constraints.
-fn not_met_text(path: &std::path::Path, written: bool) -> String {
+/// The line that says what became of `path` when no result meets the constraints; `change` is
+/// what its name says.
+fn not_met_text(path: &std::path::Path, written: bool, change: &str) -> String {
     if written {
         format!(
-            "wrote {} (--write-anyway), named \"({OUTSIDE})\": no result meets the constraints",
+            "wrote {} (--write-anyway), its name saying \"({change})\": no result meets the \
+             constraints",
             path.display()
         )
     } else {
