@@ -25,6 +25,19 @@ fn name_in(path: &Path) -> String {
         .clone()
 }
 
+/// Asserts that `o` ended with `code`, showing what it printed otherwise.
+fn exits(o: &std::process::Output, code: i32) {
+    assert_eq!(o.status.code(), Some(code), "{}{}", stdout(o), stderr(o));
+}
+
+/// Asserts that the scenario file `path` passes `check`: exit code 0, its expected metrics met.
+fn passes_check(path: &Path) {
+    let checked = run(&["check", path.to_str().expect("utf-8 path")]);
+    exits(&checked, 0);
+    // The industrial preset carries expected metrics: re-blessed from the tuning written.
+    assert!(stdout(&checked).contains(": ok ("), "{}", stdout(&checked));
+}
+
 /// The quick nominal search of `preset` (`extra` appended), writing to `out`.
 fn autotune(preset: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     let out = out.to_str().expect("utf-8 path");
@@ -49,7 +62,7 @@ fn an_autotune_within_the_constraints_exits_0_and_writes_the_tuning_named_auto_t
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("tuned.ron");
     let o = autotune("industrial", &out, &["--ringing-bound-m", "1e-4"]);
-    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    exits(&o, 0);
     assert!(
         stdout(&o).contains("the result meets the constraints"),
         "{}",
@@ -63,7 +76,7 @@ fn an_autotune_that_meets_no_constraint_exits_1_and_writes_nothing() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("tuned.ron");
     let o = autotune("industrial", &out, &["--set", UNREACHABLE]);
-    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    exits(&o, 1);
     let text = stdout(&o);
     assert!(
         text.contains("the result violates a constraint")
@@ -76,7 +89,7 @@ fn an_autotune_that_meets_no_constraint_exits_1_and_writes_nothing() {
     assert!(!out.exists(), "nothing written");
     // As JSON: the same verdict, and no file.
     let o = autotune("industrial", &out, &["--set", UNREACHABLE, "--json"]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    exits(&o, 1);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
     assert_eq!(v["meets_constraints"], false, "{v}");
     assert_eq!(v["written"], serde_json::Value::Null, "{v}");
@@ -92,7 +105,7 @@ fn write_anyway_writes_the_tuning_named_outside_the_constraints_and_it_passes_ch
         &out,
         &["--set", UNREACHABLE, "--write-anyway"],
     );
-    assert_eq!(o.status.code(), Some(1), "still outside: {}", stderr(&o));
+    exits(&o, 1);
     assert!(
         stdout(&o).contains(
             "(--write-anyway), its name saying \"(auto-tuned, outside the constraints)\""
@@ -104,16 +117,7 @@ fn write_anyway_writes_the_tuning_named_outside_the_constraints_and_it_passes_ch
         name_in(&out),
         "Industrial P/PI, paper tuning (auto-tuned, outside the constraints)"
     );
-    let checked = run(&["check", out.to_str().expect("utf-8 path")]);
-    assert_eq!(
-        checked.status.code(),
-        Some(0),
-        "{}{}",
-        stdout(&checked),
-        stderr(&checked)
-    );
-    // The industrial preset carries expected metrics: re-blessed from the tuning written.
-    assert!(stdout(&checked).contains(": ok ("), "{}", stdout(&checked));
+    passes_check(&out);
 }
 
 #[test]
@@ -132,7 +136,7 @@ fn the_fastest_move_table_exits_1_when_no_move_meets_the_constraints() {
         &out,
         &[&co_design[..], &["--set", UNREACHABLE]].concat(),
     );
-    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    exits(&o, 1);
     assert!(
         stdout(&o).contains("violates a constraint"),
         "{}",
@@ -144,14 +148,13 @@ fn the_fastest_move_table_exits_1_when_no_move_meets_the_constraints() {
         &out,
         &[&co_design[..], &["--set", UNREACHABLE, "--write-anyway"]].concat(),
     );
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    exits(&o, 1);
     assert!(
         name_in(&out).ends_with("(fastest move, outside the constraints)"),
         "{}",
         name_in(&out)
     );
-    let checked = run(&["check", out.to_str().expect("utf-8 path")]);
-    assert_eq!(checked.status.code(), Some(0), "{}", stdout(&checked));
+    passes_check(&out);
     // Within the constraints the table exits 0 and writes the move.
     std::fs::remove_file(&out).expect("remove");
     let o = autotune(
@@ -159,7 +162,7 @@ fn the_fastest_move_table_exits_1_when_no_move_meets_the_constraints() {
         &out,
         &[&co_design[..], &["--ringing-bound-m", "1e-3"]].concat(),
     );
-    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    exits(&o, 0);
     assert!(
         name_in(&out).ends_with("(fastest move)"),
         "{}",
@@ -187,7 +190,7 @@ fn bad_input_to_autotune_exits_2_with_one_line_and_writes_nothing() {
     }
     // --write-anyway needs a file to write.
     let o = run(&["autotune", "industrial", "--nominal", "--write-anyway"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    exits(&o, 2);
     assert!(stderr(&o).contains("--out"), "{}", stderr(&o));
 }
 
@@ -269,7 +272,7 @@ fn every_study_refuses_a_move_beyond_its_run_limit_up_front_with_simulates_messa
     assert!(!Path::new(out).exists(), "nothing written");
     // Streamed, without traces, simulate runs the move (its limit is 10⁷ samples).
     let o = run(&[&["simulate", "pfc"], &LONG[..]].concat());
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    exits(&o, 0);
 }
 
 /// The map's longest stroke, 1.3 m spaced logarithmically from 1 cm, is 1.2999… m.
