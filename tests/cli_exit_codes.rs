@@ -203,6 +203,18 @@ const LONG: [&str; 4] = [
     "trajectory.max_velocity_m_per_s=0.005",
 ];
 
+/// A map of strokes alone: no payload, the industrial cascade on the bang-bang-jerk move of the
+/// preset (so that a cell's move is the scenario's), the nominal plant.
+const ONE_COLUMN: [&str; 7] = [
+    "--nominal",
+    "--payloads",
+    "0..0:1",
+    "--strategies",
+    "industrial",
+    "--profiles",
+    "jerk",
+];
+
 #[test]
 fn every_study_refuses_a_move_beyond_its_run_limit_up_front_with_simulates_message() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -244,19 +256,7 @@ fn every_study_refuses_a_move_beyond_its_run_limit_up_front_with_simulates_messa
             "--strategy",
             "pfc",
         ],
-        &[
-            "map",
-            "pfc",
-            "--nominal",
-            "--strokes",
-            "1.3..1.3:1",
-            "--payloads",
-            "0..0:1",
-            "--strategies",
-            "industrial",
-            "--profiles",
-            "jerk",
-        ],
+        &[&["map", "pfc", "--strokes", "1.3..1.3:1"], &ONE_COLUMN[..]].concat(),
         &["compare", "pfc"],
         &["envelope", "pfc", "--cases", "2"],
         &["jerk", "pfc", "--steps", "2"],
@@ -279,20 +279,17 @@ fn every_study_refuses_a_move_beyond_its_run_limit_up_front_with_simulates_messa
 #[test]
 fn a_map_refuses_any_cell_whose_move_is_too_long_even_when_the_scenarios_own_move_is_short() {
     let o = run(&[
-        "map",
-        "pfc",
-        "--nominal",
-        "--set",
-        "trajectory.max_velocity_m_per_s=0.005",
-        "--strokes",
-        "0.01..1.3:3",
-        "--payloads",
-        "0..0:1",
-        "--strategies",
-        "industrial",
-        "--profiles",
-        "jerk",
-    ]);
+        &[
+            "map",
+            "pfc",
+            "--set",
+            "trajectory.max_velocity_m_per_s=0.005",
+            "--strokes",
+            "0.01..1.3:3",
+        ],
+        &ONE_COLUMN[..],
+    ]
+    .concat());
     assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
     assert!(
         stderr(&o).starts_with("error: the run needs 522317 samples, more than the 500000 allowed")
