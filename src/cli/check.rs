@@ -40,10 +40,7 @@ pub(super) fn run(args: &CheckArgs) -> Result<Outcome, CliError> {
             lines.extend(deviations.iter().map(|d| format!("  {d}")));
         }
     }
-    Ok(Outcome {
-        text: lines.join("\n"),
-        exit_code: u8::from(failed),
-    })
+    Ok(Outcome::met(lines.join("\n"), !failed))
 }
 
 /// The `.ron` files a `check` path names, sorted.

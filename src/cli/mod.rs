@@ -82,7 +82,8 @@ pub enum Command {
     Map(MapArgs),
     /// Robustness envelope: the scenario's strategy on plant mismatches around the nominal plant.
     Envelope(EnvelopeArgs),
-    /// Auto-tune a strategy for the shortest cycle within the overshoot spec and a load-ringing bound.
+    /// Auto-tune a strategy for the shortest cycle within the overshoot spec and a load-ringing
+    /// bound; exit code 1 when no result meets them.
     Autotune(AutotuneArgs),
     /// Stability and frequency view: each strategy as a linear loop against the flexible plant
     /// (gain and phase margins, sensitivity peak, closed-loop poles).
