@@ -11,10 +11,10 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::run::Metric;
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::{
-    AutoTuneConfig, AutoTuneResult, Envelope, FrequencyPoint, JerkDesignConfig, JerkSweep,
-    MismatchRanges, MoveSearch, Objective, Sampling, Score, Suppressor, autotune as tune,
-    fastest_moves, frequency_robustness, run_envelope_with_progress, second_shaper_note,
-    sweep_jerk_time, write_scenario,
+    AutoTuneConfig, AutoTuneResult, Constraint, Envelope, FrequencyPoint, JerkDesignConfig,
+    JerkSweep, MismatchRanges, MoveSearch, Objective, Sampling, Score, Suppressor,
+    autotune as tune, fastest_moves, frequency_robustness, run_envelope_with_progress,
+    second_shaper_note, sweep_jerk_time, write_scenario,
 };
 
 /// A progress bar on standard error with `template` (hidden when standard error is not a
@@ -217,6 +217,7 @@ fn autotune_json(
                 "restarts": r.restarts,
                 "restarts_improved": r.restarts_improved,
                 "cancelled": r.cancelled,
+                "verification": r.verification,
             })
         })
         .collect();
@@ -350,6 +351,11 @@ fn fastest_text(
     } else {
         "on the nominal plant alone (no uncertainty covered)".to_owned()
     });
+    lines.extend(
+        results
+            .iter()
+            .filter_map(|r| verification_text(r).map(|v| format!("{}: {v}", r.strategy.label()))),
+    );
     lines.push(format!(
         "overshoot, ringing and peak current as shares of their limits; {evaluations} simulations \
          in {wall_s:.2} s; {restarts} restarts, {improved} of which found a better point"
@@ -417,6 +423,7 @@ fn autotune_text(r: &AutoTuneResult, config: &AutoTuneConfig, wall_s: f64) -> St
         ),
         plants_text(r, config),
     ];
+    lines.extend(verification_text(r));
     for (path, before, after) in &r.changes {
         lines.push(format!("  {path:<36} {before:>12.6} -> {after:.6}"));
     }
@@ -495,6 +502,35 @@ fn plants_text(r: &AutoTuneResult, config: &AutoTuneConfig) -> String {
     } else {
         format!("{objective} on the nominal plant (the uncertainty set is a point)")
     }
+}
+
+/// What the verification of a robust result did and found, a line (none for a nominal search):
+/// how many plants, whether the result holds on every one, and the worst share of each bound.
+fn verification_text(r: &AutoTuneResult) -> Option<String> {
+    let v = r.verification.as_ref()?;
+    let worst: Vec<String> = v
+        .worst
+        .iter()
+        .filter(|w| w.constraint != Constraint::TimeAtCurrentLimit)
+        .map(|w| {
+            format!(
+                "{} {:.1} % of its bound at {}",
+                w.constraint.label(),
+                100.0 * w.share_of_bound,
+                w.factors.describe()
+            )
+        })
+        .collect();
+    Some(format!(
+        "{}: {}; worst {}",
+        if v.holds {
+            "meets the constraints on every plant found"
+        } else {
+            "BREAKS a constraint on a plant found"
+        },
+        v.method(),
+        worst.join(", ")
+    ))
 }
 
 /// The envelope's worst case against the nominal run, as the metric descriptors show them.
