@@ -212,3 +212,41 @@ fn stability_places_notches_and_writes_a_scenario_that_passes_its_check() {
     );
     assert!(run(&["stability", "pfc", "--target-db", "3"]).status.code() == Some(2));
 }
+
+#[test]
+fn the_phase_budget_is_set_on_the_command_line_and_decides_where_it_binds() {
+    let place = |budget: &str| {
+        run(&[
+            "stability",
+            "gantry_two_modes",
+            "--strategies",
+            "composite_pfc",
+            "--place-notches",
+            "--set",
+            &format!("tuning.filters.phase_budget_deg={budget}"),
+        ])
+    };
+    let tight = place("15");
+    assert!(tight.status.success(), "{}", stderr(&tight));
+    let text = stdout(&tight);
+    assert!(
+        text.contains("mode 15.18 Hz")
+            && text.contains("no notch needed: phase-stabilised")
+            && text.contains("over the 15.0° phase budget")
+            && !text.contains("warning:"),
+        "{text}"
+    );
+    let loose = place("20");
+    let text = stdout(&loose);
+    assert!(
+        text.contains("phase budget 20.0°") && text.contains("notch at 15.18 Hz"),
+        "{text}"
+    );
+    let refused = place("120");
+    assert_eq!(refused.status.code(), Some(2), "{}", stderr(&refused));
+    assert!(
+        stderr(&refused).contains("tuning.filters.phase_budget_deg"),
+        "{}",
+        stderr(&refused)
+    );
+}

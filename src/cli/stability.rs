@@ -176,7 +176,7 @@ pub(super) fn placement_text(placements: &[NotchPlacement]) -> String {
         let deg = |v: Option<f64>| v.map_or_else(|| "none".to_owned(), |v| format!("{v:.1}°"));
         out.push_str(&format!(
             "{}: crossover {}, phase margin {} → {} ({:.1}° lost at the crossover); margin \
-             asked {:.1} dB {}\n",
+             asked {:.1} dB, phase budget {:.1}° {}\n",
             p.strategy.label(),
             p.crossover_hz
                 .map_or_else(|| "none".to_owned(), |f| format!("{f:.2} Hz")),
@@ -184,6 +184,7 @@ pub(super) fn placement_text(placements: &[NotchPlacement]) -> String {
             deg(p.phase_margin_deg.1),
             p.phase_lost_deg,
             p.target_db,
+            p.phase_budget_deg,
             p.judged_on_text(),
         ));
         if p.modes.is_empty() {
@@ -197,7 +198,8 @@ pub(super) fn placement_text(placements: &[NotchPlacement]) -> String {
             ));
         }
         for w in &p.warnings {
-            out.push_str(&format!("  warning: {w}\n"));
+            let kind = if p.is_concern(w) { "warning" } else { "note" };
+            out.push_str(&format!("  {kind}: {w}\n"));
         }
     }
     out

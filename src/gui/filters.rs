@@ -1,8 +1,11 @@
 //! The Stability tab's drive filters: one strategy's sections (where each sits, its kind, its
-//! frequency, depth or damping and width), added, edited and removed as undoable edits;
+//! frequency, depth or damping and width), added, edited and removed as undoable edits (a notch
+//! added by hand goes to the resonance whose margin is least, `linear::worst_mode_margin`);
+//! the placement's phase budget (`tuning.filters.phase_budget_deg`, an undoable edit too);
 //! **Place notches**, the engine's placement (`linear::place_notches`) run on a worker and applied
 //! as one edit when it arrives (unless the scenario changed meanwhile), with each mode's margin
-//! before and after shown while the scenario is the one it wrote; and the
+//! before and after and why it has its notch or none shown while the scenario is the one it
+//! wrote (red only for a mode left short of the margin that is not phase-stabilised); and the
 //! filters' own response, which the Bode view draws beside the loops. Whether a value is allowed
 //! is the engine's check, run when the edit executes.
 
@@ -15,9 +18,9 @@ use super::job::Worker;
 use super::widgets::BAD;
 use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
 use crate::engine::control::strategy::{Strategy, law_filters};
-use crate::engine::linear::{DEFAULT_TARGET_DB, NotchPlacement, place_notches};
+use crate::engine::linear::{DEFAULT_TARGET_DB, NotchPlacement, place_notches, worst_mode_margin};
 use crate::engine::scenario::Scenario;
-use crate::engine::scenario::schema::filter_numbers;
+use crate::engine::scenario::schema::{PHASE_BUDGET_DEG, filter_numbers};
 
 /// The panel's state: whose filters it edits, the margin a placement asks, the placement
 /// running, and the last placement with the scenario it wrote.
@@ -185,17 +188,23 @@ pub(super) fn filters_ui(
             filters.len()
         ));
     });
+    let mut budget_deg = draft.tuning.filters.phase_budget_deg;
     let filters = draft.tuning.filters.of_mut(strategy);
-    let group = rows_ui(ui, filters, te);
+    let mut group = rows_ui(ui, filters, te);
     let full = filters.len() >= MAX_SECTIONS;
     ui.horizontal(|ui| {
         for (label, k) in [("add a notch", KINDS[0]), ("add a low-pass", KINDS[1])] {
-            if ui.add_enabled(!full, egui::Button::new(label)).clicked() {
-                let f = scenario
-                    .plant
-                    .free_modes()
-                    .last()
-                    .map_or(100.0, |m| m.frequency_hz);
+            let hover = if k == KINDS[0] {
+                "a notch at the resonance above the loop's crossover whose margin is least"
+            } else {
+                "a low-pass at a tenth of the sampling frequency"
+            };
+            if ui
+                .add_enabled(!full, egui::Button::new(label))
+                .on_hover_text(hover)
+                .clicked()
+            {
+                let f = notch_frequency_hz(scenario, strategy);
                 filters.push(DriveFilter {
                     place: FilterPlace::CurrentSetpoint,
                     filter: new_filter(k, if k == KINDS[1] { 0.1 / te } else { f }),
@@ -210,6 +219,27 @@ pub(super) fn filters_ui(
                 .speed(0.1)
                 .suffix(" dB"),
         );
+        let (lowest, highest) = (
+            PHASE_BUDGET_DEG.range.min.at(te),
+            PHASE_BUDGET_DEG.range.max.at(te),
+        );
+        let label = ui.label("phase budget");
+        let response = ui
+            .add(
+                DragValue::new(&mut budget_deg)
+                    .range(lowest..=highest)
+                    .speed(0.2)
+                    .max_decimals(1)
+                    .suffix("°"),
+            )
+            .labelled_by(label.id)
+            .on_hover_text(format!(
+                "{} ({}, {lowest} to {highest}°)",
+                PHASE_BUDGET_DEG.doc, PHASE_BUDGET_DEG.path,
+            ));
+        if response.changed() {
+            group = Some(response.id);
+        }
         let running = panel.placing.job.is_running();
         let button = ui
             .add_enabled(!running, egui::Button::new("Place notches"))
@@ -239,6 +269,7 @@ pub(super) fn filters_ui(
             });
         }
     });
+    draft.tuning.filters.phase_budget_deg = budget_deg;
     if let Some(error) = &panel.placing.error {
         ui.colored_label(BAD, format!("Place notches: {error}"));
     }
@@ -256,6 +287,20 @@ pub(super) fn filters_ui(
         scenario: Box::new(draft),
         group,
     })
+}
+
+/// Where a notch added by hand goes on `scenario` for `strategy` \[Hz]: the resonance above the
+/// loop's crossover whose margin is least (the engine's [`worst_mode_margin`]); the plant's
+/// highest resonance when there is none or the scenario does not check, 100 Hz without one.
+fn notch_frequency_hz(scenario: &Scenario, strategy: Strategy) -> f64 {
+    scenario
+        .clone()
+        .check()
+        .ok()
+        .and_then(|c| worst_mode_margin(&c, strategy).ok().flatten())
+        .map(|m| m.frequency_hz)
+        .or_else(|| scenario.plant.free_modes().last().map(|m| m.frequency_hz))
+        .unwrap_or(100.0)
 }
 
 /// Takes the placement that arrived, if one did: the edit that applies it to `scenario` when it
@@ -398,11 +443,13 @@ fn placement_summary_ui(ui: &mut Ui, p: &NotchPlacement) {
     let on = p.judged_on_text();
     ui.label(
         RichText::new(format!(
-            "{}: phase margin {} before, {} after ({:.1}° lost at the crossover), {on}",
+            "{}: phase margin {} before, {} after ({:.1}° lost at the crossover, budget {:.1}°), \
+             {on}",
             p.strategy.label(),
             deg(p.phase_margin_deg.0),
             deg(p.phase_margin_deg.1),
             p.phase_lost_deg,
+            p.phase_budget_deg,
         ))
         .strong(),
     );
@@ -417,7 +464,11 @@ fn placement_summary_ui(ui: &mut Ui, p: &NotchPlacement) {
         ));
     }
     for w in &p.warnings {
-        ui.colored_label(BAD, w);
+        if p.is_concern(w) {
+            ui.colored_label(BAD, w);
+        } else {
+            ui.label(w);
+        }
     }
 }
 

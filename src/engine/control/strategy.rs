@@ -198,10 +198,30 @@ pub const FILTERS_SECTION: &str = "tuning.filters";
 /// current set-point together. One list per strategy of [`Strategy::ALL`], read and edited by
 /// strategy ([`of`](Self::of), [`of_mut`](Self::of_mut)); in a file, a struct whose fields are
 /// the strategies' keys, each written only when it holds a filter (`engine::scenario::filters`).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FiltersConfig {
     /// The lists, at the strategies' places in [`Strategy::ALL`].
     by_strategy: [Vec<DriveFilter>; Strategy::ALL.len()],
+    /// The most phase a placed notch may cost at the loop's crossover \[deg]
+    /// (`tuning.filters.phase_budget_deg`): a mode whose notch would cost more is left without
+    /// one, and the placement says so. Default [`DEFAULT_PHASE_BUDGET_DEG`], 0 to
+    /// [`MAX_PHASE_BUDGET_DEG`]; written in a file only when it is not the default.
+    pub phase_budget_deg: f64,
+}
+
+/// The default phase budget of a notch placement, [`FiltersConfig::phase_budget_deg`] \[deg].
+pub const DEFAULT_PHASE_BUDGET_DEG: f64 = 15.0;
+
+/// The largest phase budget a scenario may ask \[deg].
+pub const MAX_PHASE_BUDGET_DEG: f64 = 90.0;
+
+impl Default for FiltersConfig {
+    fn default() -> Self {
+        Self {
+            by_strategy: Default::default(),
+            phase_budget_deg: DEFAULT_PHASE_BUDGET_DEG,
+        }
+    }
 }
 
 /// [`Strategy::ALL`] is in the order of declaration, so a strategy's discriminant is its place
@@ -218,10 +238,11 @@ const _: () = {
 };
 
 impl FiltersConfig {
-    /// Whether no strategy has a filter.
+    /// Whether no strategy has a filter and the phase budget is the default (nothing to write).
     #[must_use]
     fn is_empty(&self) -> bool {
         self.by_strategy.iter().all(Vec::is_empty)
+            && self.phase_budget_deg == DEFAULT_PHASE_BUDGET_DEG
     }
 
     /// `strategy`'s filters.

@@ -30,6 +30,8 @@ mod controller;
 mod disturbance;
 mod margins;
 mod notch;
+mod notch_search;
+mod notch_verdict;
 mod system;
 
 pub use crate::engine::control::law::ReferenceSignal;
@@ -45,9 +47,10 @@ pub use disturbance::{
 };
 pub use margins::{BodePoint, FrequencyGrid, GainMargin, Margins, PhaseMargin, bode, loop_margins};
 pub use notch::{
-    AxisResponse, DEFAULT_TARGET_DB, JUDGED_ABOVE_CROSSOVER, MAX_PHASE_COST_DEG, ModeNotch,
-    NotchPlacement, place_notches, place_notches_on,
+    AxisResponse, DEFAULT_TARGET_DB, JUDGED_ABOVE_CROSSOVER, MAX_PHASE_COST_DEG, ModeMargin,
+    ModeNotch, NotchPlacement, place_notches, place_notches_on, worst_mode_margin,
 };
+pub use notch_verdict::{MIN_MODE_PHASE_MARGIN_DEG, ModeVerdict};
 pub use system::{
     DiscreteSystem, NamedSignal, StateSpaceExport, TransferFunction, unit_circle_point,
 };

@@ -18,21 +18,31 @@
 //! width on a geometric grid from 1 % to twice the mode's frequency, the largest depth (by
 //! bisection: the notch's gain rises with its depth at every frequency) that keeps
 //! `|L·N| ≤ 10^(−target/20)` over the band on every plant, `N` the discretised notch as the run
-//! steps it; of those, the one whose phase lag at the crossover is least, at most
-//! [`MAX_PHASE_COST_DEG`] (a mode that needs more keeps its margin, with a warning). For a PI speed loop a
-//! notch on the current set-point multiplies the loop (`L·N` is the loop); a PFC's model reads
-//! the filtered current, so its loop is rebuilt with the notches and a mode still short of the
-//! target has its notch deepened.
+//! steps it; of those, the one whose phase lag at the crossover is least, at most the scenario's
+//! phase budget (`tuning.filters.phase_budget_deg`, default [`MAX_PHASE_COST_DEG`]). For a PI
+//! speed loop a notch on the current set-point multiplies the loop (`L·N` is the loop); a PFC's
+//! model reads the filtered current, so its loop is rebuilt with the notches and a mode still
+//! short of the target has its notch deepened.
+//!
+//! **Why no notch.** Each mode gets a [`ModeVerdict`]: gain-stabilised already, notched, or,
+//! when the notch it would need is over the budget or out of reach, phase-stabilised if `|L|`
+//! crosses 1 around it with at least [`MIN_MODE_PHASE_MARGIN_DEG`] at every crossover on every
+//! plant and the closed loop is stable on each (a two-mass axis's resonance seen by the motor's
+//! encoder: collocated, its phase leads), else left short (a concern). The crossovers are read over
+//! the band widened by half on each side (above 1.2 times the crossover), so that the region
+//! where `|L| > 1` is the mode's alone.
 
 use nalgebra::Complex;
 use serde::Serialize;
 
-use super::closed_loop::plant_model;
+use super::closed_loop::{ClosedLoop, plant_model};
 use super::controller::LinearController;
 use super::margins::{FrequencyGrid, loop_margins};
+use super::notch_search::{ModeBand, geometric, search};
+use super::notch_verdict::{MIN_MODE_PHASE_MARGIN_DEG, ModeVerdict, crossovers_phase_margin_deg};
 use super::system::{DiscreteSystem, unit_circle_point};
 use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
-use crate::engine::control::strategy::Strategy;
+use crate::engine::control::strategy::{DEFAULT_PHASE_BUDGET_DEG, Strategy};
 use crate::engine::error::ScenarioError;
 use crate::engine::model::plant::{Mode, PlantConfig};
 use crate::engine::scenario::schema::filters_path;
@@ -46,15 +56,15 @@ pub const DEFAULT_TARGET_DB: f64 = 6.0;
 /// phase.
 pub const JUDGED_ABOVE_CROSSOVER: f64 = 2.0;
 
-/// The most phase a notch may cost at the crossover \[deg]; a mode that needs more keeps its
-/// margin and a warning.
-pub const MAX_PHASE_COST_DEG: f64 = 15.0;
+/// The most phase a notch may cost at the crossover by default \[deg]: the default of the
+/// scenario's phase budget, `tuning.filters.phase_budget_deg`.
+pub const MAX_PHASE_COST_DEG: f64 = DEFAULT_PHASE_BUDGET_DEG;
 
 /// Points of a mode's band.
 const BAND_POINTS: usize = 240;
 
-/// Widths tried per mode.
-const WIDTHS: usize = 48;
+/// Points of a mode's widened band, where its crossovers are read.
+const CROSSING_POINTS: usize = 400;
 
 /// One resonance above the loop's crossover and what the placement did for it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -68,8 +78,10 @@ pub struct ModeNotch {
     /// Its margin with the placed notches \[dB].
     pub margin_with_db: f64,
     /// The notch placed for it; `None` when its margin was already the target's, or no notch
-    /// could give it (a warning says why).
+    /// could give it (its verdict says why).
     pub notch: Option<FilterConfig>,
+    /// Why it has its notch or none.
+    pub verdict: ModeVerdict,
 }
 
 /// Notches placed for a strategy.
@@ -79,6 +91,13 @@ pub struct NotchPlacement {
     pub strategy: Strategy,
     /// The margin asked at every mode \[dB].
     pub target_db: f64,
+    /// The most phase a notch could cost at the crossover, the scenario's
+    /// `tuning.filters.phase_budget_deg` \[deg].
+    pub phase_budget_deg: f64,
+    /// Whether the closed loop's stability was computed on every plant (the scenario's plants:
+    /// their poles), or the phase-stabilised verdicts rest on the phase margins alone (a
+    /// measured response).
+    pub stability_known: bool,
     /// How many axes it holds on: the nominal plant and the uncertainty set's cases.
     pub plants: usize,
     /// The loop's crossover on the nominal plant before the placement, its lowest gain
@@ -95,8 +114,13 @@ pub struct NotchPlacement {
     pub modes: Vec<ModeNotch>,
     /// The strategy's filters after the placement: its own other filters, then the notches.
     pub filters: Vec<DriveFilter>,
-    /// What the placement could not do (no section left, a margin out of reach).
+    /// What the placement could not do, in words: a mode without the notch it would need
+    /// within the phase budget, no section left, a mode near the crossover, a notch short of
+    /// the margin; whether or not the mode needs one ([`Self::concerns`] are those that do).
     pub warnings: Vec<String>,
+    /// The warnings that need attention: a mode left short of the margin that is not
+    /// phase-stabilised (the others are said in plain words beside the modes).
+    pub concerns: Vec<String>,
 }
 
 /// An axis a placement judges: its response from the current command to the motor position
@@ -138,15 +162,32 @@ impl NotchPlacement {
         }
     }
 
-    /// What `mode`'s notch is, in a few words: the notch, or `no notch needed` when its margin is
-    /// the target's, else `no notch placed` (a warning says why).
+    /// What `mode`'s notch is: the notch, or why it has none in plain words (its
+    /// [`ModeVerdict::text`]: `no notch needed: phase-stabilised, …`).
     #[must_use]
     pub fn notch_text(&self, mode: &ModeNotch) -> String {
         match &mode.notch {
             Some(notch) => notch.describe(),
-            None if mode.margin_without_db >= self.target_db - 1e-9 => "no notch needed".to_owned(),
-            None => "no notch placed".to_owned(),
+            None => {
+                let on = match self.plants {
+                    1 => "on the axis".to_owned(),
+                    n => format!("on all {n} plants"),
+                };
+                mode.verdict.text(
+                    self.target_db,
+                    self.phase_budget_deg,
+                    &on,
+                    self.stability_known,
+                )
+            }
         }
+    }
+
+    /// Whether `warning` (one of [`Self::warnings`]) needs attention (is among
+    /// [`Self::concerns`]).
+    #[must_use]
+    pub fn is_concern(&self, warning: &str) -> bool {
+        self.concerns.iter().any(|c| c == warning)
     }
 }
 
@@ -185,12 +226,15 @@ impl Loops<'_> {
     }
 }
 
-/// `n` points from `lo` to `hi`, geometrically spaced.
-fn geometric(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    let ratio = (hi / lo).ln();
-    (0..n)
-        .map(|i| lo * (ratio * i as f64 / (n - 1).max(1) as f64).exp())
-        .collect()
+/// The band of `mode` \[Hz]: from the lowest to the highest of its frequency and those `across`
+/// the other axes, widened by three times its damping ratio and 3 % on each side, at most
+/// `top_hz`.
+fn band_of(mode: &Mode, across: impl Iterator<Item = f64>, top_hz: f64) -> (f64, f64) {
+    let spread = 3.0 * mode.damping_ratio + 0.03;
+    let (lo, hi) = across.fold((mode.frequency_hz, mode.frequency_hz), |(lo, hi), f| {
+        (lo.min(f), hi.max(f))
+    });
+    (lo * (1.0 - spread), (hi * (1.0 + spread)).min(top_hz))
 }
 
 /// The margin \[dB] of the loops `values[axis][frequency]` times `gain[frequency]` (where they
@@ -233,16 +277,87 @@ pub fn place_notches(
 ) -> Result<NotchPlacement, ScenarioError> {
     let s = scenario.get();
     let te = s.simulation.sample_time_s;
-    let axes: Vec<AxisResponse<'_>> = s
-        .plants(false)
+    let plants = s.plants(false);
+    let axes: Vec<AxisResponse<'_>> = plants
         .iter()
         .map(|p| AxisResponse::of_plant(p, te))
         .collect();
-    place_notches_on(scenario, strategy, target_db, &axes)
+    let (checked, _) = controller_with(s, strategy, &kept_filters(s, strategy))?;
+    let controller = LinearController::new(&checked, strategy)?.minimal();
+    let mut stable = true;
+    for p in &plants {
+        let poles = ClosedLoop::new(&plant_model(p, te), &controller).poles()?;
+        stable &= poles.iter().all(|z| z.norm() < 1.0);
+    }
+    place(scenario, strategy, target_db, &axes, Some(stable))
+}
+
+/// `strategy`'s filters on `scenario` other than notches: those a placement keeps.
+fn kept_filters(scenario: &Scenario, strategy: Strategy) -> Vec<DriveFilter> {
+    scenario
+        .tuning
+        .filters
+        .of(strategy)
+        .iter()
+        .filter(|f| !matches!(f.filter, FilterConfig::Notch { .. }))
+        .cloned()
+        .collect()
+}
+
+/// A resonance's margin on a strategy's loop as it is: `−20·log10 max|L|` over its band on the
+/// nominal plant, the strategy's filters all in place.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ModeMargin {
+    /// The mode's frequency \[Hz].
+    pub frequency_hz: f64,
+    /// Its margin \[dB] (negative: `|L|` rises above 1 around it).
+    pub margin_db: f64,
+}
+
+/// The resonance of the nominal plant above `strategy`'s loop crossover (its lowest gain
+/// crossover) whose margin is least, on the loop with the strategy's filters as they are: the
+/// mode a notch added by hand should go to. `None` when no resonance lies between the crossover
+/// and 0.45/Te.
+///
+/// # Errors
+/// A tuning that cannot be designed, naming its field.
+pub fn worst_mode_margin(
+    scenario: &CheckedScenario,
+    strategy: Strategy,
+) -> Result<Option<ModeMargin>, ScenarioError> {
+    let s = scenario.get();
+    let te = s.simulation.sample_time_s;
+    let axes = [AxisResponse::of_plant(&s.plant, te)];
+    let (_, feedback) = controller_with(s, strategy, s.tuning.filters.of(strategy))?;
+    let loops = Loops {
+        feedback,
+        axes: &axes,
+    };
+    let grid = FrequencyGrid::default().frequencies_hz(te, &[])?;
+    let crossover_hz = loop_margins(&|f| loops.at(&axes[0], f), &grid)
+        .phase_margins
+        .iter()
+        .map(|c| c.frequency_hz)
+        .fold(0.0, |a: f64, f| if a == 0.0 { f } else { a.min(f) });
+    let worst = axes[0]
+        .modes
+        .iter()
+        .filter(|m| m.frequency_hz > crossover_hz && m.frequency_hz < 0.45 / te)
+        .map(|m| {
+            let (lo, hi) = band_of(m, std::iter::empty(), 0.45 / te);
+            let band = geometric(lo, hi, BAND_POINTS);
+            ModeMargin {
+                frequency_hz: m.frequency_hz,
+                margin_db: margin_db(&loops.sampled(&band), &vec![1.0; band.len()]),
+            }
+        })
+        .min_by(|a, b| a.margin_db.total_cmp(&b.margin_db));
+    Ok(worst)
 }
 
 /// As [`place_notches`], judged on `axes` (the first the nominal one, whose crossover and
-/// resonances are the placement's) instead of the scenario's plants: e.g. a measured response.
+/// resonances are the placement's) instead of the scenario's plants: e.g. a measured response,
+/// whose poles are not known (a phase-stabilised verdict rests on the phase margins alone).
 ///
 /// # Errors
 /// A tuning that cannot be designed, naming its field; no axis.
@@ -251,6 +366,18 @@ pub fn place_notches_on(
     strategy: Strategy,
     target_db: f64,
     axes: &[AxisResponse<'_>],
+) -> Result<NotchPlacement, ScenarioError> {
+    place(scenario, strategy, target_db, axes, None)
+}
+
+/// The placement on `axes`, `stable` whether the loop without notches is stable on each (`None`
+/// where it is not known).
+fn place(
+    scenario: &CheckedScenario,
+    strategy: Strategy,
+    target_db: f64,
+    axes: &[AxisResponse<'_>],
+    stable: Option<bool>,
 ) -> Result<NotchPlacement, ScenarioError> {
     let s = scenario.get();
     let te = s.simulation.sample_time_s;
@@ -264,15 +391,10 @@ pub fn place_notches_on(
         scenario: s,
         strategy,
         axes,
-        kept: s
-            .tuning
-            .filters
-            .of(strategy)
-            .iter()
-            .filter(|f| !matches!(f.filter, FilterConfig::Notch { .. }))
-            .cloned()
-            .collect(),
+        kept: kept_filters(s, strategy),
         target_db,
+        budget_deg: s.tuning.filters.phase_budget_deg,
+        stable,
         te_s: te,
     };
     let loops = placer.loops(&[])?;
@@ -305,27 +427,29 @@ pub fn place_notches_on(
             margin_without_db: m.margin_without_db,
             margin_with_db: with,
             notch: m.notch.map(|k| placed[k].clone()),
+            verdict: m.verdict,
         })
         .collect();
-    let mut warnings = judgement.warnings;
-    for f in judgement.near_hz {
-        warnings.push(format!(
-            "the mode at {f:.2} Hz lies within {JUDGED_ABOVE_CROSSOVER} times the crossover \
-             ({:.2} Hz): part of the loop's own dynamics, no notch is placed for it",
-            crossover_hz.unwrap_or(f)
-        ));
-    }
+    let Judgement {
+        mut warnings,
+        mut concerns,
+        ..
+    } = judgement;
     for m in &modes {
         if m.margin_with_db < target_db - 1e-9 && m.notch.is_some() {
-            warnings.push(format!(
+            let w = format!(
                 "the mode at {:.2} Hz keeps {:.1} dB with its notch",
                 m.frequency_hz, m.margin_with_db
-            ));
+            );
+            concerns.push(w.clone());
+            warnings.push(w);
         }
     }
     Ok(NotchPlacement {
         strategy,
         target_db,
+        phase_budget_deg: placer.budget_deg,
+        stability_known: stable.is_some(),
         plants: axes.len(),
         crossover_hz,
         judged_above_hz,
@@ -337,27 +461,31 @@ pub fn place_notches_on(
         modes,
         filters: placer.filters(placed),
         warnings,
+        concerns,
     })
 }
 
 /// What a placement works with: the scenario, the strategy, the axes judged, the strategy's
-/// filters it keeps, the margin asked and the sample time.
+/// filters it keeps, the margin asked, the phase budget \[deg], whether the loop is stable on
+/// every axis (if known) and the sample time.
 struct Placer<'a> {
     scenario: &'a Scenario,
     strategy: Strategy,
     axes: &'a [AxisResponse<'a>],
     kept: Vec<DriveFilter>,
     target_db: f64,
+    budget_deg: f64,
+    stable: Option<bool>,
     te_s: f64,
 }
 
-/// The modes judged, the notches placed for them, and what could not be done.
+/// The modes judged, the notches placed for them, and what could not be done (the concerns
+/// among it).
 struct Judgement {
     modes: Vec<Judged>,
     placed: Vec<FilterConfig>,
     warnings: Vec<String>,
-    /// Resonances above the crossover but within [`JUDGED_ABOVE_CROSSOVER`] times it \[Hz].
-    near_hz: Vec<f64>,
+    concerns: Vec<String>,
 }
 
 impl Placer<'_> {
@@ -383,7 +511,9 @@ impl Placer<'_> {
     }
 
     /// Each resonance of the nominal axis above `judged_above_hz`, lowest first: its band, its
-    /// margin on `loops`, and the notch searched for it when it is short of the target.
+    /// margin on `loops`, the notch searched for it when it is short of the target, and its
+    /// verdict; the resonances above the crossover but within [`JUDGED_ABOVE_CROSSOVER`] times
+    /// it get a warning (a concern unless they are phase-stabilised).
     fn judge(
         &self,
         loops: &Loops<'_>,
@@ -392,33 +522,24 @@ impl Placer<'_> {
     ) -> Judgement {
         let te = self.te_s;
         let target = 10f64.powf(-self.target_db / 20.0);
-        let top_hz = 0.45 / te;
         let mut out = Judgement {
             modes: Vec::new(),
             placed: Vec::new(),
             warnings: Vec::new(),
-            near_hz: Vec::new(),
+            concerns: Vec::new(),
         };
         let nominal_modes = self.axes.first().map_or(&[][..], |a| &a.modes);
         for (j, mode) in nominal_modes.iter().enumerate() {
-            if mode.frequency_hz >= top_hz {
+            if mode.frequency_hz >= 0.45 / te {
                 continue;
             }
+            let band_hz = self.band_hz(j, mode);
             if judged_above_hz.is_some_and(|c| mode.frequency_hz <= c) {
-                if crossover_hz.is_some_and(|c| mode.frequency_hz > c) {
-                    out.near_hz.push(mode.frequency_hz);
+                if let Some(fc) = crossover_hz.filter(|&c| mode.frequency_hz > c) {
+                    self.near(&mut out, loops, mode.frequency_hz, band_hz, fc);
                 }
                 continue;
             }
-            let spread = 3.0 * mode.damping_ratio + 0.03;
-            let across = self
-                .axes
-                .iter()
-                .filter_map(|a| a.modes.get(j).map(|m| m.frequency_hz));
-            let (lo, hi) = across.fold((mode.frequency_hz, mode.frequency_hz), |(lo, hi), f| {
-                (lo.min(f), hi.max(f))
-            });
-            let band_hz = (lo * (1.0 - spread), (hi * (1.0 + spread)).min(top_hz));
             let band = geometric(band_hz.0, band_hz.1, BAND_POINTS);
             let values = loops.sampled(&band);
             let margin_without_db = margin_db(&values, &vec![1.0; band.len()]);
@@ -433,32 +554,72 @@ impl Placer<'_> {
                 .collect();
             let short_db = margin_db(&values, &with_placed);
             let mut notch = None;
+            let mut verdict = ModeVerdict::GainStabilised;
             if short_db < self.target_db {
-                if self.kept.len() + out.placed.len() >= MAX_SECTIONS {
-                    out.warnings.push(format!(
-                        "the mode at {:.2} Hz keeps {short_db:.1} dB: no section is left (at \
-                         most {MAX_SECTIONS})",
-                        mode.frequency_hz,
-                    ));
-                } else if let Some(n) = search(
-                    mode.frequency_hz,
-                    &ModeBand {
-                        frequencies_hz: &band,
-                        loops: &values,
-                        placed_gain: &with_placed,
-                    },
-                    target,
-                    crossover_hz,
-                    te,
-                ) {
-                    notch = Some(out.placed.len());
-                    out.placed.push(n);
-                } else {
-                    out.warnings.push(format!(
-                        "no notch gives the mode at {:.2} Hz {} dB on every plant for at most \
-                         {MAX_PHASE_COST_DEG}° of phase at the crossover: it keeps {short_db:.1} dB",
-                        mode.frequency_hz, self.target_db
-                    ));
+                let sections_left = self.kept.len() + out.placed.len() < MAX_SECTIONS;
+                let found = sections_left
+                    .then(|| {
+                        search(
+                            mode.frequency_hz,
+                            &ModeBand {
+                                frequencies_hz: &band,
+                                loops: &values,
+                                placed_gain: &with_placed,
+                            },
+                            target,
+                            crossover_hz,
+                            te,
+                        )
+                    })
+                    .flatten();
+                let f = mode.frequency_hz;
+                let (budget, target_db) = (self.budget_deg, self.target_db);
+                let why = match found {
+                    Some((cost, n)) if cost <= budget => {
+                        notch = Some(out.placed.len());
+                        out.placed.push(n);
+                        verdict = ModeVerdict::Notched;
+                        None
+                    }
+                    Some((cost, _)) => Some((
+                        format!(
+                            "no notch gives the mode at {f:.2} Hz {target_db} dB on every plant \
+                             for at most {budget}° of phase at the crossover (the phase budget, \
+                             tuning.filters.phase_budget_deg): the least it would cost is \
+                             {cost:.1}°; it keeps {short_db:.1} dB"
+                        ),
+                        Some(cost),
+                    )),
+                    None if !sections_left => Some((
+                        format!(
+                            "the mode at {f:.2} Hz keeps {short_db:.1} dB: no section is left \
+                             (at most {MAX_SECTIONS})"
+                        ),
+                        None,
+                    )),
+                    None => Some((
+                        format!(
+                            "no notch gives the mode at {f:.2} Hz {target_db} dB on every plant, \
+                             whatever its phase cost (the phase budget allows at most {budget}° \
+                             at the crossover): it keeps {short_db:.1} dB"
+                        ),
+                        None,
+                    )),
+                };
+                if let Some((warning, cost)) = why {
+                    verdict = match (self.phase_stabilised(loops, band_hz, crossover_hz), cost) {
+                        (Some(phase_margin_deg), notch_cost_deg) => ModeVerdict::PhaseStabilised {
+                            phase_margin_deg,
+                            notch_cost_deg,
+                        },
+                        (None, Some(notch_cost_deg)) => ModeVerdict::OverBudget { notch_cost_deg },
+                        (None, None) if !sections_left => ModeVerdict::NoSection,
+                        (None, None) => ModeVerdict::OutOfReach,
+                    };
+                    if verdict.is_concern(false) {
+                        out.concerns.push(warning.clone());
+                    }
+                    out.warnings.push(warning);
                 }
             }
             out.modes.push(Judged {
@@ -467,9 +628,74 @@ impl Placer<'_> {
                 band,
                 margin_without_db,
                 notch,
+                verdict,
             });
         }
         out
+    }
+
+    /// The band of the nominal axis's `j`-th mode `mode` \[Hz]: its frequency on every axis,
+    /// widened by three times its damping ratio and 3 % on each side, at most 0.45/Te.
+    fn band_hz(&self, j: usize, mode: &Mode) -> (f64, f64) {
+        let across = self
+            .axes
+            .iter()
+            .filter_map(|a| a.modes.get(j).map(|m| m.frequency_hz));
+        band_of(mode, across, 0.45 / self.te_s)
+    }
+
+    /// The least phase margin \[deg] of the crossovers of `|L| = 1` around the mode of
+    /// `band_hz` on every axis when it is phase-stabilised: the loop stable (where known) and
+    /// every crossover over the band widened by half on each side (above 1.2 times the
+    /// `crossover_hz`) at least [`MIN_MODE_PHASE_MARGIN_DEG`] from −1; `None` otherwise.
+    fn phase_stabilised(
+        &self,
+        loops: &Loops<'_>,
+        band_hz: (f64, f64),
+        crossover_hz: Option<f64>,
+    ) -> Option<f64> {
+        if self.stable == Some(false) {
+            return None;
+        }
+        let lo = (band_hz.0 / 1.5).max(1.2 * crossover_hz.unwrap_or(0.0));
+        let hi = (band_hz.1 * 1.5).min(0.45 / self.te_s);
+        if lo >= hi {
+            return None;
+        }
+        crossovers_phase_margin_deg(&loops.sampled(&geometric(lo, hi, CROSSING_POINTS)))
+            .filter(|&pm| pm >= MIN_MODE_PHASE_MARGIN_DEG)
+    }
+
+    /// The warning of a mode at `frequency_hz` within [`JUDGED_ABOVE_CROSSOVER`] times the
+    /// crossover `crossover_hz`: no notch, part of the loop's own dynamics; a concern unless it is
+    /// phase-stabilised.
+    fn near(
+        &self,
+        out: &mut Judgement,
+        loops: &Loops<'_>,
+        frequency_hz: f64,
+        band_hz: (f64, f64),
+        crossover_hz: f64,
+    ) {
+        let phase = self.phase_stabilised(loops, band_hz, Some(crossover_hz));
+        let stabilised = phase.map_or_else(
+            || "; it is not phase-stabilised".to_owned(),
+            |pm| {
+                format!(
+                    "; phase-stabilised, |L| crosses 1 around it with at least {pm:.1}° of phase \
+                     margin (the rule asks {MIN_MODE_PHASE_MARGIN_DEG}°)"
+                )
+            },
+        );
+        let w = format!(
+            "the mode at {frequency_hz:.2} Hz lies within {JUDGED_ABOVE_CROSSOVER} times the \
+             crossover ({crossover_hz:.2} Hz): part of the loop's own dynamics, no notch is \
+             placed for it{stabilised}"
+        );
+        if phase.is_none() {
+            out.concerns.push(w.clone());
+        }
+        out.warnings.push(w);
     }
 
     /// The loops rebuilt with the `placed` notches (a PFC's model reads the filtered current)
@@ -511,69 +737,5 @@ struct Judged {
     band: Vec<f64>,
     margin_without_db: f64,
     notch: Option<usize>,
-}
-
-/// A mode's band as a search reads it: its frequencies, the loop on every plant there
-/// (`loops[plant][frequency]`) and the gain of the notches placed before.
-struct ModeBand<'a> {
-    frequencies_hz: &'a [f64],
-    loops: &'a [Vec<Complex<f64>>],
-    placed_gain: &'a [f64],
-}
-
-/// The notch at `frequency_hz` with the least phase lag at `crossover_hz` that keeps
-/// `|L·G·N| ≤ target` over the `band` (`G` the notches placed before); `None` when no width on
-/// the grid reaches it.
-fn search(
-    frequency_hz: f64,
-    band: &ModeBand<'_>,
-    target: f64,
-    crossover_hz: Option<f64>,
-    te: f64,
-) -> Option<FilterConfig> {
-    let notch = |width_hz: f64, depth: f64| FilterConfig::Notch {
-        frequency_hz,
-        depth,
-        width_hz,
-    };
-    let fits = |n: &FilterConfig| {
-        let biquad = n.discretise(te);
-        band.loops.iter().all(|row| {
-            row.iter()
-                .zip(band.frequencies_hz)
-                .zip(band.placed_gain)
-                .all(|((l, &f), g)| l.norm() * g * biquad.response(f, te).norm() <= target)
-        })
-    };
-    let lag = |n: &FilterConfig| {
-        crossover_hz.map_or(0.0, |fc| {
-            -n.discretise(te).response(fc, te).arg().to_degrees()
-        })
-    };
-    let mut best: Option<(f64, FilterConfig)> = None;
-    for width_hz in geometric(0.01 * frequency_hz, 2.0 * frequency_hz, WIDTHS) {
-        if !fits(&notch(width_hz, 0.0)) {
-            continue;
-        }
-        // The largest depth that fits: the shallowest notch of this width.
-        let (mut lo, mut hi) = (0.0, 1.0);
-        if fits(&notch(width_hz, 1.0)) {
-            lo = 1.0;
-        } else {
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                if fits(&notch(width_hz, mid)) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-        }
-        let candidate = notch(width_hz, lo);
-        let cost = lag(&candidate);
-        if cost <= MAX_PHASE_COST_DEG && best.as_ref().is_none_or(|(c, _)| cost < *c) {
-            best = Some((cost, candidate));
-        }
-    }
-    best.map(|(_, n)| n)
+    verdict: ModeVerdict,
 }

@@ -1,7 +1,9 @@
 //! The drive filters in a scenario: each strategy's list lies under its descriptor's key in
 //! `tuning.filters` ([`filters_path`](super::schema::filters_path)), and this is how
 //! [`FiltersConfig`] reads and writes itself there: a struct whose fields are the strategies'
-//! keys (`(cascaded_pfc: [...])`), each written only when it holds a filter. Reading refuses an
+//! keys (`(cascaded_pfc: [...])`), each written only when it holds a filter, and the notch
+//! placement's phase budget ([`PHASE_BUDGET_KEY`], written only when it is not the default).
+//! Reading refuses an
 //! unknown key, naming it and the keys allowed, as `deny_unknown_fields` does, and takes the
 //! former names of [`FORMER_PATHS`] under `tuning.filters` (`cascaded`, `composite`) as the keys
 //! they name now. The filters themselves, and the law that runs them, are `engine::control`'s;
@@ -15,21 +17,33 @@ use serde::{Deserialize, Serialize};
 
 use super::overrides::FORMER_PATHS;
 use super::schema::join;
-use crate::engine::control::strategy::{FILTERS_SECTION, FiltersConfig, Strategy};
+use crate::engine::control::strategy::{
+    DEFAULT_PHASE_BUDGET_DEG, FILTERS_SECTION, FiltersConfig, Strategy,
+};
 
 /// The name of the filters' struct, as a RON file may write it and its errors name it.
 const STRUCT_NAME: &str = "FiltersConfig";
 
-/// The fields of the filters' struct: every strategy's key, in [`Strategy::ALL`]'s order.
-const KEYS: [&str; Strategy::ALL.len()] = {
-    let mut keys = [""; Strategy::ALL.len()];
+/// The key of the notch placement's phase budget in the filters' struct
+/// ([`FiltersConfig::phase_budget_deg`]).
+pub const PHASE_BUDGET_KEY: &str = "phase_budget_deg";
+
+/// The fields of the filters' struct: every strategy's key, in [`Strategy::ALL`]'s order, then
+/// [`PHASE_BUDGET_KEY`].
+const KEYS: [&str; Strategy::ALL.len() + 1] = {
+    let mut keys = [PHASE_BUDGET_KEY; Strategy::ALL.len() + 1];
     let mut i = 0;
-    while i < keys.len() {
+    while i < Strategy::ALL.len() {
         keys[i] = Strategy::ALL[i].key();
         i += 1;
     }
     keys
 };
+
+/// Whether `budget_deg` is the default phase budget (not written).
+fn is_default_budget(budget_deg: f64) -> bool {
+    budget_deg == DEFAULT_PHASE_BUDGET_DEG
+}
 
 /// The strategy whose filters `key` names: the strategy of that key, or the one a former name
 /// under `tuning.filters` stands for now.
@@ -46,10 +60,12 @@ fn strategy_of(key: &str) -> Option<Strategy> {
 
 impl Serialize for FiltersConfig {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let budget = !is_default_budget(self.phase_budget_deg);
         let written = Strategy::ALL
             .iter()
             .filter(|&&s| !self.of(s).is_empty())
-            .count();
+            .count()
+            + usize::from(budget);
         let mut out = serializer.serialize_struct(STRUCT_NAME, written)?;
         for &strategy in Strategy::ALL {
             let filters = self.of(strategy);
@@ -58,6 +74,11 @@ impl Serialize for FiltersConfig {
             } else {
                 out.serialize_field(strategy.key(), filters)?;
             }
+        }
+        if budget {
+            out.serialize_field(PHASE_BUDGET_KEY, &self.phase_budget_deg)?;
+        } else {
+            out.skip_field(PHASE_BUDGET_KEY)?;
         }
         out.end()
     }
@@ -82,19 +103,36 @@ impl<'de> Visitor<'de> for FiltersVisitor {
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<FiltersConfig, A::Error> {
         let mut filters = FiltersConfig::default();
         let mut read = Vec::new();
-        while let Some(FiltersKey(strategy)) = map.next_key()? {
-            if read.contains(&strategy) {
-                return Err(de::Error::duplicate_field(strategy.key()));
+        let mut budget_read = false;
+        while let Some(key) = map.next_key()? {
+            match key {
+                FiltersKey::Budget => {
+                    if budget_read {
+                        return Err(de::Error::duplicate_field(PHASE_BUDGET_KEY));
+                    }
+                    budget_read = true;
+                    filters.phase_budget_deg = map.next_value()?;
+                }
+                FiltersKey::Strategy(strategy) => {
+                    if read.contains(&strategy) {
+                        return Err(de::Error::duplicate_field(strategy.key()));
+                    }
+                    read.push(strategy);
+                    *filters.of_mut(strategy) = map.next_value()?;
+                }
             }
-            read.push(strategy);
-            *filters.of_mut(strategy) = map.next_value()?;
         }
         Ok(filters)
     }
 }
 
-/// A key of the filters' struct, read as the strategy it names.
-struct FiltersKey(Strategy);
+/// A key of the filters' struct: the strategy it names, or the phase budget.
+enum FiltersKey {
+    /// A strategy's list.
+    Strategy(Strategy),
+    /// [`PHASE_BUDGET_KEY`].
+    Budget,
+}
 
 impl<'de> Deserialize<'de> for FiltersKey {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
@@ -109,12 +147,19 @@ impl Visitor<'_> for FiltersKeyVisitor {
     type Value = FiltersKey;
 
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "a strategy's key: {}", KEYS.join(", "))
+        write!(
+            f,
+            "a strategy's key or the phase budget: {}",
+            KEYS.join(", ")
+        )
     }
 
     fn visit_str<E: de::Error>(self, key: &str) -> Result<FiltersKey, E> {
+        if key == PHASE_BUDGET_KEY {
+            return Ok(FiltersKey::Budget);
+        }
         strategy_of(key)
-            .map(FiltersKey)
+            .map(FiltersKey::Strategy)
             .ok_or_else(|| E::unknown_field(key, &KEYS))
     }
 }
@@ -165,6 +210,23 @@ mod tests {
         assert_eq!(former, now, "cascaded is cascaded_pfc");
         let both = ron::from_str::<FiltersConfig>(&format!("(cascaded: {list}, cascaded_pfc: [])"));
         assert!(both.is_err(), "one list under two names is refused");
+    }
+
+    #[test]
+    fn the_phase_budget_is_written_only_when_it_is_not_the_default_and_reads_back() {
+        let mut filters = FiltersConfig::default();
+        filters.phase_budget_deg = 40.0;
+        let text = ron::to_string(&filters).expect("plain data");
+        assert_eq!(text, "(phase_budget_deg:40.0)", "the budget alone");
+        let back: FiltersConfig = ron::from_str(&text).expect("reads back");
+        assert_eq!(back, filters, "{text} reads back");
+        let default: FiltersConfig = ron::from_str("()").expect("reads");
+        assert_eq!(
+            default.phase_budget_deg, DEFAULT_PHASE_BUDGET_DEG,
+            "a file without it has the default"
+        );
+        let twice = ron::from_str::<FiltersConfig>("(phase_budget_deg: 10, phase_budget_deg: 20)");
+        assert!(twice.is_err(), "one budget");
     }
 
     #[test]

@@ -1,13 +1,16 @@
 //! The schema's rows of the drive filters: one per strategy of [`Strategy::ALL`],
 //! `tuning.filters.<key>` ([`filters_path`], [`Entry::Filters`](super::Entry::Filters)), whose
-//! doc and speed check are what the strategy's descriptor says of them ([`FiltersRow`]); and what
+//! doc and speed check are what the strategy's descriptor says of them ([`FiltersRow`]); the notch
+//! placement's phase budget ([`PHASE_BUDGET_DEG`]); and what
 //! a filter's numbers are and allow ([`filter_numbers`]), which the check and the window's filter
 //! editor share. Rows and checks only; the filters themselves are `engine::control::filter`'s,
 //! their file form `engine::scenario::filters`'.
 
-use super::{join, parse_into, ron_text};
+use super::{Range, Real, Slider, join, parse_into, ron_text};
 use crate::engine::control::filter::{DriveFilter, FilterConfig, FilterPlace, MAX_SECTIONS};
-use crate::engine::control::strategy::{FILTERS_SECTION, Strategy, UNREAD_SPEED};
+use crate::engine::control::strategy::{
+    FILTERS_SECTION, MAX_PHASE_BUDGET_DEG, Strategy, UNREAD_SPEED,
+};
 use crate::engine::error::{ScenarioError, check_count, check_range};
 use crate::engine::scenario::Scenario;
 
@@ -20,6 +23,18 @@ pub struct FiltersRow {
     /// refuses a filter on the speed feedback.
     pub reads_speed: fn(&Scenario) -> bool,
 }
+
+/// `tuning.filters.phase_budget_deg`: the most phase a placed notch may cost at the loop's
+/// crossover ([`FiltersConfig::phase_budget_deg`](crate::engine::control::strategy::FiltersConfig::phase_budget_deg)).
+pub const PHASE_BUDGET_DEG: Real<Scenario> = Real {
+    path: "tuning.filters.phase_budget_deg",
+    unit: "deg",
+    doc: "the most phase a notch placed by Place notches (`stability --place-notches`) may cost at the loop's crossover; a mode whose notch would cost more gets none, and the placement says what it would cost",
+    range: Range::new(0.0, MAX_PHASE_BUDGET_DEG),
+    slider: Slider::linear(0.0, 60.0),
+    get: |s| s.tuning.filters.phase_budget_deg,
+    get_mut: |s| &mut s.tuning.filters.phase_budget_deg,
+};
 
 /// The path of `strategy`'s drive filters, `tuning.filters.<key>` (its descriptor's key).
 #[must_use]

@@ -51,7 +51,8 @@ pub use field::{
     number,
 };
 pub use filters::{
-    FILTER_MAX_FREQUENCY_PER_SAMPLING, FilterNumber, FiltersRow, filter_numbers, filters_path,
+    FILTER_MAX_FREQUENCY_PER_SAMPLING, FilterNumber, FiltersRow, PHASE_BUDGET_DEG, filter_numbers,
+    filters_path,
 };
 pub use pfc::{
     BASE_FUNCTIONS, CASCADED_POSITION, CASCADED_SPEED, CLRT_S, COINCIDENCE, COMPOSITE_SPEED,
@@ -279,6 +280,7 @@ pub const TABLE: &[Group] = &[
     Group::Pfc(&COMPOSITE_SPEED),
     Group::Filters,
     Group::Fields(&[
+        Field::Real(&PHASE_BUDGET_DEG),
         Field::Value(&DISTURBANCE_KIND),
         Field::Value(&DISTURBANCE_ACTS_ON),
         Field::Real(&DISTURBANCE_FORCE_N),

@@ -43,6 +43,7 @@ fn every_scenario_field_is_in_the_schema() {
         frequency_hz: 40.0,
         damping_ratio: 0.02,
     });
+    s.tuning.filters.phase_budget_deg = 30.0;
     for &strategy in Strategy::ALL {
         s.tuning.filters.of_mut(strategy).push(DriveFilter {
             place: crate::engine::control::filter::FilterPlace::CurrentSetpoint,
