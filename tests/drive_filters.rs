@@ -4,8 +4,12 @@
 
 use pfc_workbench::engine::control::filter::FilterConfig;
 use pfc_workbench::engine::control::strategy::Strategy;
-use pfc_workbench::engine::linear::{LoopAnalysis, analyse, place_notches};
+use pfc_workbench::engine::linear::{analyse, place_notches};
 use pfc_workbench::engine::scenario::{Scenario, presets, simulate_strategy};
+
+#[path = "common/open_loop.rs"]
+mod open_loop;
+use open_loop::peak_db_over;
 
 /// The gantry preset with the industrial speed loop's gain `kv` [A·s/m].
 fn gantry(kv: f64) -> Scenario {
@@ -15,16 +19,6 @@ fn gantry(kv: f64) -> Scenario {
         .clone();
     s.tuning.industrial.kv_a_per_m_per_s = kv;
     s
-}
-
-/// The analysed open loop's largest `|L|` over `band` \[dB].
-fn peak_db_over(analysis: &LoopAnalysis, band: (f64, f64)) -> f64 {
-    analysis
-        .open_loop
-        .iter()
-        .filter(|p| (band.0..=band.1).contains(&p.frequency_hz))
-        .map(|p| p.magnitude_db)
-        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// The second mode's margin the placement reports: (without, with, its notch), the scenario

@@ -8,22 +8,16 @@
 
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::{
-    LoopAnalysis, MIN_MODE_PHASE_MARGIN_DEG, ModeVerdict, analyse, place_notches, worst_mode_margin,
+    MIN_MODE_PHASE_MARGIN_DEG, ModeVerdict, analyse, place_notches, worst_mode_margin,
 };
 use pfc_workbench::engine::scenario::{Scenario, presets, schema};
 
+#[path = "common/open_loop.rs"]
+mod open_loop;
+use open_loop::peak_db_over;
+
 /// The margin asked \[dB].
 const TARGET_DB: f64 = 6.0;
-
-/// The analysed nominal loop's largest `|L|` over `band` \[dB].
-fn peak_db_over(analysis: &LoopAnalysis, band: (f64, f64)) -> f64 {
-    analysis
-        .open_loop
-        .iter()
-        .filter(|p| (band.0..=band.1).contains(&p.frequency_hz))
-        .map(|p| p.magnitude_db)
-        .fold(f64::NEG_INFINITY, f64::max)
-}
 
 /// The scenarios the workbench ships: every built-in preset and the default.
 fn shipped() -> Vec<(String, Scenario)> {

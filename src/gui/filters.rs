@@ -67,6 +67,20 @@ impl FiltersPanel {
     }
 }
 
+/// The buttons that add a filter: their label, the kind they add and what they say of it.
+const ADD_BUTTONS: [(&str, &str, &str); 2] = [
+    (
+        "add a notch",
+        KINDS[0],
+        "a notch at the resonance above the loop's crossover whose margin is least",
+    ),
+    (
+        "add a low-pass",
+        KINDS[1],
+        "a low-pass at a tenth of the sampling frequency",
+    ),
+];
+
 /// The kinds of filter the panel offers, with a new one of each at `frequency_hz`.
 const KINDS: [&str; 3] = ["notch", "low-pass", "biquad"];
 
@@ -193,12 +207,7 @@ pub(super) fn filters_ui(
     let mut group = rows_ui(ui, filters, te);
     let full = filters.len() >= MAX_SECTIONS;
     ui.horizontal(|ui| {
-        for (label, k) in [("add a notch", KINDS[0]), ("add a low-pass", KINDS[1])] {
-            let hover = if k == KINDS[0] {
-                "a notch at the resonance above the loop's crossover whose margin is least"
-            } else {
-                "a low-pass at a tenth of the sampling frequency"
-            };
+        for (label, k, hover) in ADD_BUTTONS {
             if ui
                 .add_enabled(!full, egui::Button::new(label))
                 .on_hover_text(hover)
@@ -219,26 +228,8 @@ pub(super) fn filters_ui(
                 .speed(0.1)
                 .suffix(" dB"),
         );
-        let (lowest, highest) = (
-            PHASE_BUDGET_DEG.range.min.at(te),
-            PHASE_BUDGET_DEG.range.max.at(te),
-        );
-        let label = ui.label("phase budget");
-        let response = ui
-            .add(
-                DragValue::new(&mut budget_deg)
-                    .range(lowest..=highest)
-                    .speed(0.2)
-                    .max_decimals(1)
-                    .suffix("°"),
-            )
-            .labelled_by(label.id)
-            .on_hover_text(format!(
-                "{} ({}, {lowest} to {highest}°)",
-                PHASE_BUDGET_DEG.doc, PHASE_BUDGET_DEG.path,
-            ));
-        if response.changed() {
-            group = Some(response.id);
+        if let Some(id) = phase_budget_ui(ui, &mut budget_deg, te) {
+            group = Some(id);
         }
         let running = panel.placing.job.is_running();
         let button = ui
@@ -287,6 +278,30 @@ pub(super) fn filters_ui(
         scenario: Box::new(draft),
         group,
     })
+}
+
+/// The phase budget of a placement, `tuning.filters.phase_budget_deg` \[deg], editable within
+/// its schema range at sample time `te_s` \[s]; the widget's id when it changed.
+fn phase_budget_ui(ui: &mut Ui, budget_deg: &mut f64, te_s: f64) -> Option<Id> {
+    let (lowest, highest) = (
+        PHASE_BUDGET_DEG.range.min.at(te_s),
+        PHASE_BUDGET_DEG.range.max.at(te_s),
+    );
+    let label = ui.label("phase budget");
+    let response = ui
+        .add(
+            DragValue::new(budget_deg)
+                .range(lowest..=highest)
+                .speed(0.2)
+                .max_decimals(1)
+                .suffix("°"),
+        )
+        .labelled_by(label.id)
+        .on_hover_text(format!(
+            "{} ({}, {lowest} to {highest}°)",
+            PHASE_BUDGET_DEG.doc, PHASE_BUDGET_DEG.path,
+        ));
+    response.changed().then_some(response.id)
 }
 
 /// Where a notch added by hand goes on `scenario` for `strategy` \[Hz]: the resonance above the

@@ -265,11 +265,14 @@ fn controller_with(
 
 /// Places notches on `strategy`'s current set-point so that every resonance above its loop's
 /// crossover keeps at least `target_db` of margin on every plant of the scenario's uncertainty
-/// set (see the module's notes). The strategy's filters other than notches are kept; its notches
-/// are replaced.
+/// set (see the module's notes), within the scenario's phase budget
+/// (`tuning.filters.phase_budget_deg`); each mode's [`ModeVerdict`] says why it has its notch or
+/// none, the closed loop's stability on every plant read from its poles. The strategy's filters
+/// other than notches are kept; its notches are replaced.
 ///
 /// # Errors
-/// A tuning that cannot be designed, naming its field.
+/// A tuning that cannot be designed, naming its field; an eigenvalue computation that does not
+/// converge.
 pub fn place_notches(
     scenario: &CheckedScenario,
     strategy: Strategy,
@@ -572,54 +575,22 @@ impl Placer<'_> {
                         )
                     })
                     .flatten();
-                let f = mode.frequency_hz;
-                let (budget, target_db) = (self.budget_deg, self.target_db);
-                let why = match found {
-                    Some((cost, n)) if cost <= budget => {
+                match found {
+                    Some((cost, n)) if cost <= self.budget_deg => {
                         notch = Some(out.placed.len());
                         out.placed.push(n);
                         verdict = ModeVerdict::Notched;
-                        None
                     }
-                    Some((cost, _)) => Some((
-                        format!(
-                            "no notch gives the mode at {f:.2} Hz {target_db} dB on every plant \
-                             for at most {budget}° of phase at the crossover (the phase budget, \
-                             tuning.filters.phase_budget_deg): the least it would cost is \
-                             {cost:.1}°; it keeps {short_db:.1} dB"
-                        ),
-                        Some(cost),
-                    )),
-                    None if !sections_left => Some((
-                        format!(
-                            "the mode at {f:.2} Hz keeps {short_db:.1} dB: no section is left \
-                             (at most {MAX_SECTIONS})"
-                        ),
-                        None,
-                    )),
-                    None => Some((
-                        format!(
-                            "no notch gives the mode at {f:.2} Hz {target_db} dB on every plant, \
-                             whatever its phase cost (the phase budget allows at most {budget}° \
-                             at the crossover): it keeps {short_db:.1} dB"
-                        ),
-                        None,
-                    )),
-                };
-                if let Some((warning, cost)) = why {
-                    verdict = match (self.phase_stabilised(loops, band_hz, crossover_hz), cost) {
-                        (Some(phase_margin_deg), notch_cost_deg) => ModeVerdict::PhaseStabilised {
-                            phase_margin_deg,
-                            notch_cost_deg,
-                        },
-                        (None, Some(notch_cost_deg)) => ModeVerdict::OverBudget { notch_cost_deg },
-                        (None, None) if !sections_left => ModeVerdict::NoSection,
-                        (None, None) => ModeVerdict::OutOfReach,
-                    };
-                    if verdict.is_concern(false) {
-                        out.concerns.push(warning.clone());
+                    _ => {
+                        let phase = self.phase_stabilised(loops, band_hz, crossover_hz);
+                        let short = Short {
+                            frequency_hz: mode.frequency_hz,
+                            short_db,
+                            cost_deg: found.map(|(c, _)| c),
+                            sections_left,
+                        };
+                        verdict = self.unnotched(&mut out, &short, phase);
                     }
-                    out.warnings.push(warning);
                 }
             }
             out.modes.push(Judged {
@@ -632,6 +603,50 @@ impl Placer<'_> {
             });
         }
         out
+    }
+
+    /// The verdict of a mode left without a notch (`short`), `phase` its crossovers' least
+    /// phase margin when it is phase-stabilised; its warning pushed on `out` (and among the
+    /// concerns unless it is phase-stabilised).
+    fn unnotched(&self, out: &mut Judgement, short: &Short, phase: Option<f64>) -> ModeVerdict {
+        let Short {
+            frequency_hz: f,
+            short_db,
+            cost_deg,
+            sections_left,
+        } = *short;
+        let (budget, target_db) = (self.budget_deg, self.target_db);
+        let warning = match cost_deg {
+            Some(cost) => format!(
+                "no notch gives the mode at {f:.2} Hz {target_db} dB on every plant for at most \
+                 {budget}° of phase at the crossover (the phase budget, \
+                 tuning.filters.phase_budget_deg): the least it would cost is {cost:.1}°; it \
+                 keeps {short_db:.1} dB"
+            ),
+            None if !sections_left => format!(
+                "the mode at {f:.2} Hz keeps {short_db:.1} dB: no section is left (at most \
+                 {MAX_SECTIONS})"
+            ),
+            None => format!(
+                "no notch gives the mode at {f:.2} Hz {target_db} dB on every plant, whatever its \
+                 phase cost (the phase budget allows at most {budget}° at the crossover): it \
+                 keeps {short_db:.1} dB"
+            ),
+        };
+        let verdict = match (phase, cost_deg) {
+            (Some(phase_margin_deg), notch_cost_deg) => ModeVerdict::PhaseStabilised {
+                phase_margin_deg,
+                notch_cost_deg,
+            },
+            (None, Some(notch_cost_deg)) => ModeVerdict::OverBudget { notch_cost_deg },
+            (None, None) if !sections_left => ModeVerdict::NoSection,
+            (None, None) => ModeVerdict::OutOfReach,
+        };
+        if verdict.is_concern(false) {
+            out.concerns.push(warning.clone());
+        }
+        out.warnings.push(warning);
+        verdict
     }
 
     /// The band of the nominal axis's `j`-th mode `mode` \[Hz]: its frequency on every axis,
@@ -728,6 +743,15 @@ impl Placer<'_> {
             }
         }
     }
+}
+
+/// A mode left without a notch: its frequency \[Hz], the margin it keeps \[dB], what the least
+/// costly notch giving it the target would cost \[deg] (if one does), whether a section was left.
+struct Short {
+    frequency_hz: f64,
+    short_db: f64,
+    cost_deg: Option<f64>,
+    sections_left: bool,
 }
 
 /// A mode being judged: its band and the notch placed for it (its index among the placed).

@@ -166,7 +166,7 @@ mod tests {
             (0.8, -100.0),
         ]);
         assert_relative_eq!(
-            crossovers_phase_margin_deg(&[one.clone()]).expect("crosses"),
+            crossovers_phase_margin_deg(std::slice::from_ref(&one)).expect("crosses"),
             80.0,
             epsilon = 1e-9
         );
