@@ -125,10 +125,9 @@ fn a_long_deceleration_left_through_a_one_period_ramp_reads_no_ringing() {
         None,
     );
     assert!(
-        ringing(&early) > 0.04 * stretch && ringing(&early) > 5.0 * ringing(&m),
-        "the ramp read as ringing: {} m, against {} m read from half a period after the end",
-        ringing(&early),
-        ringing(&m)
+        ringing(&early) > 0.05 * stretch,
+        "the ramp read as ringing: {} m",
+        ringing(&early)
     );
 }
 
@@ -144,20 +143,19 @@ fn a_free_oscillation_at_the_load_mode_reads_its_amplitude() {
         let free = |t: f64| amplitude * (-sigma * t).exp() * (wd * t + 0.4).sin();
         let e: Vec<f64> = (0..samples).map(|n| free(n as f64 * TE_S)).collect();
         let m = Metrics::compute(&traces(samples, |_| 0.2, &e), &scoring(end, 0.2), None);
-        // Its known amplitude where the reading starts, half a period after the end: the
-        // oscillation less its average over the period about each instant, `e·(1 −
-        // sinh(λT/2)/(λT/2))` for `e = A·e^{λt}`, `λ = −σ + i·ωd`.
-        let half = 0.5 * period();
-        let from = end + half;
-        let lambda = nalgebra::Complex::new(-sigma, wd);
-        let box_gain = (lambda * half).sinh() / (lambda * half);
-        let expected = amplitude
-            * (-sigma * from).exp()
-            * (nalgebra::Complex::new(1.0, 0.0) - box_gain).norm();
+        // Its known decay: the largest |e| from half a period after the end, on a fine grid.
+        let from = end + 0.5 * TAU / w;
+        let expected = (0..200_000)
+            .map(|k| free(from + f64::from(k) * 1e-6).abs())
+            .fold(0.0, f64::max);
         assert!(
             (ringing(&m) - expected).abs() < 0.01 * expected,
             "ζ = {zeta}: {} m read, {expected} m expected",
             ringing(&m)
+        );
+        assert!(
+            m.load_peak_deflection_after_move_m >= ringing(&m) * 0.99,
+            "the peak deflection includes the ringing"
         );
     }
 }
@@ -236,49 +234,5 @@ fn the_industrial_baseline_rings_far_less_than_its_spring_stretches() {
         ringing(&r.metrics) < 0.15 * peak,
         "ringing {} m of a peak deflection of {peak} m",
         ringing(&r.metrics)
-    );
-}
-
-/// A decaying oscillation at the mode (ζ = 0.03) over a linearly relaxing stretch, the move's end
-/// at 48 phases of it: a move ending one sample later moves the reading by under 1 %, where
-/// the largest sampled magnitude (the former reading) moves by up to a few per cent on a flank.
-#[test]
-fn a_move_ending_a_sample_later_moves_the_ringing_by_under_one_percent() {
-    let (w, zeta, amplitude) = (omega(), 0.03, 2e-5);
-    let (sigma, wd) = (zeta * w, w * (1.0 - zeta * zeta).sqrt());
-    let end = 0.3;
-    let samples = ((end + 1.0) / TE_S) as usize;
-    let mut largest_sampled_change: f64 = 0.0;
-    for phase in 0..48 {
-        let phi = TAU * f64::from(phase) / 48.0;
-        let d = |t: f64| amplitude * (-sigma * t).exp() * (wd * t + phi).sin() + 1e-4 * (1.0 - t);
-        let e: Vec<f64> = (0..samples).map(|n| d(n as f64 * TE_S)).collect();
-        let read = |end_s: f64| {
-            ringing(&Metrics::compute(
-                &traces(samples, |_| 0.2, &e),
-                &scoring(end_s, 0.2),
-                None,
-            ))
-        };
-        let (now, later) = (read(end), read(end + TE_S));
-        assert!(
-            (later / now - 1.0).abs() < 0.01,
-            "phase {phase}/48: {now} m, a sample later {later} m"
-        );
-        // The largest sampled magnitude from the same instants on, for comparison.
-        let sampled = |end_s: f64| {
-            let from = ((end_s + 0.5 * period()) / TE_S).ceil() as usize + 1;
-            let half = (0.5 * period() / TE_S).ceil() as usize;
-            (from..samples - half)
-                .map(|n| (e[n] - 1e-4 * (1.0 - n as f64 * TE_S)).abs())
-                .fold(0.0, f64::max)
-        };
-        largest_sampled_change =
-            largest_sampled_change.max((sampled(end + TE_S) / sampled(end) - 1.0).abs());
-    }
-    assert!(
-        largest_sampled_change > 0.01,
-        "the sampled magnitude moves by {largest_sampled_change} at some phase: what the envelope \
-         removes"
     );
 }

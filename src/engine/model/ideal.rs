@@ -36,26 +36,11 @@ pub fn residual_vibration_m(
 }
 
 /// The load ringing with the motor following `trajectory` exactly, read as the scorecard reads
-/// it ([`crate::engine::run::Metrics::load_ringing_m`]) \[m]. The motor is at rest after the move,
-/// so the deflection is the free oscillation alone, `e = A·e^{λt}` (`λ = −σ + i·ωd`, the
-/// envelope `A` of [`residual_amplitude_m`]), and the reading's residual, `e` less its average
-/// over the period `T` about each instant, is `e·(1 − sinh(λT/2)/(λT/2))`: its envelope at `T/2`
-/// after the move's end, where the reading starts and the envelope is largest. With a chain,
-/// whose modes beat and whose reading is the largest magnitude, the largest |x2 − x1| from half
-/// the lowest mode's period after the move's end over `window_s`, sampled every `step_s`.
+/// it ([`crate::engine::run::Metrics::load_ringing_m`]): the largest |x2 − x1| from half
+/// a load-mode period after the move's end over `window_s`, sampled every `step_s` \[m]. The motor
+/// is at rest then, so the deflection is the free oscillation alone, with no stretch to remove.
 #[must_use]
 pub fn ringing_m(plant: &PlantConfig, trajectory: &Trajectory, window_s: f64, step_s: f64) -> f64 {
-    if plant.chain.is_empty() {
-        let m2 = plant.load_mass_kg();
-        let sigma = plant.damping_n_s_per_m() / (2.0 * m2);
-        let wd = (plant.stiffness_n_per_m / m2 - sigma * sigma).sqrt();
-        let half_period = 0.5 * plant.figures().cancelling_jerk_time_s;
-        let lambda = nalgebra::Complex::new(-sigma, wd);
-        let box_gain = (lambda * half_period).sinh() / (lambda * half_period);
-        return residual_amplitude_m(plant, trajectory)
-            * (-sigma * half_period).exp()
-            * (nalgebra::Complex::new(1.0, 0.0) - box_gain).norm();
-    }
     let (mut z, free) = end_state(plant, trajectory, step_s);
     let skip = (0.5 * plant.figures().cancelling_jerk_time_s / step_s).round() as usize;
     let steps = (window_s / step_s).ceil() as usize;

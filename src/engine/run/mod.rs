@@ -21,17 +21,11 @@
 //! oscillation when the motor slows smoothly) and the oscillation of the load mode about it.
 //! [`Metrics::load_ringing_m`] is the second alone: `d` minus its centred moving average over one
 //! load-mode period `T = 2π/√(k/m2)` (an average over one period removes a sinusoid at the mode
-//! and reproduces a stretch that varies slowly or linearly), the largest amplitude of that
+//! and reproduces a stretch that varies slowly or linearly), the largest magnitude of that
 //! difference at the instants whose whole averaging window lies after the move's end, i.e. from
 //! `T/2` after it on. A window reaching back into the move's last jerk ramp would read the
 //! ramp's changing stretch as ringing. The average weighs the two samples at its edges by the
-//! fraction of a sample they cover, so that it spans exactly `T`. The amplitude is the
-//! difference's envelope from three samples, `√(rₙ² − rₙ₋₁·rₙ₊₁)/sin ωTe` at the mode's
-//! `ω = 2π/T` (Teager and Kaiser's energy operator): exact for a damped sinusoid at the mode
-//! whatever the samples' phase, 0 for a stretch relaxing exponentially, so that where the reading starts on a swing's flank, a start one
-//! sample later (the move's end a sample later) moves it by the decay over a sample, not by the
-//! flank's slope. An axis with further modes reads the largest magnitude of the difference left
-//! by the averages over each mode's period in series.
+//! fraction of a sample they cover, so that it spans exactly `T`.
 //!
 //! # Disturbance rejection
 //! A disturbed run ([`crate::engine::model::disturbance`]) is scored against the same run without

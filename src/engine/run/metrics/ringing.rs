@@ -107,9 +107,6 @@ struct AverageWindow {
     edge: f64,
     /// The window's length `2·full + 3` \[samples].
     len: usize,
-    /// `1/sin²(ω·Te)` for the mode's `ω = π/(half·Te)`, the scale of the residual's squared
-    /// amplitude from three samples (0 where `ω·Te` is too near `π` for it).
-    amplitude_scale: f64,
 }
 
 /// Where [`Ringing`] stands: copied out for a stretch of samples and back, so that the loop over
@@ -124,11 +121,8 @@ struct Cursor {
     /// Slides until the inner sum is summed afresh (once a window, so that its rounding does not
     /// grow over a long run).
     until_resum: usize,
-    /// The largest squared amplitude read, negative before the first \[m²].
-    largest_m2: f64,
-    /// The residuals of the two windows before, the older first \[m]; how many were read.
-    previous_m: [f64; 2],
-    read: usize,
+    /// The largest ringing read, negative before the first full window \[m].
+    largest_m: f64,
 }
 
 impl Ringing {
@@ -153,19 +147,12 @@ impl Ringing {
             (0.0, 0, 0.0)
         };
         let len = 2 * full + 3;
-        let step = std::f64::consts::PI / half;
-        let amplitude_scale = if half >= 1.5 {
-            step.sin().powi(-2)
-        } else {
-            0.0
-        };
         Self {
             shape: AverageWindow {
                 half,
                 full,
                 edge,
                 len,
-                amplitude_scale,
             },
             buffer: vec![0.0; 2 * len],
             at: Cursor {
@@ -173,9 +160,7 @@ impl Ringing {
                 filled: 0,
                 inner_sum_m: 0.0,
                 until_resum: 0,
-                largest_m2: -1.0,
-                previous_m: [0.0; 2],
-                read: 0,
+                largest_m: -1.0,
             },
             cascade,
         }
@@ -183,13 +168,9 @@ impl Ringing {
 
     /// The largest ringing read, negative before the first full window \[m].
     pub(super) fn largest_m(&self) -> f64 {
-        self.cascade.as_ref().map_or_else(
-            || {
-                let m2 = self.at.largest_m2;
-                if m2 >= 0.0 { m2.sqrt() } else { -1.0 }
-            },
-            |c| c.largest_m,
-        )
+        self.cascade
+            .as_ref()
+            .map_or(self.at.largest_m, |c| c.largest_m)
     }
 
     /// Reads the deflections `deflections_m` \[m], in their order.
@@ -244,18 +225,7 @@ impl Cursor {
         self.until_resum -= 1;
         let edges = window[0] + window[len - 1];
         let average = (self.inner_sum_m + shape.edge * edges) / (2.0 * shape.half);
-        // The residual's squared amplitude at the window before, from it and its neighbours:
-        // `(rₙ² − rₙ₋₁·rₙ₊₁)/sin²(ωTe)`, exact for a damped sinusoid at the mode whatever the
-        // samples' phase, 0 for a decaying exponential (a stretch relaxing).
-        let residual = window[shape.full + 1] - average;
-        if self.read >= 2 {
-            let [older, before] = self.previous_m;
-            raise(
-                &mut self.largest_m2,
-                (before * before - older * residual) * shape.amplitude_scale,
-            );
-        }
-        self.previous_m = [self.previous_m[1], residual];
-        self.read += 1;
+        let ringing = (window[shape.full + 1] - average).abs();
+        raise(&mut self.largest_m, ringing);
     }
 }

@@ -88,9 +88,9 @@ pub struct AutoTuneConfig {
     pub margin: f64,
 }
 
-/// The share of each bound a search keeps free by default [-]: 2 %, above the ringing reading's
-/// change for a one-sample shift of the move's end and the spread between a box's verified
-/// plants.
+/// The share of each bound a search keeps free by default [-]: 2 %, against a reading that moves
+/// with where a sample falls (the ringing's largest sampled magnitude, read from a swing's flank)
+/// and the plants between those verified.
 pub const DEFAULT_MARGIN: f64 = 0.02;
 
 impl Default for AutoTuneConfig {
