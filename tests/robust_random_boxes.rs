@@ -12,7 +12,7 @@ use pfc_workbench::engine::scenario::{presets, simulate_strategy};
 use pfc_workbench::engine::studies::{AutoTuneConfig, DEFAULT_MARGIN, autotune};
 use proptest::prelude::*;
 use proptest::test_runner::{RngAlgorithm, RngSeed};
-use rand::{RngExt as _, SeedableRng as _};
+use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
