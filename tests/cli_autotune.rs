@@ -82,7 +82,8 @@ fn autotune_writes_a_tuned_scenario_that_meets_the_spec() {
 /// start's and the result's scores on the nominal plant and in the worst case, and the written
 /// scenario, re-simulated on each case of the set (the nominal plant, the eight corners of
 /// stiffness ±10 %, load +0..+20 % and damping ×0.5..×2, the samples), meets the overshoot
-/// limit and the ringing bound in every one, its worst ready time the one reported.
+/// limit and the ringing bound in every one, its worst ready time at most the one reported (which
+/// covers the plants the verification found).
 #[test]
 fn a_robust_autotune_reports_nominal_and_worst_case_and_its_result_meets_the_spec_at_the_corners() {
     use pfc_workbench::engine::scenario::{Scenario, simulate_strategy};
@@ -149,7 +150,8 @@ fn a_robust_autotune_reports_nominal_and_worst_case_and_its_result_meets_the_spe
         );
         longest = longest.max(m.end_effector_ready_time_s.expect("in position"));
     }
-    assert_eq!(longest, worst("after", "end_effector_ready_time_s"));
+    // The worst case reported covers the plants the verification found too.
+    assert!(longest <= worst("after", "end_effector_ready_time_s"));
     let check = run(&["check", out.to_str().expect("utf-8")]);
     assert!(check.status.success(), "{}", stderr(&check));
 }

@@ -85,7 +85,8 @@ fn the_co_designed_cascaded_pfc_move_is_at_least_20_percent_faster_within_every_
 /// The default co-design holds over the uncertainty set (stiffness ±10 %, load +0..+20 %,
 /// damping ×0.5..×2, corners and samples): the move it writes, simulated again on each of the
 /// set's plants, stays within the overshoot limit, the ringing bound and the current limit, and
-/// its slowest ready time is the one reported as the worst case.
+/// its slowest ready time at most the one reported as the worst case (which covers the plants the
+/// verification found).
 #[test]
 fn the_robust_fastest_move_meets_every_constraint_on_every_plant_of_the_set() {
     let paper = presets::builtin("cascaded_pfc").expect("the preset");
@@ -125,7 +126,12 @@ fn the_robust_fastest_move_meets_every_constraint_on_every_plant_of_the_set() {
         assert_eq!(m.time_at_current_limit_s, 0.0, "case {i}: never clipped");
         slowest = slowest.max(m.end_effector_ready_time_s.expect("in position"));
     }
-    assert_eq!(Some(slowest), r.after.end_effector_ready_time_s);
+    // The worst case reported covers the plants the verification found too.
+    assert!(
+        r.after
+            .end_effector_ready_time_s
+            .is_some_and(|t| slowest <= t)
+    );
     assert!(
         r.after_nominal.end_effector_ready_time_s <= r.after.end_effector_ready_time_s,
         "the nominal plant is one of the cases"

@@ -246,7 +246,7 @@ pub struct AutoTuneResult {
     pub cancelled: bool,
     /// For a robust search, what its verification inside the whole set did and found (`None`
     /// for a nominal search). `after` is the result's worst case over the set's cases and the
-    /// plants the verification added.
+    /// plants the verification added or found worst.
     pub verification: Option<Verification>,
 }
 

@@ -48,7 +48,7 @@ pub(super) fn run(
     let mut from: Vec<Vec<f64>> = problems.iter().map(|p| p.logs_of(&p.base)).collect();
     let (mut restarts, mut restarts_improved) = (0, 0);
     let mut verification: Option<Verification> = None;
-    let (best, found, before) = loop {
+    let (best, found, mut before) = loop {
         let found = problems
             .par_iter()
             .zip(&from)
@@ -101,6 +101,24 @@ pub(super) fn run(
             *p.best.get_mut().unwrap_or_else(PoisonError::into_inner) = None;
         }
     };
+    // The result is scored on the worst plants found too (those within the margin were not
+    // added to the search): its worst case is the worst found.
+    if let (Some(v), Some((set, _))) = (&verification, robust) {
+        let worst: Vec<Factors> = v
+            .worst
+            .iter()
+            .map(|w| w.factors)
+            .chain(v.worst_time_s.map(|(_, f)| f))
+            .filter(|f| !v.added.contains(f))
+            .collect();
+        if !worst.is_empty() {
+            plants.extend(worst.iter().map(|f| set.plant_at(&start.plant, *f)));
+            for p in problems.iter_mut() {
+                p.plants.clone_from(&plants);
+            }
+            before = problems[0].score(start);
+        }
+    }
     Ok(Rounds {
         best,
         found,
