@@ -32,14 +32,22 @@ pub(super) fn run(args: &StabilityArgs) -> Result<Outcome, CliError> {
                     "spectral_radius": a.spectral_radius,
                     "margins": a.margins,
                     "sensitivity_peaks": a.sensitivities.peaks,
-                    "controller": a.controller.export(),
+                    "closed_loop_poles": poles_json(&a.closed_loop_poles),
+                    "controller": a.minimal.controller.export(),
+                    "states_left_out": a.minimal.hidden,
                 })
             })
             .collect();
         let out = serde_json::json!({
             "loop": "u = K·[y; w] (y the measured motor position, w the reference signals); the \
                      loop is broken at the plant input, L = −K_y·P, K_y the controller's first \
-                     input column; margins and poles are those of this loop",
+                     input column; margins and poles are those of this loop. Each controller is a \
+                     minimal realisation (every state reaches its output and is reached by its \
+                     inputs, rank decisions at the tolerance below); the states the engine runs \
+                     beside it, which have no effect on the loop, are listed as states_left_out: \
+                     the loop closed from the plant and the controller below has exactly the \
+                     closed_loop_poles as eigenvalues",
+            "minimal_tolerance": linear::MINIMAL_TOLERANCE,
             "plant": linear::plant_export(&s.plant, s.simulation.sample_time_s),
             "strategies": rows,
         });
@@ -48,6 +56,17 @@ pub(super) fn run(args: &StabilityArgs) -> Result<Outcome, CliError> {
         stability_text(&analyses)
     }
     .into())
+}
+
+/// The closed-loop poles as `{re, im}` objects, by decreasing modulus (then increasing
+/// imaginary part, so that a conjugate pair comes out in one order).
+fn poles_json(poles: &[nalgebra::Complex<f64>]) -> serde_json::Value {
+    let mut sorted = poles.to_vec();
+    sorted.sort_by(|p, q| q.norm().total_cmp(&p.norm()).then(p.im.total_cmp(&q.im)));
+    sorted
+        .iter()
+        .map(|p| serde_json::json!({ "re": p.re, "im": p.im }))
+        .collect()
 }
 
 /// The margins table of `stability`: one row per strategy.

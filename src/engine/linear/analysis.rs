@@ -5,7 +5,7 @@ use std::f64::consts::TAU;
 use nalgebra::Complex;
 
 use super::closed_loop::{ClosedLoop, plant_model};
-use super::controller::LinearController;
+use super::controller::{LinearController, MinimalController};
 use super::disturbance::{LoopResponses, Sensitivities, plant_model_with_forces};
 use super::margins::{BodePoint, FrequencyGrid, Margins, bode, loop_margins};
 use super::system::{DiscreteSystem, unit_circle_point};
@@ -20,6 +20,10 @@ pub struct LoopAnalysis {
     pub strategy: Strategy,
     /// The equivalent controller (every state the engine runs).
     pub controller: LinearController,
+    /// Its minimal realisation, the controller the loop's poles and responses are of, and the
+    /// states it leaves out (each a mode of the realisation the engine runs, not a pole of the
+    /// loop).
+    pub minimal: MinimalController,
     /// The open loop `L = −K·P` broken at the plant input.
     pub open_loop: Vec<BodePoint>,
     /// The sensitivity `S = 1/(1 + L)`.
@@ -31,9 +35,10 @@ pub struct LoopAnalysis {
     pub tracking: Vec<BodePoint>,
     /// Gain and phase margins, sensitivity peak.
     pub margins: Margins,
-    /// The closed loop's poles (minimal controller, flexible plant).
+    /// The closed loop's poles (minimal controller, flexible plant): the eigenvalues of the loop
+    /// closed from [`LoopAnalysis::minimal`] and the plant's export.
     pub closed_loop_poles: Vec<Complex<f64>>,
-    /// The largest pole modulus [-].
+    /// The largest modulus of [`LoopAnalysis::closed_loop_poles`] \[-].
     pub spectral_radius: f64,
     /// Whether every closed-loop pole lies strictly inside the unit circle.
     pub stable: bool,
@@ -64,9 +69,10 @@ pub fn analyse_with(
     let s = scenario.get();
     let te = s.simulation.sample_time_s;
     let controller = LinearController::new(scenario, strategy)?;
-    let minimal = controller.minimal();
+    let realisation = controller.minimal_realisation()?;
+    let minimal = &realisation.controller;
     let plant = plant_model(&s.plant, te);
-    let closed_loop_poles = ClosedLoop::new(&plant, &minimal).poles()?;
+    let closed_loop_poles = ClosedLoop::new(&plant, minimal).poles()?;
     let spectral_radius = closed_loop_poles
         .iter()
         .map(|p| p.norm())
@@ -125,5 +131,6 @@ pub fn analyse_with(
         spectral_radius,
         closed_loop_poles,
         controller,
+        minimal: realisation,
     })
 }

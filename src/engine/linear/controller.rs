@@ -5,6 +5,7 @@ use std::f64::consts::TAU;
 
 use nalgebra::{Complex, DMatrix, DVector};
 
+use super::minimal::{Hidden, Reduction};
 use super::system::{
     DiscreteSystem, NamedSignal, StateSpaceExport, TransferFunction, unit_circle_point,
 };
@@ -149,22 +150,87 @@ impl LinearController {
         )
     }
 
-    /// The same controller without its dead states: states that nothing drives (an integral of
-    /// zero gain) and states that reach neither the output nor another state (the position of an
-    /// integrating PFC model, whose gain `vx₀` is zero). Inputs, outputs and responses are
-    /// unchanged; the closed loop of this realisation has no spurious poles on the unit circle.
+    /// The same controller without the states that have no effect on its input-output map
+    /// ([`LinearController::minimal_realisation`] without the list of what was removed). Inputs,
+    /// outputs and responses are unchanged; the closed loop of this realisation has no spurious
+    /// poles on the unit circle.
     #[must_use]
     pub fn minimal(&self) -> Self {
+        self.reduced().0
+    }
+
+    /// The controller's minimal realisation and the states it leaves out. First the dead states
+    /// by name: states that nothing drives (an integral of zero gain) and states that reach
+    /// neither the output nor another state (the position of an integrating PFC model, whose gain
+    /// `vx₀` is zero), each exactly one mode whose eigenvalue is its diagonal entry; the states
+    /// left keep their names. Then an orthogonal staircase ([`DiscreteSystem::reduce`], tolerance
+    /// [`MINIMAL_TOLERANCE`](super::MINIMAL_TOLERANCE)) removes whatever combination of them still has no effect; only if it
+    /// finds one are the states left combinations of the named ones (and named so).
+    ///
+    /// # Errors
+    /// [`ScenarioError::Inconsistent`] if the eigenvalues of a removed part do not converge.
+    pub fn minimal_realisation(&self) -> Result<MinimalController, ScenarioError> {
+        let (controller, mut hidden, reduction) = self.reduced();
+        if let Some(reduction) = reduction {
+            for (eigenvalue, why) in reduction.hidden_modes()? {
+                hidden.push(HiddenState::new(
+                    "a combination of the controller's states".to_owned(),
+                    None,
+                    eigenvalue,
+                    why,
+                ));
+            }
+        }
+        Ok(MinimalController { controller, hidden })
+    }
+
+    /// The minimal controller, the named states removed, and the staircase's reduction when it
+    /// removed more.
+    fn reduced(&self) -> (Self, Vec<HiddenState>, Option<Reduction>) {
         let mut keep: Vec<usize> = (0..self.system.order()).collect();
+        let mut hidden = Vec::new();
         loop {
             let sub = self.restricted(&keep);
-            let dead = (0..keep.len()).find(|&j| sub.is_undriven(j) || sub.is_unseen(j));
-            match dead {
-                Some(j) => {
-                    keep.remove(j);
+            let dead = (0..keep.len()).find_map(|j| {
+                if sub.is_unseen(j) {
+                    Some((j, Hidden::NotRead))
+                } else if sub.is_undriven(j) {
+                    Some((j, Hidden::NotDriven))
+                } else {
+                    None
                 }
-                None => return sub.into_controller(self),
-            }
+            });
+            let Some((j, why)) = dead else {
+                let named = sub.into_controller(self);
+                let reduction = named.system.reduce();
+                if reduction.is_whole() {
+                    return (named, hidden, None);
+                }
+                let initial = reduction.basis.transpose() * &named.initial_state;
+                let order = reduction.system.order();
+                let minimal = Self {
+                    strategy: self.strategy,
+                    system: reduction.system.clone(),
+                    references: self.references.clone(),
+                    state_names: (0..order)
+                        .map(|k| {
+                            format!(
+                                "minimal state {k} (a combination of: {})",
+                                named.state_names.join(", ")
+                            )
+                        })
+                        .collect(),
+                    initial_state: initial,
+                };
+                return (minimal, hidden, Some(reduction));
+            };
+            let index = keep.remove(j);
+            hidden.push(HiddenState::new(
+                self.state_names[index].clone(),
+                Some(index),
+                Complex::new(sub.a[(j, j)], 0.0),
+                why,
+            ));
         }
     }
 
@@ -180,6 +246,56 @@ impl LinearController {
                 keep.len(),
                 keep.iter().map(|&i| self.initial_state[i]),
             ),
+        }
+    }
+}
+
+/// A controller's minimal realisation and the states it leaves out
+/// ([`LinearController::minimal_realisation`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MinimalController {
+    /// The minimal realisation: the same inputs, output and responses.
+    pub controller: LinearController,
+    /// The states (or combinations of states) left out, in the order they were found.
+    pub hidden: Vec<HiddenState>,
+}
+
+/// A state of the controller the engine runs that has no effect on its input-output map: its
+/// eigenvalue is a mode of the controller's realisation, not a pole of the loop.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HiddenState {
+    /// Its name, as [`LinearController::state_names`] gives it.
+    pub state: String,
+    /// Its index among the states of the controller the engine runs (`None` for a combination
+    /// of states).
+    pub index: Option<usize>,
+    /// Its eigenvalue, real part \[-].
+    pub eigenvalue_re: f64,
+    /// Its eigenvalue, imaginary part \[-].
+    pub eigenvalue_im: f64,
+    /// Why it has no effect.
+    pub hidden: Hidden,
+    /// In words, e.g. `not read by any output: its eigenvalue 1 is not a pole of the loop`.
+    pub note: String,
+}
+
+impl HiddenState {
+    fn new(state: String, index: Option<usize>, eigenvalue: Complex<f64>, why: Hidden) -> Self {
+        let value = if eigenvalue.im == 0.0 {
+            format!("{}", eigenvalue.re)
+        } else {
+            format!("{:.9} {:+.9}i", eigenvalue.re, eigenvalue.im)
+        };
+        Self {
+            note: format!(
+                "{}: its eigenvalue {value} is not a pole of the loop",
+                why.label()
+            ),
+            state,
+            index,
+            eigenvalue_re: eigenvalue.re,
+            eigenvalue_im: eigenvalue.im,
+            hidden: why,
         }
     }
 }

@@ -29,6 +29,7 @@ mod closed_loop;
 mod controller;
 mod disturbance;
 mod margins;
+mod minimal;
 mod notch;
 mod system;
 
@@ -37,13 +38,14 @@ pub use analysis::{LoopAnalysis, analyse, analyse_with};
 pub use closed_loop::{
     ClosedLoop, LinearRun, plant_export, plant_model, plant_rest_state, simulate_linear,
 };
-pub use controller::{LinearController, per_setpoint};
+pub use controller::{HiddenState, LinearController, MinimalController, per_setpoint};
 pub use disturbance::{
     CURRENT_OUT, DisturbanceLoop, DisturbanceResponse, ENCODER_NOISE, LOAD_FORCE, LOAD_POSITION,
     LoopResponses, MOTOR_FORCE, MOTOR_POSITION, Peak, Sensitivities, SensitivityPeaks,
     plant_model_with_forces,
 };
 pub use margins::{BodePoint, FrequencyGrid, GainMargin, Margins, PhaseMargin, bode, loop_margins};
+pub use minimal::{Hidden, MINIMAL_TOLERANCE, Reduction};
 pub use notch::{
     AxisResponse, DEFAULT_TARGET_DB, JUDGED_ABOVE_CROSSOVER, MAX_PHASE_COST_DEG, ModeNotch,
     NotchPlacement, place_notches, place_notches_on,
