@@ -216,14 +216,14 @@ fn complement(basis: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use nalgebra::Complex;
 
     use super::*;
     use crate::engine::linear::system::unit_circle_point;
 
     /// A rotation-and-shear of `n` states, deterministic: `T = I + 0.3·(pseudo-random)`.
-    fn mixing(n: usize) -> DMatrix<f64> {
+    pub(crate) fn mixing(n: usize) -> DMatrix<f64> {
         let mut seed = 0x9e37_79b9_u64;
         DMatrix::from_fn(n, n, |r, c| {
             seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
@@ -233,7 +233,7 @@ mod tests {
     }
 
     /// `(T A T⁻¹, T B, C T⁻¹, D)`: the same system in other coordinates.
-    fn transformed(s: &DiscreteSystem, t: &DMatrix<f64>) -> DiscreteSystem {
+    pub(crate) fn transformed(s: &DiscreteSystem, t: &DMatrix<f64>) -> DiscreteSystem {
         let inverse = t.clone().try_inverse().expect("invertible mixing");
         DiscreteSystem {
             a: t * &s.a * &inverse,

@@ -156,6 +156,92 @@ mod tests {
     }
 
     #[test]
+    fn the_pfc_models_unread_position_is_left_out_by_name_and_nothing_else_is() {
+        let filtered = {
+            let mut s = default_scenario();
+            s.tuning.filters.of_mut(Strategy::Industrial).push(
+                crate::engine::control::filter::DriveFilter {
+                    place: crate::engine::control::filter::FilterPlace::SpeedFeedback,
+                    filter: crate::engine::control::filter::FilterConfig::LowPass {
+                        frequency_hz: 300.0,
+                        damping_ratio: 0.7,
+                    },
+                },
+            );
+            s.check().expect("valid scenario")
+        };
+        let gantry = crate::engine::scenario::presets::builtin("gantry_two_modes").expect("preset");
+        for scenario in [linear_scenario(), gantry, filtered] {
+            for &strategy in Strategy::ALL {
+                let k = LinearController::new(&scenario, strategy).expect("controller");
+                let m = k.minimal_realisation().expect("minimal");
+                let names: Vec<&str> = m.hidden.iter().map(|h| h.state.as_str()).collect();
+                let expected: &[&str] = match strategy {
+                    Strategy::Pfc => &["PFC model state 0"],
+                    Strategy::CascadedPfc => &["position PFC model state 0"],
+                    _ => &[],
+                };
+                assert_eq!(names, expected, "{strategy:?}");
+                for h in &m.hidden {
+                    assert_eq!(h.hidden, Hidden::NotRead, "{h:?}");
+                    assert_eq!(
+                        (h.eigenvalue_re, h.eigenvalue_im),
+                        (1.0, 0.0),
+                        "an integrator: {h:?}"
+                    );
+                    let index = h.index.expect("a named state");
+                    assert_eq!(k.state_names[index], h.state, "its index");
+                }
+                assert_eq!(
+                    m.controller.system.order() + m.hidden.len(),
+                    k.system.order(),
+                    "{strategy:?}: one state left out per mode"
+                );
+                // What the names leave is minimal: the staircase finds nothing more.
+                assert!(
+                    m.controller.system.reduce().is_whole(),
+                    "{strategy:?}: minimal"
+                );
+                assert_eq!(m.controller, k.minimal(), "minimal() is the same");
+            }
+        }
+    }
+
+    #[test]
+    fn a_controller_in_mixed_coordinates_is_reduced_by_the_staircase() {
+        // The global PFC's states mixed: no state is dead by name, the staircase still finds
+        // the model's unread position (its eigenvalue 1) and keeps every response.
+        let scenario = linear_scenario();
+        let te = scenario.get().simulation.sample_time_s;
+        let mut k = LinearController::new(&scenario, Strategy::Pfc).expect("controller");
+        k.system = minimal::tests::transformed(&k.system, &minimal::tests::mixing(2));
+        let m = k.minimal_realisation().expect("minimal");
+        assert_eq!(m.controller.system.order(), 1, "one state left");
+        assert_eq!(m.hidden.len(), 1, "one left out: {:?}", m.hidden);
+        let h = &m.hidden[0];
+        assert!(
+            (h.eigenvalue_re - 1.0).abs() < 1e-9 && h.eigenvalue_im == 0.0 && h.index.is_none(),
+            "{h:?}"
+        );
+        assert!(
+            m.controller.state_names[0].starts_with("minimal state 0 (a combination of: "),
+            "{:?}",
+            m.controller.state_names
+        );
+        for f in TEST_FREQUENCIES_HZ {
+            let z = unit_circle_point(f, te);
+            let a = k.system.response_at(z).expect("regular");
+            let b = m.controller.system.response_at(z).expect("regular");
+            for (x, y) in a.iter().zip(b.iter()) {
+                assert!(
+                    (x - y).norm() <= 1e-9 * x.norm().max(1e-300),
+                    "at {f} Hz: {x} vs {y}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn transfer_function_polynomials_match_the_state_space_response() {
         let scenario = linear_scenario();
         let te = scenario.get().simulation.sample_time_s;
