@@ -144,3 +144,87 @@ fn the_loop_rebuilt_from_the_export_has_the_printed_poles_on_the_default_scenari
 fn the_loop_rebuilt_from_the_export_has_the_printed_poles_on_a_chain() {
     check_preset("gantry_two_modes");
 }
+
+/// The rows of the generated source's `FEEDBACK` table (equation 0 the command, `1 + i` the
+/// update of state `x[i]`, columns the values `v[]`, the states first).
+fn feedback_rows(source: &str) -> Vec<Vec<f64>> {
+    let start = source.find("FEEDBACK[").expect("a FEEDBACK table");
+    let body = &source[start..];
+    let body = &body[body.find("= {").expect("its rows") + 3..body.find("};").expect("its end")];
+    body.lines()
+        .filter_map(|l| l.trim().strip_prefix('{'))
+        .map(|l| {
+            l.trim_end_matches(',')
+                .trim_end_matches('}')
+                .split(',')
+                .map(|x| x.trim().parse::<f64>().expect("a number"))
+                .collect()
+        })
+        .collect()
+}
+
+/// The generated C of each strategy names, in its header's comment, the states that no output
+/// reads, and the module itself proves it: each such `x[i]` is read by no row of its `FEEDBACK`
+/// table but its own update. The other strategies name none.
+#[test]
+fn the_generated_c_flags_the_states_no_output_reads_and_its_tables_agree() {
+    use pfc_workbench::engine::control::strategy::Strategy;
+    use pfc_workbench::engine::export::codegen::{CodeOptions, controller_code};
+    use pfc_workbench::engine::scenario::presets::builtin;
+    for preset in ["cascaded_pfc", "gantry_two_modes"] {
+        let checked = builtin(preset).expect("preset");
+        for &strategy in Strategy::ALL {
+            let code =
+                controller_code(&checked, strategy, CodeOptions::default()).expect("generated");
+            let expected: &[usize] = match strategy {
+                Strategy::Pfc => &[0],
+                Strategy::CascadedPfc => &[1],
+                _ => &[],
+            };
+            assert_eq!(
+                code.left_out.len(),
+                expected.len(),
+                "{preset} {strategy:?}: {:?}",
+                code.left_out
+            );
+            let rows = feedback_rows(&code.module.source);
+            assert_eq!(
+                rows.len(),
+                code.states + 1,
+                "one row per state and the command"
+            );
+            for (&i, text) in expected.iter().zip(&code.left_out) {
+                assert!(
+                    text.starts_with(&format!("x[{i}] (")),
+                    "{preset} {strategy:?}: {text}"
+                );
+                let header: String = code
+                    .module
+                    .header
+                    .lines()
+                    .map(|l| l.trim_start_matches(" *").trim())
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                assert!(
+                    header.contains(&format!(
+                        "State x[{i}] (PFC model state 0) is not read by any output: its \
+                         eigenvalue 1 is not a pole of the loop."
+                    )) || header.contains(&format!(
+                        "State x[{i}] (position PFC model state 0) is not read by any output: \
+                         its eigenvalue 1 is not a pole of the loop."
+                    )),
+                    "{preset} {strategy:?}: flagged in the header:\n{}",
+                    code.module.header
+                );
+                for (e, row) in rows.iter().enumerate() {
+                    if e != 1 + i {
+                        assert_eq!(
+                            row[i], 0.0,
+                            "{preset} {strategy:?}: equation {e} reads x[{i}]"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

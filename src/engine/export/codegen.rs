@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use crate::engine::control::law::{CModule, CodegenOptions, Precision};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::error::ScenarioError;
+use crate::engine::linear::LinearController;
 use crate::engine::scenario::CheckedScenario;
 use crate::engine::scenario::caption::caption;
 use crate::engine::scenario::write_atomically;
@@ -69,6 +70,36 @@ pub struct ControllerCode {
     pub states: usize,
     /// The law's reference signals `w[k]`, named (e.g. `c(n+17)`).
     pub references: Vec<String>,
+    /// The states the module runs that no output reads or no input drives (each listed in its
+    /// header's comment as `x[i]`, or by name for a filter's): their eigenvalues are not poles of
+    /// the loop ([`LinearController::minimal_realisation`]).
+    pub left_out: Vec<String>,
+}
+
+/// The states of `strategy`'s law that have no effect on its input-output map, each as the
+/// module names it (`x[i] (its name)` for the law's own `own_states`, the name alone for a
+/// filter's) with why: e.g. `x[0] (PFC model state 0) is not read by any output: its eigenvalue 1
+/// is not a pole of the loop`.
+///
+/// # Errors
+/// A PFC tuning that cannot be designed; eigenvalues that do not converge.
+fn left_out_states(
+    checked: &CheckedScenario,
+    strategy: Strategy,
+    own_states: usize,
+) -> Result<Vec<String>, ScenarioError> {
+    let minimal = LinearController::new(checked, strategy)?.minimal_realisation()?;
+    Ok(minimal
+        .hidden
+        .iter()
+        .map(|h| {
+            let which = match h.index {
+                Some(i) if i < own_states => format!("x[{i}] ({})", h.state),
+                _ => h.state.clone(),
+            };
+            format!("{which} is {}", h.note)
+        })
+        .collect())
 }
 
 /// `strategy`'s control law on `checked` as a C module.
@@ -95,12 +126,25 @@ pub fn controller_code(
     let controller = checked.controller(strategy)?;
     let trajectory = checked.trajectory();
     let name = module_name(strategy, options.precision);
-    let comment = format!(
+    let own_states = controller
+        .law
+        .rest_state(trajectory.start_m())
+        .states()
+        .len();
+    let left_out = left_out_states(checked, strategy, own_states)?;
+    let mut comment = format!(
         "{}, from scenario \"{}\"\n{}",
         strategy.label(),
         checked.get().name,
         caption(checked.get(), &[strategy])
     );
+    for state in &left_out {
+        comment.push('\n');
+        comment.push_str(&wrapped(&format!(
+            "State {state}. The module runs it as the workbench simulates it; `pfc-workbench \
+             stability --json` gives the loop's minimal controller without it."
+        )));
+    }
     let codegen = CodegenOptions {
         precision: options.precision,
         planner: options.planner.then_some(&trajectory),
@@ -116,11 +160,31 @@ pub fn controller_code(
             .iter()
             .map(|r| r.label())
             .collect(),
+        left_out,
         module: controller.law.c_module(&name, &comment, &codegen),
         benchmark: options
             .benchmark
             .then(|| controller.law.c_benchmark(&name, samples, &codegen)),
     })
+}
+
+/// `text` broken into lines of at most 90 characters at spaces.
+fn wrapped(text: &str) -> String {
+    let mut lines: Vec<String> = vec![String::new()];
+    for word in text.split(' ') {
+        let Some(line) = lines.last_mut() else {
+            break;
+        };
+        if line.is_empty() {
+            line.push_str(word);
+        } else if line.chars().count() + 1 + word.chars().count() <= 90 {
+            line.push(' ');
+            line.push_str(word);
+        } else {
+            lines.push(word.to_owned());
+        }
+    }
+    lines.join("\n")
 }
 
 /// Writes `code` as `<name>.h`, `<name>.c` and its benchmark `<name>_bench.c` into `dir`
@@ -201,8 +265,11 @@ fn listing(checked: &CheckedScenario, codes: &[ControllerCode], files: &[Vec<Pat
     } else {
         ".\n\n"
     });
-    md.push_str("| strategy | module | arithmetic | states | reference signals `w[k]` | files |\n");
-    md.push_str("|---|---|---|---|---|---|\n");
+    md.push_str(
+        "| strategy | module | arithmetic | states | reference signals `w[k]` | states with no \
+         effect on the loop | files |\n",
+    );
+    md.push_str("|---|---|---|---|---|---|---|\n");
     for (code, paths) in codes.iter().zip(files) {
         let names: Vec<String> = paths
             .iter()
@@ -210,12 +277,17 @@ fn listing(checked: &CheckedScenario, codes: &[ControllerCode], files: &[Vec<Pat
             .map(|n| format!("`{}`", n.to_string_lossy()))
             .collect();
         md.push_str(&format!(
-            "| {} | `{}` | {} | {} | {} | {} |\n",
+            "| {} | `{}` | {} | {} | {} | {} | {} |\n",
             code.strategy.label(),
             code.module.name,
             code.options.precision.c_type(),
             code.states,
             code.references.join(", "),
+            if code.left_out.is_empty() {
+                "none".to_owned()
+            } else {
+                code.left_out.join("; ")
+            },
             names.join(", ")
         ));
     }
