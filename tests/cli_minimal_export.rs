@@ -9,26 +9,11 @@ use pfc_workbench::engine::model::eigen::eigenvalues;
 
 #[path = "common/cli.rs"]
 mod cli;
+#[path = "common/state_space.rs"]
+mod state_space;
 
 use cli::{run, stderr, stdout};
-
-/// A matrix of a state-space export (a list of rows).
-fn matrix(v: &serde_json::Value) -> DMatrix<f64> {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .expect("rows")
-        .iter()
-        .map(|r| {
-            r.as_array()
-                .expect("a row")
-                .iter()
-                .map(|x| x.as_f64().expect("a number"))
-                .collect()
-        })
-        .collect();
-    let columns = rows.first().map_or(0, Vec::len);
-    DMatrix::from_fn(rows.len(), columns, |i, j| rows[i][j])
-}
+use state_space::matrix;
 
 /// The closed loop's state matrix as a user writes it: the plant `x⁺ = Ap x + Bp u`, `y = Cp x`
 /// (no feed-through), the controller `xc⁺ = Ac xc + By y`, `u = Cc xc + Dy y` (its first input

@@ -6,6 +6,8 @@ use nalgebra::{Complex, DMatrix};
 
 #[path = "common/cli.rs"]
 mod cli;
+#[path = "common/state_space.rs"]
+mod state_space;
 
 use cli::{run, stderr, stdout};
 
@@ -52,20 +54,7 @@ fn stability_reports_margins_and_writes_bode_data() {
 
 /// A matrix of a state-space export (a list of rows) as a complex nalgebra matrix.
 fn matrix(v: &serde_json::Value) -> DMatrix<Complex<f64>> {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .expect("rows")
-        .iter()
-        .map(|r| {
-            r.as_array()
-                .expect("a row")
-                .iter()
-                .map(|x| x.as_f64().expect("a number"))
-                .collect()
-        })
-        .collect();
-    let columns = rows.first().map_or(0, Vec::len);
-    DMatrix::from_fn(rows.len(), columns, |i, j| Complex::new(rows[i][j], 0.0))
+    state_space::matrix(v).map(|x| Complex::new(x, 0.0))
 }
 
 /// `C (zI − A)⁻¹ B[:, input] + D[0, input]` of a state-space export at `z`, solved by nalgebra's
