@@ -163,9 +163,10 @@ impl LinearController {
     /// by name: states that nothing drives (an integral of zero gain) and states that reach
     /// neither the output nor another state (the position of an integrating PFC model, whose gain
     /// `vx₀` is zero), each exactly one mode whose eigenvalue is its diagonal entry; the states
-    /// left keep their names. Then an orthogonal staircase ([`DiscreteSystem::reduce`], tolerance
-    /// [`MINIMAL_TOLERANCE`](super::MINIMAL_TOLERANCE)) removes whatever combination of them still has no effect; only if it
-    /// finds one are the states left combinations of the named ones (and named so).
+    /// left keep their names. Then an orthogonal staircase ([`DiscreteSystem::reduce`],
+    /// tolerance [`MINIMAL_TOLERANCE`](super::MINIMAL_TOLERANCE)) removes whatever combination of
+    /// them still has no effect; only if it finds one are the states left combinations of the
+    /// named ones (and named so).
     ///
     /// # Errors
     /// [`ScenarioError::Inconsistent`] if the eigenvalues of a removed part do not converge.

@@ -19,8 +19,9 @@ use crate::engine::error::ScenarioError;
 /// A direction counts as reached (or seen) when its singular value exceeds this fraction of its
 /// step's scale: the largest of `‖A‖` and 1 (Frobenius norms), the inputs and outputs scaled to
 /// `‖B‖ = ‖C‖ = 1`. A mode coupled more weakly than this to every input (or output) is removed.
-/// \[-], `1e-10`: far below the couplings of the strategies' states (at least `1e-4` of their
-/// row or column), far above the rounding of their matrices (`1e-16`).
+/// \[-], `1e-10`: a million times the rounding of the matrices (`1e-16`), and below every
+/// coupling of the strategies' named states (the staircase removes none of them, the tests of
+/// `engine::linear` check it on the default scenario, a chain and a filtered loop).
 pub const MINIMAL_TOLERANCE: f64 = 1e-10;
 
 /// Why a mode is left out of a minimal realisation.
