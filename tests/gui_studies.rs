@@ -124,6 +124,21 @@ fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
     harness.get_by_label("before, nominal");
     harness.get_by_label("after, worst case");
     harness.get_by_label_contains("Worst case over the uncertainty set: stiffness ×0.9..×1.1");
+    // What the verification inside the set did, as the engine says it.
+    let verification = harness
+        .state()
+        .tabs()
+        .autotune
+        .worker
+        .result
+        .as_ref()
+        .and_then(|o| o.result.as_ref().ok())
+        .and_then(|r| r.verification.clone())
+        .expect("a robust search is verified");
+    harness.get_by_label(&format!(
+        "Verified inside the set: {}.",
+        verification.summary()
+    ));
     harness.get_by_label("Accept").click();
     settle(&mut harness);
     assert_eq!(

@@ -11,8 +11,8 @@ use crate::engine::control::strategy::Strategy;
 use crate::engine::run::Metric;
 use crate::engine::scenario::Scenario;
 use crate::engine::studies::{
-    AutoTuneConfig, AutoTuneResult, Constraint, Envelope, FrequencyPoint, JerkDesignConfig,
-    JerkSweep, MismatchRanges, MoveSearch, Objective, Sampling, Score, Suppressor,
+    AutoTuneConfig, AutoTuneResult, Envelope, FrequencyPoint, JerkDesignConfig, JerkSweep,
+    MismatchRanges, MoveSearch, Objective, Sampling, Score, Suppressor, Verification,
     autotune as tune, fastest_moves, frequency_robustness, run_envelope_with_progress,
     second_shaper_note, sweep_jerk_time, write_scenario,
 };
@@ -504,33 +504,9 @@ fn plants_text(r: &AutoTuneResult, config: &AutoTuneConfig) -> String {
     }
 }
 
-/// What the verification of a robust result did and found, a line (none for a nominal search):
-/// how many plants, whether the result holds on every one, and the worst share of each bound.
+/// What the verification of a robust result did and found, a line (none for a nominal search).
 fn verification_text(r: &AutoTuneResult) -> Option<String> {
-    let v = r.verification.as_ref()?;
-    let worst: Vec<String> = v
-        .worst
-        .iter()
-        .filter(|w| w.constraint != Constraint::TimeAtCurrentLimit)
-        .map(|w| {
-            format!(
-                "{} {:.1} % of its bound at {}",
-                w.constraint.label(),
-                100.0 * w.share_of_bound,
-                w.factors.describe()
-            )
-        })
-        .collect();
-    Some(format!(
-        "{}: {}; worst {}",
-        if v.holds {
-            "meets the constraints on every plant found"
-        } else {
-            "BREAKS a constraint on a plant found"
-        },
-        v.method(),
-        worst.join(", ")
-    ))
+    r.verification.as_ref().map(Verification::summary)
 }
 
 /// The envelope's worst case against the nominal run, as the metric descriptors show them.

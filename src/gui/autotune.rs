@@ -20,7 +20,7 @@ use egui::{Color32, DragValue, Grid, RichText, Ui};
 use super::command::{Command, Study};
 use super::job::{Progress, Worker, fmt_elapsed};
 use super::parameters::shown_field;
-use super::widgets::{BAD, GOOD, fmt_gain, strategy_choice_ui};
+use super::widgets::{BAD, GOOD, WARNING, fmt_gain, strategy_choice_ui};
 use crate::engine::control::strategy::Strategy;
 use crate::engine::run::Metric;
 use crate::engine::scenario::{CheckedScenario, Scenario};
@@ -511,6 +511,27 @@ fn score_cells(ui: &mut Ui, s: &Score, spec_m: f64, bound_m: f64) {
         .on_hover_text(COST_EXPLAINED);
 }
 
+/// The set the result holds under, and what its verification inside the set found.
+fn coverage_ui(ui: &mut Ui, r: &AutoTuneResult) {
+    ui.label(if r.cases > 1 {
+        format!(
+            "Worst case over the uncertainty set: {}; the search holds the constraints in every \
+             case.",
+            r.tuned.uncertainty.describe()
+        )
+    } else {
+        "On the nominal plant alone: no uncertainty is covered.".to_owned()
+    });
+    if let Some(v) = &r.verification {
+        let text = format!("Verified inside the set: {}.", v.summary());
+        if v.holds {
+            ui.label(text);
+        } else {
+            ui.label(RichText::new(text).color(WARNING));
+        }
+    }
+}
+
 fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
     let spec = r.tuned.spec.overshoot_limit_m;
     let ringing_bound = outcome.ringing_bound_m;
@@ -573,15 +594,7 @@ fn comparison_ui(ui: &mut Ui, outcome: &TuneOutcome, r: &AutoTuneResult) {
                 ui.end_row();
             }
         });
-    ui.label(if r.cases > 1 {
-        format!(
-            "Worst case over the uncertainty set: {}; the search holds the constraints in every \
-             case.",
-            r.tuned.uncertainty.describe()
-        )
-    } else {
-        "On the nominal plant alone: no uncertainty is covered.".to_owned()
-    });
+    coverage_ui(ui, r);
     Grid::new("autotune-changes")
         .num_columns(3)
         .striped(true)

@@ -28,6 +28,35 @@ const FIRST_STEP: f64 = 0.25;
 const LAST_STEP: f64 = 1.0 / 32.0;
 
 impl Verification {
+    /// What was verified and found, a line: whether the result holds on every plant found, the
+    /// method ([`Self::method`]) and the worst share of each bound on a size and where.
+    #[must_use]
+    pub fn summary(&self) -> String {
+        let worst: Vec<String> = self
+            .worst
+            .iter()
+            .filter(|w| w.constraint != Constraint::TimeAtCurrentLimit)
+            .map(|w| {
+                format!(
+                    "{} {:.1} % of its bound at {}",
+                    w.constraint.label(),
+                    100.0 * w.share_of_bound,
+                    w.factors.describe()
+                )
+            })
+            .collect();
+        format!(
+            "{}: {}; worst {}",
+            if self.holds {
+                "meets the constraints on every plant found"
+            } else {
+                "BREAKS a constraint on a plant found"
+            },
+            self.method(),
+            worst.join(", ")
+        )
+    }
+
     /// The method in one sentence, for reports.
     #[must_use]
     pub fn method(&self) -> String {
