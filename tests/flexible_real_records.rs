@@ -15,6 +15,26 @@ mod flexible_records;
 use flexible_records::{Axis, Case, Load, Measurement, PositionNoise};
 use pfc_workbench::engine::identification::{FitOptions, FlexibleFit, identify_flexible_with};
 
+/// Each mass of `fit`'s chain is within its 95 % bound (or 5 %) of `truth` or said not
+/// determined.
+fn assert_masses_hold_or_are_undetermined(fit: &FlexibleFit, truth: &[f64], what: &str) {
+    let chain = fit.chosen_chain().expect("a chain");
+    let undetermined = fit.undetermined();
+    for (j, (got, want)) in chain.masses_kg.iter().zip(truth).enumerate() {
+        if undetermined.contains(&format!("m{}", j + 1)) {
+            continue;
+        }
+        let bound = got.relative_95.expect("a determined mass has a bound");
+        assert!(
+            relative(got.value, *want) < bound.max(0.05),
+            "{what}: m{} {} kg ± {:.1} % against {want} kg",
+            j + 1,
+            got.value,
+            100.0 * bound
+        );
+    }
+}
+
 /// The fit of `case`, with the default options.
 fn fit_of(case: &Case) -> FlexibleFit {
     let (record, setup) = case.build();
@@ -137,7 +157,7 @@ fn a_stiff_tool_modes_mass_split_is_said_undetermined_or_holds_its_bound() {
         };
         let fit = fit_of(&case);
         let what = case.name();
-        let Some(chain) = fit.chosen_chain() else {
+        if fit.chosen_chain().is_none() {
             // The two-mass model: the tool rides in m2, the total mass holds.
             let total: f64 = truth.masses_kg.iter().sum();
             assert!(
@@ -146,21 +166,9 @@ fn a_stiff_tool_modes_mass_split_is_said_undetermined_or_holds_its_bound() {
                 fit.total_mass_kg.value
             );
             continue;
-        };
-        let undetermined = fit.undetermined();
-        for (j, (got, want)) in chain.masses_kg.iter().zip(&truth.masses_kg).enumerate() {
-            if undetermined.contains(&format!("m{}", j + 1)) {
-                continue;
-            }
-            let bound = got.relative_95.expect("a determined mass has a bound");
-            assert!(
-                relative(got.value, *want) < bound.max(0.05),
-                "{what}: m{} {} kg ± {:.1} % against {want} kg",
-                j + 1,
-                got.value,
-                100.0 * bound
-            );
         }
+        let undetermined = fit.undetermined();
+        assert_masses_hold_or_are_undetermined(&fit, &truth.masses_kg, &what);
         if !undetermined.is_empty() {
             let note = fit.undetermined_note().expect("a note");
             assert!(note.contains("total mass"), "{what}: {note}");
@@ -214,21 +222,8 @@ fn a_five_mass_chain_gets_the_modes_its_sensors_see() {
             "{what}: {} kg against {total} kg",
             chain.total_mass_kg.value
         );
-        let undetermined = fit.undetermined();
         if modes == 4 {
-            for (j, (got, want)) in chain.masses_kg.iter().zip(&truth.masses_kg).enumerate() {
-                if undetermined.contains(&format!("m{}", j + 1)) {
-                    continue;
-                }
-                let bound = got.relative_95.expect("a determined mass has a bound");
-                assert!(
-                    relative(got.value, *want) < bound.max(0.05),
-                    "{what}: m{} {} kg ± {:.1} % against {want} kg",
-                    j + 1,
-                    got.value,
-                    100.0 * bound
-                );
-            }
+            assert_masses_hold_or_are_undetermined(&fit, &truth.masses_kg, &what);
         }
         assert!(!fit.misfit, "{what}: {:?}", fit.warnings);
     }

@@ -14,7 +14,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use pfc_workbench::engine::control::strategy::Strategy;
 use pfc_workbench::engine::linear::{LoopAnalysis, analyse};
-use pfc_workbench::engine::studies::JerkDesignConfig;
+use pfc_workbench::engine::studies::{AutoTuneResult, JerkDesignConfig};
 use pfc_workbench::gui::persisted::MainTab;
 use pfc_workbench::gui::{Command, WorkbenchApp};
 use tabs::{open_tab, settle_all};
@@ -96,6 +96,18 @@ fn envelope_shows_the_worst_case_table() {
     );
 }
 
+/// The auto-tune tab's finished search, if it succeeded.
+fn tune_result<'h>(harness: &'h Harness<'static, WorkbenchApp>) -> Option<&'h AutoTuneResult> {
+    harness
+        .state()
+        .tabs()
+        .autotune
+        .worker
+        .result
+        .as_ref()
+        .and_then(|o| o.result.as_ref().ok())
+}
+
 #[test]
 fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
     let mut harness = harness();
@@ -109,14 +121,7 @@ fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
         .ringing_bound_m = Some(1.5e-4);
     harness.get_by_label("Run auto-tune").click();
     settle_all(&mut harness);
-    let tuned = harness
-        .state()
-        .tabs()
-        .autotune
-        .worker
-        .result
-        .as_ref()
-        .and_then(|o| o.result.as_ref().ok())
+    let tuned = tune_result(&harness)
         .map(|r| r.tuned.tuning.clone())
         .expect("the search finished");
     assert_ne!(tuned, before.tuning, "the search found a better tuning");
@@ -125,14 +130,7 @@ fn accepting_an_auto_tune_changes_the_tuning_and_undo_restores_it() {
     harness.get_by_label("after, worst case");
     harness.get_by_label_contains("Worst case over the uncertainty set: stiffness ×0.9..×1.1");
     // What the verification inside the set did, as the engine says it.
-    let verification = harness
-        .state()
-        .tabs()
-        .autotune
-        .worker
-        .result
-        .as_ref()
-        .and_then(|o| o.result.as_ref().ok())
+    let verification = tune_result(&harness)
         .and_then(|r| r.verification.clone())
         .expect("a robust search is verified");
     harness.get_by_label(&format!(
