@@ -5,10 +5,17 @@
 //! change.
 
 mod common;
+#[path = "common/flexible_window.rs"]
+#[expect(
+    dead_code,
+    reason = "the window's helpers serve several test files; this one needs no fit check"
+)]
+mod flexible_window;
 
 use common::{harness, settle};
 use egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
+use flexible_window::{open_flexible, refit};
 use pfc_workbench::gui::Command;
 
 #[test]
@@ -56,8 +63,7 @@ fn identifying_a_simulated_run_shows_the_fit_and_apply_is_undoable() {
 fn identifying_the_flexible_model_from_the_simulated_experiment_shows_it_and_apply_is_undoable() {
     let mut harness = harness();
     let before = harness.state().scenario().clone();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     harness.get_by_label("Identify flexible model");
     let fit = harness
         .state()
@@ -111,8 +117,7 @@ fn identifying_the_flexible_model_from_the_simulated_experiment_shows_it_and_app
 #[test]
 fn apply_to_plant_confirms_and_the_flexible_window_does_not_invite_applying_again() {
     let mut harness = harness();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     harness
         .get_by_role_and_label(Role::Button, "Apply to plant")
         .click();
@@ -145,8 +150,7 @@ fn apply_to_plant_confirms_and_the_flexible_window_does_not_invite_applying_agai
 #[test]
 fn the_flexible_window_fits_over_a_band_of_ones_choosing() {
     let mut harness = harness();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     let excited = harness
         .state()
         .flexible_window()
@@ -162,12 +166,7 @@ fn the_flexible_window_fits_over_a_band_of_ones_choosing() {
         Some(excited),
         "ticked, the band starts as the one fitted"
     );
-    harness
-        .state_mut()
-        .flexible_window_mut()
-        .expect("open")
-        .band_hz = Some((5.0, 40.0));
-    settle(&mut harness);
+    refit!(harness, band_hz = Some((5.0, 40.0)));
     let band = harness
         .state()
         .flexible_window()
@@ -182,16 +181,10 @@ fn the_flexible_window_fits_over_a_band_of_ones_choosing() {
 #[test]
 fn a_flexible_experiment_the_engine_refuses_says_what_to_change() {
     let mut harness = harness();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     // 15 A RMS of noise on a 30 A drive: the current is at its limit for more than 1 % of the
     // record.
-    harness
-        .state_mut()
-        .flexible_window_mut()
-        .expect("open")
-        .noise_a_rms = 15.0;
-    settle(&mut harness);
+    refit!(harness, noise_a_rms = 15.0);
     let window = harness.state().flexible_window().expect("open");
     assert!(window.fit().is_none(), "no fit on a clipped record");
     let reason = window.refusal().expect("a refusal").to_owned();
@@ -251,8 +244,7 @@ fn a_three_mass_axis_is_identified_as_a_chain_and_applied_in_one_undoable_edit()
         group: None,
     });
     settle(&mut harness);
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     let fit = harness
         .state()
         .flexible_window()

@@ -4,11 +4,14 @@
 //! ticked; then Apply writes the fit in one undoable edit, and a new fit asks again.
 
 mod common;
+#[path = "common/flexible_window.rs"]
+mod flexible_window;
 
 use common::{harness, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
+use flexible_window::{has_fit, open_flexible, refit};
 use pfc_workbench::engine::model::plant::ChainMass;
 use pfc_workbench::engine::scenario::Scenario;
 use pfc_workbench::gui::{Command, WorkbenchApp};
@@ -48,8 +51,7 @@ fn apply_is_disabled(harness: &Harness<'static, WorkbenchApp>) -> bool {
 fn a_fit_that_removes_masses_is_applied_only_after_apply_anyway_and_in_one_undoable_edit() {
     let mut harness = harness();
     let five = five_mass_axis(&mut harness);
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     harness
         .get_by_role_and_label(Role::RadioButton, "two-mass")
         .click_accesskit();
@@ -107,20 +109,8 @@ fn a_fit_that_removes_masses_is_applied_only_after_apply_anyway_and_in_one_undoa
         "one Undo restores the five masses, the model and the jerk time"
     );
     // A new fit (another noise) asks again.
-    harness
-        .state_mut()
-        .flexible_window_mut()
-        .expect("open")
-        .noise_a_rms = 0.06;
-    settle(&mut harness);
-    assert!(
-        harness
-            .state()
-            .flexible_window()
-            .and_then(|w| w.fit())
-            .is_some(),
-        "refitted"
-    );
+    refit!(harness, noise_a_rms = 0.06);
+    assert!(has_fit(&harness), "refitted");
     assert!(
         apply_is_disabled(&harness),
         "a new fit clears \"apply anyway\""
@@ -130,8 +120,7 @@ fn a_fit_that_removes_masses_is_applied_only_after_apply_anyway_and_in_one_undoa
 #[test]
 fn a_fit_without_concerns_shows_no_apply_anyway_and_applies_at_once() {
     let mut harness = harness();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     let plant = harness.state().scenario().plant.clone();
     let fit = harness
         .state()

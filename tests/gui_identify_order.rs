@@ -5,11 +5,14 @@
 //! keeps the last result greyed, and stops on Cancel.
 
 mod common;
+#[path = "common/flexible_window.rs"]
+mod flexible_window;
 
 use common::{harness, settle};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use flexible_window::{has_fit, open_flexible, refit};
 use pfc_workbench::gui::{Command, WorkbenchApp};
 
 /// The number of modes of the window's current fit.
@@ -24,8 +27,7 @@ fn modes(harness: &Harness<'static, WorkbenchApp>) -> usize {
 #[test]
 fn the_order_chosen_is_the_order_fitted_and_auto_is_the_responses() {
     let mut harness = harness();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     assert_eq!(modes(&harness), 1, "a two-mass axis asks for one mode");
     harness.get_by_label_contains("Flexible two-mass model, fitted in");
     // The drive's rows too, each beside the plant's drive.
@@ -67,33 +69,15 @@ fn the_order_chosen_is_the_order_fitted_and_auto_is_the_responses() {
 #[test]
 fn a_band_the_engine_would_refuse_is_said_without_a_fit() {
     let mut harness = harness();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
-    harness
-        .state_mut()
-        .flexible_window_mut()
-        .expect("open")
-        .band_hz = Some((50.0, 10.0));
-    settle(&mut harness);
+    open_flexible(&mut harness);
+    refit!(harness, band_hz = Some((50.0, 10.0)));
     let window = harness.state().flexible_window().expect("open");
     assert!(window.fit().is_none(), "no fit over a reversed band");
     let reason = window.refusal().expect("a refusal").to_owned();
     assert!(reason.contains("from 50 Hz to 10 Hz"), "{reason}");
     harness.get_by_label(&format!("No fit: {reason}"));
-    harness
-        .state_mut()
-        .flexible_window_mut()
-        .expect("open")
-        .band_hz = Some((5.0, 50.0));
-    settle(&mut harness);
-    assert!(
-        harness
-            .state()
-            .flexible_window()
-            .and_then(|w| w.fit())
-            .is_some(),
-        "an ordered band is fitted"
-    );
+    refit!(harness, band_hz = Some((5.0, 50.0)));
+    assert!(has_fit(&harness), "an ordered band is fitted");
 }
 
 /// A plant so soft (k = 5 N/m: a 0.1 Hz resonance) that its experiment lasts 500 s, a million
@@ -121,8 +105,7 @@ fn frames_until(harness: &mut Harness<'static, WorkbenchApp>, label: &str, frame
 #[test]
 fn a_running_fit_shows_its_stage_and_time_and_keeps_the_last_result_greyed() {
     let mut harness = harness();
-    harness.state_mut().queue(Command::ShowIdentifyFlexible);
-    settle(&mut harness);
+    open_flexible(&mut harness);
     let first = harness
         .state()
         .flexible_window()

@@ -9,8 +9,9 @@
 //! compiler at its strictest), `c_proof.rs` (a generated C module proved against the engine),
 //! `stiff_axis.rs` (the stiff axis the notch-placement tests identify), `flexible_records.rs`
 //! (simulated records of flexible axes with real records' defects, for the flexible fit's tests,
-//! on the chain simulator of `flexible_chain.rs`, which it includes) and `sources.rs` (the crate's
-//! source files, for the tests that read the code).
+//! on the chain simulator of `flexible_chain.rs`, which it includes), `flexible_window.rs` (the
+//! flexible identification window opened, refitted and read) and `sources.rs` (the crate's source
+//! files, for the tests that read the code).
 
 use egui_kittest::Harness;
 use pfc_workbench::gui::{PersistedState, WorkbenchApp};
